@@ -1,0 +1,18 @@
+"""The physics of airsusp-fmu: the single source of truth, standard library only.
+
+This package runs inside every FMU (bundled by ``build_fmus.py`` under the name
+``airsusp_physics``) and in the user's Python. It must import nothing outside
+the standard library and use only relative imports.
+"""
+from .architectures import ARCHITECTURES, Link, Network, bpr_network, fav_network, network_for
+from .assemblies import PassiveQuarterCar, QuarterCar, Strut
+from .components import Chamber, LaminarPipe, LinearResistance, Orifice, reservoir
+from .errors import (AirsuspError, InputError, IntegrationError, ParameterError, StrokeLimitError,
+                     Violation)
+from .params import (BPRParams, FAVParams, PassiveParams, RESISTANCE_LAMINAR, RESISTANCE_LINEAR,
+                     RESISTANCE_NAMES, RESISTANCE_ORIFICE, levelling_violations, orifice_conductance_for,
+                     pipe_diameter_for)
+from .table1 import (bpr_coefficients, bpr_section5, chi_star, fav_coefficients, fav_section5, h_star,
+                     lambda_from_h_star, passive_coefficients, psi_star)
+
+__all__ = [n for n in dir() if not n.startswith("_")]

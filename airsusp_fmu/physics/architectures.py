@@ -1,0 +1,161 @@
+"""Compositions of the Section 3.1 components into the paper's architectures (Modelica-style).
+
+A :class:`Network` is a set of chambers joined by resistances; an architecture
+is only a function that lists its chambers and links. A new architecture is a
+new composition: no equation is rewritten.
+
+- BPR (Section 3.2): spring chamber S (isolated), damper chambers DA (+) and
+  DB (-), one resistance DA -> DB.
+- FAV (Section 3.3): spring chamber S and reservoir A, one resistance S -> A.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Sequence, Tuple
+
+from .components import Chamber, LaminarPipe, LinearResistance, Orifice, reservoir
+from .errors import IntegrationError, StrokeLimitError, Violation
+from .params import (BPRParams, FAVParams, RESISTANCE_LAMINAR, RESISTANCE_LINEAR, RESISTANCE_ORIFICE)
+
+
+@dataclass(frozen=True)
+class Link:
+    """A resistance between chambers ``a`` and ``b`` (indices); its flow is positive from a to b."""
+
+    a: int
+    b: int
+    law: object
+
+
+@dataclass(frozen=True)
+class Network:
+    """Chambers joined by resistances, all moved by one strut extension ``x`` [m]."""
+
+    chambers: Tuple[Chamber, ...]
+    links: Tuple[Link, ...]
+    gamma: float
+    R_g: float
+    P_atm: float
+
+    @property
+    def pressure_names(self) -> List[str]:
+        return [ch.name for ch in self.chambers]
+
+    @property
+    def static_force(self) -> float:
+        """F0 [N]: the strut force at the static pressures (Eq. 5, 15)."""
+        return sum(ch.force(ch.P0, self.P_atm) for ch in self.chambers)
+
+    def force(self, P: Sequence[float]) -> float:
+        """Total strut force [N] on the body at absolute pressures ``P`` [Pa] (Eq. 5, 14)."""
+        return sum(ch.force(p, self.P_atm) for ch, p in zip(self.chambers, P))
+
+    # ---------------------------------------------------------------- nonlinear (Eq. 2 + law)
+    def flows(self, P: Sequence[float]) -> List[float]:
+        """Mass flow [kg/s] through each link at absolute pressures ``P`` [Pa]."""
+        g = self.gamma
+        out = []
+        for ln in self.links:
+            ca, cb = self.chambers[ln.a], self.chambers[ln.b]
+            out.append(ln.law.flow(P[ln.a], ca.temperature(P[ln.a], g), P[ln.b], cb.temperature(P[ln.b], g),
+                                   self.R_g))
+        return out
+
+    def pressure_rates(self, P: Sequence[float], x: float, dx: float) -> List[float]:
+        """dP/dt [Pa/s] of every chamber (Eq. 2) at extension ``x`` [m] and rate ``dx`` [m/s]."""
+        for ch, p in zip(self.chambers, P):
+            if ch.volume(x) <= 0.0:
+                raise StrokeLimitError(Violation("x", x, "m", f"the volume of chamber {ch.name} stays > 0"))
+            if not p > 0.0:
+                raise IntegrationError(f"pressure {ch.name} = {p!r} Pa left the physical range (> 0)")
+        G = self.flows(P)
+        G_in = [0.0] * len(self.chambers)
+        for ln, gl in zip(self.links, G):
+            G_in[ln.a] -= gl
+            G_in[ln.b] += gl
+        return [ch.pressure_rate(p, x, dx, gi, self.gamma, self.R_g)
+                for ch, p, gi in zip(self.chambers, P, G_in)]
+
+    # ---------------------------------------------------------------- linear (Eq. 4 + Eq. 9)
+    def linear_R(self) -> List[float]:
+        """Linear resistance [s Pa/kg] of each link at the static state."""
+        out = []
+        for ln in self.links:
+            ca = self.chambers[ln.a]
+            out.append(ln.law.linear_R(ca.P0, ca.T0, self.R_g))
+        return out
+
+    def linear_q_rates(self) -> Callable[[Sequence[float], float], List[float]]:
+        """Linear chamber dynamics in the states q_i = p_i + c_i x (p = P - P0, c_i from Eq. 4).
+
+        With these states the extension rate drops out: dq_i/dt = w_i G_in_i,
+        G = (p_a - p_b) / R. Returns ``f(q, x) -> dq/dt``.
+        """
+        c = [ch.linear_stiffness(self.gamma) for ch in self.chambers]
+        w = [ch.linear_capacity(self.gamma, self.R_g) for ch in self.chambers]
+        R = self.linear_R()
+        links = self.links
+
+        def f(q, x):
+            p = [qi - ci * x for qi, ci in zip(q, c)]
+            rate = [0.0] * len(q)
+            for ln, Rl in zip(links, R):
+                G = (p[ln.a] - p[ln.b]) / Rl
+                rate[ln.a] -= w[ln.a] * G
+                rate[ln.b] += w[ln.b] * G
+            return rate
+        return f
+
+    def linear_pressures(self, q: Sequence[float], x: float) -> List[float]:
+        """Absolute pressures [Pa] of the linear model from states q and extension x [m]."""
+        return [ch.P0 + qi - ch.linear_stiffness(self.gamma) * x for ch, qi in zip(self.chambers, q)]
+
+    def linear_flows(self, P: Sequence[float]) -> List[float]:
+        return [(P[ln.a] - P[ln.b]) / Rl for ln, Rl in zip(self.links, self.linear_R())]
+
+    def check_stroke(self, x: float, name: str = "stroke") -> None:
+        """Raise :class:`StrokeLimitError` if ``|x|`` exceeds a moving cylinder's semi-stroke."""
+        for ch in self.chambers:
+            if ch.sigma != 0 and not abs(x) <= ch.h:
+                raise StrokeLimitError(Violation(
+                    name, x, "m", f"|{name}| <= {ch.h!r} m, the semi-stroke of the cylinder of chamber {ch.name}"))
+
+
+def resistance_law(p):
+    """The flow law selected by ``p.resistance`` with that law's own parameters."""
+    if p.resistance == RESISTANCE_LINEAR:
+        return LinearResistance(p.R)
+    if p.resistance == RESISTANCE_LAMINAR:
+        return LaminarPipe(p.D, p.L, p.mu)
+    if p.resistance == RESISTANCE_ORIFICE:
+        return Orifice(p.C, p.b)
+    raise ValueError(f"resistance = {p.resistance!r}")  # unreachable: validated by the dataclass
+
+
+def bpr_network(p: BPRParams) -> Network:
+    """BPR (Fig. 3): S isolated; DA grows and DB shrinks with the extension; DA -> DB by-pass."""
+    S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_S0, p.T_D0, p.h_S)  # isolated: its T0 never enters
+    DA = Chamber("P_DA", p.A_D, +1, p.V_D0, p.P_D0, p.T_D0, p.h_D)
+    DB = Chamber("P_DB", p.A_D, -1, p.V_D0, p.P_D0, p.T_D0, p.h_D)
+    return Network((S, DA, DB), (Link(1, 2, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
+
+
+def fav_network(p: FAVParams) -> Network:
+    """FAV (Fig. 6): spring S joined to reservoir A through the resistance S -> A."""
+    S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_0, p.T_0, p.h_S)
+    A = reservoir("P_A", p.V_A0, p.P_0, p.T_0)
+    return Network((S, A), (Link(0, 1, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
+
+
+#: architecture name -> (parameter class, composition)
+ARCHITECTURES: Dict[str, Tuple[type, Callable]] = {
+    "BPR": (BPRParams, bpr_network),
+    "FAV": (FAVParams, fav_network),
+}
+
+
+def network_for(p) -> Network:
+    for cls, build in ARCHITECTURES.values():
+        if isinstance(p, cls):
+            return build(p)
+    raise TypeError(f"no pneumatic architecture for {type(p).__name__}")

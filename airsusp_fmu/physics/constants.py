@@ -1,0 +1,14 @@
+"""Physical constants and reference values used as defaults [SI units].
+
+Values follow the paper (Quaglia, Scopesi, Franco) and ISO 6358 / ISO 8778.
+"""
+GAMMA = 1.4                 #: ratio of specific heats of air [1]
+R_G = 287.05                #: specific gas constant of dry air [J/(kg K)]
+P_ATM = 1.0e5               #: atmospheric pressure [Pa] (implied by A_S = 4905 N / 5e5 Pa)
+G_ACC = 9.81                #: gravitational acceleration [m/s2]
+T_REF = 293.0               #: the paper's temperature T0 [K]
+P_REF = 6.0e5               #: the paper's static absolute pressure [Pa]
+T_ANR = 293.15              #: ISO 8778 standard reference temperature [K]
+RHO_ANR = 1.185             #: ISO 8778 standard reference density [kg/m3]
+MU_AIR = 1.81e-5            #: dynamic viscosity of air at 293 K [Pa s]
+B_CRIT = 0.5                #: default ISO 6358 critical pressure ratio [1]

@@ -1,0 +1,95 @@
+"""Small dense linear algebra in pure Python (lists of lists): enough for exact linear steps.
+
+The matrices here are at most about 8 x 8, so plain loops are fast enough and
+keep the FMU free of numpy.
+"""
+from __future__ import annotations
+
+import math
+from typing import List, Sequence
+
+Matrix = List[List[float]]
+
+
+def identity(n: int) -> Matrix:
+    return [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
+
+
+def matmul(A: Matrix, B: Matrix) -> Matrix:
+    Bt = list(zip(*B))
+    return [[math.fsum(a * b for a, b in zip(row, col)) for col in Bt] for row in A]
+
+
+def matvec(A: Matrix, x: Sequence[float]) -> List[float]:
+    return [math.fsum(a * b for a, b in zip(row, x)) for row in A]
+
+
+def norm1(A: Matrix) -> float:
+    n = len(A)
+    return max(sum(abs(A[i][j]) for i in range(n)) for j in range(n)) if n else 0.0
+
+
+def balance(A: Matrix) -> List[float]:
+    """Diagonal scaling d (powers of 2, so exact) that balances row and column norms of A.
+
+    Returns d such that ``D^-1 A D`` (D = diag(d)) is balanced (Parlett-Reinsch).
+    """
+    n = len(A)
+    d = [1.0] * n
+    M = [row[:] for row in A]
+    for _ in range(64):
+        converged = True
+        for i in range(n):
+            col = sum(abs(M[j][i]) for j in range(n) if j != i)
+            row = sum(abs(M[i][j]) for j in range(n) if j != i)
+            if col == 0.0 or row == 0.0:
+                continue
+            f = 1.0
+            s = col + row
+            while col < row / 2.0:
+                col *= 2.0; row /= 2.0; f *= 2.0
+            while col >= row * 2.0:
+                col /= 2.0; row *= 2.0; f /= 2.0
+            if (col + row) < 0.95 * s:
+                converged = False
+                d[i] *= f
+                for j in range(n):
+                    M[i][j] /= f
+                    M[j][i] *= f
+        if converged:
+            break
+    return d
+
+
+def expm(A: Matrix) -> Matrix:
+    """Matrix exponential by balancing, scaling and squaring, and an 18-term Taylor series.
+
+    Accurate to a few ulp of the balanced matrix's norm for the small, well
+    conditioned systems of this package (relative error far below 1e-12).
+    """
+    n = len(A)
+    d = balance(A)
+    B = [[A[i][j] * d[j] / d[i] for j in range(n)] for i in range(n)]
+    nrm = norm1(B)
+    s = max(0, int(math.ceil(math.log2(nrm / 0.25))) if nrm > 0.25 else 0)
+    scale = 2.0 ** (-s)
+    B = [[v * scale for v in row] for row in B]
+    E = identity(n)
+    term = identity(n)
+    for k in range(1, 19):
+        term = matmul(term, B)
+        term = [[v / k for v in row] for row in term]
+        E = [[e + t for e, t in zip(er, tr)] for er, tr in zip(E, term)]
+    for _ in range(s):
+        E = matmul(E, E)
+    return [[E[i][j] * d[i] / d[j] for j in range(n)] for i in range(n)]
+
+
+def linear_matrix(f, n: int) -> Matrix:
+    """Matrix of a linear map ``f: list[n] -> list[n]`` from its action on the unit vectors."""
+    cols = []
+    for j in range(n):
+        e = [0.0] * n
+        e[j] = 1.0
+        cols.append(f(e))
+    return [[cols[j][i] for j in range(n)] for i in range(n)]

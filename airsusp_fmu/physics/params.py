@@ -1,0 +1,319 @@
+"""Design parameters: one frozen dataclass per architecture, SI units, validated at construction.
+
+Field names are the FMU parameter names (the paper's nomenclature). Each field
+carries its unit, description and rule in ``dataclasses.field(metadata=...)``;
+the FMU slaves read the same metadata to declare their variables, so a name,
+unit or rule is written once.
+
+Defaults are the paper's Section 5 designs recomputed exactly (M = 500 kg,
+P0 = 6 bar abs, h = 0.1 m, T0 = 293 K, H* = 1.4 so lambda = 6, psi = psi*,
+BPR omega_chi* = 8.8 rad/s).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Dict, Iterator, List, Mapping, Tuple
+
+from . import constants as c
+from .errors import ParameterError, Violation
+from .table1 import bpr_section5, fav_section5, lambda_from_h_star
+
+#: resistance laws selectable with the Integer parameter ``resistance``
+RESISTANCE_LINEAR = 1
+RESISTANCE_LAMINAR = 2
+RESISTANCE_ORIFICE = 3
+RESISTANCE_NAMES = {1: "linear R (Eq. 9)", 2: "laminar narrow pipe (Eq. 8)", 3: "ISO 6358 orifice (Eq. 7)"}
+
+# Rules: name -> (predicate(value, params), text). Cross-field rules are in _cross_checks.
+_RULES = {
+    "positive": (lambda v, p: v > 0.0, "finite and > 0"),
+    "nonneg": (lambda v, p: v >= 0.0, "finite and >= 0"),
+    "gt_one": (lambda v, p: v > 1.0, "finite and > 1"),
+    "gt_patm": (lambda v, p: v > p.P_atm, "finite and > P_atm (an absolute pressure above atmospheric)"),
+    "unit_interval": (lambda v, p: 0.0 <= v < 1.0, "finite and 0 <= b < 1"),
+    "resistance": (lambda v, p: v in RESISTANCE_NAMES, "one of 1 (linear R), 2 (laminar pipe), 3 (ISO 6358 orifice)"),
+    "bool": (lambda v, p: isinstance(v, bool), "a Boolean"),
+}
+
+
+def _p(default: Any, unit: str, description: str, rule: str = "positive", **extra) -> Any:
+    """A dataclass field with FMU metadata (unit, description, rule, optional display unit)."""
+    meta = {"unit": unit, "description": description, "rule": rule}
+    meta.update(extra)
+    return field(default=default, metadata=meta)
+
+
+def pipe_diameter_for(R: float, L: float, mu: float, rho: float) -> float:
+    """Diameter [m] of a laminar pipe of length ``L`` [m] with linear resistance ``R`` [s Pa/kg].
+
+    From Eq. 8, G = rho pi D^4 / (128 mu L) dP, so R = 128 mu L / (rho pi D^4).
+    ``mu`` [Pa s] is the viscosity and ``rho`` [kg/m3] the density of the air.
+    """
+    return (128.0 * mu * L / (rho * math.pi * R)) ** 0.25
+
+
+def orifice_conductance_for(R: float, P_U: float, T_U: float, b: float, dP: float) -> float:
+    """ISO 6358 sonic conductance C [m3/(s Pa)] passing dP/R at a pressure drop ``dP`` [Pa] below ``P_U``.
+
+    The orifice law (Eq. 7) has no linearization at dP = 0 (its slope is
+    infinite there), so an orifice can only match a linear R at a stated dP.
+    """
+    r = (P_U - dP) / P_U
+    shape = math.sqrt(1.0 - ((r - b) / (1.0 - b)) ** 2) if r > b else 1.0
+    return (dP / R) / (P_U * c.RHO_ANR * math.sqrt(c.T_ANR / T_U) * shape)
+
+
+#: pressure drop at which the default orifice matches the linear R [Pa]
+ORIFICE_MATCH_DP = 1.0e4
+#: default laminar pipe length [m]
+PIPE_LENGTH = 0.1
+
+_LAM = lambda_from_h_star(1.4)
+_BPR = bpr_section5(M=500.0, P0=c.P_REF, h_S=0.1, h_D=0.1, T0=c.T_REF, omega_chi=8.8, lam=_LAM,
+                    gamma=c.GAMMA, R_g=c.R_G, P_atm=c.P_ATM, g=c.G_ACC)
+_FAV = fav_section5(M=500.0, P0=c.P_REF, h_S=0.1, T0=c.T_REF, lam=_LAM,
+                    gamma=c.GAMMA, R_g=c.R_G, P_atm=c.P_ATM, g=c.G_ACC)
+_RHO0 = c.P_REF / (c.R_G * c.T_REF)
+
+
+class _Validated:
+    """Mixin: field-level rules from metadata, then cross-field rules; all collected, then raised."""
+
+    def __post_init__(self) -> None:
+        problems: List[Violation] = []
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            rule = f.metadata.get("rule")
+            if rule is None:
+                continue
+            test, text = _RULES[rule]
+            if rule == "bool":
+                ok = isinstance(value, bool)
+            elif rule == "resistance":
+                ok = isinstance(value, int) and not isinstance(value, bool) and test(value, self)
+            else:
+                ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+                      and math.isfinite(value) and _safe(test, value, self))
+            if not ok:
+                problems.append(Violation(f.name, value, f.metadata["unit"], text))
+        if not problems:  # cross-field rules assume every field is individually valid
+            problems.extend(self._cross_checks())
+        if problems:
+            raise ParameterError(problems, type(self).__name__)
+
+    def _cross_checks(self) -> List[Violation]:
+        return []
+
+    # -- introspection used by the FMU slaves and the driver
+    @classmethod
+    def parameter_fields(cls) -> Tuple[dataclasses.Field, ...]:
+        return dataclasses.fields(cls)
+
+    def as_dict(self) -> Dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def replace(self, **changes: Any):
+        """A copy with ``changes`` applied (validated again)."""
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            valid = ", ".join(f.name for f in dataclasses.fields(self))
+            raise ParameterError([Violation(n, changes[n], "", f"a parameter of {type(self).__name__}: {valid}")
+                                  for n in unknown], type(self).__name__)
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]):
+        """Build from a name -> value mapping; unknown names are an error listing the valid ones."""
+        return cls().replace(**dict(values))
+
+    def __iter__(self) -> Iterator[Tuple[str, Any]]:
+        return iter(self.as_dict().items())
+
+
+def _safe(test, value, params) -> bool:
+    try:
+        return bool(test(value, params))
+    except (TypeError, ValueError, ArithmeticError):
+        return False
+
+
+class _Pneumatic(_Validated):
+    """Rules shared by the pneumatic designs (resistance law, gas)."""
+
+    @property
+    def R_linear(self) -> float:
+        """Linear resistance [s Pa/kg] the linearized model uses (``R``, or the pipe's at the static state)."""
+        if self.resistance == RESISTANCE_LAMINAR:
+            rho = self._resistance_P0 / (self.R_g * self._resistance_T0)
+            return 128.0 * self.mu * self.L / (rho * math.pi * self.D ** 4)
+        return self.R
+
+    def _gas_checks(self) -> List[Violation]:
+        out = []
+        if self.linearized and self.resistance == RESISTANCE_ORIFICE:
+            out.append(Violation("linearized", True, "1",
+                                 "linearized = true needs resistance 1 or 2: the ISO 6358 orifice (3) has "
+                                 "no linearization at zero pressure difference (infinite slope)"))
+        return out
+
+    @staticmethod
+    def _travel(name_h: str, h: float, A: float, V0: float, name_V: str, name_A: str) -> List[Violation]:
+        # the chamber volume V0 - A h must stay >= 0 over the whole travel
+        if A * h > V0 * (1.0 + 1e-9):
+            return [Violation(name_h, h, "m", f"{name_A}*{name_h} <= {name_V} (the chamber must keep a "
+                                              f"non-negative volume over the semi-stroke: {name_h} <= {V0 / A:.6g} m)")]
+        return []
+
+
+_GAS = dict(
+    gamma=_p(c.GAMMA, "1", "Ratio of specific heats of air", "gt_one"),
+    R_g=_p(c.R_G, "J/(kg.K)", "Specific gas constant of air"),
+    P_atm=_p(c.P_ATM, "Pa", "Atmospheric pressure", display="bar"),
+    g=_p(c.G_ACC, "m/s2", "Gravitational acceleration"),
+)
+
+
+@dataclass(frozen=True)
+class BPRParams(_Pneumatic):
+    """By-pass resistance suspension: air spring S plus a double-acting damper (DA, DB) with a by-pass resistance.
+
+    Parameters
+    ----------
+    M : float [kg]  quarter-car sprung mass (quarter-car FMU only)
+    A_S, V_S0, P_S0 : spring piston area [m2], static volume [m3], static absolute pressure [Pa]
+    A_D, V_D0, P_D0, T_D0 : damper piston area [m2], each chamber's static volume [m3],
+        static absolute pressure [Pa] and temperature [K]
+    R : float [s Pa/kg]  linear fluidic resistance (Eq. 9)
+    h_S, h_D : float [m]  semi-strokes of the spring and damper cylinders
+    resistance : int  1 linear R, 2 laminar pipe (D, L, mu), 3 ISO 6358 orifice (C, b)
+    linearized : bool  true: the paper's linear model (Eq. 4, 9); false: Eq. 2 per chamber
+    """
+
+    M: float = _p(500.0, "kg", "Quarter-car sprung mass")
+    A_S: float = _p(_BPR["A_S"], "m2", "Piston area of the spring cylinder S", display="cm2")
+    V_S0: float = _p(_BPR["V_S0"], "m3", "Static volume of the spring chamber S", display="L")
+    P_S0: float = _p(_BPR["P_S0"], "Pa", "Static absolute pressure of the spring chamber S", "gt_patm", display="bar")
+    A_D: float = _p(_BPR["A_D"], "m2", "Piston area of the damper cylinder", display="cm2")
+    V_D0: float = _p(_BPR["V_D0"], "m3", "Static volume of each damper chamber DA, DB", display="L")
+    P_D0: float = _p(_BPR["P_D0"], "Pa", "Static absolute pressure of the damper chambers", "gt_patm", display="bar")
+    T_D0: float = _p(_BPR["T_D0"], "K", "Static temperature of the damper chambers", display="degC")
+    R: float = _p(_BPR["R"], "Pa.s/kg", "Linear fluidic resistance of the by-pass (resistance = 1)")
+    h_S: float = _p(0.1, "m", "Semi-stroke of the spring cylinder", display="mm")
+    h_D: float = _p(0.1, "m", "Semi-stroke of the damper cylinder", display="mm")
+    resistance: int = _p(RESISTANCE_LINEAR, "", "Resistance law: 1 linear R, 2 laminar pipe, 3 ISO 6358 orifice",
+                         "resistance")
+    D: float = _p(pipe_diameter_for(_BPR["R"], PIPE_LENGTH, c.MU_AIR, _RHO0), "m",
+                  "Laminar pipe diameter (resistance = 2)", display="mm")
+    L: float = _p(PIPE_LENGTH, "m", "Laminar pipe length (resistance = 2)", display="mm")
+    mu: float = _p(c.MU_AIR, "Pa.s", "Dynamic viscosity of air (resistance = 2)")
+    C: float = _p(orifice_conductance_for(_BPR["R"], c.P_REF, c.T_REF, c.B_CRIT, ORIFICE_MATCH_DP),
+                  "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
+    b: float = _p(c.B_CRIT, "1", "ISO 6358 critical pressure ratio (resistance = 3)", "unit_interval")
+    linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear adiabatic chambers", "bool")
+    gamma: float = _GAS["gamma"]
+    R_g: float = _GAS["R_g"]
+    P_atm: float = _GAS["P_atm"]
+    g: float = _GAS["g"]
+
+    @property
+    def _resistance_P0(self) -> float:
+        return self.P_D0
+
+    @property
+    def _resistance_T0(self) -> float:
+        return self.T_D0
+
+    def _cross_checks(self) -> List[Violation]:
+        out = self._gas_checks()
+        out += self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
+        out += self._travel("h_D", self.h_D, self.A_D, self.V_D0, "V_D0", "A_D")
+        return out
+
+
+@dataclass(frozen=True)
+class FAVParams(_Pneumatic):
+    """Fixed auxiliary volume suspension: air spring S joined to a reservoir A through a resistance.
+
+    Parameters
+    ----------
+    M : float [kg]  quarter-car sprung mass (quarter-car FMU only)
+    A_S, V_S0 : spring piston area [m2] and static volume [m3]
+    V_A0 : float [m3]  reservoir volume
+    P_0, T_0 : static absolute pressure [Pa] and temperature [K] of spring and reservoir
+    R : float [s Pa/kg]  linear fluidic resistance (Eq. 9)
+    h_S : float [m]  semi-stroke of the spring cylinder
+    """
+
+    M: float = _p(500.0, "kg", "Quarter-car sprung mass")
+    A_S: float = _p(_FAV["A_S"], "m2", "Piston area of the spring cylinder S", display="cm2")
+    V_S0: float = _p(_FAV["V_S0"], "m3", "Static volume of the spring chamber S", display="L")
+    V_A0: float = _p(_FAV["V_A0"], "m3", "Volume of the auxiliary reservoir A", display="L")
+    P_0: float = _p(_FAV["P_0"], "Pa", "Static absolute pressure of spring and reservoir", "gt_patm", display="bar")
+    T_0: float = _p(_FAV["T_0"], "K", "Static temperature of spring and reservoir", display="degC")
+    R: float = _p(_FAV["R"], "Pa.s/kg", "Linear fluidic resistance between S and A (resistance = 1)")
+    h_S: float = _p(0.1, "m", "Semi-stroke of the spring cylinder", display="mm")
+    resistance: int = _p(RESISTANCE_LINEAR, "", "Resistance law: 1 linear R, 2 laminar pipe, 3 ISO 6358 orifice",
+                         "resistance")
+    D: float = _p(pipe_diameter_for(_FAV["R"], PIPE_LENGTH, c.MU_AIR, _RHO0), "m",
+                  "Laminar pipe diameter (resistance = 2)", display="mm")
+    L: float = _p(PIPE_LENGTH, "m", "Laminar pipe length (resistance = 2)", display="mm")
+    mu: float = _p(c.MU_AIR, "Pa.s", "Dynamic viscosity of air (resistance = 2)")
+    C: float = _p(orifice_conductance_for(_FAV["R"], c.P_REF, c.T_REF, c.B_CRIT, ORIFICE_MATCH_DP),
+                  "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
+    b: float = _p(c.B_CRIT, "1", "ISO 6358 critical pressure ratio (resistance = 3)", "unit_interval")
+    linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear adiabatic chambers", "bool")
+    gamma: float = _GAS["gamma"]
+    R_g: float = _GAS["R_g"]
+    P_atm: float = _GAS["P_atm"]
+    g: float = _GAS["g"]
+
+    @property
+    def _resistance_P0(self) -> float:
+        return self.P_0
+
+    @property
+    def _resistance_T0(self) -> float:
+        return self.T_0
+
+    def _cross_checks(self) -> List[Violation]:
+        return self._gas_checks() + self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
+
+
+@dataclass(frozen=True)
+class PassiveParams(_Validated):
+    """Passive reference: linear metal spring and oil damper (Eq. 34).
+
+    Parameters
+    ----------
+    M : float [kg]  sprung mass
+    omega_n : float [rad/s]  natural frequency (default 1.4 Hz = 8.796 rad/s)
+    zeta : float [1]  damping ratio (default 0.35)
+    h_S : float [m]  semi-stroke (travel limit)
+    """
+
+    M: float = _p(500.0, "kg", "Quarter-car sprung mass")
+    omega_n: float = _p(2.0 * math.pi * 1.4, "rad/s", "Natural frequency of the passive suspension", display="Hz")
+    zeta: float = _p(0.35, "1", "Damping ratio of the passive suspension", "nonneg")
+    h_S: float = _p(0.1, "m", "Semi-stroke of the suspension", display="mm")
+    g: float = _GAS["g"]
+
+
+def levelling_violations(p) -> List[Violation]:
+    """Quarter-car rule: the static force balances the weight, (P - P_atm) A_S = M g, within 1e-6.
+
+    The paper's architectures keep the static height by adjusting the pressure
+    (Section 2); a quarter-car whose pressure does not carry its mass is not at
+    the equilibrium its outputs are measured from.
+    """
+    if isinstance(p, PassiveParams):
+        return []
+    name, P = ("P_S0", p.P_S0) if isinstance(p, BPRParams) else ("P_0", p.P_0)
+    F0 = (P - p.P_atm) * p.A_S
+    W = p.M * p.g
+    if abs(F0 - W) > 1e-6 * W:
+        level = p.P_atm + W / p.A_S
+        return [Violation(name, P, "Pa", f"(P - P_atm)*A_S = M*g (levelled static equilibrium); "
+                                         f"with M = {p.M!r} kg, A_S = {p.A_S!r} m2 that is {name} = {level!r} Pa")]
+    return []
