@@ -3,4 +3,6 @@
 Importing the package is cheap: heavy modules (numpy, fmpy, matplotlib) load
 only when their submodule is imported.
 """
-__version__ = "0.1.0"
+from .physics import __version__
+
+__all__ = ["__version__"]

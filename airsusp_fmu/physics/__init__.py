@@ -4,6 +4,8 @@ This package runs inside every FMU (bundled by ``build_fmus.py`` under the name
 ``airsusp_physics``) and in the user's Python. It must import nothing outside
 the standard library and use only relative imports.
 """
+__version__ = "0.1.0"
+
 from .architectures import ARCHITECTURES, Link, Network, bpr_network, fav_network, network_for
 from .assemblies import PassiveQuarterCar, QuarterCar, Strut
 from .components import Chamber, LaminarPipe, LinearResistance, Orifice, reservoir

@@ -118,7 +118,8 @@ class Network:
         for ch in self.chambers:
             if ch.sigma != 0 and not abs(x) <= ch.h:
                 raise StrokeLimitError(Violation(
-                    name, x, "m", f"|{name}| <= {ch.h!r} m, the semi-stroke of the cylinder of chamber {ch.name}"))
+                    name, x, "m", f"|{name}| <= {ch.h_name} = {ch.h!r} m, the semi-stroke of the cylinder "
+                                  f"of chamber {ch.name[2:]}"))
 
 
 def resistance_law(p):
@@ -134,15 +135,15 @@ def resistance_law(p):
 
 def bpr_network(p: BPRParams) -> Network:
     """BPR (Fig. 3): S isolated; DA grows and DB shrinks with the extension; DA -> DB by-pass."""
-    S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_S0, p.T_D0, p.h_S)  # isolated: its T0 never enters
-    DA = Chamber("P_DA", p.A_D, +1, p.V_D0, p.P_D0, p.T_D0, p.h_D)
-    DB = Chamber("P_DB", p.A_D, -1, p.V_D0, p.P_D0, p.T_D0, p.h_D)
+    S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_S0, p.T_D0, p.h_S, "h_S")  # isolated: its T0 never enters
+    DA = Chamber("P_DA", p.A_D, +1, p.V_D0, p.P_D0, p.T_D0, p.h_D, "h_D")
+    DB = Chamber("P_DB", p.A_D, -1, p.V_D0, p.P_D0, p.T_D0, p.h_D, "h_D")
     return Network((S, DA, DB), (Link(1, 2, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
 
 
 def fav_network(p: FAVParams) -> Network:
     """FAV (Fig. 6): spring S joined to reservoir A through the resistance S -> A."""
-    S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_0, p.T_0, p.h_S)
+    S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_0, p.T_0, p.h_S, "h_S")
     A = reservoir("P_A", p.V_A0, p.P_0, p.T_0)
     return Network((S, A), (Link(0, 1, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
 

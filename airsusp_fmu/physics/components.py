@@ -30,6 +30,8 @@ class Chamber:
         Static volume, absolute pressure and temperature.
     h : float [m]
         Semi-stroke of the cylinder (``inf`` for a reservoir).
+    h_name : str
+        Parameter name of the semi-stroke, for messages (``h_S``, ``h_D``).
     """
 
     name: str
@@ -39,6 +41,7 @@ class Chamber:
     P0: float
     T0: float
     h: float = math.inf
+    h_name: str = "h"
 
     # --- kinematics
     def volume(self, x: float) -> float:

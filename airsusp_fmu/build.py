@@ -1,0 +1,162 @@
+"""Build the five FMUs: stage the slave sources with the physics, run pythonfmu, add the status layer, validate.
+
+``python build_fmus.py [--out DIR]`` and ``airsusp-fmu build [--out DIR]`` both
+call :func:`build_all`.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Dict, Iterable, List, Optional
+
+#: the FMUs this project builds, by model identifier
+FMU_NAMES = ("BPRQuarterCar", "FAVQuarterCar", "PassiveQuarterCar", "BPRStrut", "FAVStrut")
+DEFAULT_OUT = Path("build") / "fmus"
+
+_PKG = Path(__file__).resolve().parent
+_PHYSICS = _PKG / "physics"
+
+
+class BuildError(RuntimeError):
+    """An FMU could not be built or does not validate."""
+
+
+def fmu_source_dir() -> Path:
+    """The slave sources: ``fmu_src/`` of a checkout, or the copy installed with the package."""
+    for cand in (_PKG.parent / "fmu_src", _PKG / "_fmu_src"):
+        if (cand / "airsusp_slave.py").is_file():
+            return cand
+    raise BuildError("slave sources not found: expected fmu_src/ beside the package or airsusp_fmu/_fmu_src/")
+
+
+def stage(dest: Path) -> Path:
+    """Lay out the FMU resources exactly as the FMUs hold them: slave scripts, base, ``airsusp_physics/``.
+
+    Tests import slaves from a staged folder to run the same files in-process.
+    """
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    src = fmu_source_dir()
+    for f in src.glob("*.py"):
+        shutil.copy2(f, dest / f.name)
+    phys = dest / "airsusp_physics"
+    if phys.exists():
+        shutil.rmtree(phys)
+    shutil.copytree(_PHYSICS, phys, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    return dest
+
+
+def _compile_status_layer(work: Path) -> Path:
+    """Compile the native status layer (``native/status_shim.c``) for this platform."""
+    src = fmu_source_dir() / "native" / "status_shim.c"
+    out = work / "status_shim.so"
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise BuildError("a C compiler (cc or gcc, or $CC) is needed to build the FMU status layer")
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-o", str(out), str(src), "-ldl"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise BuildError(f"compiling {src.name} failed:\n{' '.join(cmd)}\n{res.stderr}")
+    return out
+
+
+def _platform_dir() -> str:
+    if not sys.platform.startswith("linux"):
+        raise BuildError(f"building on {sys.platform!r} is not supported: the status layer targets linux64")
+    return "linux64"
+
+
+def _rewrite_binaries(fmu: Path, name: str, shim: Path) -> None:
+    """Put the status layer in as ``binaries/linux64/<name>.so`` and pythonfmu's library beside it."""
+    tmp = fmu.with_suffix(".tmp")
+    plat = _platform_dir()
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename.startswith("binaries/"):
+                if item.filename == f"binaries/{plat}/{name}.so":
+                    zout.writestr(f"binaries/{plat}/pythonfmu-export.so", data)
+                continue  # drop other platforms: their binaries would lack the status layer
+            zout.writestr(item, data)
+        zout.write(shim, f"binaries/{plat}/{name}.so")
+    tmp.replace(fmu)
+
+
+def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
+    from pythonfmu.builder import FmuBuilder
+
+    script = staged / f"{name}.py"
+    fmu = FmuBuilder.build_FMU(
+        script, dest=out,
+        project_files=[staged / "airsusp_slave.py", staged / "airsusp_physics"],
+        needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+        canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
+    )
+    _rewrite_binaries(Path(fmu), name, shim)
+    return Path(fmu)
+
+
+def validate(fmu: Path) -> List[str]:
+    """Problems ``fmpy validate`` reports for ``fmu`` (empty when clean)."""
+    from fmpy.validation import validate_fmu
+    return list(validate_fmu(str(fmu)))
+
+
+def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: bool = True,
+              quiet: bool = False) -> Dict[str, Path]:
+    """Build the FMUs into ``out`` and (by default) validate each with fmpy.
+
+    Returns
+    -------
+    dict
+        model identifier -> path of the ``.fmu``.
+
+    Raises
+    ------
+    BuildError
+        When a build step fails or an FMU does not validate (all problems listed).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(names)
+    unknown = [n for n in names if n not in FMU_NAMES]
+    if unknown:
+        raise BuildError(f"unknown FMU name(s) {unknown}: choose from {', '.join(FMU_NAMES)}")
+    built: Dict[str, Path] = {}
+    problems: List[str] = []
+    with tempfile.TemporaryDirectory(prefix="airsusp_build_") as tmp:
+        tmp = Path(tmp)
+        staged = stage(tmp / "stage")
+        shim = _compile_status_layer(tmp)
+        for name in names:
+            path = build_one(name, out, staged, shim)
+            built[name] = path
+            if check:
+                problems += [f"{name}: {p}" for p in validate(path)]
+            if not quiet:
+                print(f"built {path}")
+    if problems:
+        raise BuildError("fmpy validate reports problems:\n" + "\n".join(problems))
+    return built
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="build_fmus.py", description="Build the airsusp FMI 2.0 co-simulation FMUs.")
+    ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default: build/fmus)")
+    ap.add_argument("--only", nargs="+", choices=FMU_NAMES, default=list(FMU_NAMES), help="build only these FMUs")
+    ap.add_argument("--no-validate", action="store_true", help="skip the fmpy validation of each FMU")
+    ap.add_argument("--quiet", action="store_true", help="print nothing on success")
+    args = ap.parse_args(argv)
+    try:
+        build_all(args.out, args.only, check=not args.no_validate, quiet=args.quiet)
+    except BuildError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    return 0

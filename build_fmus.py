@@ -1,0 +1,11 @@
+#!/usr/bin/env python3
+"""Build the five airsusp FMUs into build/fmus/ (``--out DIR`` to choose). See airsusp_fmu/build.py."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # a fresh checkout works without installing
+
+from airsusp_fmu.build import main  # noqa: E402
+
+if __name__ == "__main__":
+    sys.exit(main())

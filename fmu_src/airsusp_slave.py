@@ -1,0 +1,338 @@
+"""Shared base of the airsusp FMU slaves: a thin adapter from FMI to ``airsusp_physics``.
+
+What this layer adds to pythonfmu 0.7.0 (see the project notes):
+
+- ``to_xml``: UnitDefinitions, unit/displayUnit/min/max on every Real,
+  ModelStructure/InitialUnknowns;
+- exact state: ``_get_fmu_state`` saves the assembly's internal state, the
+  inputs, the parameters and the flags, not only the registered getters;
+- errors: no Python exception leaves a slave method (pythonfmu would turn it
+  into fmi2Fatal and lose its text). A refused value or failed step is logged
+  with status fmi2Error (or fmi2Discard where a smaller step may help) naming
+  the variable, its value, unit and rule; the FMU's native status layer
+  (``native/status_shim.c``) returns that status from the FMI call. After an
+  fmi2Error the instance refuses to step until fmi2Reset.
+
+Only the standard library, pythonfmu and the bundled ``airsusp_physics`` are
+imported, so the FMU runs in any host's Python 3.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import traceback
+from typing import Any, Dict, List, Optional, Sequence
+
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
+from xml.etree.ElementTree import Element, SubElement
+
+import airsusp_physics as physics
+from airsusp_physics.units import UNITS
+
+#: display unit shown by default for output units (parameters use their field metadata)
+_OUTPUT_DISPLAY = {"m": "mm", "Pa": "bar", "kg/s": "g/s"}
+_BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+_INT_RULES = {"resistance": (1, 3)}
+
+
+class VarSpec:
+    """One FMU variable: name, type, causality, unit, description, bounds."""
+
+    def __init__(self, name: str, kind: str, causality: str, unit: str = "", description: str = "",
+                 start: Any = None, vmin: Optional[float] = None, vmax: Optional[float] = None,
+                 display: Optional[str] = None):
+        self.name, self.kind, self.causality = name, kind, causality
+        self.unit, self.description, self.start = unit, description, start
+        self.min, self.max, self.display = vmin, vmax, display
+
+
+def parameter_specs(params_cls, exclude: Sequence[str] = ()) -> List[VarSpec]:
+    """VarSpecs of a physics parameter dataclass, from its field metadata."""
+    specs = []
+    defaults = params_cls()
+    for f in dataclasses.fields(params_cls):
+        if f.name in exclude:
+            continue
+        md = f.metadata
+        value = getattr(defaults, f.name)
+        rule = md.get("rule")
+        if rule == "bool":
+            specs.append(VarSpec(f.name, "Boolean", "parameter", description=md["description"], start=value))
+        elif rule == "resistance":
+            lo, hi = _INT_RULES["resistance"]
+            specs.append(VarSpec(f.name, "Integer", "parameter", description=md["description"], start=value,
+                                 vmin=lo, vmax=hi))
+        else:
+            vmin = {"positive": 0.0, "nonneg": 0.0, "gt_one": 1.0, "gt_patm": 0.0, "unit_interval": 0.0}.get(rule)
+            vmax = 1.0 if rule == "unit_interval" else None
+            desc = md["description"] + f" (rule: {physics.params._RULES[rule][1]})"
+            specs.append(VarSpec(f.name, "Real", "parameter", md["unit"] or "1", desc, value, vmin, vmax,
+                                 md.get("display")))
+    return specs
+
+
+class AirsuspSlave(Fmi2Slave):
+    """Base slave. Subclasses set ``params_cls``, ``assembly``, ``inputs``, ``outputs``, ``exclude``."""
+
+    params_cls: type = None
+    assembly: type = None
+    exclude: Sequence[str] = ()
+    #: (name, unit, description) of the two inputs: the value and its rate
+    inputs: Sequence[tuple] = ()
+    #: (name, unit, description, min)
+    outputs: Sequence[tuple] = ()
+    model_description: str = ""
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.author = "airsusp-fmu"
+        self.description = self.model_description
+        self.version = physics.__version__
+        self.specs: Dict[str, VarSpec] = {}
+        self._values: Dict[str, Any] = {}
+        self._initialized = False
+        self._failed: Optional[str] = None
+        self._time = 0.0
+        self._model = None
+        self._out_cache: Optional[Dict[str, float]] = None
+        # road / extension: (value, rate) last set by the master; and the value now
+        self._w_set = 0.0
+        self._dw_set = 0.0
+        for spec in parameter_specs(self.params_cls, self.exclude):
+            self._add(spec)
+        (wn, wu, wd), (dn, du, dd) = self.inputs
+        self._add(VarSpec(wn, "Real", "input", wu, wd, 0.0, display=_OUTPUT_DISPLAY.get(wu)))
+        self._add(VarSpec(dn, "Real", "input", du, dd, 0.0))
+        for name, unit, desc, vmin in self.outputs:
+            self._add(VarSpec(name, "Real", "output", unit, desc, None, vmin, display=_OUTPUT_DISPLAY.get(unit)))
+
+    # ------------------------------------------------------------------ registration
+    def _add(self, spec: VarSpec) -> None:
+        self.specs[spec.name] = spec
+        kind = {"Real": Real, "Integer": Integer, "Boolean": Boolean}[spec.kind]
+        name = spec.name
+        if spec.causality == "output":
+            var = kind(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                       description=spec.description, getter=lambda n=name: self._output(n))
+        else:
+            self._values[name] = spec.start
+            if spec.causality == "parameter":
+                caus, varia = Fmi2Causality.parameter, Fmi2Variability.fixed
+            else:
+                caus, varia = Fmi2Causality.input, Fmi2Variability.continuous
+            var = kind(name, causality=caus, variability=varia, description=spec.description, start=spec.start,
+                       getter=lambda n=name: self._values[n], setter=lambda v, n=name: self._set_value(n, v))
+        self.register_variable(var)
+
+    # ------------------------------------------------------------------ errors
+    def _report(self, message: str, status: Fmi2Status = Fmi2Status.error, latch: bool = True) -> None:
+        """Log ``message`` with ``status``; the native layer returns that status from the current call."""
+        self.log(message.replace("%", " percent"), status)
+        if latch and status >= Fmi2Status.error and self._failed is None:
+            self._failed = message
+
+    # ------------------------------------------------------------------ setters
+    def _set_value(self, name: str, value: Any) -> None:
+        spec = self.specs[name]
+        if self._failed is not None:
+            self._report(f"{name} not set: the instance is in the error state ({self._failed}); call fmi2Reset",
+                         latch=False)
+            return
+        if spec.causality == "parameter" and self._initialized:
+            self._report(f"{name} = {value!r} {spec.unit} refused: parameters are fixed after initialization; "
+                         f"set them before fmi2ExitInitializationMode (or fmi2Reset first)")
+            return
+        if spec.kind == "Real" and not math.isfinite(value):
+            self._report(f"{name} = {value!r} {spec.unit} violates the rule: a finite number")
+            return
+        if spec.kind == "Integer" and name in _INT_RULES:
+            lo, hi = _INT_RULES[name]
+            if not lo <= value <= hi:
+                self._report(f"{name} = {value!r} violates the rule: "
+                             f"{physics.params._RULES['resistance'][1]}")
+                return
+        if spec.kind == "Boolean":
+            value = bool(value)
+        elif spec.kind == "Integer":
+            value = int(value)
+        else:
+            value = float(value)
+        self._values[name] = value
+        self._out_cache = None
+        if spec.causality == "input":
+            if name == self.inputs[0][0]:
+                self._w_set = value
+            else:
+                self._dw_set = value
+            if self._model is not None and name == self.inputs[0][0]:
+                self._check_input_now()
+
+    def _check_input_now(self) -> None:
+        try:
+            self._model.check_inputs(self._w_set, self._dw_set)
+        except physics.InputError as exc:
+            self._report(str(exc))
+
+    # ------------------------------------------------------------------ life cycle
+    def exit_initialization_mode(self):
+        self._build_model()
+
+    def _build_model(self) -> bool:
+        names = {f.name for f in dataclasses.fields(self.params_cls)}
+        values = {n: v for n, v in self._values.items() if n in names}
+        try:
+            params = self.params_cls(**values)
+            self._model = self.assembly(params)
+        except physics.ParameterError as exc:
+            for v in exc.violations:
+                self._report(str(v))
+            return False
+        except Exception as exc:  # a bug, not a user error: report it with its traceback
+            self._report(f"internal error building the model: {exc!r}\n{traceback.format_exc()}")
+            return False
+        self._initialized = True
+        self._out_cache = None
+        self._check_input_now()
+        return True
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if self._failed is not None:
+            self._report(f"fmi2DoStep refused: the instance is in the error state ({self._failed}); call fmi2Reset",
+                         latch=False)
+            return False
+        if not self._initialized:
+            self._report("fmi2DoStep before fmi2ExitInitializationMode")
+            return False
+        saved = self._model.get_state()
+        try:
+            self._model.step(step_size, self._w_set, self._dw_set)
+        except physics.IntegrationError as exc:
+            self._model.set_state(saved)
+            self._report(f"step [{current_time!r}, {current_time + step_size!r}] s discarded: {exc}; "
+                         f"retry with a smaller communication step", Fmi2Status.discard, latch=False)
+            return False
+        except physics.InputError as exc:  # stroke beyond a semi-stroke, non-finite input or step size
+            self._model.set_state(saved)
+            self._report(f"at t = {current_time + step_size!r} s: {exc}")
+            return False
+        except Exception as exc:
+            self._model.set_state(saved)
+            self._report(f"internal error in step at t = {current_time!r} s: {exc!r}\n{traceback.format_exc()}")
+            return False
+        self._time = current_time + step_size
+        # the input now is the end of the ramp used over the step, until the master sets a new one
+        self._w_set = self._w_set + self._dw_set * step_size
+        self._out_cache = None
+        return True
+
+    # ------------------------------------------------------------------ outputs
+    def _output(self, name: str) -> float:
+        if self._model is None:
+            if not self._build_preview():
+                return float("nan")
+        if self._out_cache is None:
+            self._out_cache = self._model.outputs(self._w_set, self._dw_set)
+        return self._out_cache[name]
+
+    def _build_preview(self) -> bool:
+        """Outputs before initialization (initial unknowns): the static state of the current parameters."""
+        try:
+            self._model = self.assembly(self.params_cls(**{n: v for n, v in self._values.items()
+                                                           if n in {f.name for f in dataclasses.fields(self.params_cls)}}))
+            return True
+        except Exception:
+            return False
+
+    # ------------------------------------------------------------------ state (exact)
+    def _get_fmu_state(self) -> Dict[str, Any]:
+        return {"values": dict(self._values), "initialized": self._initialized, "failed": self._failed,
+                "time": self._time, "w": self._w_set, "dw": self._dw_set,
+                "model": None if self._model is None else self._model.get_state()}
+
+    def _set_fmu_state(self, state: Dict[str, Any]) -> None:
+        try:
+            self._values = dict(state["values"])
+            self._failed = state["failed"]
+            self._time = state["time"]
+            self._model = None
+            self._initialized = False
+            if state["model"] is not None:
+                if self._build_model():
+                    self._model.set_state(state["model"])
+            self._initialized = state["initialized"]
+            self._w_set, self._dw_set = state["w"], state["dw"]
+            self._out_cache = None
+        except Exception as exc:
+            self._report(f"fmi2SetFMUstate: not a state of this FMU ({exc!r})")
+
+    # ------------------------------------------------------------------ modelDescription
+    def to_xml(self, model_options: Dict[str, str] = dict()) -> Element:
+        root = super().to_xml(model_options)
+        used = set()
+        for sv in root.find("ModelVariables"):
+            spec = self.specs[sv.get("name")]
+            child = sv[0]
+            if spec.kind == "Real":
+                child.set("unit", spec.unit)
+                used.add(spec.unit)
+                if spec.display:
+                    child.set("displayUnit", spec.display)
+            if spec.min is not None:
+                child.set("min", _num(spec.min))
+            if spec.max is not None:
+                child.set("max", _num(spec.max))
+        # UnitDefinitions go right after CoSimulation (FMI 2.0 schema order)
+        units = Element("UnitDefinitions")
+        for name in sorted(used):
+            exps, displays = UNITS[name]
+            u = SubElement(units, "Unit", {"name": name})
+            SubElement(u, "BaseUnit", {k: str(exps[k]) for k in _BASE_ORDER if k in exps})
+            for dname, (factor, offset) in displays.items():
+                attrs = {"name": dname, "factor": _num(factor)}
+                if offset:
+                    attrs["offset"] = _num(offset)
+                SubElement(u, "DisplayUnit", attrs)
+        index = list(root).index(root.find("CoSimulation")) + 1
+        root.insert(index, units)
+        structure = root.find("ModelStructure")
+        initial = SubElement(structure, "InitialUnknowns")
+        for i, sv in enumerate(root.find("ModelVariables")):
+            if sv.get("causality") == "output":
+                SubElement(initial, "Unknown", {"index": str(i + 1)})
+        return root
+
+
+def _num(v: float) -> str:
+    return repr(float(v)) if not float(v).is_integer() else str(int(v)) if abs(v) < 1e15 else repr(float(v))
+
+
+# ---------------------------------------------------------------------- interfaces
+QUARTER_CAR_INPUTS = (("u", "m", "Road displacement under the wheel"),
+                      ("du", "m/s", "Road velocity; over a step the road is u + du (t - t_k)"))
+STRUT_INPUTS = (("x", "m", "Strut extension from its static length (x = z - u in a quarter-car)"),
+                ("dx", "m/s", "Strut extension rate; over a step the extension is x + dx (t - t_k)"))
+_PRESSURE_DESC = {"P_S": "Absolute pressure of the spring chamber S", "P_DA": "Absolute pressure of damper chamber DA",
+                  "P_DB": "Absolute pressure of damper chamber DB", "P_A": "Absolute pressure of the reservoir A"}
+
+
+def quarter_car_outputs(pressures=(), flow_desc=""):
+    out = [("z", "m", "Sprung-mass displacement from static equilibrium", None),
+           ("v", "m/s", "Sprung-mass velocity", None),
+           ("a", "m/s2", "Sprung-mass acceleration", None),
+           ("F", "N", "Dynamic suspension force on the mass (total minus M g)", None),
+           ("stroke", "m", "Suspension stroke z - u", None)]
+    return out + _pneumatic_outputs(pressures, flow_desc)
+
+
+def strut_outputs(pressures, flow_desc):
+    return [("F", "N", "Total force of the strut on the body (static F0 plus dynamic)", None),
+            ("F_dyn", "N", "Dynamic force of the strut: F - F0", None)] + _pneumatic_outputs(pressures, flow_desc)
+
+
+def _pneumatic_outputs(pressures, flow_desc):
+    out = [(p, "Pa", _PRESSURE_DESC[p], 0.0) for p in pressures]
+    if pressures:
+        out.append(("m_flow", "kg/s", flow_desc, None))
+    return out
