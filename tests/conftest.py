@@ -1,0 +1,39 @@
+"""Shared fixtures.
+
+``fmu_paths`` builds the five FMUs once per test session (the way a user does,
+through :func:`airsusp_fmu.build.build_all`, including the fmpy validation) and
+returns ``{model identifier: Path}``. ``staged_slaves`` lays out the FMU
+resources (slave scripts, base, ``airsusp_physics``) in a folder on
+``sys.path`` so slaves can be instantiated in-process.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+@pytest.fixture(scope="session")
+def fmu_paths(tmp_path_factory):
+    from airsusp_fmu.build import build_all
+    out = tmp_path_factory.mktemp("fmus")
+    return build_all(out, quiet=True)
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(fmu_paths):
+    return next(iter(fmu_paths.values())).parent
+
+
+@pytest.fixture(scope="session")
+def staged_slaves(tmp_path_factory):
+    from airsusp_fmu.build import stage
+    folder = stage(tmp_path_factory.mktemp("staged"))
+    sys.path.insert(0, str(folder))
+    yield folder
+    sys.path.remove(str(folder))
