@@ -153,9 +153,24 @@ static void shim_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2S
                         fmi2String category, fmi2String message, ...) {
     Shim *s = (Shim *)env;
     if (status > s->logged && status != fmi2Pending) s->logged = status;
-    if (s->host.logger && (status >= fmi2Warning || category_on(s, category)))
-        s->host.logger(s->host.componentEnvironment, instance, status, category ? category : "", "%s",
-                       message ? message : "");
+    if (!s->host.logger || !(status >= fmi2Warning || category_on(s, category))) return;
+    /* The message goes on as the format string (as FMI loggers receive it); hosts that format it
+       printf-style must not see a stray conversion, so every '%' is doubled. */
+    const char *msg = message ? message : "";
+    size_t n = strlen(msg), pct = 0;
+    for (size_t i = 0; i < n; i++) pct += msg[i] == '%';
+    if (pct == 0) {
+        s->host.logger(s->host.componentEnvironment, instance, status, category ? category : "", msg);
+        return;
+    }
+    char *safe = (char *)malloc(n + pct + 1);
+    if (!safe) return;
+    for (size_t i = 0, j = 0; i <= n; i++) {
+        safe[j++] = msg[i];
+        if (msg[i] == '%') safe[j++] = '%';
+    }
+    s->host.logger(s->host.componentEnvironment, instance, status, category ? category : "", safe);
+    free(safe);
 }
 
 /* the status of a call: the worse of what the library returned and what the slave logged */

@@ -1,0 +1,410 @@
+"""Tier 3: the built FMUs through fmpy's FMU2Slave, as an external co-simulation master drives them.
+
+The master feeds a sampled sine road with the chord slope du = (u_{k+1} - u_k)/h,
+so the FMU integrates the exact piecewise-linear interpolant of the samples:
+at 200 steps per period its first harmonic has gain 1 - (omega h)^2/12 = 1 - 8.2e-5
+and no phase shift, well inside the tolerances below.
+"""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from airsusp_fmu import analytic
+from airsusp_fmu.physics import BPRParams, FAVParams, chi_star, h_star
+
+from helpers import fit_phasor, sine_ramps
+
+STEPS_PER_PERIOD = 200
+
+
+class Master:
+    """A minimal co-simulation master over fmpy's FMU2Slave (start values by name, log captured)."""
+
+    _extracted = {}
+
+    def __init__(self, path, name="inst", start=None, logging=False):
+        self.md = read_model_description(str(path))
+        if path not in Master._extracted:
+            Master._extracted[path] = extract(str(path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
+        self.log = []
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=Master._extracted[path],
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate(loggingOn=logging, callbacks=None)
+        self._logger_ref = self.fmu.callbacks  # keep alive
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        for k, v in (start or {}).items():
+            self.set(k, v)
+        self.fmu.exitInitializationMode()
+        self.t = 0.0
+
+    def set(self, name, value):
+        t = self.types[name]
+        if t == "Real":
+            self.fmu.setReal([self.vr[name]], [float(value)])
+        elif t == "Integer":
+            self.fmu.setInteger([self.vr[name]], [int(value)])
+        else:
+            self.fmu.setBoolean([self.vr[name]], [bool(value)])
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def step(self, h, **inputs):
+        if inputs:
+            names = list(inputs)
+            self.fmu.setReal([self.vr[n] for n in names], [float(inputs[n]) for n in names])
+        self.fmu.doStep(self.t, h)
+        self.t += h
+
+    def free(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def steady_gain(master, omega, amplitude=1e-3, settle_s=25.0, fit_periods=4, inputs=("u", "du"), out="z"):
+    """Complex out/input amplitude ratio after settling, fitted over whole periods."""
+    T = 2 * math.pi / omega
+    h = T / STEPS_PER_PERIOD
+    n_settle = int(math.ceil(settle_s / T)) * STEPS_PER_PERIOD
+    n = n_settle + fit_periods * STEPS_PER_PERIOD
+    t, u, du = sine_ramps(amplitude, omega, 0.0, h, n)
+    ts, ys = [], []
+    vr_in = [master.vr[inputs[0]], master.vr[inputs[1]]]
+    vr_out = [master.vr[out]]
+    fmu = master.fmu
+    for k in range(n):
+        fmu.setReal(vr_in, [u[k], du[k]])
+        fmu.doStep(t[k], h)
+        if k >= n_settle:
+            ts.append(t[k] + h)
+            ys.append(fmu.getReal(vr_out)[0])
+    master.t = t[-1] + h
+    return fit_phasor(ts, ys, omega) / amplitude
+
+
+# ----------------------------------------------------------------------------- compliance
+@pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVQuarterCar", "PassiveQuarterCar", "BPRStrut", "FAVStrut"])
+def test_fmpy_validate_is_clean(fmu_paths, name):
+    assert validate_fmu(str(fmu_paths[name])) == []
+
+
+def test_fmpy_validate_command_line(fmu_paths):
+    # what a CI compliance job runs: `fmpy validate X.fmu` (here as python -m fmpy)
+    res = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(fmu_paths["BPRQuarterCar"])],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "No problems found" in res.stdout
+
+
+def test_model_description_declares_what_a_host_needs(fmu_paths):
+    md = read_model_description(str(fmu_paths["BPRQuarterCar"]))
+    cs = md.coSimulation
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and not cs.needsExecutionTool
+    assert not cs.canInterpolateInputs       # pythonfmu cannot take input derivatives
+    assert md.defaultExperiment is not None and md.defaultExperiment.stepSize
+    units = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description
+        if v.type == "Real":
+            assert v.unit in units, v.name
+    assert {v.name: v.displayUnit for v in md.modelVariables}["P_S0"] == "bar"
+
+
+# ----------------------------------------------------------------------------- transmissibility
+@pytest.mark.parametrize("arch", ["BPR", "FAV"])
+def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
+    params = BPRParams() if arch == "BPR" else FAVParams()
+    co = analytic.coefficients(params)
+    m = Master(fmu_paths[f"{arch}QuarterCar"])
+    try:
+        for chi in (0.5, 1.0, chi_star(6.0), 1.8, 3.0):
+            m.fmu.reset()
+            m.fmu.setupExperiment(startTime=0.0)
+            m.fmu.enterInitializationMode()
+            m.fmu.exitInitializationMode()
+            H = steady_gain(m, chi * co["omega_n"])
+            Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+            # Eq. 27/31: within 0.5 % in magnitude and 0.5 degrees in phase
+            assert abs(H) == pytest.approx(abs(Ha), rel=5e-3), chi
+            assert abs(math.degrees(np.angle(H / Ha))) < 0.5, chi
+    finally:
+        m.free()
+
+
+@pytest.mark.parametrize("arch", ["BPR", "FAV"])
+@pytest.mark.parametrize("r_factor", [0.3, 1.0, 3.0])
+def test_invariant_point_for_any_R(fmu_paths, arch, r_factor):
+    params = BPRParams() if arch == "BPR" else FAVParams()
+    R = params.R * r_factor
+    co = analytic.coefficients(params.replace(R=R))
+    m = Master(fmu_paths[f"{arch}QuarterCar"], start={"R": R})
+    try:
+        H = steady_gain(m, chi_star(co["lambda"]) * co["omega_n"])
+    finally:
+        m.free()
+    # Eq. 32: |H(j chi*)| = (lambda + 1)/(lambda - 1) = 1.4 for lambda = 6, whatever R (psi)
+    assert abs(H) == pytest.approx(h_star(co["lambda"]), rel=5e-3)
+
+
+@pytest.mark.parametrize("arch,resistance", [("BPR", 1), ("FAV", 1), ("BPR", 2), ("FAV", 2)])
+def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
+    params = BPRParams() if arch == "BPR" else FAVParams()
+    co = analytic.coefficients(params)
+    m = Master(fmu_paths[f"{arch}QuarterCar"], start={"linearized": False, "resistance": resistance})
+    try:
+        for chi in (1.0, chi_star(6.0)):
+            m.fmu.reset()
+            m.fmu.setupExperiment(startTime=0.0)
+            m.fmu.enterInitializationMode()
+            m.set("linearized", False)
+            m.set("resistance", resistance)
+            m.fmu.exitInitializationMode()
+            H = steady_gain(m, chi * co["omega_n"], amplitude=1e-3, settle_s=12.0, fit_periods=2)
+            Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+            # nonlinear model at 1 mm road amplitude: |H| within 1 % of the linear Eq. 27
+            assert abs(H) == pytest.approx(abs(Ha), rel=1e-2), chi
+    finally:
+        m.free()
+
+
+@pytest.mark.parametrize("arch", ["BPR", "FAV"])
+def test_strut_dynamic_stiffness_low_and_high_frequency(fmu_paths, arch):
+    params = BPRParams() if arch == "BPR" else FAVParams()
+    co = analytic.coefficients(params)
+    m = Master(fmu_paths[f"{arch}Strut"])
+    try:
+        w_low = co["omega_zero"] / 50.0
+        w_high = co["omega_pole"] * 50.0
+        K_low = steady_gain(m, w_low, amplitude=1e-3, settle_s=10 / co["omega_pole"] + 2 * math.pi / w_low,
+                            fit_periods=2, inputs=("x", "dx"), out="F_dyn")
+        K_high = steady_gain(m, w_high, amplitude=1e-3, settle_s=10 / co["omega_zero"],
+                             fit_periods=2, inputs=("x", "dx"), out="F_dyn")
+    finally:
+        m.free()
+    # Eq. 16 / 24: |F/x| -> k_low (BPR k_S, FAV k_SA) well below the zero and k_high (BPR k_S + k_D,
+    # FAV k_S) well above the pole; at a factor 50 from the corners the exact value differs from the
+    # asymptote by < 0.1 % (BPR) / 2 % (FAV), so compare with the exact Eq. 16/24 to 0.5 % and the asymptote to 3 %
+    for K, w, k_asym in ((K_low, w_low, co["k_low"]), (K_high, w_high, co["k_high"])):
+        Ka = analytic.dynamic_stiffness(params, w)
+        assert abs(K) == pytest.approx(abs(Ka), rel=5e-3)
+        assert abs(math.degrees(np.angle(K / Ka))) < 0.5
+        assert abs(K) == pytest.approx(k_asym, rel=3e-2)
+    expected = {"BPR": (22586.7, 135520.0), "FAV": (13734.0, 82404.0)}[arch]
+    assert co["k_low"] == pytest.approx(expected[0], rel=1e-4)
+    assert co["k_high"] == pytest.approx(expected[1], rel=1e-4)
+
+
+def test_passive_reference(fmu_paths):
+    m = Master(fmu_paths["PassiveQuarterCar"])
+    try:
+        w = 2 * math.pi * 1.4
+        H = steady_gain(m, w, settle_s=10.0)
+    finally:
+        m.free()
+    # Eq. 34 at omega = omega_n: (2 zeta j + 1) / (2 zeta j)
+    Ha = (2 * 0.35j + 1) / (2 * 0.35j)
+    assert abs(H) == pytest.approx(abs(Ha), rel=5e-3)
+
+
+# ----------------------------------------------------------------------------- any step size
+@pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVQuarterCar"])
+def test_result_does_not_depend_on_slicing(fmu_paths, name):
+    a, b = Master(fmu_paths[name], "a"), Master(fmu_paths[name], "b")
+    try:
+        a.step(0.12, u=1e-3, du=0.03)
+        for k in range(12):
+            b.step(0.01, u=1e-3 + 0.03 * 0.01 * k, du=0.03)
+        za, zb = a.get("z", "P_S"), b.get("z", "P_S")
+    finally:
+        a.free(); b.free()
+    # linearized: exact integration, equal to 1e-9 relative
+    assert za[0] == pytest.approx(zb[0], rel=1e-9)
+    assert za[1] == pytest.approx(zb[1], rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- state
+@pytest.mark.parametrize("name,start", [("BPRQuarterCar", {}), ("BPRQuarterCar", {"linearized": False}),
+                                        ("FAVStrut", {"linearized": False, "resistance": 3})])
+def test_state_save_restore_and_serialize_exact(fmu_paths, name, start):
+    m = Master(fmu_paths[name], start=start)
+    w, dw = ("u", "du") if "Quarter" in name else ("x", "dx")
+    outs = [v.name for v in m.md.modelVariables if v.causality == "output"]
+    h = 0.004
+
+    def run(n):
+        rows = []
+        for _ in range(n):
+            t = m.t
+            m.step(h, **{w: 0.01 * math.sin(9 * t), dw: 0.09 * math.cos(9 * t)})
+            rows.append(m.get(*outs))
+        return rows
+
+    try:
+        run(60)
+        t1 = m.t
+        state = m.fmu.getFMUstate()
+        blob = m.fmu.serializeFMUstate(state)
+        first = run(80)
+        m.fmu.setFMUstate(state)
+        m.t = t1
+        again = run(80)
+        assert again == first                               # to the last bit
+        restored = m.fmu.deSerializeFMUstate(blob)
+        m.fmu.setFMUstate(restored)
+        m.t = t1
+        assert run(80) == first
+        m.fmu.freeFMUstate(state)
+        m.fmu.freeFMUstate(restored)
+        # a second instance restored from the serialized bytes continues identically
+        other = Master(fmu_paths[name], "other", start=start)
+        st2 = other.fmu.deSerializeFMUstate(blob)
+        other.fmu.setFMUstate(st2)
+        other.t = t1
+        m, keep = other, m
+        assert run(80) == first
+        other.free()
+        m = keep
+    finally:
+        m.free()
+
+
+def test_two_instances_are_independent(fmu_paths):
+    a = Master(fmu_paths["FAVQuarterCar"], "a")
+    b = Master(fmu_paths["FAVQuarterCar"], "b", start={"R": 2e7})
+    solo = Master(fmu_paths["FAVQuarterCar"], "solo")
+    try:
+        for k in range(200):
+            u = 1e-3 * math.sin(0.05 * k)
+            a.step(0.005, u=u, du=0.0)
+            b.step(0.005, u=-u, du=0.0)
+            solo.step(0.005, u=u, du=0.0)
+        assert a.get("z", "P_S", "P_A") == solo.get("z", "P_S", "P_A")
+        assert b.get("z")[0] != a.get("z")[0]
+    finally:
+        a.free(); b.free(); solo.free()
+
+
+def test_many_instances_in_one_process(fmu_paths):
+    # guards the pythonfmu #228 workaround in fmu_src/*.py: 25 instances of two FMUs, alive together
+    masters = [Master(fmu_paths["BPRQuarterCar" if k % 2 else "BPRStrut"], f"i{k}") for k in range(25)]
+    try:
+        for m in masters:
+            m.step(0.01, **({"u": 1e-3, "du": 0.0} if "u" in m.vr else {"x": 1e-3, "dx": 0.0}))
+        z = [m.get("z")[0] for m in masters if "z" in m.vr]
+        assert len(set(z)) == 1 and z[0] != 0.0
+    finally:
+        for m in masters:
+            m.free()
+
+
+# ----------------------------------------------------------------------------- bad input
+def _expect_error(call, status=3):
+    with pytest.raises(FMICallException) as err:
+        call()
+    assert err.value.status == status
+    return err
+
+
+@pytest.mark.parametrize("name,value,needle", [
+    ("A_S", -1.0, "A_S = -1.0 m2 violates the rule: finite and > 0"),
+    ("P_D0", 9.0e4, "P_D0 = 90000.0 Pa violates the rule: finite and > P_atm"),
+    ("gamma", 0.9, "gamma = 0.9 violates the rule: finite and > 1"),
+    ("h_D", 0.5, "h_D = 0.5 m violates the rule: A_D*h_D <= V_D0"),
+    ("M", 600.0, "P_S0 = 600000.0 Pa violates the rule: (P - P_atm)*A_S = M*g"),
+    ("b", 1.5, "b = 1.5 violates the rule: finite and 0 <= b < 1"),
+])
+def test_bad_parameter_gives_fmi2error_with_message(fmu_paths, name, value, needle, capfd):
+    md = read_model_description(str(fmu_paths["BPRQuarterCar"]))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_paths["BPRQuarterCar"])),
+                    modelIdentifier="BPRQuarterCar", instanceName="bad")
+    messages = []
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+        fmi2CallbackFreeMemoryTYPE, calloc, free
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, message.decode()))
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    fmu.instantiate(loggingOn=False, callbacks=cb)
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setReal([vr[name]], [value])
+        _expect_error(fmu.exitInitializationMode)
+        assert any(s == 3 and needle in m for s, m in messages), messages
+        _expect_error(lambda: fmu.doStep(0.0, 0.01))           # refuses to step until reset
+        fmu.reset()                                              # fmi2Reset clears the error state
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.doStep(0.0, 0.01)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
+def test_nonfinite_road_gives_error(fmu_paths, value):
+    m = Master(fmu_paths["FAVQuarterCar"])
+    try:
+        _expect_error(lambda: m.fmu.setReal([m.vr["u"]], [value]))
+        _expect_error(lambda: m.fmu.doStep(0.0, 0.01))
+        assert not any(math.isnan(x) for x in m.get("z", "F", "P_S"))  # never NaN outputs
+    finally:
+        m.free()
+
+
+def test_strut_extension_beyond_semistroke_gives_error(fmu_paths):
+    m = Master(fmu_paths["BPRStrut"])
+    try:
+        _expect_error(lambda: m.fmu.setReal([m.vr["x"]], [0.1001]))
+    finally:
+        m.free()
+
+
+def test_quarter_car_stroke_beyond_semistroke_gives_error(fmu_paths):
+    m = Master(fmu_paths["PassiveQuarterCar"])
+    try:
+        _expect_error(lambda: m.step(0.01, u=0.25, du=0.0))
+    finally:
+        m.free()
+
+
+def test_parameter_after_initialization_gives_error(fmu_paths):
+    m = Master(fmu_paths["BPRStrut"])
+    try:
+        _expect_error(lambda: m.fmu.setReal([m.vr["R"]], [1e7]))
+    finally:
+        m.free()
+
+
+def test_resistance_out_of_range_gives_error(fmu_paths):
+    md = read_model_description(str(fmu_paths["FAVStrut"]))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_paths["FAVStrut"])),
+                    modelIdentifier="FAVStrut", instanceName="r")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        _expect_error(lambda: fmu.setInteger([vr["resistance"]], [0]))
+        _expect_error(lambda: fmu.setBoolean([vr["linearized"]], [True]) or
+                      fmu.setInteger([vr["resistance"]], [3]) or fmu.exitInitializationMode())
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()

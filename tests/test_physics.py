@@ -1,0 +1,289 @@
+"""Tier 1: the physics in-process (no FMU), against the paper's closed forms.
+
+Tolerances are stated per test. The piecewise-linear road (chord-slope du)
+that the steppers integrate exactly carries the first harmonic of a sampled sine
+with gain sinc^2(omega h / 2) ~ 1 - (omega h)^2 / 12 and no phase shift: at 200
+steps per period that is 8.2e-5, inside every tolerance below.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from airsusp_fmu import analytic
+from airsusp_fmu.physics import (BPRParams, FAVParams, LaminarPipe, Orifice, ParameterError, PassiveParams,
+                                 PassiveQuarterCar, QuarterCar, StrokeLimitError, Strut, bpr_coefficients,
+                                 chi_star, fav_coefficients, h_star, psi_star)
+from airsusp_fmu.physics import constants as c
+
+from helpers import fit_phasor, sine_ramps
+
+
+# ----------------------------------------------------------------------------- Table 1, Section 5
+def test_default_designs_reproduce_notes_table():
+    b, f = bpr_coefficients(BPRParams()), fav_coefficients(FAVParams())
+    # NOTES.md table, recomputed exactly (4 significant figures there)
+    assert BPRParams().A_S == pytest.approx(0.00981, rel=1e-12)          # Eq. 37: 4905 N / 5e5 Pa
+    assert b["omega_n"] == pytest.approx(6.721, abs=5e-4)
+    assert BPRParams().V_S0 == pytest.approx(3.579e-3, rel=2e-4)
+    assert BPRParams().A_D == pytest.approx(6.722e-3, rel=2e-4)
+    assert BPRParams().V_D0 == pytest.approx(6.722e-4, rel=2e-4)
+    assert BPRParams().R == pytest.approx(1.625e7, rel=5e-4)
+    assert b["k_S"] == pytest.approx(22587, abs=1) and b["k_D"] == pytest.approx(112933, abs=1)
+    assert b["omega_D"] == pytest.approx(21.56, abs=5e-3) and b["omega_SD"] == pytest.approx(3.593, abs=5e-4)
+    assert f["omega_n"] == pytest.approx(5.241, abs=5e-4)
+    assert FAVParams().V_A0 == pytest.approx(4.905e-3, rel=1e-9)          # Eq. 45: (lambda - 1) V_S0
+    assert FAVParams().R == pytest.approx(8.569e6, rel=1e-4)
+    assert f["k_S"] == pytest.approx(82404, abs=1) and f["k_SA"] == pytest.approx(13734, abs=1)
+    assert f["omega_A"] == pytest.approx(2.801, abs=5e-4) and f["omega_SA"] == pytest.approx(16.81, abs=5e-3)
+    # lambda = 6 and psi = psi* = sqrt(7/72) for both (H* = 1.4)
+    for co in (b, f):
+        assert co["lambda"] == pytest.approx(6.0, rel=1e-12)
+        assert co["psi"] == pytest.approx(math.sqrt(7 / 72), rel=1e-12)
+    # FAV omega_chi* = omega_nF chi*(6) = 6.862 rad/s; BPR 8.8 rad/s as chosen
+    assert f["omega_n"] * chi_star(6.0) == pytest.approx(6.862, abs=5e-4)
+    assert b["omega_n"] * chi_star(6.0) == pytest.approx(8.8, rel=1e-12)
+
+
+def test_invariant_point_closed_forms():
+    # Eq. 32: chi* = sqrt(2 lam/(lam+1)), H* = (lam+1)/(lam-1); Eq. 33: psi* = sqrt((lam+1)/(2 lam^2))
+    for lam in (1.5, 3.5, 6.0, 20.0):
+        for psi in (0.05, 0.3, 1.0, 5.0):
+            H = analytic.transmissibility_dimensionless(chi_star(lam), psi, lam)
+            assert abs(H) == pytest.approx(h_star(lam), rel=1e-12)
+        # psi* makes chi* the maximum: |H| at chi* +- 1% is below H*
+        for dchi in (-0.01, 0.01):
+            assert abs(analytic.transmissibility_dimensionless(chi_star(lam) * (1 + dchi), psi_star(lam), lam)) \
+                < h_star(lam)
+
+
+def test_limits_eq28_eq29():
+    chi = np.linspace(0.1, 3.0, 50)
+    # Eq. 28: psi -> 0 gives 1 / (1 - chi^2)
+    H0 = analytic.transmissibility_dimensionless(chi[chi != 1], 1e-9, 6.0)
+    assert np.allclose(H0, 1.0 / (1.0 - chi[chi != 1] ** 2), rtol=1e-6)
+    # Eq. 29: psi -> inf gives 1 / (1 - chi^2 / lambda)
+    Hinf = analytic.transmissibility_dimensionless(chi, 1e9, 6.0)
+    assert np.allclose(Hinf, 1.0 / (1.0 - chi ** 2 / 6.0), rtol=1e-6)
+
+
+# ----------------------------------------------------------------------------- state-space realization
+def _freq_response(A, n_state, in_cols, out_row, omega):
+    """Transfer of the linear model: augmented states [..., w, dw]; input w = e^{j omega t}, dw = j omega w."""
+    A = np.array(A)
+    Ass = A[:n_state, :n_state]
+    B = A[:n_state, in_cols[0]] + 1j * omega * A[:n_state, in_cols[1]]
+    x = np.linalg.solve(1j * omega * np.eye(n_state) - Ass, B)
+    return out_row(x)
+
+
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams(), BPRParams(R=4e6), FAVParams(R=3e7)],
+                         ids=["BPR", "FAV", "BPR-lowR", "FAV-highR"])
+def test_quarter_car_matrix_realizes_eq27(params):
+    q = QuarterCar(params)
+    n = len(q.A) - 2
+    co = analytic.coefficients(params)
+    for chi in (0.2, 0.7, 1.0, chi_star(co["lambda"]), 2.0, 5.0):
+        w = chi * co["omega_n"]
+        H = _freq_response(q.A, n, (n, n + 1), lambda x: x[0], w)
+        # Eq. 27 with the Table 1 psi, lambda, omega_n of the same design
+        Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+        assert abs(H - Ha) <= 1e-9 * abs(Ha)
+
+
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams()], ids=["BPR", "FAV"])
+def test_strut_matrix_realizes_eq16_eq24(params):
+    s = Strut(params)
+    n = len(s.A) - 2
+    net = s.net
+    cst = [ch.linear_stiffness(net.gamma) for ch in net.chambers]
+    for w in (0.01, 1.0, 3.0, 10.0, 30.0, 300.0):
+        def force(x):  # F_dyn = sum sigma A (q - c x), with x = 1 (unit input)
+            return sum(ch.sigma * ch.A * (xi - ci) for ch, xi, ci in zip(net.chambers, x, cst))
+        K = _freq_response(s.A, n, (n, n + 1), force, w)
+        # Eq. 16 (BPR) / Eq. 24 (FAV): F/x = -k_low (s/omega_zero + 1)/(s/omega_pole + 1)
+        Ka = analytic.dynamic_stiffness(params, w)
+        assert abs(K - Ka) <= 1e-9 * abs(Ka)
+
+
+# ----------------------------------------------------------------------------- time domain, in-process
+def _steady_response(model, U, omega, steps_per_period=200, settle_s=25.0, fit_periods=4, out="z"):
+    T = 2 * math.pi / omega
+    h = T / steps_per_period
+    n_settle = int(math.ceil(settle_s / T)) * steps_per_period
+    n = n_settle + fit_periods * steps_per_period
+    t, u, du = sine_ramps(U, omega, 0.0, h, n)
+    ys, ts = [], []
+    for k in range(n):
+        model.step(h, u[k], du[k])
+        if k >= n_settle:
+            ts.append(t[k] + h)
+            ys.append(model.outputs(u[k] + du[k] * h, du[k])[out])
+    return fit_phasor(ts, ys, omega) / U
+
+
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams()], ids=["BPR", "FAV"])
+def test_linear_quarter_car_time_domain_matches_eq27(params):
+    co = analytic.coefficients(params)
+    for chi in (0.5, 1.0, chi_star(6.0), 2.0):
+        w = chi * co["omega_n"]
+        H = _steady_response(QuarterCar(params), 1e-3, w)
+        Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+        # |H| within 0.05 %, phase within 0.05 deg of Eq. 27
+        assert abs(H) == pytest.approx(abs(Ha), rel=5e-4)
+        assert abs(math.degrees(np.angle(H / Ha))) < 0.05
+
+
+@pytest.mark.parametrize("params", [BPRParams(linearized=False), FAVParams(linearized=False),
+                                    BPRParams(linearized=False, resistance=2),
+                                    FAVParams(linearized=False, resistance=2)],
+                         ids=["BPR-R", "FAV-R", "BPR-pipe", "FAV-pipe"])
+def test_nonlinear_converges_to_linear_at_small_amplitude(params):
+    co = analytic.coefficients(params)
+    w = chi_star(co["lambda"]) * co["omega_n"]
+    H = _steady_response(QuarterCar(params), 1e-4, w, steps_per_period=100, settle_s=12.0, fit_periods=2)
+    # at 0.1 mm the adiabatic and density nonlinearities are O(amplitude/h): within 0.2 % of Eq. 27
+    assert abs(H) == pytest.approx(h_star(co["lambda"]), rel=2e-3)
+
+
+def test_passive_matches_eq34():
+    p = PassiveParams()
+    for w in (3.0, p.omega_n, 20.0):
+        H = _steady_response(PassiveQuarterCar(p), 1e-3, w)
+        # Eq. 34: (2 zeta wn s + wn^2) / (s^2 + 2 zeta wn s + wn^2)
+        Ha = analytic.passive_transmissibility(w, p.omega_n, p.zeta)
+        assert abs(H) == pytest.approx(abs(Ha), rel=5e-4)
+        assert abs(math.degrees(np.angle(H / Ha))) < 0.05
+
+
+# ----------------------------------------------------------------------------- step-size independence
+@pytest.mark.parametrize("make", [lambda: QuarterCar(BPRParams()), lambda: QuarterCar(FAVParams()),
+                                  lambda: Strut(BPRParams()), lambda: PassiveQuarterCar(PassiveParams())])
+def test_linear_step_is_exact_for_any_slicing(make):
+    a, b = make(), make()
+    w0, dw = 1e-3, 0.02
+    a.step(0.08, w0, dw)               # one step of 80 ms
+    for k in range(8):                 # eight steps of 10 ms on the same ramp
+        b.step(0.01, w0 + dw * 0.01 * k, dw)
+    for ya, yb in zip(a.y, b.y):
+        assert ya == pytest.approx(yb, rel=1e-9, abs=1e-12 * max(1.0, abs(ya)))
+
+
+def test_nonlinear_step_independent_of_slicing_to_tolerance():
+    a, b = QuarterCar(BPRParams(linearized=False)), QuarterCar(BPRParams(linearized=False))
+    a.step(0.1, 0.0, 0.05)
+    for k in range(10):
+        b.step(0.01, 0.05 * 0.01 * k, 0.05)
+    # z to 1e-9 m (the sub-steps meet rtol 1e-9 per step), pressures to 1e-3 Pa
+    assert a.y[0] == pytest.approx(b.y[0], abs=1e-9)
+    for pa, pb in zip(a.y[2:], b.y[2:]):
+        assert pa == pytest.approx(pb, abs=1e-3)
+
+
+# ----------------------------------------------------------------------------- resistance laws
+def test_orifice_iso6358_regimes_and_continuity():
+    o = Orifice(C=2e-9, b=0.4)
+    Pu, T = 6e5, 293.0
+    choked = 2e-9 * Pu * c.RHO_ANR * math.sqrt(c.T_ANR / T)     # Eq. 7, P_D/P_U <= b
+    assert o.flow(Pu, T, 0.3 * Pu, T, c.R_G) == pytest.approx(choked, rel=1e-12)
+    r = 0.7                                                      # subsonic: choked sqrt(1 - ((r-b)/(1-b))^2)
+    assert o.flow(Pu, T, r * Pu, T, c.R_G) == pytest.approx(choked * math.sqrt(1 - ((r - 0.4) / 0.6) ** 2), rel=1e-12)
+    # both directions, antisymmetric; continuous through zero
+    assert o.flow(r * Pu, T, Pu, T, c.R_G) == pytest.approx(-choked * math.sqrt(1 - ((r - 0.4) / 0.6) ** 2))
+    assert o.flow(Pu, T, Pu, T, c.R_G) == 0.0
+    eps = [10.0 ** -k for k in range(2, 9)]
+    g = [o.flow(Pu * (1 + e), T, Pu, T, c.R_G) for e in eps]
+    assert all(g1 > g2 > 0 for g1, g2 in zip(g, g[1:]))
+    assert g[-1] < 1e-3 * g[0]
+    # continuous at the choked boundary r = b
+    assert o.flow(Pu, T, 0.4 * Pu * (1 + 1e-9), T, c.R_G) == pytest.approx(choked, rel=1e-6)
+
+
+def test_laminar_pipe_uses_upstream_density():
+    pipe = LaminarPipe(D=1e-3, L=0.1, mu=1.81e-5)
+    k = math.pi * 1e-12 / (128 * 1.81e-5 * 0.1)
+    # Eq. 8: G = rho_U pi D^4/(128 mu L) dP with rho_U = P_U/(R_g T_U), either direction
+    assert pipe.flow(6.1e5, 300.0, 6e5, 280.0, c.R_G) == pytest.approx(6.1e5 / (c.R_G * 300.0) * k * 1e4)
+    assert pipe.flow(6e5, 280.0, 6.1e5, 300.0, c.R_G) == pytest.approx(-6.1e5 / (c.R_G * 300.0) * k * 1e4)
+    # its linear resistance at P0, T0 is R = 128 mu L R_g T0 / (P0 pi D^4)
+    assert pipe.linear_R(6e5, 293.0, c.R_G) == pytest.approx(c.R_G * 293.0 / (6e5 * k))
+
+
+def test_default_pipe_realizes_default_R():
+    for P in (BPRParams(resistance=2), FAVParams(resistance=2)):
+        assert P.R_linear == pytest.approx(P.R, rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- validation
+@pytest.mark.parametrize("cls,field,value,needle", [
+    (BPRParams, "A_S", -1.0, "A_S = -1.0 m2"),
+    (BPRParams, "V_D0", 0.0, "V_D0 = 0.0 m3"),
+    (BPRParams, "P_S0", 9e4, "P_S0 = 90000.0 Pa"),
+    (BPRParams, "P_D0", 1e5, "P_D0 = 100000.0 Pa"),
+    (BPRParams, "T_D0", float("nan"), "T_D0 = nan K"),
+    (BPRParams, "R", float("inf"), "R = inf Pa.s/kg"),
+    (BPRParams, "gamma", 1.0, "gamma = 1.0"),
+    (BPRParams, "resistance", 4, "resistance = 4"),
+    (BPRParams, "h_D", 0.2, "h_D = 0.2 m"),
+    (FAVParams, "V_A0", -1e-3, "V_A0 = -0.001 m3"),
+    (FAVParams, "P_0", 5e4, "P_0 = 50000.0 Pa"),
+    (FAVParams, "b", 1.0, "b = 1.0"),
+    (FAVParams, "h_S", 0.5, "h_S = 0.5 m"),
+    (PassiveParams, "zeta", -0.1, "zeta = -0.1"),
+    (PassiveParams, "omega_n", 0.0, "omega_n = 0.0 rad/s"),
+])
+def test_each_rule_names_parameter_value_unit(cls, field, value, needle):
+    with pytest.raises(ParameterError) as err:
+        cls(**{field: value})
+    assert needle in str(err.value)
+    assert "rule" in str(err.value)
+    assert isinstance(err.value, ValueError)
+
+
+def test_all_violations_collected_before_raising():
+    with pytest.raises(ParameterError) as err:
+        BPRParams(A_S=-1.0, V_S0=0.0, R=-5.0)
+    assert {v.name for v in err.value.violations} == {"A_S", "V_S0", "R"}
+
+
+def test_linearized_orifice_refused_and_levelling_required():
+    with pytest.raises(ParameterError, match="linearized"):
+        BPRParams(resistance=3, linearized=True)
+    with pytest.raises(ParameterError, match="P_S0 = 600000.0 Pa.*levelled"):
+        QuarterCar(BPRParams(M=400.0))
+    with pytest.raises(ParameterError, match="P_0"):
+        QuarterCar(FAVParams(M=400.0))
+    QuarterCar(BPRParams(M=400.0, P_S0=1e5 + 400.0 * 9.81 / BPRParams().A_S))  # levelled: accepted
+
+
+def test_stroke_limit_is_an_error_not_a_clamp():
+    s = Strut(BPRParams())
+    with pytest.raises(StrokeLimitError, match="x = 0.15 m"):
+        s.check_inputs(0.15, 0.0)
+    q = QuarterCar(FAVParams())
+    with pytest.raises(StrokeLimitError, match="stroke"):
+        q.step(0.01, 0.3, 0.0)       # a 0.3 m road step: stroke -0.3 m beyond h_S = 0.1 m
+    assert q.y[0] == 0.0             # the refused step left the state unchanged
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.dictionaries(st.sampled_from(["A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D",
+                                        "gamma", "b", "C", "D"]),
+                       st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 5)),
+                       max_size=4))
+def test_fuzzed_parameters_either_valid_or_parameter_error(values):
+    try:
+        p = BPRParams(**values)
+    except ParameterError as err:
+        # every violation names a real parameter; a cross-field rule may name a field not changed
+        # (A_S = 1 m2 breaks A_S*h_S <= V_S0, reported on h_S)
+        fields = set(BPRParams().as_dict())
+        assert err.violations and all(v.name in fields and v.rule for v in err.violations)
+        assert any(v.name in values for v in err.violations) or any(
+            v.name in ("h_S", "h_D", "linearized") for v in err.violations)
+        return
+    co = bpr_coefficients(p)
+    assert all(math.isfinite(v) for v in co.values())

@@ -1,0 +1,152 @@
+"""Tier 2: the FMU slaves in-process, from the same staged files the FMUs hold (no native layer)."""
+from __future__ import annotations
+
+import importlib
+import json
+import math
+
+import pytest
+
+from airsusp_fmu.physics.units import UNITS
+
+QUARTER_CARS = {
+    "BPRQuarterCar": ["P_S", "P_DA", "P_DB"],
+    "FAVQuarterCar": ["P_S", "P_A"],
+    "PassiveQuarterCar": [],
+}
+STRUTS = {"BPRStrut": ["P_S", "P_DA", "P_DB"], "FAVStrut": ["P_S", "P_A"]}
+PARAMS = {
+    "BPR": ["M", "A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D",
+            "gamma", "R_g", "P_atm", "g", "linearized", "resistance", "D", "L", "mu", "C", "b"],
+    "FAV": ["M", "A_S", "V_S0", "V_A0", "P_0", "T_0", "R", "h_S",
+            "gamma", "R_g", "P_atm", "g", "linearized", "resistance", "D", "L", "mu", "C", "b"],
+    "Passive": ["M", "omega_n", "zeta", "h_S", "g"],
+}
+
+
+def make(staged_slaves, name):
+    module = importlib.import_module(name)
+    return getattr(module, name)(instance_name="test", resources=str(staged_slaves))
+
+
+def vr(slave, name):
+    return next(v.value_reference for v in slave.vars.values() if v.name == name)
+
+
+def errors(slave):
+    return [m.msg for m in slave.log_queue if m.status >= 3]
+
+
+def by_causality(slave, causality):
+    return {v.name for v in slave.vars.values() if v.causality is not None and v.causality.name == causality}
+
+
+@pytest.mark.parametrize("name", list(QUARTER_CARS) + list(STRUTS))
+def test_interface_contract(staged_slaves, name):
+    s = make(staged_slaves, name)
+    arch = name.replace("QuarterCar", "").replace("Strut", "")
+    params = set(PARAMS[arch])
+    if name in STRUTS:
+        params -= {"M", "g"}
+        assert by_causality(s, "input") == {"x", "dx"}
+        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", *STRUTS[name]}
+    else:
+        assert by_causality(s, "input") == {"u", "du"}
+        extra = {"m_flow"} if QUARTER_CARS[name] else set()
+        assert by_causality(s, "output") == {"z", "v", "a", "F", "stroke", *QUARTER_CARS[name], *extra}
+    assert by_causality(s, "parameter") == params
+
+
+@pytest.mark.parametrize("name", list(QUARTER_CARS) + list(STRUTS))
+def test_model_description_units_bounds_initial_unknowns(staged_slaves, name):
+    root = make(staged_slaves, name).to_xml()
+    declared = {u.get("name") for u in root.find("UnitDefinitions")}
+    assert declared <= set(UNITS)
+    outputs = []
+    for i, sv in enumerate(root.find("ModelVariables"), start=1):
+        child = sv[0]
+        assert sv.get("description"), sv.get("name")
+        if child.tag == "Real":
+            assert child.get("unit") in declared, sv.get("name")
+        if sv.get("causality") == "output":
+            outputs.append(str(i))
+    initial = [u.get("index") for u in root.find("ModelStructure/InitialUnknowns")]
+    assert initial == outputs
+    # physics-demanded bounds: volumes and areas >= 0, resistance law 1..3, b in [0, 1]
+    attrs = {sv.get("name"): sv[0].attrib for sv in root.find("ModelVariables")}
+    if "M" in attrs:
+        assert attrs["M"]["min"] == "0"
+    if "resistance" in attrs:
+        assert (attrs["resistance"]["min"], attrs["resistance"]["max"]) == ("1", "3")
+        assert (attrs["b"]["min"], attrs["b"]["max"]) == ("0", "1")
+
+
+def test_bad_parameter_is_logged_as_error_naming_rule(staged_slaves):
+    s = make(staged_slaves, "BPRQuarterCar")
+    s.set_real([vr(s, "V_S0")], [-1.0])
+    s.set_real([vr(s, "R")], [float("nan")])
+    assert any("R = nan Pa.s/kg violates the rule: a finite number" in m for m in errors(s))
+    s.exit_initialization_mode()
+    msgs = errors(s)
+    assert any("V_S0 = -1.0 m3 violates the rule: finite and > 0" in m for m in msgs)
+    assert s.do_step(0.0, 0.01) is False
+    assert "error state" in errors(s)[-1]
+
+
+def test_parameters_fixed_after_initialization(staged_slaves):
+    s = make(staged_slaves, "FAVQuarterCar")
+    s.exit_initialization_mode()
+    s.set_real([vr(s, "R")], [1e7])
+    assert any("R = 10000000.0 Pa.s/kg refused: parameters are fixed" in m for m in errors(s))
+
+
+def test_resistance_out_of_range(staged_slaves):
+    s = make(staged_slaves, "FAVStrut")
+    s.set_integer([vr(s, "resistance")], [7])
+    assert any("resistance = 7 violates the rule" in m for m in errors(s))
+    assert s.get_integer([vr(s, "resistance")]) == [1]       # refused, not stored
+
+
+def test_nonfinite_input_refused(staged_slaves):
+    s = make(staged_slaves, "PassiveQuarterCar")
+    s.exit_initialization_mode()
+    s.set_real([vr(s, "du")], [float("inf")])
+    assert any("du = inf m/s violates the rule: a finite number" in m for m in errors(s))
+
+
+def test_stroke_beyond_semistroke_fails_step(staged_slaves):
+    s = make(staged_slaves, "BPRQuarterCar")
+    s.exit_initialization_mode()
+    s.set_real([vr(s, "u"), vr(s, "du")], [0.0, 20.0])       # 20 m/s for 10 ms: 0.2 m of road
+    assert s.do_step(0.0, 0.01) is False
+    assert any("stroke" in m and "h_S = 0.1 m" in m for m in errors(s))
+    assert s.get_real([vr(s, "z")]) == [0.0]                   # state unchanged
+
+
+@pytest.mark.parametrize("name,extra", [("BPRQuarterCar", {}), ("FAVQuarterCar", {"linearized": False}),
+                                        ("BPRStrut", {"linearized": False})])
+def test_state_roundtrip_through_json_is_exact(staged_slaves, name, extra):
+    s = make(staged_slaves, name)
+    for k, v in extra.items():
+        s.set_boolean([vr(s, k)], [v])
+    s.exit_initialization_mode()
+    w, dw = ("u", "du") if "Quarter" in name else ("x", "dx")
+    outs = sorted(by_causality(s, "output"))
+    refs = [vr(s, o) for o in outs]
+
+    def run(n, t0):
+        rows = []
+        for k in range(n):
+            t = t0 + 0.002 * k
+            s.set_real([vr(s, w), vr(s, dw)], [0.01 * math.sin(7 * t), 0.07 * math.cos(7 * t)])
+            assert s.do_step(t, 0.002)
+            rows.append(s.get_real(refs))
+        return rows
+
+    run(50, 0.0)
+    blob = type(s)._fmu_state_to_bytes(s._get_fmu_state())
+    first = run(50, 0.1)
+    s._set_fmu_state(type(s)._fmu_state_from_bytes(blob))
+    again = run(50, 0.1)
+    assert first == again                                       # bit for bit
+    assert json.loads(blob)["model"]                            # internal states are in the saved state
