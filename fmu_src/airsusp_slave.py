@@ -166,7 +166,7 @@ class AirsuspSlave(Fmi2Slave):
                 self._w_set = value
             else:
                 self._dw_set = value
-            if self._model is not None and name == self.inputs[0][0]:
+            if self._initialized and name == self.inputs[0][0]:
                 self._check_input_now()
 
     def _check_input_now(self) -> None:
@@ -179,19 +179,27 @@ class AirsuspSlave(Fmi2Slave):
     def exit_initialization_mode(self):
         self._build_model()
 
-    def _build_model(self) -> bool:
+    def _params(self):
+        """The parameter dataclass from the current values (raises ParameterError listing every problem)."""
         names = {f.name for f in dataclasses.fields(self.params_cls)}
-        values = {n: v for n, v in self._values.items() if n in names}
+        return self.params_cls(**{n: v for n, v in self._values.items() if n in names})
+
+    def _assemble(self, latch: bool):
+        """Build the assembly from the current parameters; report every violation and return None if invalid."""
         try:
-            params = self.params_cls(**values)
-            self._model = self.assembly(params)
+            return self.assembly(self._params())
         except physics.ParameterError as exc:
             for v in exc.violations:
-                self._report(str(v))
-            return False
+                self._report(str(v), latch=latch)
         except Exception as exc:  # a bug, not a user error: report it with its traceback
-            self._report(f"internal error building the model: {exc!r}\n{traceback.format_exc()}")
+            self._report(f"internal error building the model: {exc!r}\n{traceback.format_exc()}", latch=latch)
+        return None
+
+    def _build_model(self) -> bool:
+        model = self._assemble(latch=True)
+        if model is None:
             return False
+        self._model = model
         self._initialized = True
         self._out_cache = None
         self._check_input_now()
@@ -229,41 +237,33 @@ class AirsuspSlave(Fmi2Slave):
 
     # ------------------------------------------------------------------ outputs
     def _output(self, name: str) -> float:
-        if self._model is None:
-            if not self._build_preview():
-                return float("nan")
         if self._out_cache is None:
-            self._out_cache = self._model.outputs(self._w_set, self._dw_set)
+            # before initialization the outputs (initial unknowns) are those of the static state
+            # of the parameters set so far; invalid parameters are reported, not hidden
+            model = self._model if self._initialized else self._assemble(latch=False)
+            if model is None:
+                return float("nan")
+            self._out_cache = model.outputs(self._w_set, self._dw_set)
         return self._out_cache[name]
-
-    def _build_preview(self) -> bool:
-        """Outputs before initialization (initial unknowns): the static state of the current parameters."""
-        try:
-            self._model = self.assembly(self.params_cls(**{n: v for n, v in self._values.items()
-                                                           if n in {f.name for f in dataclasses.fields(self.params_cls)}}))
-            return True
-        except Exception:
-            return False
 
     # ------------------------------------------------------------------ state (exact)
     def _get_fmu_state(self) -> Dict[str, Any]:
         return {"values": dict(self._values), "initialized": self._initialized, "failed": self._failed,
                 "time": self._time, "w": self._w_set, "dw": self._dw_set,
-                "model": None if self._model is None else self._model.get_state()}
+                "model": self._model.get_state() if self._initialized else None}
 
     def _set_fmu_state(self, state: Dict[str, Any]) -> None:
         try:
             self._values = dict(state["values"])
             self._failed = state["failed"]
             self._time = state["time"]
-            self._model = None
-            self._initialized = False
-            if state["model"] is not None:
-                if self._build_model():
-                    self._model.set_state(state["model"])
-            self._initialized = state["initialized"]
             self._w_set, self._dw_set = state["w"], state["dw"]
-            self._out_cache = None
+            self._model, self._initialized, self._out_cache = None, False, None
+            if state["initialized"]:
+                model = self._assemble(latch=True)
+                if model is not None:
+                    model.set_state(state["model"])
+                    self._model, self._initialized = model, True
         except Exception as exc:
             self._report(f"fmi2SetFMUstate: not a state of this FMU ({exc!r})")
 

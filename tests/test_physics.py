@@ -287,3 +287,18 @@ def test_fuzzed_parameters_either_valid_or_parameter_error(values):
         return
     co = bpr_coefficients(p)
     assert all(math.isfinite(v) for v in co.values())
+
+
+@pytest.mark.parametrize("make", [lambda: QuarterCar(BPRParams()), lambda: QuarterCar(FAVParams()),
+                                  lambda: Strut(BPRParams()), lambda: Strut(FAVParams()),
+                                  lambda: PassiveQuarterCar(PassiveParams())])
+def test_fast_linear_outputs_equal_direct_evaluation(make):
+    m = make()
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        m.y = list(rng.normal(scale=[1e-2, 1e-1] + [1e3] * (len(m.y) - 2)))
+        w, dw = rng.normal(scale=1e-2), rng.normal(scale=1e-1)
+        fast, direct = m.outputs(w, dw), m._evaluate_outputs(m.y, w, dw)
+        assert fast.keys() == direct.keys()
+        for k in fast:   # C s + d equals the direct formula to rounding of the largest term (P0 ~ 6e5 Pa)
+            assert fast[k] == pytest.approx(direct[k], rel=1e-12, abs=1e-9 * max(1.0, abs(direct[k])) + 1e-9)

@@ -150,3 +150,23 @@ def test_state_roundtrip_through_json_is_exact(staged_slaves, name, extra):
     again = run(50, 0.1)
     assert first == again                                       # bit for bit
     assert json.loads(blob)["model"]                            # internal states are in the saved state
+
+
+def test_initial_outputs_follow_parameters_set_in_initialization(staged_slaves):
+    s = make(staged_slaves, "BPRStrut")
+    s.set_real([vr(s, "x")], [0.01])
+    f1 = s.get_real([vr(s, "F_dyn")])[0]
+    s.set_real([vr(s, "P_D0")], [1.2e6])            # doubles k_D: the instantaneous stiffness changes
+    f2 = s.get_real([vr(s, "F_dyn")])[0]
+    # before any step F_dyn = -(k_S + k_D) x (no flow yet): k_D = 2 gamma A_D^2 P_D0 / V_D0
+    from airsusp_fmu.physics import BPRParams, bpr_coefficients
+    for f, p in ((f1, BPRParams()), (f2, BPRParams(P_D0=1.2e6))):
+        co = bpr_coefficients(p)
+        assert f == pytest.approx(-(co["k_S"] + co["k_D"]) * 0.01, rel=1e-12)
+
+
+def test_initial_outputs_with_invalid_parameters_report_error(staged_slaves):
+    s = make(staged_slaves, "FAVStrut")
+    s.set_real([vr(s, "V_A0")], [-1.0])
+    assert math.isnan(s.get_real([vr(s, "F")])[0])
+    assert any("V_A0 = -1.0 m3" in m for m in errors(s))   # reported with status error, not hidden

@@ -20,7 +20,7 @@ from typing import Dict, List, Sequence
 from .architectures import Network, network_for
 from .errors import InputError, ParameterError, StrokeLimitError, Violation
 from .integrators import ExactLinearStep, dopri45
-from .linalg import linear_matrix
+from .linalg import affine_map, linear_matrix, matvec
 from .params import PassiveParams, levelling_violations
 from .table1 import passive_coefficients
 
@@ -42,8 +42,24 @@ class _Assembly:
 
     def check_inputs(self, w: float, dw: float) -> None:
         """Raise :class:`InputError` for a non-finite input."""
-        _finite(self.input_names[0], w, self.input_units[0])
-        _finite(self.input_names[1], dw, self.input_units[1])
+        if not (math.isfinite(w) and math.isfinite(dw)):
+            _finite(self.input_names[0], w, self.input_units[0])
+            _finite(self.input_names[1], dw, self.input_units[1])
+
+    def outputs(self, w: float, dw: float) -> Dict[str, float]:
+        """Outputs [SI] at the current state for the input ``w``, rate ``dw`` (see ``_evaluate_outputs``).
+
+        Linearized outputs are affine in (state, w, dw): they are evaluated as
+        ``C [y, w, dw] + d``, with C and d probed once from ``_evaluate_outputs``.
+        """
+        if not self.linearized:
+            return self._evaluate_outputs(self.y, w, dw)
+        if self._out_map is None:
+            n = len(self.y)
+            self._out_map = affine_map(lambda s: self._evaluate_outputs(s[:n], s[n], s[n + 1]), n + 2)
+        names, C, d = self._out_map
+        vals = matvec(C, list(self.y) + [w, dw])
+        return {k: v + dk for k, v, dk in zip(names, vals, d)}
 
     def get_state(self) -> List[float]:
         return list(self.y) + [self.h_try]
@@ -53,6 +69,8 @@ class _Assembly:
         if len(s) != len(self.y) + 1:
             raise ValueError(f"state of length {len(s)}, expected {len(self.y) + 1}")
         self.y, self.h_try = s[:-1], s[-1]
+
+    _out_map = None
 
     def reset(self) -> None:
         self.y = self.initial_state()
@@ -121,24 +139,20 @@ class QuarterCar(_Assembly):
     def _check_end(self, y, u_end):
         self.net.check_stroke(y[0] - u_end, "stroke")
 
-    def pressures(self, u: float) -> List[float]:
-        x = self.y[0] - u
-        return self.net.linear_pressures(self.y[2:], x) if self.linearized else list(self.y[2:])
-
-    def outputs(self, u: float, du: float) -> Dict[str, float]:
-        """Outputs at the current state for road ``u`` [m], ``du`` [m/s].
+    def _evaluate_outputs(self, y, u: float, du: float) -> Dict[str, float]:
+        """Outputs for state ``y``, road ``u`` [m], ``du`` [m/s].
 
         ``F`` [N] is the dynamic force on the mass (total strut force minus M g).
         """
-        P = self.pressures(u)
+        x = y[0] - u
+        P = self.net.linear_pressures(y[2:], x) if self.linearized else list(y[2:])
         if self.linearized:
             F = self.net.force(P) - self.net.static_force
             flows = self.net.linear_flows(P)
         else:
             F = self.net.force(P) - self.M * self.g
             flows = self.net.flows(P)
-        out = {"z": self.y[0], "v": self.y[1], "a": F / self.M, "F": F, "stroke": self.y[0] - u,
-               "m_flow": flows[0]}
+        out = {"z": y[0], "v": y[1], "a": F / self.M, "F": F, "stroke": x, "m_flow": flows[0]}
         out.update(zip(self.net.pressure_names, P))
         return out
 
@@ -181,8 +195,8 @@ class Strut(_Assembly):
     def _check_end(self, y, x_end):
         self.net.check_stroke(x_end, "x")
 
-    def outputs(self, x: float, dx: float) -> Dict[str, float]:
-        P = self.net.linear_pressures(self.y, x) if self.linearized else list(self.y)
+    def _evaluate_outputs(self, y, x: float, dx: float) -> Dict[str, float]:
+        P = self.net.linear_pressures(y, x) if self.linearized else list(y)
         F = self.net.force(P)
         flows = self.net.linear_flows(P) if self.linearized else self.net.flows(P)
         out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0]}
@@ -217,7 +231,7 @@ class PassiveQuarterCar(_Assembly):
         if not abs(x) <= self.h_S:
             raise StrokeLimitError(Violation("stroke", x, "m", f"|stroke| <= h_S = {self.h_S!r} m, the semi-stroke"))
 
-    def outputs(self, u: float, du: float) -> Dict[str, float]:
-        z, v = self.y
+    def _evaluate_outputs(self, y, u: float, du: float) -> Dict[str, float]:
+        z, v = y
         F = -self.k * (z - u) - self.c * (v - du)
         return {"z": z, "v": v, "a": F / self.M, "F": F, "stroke": z - u}

@@ -6,6 +6,7 @@ keep the FMU free of numpy.
 from __future__ import annotations
 
 import math
+from operator import mul
 from typing import List, Sequence
 
 Matrix = List[List[float]]
@@ -17,11 +18,11 @@ def identity(n: int) -> Matrix:
 
 def matmul(A: Matrix, B: Matrix) -> Matrix:
     Bt = list(zip(*B))
-    return [[math.fsum(a * b for a, b in zip(row, col)) for col in Bt] for row in A]
+    return [[sum(map(mul, row, col)) for col in Bt] for row in A]
 
 
 def matvec(A: Matrix, x: Sequence[float]) -> List[float]:
-    return [math.fsum(a * b for a, b in zip(row, x)) for row in A]
+    return [sum(map(mul, row, x)) for row in A]
 
 
 def norm1(A: Matrix) -> float:
@@ -93,3 +94,21 @@ def linear_matrix(f, n: int) -> Matrix:
         e[j] = 1.0
         cols.append(f(e))
     return [[cols[j][i] for j in range(n)] for i in range(n)]
+
+
+def affine_map(f, n: int):
+    """Names, matrix C and offset d of an affine map ``f: list[n] -> dict`` (f(s) = C s + d), by probing.
+
+    Exact for an affine ``f`` up to rounding in the probe (one subtraction per entry).
+    """
+    zero = f([0.0] * n)
+    names = list(zero)
+    d = [zero[k] for k in names]
+    cols = []
+    for j in range(n):
+        e = [0.0] * n
+        e[j] = 1.0
+        out = f(e)
+        cols.append([out[k] - dk for k, dk in zip(names, d)])
+    C = [[cols[j][i] for j in range(n)] for i in range(len(names))]
+    return names, C, d
