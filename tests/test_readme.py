@@ -28,3 +28,13 @@ def test_main_command_uses_existing_entry_points():
     if "airsusp-fmu" in main.split("&&")[-1]:
         assert 'airsusp-fmu = "airsusp_fmu.cli:main"' in pyproject
         assert (ROOT / "airsusp_fmu" / "cli.py").is_file()
+
+
+def test_every_fmu_variable_is_documented(staged_slaves):
+    import importlib
+    text = (ROOT / "README.md").read_text()
+    from airsusp_fmu.build import FMU_NAMES
+    for name in FMU_NAMES:
+        slave = getattr(importlib.import_module(name), name)(instance_name="doc")
+        for var in slave.vars.values():
+            assert f"`{var.name}`" in text, f"{name}.{var.name} is not in the README's variable tables"

@@ -170,3 +170,23 @@ def test_initial_outputs_with_invalid_parameters_report_error(staged_slaves):
     s.set_real([vr(s, "V_A0")], [-1.0])
     assert math.isnan(s.get_real([vr(s, "F")])[0])
     assert any("V_A0 = -1.0 m3" in m for m in errors(s))   # reported with status error, not hidden
+
+
+def test_integration_failure_is_a_discard_not_an_error(staged_slaves, monkeypatch):
+    from airsusp_physics import IntegrationError
+    s = make(staged_slaves, "FAVQuarterCar")
+    s.set_boolean([vr(s, "linearized")], [False])
+    s.exit_initialization_mode()
+    assert s.do_step(0.0, 0.01)
+    before = s._model.get_state()
+
+    def failing_step(h, w, dw):
+        s._model.y = [float("nan")] * len(s._model.y)     # a half-done step must not leak out
+        raise IntegrationError("sub-step fell below 1e-14 s")
+    monkeypatch.setattr(s._model, "step", failing_step)
+    assert s.do_step(0.01, 0.01) is False
+    discards = [m for m in s.log_queue if m.status == 2]
+    assert discards and "retry with a smaller communication step" in discards[-1].msg
+    assert s._model.get_state() == before                 # restored to the start of the step
+    monkeypatch.undo()
+    assert s.do_step(0.01, 0.005)                           # not latched: a smaller step goes on

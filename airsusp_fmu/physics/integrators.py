@@ -56,7 +56,7 @@ _E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 4
 
 def dopri45(f: Callable[[float, List[float]], List[float]], t0: float, y0: Sequence[float], h: float,
             rtol: float, atol: Sequence[float], h_try: float = 0.0,
-            max_substeps: int = 200000) -> Tuple[List[float], float, int]:
+            max_substeps: int = 50000) -> Tuple[List[float], float, int]:
     """Integrate ``dy/dt = f(t, y)`` from ``t0`` over ``h`` [s] with error control.
 
     The local error estimate of each accepted sub-step satisfies
