@@ -179,8 +179,44 @@ def test_nonlinear_step_independent_of_slicing_to_tolerance():
         b.step(0.01, 0.05 * 0.01 * k, 0.05)
     # z to 1e-9 m (the sub-steps meet rtol 1e-9 per step), pressures to 1e-3 Pa
     assert a.y[0] == pytest.approx(b.y[0], abs=1e-9)
-    for pa, pb in zip(a.y[2:], b.y[2:]):
-        assert pa == pytest.approx(pb, abs=1e-3)
+    oa, ob = a.outputs(0.005, 0.05), b.outputs(0.005, 0.05)
+    for k in ("P_S", "P_DA", "P_DB"):
+        assert oa[k] == pytest.approx(ob[k], abs=1e-3)
+
+
+@pytest.mark.parametrize("params", [BPRParams(linearized=False), FAVParams(linearized=False, resistance=3)],
+                         ids=["BPR", "FAV-orifice"])
+def test_mass_states_reproduce_eq2(params):
+    """dP/dt of P = P0 (m/(rho0 V(x)))^gamma along dm/dt = G_in, dx/dt equals Eq. 2."""
+    net = Strut(params).net
+    m = [m0 * f for m0, f in zip(net.static_masses(), (1.01, 0.995, 1.003))]
+    x, dx, eps = 0.012, 0.3, 1e-7
+    P = net.pressures(m, x)
+    mdot = net.mass_rates(P)
+    fd = [(p2 - p1) / (2 * eps) for p1, p2 in zip(
+        net.pressures([mi - eps * gi for mi, gi in zip(m, mdot)], x - eps * dx),
+        net.pressures([mi + eps * gi for mi, gi in zip(m, mdot)], x + eps * dx))]
+    # Eq. 2: dP/dt = -gamma A P sigma dx / V + gamma R_g T0 (P/P0)^((gamma-1)/gamma) G_in / V
+    for a, b in zip(fd, net.pressure_rates(P, x, dx)):
+        assert a == pytest.approx(b, rel=1e-6, abs=1e-6)
+
+
+@pytest.mark.parametrize("arch", ["BPR", "FAV"])
+def test_held_road_step_compresses_nonlinear_chambers(arch):
+    P = BPRParams() if arch == "BPR" else FAVParams()
+    lin, nl = QuarterCar(P), QuarterCar(P.replace(linearized=False))
+    U = 1e-3
+    # a 1 mm road step held over the steps (du = 0): at once the spring is compressed adiabatically,
+    # P_S = P0 (V_S0 / (V_S0 - A_S U))^gamma, and the responses of both models agree to 1 % of U
+    P0 = P.P_S0 if arch == "BPR" else P.P_0
+    assert nl.outputs(U, 0.0)["P_S"] == pytest.approx(P0 * (P.V_S0 / (P.V_S0 - P.A_S * U)) ** P.gamma, rel=1e-12)
+    zl, zn = [], []
+    for _ in range(300):
+        lin.step(0.005, U, 0.0)
+        nl.step(0.005, U, 0.0)
+        zl.append(lin.y[0]); zn.append(nl.y[0])
+    assert max(abs(a - b) for a, b in zip(zl, zn)) < 1e-2 * U
+    assert max(zn) > 0.5 * U                       # the mass did move
 
 
 # ----------------------------------------------------------------------------- resistance laws

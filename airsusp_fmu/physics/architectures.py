@@ -61,20 +61,32 @@ class Network:
                                    self.R_g))
         return out
 
-    def pressure_rates(self, P: Sequence[float], x: float, dx: float) -> List[float]:
-        """dP/dt [Pa/s] of every chamber (Eq. 2) at extension ``x`` [m] and rate ``dx`` [m/s]."""
-        for ch, p in zip(self.chambers, P):
+    def pressures(self, m: Sequence[float], x: float) -> List[float]:
+        """Absolute pressures [Pa] of gas masses ``m`` [kg] at extension ``x`` [m] (Eq. 2 isentropes)."""
+        out = []
+        for ch, mi in zip(self.chambers, m):
             if ch.volume(x) <= 0.0:
-                raise StrokeLimitError(Violation("x", x, "m", f"the volume of chamber {ch.name} stays > 0"))
-            if not p > 0.0:
-                raise IntegrationError(f"pressure {ch.name} = {p!r} Pa left the physical range (> 0)")
-        G = self.flows(P)
+                raise StrokeLimitError(Violation("x", x, "m", f"the volume of chamber {ch.name[2:]} stays > 0"))
+            if not mi > 0.0:
+                raise IntegrationError(f"gas mass of chamber {ch.name[2:]} = {mi!r} kg left the physical range (> 0)")
+            out.append(ch.pressure(mi, x, self.gamma, self.R_g))
+        return out
+
+    def static_masses(self) -> List[float]:
+        return [ch.mass0(self.R_g) for ch in self.chambers]
+
+    def mass_rates(self, P: Sequence[float]) -> List[float]:
+        """dm/dt [kg/s] of every chamber: the net inflow through the links at pressures ``P`` [Pa]."""
         G_in = [0.0] * len(self.chambers)
-        for ln, gl in zip(self.links, G):
+        for ln, gl in zip(self.links, self.flows(P)):
             G_in[ln.a] -= gl
             G_in[ln.b] += gl
+        return G_in
+
+    def pressure_rates(self, P: Sequence[float], x: float, dx: float) -> List[float]:
+        """dP/dt [Pa/s] of every chamber by Eq. 2 (the oracle the mass formulation is tested against)."""
         return [ch.pressure_rate(p, x, dx, gi, self.gamma, self.R_g)
-                for ch, p, gi in zip(self.chambers, P, G_in)]
+                for ch, p, gi in zip(self.chambers, P, self.mass_rates(P))]
 
     # ---------------------------------------------------------------- linear (Eq. 4 + Eq. 9)
     def linear_R(self) -> List[float]:

@@ -7,7 +7,9 @@ for a quarter-car, the extension ``x, dx`` for a strut):
 - linearized: the inputs are two extra states (w' = dw, dw' = 0), so the step
   is ``expm(A h)``, exact for any h;
 - nonlinear: Dormand-Prince 5(4) sub-steps to ``rtol`` (default 1e-9) with
-  per-state absolute tolerances.
+  per-state absolute tolerances. The chamber states are gas masses, from which
+  Eq. 2's isentropes give the pressures, so a jump of the input (a value held
+  over a step) compresses the chambers exactly.
 
 States are plain lists of floats (see ``get_state``/``set_state``), so an FMU
 can save and restore them exactly.
@@ -95,7 +97,7 @@ class QuarterCar(_Assembly):
     """Sprung mass M on a pneumatic suspension, road displacement at the base (Eq. 25-26).
 
     State: z [m], v [m/s] of the mass (from static equilibrium), then per
-    chamber q_i [Pa] (linearized, q = p + c x) or P_i [Pa] (nonlinear).
+    chamber q_i [Pa] (linearized, q = p + c x) or the gas mass m_i [kg] (nonlinear).
     """
 
     input_names = ("u", "du")
@@ -111,7 +113,7 @@ class QuarterCar(_Assembly):
         self.linearized = bool(params.linearized)
         self.rtol = rtol
         n = len(self.net.chambers)
-        self._atol = [1e-12, 1e-10] + [1e-4] * n
+        self._atol = [1e-12, 1e-10] + [1e-12 * m0 for m0 in self.net.static_masses()]
         if self.linearized:
             qf = self.net.linear_q_rates()
             net = self.net
@@ -128,13 +130,13 @@ class QuarterCar(_Assembly):
     def initial_state(self) -> List[float]:
         if self.linearized:
             return [0.0, 0.0] + [0.0] * len(self.net.chambers)
-        return [0.0, 0.0] + [ch.P0 for ch in self.net.chambers]
+        return [0.0, 0.0] + self.net.static_masses()
 
     def _rhs(self, y, u, du):
-        z, v, P = y[0], y[1], y[2:]
-        x, dx = z - u, v - du
+        z, v = y[0], y[1]
+        P = self.net.pressures(y[2:], z - u)
         F = self.net.force(P) - self.M * self.g
-        return [v, F / self.M] + self.net.pressure_rates(P, x, dx)
+        return [v, F / self.M] + self.net.mass_rates(P)
 
     def _check_end(self, y, u_end):
         self.net.check_stroke(y[0] - u_end, "stroke")
@@ -145,7 +147,7 @@ class QuarterCar(_Assembly):
         ``F`` [N] is the dynamic force on the mass (total strut force minus M g).
         """
         x = y[0] - u
-        P = self.net.linear_pressures(y[2:], x) if self.linearized else list(y[2:])
+        P = self.net.linear_pressures(y[2:], x) if self.linearized else self.net.pressures(y[2:], x)
         if self.linearized:
             F = self.net.force(P) - self.net.static_force
             flows = self.net.linear_flows(P)
@@ -171,7 +173,7 @@ class Strut(_Assembly):
         self.linearized = bool(params.linearized)
         self.rtol = rtol
         n = len(self.net.chambers)
-        self._atol = [1e-4] * n
+        self._atol = [1e-12 * m0 for m0 in self.net.static_masses()]
         if self.linearized:
             qf = self.net.linear_q_rates()
 
@@ -183,10 +185,10 @@ class Strut(_Assembly):
         self.reset()
 
     def initial_state(self) -> List[float]:
-        return [0.0] * len(self.net.chambers) if self.linearized else [ch.P0 for ch in self.net.chambers]
+        return [0.0] * len(self.net.chambers) if self.linearized else self.net.static_masses()
 
     def _rhs(self, y, x, dx):
-        return self.net.pressure_rates(y, x, dx)
+        return self.net.mass_rates(self.net.pressures(y, x))
 
     def check_inputs(self, x: float, dx: float) -> None:
         super().check_inputs(x, dx)
@@ -196,7 +198,7 @@ class Strut(_Assembly):
         self.net.check_stroke(x_end, "x")
 
     def _evaluate_outputs(self, y, x: float, dx: float) -> Dict[str, float]:
-        P = self.net.linear_pressures(y, x) if self.linearized else list(y)
+        P = self.net.linear_pressures(y, x) if self.linearized else self.net.pressures(y, x)
         F = self.net.force(P)
         flows = self.net.linear_flows(P) if self.linearized else self.net.flows(P)
         out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0]}

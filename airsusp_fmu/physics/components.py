@@ -58,6 +58,21 @@ class Chamber:
         V = self.volume(x)
         return (-gamma * self.sigma * self.A * P * dx + gamma * R_g * self.temperature(P, gamma) * G_in) / V
 
+    # Eq. 2 keeps the gas on the isentrope through (P0, T0): rho = rho0 (P/P0)^(1/gamma). With the
+    # gas mass m = rho V as state, dm/dt = G_in and P = P0 (m / (rho0 V))^gamma; differentiating
+    # gives Eq. 2 exactly, and a jump of x (a road held over a step) is an exact adiabatic compression.
+    def density0(self, R_g: float) -> float:
+        """Static density P0 / (R_g T0) [kg/m3]."""
+        return self.P0 / (R_g * self.T0)
+
+    def mass0(self, R_g: float) -> float:
+        """Static gas mass rho0 V0 [kg]."""
+        return self.density0(R_g) * self.V0
+
+    def pressure(self, m: float, x: float, gamma: float, R_g: float) -> float:
+        """Absolute pressure [Pa] of gas mass ``m`` [kg] at extension ``x`` [m] on the isentrope of Eq. 2."""
+        return self.P0 * (m / (self.density0(R_g) * self.volume(x))) ** gamma
+
     # --- Eq. 4, linear: dp/dt = -k_x dx + k_G G_in with p = P - P0
     def linear_stiffness(self, gamma: float) -> float:
         """gamma P0 sigma A / V0 [Pa/m]: pressure change per unit extension at no flow (Eq. 4)."""
