@@ -89,12 +89,59 @@ def _rewrite_binaries(fmu: Path, name: str, shim: Path) -> None:
     tmp.replace(fmu)
 
 
+_HOST_NOTES = """
+<h2>What a host needs</h2>
+<ul>
+<li>Platform linux64. The model runs in the host process's Python 3 through pythonfmu; it imports only the
+standard library and the sources in <code>resources/</code>. C/C++ hosts must preload libpython
+(<code>LD_PRELOAD=libpython3.X.so</code>).</li>
+<li>Inputs over a communication step [t_k, t_k + h] are the ramp <code>w + dw (t - t_k)</code> (w = u or x);
+give the chord slope for an exact piecewise-linear input, or only <code>w</code> for a value held over the step.</li>
+<li>Any step size: linearized models integrate a step exactly; nonlinear ones sub-step to a relative
+tolerance of 1e-9. State get/set and serialization are exact.</li>
+<li>A refused value or a failed step returns fmi2Error with a log message naming the variable, its value, unit
+and rule; the instance then refuses to step until fmi2Reset. A nonlinear step that cannot be completed returns
+fmi2Discard (retry with a smaller step). Parameters are fixed: set them before fmi2ExitInitializationMode.</li>
+<li>Quarter-cars require the levelled static equilibrium (P - P_atm) A_S = M g within 1e-6.</li>
+</ul>
+"""
+
+
+def _documentation(name: str, staged: Path, folder: Path) -> Path:
+    """``documentation/index.html`` for one FMU, from the slave's own variable specs."""
+    import html
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(f"_doc_{name}", staged / f"{name}.py")
+    sys.path.insert(0, str(staged))
+    try:
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        slave = getattr(module, name)(instance_name="doc")
+    finally:
+        sys.path.remove(str(staged))
+    rows = []
+    for v in slave.specs.values():
+        unit = v.unit if v.kind == "Real" else v.kind
+        start = "" if v.start is None else html.escape(repr(v.start))
+        rows.append(f"<tr><td><code>{v.name}</code></td><td>{v.causality}</td><td>{html.escape(unit)}</td>"
+                    f"<td>{start}</td><td>{html.escape(v.description)}</td></tr>")
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "index.html").write_text(
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{name}</title></head><body>"
+        f"<h1>{name}</h1><p>{html.escape(slave.model_description)}.</p>{_HOST_NOTES}"
+        "<h2>Variables (SI units)</h2><table border='1' cellpadding='3'>"
+        "<tr><th>name</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>"
+        + "".join(rows) + "</table></body></html>\n")
+    return folder
+
+
 def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
     from pythonfmu.builder import FmuBuilder
 
     script = staged / f"{name}.py"
+    doc = _documentation(name, staged, staged.parent / "doc" / name)
     fmu = FmuBuilder.build_FMU(
-        script, dest=out,
+        script, dest=out, documentation_folder=doc,
         project_files=[staged / "airsusp_slave.py", staged / "airsusp_physics"],
         needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
         canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,

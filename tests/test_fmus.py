@@ -408,3 +408,14 @@ def test_resistance_out_of_range_gives_error(fmu_paths):
     finally:
         fmu.terminate()
         fmu.freeInstance()
+
+
+@pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVStrut"])
+def test_fmu_carries_its_documentation(fmu_paths, name):
+    import zipfile
+    with zipfile.ZipFile(fmu_paths[name]) as z:
+        page = z.read("documentation/index.html").decode()
+    md = read_model_description(str(fmu_paths[name]))
+    for v in md.modelVariables:
+        assert f"<code>{v.name}</code>" in page
+    assert "LD_PRELOAD" in page and "fmi2Error" in page
