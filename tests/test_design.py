@@ -1,0 +1,539 @@
+"""Issue 4: the Section 5 design tool, Table 1 both ways, what-if studies, resistance geometry.
+
+Every assert compares against a closed form (written in the comment before it)
+or a stated, measured tolerance. The FMU tests drive the built quarter-car
+FMUs with fmpy's FMU2Slave: sinusoidal road u = u0 sin(omega t) with the chord
+slope du = (u(t+h) - u(t))/h, 200 steps per period, amplitude fitted over the
+last whole cycles after the transient.
+"""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from airsusp_fmu import analytic
+from airsusp_fmu.design import (RequirementError, bpr_from_table1, design,
+                                fav_cost_of_omega_chi, fav_from_table1, omega_n_max, omega_n_max_paper,
+                                peak_transmissibility, pressure_phasors, resistance_geometry, sutherland_viscosity,
+                                table1_forward, what_if_damper_pressure, what_if_mass, what_if_table,
+                                what_if_temperature)
+from airsusp_fmu.physics import (BPRParams, FAVParams, ParameterError, QuarterCar, bpr_section5, chi_star,
+                                 fav_section5, h_star, levelling_violations, psi_star)
+
+GAMMA, G, P_ATM, R_G = 1.4, 9.81, 1e5, 287.05
+SPP = 200  # steps per period
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return design()
+
+
+def printed(x: float, paper_value: float, digits: int) -> bool:
+    """x rounds to the paper's printed value at the paper's ``digits`` significant figures."""
+    return float(f"{x:.{digits}g}") == paper_value
+
+
+# =========================================================================== the paper's numbers
+def test_paper_bpr_numbers(paper):
+    p, d = paper.bpr.parameters, paper.bpr.derived
+    # the paper (Section 5.1) prints A_S 0.00981, omega_nB 6.72, V_D0 6.72e-4, R 1.63e7 (3 s.f.),
+    # V_S0 0.0036 and A_D 0.0067 (2 s.f.)
+    assert printed(p.A_S, 0.00981, 3)
+    assert printed(d["omega_n"], 6.72, 3)
+    assert printed(p.V_S0, 0.0036, 2) and printed(p.V_S0, 0.00358, 3)
+    assert printed(p.A_D, 0.0067, 2) and printed(p.A_D, 0.00672, 3)
+    assert printed(p.V_D0, 6.72e-4, 3)
+    assert printed(p.R, 1.63e7, 3)
+    # Eq. 37: A_S = M g / (P0 - P_atm); Eq. 38: omega_nB = omega_chi sqrt((lambda+1)/(2 lambda)), lambda = 6
+    assert p.A_S == pytest.approx(500 * G / 5e5, rel=1e-14)
+    assert d["omega_n"] == pytest.approx(8.8 * math.sqrt(7 / 12), rel=1e-14)
+    # Eq. 39-41 exactly: V_S0 = gamma A_S^2 P0/(M omega_n^2), A_D = h_D A_S^2 (lambda-1)/(2 V_S0),
+    # R = 2 psi* gamma R_g T0 / (V_D0 omega_n)
+    assert p.V_S0 == pytest.approx(GAMMA * p.A_S ** 2 * 6e5 / (500 * d["omega_n"] ** 2), rel=1e-13)
+    assert p.A_D == pytest.approx(0.1 * p.A_S ** 2 * 5 / (2 * p.V_S0), rel=1e-13)
+    assert p.R == pytest.approx(2 * psi_star(6) * GAMMA * R_G * 293 / (p.V_D0 * d["omega_n"]), rel=1e-13)
+    # derived: lambda = (H*+1)/(H*-1) = 6, psi = psi* = sqrt(7/72), h_S = V_S0/A_S (the paper's "37 cm")
+    assert d["lambda"] == pytest.approx(6.0, rel=1e-13)
+    assert d["psi"] == pytest.approx(math.sqrt(7 / 72), rel=1e-13)
+    assert d["omega_chi_star"] == pytest.approx(8.8, rel=1e-13)
+    assert d["H_star"] == pytest.approx(1.4, rel=1e-13)
+    assert printed(d["h_S"], 0.36, 2)
+
+
+def test_paper_fav_numbers(paper):
+    p, d = paper.fav.parameters, paper.fav.derived
+    # the paper (Section 5.2) prints A_S 0.00981, omega_chi* 6.86, R 8.57e6 (3 s.f.), V_S0 9.8e-4 (2 s.f.),
+    # V_A0 0.005 (1 s.f.)
+    assert printed(p.A_S, 0.00981, 3)
+    assert printed(d["omega_chi_star"], 6.86, 3)
+    assert printed(p.R, 8.57e6, 3)
+    assert printed(p.V_S0, 9.8e-4, 2) and printed(p.V_S0, 9.81e-4, 3)
+    assert printed(p.V_A0, 0.005, 1) and printed(p.V_A0, 4.91e-3, 3)
+    # Eq. 43 with Eq. 42 exact: omega_chi* = omega_max sqrt(2/(lambda+1)), omega_max^2 = gamma g P0/((P0-P_atm) h)
+    w_max = math.sqrt(GAMMA * G * 6e5 / (5e5 * 0.1))
+    assert d["omega_chi_star"] == pytest.approx(w_max * math.sqrt(2 / 7), rel=1e-13)
+    # Eq. 45: V_A0 = (lambda - 1) V_S0 with V_S0 = A_S h_S; Eq. 46: R = gamma R_g T0 lambda psi* / (V_A0 omega_nF)
+    assert p.V_S0 == pytest.approx(p.A_S * 0.1, rel=1e-14)
+    assert p.V_A0 == pytest.approx(5 * p.V_S0, rel=1e-13)
+    assert p.R == pytest.approx(GAMMA * R_G * 293 * 6 * psi_star(6) / (p.V_A0 * d["omega_n"]), rel=1e-13)
+    assert d["h_S"] == pytest.approx(0.1, rel=1e-13)
+
+
+def test_defaults_equal_the_core_dataclass_defaults(paper):
+    # the core's BPRParams()/FAVParams() are the paper design; design() must give the same numbers
+    names = {"BPR": ("M", "A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D"),
+             "FAV": ("M", "A_S", "V_S0", "V_A0", "P_0", "T_0", "R", "h_S")}
+    for arch, core in (("BPR", BPRParams()), ("FAV", FAVParams())):
+        for k in names[arch]:
+            assert getattr(paper[arch].parameters, k) == pytest.approx(getattr(core, k), rel=1e-12), k
+
+
+def test_fav_cost_of_the_requested_omega_chi(paper):
+    d = paper.fav.derived
+    w_max = math.sqrt(GAMMA * G * 6e5 / (5e5 * 0.1))
+    # lambda = 2 (omega_max/omega_chi)^2 - 1, H* = 1/(1 - (omega_chi/omega_max)^2)
+    assert d["lambda_for_requested"] == pytest.approx(2 * (w_max / 8.8) ** 2 - 1, rel=1e-13)
+    assert d["H_star_for_requested"] == pytest.approx(1 / (1 - (8.8 / w_max) ** 2), rel=1e-13)
+    # with the paper's rounded 12 rad/s: H* = 1/(1 - (8.8/12)^2) = 2.16 as printed; lambda = 2.72
+    # (the paper prints 2.74, which would give H* = 3.74/1.74 = 2.15: a rounding slip in the paper)
+    assert printed(d["H_star_for_requested_paper"], 2.16, 3)
+    assert d["lambda_for_requested_paper"] == pytest.approx(2 * (12 / 8.8) ** 2 - 1, rel=1e-13)
+    # the exact figures differ from the paper's: H* 1.89 not 2.16
+    assert printed(d["H_star_for_requested"], 1.89, 3)
+    # an FAV cannot put its peak at or above omega_max: no lambda > 1
+    assert fav_cost_of_omega_chi(w_max * 1.0001, w_max) == (None, None)
+
+
+# =========================================================================== Table 1 both ways
+@pytest.mark.parametrize("omega_n,psi,lam", [(6.0, 0.3, 6.0), (4.5, 1.7, 2.2), (9.0, 0.05, 15.0)])
+def test_table1_round_trip(omega_n, psi, lam):
+    b = bpr_from_table1(omega_n, psi, lam, M=420.0, P_S0=7e5, P_D0=4e5, T_D0=300.0, h_S=0.05, h_D=0.08)
+    f = fav_from_table1(omega_n, psi, lam, M=420.0, P_0=7e5, T_0=300.0)
+    for p in (b, f):
+        t = table1_forward(p)
+        # forward(inverse(omega_n, psi, lambda)) = (omega_n, psi, lambda)
+        assert (t["omega_n"], t["psi"], t["lambda"]) == pytest.approx((omega_n, psi, lam), rel=1e-12)
+        # chi = omega / omega_n; Eq. 32 and 33
+        assert t["chi_scale"] == pytest.approx(1 / omega_n, rel=1e-12)
+        assert t["chi_star"] == pytest.approx(math.sqrt(2 * lam / (lam + 1)), rel=1e-14)
+        assert t["H_star"] == pytest.approx((lam + 1) / (lam - 1), rel=1e-14)
+        assert t["psi_star"] == pytest.approx(math.sqrt((lam + 1) / (2 * lam ** 2)), rel=1e-14)
+        # levelling: (P - P_atm) A_S = M g
+        assert levelling_violations(p) == []
+        # invariant point (Eq. 32): |H(j chi*)| = H* for any psi
+        assert abs(complex(analytic.transmissibility(p, t["omega_chi_star"]))) == pytest.approx(t["H_star"],
+                                                                                                rel=1e-12)
+    # BPR damper sized to its travel: V_D0 = A_D h_D
+    assert b.V_D0 == pytest.approx(b.A_D * 0.08, rel=1e-14)
+
+
+def test_table1_inverse_matches_the_core_section5():
+    lam = 6.0
+    s5 = bpr_section5(M=500.0, P0=6e5, h_S=0.1, h_D=0.1, T0=293.0, omega_chi=8.8, lam=lam,
+                      gamma=GAMMA, R_g=R_G, P_atm=P_ATM, g=G)
+    b = bpr_from_table1(s5["omega_n"], s5["psi"], lam, M=500.0, P_S0=6e5, T_D0=293.0)
+    f5 = fav_section5(M=500.0, P0=6e5, h_S=0.1, T0=293.0, lam=lam, gamma=GAMMA, R_g=R_G, P_atm=P_ATM, g=G)
+    f = fav_from_table1(f5["omega_n"], f5["psi"], lam, M=500.0, P_0=6e5, T_0=293.0)
+    for k in ("A_S", "V_S0", "A_D", "V_D0", "R"):
+        assert getattr(b, k) == pytest.approx(s5[k], rel=1e-12), k
+    for k in ("A_S", "V_S0", "V_A0", "R"):
+        assert getattr(f, k) == pytest.approx(f5[k], rel=1e-12), k
+
+
+def test_table1_inverse_rejects_bad_inputs():
+    with pytest.raises(RequirementError, match="lambda"):
+        bpr_from_table1(6.0, 0.3, 1.0)
+    with pytest.raises(RequirementError, match="psi"):
+        fav_from_table1(6.0, -0.1, 3.0)
+
+
+# =========================================================================== constraints
+def test_constraints_and_margins(paper):
+    w_max = math.sqrt(GAMMA * G * 6e5 / (5e5 * 0.1))          # Eq. 35/42 exact
+    assert omega_n_max(6e5, 0.1) == pytest.approx(w_max, rel=1e-14)
+    assert omega_n_max_paper(0.1) == pytest.approx(math.sqrt(GAMMA * G / 0.1), rel=1e-14)  # the paper's form
+    b = paper.bpr.constraint("semi_stroke_omega_n")
+    # margin = omega_max - omega_nB = 12.84 - 6.72
+    assert b.limit == pytest.approx(w_max, rel=1e-14)
+    assert b.margin == pytest.approx(w_max - 8.8 * math.sqrt(7 / 12), rel=1e-12) and b.ok
+    r = paper.bpr.constraint("omega_chi_star_reachable")
+    assert r.limit == pytest.approx(chi_star(6.0) * w_max, rel=1e-14) and r.ok
+    f = paper.fav.constraint("semi_stroke_omega_n")
+    # FAV sits on its bound: omega_nF2 = sqrt(lambda) omega_nF = omega_max, margin 0
+    assert f.value == pytest.approx(math.sqrt(6) * paper.fav.derived["omega_n"], rel=1e-13)
+    assert abs(f.margin) <= 1e-12 * w_max and f.ok
+    for d in (paper.bpr, paper.fav):
+        assert d.ok and d.constraint("levelling").ok
+        # psi = psi*: the maximum of |H| is H* (Eq. 33) and sits at omega_chi*
+        pk = d.constraint("peak_transmissibility")
+        assert pk.value == pytest.approx(1.4, rel=1e-9)
+        assert d.derived["omega_peak"] == pytest.approx(d.derived["omega_chi_star"], rel=1e-5)
+
+
+def test_bound_is_the_spring_volume_holding_the_stroke():
+    # at omega_chi = chi* omega_max exactly, V_S0 = A_S h: the spring is exactly as tall as its semi-stroke
+    w_max = omega_n_max(6e5, 0.1)
+    r = design(omega_chi=chi_star(6.0) * w_max)
+    assert r.bpr.derived["h_S"] == pytest.approx(0.1, rel=1e-12)
+    assert abs(r.bpr.constraint("semi_stroke_omega_n").margin) <= 1e-12 * w_max
+    # just beyond it the design is refused, naming omega_chi
+    with pytest.raises(RequirementError, match=r"omega_chi = .* rad/s violates the rule: omega_chi\* <="):
+        design(omega_chi=chi_star(6.0) * w_max * 1.001)
+
+
+def test_a_different_design_meets_its_requirements():
+    r = design(mass=350.0, pressure=8e5, stroke=0.08, omega_chi=9.5, h_star=1.3, temperature=280.0)
+    lam = (1.3 + 1) / (1.3 - 1)
+    for d in (r.bpr, r.fav):
+        p = d.parameters
+        assert d.ok
+        # levelling (P - P_atm) A_S = M g and Eq. 32: H* = (lambda+1)/(lambda-1)
+        assert d.derived["F0"] == pytest.approx(350.0 * G, rel=1e-12)
+        assert d.derived["lambda"] == pytest.approx(lam, rel=1e-12)
+        assert d.derived["H_peak"] == pytest.approx(1.3, rel=1e-8)
+        assert p.h_S == 0.08
+    assert r.bpr.derived["omega_chi_star"] == pytest.approx(9.5, rel=1e-13)
+    assert r.fav.derived["omega_chi_star"] == pytest.approx(omega_n_max(8e5, 0.08) * math.sqrt(2 / (lam + 1)),
+                                                            rel=1e-13)
+
+
+# =========================================================================== bad requirements
+@pytest.mark.parametrize("kw,name,unit", [
+    ({"h_star": 1.0}, "h_star", ""), ({"h_star": 0.5}, "h_star", ""),
+    ({"mass": 0.0}, "mass", "kg"), ({"mass": -5.0}, "mass", "kg"),
+    ({"stroke": 0.0}, "stroke", "m"), ({"stroke": -0.1}, "stroke", "m"),
+    ({"pressure": 1e5}, "pressure", "Pa"), ({"pressure": 5e4}, "pressure", "Pa"),
+    ({"omega_chi": 17.0}, "omega_chi", "rad/s"), ({"temperature": 0.0}, "temperature", "K"),
+    ({"mass": float("nan")}, "mass", "kg"),
+])
+def test_bad_requirement_is_named(kw, name, unit):
+    with pytest.raises(RequirementError) as ei:
+        design(**kw)
+    e = ei.value
+    assert isinstance(e, ValueError) and isinstance(e, ParameterError)
+    assert [v.name for v in e.violations] == [name]
+    msg = str(e)
+    assert msg.startswith(f"design requirement: {name} = {list(kw.values())[0]!r}") and "violates the rule" in msg
+    if unit:
+        assert f" {unit} violates" in msg
+
+
+def test_all_bad_requirements_are_listed_at_once():
+    with pytest.raises(RequirementError) as ei:
+        design(mass=-1.0, stroke=0.0, h_star=1.0)
+    assert [v.name for v in ei.value.violations] == ["mass", "stroke", "h_star"]
+    with pytest.raises(RequirementError, match="gas constants"):
+        design(gama=1.4)
+
+
+# =========================================================================== JSON
+def test_json_shape_and_start_values(paper):
+    doc = json.loads(json.dumps(paper.to_json(), allow_nan=False))
+    assert set(doc) == {"BPR", "FAV"}
+    need = {"BPR": ["M", "A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D"],
+            "FAV": ["M", "A_S", "V_S0", "V_A0", "P_0", "T_0", "R", "h_S"]}
+    for arch, cls in (("BPR", BPRParams), ("FAV", FAVParams)):
+        o = doc[arch]
+        assert set(need[arch]) <= set(o["parameters"])
+        assert {"omega_n", "lambda", "psi", "omega_chi_star", "H_star", "h_S"} <= set(o["derived"])
+        # the parameters are FMU names with SI values: they rebuild the same validated dataclass
+        p = cls(**o["parameters"])
+        assert p == paper[arch].parameters
+        assert all(set(k) == {"name", "value", "limit", "margin", "ok", "unit", "text"} for k in o["constraints"])
+        assert "g" not in o["parameters"]  # strut FMUs have no g; it is the default here
+
+
+# =========================================================================== CLI
+def _cli(argv, capsys):
+    from airsusp_fmu.cli_design import main
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_cli_json_and_exit_codes(capsys, tmp_path):
+    rc, out, err = _cli(["--json"], capsys)
+    assert rc == 0 and err == ""
+    doc = json.loads(out)
+    assert doc["BPR"]["parameters"]["R"] == pytest.approx(1.6252e7, rel=1e-4)
+    # bad requirement: exit 2 and one line on stderr naming the option, its value, unit and rule
+    rc, out, err = _cli(["--h-star", "1", "--json"], capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert "--h-star" in err and "h_star = 1.0" in err and "> 1" in err
+    rc, out, err = _cli(["design", "--pressure", "1e5"], capsys)
+    assert rc == 2 and "--pressure" in err and "pressure = 100000.0 Pa" in err and err.count("\n") == 1
+    rc, out, err = _cli(["--omega-chi", "20"], capsys)
+    assert rc == 2 and "--omega-chi" in err and "16.8086" in err and err.count("\n") == 1
+    rc, out, err = _cli(["--mass", "abc"], capsys)  # argparse usage error
+    assert rc == 2 and "--mass" in err
+    f = tmp_path / "d.json"
+    rc, out, err = _cli(["--mass", "400", "--json", str(f), "--what-if"], capsys)
+    assert rc == 0 and "What-if" in out
+    doc = json.loads(f.read_text())
+    assert doc["FAV"]["parameters"]["M"] == 400.0 and len(doc["what_if"]) == 8
+
+
+def test_cli_register_and_module_entry_point():
+    import argparse
+
+    from airsusp_fmu import cli_design
+    parser = argparse.ArgumentParser(prog="airsusp-fmu")
+    sub = parser.add_subparsers(dest="command")
+    cli_design.register(sub)
+    args = parser.parse_args(["design", "--mass", "420", "--h-star", "1.5"])
+    assert args.handler is cli_design.run and args.mass == 420.0 and args.h_star == 1.5
+    res = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli_design", "--stroke", "-1"],
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and res.stdout == "" and "--stroke" in res.stderr
+
+
+# =========================================================================== what-if studies
+def test_what_if_temperature():
+    hot = what_if_temperature(393.0)
+    b0, f0 = BPRParams(), FAVParams()
+    b, f = hot["BPR"], hot["FAV"]
+    # BPR damper at constant volume: P_D0' = P_D0 T/T0; spring untouched
+    assert b.P_D0 == pytest.approx(6e5 * 393 / 293, rel=1e-14) and b.T_D0 == 393.0
+    assert (b.P_S0, b.V_S0, b.A_S, b.R) == (b0.P_S0, b0.V_S0, b0.A_S, b0.R)
+    # FAV re-levelled at the load's pressure: only T_0 moves
+    assert f.replace(T_0=f0.T_0) == f0 and f.T_0 == 393.0
+    tb, tf = table1_forward(b), table1_forward(f)
+    # omega_n unchanged; psi ~ 1/T (Table 1); BPR lambda - 1 ~ P_D0 (Table 1), FAV lambda unchanged
+    assert tb["omega_n"] == pytest.approx(table1_forward(b0)["omega_n"], rel=1e-14)
+    assert tb["psi"] == pytest.approx(math.sqrt(7 / 72) * 293 / 393, rel=1e-12)
+    assert tf["psi"] == pytest.approx(math.sqrt(7 / 72) * 293 / 393, rel=1e-12)
+    assert tb["lambda"] == pytest.approx(1 + 5 * 393 / 293, rel=1e-12)
+    assert tf["lambda"] == pytest.approx(6.0, rel=1e-12)
+    assert tb["H_star"] == pytest.approx((2 + 5 * 393 / 293) / (5 * 393 / 293), rel=1e-12)
+    # static height unchanged: both still levelled
+    assert levelling_violations(b) == [] and levelling_violations(f) == []
+    with pytest.raises(RequirementError, match="T = -1"):
+        what_if_temperature(-1.0)
+
+
+def test_what_if_damper_pressure_keeps_the_static_height():
+    b0 = BPRParams()
+    for factor, lam in ((2.0, 11.0), (0.5, 3.5)):
+        b = what_if_damper_pressure(factor)
+        t = table1_forward(b)
+        # lambda - 1 = 2 V_S0 P_D0 A_D^2 / (V_D0 P_S0 A_S^2) scales with P_D0; omega_n, psi do not involve P_D0
+        assert t["lambda"] == pytest.approx(lam, rel=1e-12)
+        assert t["omega_n"] == pytest.approx(table1_forward(b0)["omega_n"], rel=1e-14)
+        assert t["psi"] == pytest.approx(table1_forward(b0)["psi"], rel=1e-14)
+        assert b.replace(P_D0=b0.P_D0) == b0
+        # static height: the nonlinear quarter-car on a flat road (u = 0) stays at z = 0
+        q = QuarterCar(b.replace(linearized=False))
+        for _ in range(50):
+            q.step(0.02, 0.0, 0.0)
+        assert abs(q.outputs(0.0, 0.0)["z"]) < 1e-12
+    with pytest.raises(RequirementError, match="P_D0 \\* factor > P_atm"):
+        what_if_damper_pressure(0.1)
+
+
+def test_what_if_mass_levels_and_keeps_lambda():
+    out = what_if_mass(750.0)
+    b, f = out["BPR"], out["FAV"]
+    b0, f0 = BPRParams(), FAVParams()
+    # FAV: P_0 = P_atm + M g / A_S; BPR: P_S0 likewise and P_D0 in proportion
+    assert f.P_0 == pytest.approx(P_ATM + 750 * G / f0.A_S, rel=1e-14)
+    assert b.P_S0 == pytest.approx(P_ATM + 750 * G / b0.A_S, rel=1e-14)
+    assert b.P_D0 / b.P_S0 == pytest.approx(b0.P_D0 / b0.P_S0, rel=1e-14)
+    for p, p0 in ((b, b0), (f, f0)):
+        assert levelling_violations(p) == []
+        t, t0 = table1_forward(p), table1_forward(p0)
+        assert t["lambda"] == pytest.approx(t0["lambda"], rel=1e-13)
+        # omega_n^2 ~ P0/M: (8.5e5/750) / (6e5/500) = 0.9444, not 1 ("almost automatically", Section 4.2)
+        assert (t["omega_n"] / t0["omega_n"]) ** 2 == pytest.approx((8.5e5 / 750) / (6e5 / 500), rel=1e-12)
+        assert t["psi"] / t0["psi"] == pytest.approx(t["omega_n"] / t0["omega_n"], rel=1e-12)
+    rows = [r for r in what_if_table() if r["case"].startswith("M =")]
+    assert {r["architecture"]: sorted(r["changed"]) for r in rows} == {"BPR": ["M", "P_D0", "P_S0"],
+                                                                      "FAV": ["M", "P_0"]}
+    assert all(r["constant"] == ["lambda", "H_star"] for r in rows)
+    with pytest.raises(RequirementError, match="M = 0"):
+        what_if_mass(0.0)
+
+
+# =========================================================================== resistance geometry (closed forms)
+def test_sutherland_viscosity():
+    # mu = 1.716e-5 (T/273.15)^1.5 (273.15 + 110.4)/(T + 110.4): 1.716e-5 at 273.15 K
+    assert sutherland_viscosity(273.15) == pytest.approx(1.716e-5, rel=1e-15)
+    assert sutherland_viscosity(393.0) == pytest.approx(1.716e-5 * (393 / 273.15) ** 1.5 * 383.55 / 503.4,
+                                                        rel=1e-14)
+    assert sutherland_viscosity(293.0) == pytest.approx(1.81e-5, rel=3e-3)  # the core's MU_AIR
+
+
+def test_pipe_realizes_R_and_linear_energy(paper):
+    for d in (paper.bpr, paper.fav):
+        p, g = d.parameters, d.resistance
+        # Eq. 8 at the static state: R = 128 mu L R_g T0 / (P0 pi D^4)
+        assert 128 * g.mu * g.L * R_G * g.T / (g.P * math.pi * g.D ** 4) == pytest.approx(p.R, rel=1e-12)
+        assert p.replace(resistance=2).R_linear == pytest.approx(p.R, rel=1e-12)
+        # capillary bundle: n d^4 = D^4 and Re = 4 G/(n pi d mu) <= 2300
+        assert g.n_capillaries * g.d_capillary ** 4 == pytest.approx(g.D ** 4, rel=1e-12)
+        assert 4 * g.flow_amplitude / (g.n_capillaries * math.pi * g.d_capillary * g.mu) <= 2300
+        # a single 0.1 m pipe is far from laminar at a 10 mm road (Re = 4 G / (pi D mu))
+        assert g.reynolds == pytest.approx(4 * g.flow_amplitude / (math.pi * g.D * g.mu), rel=1e-12)
+        assert not g.laminar
+        # energy of the linear R per cycle: pi |dP|^2 / (omega R rho0)
+        assert g.energy_per_cycle == pytest.approx(math.pi * g.dP_amplitude ** 2 / (g.omega * p.R * g.rho),
+                                                   rel=1e-9)
+
+
+def test_pressure_phasors_against_closed_forms(paper):
+    p = paper.bpr.parameters
+    w, u0 = 8.8, 0.01
+    ph = pressure_phasors(p, w, u0)
+    H = complex(analytic.transmissibility(p, w))
+    # Newton: M (j w)^2 Z = F with Z = H U (the network's force vs the Eq. 27 closed form)
+    assert abs(ph["force"] - p.M * (1j * w) ** 2 * H * u0) <= 1e-9 * abs(ph["force"])
+    # BPR damper: dP = p_DA - p_DB = -2 c s/(s + omega_D) X, c = gamma P_D0 A_D / V_D0, omega_D from Table 1
+    co = table1_forward(p)
+    c = GAMMA * p.P_D0 * p.A_D / p.V_D0
+    s = 1j * w
+    assert ph["p"][1] - ph["p"][2] == pytest.approx(-2 * c * s / (s + co["omega_D"]) * ph["X"], rel=1e-9)
+    # spring S isolated: p_S = -gamma P_S0 A_S / V_S0 X
+    assert ph["p"][0] == pytest.approx(-GAMMA * p.P_S0 * p.A_S / p.V_S0 * ph["X"], rel=1e-12)
+
+
+def test_orifice_conductance_scales_as_describing_function(paper):
+    # the orifice flow near dP = 0 goes as sqrt(dP): equal energy gives C ~ dP_amp^(1/2) / R ~ u0^(1/2) / R
+    g1 = resistance_geometry(paper.fav.parameters, road_amplitude=0.01)
+    g2 = resistance_geometry(paper.fav.parameters, road_amplitude=0.0025)
+    assert g1.C / g2.C == pytest.approx(math.sqrt(4.0), rel=0.03)
+    with pytest.raises(RequirementError, match="road_amplitude"):
+        resistance_geometry(paper.fav.parameters, road_amplitude=0.0)
+
+
+# =========================================================================== through the FMUs
+def _run_fmu(path, start, omega, u0, periods=12, tmpdir=None):
+    """Drive a quarter-car FMU with u = u0 sin(omega t); return (t, z, F, stroke) at the step ends."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(path))
+    var = {v.name: v for v in md.modelVariables}
+    unzip = extract(str(path), unzipdir=tmpdir)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="design")
+    try:
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for name, value in start.items():
+            v = var[name]
+            if v.type == "Real":
+                fmu.setReal([v.valueReference], [float(value)])
+            elif v.type == "Integer":
+                fmu.setInteger([v.valueReference], [int(value)])
+            else:
+                fmu.setBoolean([v.valueReference], [bool(value)])
+        fmu.exitInitializationMode()
+        h = 2 * math.pi / omega / SPP
+        n = periods * SPP
+        ru, rdu = var["u"].valueReference, var["du"].valueReference
+        outs = [var[k].valueReference for k in ("z", "F", "stroke")]
+        rec = np.zeros((n + 1, 3))
+        for k in range(n):
+            t = k * h
+            u, u1 = u0 * math.sin(omega * t), u0 * math.sin(omega * (t + h))
+            fmu.setReal([ru, rdu], [u, (u1 - u) / h])
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)  # raises on an error status
+            rec[k + 1] = fmu.getReal(outs)
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+        shutil.rmtree(unzip, ignore_errors=True)
+    return np.arange(n + 1) * h, rec[:, 0], rec[:, 1], rec[:, 2]
+
+
+def _amplitude(t, z, omega, cycles=2, end=None):
+    """First-harmonic amplitude of z over ``cycles`` whole periods ending at sample ``end``."""
+    end = len(t) - 1 if end is None else end
+    sl = slice(end - cycles * SPP, end)
+    X = np.c_[np.sin(omega * t[sl]), np.cos(omega * t[sl]), np.ones(cycles * SPP)]
+    c = np.linalg.lstsq(X, z[sl], rcond=None)[0]
+    return math.hypot(c[0], c[1])
+
+
+def _energy_last_cycle(F, x):
+    """Energy the suspension dissipates over the last period: -int F dx (trapezoid)."""
+    F, x = F[-SPP - 1:], x[-SPP - 1:]
+    return -float(np.sum(0.5 * (F[1:] + F[:-1]) * np.diff(x)))
+
+
+_DESIGNS = {"paper": {}, "other": dict(mass=350.0, pressure=8e5, stroke=0.08, omega_chi=9.5, h_star=1.3)}
+
+
+@pytest.mark.parametrize("which", sorted(_DESIGNS))
+def test_round_trip_fmu_sweep_peaks_at_the_design(which, fmu_paths, tmp_path):
+    res = design(**_DESIGNS[which])
+    u0 = 0.005
+    factors = np.array([0.85, 0.93, 1.0, 1.07, 1.15])
+    for d in (res.bpr, res.fav):
+        w0, Hs = d.derived["omega_chi_star"], d.derived["H_star"]
+        path = fmu_paths[f"{d.architecture}QuarterCar"]
+        H = []
+        for f in factors:
+            t, z, _, _ = _run_fmu(path, d.start_values(), f * w0, u0, tmpdir=tmp_path / f"{d.architecture}{f}")
+            a = _amplitude(t, z, f * w0)
+            # settled: the last two cycles and the two before agree to 1e-6
+            assert abs(a - _amplitude(t, z, f * w0, end=len(t) - 1 - 2 * SPP)) <= 1e-6 * a
+            H.append(a / u0)
+        H = np.array(H)
+        closed = np.abs(analytic.transmissibility(d.parameters, factors * w0))
+        # the road is the linear interpolant of the sampled sine; its first harmonic is sinc^2(omega h/2) u0,
+        # 1 - (2 pi/200)^2/12 = 1 - 8.2e-5: measured |H| equals Eq. 31 within 2e-4
+        assert np.max(np.abs(H / closed - 1)) < 2e-4
+        # peak |H| = H* within 1% at the middle frequency, omega_chi*
+        assert int(np.argmax(H)) == 2
+        assert abs(H[2] / Hs - 1) < 0.01
+        # its frequency: vertex of the parabola through the three top points, within 1% of omega_chi*
+        cf = np.polyfit(factors[1:4], H[1:4], 2)
+        assert abs(-cf[1] / (2 * cf[0]) - 1) < 0.01
+
+
+def test_resistance_geometry_through_the_nonlinear_fmus(paper, fmu_paths, tmp_path):
+    """Pipe and orifice checked in the nonlinear FMUs at the matched road amplitude and frequency.
+
+    Measured (200 steps/period): the nonlinear pipe is within 0.2% of the linear |H| (0.06% of the nonlinear
+    model with the linear R); the equal-energy orifice gives |H| 4.1-4.2% above the linear one at omega_chi*
+    and 1.3% at omega_n, and dissipates 1.9-2.1% more (at omega_chi*) / 2.3-2.5% less (at omega_n) energy
+    per cycle. The residual is the orifice's sqrt-law distortion (higher harmonics), which a describing
+    function neglects; it does not shrink with the amplitude (the law is homogeneous).
+    """
+    u0 = 0.01
+    for d in (paper.bpr, paper.fav):
+        path = fmu_paths[f"{d.architecture}QuarterCar"]
+        sv = d.start_values()
+        w = d.derived["omega_chi_star"]
+        tag = d.architecture
+        # linear pipe: R_linear = R exactly, so the linearized FMU gives the same |H| (to rounding)
+        t, z, F, x = _run_fmu(path, {**sv, "resistance": 2}, w, u0, tmpdir=tmp_path / f"{tag}p")
+        H_lin = _amplitude(t, z, w) / u0
+        t, z, F, x = _run_fmu(path, sv, w, u0, tmpdir=tmp_path / f"{tag}l")
+        assert _amplitude(t, z, w) / u0 == pytest.approx(H_lin, rel=1e-9)
+        # the linear model's energy per cycle, -int F dx, is pi |dP|^2/(omega R rho0) (trapezoid error ~1e-4)
+        assert _energy_last_cycle(F, x) == pytest.approx(d.resistance.energy_per_cycle, rel=1e-3)
+        # nonlinear pipe (Eq. 8 with upstream density) vs linear: measured -0.16%, tolerance 0.3%
+        t, z, F, x = _run_fmu(path, {**sv, "resistance": 2, "linearized": False}, w, u0, tmpdir=tmp_path / f"{tag}n")
+        assert _amplitude(t, z, w) / u0 == pytest.approx(H_lin, rel=3e-3)
+        # orifice (resistance 3, nonlinear) with the equal-energy C at (u0, omega_chi*): measured +4.1..4.2%,
+        # tolerance 5%; energy per cycle measured +1.9..2.1%, tolerance 3%
+        t, z, F, x = _run_fmu(path, {**sv, "resistance": 3, "linearized": False}, w, u0, tmpdir=tmp_path / f"{tag}o")
+        assert _amplitude(t, z, w) / u0 == pytest.approx(H_lin, rel=0.05)
+        assert _energy_last_cycle(F, x) == pytest.approx(d.resistance.energy_per_cycle, rel=0.03)
+        # matched at omega_n (chi = 1, where |H| depends on psi): measured +1.3% |H|, -2.5% energy
+        wn = d.derived["omega_n"]
+        g = resistance_geometry(d.parameters, road_amplitude=u0, omega=wn)
+        t, z, F, x = _run_fmu(path, {**sv, "resistance": 3, "linearized": False, "C": g.C}, wn, u0,
+                              tmpdir=tmp_path / f"{tag}w")
+        closed = abs(complex(analytic.transmissibility(d.parameters, wn)))
+        assert _amplitude(t, z, wn) / u0 == pytest.approx(closed, rel=0.02)
+        assert _energy_last_cycle(F, x) == pytest.approx(g.energy_per_cycle, rel=0.03)
