@@ -243,7 +243,19 @@ class AirsuspSlave(Fmi2Slave):
             model = self._model if self._initialized else self._assemble(latch=False)
             if model is None:
                 return float("nan")
-            self._out_cache = model.outputs(self._w_set, self._dw_set)
+            try:
+                out = model.outputs(self._w_set, self._dw_set)
+            except Exception as exc:  # reported with status error; the NaN never goes out with fmi2OK
+                self._report(f"outputs at t = {self._time!r} s: {exc}")
+                return float("nan")
+            bad = [k for k, v in out.items() if not math.isfinite(v)]
+            if bad:
+                (wn, wu, _), (dn, du, _) = self.inputs
+                self._report(f"outputs {', '.join(bad)} are not finite at t = {self._time!r} s for {wn} = "
+                             f"{self._w_set!r} {wu}, {dn} = {self._dw_set!r} {du}: the inputs are beyond "
+                             f"any physical range (rule: every output is finite)")
+                return out[name]  # not cached: every read of it reports again
+            self._out_cache = out
         return self._out_cache[name]
 
     # ------------------------------------------------------------------ state (exact)

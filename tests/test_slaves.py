@@ -6,6 +6,7 @@ import json
 import math
 
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from airsusp_fmu.physics.units import UNITS
 
@@ -190,3 +191,39 @@ def test_integration_failure_is_a_discard_not_an_error(staged_slaves, monkeypatc
     assert s._model.get_state() == before                 # restored to the start of the step
     monkeypatch.undo()
     assert s.do_step(0.01, 0.005)                           # not latched: a smaller step goes on
+
+
+_hostile = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
+                     st.sampled_from([0.0, -0.0, 1e308, -1e308, 5e-324, 0.11, -0.11, 1e-3]))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.sampled_from(["BPRQuarterCar", "FAVStrut", "PassiveQuarterCar", "BPRStrut"]),
+       linearized=st.booleans(),
+       calls=st.lists(st.tuples(st.sampled_from(["input", "rate", "param", "step"]), _hostile,
+                                st.floats(1e-6, 0.5)), min_size=1, max_size=12))
+def test_fuzzed_calls_never_raise_and_never_hide_nan(staged_slaves, name, linearized, calls):
+    s = make(staged_slaves, name)
+    if "linearized" in s.specs:
+        s.set_boolean([vr(s, "linearized")], [linearized])
+    s.exit_initialization_mode()
+    w, dw = ("u", "du") if "Quarter" in name else ("x", "dx")
+    outs = [vr(s, o) for o in sorted(by_causality(s, "output"))]
+    t = 0.0
+    for kind, value, h in calls:
+        n_err = len(errors(s))
+        if kind == "input":
+            s.set_real([vr(s, w)], [value])
+        elif kind == "rate":
+            s.set_real([vr(s, dw)], [value])
+        elif kind == "param":
+            s.set_real([vr(s, "h_S")], [value])          # after initialization: always refused
+            assert len(errors(s)) > n_err
+        else:
+            ok = s.do_step(t, h)
+            t += h
+            assert ok or len(errors(s)) > n_err or any(m.status == 2 for m in s.log_queue)
+        n_err = len(errors(s))
+        values = s.get_real(outs)
+        if not all(math.isfinite(v) for v in values):     # a non-finite output only with an error logged
+            assert len(errors(s)) > n_err

@@ -138,6 +138,11 @@ class QuarterCar(_Assembly):
         F = self.net.force(P) - self.M * self.g
         return [v, F / self.M] + self.net.mass_rates(P)
 
+    def check_inputs(self, u: float, du: float) -> None:
+        """Finite road, and a stroke z - u within every cylinder's semi-stroke at the current state."""
+        super().check_inputs(u, du)
+        self.net.check_stroke(self.y[0] - u, "stroke")
+
     def _check_end(self, y, u_end):
         self.net.check_stroke(y[0] - u_end, "stroke")
 
@@ -227,6 +232,10 @@ class PassiveQuarterCar(_Assembly):
 
     def initial_state(self) -> List[float]:
         return [0.0, 0.0]
+
+    def check_inputs(self, u: float, du: float) -> None:
+        super().check_inputs(u, du)
+        self._check_end(self.y, u)
 
     def _check_end(self, y, u_end):
         x = y[0] - u_end
