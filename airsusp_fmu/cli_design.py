@@ -61,7 +61,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     res.add_argument("--pipe-length", type=float, default=None, metavar="M",
                      help="laminar pipe length L [m] (0.1); D follows from R")
     res.add_argument("--road-amplitude", type=float, default=None, metavar="M",
-                     help="road amplitude [m] at which the orifice C matches R by equal energy per cycle (0.01)")
+                     help="road amplitude [m] at which the orifice C matches R by equal energy per cycle "
+                          "(0.1 x --stroke)")
     res.add_argument("--road-omega", type=float, default=None, metavar="RAD_S",
                      help="road frequency [rad/s] of the orifice match (each design's omega_chi*)")
     out = p.add_argument_group("output")
@@ -97,13 +98,13 @@ def _one_line(exc: Exception) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``design`` with parsed ``args``; returns the exit code (0 ok, 2 bad requirement, 1 failure)."""
-    from .design import PIPE_LENGTH, ROAD_AMPLITUDE, design, what_if_table
+    from .design import PIPE_LENGTH, design, what_if_table
     from .physics.errors import ParameterError
 
     try:
         res = design(args.mass, args.pressure, args.stroke, args.omega_chi, args.h_star, args.temperature,
                      pipe_length=PIPE_LENGTH if args.pipe_length is None else args.pipe_length,
-                     road_amplitude=ROAD_AMPLITUDE if args.road_amplitude is None else args.road_amplitude,
+                     road_amplitude=args.road_amplitude,
                      road_omega=args.road_omega)
         rows = None
         if args.what_if:
@@ -178,8 +179,9 @@ def format_design(res) -> str:
             lines.append(f"  {k:<28} {_fmt(v):>12} {_DERIVED_UNITS.get(k, '')}")
         lines.append("constraints (margin > 0: room left; 0: met with equality):")
         for k in d.constraints:
+            margin = 0.0 if abs(k.margin) <= 1e-9 * abs(k.limit) else k.margin  # met with equality, to rounding
             lines.append(f"  [{'ok' if k.ok else 'FAIL'}] {k.name:<26} value {_fmt(k.value):>10}  limit "
-                         f"{_fmt(k.limit):>10}  margin {_fmt(k.margin):>10} {k.unit}")
+                         f"{_fmt(k.limit):>10}  margin {_fmt(margin):>10} {k.unit}")
             lines.append(f"        {k.text}")
         g = d.resistance
         lines += ["resistance geometry:",

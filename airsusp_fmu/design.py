@@ -49,14 +49,15 @@ __all__ = [
     "design", "table1_forward", "bpr_from_table1", "fav_from_table1", "omega_n_max", "omega_n_max_paper",
     "fav_cost_of_omega_chi", "sutherland_viscosity", "resistance_geometry", "pressure_phasors",
     "peak_transmissibility", "what_if_temperature", "what_if_damper_pressure", "what_if_mass", "what_if_table",
-    "GAS_DEFAULTS", "ROAD_AMPLITUDE", "PAPER_OMEGA_N_MAX", "RE_LAMINAR",
+    "GAS_DEFAULTS", "ROAD_AMPLITUDE_FRACTION", "PAPER_OMEGA_N_MAX", "RE_LAMINAR",
 ]
 
 #: gas and gravity constants ``design(**gas)`` accepts, with their defaults [SI]
 GAS_DEFAULTS: Dict[str, float] = {"gamma": c.GAMMA, "R_g": c.R_G, "P_atm": c.P_ATM, "g": c.G_ACC}
 _GAS_UNITS = {"gamma": "1", "R_g": "J/(kg.K)", "P_atm": "Pa", "g": "m/s2"}
-#: default road amplitude [m] at which the orifice is matched to R (Section 5 of the issue: "a stated amplitude")
-ROAD_AMPLITUDE = 0.01
+#: default road amplitude at which the orifice is matched to R, as a fraction of the semi-stroke [1]
+#: (0.1: a 10 mm road for the paper's 0.1 m stroke)
+ROAD_AMPLITUDE_FRACTION = 0.1
 #: the paper's rounded semi-stroke bound on omega_n, Eq. 35 and 42 [rad/s]
 PAPER_OMEGA_N_MAX = 12.0
 #: Reynolds number below which pipe flow is taken as laminar [1]
@@ -523,7 +524,7 @@ def pressure_phasors(p, omega: float, road_amplitude: float) -> Dict[str, Any]:
 
 
 # =========================================================================== resistance geometry
-def resistance_geometry(p, L: float = PIPE_LENGTH, road_amplitude: float = ROAD_AMPLITUDE,
+def resistance_geometry(p, L: float = PIPE_LENGTH, road_amplitude: Optional[float] = None,
                         omega: Optional[float] = None, n_theta: int = 4096) -> ResistanceGeometry:
     """Laminar pipe and ISO 6358 orifice that realize the linear resistance ``p.R``.
 
@@ -551,14 +552,19 @@ def resistance_geometry(p, L: float = PIPE_LENGTH, road_amplitude: float = ROAD_
         The design (its ``R``, static state, ``b`` and gas constants).
     L : float [m]
         Chosen pipe length.
-    road_amplitude : float [m]
-        Road amplitude of the orifice match.
+    road_amplitude : float [m], optional
+        Road amplitude of the orifice match (default: 0.1 times the semi-stroke,
+        the smaller of h_S and h_D for BPR). The linear response there must keep
+        the stroke within the semi-stroke and every pressure above zero.
     omega : float [rad/s], optional
         Road frequency of the orifice match (default omega_chi*).
     n_theta : int
         Samples per cycle of the energy quadrature (trapezoid on a periodic
         integrand: spectrally accurate).
     """
+    h = min(p.h_S, p.h_D) if isinstance(p, BPRParams) else p.h_S
+    if road_amplitude is None:
+        road_amplitude = ROAD_AMPLITUDE_FRACTION * h
     bad = []
     if not (_finite(L) and L > 0):
         bad.append(Violation("pipe_length", L, "m", "finite and > 0"))
@@ -577,6 +583,14 @@ def resistance_geometry(p, L: float = PIPE_LENGTH, road_amplitude: float = ROAD_
     D = pipe_diameter_for(R, L, mu, rho)
 
     ph = pressure_phasors(p, omega, road_amplitude)
+    X = abs(ph["X"])
+    low = min(P0 - abs(pk) for P0, pk in zip(ph["P0"], ph["p"]))
+    if X > h or low <= 0.0:
+        raise RequirementError([Violation(
+            "road_amplitude", road_amplitude, "m",
+            f"small enough for the linear model at {omega:.6g} rad/s: its stroke amplitude |X| = {X:.4g} m must stay "
+            f"within the semi-stroke {h:g} m and every pressure above 0 (lowest {low:.4g} Pa)")],
+            "resistance geometry")
     net = ph["network"]
     link = net.links[0]
     a, b = net.chambers[link.a], net.chambers[link.b]
@@ -639,7 +653,7 @@ def _check_requirements(mass, pressure, stroke, omega_chi, h_star_req, temperatu
 
 def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omega_chi: float = 8.8,
            h_star: float = 1.4, temperature: float = 293.0, *, pipe_length: float = PIPE_LENGTH,
-           road_amplitude: float = ROAD_AMPLITUDE, road_omega: Optional[float] = None,
+           road_amplitude: Optional[float] = None, road_omega: Optional[float] = None,
            **gas: float) -> DesignResult:
     """Section 5: BPR and FAV suspensions from a vehicle's requirements.
 
@@ -660,8 +674,8 @@ def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omeg
         Static gas temperature T0.
     pipe_length : float [m], keyword-only
         Chosen laminar-pipe length of the resistance geometry.
-    road_amplitude : float [m], keyword-only
-        Road amplitude at which the orifice is matched to R.
+    road_amplitude : float [m], keyword-only, optional
+        Road amplitude at which the orifice is matched to R (default 0.1 * stroke).
     road_omega : float [rad/s], keyword-only, optional
         Road frequency of the orifice match (default: each design's omega_chi*).
     **gas
@@ -801,8 +815,11 @@ def _design_fav(req, lam, w_max, w_max_paper, geo) -> ArchitectureDesign:
                 f"omega_chi* < omega_nF2 = {w_max:.4g} rad/s (lambda > 1).")
     else:
         cost = (f"Requested omega_chi* = {req['omega_chi']:g} rad/s would need lambda = 2 (omega_max/omega_chi)^2 - 1 "
-                f"= {lam_req:.4g}, H* = {H_req:.4g} exactly (omega_max = {w_max:.4g} rad/s); with the paper's 12 rad/s "
-                f"lambda = {lam_pap:.4g}, H* = {H_pap:.4g} (the paper prints 2.74 and 2.16).")
+                f"= {lam_req:.4g}, H* = {H_req:.4g} exactly (omega_max = {w_max:.4g} rad/s)")
+        if lam_pap is None:
+            cost += "; with the paper's 12 rad/s it would be out of reach."
+        else:
+            cost += f"; with the paper's 12 rad/s lambda = {lam_pap:.4g}, H* = {H_pap:.4g}."
     notes = (
         f"Eq. 43: omega_chi* = omega_n,max sqrt(2/(lambda+1)) = {co['omega_chi_star']:.4g} rad/s is a consequence "
         "of H* and the stroke (the paper's 6.86).",

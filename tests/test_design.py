@@ -16,6 +16,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from airsusp_fmu import analytic
 from airsusp_fmu.design import (RequirementError, bpr_from_table1, design,
@@ -204,6 +206,27 @@ def test_a_different_design_meets_its_requirements():
                                                             rel=1e-13)
 
 
+@settings(max_examples=30, deadline=None)
+@given(mass=st.floats(50, 2000), pressure=st.floats(1.2e5, 2e6), stroke=st.floats(0.01, 0.4),
+       h_star=st.floats(1.02, 5.0), temperature=st.floats(230, 400), frac=st.floats(0.02, 1.0))
+def test_any_reachable_requirement_gives_a_valid_design(mass, pressure, stroke, h_star, temperature, frac):
+    lam = (h_star + 1) / (h_star - 1)
+    w_max = omega_n_max(pressure, stroke)
+    omega_chi = frac * chi_star(lam) * w_max      # reachable: omega_chi <= chi*(lambda) omega_max (Eq. 35-36)
+    r = design(mass, pressure, stroke, omega_chi, h_star, temperature)
+    for d in (r.bpr, r.fav):
+        assert d.ok, [k for k in d.constraints if not k.ok]
+        # psi = psi*: the peak of |H| is H* (Eq. 32-33), at omega_chi*
+        assert d.derived["H_peak"] == pytest.approx(h_star, rel=1e-8)
+        assert d.derived["omega_peak"] == pytest.approx(d.derived["omega_chi_star"], rel=1e-4)
+        assert levelling_violations(d.parameters) == []
+        # the JSON parameters rebuild the same dataclass
+        assert type(d.parameters)(**json.loads(json.dumps(d.to_json()))["parameters"]) == d.parameters
+    assert r.bpr.derived["omega_chi_star"] == pytest.approx(omega_chi, rel=1e-12)
+    # FAV (Eq. 43 with Eq. 42 exact): omega_chi* = omega_max sqrt(2/(lambda+1))
+    assert r.fav.derived["omega_chi_star"] == pytest.approx(w_max * math.sqrt(2 / (lam + 1)), rel=1e-12)
+
+
 # =========================================================================== bad requirements
 @pytest.mark.parametrize("kw,name,unit", [
     ({"h_star": 1.0}, "h_star", ""), ({"h_star": 0.5}, "h_star", ""),
@@ -231,6 +254,9 @@ def test_all_bad_requirements_are_listed_at_once():
     assert [v.name for v in ei.value.violations] == ["mass", "stroke", "h_star"]
     with pytest.raises(RequirementError, match="gas constants"):
         design(gama=1.4)
+    # a road amplitude the linear model cannot carry (stroke beyond the semi-stroke) is refused by name
+    with pytest.raises(RequirementError, match="road_amplitude = 0.2 m violates the rule: small enough"):
+        design(road_amplitude=0.2)
 
 
 # =========================================================================== JSON
