@@ -21,6 +21,11 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence
 
 PROG = "airsusp-fmu design"
+DESCRIPTION = ("Section 5 design tool: for BPR and FAV, the FMU parameter set, the derived Table 1 quantities, "
+               "the Section 5 constraints with their margins and the resistance geometry. --json writes "
+               "{\"BPR\": {\"parameters\", \"derived\", \"constraints\", ...}, \"FAV\": {...}}; its \"parameters\" "
+               "are FMU start values (SI). --what-if adds the studies of Sections 4.2 and 5.3. "
+               "Exit codes: 0 ok, 2 usage error or bad requirement, 1 failure.")
 
 #: requirement / option names in errors -> the option a user typed
 _OPTION = {"mass": "--mass", "pressure": "--pressure", "stroke": "--stroke", "omega_chi": "--omega-chi",
@@ -81,7 +86,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     """Add the ``design`` subcommand to an argparse ``subparsers`` object (``handler=run``)."""
     p = subparsers.add_parser(
         "design", help="Section 5 design tool: BPR and FAV parameters from a vehicle's requirements",
-        description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+        description=DESCRIPTION)
     add_arguments(p)
     p.set_defaults(handler=run)
     return p
@@ -217,8 +222,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["design"]:
         argv = argv[1:]
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(prog=PROG, description=DESCRIPTION)
     add_arguments(parser)
     try:
         args = parser.parse_args(argv)
