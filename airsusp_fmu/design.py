@@ -23,14 +23,14 @@ frequency is sqrt(gamma g / h) = 11.7 rad/s ("~12"). Exactly it is
 sqrt(gamma g P0 / ((P0 - P_atm) h)) = 12.84 rad/s for P0 = 6 bar, h = 0.1 m.
 This module uses the exact form everywhere and reports the paper's figure
 beside it (``omega_n_max_paper``); the FAV "cost" of a requested omega_chi*
-is given both ways (the paper's lambda = 2.74, H* = 2.16 for 8.8 rad/s come
-from the rounded 12 rad/s; exactly lambda = 3.26, H* = 1.89).
+is given both ways: for 8.8 rad/s the rounded 12 rad/s gives lambda = 2.72,
+H* = 2.16 (the paper prints 2.74 and 2.16), the exact bound lambda = 3.26, H* = 1.89.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np

@@ -26,7 +26,7 @@ from airsusp_fmu.design import (RequirementError, bpr_from_table1, design,
                                 table1_forward, what_if_damper_pressure, what_if_mass, what_if_table,
                                 what_if_temperature)
 from airsusp_fmu.physics import (BPRParams, FAVParams, ParameterError, QuarterCar, bpr_section5, chi_star,
-                                 fav_section5, h_star, levelling_violations, psi_star)
+                                 fav_section5, levelling_violations, psi_star)
 
 GAMMA, G, P_ATM, R_G = 1.4, 9.81, 1e5, 287.05
 SPP = 200  # steps per period
@@ -361,6 +361,17 @@ def test_what_if_damper_pressure_keeps_the_static_height():
         assert abs(q.outputs(0.0, 0.0)["z"]) < 1e-12
     with pytest.raises(RequirementError, match="P_D0 \\* factor > P_atm"):
         what_if_damper_pressure(0.1)
+
+
+def test_peak_off_the_optimum_against_a_dense_grid():
+    # psi != psi*: the peak leaves the invariant point; compare with max of Eq. 31 on a 2e5-point grid
+    for p in (what_if_damper_pressure(2.0), what_if_damper_pressure(0.5), what_if_temperature(393.0)["FAV"]):
+        H_max, w_peak = peak_transmissibility(p)
+        w = np.linspace(0.05, 5.0, 200001) * table1_forward(p)["omega_n"]
+        H = np.abs(analytic.transmissibility(p, w))
+        assert H_max >= H.max() - 1e-12 and H_max == pytest.approx(H.max(), rel=1e-8)
+        assert w_peak == pytest.approx(w[np.argmax(H)], rel=1e-4)
+        assert H_max > table1_forward(p)["H_star"]  # off the optimum the peak is above the invariant point
 
 
 def test_what_if_mass_levels_and_keeps_lambda():
