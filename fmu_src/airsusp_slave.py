@@ -94,6 +94,7 @@ class AirsuspSlave(Fmi2Slave):
         self._values: Dict[str, Any] = {}
         self._initialized = False
         self._failed: Optional[str] = None
+        self._re_warned = False
         self._time = 0.0
         self._model = None
         self._out_cache: Optional[Dict[str, float]] = None
@@ -233,7 +234,24 @@ class AirsuspSlave(Fmi2Slave):
         # the input now is the end of the ramp used over the step, until the master sets a new one
         self._w_set = self._w_set + self._dw_set * step_size
         self._out_cache = None
+        self._check_validity()
         return True
+
+    #: Reynolds number above which Eq. 8 (laminar pipe) no longer describes the flow
+    RE_LAMINAR = 2300.0
+
+    def _check_validity(self) -> None:
+        """Warn once (fmi2Warning) when a laminar pipe carries a flow that is not laminar."""
+        if self._re_warned or self._values.get("resistance") != physics.RESISTANCE_LAMINAR:
+            return
+        flow = self._output("m_flow")
+        Re = self._model.net.reynolds([flow])[0]
+        if Re > self.RE_LAMINAR:
+            self._re_warned = True
+            self._report(f"at t = {self._time!r} s the laminar pipe (D = {self._values['D']!r} m) carries "
+                         f"m_flow = {flow!r} kg/s, Reynolds number {Re:.4g} > {self.RE_LAMINAR:g}: Eq. 8 assumes "
+                         f"laminar flow; results go on but the resistance law is out of its range "
+                         f"(a bundle of capillaries realizes the same R laminarly)", Fmi2Status.warning)
 
     # ------------------------------------------------------------------ outputs
     def _output(self, name: str) -> float:

@@ -305,7 +305,7 @@ def test_stroke_limit_is_an_error_not_a_clamp():
     assert q.y[0] == 0.0             # the refused step left the state unchanged
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=300, deadline=None)
 @given(st.dictionaries(st.sampled_from(["A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D",
                                         "gamma", "b", "C", "D"]),
                        st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 5)),
@@ -317,9 +317,8 @@ def test_fuzzed_parameters_either_valid_or_parameter_error(values):
         # every violation names a real parameter; a cross-field rule may name a field not changed
         # (A_S = 1 m2 breaks A_S*h_S <= V_S0, reported on h_S)
         fields = set(BPRParams().as_dict())
-        assert err.violations and all(v.name in fields and v.rule for v in err.violations)
-        assert any(v.name in values for v in err.violations) or any(
-            v.name in ("h_S", "h_D", "linearized") for v in err.violations)
+        for v in err.violations:   # a field, or the list of fields behind an out-of-range Table 1 coefficient
+            assert v.rule and all(n in fields for n in v.name.split(", "))
         return
     co = bpr_coefficients(p)
     assert all(math.isfinite(v) for v in co.values())
@@ -338,3 +337,11 @@ def test_fast_linear_outputs_equal_direct_evaluation(make):
         assert fast.keys() == direct.keys()
         for k in fast:   # C s + d equals the direct formula to rounding of the largest term (P0 ~ 6e5 Pa)
             assert fast[k] == pytest.approx(direct[k], rel=1e-12, abs=1e-9 * max(1.0, abs(direct[k])) + 1e-9)
+
+
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams()], ids=["BPR", "FAV"])
+def test_default_orifice_is_energy_equivalent_to_default_R_at_10mm(params):
+    from airsusp_fmu.design import resistance_geometry
+    # the stored default C is the design tool's equal-energy conductance (10 mm road at omega_chi*)
+    geo = resistance_geometry(params.replace(resistance=1), road_amplitude=0.01)
+    assert params.C == pytest.approx(geo.C, rel=1e-3)

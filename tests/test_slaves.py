@@ -227,3 +227,18 @@ def test_fuzzed_calls_never_raise_and_never_hide_nan(staged_slaves, name, linear
         values = s.get_real(outs)
         if not all(math.isfinite(v) for v in values):     # a non-finite output only with an error logged
             assert len(errors(s)) > n_err
+
+
+def test_turbulent_pipe_flow_is_warned_once(staged_slaves):
+    s = make(staged_slaves, "BPRStrut")
+    s.set_integer([vr(s, "resistance")], [2])
+    s.set_boolean([vr(s, "linearized")], [False])
+    s.exit_initialization_mode()
+    for k in range(40):
+        t = 0.005 * k
+        s.set_real([vr(s, "x"), vr(s, "dx")], [0.01 * math.sin(8.8 * t), 0.088 * math.cos(8.8 * t)])
+        assert s.do_step(t, 0.005)                       # a warning does not stop the simulation
+    warnings = [m.msg for m in s.log_queue if m.status == 1]
+    # 10 mm at 8.8 rad/s: m_flow ~ 4e-3 kg/s through D = 0.89 mm, Re = 4 G/(pi D mu) ~ 3e5 > 2300
+    assert len(warnings) == 1 and "Reynolds number" in warnings[0] and "> 2300" in warnings[0]
+    assert not errors(s)

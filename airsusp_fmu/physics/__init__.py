@@ -12,8 +12,7 @@ from .components import Chamber, LaminarPipe, LinearResistance, Orifice, reservo
 from .errors import (AirsuspError, InputError, IntegrationError, ParameterError, StrokeLimitError,
                      Violation)
 from .params import (BPRParams, FAVParams, PassiveParams, RESISTANCE_LAMINAR, RESISTANCE_LINEAR,
-                     RESISTANCE_NAMES, RESISTANCE_ORIFICE, levelling_violations, orifice_conductance_for,
-                     pipe_diameter_for)
+                     RESISTANCE_NAMES, RESISTANCE_ORIFICE, levelling_violations, pipe_diameter_for)
 from .table1 import (bpr_coefficients, bpr_section5, chi_star, fav_coefficients, fav_section5, h_star,
                      lambda_from_h_star, passive_coefficients, psi_star)
 

@@ -10,6 +10,7 @@ new composition: no equation is rewritten.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Sequence, Tuple
 
@@ -124,6 +125,11 @@ class Network:
 
     def linear_flows(self, P: Sequence[float]) -> List[float]:
         return [(P[ln.a] - P[ln.b]) / Rl for ln, Rl in zip(self.links, self.linear_R())]
+
+    def reynolds(self, flows: Sequence[float]) -> List[float]:
+        """Reynolds number 4 |G| / (pi D mu) of each laminar-pipe link at mass flows ``flows`` [kg/s] (0 otherwise)."""
+        return [4.0 * abs(G) / (math.pi * ln.law.D * ln.law.mu) if isinstance(ln.law, LaminarPipe) else 0.0
+                for ln, G in zip(self.links, flows)]
 
     def check_stroke(self, x: float, name: str = "stroke") -> None:
         """Raise :class:`StrokeLimitError` if ``|x|`` exceeds a moving cylinder's semi-stroke."""

@@ -18,7 +18,7 @@ from typing import Any, Dict, Iterator, List, Mapping, Tuple
 
 from . import constants as c
 from .errors import ParameterError, Violation
-from .table1 import bpr_section5, fav_section5, lambda_from_h_star
+from .table1 import bpr_coefficients, bpr_section5, fav_coefficients, fav_section5, lambda_from_h_star
 
 #: resistance laws selectable with the Integer parameter ``resistance``
 RESISTANCE_LINEAR = 1
@@ -54,19 +54,10 @@ def pipe_diameter_for(R: float, L: float, mu: float, rho: float) -> float:
     return (128.0 * mu * L / (rho * math.pi * R)) ** 0.25
 
 
-def orifice_conductance_for(R: float, P_U: float, T_U: float, b: float, dP: float) -> float:
-    """ISO 6358 sonic conductance C [m3/(s Pa)] passing dP/R at a pressure drop ``dP`` [Pa] below ``P_U``.
-
-    The orifice law (Eq. 7) has no linearization at dP = 0 (its slope is
-    infinite there), so an orifice can only match a linear R at a stated dP.
-    """
-    r = (P_U - dP) / P_U
-    shape = math.sqrt(1.0 - ((r - b) / (1.0 - b)) ** 2) if r > b else 1.0
-    return (dP / R) / (P_U * c.RHO_ANR * math.sqrt(c.T_ANR / T_U) * shape)
-
-
-#: pressure drop at which the default orifice matches the linear R [Pa]
-ORIFICE_MATCH_DP = 1.0e4
+#: default ISO 6358 conductances [m3/(s Pa)]: equal energy dissipated per cycle as the default R on
+#: a 10 mm road at omega_chi* (describing function of ``airsusp_fmu.design.resistance_geometry``;
+#: tests/test_physics.py recomputes them). Stored as numbers because that derivation needs numpy.
+ORIFICE_C_DEFAULT = {"BPR": 7.7219e-9, "FAV": 1.0213e-8}
 #: default laminar pipe length [m]
 PIPE_LENGTH = 0.1
 
@@ -158,6 +149,20 @@ class _Pneumatic(_Validated):
                                  "no linearization at zero pressure difference (infinite slope)"))
         return out
 
+    def _derived_checks(self, coefficients, names: str) -> List[Violation]:
+        """Rule: the Table 1 coefficients of the design are finite and > 0 (no overflow, no underflow)."""
+        try:
+            co = coefficients(self)
+        except (ArithmeticError, ValueError):
+            co = None
+        if co is None or not all(math.isfinite(v) and v > 0.0 for k, v in co.items() if k != "F0"):
+            bad = "?" if co is None else ", ".join(f"{k} = {v!r}" for k, v in co.items()
+                                                      if k != "F0" and not (math.isfinite(v) and v > 0.0))
+            return [Violation(names, "(" + bad + ")", "",
+                              "the design's Table 1 coefficients (stiffnesses, corner frequencies, omega_n, psi, "
+                              "lambda) are finite and > 0: the values are beyond any physical range")]
+        return []
+
     @staticmethod
     def _travel(name_h: str, h: float, A: float, V0: float, name_V: str, name_A: str) -> List[Violation]:
         # the chamber volume V0 - A h must stay >= 0 over the whole travel
@@ -208,8 +213,7 @@ class BPRParams(_Pneumatic):
                   "Laminar pipe diameter (resistance = 2)", display="mm")
     L: float = _p(PIPE_LENGTH, "m", "Laminar pipe length (resistance = 2)", display="mm")
     mu: float = _p(c.MU_AIR, "Pa.s", "Dynamic viscosity of air (resistance = 2)")
-    C: float = _p(orifice_conductance_for(_BPR["R"], c.P_REF, c.T_REF, c.B_CRIT, ORIFICE_MATCH_DP),
-                  "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
+    C: float = _p(ORIFICE_C_DEFAULT["BPR"], "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
     b: float = _p(c.B_CRIT, "1", "ISO 6358 critical pressure ratio (resistance = 3)", "unit_interval")
     linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear adiabatic chambers", "bool")
     gamma: float = _GAS["gamma"]
@@ -229,7 +233,7 @@ class BPRParams(_Pneumatic):
         out = self._gas_checks()
         out += self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
         out += self._travel("h_D", self.h_D, self.A_D, self.V_D0, "V_D0", "A_D")
-        return out
+        return out or self._derived_checks(bpr_coefficients, "M, A_S, V_S0, P_S0, A_D, V_D0, P_D0, T_D0, R")
 
 
 @dataclass(frozen=True)
@@ -260,8 +264,7 @@ class FAVParams(_Pneumatic):
                   "Laminar pipe diameter (resistance = 2)", display="mm")
     L: float = _p(PIPE_LENGTH, "m", "Laminar pipe length (resistance = 2)", display="mm")
     mu: float = _p(c.MU_AIR, "Pa.s", "Dynamic viscosity of air (resistance = 2)")
-    C: float = _p(orifice_conductance_for(_FAV["R"], c.P_REF, c.T_REF, c.B_CRIT, ORIFICE_MATCH_DP),
-                  "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
+    C: float = _p(ORIFICE_C_DEFAULT["FAV"], "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
     b: float = _p(c.B_CRIT, "1", "ISO 6358 critical pressure ratio (resistance = 3)", "unit_interval")
     linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear adiabatic chambers", "bool")
     gamma: float = _GAS["gamma"]
@@ -278,7 +281,8 @@ class FAVParams(_Pneumatic):
         return self.T_0
 
     def _cross_checks(self) -> List[Violation]:
-        return self._gas_checks() + self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
+        out = self._gas_checks() + self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
+        return out or self._derived_checks(fav_coefficients, "M, A_S, V_S0, V_A0, P_0, T_0, R")
 
 
 @dataclass(frozen=True)
