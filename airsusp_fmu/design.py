@@ -742,7 +742,7 @@ def _upper(name, value, limit, unit, text) -> Constraint:
 
 
 def _design_bpr(req, lam, w_max, w_max_paper, geo) -> ArchitectureDesign:
-    s5 = bpr_section5(M=req["mass"], P0=req["pressure"], h_S=req["stroke"], h_D=req["stroke"],
+    s5 = bpr_section5(M=req["mass"], P0=req["pressure"], h_D=req["stroke"],
                       T0=req["temperature"], omega_chi=req["omega_chi"], lam=lam, gamma=req["gamma"],
                       R_g=req["R_g"], P_atm=req["P_atm"], g=req["g"])
     p = BPRParams(M=req["mass"], h_S=req["stroke"], h_D=req["stroke"], gamma=req["gamma"], R_g=req["R_g"],

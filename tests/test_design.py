@@ -138,7 +138,7 @@ def test_table1_round_trip(omega_n, psi, lam):
 
 def test_table1_inverse_matches_the_core_section5():
     lam = 6.0
-    s5 = bpr_section5(M=500.0, P0=6e5, h_S=0.1, h_D=0.1, T0=293.0, omega_chi=8.8, lam=lam,
+    s5 = bpr_section5(M=500.0, P0=6e5, h_D=0.1, T0=293.0, omega_chi=8.8, lam=lam,
                       gamma=GAMMA, R_g=R_G, P_atm=P_ATM, g=G)
     b = bpr_from_table1(s5["omega_n"], s5["psi"], lam, M=500.0, P_S0=6e5, T_D0=293.0)
     f5 = fav_section5(M=500.0, P0=6e5, h_S=0.1, T0=293.0, lam=lam, gamma=GAMMA, R_g=R_G, P_atm=P_ATM, g=G)

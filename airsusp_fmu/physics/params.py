@@ -62,7 +62,7 @@ ORIFICE_C_DEFAULT = {"BPR": 7.7219e-9, "FAV": 1.0213e-8}
 PIPE_LENGTH = 0.1
 
 _LAM = lambda_from_h_star(1.4)
-_BPR = bpr_section5(M=500.0, P0=c.P_REF, h_S=0.1, h_D=0.1, T0=c.T_REF, omega_chi=8.8, lam=_LAM,
+_BPR = bpr_section5(M=500.0, P0=c.P_REF, h_D=0.1, T0=c.T_REF, omega_chi=8.8, lam=_LAM,
                     gamma=c.GAMMA, R_g=c.R_G, P_atm=c.P_ATM, g=c.G_ACC)
 _FAV = fav_section5(M=500.0, P0=c.P_REF, h_S=0.1, T0=c.T_REF, lam=_LAM,
                     gamma=c.GAMMA, R_g=c.R_G, P_atm=c.P_ATM, g=c.G_ACC)

@@ -109,7 +109,7 @@ def passive_coefficients(p) -> Dict[str, float]:
 
 
 # --------------------------------------------------------------------------- Section 5, inverse
-def bpr_section5(M: float, P0: float, h_S: float, h_D: float, T0: float, omega_chi: float,
+def bpr_section5(M: float, P0: float, h_D: float, T0: float, omega_chi: float,
                  lam: float, gamma: float, R_g: float, P_atm: float, g: float) -> Dict[str, float]:
     """BPR parameters from requirements, exactly as Section 5.1 (Eq. 37-41), P_S0 = P_D0 = P0.
 
