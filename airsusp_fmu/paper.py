@@ -1,0 +1,570 @@
+"""Reproduce the paper's Figures 4, 5, 7, 9, 10, 11, 12 and 13: FMU sweep points over the closed forms.
+
+``airsusp-fmu paper --out DIR`` (or :func:`reproduce`) writes, per figure,
+``figN.png`` and ``figN.csv``, and a ``report.md`` with the largest deviation
+of the FMU points from the closed form per figure. It builds the FMUs it
+needs into the FMU folder (default ``build/fmus``) when they are missing.
+
+What each figure shows (the paper's pictures are lost; see the paper notes):
+
+- Fig. 4: |F/x| of the BPR damper alone (Eq. 11). The FMU points are the
+  BPRStrut with its spring piston area set to 1e-9 m^2, which leaves a
+  spring stiffness of order 1e-13 N/m, i.e. the damper alone.
+- Fig. 5, 7: |F/x| in dB of the complete BPR (Eq. 16) and FAV (Eq. 24) struts.
+- Fig. 9: |H(j chi)| and phase for lambda = 3.5 and several psi, with the
+  limits psi -> 0 (Eq. 28) and psi -> infinity (Eq. 29) drawn from the closed
+  form; every curve passes through (chi*, H*) (Eq. 32).
+- Fig. 10: the invariant point (chi*, H*) as lambda varies; FMU points:
+  |H| measured at chi* for psi*/2, psi* and 2 psi* at four lambda.
+- Fig. 11: transmissibility of the designed BPR, FAV and the passive reference.
+- Fig. 12: the designed BPR and FAV at 293 K and 393 K
+  (:func:`airsusp_fmu.design.what_if_temperature`).
+- Fig. 13: the designed BPR with P_D0 nominal, doubled and halved
+  (:func:`airsusp_fmu.design.what_if_damper_pressure`).
+
+The quarter-car designs are those of :func:`airsusp_fmu.design.design` with
+the paper's requirements (M = 500 kg, P0 = 6 bar, h = 0.1 m,
+omega_chi* = 8.8 rad/s, H* = 1.4, T0 = 293 K).
+"""
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import analytic
+from .batch import SweepTask, available_cpus, run_sweeps
+from .build import DEFAULT_OUT
+from .physics import PassiveParams, __version__
+from .physics.table1 import chi_star, h_star, psi_star
+from .sweep import STEPS_HERMITE, STEPS_LINEAR, SweepResult
+
+__all__ = ["FIGURES", "reproduce", "PaperReport", "FigureReport", "Curve"]
+
+#: figures reproduced, with their content
+FIGURES: Dict[str, str] = {
+    "4": "BPR damper alone: |F/x| (Eq. 11)",
+    "5": "complete BPR strut: |F/x| in dB (Eq. 16)",
+    "7": "complete FAV strut: |F/x| in dB (Eq. 24)",
+    "9": "|H(j chi)| and phase, lambda = 3.5, several psi (Eq. 27-29)",
+    "10": "invariant point (chi*, H*) as lambda varies (Eq. 32)",
+    "11": "designed BPR, FAV and passive reference (Eq. 27, 34)",
+    "12": "designed BPR and FAV at 293 K and 393 K",
+    "13": "designed BPR with P_D0 nominal, doubled and halved",
+}
+_NEEDS = {"4": ["BPRStrut"], "5": ["BPRStrut"], "7": ["FAVStrut"], "9": ["BPRQuarterCar"], "10": ["BPRQuarterCar"],
+          "11": ["BPRQuarterCar", "FAVQuarterCar", "PassiveQuarterCar"], "12": ["BPRQuarterCar", "FAVQuarterCar"],
+          "13": ["BPRQuarterCar"]}
+#: spring piston area [m2] that turns the BPR strut into its damper alone (Fig. 4)
+DAMPER_ONLY_A_S = 1e-9
+LAMBDA_FIG9 = 3.5
+
+
+@dataclass
+class Curve:
+    """One curve of a figure: FMU points or a closed-form line, with named columns (arrays)."""
+
+    label: str
+    source: str  # "fmu" or "closed form"
+    columns: Dict[str, np.ndarray]
+
+
+@dataclass
+class FigureReport:
+    """A reproduced figure: its files and the largest deviation of its FMU points from the closed form."""
+
+    number: str
+    content: str
+    png: Path
+    csv: Path
+    points: int
+    max_deviation: float          # relative magnitude [1]
+    max_deviation_at: str
+    max_phase_deviation: float    # [deg]
+    max_phase_deviation_at: str
+
+
+@dataclass
+class PaperReport:
+    """All figures, the report file and the run time [s]."""
+
+    out: Path
+    figures: List[FigureReport]
+    report: Path
+    seconds: float
+    jobs: int
+
+
+# =========================================================================== designs
+def _designs():
+    from .design import design
+    d = design(mass=500.0, pressure=6e5, stroke=0.1, omega_chi=8.8, h_star=1.4, temperature=293.0)
+    return d.bpr.parameters, d.fav.parameters
+
+
+def _strut_values(p) -> Dict[str, Any]:
+    return {k: v for k, v in p.as_dict().items() if k not in ("M", "g")}
+
+
+def _bpr_table1(omega_n: float, psi: float, lam: float):
+    from .design import bpr_from_table1
+    return bpr_from_table1(omega_n, psi, lam)
+
+
+# =========================================================================== plan
+@dataclass
+class _Plan:
+    number: str
+    tasks: List[Tuple[str, SweepTask]] = field(default_factory=list)   # (key, task)
+    finish: Optional[Callable] = None
+
+
+def _hz(omega):
+    return np.asarray(omega, dtype=float) / (2 * np.pi)
+
+
+def _plan_fig4(points, bpr):
+    co = analytic.coefficients(bpr)
+    w = np.geomspace(0.05 * co["omega_D"], 20 * co["omega_D"], points)
+    sv = _strut_values(bpr.replace(A_S=DAMPER_ONLY_A_S))
+    p = _Plan("4", [("damper", SweepTask("BPRStrut", _hz(w), amplitude=0.01, start_values=sv, label="BPR damper"))])
+
+    def finish(res):
+        r = res["damper"]
+        wd = np.geomspace(w[0], w[-1], 300)
+        Hd = analytic.damper_stiffness(bpr, wd)
+        Ha = analytic.damper_stiffness(bpr, r.omega_rad_s)
+        fmu = _fmu_curve("BPR damper", r, Ha)
+        line = _line("Eq. 11", wd, Hd)
+        fig, axes = _mag_phase()
+        am, ap = axes
+        am.loglog(wd, np.abs(Hd), "C0-", label="Eq. 11")
+        am.loglog(wd, co["beta_D"] * wd, "k--", lw=0.8, label=r"$\beta_D\,\omega$")
+        am.loglog(wd, np.full_like(wd, co["k_D"]), "k:", lw=0.8, label=r"$k_D$")
+        am.axvline(co["omega_D"], color="0.6", lw=0.8)
+        am.loglog(r.omega_rad_s, r.magnitude, color="C0", label="BPRStrut FMU, spring removed", **_MK)
+        am.set_ylim(np.abs(Hd).min() / 3, co["k_D"] * 3)
+        ap.semilogx(wd, _branch(np.degrees(np.unwrap(np.angle(Hd))), r.phase_deg), "C0-")
+        ap.semilogx(r.omega_rad_s, r.phase_deg, color="C0", **_MK)
+        _finish_axes(axes, "|F/x| [N/m]", f"Fig. 4: BPR damper alone (omega_D = {co['omega_D']:.4g} rad/s)")
+        return fig, [line, fmu], [(fmu, "BPR damper")]
+    p.finish = finish
+    return p
+
+
+def _plan_strut(number, name, params, points):
+    co = analytic.coefficients(params)
+    w = np.geomspace(0.1 * co["omega_zero"], 10 * co["omega_pole"], points)
+    arch = name[:3]
+    p = _Plan(number, [("strut", SweepTask(name, _hz(w), amplitude=0.01, start_values=_strut_values(params),
+                                            label=f"{arch} strut"))])
+    eq = "Eq. 16" if arch == "BPR" else "Eq. 24"
+
+    def finish(res):
+        r = res["strut"]
+        wd = np.geomspace(w[0], w[-1], 300)
+        Hd = analytic.dynamic_stiffness(params, wd)
+        fmu = _fmu_curve(f"{name} FMU", r, r.analytic)
+        line = _line(eq, wd, Hd)
+        fig, (am, ap) = _mag_phase()
+        db = lambda m: 20 * np.log10(m)
+        am.semilogx(wd, db(np.abs(Hd)), "C0-", label=eq)
+        lo, hi = ("k_S", "k_S + k_D") if arch == "BPR" else ("k_SA", "k_S")
+        am.semilogx(wd, np.full_like(wd, db(co["k_low"])), "k:", lw=0.8, label=f"{lo} = {co['k_low']:.4g} N/m")
+        am.semilogx(wd, np.full_like(wd, db(co["k_high"])), "k--", lw=0.8, label=f"{hi} = {co['k_high']:.4g} N/m")
+        for c in (co["omega_zero"], co["omega_pole"]):
+            am.axvline(c, color="0.6", lw=0.8)
+        am.semilogx(r.omega_rad_s, db(r.magnitude), color="C0", label=f"{name} FMU", **_MK)
+        ap.semilogx(wd, _branch(np.degrees(np.unwrap(np.angle(Hd))), r.phase_deg), "C0-")
+        ap.semilogx(r.omega_rad_s, r.phase_deg, color="C0", **_MK)
+        _finish_axes((am, ap), "|F/x| [dB re 1 N/m]",
+                     f"Fig. {number}: complete {arch} strut (corners {co['omega_zero']:.4g}, "
+                     f"{co['omega_pole']:.4g} rad/s)")
+        return fig, [line, fmu], [(fmu, f"{name}")]
+    p.finish = finish
+    return p
+
+
+def _plan_fig9(points, bpr):
+    lam = LAMBDA_FIG9
+    wn = analytic.coefficients(bpr)["omega_n"]
+    ps = psi_star(lam)
+    psis = [0.15, ps, 1.0, 3.0]
+    cs, Hs = chi_star(lam), h_star(lam)
+    chi = np.unique(np.concatenate([np.geomspace(0.2, 5.0, points), [cs]]))
+    p = _Plan("9")
+    for q in psis:
+        params = _bpr_table1(wn, q, lam)
+        p.tasks.append((f"psi={q:.6g}", SweepTask("BPRQuarterCar", _hz(chi * wn), start_values=params.as_dict(),
+                                                  label=f"psi = {q:.3g}")))
+
+    def finish(res):
+        fig, (am, ap) = _mag_phase()
+        cd = np.geomspace(0.1, 10.0, 600)
+        curves, fmus = [], []
+        lines = [(0.0, "psi -> 0 (Eq. 28)")] + [(q, f"psi = {q:.3g}" + (" = psi*" if q == ps else "")) for q in psis] \
+            + [(math.inf, "psi -> inf (Eq. 29)")]
+        for i, (q, lab) in enumerate(lines):
+            H = analytic.transmissibility_dimensionless(cd, q, lam)
+            style = "--" if q in (0.0, math.inf) else "-"
+            am.semilogx(cd, np.abs(H), style, color=f"C{i}", lw=1.1, label=lab)
+            ap.semilogx(cd, np.degrees(np.unwrap(np.angle(H))), style, color=f"C{i}", lw=1.1)
+            c = _line(lab, cd * wn, H)
+            c.columns["chi"] = cd
+            c.columns["psi"] = np.full(cd.size, q)
+            curves.append(c)
+            key = f"psi={q:.6g}"
+            if key in res:
+                r = res[key]
+                x = r.omega_rad_s / wn
+                Ha = analytic.transmissibility_dimensionless(x, q, lam)
+                am.semilogx(x, r.magnitude, color=f"C{i}", **_MK)
+                ap.semilogx(x, _branch(r.phase_deg, np.degrees(np.angle(Ha))), color=f"C{i}", **_MK)
+                f = _fmu_curve(lab + " (FMU)", r, Ha)
+                f.columns["chi"], f.columns["psi"] = x, np.full(x.size, q)
+                curves.append(f)
+                fmus.append((f, lab))
+        am.plot([cs], [Hs], "k*", markersize=11, label=f"(chi*, H*) = ({cs:.3f}, {Hs:.3f})")
+        am.set_ylim(0.02, 12)
+        _finish_axes((am, ap), "|H(j chi)| [1]", f"Fig. 9: lambda = {lam}, omega_n = {wn:.4g} rad/s",
+                     xlabel="chi = omega / omega_n [1]")
+        return fig, curves, fmus
+    p.finish = finish
+    return p
+
+
+def _plan_fig10(bpr):
+    wn = analytic.coefficients(bpr)["omega_n"]
+    lams = [2.0, 3.5, 6.0, 10.0]
+    factors = [0.5, 1.0, 2.0]
+    p = _Plan("10")
+    for lam in lams:
+        for fac in factors:
+            q = fac * psi_star(lam)
+            params = _bpr_table1(wn, q, lam)
+            p.tasks.append((f"{lam}/{fac}", SweepTask("BPRQuarterCar", [chi_star(lam) * wn / (2 * np.pi)],
+                                                      start_values=params.as_dict(),
+                                                      label=f"lambda = {lam:g}, psi = {fac:g} psi*")))
+
+    def finish(res):
+        from .plots import new_figure
+        fig, axes = new_figure(1, 2, figsize=(11.0, 4.6), sharex=False)
+        a1, a2 = axes[0]
+        ld = np.geomspace(1.2, 20.0, 300)
+        Hd = (ld + 1) / (ld - 1)
+        Cd = np.sqrt(2 * ld / (ld + 1))
+        a1.semilogx(ld, Hd, "C0-", label="H* = (lambda+1)/(lambda-1)")
+        a1.semilogx(ld, Cd, "C1-", label="chi* = sqrt(2 lambda/(lambda+1))")
+        a2.plot(Cd, Hd, "k--", lw=0.9, label="locus of (chi*, H*)")
+        curves = [Curve("H*, chi* (Eq. 32)", "closed form", {"lambda": ld, "chi": Cd, "analytic_magnitude": Hd})]
+        fmus = []
+        cd = np.linspace(0.3, 2.2, 300)
+        for i, lam in enumerate(lams):
+            cs, Hs = chi_star(lam), h_star(lam)
+            rows = {k: [] for k in ("lambda", "psi", "chi", "frequency_hz", "omega_rad_s", "magnitude", "phase_deg",
+                                    "analytic_magnitude", "analytic_phase_deg", "deviation", "phase_deviation_deg",
+                                    "error_estimate")}
+            for j, fac in enumerate(factors):
+                q = fac * psi_star(lam)
+                r = res[f"{lam}/{fac}"]
+                Ha = analytic.transmissibility_dimensionless(np.array([cs]), q, lam)[0]
+                a2.plot(cd, np.abs(analytic.transmissibility_dimensionless(cd, q, lam)), color=f"C{i}",
+                        lw=0.8, alpha=0.35 + 0.3 * j)
+                rows["lambda"].append(lam)
+                rows["psi"].append(q)
+                rows["chi"].append(cs)
+                rows["frequency_hz"].append(r.frequency_hz[0])
+                rows["omega_rad_s"].append(r.omega_rad_s[0])
+                rows["magnitude"].append(r.magnitude[0])
+                rows["phase_deg"].append(math.degrees(np.angle(r.response[0])))
+                rows["analytic_magnitude"].append(Hs)
+                rows["analytic_phase_deg"].append(math.degrees(np.angle(Ha)))
+                rows["deviation"].append((r.magnitude[0] - Hs) / Hs)
+                rows["phase_deviation_deg"].append(math.degrees(np.angle(r.response[0] / Ha)))
+                rows["error_estimate"].append(r.error_estimate[0])
+            c = Curve(f"lambda = {lam:g} (FMU at chi*)", "fmu", {k: np.array(v) for k, v in rows.items()})
+            curves.append(c)
+            fmus.append((c, f"lambda = {lam:g}"))
+            a1.semilogx(np.full(3, lam), c.columns["magnitude"], color="C0", **_MK)
+            a2.plot(c.columns["chi"], c.columns["magnitude"], color=f"C{i}", label=f"FMU, lambda = {lam:g}", **_MK)
+        from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+        a1.xaxis.set_major_locator(FixedLocator([1.5, 2, 3, 5, 10, 20]))
+        a1.xaxis.set_major_formatter(ScalarFormatter())
+        a1.xaxis.set_minor_formatter(NullFormatter())
+        a1.set_xlabel("lambda [1]")
+        a1.set_ylabel("H* [1], chi* [1]")
+        a1.set_title("Fig. 10: invariant point vs lambda (FMU: |H| at chi* for psi*/2, psi*, 2 psi*)", fontsize=9)
+        a2.set_xlabel("chi [1]")
+        a2.set_ylabel("|H(j chi)| [1]")
+        a2.set_ylim(0.5, 4.5)
+        for a in (a1, a2):
+            a.grid(True, which="both", alpha=0.3)
+            a.legend(fontsize=7)
+        return fig, curves, fmus
+    p.finish = finish
+    return p
+
+
+def _plan_quarter(number, variants, points, title, fmin=0.1, fmax=10.0):
+    """Quarter-car curves: variants = [(key, fmu name, start values dict, label)]."""
+    f = np.geomspace(fmin, fmax, points)
+    p = _Plan(number, [(k, SweepTask(name, f, start_values=sv, label=lab)) for k, name, sv, lab in variants])
+
+    def finish(res):
+        fig, (am, ap) = _mag_phase()
+        fd = np.geomspace(fmin, fmax, 400)
+        curves, fmus = [], []
+        for i, (k, name, sv, lab) in enumerate(variants):
+            r = res[k]
+            H = r.closed_form(2 * np.pi * fd)
+            am.loglog(fd, np.abs(H), color=f"C{i}", lw=1.1, label=lab)
+            ap.semilogx(fd, _branch(np.degrees(np.unwrap(np.angle(H))), r.phase_deg), color=f"C{i}", lw=1.1)
+            am.loglog(r.frequency_hz, r.magnitude, color=f"C{i}", **_MK)
+            ap.semilogx(r.frequency_hz, r.phase_deg, color=f"C{i}", **_MK)
+            curves.append(_line(lab, 2 * np.pi * fd, H))
+            c = _fmu_curve(lab + " (FMU)", r, r.analytic)
+            curves.append(c)
+            fmus.append((c, lab))
+        _finish_axes((am, ap), "|z/u| [1]", f"Fig. {number}: {title}", xlabel="frequency [Hz]")
+        return fig, curves, fmus
+    p.finish = finish
+    return p
+
+
+# =========================================================================== curves and axes
+_MK = dict(linestyle="none", marker="o", markersize=5, markerfacecolor="none", markeredgewidth=1.2)
+
+
+def _mag_phase():
+    from .plots import new_figure
+    fig, axes = new_figure(2, 1, figsize=(7.0, 6.2))
+    return fig, (axes[0, 0], axes[1, 0])
+
+
+def _finish_axes(axes, ylabel, title, xlabel="angular frequency [rad/s]"):
+    am, ap = axes
+    am.set_ylabel(ylabel)
+    ap.set_ylabel("phase [deg]")
+    ap.set_xlabel(xlabel)
+    am.set_title(title, fontsize=10)
+    for a in axes:
+        a.grid(True, which="both", alpha=0.3)
+    am.legend(fontsize=7)
+
+
+def _branch(ph, ref):
+    """``ph`` shifted by a multiple of 360 deg to the branch of ``ref`` (first points)."""
+    ph = np.asarray(ph, dtype=float)
+    ref = np.atleast_1d(ref)
+    if ph.size == 0 or ref.size == 0:
+        return ph
+    return ph + 360.0 * np.round((ref[0] - ph[0]) / 360.0)
+
+
+def _line(label: str, omega, H) -> Curve:
+    omega = np.asarray(omega, dtype=float)
+    return Curve(label, "closed form", {"frequency_hz": omega / (2 * np.pi), "omega_rad_s": omega,
+                                        "analytic_magnitude": np.abs(H),
+                                        "analytic_phase_deg": np.degrees(np.unwrap(np.angle(H)))})
+
+
+def _fmu_curve(label: str, r: SweepResult, Ha) -> Curve:
+    Ha = np.asarray(Ha, dtype=complex)
+    ph = r.phase_deg
+    return Curve(label, "fmu", {
+        "frequency_hz": r.frequency_hz, "omega_rad_s": r.omega_rad_s, "magnitude": r.magnitude,
+        "phase_deg": ph, "analytic_magnitude": np.abs(Ha),
+        "analytic_phase_deg": _branch(np.degrees(np.unwrap(np.angle(Ha))), ph),
+        "deviation": (r.magnitude - np.abs(Ha)) / np.abs(Ha),
+        "phase_deviation_deg": np.degrees(np.angle(r.response / Ha)), "error_estimate": r.error_estimate})
+
+
+_COLUMN_ORDER = ("lambda", "psi", "chi", "frequency_hz", "omega_rad_s", "magnitude", "phase_deg",
+                 "analytic_magnitude", "analytic_phase_deg", "deviation", "phase_deviation_deg", "error_estimate")
+
+
+def _write_curves(path: Path, curves: Sequence[Curve]) -> None:
+    used = [c for c in _COLUMN_ORDER if any(c in cv.columns for cv in curves)]
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["curve", "source"] + used)
+        for cv in curves:
+            n = len(next(iter(cv.columns.values())))
+            for i in range(n):
+                row = [cv.label, cv.source]
+                for c in used:
+                    v = cv.columns.get(c)
+                    row.append("" if v is None else f"{float(v[i]):.10g}")
+                w.writerow(row)
+
+
+# =========================================================================== entry point
+def _ensure_fmus(fmu_dir: Path, names: Sequence[str], quiet: bool) -> Dict[str, Path]:
+    from .build import build_all
+    missing = [n for n in names if not (fmu_dir / f"{n}.fmu").is_file()]
+    if missing:
+        build_all(fmu_dir, names=missing, quiet=quiet)
+    return {n: (fmu_dir / f"{n}.fmu").resolve() for n in names}
+
+
+def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points: int = 12,
+              figures: Optional[Sequence[str]] = None, progress: bool = True) -> PaperReport:
+    """Reproduce the paper's figures into ``out``: PNG and CSV per figure, and ``report.md``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    fmu_dir : path, optional
+        FMU folder (default ``build/fmus``); missing FMUs are built there.
+    jobs : int or None
+        Worker processes (None: one per available CPU).
+    client : dask.distributed.Client, optional
+    points : int
+        FMU sweep points per curve.
+    figures : sequence of str, optional
+        Subset of ``FIGURES`` (default: all).
+    progress : bool
+
+    Returns
+    -------
+    PaperReport
+    """
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figs = [str(f) for f in (figures or FIGURES)]
+    unknown = [f for f in figs if f not in FIGURES]
+    if unknown:
+        from .physics import ParameterError, Violation
+        raise ParameterError([Violation("figures", unknown, "", f"figure numbers among {', '.join(FIGURES)}")],
+                             "paper")
+    if not (isinstance(points, int) and points >= 2):
+        from .physics import ParameterError, Violation
+        raise ParameterError([Violation("points", points, "", "an integer >= 2")], "paper")
+    folder = Path(fmu_dir) if fmu_dir is not None else DEFAULT_OUT
+    names = sorted({n for f in figs for n in _NEEDS[f]})
+    paths = _ensure_fmus(folder, names, quiet=not progress)
+    bpr, fav = _designs()
+    plans: List[_Plan] = []
+    for f in figs:
+        if f == "4":
+            plans.append(_plan_fig4(points, bpr))
+        elif f == "5":
+            plans.append(_plan_strut("5", "BPRStrut", bpr, points))
+        elif f == "7":
+            plans.append(_plan_strut("7", "FAVStrut", fav, points))
+        elif f == "9":
+            plans.append(_plan_fig9(points, bpr))
+        elif f == "10":
+            plans.append(_plan_fig10(bpr))
+        elif f == "11":
+            plans.append(_plan_quarter("11", [
+                ("BPR", "BPRQuarterCar", bpr.as_dict(), "BPR (designed)"),
+                ("FAV", "FAVQuarterCar", fav.as_dict(), "FAV (designed)"),
+                ("passive", "PassiveQuarterCar", PassiveParams().as_dict(),
+                 "passive reference (1.4 Hz, zeta = 0.35)")], points,
+                "designed BPR, FAV and the passive reference"))
+        elif f == "12":
+            from .design import what_if_temperature
+            hot = what_if_temperature(393.0, bpr=bpr, fav=fav)
+            plans.append(_plan_quarter("12", [
+                ("BPR293", "BPRQuarterCar", bpr.as_dict(), "BPR, 293 K"),
+                ("BPR393", "BPRQuarterCar", hot["BPR"].as_dict(), "BPR, 393 K"),
+                ("FAV293", "FAVQuarterCar", fav.as_dict(), "FAV, 293 K"),
+                ("FAV393", "FAVQuarterCar", hot["FAV"].as_dict(), "FAV, 393 K")], points,
+                "designed BPR and FAV at 293 K and 393 K"))
+        elif f == "13":
+            from .design import what_if_damper_pressure
+            plans.append(_plan_quarter("13", [
+                (f"x{fac:g}", "BPRQuarterCar", what_if_damper_pressure(fac, bpr=bpr).as_dict(),
+                 f"BPR, P_D0 x {fac:g} ({bpr.P_D0 * fac / 1e5:g} bar)") for fac in (1.0, 2.0, 0.5)], points,
+                "designed BPR with P_D0 nominal, doubled and halved"))
+    tasks: List[SweepTask] = []
+    index: List[Tuple[int, str]] = []
+    for i, p in enumerate(plans):
+        for key, t in p.tasks:
+            t.fmu = paths[t.fmu]
+            tasks.append(t)
+            index.append((i, key))
+    workers = 1 if jobs == 1 else (jobs or available_cpus())
+    results = run_sweeps(tasks, jobs=jobs, client=client, progress=progress)
+    per_plan: List[Dict[str, SweepResult]] = [dict() for _ in plans]
+    for (i, key), r in zip(index, results):
+        per_plan[i][key] = r
+    reports = []
+    from .plots import save
+    for p, res in zip(plans, per_plan):
+        fig, curves, fmus = p.finish(res)
+        png, csvp = out / f"fig{p.number}.png", out / f"fig{p.number}.csv"
+        save(fig, png)
+        _write_curves(csvp, curves)
+        reports.append(_figure_report(p.number, png, csvp, fmus))
+    seconds = time.perf_counter() - t0
+    report = out / "report.md"
+    report.write_text(_report_text(reports, seconds, workers if client is None else "dask", points))
+    return PaperReport(out=out, figures=reports, report=report, seconds=seconds,
+                       jobs=workers if client is None else -1)
+
+
+def _figure_report(number, png, csvp, fmus) -> FigureReport:
+    best_m, at_m, best_p, at_p, n = 0.0, "", 0.0, "", 0
+    for c, lab in fmus:
+        dev = np.abs(c.columns["deviation"])
+        dph = np.abs(c.columns["phase_deviation_deg"])
+        n += dev.size
+        i, j = int(np.argmax(dev)), int(np.argmax(dph))
+        where = lambda k: (f"{lab}, {c.columns['frequency_hz'][k]:.4g} Hz")
+        if dev[i] >= best_m:
+            best_m, at_m = float(dev[i]), where(i)
+        if dph[j] >= best_p:
+            best_p, at_p = float(dph[j]), where(j)
+    return FigureReport(number, FIGURES[number], png, csvp, n, best_m, at_m, best_p, at_p)
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def _report_text(reports: Sequence[FigureReport], seconds: float, workers, points: int) -> str:
+    lines = [
+        "# The paper's figures, reproduced through the FMUs",
+        "",
+        f"Generated by airsusp-fmu {__version__} in {seconds:.1f} s ({workers} worker processes, "
+        f"{points} FMU points per curve).",
+        "",
+        "FMU points: stepped sine through fmpy (`airsusp_fmu.sweep`), road amplitude 0.01 m, "
+        f"{STEPS_HERMITE} steps per period for the quarter-car (z from z and v samples), "
+        f"{STEPS_LINEAR} for the struts (F_dyn); settled until the estimated transient is below 2e-5. "
+        "Closed forms: `airsusp_fmu.analytic` (Eq. 11, 16, 24, 27-29, 34). Deviation: "
+        "(|H_fmu| - |H_closed|) / |H_closed| and the phase of H_fmu / H_closed.",
+        "",
+        "| Figure | Content | FMU points | largest magnitude deviation | at | largest phase deviation | at |",
+        "| --- | --- | ---: | ---: | --- | ---: | --- |",
+    ]
+    for r in reports:
+        lines.append(f"| [{r.number}]({r.png.name}) ([csv]({r.csv.name})) | {_cell(r.content)} | {r.points} | "
+                     f"{100 * r.max_deviation:.4f} % | {_cell(r.max_deviation_at)} | {r.max_phase_deviation:.4f} deg | "
+                     f"{_cell(r.max_phase_deviation_at)} |")
+    worst = max(reports, key=lambda r: r.max_deviation) if reports else None
+    lines += ["", f"Largest over all figures: {100 * worst.max_deviation:.4f} % (Fig. {worst.number}), "
+                  f"{max(r.max_phase_deviation for r in reports):.4f} deg." if worst else "", ""]
+    lines += [
+        "Notes",
+        "",
+        f"- Fig. 4: the damper alone is the BPRStrut FMU with the spring piston area A_S = {DAMPER_ONLY_A_S:g} m2 "
+        "(spring stiffness of order 1e-13 N/m); the closed form is Eq. 11.",
+        "- Fig. 9 and 10: the BPR designs for a given (psi, lambda) come from "
+        "`airsusp_fmu.design.bpr_from_table1` with the designed BPR's omega_n; the limits psi -> 0 and "
+        "psi -> infinity are closed forms only (an undamped resonance never settles).",
+        "- Fig. 10: FMU points are |H| at chi* for psi*/2, psi* and 2 psi*; the deviation is from H* (Eq. 32), "
+        "so it also tests that every psi passes through the invariant point.",
+        "- Fig. 12 and 13: `airsusp_fmu.design.what_if_temperature` and `what_if_damper_pressure`.",
+        "",
+    ]
+    return "\n".join(lines)
