@@ -560,10 +560,10 @@ def parse_road(spec: str) -> Road:
         value that breaks a rule.
     """
     text = spec.strip()
-    if text.lower().endswith(".csv") and ":" not in text.split("/")[-1]:
-        return CSVRoad(text)
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
+    if kind not in ROAD_KINDS and kind not in _ALIASES and text.lower().endswith(".csv"):
+        return CSVRoad(text)
     preset: Dict[str, Any] = {}
     if kind in _ALIASES:
         kind, preset = _ALIASES[kind][0], dict(_ALIASES[kind][1])

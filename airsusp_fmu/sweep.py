@@ -191,7 +191,7 @@ def _settle_estimate(history: List[np.ndarray]) -> np.ndarray:
 # =========================================================================== stepped sine
 def stepped_point(fmu: FMU, frequency: float, amplitude: float = DEFAULT_AMPLITUDE, start_values: Any = None,
                   output: Optional[str] = None, steps_per_period: Optional[int] = None, tol: float = DEFAULT_TOL,
-                  min_periods: int = 3, max_periods: int = 400) -> Dict[str, Any]:
+                  min_periods: int = 3, max_periods: int = 400, confirm: int = 2) -> Dict[str, Any]:
     """One stepped-sine frequency: run until settled, fit the last whole period.
 
     Parameters
@@ -205,8 +205,9 @@ def stepped_point(fmu: FMU, frequency: float, amplitude: float = DEFAULT_AMPLITU
         Default :func:`steps_for` (64 for ``z``, 256 for ``F_dyn``).
     tol : float [1]
         Stop when the estimated remaining transient, relative to the
-        response, is below ``tol`` at two consecutive periods.
-    min_periods, max_periods : int
+        response, is below ``tol`` at ``confirm`` consecutive periods (or
+        below ``tol / 100`` once).
+    min_periods, max_periods, confirm : int
 
     Returns
     -------
@@ -245,7 +246,7 @@ def stepped_point(fmu: FMU, frequency: float, amplitude: float = DEFAULT_AMPLITU
         if len(history) >= 3 and periods >= min_periods:
             settle = float(_settle_estimate(history)[0])
             ok_streak = ok_streak + 1 if settle <= tol else 0
-            if ok_streak >= 2 or (settle <= 0.01 * tol):
+            if ok_streak >= confirm or (settle <= 0.01 * tol):
                 converged = True
                 break
     return {"H": complex(history[-1][0]), "settle": settle, "converged": converged, "periods": periods,

@@ -1,0 +1,150 @@
+#!/usr/bin/env python3
+"""Benchmark: 60-frequency transmissibility sweeps of the three quarter-car FMUs against a naive fmpy baseline.
+
+What is measured (both in this run, same accuracy measure):
+
+- **airsusp_fmu** (``airsusp_fmu.batch.run_sweeps``): stepped sine, 64 steps
+  per period, chord-slope road, settled until the estimated transient is
+  below 2e-5, one reused FMU instance per worker process; run with
+  ``--jobs`` processes (default 2) and, for reference, in one process.
+- **baseline**: ``fmpy.simulate_fmu`` once per frequency with
+  ``output_interval = T/200``, the road and its analytic derivative given as
+  an input table, a fixed 10 s settle, then a least-squares sine fit over the
+  next two whole periods.
+
+Frequencies: 60 log-spaced over 0.1-10 Hz; FMUs BPRQuarterCar, FAVQuarterCar,
+PassiveQuarterCar (linearized, the default); road amplitude 0.01 m.
+Accuracy: against the closed form (Eq. 27, Eq. 34), the largest complex
+relative error |H - H_a| / |H_a| over all frequencies and FMUs, and the
+largest magnitude (relative) and phase [deg] errors.
+
+Targets (issue 3): at least 20 times faster than the baseline at equal or
+better accuracy, within 0.5 % of the closed form, under 10 s for all three
+FMUs together on a 2-core machine.
+
+Run: ``python benchmarks/sweep_bench.py [--jobs 2] [--fmu-dir DIR]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from airsusp_fmu import analytic  # noqa: E402
+from airsusp_fmu.batch import SweepTask, run_sweeps  # noqa: E402
+from airsusp_fmu.build import build_all  # noqa: E402
+from airsusp_fmu.fmu import FMU  # noqa: E402
+from airsusp_fmu.sweep import log_frequencies  # noqa: E402
+
+NAMES = ("BPRQuarterCar", "FAVQuarterCar", "PassiveQuarterCar")
+AMPLITUDE = 0.01
+SETTLE = 10.0          # baseline: fixed settle [s]
+FIT_PERIODS = 2        # baseline: whole periods fitted after the settle
+BASE_STEPS = 200       # baseline: output_interval = T / 200
+
+
+def errors(H: np.ndarray, Ha: np.ndarray) -> dict:
+    """The accuracy measure used for both methods."""
+    return {"complex": float(np.max(np.abs(H - Ha) / np.abs(Ha))),
+            "magnitude": float(np.max(np.abs(np.abs(H) - np.abs(Ha)) / np.abs(Ha))),
+            "phase_deg": float(np.max(np.abs(np.degrees(np.angle(H / Ha)))))}
+
+
+def baseline_point(path: str, f: float) -> complex:
+    """One frequency the naive way: simulate_fmu with an input table, fixed settle, sine fit."""
+    from fmpy import simulate_fmu
+    T = 1.0 / f
+    dt = T / BASE_STEPS
+    w = 2 * np.pi * f
+    n = int(np.ceil((SETTLE + FIT_PERIODS * T) / dt))
+    stop = n * dt
+    t = np.arange(n + 1) * dt
+    sig = np.zeros(n + 1, dtype=[("time", float), ("u", float), ("du", float)])
+    sig["time"], sig["u"], sig["du"] = t, AMPLITUDE * np.sin(w * t), AMPLITUDE * w * np.cos(w * t)
+    res = simulate_fmu(path, stop_time=stop, output_interval=dt, input=sig, output=["z"])
+    tt, z = res["time"], res["z"]
+    m = tt > stop - FIT_PERIODS * T + 0.5 * dt            # the last FIT_PERIODS whole periods
+    A = np.column_stack([np.sin(w * tt[m]), np.cos(w * tt[m])])
+    a, b = np.linalg.lstsq(A, z[m], rcond=None)[0]
+    return complex(a, b) / AMPLITUDE                      # z = Im((a + j b) e^{j w t})
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes for airsusp_fmu (default 2)")
+    ap.add_argument("--fmu-dir", type=Path, default=None, help="folder of built FMUs (default: build into a temp dir)")
+    ap.add_argument("--n", type=int, default=60, help="frequencies (default 60)")
+    args = ap.parse_args()
+
+    tmp = None
+    if args.fmu_dir is None:
+        tmp = tempfile.TemporaryDirectory(prefix="airsusp_bench_")
+        folder = Path(tmp.name)
+    else:
+        folder = args.fmu_dir
+    missing = [n for n in NAMES if not (folder / f"{n}.fmu").is_file()]
+    if missing:
+        build_all(folder, names=missing, quiet=True)
+    paths = {n: str((folder / f"{n}.fmu").resolve()) for n in NAMES}
+    freqs = log_frequencies(0.1, 10.0, args.n)
+    omega = 2 * np.pi * freqs
+    closed = {n: analytic.transmissibility(FMU(paths[n]).params(), omega) for n in NAMES}
+    tasks = [SweepTask(paths[n], freqs, amplitude=AMPLITUDE) for n in NAMES]
+
+    print(f"{args.n} log-spaced frequencies, 0.1-10 Hz, amplitude {AMPLITUDE} m, FMUs: {', '.join(NAMES)}")
+
+    t0 = time.perf_counter()
+    ours = run_sweeps(tasks, jobs=args.jobs)
+    t_ours = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    ours_serial = run_sweeps(tasks, jobs=1)
+    t_serial = time.perf_counter() - t0
+    same = all(np.array_equal(a.response, b.response) for a, b in zip(ours, ours_serial))
+    e_ours = {n: errors(r.response, closed[n]) for n, r in zip(NAMES, ours)}
+
+    t0 = time.perf_counter()
+    base = {}
+    for n in NAMES:
+        tn = time.perf_counter()
+        base[n] = np.array([baseline_point(paths[n], f) for f in freqs])
+        print(f"  baseline {n}: {time.perf_counter() - tn:.1f} s", flush=True)
+    t_base = time.perf_counter() - t0
+    e_base = {n: errors(base[n], closed[n]) for n in NAMES}
+
+    def worst(e, key):
+        return max(v[key] for v in e.values())
+
+    print()
+    print(f"{'method':<44} {'wall [s]':>9} {'max |dH|/|H|':>13} {'max mag err':>12} {'max phase err':>14}")
+    rows = [(f"airsusp_fmu stepped sine, {args.jobs} processes", t_ours, e_ours),
+            ("airsusp_fmu stepped sine, 1 process", t_serial, e_ours),
+            ("baseline fmpy.simulate_fmu, T/200, 10 s settle", t_base, e_base)]
+    for label, t, e in rows:
+        print(f"{label:<44} {t:9.2f} {worst(e, 'complex'):13.2e} {worst(e, 'magnitude'):12.2e} "
+              f"{worst(e, 'phase_deg'):11.2e} deg")
+    print()
+    print("per FMU (max |dH|/|H|):  " + "; ".join(
+        f"{n}: ours {e_ours[n]['complex']:.2e}, baseline {e_base[n]['complex']:.2e}" for n in NAMES))
+    speed, speed1 = t_base / t_ours, t_base / t_serial
+    print(f"speed-up: {speed:.1f}x with {args.jobs} processes, {speed1:.1f}x in one process")
+    print(f"pool results identical to serial: {same}")
+    ok_speed = speed >= 20.0
+    ok_acc = worst(e_ours, "complex") <= worst(e_base, "complex") and worst(e_ours, "magnitude") <= 0.005
+    ok_time = t_ours < 10.0
+    print(f"targets: >= 20x faster: {'yes' if ok_speed else 'NO'}; equal or better accuracy and within 0.5 %: "
+          f"{'yes' if ok_acc else 'NO'}; under 10 s: {'yes' if ok_time else 'NO'}")
+    if tmp is not None:
+        tmp.cleanup()
+    return 0 if (ok_speed and ok_acc and ok_time) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,169 @@
+"""Road inputs: u and du consistent for every road, ISO 8608 PSD and variance, CSV roads, spec parsing."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from airsusp_fmu import roads as R
+from airsusp_fmu.physics import ParameterError
+
+SPECS = [
+    "sine:amplitude=0.01,frequency=1.5,phase=0.3",
+    "stepped:amplitude=0.01,frequencies=0.5/1/2,cycles=3",
+    "chirp:amplitude=0.01,f0=0.5,f1=10,duration=5",
+    "chirp:amplitude=0.01,f0=10,f1=0.5,duration=5,method=log",
+    "logchirp:f0=0.5,f1=10,duration=5",
+    "multisine:frequencies=0.7/1.3/2.9,amplitude=0.003",
+    "step:height=0.02,t0=0.5,rise=0.05",
+    "bump:height=0.05,length=0.5,speed=10,t0=0.2",
+    "pothole:depth=0.03,length=0.8,speed=5,t0=0.2",
+    "iso8608:class=C,speed=20,length=100,seed=1",
+]
+
+
+@pytest.mark.parametrize("spec", SPECS)
+def test_du_is_the_derivative_of_u(spec):
+    """Central differences of u agree with du to 1e-6 of max|du| everywhere but at the kinks of du."""
+    road = R.parse_road(spec)
+    T = road.duration or 4.0
+    t = np.linspace(0.0, T, 40001)[1:-1]
+    e = 1e-6
+    fd = (road.u(t + e) - road.u(t - e)) / (2 * e)
+    du = road.du(t)
+    scale = np.max(np.abs(du))
+    assert scale > 0
+    err = np.abs(fd - du) / scale
+    # du may jump (stepped sine segment ends, bump edges): allow those few points only
+    assert np.mean(err < 1e-6) > 0.999, spec
+    assert np.all(np.isfinite(road.u(t))) and np.all(np.isfinite(du))
+
+
+def test_stepped_sine_whole_cycles_and_continuous():
+    road = R.SteppedSine(0.01, [0.5, 1.0, 2.0], cycles=3)
+    assert road.duration == pytest.approx(3 / 0.5 + 3 / 1.0 + 3 / 2.0)
+    for b in road.starts[1:].tolist() + [road.duration]:
+        assert abs(road.u(np.array([b - 1e-9]))[0]) < 1e-9 and abs(road.u(np.array([b + 1e-9]))[0]) < 1e-9
+    assert road.u(np.array([0.0]))[0] == 0.0
+
+
+def test_chirp_instantaneous_frequency():
+    """Zero crossings of a linear chirp are spaced as its instantaneous frequency says."""
+    road = R.Chirp(0.01, f0=1.0, f1=5.0, duration=10.0)
+    t = np.linspace(0, 10, 200001)
+    u = road.u(t)
+    zc = t[1:][np.diff(np.sign(u)) != 0]
+    f_mid = 0.5 / np.diff(zc)
+    t_mid = 0.5 * (zc[1:] + zc[:-1])
+    assert np.allclose(f_mid, 1.0 + 0.4 * t_mid, rtol=2e-3)
+
+
+def test_events_start_and_end_at_rest():
+    step = R.SmoothedStep(0.02, t0=0.5, rise=0.1)
+    assert step.u(np.array([0.0, 0.49, 0.61, 5.0])).tolist() == pytest.approx([0, 0, 0.02, 0.02])
+    bump = R.CosineBump(0.05, length=0.5, speed=10.0, t0=0.2)
+    assert bump.u(np.array([0.2 + 0.025]))[0] == pytest.approx(0.05)     # crest at mid crossing
+    assert bump.u(np.array([0.0, 0.3, 1.0])).tolist() == pytest.approx([0, 0, 0])
+    hole = R.Pothole(0.03, length=0.5, speed=10.0, t0=0.2)
+    assert hole.u(np.array([0.225]))[0] == pytest.approx(-0.03)
+
+
+# --------------------------------------------------------------------------- ISO 8608
+def test_iso8608_class_values():
+    """G_d(n0) is the class's geometric mean, 16e-6 * 4**k m^3; PSD ~ n^-2."""
+    for k, c in enumerate("ABCDEFGH"):
+        assert R.iso8608_gd0(c) == pytest.approx(16e-6 * 4 ** k)
+    assert R.iso8608_gd0("b") == pytest.approx(64e-6)
+    assert R.iso8608_psd(0.2, "A") == pytest.approx(16e-6 / 4)
+    with pytest.raises(ParameterError, match="A to H"):
+        R.iso8608_gd0("Z")
+
+
+def test_iso8608_variance_is_the_class_integral():
+    road = R.ISO8608Road("D", speed=15, length=100, seed=4)
+    assert road.variance == pytest.approx(R.iso8608_variance("D", 0.011, 2.83), rel=1e-12)
+
+
+def test_iso8608_psd_of_a_synthesized_road():
+    """Welch PSD of a 20 km class-C road: the power in each octave band within 10 % of the integral of
+    G_d over it, and the sample variance within 10 % of the class value."""
+    from scipy.signal import welch
+    road = R.ISO8608Road("C", speed=20, length=20000, seed=7, start_at_zero=False)
+    dx = 0.1
+    x = np.arange(0, 20000, dx)
+    u = road.profile(x)
+    n, P = welch(u, fs=1 / dx, nperseg=2 ** 14)
+    var = R.iso8608_variance("C", 0.011, 2.83)
+    assert np.var(u) == pytest.approx(var, rel=0.10)
+    for lo in (0.025, 0.05, 0.1, 0.2, 0.4, 0.8):
+        hi = 2 * lo
+        m = (n >= lo) & (n < hi)
+        band = np.sum(P[m]) * (n[1] - n[0])
+        expect = R.iso8608_gd0("C") * 0.1 ** 2 * (1 / lo - 1 / hi)
+        assert band == pytest.approx(expect, rel=0.10), (lo, band / expect)
+
+
+def test_iso8608_reproducible_and_speed_scaling():
+    a = R.ISO8608Road("B", speed=20, length=50, seed=3)
+    b = R.ISO8608Road("B", speed=20, length=50, seed=3)
+    c = R.ISO8608Road("B", speed=20, length=50, seed=4)
+    t = np.linspace(0, 2.5, 500)
+    assert np.array_equal(a.u(t), b.u(t)) and not np.allclose(a.u(t), c.u(t))
+    assert a.u(np.array([0.0]))[0] == pytest.approx(0.0, abs=1e-15)       # starts at the static equilibrium
+    assert a.duration == pytest.approx(2.5) and a.max_frequency == pytest.approx(20 * 2.83)
+    slow = R.ISO8608Road("B", speed=10, length=50, seed=3)
+    assert np.allclose(slow.u(2 * t), a.u(t))                             # same profile, half the speed
+    assert np.allclose(slow.du(2 * t), a.du(t) / 2)
+
+
+# --------------------------------------------------------------------------- CSV
+def test_csv_road_piecewise_linear(tmp_path):
+    p = tmp_path / "road.csv"
+    p.write_text("time,u\n0,0\n1,0.01\n2,0.03\n3,0.03\n")
+    road = R.parse_road(f"csv:path={p}")
+    assert road.u(np.array([0.5, 1.5, 2.5, 9.0])).tolist() == pytest.approx([0.005, 0.02, 0.03, 0.03])
+    assert road.du(np.array([0.5, 1.5, 2.5, 9.0])).tolist() == pytest.approx([0.01, 0.02, 0.0, 0.0])
+    assert road.duration == 3.0 and road.default_step() == 1.0
+    assert isinstance(R.parse_road(str(p)), R.CSVRoad)
+
+
+def test_csv_road_with_du_is_hermite(tmp_path):
+    t = np.linspace(0, 2, 41)
+    p = tmp_path / "road.csv"
+    np.savetxt(p, np.column_stack([t, 0.01 * np.sin(3 * t), 0.03 * np.cos(3 * t)]), delimiter=",",
+               header="time,u,du", comments="")
+    road = R.CSVRoad(p)
+    tt = np.linspace(0.01, 1.99, 300)
+    assert np.allclose(road.u(tt), 0.01 * np.sin(3 * tt), atol=1e-8)
+    assert np.allclose(road.du(tt), 0.03 * np.cos(3 * tt), atol=2e-6)
+    e = 1e-7
+    assert np.allclose((road.u(tt + e) - road.u(tt - e)) / (2 * e), road.du(tt), atol=1e-7)
+
+
+@pytest.mark.parametrize("text, needle", [("time,u\n0,0\n", "2 finite rows"),
+                                          ("time,u\n0,0\n0,1\n", "increasing"),
+                                          ("a\n1\n2\n", "two columns")])
+def test_csv_road_errors(tmp_path, text, needle):
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    with pytest.raises(R.RoadSpecError, match=needle):
+        R.CSVRoad(p)
+
+
+# --------------------------------------------------------------------------- specs
+def test_spec_errors_name_the_valid_choices():
+    with pytest.raises(R.RoadSpecError, match="choose from sine, stepped"):
+        R.parse_road("wave:amplitude=1")
+    with pytest.raises(R.RoadSpecError, match=r"amplitude \[m\], frequency \[Hz\]"):
+        R.parse_road("sine:amp=1")
+    with pytest.raises(R.RoadSpecError, match="frequency = 'abc'"):
+        R.parse_road("sine:frequency=abc")
+    with pytest.raises(ParameterError, match="frequency = -1.0 Hz"):
+        R.parse_road("sine:frequency=-1")
+    with pytest.raises(ValueError):  # every road error is a ValueError
+        R.parse_road("iso8608:class=Q")
+
+
+def test_spec_defaults():
+    road = R.parse_road("iso8608")
+    assert road.road_class == "C" and road.duration == pytest.approx(10.0)
+    assert isinstance(R.parse_road("logchirp:f0=1,f1=2"), R.Chirp)

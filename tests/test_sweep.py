@@ -1,0 +1,287 @@
+"""The fmpy layer (airsusp_fmu.fmu) and the sweeps (airsusp_fmu.sweep) through the built FMUs.
+
+Tolerances: a linearized sweep must be within 0.5 % in magnitude and 0.5 deg in
+phase of the closed form (the issue's requirement); the method reaches about
+1e-4, which the tighter regression bounds below pin (2.5e-4 quarter-car, 5e-4
+strut). Stepped sine and multisine agree to 2e-4 (relative, complex).
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from airsusp_fmu import analytic
+from airsusp_fmu.fmu import (FMU, FMUDiscard, FMUError, FMUNotFoundError, SetFileError, StartValueError,
+                             load_set_file, parse_assignments, write_csv)
+from airsusp_fmu.physics import AirsuspError, BPRParams, FAVParams, PassiveParams
+from airsusp_fmu.roads import CSVRoad, Sine
+from airsusp_fmu.sweep import (SweepResult, log_frequencies, multisine_plan, multisine_sweep, stepped_point,
+                               sweep)
+
+QUARTER = {"BPRQuarterCar": BPRParams, "FAVQuarterCar": FAVParams, "PassiveQuarterCar": PassiveParams}
+FREQS = np.geomspace(0.1, 10.0, 7)
+
+
+@pytest.fixture(scope="module")
+def fmus(fmu_paths):
+    opened = {name: FMU(path) for name, path in fmu_paths.items()}
+    yield opened
+    for f in opened.values():
+        f.close()
+
+
+# =========================================================================== the fmpy layer
+def test_open_by_path_and_by_name(fmu_paths, fmu_dir):
+    by_path = FMU(fmu_paths["BPRQuarterCar"])
+    by_name = FMU("BPRQuarterCar", fmu_dir=fmu_dir)
+    assert by_path.path == by_name.path
+    assert by_name.kind == "quarter-car" and by_name.input_pair == ("u", "du") and by_name.architecture == "BPR"
+    assert FMU("FAVStrut", fmu_dir=fmu_dir).input_pair == ("x", "dx")
+    with pytest.raises(FMUNotFoundError, match="BPRQuarterCar, FAVQuarterCar"):
+        FMU("NoSuchModel", fmu_dir=fmu_dir)
+    with pytest.raises(FMUNotFoundError, match="does not exist"):
+        FMU(str(fmu_dir / "missing.fmu"))
+
+
+def test_named_fmu_is_built_when_missing(tmp_path):
+    fmu = FMU("PassiveQuarterCar", fmu_dir=tmp_path / "cache")
+    assert fmu.path == (tmp_path / "cache" / "PassiveQuarterCar.fmu").resolve() and fmu.path.is_file()
+
+
+def test_start_values_checked_and_collected(fmus):
+    fmu = fmus["BPRQuarterCar"]
+    with pytest.raises(StartValueError) as exc:
+        fmu.check_start_values({"Mass": 3, "M": -1.0, "z": 0.1, "linearized": "maybe", "b": 1.5,
+                                "resistance": 7, "R": float("nan")})
+    err = exc.value
+    assert isinstance(err, ValueError) and isinstance(err, AirsuspError)
+    names = [v.name for v in err.violations]
+    assert names == ["Mass", "M", "z", "linearized", "b", "resistance", "R"]     # all of them, in order
+    text = str(err)
+    assert "valid names: M, A_S, V_S0" in text                                 # unknown name lists the valid ones
+    assert "M = -1.0 kg violates the rule: M >= 0 kg (min/max in the modelDescription)" in text
+    assert "0 <= b <= 1" in text and "1 <= resistance <= 3" in text
+    assert "z is an output" in text
+    ok = fmu.check_start_values({"M": "450", "linearized": "false", "resistance": "2", "R": 2e7})
+    assert ok == {"M": 450.0, "linearized": False, "resistance": 2, "R": 2e7}
+
+
+def test_start_values_from_a_dataclass(fmus):
+    strut = fmus["BPRStrut"]
+    values = strut.as_start_values(BPRParams())                 # M and g are not strut variables
+    assert "M" not in values and "g" not in values and values["R"] == BPRParams().R
+    assert strut.params().R == pytest.approx(BPRParams().R, rel=1e-15)   # start attributes carry 16 digits
+
+
+def test_fmu_error_carries_the_log(fmus):
+    fmu = fmus["BPRQuarterCar"]
+    with pytest.raises(FMUError) as exc:
+        fmu.initialize({"M": 400.0})                            # not levelled: the FMU refuses at initialization
+    e = exc.value
+    assert e.status == 3 and e.function == "fmi2ExitInitializationMode" and isinstance(e, AirsuspError)
+    assert any("P_S0" in m.message and "levelled" in m.message for m in e.log)
+    assert "FMU log" in str(e) and "P_S0" in str(e)
+    # the same instance recovers through reset
+    with pytest.raises(FMUError, match="stroke") as exc:
+        fmu.simulate(Sine(0.3, 1.0), 2.0, step=0.01)            # 0.3 m road: the stroke leaves +-h_S
+    assert exc.value.function == "fmi2DoStep" and "semi-stroke" in exc.value.log_text
+    out = fmu.simulate(Sine(0.01, 1.0), 1.0, step=0.01)
+    assert np.all(np.isfinite(out["z"]))
+
+
+def test_logs_stay_with_their_instance(fmu_paths):
+    a, b = FMU(fmu_paths["FAVQuarterCar"]), FMU(fmu_paths["FAVQuarterCar"])
+    a.initialize()
+    with pytest.raises(FMUError) as exc:
+        b.initialize({"M": 300.0})
+    assert exc.value.log and not a.log
+    a.close()
+    b.close()
+
+
+def test_reused_instance_gives_identical_runs(fmus):
+    fmu = fmus["FAVQuarterCar"]
+    r1 = fmu.simulate(Sine(0.01, 2.0), 1.5, step=0.005)
+    fmu.simulate(Sine(0.02, 1.0), 1.0, start_values={"R": 2e7})
+    r2 = fmu.simulate(Sine(0.01, 2.0), 1.5, step=0.005)         # reset restores every start value
+    assert np.array_equal(r1, r2)
+
+
+def test_simulate_structured_array_and_csv(fmus, tmp_path):
+    fmu = fmus["BPRQuarterCar"]
+    data = fmu.simulate(Sine(0.01, 1.5), 2.0, step=0.01, outputs=["z", "stroke", "F"])
+    assert data.dtype.names == ("time", "u", "du", "z", "stroke", "F")
+    assert data["time"][0] == 0.0 and data["time"][-1] == 2.0 and len(data) == 201
+    assert np.allclose(data["stroke"], data["z"] - data["u"], atol=1e-15)   # the FMU saw the same road
+    p = write_csv(data, tmp_path / "out.csv")
+    back = np.genfromtxt(p, delimiter=",", names=True)
+    assert back.dtype.names == data.dtype.names and np.allclose(back["z"], data["z"], rtol=1e-9, atol=1e-15)
+
+
+def test_piecewise_linear_road_is_fed_exactly(fmus, tmp_path):
+    """A CSV road on the step grid: the FMU's own u after each step equals the CSV value (chord slopes)."""
+    t = np.linspace(0, 1, 11)
+    u = 0.01 * np.array([0, 1, 3, 2, 0, -1, -2, 0, 1, 1, 0], dtype=float)
+    p = tmp_path / "road.csv"
+    p.write_text("time,u\n" + "\n".join(f"{a},{b}" for a, b in zip(t, u)))
+    data = fmus["PassiveQuarterCar"].simulate(CSVRoad(p), 1.0)
+    assert np.allclose(data["z"] - data["stroke"], u, atol=1e-15)
+
+
+def test_discarded_step_is_halved(fmus, monkeypatch):
+    """A step the FMU discards is retried as two half steps (road evaluated at the midpoint)."""
+    fmu = fmus["PassiveQuarterCar"]
+    real = FMU.run_steps
+    calls = []
+
+    def flaky(self, t0, h, inputs, names_in, names_out):
+        calls.append(h)
+        if h > 0.015 and t0 <= 0.1 < t0 + h * len(inputs):
+            k = int((0.1 - t0) / h + 1e-9)
+            done = real(self, t0, h, inputs[:k], names_in, names_out) if k else np.empty((0, len(names_out)))
+            exc = FMUDiscard(self.name, "fmi2DoStep", 2, [], "test")
+            exc.completed, exc.partial = k, done
+            raise exc
+        return real(self, t0, h, inputs, names_in, names_out)
+
+    monkeypatch.setattr(FMU, "run_steps", flaky)
+    data = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02)
+    assert len(data) == 26 and 0.01 in [round(c, 10) for c in calls]
+    monkeypatch.setattr(FMU, "run_steps", real)
+    ref = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02)
+    assert np.allclose(data["z"], ref["z"], rtol=1e-3, atol=1e-7)
+
+
+# =========================================================================== set files
+def test_set_file_formats(tmp_path):
+    lines = tmp_path / "a.set"
+    lines.write_text("# a comment\nR = 2e7\n\nlinearized=false  # trailing\n")
+    assert load_set_file(lines, "BPRQuarterCar") == {"R": "2e7", "linearized": "false"}
+    flat = tmp_path / "b.json"
+    flat.write_text(json.dumps({"R": 2e7, "M": 500}))
+    assert load_set_file(flat, "BPRStrut") == {"R": 2e7}                      # M dropped for a strut
+    design = tmp_path / "design.json"
+    design.write_text(json.dumps({"BPR": {"parameters": {"M": 500.0, "R": 1.7e7, "g": 9.81}, "derived": {"x": 1}},
+                                  "FAV": {"parameters": {"M": 500.0, "R": 9e6}}}))
+    assert load_set_file(design, "BPRQuarterCar") == {"M": 500.0, "R": 1.7e7, "g": 9.81}
+    assert load_set_file(design, "FAVStrut") == {"R": 9e6}
+    with pytest.raises(SetFileError, match="none is for PassiveQuarterCar"):
+        load_set_file(design, "PassiveQuarterCar")
+    bad = tmp_path / "c.set"
+    bad.write_text("R 2e7\n")
+    with pytest.raises(SetFileError, match="line 1"):
+        load_set_file(bad, "BPRQuarterCar")
+    with pytest.raises(SetFileError, match="cannot be read"):
+        load_set_file(tmp_path / "nope.json", "BPRQuarterCar")
+    with pytest.raises(SetFileError, match="NAME=VALUE"):
+        parse_assignments(["R"])
+
+
+def test_design_json_drives_the_fmus(fmus, tmp_path):
+    """The design tool's JSON, as a set file, gives the FMUs the designed parameters."""
+    from airsusp_fmu.design import design
+    d = design(mass=400.0)
+    p = tmp_path / "design.json"
+    p.write_text(json.dumps(d.to_json()))
+    for name, ref in (("BPRQuarterCar", d.bpr.parameters), ("FAVStrut", d.fav.parameters)):
+        fmu = fmus[name]
+        values = fmu.check_start_values(load_set_file(p, name))
+        got = fmu.params(values)
+        for k in ("A_S", "R", "P_S0" if name.startswith("BPR") else "V_A0"):
+            assert getattr(got, k) == pytest.approx(getattr(ref, k), rel=1e-12)
+
+
+# =========================================================================== sweeps vs closed forms
+@pytest.mark.parametrize("name", sorted(QUARTER))
+def test_stepped_sweep_matches_eq27(fmus, name):
+    r = sweep(fmus[name], FREQS, jobs=1)
+    Ha = analytic.transmissibility(QUARTER[name](), 2 * np.pi * FREQS)
+    assert np.allclose(r.analytic, Ha, rtol=1e-12)
+    assert np.max(np.abs(r.magnitude - np.abs(Ha)) / np.abs(Ha)) < 0.005
+    assert np.max(np.abs(np.degrees(np.angle(r.response / Ha)))) < 0.5
+    assert np.max(r.complex_deviation) < 2.5e-4                          # regression bound
+    assert np.all(r.complex_deviation <= r.error_estimate)               # the estimate covers the error
+    assert np.all(r.converged)
+
+
+@pytest.mark.parametrize("name", ["BPRStrut", "FAVStrut"])
+def test_strut_dynamic_stiffness(fmus, name):
+    """The same machinery on a strut gives |F_dyn/x| and its phase (Fig. 4, 5, 7): Eq. 16 / 24."""
+    p = BPRParams() if name.startswith("BPR") else FAVParams()
+    co = analytic.coefficients(p)
+    f = np.geomspace(0.2 * co["omega_zero"], 5 * co["omega_pole"], 5) / (2 * np.pi)
+    r = sweep(fmus[name], f, jobs=1)
+    assert r.quantity == "dynamic stiffness F_dyn/x" and r.unit == "N/m"
+    Ha = analytic.dynamic_stiffness(p, 2 * np.pi * f)
+    assert np.max(np.abs(r.response - Ha) / np.abs(Ha)) < 5e-4
+    assert np.max(np.abs(r.phase_deviation_deg)) < 0.05
+    assert abs(r.magnitude[0] - co["k_low"]) / co["k_low"] < 0.1 and abs(r.magnitude[-1] - co["k_high"]) / co["k_high"] < 0.1
+
+
+def test_stepped_and_multisine_agree(fmus):
+    """One multisine run against one stepped run per line: within 2e-4 (complex, relative)."""
+    fmu = fmus["BPRQuarterCar"]
+    multi = sweep(fmu, log_frequencies(0.3, 6.0, 9), method="multisine", jobs=1)
+    assert multi.method == "multisine" and multi.frequency_hz.size == 9 and np.all(multi.converged)
+    stepped = sweep(fmu, multi.frequency_hz, jobs=1)
+    assert np.max(np.abs(multi.response - stepped.response) / np.abs(stepped.response)) < 2e-4
+    assert np.max(multi.complex_deviation) < 2e-4
+
+
+def test_multisine_plan_grid():
+    plan = multisine_plan(log_frequencies(0.1, 10.0, 20))
+    k = plan["k"]
+    assert np.all(np.diff(k) > 0) and plan["frequency_hz"][0] == pytest.approx(0.1)
+    assert np.max(np.abs(plan["frequency_hz"] / log_frequencies(0.1, 10.0, 20) - 1)) < 0.5 * plan["f0"] / 0.1
+    assert plan["M"] % plan["blocks"] == 0 and plan["M"] >= 64 * k[-1]
+    assert plan["T0"] * plan["f0"] == pytest.approx(1.0)
+
+
+def test_stepped_settles_on_the_transient_not_a_fixed_time(fmus):
+    """The number of periods grows with frequency (the transient decays in time, not periods)."""
+    fmu = fmus["PassiveQuarterCar"]
+    lo, hi = stepped_point(fmu, 0.2), stepped_point(fmu, 8.0)
+    assert lo["converged"] and hi["converged"] and lo["periods"] <= 4 < hi["periods"]
+    loose = stepped_point(fmu, 8.0, tol=1e-3)
+    assert loose["periods"] < hi["periods"]
+
+
+def test_nonlinear_model_depends_on_amplitude(fmus):
+    """linearized = false: near Eq. 27 at 2 mm, measurably different at 30 mm; no closed form is claimed."""
+    fmu = fmus["BPRQuarterCar"]
+    f = [4.0]
+    small = sweep(fmu, f, amplitude=0.002, start_values={"linearized": False}, jobs=1)
+    large = sweep(fmu, f, amplitude=0.03, start_values={"linearized": False}, jobs=1)
+    lin = abs(analytic.transmissibility(BPRParams(), 2 * np.pi * 4.0))
+    assert not small.has_analytic and small.analytic_magnitude is None
+    assert abs(small.magnitude[0] - lin) / lin < 0.01
+    assert abs(large.magnitude[0] - lin) / lin > 0.03
+
+
+def test_sweep_result_export(fmus, tmp_path):
+    r = sweep(fmus["FAVQuarterCar"], [0.5, 2.0], jobs=1)
+    p = r.to_csv(tmp_path / "s.csv")
+    head = p.read_text().splitlines()[0]
+    assert head == "frequency_hz,omega_rad_s,magnitude,phase_deg,analytic_magnitude,analytic_phase_deg"
+    s = r.to_structured()
+    assert s.dtype.names[:4] == ("frequency_hz", "omega_rad_s", "magnitude", "phase_deg")
+    assert np.allclose(s["omega_rad_s"], 2 * np.pi * s["frequency_hz"])
+    nl = sweep(fmus["FAVQuarterCar"], [0.5], start_values={"linearized": False}, jobs=1)
+    assert nl.to_csv(tmp_path / "n.csv").read_text().splitlines()[0] == "frequency_hz,omega_rad_s,magnitude,phase_deg"
+    d = r.max_deviation()
+    assert set(d) == {"magnitude", "magnitude_at_hz", "phase_deg", "phase_at_hz"}
+
+
+def test_sweep_input_errors(fmus):
+    fmu = fmus["BPRQuarterCar"]
+    with pytest.raises(StartValueError, match="valid names"):
+        sweep(fmu, [1.0], start_values={"Rr": 1.0}, jobs=1)
+    with pytest.raises(ValueError, match="amplitude = -0.01 m"):
+        sweep(fmu, [1.0], amplitude=-0.01, jobs=1)
+    with pytest.raises(ValueError, match="'stepped' or 'multisine'"):
+        sweep(fmu, [1.0], method="chirp", jobs=1)
+    with pytest.raises(ValueError, match="fmax"):
+        log_frequencies(10.0, 1.0, 5)
