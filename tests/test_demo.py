@@ -1,0 +1,16 @@
+"""The README's demo prints the FMU transmissibility next to Eq. 27."""
+import re
+
+from airsusp_fmu import demo
+
+
+def test_demo_table_agrees_with_eq27(fmu_dir, capsys):
+    assert demo.main(["--fmu-dir", str(fmu_dir)]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines() if re.match(r"\s+\d+\.\d+\s+\d", line)]
+    assert len(rows) == 2 * len(demo.CHIS)
+    for f, chi, h_fmu, h_eq, dev, ph_fmu, ph_eq in rows:
+        # |H| within 0.5 % and phase within 0.5 deg of Eq. 27, as printed
+        assert abs(float(h_fmu) / float(h_eq) - 1) < 5e-3
+        assert abs(float(ph_fmu) - float(ph_eq)) < 0.5
+    assert "1.40000" in out          # |H(j chi*)| = H* = 1.4 for both designs
