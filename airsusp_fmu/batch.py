@@ -118,7 +118,12 @@ def _reraise(res: Dict[str, Any], label: str) -> None:
 
 # =========================================================================== parent side
 def _units(tasks: Sequence[SweepTask], paths: List[Path], workers: int) -> List[Dict[str, Any]]:
-    per = max(1, math.ceil(4 * workers / max(1, len(tasks)))) if workers > 1 else 1
+    per = 1
+    if workers > 1:
+        # about four units per worker, and a whole number of rounds when the tasks are alike
+        per = max(1, math.ceil(4 * workers / len(tasks)))
+        while (len(tasks) * per) % workers:
+            per += 1
     units = []
     for i, (t, p) in enumerate(zip(tasks, paths)):
         f = np.asarray(t.frequencies, dtype=float).ravel()

@@ -244,7 +244,8 @@ def cmd_simulate(args) -> int:
     values = _start_values(args, fmu)
     outputs = [o.strip() for o in args.outputs.split(",") if o.strip()] if args.outputs else None
     try:
-        data = fmu.simulate(road, duration, step=args.step, start_values=values, outputs=outputs)
+        data = fmu.simulate(road, duration, step=args.step, start_values=values, outputs=outputs,
+                            progress=_progress(args))
     finally:
         fmu.close()
     write_csv(data, args.out)

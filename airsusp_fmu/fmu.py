@@ -735,7 +735,8 @@ class FMU:
 
     # ------------------------------------------------------------------ simulation
     def simulate(self, road, duration: float, step: Optional[float] = None, start_values: Any = None,
-                 outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8) -> np.ndarray:
+                 outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
+                 progress: bool = False) -> np.ndarray:
         """Drive the FMU with a road (quarter-car) or an extension history (strut).
 
         Over each step [t_k, t_k + h] the FMU gets the value ``w(t_k)`` and the
@@ -757,6 +758,8 @@ class FMU:
             Parameters by name (checked, see :meth:`check_start_values`).
         outputs : sequence of str, optional
             Outputs to record (default: all).
+        progress : bool
+            A tqdm progress bar over the steps.
 
         Returns
         -------
@@ -787,12 +790,19 @@ class FMU:
         rows = np.empty((n + 1, len(outs)))
         self.set({names_in[0]: w[0], names_in[1]: slope[0]})
         rows[0] = self.get(outs)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=n, desc=f"{self.name} simulate", unit="step", unit_scale=True, leave=False)
+        chunk = 5000 if progress else n
         k = 0
         while k < n:
+            stop = min(n, k + chunk)
             try:
-                block = self.run_steps(t[k], h, np.column_stack([w[k:n], slope[k:n]]), names_in, outs)
-                rows[k + 1:] = block
-                k = n
+                rows[k + 1:stop + 1] = self.run_steps(t[k], h, np.column_stack([w[k:stop], slope[k:stop]]),
+                                                      names_in, outs)
+                done = stop - k
+                k = stop
             except FMUDiscard as exc:
                 done = exc.completed
                 rows[k + 1:k + 1 + done] = exc.partial
@@ -800,6 +810,11 @@ class FMU:
                 rows[k + 1] = self._subdivide(road, t[k], t[k + 1], names_in, outs, max_subdivisions, exc,
                                               max_subdivisions)
                 k += 1
+                done += 1
+            if bar is not None:
+                bar.update(done)
+        if bar is not None:
+            bar.close()
         data = np.empty(n + 1, dtype=[("time", float), (names_in[0], float), (names_in[1], float)]
                         + [(o, float) for o in outs])
         data["time"] = t

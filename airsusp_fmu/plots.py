@@ -99,7 +99,8 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
         axes[1].set_ylabel("phase [deg]")
         axes[1].grid(True, which="both", alpha=0.3)
     axes[-1].set_xlabel("frequency [Hz]" if x == "hz" else "angular frequency [rad/s]")
-    am.set_title(title or f"{results[0].quantity} ({results[0].method} sine)")
+    method = {"stepped": "stepped sine", "multisine": "one multisine run"}.get(results[0].method, results[0].method)
+    am.set_title(title or f"{results[0].fmu}: {results[0].quantity} ({method})")
     return fig
 
 

@@ -177,14 +177,18 @@ def closed_form(fmu: FMU, start_values: Any, output: str, omega: np.ndarray) -> 
 
 
 def _settle_estimate(history: List[np.ndarray]) -> np.ndarray:
-    """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes)."""
+    """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes).
+
+    Changes at the rounding level (below 1e-13 of the response) count as settled, whatever their ratio.
+    """
     c2, c1, c0 = history[-1], history[-2], history[-3]
     d2, d1 = np.abs(c2 - c1), np.abs(c1 - c0)
+    scale = np.abs(c2)
     with np.errstate(divide="ignore", invalid="ignore"):
         rho = np.where(d1 > 0, d2 / d1, 0.0)
         tail = np.where(rho < 1.0, d2 * rho / (1.0 - rho), np.inf)
-        scale = np.abs(c2)
         est = np.maximum(d2, tail) / np.where(scale > 0, scale, np.inf)
+        est = np.where(d2 <= 1e-13 * scale, d2 / np.where(scale > 0, scale, 1.0), est)
     return np.where(np.isfinite(est), est, np.inf)
 
 
@@ -327,6 +331,7 @@ def multisine_sweep(fmu: FMU, frequencies: Sequence[float], amplitude: float = D
         As :func:`measure_stepped`, at the grid frequencies.
     """
     spec = response_spec(fmu, output)
+    # per period of the highest line; the lower lines get proportionally more steps
     N = int(steps_per_period or steps_for(spec))
     if not (math.isfinite(amplitude) and amplitude > 0):
         raise ParameterError([Violation("amplitude", amplitude, "m", "finite and > 0")], "sweep")
@@ -383,7 +388,8 @@ def multisine_sweep(fmu: FMU, frequencies: Sequence[float], amplitude: float = D
         bar.close()
     periods = (b + 1) / B
     return {"frequency_hz": fk, "H": history[-1], "settle": settle, "converged": np.full(n, converged),
-            "periods": np.full(n, periods), "theta": theta, "N": np.full(n, N, dtype=int), "plan": plan}
+            "periods": np.full(n, periods), "theta": theta, "N": np.round(2 * np.pi / theta).astype(int),
+            "plan": plan}
 
 
 # =========================================================================== result

@@ -285,3 +285,23 @@ def test_sweep_input_errors(fmus):
         sweep(fmu, [1.0], method="chirp", jobs=1)
     with pytest.raises(ValueError, match="fmax"):
         log_frequencies(10.0, 1.0, 5)
+
+
+def test_settle_estimate_rounding_level_counts_as_settled():
+    """Changes at the rounding level settle even when they do not shrink (a ratio >= 1 of two 1e-16s)."""
+    from airsusp_fmu.sweep import _settle_estimate
+    c = np.array([1.0 + 0.5j])
+    noisy = [c, c * (1 + 1e-16), c * (1 - 2e-16)]
+    assert _settle_estimate(noisy)[0] < 1e-15
+    growing = [c, c * (1 + 1e-6), c * (1 - 2e-6)]
+    assert _settle_estimate(growing)[0] == np.inf          # not converging yet
+    decaying = [c * (1 + 1e-3), c * (1 + 1e-4), c * (1 + 1e-5)]      # changes 9e-4, 9e-5: ratio 0.1
+    assert _settle_estimate(decaying)[0] == pytest.approx(9e-5, rel=1e-3)   # max(last change, its tail 1e-5)
+    slow = [c * (1 + 1e-3), c * (1 + 0.9e-3), c * (1 + 0.81e-3)]      # ratio 0.9: the tail dominates
+    assert _settle_estimate(slow)[0] == pytest.approx(0.81e-3, rel=1e-2)
+
+
+def test_multisine_on_a_strut(fmus):
+    r = sweep(fmus["FAVStrut"], log_frequencies(0.2, 5.0, 6), method="multisine", jobs=1)
+    assert np.all(r.converged) and np.max(r.complex_deviation) < 2e-4
+    assert np.all(r.complex_deviation <= r.error_estimate)
