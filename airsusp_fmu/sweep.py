@@ -45,7 +45,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import analytic
-from .fmu import FMU, StartValueError, write_csv
+from .fmu import FMU, FMUDiscard, StartValueError, write_csv
 from .physics import ParameterError, PassiveParams, Violation
 
 __all__ = ["SweepResult", "sweep", "stepped_point", "measure_stepped", "multisine_sweep", "multisine_plan",
@@ -193,10 +193,18 @@ def _settle_estimate(history: List[np.ndarray]) -> np.ndarray:
 
 
 # =========================================================================== stepped sine
+#: how many times a frequency is restarted with twice the steps per period after a discarded step
+DISCARD_RETRIES = 3
+
+
 def stepped_point(fmu: FMU, frequency: float, amplitude: float = DEFAULT_AMPLITUDE, start_values: Any = None,
                   output: Optional[str] = None, steps_per_period: Optional[int] = None, tol: float = DEFAULT_TOL,
                   min_periods: int = 3, max_periods: int = 400, confirm: int = 2) -> Dict[str, Any]:
     """One stepped-sine frequency: run until settled, fit the last whole period.
+
+    A step the FMU discards (fmi2Discard: a smaller step may succeed)
+    restarts the frequency with twice the steps per period, up to
+    ``DISCARD_RETRIES`` times; then the :class:`~airsusp_fmu.fmu.FMUDiscard` is raised.
 
     Parameters
     ----------
@@ -227,6 +235,16 @@ def stepped_point(fmu: FMU, frequency: float, amplitude: float = DEFAULT_AMPLITU
         raise ParameterError([Violation("frequency", frequency, "Hz", "finite and > 0")], "sweep")
     if not (math.isfinite(amplitude) and amplitude > 0):
         raise ParameterError([Violation("amplitude", amplitude, "m", "finite and > 0")], "sweep")
+    for attempt in range(DISCARD_RETRIES + 1):
+        try:
+            return _stepped(fmu, spec, f, amplitude, start_values, N * 2 ** attempt, tol, min_periods, max_periods,
+                            confirm)
+        except FMUDiscard:
+            if attempt == DISCARD_RETRIES:
+                raise
+
+
+def _stepped(fmu, spec, f, amplitude, start_values, N, tol, min_periods, max_periods, confirm):
     fmu.initialize(start_values)
     T = 1.0 / f
     h = T / N

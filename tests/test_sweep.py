@@ -305,3 +305,27 @@ def test_multisine_on_a_strut(fmus):
     r = sweep(fmus["FAVStrut"], log_frequencies(0.2, 5.0, 6), method="multisine", jobs=1)
     assert np.all(r.converged) and np.max(r.complex_deviation) < 2e-4
     assert np.all(r.complex_deviation <= r.error_estimate)
+
+
+def test_discarded_step_restarts_the_frequency_finer(fmus, monkeypatch):
+    """fmi2Discard in a sweep: the frequency is run again with twice the steps per period."""
+    fmu = fmus["PassiveQuarterCar"]
+    real = FMU.run_steps
+    seen = []
+
+    def coarse_fails(self, t0, h, inputs, names_in, names_out):
+        seen.append(len(inputs))
+        if len(inputs) < 100:                                   # fewer than 100 steps per period: discard
+            exc = FMUDiscard(self.name, "fmi2DoStep", 2, [], "test")
+            exc.completed, exc.partial = 0, np.empty((0, len(names_out)))
+            raise exc
+        return real(self, t0, h, inputs, names_in, names_out)
+
+    monkeypatch.setattr(FMU, "run_steps", coarse_fails)
+    r = stepped_point(fmu, 1.0)
+    assert r["N"] == 128 and r["converged"] and 64 in seen
+    ref = analytic.transmissibility(PassiveParams(), 2 * np.pi)
+    assert abs(r["H"] - ref) / abs(ref) < 1e-4
+    monkeypatch.setattr(FMU, "run_steps", lambda *a, **k: coarse_fails(a[0], a[1], a[2], a[3][:50], a[4], a[5]))
+    with pytest.raises(FMUDiscard):
+        stepped_point(fmu, 1.0)
