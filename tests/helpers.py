@@ -1,5 +1,7 @@
-"""Test helpers: fit a steady sinusoid over whole cycles (least squares on sin/cos)."""
+"""Test helpers: drive a model with a sampled sine and fit its steady response over whole cycles."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -21,3 +23,23 @@ def sine_ramps(amplitude, omega, t0, h, n):
     t = t0 + h * np.arange(n + 1)
     u = amplitude * np.sin(omega * t)
     return t[:-1], u[:-1], np.diff(u) / h
+
+
+def steady_response(step, read, amplitude, omega, steps_per_period=200, settle_s=25.0, fit_periods=4):
+    """Complex response/input ratio to ``amplitude sin(omega t)`` after ``settle_s`` [s], fitted over whole periods.
+
+    ``step(t, h, u, du)`` advances the model over [t, t + h] with the chord-slope ramp;
+    ``read(u_end, du)`` returns the output at t + h.
+    """
+    T = 2 * math.pi / omega
+    h = T / steps_per_period
+    n_settle = int(math.ceil(settle_s / T)) * steps_per_period
+    n = n_settle + fit_periods * steps_per_period
+    t, u, du = sine_ramps(amplitude, omega, 0.0, h, n)
+    ts, ys = [], []
+    for k in range(n):
+        step(t[k], h, u[k], du[k])
+        if k >= n_settle:
+            ts.append(t[k] + h)
+            ys.append(read(u[k] + du[k] * h, du[k]))
+    return fit_phasor(ts, ys, omega) / amplitude

@@ -21,7 +21,7 @@ from fmpy.validation import validate_fmu
 from airsusp_fmu import analytic
 from airsusp_fmu.physics import BPRParams, FAVParams, chi_star, h_star
 
-from helpers import fit_phasor, sine_ramps
+from helpers import steady_response
 
 STEPS_PER_PERIOD = 200
 
@@ -74,24 +74,15 @@ class Master:
 
 
 def steady_gain(master, omega, amplitude=1e-3, settle_s=25.0, fit_periods=4, inputs=("u", "du"), out="z"):
-    """Complex out/input amplitude ratio after settling, fitted over whole periods."""
-    T = 2 * math.pi / omega
-    h = T / STEPS_PER_PERIOD
-    n_settle = int(math.ceil(settle_s / T)) * STEPS_PER_PERIOD
-    n = n_settle + fit_periods * STEPS_PER_PERIOD
-    t, u, du = sine_ramps(amplitude, omega, 0.0, h, n)
-    ts, ys = [], []
-    vr_in = [master.vr[inputs[0]], master.vr[inputs[1]]]
-    vr_out = [master.vr[out]]
-    fmu = master.fmu
-    for k in range(n):
-        fmu.setReal(vr_in, [u[k], du[k]])
-        fmu.doStep(t[k], h)
-        if k >= n_settle:
-            ts.append(t[k] + h)
-            ys.append(fmu.getReal(vr_out)[0])
-    master.t = t[-1] + h
-    return fit_phasor(ts, ys, omega) / amplitude
+    """Complex out/input amplitude ratio after settling, fitted over whole periods (an fmpy master's loop)."""
+    vr_in, vr_out, fmu = [master.vr[inputs[0]], master.vr[inputs[1]]], [master.vr[out]], master.fmu
+
+    def step(t, h, u, du):
+        fmu.setReal(vr_in, [u, du])
+        fmu.doStep(t, h)
+        master.t = t + h
+    return steady_response(step, lambda u, du: fmu.getReal(vr_out)[0], amplitude, omega, STEPS_PER_PERIOD,
+                           settle_s, fit_periods)
 
 
 # ----------------------------------------------------------------------------- compliance

@@ -19,7 +19,7 @@ from airsusp_fmu.physics import (BPRParams, FAVParams, LaminarPipe, Orifice, Par
                                  chi_star, fav_coefficients, h_star, psi_star)
 from airsusp_fmu.physics import constants as c
 
-from helpers import fit_phasor, sine_ramps
+from helpers import steady_response
 
 
 # ----------------------------------------------------------------------------- Table 1, Section 5
@@ -111,18 +111,8 @@ def test_strut_matrix_realizes_eq16_eq24(params):
 
 # ----------------------------------------------------------------------------- time domain, in-process
 def _steady_response(model, U, omega, steps_per_period=200, settle_s=25.0, fit_periods=4, out="z"):
-    T = 2 * math.pi / omega
-    h = T / steps_per_period
-    n_settle = int(math.ceil(settle_s / T)) * steps_per_period
-    n = n_settle + fit_periods * steps_per_period
-    t, u, du = sine_ramps(U, omega, 0.0, h, n)
-    ys, ts = [], []
-    for k in range(n):
-        model.step(h, u[k], du[k])
-        if k >= n_settle:
-            ts.append(t[k] + h)
-            ys.append(model.outputs(u[k] + du[k] * h, du[k])[out])
-    return fit_phasor(ts, ys, omega) / U
+    return steady_response(lambda t, h, u, du: model.step(h, u, du), lambda u, du: model.outputs(u, du)[out],
+                           U, omega, steps_per_period, settle_s, fit_periods)
 
 
 @pytest.mark.parametrize("params", [BPRParams(), FAVParams()], ids=["BPR", "FAV"])
