@@ -22,11 +22,18 @@ Targets (issue 3): at least 20 times faster than the baseline at equal or
 better accuracy, within 0.5 % of the closed form, under 10 s for all three
 FMUs together on a 2-core machine.
 
+The airsusp_fmu wall times are the median of ``--repeat`` runs (default 3),
+each including the process pool start; the baseline runs once per FMU in a
+child process (its time is that of its loop of 60 ``simulate_fmu`` calls).
+
 Run: ``python benchmarks/sweep_bench.py [--jobs 2] [--fmu-dir DIR]``.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -77,12 +84,39 @@ def baseline_point(path: str, f: float) -> complex:
     return complex(a, b) / AMPLITUDE                      # z = Im((a + j b) e^{j w t})
 
 
+def baseline_child(path: str, n: int) -> None:
+    """Child process: the baseline for one FMU; prints one JSON line (time of the loop, H)."""
+    freqs = log_frequencies(0.1, 10.0, n)
+    t0 = time.perf_counter()
+    H = np.array([baseline_point(path, f) for f in freqs])
+    seconds = time.perf_counter() - t0
+    print(json.dumps({"seconds": seconds, "re": H.real.tolist(), "im": H.imag.tolist()}), flush=True)
+
+
+def run_baseline(path: str, n: int):
+    """The baseline in a child process: 60 fmpy.simulate_fmu runs in one process load 60 copies of the FMU
+    library, and such a process has been seen to abort at exit (heap corruption); the child keeps that away
+    from the measurement. Returns (seconds of the loop, H, the child's exit code)."""
+    res = subprocess.run([sys.executable, __file__, "--baseline-child", path, "--n", str(n)],
+                         capture_output=True, text=True)
+    line = next((ln for ln in res.stdout.splitlines() if ln.startswith("{")), None)
+    if line is None:
+        raise RuntimeError(f"the baseline process failed (exit code {res.returncode}):\n{res.stderr}")
+    d = json.loads(line)
+    return d["seconds"], np.array(d["re"]) + 1j * np.array(d["im"]), res.returncode
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--jobs", type=int, default=2, help="worker processes for airsusp_fmu (default 2)")
     ap.add_argument("--fmu-dir", type=Path, default=None, help="folder of built FMUs (default: build into a temp dir)")
     ap.add_argument("--n", type=int, default=60, help="frequencies (default 60)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of airsusp_fmu; the median wall time counts (3)")
+    ap.add_argument("--baseline-child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.baseline_child:
+        baseline_child(args.baseline_child, args.n)
+        return 0
 
     tmp = None
     if args.fmu_dir is None:
@@ -101,22 +135,28 @@ def main() -> int:
 
     print(f"{args.n} log-spaced frequencies, 0.1-10 Hz, amplitude {AMPLITUDE} m, FMUs: {', '.join(NAMES)}")
 
-    t0 = time.perf_counter()
-    ours = run_sweeps(tasks, jobs=args.jobs)
-    t_ours = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    ours_serial = run_sweeps(tasks, jobs=1)
-    t_serial = time.perf_counter() - t0
+    def timed(jobs):
+        times, res = [], None
+        for _ in range(max(1, args.repeat)):
+            t0 = time.perf_counter()
+            res = run_sweeps(tasks, jobs=jobs)
+            times.append(time.perf_counter() - t0)
+        return statistics.median(times), times, res
+
+    t_ours, times_ours, ours = timed(args.jobs)
+    t_serial, times_serial, ours_serial = timed(1)
+    print(f"  airsusp_fmu, {args.jobs} processes: " + ", ".join(f"{t:.2f}" for t in times_ours) + " s; "
+          f"1 process: " + ", ".join(f"{t:.2f}" for t in times_serial) + " s (median counts)", flush=True)
     same = all(np.array_equal(a.response, b.response) for a, b in zip(ours, ours_serial))
     e_ours = {n: errors(r.response, closed[n]) for n, r in zip(NAMES, ours)}
 
-    t0 = time.perf_counter()
+    t_base = 0.0
     base = {}
     for n in NAMES:
-        tn = time.perf_counter()
-        base[n] = np.array([baseline_point(paths[n], f) for f in freqs])
-        print(f"  baseline {n}: {time.perf_counter() - tn:.1f} s", flush=True)
-    t_base = time.perf_counter() - t0
+        seconds, base[n], code = run_baseline(paths[n], args.n)
+        t_base += seconds
+        note = f" (its process then exited with code {code})" if code else ""
+        print(f"  baseline {n}: {seconds:.1f} s{note}", flush=True)
     e_base = {n: errors(base[n], closed[n]) for n in NAMES}
 
     def worst(e, key):
