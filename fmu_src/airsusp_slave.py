@@ -305,6 +305,8 @@ class AirsuspSlave(Fmi2Slave):
             spec = self.specs[sv.get("name")]
             child = sv[0]
             if spec.kind == "Real":
+                if spec.start is not None:  # shortest repr: reads back to the same double (pythonfmu writes 16 digits)
+                    child.set("start", repr(float(spec.start)))
                 child.set("unit", spec.unit)
                 used.add(spec.unit)
                 if spec.display:

@@ -410,3 +410,29 @@ def test_fmu_carries_its_documentation(fmu_paths, name):
     for v in md.modelVariables:
         assert f"<code>{v.name}</code>" in page
     assert "LD_PRELOAD" in page and "fmi2Error" in page
+
+
+def test_start_values_read_back_to_the_same_double(fmu_paths):
+    from airsusp_fmu.physics import BPRParams
+    md = read_model_description(str(fmu_paths["BPRQuarterCar"]))
+    start = {v.name: v.start for v in md.modelVariables if v.type == "Real" and v.start is not None}
+    for name, value in BPRParams().as_dict().items():
+        if isinstance(value, float):
+            assert float(start[name]) == value, name           # bit for bit
+
+
+def test_repeated_simulate_fmu_in_one_process_unloads_cleanly(fmu_paths):
+    # fmpy's simulate_fmu extracts and loads the FMU anew each call; the status layer must unload
+    # pythonfmu's library with its own, or copies pile up (measured: 240 mappings after 40 calls
+    # without it, and once a heap corruption at exit); with it one copy (about 6 mappings) remains
+    code = f"""
+import fmpy
+for k in range(40):
+    r = fmpy.simulate_fmu({str(fmu_paths['FAVQuarterCar'])!r}, stop_time=0.05, output_interval=0.01,
+                          start_values={{'R': 8e6 + k}})
+print(sum('pythonfmu-export' in line for line in open('/proc/self/maps')), r['z'][-1])
+"""
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    mappings = int(res.stdout.split()[0])
+    assert mappings < 20

@@ -140,6 +140,15 @@ static int load_inner(char *err, size_t n) {
     return 1;
 }
 
+/* When the host unloads this library (fmpy does after fmi2FreeInstance), unload pythonfmu's too, so
+   its own unload hook runs as it would without this layer and repeated loads do not pile up copies. */
+__attribute__((destructor)) static void unload_inner(void) {
+    if (inner.handle) {
+        dlclose(inner.handle);
+        memset(&inner, 0, sizeof inner);
+    }
+}
+
 /* ------------------------------------------------------------------ logging */
 static int category_on(const Shim *s, fmi2String category) {
     if (!s->host_logging) return 0;
