@@ -6,6 +6,8 @@ call :func:`build_all`.
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -53,6 +55,30 @@ def stage(dest: Path) -> Path:
     return dest
 
 
+#: name, inside an FMU, of the stamp that records which sources it was built from
+STAMP = "resources/airsusp_build.json"
+
+
+def source_hash() -> str:
+    """SHA-256 of everything that goes into an FMU: slave sources, status layer, physics."""
+    src = fmu_source_dir()
+    files = sorted([*src.glob("*.py"), *(src / "native").glob("*.c"), *_PHYSICS.glob("*.py")])
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def is_current(fmu: Path) -> bool:
+    """True when ``fmu`` was built from the present sources (its stamp matches :func:`source_hash`)."""
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            stamp = json.loads(z.read(STAMP))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return False
+    return stamp.get("source_hash") == source_hash()
+
+
 def _compile_status_layer(work: Path) -> Path:
     """Compile the native status layer (``native/status_shim.c``) for this platform."""
     src = fmu_source_dir() / "native" / "status_shim.c"
@@ -86,6 +112,8 @@ def _rewrite_binaries(fmu: Path, name: str, shim: Path) -> None:
                 continue  # drop other platforms: their binaries would lack the status layer
             zout.writestr(item, data)
         zout.write(shim, f"binaries/{plat}/{name}.so")
+        from . import __version__
+        zout.writestr(STAMP, json.dumps({"source_hash": source_hash(), "package_version": __version__}))
     tmp.replace(fmu)
 
 

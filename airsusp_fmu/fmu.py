@@ -208,7 +208,8 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
     fmu_dir : str or path, optional
         Folder of built FMUs for a name (default ``build/fmus``).
     build : bool
-        Build a named FMU into ``fmu_dir`` when it is missing there.
+        Build a named FMU into ``fmu_dir`` when it is missing there, or rebuild it when it was
+        built from other sources than the installed package's (its stamp does not match).
 
     Raises
     ------
@@ -226,10 +227,10 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
                                f"{', '.join(FMU_NAMES)}")
     folder = Path(fmu_dir) if fmu_dir is not None else DEFAULT_OUT
     path = folder / f"{text}.fmu"
-    if not path.is_file():
+    from .build import build_all, is_current
+    if not path.is_file() or (build and not is_current(path)):
         if not build:
             raise FMUNotFoundError(f"{path} is missing: build it with `airsusp-fmu build --out {folder}`")
-        from .build import build_all
         build_all(folder, names=[text], quiet=quiet)
     return path.resolve()
 

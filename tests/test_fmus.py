@@ -436,3 +436,22 @@ print(sum('pythonfmu-export' in line for line in open('/proc/self/maps')), r['z'
     assert res.returncode == 0, res.stderr[-2000:]
     mappings = int(res.stdout.split()[0])
     assert mappings < 20
+
+
+def test_fmus_are_stamped_with_their_sources(fmu_paths, tmp_path):
+    import json
+    import zipfile
+    from airsusp_fmu.build import STAMP, is_current, source_hash
+    from airsusp_fmu.fmu import resolve_fmu
+    assert all(is_current(p) for p in fmu_paths.values())
+    # a copy whose stamp names other sources, in the driver's folder, is rebuilt when opened by name
+    stale = tmp_path / "FAVStrut.fmu"
+    with zipfile.ZipFile(fmu_paths["FAVStrut"]) as zin, zipfile.ZipFile(stale, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            zout.writestr(item, json.dumps({"source_hash": "old"}) if item.filename == STAMP else data)
+    assert not is_current(stale)
+    path = resolve_fmu("FAVStrut", fmu_dir=tmp_path)
+    assert is_current(path)
+    with zipfile.ZipFile(path) as z:
+        assert json.loads(z.read(STAMP))["source_hash"] == source_hash()
