@@ -266,8 +266,8 @@ class AirsuspSlave(Fmi2Slave):
             except Exception as exc:  # reported with status error; the NaN never goes out with fmi2OK
                 self._report(f"outputs at t = {self._time!r} s: {exc}")
                 return float("nan")
-            bad = [k for k, v in out.items() if not math.isfinite(v)]
-            if bad:
+            if not all(map(math.isfinite, out.values())):
+                bad = [k for k, v in out.items() if not math.isfinite(v)]
                 (wn, wu, _), (dn, du, _) = self.inputs
                 self._report(f"outputs {', '.join(bad)} are not finite at t = {self._time!r} s for {wn} = "
                              f"{self._w_set!r} {wu}, {dn} = {self._dw_set!r} {du}: the inputs are beyond "

@@ -131,8 +131,20 @@ class Network:
         return [4.0 * abs(G) / (math.pi * ln.law.D * ln.law.mu) if isinstance(ln.law, LaminarPipe) else 0.0
                 for ln, G in zip(self.links, flows)]
 
+    @property
+    def stroke_limit(self) -> float:
+        """The smallest semi-stroke [m] of the moving cylinders (inf when none moves)."""
+        try:
+            return self._stroke_limit
+        except AttributeError:
+            limit = min([ch.h for ch in self.chambers if ch.sigma != 0] or [math.inf])
+            object.__setattr__(self, "_stroke_limit", limit)
+            return limit
+
     def check_stroke(self, x: float, name: str = "stroke") -> None:
         """Raise :class:`StrokeLimitError` if ``|x|`` exceeds a moving cylinder's semi-stroke."""
+        if abs(x) <= self.stroke_limit:
+            return
         for ch in self.chambers:
             if ch.sigma != 0 and not abs(x) <= ch.h:
                 raise StrokeLimitError(Violation(
