@@ -340,6 +340,20 @@ def _num(v: float) -> str:
     return repr(float(v)) if not float(v).is_integer() else str(int(v)) if abs(v) < 1e15 else repr(float(v))
 
 
+# ---------------------------------------------------------------------- pythonfmu workaround
+def keep_module_alive(module_globals: Dict[str, Any]) -> None:
+    """Take one reference to an FMU script's globals; call it at the script's top level.
+
+    pythonfmu 0.7.0 (upstream issue #228): the native loader re-runs the model script for every
+    instance and releases a reference to its globals it never took, so a second instance in the
+    same process can find its module torn down. One compensating reference per run keeps the
+    count right. Remove when a fixed pythonfmu is released
+    (tests/test_fmus.py::test_many_instances_in_one_process guards it).
+    """
+    import ctypes
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(module_globals))
+
+
 # ---------------------------------------------------------------------- interfaces
 QUARTER_CAR_INPUTS = (("u", "m", "Road displacement under the wheel"),
                       ("du", "m/s", "Road velocity; over a step the road is u + du (t - t_k)"))
