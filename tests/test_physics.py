@@ -80,8 +80,9 @@ def _freq_response(A, n_state, in_cols, out_row, omega):
     return out_row(x)
 
 
-@pytest.mark.parametrize("params", [BPRParams(), FAVParams(), BPRParams(R=4e6), FAVParams(R=3e7)],
-                         ids=["BPR", "FAV", "BPR-lowR", "FAV-highR"])
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams(), BPRParams(R=4e6), FAVParams(R=3e7),
+                                    BPRParams(resistance=2, D=1.2e-3), FAVParams(resistance=2, L=0.3)],
+                         ids=["BPR", "FAV", "BPR-lowR", "FAV-highR", "BPR-pipe", "FAV-pipe"])
 def test_quarter_car_matrix_realizes_eq27(params):
     q = QuarterCar(params)
     n = len(q.A) - 2

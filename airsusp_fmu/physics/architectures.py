@@ -14,9 +14,9 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Sequence, Tuple
 
-from .components import Chamber, LaminarPipe, LinearResistance, Orifice, reservoir
+from .components import Chamber, LaminarPipe, reservoir
 from .errors import IntegrationError, StrokeLimitError, Violation
-from .params import (BPRParams, FAVParams, RESISTANCE_LAMINAR, RESISTANCE_LINEAR, RESISTANCE_ORIFICE)
+from .params import BPRParams, FAVParams, resistance_law
 
 
 @dataclass(frozen=True)
@@ -150,17 +150,6 @@ class Network:
                 raise StrokeLimitError(Violation(
                     name, x, "m", f"|{name}| <= {ch.h_name} = {ch.h!r} m, the semi-stroke of the cylinder "
                                   f"of chamber {ch.name[2:]}"))
-
-
-def resistance_law(p):
-    """The flow law selected by ``p.resistance`` with that law's own parameters."""
-    if p.resistance == RESISTANCE_LINEAR:
-        return LinearResistance(p.R)
-    if p.resistance == RESISTANCE_LAMINAR:
-        return LaminarPipe(p.D, p.L, p.mu)
-    if p.resistance == RESISTANCE_ORIFICE:
-        return Orifice(p.C, p.b)
-    raise ValueError(f"resistance = {p.resistance!r}")  # unreachable: validated by the dataclass
 
 
 def bpr_network(p: BPRParams) -> Network:

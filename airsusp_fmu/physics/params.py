@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, List, Mapping, Tuple
 
 from . import constants as c
+from .components import LaminarPipe, LinearResistance, Orifice
 from .errors import ParameterError, Violation
 from .table1 import bpr_coefficients, bpr_section5, fav_coefficients, fav_section5, lambda_from_h_star
 
@@ -123,6 +124,17 @@ class _Validated:
         return iter(self.as_dict().items())
 
 
+def resistance_law(p):
+    """The flow law (a ``components`` resistance) selected by ``p.resistance``, with that law's parameters."""
+    if p.resistance == RESISTANCE_LINEAR:
+        return LinearResistance(p.R)
+    if p.resistance == RESISTANCE_LAMINAR:
+        return LaminarPipe(p.D, p.L, p.mu)
+    if p.resistance == RESISTANCE_ORIFICE:
+        return Orifice(p.C, p.b)
+    raise ValueError(f"resistance = {p.resistance!r}")  # unreachable: validated by the dataclass
+
+
 def _safe(test, value, params) -> bool:
     try:
         return bool(test(value, params))
@@ -137,8 +149,7 @@ class _Pneumatic(_Validated):
     def R_linear(self) -> float:
         """Linear resistance [s Pa/kg] the linearized model uses (``R``, or the pipe's at the static state)."""
         if self.resistance == RESISTANCE_LAMINAR:
-            rho = self._resistance_P0 / (self.R_g * self._resistance_T0)
-            return 128.0 * self.mu * self.L / (rho * math.pi * self.D ** 4)
+            return resistance_law(self).linear_R(self._resistance_P0, self._resistance_T0, self.R_g)
         return self.R
 
     def _gas_checks(self) -> List[Violation]:
