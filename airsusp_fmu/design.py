@@ -229,15 +229,11 @@ class ArchitectureDesign:
 
         BPR: M, A_S, V_S0, P_S0, A_D, V_D0, P_D0, T_D0, R, h_S, h_D; FAV: M, A_S,
         V_S0, V_A0, P_0, T_0, R, h_S; both: the resistance geometry D, L, mu,
-        C, b and the gas constants gamma, R_g, P_atm (present in every FMU); g
-        only when it differs from the FMU default (strut FMUs have no g).
+        C, b and the gas and gravity constants gamma, R_g, P_atm, g (declared by every FMU).
         """
         p = self.parameters.as_dict()
-        names = list(_START_NAMES[self.architecture]) + ["D", "L", "mu", "C", "b", "gamma", "R_g", "P_atm"]
-        out = {n: p[n] for n in names}
-        if p["g"] != GAS_DEFAULTS["g"]:
-            out["g"] = p["g"]
-        return out
+        names = list(_START_NAMES[self.architecture]) + ["D", "L", "mu", "C", "b", "gamma", "R_g", "P_atm", "g"]
+        return {n: p[n] for n in names}
 
     def to_json(self) -> Dict[str, Any]:
         return {

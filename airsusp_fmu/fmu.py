@@ -425,7 +425,7 @@ class FMU:
     def as_start_values(self, values: Any) -> Dict[str, Any]:
         """A name -> value dict from a mapping or a physics parameter dataclass (``BPRParams``, ...).
 
-        For a dataclass, fields the FMU does not have (``M`` and ``g`` of a strut) are left out.
+        For a dataclass, fields the FMU does not have (``M`` of a strut) are left out.
         """
         if values is None:
             return {}
@@ -878,7 +878,7 @@ def load_set_file(path: PathLike, model_name: str) -> Dict[str, Any]:
     - the design JSON of ``airsusp-fmu design``:
       ``{"BPR": {"parameters": {...}, ...}, "FAV": {...}}``; the entry is picked
       by the model identifier's prefix (``BPR...`` or ``FAV...``), and ``M``
-      and ``g`` are skipped for a strut FMU (it has no mass).
+      is skipped for a strut FMU (it has no mass).
 
     Returns
     -------
@@ -933,7 +933,7 @@ def load_set_file(path: PathLike, model_name: str) -> Dict[str, Any]:
             lines.append(s)
         out = parse_assignments(lines, source=f"set file {str(p)!r}:")
     if strut:
-        out = {k: v for k, v in out.items() if k not in ("M", "g")}
+        out = {k: v for k, v in out.items() if k != "M"}
     return out
 
 

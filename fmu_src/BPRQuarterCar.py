@@ -13,6 +13,5 @@ class BPRQuarterCar(base.AirsuspSlave):
     model_description = "Quarter-car (sprung mass M, road at the base, no tyre) on the BPR pneumatic suspension: air spring S plus a double-acting damper whose chambers DA, DB are joined by a by-pass resistance"
     params_cls = physics.BPRParams
     assembly = physics.QuarterCar
-    exclude = ()
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car_outputs(('P_S', 'P_DA', 'P_DB'), 'Mass flow through the by-pass resistance, DA to DB')

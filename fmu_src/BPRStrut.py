@@ -13,6 +13,7 @@ class BPRStrut(base.AirsuspSlave):
     model_description = "BPR pneumatic suspension strut alone, a force element for a vehicle model that owns the masses"
     params_cls = physics.BPRParams
     assembly = physics.Strut
-    exclude = ('M', 'g')
+    exclude = ('M',)
+    unused = {'g': 'a strut carries no mass; the host applies gravity to its bodies'}
     inputs = base.STRUT_INPUTS
     outputs = base.strut_outputs(('P_S', 'P_DA', 'P_DB'), 'Mass flow through the by-pass resistance, DA to DB')

@@ -13,6 +13,5 @@ class FAVQuarterCar(base.AirsuspSlave):
     model_description = "Quarter-car (sprung mass M, road at the base, no tyre) on the FAV pneumatic suspension: air spring S joined to a fixed auxiliary volume A through a resistance"
     params_cls = physics.FAVParams
     assembly = physics.QuarterCar
-    exclude = ()
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car_outputs(('P_S', 'P_A'), 'Mass flow through the resistance, spring S to reservoir A')

@@ -13,6 +13,7 @@ class FAVStrut(base.AirsuspSlave):
     model_description = "FAV pneumatic suspension strut alone, a force element for a vehicle model that owns the masses"
     params_cls = physics.FAVParams
     assembly = physics.Strut
-    exclude = ('M', 'g')
+    exclude = ('M',)
+    unused = {'g': 'a strut carries no mass; the host applies gravity to its bodies'}
     inputs = base.STRUT_INPUTS
     outputs = base.strut_outputs(('P_S', 'P_A'), 'Mass flow through the resistance, spring S to reservoir A')

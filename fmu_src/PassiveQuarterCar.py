@@ -13,6 +13,6 @@ class PassiveQuarterCar(base.AirsuspSlave):
     model_description = "Quarter-car on the passive reference suspension (linear metal spring and oil damper, Eq. 34)"
     params_cls = physics.PassiveParams
     assembly = physics.PassiveQuarterCar
-    exclude = ()
+    unused = {n: 'the passive reference (metal spring, oil damper) has no gas' for n in ('gamma', 'R_g', 'P_atm')}
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car_outputs()

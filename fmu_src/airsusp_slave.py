@@ -47,37 +47,53 @@ class VarSpec:
         self.min, self.max, self.display = vmin, vmax, display
 
 
-def parameter_specs(params_cls, exclude: Sequence[str] = ()) -> List[VarSpec]:
-    """VarSpecs of a physics parameter dataclass, from its field metadata."""
-    specs = []
+#: parameters every FMU declares (the interface contract), whether or not they enter its model
+COMMON_PARAMETERS = ("gamma", "R_g", "P_atm", "g")
+
+
+def _spec_of_field(f, value, note: str = "") -> VarSpec:
+    md = f.metadata
+    rule = md.get("rule")
+    desc = md["description"] + (f"; {note}" if note else "")
+    if rule == "bool":
+        return VarSpec(f.name, "Boolean", "parameter", description=desc, start=value)
+    if rule == "resistance":
+        lo, hi = _INT_RULES["resistance"]
+        return VarSpec(f.name, "Integer", "parameter", description=desc, start=value, vmin=lo, vmax=hi)
+    vmin = {"positive": 0.0, "nonneg": 0.0, "gt_one": 1.0, "gt_patm": 0.0, "unit_interval": 0.0}.get(rule)
+    vmax = 1.0 if rule == "unit_interval" else None
+    desc += f" (rule: {physics.params._RULES[rule][1]})"
+    return VarSpec(f.name, "Real", "parameter", md["unit"] or "1", desc, value, vmin, vmax, md.get("display"))
+
+
+def parameter_specs(params_cls, exclude: Sequence[str] = (), unused: Optional[Dict[str, str]] = None
+                    ) -> List[VarSpec]:
+    """VarSpecs of a physics parameter dataclass from its field metadata, plus the common parameters.
+
+    ``unused`` maps a parameter name to why it does not enter this FMU's model; a common
+    parameter the dataclass lacks takes its metadata from ``BPRParams`` (the gas constants).
+    """
+    unused = unused or {}
+    note = {n: f"not used by this FMU: {why}" for n, why in unused.items()}
     defaults = params_cls()
-    for f in dataclasses.fields(params_cls):
-        if f.name in exclude:
-            continue
-        md = f.metadata
-        value = getattr(defaults, f.name)
-        rule = md.get("rule")
-        if rule == "bool":
-            specs.append(VarSpec(f.name, "Boolean", "parameter", description=md["description"], start=value))
-        elif rule == "resistance":
-            lo, hi = _INT_RULES["resistance"]
-            specs.append(VarSpec(f.name, "Integer", "parameter", description=md["description"], start=value,
-                                 vmin=lo, vmax=hi))
-        else:
-            vmin = {"positive": 0.0, "nonneg": 0.0, "gt_one": 1.0, "gt_patm": 0.0, "unit_interval": 0.0}.get(rule)
-            vmax = 1.0 if rule == "unit_interval" else None
-            desc = md["description"] + f" (rule: {physics.params._RULES[rule][1]})"
-            specs.append(VarSpec(f.name, "Real", "parameter", md["unit"] or "1", desc, value, vmin, vmax,
-                                 md.get("display")))
+    specs = [_spec_of_field(f, getattr(defaults, f.name), note.get(f.name, ""))
+             for f in dataclasses.fields(params_cls) if f.name not in exclude]
+    have = {sp.name for sp in specs}
+    common = {f.name: f for f in dataclasses.fields(physics.BPRParams)}
+    for name in COMMON_PARAMETERS:
+        if name not in have:
+            specs.append(_spec_of_field(common[name], getattr(physics.BPRParams(), name), note[name]))
     return specs
 
 
 class AirsuspSlave(Fmi2Slave):
-    """Base slave. Subclasses set ``params_cls``, ``assembly``, ``inputs``, ``outputs``, ``exclude``."""
+    """Base slave. Subclasses set ``params_cls``, ``assembly``, ``inputs``, ``outputs``, ``exclude``, ``unused``."""
 
     params_cls: type = None
     assembly: type = None
     exclude: Sequence[str] = ()
+    #: parameter name -> why it is declared (interface contract) but does not enter the model
+    unused: Dict[str, str] = {}
     #: (name, unit, description) of the two inputs: the value and its rate
     inputs: Sequence[tuple] = ()
     #: (name, unit, description, min)
@@ -101,7 +117,7 @@ class AirsuspSlave(Fmi2Slave):
         # road / extension: (value, rate) last set by the master; and the value now
         self._w_set = 0.0
         self._dw_set = 0.0
-        for spec in parameter_specs(self.params_cls, self.exclude):
+        for spec in parameter_specs(self.params_cls, self.exclude, self.unused):
             self._add(spec)
         (wn, wu, wd), (dn, du, dd) = self.inputs
         self._add(VarSpec(wn, "Real", "input", wu, wd, 0.0, display=_OUTPUT_DISPLAY.get(wu)))
@@ -181,9 +197,24 @@ class AirsuspSlave(Fmi2Slave):
         self._build_model()
 
     def _params(self):
-        """The parameter dataclass from the current values (raises ParameterError listing every problem)."""
+        """The parameter dataclass from the current values (raises ParameterError listing every problem).
+
+        Common parameters that the dataclass lacks (declared but unused) are held to their own rules too.
+        """
         names = {f.name for f in dataclasses.fields(self.params_cls)}
-        return self.params_cls(**{n: v for n, v in self._values.items() if n in names})
+        problems = []
+        for f in dataclasses.fields(physics.BPRParams):
+            if f.name in COMMON_PARAMETERS and f.name not in names and f.name in self._values:
+                test, text = physics.params._RULES[f.metadata["rule"]]
+                if not test(self._values[f.name], None):
+                    problems.append(physics.Violation(f.name, self._values[f.name], f.metadata["unit"], text))
+        try:
+            params = self.params_cls(**{n: v for n, v in self._values.items() if n in names})
+        except physics.ParameterError as exc:
+            problems = exc.violations + problems
+        if problems:
+            raise physics.ParameterError(problems, self.params_cls.__name__)
+        return params
 
     def _assemble(self, latch: bool):
         """Build the assembly from the current parameters; report every violation and return None if invalid."""

@@ -273,7 +273,7 @@ def test_json_shape_and_start_values(paper):
         p = cls(**o["parameters"])
         assert p == paper[arch].parameters
         assert all(set(k) == {"name", "value", "limit", "margin", "ok", "unit", "text"} for k in o["constraints"])
-        assert "g" not in o["parameters"]  # strut FMUs have no g; it is the default here
+        assert o["parameters"]["g"] == 9.81  # every FMU declares g, so the design states it
 
 
 # =========================================================================== CLI

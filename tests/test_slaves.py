@@ -21,7 +21,7 @@ PARAMS = {
             "gamma", "R_g", "P_atm", "g", "linearized", "resistance", "D", "L", "mu", "C", "b"],
     "FAV": ["M", "A_S", "V_S0", "V_A0", "P_0", "T_0", "R", "h_S",
             "gamma", "R_g", "P_atm", "g", "linearized", "resistance", "D", "L", "mu", "C", "b"],
-    "Passive": ["M", "omega_n", "zeta", "h_S", "g"],
+    "Passive": ["M", "omega_n", "zeta", "h_S", "gamma", "R_g", "P_atm", "g"],
 }
 
 
@@ -48,7 +48,7 @@ def test_interface_contract(staged_slaves, name):
     arch = name.replace("QuarterCar", "").replace("Strut", "")
     params = set(PARAMS[arch])
     if name in STRUTS:
-        params -= {"M", "g"}
+        params -= {"M"}
         assert by_causality(s, "input") == {"x", "dx"}
         assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", *STRUTS[name]}
     else:
@@ -242,3 +242,15 @@ def test_turbulent_pipe_flow_is_warned_once(staged_slaves):
     # 10 mm at 8.8 rad/s: m_flow ~ 4e-3 kg/s through D = 0.89 mm, Re = 4 G/(pi D mu) ~ 3e5 > 2300
     assert len(warnings) == 1 and "Reynolds number" in warnings[0] and "> 2300" in warnings[0]
     assert not errors(s)
+
+
+@pytest.mark.parametrize("name,param", [("BPRStrut", "g"), ("PassiveQuarterCar", "gamma"),
+                                        ("PassiveQuarterCar", "P_atm")])
+def test_common_parameters_declared_everywhere_unused_ones_say_so(staged_slaves, name, param):
+    s = make(staged_slaves, name)
+    # the contract: every FMU declares gamma, R_g, P_atm, g; where one does not enter the model
+    # its description says so, and its rule still holds
+    assert "not used by this FMU" in s.specs[param].description
+    s.set_real([vr(s, param)], [-1.0])
+    s.exit_initialization_mode()
+    assert any(m.startswith(f"{param} = -1.0") for m in errors(s))

@@ -71,8 +71,8 @@ def test_start_values_checked_and_collected(fmus):
 
 def test_start_values_from_a_dataclass(fmus):
     strut = fmus["BPRStrut"]
-    values = strut.as_start_values(BPRParams())                 # M and g are not strut variables
-    assert "M" not in values and "g" not in values and values["R"] == BPRParams().R
+    values = strut.as_start_values(BPRParams())                 # M is not a strut variable
+    assert "M" not in values and values["g"] == 9.81 and values["R"] == BPRParams().R
     assert strut.params().R == pytest.approx(BPRParams().R, rel=1e-15)   # start attributes carry 16 digits
 
 
@@ -167,7 +167,8 @@ def test_set_file_formats(tmp_path):
     design.write_text(json.dumps({"BPR": {"parameters": {"M": 500.0, "R": 1.7e7, "g": 9.81}, "derived": {"x": 1}},
                                   "FAV": {"parameters": {"M": 500.0, "R": 9e6}}}))
     assert load_set_file(design, "BPRQuarterCar") == {"M": 500.0, "R": 1.7e7, "g": 9.81}
-    assert load_set_file(design, "FAVStrut") == {"R": 9e6}
+    assert load_set_file(design, "FAVStrut") == {"R": 9e6}                   # M dropped for a strut
+    assert load_set_file(design, "BPRStrut") == {"R": 1.7e7, "g": 9.81}
     with pytest.raises(SetFileError, match="none is for PassiveQuarterCar"):
         load_set_file(design, "PassiveQuarterCar")
     bad = tmp_path / "c.set"
