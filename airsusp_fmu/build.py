@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import importlib.util
 import json
 import os
 import shutil
@@ -198,6 +199,10 @@ def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: 
     BuildError
         When a build step fails or an FMU does not validate (all problems listed).
     """
+    missing = [m for m in ("pythonfmu", "fmpy") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise BuildError(f"{' and '.join(missing)} not installed in this Python ({sys.executable}): "
+                         f"install the project first, e.g. `pip install -e .` (see the README)")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     names = list(names)

@@ -38,7 +38,7 @@ import numpy as np
 from . import analytic
 from .physics import constants as c
 from .physics.architectures import network_for
-from .physics.components import Orifice
+from .physics.components import LaminarPipe, Orifice
 from .physics.errors import ParameterError, Violation
 from .physics.params import BPRParams, FAVParams, PIPE_LENGTH, levelling_violations, pipe_diameter_for
 from .physics.table1 import (bpr_coefficients, bpr_section5, chi_star, fav_coefficients, fav_section5, h_star,
@@ -60,8 +60,8 @@ _GAS_UNITS = {"gamma": "1", "R_g": "J/(kg.K)", "P_atm": "Pa", "g": "m/s2"}
 ROAD_AMPLITUDE_FRACTION = 0.1
 #: the paper's rounded semi-stroke bound on omega_n, Eq. 35 and 42 [rad/s]
 PAPER_OMEGA_N_MAX = 12.0
-#: Reynolds number below which pipe flow is taken as laminar [1]
-RE_LAMINAR = 2300.0
+#: Reynolds number below which pipe flow is taken as laminar [1] (the physics' constant)
+RE_LAMINAR = c.RE_LAMINAR
 #: relative tolerance for a constraint that the design meets with equality (FAV Eq. 42, damper travel)
 _EQ_TOL = 1e-9
 
@@ -607,7 +607,7 @@ def resistance_geometry(p, L: float = PIPE_LENGTH, road_amplitude: Optional[floa
     C = E_lin / E_one
     dP_amp = abs(ph["p"][link.a] - ph["p"][link.b])
     G_amp = dP_amp / R
-    Re = 4.0 * G_amp / (math.pi * D * mu)
+    Re = LaminarPipe(D, L, mu).reynolds(G_amp)
     # laminar alternatives at this flow: one pipe of length L_lam, or N parallel capillaries of length L
     S = 4.0 * G_amp / (math.pi * mu * RE_LAMINAR)             # N d >= S keeps each capillary at Re <= 2300
     L_lam = R * rho * math.pi * S ** 4 / (128.0 * mu)

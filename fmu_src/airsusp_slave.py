@@ -33,7 +33,7 @@ from airsusp_physics.units import UNITS
 #: display unit shown by default for output units (parameters use their field metadata)
 _OUTPUT_DISPLAY = {"m": "mm", "Pa": "bar", "kg/s": "g/s"}
 _BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-_INT_RULES = {"resistance": (1, 3)}
+_INT_RULES = {"resistance": (min(physics.RESISTANCE_NAMES), max(physics.RESISTANCE_NAMES))}
 
 
 class VarSpec:
@@ -114,7 +114,7 @@ class AirsuspSlave(Fmi2Slave):
         self._time = 0.0
         self._model = None
         self._out_cache: Optional[Dict[str, float]] = None
-        # road / extension: (value, rate) last set by the master; and the value now
+        # road / extension (value, rate) over the next step: as set by the master, or the end of the last ramp
         self._w_set = 0.0
         self._dw_set = 0.0
         for spec in parameter_specs(self.params_cls, self.exclude, self.unused):
@@ -268,19 +268,16 @@ class AirsuspSlave(Fmi2Slave):
         self._check_validity()
         return True
 
-    #: Reynolds number above which Eq. 8 (laminar pipe) no longer describes the flow
-    RE_LAMINAR = 2300.0
-
     def _check_validity(self) -> None:
         """Warn once (fmi2Warning) when a laminar pipe carries a flow that is not laminar."""
         if self._re_warned or self._values.get("resistance") != physics.RESISTANCE_LAMINAR:
             return
         flow = self._output("m_flow")
         Re = self._model.net.reynolds([flow])[0]
-        if Re > self.RE_LAMINAR:
+        if Re > physics.constants.RE_LAMINAR:
             self._re_warned = True
             self._report(f"at t = {self._time!r} s the laminar pipe (D = {self._values['D']!r} m) carries "
-                         f"m_flow = {flow!r} kg/s, Reynolds number {Re:.4g} > {self.RE_LAMINAR:g}: Eq. 8 assumes "
+                         f"m_flow = {flow!r} kg/s, Reynolds number {Re:.4g} > {physics.constants.RE_LAMINAR:g}: Eq. 8 assumes "
                          f"laminar flow; results go on but the resistance law is out of its range "
                          f"(a bundle of capillaries realizes the same R laminarly)", Fmi2Status.warning)
 
@@ -368,7 +365,9 @@ class AirsuspSlave(Fmi2Slave):
 
 
 def _num(v: float) -> str:
-    return repr(float(v)) if not float(v).is_integer() else str(int(v)) if abs(v) < 1e15 else repr(float(v))
+    """An XML number: integers without a fraction ("0", "1000"), others as the shortest round-trip repr."""
+    v = float(v)
+    return str(int(v)) if v.is_integer() and abs(v) < 1e15 else repr(v)
 
 
 # ---------------------------------------------------------------------- pythonfmu workaround

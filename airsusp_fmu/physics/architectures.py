@@ -128,8 +128,7 @@ class Network:
 
     def reynolds(self, flows: Sequence[float]) -> List[float]:
         """Reynolds number 4 |G| / (pi D mu) of each laminar-pipe link at mass flows ``flows`` [kg/s] (0 otherwise)."""
-        return [4.0 * abs(G) / (math.pi * ln.law.D * ln.law.mu) if isinstance(ln.law, LaminarPipe) else 0.0
-                for ln, G in zip(self.links, flows)]
+        return [ln.law.reynolds(G) if isinstance(ln.law, LaminarPipe) else 0.0 for ln, G in zip(self.links, flows)]
 
     @property
     def stroke_limit(self) -> float:

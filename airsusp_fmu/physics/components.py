@@ -126,6 +126,10 @@ class LaminarPipe:
         rho_u = P1 / (R_g * T1) if P1 >= P2 else P2 / (R_g * T2)
         return rho_u * self._k() * (P1 - P2)
 
+    def reynolds(self, G: float) -> float:
+        """Reynolds number 4 |G| / (pi D mu) [1] of a mass flow ``G`` [kg/s] (laminar up to ``RE_LAMINAR``)."""
+        return 4.0 * abs(G) / (math.pi * self.D * self.mu)
+
     def linear_R(self, P0: float, T0: float, R_g: float) -> float:
         """Equivalent linear resistance [s Pa/kg] at the static state P0, T0."""
         return R_g * T0 / (P0 * self._k())
