@@ -294,6 +294,14 @@ def test_stroke_limit_is_an_error_not_a_clamp():
     with pytest.raises(StrokeLimitError, match="stroke"):
         q.step(0.01, 0.3, 0.0)       # a 0.3 m road step: stroke -0.3 m beyond h_S = 0.1 m
     assert q.y[0] == 0.0             # the refused step left the state unchanged
+    # nonlinear, h_S = 5 cm < V_S0/A_S = 10 cm: the integration completes (the volume stays > 0) and the
+    # end-of-step check refuses the 8 cm stroke; masses and the sub-step hint are both left as they were
+    n = QuarterCar(FAVParams(linearized=False, h_S=0.05))
+    n.step(0.01, 0.0, 0.0)
+    before = n.get_state()
+    with pytest.raises(StrokeLimitError, match="h_S = 0.05 m"):
+        n.step(0.01, 0.0, 8.0)
+    assert n.get_state() == before
 
 
 @settings(max_examples=300, deadline=None)

@@ -41,6 +41,7 @@ class _Assembly:
 
     input_names = ("w", "dw")
     input_units = ("m", "m/s")
+    _out_map = None  # (names, C, d) of the linearized outputs, probed on first use
 
     def check_inputs(self, w: float, dw: float) -> None:
         """Raise :class:`InputError` for a non-finite input."""
@@ -72,8 +73,6 @@ class _Assembly:
             raise ValueError(f"state of length {len(s)}, expected {len(self.y) + 1}")
         self.y, self.h_try = s[:-1], s[-1]
 
-    _out_map = None
-
     def reset(self) -> None:
         self.y = self.initial_state()
         self.h_try = 0.0
@@ -83,14 +82,14 @@ class _Assembly:
         if not (math.isfinite(h) and h > 0.0):
             raise InputError(Violation("communicationStepSize", h, "s", "finite and > 0"))
         self.check_inputs(w, dw)
+        h_try = self.h_try
         if self.linearized:
-            s = self._stepper.step(list(self.y) + [w, dw], h)
-            y_new = s[:-2]
+            y_new = self._stepper.step(list(self.y) + [w, dw], h)[:-2]
         else:
-            y_new, self.h_try, _ = dopri45(lambda t, y: self._rhs(y, w + dw * t, dw), 0.0, self.y, h,
-                                           self.rtol, self._atol, self.h_try)
-        self._check_end(y_new, w + dw * h)
-        self.y = y_new
+            y_new, h_try, _ = dopri45(lambda t, y: self._rhs(y, w + dw * t, dw), 0.0, self.y, h,
+                                      self.rtol, self._atol, self.h_try)
+        self._check_end(y_new, w + dw * h)   # a refused step leaves the whole state as it was
+        self.y, self.h_try = y_new, h_try
 
 
 class QuarterCar(_Assembly):
