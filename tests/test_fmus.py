@@ -72,6 +72,12 @@ class Master:
         self.fmu.terminate()
         self.fmu.freeInstance()
 
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.free()
+
 
 def steady_gain(master, omega, amplitude=1e-3, settle_s=25.0, fit_periods=4, inputs=("u", "du"), out="z"):
     """Complex out/input amplitude ratio after settling, fitted over whole periods (an fmpy master's loop)."""
@@ -118,8 +124,7 @@ def test_model_description_declares_what_a_host_needs(fmu_paths):
 def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
     params = BPRParams() if arch == "BPR" else FAVParams()
     co = analytic.coefficients(params)
-    m = Master(fmu_paths[f"{arch}QuarterCar"])
-    try:
+    with Master(fmu_paths[f"{arch}QuarterCar"]) as m:
         for chi in (0.5, 1.0, chi_star(6.0), 1.8, 3.0):
             m.fmu.reset()
             m.fmu.setupExperiment(startTime=0.0)
@@ -130,8 +135,6 @@ def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
             # Eq. 27/31: within 0.5 % in magnitude and 0.5 degrees in phase
             assert abs(H) == pytest.approx(abs(Ha), rel=5e-3), chi
             assert abs(math.degrees(np.angle(H / Ha))) < 0.5, chi
-    finally:
-        m.free()
 
 
 @pytest.mark.parametrize("arch", ["BPR", "FAV"])
@@ -140,11 +143,8 @@ def test_invariant_point_for_any_R(fmu_paths, arch, r_factor):
     params = BPRParams() if arch == "BPR" else FAVParams()
     R = params.R * r_factor
     co = analytic.coefficients(params.replace(R=R))
-    m = Master(fmu_paths[f"{arch}QuarterCar"], start={"R": R})
-    try:
+    with Master(fmu_paths[f"{arch}QuarterCar"], start={"R": R}) as m:
         H = steady_gain(m, chi_star(co["lambda"]) * co["omega_n"])
-    finally:
-        m.free()
     # Eq. 32: |H(j chi*)| = (lambda + 1)/(lambda - 1) = 1.4 for lambda = 6, whatever R (psi)
     assert abs(H) == pytest.approx(h_star(co["lambda"]), rel=5e-3)
 
@@ -153,8 +153,7 @@ def test_invariant_point_for_any_R(fmu_paths, arch, r_factor):
 def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
     params = BPRParams() if arch == "BPR" else FAVParams()
     co = analytic.coefficients(params)
-    m = Master(fmu_paths[f"{arch}QuarterCar"], start={"linearized": False, "resistance": resistance})
-    try:
+    with Master(fmu_paths[f"{arch}QuarterCar"], start={"linearized": False, "resistance": resistance}) as m:
         for chi in (1.0, chi_star(6.0)):
             m.fmu.reset()
             m.fmu.setupExperiment(startTime=0.0)
@@ -166,24 +165,19 @@ def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
             Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # nonlinear model at 1 mm road amplitude: |H| within 1 % of the linear Eq. 27
             assert abs(H) == pytest.approx(abs(Ha), rel=1e-2), chi
-    finally:
-        m.free()
 
 
 @pytest.mark.parametrize("arch", ["BPR", "FAV"])
 def test_strut_dynamic_stiffness_low_and_high_frequency(fmu_paths, arch):
     params = BPRParams() if arch == "BPR" else FAVParams()
     co = analytic.coefficients(params)
-    m = Master(fmu_paths[f"{arch}Strut"])
-    try:
+    with Master(fmu_paths[f"{arch}Strut"]) as m:
         w_low = co["omega_zero"] / 50.0
         w_high = co["omega_pole"] * 50.0
         K_low = steady_gain(m, w_low, amplitude=1e-3, settle_s=10 / co["omega_pole"] + 2 * math.pi / w_low,
                             fit_periods=2, inputs=("x", "dx"), out="F_dyn")
         K_high = steady_gain(m, w_high, amplitude=1e-3, settle_s=10 / co["omega_zero"],
                              fit_periods=2, inputs=("x", "dx"), out="F_dyn")
-    finally:
-        m.free()
     # Eq. 16 / 24: |F/x| -> k_low (BPR k_S, FAV k_SA) well below the zero and k_high (BPR k_S + k_D,
     # FAV k_S) well above the pole; at a factor 50 from the corners the exact value differs from the
     # asymptote by < 0.1 % (BPR) / 2 % (FAV), so compare with the exact Eq. 16/24 to 0.5 % and the asymptote to 3 %
@@ -198,12 +192,9 @@ def test_strut_dynamic_stiffness_low_and_high_frequency(fmu_paths, arch):
 
 
 def test_passive_reference(fmu_paths):
-    m = Master(fmu_paths["PassiveQuarterCar"])
-    try:
+    with Master(fmu_paths["PassiveQuarterCar"]) as m:
         w = 2 * math.pi * 1.4
         H = steady_gain(m, w, settle_s=10.0)
-    finally:
-        m.free()
     # Eq. 34 at omega = omega_n: (2 zeta j + 1) / (2 zeta j)
     Ha = (2 * 0.35j + 1) / (2 * 0.35j)
     assert abs(H) == pytest.approx(abs(Ha), rel=5e-3)
@@ -351,37 +342,29 @@ def test_bad_parameter_gives_fmi2error_with_message(fmu_paths, name, value, need
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
 def test_nonfinite_road_gives_error(fmu_paths, value):
-    m = Master(fmu_paths["FAVQuarterCar"])
-    try:
+    with Master(fmu_paths["FAVQuarterCar"]) as m:
         _expect_error(lambda: m.fmu.setReal([m.vr["u"]], [value]))
         _expect_error(lambda: m.fmu.doStep(0.0, 0.01))
         assert not any(math.isnan(x) for x in m.get("z", "F", "P_S"))  # never NaN outputs
-    finally:
-        m.free()
 
 
 def test_strut_extension_beyond_semistroke_gives_error(fmu_paths):
-    m = Master(fmu_paths["BPRStrut"])
-    try:
+    with Master(fmu_paths["BPRStrut"]) as m:
         _expect_error(lambda: m.fmu.setReal([m.vr["x"]], [0.1001]))
-    finally:
-        m.free()
 
 
 def test_quarter_car_stroke_beyond_semistroke_gives_error(fmu_paths):
-    m = Master(fmu_paths["PassiveQuarterCar"])
-    try:
-        _expect_error(lambda: m.step(0.01, u=0.25, du=0.0))
-    finally:
-        m.free()
+    with Master(fmu_paths["PassiveQuarterCar"]) as m:          # a road set beyond the semi-stroke
+        _expect_error(lambda: m.fmu.setReal([m.vr["u"]], [0.25]))
+    with Master(fmu_paths["BPRQuarterCar"]) as m:              # a ramp that leaves it during the step
+        m.fmu.setReal([m.vr["u"], m.vr["du"]], [0.0, 20.0])    # 20 m/s for 10 ms: 0.2 m of road
+        _expect_error(lambda: m.fmu.doStep(0.0, 0.01))
+        assert m.get("z") == [0.0]                              # the state stays at the step's start
 
 
 def test_parameter_after_initialization_gives_error(fmu_paths):
-    m = Master(fmu_paths["BPRStrut"])
-    try:
+    with Master(fmu_paths["BPRStrut"]) as m:
         _expect_error(lambda: m.fmu.setReal([m.vr["R"]], [1e7]))
-    finally:
-        m.free()
 
 
 def test_resistance_out_of_range_gives_error(fmu_paths):
