@@ -369,7 +369,7 @@ def _start_values(args, fmu) -> dict:
     from .fmu import load_set_file, parse_assignments
     values = {}
     if getattr(args, "set_file", None) is not None:
-        values.update(load_set_file(args.set_file, fmu.name))
+        values.update(load_set_file(args.set_file, fmu.name, fmu.variables))
     values.update(parse_assignments(getattr(args, "set", []) or []))
     if not values:
         return {}

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any, Dict, List
 
+from .physics.constants import STOP_METAL_CONTACT, STOP_REFERENCE_CURVE
 from .physics.rules import RULES
 
 #: where, inside an FMU, the page and the icon go (FMI 2.0, section 2.1: the icon is model.png at the root)
@@ -152,11 +153,22 @@ def _model_section(slave) -> str:
     return "<h2>The model</h2>" + "".join(parts)
 
 
-_END_STOPS = ("<p>End stops (beyond the paper; <code>end_stops = false</code> by default, which leaves the "
-              "model above unchanged): past <code>stop_clearance</code> of stroke either way, with deflection "
-              "d, an elastomer buffer pushes back with max(0, k_stop d + k3_stop d^3 + c_stop d'); "
-              "<code>F_stop</code> is that force on the body and is part of <code>F</code>. A stroke that "
-              "reaches a cylinder's end is still an error.</p>")
+def _end_stops_text() -> str:
+    """The end-stop paragraph, its reference numbers read from ``physics.constants``."""
+    (d_lin, f_lin), (d_end, f_end) = STOP_REFERENCE_CURVE[4], STOP_REFERENCE_CURVE[-1]
+    return ("<p>End stops (beyond the paper; <code>end_stops = false</code> by default, which leaves the "
+            "model above unchanged): past <code>stop_clearance</code> of stroke either way, with deflection "
+            "d, an elastomer buffer pushes back with max(0, k_stop d + k3_stop d^3 + c_stop d'); "
+            "<code>F_stop</code> is that force on the body and is part of <code>F</code>. A stroke that "
+            "reaches a cylinder's end is still an error. The defaults follow the Adams/Car example bump "
+            "stop that Project Chrono's Chrono::Vehicle uses for bump and rebound "
+            f"({f_lin / d_lin / 1e3:g} N/mm to {d_lin * 1e3:g} mm, {f_end / 1e3:g} kN at {d_end * 1e3:g} mm, "
+            f"metal contact at {STOP_METAL_CONTACT[0] * 1e3:g} mm): k_stop is its initial slope, k3_stop "
+            f"puts the law through its {d_end * 1e3:g} mm point, c_stop = 0 as it is elastic, and the "
+            "default clearance puts its metal contact at the default semi-stroke.</p>")
+
+
+_END_STOPS = _end_stops_text()
 
 
 # ---------------------------------------------------------------------- interface, errors, host

@@ -43,7 +43,7 @@ from .instance import FMUDiscard, FMUError, FMUInstance
 from .physics import AirsuspError, ParameterError, Violation
 from .physics.rules import raise_all
 from .roads import schroeder_phases
-from .settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations
+from .settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations, state_ranges
 
 __all__ = ["MeasurementError", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
@@ -169,8 +169,9 @@ class MultisinePlan:
 
 
 # =========================================================================== frequencies
+@state_ranges
 def log_frequencies(fmin: float = 0.1, fmax: float = 10.0, n: int = 30) -> np.ndarray:
-    """``n`` log-spaced frequencies [Hz] from ``fmin`` to ``fmax``, both included."""
+    """``n`` log-spaced frequencies [Hz] from ``fmin`` to ``fmax``, both included (n: <<n>>)."""
     problems = setting_violations({"fmin": fmin, "fmax": fmax, "n": n}, allow_none=False)
     if not problems and fmax < fmin:
         problems.append(Violation("fmax", fmax, "Hz", f">= fmin = {fmin!r} Hz"))

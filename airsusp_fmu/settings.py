@@ -14,7 +14,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 from .physics.errors import Violation
 from .physics.rules import Rule, in_range, integer_at_least, integer_in, raise_all, rule, violation
 
-__all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
+__all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
            "frequency_problem"]
 
@@ -33,6 +33,12 @@ DEFAULT_AMPLITUDE = 0.01
 # N = 1 no phasor at all (NaN).
 MIN_STEPS_PER_PERIOD = 64
 
+# Most frequencies a sweep (and points a figure curve) accepts. Each frequency is a
+# simulation of at least min_periods periods; at 10 000 a stepped sweep of a pythonfmu
+# FMU already runs for hours, and the frequency grid is allocated before the first run
+# (a billion frequencies asked for 8 GB before anything was simulated).
+MAX_FREQUENCIES = 10_000
+
 #: largest result a simulation may allocate [bytes]: the time histories and their road samples
 MAX_RESULT_BYTES = 2 * 1024 ** 3
 
@@ -45,7 +51,7 @@ SETTINGS: Dict[str, Tuple[Rule, str, str]] = {
     "fmin": (_POSITIVE, "Hz", "lowest frequency of a log-spaced sweep"),
     "fmax": (_POSITIVE, "Hz", "highest frequency of a log-spaced sweep (>= fmin)"),
     "frequency": (_POSITIVE, "Hz", "a sweep frequency"),
-    "n": (integer_at_least(1), "1", "number of log-spaced frequencies"),
+    "n": (integer_in(1, MAX_FREQUENCIES), "1", "number of log-spaced frequencies"),
     "steps_per_period": (integer_at_least(MIN_STEPS_PER_PERIOD), "1",
                          "communication steps per period (multisine: per period of the highest line); "
                          "default 64 for z, 256 for F_dyn"),
@@ -58,7 +64,7 @@ SETTINGS: Dict[str, Tuple[Rule, str, str]] = {
     "duration": (_POSITIVE, "s", "simulated time from 0"),
     "step": (_POSITIVE, "s", "communication step"),
     "max_subdivisions": (integer_in(0, 30), "1", "times a discarded step may be halved"),
-    "points": (integer_at_least(2), "1", "FMU points per curve of a paper figure"),
+    "points": (integer_in(2, MAX_FREQUENCIES), "1", "FMU points per curve of a paper figure"),
 }
 
 

@@ -277,7 +277,8 @@ def parse_assignments(items: Iterable[str], source: str = "--set") -> Dict[str, 
     return out
 
 
-def _json_values(p: Path, data: Any, model_name: str) -> Dict[str, Any]:
+def _json_values(p: Path, data: Any, model_name: str, takes_mass: bool) -> Dict[str, Any]:
+    """Values of a flat JSON object, or of this FMU's entry of a design JSON (its ``M`` only if ``takes_mass``)."""
     if not isinstance(data, dict):
         raise SetFileError(f"set file {str(p)!r}: expected a JSON object")
     arch_keys = [k for k, v in data.items() if k in ("BPR", "FAV", "Passive") and isinstance(v, dict)]
@@ -290,6 +291,8 @@ def _json_values(p: Path, data: Any, model_name: str) -> Dict[str, Any]:
         values = data[arch].get("parameters", data[arch])
         if not isinstance(values, dict):
             raise SetFileError(f"set file {str(p)!r}: {arch}.parameters must be a JSON object")
+        if not takes_mass:
+            values = {k: v for k, v in values.items() if k != "M"}
     bad = [k for k, v in values.items() if isinstance(v, (dict, list))]
     if bad:
         raise SetFileError(f"set file {str(p)!r}: values of {', '.join(bad)} are not numbers or Booleans")
@@ -308,7 +311,7 @@ def _line_values(p: Path, text: str) -> Dict[str, str]:
     return parse_assignments(lines, source=f"set file {str(p)!r}:")
 
 
-def load_set_file(path, model_name: str) -> Dict[str, Any]:
+def load_set_file(path, model_name: str, declared: Optional[Iterable[str]] = None) -> Dict[str, Any]:
     """Start values from a file, for the FMU ``model_name``.
 
     Accepted formats:
@@ -317,8 +320,20 @@ def load_set_file(path, model_name: str) -> Dict[str, Any]:
     - a flat JSON object ``{"NAME": value, ...}``;
     - the design JSON of ``airsusp-fmu design``:
       ``{"BPR": {"parameters": {...}, ...}, "FAV": {...}}``; the entry is picked
-      by the model identifier's prefix (``BPR...`` or ``FAV...``), and ``M``
-      is skipped for a strut FMU (it has no mass).
+      by the model identifier's prefix (``BPR...`` or ``FAV...``), and the
+      design's mass ``M`` is skipped for an FMU that declares none (a strut).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    model_name : str
+        The FMU's model identifier (picks the design JSON's entry).
+    declared : iterable of str, optional
+        The FMU's variable names. Given, the design's ``M`` is kept exactly when
+        ``M`` is among them; without it, when ``model_name`` is not a strut's.
+        A name in a line file or a flat JSON is never dropped: a name the FMU
+        does not declare is refused by :func:`check_start_values`.
 
     Returns
     -------
@@ -337,14 +352,11 @@ def load_set_file(path, model_name: str) -> Dict[str, Any]:
         text = p.read_text()
     except OSError as exc:
         raise SetFileError(f"set file {str(p)!r} cannot be read: {exc.strerror or exc}") from None
-    if text.lstrip().startswith("{"):
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise SetFileError(f"set file {str(p)!r}: invalid JSON ({exc.msg} at line {exc.lineno})") from None
-        out = _json_values(p, data, model_name)
-    else:
-        out = _line_values(p, text)
-    if model_name.endswith("Strut"):
-        out = {k: v for k, v in out.items() if k != "M"}
-    return out
+    if not text.lstrip().startswith("{"):
+        return _line_values(p, text)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SetFileError(f"set file {str(p)!r}: invalid JSON ({exc.msg} at line {exc.lineno})") from None
+    takes_mass = "M" in set(declared) if declared is not None else not model_name.endswith("Strut")
+    return _json_values(p, data, model_name, takes_mass)

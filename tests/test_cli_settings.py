@@ -97,6 +97,8 @@ def no_work(monkeypatch):
     ("sweep", ["--tol", "0"], "--tol = 0 violates"),
     ("sweep", ["--tol", "-1"], "--tol = -1 violates"),
     ("sweep", ["--n", "0"], "--n = 0 violates"),
+    ("sweep", ["--n", "1000000000"], "--n = 1000000000 violates the rule: an integer from 1 to 10000"),  # for ever before
+    ("sweep", ["--n", "10001"], "--n = 10001 violates"),
     ("sweep", ["--fmin", "0"], "--fmin = 0 Hz violates"),
     ("sweep", ["--fmin", "-0.010000000000000002"], "--fmin = -0.010000000000000002 Hz"),   # as given
     ("sweep", ["--fmax", "nan"], "--fmax = nan Hz violates"),
@@ -106,6 +108,7 @@ def no_work(monkeypatch):
     ("sweep", ["--amplitude", "inf"], "--amplitude = inf m violates"),
     ("sweep", ["--jobs", "0"], "--jobs = 0 violates"),
     ("paper", ["--points", "1"], "--points = 1 violates"),
+    ("paper", ["--points", "10001"], "--points = 10001 violates the rule: an integer from 2 to 10000"),
     ("paper", ["--jobs", "-2"], "--jobs = -2 violates"),
     ("simulate", ["--duration", "0"], "--duration = 0 s violates"),
     ("simulate", ["--duration", "-1"], "--duration = -1 s violates"),
@@ -267,3 +270,5 @@ def test_readme_ranges_are_the_settings_table():
     steps, tol = SETTINGS["steps_per_period"][0], SETTINGS["tol"][0]
     assert f"`--steps-per-period` {steps.text}" in text
     assert "`--tol` in (0, 0.01]" in text and tol.holds(0.01) and not tol.holds(0.0) and not tol.holds(0.0100001)
+    n = SETTINGS["n"][0]
+    assert f"`--n` {n.text}" in text and n.holds(10000) and not n.holds(10001)

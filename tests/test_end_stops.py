@@ -11,20 +11,21 @@ import numpy as np
 import pytest
 
 from airsusp_fmu.cli import main
-from airsusp_fmu.physics import (EndStop, FAVParams, ParameterError, PassiveParams, PassiveParams2,
+from airsusp_fmu.physics import (BPRParams, EndStop, FAVParams, ParameterError, PassiveParams, PassiveParams2,
                                  PassiveQuarterCar, QuarterCar, QuarterCar2)
+from airsusp_fmu.physics.constants import STOP_METAL_CONTACT, STOP_REFERENCE_CURVE
 from airsusp_fmu.physics.table1 import passive_coefficients
 
 from test_fmus import Master
 
-POTHOLE = ["--set", "linearized=false", "--set", "resistance=3", "--road", "pothole:depth=0.09,length=2,speed=5",
+POTHOLE = ["--set", "linearized=false", "--set", "resistance=3", "--road", "pothole:depth=0.08,length=2,speed=5",
            "--duration", "3"]
 
 
 @pytest.mark.closed_form
-def test_stop_force_law_and_defaults():
-    p = FAVParams(end_stops=True)
-    stop = EndStop(p.stop_clearance, p.k_stop, p.k3_stop, p.c_stop)
+def test_stop_force_law():
+    # f = max(0, k d + k3 d^3 + c d'), d = |x| - clearance, along the extension F_stop = -sign(x) f
+    stop = EndStop(0.06, 2e5, 1e9, 1000.0)
     for x in np.linspace(-0.1, 0.1, 81):
         d = max(0.0, abs(x) - 0.06)
         # static: k d + k3 d^3, against the motion into the buffer
@@ -34,10 +35,29 @@ def test_stop_force_law_and_defaults():
     assert stop.force(0.065, -10.0) == 0.0
     assert stop.force(-0.065, 10.0) == 0.0
     assert stop.force(0.065, 0.1) == pytest.approx(-(2e5 * 0.005 + 1e9 * 0.005 ** 3 + 1000.0 * 0.1))
-    # defaults: 3 kN at 10 mm, 72 kN at 40 mm (the cylinder's end); off by default
-    assert -stop.force(0.07, 0.0) == pytest.approx(3000.0)
-    assert -stop.force(0.1, 0.0) == pytest.approx(72000.0)
-    assert FAVParams().end_stops is False
+    assert stop.force(-0.065, -0.1) == pytest.approx(2e5 * 0.005 + 1e9 * 0.005 ** 3 + 1000.0 * 0.1)
+
+
+@pytest.mark.closed_form
+def test_stop_defaults_follow_the_reference_buffer():
+    # defaults fitted to constants.STOP_REFERENCE_CURVE (Adams/Car example buffer, Chrono::Vehicle):
+    # k = its initial slope F(10 mm) / 10 mm, k3 = (F(50 mm) - k 0.05) / 0.05^3, and the law within 6 %
+    # (6.0 % at 10 mm, the largest) of every tabulated point; clearance + 60 mm (the reference's metal
+    # contact) = the 100 mm semi-stroke; no damping (the reference is elastic); off by default
+    for p in (FAVParams(end_stops=True), PassiveParams(end_stops=True), BPRParams(end_stops=True),
+              PassiveParams2(end_stops=True)):
+        d_lin, f_lin = STOP_REFERENCE_CURVE[4]
+        d_end, f_end = STOP_REFERENCE_CURVE[-1]
+        assert p.k_stop == pytest.approx(f_lin / d_lin, rel=1e-12)
+        assert p.k3_stop == pytest.approx((f_end - p.k_stop * d_end) / d_end ** 3, rel=1e-12)
+        assert p.c_stop == 0.0
+        assert p.stop_clearance + STOP_METAL_CONTACT[0] == pytest.approx(p.h_S)
+        stop = EndStop(p.stop_clearance, p.k_stop, p.k3_stop, p.c_stop)
+        err = [abs(-stop.force(p.stop_clearance + d, 0.0) / f - 1.0) for d, f in STOP_REFERENCE_CURVE]
+        assert max(err) < 0.061 and err[4] == pytest.approx(0.06, abs=1e-9), err
+        # the same on the bump side (the reference uses one map for bump and rebound)
+        assert stop.force(-(p.stop_clearance + 0.03), 0.0) == pytest.approx(-stop.force(p.stop_clearance + 0.03, 0.0))
+    assert FAVParams().end_stops is False and BPRParams().end_stops is False
 
 
 @pytest.mark.closed_form
@@ -64,8 +84,10 @@ def test_strut_stop_force_curve_through_the_fmu(fmu_paths):
                 m.step(1e-3, x=float(x), dx=0.0)
                 vals.append(m.get("F", "F_stop"))
             got[on] = np.array(vals)
-    d = np.maximum(0.0, np.abs(xs) - 0.06)
-    assert np.allclose(got[True][:, 1], -np.sign(xs) * (2e5 * d + 1e9 * d ** 3), rtol=1e-12, atol=1e-9)
+    p = FAVParams()                                      # the FMU's defaults are the physics' defaults
+    d = np.maximum(0.0, np.abs(xs) - p.stop_clearance)
+    assert np.allclose(got[True][:, 1], -np.sign(xs) * (p.k_stop * d + p.k3_stop * d ** 3), rtol=1e-12, atol=1e-9)
+    assert np.abs(got[True][:, 1]).max() > 1e4           # deep in the buffer at the ends of the sweep
     assert np.all(got[False][:, 1] == 0.0)
     assert np.allclose(got[True][:, 0] - got[True][:, 1], got[False][:, 0], rtol=1e-12, atol=1e-6)
 
@@ -85,10 +107,10 @@ def _energy_run(model, road, h, t_end):
 
 @pytest.mark.closed_form
 def test_energy_bookkeeping_through_an_engagement():
-    # passive quarter-car on the stops (a 90 mm dip over 0.3 s drives the stroke past the 60 mm clearance):
+    # passive quarter-car on damped stops (a 90 mm dip over 0.3 s drives the stroke past the 40 mm clearance):
     # road work  int F du dt  =  M v^2/2 + k x^2/2 + E_stop(x)  +  int c x'^2 dt  +  int (f - k d - k3 d^3) d' dt
     # (force F on the body, x = z - u; the last term is the buffer's damping). Trapezoid sums over 1e-4 s samples.
-    p = PassiveParams(end_stops=True)
+    p = PassiveParams(end_stops=True, c_stop=1000.0)
     co = passive_coefficients(p)
     model = PassiveQuarterCar(p)
     stop = model.stop
@@ -152,13 +174,13 @@ def test_pothole_fails_without_stops_and_runs_through_with_them(fmu_paths, tmp_p
     fmu = str(fmu_paths["FAVQuarterCar"])
     code = main(["simulate", fmu, *POTHOLE, "--out", str(tmp_path / "off.csv")])
     err = capsys.readouterr().err
-    # the stroke limit at 0.97 s (the time as the driver accumulates it: 0.97 to rounding)
-    assert code != 0 and re.search(r"at t = 0\.97(0000000000\d*)? s: stroke = 0\.10\d* m", err) and "h_S = 0.1 m" in err, err
+    # the stroke limit at 0.99 s (the time as the driver accumulates it: 0.99 to rounding)
+    assert code != 0 and re.search(r"at t = 0\.99(0000000000\d*)? s: stroke = 0\.10\d* m", err) and "h_S = 0.1 m" in err, err
     code = main(["simulate", fmu, *POTHOLE, "--set", "end_stops=true", "--out", str(tmp_path / "on.csv")])
     assert code == 0, capsys.readouterr().err
     data = np.genfromtxt(tmp_path / "on.csv", delimiter=",", names=True)
     assert data["time"][-1] == pytest.approx(3.0)
-    assert 0.06 < data["stroke"].max() < 0.1            # carried by the rebound stop, short of the end
+    assert 0.04 < data["stroke"].max() < 0.1            # carried by the rebound stop, short of the end
     assert data["F_stop"].min() < -1e4
 
 

@@ -163,13 +163,19 @@ def test_set_file_formats(tmp_path):
     assert load_set_file(lines, "BPRQuarterCar") == {"R": "2e7", "linearized": "false"}
     flat = tmp_path / "b.json"
     flat.write_text(json.dumps({"R": 2e7, "M": 500}))
-    assert load_set_file(flat, "BPRStrut") == {"R": 2e7}                      # M dropped for a strut
+    # a name given in a flat file is kept: the strut FMU refuses it (it has no mass), naming the valid names
+    assert load_set_file(flat, "BPRStrut") == {"R": 2e7, "M": 500}
     design = tmp_path / "design.json"
     design.write_text(json.dumps({"BPR": {"parameters": {"M": 500.0, "R": 1.7e7, "g": 9.81}, "derived": {"x": 1}},
                                   "FAV": {"parameters": {"M": 500.0, "R": 9e6}}}))
     assert load_set_file(design, "BPRQuarterCar") == {"M": 500.0, "R": 1.7e7, "g": 9.81}
     assert load_set_file(design, "FAVStrut") == {"R": 9e6}                   # M dropped for a strut
     assert load_set_file(design, "BPRStrut") == {"R": 1.7e7, "g": 9.81}
+    # the FMU's declared variables decide, not its name: a strut renamed keeps its mass skipped, and a
+    # quarter-car whose name ends in "Strut" keeps M
+    assert load_set_file(design, "BPRMountStrutX", declared=["R", "g"]) == {"R": 1.7e7, "g": 9.81}
+    assert load_set_file(design, "BPRQuarterCarStrut", declared=["M", "R", "g"]) == {"M": 500.0, "R": 1.7e7,
+                                                                                       "g": 9.81}
     with pytest.raises(SetFileError, match="none is for PassiveQuarterCar"):
         load_set_file(design, "PassiveQuarterCar")
     bad = tmp_path / "c.set"
@@ -180,6 +186,14 @@ def test_set_file_formats(tmp_path):
         load_set_file(tmp_path / "nope.json", "BPRQuarterCar")
     with pytest.raises(SetFileError, match="NAME=VALUE"):
         parse_assignments(["R"])
+
+
+def test_set_file_mass_for_a_strut_is_refused_by_the_fmu(fmus, tmp_path):
+    flat = tmp_path / "b.json"
+    flat.write_text(json.dumps({"R": 2e7, "M": 500}))
+    fmu = fmus["BPRStrut"]
+    with pytest.raises(StartValueError, match=r"M = 500 violates the rule: a variable of BPRStrut"):
+        fmu.check_start_values(load_set_file(flat, fmu.name, fmu.variables))
 
 
 def test_design_json_drives_the_fmus(fmus, tmp_path):
@@ -287,6 +301,10 @@ def test_sweep_input_errors(fmus):
         sweep(fmu, [1.0], method="chirp", jobs=1)
     with pytest.raises(ValueError, match="fmax"):
         log_frequencies(10.0, 1.0, 5)
+    # a billion frequencies: refused before the 8 GB grid is allocated
+    with pytest.raises(ValueError, match=r"n = 1000000000 violates the rule: an integer from 1 to 10000"):
+        log_frequencies(0.1, 10.0, 10 ** 9)
+    assert len(log_frequencies(0.1, 10.0, 10_000)) == 10_000
 
 
 def test_settle_estimate_rounding_level_counts_as_settled():

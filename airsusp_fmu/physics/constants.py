@@ -19,3 +19,12 @@ RESISTANCE_LINEAR = 1
 RESISTANCE_LAMINAR = 2
 RESISTANCE_ORIFICE = 3
 RESISTANCE_NAMES = {1: "linear R (Eq. 9)", 2: "laminar narrow pipe (Eq. 8)", 3: "ISO 6358 orifice (Eq. 7)"}
+
+#: reference characteristic of an elastomer bump (and rebound) stop: (deflection [m], force [N]) from first
+#: contact, the Adams/Car example buffer that Project Chrono's Chrono::Vehicle ships as the default bump and
+#: rebound maps of ``MapSpringBistopForce`` and ``LinearSpringBistopForce`` (``ChSubsysDefs.cpp``). The
+#: curve is elastic (no damping); past 50 mm it turns metal-hard, 125 kN at 60 mm (``STOP_METAL_CONTACT``).
+#: The end-stop defaults (``params._STOPS``) are fitted to it.
+STOP_REFERENCE_CURVE = ((0.002, 200.0), (0.004, 400.0), (0.006, 600.0), (0.008, 800.0), (0.010, 1000.0),
+                        (0.020, 2500.0), (0.030, 4500.0), (0.040, 7500.0), (0.050, 12500.0))
+STOP_METAL_CONTACT = (0.060, 125000.0)   #: the reference stop's metal-to-metal point (deflection [m], force [N])

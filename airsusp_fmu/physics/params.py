@@ -171,18 +171,26 @@ _GAS = dict(
 )
 
 #: end stops (bump and rebound buffers, ``components.EndStop``), off by default so the paper's models are
-#: unchanged. Defaults, sized for the 500 kg quarter-car and its 100 mm semi-stroke: engagement 40 mm before
-#: the cylinder's end, and the progressive law of a microcellular polyurethane buffer, k d + k3 d^3 with
-#: 3 kN (0.6 g) at 10 mm, 12 kN at 20 mm, 33 kN at 30 mm and 72 kN (15 g) at 40 mm, so the buffer
-#: stores 0.8 kJ before the cylinder's end (see the README, "End stops").
+#: unchanged. Defaults from a published buffer, ``constants.STOP_REFERENCE_CURVE`` (the Adams/Car example
+#: bump stop of Chrono::Vehicle, used there for bump and rebound alike): k its initial slope (100 N/mm,
+#: linear to 10 mm), k3 so that k d + k3 d^3 passes through its last elastic point (12.5 kN at 50 mm), which
+#: keeps the law within 6 % of every tabulated point; the clearance places the reference stop's metal contact
+#: (60 mm of buffer) at the 100 mm semi-stroke, where the FMU's cylinder ends; no damping, as in the
+#: reference (c_stop adds a viscous part). See the README, "End stops".
 _STOPS = dict(
     end_stops=_p(False, "", "true: bump and rebound end stops engage past stop_clearance of stroke", "bool"),
-    stop_clearance=_p(0.06, "m", "Stroke |x| at which an end stop engages (end_stops = true)", display="mm"),
-    k_stop=_p(2.0e5, "N/m", "Linear stiffness k of an end stop's buffer (end_stops = true)", "nonneg",
+    stop_clearance=_p(0.04, "m", "Stroke |x| at which an end stop engages (end_stops = true); default: the "
+                                 "100 mm semi-stroke less the reference buffer's 60 mm to metal contact",
+                      display="mm"),
+    k_stop=_p(1.0e5, "N/m", "Linear stiffness k of an end stop's buffer (end_stops = true); default: the "
+                            "initial slope of the Adams/Car example bump stop (Chrono::Vehicle)", "nonneg",
               display="kN/m"),
-    k3_stop=_p(1.0e9, "N/m3", "Cubic stiffness k3 of an end stop's buffer: force k d + k3 d^3 + c d' "
-                              "(end_stops = true)", "nonneg"),
-    c_stop=_p(1000.0, "N.s/m", "Damping c of an end stop's buffer (end_stops = true)", "nonneg"),
+    k3_stop=_p(6.0e7, "N/m3", "Cubic stiffness k3 of an end stop's buffer: force k d + k3 d^3 + c d' "
+                              "(end_stops = true); default: the law through the reference buffer's "
+                              "12.5 kN at 50 mm",
+               "nonneg"),
+    c_stop=_p(0.0, "N.s/m", "Damping c of an end stop's buffer (end_stops = true); default 0: the reference "
+                            "buffer is elastic", "nonneg"),
 )
 
 #: tyre of the two-mass quarter-cars (``components.Tyre``, point contact). Defaults: an unsprung mass of
