@@ -517,11 +517,14 @@ def quarter_car_outputs(pressures=(), flow_desc=""):
 def strut_outputs(pressures, flow_desc):
     return ([("F", "N", "Total force of the strut on the body (static F0 plus dynamic, end stops included)", None),
              ("F_dyn", "N", "Dynamic force of the strut: F - F0", None)] + _pneumatic_outputs(pressures, flow_desc)
-            + [_F_STOP])
+            + [_F_STOP, _DF])
 
 
 _F_STOP = ("F_stop", "N", "Force of the end stops on the body along the extension (0 while free or with "
                           "end_stops = false; included in F)", None)
+_DF = ("dF", "N/s", "Rate of F along the step's input ramp x + dx (t - t_k), at the end of the step: connect it to "
+                    "the body's force-rate input, so a master that holds inputs over a step passes on F + dF (t - t_k)",
+       None)
 
 
 def quarter_car2_outputs(pressures=(), flow_desc=""):

@@ -66,7 +66,7 @@ def test_interface_contract(staged_slaves, name):
     if name in STRUTS:
         params -= {"M"}
         assert by_causality(s, "input") == {"x", "dx"}
-        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", "F_stop", *STRUTS[name]}
+        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", "F_stop", "dF", *STRUTS[name]}
     else:
         assert by_causality(s, "input") == {"u", "du"}
         extra = {"m_flow"} if QUARTER_CARS[name] else set()

@@ -6,9 +6,11 @@
 - ``examples/toolchain``: the ``.ssp`` (SSP 1.0) connects only variables the
   FMUs declare, with the right causalities; libcosim loads it and runs it;
   against the quarter-car FMU of the same architecture on the same road, the
-  coupling error is first order in the step (the strut force is held over
-  each step), and leaving the extension rate unconnected makes it at least
-  2.5 times larger.
+  coupling error is second order in the step with both rates connected (the
+  body integrates the force F + dF (t - t_k), the strut the extension
+  x + dx (t - t_k)), first order with the force rate left unconnected (the
+  force held over each step), and leaving the extension rate unconnected too
+  makes it at least 2.5 times larger still.
 """
 from __future__ import annotations
 
@@ -165,39 +167,56 @@ def _quarter_car(path, step, stop):
     return np.array(z)
 
 
+#: which rate connections each measured system makes: (strut.dx from body.dx, body.dF from strut.dF)
+RATES = {"both": (True, True), "no dF": (True, False), "neither": (False, False)}
+
+
 @pytest.fixture(scope="module")
 def coupling_errors(fmus, tmp_path_factory):
-    """Peak |z_ssp - z_qc| / peak |z_qc| at each step size, with and without the dx connection."""
+    """Peak |z_ssp - z_qc| / peak |z_qc| at each step size, for each set of rate connections (``RATES``)."""
     pytest.importorskip("libcosimpy", reason="libcosimpy is in the test extra: pip install -e '.[test]'")
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     log_output_level(CosimLogLevel.ERROR)
     folder = tmp_path_factory.mktemp("ssp")
     out = {}
-    for connect_dx in (True, False):
-        ssp = toolchain.write_ssp(folder / f"q{connect_dx}.ssp", fmus, connect_dx=connect_dx, stop_time=STOP)
+    qc = {step: _quarter_car(fmus["BPRQuarterCar"], step, STOP) for step in STEPS}
+    for label, (connect_dx, connect_dF) in RATES.items():
+        ssp = toolchain.write_ssp(folder / f"q{connect_dx}{connect_dF}.ssp", fmus, connect_dx=connect_dx,
+                                  connect_dF=connect_dF, stop_time=STOP)
         for step in STEPS:
             _, values = toolchain.run_ssp(ssp, step, STOP, outputs=("z",))
-            qc = _quarter_car(fmus["BPRQuarterCar"], step, STOP)
-            out[connect_dx, step] = float(np.max(np.abs(np.array(values["z"]) - qc)) / np.max(np.abs(qc)))
-    print("coupling error, % of peak z:", {f"{'dx' if c else 'no dx'} {h * 1e3:g} ms": round(100 * e, 3)
-                                            for (c, h), e in out.items()})
+            ref = qc[step]
+            out[label, step] = float(np.max(np.abs(np.array(values["z"]) - ref)) / np.max(np.abs(ref)))
+    print("coupling error, % of peak z:", {f"{c} {h * 1e3:g} ms": round(100 * e, 4) for (c, h), e in out.items()})
     return out
 
 
 @pytest.mark.fmu
-def test_ssp_coupling_is_first_order(coupling_errors):
-    # measured: 0.51 % at 0.5 ms, 1.02 % at 1 ms, 2.1 % at 2 ms, 4.7 % at 4 ms (the strut force held over a step)
-    assert 0.007 < coupling_errors[True, 1e-3] < 0.013
+def test_ssp_coupling_with_both_rates_is_second_order(coupling_errors):
+    # measured: 0.034 % at 0.5 ms, 0.136 % at 1 ms, 0.55 % at 2 ms, 2.2 % at 4 ms (the body integrates
+    # F + dF (t - t_k), the strut x + dx (t - t_k): what remains is their curvature over a step)
+    assert 0.0009 < coupling_errors["both", 1e-3] < 0.0018
     for h, h2 in zip(STEPS, STEPS[1:]):
-        ratio = coupling_errors[True, h2] / coupling_errors[True, h]
+        ratio = coupling_errors["both", h2] / coupling_errors["both", h]
+        assert 3.5 < ratio < 4.5, (h, h2, ratio)  # second order: the error quadruples when the step doubles
+
+
+@pytest.mark.fmu
+def test_ssp_coupling_without_the_force_rate_is_first_order(coupling_errors):
+    # measured: 0.51 % at 0.5 ms, 1.02 % at 1 ms, 2.1 % at 2 ms, 4.7 % at 4 ms (the strut force held over a step)
+    assert 0.007 < coupling_errors["no dF", 1e-3] < 0.013
+    for h, h2 in zip(STEPS, STEPS[1:]):
+        ratio = coupling_errors["no dF", h2] / coupling_errors["no dF", h]
         assert 1.8 < ratio < 2.4, (h, h2, ratio)  # first order: the error doubles with the step
+    for h in STEPS:
+        assert coupling_errors["no dF", h] > 2.0 * coupling_errors["both", h], h
 
 
 @pytest.mark.fmu
 def test_ssp_without_the_extension_rate_is_worse(coupling_errors):
-    # without dx the strut holds x over the step too: measured 3.2 to 3.3 times the error with dx
+    # without dx (and dF) the strut holds x over the step too: measured 3.2 to 3.3 times the error with dx
     for h in STEPS:
-        assert coupling_errors[False, h] > 2.5 * coupling_errors[True, h], h
+        assert coupling_errors["neither", h] > 2.5 * coupling_errors["no dF", h], h
 
 
 @pytest.mark.fmu

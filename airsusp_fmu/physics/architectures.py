@@ -51,6 +51,15 @@ class Network:
         """Total strut force [N] on the body at absolute pressures ``P`` [Pa] (Eq. 5, 14)."""
         return sum(ch.force(p, self.P_atm) for ch, p in zip(self.chambers, P))
 
+    def force_rate(self, dP: Sequence[float]) -> float:
+        """d/dt of :meth:`force` [N/s] at the pressure rates ``dP`` [Pa/s]."""
+        return sum(ch.force_rate(dp) for ch, dp in zip(self.chambers, dP))
+
+    def linear_pressure_rates(self, q: Sequence[float], x: float, dx: float) -> List[float]:
+        """dP/dt [Pa/s] of the linear model (Eq. 4): dq_i/dt - c_i dx, from states q, extension x, rate dx."""
+        dq = self.linear_q_rates()(q, x)
+        return [dqi - ch.linear_stiffness(self.gamma) * dx for ch, dqi in zip(self.chambers, dq)]
+
     # ---------------------------------------------------------------- nonlinear (Eq. 2 + law)
     def flows(self, P: Sequence[float]) -> List[float]:
         """Mass flow [kg/s] through each link at absolute pressures ``P`` [Pa]."""

@@ -259,7 +259,8 @@ class QuarterCar(_Assembly):
 class Strut(_Assembly):
     """The suspension alone, driven by its extension x [m] (x = z - u in a quarter-car).
 
-    Outputs the total force ``F`` = F0 + ``F_dyn`` [N] on the body.
+    Outputs the total force ``F`` = F0 + ``F_dyn`` [N] on the body and its rate ``dF`` [N/s] along the
+    step's input ramp x + dx (t - t_k), which a master can pass on to the body as the force's slope.
     """
 
     input_names = ("x", "dx")
@@ -300,7 +301,9 @@ class Strut(_Assembly):
         F_stop = self.stop.force(x, dx) if self.stop is not None else 0.0
         F = self.net.force(P) + F_stop
         flows = self.net.linear_flows(P) if self.linearized else self.net.flows(P)
-        out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0], "F_stop": F_stop}
+        dP = self.net.linear_pressure_rates(y, x, dx) if self.linearized else self.net.pressure_rates(P, x, dx)
+        dF = self.net.force_rate(dP) + (self.stop.force_rate(x, dx) if self.stop is not None else 0.0)
+        out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0], "F_stop": F_stop, "dF": dF}
         out.update(zip(self.net.pressure_names, P))
         return out
 

@@ -87,6 +87,10 @@ class Chamber:
         """Force [N] the chamber's piston exerts along the extension: sigma A (P - P_atm) (Eq. 5)."""
         return self.sigma * self.A * (P - P_atm)
 
+    def force_rate(self, dP: float) -> float:
+        """d/dt of :meth:`force` [N/s] at the pressure rate ``dP`` [Pa/s]: sigma A dP/dt."""
+        return self.sigma * self.A * dP
+
 
 def reservoir(name: str, V0: float, P0: float, T0: float) -> Chamber:
     """A fixed volume (FAV's auxiliary volume): a chamber with no piston."""
@@ -254,6 +258,15 @@ class EndStop:
         """Force [N] of the stops on the body along the extension at stroke ``x`` [m], rate ``dx`` [m/s]."""
         s = self.side(x)
         return self.force_on(s, x, dx) if s else 0.0
+
+    def force_rate(self, x: float, dx: float) -> float:
+        """d/dt of :meth:`force` [N/s] along the ramp x + dx t (dx held): -(k + 3 k3 d^2) dx while the
+        buffer pushes, 0 while free or clamped (the damping c dx is constant along the ramp)."""
+        s = self.side(x)
+        if not s or self.force_on(s, x, dx) == 0.0:
+            return 0.0
+        d = s * x - self.clearance
+        return -(self.k + 3.0 * self.k3 * d * d) * dx
 
     def stored_energy(self, x: float) -> float:
         """Elastic energy [J] in the buffer: k d^2 / 2 + k3 d^4 / 4."""

@@ -8,9 +8,10 @@ the two FMUs under ``resources/``), loads it in libcosim (libcosimpy's
 ``CosimExecution.from_ssp_file``) and runs it, printing the peak body
 displacement. The system connects
 
-    body.x  -> strut.x     the strut's extension, x = z - u
-    body.dx -> strut.dx    its rate: the strut integrates the ramp x + dx (t - t_k) over a step
-    strut.F -> body.F      the strut's total force, held over the step by the master
+    body.x   -> strut.x    the strut's extension, x = z - u
+    body.dx  -> strut.dx   its rate: the strut integrates the ramp x + dx (t - t_k) over a step
+    strut.F  -> body.F     the strut's total force, held over the step by the master
+    strut.dF -> body.dF    its rate: the body integrates the force F + dF (t - t_k) over a step
 
 which is the quarter-car of the strut's architecture with the mass and the
 suspension in separate models.
@@ -26,18 +27,24 @@ from xml.sax.saxutils import quoteattr
 
 #: (component, connector, kind) of every connector the system declares
 CONNECTORS = {
-    "body": (("F", "input"), ("x", "output"), ("dx", "output"), ("z", "output"), ("v", "output"),
-             ("a", "output"), ("u", "output")),
-    "strut": (("x", "input"), ("dx", "input"), ("F", "output"), ("F_dyn", "output")),
+    "body": (("F", "input"), ("dF", "input"), ("x", "output"), ("dx", "output"), ("z", "output"),
+             ("v", "output"), ("a", "output"), ("u", "output")),
+    "strut": (("x", "input"), ("dx", "input"), ("F", "output"), ("dF", "output"), ("F_dyn", "output")),
 }
 #: the connections a master must make (start element, connector -> end element, connector)
-CONNECTIONS = (("body", "x", "strut", "x"), ("body", "dx", "strut", "dx"), ("strut", "F", "body", "F"))
+CONNECTIONS = (("body", "x", "strut", "x"), ("body", "dx", "strut", "dx"), ("strut", "F", "body", "F"),
+               ("strut", "dF", "body", "dF"))
+#: the rate connections, which a master may leave out (the receiving input then stays 0)
+RATE_CONNECTIONS = {"dx": ("body", "dx"), "dF": ("strut", "dF")}
 SSD_NS = ('xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
           'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"')
 
 
-def system_structure(strut: str = "BPRStrut", connect_dx: bool = True, stop_time: float = 2.0) -> str:
-    """``SystemStructure.ssd`` (SSP 1.0) of the body and ``strut``; ``connect_dx=False`` leaves strut.dx at 0."""
+def system_structure(strut: str = "BPRStrut", connect_dx: bool = True, stop_time: float = 2.0,
+                     connect_dF: bool = True) -> str:
+    """``SystemStructure.ssd`` (SSP 1.0) of the body and ``strut``; ``connect_dx=False`` leaves strut.dx at 0,
+    ``connect_dF=False`` body.dF (the force is then held over each step)."""
+    left_out = {RATE_CONNECTIONS[n] for n, on in (("dx", connect_dx), ("dF", connect_dF)) if not on}
     sources = {"body": "SprungBody", "strut": strut}
     parts = [f'<?xml version="1.0" encoding="UTF-8"?>\n<ssd:SystemStructureDescription {SSD_NS} version="1.0" '
              f'name="StrutToolchain">\n  <ssd:System name="QuarterCar">\n    <ssd:Elements>']
@@ -48,7 +55,7 @@ def system_structure(strut: str = "BPRStrut", connect_dx: bool = True, stop_time
         parts.append("        </ssd:Connectors>\n      </ssd:Component>")
     parts.append("    </ssd:Elements>\n    <ssd:Connections>")
     for a, ca, b, cb in CONNECTIONS:
-        if connect_dx or (a, ca) != ("body", "dx"):
+        if (a, ca) not in left_out:
             parts.append(f'      <ssd:Connection startElement="{a}" startConnector="{ca}" '
                          f'endElement="{b}" endConnector="{cb}"/>')
     parts.append(f'    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime="0" '
@@ -57,13 +64,13 @@ def system_structure(strut: str = "BPRStrut", connect_dx: bool = True, stop_time
 
 
 def write_ssp(path: Path, fmus: Dict[str, Path], strut: str = "BPRStrut", connect_dx: bool = True,
-              stop_time: float = 2.0) -> Path:
+              stop_time: float = 2.0, connect_dF: bool = True) -> Path:
     """Write the ``.ssp`` archive: ``SystemStructure.ssd`` and the two FMUs under ``resources/``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("SystemStructure.ssd", system_structure(strut, connect_dx, stop_time))
+        z.writestr("SystemStructure.ssd", system_structure(strut, connect_dx, stop_time, connect_dF))
         for name in ("SprungBody", strut):
             z.write(fmus[name], f"resources/{name}.fmu")
     tmp.replace(path)  # never a half-written archive under the final name

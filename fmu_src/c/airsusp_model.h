@@ -77,6 +77,7 @@ double chamber_pressure(const airsusp_chamber *ch, double m, double x, double ga
 double chamber_linear_stiffness(const airsusp_chamber *ch, double gamma);
 double chamber_linear_capacity(const airsusp_chamber *ch, double gamma, double R_g);
 double chamber_force(const airsusp_chamber *ch, double P, double P_atm);
+double chamber_force_rate(const airsusp_chamber *ch, double dP);
 airsusp_chamber reservoir(const char *name, const char *label, double V0, double P0, double T0);
 
 /* A fluidic resistance: one of the three laws, with that law's parameters. */
@@ -119,6 +120,7 @@ int end_stop_side(const airsusp_end_stop *s, double x);
 double end_stop_deflection(const airsusp_end_stop *s, double x);
 double end_stop_force_on(const airsusp_end_stop *s, int side, double x, double dx);
 double end_stop_force(const airsusp_end_stop *s, double x, double dx);
+double end_stop_force_rate(const airsusp_end_stop *s, double x, double dx);
 double end_stop_stored_energy(const airsusp_end_stop *s, double x);
 
 /* ------------------------------------------------------------------ linalg.c */
@@ -234,12 +236,14 @@ void bpr_network(const airsusp_params *p, airsusp_network *net);
 void fav_network(const airsusp_params *p, airsusp_network *net);
 double network_static_force(const airsusp_network *net);
 double network_force(const airsusp_network *net, const double *P);
+double network_force_rate(const airsusp_network *net, const double *dP);
 void network_flows(const airsusp_network *net, const double *P, double *G);
 airsusp_code network_pressures(const airsusp_network *net, const double *m, double x, double *P,
                                airsusp_error *err);
 void network_static_masses(const airsusp_network *net, double *m);
 void network_mass_rates(const airsusp_network *net, const double *P, double *G_in);
 void network_pressure_rates(const airsusp_network *net, const double *P, double x, double dx, double *dP);
+void network_linear_pressure_rates(const airsusp_network *net, const double *q, double x, double dx, double *dP);
 void network_linear_R(const airsusp_network *net, double *R);
 /* Linear chamber dynamics in the states q_i = p_i + c_i x: dq/dt (Eq. 4 + Eq. 9). */
 void network_linear_q_rates(const airsusp_network *net, const double *q, double x, double *rate);

@@ -79,6 +79,14 @@ double network_force(const airsusp_network *net, const double *P) {
     return s;
 }
 
+/* d/dt of network_force [N/s] at the pressure rates dP [Pa/s] */
+double network_force_rate(const airsusp_network *net, const double *dP) {
+    double s = 0.0;
+    int i;
+    for (i = 0; i < net->n_chambers; i++) s += chamber_force_rate(&net->chambers[i], dP[i]);
+    return s;
+}
+
 /* ---------------------------------------------------------------- nonlinear (Eq. 2 + law) */
 void network_flows(const airsusp_network *net, const double *P, double *G) {
     int l;
@@ -161,6 +169,13 @@ void network_linear_q_rates(const airsusp_network *net, const double *q, double 
         rate[a] -= chamber_linear_capacity(&net->chambers[a], net->gamma, net->R_g) * G;
         rate[b] += chamber_linear_capacity(&net->chambers[b], net->gamma, net->R_g) * G;
     }
+}
+
+/* dP/dt [Pa/s] of the linear model (Eq. 4): dq_i/dt - c_i dx */
+void network_linear_pressure_rates(const airsusp_network *net, const double *q, double x, double dx, double *dP) {
+    int i;
+    network_linear_q_rates(net, q, x, dP);
+    for (i = 0; i < net->n_chambers; i++) dP[i] = dP[i] - chamber_linear_stiffness(&net->chambers[i], net->gamma) * dx;
 }
 
 void network_linear_pressures(const airsusp_network *net, const double *q, double x, double *P) {

@@ -11,7 +11,7 @@
 
 static const char *const QUARTER_CAR_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "m_flow", "F_stop"};
 static const char *const PASSIVE_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "F_stop"};
-static const char *const STRUT_OUTPUTS[] = {"F", "F_dyn", "m_flow", "F_stop"};
+static const char *const STRUT_OUTPUTS[] = {"F", "F_dyn", "m_flow", "F_stop", "dF"};
 static const char *const QUARTER_CAR2_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "m_flow", "F_stop", "z_u", "F_tyre",
                                                    "lift_off"};
 static const char *const PASSIVE2_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "F_stop", "z_u", "F_tyre", "lift_off"};
@@ -172,7 +172,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
             for (i = 0; i < nc; i++) a->atol[i] = 1e-12 * m0[i];
             a->input_names[0] = "x";
             a->input_names[1] = "dx";
-            names(a, STRUT_OUTPUTS, 4, 1);
+            names(a, STRUT_OUTPUTS, 5, 1);
             if (a->linearized) linear_matrix(strut_linear, a, a->n + 2, A);
             setup_stops(a, p, 1.0, 0.0); /* a force of the prescribed extension: no piecewise step */
         }
@@ -486,13 +486,10 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         return AIRSUSP_OK;
     }
     x = a->kind == AIRSUSP_QUARTER_CAR ? y[0] - w : w;
-    {
-        const double *states = a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y;
-        if (a->linearized) {
-            network_linear_pressures(net, states, x, P);
-        } else if ((rc = network_pressures(net, states, x, P, err)) != AIRSUSP_OK) {
-            return rc;
-        }
+    if (a->linearized) {
+        network_linear_pressures(net, a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y, x, P);
+    } else if ((rc = network_pressures(net, a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y, x, P, err)) != AIRSUSP_OK) {
+        return rc;
     }
     if (a->linearized) network_linear_flows(net, P, G);
     else network_flows(net, P, G);
@@ -509,13 +506,16 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         out[6] = F_stop;
         first = 7;
     } else {
-        double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0;
+        double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, dP[AIRSUSP_MAX_CHAMBERS];
         F = network_force(net, P) + F_stop;
+        if (a->linearized) network_linear_pressure_rates(net, y, x, dw, dP);
+        else network_pressure_rates(net, P, x, dw, dP);
         out[0] = F;
         out[1] = F - network_static_force(net);
         out[2] = G[0];
         out[3] = F_stop;
-        first = 4;
+        out[4] = network_force_rate(net, dP) + (a->has_stop ? end_stop_force_rate(&a->stop, x, dw) : 0.0);
+        first = 5;
     }
     for (i = 0; i < net->n_chambers; i++) out[first + i] = P[i];
     return AIRSUSP_OK;

@@ -42,6 +42,9 @@ double chamber_linear_capacity(const airsusp_chamber *ch, double gamma, double R
 /* --- Eq. 5-6, piston equilibrium: sigma A (P - P_atm) */
 double chamber_force(const airsusp_chamber *ch, double P, double P_atm) { return ch->sigma * ch->A * (P - P_atm); }
 
+/* d/dt of chamber_force [N/s] at the pressure rate dP [Pa/s] */
+double chamber_force_rate(const airsusp_chamber *ch, double dP) { return ch->sigma * ch->A * dP; }
+
 airsusp_chamber reservoir(const char *name, const char *label, double V0, double P0, double T0) {
     airsusp_chamber ch;
     ch.name = name;
@@ -144,6 +147,16 @@ double end_stop_force_on(const airsusp_end_stop *s, int side, double x, double d
 double end_stop_force(const airsusp_end_stop *s, double x, double dx) {
     int side = end_stop_side(s, x);
     return side ? end_stop_force_on(s, side, x, dx) : 0.0;
+}
+
+/* d/dt of end_stop_force [N/s] along the ramp x + dx t (dx held): -(k + 3 k3 d^2) dx while the buffer
+   pushes, 0 while free or clamped (the damping c dx is constant along the ramp) */
+double end_stop_force_rate(const airsusp_end_stop *s, double x, double dx) {
+    int side = end_stop_side(s, x);
+    double d;
+    if (!side || end_stop_force_on(s, side, x, dx) == 0.0) return 0.0;
+    d = side * x - s->clearance;
+    return -(s->k + 3.0 * s->k3 * d * d) * dx;
 }
 
 double end_stop_stored_energy(const airsusp_end_stop *s, double x) {
