@@ -10,6 +10,7 @@ import argparse
 import importlib.util
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -28,10 +29,11 @@ ALL_NAMES = FMU_NAMES + BODY_NAMES
 
 
 def source_hash() -> str:
-    """SHA-256 of everything that goes into an FMU: slave sources, status layer, physics."""
+    """SHA-256 of everything that goes into an FMU: slave sources, status layer, physics, and this
+    packaging code."""
     src = fmu_source_dir()
     return files_hash([*src.glob("*.py"), *(src / "native").glob("*.[ch]"), *physics_dir().glob("*.py"),
-                       *fmu_docs.SOURCES])
+                       *fmu_docs.SOURCES, Path(__file__)])
 
 
 def is_current(fmu: Path) -> bool:
@@ -87,18 +89,64 @@ def _platform_dir() -> str:
     return "linux64"
 
 
+# Every pythonfmu FMU in a host shares that host's one Python interpreter, and Python imports a
+# module name once per process: a second FMU whose resources hold another ``airsusp_physics``
+# (or ``airsusp_slave``, or the same slave module name) silently runs the first one's code (seen:
+# a newer strut in libcosim beside an older body ran the older base, which refused the newer
+# strut's value references). Inside the FMU the project's modules therefore carry the build's
+# source hash in their names; FMUs of one build share them, FMUs of different builds cannot.
+_PRIVATE_MODULES = ("airsusp_physics", "airsusp_slave")
+_IMPORT = re.compile(r"^(\s*(?:import|from)\s+)(airsusp_physics|airsusp_slave)\b", re.M)
+
+
+def module_suffix() -> str:
+    """The suffix of the FMU's private module names: ``_`` and the first 12 hex digits of the source hash."""
+    return "_" + source_hash()[:12]
+
+
+def _private_names(zin: zipfile.ZipFile, suffix: str) -> Dict[str, str]:
+    """Archive name -> name in the FMU for the slave module, the base and the physics package."""
+    module = zin.read("resources/slavemodule.txt").decode().strip()
+    renames = {f"resources/{module}.py": f"resources/{module}{suffix}.py",
+               "resources/airsusp_slave.py": f"resources/airsusp_slave{suffix}.py"}
+    for n in zin.namelist():
+        if n.startswith("resources/airsusp_physics/"):
+            renames[n] = n.replace("resources/airsusp_physics/", f"resources/airsusp_physics{suffix}/", 1)
+    return renames
+
+
+def _private_source(filename: str, data: bytes, suffix: str) -> bytes:
+    """The Python file ``filename`` of the resources with the project's imports renamed (see above)."""
+    text = _IMPORT.sub(lambda m: m.group(1) + m.group(2) + suffix, data.decode())
+    left = [ln for ln in text.splitlines() if re.match(r"\s*(import|from)\s+airsusp_(physics|slave)\b(?!_)", ln)]
+    if left:
+        raise BuildError(f"{filename}: imports the FMU's private modules in a form the build cannot rename: {left}")
+    return text.encode()
+
+
 def _rewrite_binaries(fmu: Path, name: str, shim: Path, extra: Dict[str, bytes]) -> None:
     """Put the status layer in as ``binaries/linux64/<name>.so`` and pythonfmu's library beside it,
-    and the ``extra`` entries (the documentation page and the icon)."""
+    the project's modules under their private names (:func:`module_suffix`), and the ``extra``
+    entries (the documentation page and the icon)."""
     tmp = fmu.with_suffix(".tmp")
     plat = _platform_dir()
+    suffix = module_suffix()
     with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+        renames = _private_names(zin, suffix)
         for item in zin.infolist():
             data = zin.read(item.filename)
             if item.filename.startswith("binaries/"):
                 if item.filename == f"binaries/{plat}/{name}.so":
                     zout.writestr(f"binaries/{plat}/pythonfmu-export.so", data)
                 continue  # drop other platforms: their binaries would lack the status layer
+            if item.filename == "resources/slavemodule.txt":
+                data = (data.decode().strip() + suffix).encode()
+            elif item.filename.startswith("resources/") and item.filename.endswith(".py"):
+                data = _private_source(item.filename, data, suffix)
+            if item.filename in renames:
+                info = zipfile.ZipInfo(renames[item.filename], item.date_time)
+                info.external_attr, info.compress_type = item.external_attr, zipfile.ZIP_DEFLATED
+                item = info
             zout.writestr(item, data)
         zout.write(shim, f"binaries/{plat}/{name}.so")
         for entry, data in extra.items():

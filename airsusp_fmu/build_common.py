@@ -37,7 +37,8 @@ def fmu_source_dir() -> Path:
 
 
 def stage(dest: Path) -> Path:
-    """Lay out the FMU resources exactly as the FMUs hold them: slave scripts, base, ``airsusp_physics/``.
+    """Lay out the FMU resources as the FMUs hold them: slave scripts, base, ``airsusp_physics/`` (the
+    pythonfmu archive renames the three to private names, ``build.module_suffix``).
 
     Tests import slaves from a staged folder to run the same files in-process.
     """

@@ -1,0 +1,61 @@
+"""pythonfmu FMUs of different builds side by side in one host process.
+
+A host runs every pythonfmu FMU in its one Python interpreter, where a module name is imported once:
+an FMU that imported ``airsusp_physics`` by that name would run whatever module of that name the
+process already holds (another build's). The build gives the project's modules inside the FMU
+private names carrying the source hash; these tests poison the plain names in a fresh process and
+run the FMUs, and check the archive holds no import by a plain name.
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from airsusp_fmu.build import module_suffix
+
+pytestmark = pytest.mark.fmu
+
+POISON = r'''
+import sys, types
+
+def _refuse(name):
+    raise ImportError("poisoned: this FMU used another build's module")
+
+for n in ("airsusp_physics", "airsusp_slave", "BPRStrut", "SprungBody"):
+    m = types.ModuleType(n)
+    m.__getattr__ = _refuse            # PEP 562: every attribute of the module refuses
+    sys.modules[n] = m
+
+from fmpy import simulate_fmu
+for path in sys.argv[1:]:
+    r = simulate_fmu(path, stop_time=0.05, output_interval=0.01, fmi_call_logger=None)
+    print(path, len(r))
+'''
+
+
+def test_fmus_run_beside_modules_of_the_same_plain_names(fmu_paths, tmp_path):
+    from airsusp_fmu.build import build_all
+    body = build_all(tmp_path, names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
+    paths = [str(fmu_paths["BPRStrut"]), str(fmu_paths["BPRQuarterCar"]), str(body)]
+    res = subprocess.run([sys.executable, "-c", POISON, *paths], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert [ln.split()[-1] for ln in res.stdout.splitlines()] == ["6"] * 3, res.stdout
+
+
+@pytest.mark.parametrize("name", ["BPRStrut", "FAVQuarterCar2", "PassiveQuarterCar"])
+def test_archive_imports_only_private_names(fmu_paths, name):
+    suffix = module_suffix()
+    with zipfile.ZipFile(fmu_paths[name]) as z:
+        names = z.namelist()
+        assert z.read("resources/slavemodule.txt").decode() == name + suffix
+        assert f"resources/{name}{suffix}.py" in names and f"resources/airsusp_slave{suffix}.py" in names
+        assert f"resources/airsusp_physics{suffix}/__init__.py" in names
+        assert not any(n.startswith(("resources/airsusp_physics/", f"resources/{name}.py")) for n in names)
+        plain = re.compile(r"^\s*(import|from)\s+airsusp_(physics|slave)\b(?!_)", re.M)
+        for n in names:
+            if n.startswith("resources/") and n.endswith(".py"):
+                assert not plain.search(z.read(n).decode()), n
