@@ -96,7 +96,7 @@ def _platform_dir() -> str:
 # strut's value references). Inside the FMU the project's modules therefore carry the build's
 # source hash in their names; FMUs of one build share them, FMUs of different builds cannot.
 _PRIVATE_MODULES = ("airsusp_physics", "airsusp_slave")
-_IMPORT = re.compile(r"^(\s*(?:import|from)\s+)(airsusp_physics|airsusp_slave)\b", re.M)
+_IMPORT = re.compile(rf"^(\s*(?:import|from)\s+)({'|'.join(_PRIVATE_MODULES)})\b", re.M)
 
 
 def module_suffix() -> str:
@@ -115,13 +115,9 @@ def _private_names(zin: zipfile.ZipFile, suffix: str) -> Dict[str, str]:
     return renames
 
 
-def _private_source(filename: str, data: bytes, suffix: str) -> bytes:
-    """The Python file ``filename`` of the resources with the project's imports renamed (see above)."""
-    text = _IMPORT.sub(lambda m: m.group(1) + m.group(2) + suffix, data.decode())
-    left = [ln for ln in text.splitlines() if re.match(r"\s*(import|from)\s+airsusp_(physics|slave)\b(?!_)", ln)]
-    if left:
-        raise BuildError(f"{filename}: imports the FMU's private modules in a form the build cannot rename: {left}")
-    return text.encode()
+def _private_source(data: bytes, suffix: str) -> bytes:
+    """A Python file of the resources with its imports of the project's modules renamed (see above)."""
+    return _IMPORT.sub(lambda m: m.group(1) + m.group(2) + suffix, data.decode()).encode()
 
 
 def _rewrite_binaries(fmu: Path, name: str, shim: Path, extra: Dict[str, bytes]) -> None:
@@ -142,7 +138,7 @@ def _rewrite_binaries(fmu: Path, name: str, shim: Path, extra: Dict[str, bytes])
             if item.filename == "resources/slavemodule.txt":
                 data = (data.decode().strip() + suffix).encode()
             elif item.filename.startswith("resources/") and item.filename.endswith(".py"):
-                data = _private_source(item.filename, data, suffix)
+                data = _private_source(data, suffix)
             if item.filename in renames:
                 info = zipfile.ZipInfo(renames[item.filename], item.date_time)
                 info.external_attr, info.compress_type = item.external_attr, zipfile.ZIP_DEFLATED

@@ -10,7 +10,7 @@ displacement. The system connects
 
     body.x   -> strut.x    the strut's extension, x = z - u
     body.dx  -> strut.dx   its rate: the strut integrates the ramp x + dx (t - t_k) over a step
-    strut.F  -> body.F     the strut's total force, held over the step by the master
+    strut.F  -> body.F     the strut's total force at the start of the step
     strut.dF -> body.dF    its rate: the body integrates the force F + dF (t - t_k) over a step
 
 which is the quarter-car of the strut's architecture with the mass and the

@@ -486,10 +486,13 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         return AIRSUSP_OK;
     }
     x = a->kind == AIRSUSP_QUARTER_CAR ? y[0] - w : w;
-    if (a->linearized) {
-        network_linear_pressures(net, a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y, x, P);
-    } else if ((rc = network_pressures(net, a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y, x, P, err)) != AIRSUSP_OK) {
-        return rc;
+    {
+        const double *states = a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y;
+        if (a->linearized) {
+            network_linear_pressures(net, states, x, P);
+        } else if ((rc = network_pressures(net, states, x, P, err)) != AIRSUSP_OK) {
+            return rc;
+        }
     }
     if (a->linearized) network_linear_flows(net, P, G);
     else network_flows(net, P, G);
@@ -508,7 +511,7 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
     } else {
         double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, dP[AIRSUSP_MAX_CHAMBERS];
         F = network_force(net, P) + F_stop;
-        if (a->linearized) network_linear_pressure_rates(net, y, x, dw, dP);
+        if (a->linearized) network_linear_pressure_rates(net, y, x, dw, dP); /* a strut's states are y */
         else network_pressure_rates(net, P, x, dw, dP);
         out[0] = F;
         out[1] = F - network_static_force(net);
