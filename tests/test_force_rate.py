@@ -20,7 +20,8 @@ CASES = [(cls, dict(linearized=lin, **stops)) for cls in (BPRParams, FAVParams) 
 
 
 def _ramp_state(model, n=40, h=2e-3):
-    """Drive ``model`` along x = 0.045 sin(2 pi 1.5 t) with chord slopes; return the last (x, dx)."""
+    """Drive ``model`` along x = 0.045 sin(2 pi 1.5 t) with chord slopes; return the last x and a rate
+    (0.3 m/s) for the step under test."""
     for k in range(n):
         x0, x1 = 0.045 * np.sin(3 * np.pi * k * h), 0.045 * np.sin(3 * np.pi * (k + 1) * h)
         model.step(h, x0, (x1 - x0) / h)

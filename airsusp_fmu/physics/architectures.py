@@ -55,9 +55,9 @@ class Network:
         """d/dt of :meth:`force` [N/s] at the pressure rates ``dP`` [Pa/s]."""
         return sum(ch.force_rate(dp) for ch, dp in zip(self.chambers, dP))
 
-    def linear_pressure_rates(self, q: Sequence[float], x: float, dx: float) -> List[float]:
-        """dP/dt [Pa/s] of the linear model (Eq. 4): dq_i/dt - c_i dx, from states q, extension x, rate dx."""
-        dq = self.linear_q_rates()(q, x)
+    def linear_pressure_rates(self, dq: Sequence[float], dx: float) -> List[float]:
+        """dP/dt [Pa/s] of the linear model (Eq. 4): dq_i/dt - c_i dx, from the state rates ``dq`` of
+        :meth:`linear_q_rates` and the extension rate ``dx`` [m/s]."""
         return [dqi - ch.linear_stiffness(self.gamma) * dx for ch, dqi in zip(self.chambers, dq)]
 
     # ---------------------------------------------------------------- nonlinear (Eq. 2 + law)

@@ -273,7 +273,7 @@ class Strut(_Assembly):
         n = len(self.net.chambers)
         self._atol = [1e-12 * m0 for m0 in self.net.static_masses()]
         if self.linearized:
-            qf = self.net.linear_q_rates()
+            qf = self._qf = self.net.linear_q_rates()
 
             def f(s):
                 q, x, dx = s[:n], s[n], s[n + 1]
@@ -301,7 +301,10 @@ class Strut(_Assembly):
         F_stop = self.stop.force(x, dx) if self.stop is not None else 0.0
         F = self.net.force(P) + F_stop
         flows = self.net.linear_flows(P) if self.linearized else self.net.flows(P)
-        dP = self.net.linear_pressure_rates(y, x, dx) if self.linearized else self.net.pressure_rates(P, x, dx)
+        if self.linearized:
+            dP = self.net.linear_pressure_rates(self._qf(y, x), dx)
+        else:
+            dP = self.net.pressure_rates(P, x, dx)
         dF = self.net.force_rate(dP) + (self.stop.force_rate(x, dx) if self.stop is not None else 0.0)
         out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0], "F_stop": F_stop, "dF": dF}
         out.update(zip(self.net.pressure_names, P))

@@ -243,7 +243,7 @@ airsusp_code network_pressures(const airsusp_network *net, const double *m, doub
 void network_static_masses(const airsusp_network *net, double *m);
 void network_mass_rates(const airsusp_network *net, const double *P, double *G_in);
 void network_pressure_rates(const airsusp_network *net, const double *P, double x, double dx, double *dP);
-void network_linear_pressure_rates(const airsusp_network *net, const double *q, double x, double dx, double *dP);
+void network_linear_pressure_rates(const airsusp_network *net, const double *dq, double dx, double *dP);
 void network_linear_R(const airsusp_network *net, double *R);
 /* Linear chamber dynamics in the states q_i = p_i + c_i x: dq/dt (Eq. 4 + Eq. 9). */
 void network_linear_q_rates(const airsusp_network *net, const double *q, double x, double *rate);

@@ -171,11 +171,10 @@ void network_linear_q_rates(const airsusp_network *net, const double *q, double 
     }
 }
 
-/* dP/dt [Pa/s] of the linear model (Eq. 4): dq_i/dt - c_i dx */
-void network_linear_pressure_rates(const airsusp_network *net, const double *q, double x, double dx, double *dP) {
+/* dP/dt [Pa/s] of the linear model (Eq. 4): dq_i/dt - c_i dx, from the state rates dq of network_linear_q_rates */
+void network_linear_pressure_rates(const airsusp_network *net, const double *dq, double dx, double *dP) {
     int i;
-    network_linear_q_rates(net, q, x, dP);
-    for (i = 0; i < net->n_chambers; i++) dP[i] = dP[i] - chamber_linear_stiffness(&net->chambers[i], net->gamma) * dx;
+    for (i = 0; i < net->n_chambers; i++) dP[i] = dq[i] - chamber_linear_stiffness(&net->chambers[i], net->gamma) * dx;
 }
 
 void network_linear_pressures(const airsusp_network *net, const double *q, double x, double *P) {

@@ -509,10 +509,15 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         out[6] = F_stop;
         first = 7;
     } else {
-        double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, dP[AIRSUSP_MAX_CHAMBERS];
+        double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, dq[AIRSUSP_MAX_CHAMBERS],
+               dP[AIRSUSP_MAX_CHAMBERS];
         F = network_force(net, P) + F_stop;
-        if (a->linearized) network_linear_pressure_rates(net, y, x, dw, dP); /* a strut's states are y */
-        else network_pressure_rates(net, P, x, dw, dP);
+        if (a->linearized) {
+            network_linear_q_rates(net, y, x, dq); /* a strut's states are y */
+            network_linear_pressure_rates(net, dq, dw, dP);
+        } else {
+            network_pressure_rates(net, P, x, dw, dP);
+        }
         out[0] = F;
         out[1] = F - network_static_force(net);
         out[2] = G[0];
