@@ -5,7 +5,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # a fresh checkout works without installing
 
-from airsusp_fmu.build import main  # noqa: E402
+from airsusp_fmu.export.build import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -11,9 +11,9 @@ from typing import List, Optional
 
 import numpy as np
 
-from .analytic import coefficients
+from .closed_forms.one_mass import coefficients
 from .physics import BPRParams, FAVParams, chi_star
-from .sweep import sweep
+from .sweeps.sweep import sweep
 
 #: dimensionless frequencies chi = omega / omega_n of the demo, chi* (the invariant point) among them
 CHIS = (0.5, 1.0, chi_star(6.0), 2.0, 3.0)

@@ -3,7 +3,7 @@
 
 What is measured (both in this run, on the same road and cases):
 
-- **pool**: :func:`airsusp_fmu.compare.compare` with ``--jobs`` worker
+- **pool**: :func:`airsusp_fmu.ride.compare.compare` with ``--jobs`` worker
   processes (default 2), the pool start included;
 - **baseline**: the same call with ``jobs=1`` (every run in this process).
 
@@ -27,7 +27,7 @@ def _timed(fn):
 
 
 def main() -> None:
-    from airsusp_fmu.compare import RoadSpec, compare
+    from airsusp_fmu.ride.compare import RoadSpec, compare
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--jobs", type=int, default=2)

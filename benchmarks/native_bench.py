@@ -17,7 +17,7 @@
    --fmin 0.1 --fmax 10 --n 60 --out CSV`` as a user runs it (a process, the
    FMU found by name in ``--fmu-dir``), with its default jobs (this process, for
    a native FMU) and with ``--jobs 2`` (a process pool); the
-   same through the API ``airsusp_fmu.sweep.sweep`` in this process, for the
+   same through the API ``airsusp_fmu.sweeps.sweep.sweep`` in this process, for the
    native and the pythonfmu FMU; all against the naive
    ``fmpy.simulate_fmu`` loop of ``benchmarks/sweep_bench.py`` (60 runs on the
    pythonfmu FMU, in a child process). Accuracy: the largest complex relative
@@ -49,11 +49,11 @@ for p in (ROOT, ROOT / "benchmarks"):
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
-from airsusp_fmu import analytic  # noqa: E402
-from airsusp_fmu.build import FMU_NAMES, build_all  # noqa: E402
-from airsusp_fmu.build_native import native_path  # noqa: E402
-from airsusp_fmu.fmu import FMU  # noqa: E402
-from airsusp_fmu.sweep import log_frequencies, sweep  # noqa: E402
+from airsusp_fmu.closed_forms import one_mass as analytic  # noqa: E402
+from airsusp_fmu.export.build import FMU_NAMES, build_all  # noqa: E402
+from airsusp_fmu.export.native import native_path  # noqa: E402
+from airsusp_fmu.host.fmu import FMU  # noqa: E402
+from airsusp_fmu.sweeps.sweep import log_frequencies, sweep  # noqa: E402
 
 H = 1e-3
 
@@ -228,7 +228,7 @@ def _cli_sweep(folder: Path, n: int, extra, repeat: int):
     """Median wall time of the sweep command as a process, and its H from the CSV."""
     with tempfile.TemporaryDirectory(prefix="airsusp_sweep_") as tmp:
         exe = Path(sys.executable).with_name("airsusp-fmu")
-        cmd = ([str(exe)] if exe.exists() else [sys.executable, "-m", "airsusp_fmu.cli"]) + [
+        cmd = ([str(exe)] if exe.exists() else [sys.executable, "-m", "airsusp_fmu.cli.main"]) + [
             "sweep", "BPRQuarterCar", "--kind", "native", "--fmu-dir", str(folder), "--fmin", "0.1", "--fmax", "10",
             "--n", str(n), "--out", str(Path(tmp) / "s.csv"), "--quiet", *extra]
 

@@ -3,7 +3,7 @@
 
 What is measured (both in this run, same accuracy measure):
 
-- **airsusp_fmu** (``airsusp_fmu.batch.run_sweeps``): stepped sine, 64 steps
+- **airsusp_fmu** (``airsusp_fmu.sweeps.batch.run_sweeps``): stepped sine, 64 steps
   per period, chord-slope road, settled until the estimated transient is
   below 2e-5, one reused FMU instance per worker process; run with
   ``--jobs`` processes (default 2) and, for reference, in one process.
@@ -45,11 +45,11 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from airsusp_fmu import analytic  # noqa: E402
-from airsusp_fmu.batch import SweepTask, run_sweeps  # noqa: E402
-from airsusp_fmu.build import build_all  # noqa: E402
-from airsusp_fmu.fmu import FMU  # noqa: E402
-from airsusp_fmu.sweep import log_frequencies  # noqa: E402
+from airsusp_fmu.closed_forms import one_mass as analytic  # noqa: E402
+from airsusp_fmu.sweeps.batch import SweepTask, run_sweeps  # noqa: E402
+from airsusp_fmu.export.build import build_all  # noqa: E402
+from airsusp_fmu.host.fmu import FMU  # noqa: E402
+from airsusp_fmu.sweeps.sweep import log_frequencies  # noqa: E402
 
 NAMES = ("BPRQuarterCar", "FAVQuarterCar", "PassiveQuarterCar")
 AMPLITUDE = 0.01

@@ -1,7 +1,7 @@
 """Shared fixtures.
 
 ``fmu_paths`` builds the five FMUs once per test session (the way a user does,
-through :func:`airsusp_fmu.build.build_all`, including the fmpy validation) and
+through :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and
 returns ``{model identifier: Path}``. ``staged_slaves`` lays out the FMU
 resources (slave scripts, base, ``airsusp_physics``) in a folder on
 ``sys.path`` so slaves can be instantiated in-process.
@@ -24,7 +24,7 @@ if str(ROOT) not in sys.path:
 
 @pytest.fixture(scope="session")
 def fmu_paths(tmp_path_factory):
-    from airsusp_fmu.build import build_all
+    from airsusp_fmu.export.build import build_all
     out = tmp_path_factory.mktemp("fmus")
     return build_all(out, quiet=True)
 
@@ -36,7 +36,7 @@ def fmu_dir(fmu_paths):
 
 @pytest.fixture(scope="session")
 def staged_slaves(tmp_path_factory):
-    from airsusp_fmu.build import stage
+    from airsusp_fmu.export.build import stage
     folder = stage(tmp_path_factory.mktemp("staged"))
     sys.path.insert(0, str(folder))
     yield folder

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from airsusp_fmu.build import FMU_NAMES
+from airsusp_fmu.catalog import FMU_NAMES
 
 KINDS = ("python", "native")
 #: every (kind, model) pair, for pytest.mark.parametrize

@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu.batch import SweepTask, run_sweeps, sweep_batch
-from airsusp_fmu.fmu import FMUError, StartValueError
+from airsusp_fmu.sweeps.batch import SweepTask, run_sweeps, sweep_batch
+from airsusp_fmu.host.fmu import FMUError, StartValueError
 from airsusp_fmu.physics import BPRParams
-from airsusp_fmu.sweep import sweep
+from airsusp_fmu.sweeps.sweep import sweep
 
 pytestmark = pytest.mark.fmu
 
@@ -81,7 +81,7 @@ def test_process_map_works_from_a_script_without_a_main_guard(tmp_path):
     import subprocess
     import sys
     script = tmp_path / "plain.py"
-    script.write_text("import math\nfrom airsusp_fmu.batch import process_map\n"
+    script.write_text("import math\nfrom airsusp_fmu.sweeps.batch import process_map\n"
                       "print('RESULT', process_map(math.sqrt, [(4.0,), (9.0,), (16.0,)], 2))\n")
     res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]

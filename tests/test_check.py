@@ -14,8 +14,8 @@ import zipfile
 
 import pytest
 
-from airsusp_fmu import check
-from airsusp_fmu.cli_check import main as cli_check
+from airsusp_fmu.compliance import check
+from airsusp_fmu.cli.check import main as cli_check
 from fmu_kinds import CASES, fmu_of
 
 pytestmark = pytest.mark.fmu

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from airsusp_fmu import analytic
-from airsusp_fmu.cli import main
+from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.cli.main import main
 from airsusp_fmu.physics import BPRParams, FAVParams, PassiveParams
 
 pytestmark = pytest.mark.fmu
@@ -68,7 +68,7 @@ def test_usage_errors_exit_2_with_one_line(capsys, fmu_paths, tmp_path, argv, ne
     assert code == 2, err
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert len(lines) == 1 and needle in lines[0], err
-    if argv and argv[0] != "design":            # design words its own messages (airsusp_fmu.cli_design)
+    if argv and argv[0] != "design":            # design words its own messages (airsusp_fmu.cli.design)
         assert lines[0].startswith("airsusp-fmu") and "error" in lines[0]
 
 

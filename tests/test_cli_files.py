@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from airsusp_fmu.cli import main
+from airsusp_fmu.cli.main import main
 
 pytestmark = pytest.mark.fmu
 
@@ -42,17 +42,17 @@ class WorkStarted(Exception):
 @pytest.fixture
 def no_work(monkeypatch):
     """Make every kind of work fail loudly, so a test sees whether a check ran before it."""
-    import airsusp_fmu.build
+    import airsusp_fmu.export.build
     import airsusp_fmu.paper
-    import airsusp_fmu.sweep
-    from airsusp_fmu.fmu import FMU
+    import airsusp_fmu.sweeps.sweep
+    from airsusp_fmu.host.fmu import FMU
 
     def work(*args, **kwargs):
         raise WorkStarted("the run started before its output was checked")
     monkeypatch.setattr(FMU, "simulate", work)
-    monkeypatch.setattr(airsusp_fmu.sweep, "sweep", work)
+    monkeypatch.setattr(airsusp_fmu.sweeps.sweep, "sweep", work)
     monkeypatch.setattr(airsusp_fmu.paper, "reproduce", work)
-    monkeypatch.setattr(airsusp_fmu.build, "build_all", work)
+    monkeypatch.setattr(airsusp_fmu.export.build, "build_all", work)
 
 
 # =========================================================================== outputs checked before any work
@@ -249,14 +249,14 @@ def test_a_wrong_dask_address_is_one_line(capsys, tmp_path, fmu_paths):
     (ValueError("a plain bad value"), 2), (MemoryError(), 2), (OSError(28, "No space left on device"), 1),
 ])
 def test_error_kinds_map_to_exit_codes(capsys, exc, code):
-    from airsusp_fmu.cli import _report
+    from airsusp_fmu.cli.main import _report
     assert _report(exc, "sweep") == code
     assert capsys.readouterr().err.startswith("airsusp-fmu sweep: ")
 
 
 def test_a_closed_stdout_is_no_traceback(capsys, monkeypatch):
     """``airsusp-fmu info X | head -1``: the reader left; no traceback, no message, exit 1."""
-    import airsusp_fmu.cli as cli
+    import airsusp_fmu.cli.main as cli
 
     def reader_gone(args):
         raise BrokenPipeError(32, "Broken pipe")
@@ -266,5 +266,5 @@ def test_a_closed_stdout_is_no_traceback(capsys, monkeypatch):
 
 
 def test_an_unexpected_exception_is_not_hidden():
-    from airsusp_fmu.cli import _report
+    from airsusp_fmu.cli.main import _report
     assert _report(RuntimeError("a bug"), "sweep") is None       # main re-raises it: a bug keeps its traceback

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from airsusp_fmu import analytic
-from airsusp_fmu.cli import build_parser, main
+from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.cli.main import build_parser, main
 from airsusp_fmu.physics import BPRParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,7 +49,7 @@ def help_of(capsys, command: str) -> str:
 # =========================================================================== ranges in --help, enforced
 @pytest.mark.parametrize("command, option, name", NUMERIC_OPTIONS)
 def test_every_numerical_option_states_its_range_from_the_settings_table(capsys, command, option, name):
-    from airsusp_fmu.settings import SETTINGS
+    from airsusp_fmu.host.settings import SETTINGS
     r, unit, description = SETTINGS[name]
     text = help_of(capsys, command)
     entry = text[text.index(f" {option} "):][:400]
@@ -79,13 +79,13 @@ class WorkStarted(Exception):
 @pytest.fixture
 def no_work(monkeypatch):
     import airsusp_fmu.paper
-    import airsusp_fmu.sweep
-    from airsusp_fmu.fmu import FMU
+    import airsusp_fmu.sweeps.sweep
+    from airsusp_fmu.host.fmu import FMU
 
     def work(*args, **kwargs):
         raise WorkStarted("the run started before its options were checked")
     monkeypatch.setattr(FMU, "simulate", work)
-    monkeypatch.setattr(airsusp_fmu.sweep, "sweep", work)
+    monkeypatch.setattr(airsusp_fmu.sweeps.sweep, "sweep", work)
     monkeypatch.setattr(airsusp_fmu.paper, "reproduce", work)
 
 
@@ -136,7 +136,7 @@ def test_all_bad_options_are_reported_together(capsys, tmp_path, fmu_paths, no_w
 @pytest.mark.fmu
 def test_a_valid_setting_still_runs(capsys, tmp_path, fmu_paths):
     """The fewest steps per period the table allows give a result within 0.5 % of the closed form (Eq. 34)."""
-    from airsusp_fmu.settings import SETTINGS
+    from airsusp_fmu.host.settings import SETTINGS
     lowest = next(n for n in range(1, 1000) if SETTINGS["steps_per_period"][0].holds(n))
     out = tmp_path / "s.csv"
     code, _, err = run(capsys, "sweep", fmu_paths["PassiveQuarterCar"], "--n", "3", "--jobs", "1",
@@ -223,7 +223,7 @@ def _readme_commands():
 
 def test_readme_examples_parse(monkeypatch):
     """Every example command of the README's command-line section parses and passes the option checks."""
-    from airsusp_fmu import cli
+    from airsusp_fmu.cli.main import main as cli
     commands = list(_readme_commands())
     assert len(commands) >= 8
     for argv in commands:
@@ -265,7 +265,7 @@ def test_readme_states_the_exit_codes_and_the_strut_sign():
 
 def test_readme_ranges_are_the_settings_table():
     """The two ranges the README quotes are those the table enforces."""
-    from airsusp_fmu.settings import SETTINGS
+    from airsusp_fmu.host.settings import SETTINGS
     text = flat(_readme_section())
     steps, tol = SETTINGS["steps_per_period"][0], SETTINGS["tol"][0]
     assert f"`--steps-per-period` {steps.text}" in text

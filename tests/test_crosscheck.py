@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from airsusp_fmu import crosscheck as xc
-from airsusp_fmu.build import FMU_NAMES
-from airsusp_fmu.cli_check import main as cli_check
+from airsusp_fmu.compliance import crosscheck as xc
+from airsusp_fmu.catalog import FMU_NAMES
+from airsusp_fmu.cli.check import main as cli_check
 from fmu_kinds import KINDS
 
 pytestmark = pytest.mark.fmu

@@ -13,7 +13,7 @@ import shutil
 import numpy as np
 import pytest
 
-from airsusp_fmu import analytic
+from airsusp_fmu.closed_forms import one_mass as analytic
 from airsusp_fmu.design import design, resistance_geometry
 
 pytestmark = pytest.mark.fmu

@@ -13,14 +13,14 @@ import textwrap
 import numpy as np
 import pytest
 
-from airsusp_fmu import settings as S
-from airsusp_fmu.batch import SweepTask, run_sweeps
-from airsusp_fmu.fmu import FMU, CorruptFMUError, FMUDiscard, FMUError, UnknownOutputError, write_csv
-from airsusp_fmu.instance import FMUInstance
+from airsusp_fmu.host import settings as S
+from airsusp_fmu.sweeps.batch import SweepTask, run_sweeps
+from airsusp_fmu.host.fmu import FMU, CorruptFMUError, FMUDiscard, FMUError, UnknownOutputError, write_csv
+from airsusp_fmu.host.instance import FMUInstance
 from airsusp_fmu.physics import ParameterError
-from airsusp_fmu.roads import Pothole, Sine
-from airsusp_fmu.simulation import simulate
-from airsusp_fmu.sweep import SETTINGS, sweep
+from airsusp_fmu.host.roads import Pothole, Sine
+from airsusp_fmu.host.simulation import simulate
+from airsusp_fmu.sweeps.sweep import SETTINGS, sweep
 
 pytestmark = pytest.mark.fmu
 
@@ -163,7 +163,7 @@ def test_write_csv_is_atomic_and_takes_a_comment(tmp_path, monkeypatch):
     p = tmp_path / "r.csv"
     p.write_text("earlier result\n")
     data = np.zeros(3, dtype=[("time", float), ("z", float)])
-    import airsusp_fmu.tables as T
+    import airsusp_fmu.host.tables as T
 
     def failing(fh, *a, **k):
         fh.write("0,0\n")
@@ -182,7 +182,7 @@ def test_sweep_result_to_csv_is_atomic(fmus, tmp_path, monkeypatch):
     r = sweep(fmus["PassiveQuarterCar"], [1.0], jobs=1)
     p = tmp_path / "s.csv"
     p.write_text("keep\n")
-    import airsusp_fmu.tables as T
+    import airsusp_fmu.host.tables as T
     monkeypatch.setattr(T.np, "savetxt", lambda *a, **k: (_ for _ in ()).throw(KeyboardInterrupt()))
     with pytest.raises(KeyboardInterrupt):
         r.to_csv(p)
@@ -244,7 +244,7 @@ def test_magnitude_units_and_the_strut_stiffness(fmus):
 
 
 def test_plot_legend_and_axis_say_what_is_drawn(fmus):
-    from airsusp_fmu.plots import plot_sweep
+    from airsusp_fmu.sweeps.plots import plot_sweep
     r = sweep(fmus["FAVStrut"], [0.5, 2.0], jobs=1)
     fig = plot_sweep(r)
     ax = fig.axes[0]
@@ -262,7 +262,7 @@ def test_sweep_with_its_defaults_works_without_a_main_guard(fmu_paths, tmp_path,
     """The default is a spawn pool; a main module without ``if __name__ == "__main__":`` crashed with
     BrokenProcessPool (a script, ``python -m``); ``python -c`` stands for an interactive session."""
     code = textwrap.dedent(f"""
-        from airsusp_fmu.sweep import sweep
+        from airsusp_fmu.sweeps.sweep import sweep
         r = sweep({str(fmu_paths["PassiveQuarterCar"])!r}, [0.5, 1.0, 2.0, 4.0])
         print("RESULT", r.frequency_hz.size, bool(r.converged.all()))
     """)
@@ -279,7 +279,7 @@ def test_the_paper_rebuilds_a_stale_fmu(fmu_paths, tmp_path):
     """reproduce() goes through resolve_fmu: a BPRStrut built from other sources is rebuilt, not run."""
     import json
     import zipfile
-    from airsusp_fmu.build import STAMP, is_current
+    from airsusp_fmu.export.build import STAMP, is_current
     from airsusp_fmu.paper import reproduce
     folder = tmp_path / "fmus"
     folder.mkdir()
@@ -295,7 +295,7 @@ def test_the_paper_rebuilds_a_stale_fmu(fmu_paths, tmp_path):
 
 def test_a_discarded_multisine_restarts_finer(fmus, monkeypatch):
     """fmi2Discard in a multisine run: the run starts again from fmi2Reset with twice the steps per period."""
-    from airsusp_fmu.analytic import transmissibility
+    from airsusp_fmu.closed_forms.one_mass import transmissibility
     from airsusp_fmu.physics import PassiveParams
     fmu = fmus["PassiveQuarterCar"]
     real = FMUInstance.run_steps
@@ -319,7 +319,7 @@ def test_a_discarded_multisine_restarts_finer(fmus, monkeypatch):
 def test_an_fmu_that_exists_but_does_not_fit_has_its_own_error(fmu_paths, tmp_path):
     """Not found and unsuitable are two errors: a model-exchange-only FMU is an UnsupportedFMUError."""
     import zipfile
-    from airsusp_fmu.fmu import FMUNotFoundError, UnsupportedFMUError
+    from airsusp_fmu.host.fmu import FMUNotFoundError, UnsupportedFMUError
     me = tmp_path / "ModelExchangeOnly.fmu"
     with zipfile.ZipFile(fmu_paths["PassiveQuarterCar"]) as zin, zipfile.ZipFile(me, "w") as zout:
         for item in zin.infolist():

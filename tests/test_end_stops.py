@@ -10,7 +10,7 @@ import re
 import numpy as np
 import pytest
 
-from airsusp_fmu.cli import main
+from airsusp_fmu.cli.main import main
 from airsusp_fmu.physics import (BPRParams, EndStop, FAVParams, ParameterError, PassiveParams, PassiveParams2,
                                  PassiveQuarterCar, QuarterCar, QuarterCar2)
 from airsusp_fmu.physics.constants import STOP_METAL_CONTACT, STOP_REFERENCE_CURVE

@@ -6,7 +6,7 @@ import stat
 
 import pytest
 
-from airsusp_fmu.files import OutputPathError, atomic_write, check_output
+from airsusp_fmu.host.files import OutputPathError, atomic_write, check_output
 
 pytestmark = pytest.mark.closed_form
 

@@ -12,7 +12,7 @@ import math
 import pytest
 from fmpy.fmi2 import fmi2Real
 
-from airsusp_fmu.build import BuildError, check_pythonfmu_version
+from airsusp_fmu.export.build import BuildError, check_pythonfmu_version
 from airsusp_fmu.physics import FAVParams, Strut
 
 from fmi_raw import DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, RawFMU, printf_formatted

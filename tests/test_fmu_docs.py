@@ -18,14 +18,14 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from airsusp_fmu import fmu_docs
+from airsusp_fmu.export import fmu_docs
 
 pytestmark = pytest.mark.fmu
 
 
 @pytest.fixture(scope="session")
 def body_fmu(tmp_path_factory):
-    from airsusp_fmu.build import build_all
+    from airsusp_fmu.export.build import build_all
     return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True)["SprungBody"]
 
 
@@ -34,7 +34,7 @@ def all_fmus(fmu_paths, body_fmu):
     """(kind, path) of every built FMU: the pythonfmu ones, and the native ones when that build exists."""
     out = [("python", p) for p in fmu_paths.values()] + [("python", body_fmu)]
     try:
-        from airsusp_fmu.build_native import native_path
+        from airsusp_fmu.export.native import native_path
     except ImportError:
         return out
     return out + [("native", native_path(p.parent, p.stem)) for p in (*fmu_paths.values(), body_fmu)

@@ -15,7 +15,7 @@ import zipfile
 
 import pytest
 
-from airsusp_fmu.build import module_suffix
+from airsusp_fmu.export.build import module_suffix
 
 pytestmark = pytest.mark.fmu
 
@@ -38,7 +38,7 @@ for path in sys.argv[1:]:
 
 
 def test_fmus_run_beside_modules_of_the_same_plain_names(fmu_paths, tmp_path):
-    from airsusp_fmu.build import build_all
+    from airsusp_fmu.export.build import build_all
     body = build_all(tmp_path, names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
     paths = [str(fmu_paths["BPRStrut"]), str(fmu_paths["BPRQuarterCar"]), str(body)]
     res = subprocess.run([sys.executable, "-c", POISON, *paths], capture_output=True, text=True, timeout=300)

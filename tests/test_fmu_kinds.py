@@ -10,10 +10,10 @@ import csv
 import numpy as np
 import pytest
 
-from airsusp_fmu.cli import main
-from airsusp_fmu.fmu import FMU, FMUNotFoundError, resolve_fmu
+from airsusp_fmu.cli.main import main
+from airsusp_fmu.host.fmu import FMU, FMUNotFoundError, resolve_fmu
 from airsusp_fmu.physics import ParameterError
-from airsusp_fmu.roads import CSVRoad, RoadCSVError, Sine
+from airsusp_fmu.host.roads import CSVRoad, RoadCSVError, Sine
 
 pytestmark = pytest.mark.fmu
 
@@ -99,8 +99,8 @@ def test_cli_csv_road_beyond_its_end_is_one_line_exit_2(capsys, fmu_dir, tmp_pat
 
 def test_a_native_sweep_runs_in_this_process_by_default(fmu_dir, monkeypatch):
     # a native sweep is faster than a pool's start: without jobs= it does not start one
-    import airsusp_fmu.batch as batch
-    from airsusp_fmu.sweep import sweep
+    import airsusp_fmu.sweeps.batch as batch
+    from airsusp_fmu.sweeps.sweep import sweep
 
     def no_pool(*args, **kwargs):
         raise AssertionError("a process pool was started for a native FMU")
@@ -114,7 +114,7 @@ def test_a_native_sweep_runs_in_this_process_by_default(fmu_dir, monkeypatch):
 def test_simulate_records_the_boolean_lift_off_as_0_or_1(fmu_dir, kind):
     # the wheel flies over an 8 cm pothole at 10 m/s: lift_off is 1 exactly where the tyre carries no
     # load, F_tyre = -(M + m_u) g (the dynamic tyre load at zero contact force)
-    from airsusp_fmu.roads import parse_road
+    from airsusp_fmu.host.roads import parse_road
     with FMU("PassiveQuarterCar2", fmu_dir, kind=kind) as fmu:
         assert "lift_off" in fmu.outputs
         p = fmu.default_start_values()
@@ -141,7 +141,7 @@ def test_a_huge_two_mass_step_is_discarded_at_once(fmu_dir, kind):
     # a step of 1e6 s would be ~2e8 pieces of the longest piece that cannot miss a contact change (1/16
     # of the wheel-hop period): it is a discard (a shorter step succeeds), not hours of work
     import time
-    from airsusp_fmu.fmu import FMUDiscard
+    from airsusp_fmu.host.fmu import FMUDiscard
     with FMU("FAVQuarterCar2", fmu_dir, kind=kind) as fmu:
         fmu.initialize()
         t0 = time.perf_counter()

@@ -18,7 +18,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from airsusp_fmu import analytic
+from airsusp_fmu.closed_forms import one_mass as analytic
 from airsusp_fmu.physics import BPRParams, FAVParams, chi_star, h_star
 
 from helpers import steady_response
@@ -442,8 +442,8 @@ print(sum('pythonfmu-export' in line for line in open('/proc/self/maps')), r['z'
 def test_fmus_are_stamped_with_their_sources(fmu_paths, tmp_path):
     import json
     import zipfile
-    from airsusp_fmu.build import STAMP, is_current, source_hash
-    from airsusp_fmu.fmu import resolve_fmu
+    from airsusp_fmu.export.build import STAMP, is_current, source_hash
+    from airsusp_fmu.host.fmu import resolve_fmu
     assert all(is_current(p) for p in fmu_paths.values())
     # a copy whose stamp names other sources, in the driver's folder, is rebuilt when opened by name
     stale = tmp_path / "FAVStrut.fmu"

@@ -25,7 +25,7 @@ from collections import Counter
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from airsusp_fmu import check
+from airsusp_fmu.compliance import check
 from fmu_kinds import CASES, fmu_of
 
 pytestmark = pytest.mark.fmu
@@ -272,7 +272,7 @@ def test_a_step_of_1e300_s_ends(fmu_paths, kind):
     """A linearized step so long that A h may overflow ends: fmi2OK with finite outputs, or refused with a message."""
     import subprocess
     import sys
-    from airsusp_fmu.build import FMU_NAMES
+    from airsusp_fmu.catalog import FMU_NAMES
     paths = [str(fmu_of(fmu_paths, kind, n)) for n in FMU_NAMES]
     res = subprocess.run([sys.executable, "-c", _LONG_STEP, *paths], capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stderr[-2000:]

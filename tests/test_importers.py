@@ -1,6 +1,6 @@
 """Every FMU of each kind in real importers, each reproducing fmpy's trajectory of the same road.
 
-The road is the Cross-Check road (:func:`airsusp_fmu.crosscheck.input_table`: a 20 mm cosine bump on a
+The road is the Cross-Check road (:func:`airsusp_fmu.compliance.crosscheck.input_table`: a 20 mm cosine bump on a
 5 mm, 1.5 Hz sine, 0 to 2 s at 1 ms, with its exact rate), set at every communication point. "To 1e-9
 relative" means: for each output, max |host - fmpy| <= 1e-9 max |fmpy| over the run. fmusim and the FMU
 Compliance Checker are C hosts: the pythonfmu kind runs in them with libpython preloaded (LD_PRELOAD),
@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from airsusp_fmu import check
-from airsusp_fmu import crosscheck as xc
+from airsusp_fmu.compliance import check
+from airsusp_fmu.compliance import crosscheck as xc
 from fmu_kinds import CASES, fmu_of
 
 pytestmark = pytest.mark.fmu

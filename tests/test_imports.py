@@ -1,4 +1,5 @@
-"""The package's structure, read with ast: no import cycle, no private name imported across modules, small functions."""
+"""The package's structure, read with ast: layers import downward only, no import cycle, no private name imported
+across modules, small functions and modules, a short top level."""
 from __future__ import annotations
 
 import ast
@@ -10,11 +11,28 @@ import pytest
 pytestmark = pytest.mark.closed_form
 
 PACKAGE = Path(__file__).resolve().parents[1] / "airsusp_fmu"
-#: the driver's modules: the function-length rule is checked on these
-DRIVER = ("fmu", "instance", "locate", "start_values", "simulation", "measure", "result", "batch", "sweep",
-          "settings", "tables", "paper", "plots", "analytic", "demo")
-#: longest function, in lines, outside declarative tables and numerical kernels
+#: longest function, in lines (its docstring aside)
 MAX_LINES = 60
+#: longest module, in lines, outside declarative tables and numerical kernels
+MAX_MODULE_LINES = 500
+#: modules that are declarative tables or numerical kernels, exempt from MAX_MODULE_LINES
+TABLES_AND_KERNELS: Set[str] = set()
+#: at most this many modules at the package's top level besides __init__
+MAX_TOP_LEVEL = 6
+
+#: the layers, bottom first; a unit is a subpackage or a top-level module. A unit may import its own layer's
+#: units where LAYER_EDGES lists the pair, and any unit of a lower layer; never one of a higher layer.
+LAYERS = (
+    ("physics", "closed_forms", "catalog", "design"),   # the equations and the FMUs' names: no FMU needed
+    ("export",),                                        # building FMUs (pythonfmu and native)
+    ("host",),                                          # driving one FMU (builds a named one on demand)
+    ("sweeps", "compliance"),                           # measuring; checking any FMU
+    ("ride",),                                          # ride comfort (runs its roads through the sweeps' executor)
+    ("paper", "demo"),                                  # the paper's figures, the demo
+    ("cli",),                                           # the command line
+)
+#: the imports allowed inside one layer, (importer, imported)
+LAYER_EDGES = {("closed_forms", "physics"), ("design", "physics"), ("design", "closed_forms"), ("demo", "paper")}
 
 
 def _module_name(path: Path) -> str:
@@ -116,7 +134,62 @@ def _long_functions(tree: ast.Module, module: str) -> List[str]:
     return out
 
 
-def test_driver_functions_are_small():
-    modules = _modules()
-    long = [f for m in DRIVER for f in _long_functions(modules[f"airsusp_fmu.{m}"], m)]
+def test_functions_are_small():
+    long = [f for name, tree in _modules().items() for f in _long_functions(tree, name)]
     assert long == []
+
+
+def test_the_long_function_finder_finds_one():
+    body = "\n".join(f"    x{i} = {i}" for i in range(MAX_LINES + 1))
+    assert _long_functions(ast.parse(f'def f():\n    """doc"""\n{body}\n'), "m") == [f"m.f: {MAX_LINES + 1} lines"]
+    assert _long_functions(ast.parse("def f():\n    return 1\n"), "m") == []
+
+
+def _unit(module: str) -> str:
+    """The layer unit of a module: its subpackage, or the top-level module itself."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def _layer_violations(imports) -> List[str]:
+    rank = {u: i for i, layer in enumerate(LAYERS) for u in layer}
+    bad = []
+    for importer, target, _, line in imports:
+        a, b = _unit(importer), _unit(target)
+        if not a or not b or a == b:
+            continue                                    # the package root, or inside one unit
+        if a not in rank or b not in rank:
+            bad.append(f"{importer}:{line}: {a if a not in rank else b} is in no layer (tests/test_imports.LAYERS)")
+        elif rank[b] > rank[a] or (rank[b] == rank[a] and (a, b) not in LAYER_EDGES):
+            bad.append(f"{importer}:{line} imports {target}: {a} may not import {b}")
+    return bad
+
+
+def test_layers_import_downward_only():
+    assert _layer_violations(_imports(_modules())) == []
+
+
+def test_the_layer_check_finds_an_upward_import():
+    up = [("airsusp_fmu.host.locate", "airsusp_fmu.sweeps.batch", "run", 3),
+          ("airsusp_fmu.sweeps.batch", "airsusp_fmu.compliance.check", "x", 4),
+          ("airsusp_fmu.paper", "airsusp_fmu.nowhere", "y", 5)]
+    assert len(_layer_violations(up)) == 3
+    assert _layer_violations([("airsusp_fmu.cli.main", "airsusp_fmu.host.fmu", "FMU", 1)]) == []
+
+
+def test_every_unit_is_in_a_layer():
+    units = {p.stem if p.is_file() else p.name for p in PACKAGE.iterdir()
+             if (p.suffix == ".py" and p.name != "__init__.py") or (p / "__init__.py").is_file()}
+    layered = {u for layer in LAYERS for u in layer}
+    assert units - layered == set(), "add the new unit to LAYERS"
+
+
+def test_top_level_is_short():
+    top = sorted(p.name for p in PACKAGE.glob("*.py") if p.name != "__init__.py")
+    assert len(top) <= MAX_TOP_LEVEL, top
+
+
+def test_modules_are_small():
+    big = [f"{p.relative_to(PACKAGE)}: {n} lines" for p in sorted(PACKAGE.rglob("*.py"))
+           if _module_name(p) not in TABLES_AND_KERNELS and (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES]
+    assert big == []

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from airsusp_fmu import iso2631
+from airsusp_fmu.ride import iso2631
 from airsusp_fmu.physics import ParameterError
 
 pytestmark = pytest.mark.closed_form

@@ -24,8 +24,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-from airsusp_fmu.build import FMU_NAMES
-from airsusp_fmu.build_native import native_path
+from airsusp_fmu.catalog import FMU_NAMES
+from airsusp_fmu.export.native import native_path
 
 pytestmark = pytest.mark.fmu
 
@@ -615,8 +615,8 @@ def test_random_call_sequences_follow_the_fmi_state_machine(fmu_dir, name):
 
 
 def test_stamp_tells_a_current_native_fmu_from_a_stale_one(fmu_dir, tmp_path):
-    from airsusp_fmu.build import STAMP
-    from airsusp_fmu.build_native import is_current
+    from airsusp_fmu.export.build import STAMP
+    from airsusp_fmu.export.native import is_current
     path = native_path(fmu_dir, "FAVStrut")
     assert is_current(path)
     assert not is_current(fmu_dir / "FAVStrut.fmu")          # the pythonfmu kind is not a native FMU

@@ -20,8 +20,8 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from airsusp_fmu.build import FMU_NAMES
-from airsusp_fmu.build_native import MODEL_SOURCES, WIN64_CC, native_path
+from airsusp_fmu.catalog import FMU_NAMES
+from airsusp_fmu.export.native import MODEL_SOURCES, WIN64_CC, native_path
 from airsusp_fmu.physics import BPRParams, QuarterCar
 
 pytestmark = pytest.mark.fmu

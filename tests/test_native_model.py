@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from airsusp_fmu.build_native import MODEL_SOURCES, c_source_dir
+from airsusp_fmu.export.native import MODEL_SOURCES, c_source_dir
 from airsusp_fmu.physics import (BPRParams, Chamber, FAVParams, LaminarPipe, LinearResistance, Orifice,
                                  ParameterError, PassiveParams, PassiveQuarterCar, QuarterCar, Strut,
                                  bpr_network, fav_network)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from airsusp_fmu import analytic
+from airsusp_fmu.closed_forms import one_mass as analytic
 from airsusp_fmu.physics import (BPRParams, FAVParams, LaminarPipe, Orifice, ParameterError, PassiveParams,
                                  PassiveQuarterCar, QuarterCar, StrokeLimitError, Strut, bpr_coefficients,
                                  chi_star, fav_coefficients, h_star, psi_star)

@@ -33,7 +33,7 @@ def test_main_command_uses_existing_entry_points():
 def test_every_fmu_variable_is_documented(staged_slaves):
     import importlib
     text = (ROOT / "README.md").read_text()
-    from airsusp_fmu.build import FMU_NAMES
+    from airsusp_fmu.catalog import FMU_NAMES
     for name in FMU_NAMES:
         slave = getattr(importlib.import_module(name), name)(instance_name="doc")
         for var in slave.vars.values():

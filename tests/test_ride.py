@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from airsusp_fmu import iso2631
+from airsusp_fmu.ride import iso2631
 from airsusp_fmu.physics import ParameterError
-from airsusp_fmu.ride import KEYS, RideMetrics, ride_metrics, static_tyre_load
-from airsusp_fmu.roads import ISO8608Road
+from airsusp_fmu.ride.metrics import KEYS, RideMetrics, ride_metrics, static_tyre_load
+from airsusp_fmu.host.roads import ISO8608Road
 
 pytestmark = pytest.mark.closed_form
 

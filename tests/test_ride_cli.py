@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from airsusp_fmu import cli_ride
+from airsusp_fmu.cli import ride as cli_ride
 
 pytestmark = pytest.mark.fmu
 
@@ -173,7 +173,7 @@ def test_compare_bad_out(capsys, tmp_path, fmu_dir):
 
 
 def test_main_cli_has_ride_and_compare(capsys, fmu_dir):
-    from airsusp_fmu import cli
+    from airsusp_fmu.cli.main import main as cli
     code = cli.main(["-q", "ride", "PassiveQuarterCar", "--fmu-dir", str(fmu_dir), "--duration", "1", "--json"])
     out, err = capsys.readouterr()
     assert code == 0 and list(json.loads(out)) == KEYS and err == ""   # -q before the subcommand is kept

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu import iso2631
-from airsusp_fmu.ride import ride_metrics
-from airsusp_fmu.roads import ISO8608Road
+from airsusp_fmu.ride import iso2631
+from airsusp_fmu.ride.metrics import ride_metrics
+from airsusp_fmu.host.roads import ISO8608Road
 
 pytestmark = pytest.mark.fmu
 
@@ -14,7 +14,7 @@ pytestmark = pytest.mark.fmu
 def test_one_mass_fmu_run_on_an_iso_road(fmu_paths):
     # a one-mass quarter-car: no tyre keys, a_w of the FMU's body acceleration a, the stroke as z - u,
     # and a seeded road gives the same metrics twice
-    from airsusp_fmu.fmu import FMU
+    from airsusp_fmu.host.fmu import FMU
     fmu = FMU(fmu_paths["PassiveQuarterCar"], build=False)
     try:
         road = ISO8608Road("C", 20.0, 100.0, seed=1)
@@ -32,8 +32,8 @@ def test_one_mass_fmu_run_on_an_iso_road(fmu_paths):
 
 def test_two_mass_fmu_run_has_the_tyre_keys(fmu_paths):
     # tyre_load_rms_ratio = RMS(F_tyre) / ((M + m_u) g) from the FMU's own start values
-    from airsusp_fmu.compare import run_ride
-    from airsusp_fmu.fmu import FMU
+    from airsusp_fmu.ride.compare import run_ride
+    from airsusp_fmu.host.fmu import FMU
     with FMU(fmu_paths["FAVQuarterCar2"], build=False) as fmu:
         road = ISO8608Road("C", 20.0, 60.0, seed=1)
         m = run_ride(fmu, road, 3.0)

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu.fmu import FMU
-from airsusp_fmu.roads import RoadCSVError, parse_road
+from airsusp_fmu.host.fmu import FMU
+from airsusp_fmu.host.roads import RoadCSVError, parse_road
 
 pytestmark = pytest.mark.fmu
 
@@ -31,7 +31,7 @@ def test_strut_extension_csv_drives_a_strut(fmu_paths, tmp_path):
                                           ("t,road\n0,0\n1,1\n", "columns t, road: expected the header")])
 def test_cli_bad_road_csv_is_one_line_and_exit_2(fmu_paths, tmp_path, capsys, text, needle):
     """An empty or header-only road CSV was an IndexError traceback; now one line on stderr, exit 2."""
-    from airsusp_fmu.cli import main
+    from airsusp_fmu.cli.main import main
     road = tmp_path / "road.csv"
     road.write_text(text)
     out = tmp_path / "out.csv"

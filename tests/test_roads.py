@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu import roads as R
+from airsusp_fmu.host import roads as R
 from airsusp_fmu.physics import ParameterError
 
 pytestmark = pytest.mark.closed_form

@@ -6,11 +6,11 @@ import pickle
 import numpy as np
 import pytest
 
-from airsusp_fmu.fmu import FMU, FMUError, RefusedStartValueError, StartValueError
+from airsusp_fmu.host.fmu import FMU, FMUError, RefusedStartValueError, StartValueError
 from airsusp_fmu.physics import BPRParams, FAVParams, ParameterError, PassiveParams
-from airsusp_fmu.roads import Sine
-from airsusp_fmu.start_values import CheckedStartValues
-from airsusp_fmu.sweep import sweep
+from airsusp_fmu.host.roads import Sine
+from airsusp_fmu.host.start_values import CheckedStartValues
+from airsusp_fmu.sweeps.sweep import sweep
 
 pytestmark = pytest.mark.fmu
 
@@ -85,7 +85,7 @@ def test_checked_values_are_not_checked_again(fmus, monkeypatch):
     assert isinstance(checked, CheckedStartValues) and checked == {"M": 400.0}
     back = pickle.loads(pickle.dumps(checked))
     assert isinstance(back, CheckedStartValues) and back.model == "PassiveQuarterCar" and back == checked
-    import airsusp_fmu.start_values as sv
+    import airsusp_fmu.host.start_values as sv
     calls = []
     real = sv._problem
     monkeypatch.setattr(sv, "_problem", lambda *a: calls.append(a[2]) or real(*a))

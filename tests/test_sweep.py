@@ -1,4 +1,4 @@
-"""The fmpy layer (airsusp_fmu.fmu) and the sweeps (airsusp_fmu.sweep) through the built FMUs.
+"""The fmpy layer (airsusp_fmu.host.fmu) and the sweeps (airsusp_fmu.sweeps.sweep) through the built FMUs.
 
 Tolerances: a linearized sweep must be within 0.5 % in magnitude and 0.5 deg in
 phase of the closed form (the driver's stated accuracy); the method reaches about
@@ -13,12 +13,11 @@ import math
 import numpy as np
 import pytest
 
-from airsusp_fmu import analytic
-from airsusp_fmu.fmu import (FMU, FMUDiscard, FMUError, FMUNotFoundError, SetFileError, StartValueError,
-                             load_set_file, parse_assignments, write_csv)
+from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.host.fmu import (FMU, FMUDiscard, FMUError, FMUNotFoundError, SetFileError, StartValueError, load_set_file, parse_assignments, write_csv)
 from airsusp_fmu.physics import AirsuspError, BPRParams, FAVParams, PassiveParams
-from airsusp_fmu.roads import CSVRoad, Sine
-from airsusp_fmu.sweep import MeasureSettings, SweepResult, log_frequencies, multisine_plan, stepped_point, sweep
+from airsusp_fmu.host.roads import CSVRoad, Sine
+from airsusp_fmu.sweeps.sweep import (MeasureSettings, SweepResult, log_frequencies, multisine_plan, stepped_point, sweep)
 
 pytestmark = pytest.mark.fmu
 
@@ -309,7 +308,7 @@ def test_sweep_input_errors(fmus):
 
 def test_settle_estimate_rounding_level_counts_as_settled():
     """Changes at the rounding level settle even when they do not shrink (a ratio >= 1 of two 1e-16s)."""
-    from airsusp_fmu.measure import settle_estimate
+    from airsusp_fmu.sweeps.measure import settle_estimate
     c = np.array([1.0 + 0.5j])
     noisy = [c, c * (1 + 1e-16), c * (1 - 2e-16)]
     assert settle_estimate(noisy)[0] < 1e-15

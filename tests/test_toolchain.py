@@ -27,7 +27,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 from airsusp_fmu.physics import InputError, ParameterError, SprungBody, SprungBodyParams
-from airsusp_fmu.roads import CosineBump
+from airsusp_fmu.host.roads import CosineBump
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "toolchain"
 sys.path.insert(0, str(EXAMPLE))
@@ -82,7 +82,7 @@ def test_body_refuses_bad_values_with_every_problem_named():
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory, fmu_paths):
     """The session's BPRStrut and BPRQuarterCar, and a SprungBody built here (pythonfmu kind)."""
-    from airsusp_fmu.build import build_all
+    from airsusp_fmu.export.build import build_all
     body = build_all(tmp_path_factory.mktemp("toolchain"), names=["SprungBody"], quiet=True, kind="python")
     return {**{n: fmu_paths[n] for n in ("BPRStrut", "BPRQuarterCar")}, **body}
 

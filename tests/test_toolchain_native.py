@@ -20,7 +20,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
-build_native = pytest.importorskip("airsusp_fmu.build_native", reason="the native build is not in this tree")
+build_native = pytest.importorskip("airsusp_fmu.export.native", reason="the native build is not in this tree")
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "toolchain"
 sys.path.insert(0, str(EXAMPLE))
@@ -32,7 +32,7 @@ pytestmark = pytest.mark.fmu
 @pytest.fixture(scope="module")
 def pairs(tmp_path_factory, fmu_paths):
     """{name: (pythonfmu path, native path)} of the body (built here) and the session's BPR strut."""
-    from airsusp_fmu.build import build_all
+    from airsusp_fmu.export.build import build_all
     out = tmp_path_factory.mktemp("twins")
     built = {**build_all(out, names=["SprungBody"], quiet=True, kind="all"), "BPRStrut": fmu_paths["BPRStrut"]}
     return {n: (p, build_native.native_path(p.parent, n)) for n, p in built.items()}

@@ -1,6 +1,6 @@
 """Two-mass quarter-cars: closed forms, the limit to the paper's model, lift-off and landing.
 
-Closed forms (``airsusp_fmu.analytic2``), tyre always in contact:
+Closed forms (``airsusp_fmu.closed_forms.two_mass``), tyre always in contact:
     Z_u/U = K_t / (m_u s^2 + K_t + M s^2 H1),  Z/U = H1 Z_u/U,  F_tyre/U = K_t (1 - Z_u/U),
 with K(s) = -F_dyn/x the strut's dynamic stiffness, H1 = K / (M s^2 + K) (Eq. 27 / 34), K_t = k_t + c_t s.
 """
@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from airsusp_fmu import analytic, analytic2
+from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import two_mass as analytic2
 from airsusp_fmu.physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, ParameterError, PassiveParams,
                                  PassiveParams2, QuarterCar2)
 from airsusp_fmu.physics.table1 import passive_coefficients
@@ -277,7 +278,7 @@ def test_two_mass_result_does_not_depend_on_slicing(fmu_paths, name):
 @pytest.mark.fmu
 def test_bad_tyre_parameters_through_the_command_line(fmu_paths, tmp_path, capsys):
     # m_u < 0 breaks the declared min (the driver refuses it before the run); k_t = 0 is refused by the FMU
-    from airsusp_fmu.cli import main
+    from airsusp_fmu.cli.main import main
     for setting, needle in (("m_u=-1", "m_u = -1.0 kg"), ("k_t=0", "k_t = 0.0 N/m violates the rule: finite and > 0")):
         code = main(["simulate", str(fmu_paths["FAVQuarterCar2"]), "--set", setting, "--road", "bump:height=0.01",
                      "--duration", "1", "--out", str(tmp_path / "x.csv")])

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from airsusp_fmu.build_native import native_path
+from airsusp_fmu.export.native import native_path
 
 from test_fmus import Master
 

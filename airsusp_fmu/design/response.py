@@ -10,7 +10,7 @@ from typing import Any, Dict, Tuple
 
 import numpy as np
 
-from .. import analytic
+from ..closed_forms import one_mass as analytic
 from ..physics.architectures import network_for
 from .inverse import table1_forward
 
@@ -21,7 +21,7 @@ def peak_transmissibility(p) -> Tuple[float, float]:
     """Maximum of |H(j omega)| of a design and where it is: ``(H_max [1], omega_peak [rad/s])``.
 
     A log grid over chi in [0.05, 20] refined by a bounded scalar search on the
-    closed form (Eq. 27 via :func:`airsusp_fmu.analytic.transmissibility`).
+    closed form (Eq. 27 via :func:`airsusp_fmu.closed_forms.one_mass.transmissibility`).
     """
     from scipy.optimize import minimize_scalar
 

@@ -81,7 +81,8 @@ def build_fmus(folder: Path, names: Sequence[str] = ("SprungBody", "BPRStrut"), 
                ) -> Dict[str, Path]:
     """The FMUs ``names`` of ``kind`` (``python`` or ``native``) in ``folder`` (the native ones in
     ``folder/native``): built with the project's builder unless current ones are there."""
-    from airsusp_fmu import build, build_native
+    from airsusp_fmu.export import build
+    from airsusp_fmu.export import native as build_native
     folder = Path(folder)
     if kind == "native":
         paths = {n: build_native.native_path(folder, n) for n in names}

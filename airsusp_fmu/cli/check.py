@@ -1,0 +1,130 @@
+"""``airsusp-fmu check`` and ``airsusp-fmu cross-check``: FMU compliance on the command line.
+
+``airsusp-fmu check FMU [--json [FILE]] [--fmucheck PATH]`` runs the contract
+checks of :mod:`airsusp_fmu.compliance.check` on any FMI 2.0 co-simulation FMU (this
+project's or anyone's) and prints one line per check and a summary; ``--json``
+prints (or writes to FILE) one JSON object instead. Exit codes: 0 every check
+passed or was skipped with its reason, 1 a check failed, 2 usage error (the
+path is not an FMU).
+
+``airsusp-fmu cross-check --out DIR [--kind python|native|all]`` writes the FMI
+Cross-Check tree of every FMU (:mod:`airsusp_fmu.compliance.crosscheck`), runs the
+importers it finds and fmpy's validator on the tree. Exit codes: 0 every
+import passed and the validator found no problem, 1 otherwise, 2 usage error.
+
+The main CLI (``airsusp_fmu.cli.main``) calls :func:`register`; stand-alone:
+``python -m airsusp_fmu.cli.check check|cross-check OPTIONS``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Optional, Sequence
+
+PROG = "airsusp-fmu"
+CHECK_DESCRIPTION = (
+    "Contract checks on any FMI 2.0 co-simulation FMU: fmpy validation, the FMU Compliance Checker where found, "
+    "a NaN for each Real input and a value outside each declared min/max refused with fmi2Error and a message, "
+    "bit-identical state round trip (if canGetAndSetFMUstate), results independent of how a step is cut (if the "
+    "FMU claims exact steps by the airsusp-fmu vendor annotation), reset, ten instances at once. One line per "
+    "check and a summary. Exit codes: 0 all passed (a skipped check says why), 1 a check failed, 2 usage error.")
+CROSS_CHECK_DESCRIPTION = (
+    "Write the FMI Cross-Check tree of every FMU (fmus/2.0/cs/linux64/<tool>/<version>/<model>/ with the FMU, "
+    "_in.csv, _ref.csv, _ref.opt and a ReadMe; the native kind under the tool name airsusp-fmu-native), run the "
+    "importers found (fmpy; fmusim and fmuCheck on PATH or given) into results/2.0/cs/linux64/..., mark each "
+    "passed where its output lies in the rules' epsilon band, and validate the tree with fmpy's validator. "
+    "Exit codes: 0 all passed and 0 problems, 1 otherwise, 2 usage error.")
+
+
+def register(subparsers) -> None:
+    """Add ``check`` and ``cross-check`` to an argparse ``subparsers`` object (``handler`` set on each)."""
+    c = subparsers.add_parser("check", help="contract checks on any FMU (for CI)", description=CHECK_DESCRIPTION)
+    c.add_argument("fmu", metavar="FMU", help="path of a .fmu file")
+    c.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                   help="print the results as one JSON object (or write it to FILE)")
+    c.add_argument("--fmucheck", default=None, metavar="PATH", help="the fmuCheck binary (default: on PATH)")
+    c.set_defaults(handler=run_check)
+    x = subparsers.add_parser("cross-check", help="write the FMI Cross-Check tree of every FMU",
+                              description=CROSS_CHECK_DESCRIPTION)
+    x.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder of the tree")
+    x.add_argument("--kind", choices=("python", "native", "all"), default="all",
+                   help="which kind of FMU (default all that this installation builds)")
+    x.add_argument("--fmusim", default=None, metavar="PATH", help="the fmusim binary (default: on PATH)")
+    x.add_argument("--fmucheck", default=None, metavar="PATH", help="the fmuCheck binary (default: on PATH)")
+    x.add_argument("--quiet", action="store_true", help="print only the summary")
+    x.set_defaults(handler=run_cross_check)
+
+
+def _fail(message: str, code: int) -> int:
+    print(f"{PROG}: {message}", file=sys.stderr)
+    return code
+
+
+def run_check(args: argparse.Namespace) -> int:
+    """``check``: 0 all passed, 1 a check failed, 2 usage error."""
+    from ..compliance.check import NotAnFMUError, as_json, run_checks, summary
+    from ..host.files import OutputPathError, atomic_write, check_output
+    to_file = args.json not in (None, "-")
+    try:
+        if to_file:
+            check_output(args.json, "--json", inputs=[args.fmu])
+        results = run_checks(args.fmu, args.fmucheck)
+    except (NotAnFMUError, OutputPathError) as exc:
+        return _fail(f"check: {' '.join(str(exc).split())}", 2)
+    failed = any(r.status == "fail" for r in results)
+    if args.json is None or to_file:
+        for r in results:
+            print(r.line())
+        print(f"{args.fmu}: {summary(results)}")
+    if args.json is not None:
+        text = json.dumps(as_json(args.fmu, results), indent=2)
+        if to_file:
+            with atomic_write(args.json) as fh:
+                fh.write(text + "\n")
+        else:
+            print(text)
+    return 1 if failed else 0
+
+
+def run_cross_check(args: argparse.Namespace) -> int:
+    """``cross-check``: 0 all passed and the validator found nothing, 1 otherwise, 2 usage error."""
+    from ..compliance.crosscheck import available_kinds, build_kind, cross_check, validate
+    from ..host.files import OutputPathError, check_output
+    try:
+        check_output(args.out, "--out", folder=True)
+    except OutputPathError as exc:
+        return _fail(f"cross-check: {' '.join(str(exc).split())}", 2)
+    kinds = available_kinds() if args.kind == "all" else (args.kind,)
+    if args.kind != "all" and args.kind not in available_kinds():
+        return _fail(f"cross-check: --kind {args.kind}: this installation builds only {', '.join(available_kinds())}",
+                     2)
+    import tempfile
+    with tempfile.TemporaryDirectory(prefix="airsusp_xc_") as tmp:
+        fmus = {kind: build_kind(kind, Path(tmp) / kind) for kind in kinds}
+        lines = cross_check(args.out, fmus, args.fmusim, args.fmucheck,
+                            progress=None if args.quiet else print)
+    n_fmus, n_results, problems = validate(args.out)
+    for p in problems:
+        print(f"validator: {p}")
+    passed = sum(ok for ok, _ in lines)
+    print(f"{args.out}: {n_fmus} FMUs, {passed} of {len(lines)} imports passed; fmpy's validator: "
+          f"{len(problems)} problem(s) in {n_fmus} FMUs and {n_results} results")
+    return 0 if passed == len(lines) and not problems else 1
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Stand-alone entry point: ``python -m airsusp_fmu.cli.check check|cross-check OPTIONS``."""
+    parser = argparse.ArgumentParser(prog=PROG)
+    sub = parser.add_subparsers(dest="command", required=True)
+    register(sub)
+    try:
+        args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+    except SystemExit as exc:  # argparse: 2 for a usage error, 0 for --help
+        return int(exc.code or 0)
+    return args.handler(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

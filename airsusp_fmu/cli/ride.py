@@ -1,0 +1,294 @@
+"""``airsusp-fmu ride`` and ``airsusp-fmu compare``: ride comfort and road holding on ISO 8608 roads.
+
+``airsusp-fmu ride FMU --road-class C --speed M_S --duration S [--seed N] [--json [FILE]]``
+drives one quarter-car FMU over a seeded ISO 8608 road and prints its ride
+metrics (:class:`~airsusp_fmu.ride.metrics.RideMetrics`); ``--json`` writes them as one
+object with the keys ``a_w``, ``vdv``, ``crest_factor``, ``tyre_load_rms_ratio``,
+``stroke_rms``, ``stroke_max``, ``lift_off_fraction`` (null tyre keys for a
+car without a tyre).
+
+``airsusp-fmu compare --road-class C --speed M_S --out DIR`` runs the BPR,
+FAV and passive quarter-cars (two-mass where the build has them) on one road,
+sweeping R (and the BPR's P_D0, the passive zeta) about the design, and writes
+``DIR/comparison.md``, ``DIR/comparison.csv`` and ``DIR/comparison.png``
+(:mod:`airsusp_fmu.ride.compare`).
+
+The main CLI (``airsusp_fmu.cli.main``) calls :func:`register`.
+
+Exit codes: 0 ok; 2 a bad option or input (one line on stderr, before any run);
+1 a run that failed (the FMU's reason on stderr).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional, Sequence, Tuple
+
+PROG = "airsusp-fmu"
+#: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
+PROGRESS_FROM = 5.0
+#: the files compare writes into --out
+COMPARE_FILES = ("comparison.md", "comparison.csv", "comparison.png")
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line and exit 2 (the stand-alone entry point)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _road_options(p: argparse.ArgumentParser, length: bool) -> None:
+    g = p.add_argument_group("road (ISO 8608)")
+    g.add_argument("--road-class", default="C", metavar="CLASS", help="ISO 8608 road class A to H (C)")
+    g.add_argument("--speed", type=float, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
+    g.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
+    if length:
+        g.add_argument("--length", type=float, default=200.0, metavar="M", help="road length [m], > 0 (200)")
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    from ..catalog import FMU_KINDS
+    p.add_argument("--fmu-dir", type=Path, default=None, metavar="DIR",
+                   help="folder of built FMUs for a model identifier (default build/fmus; built there if missing)")
+    p.add_argument("--kind", choices=FMU_KINDS, default="python",
+                   help="which FMU a model identifier means: python (pythonfmu, DIR/NAME.fmu) or native "
+                        "(C, DIR/native/NAME.fmu); a .fmu path is used as it is (default python)")
+    # SUPPRESS: a --quiet given before the subcommand (airsusp-fmu -q ride ...) is kept
+    p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS,
+                   help="no progress bar or messages")
+
+
+def add_ride_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``ride`` options."""
+    p.add_argument("fmu", metavar="FMU", help="a quarter-car .fmu file or model identifier (BPRQuarterCar2, "
+                                              "FAVQuarterCar2, PassiveQuarterCar2, or a one-mass BPRQuarterCar ...)")
+    _road_options(p, length=False)
+    p.add_argument("--duration", type=float, required=True, metavar="S",
+                   help="simulated time [s], > 0; the road is speed x duration long")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several")
+    p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                   help="write the metrics as one JSON object to FILE (stdout without FILE)")
+    _common(p)
+
+
+def add_compare_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``compare`` options."""
+    _road_options(p, length=True)
+    p.add_argument("--factors", default="0.25,0.5,1,2,4", metavar="F,F,...",
+                   help="factors on each swept parameter's design value, each > 0 (0.25,0.5,1,2,4; 1 always run)")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="worker processes, >= 1 (default: one per CPU; 1: no pool)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help=f"output folder: {', '.join(COMPARE_FILES)}")
+    _common(p)
+
+
+RIDE_DESCRIPTION = ("Drive one quarter-car FMU over a seeded ISO 8608 road and print its ride metrics: the "
+                    "ISO 2631-1 Wk-weighted RMS acceleration a_w [m/s2], the vibration dose value vdv [m/s1.75], "
+                    "the crest factor, the RMS dynamic tyre load over the static load, the RMS and largest "
+                    "stroke [m] and the fraction of time the tyre is off the road. --json writes them as one "
+                    "object with the keys a_w, vdv, crest_factor, tyre_load_rms_ratio, stroke_rms, stroke_max, "
+                    "lift_off_fraction (the tyre keys null for a car without a tyre).")
+COMPARE_DESCRIPTION = ("Run the paper's BPR and FAV designs and the passive reference as two-mass quarter-cars "
+                       "(one-mass where the build has no two-mass ones) on one seeded ISO 8608 road, sweeping R "
+                       "(and the BPR's P_D0, the passive zeta) about each design, and write comparison.md, "
+                       "comparison.csv and comparison.png (comfort against road holding against working space) "
+                       "to --out.")
+
+
+def register(subparsers) -> None:
+    """Add the ``ride`` and ``compare`` subcommands to an argparse ``subparsers`` object."""
+    r = subparsers.add_parser("ride", help="ride comfort, road holding and working space of one FMU on an "
+                                           "ISO 8608 road", description=RIDE_DESCRIPTION)
+    add_ride_arguments(r)
+    r.set_defaults(handler=run_ride)
+    c = subparsers.add_parser("compare", help="BPR, FAV and passive quarter-cars on one ISO 8608 road, "
+                                              "R swept: table and figure", description=COMPARE_DESCRIPTION)
+    add_compare_arguments(c)
+    c.set_defaults(handler=run_compare)
+
+
+# --------------------------------------------------------------------------- checks (before any work)
+def _road_problems(args, length: Optional[float]) -> List[Tuple[str, object]]:
+    """Every bad road option as (option, violation), through the road's own rules."""
+    from ..physics.rules import integer_at_least, violation
+    from ..host.roads import iso8608_gd0
+    from ..physics.errors import ParameterError
+    found = []
+    try:
+        iso8608_gd0(args.road_class)
+    except ParameterError as exc:
+        found += [("--road-class", v) for v in exc.violations]
+    found.append(("--speed", violation("speed", args.speed, "m/s", "positive")))
+    found.append(("--seed", violation("seed", args.seed, "", integer_at_least(0))))
+    if length is not None:
+        found.append(("--length", violation("length", length, "m", "positive")))
+    return [(o, v) for o, v in found if v is not None]
+
+
+def _factors(text: str) -> Tuple[Optional[List[float]], List[Tuple[str, object]]]:
+    from ..physics.errors import Violation
+    from ..physics.rules import violation
+    parts = [t.strip() for t in text.split(",") if t.strip()]
+    if not parts:
+        return None, [("--factors", Violation("factors", text, "1", "a comma-separated list of numbers > 0"))]
+    values, found = [], []
+    for i, t in enumerate(parts):
+        try:
+            v = float(t)
+        except ValueError:
+            found.append(("--factors", Violation(f"factors[{i}]", t, "1", "a number > 0")))
+            continue
+        p = violation(f"factors[{i}]", v, "1", "positive")
+        if p is not None:
+            found.append(("--factors", p))
+        values.append(v)
+    return values, found
+
+
+def _quiet(args: argparse.Namespace) -> bool:
+    return bool(getattr(args, "quiet", False))
+
+
+def _bad(command: str, problems) -> int:
+    text = "; ".join(f"{o}: {v}" for o, v in problems)
+    print(f"{PROG} {command}: error: {text}", file=sys.stderr)
+    return 2
+
+
+def _one_line(exc: BaseException) -> str:
+    """An error's message on one line (a list's "  - " bullets joined by "; ")."""
+    parts = [s.strip() for s in str(exc).splitlines() if s.strip()]
+    return "; ".join(p[2:] if p.startswith("- ") else p for p in parts) or type(exc).__name__
+
+
+# --------------------------------------------------------------------------- ride
+def _ride_table(name: str, road, m) -> str:
+    from ..ride.metrics import KEYS, UNITS
+    lines = [f"{name} on {road.describe()}"]
+    for k in KEYS:
+        v = getattr(m, k)
+        lines.append(f"  {k:<20} {'-' if v is None else format(v, '.5g'):>12} {UNITS[k]}")
+    return "\n".join(lines)
+
+
+def run_ride(args: argparse.Namespace) -> int:
+    """Run ``ride`` with parsed ``args``; the exit code (0 ok, 2 bad input, 1 a failed run)."""
+    from ..physics.rules import violation
+    problems = _road_problems(args, None)
+    d = violation("duration", args.duration, "s", "positive")
+    if d is not None:
+        problems.append(("--duration", d))
+    if problems:
+        return _bad("ride", problems)
+    from ..ride.compare import run_ride as simulate_ride
+    from ..host.files import OutputPathError, atomic_write, check_output
+    from ..host.fmu import FMU, FMUError, parse_assignments
+    from ..physics.errors import AirsuspError
+    from ..host.roads import ISO8608Road
+    to_file = args.json not in (None, "-")
+    try:
+        road = ISO8608Road(args.road_class, args.speed, args.speed * args.duration, args.seed)
+        fmu = FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind)
+    except AirsuspError as exc:
+        print(f"{PROG} ride: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    with fmu:
+        try:
+            if to_file:
+                check_output(args.json, "--json", inputs=(fmu.path,))
+            values = fmu.check_start_values(parse_assignments(args.set)) if args.set else {}
+            if "a" not in fmu.outputs or "stroke" not in fmu.outputs:
+                print(f"{PROG} ride: error: {fmu.name} is not a quarter-car (it has no outputs a and stroke)",
+                      file=sys.stderr)
+                return 2
+        except (OutputPathError, AirsuspError) as exc:
+            print(f"{PROG} ride: error: {_one_line(exc)}", file=sys.stderr)
+            return 2
+        try:
+            m = simulate_ride(fmu, road, args.duration, values,
+                              progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
+        except (FMUError, AirsuspError) as exc:
+            print(f"{PROG} ride: run failed: {_one_line(exc)}", file=sys.stderr)
+            return 1
+    text = json.dumps(m.to_json(), indent=2, allow_nan=False)
+    if args.json == "-":
+        print(text)
+        return 0
+    if to_file:
+        with atomic_write(args.json) as fh:
+            fh.write(text + "\n")
+    if not _quiet(args) or not to_file:
+        print(_ride_table(fmu.name, road, m))
+    if to_file and not _quiet(args):
+        print(f"wrote {args.json}")
+    return 0
+
+
+# --------------------------------------------------------------------------- compare
+def run_compare(args: argparse.Namespace) -> int:
+    """Run ``compare`` with parsed ``args``; the exit code (0 ok, 2 bad input, 1 a failure)."""
+    from ..physics.rules import integer_at_least, violation
+    problems = _road_problems(args, args.length)
+    factors, bad = _factors(args.factors)
+    problems += bad
+    if args.jobs is not None:
+        j = violation("jobs", args.jobs, "", integer_at_least(1))
+        if j is not None:
+            problems.append(("--jobs", j))
+    if problems:
+        return _bad("compare", problems)
+    from ..ride.compare import RoadSpec, compare
+    from ..host.files import OutputPathError, atomic_write, check_output
+    from ..physics.errors import AirsuspError
+    try:
+        check_output(args.out, "--out", folder=True)
+        paths = [check_output(args.out / f, "--out") for f in COMPARE_FILES]
+    except OutputPathError as exc:
+        print(f"{PROG} compare: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
+    try:
+        res = compare(road, fmu_dir=args.fmu_dir, factors=factors, jobs=args.jobs, progress=not _quiet(args),
+                      kind=args.kind)
+    except AirsuspError as exc:
+        code = 2 if isinstance(exc, ValueError) else 1
+        print(f"{PROG} compare: {'error' if code == 2 else 'failed'}: {_one_line(exc)}", file=sys.stderr)
+        return code
+    from ..ride.plots import plot_comparison
+    fig = plot_comparison(res)
+    with atomic_write(paths[0]) as fh:
+        fh.write(res.to_markdown())
+    with atomic_write(paths[1]) as fh:
+        fh.write(res.to_csv())
+    with atomic_write(paths[2], "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
+    if not _quiet(args):
+        print(res.to_markdown())
+        print(f"wrote {', '.join(str(p) for p in paths)}")
+    stopped = [r for r in res.runs if r.metrics is None]
+    if stopped:
+        print(f"{PROG} compare: {len(stopped)} run(s) stopped by the FMU (listed in the tables)", file=sys.stderr)
+    return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Stand-alone entry point: ``python -m airsusp_fmu.cli.ride ride|compare OPTIONS``."""
+    parser = _OneLineParser(prog=PROG)
+    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_OneLineParser)
+    sub.required = True
+    register(sub)
+    try:
+        args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+    except SystemExit as exc:  # 2 for a usage error, 0 for --help
+        return int(exc.code or 0)
+    return args.handler(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

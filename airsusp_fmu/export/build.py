@@ -1,0 +1,226 @@
+"""Build the FMUs: stage the slave sources with the physics, run pythonfmu, add the status layer, validate.
+
+``python build_fmus.py [--out DIR] [--kind python|native|all]`` and ``airsusp-fmu build``
+both call :func:`build_all`: the pythonfmu FMUs go to ``DIR/<Name>.fmu``, their native
+twins (the model in C, :mod:`airsusp_fmu.export.native`) to ``DIR/native/<Name>.fmu``.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Dict, Iterable, List, Optional
+
+from . import fmu_docs
+from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, physics_dir, read_stamp, stage, validate)
+
+from ..catalog import ALL_NAMES, BODY_NAMES, NATIVE_SUBDIR  # noqa: F401
+
+
+def source_hash() -> str:
+    """SHA-256 of everything that goes into an FMU: slave sources, status layer, physics, and this
+    packaging code."""
+    src = fmu_source_dir()
+    return files_hash([*src.glob("*.py"), *(src / "native").glob("*.[ch]"), *physics_dir().glob("*.py"),
+                       *fmu_docs.SOURCES, Path(__file__)])
+
+
+def is_current(fmu: Path) -> bool:
+    """True when ``fmu`` was built from the present sources (its stamp matches :func:`source_hash`)."""
+    stamp = read_stamp(fmu)
+    return stamp is not None and stamp.get("source_hash") == source_hash()
+
+
+#: the pythonfmu release whose native library the status layer wraps: it relies on that library's
+#: internals (each call flushes the slave's log before it returns, messages reach the layer only with
+#: debug logging on, the binary is named after the model identifier)
+PYTHONFMU_VERSION = "0.7.0"
+#: set to 1 (the tests and CI do) to compile the status layer with warnings as errors
+WERROR_ENV = "AIRSUSP_FMU_WERROR"
+
+
+def check_pythonfmu_version(version: Optional[str] = None) -> None:
+    """Raise :class:`BuildError` (one line) unless pythonfmu ``version`` (default: the installed one) is 0.7.0."""
+    if version is None:
+        from importlib.metadata import PackageNotFoundError, version as installed
+        try:
+            version = installed("pythonfmu")
+        except PackageNotFoundError:
+            version = "not installed"
+    if version != PYTHONFMU_VERSION:
+        raise BuildError(f"pythonfmu {version} found, but the FMU status layer is written for pythonfmu "
+                         f"{PYTHONFMU_VERSION}'s native library: pip install pythonfmu=={PYTHONFMU_VERSION}")
+
+
+def _compile_status_layer(work: Path) -> Path:
+    """Compile the native status layer (``native/status_shim.c``) for this platform.
+
+    Warnings are errors only when the environment variable ``AIRSUSP_FMU_WERROR`` is 1 (tests, CI):
+    a newer compiler's new warning must not break a user's build.
+    """
+    check_pythonfmu_version()
+    src = fmu_source_dir() / "native" / "status_shim.c"
+    out = work / "status_shim.so"
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise BuildError("a C compiler (cc or gcc, or $CC) is needed to build the FMU status layer")
+    strict = ["-Wextra", "-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", *strict, "-o", str(out), str(src), "-ldl", "-lm"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise BuildError(f"compiling {src.name} failed:\n{' '.join(cmd)}\n{res.stderr}")
+    return out
+
+
+def _platform_dir() -> str:
+    if not sys.platform.startswith("linux"):
+        raise BuildError(f"building on {sys.platform!r} is not supported: the status layer targets linux64")
+    return "linux64"
+
+
+# Every pythonfmu FMU in a host shares that host's one Python interpreter, and Python imports a
+# module name once per process: a second FMU whose resources hold another ``airsusp_physics``
+# (or ``airsusp_slave``, or the same slave module name) silently runs the first one's code (seen:
+# a newer strut in libcosim beside an older body ran the older base, which refused the newer
+# strut's value references). Inside the FMU the project's modules therefore carry the build's
+# source hash in their names; FMUs of one build share them, FMUs of different builds cannot.
+_PRIVATE_MODULES = ("airsusp_physics", "airsusp_slave")
+_IMPORT = re.compile(rf"^(\s*(?:import|from)\s+)({'|'.join(_PRIVATE_MODULES)})\b", re.M)
+
+
+def module_suffix() -> str:
+    """The suffix of the FMU's private module names: ``_`` and the first 12 hex digits of the source hash."""
+    return "_" + source_hash()[:12]
+
+
+def _private_names(zin: zipfile.ZipFile, suffix: str) -> Dict[str, str]:
+    """Archive name -> name in the FMU for the slave module, the base and the physics package."""
+    module = zin.read("resources/slavemodule.txt").decode().strip()
+    renames = {f"resources/{module}.py": f"resources/{module}{suffix}.py",
+               "resources/airsusp_slave.py": f"resources/airsusp_slave{suffix}.py"}
+    for n in zin.namelist():
+        if n.startswith("resources/airsusp_physics/"):
+            renames[n] = n.replace("resources/airsusp_physics/", f"resources/airsusp_physics{suffix}/", 1)
+    return renames
+
+
+def _private_source(data: bytes, suffix: str) -> bytes:
+    """A Python file of the resources with its imports of the project's modules renamed (see above)."""
+    return _IMPORT.sub(lambda m: m.group(1) + m.group(2) + suffix, data.decode()).encode()
+
+
+def _rewrite_binaries(fmu: Path, name: str, shim: Path, extra: Dict[str, bytes]) -> None:
+    """Put the status layer in as ``binaries/linux64/<name>.so`` and pythonfmu's library beside it,
+    the project's modules under their private names (:func:`module_suffix`), and the ``extra``
+    entries (the documentation page and the icon)."""
+    tmp = fmu.with_suffix(".tmp")
+    plat = _platform_dir()
+    suffix = module_suffix()
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+        renames = _private_names(zin, suffix)
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename.startswith("binaries/"):
+                if item.filename == f"binaries/{plat}/{name}.so":
+                    zout.writestr(f"binaries/{plat}/pythonfmu-export.so", data)
+                continue  # drop other platforms: their binaries would lack the status layer
+            if item.filename == "resources/slavemodule.txt":
+                data = (data.decode().strip() + suffix).encode()
+            elif item.filename.startswith("resources/") and item.filename.endswith(".py"):
+                data = _private_source(data, suffix)
+            if item.filename in renames:
+                info = zipfile.ZipInfo(renames[item.filename], item.date_time)
+                info.external_attr, info.compress_type = item.external_attr, zipfile.ZIP_DEFLATED
+                item = info
+            zout.writestr(item, data)
+        zout.write(shim, f"binaries/{plat}/{name}.so")
+        for entry, data in extra.items():
+            zout.writestr(entry, data)
+        from . import __version__
+        zout.writestr(STAMP, json.dumps({"source_hash": source_hash(), "package_version": __version__}))
+    tmp.replace(fmu)
+
+
+def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
+    from pythonfmu.builder import FmuBuilder
+
+    script = staged / f"{name}.py"
+    fmu = FmuBuilder.build_FMU(
+        script, dest=out,
+        project_files=[staged / "airsusp_slave.py", staged / "airsusp_physics"],
+        needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+        canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
+    )
+    _rewrite_binaries(Path(fmu), name, shim, fmu_docs.fmu_files(fmu_docs.load_slave(name, staged), "python"))
+    return Path(fmu)
+
+
+#: which FMUs build_all makes: the pythonfmu kind, the native kind, or both
+KINDS = ("python", "native", "all")
+
+
+def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: bool = True,
+              quiet: bool = False, kind: str = "all") -> Dict[str, Path]:
+    """Build the FMUs into ``out`` and (by default) validate each with fmpy.
+
+    ``kind`` is ``"python"`` (``out/<Name>.fmu``), ``"native"`` (``out/native/<Name>.fmu``)
+    or ``"all"`` (both).
+
+    Returns
+    -------
+    dict
+        model identifier -> path of the ``.fmu`` (the pythonfmu one unless ``kind`` is ``"native"``).
+
+    Raises
+    ------
+    BuildError
+        When a build step fails or an FMU does not validate (all problems listed).
+    """
+    missing = [m for m in ("pythonfmu", "fmpy") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise BuildError(f"{' and '.join(missing)} not installed in this Python ({sys.executable}): "
+                         f"install the project first, e.g. `pip install -e .` (see the README)")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(names)
+    unknown = [n for n in names if n not in ALL_NAMES]
+    if unknown:
+        raise BuildError(f"unknown FMU name(s) {unknown}: choose from {', '.join(ALL_NAMES)}")
+    if kind not in KINDS:
+        raise BuildError(f"kind = {kind!r}: choose from {', '.join(KINDS)}")
+    native = {}
+    if kind in ("native", "all"):
+        from .native import build_native
+        native = build_native(out / NATIVE_SUBDIR, names, check=check, quiet=quiet)
+    if kind == "native":
+        return native
+    with tempfile.TemporaryDirectory(prefix="airsusp_build_") as tmp:
+        tmp = Path(tmp)
+        staged = stage(tmp / "stage")
+        shim = _compile_status_layer(tmp)
+        return build_each(names, lambda name: build_one(name, out, staged, shim), check, quiet)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="build_fmus.py", description="Build the airsusp FMI 2.0 co-simulation FMUs.")
+    ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default: build/fmus)")
+    ap.add_argument("--only", nargs="+", choices=ALL_NAMES, default=list(FMU_NAMES), help="build only these FMUs")
+    ap.add_argument("--no-validate", action="store_true", help="skip the fmpy validation of each FMU")
+    ap.add_argument("--quiet", action="store_true", help="print nothing on success")
+    ap.add_argument("--kind", choices=KINDS, default="all",
+                    help="pythonfmu FMUs (DIR/<Name>.fmu), native ones (DIR/native/<Name>.fmu) or all (default)")
+    args = ap.parse_args(argv)
+    try:
+        build_all(args.out, args.only, check=not args.no_validate, quiet=args.quiet, kind=args.kind)
+    except BuildError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,95 @@
+"""What both builds share (the pythonfmu FMUs of :mod:`airsusp_fmu.export.build`, the native ones of
+:mod:`airsusp_fmu.export.native`): the model identifiers, where the sources are, the staged FMU
+resources, the build stamp and the fmpy validation.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import zipfile
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
+
+from ..catalog import DEFAULT_OUT, FMU_NAMES  # noqa: F401 (the builders' defaults)
+
+_PKG = Path(__file__).resolve().parents[1]  # the airsusp_fmu package
+
+
+def physics_dir() -> Path:
+    """The physics package, copied into every FMU as ``airsusp_physics``."""
+    return _PKG / "physics"
+
+
+class BuildError(RuntimeError):
+    """An FMU could not be built or does not validate."""
+
+
+def fmu_source_dir() -> Path:
+    """The slave sources: ``fmu_src/`` of a checkout, or the copy installed with the package."""
+    for cand in (_PKG.parent / "fmu_src", _PKG / "_fmu_src"):
+        if (cand / "airsusp_slave.py").is_file():
+            return cand
+    raise BuildError("slave sources not found: expected fmu_src/ beside the package or airsusp_fmu/_fmu_src/")
+
+
+def stage(dest: Path) -> Path:
+    """Lay out the FMU resources as the FMUs hold them: slave scripts, base, ``airsusp_physics/`` (the
+    pythonfmu archive renames the three to private names, ``build.module_suffix``).
+
+    Tests import slaves from a staged folder to run the same files in-process.
+    """
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    src = fmu_source_dir()
+    for f in src.glob("*.py"):
+        shutil.copy2(f, dest / f.name)
+    phys = dest / "airsusp_physics"
+    if phys.exists():
+        shutil.rmtree(phys)
+    shutil.copytree(physics_dir(), phys, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    return dest
+
+
+#: name, inside an FMU, of the stamp that records which sources it was built from
+STAMP = "resources/airsusp_build.json"
+
+
+def files_hash(files) -> str:
+    """SHA-256 of the named files, by name and content, in a sorted order (what an FMU's stamp records)."""
+    h = hashlib.sha256()
+    for f in sorted(files):
+        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def read_stamp(fmu: Path) -> Optional[Dict[str, Any]]:
+    """The build stamp (``STAMP``) of an FMU file, or None for a file that is not one of ours or not readable."""
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            stamp = json.loads(z.read(STAMP))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return None
+    return stamp if isinstance(stamp, dict) else None
+
+
+def build_each(names, make: Callable[[str], Path], check: bool, quiet: bool, label: str = "") -> Dict[str, Path]:
+    """``{name: make(name)}`` for each name, each validated with fmpy when ``check``; one BuildError lists
+    every problem of every FMU (``label`` marks the kind in it) once all are built."""
+    built: Dict[str, Path] = {}
+    problems: List[str] = []
+    for name in names:
+        path = built[name] = make(name)
+        if check:
+            problems += [f"{name}{label}: {p}" for p in validate(path)]
+        if not quiet:
+            print(f"built {path}")
+    if problems:
+        raise BuildError("fmpy validate reports problems:\n" + "\n".join(problems))
+    return built
+
+
+def validate(fmu: Path) -> List[str]:
+    """Problems ``fmpy validate`` reports for ``fmu`` (empty when clean)."""
+    from fmpy.validation import validate_fmu
+    return list(validate_fmu(str(fmu)))

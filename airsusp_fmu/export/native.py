@@ -1,0 +1,323 @@
+"""Build the native kind of every FMU: the same model in C, for hosts without Python.
+
+One source of truth for the interface: the modelDescription and the C tables of
+variables, rules and rule texts (``airsusp_interface.h``) are generated from the
+Python slave of the same name (its variable specs, from the physics dataclasses'
+field metadata) and from the rule table (``physics.rules``, each rule's
+``c_test``). The modelDescription is the slave's own ``to_xml`` with the same
+options the pythonfmu build uses, so only the GUID, the generation tool and the
+binaries differ between the two kinds.
+
+Each FMU holds ``binaries/linux64/<name>.so`` (gcc or ``$CC``),
+``binaries/win64/<name>.dll`` (MinGW-w64's ``x86_64-w64-mingw32-gcc``, when
+installed) and the C sources in ``sources/``, listed in the modelDescription, so
+a host on another platform can compile it (``fmpy.build.build_platform_binary``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from typing import Dict, Iterable, List, Optional, Sequence
+from xml.dom import minidom
+from xml.etree import ElementTree as ET
+
+from . import fmu_docs
+from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, physics_dir, read_stamp, stage)
+
+#: the native FMUs live in this subfolder of the build folder, under the same names
+from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
+#: the C sources of every native FMU (in ``fmu_src/c``), compiled in this order
+MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
+                 "architectures.c", "assemblies.c", "body.c", "fmi2_cs.c")
+MODEL_HEADERS = ("airsusp_model.h",)
+#: the FMI 2.0 standard headers (2-clause BSD, Modelica Association), taken from fmpy's copy
+FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+STATE_MACHINE_HEADER = "fmi2_state_machine.h"
+GENERATED_HEADER = "airsusp_interface.h"
+#: the warnings every compiler must be silent under
+WARNINGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror")
+#: the options the pythonfmu build declares (build.build_one): the native twin declares the same
+CAPABILITIES = dict(needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+                    canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False)
+WIN64_CC = "x86_64-w64-mingw32-gcc"
+
+
+def native_path(fmu_dir: Path, name: str) -> Path:
+    """Where the native FMU of ``name`` is for a build folder ``fmu_dir``: ``fmu_dir/native/<name>.fmu``."""
+    return fmu_path(fmu_dir, name, "native")
+
+
+def c_source_dir() -> Path:
+    return fmu_source_dir() / "c"
+
+
+def fmi_header_dir() -> Path:
+    import fmpy
+    return Path(fmpy.__file__).resolve().parent / "c-code"
+
+
+def source_hash() -> str:
+    """SHA-256 of everything a native FMU is made from: C sources, state machine, slaves, physics."""
+    src = fmu_source_dir()
+    return files_hash([*(src / "c").glob("*.[ch]"), src / "native" / STATE_MACHINE_HEADER, *src.glob("*.py"),
+                       *physics_dir().glob("*.py"), Path(__file__), *fmu_docs.SOURCES])
+
+
+def is_current(fmu: Path) -> bool:
+    """True when the native ``fmu`` was built from the present sources (its stamp matches :func:`source_hash`)."""
+    stamp = read_stamp(fmu)
+    return stamp is not None and stamp.get("kind") == "native" and stamp.get("source_hash") == source_hash()
+
+
+# ---------------------------------------------------------------------- interface from the slave
+def load_slave(name: str, staged: Path):
+    """An instance of the Python slave ``name`` from the staged FMU resources (its specs and to_xml)."""
+    spec = importlib.util.spec_from_file_location(f"_native_{name}", staged / f"{name}.py")
+    sys.path.insert(0, str(staged))
+    try:
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # the interface generator reads the script's physics from it
+        spec.loader.exec_module(module)
+        return getattr(module, name)(instance_name="native-build")
+    finally:
+        sys.path.remove(str(staged))
+
+
+def model_description(slave, guid: str) -> bytes:
+    """The slave's modelDescription.xml with a new GUID, this generation tool and ``<SourceFiles>``."""
+    from . import __version__
+    root = slave.to_xml({k: v for k, v in CAPABILITIES.items()})
+    root.set("guid", guid)
+    root.set("generationTool", f"airsusp-fmu {__version__} native (C99)")
+    cs = root.find("CoSimulation")
+    files = ET.SubElement(cs, "SourceFiles")
+    for f in MODEL_SOURCES:
+        ET.SubElement(files, "File", {"name": f})
+    text = minidom.parseString(ET.tostring(root, encoding="unicode")).toprettyxml(indent="\t", encoding="UTF-8")
+    return text
+
+
+def _design_and_kind(slave):
+    """The C model's design and assembly for a slave (a BuildError for a model C does not have yet)."""
+    physics = sys.modules[type(slave).__module__].physics
+    designs = {physics.BPRParams: "AIRSUSP_BPR", physics.FAVParams: "AIRSUSP_FAV",
+               physics.PassiveParams: "AIRSUSP_PASSIVE", physics.BPRParams2: "AIRSUSP_BPR",
+               physics.FAVParams2: "AIRSUSP_FAV", physics.PassiveParams2: "AIRSUSP_PASSIVE",
+               physics.SprungBodyParams: "AIRSUSP_BODY"}
+    kinds = {physics.QuarterCar: "AIRSUSP_QUARTER_CAR", physics.Strut: "AIRSUSP_STRUT",
+             physics.PassiveQuarterCar: "AIRSUSP_PASSIVE_QUARTER_CAR", physics.QuarterCar2: "AIRSUSP_QUARTER_CAR2",
+             physics.SprungBody: "AIRSUSP_SPRUNG_BODY"}
+    if slave.params_cls not in designs or slave.assembly not in kinds:
+        raise BuildError(f"{slave.modelName}: the C model has no {slave.assembly.__name__} of "
+                         f"{slave.params_cls.__name__} (fmu_src/c/assemblies.c needs it first)")
+    return physics, designs[slave.params_cls], kinds[slave.assembly]
+
+
+def _c_string(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _c_value(v) -> str:
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, int):
+        return str(v)
+    return repr(float(v))
+
+
+def interface_header(slave, guid: str) -> str:
+    """``airsusp_interface.h`` of one FMU: its identity, rules, variables and default parameters."""
+    physics, design, kind = _design_and_kind(slave)
+    rules = sys.modules[type(slave).__module__].physics.rules.RULES
+    specs = list(slave.specs.values())
+    used = sorted({s.rule for s in specs if s.rule is not None and s.causality == "parameter"})
+    rule_index = {r: i for i, r in enumerate(used)}
+    missing = [r for r in used if not rules[r].c_test]
+    if missing:
+        raise BuildError(f"rule(s) {missing} have no c_test: the native FMUs cannot check them")
+    field_names = {f.name for f in dataclasses.fields(slave.params_cls)}
+    defaults = slave.params_cls()
+    out_names = list(slave.assembly(defaults).outputs(0.0, 0.0))
+    inputs = [n for n, _, _ in slave.inputs]
+    lines = [
+        f"/* Generated by airsusp_fmu.export.native from the {slave.modelName} slave and the rule table: do not edit. */",
+        "#ifndef AIRSUSP_INTERFACE_H", "#define AIRSUSP_INTERFACE_H", "#include <stddef.h>", "",
+        f"#define AIRSUSP_MODEL_IDENTIFIER {_c_string(slave.modelName)}",
+        f"#define AIRSUSP_GUID {_c_string(guid)}",
+        f"#define AIRSUSP_DESIGN {design}", f"#define AIRSUSP_KIND {kind}", "",
+        "static const char *const AIRSUSP_RULE_TEXT[] = {",
+        *([f"    {_c_string(rules[r].text)}, /* {r} */" for r in used] or ['    ""']), "};",
+        "static int airsusp_rule_holds(int rule, double v, const airsusp_params *p) {",
+        "    (void)v;", "    (void)p;", "    switch (rule) {",
+        *[f"    case {i}: return {rules[r].c_test};" for r, i in rule_index.items()],
+        "    default: return 1;", "    }", "}", "",
+        f"static const char *const AIRSUSP_INPUT_NAMES[2] = {{{_c_string(inputs[0])}, {_c_string(inputs[1])}}};",
+        f"#define AIRSUSP_N_OUTPUT_NAMES {len(out_names)}",
+        "static const char *const AIRSUSP_OUTPUT_NAMES[] = {" + ", ".join(map(_c_string, out_names)) + "};", "",
+        f"#define AIRSUSP_N_VARIABLES {len(specs)}",
+        "/* by value reference: name, type, causality, unit, rule, parameter offset, input/output index, design field */",
+        "static const variable AIRSUSP_VARIABLES[] = {",
+    ]
+    for s in specs:
+        vtype = {"Real": "VAR_REAL", "Integer": "VAR_INTEGER", "Boolean": "VAR_BOOLEAN"}[s.kind]
+        caus = {"parameter": "CAUSALITY_PARAMETER", "input": "CAUSALITY_INPUT", "output": "CAUSALITY_OUTPUT"}[s.causality]
+        rule = rule_index.get(s.rule, -1) if s.causality == "parameter" else -1
+        offset = f"offsetof(airsusp_params, {s.name})" if s.causality == "parameter" else "0"
+        index = inputs.index(s.name) if s.causality == "input" else (
+            out_names.index(s.name) if s.causality == "output" else 0)
+        unit = s.unit if s.kind == "Real" else ""
+        lines.append(f"    {{{_c_string(s.name)}, {vtype}, {caus}, {_c_string(unit)}, {rule}, {offset}, {index}, "
+                     f"{int(s.name in field_names)}}},")
+    lines += ["};", "", "/* the start values, and the defaults of the design's fields the FMU does not declare */",
+              "static void airsusp_default_params(airsusp_params *p) {"]
+    values = {f.name: getattr(defaults, f.name) for f in dataclasses.fields(slave.params_cls)}
+    for s in specs:
+        if s.causality == "parameter":
+            values[s.name] = s.start
+    lines += [f"    p->{n} = {_c_value(v)};" for n, v in values.items()]
+    lines += ["}", "", "#endif", ""]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------- compile and pack
+def write_sources(slave, guid: str, dest: Path) -> Path:
+    """Lay out ``sources/`` of one FMU in ``dest``: the C model, the FMI layer, the headers."""
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    for f in (*MODEL_SOURCES, *MODEL_HEADERS):
+        shutil.copy2(c_source_dir() / f, dest / f)
+    shutil.copy2(fmu_source_dir() / "native" / STATE_MACHINE_HEADER, dest / STATE_MACHINE_HEADER)
+    for f in FMI_HEADERS:
+        shutil.copy2(fmi_header_dir() / f, dest / f)
+    (dest / GENERATED_HEADER).write_text(interface_header(slave, guid))
+    return dest
+
+
+def compilers() -> Dict[str, Optional[str]]:
+    """The compiler of each platform found on this machine (None when absent)."""
+    cc = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")
+    return {"linux64": cc if sys.platform.startswith("linux") else None, "win64": shutil.which(WIN64_CC)}
+
+
+FMI_LAYER = "fmi2_cs.c"  # the only source that includes the generated header
+
+
+def _platform_flags(platform: str) -> List[str]:
+    return ["-fPIC", "-fvisibility=hidden"] if platform == "linux64" else []
+
+
+def _run_all(cmds: Sequence[List[str]], what: str) -> None:
+    """Run compiler commands side by side; any failure or warning is a BuildError."""
+    procs = [subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in cmds]
+    problems = []
+    for cmd, proc in zip(cmds, procs):
+        _, err = proc.communicate()
+        if proc.returncode != 0 or err.strip():
+            problems.append(f"{' '.join(cmd)}\n{err}")
+    if problems:
+        raise BuildError(f"compiling {what} failed or warned:\n" + "\n".join(problems))
+
+
+def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str, List[Path]]:
+    """The model's object files for every platform with a compiler (the same for every FMU)."""
+    cmds, objects = [], {}
+    for platform, cc in ccs.items():
+        if cc is None:
+            continue
+        folder = Path(work) / f"objects-{platform}"
+        folder.mkdir(parents=True, exist_ok=True)
+        objects[platform] = []
+        for f in MODEL_SOURCES:
+            if f == FMI_LAYER:
+                continue
+            obj = folder / (f[:-2] + ".o")
+            cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(c_source_dir()), "-c",
+                         str(c_source_dir() / f), "-o", str(obj)])
+            objects[platform].append(obj)
+    _run_all(cmds, "the native model")
+    return objects
+
+
+def _link_command(sources: Path, out: Path, platform: str, cc: str, objects: Optional[Sequence[Path]]) -> List[str]:
+    cmd = [cc, *WARNINGS, "-O2", "-shared", *_platform_flags(platform), "-I", str(sources)]
+    if platform != "linux64":
+        cmd.append("-static-libgcc")
+    if objects is None:
+        files = [str(sources / f) for f in MODEL_SOURCES]
+    else:
+        files = [str(sources / FMI_LAYER), *map(str, objects)]
+    return cmd + ["-o", str(out), *files, "-lm"]
+
+
+def compile_binary(sources: Path, out: Path, platform: str, cc: str,
+                   objects: Optional[Sequence[Path]] = None) -> Path:
+    """Compile ``sources/`` into the shared library ``out`` for ``platform`` (``linux64`` or ``win64``).
+
+    ``objects``: the model's object files from :func:`compile_model_objects`, so that only the
+    FMI layer (which includes the FMU's generated header) is compiled here.
+    """
+    _run_all([_link_command(sources, out, platform, cc, objects)], f"the native FMU for {platform}")
+    return out
+
+
+def build_native_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[str, Optional[str]],
+                     objects: Optional[Dict[str, List[Path]]] = None) -> Path:
+    """Build ``out/<name>.fmu``, the native twin of the pythonfmu FMU ``name``."""
+    from . import __version__
+    slave = load_slave(name, staged)
+    guid = "{" + str(uuid.uuid4()) + "}"
+    src = write_sources(slave, guid, work / name / "sources")
+    binaries, cmds = {}, []
+    for platform, cc in ccs.items():
+        if cc is None:
+            continue
+        binaries[platform] = work / name / f"{name}{'.so' if platform == 'linux64' else '.dll'}"
+        cmds.append(_link_command(src, binaries[platform], platform, cc, (objects or {}).get(platform)))
+    _run_all(cmds, f"the native FMU {name}")
+    if not binaries:
+        raise BuildError("no C compiler found for any platform (gcc or $CC, x86_64-w64-mingw32-gcc)")
+    fmu = Path(out) / f"{name}.fmu"
+    tmp = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("modelDescription.xml", model_description(slave, guid))
+        for entry, data in fmu_docs.fmu_files(slave, "native").items():  # the page and the icon
+            z.writestr(entry, data)
+        for platform, path in binaries.items():
+            z.write(path, f"binaries/{platform}/{path.name}")
+        for f in sorted(src.iterdir()):
+            z.write(f, f"sources/{f.name}")
+        z.writestr(STAMP, json.dumps({"kind": "native", "source_hash": source_hash(), "package_version": __version__,
+                                      "platforms": sorted(binaries)}))
+    tmp.replace(fmu)
+    return fmu
+
+
+def build_native(out: Path, names: Iterable[str] = FMU_NAMES, check: bool = True, quiet: bool = False
+                 ) -> Dict[str, Path]:
+    """Build the native FMUs into ``out`` (normally ``<build folder>/native``) and validate each with fmpy.
+
+    Returns
+    -------
+    dict
+        model identifier -> path of the native ``.fmu``.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ccs = compilers()
+    if not quiet and ccs["win64"] is None:
+        print(f"note: {WIN64_CC} not found: the native FMUs get no win64 binary", file=sys.stderr)
+    with tempfile.TemporaryDirectory(prefix="airsusp_native_") as tmp:
+        tmp = Path(tmp)
+        staged = stage(tmp / "stage")
+        objects = compile_model_objects(ccs, tmp / "work")
+        return build_each(names, lambda name: build_native_one(name, out, staged, tmp / "work", ccs, objects),
+                          check, quiet, " (native)")

@@ -1,0 +1,651 @@
+"""One FMI 2.0 co-simulation instance through fmpy: life cycle, the one status check, raw I/O.
+
+What this layer guarantees:
+
+- **start values by name, checked before anything is set** (the pure checks
+  of :mod:`airsusp_fmu.host.start_values`); a start value the FMU itself refuses
+  at initialization is a :class:`RefusedStartValueError` naming the variable;
+- **one place checks FMI status** (:meth:`FMUInstance._check`): a status of
+  fmi2Discard or worse raises :class:`FMUError` (:class:`FMUDiscard` for a
+  discarded step) carrying the messages the FMU logged, captured with a
+  logger callback;
+- **one instance, reused**: repeated runs call ``fmi2Reset`` on the same
+  ``FMU2Slave`` instead of instantiating again (pythonfmu instances are costly
+  and fmpy's repeated ``simulate_fmu`` has crashed after many runs);
+- **the FMI calling sequence**: the time given to ``fmi2DoStep`` is the
+  instance's own running time (the sum of the steps, as the FMU adds them).
+
+Notes
+-----
+fmpy formats the FMU's variadic log messages in a small native proxy that
+keeps a single process-wide Python logger. This module registers one
+dispatcher that routes each message to its instance by the
+``componentEnvironment`` pointer, and registers it again at every
+:meth:`FMUInstance.initialize` in case other fmpy code replaced it in between.
+"""
+from __future__ import annotations
+
+import atexit
+import ctypes
+import dataclasses
+import itertools
+import os
+import sys
+import weakref
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from .locate import UnsupportedFMUError, extract, read_description, resolve_fmu
+from ..physics import AirsuspError, ParameterError, Violation
+from ..physics.errors import format_number
+from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
+                           check_start_values, params_class, start_of, violations_in_log)
+
+__all__ = ["FMUInstance", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError", "LogMessage",
+           "STATUS_LABELS", "ASSEMBLIES"]
+
+PathLike = Union[str, os.PathLike]
+
+STATUS_LABELS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal", 5: "fmi2Pending"}
+
+#: assembly -> its (value, rate) input pair: a quarter-car takes the road, a strut its extension
+ASSEMBLIES = {"quarter-car": ("u", "du"), "strut": ("x", "dx")}
+
+
+# =========================================================================== exceptions
+@dataclass(frozen=True)
+class LogMessage:
+    """One message an FMU logged: ``status`` (0 OK .. 4 fatal), ``category``, ``message``."""
+
+    status: int
+    category: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"[{STATUS_LABELS.get(self.status, self.status)}] {self.message}"
+
+
+class FMUError(AirsuspError, RuntimeError):
+    """An FMU call returned fmi2Discard, fmi2Error or fmi2Fatal.
+
+    Attributes
+    ----------
+    fmu : str
+        Model identifier.
+    function : str
+        The FMI function (``fmi2DoStep``, ``fmi2ExitInitializationMode``, ...).
+    status : int
+        The FMI status it returned (2 discard, 3 error, 4 fatal).
+    log : list of LogMessage
+        What the FMU logged since the previous check, the FMU's own account of the failure.
+    partial : ndarray or None
+        For :meth:`FMUInstance.simulate`-style runs: the rows completed before the failure
+        (same dtype as a full result); set by the layer that drove the steps.
+    failed_at : float or None [s]
+        Start time of the step that failed.
+    """
+
+    def __init__(self, fmu: str, function: str, status: int, log: Sequence[LogMessage], context: str = ""):
+        self.fmu, self.function, self.status = fmu, function, status
+        self.log: List[LogMessage] = list(log)
+        self.context = context
+        self.partial: Optional[np.ndarray] = None
+        self.failed_at: Optional[float] = None
+        self.completed = 0
+        head = f"{fmu}: {function} returned {STATUS_LABELS.get(status, status)}"
+        if context:
+            head += f" ({context})"
+        if self.log:
+            head += "\nFMU log:\n" + "\n".join(f"  {m}" for m in self.log)
+        else:
+            head += " (the FMU logged nothing)"
+        Exception.__init__(self, head)  # not super(): a subclass may also be a StartValueError
+
+    @property
+    def log_text(self) -> str:
+        """The FMU's messages, one per line."""
+        return "\n".join(m.message for m in self.log)
+
+
+class FMUDiscard(FMUError):
+    """fmi2DoStep returned fmi2Discard: the step was refused; restore a saved state before stepping again."""
+
+
+class RefusedStartValueError(FMUError, StartValueError):
+    """The FMU itself refused start values (at fmi2SetReal/... or fmi2ExitInitializationMode): a usage error.
+
+    Both an :class:`FMUError` (``function``, ``status``, ``log``) and a
+    :class:`~airsusp_fmu.host.start_values.StartValueError` (``violations``, read from the FMU's log).
+    """
+
+    def __init__(self, violations: Sequence[Violation], fmu: str, function: str, status: int,
+                 log: Sequence[LogMessage], valid: Sequence[str] = ()):
+        FMUError.__init__(self, fmu, function, status, log, "the FMU refused start values")
+        self.violations = list(violations)
+        self.valid = list(valid)
+        self.args = (f"start values of {fmu} refused by the FMU: " + "; ".join(str(v) for v in self.violations)
+                     + "\n" + self.args[0],)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+class UnknownOutputError(ParameterError):
+    """Names asked for as outputs that the FMU does not have as outputs; the message lists its outputs."""
+
+    def __init__(self, names: Sequence[str], fmu: str, outputs: Sequence[str]):
+        super().__init__([Violation(n, n, "", f"an output of {fmu}") for n in names], f"outputs of {fmu}")
+        self.names, self.outputs = list(names), list(outputs)
+        what = ", ".join(self.names)
+        self.args = (f"{what} {'is' if len(self.names) == 1 else 'are'} not an output of {fmu}; "
+                     f"its outputs are {', '.join(self.outputs)}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+# =========================================================================== logger dispatch
+_REGISTRY: "weakref.WeakValueDictionary[int, FMUInstance]" = weakref.WeakValueDictionary()
+_IDS = itertools.count(1)
+_LOGGER_CFUNC = None
+_PROXY_PROBE = None
+
+
+def _fmi2():
+    from fmpy import fmi2
+    return fmi2
+
+
+@atexit.register
+def _free_instances() -> None:
+    """Free every open instance while the interpreter is still whole (pythonfmu's slave lives in it)."""
+    for fmu in list(_REGISTRY.values()):
+        try:
+            fmu.close()
+        except Exception:  # pragma: no cover - exiting anyway
+            pass
+
+
+def _dispatch(env, instance, status, category, message):
+    key = int(env) if env else 0
+    text = message.decode("utf-8", "replace") if message else ""
+    cat = category.decode("utf-8", "replace") if category else ""
+    fmu = _REGISTRY.get(key)
+    if fmu is None:  # a message from an FMU this module did not open (e.g. fmpy.simulate_fmu): print it
+        inst = instance.decode("utf-8", "replace") if instance else "?"
+        print(f"[{STATUS_LABELS.get(status, status)}] {inst}: {text}", file=sys.stderr)
+        return
+    fmu._log.append(LogMessage(int(status), cat, text))
+
+
+def _logger_cfunc():
+    global _LOGGER_CFUNC
+    if _LOGGER_CFUNC is None:
+        _LOGGER_CFUNC = _fmi2().fmi2CallbackLoggerTYPE(_dispatch)
+    return _LOGGER_CFUNC
+
+
+def _register_logger() -> None:
+    """Make the dispatcher fmpy's process-wide logger again (fmpy's native proxy keeps only one)."""
+    global _PROXY_PROBE
+    from fmpy.logging import addLoggerProxy
+    probe = _fmi2().fmi2CallbackFunctions()
+    probe.logger = _logger_cfunc()
+    addLoggerProxy(ctypes.byref(probe))
+    _PROXY_PROBE = probe
+
+
+def _callbacks(env_id: int):
+    fmi2 = _fmi2()
+    from fmpy import calloc, free
+    from fmpy.logging import addLoggerProxy
+    cb = fmi2.fmi2CallbackFunctions()
+    cb.logger = _logger_cfunc()
+    cb.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = ctypes.c_void_p(env_id)
+    addLoggerProxy(ctypes.byref(cb))
+    return cb
+
+
+def _fast_calls(dll) -> Dict[str, Any]:
+    """Own prototypes of the three stepping calls, taking raw addresses (no per-step ctypes objects)."""
+    vp, sz, i, d = ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int, ctypes.c_double
+
+    def fn(name, *argtypes):
+        addr = ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
+        return ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(addr)
+    return {"set": fn("fmi2SetReal", vp, vp, sz, vp), "get": fn("fmi2GetReal", vp, vp, sz, vp),
+            "get_bool": fn("fmi2GetBoolean", vp, vp, sz, vp), "step": fn("fmi2DoStep", vp, d, d, i)}
+
+
+def _in_order(names: Sequence[str], reals: Sequence[str], out_r: np.ndarray, out_b: np.ndarray) -> np.ndarray:
+    """The Real and the Boolean (0 or 1) output columns side by side, in the order of ``names``."""
+    if out_b.shape[1] == 0:
+        return out_r
+    out = np.empty((out_r.shape[0], len(names)), dtype=float)
+    ri = {n: i for i, n in enumerate(reals)}
+    bi = {n: i for i, n in enumerate(o for o in names if o not in ri)}
+    for j, name in enumerate(names):
+        out[:, j] = out_r[:, ri[name]] if name in ri else (out_b[:, bi[name]] != 0)
+    return out
+
+
+# =========================================================================== the instance
+class FMUInstance:
+    """An FMI 2.0 co-simulation FMU driven through fmpy's ``FMU2Slave``, one instance reused.
+
+    Parameters
+    ----------
+    fmu : str or path
+        A ``.fmu`` file or the model identifier of a project FMU (see :func:`~airsusp_fmu.host.locate.resolve_fmu`).
+    fmu_dir : str or path, optional
+        Folder of built FMUs for a name (default ``build/fmus``); a missing or stale FMU is built there.
+    build : bool
+        Allow building a missing or stale named FMU.
+    debug_logging : bool
+        Ask the FMU for its debug messages too (warnings and errors are always captured).
+    kind : {"python", "native"}
+        Which FMU a model identifier means (pythonfmu or native C); a path is used as it is.
+    """
+
+    def __init__(self, fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool = True,
+                 debug_logging: bool = False, kind: str = "python"):
+        self.path: Path = resolve_fmu(fmu, fmu_dir, build, kind=kind)
+        self.model_description = read_description(self.path)
+        md = self.model_description
+        self.name: str = md.coSimulation.modelIdentifier
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.can_restore_state = bool(md.coSimulation.canGetAndSetFMUstate)
+        self.debug_logging = debug_logging
+        self._log: deque = deque(maxlen=2000)
+        self._env_id = next(_IDS)
+        _REGISTRY[self._env_id] = self
+        self._slave = None
+        self._callbacks = None
+        self._component = None
+        self._fast: Dict[str, Any] = {}
+        self._initialized = False
+        self._time = 0.0
+
+    # ------------------------------------------------------------------ description
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({str(self.path)!r})"
+
+    def _names(self, *causalities: str) -> List[str]:
+        return [v.name for v in self.model_description.modelVariables if v.causality in causalities]
+
+    @property
+    def parameters(self) -> List[str]:
+        """Names of the parameters (settable before initialization)."""
+        return self._names("parameter")
+
+    @property
+    def inputs(self) -> List[str]:
+        """Names of the inputs, in modelDescription order (value first, then its rate)."""
+        return self._names("input")
+
+    @property
+    def outputs(self) -> List[str]:
+        """Names of the Real and Boolean outputs (a Boolean, a two-mass car's ``lift_off``, reads as 0 or 1)."""
+        return [v.name for v in self.model_description.modelVariables
+                if v.causality == "output" and v.type in ("Real", "Boolean")]
+
+    @property
+    def settable(self) -> List[str]:
+        """Names that take a start value: parameters and inputs."""
+        return self._names("parameter", "input")
+
+    @property
+    def assembly(self) -> str:
+        """``"quarter-car"`` (inputs ``u``, ``du``), ``"strut"`` (inputs ``x``, ``dx``) or ``"other"``."""
+        ins = set(self.inputs)
+        return next((a for a, pair in ASSEMBLIES.items() if set(pair) <= ins), "other")
+
+    @property
+    def kind(self) -> str:
+        """``"python"`` (the model runs in the host's Python through pythonfmu), ``"native"`` (C) or ``"other"``.
+
+        Read from the modelDescription's generationTool, so it holds for an FMU given by path too.
+        """
+        tool = (self.model_description.generationTool or "").lower()
+        return "python" if tool.startswith("pythonfmu") else "native" if "native" in tool else "other"
+
+    @property
+    def input_pair(self) -> Tuple[str, str]:
+        """The (value, rate) input names: ``("u", "du")`` or ``("x", "dx")``."""
+        pair = ASSEMBLIES.get(self.assembly)
+        if pair is not None:
+            return pair
+        ins = self.inputs
+        if len(ins) != 2:
+            raise UnsupportedFMUError(f"{self.name}: the driver needs an FMU with a value input and its rate, "
+                                      f"found inputs {ins}")
+        return (ins[0], ins[1])
+
+    @property
+    def architecture(self) -> Optional[str]:
+        """``"BPR"``, ``"FAV"``, ``"Passive"`` from the model identifier, or None."""
+        return architecture_of(self.name)
+
+    def unit(self, name: str) -> str:
+        """Unit of a variable (empty if none)."""
+        return self.variables[name].unit or ""
+
+    def default_start_values(self) -> Dict[str, Any]:
+        """The modelDescription's start values of every parameter and input, typed."""
+        return {n: start_of(self.variables[n]) for n in self.settable}
+
+    def describe(self) -> List[Dict[str, Any]]:
+        """One dict per variable: name, causality, variability, type, unit, start, min, max, description."""
+        return [{"name": v.name, "causality": v.causality, "variability": v.variability, "type": v.type,
+                 "unit": v.unit or "", "start": start_of(v), "min": v.min, "max": v.max,
+                 "description": v.description or ""} for v in self.model_description.modelVariables]
+
+    # ------------------------------------------------------------------ start values
+    def as_start_values(self, values: Any) -> Dict[str, Any]:
+        """A name -> value dict from a mapping or a parameter dataclass of this FMU's architecture.
+
+        The one filter for every caller: a dataclass's fields that this FMU does not
+        declare (``M`` of a strut) are left out, every declared one (``g`` too) is kept;
+        a dataclass of another architecture is a :class:`StartValueError`.
+        """
+        return as_start_values(self.name, self.variables, values)
+
+    def check_start_values(self, values: Any) -> CheckedStartValues:
+        """Validate start values (see :func:`airsusp_fmu.host.start_values.check_start_values`)."""
+        return check_start_values(self.name, self.variables, values)
+
+    def params(self, values: Any = None):
+        """The physics parameter dataclass of this FMU's start values plus ``values`` (for closed forms).
+
+        Returns None for an FMU of unknown architecture.
+        """
+        cls = params_class(self.name)
+        if cls is None:
+            return None
+        merged = self.default_start_values()
+        merged.update(self.check_start_values(values) if values is not None else {})
+        fields = {f.name for f in dataclasses.fields(cls)}
+        return cls.from_mapping({k: v for k, v in merged.items() if k in fields})
+
+    # ------------------------------------------------------------------ status
+    def _check(self, status: int, function: str, context: str = "") -> None:
+        """The one place that checks an FMI status: discard or worse raises, with the FMU's log."""
+        if status in (0, 1):
+            return  # warnings stay in self.log
+        msgs = list(self._log)
+        self._log.clear()
+        raise (FMUDiscard if status == 2 else FMUError)(self.name, function, status, msgs, context)
+
+    def _call(self, function: str, *args) -> None:
+        self._check(getattr(self._dll, function)(self._component, *args), function)
+
+    @property
+    def log(self) -> List[LogMessage]:
+        """Messages logged since the last error (warnings included)."""
+        return list(self._log)
+
+    @property
+    def time(self) -> float:
+        """The instance's time [s]: the start time plus the steps done, summed as the FMU sums them."""
+        return self._time
+
+    # ------------------------------------------------------------------ life cycle
+    def _instantiate(self) -> None:
+        from fmpy.fmi2 import FMU2Slave
+        unzip = extract(self.path)
+        md = self.model_description
+        self._slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
+                                instanceName=f"{self.name}_{self._env_id}")
+        self._dll = self._slave.dll
+        self._callbacks = _callbacks(self._env_id)
+        resources = Path(unzip, "resources").as_uri().encode("utf-8")
+        comp = self._dll.fmi2Instantiate(self._slave.instanceName.encode("utf-8"), 1, md.guid.encode("utf-8"),
+                                         resources, ctypes.byref(self._callbacks), 0,
+                                         1 if self.debug_logging else 0)
+        if not comp:
+            self._check(4, "fmi2Instantiate", "no instance returned")
+        self._component = comp
+        self._slave.component = comp
+        self._slave.callbacks = self._callbacks
+        self._fast = _fast_calls(self._dll)
+
+    def _fresh(self) -> None:
+        """An instance in the instantiated state: the first one, or the same one reset."""
+        _register_logger()
+        if self._component is None:
+            self._instantiate()
+            return
+        try:
+            self._call("fmi2Reset")
+        except FMUError:  # an instance past fmi2Fatal cannot be reset: start a new one
+            self.close()
+            self._instantiate()
+
+    def initialize(self, start_values: Any = None, start_time: float = 0.0) -> Dict[str, Any]:
+        """Make the instance ready to step from ``start_time`` [s] with ``start_values`` applied.
+
+        The first call instantiates; later calls reset the same instance
+        (``fmi2Reset`` restores every start value), so runs are independent.
+        Start values are checked first (a :class:`CheckedStartValues` of this
+        model is taken as checked); nothing is set when one is wrong.
+
+        Returns
+        -------
+        dict
+            The checked start values that were set.
+
+        Raises
+        ------
+        StartValueError
+            A start value breaks a rule of the modelDescription.
+        RefusedStartValueError
+            The FMU refused a start value when it was set or at initialization.
+        """
+        values = self.check_start_values(start_values) if start_values is not None else CheckedStartValues(
+            model=self.name)
+        self._fresh()
+        self._initialized = False
+        self._log.clear()
+        self._call("fmi2SetupExperiment", 0, 0.0, float(start_time), 0, 0.0)
+        self._call("fmi2EnterInitializationMode")
+        try:
+            self._set_values(values)
+            self._call("fmi2ExitInitializationMode")
+        except FMUError as exc:
+            settable = {n: v for n, v in self.variables.items() if v.causality in ("parameter", "input")}
+            found = violations_in_log([m.message for m in exc.log], settable)
+            if found:
+                raise RefusedStartValueError(found, self.name, exc.function, exc.status, exc.log,
+                                             self.settable) from None
+            raise
+        self._initialized = True
+        self._time = float(start_time)
+        return values
+
+    def _set_values(self, values: Mapping[str, Any]) -> None:
+        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference
+        setters = {"Real": ("fmi2SetReal", fmi2Real, float), "Integer": ("fmi2SetInteger", fmi2Integer, int),
+                   "Enumeration": ("fmi2SetInteger", fmi2Integer, int),
+                   "Boolean": ("fmi2SetBoolean", fmi2Boolean, lambda v: 1 if v else 0),
+                   "String": ("fmi2SetString", fmi2String, lambda v: str(v).encode("utf-8"))}
+        groups: Dict[str, List[Tuple[int, Any]]] = {}
+        for name, value in values.items():
+            var = self.variables[name]
+            groups.setdefault(var.type, []).append((var.valueReference, value))
+        for t, items in groups.items():
+            function, ctype, convert = setters.get(t, setters["String"])
+            vrs = (fmi2ValueReference * len(items))(*[vr for vr, _ in items])
+            vals = (ctype * len(items))(*[convert(v) for _, v in items])
+            self._call(function, vrs, len(items), vals)
+
+    def _require(self) -> None:
+        if not self._initialized:
+            raise RuntimeError(f"{self.name}: call initialize() first")
+
+    def close(self) -> None:
+        """Free the instance (the shared library stays loaded: unloading embedded Python is not safe)."""
+        if self._component is not None:
+            try:
+                self._dll.fmi2FreeInstance(self._component)
+            finally:
+                self._component = None
+                self._slave = None
+                self._initialized = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ raw I/O
+    def check_outputs(self, names: Sequence[str]) -> List[str]:
+        """``names`` as a list when every one is an output; else an :class:`UnknownOutputError` listing the outputs."""
+        names = list(names)
+        outs = self.outputs
+        bad = [n for n in names if n not in outs]
+        if bad:
+            raise UnknownOutputError(bad, self.name, outs)
+        return names
+
+    def _vrs(self, names: Sequence[str]):
+        unknown = [n for n in names if n not in self.variables]
+        if unknown:
+            raise StartValueError([Violation(n, n, "", f"a variable of {self.name}") for n in unknown],
+                                  self.name, list(self.variables))
+        return (ctypes.c_uint * len(names))(*[self.variables[n].valueReference for n in names])
+
+    def get(self, names: Sequence[str]) -> np.ndarray:
+        """Current values of Real variables [their units] and Boolean ones (as 0.0 or 1.0)."""
+        self._require()
+        self._vrs(names)                                # every name known, or one error listing them
+        reals = [n for n in names if self.variables[n].type != "Boolean"]
+        bools = [n for n in names if n not in reals]
+        out_r = (ctypes.c_double * len(reals))()
+        if reals:
+            self._call("fmi2GetReal", self._vrs(reals), len(reals), out_r)
+        out_b = (ctypes.c_int * len(bools))()
+        if bools:
+            self._call("fmi2GetBoolean", self._vrs(bools), len(bools), out_b)
+        return _in_order(names, reals, np.array([out_r[:]], dtype=float),
+                         np.array([out_b[:]], dtype=np.int32).reshape(1, len(bools)))[0]
+
+    def set(self, values: Mapping[str, float]) -> None:
+        """Set Real inputs now (between steps)."""
+        self._require()
+        names = list(values)
+        vrs = self._vrs(names)
+        vals = (ctypes.c_double * len(names))(*[float(values[n]) for n in names])
+        self._call("fmi2SetReal", vrs, len(names), vals)
+
+    def step(self, h: float) -> None:
+        """One ``fmi2DoStep`` over ``h`` [s] from the instance's :attr:`time`."""
+        self._require()
+        t = self._time
+        self._check(self._dll.fmi2DoStep(self._component, t, float(h), 1), "fmi2DoStep",
+                    f"t = {format_number(t)} s, h = {format_number(h)} s")
+        self._time = t + float(h)
+
+    def run_steps(self, t0: float, h: float, inputs: np.ndarray, input_names: Sequence[str],
+                  output_names: Sequence[str]) -> np.ndarray:
+        """Many equal steps: set ``inputs[k]``, step over ``h``, read the outputs.
+
+        Parameters
+        ----------
+        t0 : float [s]
+            The instance's :attr:`time` (the FMU refuses a step from another time).
+        h : float [s]
+            Communication step; the k-th step starts at ``t0 + h + ... + h`` summed
+            as the FMU sums its time.
+        inputs : ndarray, shape (n, m_in)
+            Real input values per step (held by the FMU as given, e.g. ``u`` and its ramp ``du``).
+        input_names : sequence of str
+            Real variables set before each step.
+        output_names : sequence of str
+            Real or Boolean outputs read after each step (a Boolean as 0.0 or 1.0).
+
+        Returns
+        -------
+        ndarray, shape (n, m_out)
+            Outputs at the end of each step, in the order of ``output_names``.
+
+        Raises
+        ------
+        FMUDiscard
+            A step was discarded; ``exc.completed`` steps were done, ``exc.partial``
+            holds their outputs and ``exc.failed_at`` [s] is the start of the refused step.
+        FMUError
+            Any other failure, with the FMU's log (and the same attributes).
+        """
+        self._require()
+        inputs = np.ascontiguousarray(inputs, dtype=float)
+        n, m_in = inputs.shape[0], len(input_names)
+        if inputs.ndim != 2 or inputs.shape[1] != m_in:
+            raise ValueError(f"inputs must have shape (n, {m_in})")
+        self._vrs(output_names)                         # every name known, or one error listing them
+        reals = [o for o in output_names if self.variables[o].type != "Boolean"]
+        bools = [o for o in output_names if o not in reals]
+        vin, vout, vbool = self._vrs(input_names), self._vrs(reals), self._vrs(bools)
+        out_r = np.empty((n, len(reals)), dtype=float)
+        out_b = np.zeros((n, len(bools)), dtype=np.int32)
+        setr, getr, getb, dostep = self._fast["set"], self._fast["get"], self._fast["get_bool"], self._fast["step"]
+        c, h = self._component, float(h)
+        ia, oa, ba = inputs.ctypes.data, out_r.ctypes.data, out_b.ctypes.data
+        vi, vo, vb = ctypes.addressof(vin), ctypes.addressof(vout), ctypes.addressof(vbool)
+        bi, bo, bb, m_r, m_b = 8 * m_in, 8 * len(reals), 4 * len(bools), len(reals), len(bools)
+        t, k = float(t0), 0
+        try:
+            for k in range(n):
+                st = setr(c, vi, m_in, ia + bi * k)
+                if st:
+                    self._check(st, "fmi2SetReal", f"before the step at t = {format_number(t)} s")
+                st = dostep(c, t, h, 1)
+                if st:
+                    self._check(st, "fmi2DoStep", f"t = {format_number(t)} s, h = {format_number(h)} s")
+                t = t + h
+                st = getr(c, vo, m_r, oa + bo * k)
+                if st:
+                    self._check(st, "fmi2GetReal", f"after the step at t = {format_number(t)} s")
+                if m_b:
+                    st = getb(c, vb, m_b, ba + bb * k)
+                    if st:
+                        self._check(st, "fmi2GetBoolean", f"after the step at t = {format_number(t)} s")
+        except FMUError as exc:
+            exc.completed, exc.partial, exc.failed_at = k, _in_order(output_names, reals, out_r, out_b)[:k].copy(), t
+            self._time = t
+            raise
+        out = _in_order(output_names, reals, out_r, out_b)
+        self._time = t
+        return out
+
+    # ------------------------------------------------------------------ state
+    def get_state(self):
+        """Save the FMU state (``fmi2GetFMUstate``) with its time; free it with :meth:`free_state`."""
+        self._require()
+        state = ctypes.c_void_p()
+        self._call("fmi2GetFMUstate", ctypes.byref(state))
+        return (state, self._time)
+
+    def set_state(self, saved) -> None:
+        """Restore a state saved with :meth:`get_state` (the instance's time with it)."""
+        state, t = saved
+        self._call("fmi2SetFMUstate", state)
+        self._time = t
+
+    def free_state(self, saved) -> None:
+        """Free a state saved with :meth:`get_state`."""
+        state, _ = saved
+        self._call("fmi2FreeFMUstate", ctypes.byref(state))
+
+    def release_state(self, saved) -> None:
+        """:meth:`free_state` that never masks an error being raised (after fmi2Fatal nothing can be freed)."""
+        try:
+            self.free_state(saved)
+        except FMUError:
+            pass

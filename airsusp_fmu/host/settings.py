@@ -1,0 +1,130 @@
+"""The numerical settings of simulations and sweeps: one table of valid ranges, units and meanings.
+
+:data:`SETTINGS` maps each setting to ``(Rule, unit, description)``, the rules
+being those of :mod:`airsusp_fmu.physics.rules`. The API checks use it
+(:func:`check_settings` collects every problem before raising a
+:class:`~airsusp_fmu.physics.ParameterError` naming the setting, its value,
+its unit and the rule), the docstrings and the command line's help texts
+state it (:func:`describe_setting`).
+"""
+from __future__ import annotations
+
+from typing import Any, Dict, List, Mapping, Optional, Tuple
+
+from ..physics.errors import Violation
+from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_all, rule, violation
+
+__all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
+           "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
+           "frequency_problem"]
+
+#: default settle tolerance: estimated remaining transient relative to the response [1]
+DEFAULT_TOL = 2e-5
+#: default road amplitude [m]
+DEFAULT_AMPLITUDE = 0.01
+
+# Fewest steps per period a sweep accepts. The fit removes the road's interpolation
+# exactly at the fundamental; what remains is of relative size about (pi / N)^2, the
+# response to the interpolation harmonics near N f. Measured on the five FMUs over
+# 0.1-20 Hz: with z and its derivative v (Hermite reconstruction) 16 steps give up to
+# 0.52 % and 24 steps 0.13 %; with F_dyn alone (piecewise-linear reconstruction) 32
+# steps give 1.3 % and 64 steps stay below the stated 0.5 %. 64 keeps every output
+# within 0.5 % of the closed form; N = 2 (the Nyquist limit) returned a 36 % error and
+# N = 1 no phasor at all (NaN).
+MIN_STEPS_PER_PERIOD = 64
+
+# Most frequencies a sweep (and points a figure curve) accepts. Each frequency is a
+# simulation of at least min_periods periods; at 10 000 a stepped sweep of a pythonfmu
+# FMU already runs for hours, and the frequency grid is allocated before the first run
+# (a billion frequencies asked for 8 GB before anything was simulated).
+MAX_FREQUENCIES = 10_000
+
+#: largest result a simulation may allocate [bytes]: the time histories and their road samples
+MAX_RESULT_BYTES = 2 * 1024 ** 3
+
+_POSITIVE = rule("positive")
+
+#: setting -> (rule, unit, description)
+SETTINGS: Dict[str, Tuple[Rule, str, str]] = {
+    "amplitude": (_POSITIVE, "m", "road (quarter-car) or extension (strut) amplitude; the nonlinear models "
+                                  "depend on it"),
+    "fmin": (_POSITIVE, "Hz", "lowest frequency of a log-spaced sweep"),
+    "fmax": (_POSITIVE, "Hz", "highest frequency of a log-spaced sweep (>= fmin)"),
+    "frequency": (_POSITIVE, "Hz", "a sweep frequency"),
+    "n": (integer_in(1, MAX_FREQUENCIES), "1", "number of log-spaced frequencies"),
+    "steps_per_period": (integer_at_least(MIN_STEPS_PER_PERIOD), "1",
+                         "communication steps per period (multisine: per period of the highest line); "
+                         "default 64 for z, 256 for F_dyn"),
+    "tol": (in_range(0.0, 0.01, lo_open=True), "1",
+            "settle tolerance: estimated remaining transient relative to the response"),
+    "min_periods": (integer_at_least(1), "1", "periods simulated at least per frequency"),
+    "max_periods": (integer_at_least(3), "1", "periods simulated at most per frequency (multisine: per run)"),
+    "confirm": (integer_at_least(1), "1", "consecutive settled periods required"),
+    "jobs": (integer_at_least(1), "1", "worker processes (None: one per available CPU)"),
+    "duration": (_POSITIVE, "s", "simulated time from 0"),
+    "step": (_POSITIVE, "s", "communication step"),
+    "max_subdivisions": (integer_in(0, 30), "1", "times a discarded step may be halved"),
+    "points": (integer_in(2, MAX_FREQUENCIES), "1", "FMU points per curve of a paper figure"),
+}
+
+
+def state_ranges(func):
+    """Decorator: each ``<<name>>`` in ``func``'s docstring becomes the rule text of ``SETTINGS[name]``.
+
+    So a docstring states the same range as the check and the help text.
+    """
+    doc = func.__doc__ or ""
+    for name, (r, _, _) in SETTINGS.items():
+        doc = doc.replace(f"<<{name}>>", r.text)
+    func.__doc__ = doc
+    return func
+
+
+def describe_setting(name: str) -> str:
+    """``"<description> [unit]; valid: <rule>"`` for help texts and docstrings."""
+    r, unit, text = SETTINGS[name]
+    u = f" [{unit}]" if unit and unit != "1" else ""
+    return f"{text}{u}; valid: {r.text}"
+
+
+def setting_violations(values: Mapping[str, Any], allow_none: bool = True) -> List[Violation]:
+    """The Violation of every ``name = value`` that breaks its rule in :data:`SETTINGS` (empty when all hold).
+
+    ``None`` means "the default" and passes when ``allow_none``; ``0`` is a value like any other.
+    """
+    problems = []
+    for name, value in values.items():
+        if value is None and allow_none:
+            continue
+        r, unit, _ = SETTINGS[name]
+        if r.kind == "integer" and hasattr(value, "__index__") and not isinstance(value, bool):
+            value = int(value)  # numpy integers
+        elif r.kind == "real" and hasattr(value, "dtype") and not isinstance(value, bool):
+            value = float(value)
+        v = violation(name, value, unit, r)
+        if v is not None:
+            problems.append(v)
+    return problems
+
+
+def check_settings(where: str, values: Mapping[str, Any], allow_none: bool = True) -> None:
+    """Check every ``name = value`` against :data:`SETTINGS`; one ParameterError lists every problem."""
+    raise_all(setting_violations(values, allow_none), where)
+
+
+def result_rows_limit(columns: int) -> int:
+    """Most rows of ``columns`` float columns that a result may hold (:data:`MAX_RESULT_BYTES`, with a
+    working copy of each column)."""
+    return max(2, MAX_RESULT_BYTES // (16 * max(1, columns)))
+
+
+def frequency_problem(frequencies) -> Optional[Any]:
+    """The Violation of a frequency list that is empty or has a value that is not finite and > 0, else None."""
+    values = list(frequencies)
+    if not values:
+        return Violation("frequencies", values, "Hz", "a non-empty list of " + _POSITIVE.text)
+    bad = [f for f in values if violation("frequency", float(f), "Hz", _POSITIVE) is not None]
+    if bad:
+        return Violation("frequencies", bad[0] if len(bad) == 1 else bad, "Hz", "each " + _POSITIVE.text)
+    return None
+

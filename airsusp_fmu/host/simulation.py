@@ -1,0 +1,197 @@
+"""Driving an FMU instance with a road (quarter-car) or an extension history (strut).
+
+Over each step [t_k, t_k + h] the FMU gets the value ``w(t_k)`` and the chord
+slope ``(w(t_k + h) - w(t_k)) / h``, so the input it integrates is the
+piecewise-linear interpolation of the road through the step points (exact for
+a piecewise-linear road on the same grid).
+
+A step the FMU discards (fmi2Discard) is retried as two half steps, at most
+``max_subdivisions`` times deep. As the FMI 2.0 calling sequence requires, the
+state saved before the step is restored (fmi2SetFMUstate) before the instance
+steps again. A run that fails part way raises its :class:`~airsusp_fmu.host.instance.FMUError`
+with the rows completed (``exc.partial``, the dtype of a full result) and the
+time of the failure (``exc.failed_at`` [s]).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from .instance import FMUDiscard, FMUError, FMUInstance
+from ..physics import ParameterError, Violation
+from ..physics.errors import format_number
+from .settings import MAX_RESULT_BYTES, check_settings, result_rows_limit, state_ranges
+
+__all__ = ["simulate", "CHUNK_STEPS"]
+
+#: steps between saved states: a discard re-runs at most this many steps from the last saved state
+CHUNK_STEPS = 2000
+
+
+def _grid(road, duration: float, step: Optional[float], columns: int):
+    """(n, h, t): the communication grid, refused before allocating when the result cannot fit."""
+    if step is None:
+        step = getattr(road, "default_step", lambda: 1e-3)()
+    check_settings("simulate", {"duration": duration, "step": step}, allow_none=False)
+    steps = math.ceil(duration / step - 1e-9)
+    limit = result_rows_limit(columns)
+    if steps + 1 > limit:
+        longest = (limit - 1) * step
+        raise ParameterError([Violation(
+            "duration", duration, "s",
+            f"at most {format_number(float(longest))} s at step = {format_number(float(step))} s: a result "
+            f"holds at most {limit} rows of {columns} columns ({MAX_RESULT_BYTES // 1024 ** 3} GiB)")],
+            "simulate")
+    n = max(1, int(steps))
+    h = duration / n
+    t = np.arange(n + 1) * h
+    t[-1] = duration
+    return n, h, t
+
+
+def _result(t, w, dw, rows, names_in: Sequence[str], outs: Sequence[str], n_rows: Optional[int] = None):
+    k = len(t) if n_rows is None else n_rows
+    data = np.empty(k, dtype=[("time", float), (names_in[0], float), (names_in[1], float)]
+                    + [(o, float) for o in outs])
+    data["time"], data[names_in[0]], data[names_in[1]] = t[:k], w[:k], dw[:k]
+    for j, o in enumerate(outs):
+        data[o] = rows[:k, j]
+    return data
+
+
+def _subdivide(fmu: FMUInstance, road, ta: float, tb: float, names_in, outs, depth: int, cause: FMUDiscard,
+               limit: int) -> np.ndarray:
+    """Cover [ta, tb] with two half steps (recursively, each from a restored state); the outputs at ``tb``."""
+    if depth <= 0:
+        raise FMUError(fmu.name, "fmi2DoStep", 2, cause.log,
+                       f"a step ending at t = {tb!r} s was still discarded after halving it {limit} times")
+    tm = 0.5 * (ta + tb)
+    out = None
+    for a, b in ((ta, tm), (tm, tb)):
+        wa, wb = float(road.u(np.array([a]))[0]), float(road.u(np.array([b]))[0])
+        saved = fmu.get_state()
+        try:
+            out = fmu.run_steps(fmu.time, b - a, np.array([[wa, (wb - wa) / (b - a)]]), names_in, outs)[0]
+        except FMUDiscard as exc:
+            fmu.set_state(saved)
+            out = _subdivide(fmu, road, a, b, names_in, outs, depth - 1, exc, limit)
+        finally:
+            fmu.release_state(saved)
+    return out
+
+
+def _run_chunk(fmu: FMUInstance, road, t, w, slope, k: int, stop: int, h: float, rows, names_in, outs,
+               max_subdivisions: int) -> None:
+    """Steps k..stop-1 into ``rows[k+1:stop+1]``; a discarded step is halved from the state saved before it."""
+    while k < stop:
+        saved = fmu.get_state() if fmu.can_restore_state else None
+        try:
+            rows[k + 1:stop + 1] = fmu.run_steps(fmu.time, h, np.column_stack([w[k:stop], slope[k:stop]]),
+                                                 names_in, outs)
+            return
+        except FMUError as exc:
+            if not isinstance(exc, FMUDiscard) or saved is None:
+                rows[k + 1:k + 1 + exc.completed] = exc.partial
+                raise
+            done = exc.completed
+            # back to the saved state, the completed steps again (deterministic), then the refused one halved
+            fmu.set_state(saved)
+            if done:
+                rows[k + 1:k + 1 + done] = fmu.run_steps(fmu.time, h, np.column_stack(
+                    [w[k:k + done], slope[k:k + done]]), names_in, outs)
+            k += done
+            rows[k + 1] = _subdivide(fmu, road, t[k], t[k + 1], names_in, outs, max_subdivisions, exc,
+                                     max_subdivisions)
+            k += 1
+        finally:
+            if saved is not None:
+                fmu.release_state(saved)
+
+
+@state_ranges
+def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = None, start_values: Any = None,
+             outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
+             progress: bool = False) -> np.ndarray:
+    """Drive ``fmu`` with a road (quarter-car) or an extension history (strut) from 0 to ``duration``.
+
+    Parameters
+    ----------
+    fmu : FMUInstance
+    road : airsusp_fmu.host.roads.Road
+        Anything with ``u(t)`` [m] and ``du(t)`` [m/s] on arrays of times.
+    duration : float [s]
+        End time; <<duration>>, and small enough that the result fits in
+        :data:`~airsusp_fmu.host.settings.MAX_RESULT_BYTES`.
+    step : float [s], optional
+        Communication step (<<step>>); default ``road.default_step()`` (or 1 ms),
+        shortened to fit ``duration``.
+    start_values : mapping or parameter dataclass, optional
+        Parameters by name (checked, see :meth:`FMUInstance.check_start_values`).
+    outputs : sequence of str, optional
+        Outputs to record (default: all); a name that is not an output is an error listing them.
+    max_subdivisions : int
+        Times a discarded step may be halved (<<max_subdivisions>>).
+    progress : bool
+        A tqdm progress bar over the steps.
+
+    Returns
+    -------
+    ndarray
+        Structured array, one row per communication point from 0 to
+        ``duration``: ``time`` [s], the two inputs as the road has them at
+        that time (value and exact derivative), then the outputs.
+
+    Raises
+    ------
+    ParameterError
+        A setting out of its range (:data:`~airsusp_fmu.host.settings.SETTINGS`); a CSV road
+        (:class:`~airsusp_fmu.host.roads.RoadCSVError`) whose columns are not this FMU's inputs or
+        that ends before ``duration``.
+    StartValueError
+        A bad start value or output name.
+    FMUError
+        The FMU failed part way: ``exc.partial`` holds the rows up to the failure
+        and ``exc.failed_at`` [s] its time.
+    """
+    check_settings("simulate", {"max_subdivisions": max_subdivisions}, allow_none=False)
+    names_in = list(fmu.input_pair)
+    road.check_inputs(names_in)             # a CSV road names its columns: it must be this FMU's inputs
+    road.check_duration(duration)           # and cover the whole run (it would hold its last value)
+    outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
+    n, h, t = _grid(road, duration, step, 3 + len(outs))
+    fmu.initialize(start_values)
+    w = np.asarray(road.u(t), dtype=float)
+    slope = np.diff(w) / np.diff(t)
+    rows = np.full((n + 1, len(outs)), np.nan)
+    fmu.set({names_in[0]: w[0], names_in[1]: slope[0]})
+    rows[0] = fmu.get(outs)
+    bar = _bar(fmu, n, progress)
+    k = 0
+    try:
+        while k < n:
+            stop = min(n, k + CHUNK_STEPS)
+            _run_chunk(fmu, road, t, w, slope, k, stop, h, rows, names_in, outs, max_subdivisions)
+            if bar is not None:
+                bar.update(stop - k)
+            k = stop
+    except FMUError as exc:
+        done = int(np.argmax(np.isnan(rows).any(axis=1))) if np.isnan(rows).any() else n + 1
+        exc.partial = _result(t, w, np.asarray(road.du(t[:done]), dtype=float), rows, names_in, outs, done)
+        exc.failed_at = float(t[done - 1])
+        exc.args = (exc.args[0] + f"\nthe run failed at t = {format_number(exc.failed_at)} s; "
+                                  f"{done} of {n + 1} rows were completed",)
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    return _result(t, w, np.asarray(road.du(t), dtype=float), rows, names_in, outs)
+
+
+def _bar(fmu: FMUInstance, n: int, progress: bool):
+    if not progress:
+        return None
+    from tqdm import tqdm
+    return tqdm(total=n, desc=f"{fmu.name} simulate", unit="step", unit_scale=True, leave=False)
+

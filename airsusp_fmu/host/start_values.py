@@ -1,0 +1,362 @@
+"""Start values as pure functions of an FMU's model description: typing, checks, set files, ``NAME=VALUE``.
+
+Nothing here talks to an FMU instance. The functions take the model identifier
+and the modelDescription's variables (``{name: fmpy ScalarVariable}``), so the
+same checks serve the instance layer, the sweeps and the command line.
+
+- :func:`as_start_values`: a mapping or a physics parameter dataclass as a
+  name -> value dict, with the dataclass's architecture checked against the
+  FMU's and the fields the FMU does not declare left out;
+- :func:`check_start_values`: every problem (unknown name, an output, a wrong
+  type, not finite, outside min/max) collected, then raised together as
+  :class:`StartValueError`; the result is a :class:`CheckedStartValues`, so
+  values are checked once where they enter and passed on as checked;
+- :func:`parse_assignments`, :func:`load_set_file`: ``NAME=VALUE`` lines, a
+  JSON object, or the design tool's JSON.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence
+
+from ..physics import AirsuspError, BPRParams, FAVParams, ParameterError, PassiveParams, Violation
+from ..physics.rules import violation
+
+__all__ = ["StartValueError", "SetFileError", "CheckedStartValues", "ARCHITECTURES", "params_class",
+           "architecture_of", "typed_value", "start_of", "as_start_values", "check_start_values",
+           "violations_in_log", "parse_assignments", "load_set_file"]
+
+#: model identifier prefix -> the physics parameter dataclass of that architecture
+ARCHITECTURES = (("BPR", BPRParams), ("FAV", FAVParams), ("Passive", PassiveParams))
+
+
+class StartValueError(ParameterError):
+    """Start values that the FMU does not have, cannot set, or that break a type or min/max rule.
+
+    ``violations`` lists each problem (name, value, unit, rule); ``valid``
+    lists the names that can be set.
+    """
+
+    def __init__(self, violations: Sequence[Violation], fmu: str, valid: Sequence[str] = ()):
+        self.valid = list(valid)
+        super().__init__(violations, f"start values of {fmu}")
+        if self.valid and any(v.rule.startswith("a variable of") for v in self.violations):
+            self.args = (self.args[0] + "\nvalid names: " + ", ".join(self.valid),)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+class SetFileError(AirsuspError, ValueError):
+    """A set file (NAME=VALUE lines, a JSON object, or a design JSON) cannot be read."""
+
+
+class CheckedStartValues(dict):
+    """Start values already checked against the FMU ``model`` (name -> value of the variable's type).
+
+    Passing one on (to another process, to each frequency of a sweep) means
+    it is not checked again.
+    """
+
+    def __init__(self, values: Mapping[str, Any] = (), model: str = ""):
+        super().__init__(values)
+        self.model = model
+
+    def __reduce__(self):
+        return (CheckedStartValues, (dict(self), self.model))
+
+
+def params_class(model_name: str):
+    """The physics parameter dataclass of a model identifier (``BPR*`` -> BPRParams, ...), or None."""
+    for prefix, cls in ARCHITECTURES:
+        if model_name.startswith(prefix):
+            return cls
+    return None
+
+
+def architecture_of(model_name: str) -> Optional[str]:
+    """``"BPR"``, ``"FAV"``, ``"Passive"`` from the model identifier, or None."""
+    for prefix, _ in ARCHITECTURES:
+        if model_name.startswith(prefix):
+            return prefix
+    return None
+
+
+def _as_bool(value: Any) -> bool:
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        return bool(value)
+    if isinstance(value, int) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str) and value.strip().lower() in ("true", "false", "1", "0"):
+        return value.strip().lower() in ("true", "1")
+    raise TypeError("a Boolean (true/false)")
+
+
+def typed_value(var, value: Any) -> Any:
+    """``value`` converted to the Python type of ``var`` (strings from a command line or a file included).
+
+    Raises TypeError (the rule as text) or ValueError for a value of another type.
+    """
+    t = var.type
+    if t == "Real":
+        if isinstance(value, bool):
+            raise TypeError("a number, not a Boolean")
+        return float(value)
+    if t in ("Integer", "Enumeration"):
+        if isinstance(value, bool):
+            raise TypeError("an integer, not a Boolean")
+        f = float(value.strip() if isinstance(value, str) else value)
+        if not f.is_integer():
+            raise TypeError("an integer")
+        return int(f)
+    if t == "Boolean":
+        return _as_bool(value)
+    return str(value)
+
+
+def start_of(var) -> Any:
+    """The typed start value the modelDescription declares for ``var`` (None without one)."""
+    if var.start is None:
+        return None
+    try:
+        return typed_value(var, var.start)
+    except (TypeError, ValueError):
+        return var.start
+
+
+def as_start_values(model: str, variables: Mapping[str, Any], values: Any) -> Dict[str, Any]:
+    """A name -> value dict from a mapping or a physics parameter dataclass (``BPRParams``, ...).
+
+    A dataclass must be of the FMU's architecture (BPRParams for a BPR FMU, ...); its
+    fields that the FMU does not declare (``M`` of a strut) are left out, every
+    declared one is kept.
+
+    Raises
+    ------
+    StartValueError
+        A parameter dataclass of another architecture (naming the FMU and the class).
+    TypeError
+        Neither a mapping nor a dataclass.
+    """
+    if values is None:
+        return {}
+    if dataclasses.is_dataclass(values) and not isinstance(values, type):
+        expected = params_class(model)
+        if expected is not None and type(values) is not expected:
+            raise StartValueError([Violation("start_values", type(values).__name__, "",
+                                             f"a {expected.__name__} for {model} (the parameters of "
+                                             f"{type(values).__name__} belong to another architecture)")], model)
+        d = values.as_dict() if hasattr(values, "as_dict") else dataclasses.asdict(values)
+        return {k: v for k, v in d.items() if k in variables}
+    if isinstance(values, Mapping):
+        return dict(values)
+    raise TypeError(f"start values must be a mapping or a parameter dataclass, not {type(values).__name__}")
+
+
+def _range_text(name: str, var, unit: str) -> str:
+    """The modelDescription's range of ``var``, its bounds as the file states them."""
+    lo, hi = (str(b).strip() if b not in (None, "") else None for b in (var.min, var.max))
+    if lo is not None and hi is not None:
+        rng = f"{lo} <= {name} <= {hi}"
+    elif lo is not None:
+        rng = f"{name} >= {lo}"
+    else:
+        rng = f"{name} <= {hi}"
+    return f"{rng}{(' ' + unit) if unit and unit != '1' else ''} (min/max in the modelDescription)"
+
+
+def _bound(v) -> Optional[float]:
+    return float(v) if v not in (None, "") else None
+
+
+def _problem(model: str, var, name: str, raw: Any):
+    """(typed value, None) or (None, the Violation) for one start value."""
+    if var is None:
+        return None, Violation(name, raw, "", f"a variable of {model}")
+    unit = var.unit or ""
+    if var.causality not in ("parameter", "input"):
+        return None, Violation(name, raw, unit, f"settable: {name} is an {var.causality}, "
+                                                f"only parameters and inputs take start values")
+    try:
+        value = typed_value(var, raw)
+    except (TypeError, ValueError) as exc:
+        return None, Violation(name, raw, unit, str(exc) if isinstance(exc, TypeError) else f"a {var.type} value")
+    if var.type == "Real" and violation(name, value, unit, "finite") is not None:
+        return None, violation(name, value, unit, "finite")
+    lo, hi = _bound(var.min), _bound(var.max)
+    if var.type in ("Real", "Integer") and ((lo is not None and value < lo) or (hi is not None and value > hi)):
+        return None, Violation(name, value, unit, _range_text(name, var, unit))
+    return value, None
+
+
+def check_start_values(model: str, variables: Mapping[str, Any], values: Any) -> CheckedStartValues:
+    """Validate start values against the modelDescription; all problems are collected before raising.
+
+    Parameters
+    ----------
+    model : str
+        Model identifier (for messages and the architecture check).
+    variables : mapping
+        Name -> fmpy ScalarVariable of the modelDescription.
+    values : mapping or parameter dataclass
+        Name -> value; strings are converted by the variable's type
+        (``"true"``/``"false"`` for a Boolean). A :class:`CheckedStartValues`
+        of the same model is returned as it is.
+
+    Returns
+    -------
+    CheckedStartValues
+        Name -> value of the variable's Python type.
+
+    Raises
+    ------
+    StartValueError
+        An unknown name (the message lists the valid ones), a name that
+        cannot be set (an output), a value of the wrong type or not
+        finite, a value outside the variable's min/max, or a parameter
+        dataclass of another architecture.
+    """
+    if isinstance(values, CheckedStartValues) and values.model == model:
+        return values
+    values = as_start_values(model, variables, values)
+    problems: List[Violation] = []
+    out = CheckedStartValues(model=model)
+    for name, raw in values.items():
+        value, problem = _problem(model, variables.get(name), name, raw)
+        if problem is not None:
+            problems.append(problem)
+        else:
+            out[name] = value
+    if problems:
+        settable = [n for n, v in variables.items() if v.causality in ("parameter", "input")]
+        raise StartValueError(problems, model, settable)
+    return out
+
+
+#: a rule the FMU reports for a value: "NAME = VALUE [unit] violates the rule: RULE"
+_REFUSAL = re.compile(r"^\s*(?P<name>[A-Za-z_]\w*) = (?P<value>\S+)(?: [^\n]*?)? violates the rule: (?P<rule>.+)$")
+
+
+def violations_in_log(messages: Iterable[str], variables: Mapping[str, Any]) -> List[Violation]:
+    """The start values an FMU refused, read from its log messages ("NAME = VALUE unit violates the rule: ...")."""
+    found = []
+    for text in messages:
+        for line in text.splitlines():
+            m = _REFUSAL.match(line)
+            if m is None or m.group("name") not in variables:
+                continue
+            var = variables[m.group("name")]
+            try:
+                value: Any = float(m.group("value"))
+            except ValueError:
+                value = m.group("value")
+            found.append(Violation(m.group("name"), value, var.unit or "", m.group("rule").strip()))
+    return found
+
+
+# =========================================================================== set files
+def parse_assignments(items: Iterable[str], source: str = "--set") -> Dict[str, str]:
+    """``["NAME=VALUE", ...]`` -> ``{NAME: "VALUE"}`` (values stay strings; the FMU's types convert them).
+
+    Raises
+    ------
+    SetFileError
+        An item without ``=`` or with an empty name.
+    """
+    out: Dict[str, str] = {}
+    for item in items:
+        if "=" not in item:
+            raise SetFileError(f"{source} {item!r}: expected NAME=VALUE")
+        name, value = (s.strip() for s in item.split("=", 1))
+        if not name or not value:
+            raise SetFileError(f"{source} {item!r}: expected NAME=VALUE with a name and a value")
+        out[name] = value
+    return out
+
+
+def _json_values(p: Path, data: Any, model_name: str, takes_mass: bool) -> Dict[str, Any]:
+    """Values of a flat JSON object, or of this FMU's entry of a design JSON (its ``M`` only if ``takes_mass``)."""
+    if not isinstance(data, dict):
+        raise SetFileError(f"set file {str(p)!r}: expected a JSON object")
+    arch_keys = [k for k, v in data.items() if k in ("BPR", "FAV", "Passive") and isinstance(v, dict)]
+    values = data
+    if arch_keys:
+        arch = architecture_of(model_name)
+        if arch is None or arch not in data:
+            raise SetFileError(f"set file {str(p)!r} is a design file with entries {', '.join(arch_keys)}; "
+                               f"none is for {model_name}")
+        values = data[arch].get("parameters", data[arch])
+        if not isinstance(values, dict):
+            raise SetFileError(f"set file {str(p)!r}: {arch}.parameters must be a JSON object")
+        if not takes_mass:
+            values = {k: v for k, v in values.items() if k != "M"}
+    bad = [k for k, v in values.items() if isinstance(v, (dict, list))]
+    if bad:
+        raise SetFileError(f"set file {str(p)!r}: values of {', '.join(bad)} are not numbers or Booleans")
+    return {k: v for k, v in values.items() if v is not None}
+
+
+def _line_values(p: Path, text: str) -> Dict[str, str]:
+    lines = []
+    for i, line in enumerate(text.splitlines(), 1):
+        s = line.split("#", 1)[0].strip()
+        if not s:
+            continue
+        if "=" not in s:
+            raise SetFileError(f"set file {str(p)!r}, line {i}: expected NAME=VALUE, got {line.strip()!r}")
+        lines.append(s)
+    return parse_assignments(lines, source=f"set file {str(p)!r}:")
+
+
+def load_set_file(path, model_name: str, declared: Optional[Iterable[str]] = None) -> Dict[str, Any]:
+    """Start values from a file, for the FMU ``model_name``.
+
+    Accepted formats:
+
+    - ``NAME=VALUE`` lines (blank lines and ``#`` comments ignored);
+    - a flat JSON object ``{"NAME": value, ...}``;
+    - the design JSON of ``airsusp-fmu design``:
+      ``{"BPR": {"parameters": {...}, ...}, "FAV": {...}}``; the entry is picked
+      by the model identifier's prefix (``BPR...`` or ``FAV...``), and the
+      design's mass ``M`` is skipped for an FMU that declares none (a strut).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    model_name : str
+        The FMU's model identifier (picks the design JSON's entry).
+    declared : iterable of str, optional
+        The FMU's variable names. Given, the design's ``M`` is kept exactly when
+        ``M`` is among them; without it, when ``model_name`` is not a strut's.
+        A name in a line file or a flat JSON is never dropped: a name the FMU
+        does not declare is refused by :func:`check_start_values`.
+
+    Returns
+    -------
+    dict
+        Name -> value (strings from ``NAME=VALUE`` lines); check them with
+        :func:`check_start_values`.
+
+    Raises
+    ------
+    SetFileError
+        Unreadable file, malformed line or JSON, or a design JSON without an
+        entry for this FMU's architecture.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise SetFileError(f"set file {str(p)!r} cannot be read: {exc.strerror or exc}") from None
+    if not text.lstrip().startswith("{"):
+        return _line_values(p, text)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SetFileError(f"set file {str(p)!r}: invalid JSON ({exc.msg} at line {exc.lineno})") from None
+    takes_mass = "M" in set(declared) if declared is not None else not model_name.endswith("Strut")
+    return _json_values(p, data, model_name, takes_mass)

@@ -1,0 +1,331 @@
+"""Ride comfort against road holding against working space: BPR, FAV and the passive reference on one road.
+
+:func:`compare` runs the paper's BPR and FAV designs and the passive reference
+quarter-car, as two-mass cars (sprung mass on a tyre) where the build
+provides them, on one seeded ISO 8608 road, and sweeps each suspension's
+damping element about its design value: the fluidic resistance ``R`` of BPR
+and FAV, the damping ratio ``zeta`` of the passive car, and for the BPR also
+the static damper pressure ``P_D0`` (a factor times the design value, the
+design at factor 1). Each run gives the :class:`~airsusp_fmu.ride.metrics.RideMetrics`
+of :func:`airsusp_fmu.ride.metrics.ride_metrics`; a run the FMU stops (a stroke past a
+cylinder's end) is kept with its reason and no metrics.
+
+:func:`run_ride` is one run (the ``airsusp-fmu ride`` command).
+
+Results first: :class:`Comparison` holds the runs and writes them as CSV and
+Markdown text; :mod:`airsusp_fmu.ride.plots` draws the figure.
+
+The runs are independent and alike, so they are shared among worker
+processes (``jobs``; one process per CPU by default).
+"""
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+from ..physics.constants import G_ACC
+from ..physics.errors import AirsuspError, ParameterError, Violation
+from ..physics.rules import check, integer_at_least, raise_all, violation
+from .metrics import KEYS, UNITS, RideMetrics, ride_metrics, static_tyre_load
+
+__all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
+           "cases", "model_for", "DEFAULT_FACTORS"]
+
+#: the outputs a ride run records: body acceleration, stroke and, with a tyre, the dynamic tyre load
+RIDE_OUTPUTS = ("a", "stroke", "F_tyre")
+#: the factors on a swept parameter's design value (1: the design)
+DEFAULT_FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
+
+
+@dataclass(frozen=True)
+class Suspension:
+    """One suspension of the comparison: its two-mass FMU, its one-mass fallback and what is swept.
+
+    Attributes
+    ----------
+    label : str
+    two_mass, one_mass : str
+        Model identifiers of the quarter-car FMUs with and without a tyre.
+    sweeps : tuple of str
+        Parameters swept about their design values (the first is the damping element).
+    """
+
+    label: str
+    two_mass: str
+    one_mass: str
+    sweeps: Tuple[str, ...]
+
+
+SUSPENSIONS: Tuple[Suspension, ...] = (
+    Suspension("BPR", "BPRQuarterCar2", "BPRQuarterCar", ("R", "P_D0")),
+    Suspension("FAV", "FAVQuarterCar2", "FAVQuarterCar", ("R",)),
+    Suspension("passive", "PassiveQuarterCar2", "PassiveQuarterCar", ("zeta",)),
+)
+
+
+@dataclass(frozen=True)
+class RoadSpec:
+    """An ISO 8608 road (:class:`airsusp_fmu.host.roads.ISO8608Road`) as plain data: class, speed [m/s], length [m], seed."""
+
+    road_class: str = "C"
+    speed: float = 20.0
+    length: float = 200.0
+    seed: int = 1
+
+    def road(self):
+        from ..host.roads import ISO8608Road
+        return ISO8608Road(self.road_class, self.speed, self.length, self.seed)
+
+    @property
+    def duration(self) -> float:
+        """The time [s] to drive the road's length."""
+        return self.length / self.speed
+
+    def describe(self) -> str:
+        return (f"ISO 8608 class {self.road_class} road, {self.length:g} m at {self.speed:g} m/s "
+                f"({self.duration:g} s, seed {self.seed})")
+
+
+@dataclass(frozen=True)
+class RideCase:
+    """One run: a suspension, its FMU (path or model identifier), the swept parameter and its value."""
+
+    suspension: str
+    fmu: str
+    parameter: str
+    factor: float
+    value: float
+    start_values: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RideRun:
+    """A case and its metrics (None when the FMU stopped the run: ``failure`` says why)."""
+
+    case: RideCase
+    metrics: Optional[RideMetrics]
+    failure: str = ""
+
+
+def model_for(suspension: Suspension, available: Sequence[str]) -> str:
+    """The suspension's two-mass model identifier when ``available`` has it, else its one-mass one."""
+    return suspension.two_mass if suspension.two_mass in available else suspension.one_mass
+
+
+def _factors(factors: Sequence[float]) -> Tuple[float, ...]:
+    fs = tuple(factors)
+    if not fs:
+        raise ParameterError([Violation("factors", [], "1", "a non-empty list of factors > 0")], "compare")
+    raise_all((violation(f"factors[{i}]", f, "1", "positive") for i, f in enumerate(fs)), "compare")
+    return tuple(sorted(set(float(f) for f in fs) | {1.0}))
+
+
+def cases(designs: Mapping[str, Tuple[str, Mapping[str, Any]]], factors: Sequence[float] = DEFAULT_FACTORS
+          ) -> List[RideCase]:
+    """The runs of a comparison: per suspension the design, and each swept parameter at each factor.
+
+    Parameters
+    ----------
+    designs : mapping
+        ``{suspension label: (FMU path, the FMU's default start values)}``.
+    factors : sequence of float [1]
+        Multipliers of a swept parameter's design value (1 is always included, and run once).
+    """
+    fs = _factors(factors)
+    out: List[RideCase] = []
+    for s in SUSPENSIONS:
+        if s.label not in designs:
+            continue
+        path, defaults = designs[s.label]
+        for p in s.sweeps:
+            design = float(defaults[p])
+            for f in fs:
+                if f == 1.0 and p != s.sweeps[0]:
+                    continue  # the design point is run once, under the first swept parameter
+                out.append(RideCase(s.label, str(path), p, f, f * design, {p: f * design} if f != 1.0 else {}))
+    return out
+
+
+def _static_load(fmu, start_values: Mapping[str, Any]) -> Optional[float]:
+    """(M + m_u) g [N] for a car with a tyre (an ``F_tyre`` output), else None."""
+    if "F_tyre" not in fmu.outputs:
+        return None
+    values = dict(fmu.default_start_values())
+    values.update(start_values)
+    return static_tyre_load(float(values["M"]), float(values["m_u"]), float(values.get("g", G_ACC)))
+
+
+def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
+             progress: bool = False) -> RideMetrics:
+    """Drive an open quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
+
+    Raises the driver's errors (an FMU that stops the run, bad start values) as they are.
+    """
+    values = dict(start_values or {})
+    # only the Real outputs the metrics need (lift-off follows from F_tyre: a total tyre load of 0)
+    needed = [o for o in RIDE_OUTPUTS if o in fmu.outputs]
+    data = fmu.simulate(road, duration, start_values=values or None, outputs=needed, progress=progress)
+    return ride_metrics(data, static_load=_static_load(fmu, values))
+
+
+# --------------------------------------------------------------------------- worker side
+def _run_case(case: RideCase, road: RoadSpec) -> RideRun:
+    """One run in this process; the FMU is opened for it and closed after it."""
+    from ..host.fmu import FMU, FMUError
+    with FMU(case.fmu, build=False) as fmu:
+        try:
+            return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values))
+        except (FMUError, AirsuspError) as exc:  # the FMU stopped the run: kept, with its reason
+            return RideRun(case, None, " ".join(str(exc).split())[:300])
+
+
+def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: bool) -> List[RideRun]:
+    """Every case, in this process (one worker) or in a spawn process pool; results in the order of ``todo``."""
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(todo), desc=f"ride runs ({min(workers, len(todo))} processes)", unit="run")
+    out: List[Optional[RideRun]] = [None] * len(todo)
+    try:
+        if workers <= 1 or len(todo) <= 1:
+            for i, c in enumerate(todo):
+                out[i] = _run_case(c, road)
+                if bar is not None:
+                    bar.update(1)
+        else:
+            from ..sweeps.batch import process_map
+            out = process_map(_run_case, [(c, road) for c in todo], workers, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    return [r for r in out if r is not None]
+
+
+# --------------------------------------------------------------------------- the result
+@dataclass(frozen=True)
+class Comparison:
+    """The runs of :func:`compare` on one road, with the tables they make."""
+
+    road: RoadSpec
+    runs: Tuple[RideRun, ...]
+
+    def designs(self) -> List[RideRun]:
+        """The design point of each suspension (factor 1)."""
+        return [r for r in self.runs if r.case.factor == 1.0]
+
+    def curve(self, suspension: str, parameter: str) -> List[RideRun]:
+        """The runs of one trade-off curve, by factor (the design point included)."""
+        rows = [r for r in self.runs if r.case.suspension == suspension
+                and (r.case.parameter == parameter or r.case.factor == 1.0)]
+        return sorted(rows, key=lambda r: r.case.factor)
+
+    def rows(self) -> List[Dict[str, Any]]:
+        """One flat record per run: the case, then the metrics (None where there are none)."""
+        out = []
+        for r in self.runs:
+            c = r.case
+            rec: Dict[str, Any] = {"suspension": c.suspension, "model": _model_name(c.fmu),
+                                   "parameter": c.parameter, "factor": c.factor, "value": c.value}
+            m = r.metrics.to_json() if r.metrics is not None else {k: None for k in KEYS}
+            rec.update(m)
+            rec["failure"] = r.failure
+            out.append(rec)
+        return out
+
+    def to_csv(self) -> str:
+        """All runs as CSV text (header: the record keys, metrics in SI units; empty for none)."""
+        buf = io.StringIO()
+        rows = self.rows()
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        for rec in rows:
+            w.writerow({k: ("" if v is None else (f"{v:.8g}" if isinstance(v, float) else v))
+                        for k, v in rec.items()})
+        return buf.getvalue()
+
+    def to_markdown(self) -> str:
+        """The design points, then every run, as Markdown tables."""
+        head = ["suspension", "model", "parameter", "factor", "value"] + list(KEYS)
+        units = ["", "", "", "1", "SI"] + [UNITS[k] for k in KEYS]
+
+        def table(rows):
+            lines = ["| " + " | ".join(f"{h} [{u}]" if u else h for h, u in zip(head, units)) + " |",
+                     "|" + "|".join("---" for _ in head) + "|"]
+            for rec in rows:
+                cells = [_cell(rec[h]) for h in head]
+                if rec["failure"]:
+                    cells[-1] += f" (stopped: {rec['failure'][:80]})"
+                lines.append("| " + " | ".join(cells) + " |")
+            return "\n".join(lines)
+        rows = self.rows()
+        return (f"Road: {self.road.describe()}.\n\n### Design points\n\n"
+                + table([r for r in rows if r["factor"] == 1.0])
+                + "\n\n### Every run (a swept parameter at a factor of its design value)\n\n" + table(rows) + "\n")
+
+
+def _model_name(fmu: str) -> str:
+    from pathlib import Path
+    return Path(fmu).stem
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def _check_road(road: RoadSpec) -> RoadSpec:
+    road.road()  # the road's own checks (class, speed, length, seed), every problem named
+    return road
+
+
+def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FACTORS, jobs: Optional[int] = None,
+            progress: bool = False, models: Optional[Mapping[str, str]] = None, kind: str = "python") -> Comparison:
+    """Run the comparison on ``road``.
+
+    Parameters
+    ----------
+    road : RoadSpec
+    fmu_dir : path, optional
+        Folder of built FMUs (default ``build/fmus``; missing FMUs are built there).
+    factors : sequence of float [1]
+        Multipliers of each swept parameter's design value.
+    jobs : int, optional
+        Worker processes (None: one per CPU; 1: in this process).
+    progress : bool
+        A progress bar over the runs (stderr).
+    models : mapping, optional
+        ``{suspension label: model identifier or .fmu path}`` instead of
+        :func:`model_for` of the build's FMU names.
+    kind : {"python", "native"}
+        Which kind of the project's FMUs a model identifier means (:func:`~airsusp_fmu.host.locate.resolve_fmu`).
+
+    Returns
+    -------
+    Comparison
+    """
+    from ..catalog import FMU_NAMES
+    from ..host.fmu import FMU, resolve_fmu
+    _check_road(road)
+    if jobs is not None:
+        check("jobs", jobs, "", integer_at_least(1), where="compare")
+    chosen = dict(models) if models is not None else {s.label: model_for(s, FMU_NAMES) for s in SUSPENSIONS}
+    designs, opened = {}, {}
+    for label, model in chosen.items():
+        path = resolve_fmu(model, fmu_dir, kind=kind)
+        opened[label] = FMU(path, build=False)
+        designs[label] = (str(path), opened[label].default_start_values())
+    try:
+        todo = cases(designs, factors)
+        for c in todo:  # a swept value the FMU would refuse is named before any run
+            opened[c.suspension].check_start_values(c.start_values)
+    finally:
+        for fmu in opened.values():
+            fmu.close()
+    from ..sweeps.batch import available_cpus
+    workers = jobs if jobs is not None else available_cpus()
+    return Comparison(road, tuple(_run_all(todo, road, workers, progress)))

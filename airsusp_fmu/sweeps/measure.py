@@ -1,0 +1,478 @@
+"""The measurement of one frequency set on one open FMU: an FMU in, a typed :class:`RawSweep` out.
+
+Two methods, one dispatch table (:data:`METHODS`):
+
+``"stepped"`` (:func:`stepped_point`), one simulation per frequency
+    The road ``A sin(omega t)`` is fed as its samples at N steps per period
+    with the chord slope as the rate, the piecewise-linear road the FMU
+    integrates exactly. After every period the response phasor is fitted over
+    that whole period; the run stops when the transient is below ``tol``,
+    judged from the period-to-period change and its decay rate (geometric
+    extrapolation of what remains), not after a fixed time.
+
+``"multisine"`` (:func:`measure_multisine`), one simulation for all frequencies
+    A periodic multisine (Schroeder phases) whose lines sit on the requested
+    frequencies rounded to a common grid f0 (the result carries the grid
+    frequencies actually used). Phasors are fitted over one-period windows
+    sliding by 1/8 period until two consecutive windows agree to ``tol``.
+
+Fitting over whole periods makes the fit exact for a periodic response. The
+response phasor is the continuous-time Fourier coefficient of the output:
+for ``z`` it is computed from the samples of ``z`` and of its derivative
+``v`` (cubic Hermite reconstruction between samples, error O((omega h)^4));
+for an output without a derivative output (the strut's ``F_dyn``) from the
+piecewise-linear reconstruction. The road's coefficient is that of the
+piecewise-linear road the FMU actually received (``sinc^2(omega h / 2)`` times
+the DFT of its samples). What remains is the response to the road's
+interpolation harmonics, of relative size about ``(pi / N)^2``, covered by
+the error estimate.
+
+Nothing here fans out or checks start values: the caller (the executor in
+:mod:`airsusp_fmu.sweeps.batch`) checks them once and passes them on as
+:class:`~airsusp_fmu.host.start_values.CheckedStartValues`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..host.instance import FMUDiscard, FMUError, FMUInstance
+from ..physics import AirsuspError, ParameterError, Violation
+from ..physics.rules import raise_all
+from ..host.roads import schroeder_phases
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations, state_ranges
+
+__all__ = ["MeasurementError", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
+           "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
+           "steps_for", "settle_estimate", "interpolation_error", "STEPS_HERMITE", "STEPS_LINEAR",
+           "MULTISINE_BLOCKS", "DISCARD_RETRIES"]
+
+#: steps per period with a derivative output (Hermite reconstruction) and without
+STEPS_HERMITE = 64
+STEPS_LINEAR = 256
+#: sliding windows per multisine period
+MULTISINE_BLOCKS = 8
+#: how many times a frequency is restarted with twice the steps per period after a discarded step
+DISCARD_RETRIES = 3
+
+#: output -> the output that is its time derivative
+_DERIVATIVE = {"z": "v", "v": "a", "stroke": None}
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
+_S = (_GL_X + 1.0) / 2.0
+_W = _GL_W / 2.0
+
+
+# =========================================================================== typed pieces
+class MeasurementError(AirsuspError, RuntimeError):
+    """A measurement that gave no finite response (it is never returned with a NaN in it)."""
+
+
+@dataclass(frozen=True)
+class ResponseSpec:
+    """What a sweep measures: input and rate names, the output, its derivative output, quantity and unit.
+
+    ``sign`` is -1 for the dynamic stiffness K = -F_dyn/x of a strut, else 1.
+    """
+
+    input: str
+    rate: str
+    output: str
+    derivative: Optional[str]
+    quantity: str
+    unit: str
+    sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class MeasureSettings:
+    """Numerical settings of a measurement (ranges: :data:`airsusp_fmu.host.settings.SETTINGS`).
+
+    ``steps_per_period`` and ``max_periods`` None mean the method's default.
+    """
+
+    amplitude: float = DEFAULT_AMPLITUDE
+    steps_per_period: Optional[int] = None
+    tol: float = DEFAULT_TOL
+    max_periods: Optional[int] = None
+    min_periods: int = 3
+    confirm: int = 2
+
+
+@dataclass
+class RawSweep:
+    """Raw measurement of a frequency set (one run, a chunk, or merged chunks), one entry per frequency.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray [Hz]
+    H : ndarray of complex [unit of output / unit of input]
+        Output phasor per unit input phasor.
+    settle : ndarray [1]
+        Estimated remaining transient, relative.
+    converged : ndarray of bool
+    periods : ndarray
+        Periods simulated.
+    theta : ndarray [rad]
+        omega h of each frequency.
+    N : ndarray of int
+        Steps per period.
+    """
+
+    frequency_hz: np.ndarray
+    H: np.ndarray
+    settle: np.ndarray
+    converged: np.ndarray
+    periods: np.ndarray
+    theta: np.ndarray
+    N: np.ndarray
+
+    @classmethod
+    def concat(cls, parts: Sequence["RawSweep"]) -> "RawSweep":
+        """The chunks of one sweep as one raw measurement."""
+        return cls(**{f.name: np.concatenate([np.atleast_1d(getattr(p, f.name)) for p in parts])
+                      for f in fields(cls)})
+
+    def sorted(self) -> "RawSweep":
+        """The same measurement in increasing frequency."""
+        order = np.argsort(self.frequency_hz, kind="stable")
+        return replace(self, **{f.name: np.asarray(getattr(self, f.name))[order] for f in fields(self)})
+
+
+@dataclass(frozen=True)
+class SteppedPoint:
+    """One stepped-sine frequency: ``H``, ``settle``, ``converged``, ``periods``, ``theta`` = omega h, ``N``."""
+
+    H: complex
+    settle: float
+    converged: bool
+    periods: int
+    theta: float
+    N: int
+
+
+@dataclass(frozen=True)
+class MultisinePlan:
+    """The multisine grid: resolution ``f0`` [Hz], line numbers ``k``, ``frequency_hz`` used [Hz],
+    period ``T0`` [s], ``M`` steps per period, step ``h`` [s], ``blocks`` sliding windows per period."""
+
+    f0: float
+    k: np.ndarray
+    frequency_hz: np.ndarray
+    T0: float
+    M: int
+    h: float
+    blocks: int
+
+
+# =========================================================================== frequencies
+@state_ranges
+def log_frequencies(fmin: float = 0.1, fmax: float = 10.0, n: int = 30) -> np.ndarray:
+    """``n`` log-spaced frequencies [Hz] from ``fmin`` to ``fmax``, both included (n: <<n>>)."""
+    problems = setting_violations({"fmin": fmin, "fmax": fmax, "n": n}, allow_none=False)
+    if not problems and fmax < fmin:
+        problems.append(Violation("fmax", fmax, "Hz", f">= fmin = {fmin!r} Hz"))
+    raise_all(problems, "sweep")
+    return np.array([float(fmin)]) if n == 1 else np.geomspace(fmin, fmax, int(n))
+
+
+
+# =========================================================================== what is measured
+def response_spec(fmu: FMUInstance, output: Optional[str] = None, stiffness: bool = False) -> ResponseSpec:
+    """What a sweep measures on ``fmu``: input, output, its derivative output, quantity name and unit.
+
+    ``stiffness=True`` (a strut's ``F_dyn`` only) measures the dynamic stiffness K = -F_dyn/x,
+    near 0 deg at low frequency: x > 0 extends the strut and an extension lowers its force,
+    so F_dyn/x itself sits near -180 deg there.
+    """
+    u, du = fmu.input_pair
+    if output is None:
+        output = {"quarter-car": "z", "strut": "F_dyn"}.get(fmu.assembly) or fmu.outputs[0]
+    fmu.check_outputs([output])
+    deriv = _DERIVATIVE.get(output)
+    deriv = deriv if deriv in fmu.outputs else None
+    if stiffness and not (fmu.assembly == "strut" and output == "F_dyn"):
+        raise ParameterError([Violation("stiffness", True, "", f"only for a strut's F_dyn (here {fmu.name}, "
+                                                               f"output {output})")], "sweep")
+    if stiffness:
+        return ResponseSpec(u, du, output, deriv, "dynamic stiffness K = -F_dyn/x", "N/m", -1.0)
+    if fmu.assembly == "quarter-car" and output == "z":
+        return ResponseSpec(u, du, output, deriv, "transmissibility z/u", "1")
+    if fmu.assembly == "strut" and output == "F_dyn":
+        return ResponseSpec(u, du, output, deriv, "dynamic stiffness F_dyn/x", "N/m")
+    uo, ui = fmu.unit(output), fmu.unit(u)
+    unit = uo if ui in ("", "1") else (f"{uo}/{ui}" if uo != ui else "1")
+    return ResponseSpec(u, du, output, deriv, f"{output}/{u}", unit)
+
+
+def steps_for(spec: ResponseSpec) -> int:
+    """Default steps per period: 64 with a derivative output (Hermite), 256 without."""
+    return STEPS_HERMITE if spec.derivative else STEPS_LINEAR
+
+
+# =========================================================================== numerical kernels
+def _kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fourier weights of the interpolation kernels at theta = omega h.
+
+    Returns ``(P0, P1, PL)``: cubic Hermite value and slope kernels and the
+    piecewise-linear (hat) kernel, each ``int phi(s) exp(-j theta s) ds`` over [-1, 1].
+    """
+    th = np.atleast_1d(np.asarray(theta, dtype=float))[:, None]
+    s = _S[None, :]
+    ep, en = np.exp(-1j * th * s), np.exp(-1j * th * (s - 1.0))
+    h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
+    h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
+    P0 = np.sum(_W * (h00 * ep + h01 * en), axis=1)
+    P1 = np.sum(_W * (h10 * ep + h11 * en), axis=1)
+    PL = np.sinc(th[:, 0] / (2 * np.pi)) ** 2
+    return P0, P1, PL
+
+
+def interpolation_error(theta, hermite: bool) -> np.ndarray:
+    """Relative size of what the road's interpolation leaves in a phasor at theta = omega h [1].
+
+    With a derivative output: the response to the first interpolation harmonics,
+    2 sinc^2 at omega_s - omega; without: the hat kernel's loss 1 - sinc^2(theta / 2).
+    """
+    th = np.asarray(theta, dtype=float)
+    if hermite:
+        return 2.0 * (np.sin(th / 2) / (np.pi - th / 2)) ** 2
+    return 1.0 - _kernels(th)[2]
+
+
+def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
+    """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes).
+
+    Changes at the rounding level (below 1e-13 of the response) count as settled, whatever their ratio.
+    """
+    c2, c1, c0 = history[-1], history[-2], history[-3]
+    d2, d1 = np.abs(c2 - c1), np.abs(c1 - c0)
+    scale = np.abs(c2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = np.where(d1 > 0, d2 / d1, 0.0)
+        tail = np.where(rho < 1.0, d2 * rho / (1.0 - rho), np.inf)
+        est = np.maximum(d2, tail) / np.where(scale > 0, scale, np.inf)
+        est = np.where(d2 <= 1e-13 * scale, d2 / np.where(scale > 0, scale, 1.0), est)
+    return np.where(np.isfinite(est), est, np.inf)
+
+
+# =========================================================================== stepped sine
+def _at_frequency(exc: FMUError, f: float) -> FMUError:
+    """The same FMU failure, its context naming the sweep frequency."""
+    if type(exc) not in (FMUError, FMUDiscard):
+        return exc  # a refused start value stays what it is: a usage error
+    new = type(exc)(exc.fmu, exc.function, exc.status, exc.log,
+                    f"sweep at {f:.6g} Hz" + (f", {exc.context}" if exc.context else ""))
+    new.frequency_hz = f
+    return new
+
+
+def stepped_point(fmu: FMUInstance, frequency: float, spec: Optional[ResponseSpec] = None,
+                  start_values: Any = None, settings: MeasureSettings = MeasureSettings()) -> SteppedPoint:
+    """One stepped-sine frequency [Hz]: run until settled, fit the last whole period.
+
+    A step the FMU discards (fmi2Discard: a smaller step may succeed)
+    restarts the frequency from ``fmi2Reset`` with twice the steps per period, up to
+    :data:`DISCARD_RETRIES` times; then the :class:`~airsusp_fmu.host.instance.FMUDiscard` is raised.
+
+    Parameters
+    ----------
+    fmu : FMUInstance
+        The FMU (reset and initialized here with ``start_values``).
+    frequency : float [Hz]
+    spec : ResponseSpec, optional
+        Default :func:`response_spec` of ``fmu``.
+    start_values : mapping, optional
+        Checked start values.
+    settings : MeasureSettings
+        ``tol`` [1]: stop when the estimated remaining transient, relative to the
+        response, is below it at ``confirm`` consecutive periods (or below ``tol / 100``
+        once), after at least ``min_periods`` and at most ``max_periods`` (default 400).
+    """
+    spec = spec or response_spec(fmu)
+    N = int(settings.steps_per_period if settings.steps_per_period is not None else steps_for(spec))
+    for attempt in range(DISCARD_RETRIES + 1):
+        try:
+            return _stepped(fmu, spec, float(frequency), start_values, N * 2 ** attempt, settings)
+        except FMUDiscard:
+            if attempt == DISCARD_RETRIES:
+                raise
+
+
+def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: MeasureSettings) -> SteppedPoint:
+    fmu.initialize(start_values)
+    T = 1.0 / f
+    h = T / N
+    theta = 2 * np.pi / N
+    j = np.arange(N + 1)
+    road = settings.amplitude * np.sin(2 * np.pi * j / N)
+    road[-1] = road[0]
+    inputs = np.column_stack([road[:-1], np.diff(road) / h])
+    E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N        # samples at the ends of the N steps
+    P0, P1, PL = (k[0] for k in _kernels(theta))
+    U = PL * np.dot(road[1:], E)
+    outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
+    names_in = [spec.input, spec.rate]
+    history: List[np.ndarray] = []
+    settle, ok_streak, converged, periods = np.inf, 0, False, 0
+    max_periods = settings.max_periods if settings.max_periods is not None else 400
+    for periods in range(1, max_periods + 1):
+        y = fmu.run_steps(fmu.time, h, inputs, names_in, outs)
+        Dz = np.dot(y[:, 0], E)
+        Z = P0 * Dz + h * P1 * np.dot(y[:, 1], E) if spec.derivative else PL * Dz
+        history.append(np.array([Z / U]))
+        if len(history) >= 3 and periods >= settings.min_periods:
+            settle = float(settle_estimate(history)[0])
+            ok_streak = ok_streak + 1 if settle <= settings.tol else 0
+            if ok_streak >= settings.confirm or (settle <= 0.01 * settings.tol):
+                converged = True
+                break
+    return SteppedPoint(complex(history[-1][0]), settle, converged, periods, theta, N)
+
+
+def measure_stepped(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,
+                    settings: MeasureSettings = MeasureSettings(), progress: bool = False) -> RawSweep:
+    """Stepped-sine points at ``frequencies`` [Hz] on one FMU instance (reset between frequencies).
+
+    An FMU failure is raised with the frequency in its context (``exc.frequency_hz``).
+    """
+    freqs = np.asarray(frequencies, dtype=float).ravel()
+    it = freqs
+    if progress:
+        from tqdm import tqdm
+        it = tqdm(freqs, desc=f"{fmu.name} stepped sine", unit="freq", leave=False)
+    rows = []
+    for f in it:
+        try:
+            rows.append(stepped_point(fmu, f, spec, start_values, settings))
+        except FMUError as exc:
+            raise _at_frequency(exc, float(f)) from None
+    col = lambda name, dtype=float: np.array([getattr(r, name) for r in rows], dtype=dtype)
+    return RawSweep(freqs, col("H", complex), col("settle"), col("converged", bool), col("periods", int),
+                    col("theta"), col("N", int))
+
+
+# =========================================================================== multisine
+def multisine_plan(frequencies: Sequence[float], steps_per_period: int = STEPS_HERMITE,
+                   blocks: int = MULTISINE_BLOCKS) -> MultisinePlan:
+    """The multisine grid for requested ``frequencies`` [Hz].
+
+    The lines are the requested frequencies rounded to multiples k_i f0 of a
+    resolution f0 = f_min / m, m the smallest integer that keeps them
+    distinct. One period is T0 = 1 / f0; its M samples (a multiple of
+    ``blocks``) give at least ``steps_per_period`` steps per period of the
+    highest line.
+    """
+    f = np.unique(np.asarray(frequencies, dtype=float).ravel())
+    problem = frequency_problem(f)
+    if problem is not None:
+        raise ParameterError([problem], "multisine")
+    m = 1
+    if f.size > 1:
+        m = max(1, int(math.ceil(f[0] / float(np.min(np.diff(f))) - 1e-9)))
+    while True:
+        f0 = f[0] / m
+        k = np.floor(f / f0 + 0.5).astype(np.int64)
+        if np.all(np.diff(k) > 0):
+            break
+        m += 1
+    M = int(math.ceil(k[-1] * steps_per_period / blocks)) * blocks
+    return MultisinePlan(f0=f0, k=k, frequency_hz=k * f0, T0=1.0 / f0, M=M, h=1.0 / f0 / M, blocks=blocks)
+
+
+def measure_multisine(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,
+                      settings: MeasureSettings = MeasureSettings(), progress: bool = False) -> RawSweep:
+    """All frequencies from one run of a periodic multisine (see :func:`multisine_plan`).
+
+    The phasors of every line are fitted over one-period windows that slide
+    by 1/8 period; the run stops when the estimated remaining transient of
+    every line is below ``tol`` at two consecutive windows (at least 1.25
+    periods in all), or after ``max_periods`` (default 20). Each of the n lines
+    has amplitude ``amplitude / sqrt(n)``, so the road has the RMS of a sine of ``amplitude``.
+    A step the FMU discards restarts the run from ``fmi2Reset`` with twice the steps
+    per period, up to :data:`DISCARD_RETRIES` times, as a stepped frequency does.
+    """
+    N = int(settings.steps_per_period if settings.steps_per_period is not None else steps_for(spec))
+    for attempt in range(DISCARD_RETRIES + 1):
+        try:
+            return _multisine(fmu, frequencies, spec, start_values, settings, N * 2 ** attempt, progress)
+        except FMUDiscard:
+            if attempt == DISCARD_RETRIES:
+                raise
+
+
+def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: MeasureSettings, N: int,
+               progress: bool) -> RawSweep:
+    plan = multisine_plan(frequencies, N)
+    n = plan.frequency_hz.size
+    theta = 2 * np.pi * plan.frequency_hz * plan.h
+    kernels = _kernels(theta)
+    phases = schroeder_phases(n)
+    a = settings.amplitude / math.sqrt(n)
+
+    def road_at(idx):  # exact samples of the periodic road at step indices
+        return a * np.sin(2 * np.pi * np.outer(np.mod(idx, plan.M), plan.k) / plan.M + phases).sum(axis=1)
+
+    fmu.initialize(start_values)
+    max_periods = settings.max_periods if settings.max_periods is not None else 20
+    history, settle, converged, blocks_run = _multisine_run(fmu, spec, plan, road_at, kernels, settings.tol,
+                                                            max_periods, progress)
+    return RawSweep(plan.frequency_hz, history[-1], settle, np.full(n, converged),
+                    np.full(n, blocks_run / plan.blocks), theta, np.round(2 * np.pi / theta).astype(int))
+
+
+def _multisine_run(fmu, spec: ResponseSpec, plan: MultisinePlan, road_at, kernels, tol: float, max_periods: int,
+                   progress: bool):
+    """The multisine run, block by block; (phasor history, settle estimate, converged, blocks run)."""
+    P0, P1, PL = kernels
+    M, h, B, k = plan.M, plan.h, plan.blocks, plan.k
+    L = M // B
+    outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
+    names_in = [spec.input, spec.rate]
+    blocks: List[Tuple[np.ndarray, Optional[np.ndarray], np.ndarray]] = []
+    history: List[np.ndarray] = []
+    ok_streak, total, converged = 0, max_periods * B, False
+    settle = np.full(k.size, np.inf)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=total, desc=f"{fmu.name} multisine", unit="block", leave=False)
+    b = 0
+    for b in range(total):
+        idx = np.arange(b * L, (b + 1) * L + 1)
+        r = road_at(idx)
+        y = fmu.run_steps(fmu.time, h, np.column_stack([r[:-1], np.diff(r) / h]), names_in, outs)
+        E = np.exp(-2j * np.pi * np.outer(np.mod(idx[1:], M), k) / M)   # (L, n)
+        blocks.append((y[:, 0] @ E, (y[:, 1] @ E) if spec.derivative else None, r[1:] @ E))
+        if bar is not None:
+            bar.update(1)
+        if len(blocks) < B:
+            continue
+        win = blocks[-B:]
+        Dz, Du = sum(x[0] for x in win) / M, sum(x[2] for x in win) / M
+        Z = P0 * Dz + h * P1 * (sum(x[1] for x in win) / M) if spec.derivative else PL * Dz
+        history.append(Z / (PL * Du))
+        if len(history) >= 3:
+            settle = settle_estimate(history)
+            ok_streak = ok_streak + 1 if np.all(settle <= tol) else 0
+            if ok_streak >= 2:
+                converged = True
+                break
+    if bar is not None:
+        bar.close()
+    return history, settle, converged, b + 1
+
+
+# =========================================================================== the dispatch table
+#: method -> measurement function(fmu, frequencies, spec, start_values, settings, progress) -> RawSweep
+METHODS: Dict[str, Callable[..., RawSweep]] = {"stepped": measure_stepped, "multisine": measure_multisine}
+
+
+def measure(fmu: FMUInstance, method: str, frequencies: Sequence[float], spec: ResponseSpec,
+            start_values: Any = None, settings: MeasureSettings = MeasureSettings(),
+            progress: bool = False) -> RawSweep:
+    """The raw measurement of ``frequencies`` [Hz] on the open ``fmu`` by ``method`` (a key of :data:`METHODS`)."""
+    return METHODS[method](fmu, frequencies, spec, start_values, settings, progress)

@@ -1,0 +1,140 @@
+"""Plots of sweep results and simulations: functions take results and return matplotlib Figures.
+
+Compute first, plot second: nothing here runs an FMU. Figures are built with
+``matplotlib.figure.Figure`` (Agg canvas), never pyplot, so no window opens
+and no global backend is changed; save them with ``fig.savefig(path)``.
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .result import align_branch
+
+__all__ = ["new_figure", "plot_sweep", "plot_simulation", "save", "FMU_MARKER"]
+
+#: marker style of FMU points drawn over closed-form curves
+FMU_MARKER = dict(linestyle="none", marker="o", markersize=5, markerfacecolor="none", markeredgewidth=1.2)
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, figsize=(7.0, 5.0), sharex: bool = True):
+    """A Figure on an Agg canvas and its axes array (no pyplot)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
+    return fig, axes
+
+
+def save(fig, path, dpi: int = 130):
+    """Save ``fig`` as PNG (or by the suffix of ``path``); returns the path."""
+    from pathlib import Path
+    path = Path(path)
+    if not path.parent.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool = True,
+               x: str = "hz", title: Optional[str] = None, fig=None):
+    """Magnitude (and phase) of one or more :class:`~airsusp_fmu.sweeps.sweep.SweepResult`.
+
+    FMU points are drawn as open circles; where a closed form exists it is
+    drawn as a line over a dense grid (``result.closed_form``) and, failing
+    that, through the points; the legend says which is which. The magnitude
+    axis carries the result's unit (:attr:`~airsusp_fmu.sweeps.result.SweepResult.magnitude_unit`).
+
+    Parameters
+    ----------
+    results : SweepResult or sequence of SweepResult
+    db : bool
+        Magnitude in dB (20 log10 of the magnitude in its unit).
+    phase : bool
+        A second axis with the phase [deg].
+    closed_form : bool
+        Draw the closed-form curves.
+    x : {"hz", "rad/s"}
+        Frequency axis in Hz or rad/s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(results, (list, tuple)):
+        results = [results]
+    if fig is None:
+        fig, axes = new_figure(2 if phase else 1, 1, figsize=(7.0, 6.0 if phase else 4.2))
+        axes = axes[:, 0]
+    else:
+        axes = fig.axes
+    am = axes[0]
+    scale = (lambda m: 20 * np.log10(m)) if db else (lambda m: m)
+    for i, r in enumerate(results):
+        color = f"C{i % 10}"
+        lab = r.label or r.fmu
+        f = r.frequency_hz if x == "hz" else r.omega_rad_s
+        am.plot(f, scale(r.magnitude), color=color, label=f"{lab}: FMU points (circles)", **FMU_MARKER)
+        if closed_form and r.has_analytic:
+            dense = np.geomspace(r.frequency_hz.min(), r.frequency_hz.max(), 300) if r.frequency_hz.size > 1 \
+                else r.frequency_hz
+            H = r.closed_form(2 * np.pi * dense)
+            xd = dense if x == "hz" else 2 * np.pi * dense
+            if H is None:
+                H, xd = r.analytic, f
+            am.plot(xd, scale(np.abs(H)), color=color, linewidth=1.2, label=f"{lab}: closed form (line)")
+            if phase:
+                ph = align_branch(np.degrees(np.unwrap(np.angle(H))), r.phase_deg)
+                axes[1].plot(xd, ph, color=color, linewidth=1.2)
+        if phase:
+            axes[1].plot(f, r.phase_deg, color=color, **FMU_MARKER)
+    unit = results[0].magnitude_unit
+    am.set_ylabel(f"|{results[0].symbol}| " + (f"[dB re 1 {unit}]" if db else f"[{unit}]"))
+    am.set_xscale("log")
+    if not db:
+        am.set_yscale("log")
+    am.grid(True, which="both", alpha=0.3)
+    am.legend(fontsize=8)
+    if phase:
+        axes[1].set_ylabel("phase [deg]")
+        axes[1].grid(True, which="both", alpha=0.3)
+    axes[-1].set_xlabel("frequency [Hz]" if x == "hz" else "angular frequency [rad/s]")
+    method = {"stepped": "stepped sine", "multisine": "one multisine run"}.get(results[0].method, results[0].method)
+    am.set_title(title or f"{results[0].fmu}: {results[0].quantity} ({method})")
+    return fig
+
+
+def plot_simulation(data: np.ndarray, columns: Optional[Sequence[str]] = None, units: Optional[dict] = None,
+                    title: Optional[str] = None):
+    """Time histories of a simulation result (structured array, ``time`` first).
+
+    Parameters
+    ----------
+    data : ndarray
+        From :meth:`airsusp_fmu.host.fmu.FMU.simulate`.
+    columns : sequence of str, optional
+        Default: the input value and the first outputs (at most 4 panels).
+    units : dict, optional
+        Column -> unit for the axis labels.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    names = [n for n in data.dtype.names if n != "time"]
+    if columns is None:
+        value = names[0]
+        outs = [n for n in names[2:] if not n.startswith("P_") and n != "m_flow"]
+        columns = [value] + outs[:3]
+    fig, axes = new_figure(len(columns), 1, figsize=(7.5, 1.9 * len(columns) + 0.8))
+    for ax, col in zip(axes[:, 0], columns):
+        ax.plot(data["time"], data[col], linewidth=1.0)
+        u = (units or {}).get(col, "")
+        ax.set_ylabel(f"{col} [{u}]" if u else col)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    if title:
+        axes[0, 0].set_title(title)
+    return fig

@@ -1,0 +1,279 @@
+"""A sweep's result: the measured response, its error estimate, and the closed form where one exists.
+
+For the linearized models (``linearized = true``, resistance 1 or 2) and the
+passive reference, the result carries the closed form (Eq. 27 / 34 for the
+quarter-car, Eq. 16 / 24 for the strut) and the deviation from it.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field, replace
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+
+from ..closed_forms import one_mass as analytic
+from ..host.instance import FMUInstance
+from .measure import MeasurementError, RawSweep, ResponseSpec, interpolation_error
+from ..physics import ParameterError, PassiveParams
+from ..host.tables import write_csv
+
+__all__ = ["SweepResult", "ConvergenceWarning", "assemble", "closed_form_of", "closed_form", "linear_params",
+           "align_branch"]
+
+
+class ConvergenceWarning(UserWarning):
+    """A frequency (or multisine) did not settle to the tolerance within the allowed periods."""
+
+
+def align_branch(phase_deg, reference_deg) -> np.ndarray:
+    """``phase_deg`` shifted by a multiple of 360 deg onto the branch of ``reference_deg`` (first points) [deg]."""
+    ph = np.asarray(phase_deg, dtype=float)
+    ref = np.atleast_1d(np.asarray(reference_deg, dtype=float))
+    if ph.size == 0 or ref.size == 0:
+        return ph
+    return ph + 360.0 * np.round((ref[0] - ph[0]) / 360.0)
+
+
+def linear_params(fmu: FMUInstance, start_values: Any = None):
+    """The parameter dataclass when the FMU runs a linear model with a closed form, else None."""
+    try:
+        params = fmu.params(start_values)
+    except (ParameterError, ValueError):
+        return None
+    if params is None:
+        return None
+    if not isinstance(params, PassiveParams) and (not params.linearized or params.resistance not in (1, 2)):
+        return None
+    return params
+
+
+def closed_form_of(params, assembly: str, output: str, omega, sign: float = 1.0) -> Optional[np.ndarray]:
+    """Closed form of ``output`` per unit input at ``omega`` [rad/s] for a linear design, or None.
+
+    Quarter-car ``z/u``: Eq. 27 (BPR, FAV) or Eq. 34 (passive); strut
+    ``F_dyn/x``: Eq. 16 (BPR) or Eq. 24 (FAV), times ``sign`` (-1 for K = -F_dyn/x).
+    """
+    if params is None:
+        return None
+    omega = np.asarray(omega, dtype=float)
+    if assembly == "quarter-car" and output == "z":
+        return analytic.transmissibility(params, omega)
+    if assembly == "strut" and output == "F_dyn" and not isinstance(params, PassiveParams):
+        return sign * analytic.dynamic_stiffness(params, omega)
+    return None
+
+
+def closed_form(fmu: FMUInstance, start_values: Any, output: str, omega: np.ndarray) -> Optional[np.ndarray]:
+    """The closed form of what a sweep of ``fmu`` measures, where one exists (linearized models), else None."""
+    return closed_form_of(linear_params(fmu, start_values), fmu.assembly, output, omega)
+
+
+@dataclass
+class SweepResult:
+    """A transmissibility (quarter-car) or dynamic stiffness (strut) measured through an FMU.
+
+    Attributes
+    ----------
+    fmu : str
+        Model identifier.
+    quantity : str
+        ``"transmissibility z/u"`` [1], ``"dynamic stiffness F_dyn/x"`` [N/m], or with
+        ``stiffness=True`` ``"dynamic stiffness K = -F_dyn/x"`` [N/m].
+    unit : str
+        Unit of ``magnitude`` (also :attr:`magnitude_unit`).
+    method : str
+        ``"stepped"`` or ``"multisine"``.
+    amplitude : float [m]
+        Road (extension) amplitude; for a multisine, the RMS-equivalent sine amplitude.
+    frequency_hz : ndarray [Hz]
+    response : ndarray of complex [unit]
+        Output phasor per unit input phasor (times ``sign``).
+    error_estimate : ndarray [1]
+        Estimated relative error of ``response``: remaining transient plus
+        the road-interpolation term.
+    analytic : ndarray of complex or None [unit]
+        The closed form at ``frequency_hz`` (linearized models only).
+    converged : ndarray of bool
+    periods : ndarray
+        Periods simulated per frequency (multisine: per run).
+    steps_per_period : ndarray of int
+    start_values : dict
+        The start values the FMU was run with.
+    label : str
+    input, output : str
+        Input and output variables.
+    assembly : str
+        ``"quarter-car"`` or ``"strut"``.
+    params : parameter dataclass or None
+        The design behind the closed form.
+    sign : float
+        -1 for the dynamic stiffness K = -F_dyn/x, else 1.
+    """
+
+    fmu: str
+    quantity: str
+    unit: str
+    method: str
+    amplitude: float
+    frequency_hz: np.ndarray
+    response: np.ndarray
+    error_estimate: np.ndarray
+    analytic: Optional[np.ndarray] = None
+    converged: Optional[np.ndarray] = None
+    periods: Optional[np.ndarray] = None
+    steps_per_period: Optional[np.ndarray] = None
+    start_values: Dict[str, Any] = field(default_factory=dict)
+    label: str = ""
+    input: str = "u"
+    output: str = "z"
+    assembly: str = "quarter-car"
+    params: Any = None
+    sign: float = 1.0
+
+    # ------------------------------------------------------------------ derived arrays
+    @property
+    def magnitude_unit(self) -> str:
+        """Unit of :attr:`magnitude`: ``"1"`` for z/u, ``"N/m"`` for F_dyn/x (and K)."""
+        return self.unit
+
+    @property
+    def symbol(self) -> str:
+        """The measured ratio as a plot labels it: ``"z/u"``, ``"F_dyn/x"`` or ``"K"``."""
+        return "K" if "K = " in self.quantity else self.quantity.split(" ")[-1]
+
+    @property
+    def omega_rad_s(self) -> np.ndarray:
+        """Angular frequency [rad/s]."""
+        return 2 * np.pi * self.frequency_hz
+
+    @property
+    def magnitude(self) -> np.ndarray:
+        """|response| [:attr:`magnitude_unit`]."""
+        return np.abs(self.response)
+
+    @property
+    def phase_deg(self) -> np.ndarray:
+        """Phase of the response [deg], unwrapped along frequency."""
+        return np.degrees(np.unwrap(np.angle(self.response)))
+
+    @property
+    def has_analytic(self) -> bool:
+        return self.analytic is not None
+
+    def closed_form(self, omega) -> Optional[np.ndarray]:
+        """The closed form at any ``omega`` [rad/s] (for dense curves), or None without one."""
+        return closed_form_of(self.params, self.assembly, self.output, omega, self.sign)
+
+    @property
+    def analytic_magnitude(self) -> Optional[np.ndarray]:
+        return None if self.analytic is None else np.abs(self.analytic)
+
+    @property
+    def analytic_phase_deg(self) -> Optional[np.ndarray]:
+        """Closed-form phase [deg], unwrapped and on the same branch as :attr:`phase_deg`."""
+        if self.analytic is None:
+            return None
+        return align_branch(np.degrees(np.unwrap(np.angle(self.analytic))), self.phase_deg)
+
+    @property
+    def deviation(self) -> Optional[np.ndarray]:
+        """Relative magnitude deviation from the closed form, (|H| - |H_a|) / |H_a| [1]."""
+        if self.analytic is None:
+            return None
+        return (self.magnitude - np.abs(self.analytic)) / np.abs(self.analytic)
+
+    @property
+    def phase_deviation_deg(self) -> Optional[np.ndarray]:
+        """Phase deviation from the closed form [deg], in (-180, 180]."""
+        if self.analytic is None:
+            return None
+        return np.degrees(np.angle(self.response / self.analytic))
+
+    @property
+    def complex_deviation(self) -> Optional[np.ndarray]:
+        """|H - H_a| / |H_a| [1]."""
+        if self.analytic is None:
+            return None
+        return np.abs(self.response - self.analytic) / np.abs(self.analytic)
+
+    def max_deviation(self) -> Dict[str, float]:
+        """Largest |magnitude deviation| [1] and |phase deviation| [deg], with their frequencies [Hz]."""
+        if self.analytic is None or self.frequency_hz.size == 0:
+            return {}
+        dm, dp = np.abs(self.deviation), np.abs(self.phase_deviation_deg)
+        i, j = int(np.argmax(dm)), int(np.argmax(dp))
+        return {"magnitude": float(dm[i]), "magnitude_at_hz": float(self.frequency_hz[i]),
+                "phase_deg": float(dp[j]), "phase_at_hz": float(self.frequency_hz[j])}
+
+    # ------------------------------------------------------------------ export
+    def to_structured(self, extra: bool = True) -> np.ndarray:
+        """Structured array: ``frequency_hz, omega_rad_s, magnitude, phase_deg`` [Hz, rad/s, unit, deg],
+        ``analytic_magnitude, analytic_phase_deg`` where a closed form exists, then (``extra``)
+        ``error_estimate``, ``deviation``, ``phase_deviation_deg``, ``converged``, ``periods``."""
+        cols: List[Tuple[str, np.ndarray]] = [("frequency_hz", self.frequency_hz), ("omega_rad_s", self.omega_rad_s),
+                                              ("magnitude", self.magnitude), ("phase_deg", self.phase_deg)]
+        if self.analytic is not None:
+            cols += [("analytic_magnitude", self.analytic_magnitude), ("analytic_phase_deg", self.analytic_phase_deg)]
+        if extra:
+            cols.append(("error_estimate", self.error_estimate))
+            if self.analytic is not None:
+                cols += [("deviation", self.deviation), ("phase_deviation_deg", self.phase_deviation_deg)]
+            if self.converged is not None:
+                cols.append(("converged", self.converged.astype(float)))
+            if self.periods is not None:
+                cols.append(("periods", np.asarray(self.periods, dtype=float)))
+        out = np.empty(self.frequency_hz.size, dtype=[(n, float) for n, _ in cols])
+        for n, v in cols:
+            out[n] = v
+        return out
+
+    def to_csv(self, path, extra: bool = False, comment: Optional[str] = None):
+        """CSV with columns ``frequency_hz,omega_rad_s,magnitude,phase_deg`` (+ ``analytic_magnitude,
+        analytic_phase_deg`` where a closed form exists; + the diagnostics with ``extra=True``), written
+        atomically; ``comment`` lines first, as ``# `` lines."""
+        return write_csv(self.to_structured(extra=extra), path, comment=comment)
+
+    def at(self, index) -> "SweepResult":
+        """A result restricted to ``index`` (mask or indices)."""
+        sel = lambda a: None if a is None else np.asarray(a)[index]
+        return replace(self, frequency_hz=sel(self.frequency_hz), response=sel(self.response),
+                       error_estimate=sel(self.error_estimate), analytic=sel(self.analytic),
+                       converged=sel(self.converged), periods=sel(self.periods),
+                       steps_per_period=sel(self.steps_per_period))
+
+
+def _error_estimate(raw: RawSweep, spec: ResponseSpec) -> np.ndarray:
+    mag = np.abs(raw.H)
+    scale = np.max(mag) / np.where(mag > 0, mag, np.inf) if mag.size else mag
+    interp = interpolation_error(raw.theta, hermite=spec.derivative is not None)
+    return np.where(np.isfinite(raw.settle), raw.settle, 1.0) + interp * np.maximum(scale, 1.0)
+
+
+def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, amplitude: float,
+             start_values: Dict[str, Any], label: str = "", tol: Optional[float] = None) -> SweepResult:
+    """A :class:`SweepResult` from a raw measurement (one run or merged chunks) of checked start values.
+
+    Raises
+    ------
+    MeasurementError
+        Never returns a response with a NaN in it: a phasor that is not finite
+        is a failure of the measurement, reported as such.
+    """
+    raw = raw.sorted()
+    if not np.all(np.isfinite(raw.H)):
+        bad = ", ".join(f"{x:.6g}" for x in raw.frequency_hz[~np.isfinite(raw.H)][:8])
+        raise MeasurementError(f"{fmu.name}: the {method} sweep gave no finite response at {bad} Hz")
+    params = linear_params(fmu, start_values or None)
+    an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
+    conv = np.asarray(raw.converged, dtype=bool)
+    if not np.all(conv):
+        bad = ", ".join(f"{x:.4g}" for x in raw.frequency_hz[~conv][:8])
+        warnings.warn(f"{fmu.name}: {method} sweep did not settle to tol = {tol:g} at {bad} Hz; "
+                      f"see error_estimate", ConvergenceWarning, stacklevel=4)
+    return SweepResult(fmu=fmu.name, quantity=spec.quantity, unit=spec.unit, method=method,
+                       amplitude=float(amplitude), frequency_hz=raw.frequency_hz, response=spec.sign * raw.H,
+                       error_estimate=_error_estimate(raw, spec), analytic=an, converged=conv,
+                       periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
+                       start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
+                       assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign)
