@@ -346,7 +346,7 @@ def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fm
 
     Returns one ``(passed, line)`` per importer and FMU.
     """
-    from . import __version__
+    from .. import __version__
     out = Path(out)
     lines: List[Tuple[bool, str]] = []
     found = importers(fmusim, fmucheck)

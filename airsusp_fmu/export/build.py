@@ -144,7 +144,7 @@ def _rewrite_binaries(fmu: Path, name: str, shim: Path, extra: Dict[str, bytes])
         zout.write(shim, f"binaries/{plat}/{name}.so")
         for entry, data in extra.items():
             zout.writestr(entry, data)
-        from . import __version__
+        from .. import __version__
         zout.writestr(STAMP, json.dumps({"source_hash": source_hash(), "package_version": __version__}))
     tmp.replace(fmu)
 

@@ -94,7 +94,7 @@ def load_slave(name: str, staged: Path):
 
 def model_description(slave, guid: str) -> bytes:
     """The slave's modelDescription.xml with a new GUID, this generation tool and ``<SourceFiles>``."""
-    from . import __version__
+    from .. import __version__
     root = slave.to_xml({k: v for k, v in CAPABILITIES.items()})
     root.set("guid", guid)
     root.set("generationTool", f"airsusp-fmu {__version__} native (C99)")
@@ -272,7 +272,7 @@ def compile_binary(sources: Path, out: Path, platform: str, cc: str,
 def build_native_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[str, Optional[str]],
                      objects: Optional[Dict[str, List[Path]]] = None) -> Path:
     """Build ``out/<name>.fmu``, the native twin of the pythonfmu FMU ``name``."""
-    from . import __version__
+    from .. import __version__
     slave = load_slave(name, staged)
     guid = "{" + str(uuid.uuid4()) + "}"
     src = write_sources(slave, guid, work / name / "sources")
