@@ -2,9 +2,9 @@
 
 Every numerical option states its unit and valid range in ``--help`` (the text
 of the settings table's rule) and is enforced before any work; messages show
-numbers as given; the sweep's help and the README say what ``magnitude`` is
-and why a strut's F_dyn/x starts near -180 degrees; the README's example
-commands parse.
+numbers as given; the sweep's help and docs/driver.md say what ``magnitude`` is
+and why a strut's F_dyn/x starts near -180 degrees; the example commands of
+docs/driver.md parse.
 """
 from __future__ import annotations
 
@@ -203,11 +203,12 @@ def test_stiffness_option_gives_k_near_zero_degrees(capsys, tmp_path, fmu_paths)
     assert np.allclose(k[:, 2], np.abs(H), rtol=0.005)
 
 
-# =========================================================================== the README
+# =========================================================================== the docs' command-line section
 def _readme_section() -> str:
-    text = (ROOT / "README.md").read_text()
-    start = text.index("### The command line")
-    return text[start:text.index("\n### ", start + 10)]
+    """The command-line section of docs/driver.md (moved there from the README)."""
+    text = (ROOT / "docs" / "driver.md").read_text()
+    start = text.index("## The command line")
+    return text[start:text.index("\n## ", start + 10)]
 
 
 def _readme_commands():
@@ -223,12 +224,12 @@ def _readme_commands():
 
 def test_readme_examples_parse(monkeypatch):
     """Every example command of the README's command-line section parses and passes the option checks."""
-    from airsusp_fmu.cli.main import main as cli
+    from airsusp_fmu.cli.main import _check_numbers   # (the package's attribute `main` is the function)
     commands = list(_readme_commands())
     assert len(commands) >= 8
     for argv in commands:
         args = build_parser().parse_args(argv)
-        cli._check_numbers(args)
+        _check_numbers(args)
         assert callable(args.handler)
 
 
