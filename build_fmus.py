@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Build the five airsusp FMUs into build/fmus/ (``--out DIR`` to choose). See airsusp_fmu/build.py."""
+"""Build the airsusp FMUs into build/fmus/: the eight suspension FMUs of both kinds by default (``--only
+NAME ...`` to choose, ``SprungBody`` among them; ``--out DIR``, ``--kind``). See airsusp_fmu/export/build.py."""
 import sys
 from pathlib import Path
 
