@@ -1,54 +1,25 @@
-"""Reproduce the paper's Figures 4, 5, 7, 9, 10, 11, 12 and 13: FMU sweep points over the closed forms.
+"""The figures' plans: what each of the paper's figures sweeps, through which FMU, and how it is drawn.
 
-``airsusp-fmu paper --out DIR`` (or :func:`reproduce`) writes, per figure,
-``figN.png`` and ``figN.csv``, and a ``report.md`` with the largest deviation
-of the FMU points from the closed form per figure. It builds the FMUs it
-needs into the FMU folder (default ``build/fmus``) when they are missing.
-
-What each figure shows:
-
-- Fig. 4: |F/x| of the BPR damper alone (Eq. 11). The FMU points are the
-  BPRStrut with its spring piston area set to 1e-9 m^2, which leaves a
-  spring stiffness of order 1e-13 N/m, i.e. the damper alone.
-- Fig. 5, 7: |F/x| in dB of the complete BPR (Eq. 16) and FAV (Eq. 24) struts.
-- Fig. 9: |H(j chi)| and phase for lambda = 3.5 and several psi, with the
-  limits psi -> 0 (Eq. 28) and psi -> infinity (Eq. 29) drawn from the closed
-  form; every curve passes through (chi*, H*) (Eq. 32).
-- Fig. 10: the invariant point (chi*, H*) as lambda varies; FMU points:
-  |H| measured at chi* for psi*/2, psi* and 2 psi* at four lambda.
-- Fig. 11: transmissibility of the designed BPR, FAV and the passive reference.
-- Fig. 12: the designed BPR and FAV at 293 K and 393 K
-  (:func:`airsusp_fmu.design.what_if_temperature`).
-- Fig. 13: the designed BPR with P_D0 nominal, doubled and halved
-  (:func:`airsusp_fmu.design.what_if_damper_pressure`).
-
-The quarter-car designs are those of :func:`airsusp_fmu.design.design` with
-the paper's requirements (M = 500 kg, P0 = 6 bar, h = 0.1 m,
-omega_chi* = 8.8 rad/s, H* = 1.4, T0 = 293 K).
+Each planner returns a :class:`FigurePlan`: the sweep tasks (run together by
+:func:`~airsusp_fmu.paper.report.reproduce` through the one batch executor) and a
+``finish`` function that turns their results into the figure and its :class:`Curve` s.
 """
 from __future__ import annotations
 
-import csv
 import math
-import time
-from dataclasses import dataclass, field, replace
-from pathlib import Path
+from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .closed_forms import one_mass as analytic
-from .sweeps.batch import SweepTask, available_cpus, run_sweeps
-from .host.files import atomic_write
-from .host.locate import resolve_fmu
-from .sweeps.measure import STEPS_HERMITE, STEPS_LINEAR
-from .physics import PassiveParams, __version__
-from .physics.table1 import chi_star, h_star, psi_star
-from .sweeps.plots import FMU_MARKER, new_figure, save
-from .sweeps.result import SweepResult, align_branch
-from .host.settings import check_settings
+from ..closed_forms import one_mass as analytic
+from ..physics import PassiveParams
+from ..physics.table1 import chi_star, h_star, psi_star
+from ..sweeps.batch import SweepTask
+from ..sweeps.plots import FMU_MARKER, new_figure
+from ..sweeps.result import SweepResult, align_branch
 
-__all__ = ["FIGURES", "reproduce", "PaperReport", "FigureReport", "Curve"]
+__all__ = ["FIGURES", "DAMPER_ONLY_A_S", "LAMBDA_FIG9", "Curve", "FigurePlan", "Designs", "PLANNERS", "paper_designs"]
 
 #: figures reproduced, with their content
 FIGURES: Dict[str, str] = {
@@ -75,47 +46,21 @@ class Curve:
     columns: Dict[str, np.ndarray]
 
 
-@dataclass
-class FigureReport:
-    """A reproduced figure: its files and the largest deviation of its FMU points from the closed form."""
-
-    number: str
-    content: str
-    png: Path
-    csv: Path
-    points: int
-    max_deviation: float          # relative magnitude [1]
-    max_deviation_at: str
-    max_phase_deviation: float    # [deg]
-    max_phase_deviation_at: str
-
-
-@dataclass
-class PaperReport:
-    """All figures, the report file and the run time [s]."""
-
-    out: Path
-    figures: List[FigureReport]
-    report: Path
-    seconds: float
-    jobs: int
-
-
 # =========================================================================== designs
-def _designs():
-    from .design import design
+def paper_designs():
+    from ..design import design
     d = design(mass=500.0, pressure=6e5, stroke=0.1, omega_chi=8.8, h_star=1.4, temperature=293.0)
     return d.bpr.parameters, d.fav.parameters
 
 
 def _bpr_table1(omega_n: float, psi: float, lam: float):
-    from .design import bpr_from_table1
+    from ..design import bpr_from_table1
     return bpr_from_table1(omega_n, psi, lam)
 
 
 # =========================================================================== plan
 @dataclass
-class _Plan:
+class FigurePlan:
     number: str
     tasks: List[Tuple[str, SweepTask]] = field(default_factory=list)   # (key, task)
     finish: Optional[Callable] = None
@@ -129,7 +74,7 @@ def _plan_fig4(points, bpr):
     co = analytic.coefficients(bpr)
     w = np.geomspace(0.05 * co["omega_D"], 20 * co["omega_D"], points)
     sv = bpr.replace(A_S=DAMPER_ONLY_A_S)
-    p = _Plan("4", [("damper", SweepTask("BPRStrut", _hz(w), amplitude=0.01, start_values=sv, label="BPR damper"))])
+    p = FigurePlan("4", [("damper", SweepTask("BPRStrut", _hz(w), amplitude=0.01, start_values=sv, label="BPR damper"))])
 
     def finish(res):
         r = res["damper"]
@@ -158,7 +103,7 @@ def _plan_strut(number, name, params, points):
     co = analytic.coefficients(params)
     w = np.geomspace(0.1 * co["omega_zero"], 10 * co["omega_pole"], points)
     arch = name[:3]
-    p = _Plan(number, [("strut", SweepTask(name, _hz(w), amplitude=0.01, start_values=params,
+    p = FigurePlan(number, [("strut", SweepTask(name, _hz(w), amplitude=0.01, start_values=params,
                                             label=f"{arch} strut"))])
     eq = "Eq. 16" if arch == "BPR" else "Eq. 24"
 
@@ -194,7 +139,7 @@ def _plan_fig9(points, bpr):
     psis = [0.15, ps, 1.0, 3.0]
     cs, Hs = chi_star(lam), h_star(lam)
     chi = np.unique(np.concatenate([np.geomspace(0.2, 5.0, points), [cs]]))
-    p = _Plan("9")
+    p = FigurePlan("9")
     for q in psis:
         params = _bpr_table1(wn, q, lam)
         p.tasks.append((f"psi={q:.6g}", SweepTask("BPRQuarterCar", _hz(chi * wn), start_values=params,
@@ -242,7 +187,7 @@ FIG10_FACTORS = (0.5, 1.0, 2.0)
 
 def _plan_fig10(bpr):
     wn = analytic.coefficients(bpr)["omega_n"]
-    p = _Plan("10")
+    p = FigurePlan("10")
     for lam in FIG10_LAMBDAS:
         for fac in FIG10_FACTORS:
             params = _bpr_table1(wn, fac * psi_star(lam), lam)
@@ -309,7 +254,7 @@ def _fig10_axes(a1, a2) -> None:
 def _plan_quarter(number, variants, points, title, fmin=0.1, fmax=10.0):
     """Quarter-car curves: variants = [(key, fmu name, start values dict, label)]."""
     f = np.geomspace(fmin, fmax, points)
-    p = _Plan(number, [(k, SweepTask(name, f, start_values=sv, label=lab)) for k, name, sv, lab in variants])
+    p = FigurePlan(number, [(k, SweepTask(name, f, start_values=sv, label=lab)) for k, name, sv, lab in variants])
 
     def finish(res):
         fig, (am, ap) = _mag_phase()
@@ -373,28 +318,9 @@ def _concat_curves(label: str, parts: Sequence[Curve]) -> Curve:
     return Curve(label, "fmu", {k: np.concatenate([np.atleast_1d(c.columns[k]) for c in parts]) for k in keys})
 
 
-_COLUMN_ORDER = ("lambda", "psi", "chi", "frequency_hz", "omega_rad_s", "magnitude", "phase_deg",
-                 "analytic_magnitude", "analytic_phase_deg", "deviation", "phase_deviation_deg", "error_estimate")
-
-
-def _write_curves(path: Path, curves: Sequence[Curve]) -> None:
-    used = [c for c in _COLUMN_ORDER if any(c in cv.columns for cv in curves)]
-    with atomic_write(path) as fh:
-        w = csv.writer(fh)
-        w.writerow(["curve", "source"] + used)
-        for cv in curves:
-            n = len(next(iter(cv.columns.values())))
-            for i in range(n):
-                row = [cv.label, cv.source]
-                for c in used:
-                    v = cv.columns.get(c)
-                    row.append("" if v is None else f"{float(v[i]):.10g}")
-                w.writerow(row)
-
-
 # =========================================================================== entry point
 @dataclass(frozen=True)
-class _Designs:
+class Designs:
     """What the figure planners share: FMU points per curve and the designed BPR and FAV."""
 
     points: int
@@ -402,7 +328,7 @@ class _Designs:
     fav: Any
 
 
-def _plan_fig11(d: _Designs) -> _Plan:
+def _plan_fig11(d: Designs) -> FigurePlan:
     return _plan_quarter("11", [
         ("BPR", "BPRQuarterCar", d.bpr, "BPR (designed)"),
         ("FAV", "FAVQuarterCar", d.fav, "FAV (designed)"),
@@ -410,8 +336,8 @@ def _plan_fig11(d: _Designs) -> _Plan:
         d.points, "designed BPR, FAV and the passive reference")
 
 
-def _plan_fig12(d: _Designs) -> _Plan:
-    from .design import what_if_temperature
+def _plan_fig12(d: Designs) -> FigurePlan:
+    from ..design import what_if_temperature
     hot = what_if_temperature(393.0, bpr=d.bpr, fav=d.fav)
     return _plan_quarter("12", [
         ("BPR293", "BPRQuarterCar", d.bpr, "BPR, 293 K"), ("BPR393", "BPRQuarterCar", hot["BPR"], "BPR, 393 K"),
@@ -419,8 +345,8 @@ def _plan_fig12(d: _Designs) -> _Plan:
         d.points, "designed BPR and FAV at 293 K and 393 K")
 
 
-def _plan_fig13(d: _Designs) -> _Plan:
-    from .design import what_if_damper_pressure
+def _plan_fig13(d: Designs) -> FigurePlan:
+    from ..design import what_if_damper_pressure
     return _plan_quarter("13", [
         (f"x{fac:g}", "BPRQuarterCar", what_if_damper_pressure(fac, bpr=d.bpr),
          f"BPR, P_D0 x {fac:g} ({d.bpr.P_D0 * fac / 1e5:g} bar)") for fac in (1.0, 2.0, 0.5)],
@@ -428,7 +354,7 @@ def _plan_fig13(d: _Designs) -> _Plan:
 
 
 #: figure number -> its planner (what to sweep, and how to draw it)
-PLANNERS: Dict[str, Callable[[_Designs], _Plan]] = {
+PLANNERS: Dict[str, Callable[[Designs], FigurePlan]] = {
     "4": lambda d: _plan_fig4(d.points, d.bpr),
     "5": lambda d: _plan_strut("5", "BPRStrut", d.bpr, d.points),
     "7": lambda d: _plan_strut("7", "FAVStrut", d.fav, d.points),
@@ -440,127 +366,3 @@ PLANNERS: Dict[str, Callable[[_Designs], _Plan]] = {
 }
 
 
-def _check_request(figs: Sequence[str], points: Any) -> None:
-    from .physics import Violation
-    from .physics.rules import raise_all
-    from .host.settings import setting_violations
-    unknown = [f for f in figs if f not in FIGURES]
-    problems = [Violation("figures", unknown, "", f"figure numbers among {', '.join(FIGURES)}") if unknown else None]
-    raise_all(problems + setting_violations({"points": points}, allow_none=False), "paper")
-
-
-def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points: int = 12,
-              figures: Optional[Sequence[str]] = None, progress: bool = True, kind: str = "python") -> PaperReport:
-    """Reproduce the paper's figures into ``out``: PNG and CSV per figure, and ``report.md``.
-
-    Parameters
-    ----------
-    out : path
-        Output folder (created).
-    fmu_dir : path, optional
-        FMU folder (default ``build/fmus``); missing or stale FMUs are built there
-        (:func:`~airsusp_fmu.host.locate.resolve_fmu`).
-    jobs : int or None
-        Worker processes, >= 1 (None: one per available CPU).
-    client : dask.distributed.Client, optional
-    points : int
-        FMU sweep points per curve, >= 2.
-    figures : sequence of str, optional
-        Subset of ``FIGURES`` (default: all).
-    progress : bool
-    kind : {"python", "native"}
-        Which kind of the project's FMUs runs the figures (see :func:`~airsusp_fmu.host.locate.resolve_fmu`).
-
-    Returns
-    -------
-    PaperReport
-    """
-    t0 = time.perf_counter()
-    figs = [str(f) for f in (figures or FIGURES)]
-    _check_request(figs, points)
-    check_settings("paper", {"jobs": jobs})
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    bpr, fav = _designs()
-    plans = [PLANNERS[f](_Designs(points, bpr, fav)) for f in figs]
-    paths = {n: resolve_fmu(n, fmu_dir, quiet=not progress, kind=kind) for n in sorted({t.fmu for p in plans for _, t in p.tasks})}
-    tasks = [replace(t, fmu=paths[t.fmu]) for p in plans for _, t in p.tasks]
-    index = [(i, key) for i, p in enumerate(plans) for key, _ in p.tasks]
-    workers = 1 if jobs == 1 else (jobs or available_cpus())
-    results = run_sweeps(tasks, jobs=jobs, client=client, progress=progress)
-    per_plan: List[Dict[str, SweepResult]] = [dict() for _ in plans]
-    for (i, key), r in zip(index, results):
-        per_plan[i][key] = r
-    reports = [_draw(p, res, out) for p, res in zip(plans, per_plan)]
-    seconds = time.perf_counter() - t0
-    report = out / "report.md"
-    with atomic_write(report) as fh:
-        fh.write(_report_text(reports, seconds, workers if client is None else "dask", points))
-    return PaperReport(out=out, figures=reports, report=report, seconds=seconds,
-                       jobs=workers if client is None else -1)
-
-
-def _draw(plan: _Plan, res: Dict[str, SweepResult], out: Path) -> FigureReport:
-    fig, curves, fmus = plan.finish(res)
-    png, csvp = out / f"fig{plan.number}.png", out / f"fig{plan.number}.csv"
-    save(fig, png)
-    _write_curves(csvp, curves)
-    return _figure_report(plan.number, png, csvp, fmus)
-
-
-def _figure_report(number, png, csvp, fmus) -> FigureReport:
-    best_m, at_m, best_p, at_p, n = 0.0, "", 0.0, "", 0
-    for c, lab in fmus:
-        dev = np.abs(c.columns["deviation"])
-        dph = np.abs(c.columns["phase_deviation_deg"])
-        n += dev.size
-        i, j = int(np.argmax(dev)), int(np.argmax(dph))
-        where = lambda k: (f"{lab}, {c.columns['frequency_hz'][k]:.4g} Hz")
-        if dev[i] >= best_m:
-            best_m, at_m = float(dev[i]), where(i)
-        if dph[j] >= best_p:
-            best_p, at_p = float(dph[j]), where(j)
-    return FigureReport(number, FIGURES[number], png, csvp, n, best_m, at_m, best_p, at_p)
-
-
-def _cell(text: str) -> str:
-    return text.replace("|", "\\|")
-
-
-def _report_text(reports: Sequence[FigureReport], seconds: float, workers, points: int) -> str:
-    lines = [
-        "# The paper's figures, reproduced through the FMUs",
-        "",
-        f"Generated by airsusp-fmu {__version__} in {seconds:.1f} s ({workers} worker processes, "
-        f"{points} FMU points per curve).",
-        "",
-        "FMU points: stepped sine through fmpy (`airsusp_fmu.sweeps.sweep`), road amplitude 0.01 m, "
-        f"{STEPS_HERMITE} steps per period for the quarter-car (z from z and v samples), "
-        f"{STEPS_LINEAR} for the struts (F_dyn); settled until the estimated transient is below 2e-5. "
-        "Closed forms: `airsusp_fmu.closed_forms.one_mass` (Eq. 11, 16, 24, 27-29, 34). Deviation: "
-        "(|H_fmu| - |H_closed|) / |H_closed| and the phase of H_fmu / H_closed.",
-        "",
-        "| Figure | Content | FMU points | largest magnitude deviation | at | largest phase deviation | at |",
-        "| --- | --- | ---: | ---: | --- | ---: | --- |",
-    ]
-    for r in reports:
-        lines.append(f"| [{r.number}]({r.png.name}) ([csv]({r.csv.name})) | {_cell(r.content)} | {r.points} | "
-                     f"{100 * r.max_deviation:.4f} % | {_cell(r.max_deviation_at)} | {r.max_phase_deviation:.4f} deg | "
-                     f"{_cell(r.max_phase_deviation_at)} |")
-    worst = max(reports, key=lambda r: r.max_deviation) if reports else None
-    lines += ["", f"Largest over all figures: {100 * worst.max_deviation:.4f} % (Fig. {worst.number}), "
-                  f"{max(r.max_phase_deviation for r in reports):.4f} deg." if worst else "", ""]
-    lines += [
-        "Notes",
-        "",
-        f"- Fig. 4: the damper alone is the BPRStrut FMU with the spring piston area A_S = {DAMPER_ONLY_A_S:g} m2 "
-        "(spring stiffness of order 1e-13 N/m); the closed form is Eq. 11.",
-        "- Fig. 9 and 10: the BPR designs for a given (psi, lambda) come from "
-        "`airsusp_fmu.design.bpr_from_table1` with the designed BPR's omega_n; the limits psi -> 0 and "
-        "psi -> infinity are closed forms only (an undamped resonance never settles).",
-        "- Fig. 10: FMU points are |H| at chi* for psi*/2, psi* and 2 psi*; the deviation is from H* (Eq. 32), "
-        "so it also tests that every psi passes through the invariant point.",
-        "- Fig. 12 and 13: `airsusp_fmu.design.what_if_temperature` and `what_if_damper_pressure`.",
-        "",
-    ]
-    return "\n".join(lines)

@@ -1,0 +1,193 @@
+"""Reproducing the figures: run every plan's sweeps in one batch, draw, write the CSVs and ``report.md``."""
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ..host.files import atomic_write
+from ..host.locate import resolve_fmu
+from ..host.settings import check_settings
+from ..physics import __version__
+from ..sweeps.batch import available_cpus, run_sweeps
+from ..sweeps.measure import STEPS_HERMITE, STEPS_LINEAR
+from ..sweeps.plots import save
+from ..sweeps.result import SweepResult
+from .figures import DAMPER_ONLY_A_S, FIGURES, PLANNERS, Curve, Designs, FigurePlan, paper_designs
+
+__all__ = ["reproduce", "PaperReport", "FigureReport", "write_curves"]
+
+@dataclass
+class FigureReport:
+    """A reproduced figure: its files and the largest deviation of its FMU points from the closed form."""
+
+    number: str
+    content: str
+    png: Path
+    csv: Path
+    points: int
+    max_deviation: float          # relative magnitude [1]
+    max_deviation_at: str
+    max_phase_deviation: float    # [deg]
+    max_phase_deviation_at: str
+
+
+@dataclass
+class PaperReport:
+    """All figures, the report file and the run time [s]."""
+
+    out: Path
+    figures: List[FigureReport]
+    report: Path
+    seconds: float
+    jobs: int
+
+
+
+COLUMN_ORDER = ("lambda", "psi", "chi", "frequency_hz", "omega_rad_s", "magnitude", "phase_deg",
+                 "analytic_magnitude", "analytic_phase_deg", "deviation", "phase_deviation_deg", "error_estimate")
+
+
+def write_curves(path: Path, curves: Sequence[Curve]) -> None:
+    used = [c for c in COLUMN_ORDER if any(c in cv.columns for cv in curves)]
+    with atomic_write(path) as fh:
+        w = csv.writer(fh)
+        w.writerow(["curve", "source"] + used)
+        for cv in curves:
+            n = len(next(iter(cv.columns.values())))
+            for i in range(n):
+                row = [cv.label, cv.source]
+                for c in used:
+                    v = cv.columns.get(c)
+                    row.append("" if v is None else f"{float(v[i]):.10g}")
+                w.writerow(row)
+
+
+def _check_request(figs: Sequence[str], points: Any) -> None:
+    from ..physics import Violation
+    from ..physics.rules import raise_all
+    from ..host.settings import setting_violations
+    unknown = [f for f in figs if f not in FIGURES]
+    problems = [Violation("figures", unknown, "", f"figure numbers among {', '.join(FIGURES)}") if unknown else None]
+    raise_all(problems + setting_violations({"points": points}, allow_none=False), "paper")
+
+
+def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points: int = 12,
+              figures: Optional[Sequence[str]] = None, progress: bool = True, kind: str = "python") -> PaperReport:
+    """Reproduce the paper's figures into ``out``: PNG and CSV per figure, and ``report.md``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    fmu_dir : path, optional
+        FMU folder (default ``build/fmus``); missing or stale FMUs are built there
+        (:func:`~airsusp_fmu.host.locate.resolve_fmu`).
+    jobs : int or None
+        Worker processes, >= 1 (None: one per available CPU).
+    client : dask.distributed.Client, optional
+    points : int
+        FMU sweep points per curve, >= 2.
+    figures : sequence of str, optional
+        Subset of ``FIGURES`` (default: all).
+    progress : bool
+    kind : {"python", "native"}
+        Which kind of the project's FMUs runs the figures (see :func:`~airsusp_fmu.host.locate.resolve_fmu`).
+
+    Returns
+    -------
+    PaperReport
+    """
+    t0 = time.perf_counter()
+    figs = [str(f) for f in (figures or FIGURES)]
+    _check_request(figs, points)
+    check_settings("paper", {"jobs": jobs})
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    bpr, fav = paper_designs()
+    plans = [PLANNERS[f](Designs(points, bpr, fav)) for f in figs]
+    paths = {n: resolve_fmu(n, fmu_dir, quiet=not progress, kind=kind) for n in sorted({t.fmu for p in plans for _, t in p.tasks})}
+    tasks = [replace(t, fmu=paths[t.fmu]) for p in plans for _, t in p.tasks]
+    index = [(i, key) for i, p in enumerate(plans) for key, _ in p.tasks]
+    workers = 1 if jobs == 1 else (jobs or available_cpus())
+    results = run_sweeps(tasks, jobs=jobs, client=client, progress=progress)
+    per_plan: List[Dict[str, SweepResult]] = [dict() for _ in plans]
+    for (i, key), r in zip(index, results):
+        per_plan[i][key] = r
+    reports = [_draw(p, res, out) for p, res in zip(plans, per_plan)]
+    seconds = time.perf_counter() - t0
+    report = out / "report.md"
+    with atomic_write(report) as fh:
+        fh.write(_report_text(reports, seconds, workers if client is None else "dask", points))
+    return PaperReport(out=out, figures=reports, report=report, seconds=seconds,
+                       jobs=workers if client is None else -1)
+
+
+def _draw(plan: FigurePlan, res: Dict[str, SweepResult], out: Path) -> FigureReport:
+    fig, curves, fmus = plan.finish(res)
+    png, csvp = out / f"fig{plan.number}.png", out / f"fig{plan.number}.csv"
+    save(fig, png)
+    write_curves(csvp, curves)
+    return _figure_report(plan.number, png, csvp, fmus)
+
+
+def _figure_report(number, png, csvp, fmus) -> FigureReport:
+    best_m, at_m, best_p, at_p, n = 0.0, "", 0.0, "", 0
+    for c, lab in fmus:
+        dev = np.abs(c.columns["deviation"])
+        dph = np.abs(c.columns["phase_deviation_deg"])
+        n += dev.size
+        i, j = int(np.argmax(dev)), int(np.argmax(dph))
+        where = lambda k: (f"{lab}, {c.columns['frequency_hz'][k]:.4g} Hz")
+        if dev[i] >= best_m:
+            best_m, at_m = float(dev[i]), where(i)
+        if dph[j] >= best_p:
+            best_p, at_p = float(dph[j]), where(j)
+    return FigureReport(number, FIGURES[number], png, csvp, n, best_m, at_m, best_p, at_p)
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def _report_text(reports: Sequence[FigureReport], seconds: float, workers, points: int) -> str:
+    lines = [
+        "# The paper's figures, reproduced through the FMUs",
+        "",
+        f"Generated by airsusp-fmu {__version__} in {seconds:.1f} s ({workers} worker processes, "
+        f"{points} FMU points per curve).",
+        "",
+        "FMU points: stepped sine through fmpy (`airsusp_fmu.sweeps.sweep`), road amplitude 0.01 m, "
+        f"{STEPS_HERMITE} steps per period for the quarter-car (z from z and v samples), "
+        f"{STEPS_LINEAR} for the struts (F_dyn); settled until the estimated transient is below 2e-5. "
+        "Closed forms: `airsusp_fmu.closed_forms.one_mass` (Eq. 11, 16, 24, 27-29, 34). Deviation: "
+        "(|H_fmu| - |H_closed|) / |H_closed| and the phase of H_fmu / H_closed.",
+        "",
+        "| Figure | Content | FMU points | largest magnitude deviation | at | largest phase deviation | at |",
+        "| --- | --- | ---: | ---: | --- | ---: | --- |",
+    ]
+    for r in reports:
+        lines.append(f"| [{r.number}]({r.png.name}) ([csv]({r.csv.name})) | {_cell(r.content)} | {r.points} | "
+                     f"{100 * r.max_deviation:.4f} % | {_cell(r.max_deviation_at)} | {r.max_phase_deviation:.4f} deg | "
+                     f"{_cell(r.max_phase_deviation_at)} |")
+    worst = max(reports, key=lambda r: r.max_deviation) if reports else None
+    lines += ["", f"Largest over all figures: {100 * worst.max_deviation:.4f} % (Fig. {worst.number}), "
+                  f"{max(r.max_phase_deviation for r in reports):.4f} deg." if worst else "", ""]
+    lines += [
+        "Notes",
+        "",
+        f"- Fig. 4: the damper alone is the BPRStrut FMU with the spring piston area A_S = {DAMPER_ONLY_A_S:g} m2 "
+        "(spring stiffness of order 1e-13 N/m); the closed form is Eq. 11.",
+        "- Fig. 9 and 10: the BPR designs for a given (psi, lambda) come from "
+        "`airsusp_fmu.design.bpr_from_table1` with the designed BPR's omega_n; the limits psi -> 0 and "
+        "psi -> infinity are closed forms only (an undamped resonance never settles).",
+        "- Fig. 10: FMU points are |H| at chi* for psi*/2, psi* and 2 psi*; the deviation is from H* (Eq. 32), "
+        "so it also tests that every psi passes through the invariant point.",
+        "- Fig. 12 and 13: `airsusp_fmu.design.what_if_temperature` and `what_if_damper_pressure`.",
+        "",
+    ]
+    return "\n".join(lines)
