@@ -35,9 +35,7 @@ def test_variables_page_is_current(slaves):
 def test_readme_table_of_fmus_is_current(slaves):
     found = README_TABLE.search((ROOT / "README.md").read_text(encoding="utf-8"))
     assert found, "README.md has no <!-- fmu-table --> ... <!-- /fmu-table --> block"
-    assert found.group(1) == variables_doc.fmu_table(slaves), (
-        "README's table of FMUs is stale: paste the output of "
-        "`python -m airsusp_fmu.export.variables_doc --table -` between its markers")
+    assert found.group(1) == variables_doc.fmu_table(slaves), f"README's table of FMUs is stale: run `{variables_doc.COMMAND}`"
 
 
 def test_page_has_every_variable_of_every_fmu_once(slaves):
@@ -70,3 +68,17 @@ def test_command_writes_the_page(tmp_path, monkeypatch, slaves):
     with pytest.raises(SystemExit) as exc:
         variables_doc.main([str(tmp_path / "no" / "such" / "variables.md")])
     assert exc.value.code == 2
+
+
+def test_command_puts_the_table_between_the_readme_markers_only(tmp_path, monkeypatch, slaves):
+    monkeypatch.setattr(variables_doc, "load_slaves", lambda: slaves)
+    readme = tmp_path / "README.md"
+    readme.write_text("# X\n\n<!-- fmu-table -->\nold table\n<!-- /fmu-table -->\n\nText after.\n")
+    assert variables_doc.main([str(tmp_path / "v.md"), "--readme", str(readme)]) == 0
+    assert readme.read_text() == ("# X\n\n<!-- fmu-table -->\n" + variables_doc.fmu_table(slaves)
+                                  + "<!-- /fmu-table -->\n\nText after.\n")
+    bare = tmp_path / "bare.md"
+    bare.write_text("# no markers\n")
+    with pytest.raises(SystemExit) as exc:          # refused before anything is written
+        variables_doc.main([str(tmp_path / "w.md"), "--readme", str(bare)])
+    assert exc.value.code == 2 and not (tmp_path / "w.md").exists() and bare.read_text() == "# no markers\n"

@@ -6,10 +6,9 @@ whose ``to_xml`` is the modelDescription: the page cannot say something the FMUs
 do not declare. ``tests/test_variables_doc.py`` fails when the committed page or
 the README's table is not what this module makes today.
 
-Regenerate after a change to an FMU's interface::
+Regenerate both after a change to an FMU's interface::
 
-    python -m airsusp_fmu.export.variables_doc docs/variables.md
-    python -m airsusp_fmu.export.variables_doc --table -      # the README's table, to paste
+    python -m airsusp_fmu.export.variables_doc docs/variables.md --readme README.md
 """
 from __future__ import annotations
 
@@ -27,8 +26,8 @@ from . import fmu_docs
 COLUMNS = ("name", "causality", "type", "unit", "display", "start", "min", "max", "rule", "description")
 #: how a kind is called in the tables
 KIND_LABELS = {"python": "pythonfmu", "native": "native"}
-#: the command that writes the page (quoted in its header and in the test's message)
-COMMAND = "python -m airsusp_fmu.export.variables_doc docs/variables.md"
+#: the command that writes the page and the README's table (quoted in the page and in the test's messages)
+COMMAND = "python -m airsusp_fmu.export.variables_doc docs/variables.md --readme README.md"
 
 
 def load_slaves(names: Sequence[str] = ALL_NAMES, staged: Optional[Path] = None) -> List[object]:
@@ -107,6 +106,18 @@ def fmu_table(slaves: Sequence[object], link: str = "docs/variables.md") -> str:
     return "\n".join(lines) + "\n"
 
 
+#: the markers around the README's table of FMUs
+TABLE_START, TABLE_END = "<!-- fmu-table -->\n", "<!-- /fmu-table -->"
+
+
+def with_table(readme: str, table: str) -> str:
+    """``readme`` with the text between its table markers replaced by ``table``."""
+    start, end = readme.find(TABLE_START), readme.find(TABLE_END)
+    if start < 0 or end < start:
+        raise ValueError(f"the README has no {TABLE_START.strip()} ... {TABLE_END} block to put the table in")
+    return readme[:start + len(TABLE_START)] + table + readme[end:]
+
+
 def _write(path: str, text: str) -> None:
     """Write ``text`` to ``path`` (``-``: stdout) through a temporary file in the same folder."""
     if path == "-":
@@ -125,17 +136,28 @@ def _write(path: str, text: str) -> None:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """``python -m airsusp_fmu.export.variables_doc [--table] PATH``: write the page (or the README table)."""
+    """``python -m airsusp_fmu.export.variables_doc [--table] PATH [--readme README]``."""
     ap = argparse.ArgumentParser(prog="python -m airsusp_fmu.export.variables_doc",
                                  description="Write docs/variables.md (or, with --table, the README's table of "
                                              "FMUs) from the FMUs' variable specs. PATH '-' is stdout.")
     ap.add_argument("path", metavar="PATH", help="where to write (e.g. docs/variables.md; - for stdout)")
     ap.add_argument("--table", action="store_true", help="write the README's table of FMUs instead of the page")
+    ap.add_argument("--readme", metavar="README", default=None,
+                    help="also put the table of FMUs between the markers of this README (e.g. README.md)")
     args = ap.parse_args(argv)
     if args.path != "-" and not Path(args.path).parent.is_dir():
         ap.error(f"PATH = {args.path}: its folder does not exist")
+    readme = None
+    if args.readme is not None:
+        try:
+            readme = Path(args.readme).read_text(encoding="utf-8")
+            with_table(readme, "")
+        except (OSError, ValueError) as exc:
+            ap.error(f"--readme {args.readme}: {exc}")
     slaves = load_slaves()
     _write(args.path, fmu_table(slaves) if args.table else variables_markdown(slaves))
+    if readme is not None:
+        _write(args.readme, with_table(readme, fmu_table(slaves)))
     return 0
 
 
