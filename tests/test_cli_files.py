@@ -249,14 +249,14 @@ def test_a_wrong_dask_address_is_one_line(capsys, tmp_path, fmu_paths):
     (ValueError("a plain bad value"), 2), (MemoryError(), 2), (OSError(28, "No space left on device"), 1),
 ])
 def test_error_kinds_map_to_exit_codes(capsys, exc, code):
-    from airsusp_fmu.cli.main import _report
-    assert _report(exc, "sweep") == code
+    from airsusp_fmu.cli.common import report
+    assert report(exc, "sweep") == code
     assert capsys.readouterr().err.startswith("airsusp-fmu sweep: ")
 
 
 def test_a_closed_stdout_is_no_traceback(capsys, monkeypatch):
     """``airsusp-fmu info X | head -1``: the reader left; no traceback, no message, exit 1."""
-    import airsusp_fmu.cli.main as cli
+    import airsusp_fmu.cli.simulate as cli
 
     def reader_gone(args):
         raise BrokenPipeError(32, "Broken pipe")
@@ -266,5 +266,5 @@ def test_a_closed_stdout_is_no_traceback(capsys, monkeypatch):
 
 
 def test_an_unexpected_exception_is_not_hidden():
-    from airsusp_fmu.cli.main import _report
-    assert _report(RuntimeError("a bug"), "sweep") is None       # main re-raises it: a bug keeps its traceback
+    from airsusp_fmu.cli.common import report
+    assert report(RuntimeError("a bug"), "sweep") is None       # main re-raises it: a bug keeps its traceback

@@ -223,12 +223,12 @@ def _readme_commands():
 
 def test_readme_examples_parse(monkeypatch):
     """Every example command of the README's command-line section parses and passes the option checks."""
-    from airsusp_fmu.cli.main import main as cli
+    from airsusp_fmu.cli.common import check_numbers
     commands = list(_readme_commands())
     assert len(commands) >= 8
     for argv in commands:
         args = build_parser().parse_args(argv)
-        cli._check_numbers(args)
+        check_numbers(args)
         assert callable(args.handler)
 
 

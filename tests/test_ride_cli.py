@@ -173,9 +173,9 @@ def test_compare_bad_out(capsys, tmp_path, fmu_dir):
 
 
 def test_main_cli_has_ride_and_compare(capsys, fmu_dir):
-    from airsusp_fmu.cli.main import main as cli
-    code = cli.main(["-q", "ride", "PassiveQuarterCar", "--fmu-dir", str(fmu_dir), "--duration", "1", "--json"])
+    from airsusp_fmu.cli.main import main
+    code = main(["-q", "ride", "PassiveQuarterCar", "--fmu-dir", str(fmu_dir), "--duration", "1", "--json"])
     out, err = capsys.readouterr()
     assert code == 0 and list(json.loads(out)) == KEYS and err == ""   # -q before the subcommand is kept
-    assert cli.main(["compare", "--speed", "0", "--out", "x"]) == 2
+    assert main(["compare", "--speed", "0", "--out", "x"]) == 2
     assert "--speed: speed = 0.0 m/s" in capsys.readouterr().err

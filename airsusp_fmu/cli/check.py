@@ -23,7 +23,8 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-PROG = "airsusp-fmu"
+from .common import PROG, one_line
+
 CHECK_DESCRIPTION = (
     "Contract checks on any FMI 2.0 co-simulation FMU: fmpy validation, the FMU Compliance Checker where found, "
     "a NaN for each Real input and a value outside each declared min/max refused with fmi2Error and a message, "
@@ -72,7 +73,7 @@ def run_check(args: argparse.Namespace) -> int:
             check_output(args.json, "--json", inputs=[args.fmu])
         results = run_checks(args.fmu, args.fmucheck)
     except (NotAnFMUError, OutputPathError) as exc:
-        return _fail(f"check: {' '.join(str(exc).split())}", 2)
+        return _fail(f"check: {one_line(exc)}", 2)
     failed = any(r.status == "fail" for r in results)
     if args.json is None or to_file:
         for r in results:
@@ -95,7 +96,7 @@ def run_cross_check(args: argparse.Namespace) -> int:
     try:
         check_output(args.out, "--out", folder=True)
     except OutputPathError as exc:
-        return _fail(f"cross-check: {' '.join(str(exc).split())}", 2)
+        return _fail(f"cross-check: {one_line(exc)}", 2)
     kinds = available_kinds() if args.kind == "all" else (args.kind,)
     if args.kind != "all" and args.kind not in available_kinds():
         return _fail(f"cross-check: --kind {args.kind}: this installation builds only {', '.join(available_kinds())}",

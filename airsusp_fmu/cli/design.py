@@ -20,7 +20,10 @@ import json
 import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-PROG = "airsusp-fmu design"
+from .common import PROG as COMMON_PROG
+from .common import one_line
+
+PROG = f"{COMMON_PROG} design"
 DESCRIPTION = ("Section 5 design tool: for BPR and FAV, the FMU parameter set, the derived Table 1 quantities, "
                "the Section 5 constraints with their margins and the resistance geometry. --json writes "
                "{\"BPR\": {\"parameters\", \"derived\", \"constraints\", ...}, \"FAV\": {...}}; its \"parameters\" "
@@ -92,13 +95,14 @@ def register(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _one_line(exc: Exception) -> str:
+def _message(exc: Exception) -> str:
+    """A bad requirement names the option typed (``--mass: ...``); any other error is :func:`one_line`'s."""
     from ..physics.errors import ParameterError
 
     if isinstance(exc, ParameterError):
         parts = [f"{_OPTION.get(v.name, v.name)}: {v}" for v in exc.violations]
         return "bad requirement " + "; ".join(parts)
-    return " ".join(str(exc).split())
+    return one_line(exc)
 
 
 def _compute(args: argparse.Namespace):
@@ -139,13 +143,13 @@ def run(args: argparse.Namespace) -> int:
             check_output(args.json, "--json")
         res, rows = _compute(args)
     except OutputPathError as exc:
-        print(f"{PROG}: {_one_line(exc)}", file=sys.stderr)
+        print(f"{PROG}: {_message(exc)}", file=sys.stderr)
         return 2
     except ParameterError as exc:  # RequirementError and the dataclasses' own checks
-        print(f"{PROG}: {_one_line(exc)}", file=sys.stderr)
+        print(f"{PROG}: {_message(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # pragma: no cover - a bug, reported in one line
-        print(f"{PROG}: failed: {_one_line(exc)}", file=sys.stderr)
+        print(f"{PROG}: failed: {_message(exc)}", file=sys.stderr)
         return 1
     if args.json == "-":
         print(_json_text(res, rows))

@@ -26,7 +26,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-PROG = "airsusp-fmu"
+from .common import PROG, one_line
+
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
 #: the files compare writes into --out
@@ -161,12 +162,6 @@ def _bad(command: str, problems) -> int:
     return 2
 
 
-def _one_line(exc: BaseException) -> str:
-    """An error's message on one line (a list's "  - " bullets joined by "; ")."""
-    parts = [s.strip() for s in str(exc).splitlines() if s.strip()]
-    return "; ".join(p[2:] if p.startswith("- ") else p for p in parts) or type(exc).__name__
-
-
 # --------------------------------------------------------------------------- ride
 def _ride_table(name: str, road, m) -> str:
     from ..ride.metrics import KEYS, UNITS
@@ -196,7 +191,7 @@ def run_ride(args: argparse.Namespace) -> int:
         road = ISO8608Road(args.road_class, args.speed, args.speed * args.duration, args.seed)
         fmu = FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind)
     except AirsuspError as exc:
-        print(f"{PROG} ride: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"{PROG} ride: error: {one_line(exc)}", file=sys.stderr)
         return 2
     with fmu:
         try:
@@ -208,13 +203,13 @@ def run_ride(args: argparse.Namespace) -> int:
                       file=sys.stderr)
                 return 2
         except (OutputPathError, AirsuspError) as exc:
-            print(f"{PROG} ride: error: {_one_line(exc)}", file=sys.stderr)
+            print(f"{PROG} ride: error: {one_line(exc)}", file=sys.stderr)
             return 2
         try:
             m = simulate_ride(fmu, road, args.duration, values,
                               progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
         except (FMUError, AirsuspError) as exc:
-            print(f"{PROG} ride: run failed: {_one_line(exc)}", file=sys.stderr)
+            print(f"{PROG} ride: run failed: {one_line(exc)}", file=sys.stderr)
             return 1
     text = json.dumps(m.to_json(), indent=2, allow_nan=False)
     if args.json == "-":
@@ -250,7 +245,7 @@ def run_compare(args: argparse.Namespace) -> int:
         check_output(args.out, "--out", folder=True)
         paths = [check_output(args.out / f, "--out") for f in COMPARE_FILES]
     except OutputPathError as exc:
-        print(f"{PROG} compare: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"{PROG} compare: error: {one_line(exc)}", file=sys.stderr)
         return 2
     road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
     try:
@@ -258,7 +253,7 @@ def run_compare(args: argparse.Namespace) -> int:
                       kind=args.kind)
     except AirsuspError as exc:
         code = 2 if isinstance(exc, ValueError) else 1
-        print(f"{PROG} compare: {'error' if code == 2 else 'failed'}: {_one_line(exc)}", file=sys.stderr)
+        print(f"{PROG} compare: {'error' if code == 2 else 'failed'}: {one_line(exc)}", file=sys.stderr)
         return code
     from ..ride.plots import plot_comparison
     fig = plot_comparison(res)

@@ -1,0 +1,312 @@
+"""What every ``airsusp-fmu`` command shares: the one-line parser, the option helpers, the checks made before
+any work, the one message helper (:func:`one_line`) and the one table that maps an error kind to its exit code
+(:func:`exit_codes`).
+
+Exit codes:
+
+- 0 success;
+- 2 a usage error, one line on stderr, nothing run or written: an unknown
+  FMU, variable or output, a value breaking its rule (an option's range, a
+  parameter the FMU refuses), a bad road spec or road CSV, an output path that
+  cannot or must not be written or a plot format matplotlib cannot write, a
+  corrupt ``.fmu``, a run that cannot fit in memory, an unreachable dask
+  scheduler;
+- 1 a failure while running: the FMU refused a step (its log on stderr; a
+  ``simulate`` that failed part way writes the rows up to the failure, marked
+  partial), a build that failed, a result file that could not be written;
+- 130 interrupted (Ctrl-C); no result file is left half written.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import zipfile
+from pathlib import Path
+from typing import List, Optional, Sequence, Tuple
+
+PROG = "airsusp-fmu"
+
+EXIT_EPILOG = ("Exit codes: 0 success; 2 usage error (one line on stderr, nothing run or written); "
+               "1 failure while running (the FMU's log on stderr); 130 interrupted.")
+
+
+class UsageError(Exception):
+    """A command line that cannot be run as given (exit code 2); the message is the whole line."""
+
+
+class PartialRunError(Exception):
+    """A simulation failed part way; the rows up to the failure were written to ``path`` (exit code 1)."""
+
+    def __init__(self, cause: Exception, path: Path, rows: int, last_time: float):
+        self.cause, self.path, self.rows, self.last_time = cause, path, rows, last_time
+        super().__init__(str(cause))
+
+
+def usage(command: str, message: str) -> UsageError:
+    """The usage error ``airsusp-fmu COMMAND: error: MESSAGE`` (to raise)."""
+    return UsageError(f"{PROG} {command}: error: {message}" if command else f"{PROG}: error: {message}")
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line: its lines joined by "; ", list bullets dropped.
+
+    A line ending in ":" introduces the next one ("2 invalid parameters: M = ...; R = ...",
+    "FMU log: [fmi2Error] ..."), so it is joined by a space, not "; ".
+    """
+    parts = [re.sub(r"^-\s+", "", s.strip()) for s in str(exc).splitlines() if s.strip()]
+    if not parts:
+        return type(exc).__name__
+    text = parts[0]
+    for part in parts[1:]:
+        text += (" " if text.endswith(":") else "; ") + part
+    return text
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line usage error (exit 2 through :func:`report`)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        raise UsageError(f"{self.prog}: error: {message}")
+
+
+# =========================================================================== options
+class _Given:
+    """A number as typed on the command line: its value, and its text for messages (``0``, not ``0.0``)."""
+
+    def __init__(self, value, text: str):
+        self.value, self.text = value, text
+
+    def __repr__(self) -> str:
+        return self.text
+
+
+def _typed(kind):
+    """An argparse ``type`` converting with ``kind`` (int, float) and keeping the text as typed."""
+    def convert(text: str) -> _Given:
+        return _Given(kind(text), text)
+    convert.__name__ = kind.__name__            # argparse names it in "invalid float value: 'x'"
+    return convert
+
+
+def number_option(p: argparse.ArgumentParser, flag: str, setting: str, type, default=None, metavar: str = "X",
+                  extra: str = "") -> None:
+    """A numerical option whose help states its unit and valid range from the settings table.
+
+    The option's destination is recorded in the parser's ``numbers`` default, so
+    :func:`check_numbers` checks every numerical option of the subcommand.
+    """
+    from ..host.settings import describe_setting
+    shown = "" if default is None else f"; default {default:g}" if isinstance(default, float) else f"; default {default}"
+    p.add_argument(flag, type=_typed(type), default=default, metavar=metavar,
+                   help=f"{describe_setting(setting)}{shown}{extra}")
+    dest = flag.lstrip("-").replace("-", "_")
+    p.set_defaults(numbers=(p.get_default("numbers") or ()) + ((dest, flag, setting),))
+
+
+def quiet_option(p: argparse.ArgumentParser, top: bool = False) -> None:
+    """``--quiet``/``-q``; on a subcommand it keeps a ``-q`` given before the subcommand."""
+    p.add_argument("--quiet", "-q", action="store_true", default=False if top else argparse.SUPPRESS,
+                   help="no progress bars or messages")
+
+
+def fmu_options(p: argparse.ArgumentParser) -> None:
+    """The ``FMU`` argument, ``--fmu-dir`` and ``--kind``."""
+    from ..catalog import ALL_NAMES
+    p.add_argument("fmu", metavar="FMU", help=f"a .fmu file, or the model identifier of a project FMU "
+                                              f"({', '.join(ALL_NAMES)})")
+    p.add_argument("--fmu-dir", type=Path, default=None, metavar="DIR",
+                   help="folder of built FMUs for a model identifier (default build/fmus; built there if missing)")
+    kind_option(p)
+
+
+def kind_option(p: argparse.ArgumentParser) -> None:
+    """``--kind python|native``: which FMU a model identifier means."""
+    from ..catalog import FMU_KINDS
+    p.add_argument("--kind", choices=FMU_KINDS, default="python",
+                   help="which FMU a model identifier means: python (pythonfmu, DIR/NAME.fmu) or native "
+                        "(C, DIR/native/NAME.fmu); a .fmu path is used as it is (default python)")
+
+
+def set_options(p: argparse.ArgumentParser) -> None:
+    """``--set NAME=VALUE`` (repeatable) and ``--set-file PATH``."""
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several")
+    p.add_argument("--set-file", type=Path, default=None, metavar="PATH",
+                   help="start values from NAME=VALUE lines, a JSON object, or the JSON of "
+                        "`airsusp-fmu design --json` (the entry for the FMU's architecture is used); "
+                        "--set overrides it")
+
+
+def parallel_options(p: argparse.ArgumentParser) -> None:
+    """``--jobs N`` and ``--dask ADDR``."""
+    number_option(p, "--jobs", "jobs", int, metavar="N",
+                  extra="; 1: in this process; default one per CPU (this process for a native FMU)")
+    p.add_argument("--dask", default=None, metavar="ADDR",
+                   help="run on an existing dask.distributed scheduler, e.g. tcp://host:8786")
+
+
+# =========================================================================== checks before any work
+def check_numbers(args) -> None:
+    """Check every numerical option given against its rule, and fmin < fmax; all problems in one usage error.
+
+    Each number as typed (:class:`_Given`) is replaced in ``args`` by its value.
+    """
+    from ..host.settings import SETTINGS
+    from ..physics.rules import violation
+    problems, shown = [], {}
+    for dest, flag, setting in getattr(args, "numbers", ()):
+        given = shown[dest] = getattr(args, dest, None)
+        if isinstance(given, _Given):
+            setattr(args, dest, given.value)
+            r, unit, _ = SETTINGS[setting]
+            v = violation(flag, given.value, unit, r)
+            problems.append(v and type(v)(flag, given, v.unit, v.rule))     # the value as typed
+    if not any(problems) and "fmin" in shown:
+        problems.append(_frequency_order(args, shown))
+    found = [str(v) for v in problems if v is not None]
+    if found:
+        raise usage(args.command, "; ".join(found))
+
+
+def _frequency_order(args, shown):
+    """The Violation of --fmax not above --fmin (equal only for one frequency, --n 1), else None."""
+    from ..physics.errors import Violation, format_number
+    if args.fmin < args.fmax or (args.fmin == args.fmax and args.n == 1):
+        return None
+    return Violation("--fmax", shown["fmax"], "Hz", f"> --fmin = {format_number(shown['fmin'])} Hz")
+
+
+def check_outputs(args, inputs: Sequence[Optional[Path]], folder: bool = False) -> None:
+    """``--out`` (and ``--plot``) can be written, are not an FMU, an input or each other; before any work."""
+    from ..host.files import check_output
+    inputs = [p for p in inputs if p is not None]
+    check_output(args.out, "--out", inputs=inputs, folder=folder)
+    plot = getattr(args, "plot", None)
+    if plot is not None:
+        check_output(plot, "--plot", inputs=inputs)
+        if Path(plot).resolve() == Path(args.out).resolve():
+            raise usage(args.command, f"--plot and --out name the same file ({plot})")
+        _check_plot_format(args, Path(plot))
+
+
+def _check_plot_format(args, plot: Path) -> None:
+    """The suffix of ``--plot`` names an image format matplotlib writes (``.png``, ``.pdf``, ``.svg``, ...)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    formats = FigureCanvasAgg.get_supported_filetypes()
+    if plot.suffix.lstrip(".").lower() not in formats:
+        raise usage(args.command, f"--plot {str(plot)!r}: the suffix {plot.suffix or '(none)'!r} is not an image "
+                                  f"format; use one of {', '.join('.' + f for f in sorted(formats))}")
+
+
+def fmu_input(args) -> Optional[Path]:
+    """The FMU file the run reads, when given by path (a model identifier resolves into --fmu-dir)."""
+    p = Path(args.fmu)
+    return p if p.suffix.lower() == ".fmu" or len(p.parts) > 1 else None
+
+
+# =========================================================================== what the commands share
+def progress(args) -> bool:
+    """Show progress bars (not ``--quiet``)."""
+    return not getattr(args, "quiet", False)
+
+
+def say(args, text: str) -> None:
+    """Print ``text`` on stdout unless ``--quiet``."""
+    if not getattr(args, "quiet", False):
+        print(text)
+
+
+def open_fmu(args):
+    """The FMU of ``args.fmu``; a file that is not an FMU archive is a usage error naming it."""
+    from ..host.fmu import FMU
+    if args.fmu_dir is not None and args.fmu_dir.exists() and not args.fmu_dir.is_dir():
+        raise usage(args.command, f"--fmu-dir {str(args.fmu_dir)!r} is a file, not a folder of FMUs")
+    try:
+        return FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind)
+    except zipfile.BadZipFile:
+        raise usage(args.command, f"FMU {args.fmu!r} is not an FMU: the file is not a zip archive") from None
+
+
+def start_values(args, fmu) -> dict:
+    """``--set-file`` then ``--set``, checked against the modelDescription and by the FMU itself."""
+    from ..host.fmu import load_set_file, parse_assignments
+    values = {}
+    if getattr(args, "set_file", None) is not None:
+        values.update(load_set_file(args.set_file, fmu.name, fmu.variables))
+    values.update(parse_assignments(getattr(args, "set", []) or []))
+    if not values:
+        return {}
+    values = fmu.check_start_values(values)
+    fmu.initialize(values)          # a value the FMU refuses (R = 0, an unlevelled P_0) fails before any run
+    return values
+
+
+def check_output_names(args, fmu, option: str, names: List[str]) -> List[str]:
+    """``names``, each an output of the FMU (else a usage error listing its outputs)."""
+    bad = [o for o in names if o not in fmu.outputs]
+    if bad:
+        what = "is not an output" if len(bad) == 1 else "are not outputs"
+        raise usage(args.command, f"{option}: {', '.join(bad)} {what} of {fmu.name}; "
+                                  f"its outputs: {', '.join(fmu.outputs)}")
+    return names
+
+
+def save_plot(fig, path: Path) -> None:
+    """Save a figure atomically (to a temporary file beside ``path``, which then replaces it)."""
+    from ..host.files import atomic_write
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format=path.suffix.lstrip(".").lower(), dpi=130)
+
+
+def dask_client(args):
+    """A dask client for ``--dask``, or None; an address that is wrong or unreachable is a usage error."""
+    if not getattr(args, "dask", None):
+        return None
+    from ..sweeps.batch import connect
+    try:
+        return connect(args.dask)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise usage(args.command, f"--dask {args.dask!r}: cannot reach a dask scheduler there ({exc})") from None
+
+
+# =========================================================================== errors -> exit codes
+def exit_codes() -> Tuple[Tuple[type, int, str], ...]:
+    """(exception kind, exit code, what the message says first), the first matching kind wins.
+
+    A bad parameter is a usage error wherever it is caught (before the run, or
+    refused by the FMU at initialization); a refused step is a failure.
+    """
+    from ..export.build import BuildError
+    from ..host.fmu import FMUError
+    from ..physics import AirsuspError, ParameterError
+    return ((UsageError, 2, ""), (PartialRunError, 1, "simulation failed"), (ParameterError, 2, "error"),
+            (FMUError, 1, "simulation failed"), (BuildError, 1, "build failed"),
+            (ValueError, 2, "error"),            # AirsuspError kinds of bad input; a plain ValueError too
+            (MemoryError, 2, "error: not enough memory for this run"),
+            (AirsuspError, 1, "failed"), (OSError, 1, "failed"))
+
+
+def _message(exc: BaseException, command: str, kind: str) -> str:
+    """The text on stderr: one line for a usage error; the FMU log after the first line for a failure."""
+    if isinstance(exc, UsageError):
+        return one_line(exc)
+    where = f"{PROG} {command}" if command else PROG
+    if isinstance(exc, PartialRunError):
+        from ..physics.errors import format_number
+        return (f"{where}: {kind}; wrote the {exc.rows} rows up to t = {format_number(exc.last_time)} s to "
+                f"{exc.path}, marked partial: {exc.cause}")
+    if kind.startswith("error"):            # a usage error: one line (a refusal's FMU log only repeats it)
+        from ..host.fmu import FMUError
+        text = str(exc).splitlines()[0] if isinstance(exc, FMUError) else one_line(exc)
+        return f"{where}: {kind}: {text}" if str(exc) else f"{where}: {kind}"
+    return f"{where}: {kind}: {exc}"
+
+
+def report(exc: BaseException, command: str) -> Optional[int]:
+    """Print the message of ``exc`` and return its exit code, or None for an exception that is a bug."""
+    for kind, code, label in exit_codes():
+        if isinstance(exc, kind):
+            print(_message(exc, command, label), file=sys.stderr)
+            return code
+    return None
