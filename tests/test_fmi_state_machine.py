@@ -15,17 +15,17 @@ from __future__ import annotations
 import ctypes
 import math
 import re
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, settings, strategies as st
 from hypothesis.stateful import Bundle, RuleBasedStateMachine, consumes, initialize, invariant, rule
 
+from airsusp_fmu.export.common import include_dir
 from fmi_raw import DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, DO_STEP_STATUS, RawFMU
 
 pytestmark = pytest.mark.fmu
 
-HEADER = Path(__file__).resolve().parents[1] / "fmu_src" / "native" / "fmi2_state_machine.h"
+HEADER = include_dir() / "fmi2_state_machine.h"
 
 # ----------------------------------------------------------------------------- the standard's table
 START_END, INSTANTIATED, INITIALIZATION, STEP_COMPLETE, STEP_IN_PROGRESS, STEP_FAILED, STEP_CANCELED, \

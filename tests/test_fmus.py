@@ -295,7 +295,7 @@ def test_two_instances_are_independent(fmu_paths):
 
 
 def test_many_instances_in_one_process(fmu_paths):
-    # guards the pythonfmu #228 workaround in fmu_src/*.py: 25 instances of two FMUs, alive together
+    # guards the pythonfmu #228 workaround in fmu_src/pythonfmu/*.py: 25 instances of two FMUs, alive together
     masters = [Master(fmu_paths["BPRQuarterCar" if k % 2 else "BPRStrut"], f"i{k}") for k in range(25)]
     try:
         for m in masters:

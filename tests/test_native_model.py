@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from airsusp_fmu.export.native import MODEL_SOURCES, c_source_dir
+from airsusp_fmu.export.native import FMI_LAYER, MODEL_SOURCES, include_dir, source_path
 from airsusp_fmu.physics import (BPRParams, Chamber, FAVParams, LaminarPipe, LinearResistance, Orifice,
                                  ParameterError, PassiveParams, PassiveQuarterCar, QuarterCar, Strut,
                                  bpr_network, fav_network)
@@ -148,9 +148,9 @@ def lib(tmp_path_factory):
         pytest.fail("a C compiler is required (the native build needs one too)")
     d = tmp_path_factory.mktemp("native_harness")
     (d / "harness.c").write_text(HARNESS)
-    sources = [str(c_source_dir() / f) for f in MODEL_SOURCES if f != "fmi2_cs.c"]
+    sources = [str(source_path(f)) for f in MODEL_SOURCES if f != FMI_LAYER]
     out = d / "harness.so"
-    subprocess.run([cc, "-std=c99", "-O2", "-shared", "-fPIC", "-I", str(c_source_dir()), "-o", str(out),
+    subprocess.run([cc, "-std=c99", "-O2", "-shared", "-fPIC", "-I", str(include_dir()), "-o", str(out),
                     str(d / "harness.c"), *sources, "-lm"], check=True)
     return ctypes.CDLL(str(out))
 

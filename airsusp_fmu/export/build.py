@@ -20,17 +20,25 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Optional
 
 from . import fmu_docs
-from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, physics_dir, read_stamp, stage, validate)
+from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, include_dir, physics_dir,
+                     read_stamp, slave_dir, stage, validate)
 
 from ..catalog import ALL_NAMES, BODY_NAMES, NATIVE_SUBDIR  # noqa: F401
 
 
 def source_hash() -> str:
-    """SHA-256 of everything that goes into an FMU: slave sources, status layer, physics, and this
-    packaging code."""
-    src = fmu_source_dir()
-    return files_hash([*src.glob("*.py"), *(src / "native").glob("*.[ch]"), *physics_dir().glob("*.py"),
-                       *fmu_docs.SOURCES, Path(__file__)])
+    """SHA-256 of everything that goes into an FMU: slave sources, status layer and the headers it
+    includes, physics, and this packaging code."""
+    return files_hash([*slave_dir().glob("*.py"), *slave_dir().glob("*.[ch]"), *status_layer_headers(),
+                       *physics_dir().glob("*.py"), *fmu_docs.SOURCES, Path(__file__)])
+
+
+#: the headers of ``fmu_src/include`` the status layer includes
+STATUS_LAYER_HEADERS = ("fmi2_state_machine.h",)
+
+
+def status_layer_headers() -> List[Path]:
+    return [include_dir() / h for h in STATUS_LAYER_HEADERS]
 
 
 def is_current(fmu: Path) -> bool:
@@ -61,19 +69,20 @@ def check_pythonfmu_version(version: Optional[str] = None) -> None:
 
 
 def _compile_status_layer(work: Path) -> Path:
-    """Compile the native status layer (``native/status_shim.c``) for this platform.
+    """Compile the native status layer (``fmu_src/pythonfmu/status_shim.c``) for this platform.
 
     Warnings are errors only when the environment variable ``AIRSUSP_FMU_WERROR`` is 1 (tests, CI):
     a newer compiler's new warning must not break a user's build.
     """
     check_pythonfmu_version()
-    src = fmu_source_dir() / "native" / "status_shim.c"
+    src = slave_dir() / "status_shim.c"
     out = work / "status_shim.so"
     cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         raise BuildError("a C compiler (cc or gcc, or $CC) is needed to build the FMU status layer")
     strict = ["-Wextra", "-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", *strict, "-o", str(out), str(src), "-ldl", "-lm"]
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", *strict, "-I", str(include_dir()), "-o", str(out), str(src),
+           "-ldl", "-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise BuildError(f"compiling {src.name} failed:\n{' '.join(cmd)}\n{res.stderr}")

@@ -26,11 +26,27 @@ class BuildError(RuntimeError):
 
 
 def fmu_source_dir() -> Path:
-    """The slave sources: ``fmu_src/`` of a checkout, or the copy installed with the package."""
+    """The FMU sources: ``fmu_src/`` of a checkout, or the copy installed with the package.
+
+    Laid out like the Reference-FMUs: ``include/`` (the model header, the FMI 2.0 state machine and
+    the FMI 2.0 standard headers, shared by both kinds' C), ``model/`` (the C physics), ``fmi2/`` (the
+    native FMI layer) and ``pythonfmu/`` (the slave base, the status layer and the one-file slaves).
+    """
     for cand in (_PKG.parent / "fmu_src", _PKG / "_fmu_src"):
-        if (cand / "airsusp_slave.py").is_file():
+        if (cand / "pythonfmu" / "airsusp_slave.py").is_file():
             return cand
-    raise BuildError("slave sources not found: expected fmu_src/ beside the package or airsusp_fmu/_fmu_src/")
+    raise BuildError("FMU sources not found: expected fmu_src/pythonfmu/airsusp_slave.py beside the package "
+                     "or airsusp_fmu/_fmu_src/pythonfmu/airsusp_slave.py in it")
+
+
+def include_dir() -> Path:
+    """``fmu_src/include``: the headers both kinds' C compile against (model, state machine, FMI 2.0)."""
+    return fmu_source_dir() / "include"
+
+
+def slave_dir() -> Path:
+    """``fmu_src/pythonfmu``: the slave base, the one-file slaves and the status layer of the pythonfmu kind."""
+    return fmu_source_dir() / "pythonfmu"
 
 
 def stage(dest: Path) -> Path:
@@ -41,8 +57,7 @@ def stage(dest: Path) -> Path:
     """
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    src = fmu_source_dir()
-    for f in src.glob("*.py"):
+    for f in slave_dir().glob("*.py"):
         shutil.copy2(f, dest / f.name)
     phys = dest / "airsusp_physics"
     if phys.exists():

@@ -12,6 +12,9 @@ Each FMU holds ``binaries/linux64/<name>.so`` (gcc or ``$CC``),
 ``binaries/win64/<name>.dll`` (MinGW-w64's ``x86_64-w64-mingw32-gcc``, when
 installed) and the C sources in ``sources/``, listed in the modelDescription, so
 a host on another platform can compile it (``fmpy.build.build_platform_binary``).
+``sources/`` is flat (FMI 2.0 gives a host one include folder, ``sources/``): the model
+(``fmu_src/model``), the FMI layer (``fmu_src/fmi2``), the headers (``fmu_src/include``)
+and the FMU's generated header side by side.
 """
 from __future__ import annotations
 
@@ -31,15 +34,17 @@ from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from . import fmu_docs
-from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, physics_dir, read_stamp, stage)
+from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, physics_dir,
+                     read_stamp, slave_dir, stage)
 
 #: the native FMUs live in this subfolder of the build folder, under the same names
 from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
-#: the C sources of every native FMU (in ``fmu_src/c``), compiled in this order
+#: the C sources of every native FMU, compiled in this order: the model (``fmu_src/model``), then the
+#: FMI layer (``fmu_src/fmi2``, :data:`FMI_LAYER`)
 MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
                  "architectures.c", "assemblies.c", "body.c", "fmi2_cs.c")
+#: the headers of ``fmu_src/include`` (the FMI 2.0 standard headers: 2-clause BSD, Modelica Association)
 MODEL_HEADERS = ("airsusp_model.h",)
-#: the FMI 2.0 standard headers (2-clause BSD, Modelica Association), taken from fmpy's copy
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 STATE_MACHINE_HEADER = "fmi2_state_machine.h"
 GENERATED_HEADER = "airsusp_interface.h"
@@ -56,20 +61,32 @@ def native_path(fmu_dir: Path, name: str) -> Path:
     return fmu_path(fmu_dir, name, "native")
 
 
-def c_source_dir() -> Path:
-    return fmu_source_dir() / "c"
+FMI_LAYER = "fmi2_cs.c"  # the only source that includes the generated header
 
 
-def fmi_header_dir() -> Path:
-    import fmpy
-    return Path(fmpy.__file__).resolve().parent / "c-code"
+def model_dir() -> Path:
+    """``fmu_src/model``: the C physics, module by module as ``airsusp_fmu/physics``."""
+    return fmu_source_dir() / "model"
+
+
+def fmi2_dir() -> Path:
+    """``fmu_src/fmi2``: the native FMI 2.0 co-simulation layer."""
+    return fmu_source_dir() / "fmi2"
+
+
+def source_path(name: str) -> Path:
+    """Where the C source or header ``name`` of a native FMU's ``sources/`` lives in ``fmu_src``."""
+    if name == FMI_LAYER:
+        return fmi2_dir() / name
+    if name in MODEL_SOURCES:
+        return model_dir() / name
+    return include_dir() / name
 
 
 def source_hash() -> str:
-    """SHA-256 of everything a native FMU is made from: C sources, state machine, slaves, physics."""
-    src = fmu_source_dir()
-    return files_hash([*(src / "c").glob("*.[ch]"), src / "native" / STATE_MACHINE_HEADER, *src.glob("*.py"),
-                       *physics_dir().glob("*.py"), Path(__file__), *fmu_docs.SOURCES])
+    """SHA-256 of everything a native FMU is made from: C sources, headers, slaves, physics."""
+    return files_hash([*model_dir().glob("*.[ch]"), *fmi2_dir().glob("*.[ch]"), *include_dir().glob("*.h"),
+                       *slave_dir().glob("*.py"), *physics_dir().glob("*.py"), Path(__file__), *fmu_docs.SOURCES])
 
 
 def is_current(fmu: Path) -> bool:
@@ -118,7 +135,7 @@ def _design_and_kind(slave):
              physics.SprungBody: "AIRSUSP_SPRUNG_BODY"}
     if slave.params_cls not in designs or slave.assembly not in kinds:
         raise BuildError(f"{slave.modelName}: the C model has no {slave.assembly.__name__} of "
-                         f"{slave.params_cls.__name__} (fmu_src/c/assemblies.c needs it first)")
+                         f"{slave.params_cls.__name__} (fmu_src/model/assemblies.c needs it first)")
     return physics, designs[slave.params_cls], kinds[slave.assembly]
 
 
@@ -193,11 +210,8 @@ def write_sources(slave, guid: str, dest: Path) -> Path:
     """Lay out ``sources/`` of one FMU in ``dest``: the C model, the FMI layer, the headers."""
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    for f in (*MODEL_SOURCES, *MODEL_HEADERS):
-        shutil.copy2(c_source_dir() / f, dest / f)
-    shutil.copy2(fmu_source_dir() / "native" / STATE_MACHINE_HEADER, dest / STATE_MACHINE_HEADER)
-    for f in FMI_HEADERS:
-        shutil.copy2(fmi_header_dir() / f, dest / f)
+    for f in (*MODEL_SOURCES, *MODEL_HEADERS, STATE_MACHINE_HEADER, *FMI_HEADERS):
+        shutil.copy2(source_path(f), dest / f)
     (dest / GENERATED_HEADER).write_text(interface_header(slave, guid))
     return dest
 
@@ -206,9 +220,6 @@ def compilers() -> Dict[str, Optional[str]]:
     """The compiler of each platform found on this machine (None when absent)."""
     cc = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")
     return {"linux64": cc if sys.platform.startswith("linux") else None, "win64": shutil.which(WIN64_CC)}
-
-
-FMI_LAYER = "fmi2_cs.c"  # the only source that includes the generated header
 
 
 def _platform_flags(platform: str) -> List[str]:
@@ -240,8 +251,8 @@ def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str
             if f == FMI_LAYER:
                 continue
             obj = folder / (f[:-2] + ".o")
-            cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(c_source_dir()), "-c",
-                         str(c_source_dir() / f), "-o", str(obj)])
+            cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(include_dir()), "-c",
+                         str(source_path(f)), "-o", str(obj)])
             objects[platform].append(obj)
     _run_all(cmds, "the native model")
     return objects
