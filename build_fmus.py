@@ -1,5 +1,8 @@
 #!/usr/bin/env python3
-"""Build the five airsusp FMUs into build/fmus/ (``--out DIR`` to choose). See airsusp_fmu/build.py."""
+"""Build the airsusp FMUs into build/fmus/ (``--out DIR`` to choose): every suspension FMU that
+airsusp_fmu/catalog.py names in FMU_NAMES (one-mass quarter-cars, struts, two-mass quarter-cars), each as a
+pythonfmu FMU (build/fmus/NAME.fmu) and a native C FMU (build/fmus/native/NAME.fmu); ``--help`` gives the
+count. See airsusp_fmu/export/build.py."""
 import sys
 from pathlib import Path
 

@@ -1,8 +1,8 @@
 """Shared fixtures.
 
-``fmu_paths`` builds the five FMUs once per test session (the way a user does,
-through :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and
-returns ``{model identifier: Path}``. ``staged_slaves`` lays out the FMU
+``fmu_paths`` builds every suspension FMU of ``airsusp_fmu.catalog.FMU_NAMES``, in both kinds, once per
+test session (the way a user does, through :func:`airsusp_fmu.export.build.build_all`, including the fmpy
+validation) and returns ``{model identifier: Path}`` (the pythonfmu ones). ``staged_slaves`` lays out the FMU
 resources (slave scripts, base, ``airsusp_physics``) in a folder on
 ``sys.path`` so slaves can be instantiated in-process.
 """

@@ -95,7 +95,7 @@ def test_info(capsys, fmu_paths):
     lines = out.splitlines()
     assert lines[0].startswith("FAVQuarterCar")
     header = next(ln for ln in lines if ln.startswith("name"))
-    assert header.split()[:7] == ["name", "causality", "type", "unit", "start", "min", "max"]
+    assert header.split()[:8] == ["name", "causality", "type", "unit", "display", "start", "min", "max"]
     v_a0 = next(ln for ln in lines if ln.startswith("V_A0 "))
     assert "parameter" in v_a0 and "m3" in v_a0 and "reservoir" in v_a0
     assert any(ln.startswith("z ") and "output" in ln for ln in lines)

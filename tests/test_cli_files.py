@@ -175,10 +175,12 @@ def test_an_interrupted_write_leaves_an_earlier_result_intact(capsys, tmp_path, 
 
 # =========================================================================== a run that fails part way
 def _read_partial(path):
+    """The partial note of the sidecar, the CSV's header and rows (the CSV itself is plain: header, numbers)."""
+    from airsusp_fmu.host.tables import read_sidecar
     lines = Path(path).read_text().splitlines()
-    head = lines[1].split(",")
-    data = np.array([[float(x) for x in ln.split(",")] for ln in lines[2:]])
-    return lines[0], head, data
+    head = lines[0].split(",")
+    data = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
+    return read_sidecar(path)["partial"], head, data
 
 
 def test_a_simulation_that_fails_part_way_writes_what_it_has_marked_partial(capsys, tmp_path, fmu_paths):
@@ -186,10 +188,12 @@ def test_a_simulation_that_fails_part_way_writes_what_it_has_marked_partial(caps
     code, _, err = run(capsys, "simulate", fmu_paths["FAVQuarterCar"], *POTHOLE, "--out", out, "--quiet")
     assert code == 1
     first = err.splitlines()[0]
-    assert "simulation failed" in first and "partial" in first and str(out) in first
+    assert "simulation failed" in first and f"marked partial in {out}.json" in first and str(out) in first
     assert "FMU log" in err and "stroke" in err                     # the FMU's own account follows
-    note, head, data = _read_partial(out)
-    assert note.startswith("# partial:") and "t = 0.96 s" in note and "t = 0.97" in note and "stroke" in note
+    partial, head, data = _read_partial(out)
+    note = partial["note"]
+    assert "t = 0.96 s" in note and "t = 0.97" in note and "stroke" in partial["reason"]
+    assert 0.96 <= partial["stopped_at"] < 0.97
     assert head[:3] == ["time", "u", "du"] and "stroke" in head
     t = data[:, 0]
     assert t[0] == 0.0 and np.all(np.diff(t) > 0) and 0.9 <= t[-1] < 0.97
@@ -203,7 +207,7 @@ def test_partial_run_through_the_installed_command(tmp_path, fmu_paths):
     res = subprocess.run([exe, "simulate", str(fmu_paths["FAVQuarterCar"]), *POTHOLE, "--out", str(out), "--quiet"],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 1 and "Traceback" not in res.stderr and "partial" in res.stderr
-    assert out.read_text().startswith("# partial:")
+    assert out.read_text().startswith("time,u,du,") and '"partial": {' in Path(f"{out}.json").read_text()
     res = subprocess.run([exe, "sweep", str(fmu_paths["PassiveQuarterCar"]), "--out", "/proc/x.csv"],
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and "--out" in res.stderr

@@ -506,7 +506,7 @@ def test_linear_amplitude_limit_is_where_a_bound_becomes_active(paper, arch):
 def test_cli_h_star_1000_blames_h_star(capsys):
     rc, out, err = _cli(["--h-star", "1000"], capsys)
     assert rc == 2 and out == "" and err.count("\n") == 1
-    assert err.startswith("airsusp-fmu design: bad requirement --h-star: h_star = 1000.0 violates the rule: "
+    assert err.startswith("airsusp-fmu design: error: bad requirement --h-star: h_star = 1000.0 violates the rule: "
                           "finite and in (1, 8.142]")
     assert "--road-amplitude:" not in err
 

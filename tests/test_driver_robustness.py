@@ -5,6 +5,7 @@ Each test fails on the driver as it was before these checks existed.
 from __future__ import annotations
 
 import inspect
+import json
 import re
 import subprocess
 import sys
@@ -159,7 +160,7 @@ def test_do_step_gets_the_running_time_exactly(fmus):
 
 
 # =========================================================================== files
-def test_write_csv_is_atomic_and_takes_a_comment(tmp_path, monkeypatch):
+def test_write_csv_is_atomic_and_keeps_a_comment_in_its_sidecar(tmp_path, monkeypatch):
     p = tmp_path / "r.csv"
     p.write_text("earlier result\n")
     data = np.zeros(3, dtype=[("time", float), ("z", float)])
@@ -175,7 +176,9 @@ def test_write_csv_is_atomic_and_takes_a_comment(tmp_path, monkeypatch):
     monkeypatch.undo()
     write_csv(data, p, comment="partial: stopped at t = 0.97 s\nsecond line")
     lines = p.read_text().splitlines()
-    assert lines[:3] == ["# partial: stopped at t = 0.97 s", "# second line", "time,z"]
+    assert lines[0] == "time,z" and len(lines) == 4                     # no comment line before the header
+    doc = json.loads((tmp_path / "r.csv.json").read_text())
+    assert doc["comment"] == "partial: stopped at t = 0.97 s\nsecond line" and doc["csv"] == "r.csv"
 
 
 def test_sweep_result_to_csv_is_atomic(fmus, tmp_path, monkeypatch):

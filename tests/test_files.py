@@ -1,12 +1,18 @@
-"""Result files: checked before the work, written whole or not at all, with the mode a plain open gives."""
+"""Result files: checked before the work, written whole or not at all, with the mode a plain open gives; what
+`-`, a device, a FIFO, a socket and a symlink mean; CSV tables any reader opens, their metadata in a sidecar."""
 from __future__ import annotations
 
 import os
+import socket
 import stat
+import threading
+from pathlib import Path
 
+import numpy as np
 import pytest
 
-from airsusp_fmu.host.files import OutputPathError, atomic_write, check_output
+from airsusp_fmu.host.files import OutputPathError, atomic_write, check_output, sidecar_path
+from airsusp_fmu.host.tables import SIDECAR_FORMAT, read_sidecar, write_csv
 
 pytestmark = pytest.mark.closed_form
 
@@ -62,3 +68,156 @@ def test_an_input_is_never_an_output(tmp_path):
     road.write_text("time,u\n0,0\n1,0\n")
     with pytest.raises(OutputPathError, match="one of this run's inputs"):
         check_output(road, "--out", inputs=[road])
+
+
+# =========================================================================== what a path means (output_target)
+def test_dash_is_standard_output_and_no_file_named_dash(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert check_output("-", "--out") == Path("-")
+    with atomic_write("-") as fh:
+        fh.write("time,z\n0,1\n")
+    assert capsys.readouterr().out == "time,z\n0,1\n" and list(tmp_path.iterdir()) == []
+    with pytest.raises(OutputPathError, match="standard output"):
+        check_output("-", "--out", folder=True)                 # a folder option cannot be stdout
+
+
+def _read_fifo_in_background(fifo: Path):
+    """A reader of ``fifo`` (a writer blocks until one opens it); join() then .result holds what it read."""
+    box = {}
+
+    def read():
+        with open(fifo, "rb") as fh:
+            box["data"] = fh.read()
+    thread = threading.Thread(target=read, daemon=True)
+    thread.start()
+    return thread, box
+
+
+def test_a_fifo_is_written_through_and_stays_a_fifo(tmp_path):
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    assert check_output(fifo, "--out") == fifo and sidecar_path(fifo) is None
+    thread, box = _read_fifo_in_background(fifo)
+    with atomic_write(fifo) as fh:
+        fh.write("time,z\n0,1\n")
+    thread.join(10)
+    assert box["data"] == b"time,z\n0,1\n"
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]
+
+
+def _char_device(path: Path) -> Path:
+    """A node for the null device (major 1, minor 3) at ``path``, or a skip where nodes cannot be made."""
+    try:
+        os.mknod(path, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+    except (PermissionError, OSError) as exc:
+        pytest.skip(f"cannot make a device node here ({exc}); needs root or CAP_MKNOD")
+    return path
+
+
+def test_a_character_device_is_written_through_never_replaced(tmp_path):
+    null = _char_device(tmp_path / "null")
+    check_output(null, "--out")
+    with atomic_write(null, "wb") as fh:
+        fh.write(b"time,z\n0,1\n")
+    st = os.lstat(null)
+    assert stat.S_ISCHR(st.st_mode) and st.st_rdev == os.makedev(1, 3)        # still the device node
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["null"]             # no temporary left beside it
+
+
+def test_a_socket_and_a_block_device_are_refused_naming_what_they_are(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)                             # a short relative name: AF_UNIX paths are short
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.bind("sock")
+        with pytest.raises(OutputPathError, match=r"--out 'sock' cannot be written: it is a socket"):
+            check_output("sock", "--out")
+        with pytest.raises(OutputPathError, match="it is a socket"):
+            with atomic_write("sock") as fh:
+                fh.write("x")
+    try:
+        os.mknod("disk", stat.S_IFBLK | 0o600, os.makedev(7, 0))
+    except (PermissionError, OSError):
+        return                                              # no block node here; the socket made the point
+    with pytest.raises(OutputPathError, match="it is a block device"):
+        check_output("disk", "--out")
+    assert stat.S_ISBLK(os.lstat("disk").st_mode)
+
+
+def test_a_symlink_writes_its_target_atomically_and_stays_a_link(tmp_path):
+    (tmp_path / "data").mkdir()
+    target = tmp_path / "data" / "result.csv"
+    target.write_text("earlier\n")
+    target.chmod(0o640)
+    link = tmp_path / "latest.csv"
+    link.symlink_to(Path("data") / "result.csv")            # relative, as users make them
+    before = target.stat().st_ino
+    check_output(link, "--out")
+    with atomic_write(link) as fh:
+        fh.write("new\n")
+    assert link.is_symlink() and os.readlink(link) == str(Path("data") / "result.csv")
+    assert target.read_text() == "new\n" and stat.S_IMODE(target.stat().st_mode) == 0o640
+    assert target.stat().st_ino != before                  # replaced by a complete file, not rewritten in place
+    assert sidecar_path(link) == tmp_path / "latest.csv.json"   # beside the name the user gave
+    with pytest.raises(RuntimeError):
+        with atomic_write(link) as fh:
+            fh.write("half")
+            raise RuntimeError("interrupted")
+    assert target.read_text() == "new\n" and sorted(p.name for p in (tmp_path / "data").iterdir()) == ["result.csv"]
+
+
+def test_a_dangling_symlink_creates_its_target(tmp_path):
+    link = tmp_path / "out.csv"
+    link.symlink_to(tmp_path / "made" / "r.csv")
+    with atomic_write(link) as fh:
+        fh.write("x\n")
+    assert link.is_symlink() and (tmp_path / "made" / "r.csv").read_text() == "x\n"
+
+
+def test_a_symlink_to_an_fmu_or_to_itself_is_refused(tmp_path):
+    fmu = tmp_path / "Model.fmu"
+    fmu.write_bytes(b"PK")
+    (tmp_path / "out.csv").symlink_to(fmu)
+    with pytest.raises(OutputPathError, match="names an FMU"):
+        check_output(tmp_path / "out.csv", "--out")
+    (tmp_path / "loop.csv").symlink_to(tmp_path / "loop.csv")
+    with pytest.raises(OutputPathError, match="leads to itself"):
+        check_output(tmp_path / "loop.csv", "--out")
+
+
+# =========================================================================== CSV tables and their sidecar
+def _table(n=4):
+    data = np.zeros(n, dtype=[("time", float), ("z", float), ("P_S", float)])
+    data["time"] = np.arange(n) * 0.25
+    data["z"] = np.linspace(0, 0.01, n)
+    data["P_S"] = 6e5
+    return data
+
+
+def test_a_table_opens_with_numpy_and_its_sidecar_holds_the_units(tmp_path):
+    data = _table()
+    path = write_csv(data, tmp_path / "r.csv", units={"time": "s", "z": "m", "P_S": "Pa"},
+                     metadata={"road": "sine", "partial": None})
+    back = np.genfromtxt(path, delimiter=",", names=True)
+    assert back.dtype.names == ("time", "z", "P_S") and np.allclose(back["z"], data["z"], rtol=1e-9)
+    doc = read_sidecar(path)
+    assert [(c["name"], c["unit"]) for c in doc["columns"]] == [("time", "s"), ("z", "m"), ("P_S", "Pa")]
+    assert doc["rows"] == 4 and doc["csv"] == "r.csv" and doc["road"] == "sine" and doc["format"] == SIDECAR_FORMAT
+
+
+def test_a_table_with_a_note_still_opens_with_pandas(tmp_path):
+    pd = pytest.importorskip("pandas")
+    path = write_csv(_table(), tmp_path / "r.csv", comment="partial: the run stopped at t = 0.75 s")
+    frame = pd.read_csv(path)
+    assert list(frame.columns) == ["time", "z", "P_S"] and len(frame) == 4 and frame["time"].iloc[-1] == 0.75
+
+
+def test_a_sidecar_that_no_longer_describes_its_csv_is_refused(tmp_path):
+    path = write_csv(_table(), tmp_path / "r.csv", units={"z": "m"})
+    write_csv(_table(6), path)                              # written again, without metadata
+    with pytest.raises(ValueError, match="another version"):
+        read_sidecar(path)
+
+
+def test_a_table_on_standard_output_has_no_sidecar(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    write_csv(_table(2), "-", units={"z": "m"})
+    assert capsys.readouterr().out.splitlines()[0] == "time,z,P_S" and list(tmp_path.iterdir()) == []

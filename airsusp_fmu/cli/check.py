@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .common import PROG, one_line
+from .common import PROG, one_line, print_error
 
 CHECK_DESCRIPTION = (
     "Contract checks on any FMI 2.0 co-simulation FMU: fmpy validation, the FMU Compliance Checker where found, "
@@ -58,8 +58,8 @@ def register(subparsers) -> None:
     x.set_defaults(handler=run_cross_check)
 
 
-def _fail(message: str, code: int) -> int:
-    print(f"{PROG}: {message}", file=sys.stderr)
+def _fail(command: str, message: str, code: int) -> int:
+    print_error(command, message)
     return code
 
 
@@ -73,7 +73,7 @@ def run_check(args: argparse.Namespace) -> int:
             check_output(args.json, "--json", inputs=[args.fmu])
         results = run_checks(args.fmu, args.fmucheck)
     except (NotAnFMUError, OutputPathError) as exc:
-        return _fail(f"check: {one_line(exc)}", 2)
+        return _fail("check", one_line(exc), 2)
     failed = any(r.status == "fail" for r in results)
     if args.json is None or to_file:
         for r in results:
@@ -96,11 +96,11 @@ def run_cross_check(args: argparse.Namespace) -> int:
     try:
         check_output(args.out, "--out", folder=True)
     except OutputPathError as exc:
-        return _fail(f"cross-check: {one_line(exc)}", 2)
+        return _fail("cross-check", one_line(exc), 2)
     kinds = available_kinds() if args.kind == "all" else (args.kind,)
     if args.kind != "all" and args.kind not in available_kinds():
-        return _fail(f"cross-check: --kind {args.kind}: this installation builds only {', '.join(available_kinds())}",
-                     2)
+        return _fail("cross-check", f"--kind {args.kind}: this installation builds only "
+                                    f"{', '.join(available_kinds())}", 2)
     import tempfile
     with tempfile.TemporaryDirectory(prefix="airsusp_xc_") as tmp:
         fmus = {kind: build_kind(kind, Path(tmp) / kind) for kind in kinds}

@@ -19,11 +19,13 @@ Exit codes:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import re
 import sys
+import warnings
 import zipfile
 from pathlib import Path
-from typing import List, Optional, Sequence, Tuple
+from typing import Iterator, List, Optional, Sequence, Tuple
 
 PROG = "airsusp-fmu"
 
@@ -43,9 +45,22 @@ class PartialRunError(Exception):
         super().__init__(str(cause))
 
 
+def error_line(command: str, text: str, kind: str = "error") -> str:
+    """The one form of every line the CLI writes on stderr: ``airsusp-fmu COMMAND: KIND: TEXT``
+    (KIND ``error`` for a usage error, ``failed``/``simulation failed``/``build failed`` for a failure,
+    ``warning``)."""
+    where = f"{PROG} {command}" if command else PROG
+    return f"{where}: {kind}: {text}" if kind else f"{where}: {text}"
+
+
+def print_error(command: str, text: str, kind: str = "error") -> None:
+    """:func:`error_line` on stderr."""
+    print(error_line(command, text, kind), file=sys.stderr)
+
+
 def usage(command: str, message: str) -> UsageError:
     """The usage error ``airsusp-fmu COMMAND: error: MESSAGE`` (to raise)."""
-    return UsageError(f"{PROG} {command}: error: {message}" if command else f"{PROG}: error: {message}")
+    return UsageError(error_line(command, message))
 
 
 def one_line(exc: BaseException) -> str:
@@ -63,11 +78,33 @@ def one_line(exc: BaseException) -> str:
     return text
 
 
+class LinesHelpFormatter(argparse.HelpFormatter):
+    """argparse's formatter, but each line of a description or epilog is filled on its own, keeping its
+    indent (a list stays a list)."""
+
+    def _fill_text(self, text, width, indent):
+        import textwrap
+        out = []
+        for line in text.splitlines():
+            lead = indent + line[:len(line) - len(line.lstrip())]
+            out.append(textwrap.fill(" ".join(line.split()), width, initial_indent=lead,
+                                     subsequent_indent=lead + "    "))
+        return "\n".join(out)
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with a one-line usage error (exit 2 through :func:`report`)."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
         raise UsageError(f"{self.prog}: error: {message}")
+
+    def parse_args(self, args=None, namespace=None):
+        """As argparse, but an unknown option is reported under the subcommand it was given to."""
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            command = getattr(parsed, "command", None)
+            raise UsageError(error_line(command or "", f"unrecognized arguments: {' '.join(extras)}"))
+        return parsed
 
 
 # =========================================================================== options
@@ -177,11 +214,15 @@ def _frequency_order(args, shown):
     return Violation("--fmax", shown["fmax"], "Hz", f"> --fmin = {format_number(shown['fmin'])} Hz")
 
 
-def check_outputs(args, inputs: Sequence[Optional[Path]], folder: bool = False) -> None:
-    """``--out`` (and ``--plot``) can be written, are not an FMU, an input or each other; before any work."""
-    from ..host.files import check_output
+def check_outputs(args, inputs: Sequence[Optional[Path]], folder: bool = False, sidecar: bool = False) -> None:
+    """``--out`` (and ``--plot``, and with ``sidecar`` the CSV's sidecar ``--out``.json) can be written, are not
+    an FMU, an input or each other; before any work."""
+    from ..host.files import check_output, sidecar_path
     inputs = [p for p in inputs if p is not None]
     check_output(args.out, "--out", inputs=inputs, folder=folder)
+    side = sidecar_path(args.out) if sidecar else None
+    if side is not None:
+        check_output(side, "--out's sidecar", inputs=inputs)
     plot = getattr(args, "plot", None)
     if plot is not None:
         check_output(plot, "--plot", inputs=inputs)
@@ -211,10 +252,77 @@ def progress(args) -> bool:
     return not getattr(args, "quiet", False)
 
 
+def writes_stdout(args) -> bool:
+    """The result goes to standard output (``--out -``): messages then go to stderr."""
+    from ..host.files import STDOUT
+    return str(getattr(args, "out", None)) == STDOUT
+
+
+def written(args) -> str:
+    """What ``--out`` names, for a "wrote ..." message: the path, or standard output."""
+    return "standard output" if writes_stdout(args) else str(args.out)
+
+
 def say(args, text: str) -> None:
-    """Print ``text`` on stdout unless ``--quiet``."""
+    """Print ``text`` unless ``--quiet``: on stdout, or on stderr when stdout carries the result."""
     if not getattr(args, "quiet", False):
-        print(text)
+        print(text, file=sys.stderr if writes_stdout(args) else sys.stdout)
+
+
+def warn(command: str, text: str) -> None:
+    """The one-line warning ``airsusp-fmu COMMAND: warning: TEXT`` on stderr (also under ``--quiet``)."""
+    print_error(command, text, "warning")
+
+
+@contextlib.contextmanager
+def warnings_as_lines(command: str) -> Iterator[None]:
+    """Inside, a Python warning (a sweep's ConvergenceWarning, a library's) is one :func:`warn` line
+    instead of the interpreter's "file:line: Category" report with its source line."""
+    with warnings.catch_warnings():
+        warnings.showwarning = lambda message, category, *rest: warn(command, one_line(message))
+        yield
+
+
+def stopped_note(exc) -> dict:
+    """Where a run stopped and why (the FMU's own message): the ``partial`` entry of a result's sidecar."""
+    from ..physics.errors import format_number
+    at = getattr(exc, "failed_at", None)
+    when = f" at t = {format_number(float(at))} s" if at is not None else ""
+    reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
+    reason = " ".join(reason.split()) or str(exc).splitlines()[0]
+    return {"stopped_at": None if at is None else float(at), "reason": reason,
+            "note": f"the run stopped{when}, where {exc.fmu} refused the next step: {reason}"}
+
+
+def write_history(path, data, fmu, metadata: dict, stopped=None) -> None:
+    """A time history as CSV, with its sidecar: each column's unit from the FMU, the FMU, ``metadata``
+    and, for a run the FMU stopped (``stopped``: its FMUError), where and why (``partial``)."""
+    from ..host.tables import write_csv
+    units = {"time": "s"}
+    units.update({n: fmu.unit(n) for n in data.dtype.names if n in fmu.variables})
+    meta = result_metadata(fmu, metadata)
+    if len(data) > 1:
+        meta["step"] = float(data["time"][1] - data["time"][0])      # the grid the host ran
+    meta["partial"] = None if stopped is None else stopped_note(stopped)
+    write_csv(data, path, units=units, metadata=meta)
+
+
+def partial_written(path, rows: int, last_time: float) -> str:
+    """What a run that stopped part way wrote, for its message: "wrote the N rows up to t = T s to PATH, marked
+    partial in PATH.json"."""
+    from ..host.files import STDOUT, sidecar_path
+    from ..physics.errors import format_number
+    side = sidecar_path(path)
+    to = "standard output" if str(path) == STDOUT else path
+    mark = f", marked partial in {side}" if side is not None else " (partial)"
+    return f"wrote the {rows} rows up to t = {format_number(last_time)} s to {to}{mark}"
+
+
+def result_metadata(fmu, entries: dict) -> dict:
+    """The sidecar entries every command's result has (what wrote it, the FMU), then ``entries``."""
+    from ..physics import __version__
+    about = {"name": fmu.name, "path": str(fmu.path), "kind": fmu.kind}
+    return dict({"written_by": f"{PROG} {__version__}", "fmu": about}, **entries)
 
 
 def open_fmu(args):
@@ -291,16 +399,13 @@ def _message(exc: BaseException, command: str, kind: str) -> str:
     """The text on stderr: one line for a usage error; the FMU log after the first line for a failure."""
     if isinstance(exc, UsageError):
         return one_line(exc)
-    where = f"{PROG} {command}" if command else PROG
     if isinstance(exc, PartialRunError):
-        from ..physics.errors import format_number
-        return (f"{where}: {kind}; wrote the {exc.rows} rows up to t = {format_number(exc.last_time)} s to "
-                f"{exc.path}, marked partial: {exc.cause}")
+        return error_line(command, f"{kind}; {partial_written(exc.path, exc.rows, exc.last_time)}: {exc.cause}", "")
     if kind.startswith("error"):            # a usage error: one line (a refusal's FMU log only repeats it)
         from ..host.fmu import FMUError
         text = str(exc).splitlines()[0] if isinstance(exc, FMUError) else one_line(exc)
-        return f"{where}: {kind}: {text}" if str(exc) else f"{where}: {kind}"
-    return f"{where}: {kind}: {exc}"
+        return error_line(command, text, kind) if str(exc) else error_line(command, kind, "")
+    return error_line(command, str(exc), kind)
 
 
 def report(exc: BaseException, command: str) -> Optional[int]:

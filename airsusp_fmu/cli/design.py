@@ -21,7 +21,7 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from .common import PROG as COMMON_PROG
-from .common import one_line
+from .common import one_line, print_error
 
 PROG = f"{COMMON_PROG} design"
 DESCRIPTION = ("Section 5 design tool: for BPR and FAV, the FMU parameter set, the derived Table 1 quantities, "
@@ -143,13 +143,13 @@ def run(args: argparse.Namespace) -> int:
             check_output(args.json, "--json")
         res, rows = _compute(args)
     except OutputPathError as exc:
-        print(f"{PROG}: {_message(exc)}", file=sys.stderr)
+        print_error("design", _message(exc))
         return 2
     except ParameterError as exc:  # RequirementError and the dataclasses' own checks
-        print(f"{PROG}: {_message(exc)}", file=sys.stderr)
+        print_error("design", _message(exc))
         return 2
     except Exception as exc:  # pragma: no cover - a bug, reported in one line
-        print(f"{PROG}: failed: {_message(exc)}", file=sys.stderr)
+        print_error("design", _message(exc), "failed")
         return 1
     if args.json == "-":
         print(_json_text(res, rows))
@@ -159,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
                 with atomic_write(args.json) as fh:
                     fh.write(_json_text(res, rows) + "\n")
             except OSError as exc:
-                print(f"{PROG}: failed: cannot write {args.json}: {exc.strerror}", file=sys.stderr)
+                print_error("design", f"cannot write {args.json}: {exc.strerror}", "failed")
                 return 1
         print(format_design(res))
         if rows is not None:
@@ -167,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
             print(format_what_if(rows))
     bad = [f"{d.architecture} {k.name}" for d in (res.bpr, res.fav) for k in d.constraints if not k.ok]
     if bad:
-        print(f"{PROG}: failed: constraint not met: {', '.join(bad)}", file=sys.stderr)
+        print_error("design", f"constraint not met: {', '.join(bad)}", "failed")
         return 1
     return 0
 

@@ -27,7 +27,8 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from .common import EXIT_EPILOG, PROG, Parser, check_numbers, quiet_option, report, usage
+from .common import (EXIT_EPILOG, PROG, Parser, check_numbers, print_error, quiet_option, report, usage,
+                     warnings_as_lines)
 
 
 def _register_design(sub) -> None:
@@ -71,11 +72,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
         command = args.command
         check_numbers(args)
-        return int(args.handler(args) or 0)
+        with warnings_as_lines(command):
+            return int(args.handler(args) or 0)
     except SystemExit as exc:  # --help, --version
         return int(exc.code or 0) if isinstance(exc.code, int) else 0
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
+        print_error(command, "interrupted", "")
         return 130
     except BrokenPipeError:                 # the reader of stdout left (`| head`): nothing more to say
         with contextlib.suppress(OSError, ValueError):

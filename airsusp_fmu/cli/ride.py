@@ -26,7 +26,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import PROG, one_line
+from .common import (PROG, check_outputs, one_line, partial_written, print_error, write_history,
+                     writes_stdout)
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
@@ -74,6 +75,9 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
                    help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several")
     p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                    help="write the metrics as one JSON object to FILE (stdout without FILE)")
+    p.add_argument("--out", type=Path, default=None, metavar="CSV",
+                   help="also write the time history (time, the road u, du and every output) as CSV, - for "
+                        "standard output; a file gets a sidecar CSV.json with the units (as simulate)")
     _common(p)
 
 
@@ -158,7 +162,7 @@ def _quiet(args: argparse.Namespace) -> bool:
 
 def _bad(command: str, problems) -> int:
     text = "; ".join(f"{o}: {v}" for o, v in problems)
-    print(f"{PROG} {command}: error: {text}", file=sys.stderr)
+    print_error(command, text)
     return 2
 
 
@@ -181,7 +185,7 @@ def run_ride(args: argparse.Namespace) -> int:
         problems.append(("--duration", d))
     if problems:
         return _bad("ride", problems)
-    from ..ride.compare import run_ride as simulate_ride
+    from ..ride.compare import ride_history
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..host.fmu import FMU, FMUError, parse_assignments
     from ..physics.errors import AirsuspError
@@ -191,26 +195,28 @@ def run_ride(args: argparse.Namespace) -> int:
         road = ISO8608Road(args.road_class, args.speed, args.speed * args.duration, args.seed)
         fmu = FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind)
     except AirsuspError as exc:
-        print(f"{PROG} ride: error: {one_line(exc)}", file=sys.stderr)
+        print_error("ride", one_line(exc))
         return 2
     with fmu:
         try:
             if to_file:
                 check_output(args.json, "--json", inputs=(fmu.path,))
+            _check_history_output(args, fmu)
             values = fmu.check_start_values(parse_assignments(args.set)) if args.set else {}
             if "a" not in fmu.outputs or "stroke" not in fmu.outputs:
-                print(f"{PROG} ride: error: {fmu.name} is not a quarter-car (it has no outputs a and stroke)",
-                      file=sys.stderr)
+                print_error("ride", f"{fmu.name} is not a quarter-car (it has no outputs a and stroke)")
                 return 2
         except (OutputPathError, AirsuspError) as exc:
-            print(f"{PROG} ride: error: {one_line(exc)}", file=sys.stderr)
+            print_error("ride", one_line(exc))
             return 2
         try:
-            m = simulate_ride(fmu, road, args.duration, values,
-                              progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
+            data, m = ride_history(fmu, road, args.duration, values, outputs=fmu.outputs if args.out else (),
+                                   progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
         except (FMUError, AirsuspError) as exc:
-            print(f"{PROG} ride: run failed: {one_line(exc)}", file=sys.stderr)
+            print_error("ride", one_line(exc) + _write_partial(args, fmu, road, values, exc), "run failed")
             return 1
+        if args.out is not None:
+            write_history(args.out, data, fmu, _history_metadata(args, road, values))
     text = json.dumps(m.to_json(), indent=2, allow_nan=False)
     if args.json == "-":
         print(text)
@@ -218,11 +224,40 @@ def run_ride(args: argparse.Namespace) -> int:
     if to_file:
         with atomic_write(args.json) as fh:
             fh.write(text + "\n")
+    shown = sys.stderr if writes_stdout(args) else sys.stdout     # the CSV on stdout: the rest beside it
     if not _quiet(args) or not to_file:
-        print(_ride_table(fmu.name, road, m))
-    if to_file and not _quiet(args):
-        print(f"wrote {args.json}")
+        print(_ride_table(fmu.name, road, m), file=shown)
+    for path in (args.json if to_file else None, args.out):
+        if path is not None and not _quiet(args) and str(path) != "-":
+            print(f"wrote {path}", file=shown)
     return 0
+
+
+def _check_history_output(args, fmu) -> None:
+    """``--out`` (and its sidecar) can be written, is not the FMU nor ``--json``; stdout holds one of them."""
+    if args.out is None:
+        return
+    from ..host.files import OutputPathError, sidecar_path
+    if str(args.out) == "-" and args.json == "-":
+        raise OutputPathError("--out - and --json without FILE both name standard output; give one a file")
+    check_outputs(args, [fmu.path], sidecar=True)
+    side = sidecar_path(args.out)
+    if args.json not in (None, "-") and Path(args.json).resolve() in {Path(args.out).resolve(), side and side.resolve()}:
+        raise OutputPathError(f"--json and --out name the same file ({args.json})")
+
+
+def _history_metadata(args, road, values) -> dict:
+    return {"command": "ride", "road": road.describe(), "road_class": road.road_class, "speed": args.speed,
+            "seed": args.seed, "duration": args.duration, "start_values": dict(values)}
+
+
+def _write_partial(args, fmu, road, values, exc) -> str:
+    """With ``--out``, the rows a failed run completed, marked partial; what was written, for the message."""
+    partial = getattr(exc, "partial", None)
+    if args.out is None or partial is None or len(partial) == 0:
+        return ""
+    write_history(args.out, partial, fmu, _history_metadata(args, road, values), stopped=exc)
+    return "; " + partial_written(args.out, len(partial), float(partial["time"][-1]))
 
 
 # --------------------------------------------------------------------------- compare
@@ -245,7 +280,7 @@ def run_compare(args: argparse.Namespace) -> int:
         check_output(args.out, "--out", folder=True)
         paths = [check_output(args.out / f, "--out") for f in COMPARE_FILES]
     except OutputPathError as exc:
-        print(f"{PROG} compare: error: {one_line(exc)}", file=sys.stderr)
+        print_error("compare", one_line(exc))
         return 2
     road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
     try:
@@ -253,7 +288,7 @@ def run_compare(args: argparse.Namespace) -> int:
                       kind=args.kind)
     except AirsuspError as exc:
         code = 2 if isinstance(exc, ValueError) else 1
-        print(f"{PROG} compare: {'error' if code == 2 else 'failed'}: {one_line(exc)}", file=sys.stderr)
+        print_error("compare", one_line(exc), "error" if code == 2 else "failed")
         return code
     from ..ride.plots import plot_comparison
     fig = plot_comparison(res)
@@ -268,7 +303,7 @@ def run_compare(args: argparse.Namespace) -> int:
         print(f"wrote {', '.join(str(p) for p in paths)}")
     stopped = [r for r in res.runs if r.metrics is None]
     if stopped:
-        print(f"{PROG} compare: {len(stopped)} run(s) stopped by the FMU (listed in the tables)", file=sys.stderr)
+        print_error("compare", f"{len(stopped)} run(s) stopped by the FMU (listed in the tables)", "warning")
     return 0
 
 

@@ -7,18 +7,42 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import (EXIT_EPILOG, PartialRunError, check_output_names, check_outputs, fmu_input, fmu_options,
-                     number_option, open_fmu, progress, quiet_option, save_plot, say, set_options, start_values,
-                     usage)
+from .common import (EXIT_EPILOG, LinesHelpFormatter, PartialRunError, check_output_names, check_outputs, fmu_input,
+                     fmu_options, number_option, open_fmu, progress, quiet_option, save_plot, say, set_options,
+                     start_values, usage, warn, write_history, written)
 
-SIMULATE_EPILOG = (
-    "Road specs: sine:amplitude=0.01,frequency=1.5 | stepped:amplitude=0.01,frequencies=0.5/1/2,cycles=10 | "
-    "chirp:amplitude=0.01,f0=0.5,f1=10,duration=20[,method=log] | logchirp:... | "
-    "step:height=0.02,t0=0.5,rise=0.05 | bump:height=0.05,length=0.5,speed=10,t0=0.5 | "
-    "pothole:depth=0.05,length=0.5,speed=10 | iso8608:class=C,speed=20,length=200,seed=1 | "
-    "csv:path=road.csv (columns time,u[,du]; time,x[,dx] for a strut). A run the FMU stops part way "
-    "writes the rows up to the failure, with a first line '# partial: ...' naming the time and the "
-    "reason, and exits 1. " + EXIT_EPILOG)
+#: what a run the FMU stops part way writes (the sidecar rule of airsusp_fmu.host.tables)
+PARTIAL_TEXT = ("A run the FMU stops part way writes the rows up to the failure, its sidecar saying where and why "
+                "(\"partial\"), and exits 1.")
+
+
+def road_keys_help() -> str:
+    """One line per road kind: its keys with their units [in brackets] and defaults, from the road table."""
+    import inspect
+    from ..host.roads import ROAD_ALIASES, ROAD_KINDS
+    lines = []
+    for kind, (factory, keys) in ROAD_KINDS.items():
+        params = inspect.signature(factory).parameters
+        cells = []
+        for key, (name, _, unit) in keys.items():
+            default = params[name].default if name in params else inspect.Parameter.empty
+            shown = "" if default is inspect.Parameter.empty else f" = {_show(default)}"
+            cells.append(f"{key} [{unit}]{shown}")
+        lines.append(f"  {kind}: {', '.join(cells)}")
+    for alias, (kind, preset) in ROAD_ALIASES.items():
+        lines.append(f"  {alias}: {kind}" + "".join(f" with {k}={v}" for k, v in preset.items()))
+    return "\n".join(lines)
+
+
+def _simulate_epilog() -> str:
+    return ("Road specs: KIND:key=value,key=value (a key left out takes its default; SI units):\n"
+            + road_keys_help() + "\n"
+            "e.g. sine:amplitude=0.01,frequency=1.5 | stepped:amplitude=0.01,frequencies=0.5/1/2 | "
+            "iso8608:class=C,speed=20,length=200,seed=1 | csv:path=road.csv (columns time,u[,du]; time,x[,dx] "
+            "for a strut; a bare path ending in .csv too).\n"
+            "--out - writes the CSV to standard output; a file gets a sidecar FILE.json with each column's unit, "
+            "the FMU, the road and the step. A --step that does not divide --duration is shortened to the "
+            "largest step that does, with a warning naming both. " + PARTIAL_TEXT + "\n" + EXIT_EPILOG)
 
 
 def register(sub) -> None:
@@ -52,18 +76,20 @@ def _add_info(sub) -> None:
 
 
 def _add_simulate(sub) -> None:
-    s = sub.add_parser("simulate", help="simulate a road input, write CSV", epilog=SIMULATE_EPILOG,
-                       description="Drive the FMU with a road (quarter-car: u [m]) or extension (strut: x [m]) "
+    s = sub.add_parser("simulate", help="simulate a road input, write CSV", epilog=_simulate_epilog(),
+                       formatter_class=LinesHelpFormatter, description="Drive the FMU with a road (quarter-car: u [m]) or extension (strut: x [m]) "
                                    "and write time, the input and the outputs as CSV.")
     fmu_options(s)
     s.add_argument("--road", required=True, metavar="SPEC", help="the road (see below)")
     number_option(s, "--duration", "duration", float, metavar="S",
                   extra="; default: the road's own length, if it has one")
     number_option(s, "--step", "step", float, metavar="S",
-                  extra="; default: resolves the road's highest frequency")
+                  extra="; shortened, with a warning, to divide --duration; default: resolves the road's "
+                        "highest frequency")
     set_options(s)
     s.add_argument("--outputs", default=None, metavar="A,B", help="outputs to record (default all)")
-    s.add_argument("--out", type=Path, required=True, metavar="CSV", help="CSV file to write")
+    s.add_argument("--out", type=Path, required=True, metavar="CSV",
+                   help="CSV file to write (- for standard output), with its sidecar CSV.json")
     s.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot the time histories")
     quiet_option(s)
     s.set_defaults(handler=cmd_simulate)
@@ -85,13 +111,27 @@ def cmd_info(args) -> int:
     print(f"  {md.description or ''}")
     print(f"  FMI {md.fmiVersion} co-simulation, generated by {md.generationTool or '?'}; "
           f"assembly: {fmu.assembly}; kind: {fmu.kind}; {len(md.modelVariables)} variables")
-    head = ("name", "causality", "type", "unit", "start", "min", "max", "description")
-    table = [[str(r["name"]), r["causality"], r["type"], r["unit"] or "-", _show(r["start"]), _show(r["min"]),
-              _show(r["max"]), r["description"]] for r in fmu.describe()]
+    head = ("name", "causality", "type", "unit", "display", "start", "min", "max", "description")
+    display = _display_units(md)
+    table = [[str(r["name"]), r["causality"], r["type"], r["unit"] or "-", display.get(r["name"], "-"),
+              _show(r["start"]), _show(r["min"]), _show(r["max"]), r["description"]] for r in fmu.describe()]
     widths = [max(len(head[i]), *(len(t[i]) for t in table)) for i in range(len(head) - 1)]
     for cells in [list(head)] + table:
         print("  ".join(c.ljust(w) for c, w in zip(cells[:-1], widths)) + "  " + cells[-1])
     return 0
+
+
+def _display_units(md) -> dict:
+    """name -> the display unit the modelDescription gives a variable (its own, else its declared type's),
+    where it differs from the unit (``mm`` for ``m``, ``bar`` for ``Pa``, ``degC`` for ``K``)."""
+    out = {}
+    for v in md.modelVariables:
+        typ = v.declaredType
+        unit = v.unit or (typ.unit if typ is not None else None)
+        shown = getattr(v, "displayUnit", None) or (typ.displayUnit if typ is not None else None)
+        if shown and shown != unit:
+            out[v.name] = shown
+    return out
 
 
 def _show(v) -> str:
@@ -127,14 +167,15 @@ def _outputs(args, fmu):
 
 def cmd_simulate(args) -> int:
     road, duration = _road(args)
-    check_outputs(args, [getattr(road, "path", None), args.set_file, fmu_input(args)])
+    check_outputs(args, [getattr(road, "path", None), args.set_file, fmu_input(args)], sidecar=True)
+    _note_step(args, duration)
     with open_fmu(args) as fmu:
         values = start_values(args, fmu)
         outputs = _outputs(args, fmu)
         data = _simulate_to_file(args, fmu, road, duration, values, outputs)
         units = {n: fmu.unit(n) for n in data.dtype.names if n in fmu.variables}
         name = fmu.name
-    say(args, f"wrote {args.out} ({len(data)} rows: {', '.join(data.dtype.names)})")
+    say(args, f"wrote {written(args)} ({len(data)} rows: {', '.join(data.dtype.names)})")
     if args.plot is not None:
         from ..sweeps.plots import plot_simulation
         save_plot(plot_simulation(data, units=units, title=f"{name}: {road.describe()}"), args.plot)
@@ -142,9 +183,24 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def _note_step(args, duration: float) -> None:
+    """A ``--step`` that does not divide ``--duration`` runs shortened (the host's grid): say so, with both."""
+    from ..host.simulation import grid_steps
+    from ..physics.errors import format_number
+    if args.step is None:
+        return
+    n = grid_steps(duration, args.step)
+    used = duration / n
+    if abs(used - args.step) > 1e-9 * args.step:
+        warn(args.command, f"--step {args.step:g} s does not divide --duration {duration:g} s: the run steps "
+                           f"{format_number(used)} s ({n} steps)")
+
+
 def _simulate_to_file(args, fmu, road, duration, values, outputs):
     """Run and write ``--out``; a run that fails part way writes the rows it has, marked partial, and raises."""
-    from ..host.fmu import FMUError, write_csv
+    from ..host.fmu import FMUError
+    meta = {"command": "simulate", "road": road.describe(), "road_spec": args.road, "duration": duration,
+            "start_values": dict(values)}
     try:
         data = fmu.simulate(road, duration, step=args.step, start_values=values, outputs=outputs,
                             progress=progress(args))
@@ -152,17 +208,7 @@ def _simulate_to_file(args, fmu, road, duration, values, outputs):
         partial = getattr(exc, "partial", None)
         if partial is None or len(partial) == 0:
             raise
-        write_csv(partial, args.out, comment=_partial_note(exc))
+        write_history(args.out, partial, fmu, meta, stopped=exc)
         raise PartialRunError(exc, args.out, len(partial), float(partial["time"][-1])) from exc
-    write_csv(data, args.out)
+    write_history(args.out, data, fmu, meta)
     return data
-
-
-def _partial_note(exc) -> str:
-    """The first line of a partial result: where the run stopped and why (the FMU's own message)."""
-    from ..physics.errors import format_number
-    at = getattr(exc, "failed_at", None)
-    when = f" at t = {format_number(float(at))} s" if at is not None else ""
-    reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
-    reason = " ".join(reason.split()) or str(exc).splitlines()[0]
-    return f"partial: the run stopped{when}, where {exc.fmu} refused the next step: {reason}"

@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from .common import (EXIT_EPILOG, check_output_names, check_outputs, dask_client, fmu_input, fmu_options,
-                     kind_option, number_option, open_fmu, parallel_options, progress, quiet_option, save_plot, say,
-                     set_options, start_values)
+                     kind_option, number_option, open_fmu, parallel_options, progress, quiet_option,
+                     result_metadata, save_plot, say, set_options, start_values, written)
 
 SWEEP_EPILOG = (
     "The CSV column magnitude is |z/u| [1] (transmissibility) for a quarter-car FMU and |F_dyn/x| [N/m] "
@@ -48,7 +48,8 @@ def _add_sweep(sub) -> None:
     number_option(w, "--tol", "tol", float, default=DEFAULT_TOL, metavar="TOL")
     set_options(w)
     parallel_options(w)
-    w.add_argument("--out", type=Path, required=True, metavar="CSV", help="CSV file to write")
+    w.add_argument("--out", type=Path, required=True, metavar="CSV",
+                   help="CSV file to write (- for standard output), with its sidecar CSV.json")
     w.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot magnitude and phase")
     quiet_option(w)
     w.set_defaults(handler=cmd_sweep)
@@ -73,25 +74,36 @@ def _add_paper(sub) -> None:
 
 # =========================================================================== sweep
 def cmd_sweep(args) -> int:
-    check_outputs(args, [args.set_file, fmu_input(args)])
+    check_outputs(args, [args.set_file, fmu_input(args)], sidecar=True)
     from ..sweeps.sweep import log_frequencies, sweep
     with open_fmu(args) as fmu:
         if args.output is not None:
             check_output_names(args, fmu, "--output", [args.output])
         values = start_values(args, fmu)
+        about = result_metadata(fmu, {"start_values": dict(values)})
         client = dask_client(args)
         try:
             res = sweep(fmu, log_frequencies(args.fmin, args.fmax, args.n), **_sweep_options(args, values, client))
         finally:
             if client is not None:
                 client.close()
-    res.to_csv(args.out)
+    _write_result(args, res, about)
     say(args, _sweep_summary(args, res))
     if args.plot is not None:
         from ..sweeps.plots import plot_sweep
         save_plot(plot_sweep(res, db=(res.unit == "N/m")), args.plot)
         say(args, f"wrote {args.plot}")
     return 0
+
+
+def _write_result(args, res, metadata: dict) -> None:
+    """The sweep's CSV (``-``: standard output) and its sidecar: each column's unit, the FMU, the settings."""
+    from ..host.tables import write_csv
+    units = {"frequency_hz": "Hz", "omega_rad_s": "rad/s", "magnitude": res.unit, "phase_deg": "deg",
+             "analytic_magnitude": res.unit, "analytic_phase_deg": "deg"}
+    meta = dict(metadata, command="sweep", quantity=res.quantity, method=res.method, amplitude=args.amplitude,
+                output=args.output, stiffness=args.stiffness)
+    write_csv(res.to_structured(extra=False), args.out, units=units, metadata=meta)
 
 
 def _sweep_options(args, values, client) -> dict:
@@ -103,7 +115,7 @@ def _sweep_options(args, values, client) -> dict:
 
 
 def _sweep_summary(args, res) -> str:
-    msg = f"wrote {args.out} ({res.frequency_hz.size} frequencies, {res.quantity} [{res.unit}])"
+    msg = f"wrote {written(args)} ({res.frequency_hz.size} frequencies, {res.quantity} [{res.unit}])"
     if res.has_analytic:
         d = res.max_deviation()
         msg += f"; largest deviation from the closed form {100 * d['magnitude']:.4f} %, {d['phase_deg']:.4f} deg"

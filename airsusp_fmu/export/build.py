@@ -210,7 +210,9 @@ def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: 
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="build_fmus.py", description="Build the airsusp FMI 2.0 co-simulation FMUs.")
+    ap = argparse.ArgumentParser(prog="build_fmus.py", description=(
+        f"Build the airsusp FMI 2.0 co-simulation FMUs: the {len(FMU_NAMES)} suspension FMUs "
+        f"({', '.join(FMU_NAMES)}), each as a pythonfmu and a native FMU unless --kind says one."))
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default: build/fmus)")
     ap.add_argument("--only", nargs="+", choices=ALL_NAMES, default=list(FMU_NAMES), help="build only these FMUs")
     ap.add_argument("--no-validate", action="store_true", help="skip the fmpy validation of each FMU")

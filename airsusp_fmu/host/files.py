@@ -7,22 +7,95 @@ Every command and API function that writes a result goes through these two:
 - :func:`atomic_write` to write: the data goes to a temporary file beside the
   target, which replaces the target only once it is complete, so a failed or
   interrupted run leaves an earlier file intact and never a truncated one.
+
+What a path means is one rule, :func:`output_target`, that both follow:
+
+- ``-`` is standard output (written as it comes; no sidecar);
+- a path that exists and is a character device (``/dev/null``) or a FIFO is
+  written through: opened and written, never replaced;
+- any other path that exists and is not a regular file or a folder (a block
+  device, a socket) is refused;
+- a symbolic link is followed: its target is written (atomically, the target
+  replaced by a complete file) and the link stays a link;
+- a regular file, or a path that does not exist yet, is written atomically.
 """
 from __future__ import annotations
 
 import contextlib
 import os
+import stat
+import sys
 import tempfile
 from pathlib import Path
-from typing import IO, Iterable, Iterator, Optional, Union
+from typing import IO, Iterable, Iterator, NamedTuple, Optional, Union
 
 from ..physics import AirsuspError
 
 PathLike = Union[str, "os.PathLike[str]"]
 
+#: the path that means standard output
+STDOUT = "-"
+#: existing paths that are neither a regular file nor a folder: (test of st_mode, what it is, written through)
+SPECIAL_FILES = ((stat.S_ISCHR, "a character device", True), (stat.S_ISFIFO, "a FIFO", True),
+                 (stat.S_ISBLK, "a block device", False), (stat.S_ISSOCK, "a socket", False))
+
+
+class Target(NamedTuple):
+    """Where a result goes: ``how`` is ``"stdout"``, ``"stream"`` (written through) or ``"file"``
+    (written atomically); ``path`` is the file written (a link's target), ``what`` what it is, for messages."""
+
+    how: str
+    path: Path
+    what: str
+
 
 class OutputPathError(AirsuspError, ValueError):
     """An output path that cannot or must not be written; the message names the option and the rule."""
+
+
+def output_target(path: PathLike, option: str = "") -> Target:
+    """How a result is written to ``path`` (the rule of the module docstring).
+
+    Raises
+    ------
+    OutputPathError
+        For an existing path that is neither a regular file, a folder, a character device nor a FIFO,
+        and for a link that leads nowhere (a loop); the message starts with ``option`` when given.
+    """
+    if str(path) == STDOUT:
+        return Target("stdout", Path(STDOUT), "standard output")
+
+    def refused(rule: str) -> OutputPathError:
+        return OutputPathError(f"{option} {str(path)!r} cannot be written: {rule}".lstrip())
+
+    p = Path(path)
+    real = Path(os.path.realpath(p)) if p.is_symlink() else p
+    if real.is_symlink():
+        raise refused("it is a symbolic link that leads to itself")
+    try:
+        mode = real.stat().st_mode
+    except OSError:
+        return Target("file", real, "a new file")
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return Target("file", real, "a file" if stat.S_ISREG(mode) else "a folder")
+    for test, what, through in SPECIAL_FILES:
+        if test(mode):
+            if not through:
+                raise refused(f"it is {what}, not a regular file")
+            return Target("stream", real, what)
+    raise refused("it is not a regular file")
+
+
+def sidecar_path(path: PathLike) -> Optional[Path]:
+    """The metadata file ``<path>.json`` beside a CSV result; None where the result is not a file
+    (standard output, a device, a FIFO). A link's sidecar sits beside the link, under the name given."""
+    if str(path) == STDOUT:
+        return None
+    try:
+        how = output_target(path).how
+    except OutputPathError:
+        return None
+    return Path(f"{os.fspath(path)}.json") if how == "file" else None
 
 
 def _same(a: Path, b: Path) -> bool:
@@ -39,7 +112,7 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
     Parameters
     ----------
     path : path
-        The output file (or folder, with ``folder=True``).
+        The output file (or folder, with ``folder=True``); ``-`` is standard output (not for a folder).
     option : str
         The option or argument that gave it, for the message (``"--out"``, ``"--plot"``).
     inputs : paths
@@ -61,11 +134,29 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
 
     if str(path) == "":
         raise bad("an empty path")
-    if not allow_fmu and not folder and p.suffix.lower() == ".fmu":
+    if str(path) == STDOUT:
+        if folder:
+            raise bad("'-' (standard output) takes one file; this option names a folder")
+        return p
+    target = output_target(p, option)
+    real = target.path
+    if not allow_fmu and not folder and (p.suffix.lower() == ".fmu" or real.suffix.lower() == ".fmu"):
         raise bad("it names an FMU (.fmu); results are never written over an FMU")
     for inp in inputs:
-        if inp is not None and (_same(p, Path(inp)) or p.resolve() == Path(inp).resolve()):
+        if inp is not None and (_same(p, Path(inp)) or real.resolve() == Path(inp).resolve()):
             raise bad(f"it is one of this run's inputs ({inp}); a run never overwrites what it reads")
+    if target.how == "stream":
+        if folder:
+            raise bad(f"it is {target.what}, not a folder")
+        if not os.access(real, os.W_OK):
+            raise bad(f"{target.what} that is not writable")
+        return p
+    _check_file_target(real, folder, bad)
+    return p
+
+
+def _check_file_target(p: Path, folder: bool, bad) -> None:
+    """A regular file or folder (or a new one) at ``p`` can be created or replaced."""
     target_dir = p if folder else p.parent
     if p.exists() and not folder and p.is_dir():
         raise bad("it is a folder")
@@ -84,7 +175,6 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
         raise bad("the file is not writable")
     if not _writable_here(existing):
         raise bad(f"files cannot be created in {existing}")
-    return p
 
 
 def _writable_here(folder: Path) -> bool:
@@ -111,18 +201,37 @@ def _new_file_mode(target: Path) -> int:
 
 @contextlib.contextmanager
 def atomic_write(path: PathLike, mode: str = "w", **open_kwargs) -> Iterator[IO]:
-    """Open a temporary file beside ``path``; on success it replaces ``path``, on any error it is removed.
+    """Open ``path`` for a whole result, following :func:`output_target`.
 
-    ``mode`` is ``"w"`` (text, UTF-8 by default) or ``"wb"``. Missing parent folders are created.
+    A file (or a link's target) is written to a temporary file beside it, which
+    replaces it on success and is removed on any error; missing parent folders are
+    created. ``-`` yields standard output, a character device or FIFO is opened and
+    written through (neither can be replaced). ``mode`` is ``"w"`` (text, UTF-8 by
+    default) or ``"wb"``.
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode = {mode!r}: atomic_write writes whole files, mode 'w' or 'wb'")
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part")
+    target = output_target(path)
     if mode == "w":
         open_kwargs.setdefault("encoding", "utf-8")
         open_kwargs.setdefault("newline", "")
+    if target.how == "stdout":
+        stream = sys.stdout if mode == "w" else sys.stdout.buffer
+        yield stream
+        stream.flush()
+    elif target.how == "stream":
+        with open(target.path, mode, **open_kwargs) as fh:
+            yield fh
+    else:
+        with _replacing(target.path, mode, open_kwargs) as fh:
+            yield fh
+
+
+@contextlib.contextmanager
+def _replacing(target: Path, mode: str, open_kwargs) -> Iterator[IO]:
+    """A temporary file beside ``target`` that replaces it when complete (removed on any error)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part")
     try:
         with os.fdopen(fd, mode, **open_kwargs) as fh:
             yield fh

@@ -35,8 +35,8 @@ from ..physics.errors import format_number
 from ..physics.rules import Rule, check, greater_than, integer_at_least, raise_all, violation
 
 __all__ = ["Road", "Sine", "SteppedSine", "Chirp", "Multisine", "SmoothedStep", "CosineBump", "Pothole",
-           "ISO8608Road", "CSVRoad", "RoadSpecError", "RoadCSVError", "parse_road", "ROAD_KINDS", "iso8608_gd0",
-           "iso8608_psd", "iso8608_variance", "ISO8608_N0", "schroeder_phases", "CSV_INPUTS"]
+           "ISO8608Road", "CSVRoad", "RoadSpecError", "RoadCSVError", "parse_road", "ROAD_KINDS", "ROAD_ALIASES",
+           "iso8608_gd0", "iso8608_psd", "iso8608_variance", "ISO8608_N0", "schroeder_phases", "CSV_INPUTS"]
 
 #: ISO 8608 reference spatial frequency n0 [cycles/m]
 ISO8608_N0 = 0.1
@@ -742,7 +742,8 @@ ROAD_KINDS: Dict[str, Tuple[Any, Dict[str, Tuple[str, Any, str]]]] = {
                               "waves": ("waves", int, "number of cosines")}),
     "csv": (CSVRoad, {"path": ("path", str, "file with time,u[,du] or time,x[,dx] columns")}),
 }
-_ALIASES = {"logchirp": ("chirp", {"method": "log"}), "iso": ("iso8608", {})}
+#: another name for a road kind -> (the kind, the keys it presets)
+ROAD_ALIASES = {"logchirp": ("chirp", {"method": "log"}), "iso": ("iso8608", {})}
 
 
 def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
@@ -770,13 +771,13 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
     text = spec.strip()
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
-    if kind not in ROAD_KINDS and kind not in _ALIASES and text.lower().endswith(".csv"):
+    if kind not in ROAD_KINDS and kind not in ROAD_ALIASES and text.lower().endswith(".csv"):
         return CSVRoad(text, columns=inputs)
     preset: Dict[str, Any] = {}
-    if kind in _ALIASES:
-        kind, preset = _ALIASES[kind][0], dict(_ALIASES[kind][1])
+    if kind in ROAD_ALIASES:
+        kind, preset = ROAD_ALIASES[kind][0], dict(ROAD_ALIASES[kind][1])
     if kind not in ROAD_KINDS:
-        raise RoadSpecError(f"road kind {kind!r} unknown: choose from {', '.join(list(ROAD_KINDS) + list(_ALIASES))}")
+        raise RoadSpecError(f"road kind {kind!r} unknown: choose from {', '.join(list(ROAD_KINDS) + list(ROAD_ALIASES))}")
     factory, keys = ROAD_KINDS[kind]
     kwargs = dict(preset)
     if kind == "csv":

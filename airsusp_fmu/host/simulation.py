@@ -24,10 +24,16 @@ from ..physics import ParameterError, Violation
 from ..physics.errors import format_number
 from .settings import MAX_RESULT_BYTES, check_settings, result_rows_limit, state_ranges
 
-__all__ = ["simulate", "CHUNK_STEPS"]
+__all__ = ["simulate", "grid_steps", "CHUNK_STEPS"]
 
 #: steps between saved states: a discard re-runs at most this many steps from the last saved state
 CHUNK_STEPS = 2000
+
+
+def grid_steps(duration: float, step: float) -> int:
+    """The number of equal communication steps over ``duration`` [s]: the fewest whose length,
+    ``duration / n``, is at most ``step`` [s] (a step that does not divide the duration is shortened)."""
+    return max(1, int(math.ceil(duration / step - 1e-9)))
 
 
 def _grid(road, duration: float, step: Optional[float], columns: int):
@@ -35,7 +41,7 @@ def _grid(road, duration: float, step: Optional[float], columns: int):
     if step is None:
         step = getattr(road, "default_step", lambda: 1e-3)()
     check_settings("simulate", {"duration": duration, "step": step}, allow_none=False)
-    steps = math.ceil(duration / step - 1e-9)
+    steps = grid_steps(duration, step)
     limit = result_rows_limit(columns)
     if steps + 1 > limit:
         longest = (limit - 1) * step
@@ -66,7 +72,8 @@ def _subdivide(fmu: FMUInstance, road, ta: float, tb: float, names_in, outs, dep
     """Cover [ta, tb] with two half steps (recursively, each from a restored state); the outputs at ``tb``."""
     if depth <= 0:
         raise FMUError(fmu.name, "fmi2DoStep", 2, cause.log,
-                       f"a step ending at t = {tb!r} s was still discarded after halving it {limit} times")
+                       f"a step ending at t = {format_number(float(tb))} s was still discarded after halving it "
+                       f"{limit} times")
     tm = 0.5 * (ta + tb)
     out = None
     for a, b in ((ta, tm), (tm, tb)):

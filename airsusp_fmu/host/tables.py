@@ -1,19 +1,36 @@
-"""Result tables as CSV, written atomically (a failed run leaves an earlier file intact)."""
+"""Result tables as CSV, written atomically (a failed run leaves an earlier file intact), with their metadata
+in a JSON sidecar.
+
+The CSV is one header line of column names, then one row of numbers per line,
+comma-separated: ``pandas.read_csv(path)`` and
+``numpy.genfromtxt(path, delimiter=",", names=True)`` read it with their
+default options. What a bare CSV cannot say (each column's unit, the FMU, the
+road, that a run stopped part way) goes to the sidecar ``<path>.json``, written
+atomically after the CSV and naming it with its row count and SHA-256, so a
+reader can tell that the two belong together. A result written to standard
+output, a device or a FIFO has no sidecar.
+"""
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from pathlib import Path
-from typing import Optional, Union
+from typing import Any, Mapping, Optional, Union
 
 import numpy as np
 
-from .files import atomic_write
+from .files import atomic_write, output_target, sidecar_path
 
-__all__ = ["write_csv"]
+__all__ = ["write_csv", "read_sidecar", "SIDECAR_FORMAT"]
+
+#: the ``format`` entry of every sidecar (changes when its keys change meaning)
+SIDECAR_FORMAT = "airsusp-fmu table 1"
 
 
 def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g",
-              comment: Optional[str] = None) -> Path:
+              comment: Optional[str] = None, units: Optional[Mapping[str, str]] = None,
+              metadata: Optional[Mapping[str, Any]] = None) -> Path:
     """Write a structured array as CSV with a header of its field names (``time`` first).
 
     Parameters
@@ -21,24 +38,78 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
     data : ndarray
         Structured array of numeric fields.
     path : path
-        Target file; written through :func:`airsusp_fmu.host.files.atomic_write`, so it is
-        replaced only by a complete file.
+        Target file (``-``: standard output); written through
+        :func:`airsusp_fmu.host.files.atomic_write`, so a file is replaced only by a complete one.
     fmt : str
         Number format of each cell.
     comment : str, optional
-        Written first, each of its lines as a ``# `` line (e.g. that a trajectory is partial).
+        A note on the table (e.g. that a trajectory is partial), kept in the sidecar as ``comment``.
+    units : mapping, optional
+        Column name -> unit (``""`` for a number without one), kept in the sidecar's ``columns``.
+    metadata : mapping, optional
+        Further JSON-serializable entries of the sidecar (the FMU, the road, ...).
 
     Returns
     -------
     Path
+
+    Notes
+    -----
+    The sidecar ``<path>.json`` is written when ``comment``, ``units`` or ``metadata``
+    is given and the target is a file: ``{"format", "csv", "rows", "sha256", "columns":
+    [{"name", "unit"}], "comment"?, ...metadata}``.
     """
     path = Path(path)
     names = data.dtype.names
     cols = (np.column_stack([np.asarray(data[n], dtype=float) for n in names]) if len(data)
             else np.empty((0, len(names))))
     with atomic_write(path, "w") as fh:
-        if comment:
-            for line in str(comment).splitlines() or [""]:
-                fh.write(f"# {line}\n")
         np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="", fmt=fmt)
+    side = sidecar_path(path)
+    if side is not None and (comment is not None or units is not None or metadata is not None):
+        doc = {"format": SIDECAR_FORMAT, "csv": path.name, "rows": int(len(data)), "sha256": _sha256(path),
+               "columns": [{"name": n, "unit": (units or {}).get(n, "")} for n in names]}
+        if comment is not None:
+            doc["comment"] = str(comment)
+        doc.update(metadata or {})
+        with atomic_write(side, "w") as fh:
+            fh.write(json.dumps(doc, indent=2, allow_nan=False, default=_plain) + "\n")
     return path
+
+
+def read_sidecar(path: Union[str, os.PathLike]) -> dict:
+    """The sidecar of the CSV ``path``, checked to describe that very file (its SHA-256).
+
+    Raises
+    ------
+    FileNotFoundError
+        No sidecar beside ``path``.
+    ValueError
+        The sidecar describes another content of ``path`` (the CSV was written again without one).
+    """
+    side = sidecar_path(path)
+    if side is None:
+        raise FileNotFoundError(f"{path}: standard output, a device or a FIFO has no sidecar")
+    doc = json.loads(side.read_text(encoding="utf-8"))
+    if doc.get("sha256") != _sha256(Path(path)):
+        raise ValueError(f"{side} describes another version of {path} (SHA-256 differs)")
+    return doc
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(output_target(path).path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _plain(value):
+    """numpy scalars and arrays, paths: as JSON numbers, lists and strings."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    raise TypeError(f"{type(value).__name__} is not JSON serializable")

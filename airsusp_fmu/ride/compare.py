@@ -31,7 +31,7 @@ from ..physics.rules import check, integer_at_least, raise_all, violation
 from .metrics import KEYS, UNITS, RideMetrics, ride_metrics, static_tyre_load
 
 __all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
-           "cases", "model_for", "DEFAULT_FACTORS"]
+           "ride_history", "cases", "model_for", "DEFAULT_FACTORS"]
 
 #: the outputs a ride run records: body acceleration, stroke and, with a tyre, the dynamic tyre load
 RIDE_OUTPUTS = ("a", "stroke", "F_tyre")
@@ -163,11 +163,19 @@ def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any
 
     Raises the driver's errors (an FMU that stops the run, bad start values) as they are.
     """
+    return ride_history(fmu, road, duration, start_values, progress)[1]
+
+
+def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
+                 progress: bool = False, outputs: Sequence[str] = ()) -> Tuple[Any, RideMetrics]:
+    """:func:`run_ride` with the time history it measured: ``(data, metrics)``, ``data`` the driver's
+    structured array of the outputs the metrics need, then ``outputs``."""
     values = dict(start_values or {})
     # only the Real outputs the metrics need (lift-off follows from F_tyre: a total tyre load of 0)
     needed = [o for o in RIDE_OUTPUTS if o in fmu.outputs]
+    needed += [o for o in outputs if o not in needed]
     data = fmu.simulate(road, duration, start_values=values or None, outputs=needed, progress=progress)
-    return ride_metrics(data, static_load=_static_load(fmu, values))
+    return data, ride_metrics(data, static_load=_static_load(fmu, values))
 
 
 # --------------------------------------------------------------------------- worker side

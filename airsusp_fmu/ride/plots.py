@@ -59,6 +59,10 @@ def plot_comparison(comparison, title: Optional[str] = None):
         ax.set_xlabel("comfort: Wk-weighted RMS body acceleration a_w [m/s2]")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-    axes[0][0].legend(fontsize=8)
+    if axes[0][0].get_legend_handles_labels()[0]:      # every run stopped: no curve, so no legend
+        axes[0][0].legend(fontsize=8)
+    else:
+        axes[0][0].text(0.5, 0.5, "every run stopped (see the tables)", transform=axes[0][0].transAxes,
+                        ha="center", va="center")
     fig.suptitle(title or f"{comparison.road.describe()}; filled: the design (factor 1)", fontsize=10)
     return fig
