@@ -40,6 +40,7 @@ import numpy as np
 from .closed_forms import one_mass as analytic
 from .sweeps.batch import SweepTask, available_cpus, run_sweeps
 from .host.files import atomic_write
+from .host.tables import csv_text
 from .host.locate import resolve_fmu
 from .sweeps.measure import STEPS_HERMITE, STEPS_LINEAR
 from .physics import PassiveParams, __version__
@@ -385,7 +386,7 @@ def _write_curves(path: Path, curves: Sequence[Curve]) -> None:
         for cv in curves:
             n = len(next(iter(cv.columns.values())))
             for i in range(n):
-                row = [cv.label, cv.source]
+                row = [csv_text(cv.label), csv_text(cv.source)]
                 for c in used:
                     v = cv.columns.get(c)
                     row.append("" if v is None else f"{float(v[i]):.10g}")

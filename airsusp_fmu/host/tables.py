@@ -22,7 +22,7 @@ import numpy as np
 
 from .files import atomic_write, output_target, sidecar_path
 
-__all__ = ["write_csv", "read_sidecar", "SIDECAR_FORMAT"]
+__all__ = ["write_csv", "read_sidecar", "csv_text", "SIDECAR_FORMAT"]
 
 #: the ``format`` entry of every sidecar (changes when its keys change meaning)
 SIDECAR_FORMAT = "airsusp-fmu table 1"
@@ -75,6 +75,13 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
         with atomic_write(side, "w") as fh:
             fh.write(json.dumps(doc, indent=2, allow_nan=False, default=_plain) + "\n")
     return path
+
+
+def csv_text(value: Any) -> str:
+    """A text cell that every CSV reader splits where the writer did: no comma (a ";" instead), no double
+    quote (a single one) and no line break. ``numpy.genfromtxt`` knows no quoting, so a quoted comma
+    would shift every later column of the row."""
+    return " ".join(str(value).replace(",", ";").replace('"', "'").split())
 
 
 def read_sidecar(path: Union[str, os.PathLike]) -> dict:

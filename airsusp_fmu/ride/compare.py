@@ -243,13 +243,15 @@ class Comparison:
         return out
 
     def to_csv(self) -> str:
-        """All runs as CSV text (header: the record keys, metrics in SI units; empty for none)."""
+        """All runs as CSV text (header: the record keys, metrics in SI units; empty for none; text cells
+        without commas, :func:`~airsusp_fmu.host.tables.csv_text`)."""
+        from ..host.tables import csv_text
         buf = io.StringIO()
         rows = self.rows()
         w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         w.writeheader()
         for rec in rows:
-            w.writerow({k: ("" if v is None else (f"{v:.8g}" if isinstance(v, float) else v))
+            w.writerow({k: ("" if v is None else (f"{v:.8g}" if isinstance(v, float) else csv_text(v)))
                         for k, v in rec.items()})
         return buf.getvalue()
 
