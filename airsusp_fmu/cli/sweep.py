@@ -15,7 +15,9 @@ SWEEP_EPILOG = (
     "The CSV column magnitude is |z/u| [1] (transmissibility) for a quarter-car FMU and |F_dyn/x| [N/m] "
     "for a strut; phase_deg is its phase [deg]. A strut's F_dyn/x sits near -180 deg at low frequency: "
     "x > 0 extends the strut, and an extension lowers the force. --stiffness gives the usual dynamic "
-    "stiffness K = -F_dyn/x instead (near 0 deg at low frequency; same magnitude). " + EXIT_EPILOG)
+    "stiffness K = -F_dyn/x instead (near 0 deg at low frequency; same magnitude). --out - writes the CSV to "
+    "standard output; a file gets a sidecar FILE.json with each column's unit, the FMU and the settings. "
+    + EXIT_EPILOG)
 
 
 def register(sub) -> None:
