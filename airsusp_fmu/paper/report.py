@@ -12,6 +12,7 @@ import numpy as np
 from ..host.files import atomic_write
 from ..host.locate import resolve_fmu
 from ..host.settings import check_settings
+from ..host.tables import csv_text
 from ..physics import __version__
 from ..sweeps.batch import available_cpus, run_sweeps
 from ..sweeps.measure import STEPS_HERMITE, STEPS_LINEAR
@@ -60,7 +61,7 @@ def write_curves(path: Path, curves: Sequence[Curve]) -> None:
         for cv in curves:
             n = len(next(iter(cv.columns.values())))
             for i in range(n):
-                row = [cv.label, cv.source]
+                row = [csv_text(cv.label), csv_text(cv.source)]
                 for c in used:
                     v = cv.columns.get(c)
                     row.append("" if v is None else f"{float(v[i]):.10g}")
