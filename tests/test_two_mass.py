@@ -101,6 +101,36 @@ def test_linear_two_mass_fmu_matches_closed_forms(fmu_paths, name, params):
             assert abs(math.degrees(np.angle(g / w))) < 0.5, (what, omega)
 
 
+@pytest.mark.fmu
+@pytest.mark.parametrize("name, params", [("BPRQuarterCar2", BPRParams2()), ("FAVQuarterCar2", FAVParams2()),
+                                          ("PassiveQuarterCar2", PassiveParams2())])
+def test_sweep_of_a_two_mass_car_compares_with_the_two_mass_closed_form(fmu_paths, name, params):
+    # the sweep's reference for a car with a wheel is Z/U = H1 Z_u/U (wheel hop included), not the one-mass
+    # Eq. 27 / 34 (which it differs from by 12-100 % at 1-10 Hz): measured within 0.5 % and 0.5 deg of it
+    from airsusp_fmu.sweeps.sweep import sweep
+    f = np.array([1.0, 4.0, 10.0])
+    r = sweep(fmu_paths[name], f, jobs=1)
+    want = analytic2.body_transmissibility(params, 2 * np.pi * f)
+    assert r.analytic is not None and np.allclose(r.analytic, want, rtol=1e-12)
+    assert np.max(np.abs(r.deviation)) < 5e-3 and np.max(np.abs(r.phase_deviation_deg)) < 0.5
+    assert r.max_deviation()["magnitude"] < 5e-3
+    one_mass = analytic.transmissibility(params, 2 * np.pi * f)
+    assert np.max(np.abs(r.magnitude / np.abs(one_mass) - 1.0)) > 0.1   # the two references do differ here
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("output, response", [("z_u", analytic2.wheel_transmissibility),
+                                              ("F_tyre", analytic2.tyre_load_transmissibility)])
+def test_sweep_of_the_wheel_and_the_tyre_load_has_their_closed_forms(fmu_paths, output, response):
+    # Z_u/U [1] and F_tyre/U = K_t (1 - Z_u/U) [N/m] of the passive two-mass car: within 0.5 %, 0.5 deg
+    from airsusp_fmu.sweeps.sweep import sweep
+    f = np.array([1.5, 10.0])
+    r = sweep(fmu_paths["PassiveQuarterCar2"], f, jobs=1, output=output)
+    assert r.unit == ("1" if output == "z_u" else "N/m")
+    assert np.allclose(r.analytic, response(PassiveParams2(), 2 * np.pi * f), rtol=1e-12)
+    assert np.max(np.abs(r.deviation)) < 5e-3 and np.max(np.abs(r.phase_deviation_deg)) < 0.5
+
+
 # ----------------------------------------------------------------------------- lift-off and landing
 def _reference_drop(params, drop, t_drop, t_end, samples):
     """Independent integration of the passive two-mass car after a road step down of ``drop`` [m].

@@ -2,7 +2,9 @@
 
 For the linearized models (``linearized = true``, resistance 1 or 2) and the
 passive reference, the result carries the closed form (Eq. 27 / 34 for the
-quarter-car, Eq. 16 / 24 for the strut) and the deviation from it.
+one-mass quarter-car, Eq. 16 / 24 for the strut, and for the two-mass cars the
+body, wheel and tyre-load responses of :mod:`airsusp_fmu.closed_forms.two_mass`)
+and the deviation from it.
 """
 from __future__ import annotations
 
@@ -13,13 +15,14 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from ..closed_forms import one_mass as analytic
+from ..closed_forms import two_mass
 from ..host.instance import FMUInstance
 from .measure import MeasurementError, RawSweep, ResponseSpec, interpolation_error
-from ..physics import ParameterError, PassiveParams
+from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.tables import write_csv
 
 __all__ = ["SweepResult", "ConvergenceWarning", "assemble", "closed_form_of", "closed_form", "linear_params",
-           "align_branch"]
+           "align_branch", "TWO_MASS_PARAMS", "TWO_MASS_RESPONSES"]
 
 
 class ConvergenceWarning(UserWarning):
@@ -36,9 +39,15 @@ def align_branch(phase_deg, reference_deg) -> np.ndarray:
 
 
 def linear_params(fmu: FMUInstance, start_values: Any = None):
-    """The parameter dataclass when the FMU runs a linear model with a closed form, else None."""
+    """The design dataclass when the FMU runs a linear model with a closed form, else None.
+
+    A quarter-car that declares a wheel and a tyre (``m_u``, ``k_t``, ``c_t``) gets its
+    two-mass class (:data:`TWO_MASS_PARAMS`), whose closed forms include the wheel hop.
+    """
     try:
         params = fmu.params(start_values)
+        if params is not None:
+            params = _with_wheel(fmu, params, start_values)
     except (ParameterError, ValueError):
         return None
     if params is None:
@@ -48,15 +57,38 @@ def linear_params(fmu: FMUInstance, start_values: Any = None):
     return params
 
 
+def _with_wheel(fmu: FMUInstance, params, start_values: Any):
+    """``params`` as its two-mass class when ``fmu`` declares the wheel's and the tyre's parameters."""
+    cls = next((c for c in TWO_MASS_PARAMS if c.__mro__[1] is type(params)), None)
+    if cls is None or not set(_WHEEL) <= set(fmu.variables):
+        return params
+    values = fmu.default_start_values()
+    values.update(fmu.check_start_values(start_values) if start_values is not None else {})
+    return cls.from_mapping(dict(params.as_dict(), **{k: values[k] for k in _WHEEL}))
+
+
+#: the two-mass cars' design classes (a wheel of mass m_u on a tyre k_t, c_t under the one-mass design)
+TWO_MASS_PARAMS = (BPRParams2, FAVParams2, PassiveParams2)
+_WHEEL = ("m_u", "k_t", "c_t")
+#: output of a two-mass quarter-car -> its closed form per unit road displacement (tyre always in contact)
+TWO_MASS_RESPONSES = {"z": two_mass.body_transmissibility, "z_u": two_mass.wheel_transmissibility,
+                      "F_tyre": two_mass.tyre_load_transmissibility}
+
+
 def closed_form_of(params, assembly: str, output: str, omega, sign: float = 1.0) -> Optional[np.ndarray]:
     """Closed form of ``output`` per unit input at ``omega`` [rad/s] for a linear design, or None.
 
-    Quarter-car ``z/u``: Eq. 27 (BPR, FAV) or Eq. 34 (passive); strut
+    Quarter-car ``z/u``: Eq. 27 (BPR, FAV) or Eq. 34 (passive) for a one-mass car; for a
+    two-mass car (``m_u``, ``k_t``, ``c_t``) ``z/u``, ``z_u/u`` [1] and ``F_tyre/u`` [N/m] of
+    :mod:`airsusp_fmu.closed_forms.two_mass` (its wheel hop is not in Eq. 27 / 34). Strut
     ``F_dyn/x``: Eq. 16 (BPR) or Eq. 24 (FAV), times ``sign`` (-1 for K = -F_dyn/x).
     """
     if params is None:
         return None
     omega = np.asarray(omega, dtype=float)
+    if assembly == "quarter-car" and isinstance(params, TWO_MASS_PARAMS):
+        response = TWO_MASS_RESPONSES.get(output)
+        return None if response is None else response(params, omega)
     if assembly == "quarter-car" and output == "z":
         return analytic.transmissibility(params, omega)
     if assembly == "strut" and output == "F_dyn" and not isinstance(params, PassiveParams):
