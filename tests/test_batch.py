@@ -86,3 +86,60 @@ def test_process_map_works_from_a_script_without_a_main_guard(tmp_path):
     res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.count("RESULT") == 1 and "RESULT [2.0, 3.0, 4.0]" in res.stdout
+
+
+def test_a_batch_with_errors_record_keeps_every_variant(fmu_paths):
+    # 40 R variants at 10 mm: above about 1e8 Pa s/m3 the damper locks and the stroke passes h_S = 0.1 m at the
+    # locked resonance (2.67 Hz). errors="raise" returns nothing; "record" returns all 40, the failed marked
+    R = np.geomspace(2e7, 2e9, 40)
+    labels = [f"R = {r:.3g}" for r in R]
+    kw = dict(variants=[{"R": r} for r in R], labels=labels, tol=1e-3, jobs=2)
+    with pytest.raises(FMUError):
+        sweep_batch(fmu_paths["BPRQuarterCar"], [2.67], **kw)
+    res = sweep_batch(fmu_paths["BPRQuarterCar"], [2.67], errors="record", **kw)
+    assert len(res) == 40 and [r.label for r in res] == labels
+    failed = [r for r in res if r.failed]
+    assert failed == res.failed and 0 < len(failed) < 40
+    assert all(r.start_values["R"] > 1e8 for r in failed) and all(not r.failed for r in res if r.start_values["R"] < 5e7)
+    for r in failed:
+        assert np.isnan(r.response[0]) and np.isnan(r.magnitude[0]) and r.failures[0]
+        assert "h_S = 0.1 m" in r.failure and r.failure.startswith("1 of 1 frequencies failed; at 2.67 Hz:")
+    for r in res:
+        if not r.failed:
+            assert np.isfinite(r.response).all() and r.failures is None and r.magnitude[0] > 1.0
+    assert res.summary().startswith(f"{len(failed)} of 40 sweeps failed: {failed[0].label}: 1 of 1 frequencies")
+    assert f"and {len(failed) - 5} more" in res.summary()
+
+
+def test_a_recorded_failure_keeps_the_other_frequencies_and_marks_the_csv(fmu_paths, tmp_path):
+    # one sweep, three frequencies, the highest past the end stop: the two others are measured as without it
+    values = {"R": 2e9}
+    f = [0.5, 2.67, 1.0]
+    r = sweep(fmu_paths["BPRQuarterCar"], f, start_values=values, tol=1e-3, jobs=1, errors="record")
+    alone = sweep(fmu_paths["BPRQuarterCar"], [0.5, 1.0], start_values=values, tol=1e-3, jobs=1)
+    assert r.failed and [bool(m) for m in r.failures] == [False, False, True]     # sorted: 0.5, 1, 2.67 Hz
+    assert np.array_equal(r.response[:2], alone.response)
+    assert np.isfinite(r.phase_deg[:2]).all() and np.isnan(r.phase_deg[2])
+    assert r.max_deviation()["magnitude"] < 5e-3                        # over the measured frequencies
+    r.to_csv(tmp_path / "r.csv")
+    table = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
+    assert list(table["failed"]) == [0.0, 0.0, 1.0] and np.isnan(table["magnitude"][2])
+
+
+def test_errors_is_checked_with_the_other_settings(fmu_paths):
+    from airsusp_fmu.physics import ParameterError
+    with pytest.raises(ParameterError) as exc:
+        run_sweeps([SweepTask(fmu_paths["BPRQuarterCar"], [1.0], amplitude=0.0)], jobs=1, errors="ignore")
+    assert sorted(v.name for v in exc.value.violations) == ["amplitude", "errors"]
+    assert "errors = 'ignore' violates the rule: 'raise' or 'record'" in str(exc.value)
+
+
+def test_connect_without_dask_says_how_to_install_it(monkeypatch):
+    # the import of distributed fails as on a machine without the extra: an ImportError with the remedy
+    import sys
+    from airsusp_fmu.sweeps.batch import DaskMissingError, connect
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(DaskMissingError) as exc:
+        connect("tcp://127.0.0.1:8786")
+    assert isinstance(exc.value, ImportError)
+    assert "needs dask.distributed" in str(exc.value) and "pip install 'airsusp-fmu[dask]'" in str(exc.value)

@@ -332,3 +332,70 @@ def test_an_fmu_that_exists_but_does_not_fit_has_its_own_error(fmu_paths, tmp_pa
     assert not isinstance(exc.value, FMUNotFoundError)
     with pytest.raises(FMUNotFoundError):
         FMU(tmp_path / "Missing.fmu")
+
+
+# =========================================================================== what the API refuses, every problem at once
+def test_sweep_names_every_bad_setting_at_once(fmus):
+    # jobs was checked alone before the task's settings: three problems, one error listing all three
+    with pytest.raises(ParameterError) as exc:
+        sweep(fmus["BPRQuarterCar"], [1.0], tol=0, jobs=0, steps_per_period=3)
+    assert sorted(v.name for v in exc.value.violations) == ["jobs", "steps_per_period", "tol"]
+    assert "3 invalid parameters" in str(exc.value)
+
+
+def test_simulate_names_every_bad_setting_at_once(fmus):
+    with pytest.raises(ParameterError) as exc:
+        fmus["BPRQuarterCar"].simulate(Sine(0.01, 1.0), -1.0, step=0.0, max_subdivisions=-1)
+    assert sorted(v.name for v in exc.value.violations) == ["duration", "max_subdivisions", "step"]
+
+
+@pytest.mark.parametrize("road, shown", [(lambda t: 0.01 * np.sin(t), "the function <lambda>"),
+                                         (np.zeros(100), "ndarray (shape (100,))")])
+def test_a_road_that_is_not_a_road_is_a_type_error_naming_the_roads(fmus, road, shown):
+    # a function or an array of samples gave AttributeError: 'function' object has no attribute 'check_inputs'
+    from airsusp_fmu.host.simulation import ROAD_CLASSES
+    with pytest.raises(TypeError) as exc:
+        fmus["BPRQuarterCar"].simulate(road, duration=1.0)
+    text = str(exc.value)
+    assert shown in text and "u(t) [m] and du(t) [m/s]" in text
+    assert all(name in text for name in ROAD_CLASSES) and {"Sine", "ISO8608Road", "CSVRoad"} <= set(ROAD_CLASSES)
+
+
+def test_an_object_with_u_and_du_drives_like_the_road_it_equals(fmus):
+    class Own:                                          # not a Road subclass: duck-typed, as documented
+        def u(self, t):
+            return Sine(0.01, 1.0).u(t)
+
+        def du(self, t):
+            return Sine(0.01, 1.0).du(t)
+    fmu = fmus["BPRQuarterCar"]
+    a, b = fmu.simulate(Own(), 0.5, step=1e-3), fmu.simulate(Sine(0.01, 1.0), 0.5, step=1e-3)
+    assert np.array_equal(a["z"], b["z"])
+
+
+def test_a_boolean_output_is_refused_for_a_sweep_naming_its_type(fmus):
+    # lift_off was swept as 0/1 samples and gave magnitude 0
+    with pytest.raises(ParameterError) as exc:
+        sweep(fmus["BPRQuarterCar2"], [1.0], output="lift_off", jobs=1)
+    text = str(exc.value)
+    assert "output = 'lift_off'" in text and "a Real output" in text and "Boolean" in text
+    assert "F_tyre" in text and "lift_off," not in text      # the Real outputs listed, not the Boolean
+
+
+@pytest.fixture(scope="module")
+def body_fmu(tmp_path_factory):
+    from airsusp_fmu.export.build import build_all
+    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
+
+
+def test_an_fmu_without_road_inputs_is_refused_by_simulate_and_sweep(body_fmu):
+    # the body's inputs are a force F [N] and its rate: it was driven with the road as a force (x/F = 1.25e7 at
+    # 0.1 Hz, the body falling 4.9 m/s); now refused, naming its inputs and what the driver feeds
+    from airsusp_fmu.host.fmu import UnsupportedFMUError
+    with FMU(body_fmu) as fmu:
+        for run in (lambda: fmu.simulate(Sine(0.01, 1.0), 1.0), lambda: sweep(fmu, [0.1], jobs=1)):
+            with pytest.raises(UnsupportedFMUError) as exc:
+                run()
+            text = str(exc.value)
+            assert text.startswith("SprungBody: cannot be driven by a road: its inputs are F [N], dF [N/s]")
+            assert "u [m], du [m/s]" in text and "x [m], dx [m/s]" in text

@@ -9,14 +9,15 @@ state it (:func:`describe_setting`).
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
-from ..physics.errors import Violation
+from ..physics.errors import Violation, format_number
 from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_all, rule, violation
 
 __all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
-           "frequency_problem"]
+           "result_size_violation", "frequency_problem"]
 
 #: default settle tolerance: estimated remaining transient relative to the response [1]
 DEFAULT_TOL = 2e-5
@@ -116,6 +117,19 @@ def result_rows_limit(columns: int) -> int:
     """Most rows of ``columns`` float columns that a result may hold (:data:`MAX_RESULT_BYTES`, with a
     working copy of each column)."""
     return max(2, MAX_RESULT_BYTES // (16 * max(1, columns)))
+
+
+def result_size_violation(duration: float, step: float, columns: int) -> Optional[Violation]:
+    """The Violation of a run of ``duration`` [s] at ``step`` [s] whose result of ``columns`` columns cannot
+    fit in :data:`MAX_RESULT_BYTES` (:func:`result_rows_limit`), else None: the one rule every command
+    that simulates applies, before allocating anything. ``duration`` and ``step`` are already checked."""
+    limit = result_rows_limit(columns)
+    if math.ceil(duration / step - 1e-9) + 1 <= limit:
+        return None
+    longest = (limit - 1) * step
+    return Violation("duration", duration, "s",
+                     f"at most {format_number(float(longest))} s at step = {format_number(float(step))} s: a result "
+                     f"holds at most {limit} rows of {columns} columns ({MAX_RESULT_BYTES // 1024 ** 3} GiB)")
 
 
 def frequency_problem(frequencies) -> Optional[Any]:

@@ -11,40 +11,109 @@ state saved before the step is restored (fmi2SetFMUstate) before the instance
 steps again. A run that fails part way raises its :class:`~airsusp_fmu.host.instance.FMUError`
 with the rows completed (``exc.partial``, the dtype of a full result) and the
 time of the failure (``exc.failed_at`` [s]).
+
+The driver feeds two Real inputs, a displacement [m] and its rate [m/s]
+(:func:`road_inputs`); an FMU without them (a body driven by a force) is refused
+before anything runs, as is a road that is not a road (:func:`as_road`).
 """
 from __future__ import annotations
 
 import math
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .instance import FMUDiscard, FMUError, FMUInstance
-from ..physics import ParameterError, Violation
+from .instance import ASSEMBLIES, FMUDiscard, FMUError, FMUInstance
+from .locate import UnsupportedFMUError
+from .roads import ROAD_KINDS, Road
 from ..physics.errors import format_number
-from .settings import MAX_RESULT_BYTES, check_settings, result_rows_limit, state_ranges
+from .settings import result_size_violation, setting_violations, state_ranges
+from ..physics.rules import raise_all
 
-__all__ = ["simulate", "CHUNK_STEPS"]
+__all__ = ["simulate", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
+
+#: the road classes of :mod:`airsusp_fmu.host.roads`, by name (what ``road`` may be)
+ROAD_CLASSES = tuple(dict.fromkeys(factory.__name__ for factory, _ in ROAD_KINDS.values()))
+#: the units of the two inputs the driver feeds: the road's displacement and its rate
+DRIVEN_UNITS = ("m", "m/s")
 
 #: steps between saved states: a discard re-runs at most this many steps from the last saved state
 CHUNK_STEPS = 2000
 
 
-def _grid(road, duration: float, step: Optional[float], columns: int):
-    """(n, h, t): the communication grid, refused before allocating when the result cannot fit."""
-    if step is None:
-        step = getattr(road, "default_step", lambda: 1e-3)()
-    check_settings("simulate", {"duration": duration, "step": step}, allow_none=False)
-    steps = math.ceil(duration / step - 1e-9)
-    limit = result_rows_limit(columns)
-    if steps + 1 > limit:
-        longest = (limit - 1) * step
-        raise ParameterError([Violation(
-            "duration", duration, "s",
-            f"at most {format_number(float(longest))} s at step = {format_number(float(step))} s: a result "
-            f"holds at most {limit} rows of {columns} columns ({MAX_RESULT_BYTES // 1024 ** 3} GiB)")],
-            "simulate")
-    n = max(1, int(steps))
+def road_inputs(fmu: FMUInstance) -> Tuple[str, str]:
+    """The (value, rate) inputs a road drives: ``u, du`` (quarter-car), ``x, dx`` (strut), or an FMU's two inputs.
+
+    The driver feeds a displacement [m] and its rate [m/s] into two Real inputs, so both must be
+    Real and their units, where declared, ``m`` and ``m/s``.
+
+    Raises
+    ------
+    UnsupportedFMUError
+        An FMU whose inputs are not such a pair (e.g. a body driven by a force ``F`` [N]),
+        naming its inputs and what the driver needs.
+    """
+    pair = ASSEMBLIES.get(fmu.assembly) or tuple(fmu.inputs)
+    if len(pair) == 2:
+        variables = [fmu.variables[n] for n in pair]
+        if all(v.type == "Real" and (v.unit or want) == want for v, want in zip(variables, DRIVEN_UNITS)):
+            return pair[0], pair[1]
+    found = ", ".join(f"{n} [{fmu.unit(n) or '-'}]" for n in fmu.inputs) or "none"
+    raise UnsupportedFMUError(
+        f"{fmu.name}: cannot be driven by a road: its inputs are {found}; the driver feeds two Real inputs, "
+        f"a displacement [m] and its rate [m/s] (a quarter-car's road u [m], du [m/s] or a strut's extension "
+        f"x [m], dx [m/s])")
+
+
+class _RoadLike(Road):
+    """A road of another kind (anything with ``u(t)`` [m] and ``du(t)`` [m/s]) with the Road defaults."""
+
+    def __init__(self, road):
+        self.road = road
+        self.max_frequency = getattr(road, "max_frequency", None)
+
+    def u(self, t):
+        return self.road.u(t)
+
+    def du(self, t):
+        return self.road.du(t)
+
+    def default_step(self, steps_per_period: int = 40) -> float:
+        own = getattr(self.road, "default_step", None)
+        return own() if callable(own) else super().default_step(steps_per_period)
+
+    def describe(self) -> str:
+        return type(self.road).__name__
+
+
+def as_road(road) -> Road:
+    """``road`` as a :class:`~airsusp_fmu.host.roads.Road`: itself, or wrapped when it has ``u`` and ``du``.
+
+    Raises
+    ------
+    TypeError
+        Anything else (a function, an array of samples), naming the road classes accepted.
+    """
+    if isinstance(road, Road):
+        return road
+    if callable(getattr(road, "u", None)) and callable(getattr(road, "du", None)):
+        return _RoadLike(road)
+    raise TypeError(f"road = {_what(road)} is not a road: give one of airsusp_fmu.host.roads "
+                    f"({', '.join(ROAD_CLASSES)}), or an object with methods u(t) [m] and du(t) [m/s] on arrays "
+                    f"of times [s]; samples go in a CSVRoad")
+
+
+def _what(obj) -> str:
+    if callable(obj) and hasattr(obj, "__name__"):
+        return f"the function {obj.__name__}"
+    shape = getattr(obj, "shape", None)
+    return f"an object of type {type(obj).__name__}" + (f" (shape {shape})" if shape is not None else "")
+
+
+def _grid(duration: float, step: float, columns: int):
+    """(n, h, t): the communication grid of checked settings, refused before allocating when it cannot fit."""
+    raise_all([result_size_violation(duration, step, columns)], "simulate")
+    n = max(1, int(math.ceil(duration / step - 1e-9)))
     h = duration / n
     t = np.arange(n + 1) * h
     t[-1] = duration
@@ -120,7 +189,8 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     ----------
     fmu : FMUInstance
     road : airsusp_fmu.host.roads.Road
-        Anything with ``u(t)`` [m] and ``du(t)`` [m/s] on arrays of times.
+        A road of :mod:`airsusp_fmu.host.roads` (:data:`ROAD_CLASSES`), or anything with
+        ``u(t)`` [m] and ``du(t)`` [m/s] on arrays of times.
     duration : float [s]
         End time; <<duration>>, and small enough that the result fits in
         :data:`~airsusp_fmu.host.settings.MAX_RESULT_BYTES`.
@@ -145,8 +215,12 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
 
     Raises
     ------
+    TypeError
+        ``road`` is not a road (a function, an array): the message names the road classes.
+    UnsupportedFMUError
+        The FMU has no displacement and rate inputs to drive (:func:`road_inputs`).
     ParameterError
-        A setting out of its range (:data:`~airsusp_fmu.host.settings.SETTINGS`); a CSV road
+        A setting out of its range (:data:`~airsusp_fmu.host.settings.SETTINGS`), every one at once; a CSV road
         (:class:`~airsusp_fmu.host.roads.RoadCSVError`) whose columns are not this FMU's inputs or
         that ends before ``duration``.
     StartValueError
@@ -155,12 +229,16 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         The FMU failed part way: ``exc.partial`` holds the rows up to the failure
         and ``exc.failed_at`` [s] its time.
     """
-    check_settings("simulate", {"max_subdivisions": max_subdivisions}, allow_none=False)
-    names_in = list(fmu.input_pair)
+    road = as_road(road)
+    names_in = list(road_inputs(fmu))
+    if step is None:
+        step = road.default_step()
+    raise_all(setting_violations({"duration": duration, "step": step, "max_subdivisions": max_subdivisions},
+                                 allow_none=False), "simulate")
     road.check_inputs(names_in)             # a CSV road names its columns: it must be this FMU's inputs
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
-    n, h, t = _grid(road, duration, step, 3 + len(outs))
+    n, h, t = _grid(duration, step, 3 + len(outs))
     fmu.initialize(start_values)
     w = np.asarray(road.u(t), dtype=float)
     slope = np.diff(w) / np.diff(t)

@@ -24,40 +24,39 @@ thread-safe. Each worker process opens each FMU once and reuses the instance
 
 Results are identical whichever way they run: every frequency starts from a
 reset instance, so a point does not depend on its chunk.
+
+``errors="raise"`` (the default) raises the first FMU failure and returns
+nothing; ``errors="record"`` keeps every result: a frequency the FMU fails
+(a stroke past its end stop at resonance) gets a NaN response and the FMU's
+reason, its sweep is marked failed (:attr:`SweepResult.failed`), and the
+batch (:class:`SweepBatch`) says how many failed and why.
 """
 from __future__ import annotations
 
 import contextlib
 import math
-import os
-import sys
-import tempfile
-import threading
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..host.instance import FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError
 from ..host.locate import file_digest, resolve_fmu
-from .measure import METHODS, MeasureSettings, RawSweep, ResponseSpec, log_frequencies, measure, response_spec
+from ..host.simulation import road_inputs
+from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, materialize, process_map,
+                        without_main_module)
+from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, default_output, log_frequencies,
+                      measure, output_violations, response_spec)
 from ..physics import ParameterError, Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, check_settings, frequency_problem, setting_violations
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations
 from ..host.start_values import CheckedStartValues
 
-__all__ = ["SweepTask", "run_sweeps", "sweep_batch", "available_cpus", "connect"]
-
-
-def available_cpus() -> int:
-    """CPUs this process may use (affinity-aware)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
+__all__ = ["SweepTask", "SweepBatch", "run_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
+           "DaskMissingError", "process_map"]
 
 
 @dataclass
@@ -110,6 +109,7 @@ class _Unit:
     spec: ResponseSpec
     start_values: CheckedStartValues
     settings: MeasureSettings
+    errors: str = "raise"
     digest: str = ""
     data: Optional[bytes] = None
 
@@ -136,32 +136,6 @@ class _Outcome:
 
 
 # =========================================================================== worker side
-_WORKER_FMUS: Dict[Tuple[str, int, int], FMUInstance] = {}
-
-
-def _cached_fmu(path: str) -> FMUInstance:
-    """This process's open instance of the FMU file ``path`` (opened once per file version, reused)."""
-    st = os.stat(path)
-    key = (str(path), st.st_mtime_ns, st.st_size)   # a rebuilt file is another FMU
-    fmu = _WORKER_FMUS.get(key)
-    if fmu is None:
-        fmu = FMUInstance(path, build=False)
-        _WORKER_FMUS[key] = fmu
-    return fmu
-
-
-def _materialize(name: str, digest: str, data: bytes) -> str:
-    """Write a shipped FMU into this worker's cache (by content hash) once; its path."""
-    folder = Path(tempfile.gettempdir()) / "airsusp_fmu_cache" / digest
-    path = folder / f"{name}.fmu"
-    if not path.is_file():
-        folder.mkdir(parents=True, exist_ok=True)
-        tmp = folder / f".{name}.{os.getpid()}.tmp"
-        tmp.write_bytes(data)
-        tmp.replace(path)
-    return str(path)
-
-
 def _failure(exc: BaseException) -> _Failure:
     log = [(m.status, m.category, m.message) for m in getattr(exc, "log", [])]
     if isinstance(exc, RefusedStartValueError):
@@ -179,10 +153,10 @@ def _run_unit(unit: _Unit, fmu: Optional[FMUInstance] = None, progress: bool = F
     """Measure one unit; an exception comes back as data (FMU and parameter errors are rebuilt by the caller)."""
     try:
         if fmu is None:
-            path = _materialize(unit.name, unit.digest, unit.data) if unit.data is not None else unit.path
-            fmu = _cached_fmu(path)
+            path = materialize(unit.name, unit.digest, unit.data) if unit.data is not None else unit.path
+            fmu = cached_fmu(path)
         return _Outcome(raw=measure(fmu, unit.method, unit.frequencies, unit.spec, unit.start_values,
-                                    unit.settings, progress))
+                                    unit.settings, progress, unit.errors))
     except Exception as exc:
         return _Outcome(failure=_failure(exc))
 
@@ -222,7 +196,7 @@ def _chunks_per_task(tasks: int, workers: int) -> int:
     return per
 
 
-def _units(prepared: Sequence[_Prepared], workers: int) -> List[_Unit]:
+def _units(prepared: Sequence[_Prepared], workers: int, errors: str) -> List[_Unit]:
     per = _chunks_per_task(len(prepared), workers)
     units = []
     for i, p in enumerate(prepared):
@@ -230,32 +204,77 @@ def _units(prepared: Sequence[_Prepared], workers: int) -> List[_Unit]:
         k = min(per, f.size) if t.method == "stepped" else 1
         for c in range(k):  # interleaved: every chunk gets low and high (slow) frequencies alike
             units.append(_Unit(i, c, str(p.fmu.path), p.fmu.name, t.method, f[c::k], p.spec, p.start_values,
-                               t.settings))
+                               t.settings, errors))
     return units
 
 
-def _prepare(task: SweepTask, fmu: FMUInstance) -> _Prepared:
-    """Check a task once, collecting every problem of its settings before raising."""
+def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation]]:
+    """Every problem of a task's settings, frequencies and output (None where there is none)."""
     freqs = np.asarray(task.frequencies, dtype=float).ravel()
-    problems = setting_violations({"amplitude": task.amplitude, "steps_per_period": task.steps_per_period,
-                                   "tol": task.tol, "max_periods": task.max_periods})
+    problems: List[Optional[Violation]] = list(setting_violations(
+        {"amplitude": task.amplitude, "steps_per_period": task.steps_per_period, "tol": task.tol,
+         "max_periods": task.max_periods}))
     if task.method not in METHODS:
         problems.append(Violation("method", task.method, "", " or ".join(repr(m) for m in METHODS)))
     problems.append(frequency_problem(freqs))
-    raise_all(problems, f"sweep of {fmu.name}")
+    output = task.output if task.output is not None else default_output(fmu)
+    return problems + output_violations(fmu, output, task.stiffness)
+
+
+def _check_batch(tasks: Sequence[SweepTask], fmus: Sequence[FMUInstance], jobs, errors) -> None:
+    """Check every task and the batch's own settings at once: one ParameterError lists every problem.
+
+    First each FMU must be one the driver can drive (its own error, naming what it needs).
+    """
+    for fmu in fmus:
+        road_inputs(fmu)
+    problems: List[Optional[Violation]] = list(setting_violations({"jobs": jobs}))
+    if errors not in ERRORS:
+        problems.append(Violation("errors", errors, "", " or ".join(repr(e) for e in ERRORS)))
+    for task, fmu in zip(tasks, fmus):
+        problems += [p for p in _task_problems(task, fmu) if p is not None and p not in problems]
+    names = sorted({f.name for f in fmus})
+    raise_all(problems, f"sweep of {names[0]}" if len(names) == 1 else "sweep")
+
+
+def _prepare(task: SweepTask, fmu: FMUInstance) -> _Prepared:
+    """A checked task (:func:`_check_batch`) with its start values checked and what it measures."""
     values = fmu.check_start_values(task.start_values) if task.start_values is not None else \
         CheckedStartValues(model=fmu.name)
+    freqs = np.asarray(task.frequencies, dtype=float).ravel()
     return _Prepared(task, fmu, freqs, response_spec(fmu, task.output, task.stiffness), values)
 
 
 def _open(task: SweepTask, fmu_dir) -> FMUInstance:
     if isinstance(task.fmu, FMUInstance):
         return task.fmu
-    return _cached_fmu(str(resolve_fmu(task.fmu, fmu_dir)))
+    return cached_fmu(str(resolve_fmu(task.fmu, fmu_dir)))
+
+
+class SweepBatch(list):
+    """The results of a batch, in the order of its tasks (a list of :class:`SweepResult`), with its failures.
+
+    With ``errors="record"`` a sweep the FMU failed at some frequency is in the list, marked
+    (:attr:`SweepResult.failed`, :attr:`SweepResult.failure`); :meth:`summary` says how many and why.
+    """
+
+    @property
+    def failed(self) -> List[SweepResult]:
+        """The results with at least one failed frequency."""
+        return [r for r in self if r.failed]
+
+    def summary(self, shown: int = 5) -> str:
+        """``"n sweeps, all measured"`` or ``"k of n sweeps failed: <label>: <reason>; ..."`` (the first ``shown``)."""
+        bad = self.failed
+        if not bad:
+            return f"{len(self)} sweep{'s' if len(self) != 1 else ''}, all measured"
+        items = [f"{r.label or r.fmu}: {r.failure}" for r in bad[:shown]]
+        more = f"; and {len(bad) - shown} more" if len(bad) > shown else ""
+        return f"{len(bad)} of {len(self)} sweeps failed: " + "; ".join(items) + more
 
 
 def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=None, fmu_dir=None,
-               progress: bool = False) -> List[SweepResult]:
+               progress: bool = False, errors: str = "raise") -> SweepBatch:
     """Run sweeps, in parallel; results in the order of ``tasks``.
 
     Parameters
@@ -270,28 +289,42 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
         Folder of built FMUs for tasks that name an FMU (built there if missing or stale).
     progress : bool
         A tqdm bar over the units (over the frequencies of a single unit run here).
+    errors : {"raise", "record"}
+        ``"raise"``: the first FMU failure is raised and nothing is returned. ``"record"``: a
+        frequency the FMU fails gets a NaN response and the FMU's reason, its result is marked
+        failed, every other result is kept (usage errors are raised either way).
+
+    Returns
+    -------
+    SweepBatch
+        A list of :class:`SweepResult`, one per task, with :meth:`SweepBatch.summary`.
 
     Raises
     ------
+    UnsupportedFMUError
+        An FMU without a displacement and rate input pair to drive.
     ParameterError, StartValueError
-        A setting or a start value out of its range: all of a task's problems, before any work.
+        Every problem of every task's settings and output and of ``jobs`` and ``errors`` at once
+        (then a start value out of its range), before any work.
     FMUError
-        The first failing unit's error, naming the FMU and the frequency, with the FMU's log.
+        With ``errors="raise"``: the first failing unit's error, naming the FMU and the frequency,
+        with the FMU's log.
     """
     tasks = list(tasks)
-    check_settings("sweep", {"jobs": jobs})
+    fmus = [_open(t, fmu_dir) for t in tasks]
+    _check_batch(tasks, fmus, jobs, errors)
     if not tasks:
-        return []
-    prepared = [_prepare(t, _open(t, fmu_dir)) for t in tasks]
-    workers = _dask_workers(client) if client is not None else (jobs or _default_workers(prepared))
-    units = _units(prepared, workers)
+        return SweepBatch()
+    prepared = [_prepare(t, f) for t, f in zip(tasks, fmus)]
+    workers = dask_workers(client) if client is not None else (jobs or _default_workers(prepared))
+    units = _units(prepared, workers, errors)
     local = {str(p.fmu.path): p.fmu for p in prepared}
     raws = execute(units, workers, client, progress, local)
-    out = []
+    out = SweepBatch()
     for i, p in enumerate(prepared):
         raw = RawSweep.concat([r for u, r in zip(units, raws) if u.task == i])
         out.append(assemble(p.fmu, raw, p.spec, p.task.method, p.task.amplitude, p.start_values, p.task.label,
-                            p.task.tol))
+                            p.task.tol, errors))
     return out
 
 
@@ -347,33 +380,6 @@ def _run_serial(units, progress, local) -> Iterator[Tuple[int, _Outcome]]:
     return _counted(((i, _run_unit(u, local.get(u.path), inner)) for i, u in enumerate(units)), bar)
 
 
-_MAIN_LOCK = threading.Lock()
-
-
-@contextlib.contextmanager
-def _without_main_module() -> Iterator[None]:
-    """Start spawn workers that do not import the caller's ``__main__``.
-
-    A spawn worker normally re-imports the main script (or ``-m`` module); an
-    unguarded script would then run its sweep again in every worker. The
-    workers need only ``airsusp_fmu`` (every unit is plain data), so the main
-    module's file and spec are hidden while the workers start.
-    """
-    main = sys.modules.get("__main__")
-    with _MAIN_LOCK:
-        saved = {a: getattr(main, a) for a in ("__file__", "__spec__") if main is not None and hasattr(main, a)}
-        try:
-            for a in saved:
-                if a == "__file__":
-                    delattr(main, a)
-                else:
-                    setattr(main, a, None)
-            yield
-        finally:
-            for a, v in saved.items():
-                setattr(main, a, v)
-
-
 def _run_pool(units, workers, progress) -> Iterator[Tuple[int, _Outcome]]:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -381,47 +387,13 @@ def _run_pool(units, workers, progress) -> Iterator[Tuple[int, _Outcome]]:
     order = sorted(range(len(units)), key=lambda i: -float(np.sum(units[i].frequencies)))
     bar = _bar(len(units), progress, f"sweeps ({workers} processes)")
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-        with _without_main_module():  # a spawn pool starts all its workers at the first submit
+        with without_main_module():  # a spawn pool starts all its workers at the first submit
             futs = {pool.submit(_run_unit, units[i]): i for i in order}
         try:
             yield from _counted(((futs[f], f.result()) for f in as_completed(futs)), bar)
         finally:
             for f in futs:
                 f.cancel()
-
-
-def process_map(fn: Callable[..., Any], calls: Sequence[Tuple[Any, ...]], workers: int,
-                bar=None) -> List[Any]:
-    """``[fn(*args) for args in calls]`` in a spawn pool of ``workers`` processes, in the order of ``calls``.
-
-    The one way this package fans plain work out to processes besides the sweeps: the workers do not
-    import the caller's ``__main__`` (a script without an ``if __name__ == "__main__":`` guard works),
-    and the first failure cancels what has not started and is raised. ``fn`` and the arguments must be
-    picklable (module-level functions, plain data). ``bar``, a tqdm bar, is advanced per finished call.
-    """
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    out: List[Any] = [None] * len(calls)
-    size = max(1, min(workers, len(calls)))
-    with ProcessPoolExecutor(max_workers=size, mp_context=mp.get_context("spawn")) as pool:
-        with _without_main_module():  # a spawn pool starts all its workers at the first submit
-            futs = {pool.submit(fn, *args): i for i, args in enumerate(calls)}
-        try:
-            for f in as_completed(futs):
-                out[futs[f]] = f.result()
-                if bar is not None:
-                    bar.update(1)
-        finally:
-            for f in futs:
-                f.cancel()
-    return out
-
-
-def _dask_workers(client) -> int:
-    try:
-        return max(1, sum(client.nthreads().values()))
-    except Exception:  # pragma: no cover
-        return 2
 
 
 def _run_dask(units, client, progress) -> Iterator[Tuple[int, _Outcome]]:
@@ -439,20 +411,12 @@ def _run_dask(units, client, progress) -> Iterator[Tuple[int, _Outcome]]:
     return _counted(((futs[f], f.result()) for f in as_completed(list(futs))), bar)
 
 
-def connect(address: str):
-    """A dask.distributed Client for a running scheduler at ``address`` (``tcp://host:port``)."""
-    try:
-        from distributed import Client
-    except ImportError:
-        raise ImportError("--dask needs dask.distributed: pip install 'airsusp-fmu[dask]'") from None
-    return Client(address, timeout="10s")
-
-
 def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants: Optional[Sequence[Any]] = None,
                 amplitudes: Optional[Sequence[float]] = None, fmin: float = 0.1, fmax: float = 10.0, n: int = 30,
                 method: str = "stepped", output: Optional[str] = None, steps_per_period: Optional[int] = None,
                 tol: float = DEFAULT_TOL, labels: Optional[Sequence[str]] = None, jobs: Optional[int] = None,
-                client=None, fmu_dir=None, progress: bool = False, stiffness: bool = False) -> List[SweepResult]:
+                client=None, fmu_dir=None, progress: bool = False, stiffness: bool = False,
+                errors: str = "raise") -> SweepBatch:
     """Sweeps of one FMU over design variants x road amplitudes, in parallel.
 
     Parameters
@@ -464,10 +428,12 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
         Road amplitudes (default: 0.01 m).
     labels : sequence of str, optional
         One per variant.
+    errors : {"raise", "record"}
+        As :func:`run_sweeps`: ``"record"`` keeps every variant, the failed ones marked with the FMU's reason.
 
     Returns
     -------
-    list of SweepResult
+    SweepBatch
         Variant-major: ``[v0 a0, v0 a1, ..., v1 a0, ...]``.
     """
     freqs = log_frequencies(fmin, fmax, n) if frequencies is None else np.asarray(frequencies, dtype=float)
@@ -482,5 +448,5 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
             tasks.append(SweepTask(fmu=fmu, frequencies=freqs, amplitude=a, method=method, start_values=v,
                                    output=output, steps_per_period=steps_per_period, tol=tol, label=lab,
                                    stiffness=stiffness))
-    return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress)
+    return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors)
 

@@ -27,9 +27,15 @@ the DFT of its samples). What remains is the response to the road's
 interpolation harmonics, of relative size about ``(pi / N)^2``, covered by
 the error estimate.
 
-Nothing here fans out or checks start values: the caller (the executor in
+What is measured (the input pair, the output, its derivative output, the
+quantity and unit) is decided in :mod:`airsusp_fmu.sweeps.spec`. Nothing here
+fans out or checks start values: the caller (the executor in
 :mod:`airsusp_fmu.sweeps.batch`) checks them once and passes them on as
 :class:`~airsusp_fmu.host.start_values.CheckedStartValues`.
+
+With ``errors="record"`` a frequency the FMU fails (a stepped point; a whole
+multisine run) is kept as a NaN phasor with the FMU's reason in
+:attr:`RawSweep.failure`, and the other frequencies are measured as usual.
 """
 from __future__ import annotations
 
@@ -43,23 +49,22 @@ from ..host.instance import FMUDiscard, FMUError, FMUInstance
 from ..physics import AirsuspError, ParameterError, Violation
 from ..physics.rules import raise_all
 from ..host.roads import schroeder_phases
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations, state_ranges
+from .spec import (STEPS_HERMITE, STEPS_LINEAR, MeasureSettings, ResponseSpec, default_output, output_violations,
+                   response_spec, steps_for)
+from ..host.settings import frequency_problem, setting_violations, state_ranges
 
-__all__ = ["MeasurementError", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
+__all__ = ["MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
-           "steps_for", "settle_estimate", "interpolation_error", "STEPS_HERMITE", "STEPS_LINEAR",
+           "steps_for", "settle_estimate", "interpolation_error", "default_output", "STEPS_HERMITE", "STEPS_LINEAR",
            "MULTISINE_BLOCKS", "DISCARD_RETRIES"]
 
-#: steps per period with a derivative output (Hermite reconstruction) and without
-STEPS_HERMITE = 64
-STEPS_LINEAR = 256
 #: sliding windows per multisine period
 MULTISINE_BLOCKS = 8
 #: how many times a frequency is restarted with twice the steps per period after a discarded step
 DISCARD_RETRIES = 3
 
-#: output -> the output that is its time derivative
-_DERIVATIVE = {"z": "v", "v": "a", "stroke": None}
+#: what a failing frequency does: "raise" its FMUError, or "record" it (NaN phasor, the FMU's reason kept)
+ERRORS = ("raise", "record")
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
 _S = (_GL_X + 1.0) / 2.0
@@ -69,37 +74,6 @@ _W = _GL_W / 2.0
 # =========================================================================== typed pieces
 class MeasurementError(AirsuspError, RuntimeError):
     """A measurement that gave no finite response (it is never returned with a NaN in it)."""
-
-
-@dataclass(frozen=True)
-class ResponseSpec:
-    """What a sweep measures: input and rate names, the output, its derivative output, quantity and unit.
-
-    ``sign`` is -1 for the dynamic stiffness K = -F_dyn/x of a strut, else 1.
-    """
-
-    input: str
-    rate: str
-    output: str
-    derivative: Optional[str]
-    quantity: str
-    unit: str
-    sign: float = 1.0
-
-
-@dataclass(frozen=True)
-class MeasureSettings:
-    """Numerical settings of a measurement (ranges: :data:`airsusp_fmu.host.settings.SETTINGS`).
-
-    ``steps_per_period`` and ``max_periods`` None mean the method's default.
-    """
-
-    amplitude: float = DEFAULT_AMPLITUDE
-    steps_per_period: Optional[int] = None
-    tol: float = DEFAULT_TOL
-    max_periods: Optional[int] = None
-    min_periods: int = 3
-    confirm: int = 2
 
 
 @dataclass
@@ -120,6 +94,8 @@ class RawSweep:
         omega h of each frequency.
     N : ndarray of int
         Steps per period.
+    failure : ndarray of str (object)
+        Why the FMU gave no response at a frequency (``errors="record"``: its ``H`` is NaN), "" where measured.
     """
 
     frequency_hz: np.ndarray
@@ -129,6 +105,15 @@ class RawSweep:
     periods: np.ndarray
     theta: np.ndarray
     N: np.ndarray
+    failure: np.ndarray
+
+    @classmethod
+    def failed(cls, frequencies: Sequence[float], N: int, reason: str) -> "RawSweep":
+        """No response at any of ``frequencies`` [Hz] (NaN phasors), each failed for ``reason``."""
+        f = np.asarray(frequencies, dtype=float).ravel()
+        return cls(f, np.full(f.size, complex(np.nan, np.nan)), np.full(f.size, np.inf), np.zeros(f.size, bool),
+                   np.zeros(f.size, int), np.full(f.size, 2 * np.pi / N), np.full(f.size, N, dtype=int),
+                   np.full(f.size, reason, dtype=object))
 
     @classmethod
     def concat(cls, parts: Sequence["RawSweep"]) -> "RawSweep":
@@ -178,39 +163,6 @@ def log_frequencies(fmin: float = 0.1, fmax: float = 10.0, n: int = 30) -> np.nd
     raise_all(problems, "sweep")
     return np.array([float(fmin)]) if n == 1 else np.geomspace(fmin, fmax, int(n))
 
-
-
-# =========================================================================== what is measured
-def response_spec(fmu: FMUInstance, output: Optional[str] = None, stiffness: bool = False) -> ResponseSpec:
-    """What a sweep measures on ``fmu``: input, output, its derivative output, quantity name and unit.
-
-    ``stiffness=True`` (a strut's ``F_dyn`` only) measures the dynamic stiffness K = -F_dyn/x,
-    near 0 deg at low frequency: x > 0 extends the strut and an extension lowers its force,
-    so F_dyn/x itself sits near -180 deg there.
-    """
-    u, du = fmu.input_pair
-    if output is None:
-        output = {"quarter-car": "z", "strut": "F_dyn"}.get(fmu.assembly) or fmu.outputs[0]
-    fmu.check_outputs([output])
-    deriv = _DERIVATIVE.get(output)
-    deriv = deriv if deriv in fmu.outputs else None
-    if stiffness and not (fmu.assembly == "strut" and output == "F_dyn"):
-        raise ParameterError([Violation("stiffness", True, "", f"only for a strut's F_dyn (here {fmu.name}, "
-                                                               f"output {output})")], "sweep")
-    if stiffness:
-        return ResponseSpec(u, du, output, deriv, "dynamic stiffness K = -F_dyn/x", "N/m", -1.0)
-    if fmu.assembly == "quarter-car" and output == "z":
-        return ResponseSpec(u, du, output, deriv, "transmissibility z/u", "1")
-    if fmu.assembly == "strut" and output == "F_dyn":
-        return ResponseSpec(u, du, output, deriv, "dynamic stiffness F_dyn/x", "N/m")
-    uo, ui = fmu.unit(output), fmu.unit(u)
-    unit = uo if ui in ("", "1") else (f"{uo}/{ui}" if uo != ui else "1")
-    return ResponseSpec(u, du, output, deriv, f"{output}/{u}", unit)
-
-
-def steps_for(spec: ResponseSpec) -> int:
-    """Default steps per period: 64 with a derivative output (Hermite), 256 without."""
-    return STEPS_HERMITE if spec.derivative else STEPS_LINEAR
 
 
 # =========================================================================== numerical kernels
@@ -333,26 +285,46 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     return SteppedPoint(complex(history[-1][0]), settle, converged, periods, theta, N)
 
 
+def failure_text(exc: FMUError) -> str:
+    """An FMU failure on one line: the FMU, the call and status, where, and the FMU's own reason."""
+    head = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
+    return " ".join((head + (f": {reason}" if reason and reason not in head else "")).split())
+
+
+def _steps(spec: ResponseSpec, settings: MeasureSettings) -> int:
+    return int(settings.steps_per_period if settings.steps_per_period is not None else steps_for(spec))
+
+
 def measure_stepped(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,
-                    settings: MeasureSettings = MeasureSettings(), progress: bool = False) -> RawSweep:
+                    settings: MeasureSettings = MeasureSettings(), progress: bool = False,
+                    errors: str = "raise") -> RawSweep:
     """Stepped-sine points at ``frequencies`` [Hz] on one FMU instance (reset between frequencies).
 
-    An FMU failure is raised with the frequency in its context (``exc.frequency_hz``).
+    An FMU failure is raised with the frequency in its context (``exc.frequency_hz``); with
+    ``errors="record"`` that frequency gets a NaN phasor and the failure's text (:func:`failure_text`)
+    instead, and the next frequency starts from ``fmi2Reset`` as every frequency does. A start value
+    the FMU refuses is a usage error either way, raised.
     """
     freqs = np.asarray(frequencies, dtype=float).ravel()
     it = freqs
     if progress:
         from tqdm import tqdm
         it = tqdm(freqs, desc=f"{fmu.name} stepped sine", unit="freq", leave=False)
-    rows = []
+    parts = []
     for f in it:
         try:
-            rows.append(stepped_point(fmu, f, spec, start_values, settings))
+            p = stepped_point(fmu, f, spec, start_values, settings)
         except FMUError as exc:
-            raise _at_frequency(exc, float(f)) from None
-    col = lambda name, dtype=float: np.array([getattr(r, name) for r in rows], dtype=dtype)
-    return RawSweep(freqs, col("H", complex), col("settle"), col("converged", bool), col("periods", int),
-                    col("theta"), col("N", int))
+            exc = _at_frequency(exc, float(f))
+            if errors != "record" or type(exc) not in (FMUError, FMUDiscard):   # a refused start value: usage
+                raise exc from None
+            parts.append(RawSweep.failed([f], _steps(spec, settings), failure_text(exc)))
+            continue
+        parts.append(RawSweep(np.array([f]), np.array([p.H], dtype=complex), np.array([p.settle]),
+                              np.array([p.converged]), np.array([p.periods]), np.array([p.theta]),
+                              np.array([p.N]), np.array([""], dtype=object)))
+    return RawSweep.concat(parts) if parts else RawSweep.failed([], _steps(spec, settings), "")
 
 
 # =========================================================================== multisine
@@ -384,7 +356,8 @@ def multisine_plan(frequencies: Sequence[float], steps_per_period: int = STEPS_H
 
 
 def measure_multisine(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,
-                      settings: MeasureSettings = MeasureSettings(), progress: bool = False) -> RawSweep:
+                      settings: MeasureSettings = MeasureSettings(), progress: bool = False,
+                      errors: str = "raise") -> RawSweep:
     """All frequencies from one run of a periodic multisine (see :func:`multisine_plan`).
 
     The phasors of every line are fitted over one-period windows that slide
@@ -394,14 +367,20 @@ def measure_multisine(fmu: FMUInstance, frequencies: Sequence[float], spec: Resp
     has amplitude ``amplitude / sqrt(n)``, so the road has the RMS of a sine of ``amplitude``.
     A step the FMU discards restarts the run from ``fmi2Reset`` with twice the steps
     per period, up to :data:`DISCARD_RETRIES` times, as a stepped frequency does.
+    A run the FMU fails is raised; with ``errors="record"`` every line gets a NaN phasor and its text.
     """
-    N = int(settings.steps_per_period if settings.steps_per_period is not None else steps_for(spec))
-    for attempt in range(DISCARD_RETRIES + 1):
-        try:
-            return _multisine(fmu, frequencies, spec, start_values, settings, N * 2 ** attempt, progress)
-        except FMUDiscard:
-            if attempt == DISCARD_RETRIES:
-                raise
+    N = _steps(spec, settings)
+    try:
+        for attempt in range(DISCARD_RETRIES + 1):
+            try:
+                return _multisine(fmu, frequencies, spec, start_values, settings, N * 2 ** attempt, progress)
+            except FMUDiscard:
+                if attempt == DISCARD_RETRIES:
+                    raise
+    except FMUError as exc:
+        if errors != "record" or type(exc) not in (FMUError, FMUDiscard):
+            raise
+        return RawSweep.failed(multisine_plan(frequencies, N).frequency_hz, N, failure_text(exc))
 
 
 def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: MeasureSettings, N: int,
@@ -421,7 +400,8 @@ def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: Mea
     history, settle, converged, blocks_run = _multisine_run(fmu, spec, plan, road_at, kernels, settings.tol,
                                                             max_periods, progress)
     return RawSweep(plan.frequency_hz, history[-1], settle, np.full(n, converged),
-                    np.full(n, blocks_run / plan.blocks), theta, np.round(2 * np.pi / theta).astype(int))
+                    np.full(n, blocks_run / plan.blocks), theta, np.round(2 * np.pi / theta).astype(int),
+                    np.full(n, "", dtype=object))
 
 
 def _multisine_run(fmu, spec: ResponseSpec, plan: MultisinePlan, road_at, kernels, tol: float, max_periods: int,
@@ -467,12 +447,13 @@ def _multisine_run(fmu, spec: ResponseSpec, plan: MultisinePlan, road_at, kernel
 
 
 # =========================================================================== the dispatch table
-#: method -> measurement function(fmu, frequencies, spec, start_values, settings, progress) -> RawSweep
+#: method -> measurement function(fmu, frequencies, spec, start_values, settings, progress, errors) -> RawSweep
 METHODS: Dict[str, Callable[..., RawSweep]] = {"stepped": measure_stepped, "multisine": measure_multisine}
 
 
 def measure(fmu: FMUInstance, method: str, frequencies: Sequence[float], spec: ResponseSpec,
             start_values: Any = None, settings: MeasureSettings = MeasureSettings(),
-            progress: bool = False) -> RawSweep:
-    """The raw measurement of ``frequencies`` [Hz] on the open ``fmu`` by ``method`` (a key of :data:`METHODS`)."""
-    return METHODS[method](fmu, frequencies, spec, start_values, settings, progress)
+            progress: bool = False, errors: str = "raise") -> RawSweep:
+    """The raw measurement of ``frequencies`` [Hz] on the open ``fmu`` by ``method`` (a key of :data:`METHODS`);
+    ``errors`` (:data:`ERRORS`): a frequency the FMU fails is raised, or recorded as a NaN phasor with its reason."""
+    return METHODS[method](fmu, frequencies, spec, start_values, settings, progress, errors)

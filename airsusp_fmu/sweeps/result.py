@@ -33,9 +33,11 @@ def align_branch(phase_deg, reference_deg) -> np.ndarray:
     """``phase_deg`` shifted by a multiple of 360 deg onto the branch of ``reference_deg`` (first points) [deg]."""
     ph = np.asarray(phase_deg, dtype=float)
     ref = np.atleast_1d(np.asarray(reference_deg, dtype=float))
-    if ph.size == 0 or ref.size == 0:
+    both = np.flatnonzero(np.isfinite(ref[:ph.size]) & np.isfinite(ph[:ref.size])) if ph.size else []
+    if len(both) == 0:
         return ph
-    return ph + 360.0 * np.round((ref[0] - ph[0]) / 360.0)
+    i = both[0]                     # the first frequency measured in both
+    return ph + 360.0 * np.round((ref[i] - ph[i]) / 360.0)
 
 
 def linear_params(fmu: FMUInstance, start_values: Any = None):
@@ -141,6 +143,9 @@ class SweepResult:
         The design behind the closed form.
     sign : float
         -1 for the dynamic stiffness K = -F_dyn/x, else 1.
+    failures : ndarray of str (object) or None
+        Per frequency, why the FMU gave no response there (``errors="record"``; ``response`` is
+        NaN there), "" where measured; None when every frequency was measured.
     """
 
     fmu: str
@@ -162,6 +167,7 @@ class SweepResult:
     assembly: str = "quarter-car"
     params: Any = None
     sign: float = 1.0
+    failures: Optional[np.ndarray] = None
 
     # ------------------------------------------------------------------ derived arrays
     @property
@@ -180,14 +186,32 @@ class SweepResult:
         return 2 * np.pi * self.frequency_hz
 
     @property
+    def failed(self) -> bool:
+        """True when the FMU failed at one frequency or more (their response is NaN, :attr:`failure` says why)."""
+        return self.failures is not None and any(bool(m) for m in self.failures)
+
+    @property
+    def failure(self) -> str:
+        """Why the FMU failed: ``"k of n frequencies failed; at F Hz: <the FMU's reason>"``, "" when none did."""
+        if not self.failed:
+            return ""
+        bad = [i for i, m in enumerate(self.failures) if m]
+        first = bad[0]
+        return (f"{len(bad)} of {self.frequency_hz.size} frequencies failed; at {self.frequency_hz[first]:.6g} Hz: "
+                f"{self.failures[first]}")
+
+    @property
     def magnitude(self) -> np.ndarray:
         """|response| [:attr:`magnitude_unit`]."""
         return np.abs(self.response)
 
     @property
     def phase_deg(self) -> np.ndarray:
-        """Phase of the response [deg], unwrapped along frequency."""
-        return np.degrees(np.unwrap(np.angle(self.response)))
+        """Phase of the response [deg], unwrapped along the measured frequencies (NaN where one failed)."""
+        out = np.full(self.response.shape, np.nan)
+        ok = np.isfinite(self.response)
+        out[ok] = np.degrees(np.unwrap(np.angle(self.response[ok])))
+        return out
 
     @property
     def has_analytic(self) -> bool:
@@ -230,11 +254,12 @@ class SweepResult:
         return np.abs(self.response - self.analytic) / np.abs(self.analytic)
 
     def max_deviation(self) -> Dict[str, float]:
-        """Largest |magnitude deviation| [1] and |phase deviation| [deg], with their frequencies [Hz]."""
-        if self.analytic is None or self.frequency_hz.size == 0:
+        """Largest |magnitude deviation| [1] and |phase deviation| [deg] over the measured frequencies,
+        with their frequencies [Hz]; empty without a closed form or a measured frequency."""
+        if self.analytic is None or not np.any(np.isfinite(self.response)):
             return {}
         dm, dp = np.abs(self.deviation), np.abs(self.phase_deviation_deg)
-        i, j = int(np.argmax(dm)), int(np.argmax(dp))
+        i, j = int(np.nanargmax(dm)), int(np.nanargmax(dp))
         return {"magnitude": float(dm[i]), "magnitude_at_hz": float(self.frequency_hz[i]),
                 "phase_deg": float(dp[j]), "phase_at_hz": float(self.frequency_hz[j])}
 
@@ -242,7 +267,8 @@ class SweepResult:
     def to_structured(self, extra: bool = True) -> np.ndarray:
         """Structured array: ``frequency_hz, omega_rad_s, magnitude, phase_deg`` [Hz, rad/s, unit, deg],
         ``analytic_magnitude, analytic_phase_deg`` where a closed form exists, then (``extra``)
-        ``error_estimate``, ``deviation``, ``phase_deviation_deg``, ``converged``, ``periods``."""
+        ``error_estimate``, ``deviation``, ``phase_deviation_deg``, ``converged``, ``periods``; and for a
+        result that :attr:`failed`, ``failed`` (1 where the FMU failed and the response is NaN, else 0)."""
         cols: List[Tuple[str, np.ndarray]] = [("frequency_hz", self.frequency_hz), ("omega_rad_s", self.omega_rad_s),
                                               ("magnitude", self.magnitude), ("phase_deg", self.phase_deg)]
         if self.analytic is not None:
@@ -255,6 +281,8 @@ class SweepResult:
                 cols.append(("converged", self.converged.astype(float)))
             if self.periods is not None:
                 cols.append(("periods", np.asarray(self.periods, dtype=float)))
+        if self.failed:
+            cols.append(("failed", np.array([1.0 if m else 0.0 for m in self.failures])))
         out = np.empty(self.frequency_hz.size, dtype=[(n, float) for n, _ in cols])
         for n, v in cols:
             out[n] = v
@@ -272,35 +300,46 @@ class SweepResult:
         return replace(self, frequency_hz=sel(self.frequency_hz), response=sel(self.response),
                        error_estimate=sel(self.error_estimate), analytic=sel(self.analytic),
                        converged=sel(self.converged), periods=sel(self.periods),
-                       steps_per_period=sel(self.steps_per_period))
+                       steps_per_period=sel(self.steps_per_period), failures=sel(self.failures))
 
 
 def _error_estimate(raw: RawSweep, spec: ResponseSpec) -> np.ndarray:
+    """Remaining transient plus the interpolation term, relative [1]; inf where no response was measured."""
     mag = np.abs(raw.H)
-    scale = np.max(mag) / np.where(mag > 0, mag, np.inf) if mag.size else mag
+    ok = np.isfinite(mag)
+    top = np.max(mag[ok]) if np.any(ok) else 0.0
+    scale = top / np.where(mag > 0, mag, np.inf)
     interp = interpolation_error(raw.theta, hermite=spec.derivative is not None)
-    return np.where(np.isfinite(raw.settle), raw.settle, 1.0) + interp * np.maximum(scale, 1.0)
+    est = np.where(np.isfinite(raw.settle), raw.settle, 1.0) + interp * np.maximum(scale, 1.0)
+    return np.where(ok, est, np.inf)
 
 
 def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, amplitude: float,
-             start_values: Dict[str, Any], label: str = "", tol: Optional[float] = None) -> SweepResult:
+             start_values: Dict[str, Any], label: str = "", tol: Optional[float] = None,
+             errors: str = "raise") -> SweepResult:
     """A :class:`SweepResult` from a raw measurement (one run or merged chunks) of checked start values.
 
     Raises
     ------
     MeasurementError
-        Never returns a response with a NaN in it: a phasor that is not finite
-        is a failure of the measurement, reported as such.
+        Never returns an unmarked NaN: a phasor that is not finite is a failure of the
+        measurement, raised (``errors="raise"``) or recorded in :attr:`SweepResult.failures`.
     """
     raw = raw.sorted()
-    if not np.all(np.isfinite(raw.H)):
-        bad = ", ".join(f"{x:.6g}" for x in raw.frequency_hz[~np.isfinite(raw.H)][:8])
-        raise MeasurementError(f"{fmu.name}: the {method} sweep gave no finite response at {bad} Hz")
+    failures = np.array([str(m) for m in raw.failure], dtype=object)
+    lost = ~np.isfinite(raw.H) & (failures == "")
+    if np.any(lost):
+        bad = ", ".join(f"{x:.6g}" for x in raw.frequency_hz[lost][:8])
+        text = f"{fmu.name}: the {method} sweep gave no finite response at {bad} Hz"
+        if errors != "record":
+            raise MeasurementError(text)
+        failures[lost] = text
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
     conv = np.asarray(raw.converged, dtype=bool)
-    if not np.all(conv):
-        bad = ", ".join(f"{x:.4g}" for x in raw.frequency_hz[~conv][:8])
+    unsettled = ~conv & (failures == "")
+    if np.any(unsettled):
+        bad = ", ".join(f"{x:.4g}" for x in raw.frequency_hz[unsettled][:8])
         warnings.warn(f"{fmu.name}: {method} sweep did not settle to tol = {tol:g} at {bad} Hz; "
                       f"see error_estimate", ConvergenceWarning, stacklevel=4)
     return SweepResult(fmu=fmu.name, quantity=spec.quantity, unit=spec.unit, method=method,
@@ -308,4 +347,5 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                        error_estimate=_error_estimate(raw, spec), analytic=an, converged=conv,
                        periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
                        start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
-                       assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign)
+                       assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign,
+                       failures=failures if np.any(failures != "") else None)

@@ -2,11 +2,13 @@
 
 The layers under it, in the one direction data flows:
 
+- :mod:`airsusp_fmu.sweeps.spec`: what is measured on an FMU (input pair, output, unit),
+  and every reason an output cannot be swept;
 - :mod:`airsusp_fmu.sweeps.measure`: the measurement of one frequency set on one
   open FMU (stepped sine or one multisine run), a typed raw result;
 - :mod:`airsusp_fmu.sweeps.batch`: the executor (this process, a process pool or
-  dask), the only place that fans out; start values and settings are checked
-  there once, before any work;
+  dask, through :mod:`airsusp_fmu.sweeps.processes`), the only place that fans out;
+  start values and settings are checked there once, before any work;
 - :mod:`airsusp_fmu.sweeps.result`: :class:`SweepResult`, with the closed form
   (linearized models) and the error estimate.
 
@@ -24,7 +26,7 @@ from __future__ import annotations
 
 from typing import Any, Optional, Sequence
 
-from .batch import SweepTask, run_sweeps
+from .batch import SweepBatch, SweepTask, run_sweeps
 from .measure import (DISCARD_RETRIES, METHODS, MULTISINE_BLOCKS, STEPS_HERMITE, STEPS_LINEAR, MeasureSettings,
                       MultisinePlan, RawSweep, ResponseSpec, SteppedPoint, log_frequencies, measure, measure_multisine,
                       measure_stepped, multisine_plan, response_spec, settle_estimate, stepped_point, steps_for)
@@ -32,7 +34,7 @@ from .result import ConvergenceWarning, SweepResult, align_branch, assemble, clo
     linear_params
 from ..host.settings import (DEFAULT_AMPLITUDE, DEFAULT_TOL, MIN_STEPS_PER_PERIOD, SETTINGS, describe_setting, state_ranges)
 
-__all__ = ["sweep", "SweepResult", "SweepTask", "SETTINGS", "describe_setting", "log_frequencies", "DEFAULT_TOL",
+__all__ = ["sweep", "SweepResult", "SweepTask", "SweepBatch", "SETTINGS", "describe_setting", "log_frequencies", "DEFAULT_TOL",
            "DEFAULT_AMPLITUDE", "MIN_STEPS_PER_PERIOD", "STEPS_HERMITE", "STEPS_LINEAR", "MULTISINE_BLOCKS",
            "DISCARD_RETRIES", "METHODS", "ConvergenceWarning", "MeasureSettings", "MultisinePlan", "RawSweep",
            "ResponseSpec", "SteppedPoint", "measure", "measure_stepped", "measure_multisine", "multisine_plan",
@@ -45,7 +47,7 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
           n: int = 30, amplitude: float = DEFAULT_AMPLITUDE, method: str = "stepped", start_values: Any = None,
           output: Optional[str] = None, steps_per_period: Optional[int] = None, tol: float = DEFAULT_TOL,
           jobs: Optional[int] = None, client=None, fmu_dir=None, progress: bool = False, label: str = "",
-          stiffness: bool = False) -> SweepResult:
+          stiffness: bool = False, errors: str = "raise") -> SweepResult:
     """Transmissibility (quarter-car FMU) or dynamic stiffness (strut FMU) over frequency.
 
     Parameters
@@ -83,6 +85,10 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
     stiffness : bool
         For a strut: the dynamic stiffness K = -F_dyn/x [N/m] (near 0 deg at low frequency)
         instead of F_dyn/x (near -180 deg there, since x > 0 extends the strut and lowers its force).
+    errors : {"raise", "record"}
+        ``"raise"``: an FMU failure at any frequency is raised. ``"record"``: that frequency's
+        response is NaN, the FMU's reason is kept, and the result is marked
+        (:attr:`SweepResult.failed`, :attr:`SweepResult.failure`); the other frequencies are measured.
 
     Returns
     -------
@@ -91,16 +97,20 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
 
     Raises
     ------
+    UnsupportedFMUError
+        An FMU whose inputs the driver cannot feed (it needs a displacement [m] and its rate [m/s]:
+        a quarter-car's u, du or a strut's x, dx).
     ParameterError
-        A setting out of its range (:data:`SETTINGS`), every problem at once.
+        Every problem at once: a setting out of its range (:data:`SETTINGS`), ``jobs``, an output
+        that is not a Real output of the FMU, ``stiffness`` off a strut's F_dyn.
     StartValueError
         A bad start value.
     FMUError
-        The FMU failed: the message names the FMU, the frequency and the FMU's own log.
+        The FMU failed (``errors="raise"``): the message names the FMU, the frequency and the FMU's own log.
     """
     if frequencies is None:
         frequencies = log_frequencies(fmin, fmax, n)
     task = SweepTask(fmu=fmu, frequencies=frequencies, amplitude=amplitude, method=method,
                      start_values=start_values, output=output, steps_per_period=steps_per_period, tol=tol,
                      label=label, stiffness=stiffness)
-    return run_sweeps([task], jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress)[0]
+    return run_sweeps([task], jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors)[0]

@@ -1,0 +1,144 @@
+"""Worker processes and clusters for the sweeps' executor (:mod:`airsusp_fmu.sweeps.batch`) and the ride runs.
+
+- :func:`available_cpus`, the CPUs this process may use;
+- the worker side's FMU cache: each worker process opens an FMU file once
+  (:func:`cached_fmu`), and a file shipped to a dask worker is written there
+  once, by content hash (:func:`materialize`);
+- :func:`without_main_module` and :func:`process_map`: a ``spawn`` pool whose
+  workers do not import the caller's ``__main__``, so a script without an
+  ``if __name__ == "__main__":`` guard, an interactive session and a notebook
+  all work;
+- :func:`connect`, a dask.distributed client for a running scheduler
+  (:class:`DaskMissingError` where dask is not installed), and :func:`dask_workers`.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+import threading
+from pathlib import Path
+from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
+
+from ..host.instance import FMUInstance
+from ..physics import AirsuspError
+
+__all__ = ["available_cpus", "cached_fmu", "materialize", "without_main_module", "process_map", "dask_workers",
+           "connect", "DaskMissingError", "WORKER_FMUS"]
+
+
+def available_cpus() -> int:
+    """CPUs this process may use (affinity-aware)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+#: this process's open FMUs, by (path, mtime, size)
+WORKER_FMUS: Dict[Tuple[str, int, int], FMUInstance] = {}
+
+
+def cached_fmu(path: str) -> FMUInstance:
+    """This process's open instance of the FMU file ``path`` (opened once per file version, reused)."""
+    st = os.stat(path)
+    key = (str(path), st.st_mtime_ns, st.st_size)   # a rebuilt file is another FMU
+    fmu = WORKER_FMUS.get(key)
+    if fmu is None:
+        fmu = FMUInstance(path, build=False)
+        WORKER_FMUS[key] = fmu
+    return fmu
+
+
+def materialize(name: str, digest: str, data: bytes) -> str:
+    """Write a shipped FMU into this worker's cache (by content hash) once; its path."""
+    folder = Path(tempfile.gettempdir()) / "airsusp_fmu_cache" / digest
+    path = folder / f"{name}.fmu"
+    if not path.is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / f".{name}.{os.getpid()}.tmp"
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    return str(path)
+
+
+MAIN_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def without_main_module() -> Iterator[None]:
+    """Start spawn workers that do not import the caller's ``__main__``.
+
+    A spawn worker normally re-imports the main script (or ``-m`` module); an
+    unguarded script would then run its sweep again in every worker. The
+    workers need only ``airsusp_fmu`` (every unit is plain data), so the main
+    module's file and spec are hidden while the workers start.
+    """
+    main = sys.modules.get("__main__")
+    with MAIN_LOCK:
+        saved = {a: getattr(main, a) for a in ("__file__", "__spec__") if main is not None and hasattr(main, a)}
+        try:
+            for a in saved:
+                if a == "__file__":
+                    delattr(main, a)
+                else:
+                    setattr(main, a, None)
+            yield
+        finally:
+            for a, v in saved.items():
+                setattr(main, a, v)
+
+
+def process_map(fn: Callable[..., Any], calls: Sequence[Tuple[Any, ...]], workers: int,
+                bar=None) -> List[Any]:
+    """``[fn(*args) for args in calls]`` in a spawn pool of ``workers`` processes, in the order of ``calls``.
+
+    The one way this package fans plain work out to processes besides the sweeps: the workers do not
+    import the caller's ``__main__`` (a script without an ``if __name__ == "__main__":`` guard works),
+    and the first failure cancels what has not started and is raised. ``fn`` and the arguments must be
+    picklable (module-level functions, plain data). ``bar``, a tqdm bar, is advanced per finished call.
+    """
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    out: List[Any] = [None] * len(calls)
+    size = max(1, min(workers, len(calls)))
+    with ProcessPoolExecutor(max_workers=size, mp_context=mp.get_context("spawn")) as pool:
+        with without_main_module():  # a spawn pool starts all its workers at the first submit
+            futs = {pool.submit(fn, *args): i for i, args in enumerate(calls)}
+        try:
+            for f in as_completed(futs):
+                out[futs[f]] = f.result()
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            for f in futs:
+                f.cancel()
+    return out
+
+
+def dask_workers(client) -> int:
+    try:
+        return max(1, sum(client.nthreads().values()))
+    except Exception:  # pragma: no cover
+        return 2
+
+
+class DaskMissingError(AirsuspError, ImportError):
+    """A dask cluster was asked for (``client``, ``--dask``) where dask.distributed is not installed."""
+
+
+def connect(address: str):
+    """A dask.distributed Client for a running scheduler at ``address`` (``tcp://host:port``).
+
+    Raises
+    ------
+    DaskMissingError
+        dask.distributed is not installed (an ImportError saying how to install it).
+    """
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise DaskMissingError(f"--dask {address!r} needs dask.distributed, which is not installed here "
+                               f"({exc}): pip install 'airsusp-fmu[dask]'") from None
+    return Client(address, timeout="10s")
