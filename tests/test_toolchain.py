@@ -225,3 +225,28 @@ def test_quarter_car_reference_is_converged(fmus):
     fine = _quarter_car(fmus["BPRQuarterCar"], 2.5e-4, STOP)[3::4]
     coarse = _quarter_car(fmus["BPRQuarterCar"], 1e-3, STOP)
     assert np.max(np.abs(coarse - fine)) / np.max(np.abs(fine)) < 2e-4
+
+
+# ---------------------------------------------------------------------- the example's options
+@pytest.mark.closed_form
+@pytest.mark.parametrize("argv, message", [
+    (["--step", "0"], "--step = 0 s violates the rule: finite and > 0"),                 # was ZeroDivisionError
+    (["--step", "-1"], "--step = -1 s violates the rule: finite and > 0"),               # was libcosim's assertion
+    (["--step", "nan", "--stop", "0"], "--step = nan s violates the rule: finite and > 0; "
+                                       "--stop = 0 s violates the rule: finite and > 0"),
+    (["--step", "1e-12"], "--step = 1e-12 s violates the rule: >= 1e-09 s (libcosim counts time in whole "
+                          "nanoseconds)"),
+    (["--step", "3", "--stop", "2"], "--step = 3 s violates the rule: <= --stop = 2 s")])
+def test_example_options_are_checked_like_the_command_line(tmp_path, capsys, argv, message):
+    # the package's settings table gives the rules; one line on stderr, exit 2, nothing built or written
+    code = toolchain.main(argv + ["--fmus", str(tmp_path / "fmus"), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and err == f"toolchain.py: error: {message}\n"
+    assert not (tmp_path / "fmus").exists() and not (tmp_path / "out").exists()
+
+
+@pytest.mark.closed_form
+def test_example_usage_error_is_one_line(capsys):
+    with pytest.raises(SystemExit) as exc:
+        toolchain.main(["--step", "x"])
+    assert exc.value.code == 2 and capsys.readouterr().err == "toolchain.py: error: argument --step: invalid float value: 'x'\n"

@@ -15,6 +15,11 @@ displacement. The system connects
 
 which is the quarter-car of the strut's architecture with the mass and the
 suspension in separate models.
+
+``--step`` and ``--stop`` are checked before anything is built, against the
+package's table of settings (the rules the command line states) and libcosim's
+own limit: it counts time in whole nanoseconds, so a step is at least 1 ns and
+at most the stop time. A bad value is one line on stderr and exit code 2.
 """
 from __future__ import annotations
 
@@ -121,16 +126,74 @@ def run_ssp(ssp: Path, step: float, stop: float, outputs: Sequence[str] = ("z", 
     return times, values
 
 
+#: libcosim's clock ticks [s]: a step is a whole number of nanoseconds
+TICK = 1e-9
+
+
+class Seconds(float):
+    """A time [s] as typed on the command line: a float that a message shows as typed (``0``, not ``0.0``)."""
+
+    def __new__(cls, text: str):
+        value = super().__new__(cls, text)
+        value.text = text
+        return value
+
+    def __repr__(self) -> str:
+        return self.text
+
+
+def seconds(text: str) -> Seconds:
+    """The argparse ``type`` of a time option (named ``float`` in argparse's "invalid float value")."""
+    return Seconds(text)
+
+
+seconds.__name__ = "float"
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line on stderr and exit code 2, as the package's command line."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def option_problems(step: float, stop: float) -> List[str]:
+    """Every problem of ``--step`` and ``--stop`` [s], as the command line states them (empty when both hold).
+
+    ``--step`` follows the settings table's rule for ``step`` and ``--stop`` that for ``duration``
+    (:data:`airsusp_fmu.host.settings.SETTINGS`); a valid step is also at least :data:`TICK` and at most
+    ``--stop``.
+    """
+    from airsusp_fmu.host.settings import SETTINGS
+    from airsusp_fmu.physics import Violation
+    from airsusp_fmu.physics.rules import violation
+    found = [violation(flag, value, SETTINGS[name][1], SETTINGS[name][0])
+             for flag, value, name in (("--step", step, "step"), ("--stop", stop, "duration"))]
+    if not any(found):
+        if step < TICK:
+            found.append(Violation("--step", step, "s", ">= 1e-09 s (libcosim counts time in whole nanoseconds)"))
+        elif step > stop:
+            found.append(Violation("--step", step, "s", f"<= --stop = {stop!r} s"))
+    return [str(v) for v in found if v is not None]
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="toolchain.py", description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", type=Path, default=Path("build") / "toolchain", help="folder of the .ssp")
     ap.add_argument("--fmus", type=Path, default=Path("build") / "fmus", help="folder of the FMUs")
     ap.add_argument("--strut", default="BPRStrut", choices=("BPRStrut", "FAVStrut"))
     ap.add_argument("--kind", default="python", choices=("python", "native"),
                     help="which kind of FMU goes into the .ssp (native: no Python needed in the host)")
-    ap.add_argument("--step", type=float, default=1e-3, help="communication step [s]")
-    ap.add_argument("--stop", type=float, default=2.0, help="stop time [s]")
+    ap.add_argument("--step", type=seconds, default=Seconds("1e-3"),
+                    help="communication step [s], finite, > 0, >= 1 ns and <= --stop")
+    ap.add_argument("--stop", type=seconds, default=Seconds("2"), help="stop time [s], finite and > 0")
     args = ap.parse_args(argv)
+    problems = option_problems(args.step, args.stop)
+    if problems:                            # one line, before anything is built or run
+        print(f"{ap.prog}: error: " + "; ".join(problems), file=sys.stderr)
+        return 2
+    args.step, args.stop = float(args.step), float(args.stop)
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     log_output_level(CosimLogLevel.WARNING)  # libcosim's default level prints every FMI call
     fmus = build_fmus(args.fmus, ("SprungBody", args.strut), args.kind)
