@@ -263,9 +263,11 @@ def dask_client(args):
     """A dask client for ``--dask``, or None; an address that is wrong or unreachable is a usage error."""
     if not getattr(args, "dask", None):
         return None
-    from ..sweeps.batch import connect
+    from ..sweeps.batch import DaskMissingError, connect
     try:
         return connect(args.dask)
+    except DaskMissingError as exc:         # not installed: a usage error, one line, as the scheduler's address
+        raise usage(args.command, str(exc)) from None
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise usage(args.command, f"--dask {args.dask!r}: cannot reach a dask scheduler there ({exc})") from None
 

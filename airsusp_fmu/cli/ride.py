@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import PROG, one_line
+from .common import PROG, one_line, set_options
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
@@ -70,8 +70,7 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
     _road_options(p, length=False)
     p.add_argument("--duration", type=float, required=True, metavar="S",
                    help="simulated time [s], > 0; the road is speed x duration long")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several")
+    set_options(p)
     p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                    help="write the metrics as one JSON object to FILE (stdout without FILE)")
     _common(p)
@@ -86,6 +85,10 @@ def add_compare_arguments(p: argparse.ArgumentParser) -> None:
                    help="worker processes, >= 1 (default: one per CPU; 1: no pool)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help=f"output folder: {', '.join(COMPARE_FILES)}")
+    p.add_argument("--set-file", type=Path, default=None, metavar="PATH",
+                   help="the designs compared: the JSON of `airsusp-fmu design --json` (BPR and FAV each get their "
+                        "entry, the passive reference keeps its own), or NAME=VALUE lines for every suspension; "
+                        "each is swept about its values")
     _common(p)
 
 
@@ -183,8 +186,9 @@ def run_ride(args: argparse.Namespace) -> int:
         return _bad("ride", problems)
     from ..ride.compare import run_ride as simulate_ride
     from ..host.files import OutputPathError, atomic_write, check_output
-    from ..host.fmu import FMU, FMUError, parse_assignments
-    from ..physics.errors import AirsuspError
+    from ..host.fmu import FMU, FMUError
+    from ..physics.errors import AirsuspError, ParameterError
+    from .common import start_values
     from ..host.roads import ISO8608Road
     to_file = args.json not in (None, "-")
     try:
@@ -196,8 +200,8 @@ def run_ride(args: argparse.Namespace) -> int:
     with fmu:
         try:
             if to_file:
-                check_output(args.json, "--json", inputs=(fmu.path,))
-            values = fmu.check_start_values(parse_assignments(args.set)) if args.set else {}
+                check_output(args.json, "--json", inputs=[p for p in (fmu.path, args.set_file) if p is not None])
+            values = start_values(args, fmu)            # --set-file, then --set, as simulate and sweep
             if "a" not in fmu.outputs or "stroke" not in fmu.outputs:
                 print(f"{PROG} ride: error: {fmu.name} is not a quarter-car (it has no outputs a and stroke)",
                       file=sys.stderr)
@@ -208,9 +212,10 @@ def run_ride(args: argparse.Namespace) -> int:
         try:
             m = simulate_ride(fmu, road, args.duration, values,
                               progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
-        except (FMUError, AirsuspError) as exc:
-            print(f"{PROG} ride: run failed: {one_line(exc)}", file=sys.stderr)
-            return 1
+        except (FMUError, AirsuspError) as exc:   # a setting's rule (refused before the run) is a usage error
+            bad = isinstance(exc, ParameterError)
+            print(f"{PROG} ride: {'error' if bad else 'run failed'}: {one_line(exc)}", file=sys.stderr)
+            return 2 if bad else 1
     text = json.dumps(m.to_json(), indent=2, allow_nan=False)
     if args.json == "-":
         print(text)
@@ -242,15 +247,16 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..physics.errors import AirsuspError
     try:
-        check_output(args.out, "--out", folder=True)
-        paths = [check_output(args.out / f, "--out") for f in COMPARE_FILES]
+        inputs = [args.set_file] if args.set_file is not None else []
+        check_output(args.out, "--out", folder=True, inputs=inputs)
+        paths = [check_output(args.out / f, "--out", inputs=inputs) for f in COMPARE_FILES]
     except OutputPathError as exc:
         print(f"{PROG} compare: error: {one_line(exc)}", file=sys.stderr)
         return 2
     road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
     try:
         res = compare(road, fmu_dir=args.fmu_dir, factors=factors, jobs=args.jobs, progress=not _quiet(args),
-                      kind=args.kind)
+                      kind=args.kind, set_file=args.set_file)
     except AirsuspError as exc:
         code = 2 if isinstance(exc, ValueError) else 1
         print(f"{PROG} compare: {'error' if code == 2 else 'failed'}: {one_line(exc)}", file=sys.stderr)
@@ -266,9 +272,10 @@ def run_compare(args: argparse.Namespace) -> int:
     if not _quiet(args):
         print(res.to_markdown())
         print(f"wrote {', '.join(str(p) for p in paths)}")
-    stopped = [r for r in res.runs if r.metrics is None]
-    if stopped:
-        print(f"{PROG} compare: {len(stopped)} run(s) stopped by the FMU (listed in the tables)", file=sys.stderr)
+    if res.failure_summary():               # written, with the runs that have metrics: exit 1
+        print(f"{PROG} compare: failed: {res.failure_summary()} (each run's reason is in the tables)",
+              file=sys.stderr)
+        return 1
     return 0
 
 

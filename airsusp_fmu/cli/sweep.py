@@ -48,10 +48,20 @@ def _add_sweep(sub) -> None:
     number_option(w, "--tol", "tol", float, default=DEFAULT_TOL, metavar="TOL")
     set_options(w)
     parallel_options(w)
+    errors_option(w)
     w.add_argument("--out", type=Path, required=True, metavar="CSV", help="CSV file to write")
     w.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot magnitude and phase")
     quiet_option(w)
     w.set_defaults(handler=cmd_sweep)
+
+
+def errors_option(p) -> None:
+    """``--errors raise|record``: what a frequency the FMU fails does (:func:`airsusp_fmu.sweeps.batch.run_sweeps`)."""
+    from ..sweeps.measure import ERRORS
+    p.add_argument("--errors", choices=ERRORS, default="raise",
+                   help="a frequency the FMU fails (a stroke past its end stop): raise stops the sweep and writes "
+                        "nothing; record keeps it as a NaN row marked failed=1 with the FMU's reason, measures the "
+                        "others and exits 1 (default raise)")
 
 
 def _add_paper(sub) -> None:
@@ -91,6 +101,9 @@ def cmd_sweep(args) -> int:
         from ..sweeps.plots import plot_sweep
         save_plot(plot_sweep(res, db=(res.unit == "N/m")), args.plot)
         say(args, f"wrote {args.plot}")
+    if res.shortfall():                     # written, but not all of it is a measurement: exit 1
+        from ..sweeps.measure import MeasurementError
+        raise MeasurementError(f"{res.fmu}: {res.shortfall()}; written to {args.out} with them")
     return 0
 
 
@@ -99,12 +112,13 @@ def _sweep_options(args, values, client) -> dict:
     given = {"steps_per_period": args.steps_per_period, "tol": args.tol, "output": args.output}
     kw = {k: v for k, v in given.items() if v is not None}
     return dict(kw, amplitude=args.amplitude, method=args.method, stiffness=args.stiffness,
-                start_values=values or None, jobs=args.jobs, client=client, progress=progress(args))
+                start_values=values or None, jobs=args.jobs, client=client, progress=progress(args),
+                errors=args.errors)
 
 
 def _sweep_summary(args, res) -> str:
     msg = f"wrote {args.out} ({res.frequency_hz.size} frequencies, {res.quantity} [{res.unit}])"
-    if res.has_analytic:
+    if res.has_analytic and res.max_deviation():
         d = res.max_deviation()
         msg += f"; largest deviation from the closed form {100 * d['magnitude']:.4f} %, {d['phase_deg']:.4f} deg"
     return msg

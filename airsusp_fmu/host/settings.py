@@ -15,7 +15,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 from ..physics.errors import Violation, format_number
 from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_all, rule, violation
 
-__all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
+__all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "SWEEP_ACCURACY", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
            "result_size_violation", "frequency_problem"]
 
@@ -33,6 +33,10 @@ DEFAULT_AMPLITUDE = 0.01
 # within 0.5 % of the closed form; N = 2 (the Nyquist limit) returned a 36 % error and
 # N = 1 no phasor at all (NaN).
 MIN_STEPS_PER_PERIOD = 64
+
+#: the accuracy a sweep states [1]: within 0.5 % of the closed form (relative magnitude). A frequency
+#: that did not settle and whose error estimate exceeds it is no measurement (SweepResult.shortfall)
+SWEEP_ACCURACY = 5e-3
 
 # Most frequencies a sweep (and points a figure curve) accepts. Each frequency is a
 # simulation of at least min_periods periods; at 10 000 a stepped sweep of a pythonfmu

@@ -22,6 +22,9 @@ from __future__ import annotations
 
 import csv
 import io
+import json
+import re
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
@@ -31,7 +34,7 @@ from ..physics.rules import check, integer_at_least, raise_all, violation
 from .metrics import KEYS, UNITS, RideMetrics, ride_metrics, static_tyre_load
 
 __all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
-           "cases", "model_for", "DEFAULT_FACTORS"]
+           "cases", "model_for", "design_values", "DEFAULT_FACTORS"]
 
 #: the outputs a ride run records: body acceleration, stroke and, with a tyre, the dynamic tyre load
 RIDE_OUTPUTS = ("a", "stroke", "F_tyre")
@@ -122,16 +125,19 @@ def _factors(factors: Sequence[float]) -> Tuple[float, ...]:
     return tuple(sorted(set(float(f) for f in fs) | {1.0}))
 
 
-def cases(designs: Mapping[str, Tuple[str, Mapping[str, Any]]], factors: Sequence[float] = DEFAULT_FACTORS
-          ) -> List[RideCase]:
+def cases(designs: Mapping[str, Tuple[str, Mapping[str, Any]]], factors: Sequence[float] = DEFAULT_FACTORS,
+          base: Optional[Mapping[str, Mapping[str, Any]]] = None) -> List[RideCase]:
     """The runs of a comparison: per suspension the design, and each swept parameter at each factor.
 
     Parameters
     ----------
     designs : mapping
-        ``{suspension label: (FMU path, the FMU's default start values)}``.
+        ``{suspension label: (FMU path, the design's start values: the FMU's defaults and base)}``.
     factors : sequence of float [1]
         Multipliers of a swept parameter's design value (1 is always included, and run once).
+    base : mapping, optional
+        ``{suspension label: start values}`` every run of that suspension is given (a design file's),
+        the swept parameter on top.
     """
     fs = _factors(factors)
     out: List[RideCase] = []
@@ -139,13 +145,42 @@ def cases(designs: Mapping[str, Tuple[str, Mapping[str, Any]]], factors: Sequenc
         if s.label not in designs:
             continue
         path, defaults = designs[s.label]
+        given = dict((base or {}).get(s.label, {}))
         for p in s.sweeps:
             design = float(defaults[p])
             for f in fs:
                 if f == 1.0 and p != s.sweeps[0]:
                     continue  # the design point is run once, under the first swept parameter
-                out.append(RideCase(s.label, str(path), p, f, f * design, {p: f * design} if f != 1.0 else {}))
+                values = dict(given, **({p: f * design} if f != 1.0 else {}))
+                out.append(RideCase(s.label, str(path), p, f, f * design, values))
     return out
+
+
+def design_values(set_file, fmu) -> Dict[str, Any]:
+    """The start values a set file gives one suspension FMU (checked against it).
+
+    A design JSON (``airsusp-fmu design --json``) gives each architecture its entry, and a
+    suspension without an entry (the passive reference) keeps its own design ({}); a
+    ``NAME=VALUE`` file or a flat JSON object applies to every suspension.
+    """
+    from ..host.fmu import load_set_file
+    from ..host.start_values import architecture_of
+    entries = _design_entries(set_file)
+    if entries is not None and architecture_of(fmu.name) not in entries:
+        return {}
+    return dict(fmu.check_start_values(load_set_file(set_file, fmu.name, fmu.variables)))
+
+
+def _design_entries(set_file) -> Optional[List[str]]:
+    """The architectures a design JSON has entries for; None for any other file (load_set_file reads it)."""
+    from pathlib import Path
+    try:
+        data = json.loads(Path(set_file).read_text())
+    except (OSError, ValueError):
+        return None
+    keys = [k for k, v in data.items() if k in ("BPR", "FAV", "Passive") and isinstance(v, dict)] \
+        if isinstance(data, dict) else []
+    return keys or None
 
 
 def _static_load(fmu, start_values: Mapping[str, Any]) -> Optional[float]:
@@ -178,7 +213,15 @@ def _run_case(case: RideCase, road: RoadSpec) -> RideRun:
         try:
             return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values))
         except (FMUError, AirsuspError) as exc:  # the FMU stopped the run: kept, with its reason
-            return RideRun(case, None, " ".join(str(exc).split())[:300])
+            return RideRun(case, None, _reason(exc))
+
+
+def _reason(exc: Exception) -> str:
+    """Why a run stopped, on one line: an FMU's call, status and its own message; else the error's text."""
+    from ..host.fmu import FMUError
+    from ..sweeps.measure import failure_text
+    text = failure_text(exc) if isinstance(exc, FMUError) else " ".join(str(exc).split())
+    return text[:400]
 
 
 def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: bool) -> List[RideRun]:
@@ -220,6 +263,15 @@ class Comparison:
         rows = [r for r in self.runs if r.case.suspension == suspension
                 and (r.case.parameter == parameter or r.case.factor == 1.0)]
         return sorted(rows, key=lambda r: r.case.factor)
+
+    def failure_summary(self) -> str:
+        """"" when every run has its metrics; else how many the FMU stopped and why (each rule broken, counted)."""
+        stopped = [r for r in self.runs if r.metrics is None]
+        if not stopped:
+            return ""
+        why = Counter(_broken_rule(r.failure) for r in stopped)
+        return (f"{len(stopped)} of {len(self.runs)} runs stopped by the FMU: "
+                + "; ".join(f"{n} x {text}" for text, n in why.most_common()))
 
     def rows(self) -> List[Dict[str, Any]]:
         """One flat record per run: the case, then the metrics (None where there are none)."""
@@ -265,6 +317,12 @@ class Comparison:
                 + "\n\n### Every run (a swept parameter at a factor of its design value)\n\n" + table(rows) + "\n")
 
 
+def _broken_rule(failure: str) -> str:
+    """The rule a failure names (``|stroke| <= h_S = 0.1 m, ...``), else its first 120 characters."""
+    found = re.search(r"violates the rule: (.+)$", failure)       # the FMU's message ends with the rule
+    return found.group(1).strip() if found else failure[:120]
+
+
 def _model_name(fmu: str) -> str:
     from pathlib import Path
     return Path(fmu).stem
@@ -284,7 +342,8 @@ def _check_road(road: RoadSpec) -> RoadSpec:
 
 
 def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FACTORS, jobs: Optional[int] = None,
-            progress: bool = False, models: Optional[Mapping[str, str]] = None, kind: str = "python") -> Comparison:
+            progress: bool = False, models: Optional[Mapping[str, str]] = None, kind: str = "python",
+            set_file=None) -> Comparison:
     """Run the comparison on ``road``.
 
     Parameters
@@ -303,6 +362,10 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
         :func:`model_for` of the build's FMU names.
     kind : {"python", "native"}
         Which kind of the project's FMUs a model identifier means (:func:`~airsusp_fmu.host.locate.resolve_fmu`).
+    set_file : path, optional
+        The designs compared instead of the FMUs' own: a design JSON (``airsusp-fmu design --json``:
+        BPR and FAV each get their entry; a suspension without one keeps its design), or a
+        ``NAME=VALUE`` file for every suspension (:func:`design_values`). Each is swept about its values.
 
     Returns
     -------
@@ -314,13 +377,14 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     if jobs is not None:
         check("jobs", jobs, "", integer_at_least(1), where="compare")
     chosen = dict(models) if models is not None else {s.label: model_for(s, FMU_NAMES) for s in SUSPENSIONS}
-    designs, opened = {}, {}
-    for label, model in chosen.items():
-        path = resolve_fmu(model, fmu_dir, kind=kind)
-        opened[label] = FMU(path, build=False)
-        designs[label] = (str(path), opened[label].default_start_values())
+    designs, opened, base = {}, {}, {}
     try:
-        todo = cases(designs, factors)
+        for label, model in chosen.items():
+            path = resolve_fmu(model, fmu_dir, kind=kind)
+            fmu = opened[label] = FMU(path, build=False)
+            base[label] = design_values(set_file, fmu) if set_file is not None else {}
+            designs[label] = (str(path), dict(fmu.default_start_values(), **base[label]))
+        todo = cases(designs, factors, base)
         for c in todo:  # a swept value the FMU would refuse is named before any run
             opened[c.suspension].check_start_values(c.start_values)
     finally:

@@ -19,6 +19,7 @@ from ..closed_forms import two_mass
 from ..host.instance import FMUInstance
 from .measure import MeasurementError, RawSweep, ResponseSpec, interpolation_error
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
+from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
 
 __all__ = ["SweepResult", "ConvergenceWarning", "assemble", "closed_form_of", "closed_form", "linear_params",
@@ -199,6 +200,27 @@ class SweepResult:
         first = bad[0]
         return (f"{len(bad)} of {self.frequency_hz.size} frequencies failed; at {self.frequency_hz[first]:.6g} Hz: "
                 f"{self.failures[first]}")
+
+    @property
+    def unsettled(self) -> np.ndarray:
+        """Per frequency: measured, but not settled and estimated above the stated accuracy
+        (:data:`~airsusp_fmu.host.settings.SWEEP_ACCURACY`, 0.5 %): no measurement to that accuracy."""
+        measured = np.isfinite(self.response)
+        conv = np.ones(measured.shape, bool) if self.converged is None else np.asarray(self.converged, bool)
+        return measured & ~conv & (np.asarray(self.error_estimate) > SWEEP_ACCURACY)
+
+    def shortfall(self) -> str:
+        """"" when every frequency was measured to the stated accuracy; else one line saying how many were
+        not and why (the FMU failed there: :attr:`failure`; or it did not settle: the largest error estimate)."""
+        parts = [self.failure] if self.failed else []
+        bad = np.flatnonzero(self.unsettled)
+        if bad.size:
+            f = self.frequency_hz[bad]
+            span = f"{f[0]:.4g} Hz" if f.size == 1 else f"{f.min():.4g}-{f.max():.4g} Hz"
+            parts.append(f"{bad.size} of {self.frequency_hz.size} frequencies did not settle ({span}): estimated "
+                         f"error up to {100 * float(np.max(self.error_estimate[bad])):.3g} %, above the stated "
+                         f"{100 * SWEEP_ACCURACY:g} % after {int(np.max(self.periods[bad]))} periods")
+        return "; ".join(parts)
 
     @property
     def magnitude(self) -> np.ndarray:

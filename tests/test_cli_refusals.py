@@ -1,0 +1,164 @@
+"""What the commands refuse (exit 2, one line, nothing run or written) and when a written result exits 1.
+
+- an FMU whose inputs the driver cannot feed (SprungBody: a force F [N]), a Boolean output to sweep,
+  ``--dask`` without dask installed, a ride too long for its result: exit 2;
+- runs that fail while the others are written: ``compare`` with runs the FMU stopped, ``sweep`` with
+  frequencies that did not settle above the stated 0.5 % or that the FMU failed (``--errors record``): exit 1;
+- ``ride`` and ``compare`` take ``--set-file`` as ``simulate`` and ``sweep`` do.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from airsusp_fmu.cli.main import main
+
+pytestmark = pytest.mark.fmu
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_line(err: str) -> str:
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def body_fmu(tmp_path_factory):
+    from airsusp_fmu.export.build import build_all
+    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
+
+
+# =========================================================================== exit 2
+@pytest.mark.parametrize("command", [["simulate", "--road", "sine", "--duration", "1"], ["sweep", "--n", "2"]])
+def test_an_fmu_without_road_inputs_is_refused(capsys, tmp_path, body_fmu, command):
+    # simulate and sweep ran the body with the road as its force and wrote nonsense (x/F = 1.25e7 at 0.1 Hz)
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, command[0], body_fmu, *command[1:], "--out", out, "-q")
+    line = one_line(err)
+    assert code == 2 and line.startswith(f"airsusp-fmu {command[0]}: error: SprungBody: cannot be driven by a road: "
+                                         f"its inputs are F [N], dF [N/s]")
+    assert "u [m], du [m/s]" in line and not out.exists()
+
+
+def test_a_boolean_output_is_refused_for_a_sweep(capsys, tmp_path, fmu_paths):
+    # lift_off was accepted and written as magnitude 0
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, "sweep", fmu_paths["BPRQuarterCar2"], "--output", "lift_off", "--out", out, "-q")
+    line = one_line(err)
+    assert code == 2 and "output = 'lift_off' violates the rule: a Real output (lift_off is a Boolean output" in line
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [["sweep", "BPRQuarterCar", "--out", "{tmp}/r.csv"], ["paper", "--out", "{tmp}/p"]])
+def test_dask_without_dask_installed_is_one_line_exit_2(capsys, tmp_path, fmu_dir, monkeypatch, command):
+    # the import of distributed fails as on a machine without the [dask] extra: it was a traceback, exit 1
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in command]
+    code, _, err = run(capsys, *argv, "--fmu-dir", fmu_dir, "--dask", "tcp://127.0.0.1:8786", "-q")
+    line = one_line(err)
+    assert code == 2 and line.startswith(f"airsusp-fmu {command[0]}: error: --dask 'tcp://127.0.0.1:8786' needs "
+                                         f"dask.distributed")
+    assert line.endswith("pip install 'airsusp-fmu[dask]'") and not (tmp_path / "r.csv").exists()
+
+
+def test_a_ride_too_long_for_its_result_is_exit_2_like_simulate(capsys, tmp_path, fmu_paths):
+    # the result-size rule: simulate said exit 2, ride "run failed", exit 1, for the same rule
+    code, _, err = run(capsys, "ride", fmu_paths["BPRQuarterCar2"], "--duration", "1e7", "-q")
+    ride = one_line(err)
+    assert code == 2 and ride.startswith("airsusp-fmu ride: error: simulate: duration = 10000000.0 s violates the "
+                                         "rule: at most ")
+    code, _, err = run(capsys, "simulate", fmu_paths["BPRQuarterCar2"], "--road", "iso8608:speed=20,length=2e8",
+                       "--duration", "1e7", "--out", tmp_path / "s.csv", "-q")
+    simulate = one_line(err)
+    assert code == 2 and simulate.startswith("airsusp-fmu simulate: error: simulate: duration = 10000000.0 s "
+                                             "violates the rule: at most ")
+    rule = "s: a result holds at most"
+    assert rule in ride and rule in simulate
+
+
+# =========================================================================== exit 1, with what ran written
+def test_compare_with_every_run_stopped_exits_1_saying_how_many_and_why(capsys, tmp_path, fmu_dir):
+    # class H at 30 m/s: every car's stroke passes its end stop within 0.1 s; it exited 0
+    out = tmp_path / "cmp"
+    code, _, err = run(capsys, "compare", "--road-class", "H", "--speed", "30", "--length", "40", "--factors", "0.5",
+                       "--fmu-dir", fmu_dir, "--out", out, "-q")
+    line = err.strip().splitlines()[-1]
+    assert code == 1 and line.startswith("airsusp-fmu compare: failed: 7 of 7 runs stopped by the FMU: ")
+    assert "|stroke| <= h_S = 0.1 m" in line and line.endswith("(each run's reason is in the tables)")
+    with open(out / "comparison.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 7 and all("violates the rule: |stroke| <= h_S" in r["failure"] for r in rows)
+
+
+def test_a_sweep_that_did_not_settle_exits_1_with_the_csv_written(capsys, tmp_path, fmu_paths):
+    # at 1-2 kHz the body mode's transient outlasts the 400 periods: estimated errors of 2-150 % (45 % measured
+    # against the closed form) and exit 0 before; now exit 1, naming how many and the estimate
+    out = tmp_path / "r.csv"
+    code, stdout, err = run(capsys, "sweep", fmu_paths["BPRQuarterCar"], "--fmin", "1000", "--fmax", "2000", "--n",
+                            "2", "--jobs", "1", "--out", out, "-q")
+    line = [ln for ln in err.splitlines() if ln.startswith("airsusp-fmu")][-1]
+    assert code == 1 and line.startswith("airsusp-fmu sweep: failed: BPRQuarterCar: 2 of 2 frequencies did not "
+                                         "settle (1000-2000 Hz): estimated error up to ")
+    assert "above the stated 0.5 % after 400 periods" in line and out.is_file()
+
+
+def test_sweep_errors_record_writes_the_failed_frequency_marked(capsys, tmp_path, fmu_paths):
+    # R = 2e9 Pa s/m3 locks the damper: at 2.67 Hz the stroke passes h_S. raise: nothing written, exit 1;
+    # record: the CSV with that row NaN and failed = 1, the 1 Hz row measured, exit 1 naming the reason
+    common = [fmu_paths["BPRQuarterCar"], "--set", "R=2e9", "--fmin", "1", "--fmax", "2.67", "--n", "2", "--tol",
+              "1e-3", "--jobs", "1", "-q"]
+    code, _, err = run(capsys, "sweep", *common, "--out", tmp_path / "raise.csv")
+    assert code == 1 and "simulation failed" in err and not (tmp_path / "raise.csv").exists()
+    out = tmp_path / "record.csv"
+    code, _, err = run(capsys, "sweep", *common, "--errors", "record", "--out", out)
+    line = one_line(err)
+    assert code == 1 and line.startswith("airsusp-fmu sweep: failed: BPRQuarterCar: 1 of 2 frequencies failed; at "
+                                         "2.67 Hz: BPRQuarterCar: fmi2DoStep returned fmi2Error")
+    assert "|stroke| <= h_S = 0.1 m" in line
+    table = np.genfromtxt(out, delimiter=",", names=True)
+    assert list(table["failed"]) == [0.0, 1.0] and np.isnan(table["magnitude"][1]) and table["magnitude"][0] > 1.0
+
+
+# =========================================================================== --set-file for ride and compare
+def test_ride_set_file_is_the_same_as_set(capsys, tmp_path, fmu_paths):
+    values = tmp_path / "v.json"
+    values.write_text(json.dumps({"zeta": 0.5}))
+    base = ["ride", fmu_paths["PassiveQuarterCar"], "--duration", "1", "--json", "-q"]
+    by_file = run(capsys, *base, "--set-file", values)
+    by_set = run(capsys, *base, "--set", "zeta=0.5")
+    default = run(capsys, *base)
+    assert by_file[0] == by_set[0] == default[0] == 0
+    assert json.loads(by_file[1]) == json.loads(by_set[1]) != json.loads(default[1])
+    code, _, err = run(capsys, *base, "--set-file", tmp_path / "missing.json")
+    assert code == 2 and "cannot be read" in one_line(err)
+
+
+def test_compare_set_file_takes_the_designs_of_a_design_json(capsys, tmp_path, fmu_dir):
+    # BPR and FAV get their entries of `design --json` (swept about them); the passive car keeps its own
+    design = tmp_path / "design.json"
+    assert run(capsys, "design", "--mass", "450", "--json", design)[0] == 0
+    entries = json.loads(design.read_text())
+    out = tmp_path / "cmp"
+    code, _, err = run(capsys, "compare", "--fmu-dir", fmu_dir, "--out", out, "--length", "40", "--factors", "2",
+                       "--set-file", design, "-q")
+    assert code == 0, err
+    with open(out / "comparison.csv", newline="") as fh:
+        rows = {(r["suspension"], r["parameter"], float(r["factor"])): r for r in csv.DictReader(fh)}
+    for arch in ("BPR", "FAV"):
+        R = entries[arch]["parameters"]["R"]
+        assert float(rows[(arch, "R", 1.0)]["value"]) == pytest.approx(R, rel=1e-7)
+        assert float(rows[(arch, "R", 2.0)]["value"]) == pytest.approx(2 * R, rel=1e-7)
+    assert float(rows[("passive", "zeta", 1.0)]["value"]) == 0.35
+    code, _, err = run(capsys, "compare", "--fmu-dir", fmu_dir, "--out", tmp_path / "bad", "--set-file",
+                       tmp_path / "missing.json", "-q")
+    assert code == 2 and "cannot be read" in one_line(err) and not (tmp_path / "bad").exists()
