@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import (PROG, check_outputs, one_line, partial_written, print_error, write_history,
+from .common import (PROG, check_outputs, one_line, partial_written, print_error, set_options, write_history,
                      writes_stdout)
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
@@ -71,8 +71,7 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
     _road_options(p, length=False)
     p.add_argument("--duration", type=float, required=True, metavar="S",
                    help="simulated time [s], > 0; the road is speed x duration long")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several")
+    set_options(p)
     p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                    help="write the metrics as one JSON object to FILE (stdout without FILE)")
     p.add_argument("--out", type=Path, default=None, metavar="CSV",
@@ -90,6 +89,10 @@ def add_compare_arguments(p: argparse.ArgumentParser) -> None:
                    help="worker processes, >= 1 (default: one per CPU; 1: no pool)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help=f"output folder: {', '.join(COMPARE_FILES)}")
+    p.add_argument("--set-file", type=Path, default=None, metavar="PATH",
+                   help="the designs compared: the JSON of `airsusp-fmu design --json` (BPR and FAV each get their "
+                        "entry, the passive reference keeps its own), or NAME=VALUE lines for every suspension; "
+                        "each is swept about its values")
     _common(p)
 
 
@@ -187,8 +190,9 @@ def run_ride(args: argparse.Namespace) -> int:
         return _bad("ride", problems)
     from ..ride.compare import ride_history
     from ..host.files import OutputPathError, atomic_write, check_output
-    from ..host.fmu import FMU, FMUError, parse_assignments
-    from ..physics.errors import AirsuspError
+    from ..host.fmu import FMU, FMUError
+    from ..physics.errors import AirsuspError, ParameterError
+    from .common import start_values
     from ..host.roads import ISO8608Road
     to_file = args.json not in (None, "-")
     try:
@@ -200,9 +204,9 @@ def run_ride(args: argparse.Namespace) -> int:
     with fmu:
         try:
             if to_file:
-                check_output(args.json, "--json", inputs=(fmu.path,))
+                check_output(args.json, "--json", inputs=[p for p in (fmu.path, args.set_file) if p is not None])
             _check_history_output(args, fmu)
-            values = fmu.check_start_values(parse_assignments(args.set)) if args.set else {}
+            values = start_values(args, fmu)            # --set-file, then --set, as simulate and sweep
             if "a" not in fmu.outputs or "stroke" not in fmu.outputs:
                 print_error("ride", f"{fmu.name} is not a quarter-car (it has no outputs a and stroke)")
                 return 2
@@ -213,6 +217,9 @@ def run_ride(args: argparse.Namespace) -> int:
             data, m = ride_history(fmu, road, args.duration, values, outputs=fmu.outputs if args.out else (),
                                    progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
         except (FMUError, AirsuspError) as exc:
+            if isinstance(exc, ParameterError):   # a setting's rule, refused before the run: a usage error
+                print_error("ride", one_line(exc))
+                return 2
             print_error("ride", one_line(exc) + _write_partial(args, fmu, road, values, exc), "run failed")
             return 1
         if args.out is not None:
@@ -277,15 +284,16 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..physics.errors import AirsuspError
     try:
-        check_output(args.out, "--out", folder=True)
-        paths = [check_output(args.out / f, "--out") for f in COMPARE_FILES]
+        inputs = [args.set_file] if args.set_file is not None else []
+        check_output(args.out, "--out", folder=True, inputs=inputs)
+        paths = [check_output(args.out / f, "--out", inputs=inputs) for f in COMPARE_FILES]
     except OutputPathError as exc:
         print_error("compare", one_line(exc))
         return 2
     road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
     try:
         res = compare(road, fmu_dir=args.fmu_dir, factors=factors, jobs=args.jobs, progress=not _quiet(args),
-                      kind=args.kind)
+                      kind=args.kind, set_file=args.set_file)
     except AirsuspError as exc:
         code = 2 if isinstance(exc, ValueError) else 1
         print_error("compare", one_line(exc), "error" if code == 2 else "failed")
@@ -301,9 +309,9 @@ def run_compare(args: argparse.Namespace) -> int:
     if not _quiet(args):
         print(res.to_markdown())
         print(f"wrote {', '.join(str(p) for p in paths)}")
-    stopped = [r for r in res.runs if r.metrics is None]
-    if stopped:
-        print_error("compare", f"{len(stopped)} run(s) stopped by the FMU (listed in the tables)", "warning")
+    if res.failure_summary():               # written, with the runs that have metrics: exit 1
+        print_error("compare", f"{res.failure_summary()} (each run's reason is in the tables)", "failed")
+        return 1
     return 0
 
 
