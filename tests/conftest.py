@@ -21,6 +21,13 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+# the host tools beside a checkout, when no variable names them (the package itself looks only at an explicit
+# option, AIRSUSP_FMUSIM / AIRSUSP_FMUCHECK and PATH)
+for _tool, _variable in (("fmusim", "AIRSUSP_FMUSIM"), ("fmuCheck", "AIRSUSP_FMUCHECK")):
+    _beside = ROOT.parent / "shared" / "tools" / "bin" / _tool
+    if not os.environ.get(_variable) and _beside.is_file():
+        os.environ[_variable] = str(_beside)
+
 
 @pytest.fixture(scope="session")
 def fmu_paths(tmp_path_factory):

@@ -8,20 +8,23 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 import shutil
+import stat
 import zipfile
+from pathlib import Path
 
 import pytest
 
-from airsusp_fmu.compliance import check
+from airsusp_fmu.compliance import check, tools
 from airsusp_fmu.cli.check import main as cli_check
 from fmu_kinds import CASES, fmu_of
 
 pytestmark = pytest.mark.fmu
 
-ALL = ("fmpy-validate", "compliance-checker", "nan-inputs", "min-max", "state-round-trip", "step-cut", "reset",
-       "many-instances")
+ALL = ("archive", "fmpy-validate", "declared-ranges", "compliance-checker", "nan-inputs", "min-max",
+       "state-round-trip", "step-cut", "reset", "many-instances")
 
 
 def with_model_description(src, dest, edit):
@@ -48,8 +51,8 @@ def test_our_fmus_pass_every_check(fmu_paths, kind, name):
     may_skip = {"compliance-checker"} | ({"step-cut"} if name.endswith("QuarterCar2") else set())
     skipped = [r.line() for r in results.values() if r.status == "skip"]
     assert all(r.name in may_skip for r in results.values() if r.status == "skip"), skipped
-    if check.find_tool("fmuCheck") is not None:
-        assert results["compliance-checker"].status == "pass"
+    if tools.find_tool("fmuCheck") is not None:
+        assert results["compliance-checker"].status == "pass", results["compliance-checker"].line()
     if name.endswith("QuarterCar2"):
         assert results["step-cut"].status == "skip"
     elif name != "PassiveQuarterCar":           # the claim holds for the linearized model without end stops
@@ -114,7 +117,10 @@ def test_cli_ours_exit_0_one_line_per_check(fmu_paths, capsys):
     out = capsys.readouterr().out.splitlines()
     assert len(out) == len(ALL) + 1
     assert [line.split()[1] for line in out[:-1]] == list(ALL)
-    assert re.search(r": \d passed, 0 failed, \d skipped$", out[-1])
+    assert re.search(r": \d+ passed, 0 failed, \d skipped$", out[-1])
+    assert cli_check(["check", str(fmu_paths["FAVQuarterCar"]), "--quiet"]) == 0
+    quiet = capsys.readouterr().out.splitlines()
+    assert quiet == out[-1:]                                      # nothing failed: only the summary
 
 
 def test_cli_broken_exit_1_and_json(fmu_paths, tmp_path, capsys):
@@ -143,3 +149,121 @@ def test_cli_not_an_fmu_is_a_usage_error(tmp_path, capsys):
     zipfile.ZipFile(empty_zip, "w").close()
     assert cli_check(["check", str(empty_zip)]) == 2
     assert cli_check(["check"]) == 2
+
+
+def test_cli_quiet_prints_the_failed_checks_and_the_summary(fmu_paths, tmp_path, capsys):
+    def lie(text):
+        return re.sub(r'(<ScalarVariable name="L" .*?<Real [^/]*?)(/>)', r'\1 max="0.2"\2', text, count=1,
+                      flags=re.S)
+    broken = with_model_description(fmu_paths["FAVStrut"], tmp_path / "FAVStrut.fmu", lie)
+    assert cli_check(["check", str(broken), "-q"]) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 2 and out[0].startswith("[FAIL] min-max ") and "1 failed" in out[1]
+
+
+# --------------------------------------------------------------------------- declared ranges in the XML
+def test_min_above_max_and_start_outside_fail_declared_ranges(fmu_paths, tmp_path):
+    # the pipe length L: min 0 < start 0.1 m; the copy declares min 3 > max 2, and b (start 0.5) a max of 0.01
+    def lie(text):
+        text = re.sub(r'(<ScalarVariable name="L" .*?<Real [^/]*?)(/>)', r'\1 max="2.0"\2', text, count=1, flags=re.S)
+        text = re.sub(r'(<ScalarVariable name="L" .*?<Real [^/]*?)min="[^"]*"', r'\1min="3.0"', text, count=1,
+                      flags=re.S)
+        return re.sub(r'(<ScalarVariable name="b" .*?<Real [^/]*?)max="[^"]*"', r'\1max="0.01"', text, count=1,
+                      flags=re.S)
+    broken = with_model_description(fmu_paths["FAVStrut"], tmp_path / "FAVStrut.fmu", lie)
+    result = check.check_declared_ranges(check.load(broken))
+    assert result.status == "fail"
+    assert "L: min = 3.0 > max = 2.0 (the rule: min <= max)" in result.problems
+    assert "L: start = 0.1 < min = 3.0 (the rule: min <= start <= max)" in result.problems
+    assert "b: start = 0.5 > max = 0.01 (the rule: min <= start <= max)" in result.problems
+    assert len(result.problems) == 3
+    # and our own FMUs declare consistent ranges
+    assert check.check_declared_ranges(check.load(fmu_paths["FAVStrut"])).status == "pass"
+
+
+def test_range_problems():
+    v = check.Variable
+    assert check.range_problems(v("a", 0, "Real", "parameter", "fixed", 0.5, 0.0, 1.0)) == []
+    assert check.range_problems(v("a", 0, "Real", "parameter", "fixed", None, 2.0, 1.0)) == [
+        "a: min = 2.0 > max = 1.0 (the rule: min <= max)"]
+    assert check.range_problems(v("n", 1, "Integer", "parameter", "fixed", 5.0, None, 3.0)) == [
+        "n: start = 5.0 > max = 3.0 (the rule: min <= start <= max)"]
+    assert check.range_problems(v("s", 2, "Boolean", "parameter", "fixed", True, None, None)) == []
+
+
+# --------------------------------------------------------------------------- paths as given, tools as named
+def test_a_relative_fmu_path_runs_the_compliance_checker(fmu_paths, tmp_path, monkeypatch, capsys):
+    exe = tools.find_tool("fmuCheck")
+    if exe is None:
+        pytest.skip("fmuCheck (the FMU Compliance Checker) not found: set AIRSUSP_FMUCHECK or put it on PATH")
+    shutil.copyfile(fmu_paths["FAVStrut"], tmp_path / "FAVStrut.fmu")
+    (tmp_path / "bin").mkdir()
+    shutil.copy(exe, tmp_path / "bin" / "fmuCheck")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("AIRSUSP_FMUCHECK")
+    # a relative FMU and a relative --fmucheck (before: "exit 1, -1 warning(s)" with an empty reason, and a
+    # FileNotFoundError)
+    assert cli_check(["check", "FAVStrut.fmu", "--fmucheck", os.path.join("bin", "fmuCheck")]) == 0
+    out = capsys.readouterr().out
+    assert "[PASS] compliance-checker  fmuCheck: 0 warnings, 0 errors" in out
+    # a bare relative name found in the current folder, and the variable with a relative path
+    monkeypatch.setenv("AIRSUSP_FMUCHECK", os.path.join("bin", "fmuCheck"))
+    result = check.check_compliance_checker(check.load("FAVStrut.fmu"), tools.find_tool("fmuCheck"))
+    assert result.status == "pass", result.line()
+
+
+def test_a_named_tool_that_does_not_exist_is_a_usage_error(fmu_paths, tmp_path, monkeypatch, capsys):
+    missing = str(tmp_path / "nonexistent")
+    assert cli_check(["check", str(fmu_paths["FAVStrut"]), "--fmucheck", missing]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"airsusp-fmu: check: --fmucheck {missing!r}: no such file ({missing})"
+    monkeypatch.setenv("AIRSUSP_FMUCHECK", missing)
+    assert cli_check(["check", str(fmu_paths["FAVStrut"])]) == 2
+    assert f"$AIRSUSP_FMUCHECK = {missing!r}: no such file" in capsys.readouterr().err
+    text = tmp_path / "not_a_program"
+    text.write_text("x")
+    text.chmod(0o644)
+    with pytest.raises(tools.ToolNotFoundError, match="not executable"):
+        tools.find_tool("fmuCheck", str(text))
+    for option in ("--fmusim", "--fmucheck"):
+        assert cli_check(["cross-check", "--out", str(tmp_path / "xc"), option, missing]) == 2
+        assert f"{option} {missing!r}: no such file" in capsys.readouterr().err
+        assert not (tmp_path / "xc").exists()
+
+
+def test_tools_are_found_by_option_then_variable_then_path(tmp_path, monkeypatch):
+    def program(folder):
+        folder.mkdir()
+        exe = folder / "fmusim"
+        exe.write_text("#!/bin/sh\n")
+        exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
+        return str(exe)
+    on_path, in_variable, given = program(tmp_path / "p"), program(tmp_path / "v"), program(tmp_path / "g")
+    monkeypatch.setenv("PATH", str(tmp_path / "p"))
+    monkeypatch.delenv("AIRSUSP_FMUSIM", raising=False)
+    assert tools.find_tool("fmusim") == on_path
+    monkeypatch.setenv("AIRSUSP_FMUSIM", in_variable)
+    assert tools.find_tool("fmusim") == in_variable
+    assert tools.find_tool("fmusim", given) == given
+    monkeypatch.delenv("AIRSUSP_FMUSIM")
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    assert tools.find_tool("fmusim") is None                       # absent: nothing else is searched
+
+
+def test_the_package_names_no_folder_outside_the_install():
+    package = Path(check.__file__).resolve().parents[1]
+    found = [f"{p.relative_to(package)}:{n}" for p in package.rglob("*.py")
+             for n, line in enumerate(p.read_text().splitlines(), 1)
+             if re.search(r"shared\W{1,6}tools|parents\[[3-9]\]", line)]
+    assert not found, found
+
+
+# --------------------------------------------------------------------------- a project FMU by name
+def test_check_a_model_identifier_builds_and_checks_it(fmu_dir, capsys):
+    assert cli_check(["check", "FAVStrut", "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
+    assert capsys.readouterr().out.strip().startswith(f"{Path(fmu_dir).resolve() / 'FAVStrut.fmu'}: ")
+    if (Path(fmu_dir) / "native" / "FAVStrut.fmu").is_file():
+        assert cli_check(["check", "FAVStrut", "--fmu-dir", str(fmu_dir), "--kind", "native", "-q"]) == 0
+        assert "native" in capsys.readouterr().out
+    assert cli_check(["check", "NoSuchCar"]) == 2
+    assert "unknown FMU 'NoSuchCar'" in capsys.readouterr().err

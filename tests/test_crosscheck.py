@@ -166,3 +166,23 @@ def test_cli_cross_check_usage_errors(tmp_path, capsys):
     assert cli_check(["cross-check", "--out", str(f)]) == 2
     assert "it is a file, not a folder" in capsys.readouterr().err
     assert cli_check(["cross-check"]) == 2
+
+
+def test_cli_cross_check_with_relative_paths(fmu_paths, tmp_path, monkeypatch, capsys):
+    # the hosts run in folders of their own: a relative --out (and FMU) must pass like an absolute one (before:
+    # "Cannot open xc/fmus/..." from every fmusim and fmuCheck import, 8 of 24 passed)
+    import shutil
+    from airsusp_fmu.compliance.tools import find_tool
+    shutil.copyfile(fmu_paths["FAVStrut"], tmp_path / "FAVStrut.fmu")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(xc, "build_kind", lambda kind, out: {"FAVStrut": Path("FAVStrut.fmu")})
+    monkeypatch.setattr(xc, "available_kinds", lambda: ("python",))
+    found = xc.importers()
+    assert cli_check(["cross-check", "--out", "xc", "--quiet"]) == 0
+    last = capsys.readouterr().out.splitlines()[-1]
+    assert f"{len(found)} of {len(found)} imports passed; fmpy's validator: 0 problem(s)" in last
+    results = tmp_path / "xc/results/2.0/cs/linux64"
+    for tool, name in (("fmusim", "fmusim"), ("fmuCheck", "FMUComplianceChecker")):
+        if find_tool(tool) is not None:
+            assert name in [i.name for i in found]
+            assert len(list((results / name).rglob("passed"))) == 1, name

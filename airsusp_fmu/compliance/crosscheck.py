@@ -19,9 +19,12 @@ top of a 5 mm sine at 1.5 Hz, sampled at every communication point (1 ms, 0 to
 quarter-car, ``x, dx`` of a strut). The reference (``_ref.csv``) is this
 package's own driver (:class:`airsusp_fmu.host.fmu.FMU`) setting those rows at each
 communication point. Each importer found runs the FMU with ``_in.csv``:
-fmpy (always), fmusim and the FMU Compliance Checker (from ``PATH`` or the
-``shared/tools/bin`` folder beside a checkout; a pythonfmu FMU gets libpython
-preloaded, as every C host needs).
+fmpy (always), fmusim and the FMU Compliance Checker (found as
+:mod:`airsusp_fmu.compliance.tools` says: the option, ``AIRSUSP_FMUSIM`` /
+``AIRSUSP_FMUCHECK``, then ``PATH``; a pythonfmu FMU gets libpython preloaded,
+as every C host needs). Every FMU's archive is checked
+(:func:`airsusp_fmu.host.archive.check_archive`) before anything is written or run,
+and every path is made absolute first (the hosts run in folders of their own).
 
 ``passed`` is written where the output lies within the rules' epsilon band:
 :func:`band_outliers` (the band the Cross-Check's own validation computes).
@@ -39,7 +42,9 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import check
+from ..host.archive import check_archive
+from .description import load
+from .tools import find_tool, host_environment, run_fmucheck
 
 FMI_VERSION, FMI_TYPE, PLATFORM = "2.0", "cs", "linux64"
 #: exporting tool name of each kind of FMU in the tree
@@ -179,7 +184,7 @@ def _run_fmpy(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work
 
 def _subprocess(cmd: List[str], generation_tool: str, work: Path) -> str:
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=work,
-                         env=check.host_environment(generation_tool))
+                         env=host_environment(generation_tool))
     if res.returncode != 0:
         raise RuntimeError(f"{Path(cmd[0]).name} exit {res.returncode}: {(res.stdout + res.stderr).strip()[-500:]}")
     return res.stdout + res.stderr
@@ -195,7 +200,7 @@ def _fmusim(exe: str) -> Callable:
 
 def _fmucheck(exe: str) -> Callable:
     def run(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work: Path) -> None:
-        code, warnings, errors, text = check.run_fmucheck(check.load(fmu), exe, work, in_csv, STOP, STEP)
+        code, warnings, errors, text = run_fmucheck(load(fmu), exe, work, in_csv, STOP, STEP)
         if code != 0 or warnings != 0 or errors != 0:
             raise RuntimeError(f"fmuCheck exit {code}, {warnings} warning(s), {errors} error(s)")
         shutil.copyfile(work / "fmucheck_out.csv", out_csv)
@@ -216,12 +221,12 @@ def importers(fmusim: Optional[str] = None, fmucheck: Optional[str] = None) -> L
     import fmpy
     found = [Importer("FMPy", fmpy.__version__, _run_fmpy, "fmpy.simulate_fmu with the input table, "
                       "output_interval = the step (inputs interpolated from the table at each point)")]
-    exe = check.find_tool("fmusim", fmusim)
+    exe = find_tool("fmusim", fmusim, "--fmusim")
     if exe:
         found.append(Importer("fmusim", _version(exe, "--version", r"fmusim\s+(\S+)"), _fmusim(exe),
                               "fmusim --interface-type cs with --input-file (the Modelica Association's "
                               "Reference-FMUs host)"))
-    exe = check.find_tool("fmuCheck", fmucheck)
+    exe = find_tool("fmuCheck", fmucheck, "--fmucheck")
     if exe:
         found.append(Importer("FMUComplianceChecker", _version(exe, "-v", r"checker\s+(\S+)"), _fmucheck(exe),
                               "fmuCheck -l 3 -s STOP -h STEP -n 0 -i <model>_in.csv; passes only with 0 warnings "
@@ -269,7 +274,8 @@ _KIND_TEXT = {"python": "pythonfmu (the model in Python; a C host preloads libpy
 
 def write_fmu_entry(out: Path, kind: str, fmu: Path, version: str) -> Tuple[Path, List[str], np.ndarray]:
     """Write one FMU's folder; returns it with the reference (names, rows)."""
-    info = check.load(fmu)
+    out, fmu = Path(out).resolve(), Path(fmu).resolve()
+    info = load(fmu)
     model = info.identifier
     folder = fmu_folder(out, kind, model, version)
     folder.mkdir(parents=True, exist_ok=True)
@@ -292,6 +298,7 @@ def write_fmu_entry(out: Path, kind: str, fmu: Path, version: str) -> Tuple[Path
 def write_result(out: Path, importer: Importer, kind: str, fmu_entry: Path, version: str,
                  ref_names: Sequence[str], ref: np.ndarray) -> Tuple[bool, str]:
     """Run ``importer`` on one FMU of the tree and write its result folder; ``(passed, one line)``."""
+    out, fmu_entry = Path(out).resolve(), Path(fmu_entry).resolve()
     model = fmu_entry.name
     folder = result_folder(out, importer, kind, model, version)
     if folder.exists():
@@ -301,7 +308,7 @@ def write_result(out: Path, importer: Importer, kind: str, fmu_entry: Path, vers
     fmu = fmu_entry / f"{model}.fmu"
     with tempfile.TemporaryDirectory(prefix="airsusp_xc_") as tmp:
         try:
-            importer.run(fmu, check.load(fmu).generation_tool, fmu_entry / f"{model}_in.csv", out_csv, Path(tmp))
+            importer.run(fmu, load(fmu).generation_tool, fmu_entry / f"{model}_in.csv", out_csv, Path(tmp))
             names, rows = read_csv(out_csv)
             cmp = compare(names, rows, ref_names, ref)
         except Exception as exc:  # a failed import is a result ("failed"), not a crash of the tree
@@ -345,14 +352,25 @@ def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fm
     """Write the Cross-Check tree of ``fmus`` (``{kind: {model: path}}``; default: build every kind) into ``out``.
 
     Returns one ``(passed, line)`` per importer and FMU.
+
+    Raises
+    ------
+    airsusp_fmu.host.archive.UnsafeArchiveError
+        An FMU's archive breaks a rule (checked for every FMU before anything is written or run).
+    airsusp_fmu.compliance.tools.ToolNotFoundError
+        ``fmusim`` or ``fmucheck`` (or its environment variable) names no executable file.
     """
     from .. import __version__
-    out = Path(out)
+    out = Path(out).resolve()
     lines: List[Tuple[bool, str]] = []
     found = importers(fmusim, fmucheck)
     with tempfile.TemporaryDirectory(prefix="airsusp_xc_build_") as tmp:
         if fmus is None:
             fmus = {kind: build_kind(kind, Path(tmp) / kind) for kind in available_kinds()}
+        fmus = {kind: {model: Path(p).resolve() for model, p in paths.items()} for kind, paths in fmus.items()}
+        for paths in fmus.values():
+            for path in paths.values():
+                check_archive(path)
         for kind, paths in fmus.items():
             for model, path in paths.items():
                 entry, ref_names, ref = write_fmu_entry(out, kind, Path(path), __version__)
@@ -366,4 +384,4 @@ def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fm
 def validate(out: Path) -> Tuple[int, int, List[str]]:
     """fmpy's validation of a Cross-Check tree: ``(FMU count, result count, problems)``."""
     from fmpy.cross_check.validate_vendor_repo import validate_repo
-    return validate_repo(str(out))
+    return validate_repo(str(Path(out).resolve()))

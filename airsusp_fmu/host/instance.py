@@ -251,17 +251,21 @@ class FMUInstance:
         Ask the FMU for its debug messages too (warnings and errors are always captured).
     kind : {"python", "native"}
         Which FMU a model identifier means (pythonfmu or native C); a path is used as it is.
+    max_unzipped_size : int or str, optional [bytes]
+        Bound on the archive's total uncompressed size (default ``$AIRSUSP_FMU_MAX_UNZIPPED_SIZE``, else 1 GiB);
+        the zip directory is checked before anything unpacks it (:mod:`airsusp_fmu.host.archive`).
     """
 
     def __init__(self, fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool = True,
-                 debug_logging: bool = False, kind: str = "python"):
-        self.path: Path = resolve_fmu(fmu, fmu_dir, build, kind=kind)
-        self.model_description = read_description(self.path)
+                 debug_logging: bool = False, kind: str = "python", max_unzipped_size=None):
+        self.path: Path = resolve_fmu(fmu, fmu_dir, build, kind=kind, max_unzipped_size=max_unzipped_size)
+        self.model_description = read_description(self.path, max_unzipped_size)
         md = self.model_description
         self.name: str = md.coSimulation.modelIdentifier
         self.variables = {v.name: v for v in md.modelVariables}
         self.can_restore_state = bool(md.coSimulation.canGetAndSetFMUstate)
         self.debug_logging = debug_logging
+        self._max_unzipped_size = max_unzipped_size
         self._log: deque = deque(maxlen=2000)
         self._env_id = next(_IDS)
         _REGISTRY[self._env_id] = self
@@ -398,7 +402,7 @@ class FMUInstance:
     # ------------------------------------------------------------------ life cycle
     def _instantiate(self) -> None:
         from fmpy.fmi2 import FMU2Slave
-        unzip = extract(self.path)
+        unzip = extract(self.path, self._max_unzipped_size)
         md = self.model_description
         self._slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
                                 instanceName=f"{self.name}_{self._env_id}")

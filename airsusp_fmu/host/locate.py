@@ -19,6 +19,7 @@ from typing import Dict, Optional, Tuple, Union
 
 from ..catalog import ALL_NAMES, DEFAULT_OUT, FMU_KINDS, fmu_path
 from ..physics import AirsuspError
+from .archive import check_archive
 
 __all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "resolve_fmu", "read_description",
            "extract", "file_digest"]
@@ -41,7 +42,7 @@ class CorruptFMUError(AirsuspError, ValueError):
 
 
 def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool = True,
-                quiet: bool = True, kind: str = "python") -> Path:
+                quiet: bool = True, kind: str = "python", max_unzipped_size=None) -> Path:
     """The path of an FMU given by path or by model identifier.
 
     Parameters
@@ -59,18 +60,23 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
     kind : {"python", "native"}
         Which FMU a model identifier means: the pythonfmu one (``fmu_dir/<Name>.fmu``) or the
         native one (``fmu_dir/native/<Name>.fmu``). A path is used as it is, whatever its kind.
+    max_unzipped_size : int or str, optional [bytes]
+        The bound of :func:`~airsusp_fmu.host.archive.check_archive` (default ``$AIRSUSP_FMU_MAX_UNZIPPED_SIZE``,
+        else 1 GiB): the archive's zip directory is checked before anything reads the FMU.
 
     Raises
     ------
     FMUNotFoundError
         A path that does not exist, or a name that is not one of the project's FMUs.
+    UnsafeArchiveError
+        A member name that would unpack outside the folder, a link, a size over the bound (every rule broken).
     """
     text = os.fspath(fmu)
     p = Path(text)
     if p.suffix.lower() == ".fmu" or os.sep in text or (os.altsep and os.altsep in text):
         if not p.is_file():
             raise FMUNotFoundError(f"FMU file {text!r} does not exist")
-        return p.resolve()
+        return _admitted(p.resolve(), max_unzipped_size)
     if kind not in FMU_KINDS:
         raise FMUNotFoundError(f"kind = {kind!r}: a model identifier means one of the kinds {', '.join(FMU_KINDS)}")
     if text not in ALL_NAMES:
@@ -83,7 +89,16 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
         # the one place the driver reaches into the export layer: a named FMU is built on demand
         from ..export.build import build_all
         build_all(folder, names=[text], quiet=quiet, kind=kind)
-    return path.resolve()
+    return _admitted(path.resolve(), max_unzipped_size)
+
+
+def _admitted(path: Path, max_unzipped_size=None) -> Path:
+    """``path``, once its zip directory meets the archive rules (:func:`~airsusp_fmu.host.archive.check_archive`)."""
+    try:
+        check_archive(path, max_unzipped_size)
+    except zipfile.BadZipFile:
+        raise CorruptFMUError(f"{path} is not an FMU: the file is not a zip archive") from None
+    return path
 
 
 def _is_current(path: Path, kind: str) -> bool:
@@ -95,7 +110,7 @@ def _is_current(path: Path, kind: str) -> bool:
     return is_current(path)
 
 
-def read_description(path: Path):
+def read_description(path: Path, max_unzipped_size=None):
     """The fmpy ModelDescription of an FMU file, checked to be FMI 2.0 co-simulation.
 
     Raises
@@ -104,8 +119,11 @@ def read_description(path: Path):
         Not a zip archive, or no readable modelDescription.xml.
     UnsupportedFMUError
         Another FMI version, or no co-simulation interface.
+    UnsafeArchiveError
+        The archive breaks a rule of :mod:`airsusp_fmu.host.archive` (checked first).
     """
     from fmpy import read_model_description
+    _admitted(path, max_unzipped_size)
     try:
         md = read_model_description(str(path))
     except zipfile.BadZipFile:
@@ -124,14 +142,18 @@ _EXTRACTED: Dict[Tuple[str, int, int], str] = {}
 _LOCK = threading.Lock()
 
 
-def extract(path: Path) -> str:
-    """Unzip ``path`` once per process (same file, same folder: the shared library is loaded once)."""
+def extract(path: Path, max_unzipped_size=None) -> str:
+    """Unzip ``path`` once per process (same file, same folder: the shared library is loaded once).
+
+    The archive is checked first (:func:`~airsusp_fmu.host.archive.check_archive`, bound ``max_unzipped_size``).
+    """
     st = path.stat()
     key = (str(path), st.st_mtime_ns, st.st_size)
     with _LOCK:
         d = _EXTRACTED.get(key)
         if d is None or not os.path.isdir(d):
             from fmpy import extract as fmpy_extract
+            _admitted(path, max_unzipped_size)
             try:
                 d = fmpy_extract(str(path), unzipdir=tempfile.mkdtemp(prefix="airsusp_fmu_"))
             except zipfile.BadZipFile:

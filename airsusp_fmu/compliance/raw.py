@@ -1,0 +1,323 @@
+"""A raw FMI 2.0 co-simulation caller: every call returns its own fmi2Status, every log message is kept.
+
+fmpy's ``FMU2Slave`` wrappers raise on fmi2Discard and worse (and return None
+from ``doStep``), so a check of how an FMU answers a call cannot use them.
+:class:`RawInstance` calls the library's ``fmi2*`` functions directly (fmpy has
+set their argument types) and returns the status as an ``int``; the FMU's
+messages arrive through a logger callback with their status and category.
+This module is the one place the FMI 2.0 status codes and status kinds are
+named; the contract checks and the tests drive FMUs through it.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union
+
+from ..physics import AirsuspError
+
+__all__ = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING", "STATUS_NAMES", "status_name",
+           "DO_STEP_STATUS", "PENDING_STATUS", "LAST_SUCCESSFUL_TIME", "TERMINATED", "Variable", "Binary",
+           "Message", "FMIStatusError", "RawInstance", "unpacked", "variables_of", "printf_formatted"]
+
+#: fmi2Status
+OK, WARNING, DISCARD, ERROR, FATAL, PENDING = 0, 1, 2, 3, 4, 5
+STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
+#: fmi2StatusKind
+DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME, TERMINATED = 0, 1, 2, 3
+
+
+def status_name(status: int) -> str:
+    """``fmi2OK`` .. ``fmi2Pending``, or the number when it is none of them."""
+    return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else str(status)
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A scalar variable as the modelDescription declares it (numbers parsed; None where absent)."""
+
+    name: str
+    vr: int
+    type: str
+    causality: str
+    variability: str
+    start: Optional[Any]
+    min: Optional[float]
+    max: Optional[float]
+
+
+@dataclass(frozen=True)
+class Binary:
+    """What instantiating needs: the unpacked folder, GUID, model identifier, the variables, the start time [s]."""
+
+    unzipdir: str
+    guid: str
+    identifier: str
+    variables: Sequence[Variable]
+    start: float = 0.0
+
+
+class Message(NamedTuple):
+    """One message the FMU logged: its fmi2Status, category and text."""
+
+    status: int
+    category: str
+    text: str
+
+
+class FMIStatusError(AirsuspError, RuntimeError):
+    """A call returned a status worse than allowed; the message names the call, the status and the FMU's log."""
+
+    def __init__(self, function: str, status: int, log: Sequence[str]):
+        self.function, self.status, self.log = function, status, list(log)
+        said = f": {'; '.join(self.log)}" if self.log else " (the FMU logged nothing)"
+        super().__init__(f"fmi2{function} returned {status_name(status)}{said}")
+
+
+def _number(text: Optional[str]) -> Optional[float]:
+    try:
+        return None if text is None else float(text)
+    except ValueError:
+        return None
+
+
+def variables_of(md) -> List[Variable]:
+    """The :class:`Variable` list of an fmpy ModelDescription (Real and Integer starts as numbers)."""
+    return [Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
+                     _number(v.start) if v.type in ("Real", "Integer") else v.start, _number(v.min), _number(v.max))
+            for v in md.modelVariables]
+
+
+def _ctypes():
+    from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2String
+    return {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer, "Boolean": fmi2Boolean,
+            "String": fmi2String}
+
+
+class RawInstance:
+    """One instance of an FMU; each method returns the fmi2Status of its call.
+
+    Parameters
+    ----------
+    fmu : str, path or Binary
+        An FMU file (its archive checked, read and unpacked once per process), or an unpacked FMU
+        (a :class:`Binary`, or anything with its attributes: a checked FMU's description).
+    name : str
+        The instance name.
+    logging : bool
+        ``loggingOn`` of fmi2Instantiate (warnings and errors reach the logger either way, debug messages
+        only with it).
+    trace : bool
+        Keep ``calls``: ``(function, status, messages of fmi2Warning and worse logged during the call)``.
+
+    Raises
+    ------
+    FMIStatusError
+        fmi2Instantiate returned NULL.
+    """
+
+    def __init__(self, fmu: Union[str, os.PathLike, Binary], name: str = "raw", logging: bool = False,
+                 trace: bool = False):
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, calloc, free)
+        binary = unpacked(fmu) if isinstance(fmu, (str, os.PathLike)) else fmu
+        self.binary = binary
+        self.messages: List[Message] = []
+        self.calls: Optional[List[Tuple[str, int, List[str]]]] = [] if trace else None
+        self.variables: Dict[str, Variable] = {v.name: v for v in binary.variables}
+        self.vr: Dict[str, int] = {v.name: v.vr for v in binary.variables}
+        #: the value references of the outputs, in the modelDescription's order
+        self.outputs: List[int] = [v.vr for v in binary.variables if v.causality == "output"]
+        self.slave = FMU2Slave(guid=binary.guid, unzipDirectory=binary.unzipdir, modelIdentifier=binary.identifier,
+                               instanceName=name)
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(self._log)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self.callbacks = cb                      # the library keeps pointers into it: keep it alive
+        self.slave.instantiate(loggingOn=logging, callbacks=cb)
+        if not self.slave.component:
+            raise FMIStatusError("Instantiate", FATAL, ["returned NULL"] + self.texts())
+        self.time = binary.start
+
+    @property
+    def dll(self):
+        """The FMU's shared library (fmpy's ctypes handle, argument types set)."""
+        return self.slave.dll
+
+    def _log(self, env, instance, status, category, message) -> None:
+        self.messages.append(Message(int(status), (category or b"").decode(errors="replace"),
+                                     (message or b"").decode(errors="replace")))
+
+    def texts(self, at_least: int = OK) -> List[str]:
+        """The messages logged with a status of at least ``at_least``."""
+        return [m.text for m in self.messages if m.status >= at_least]
+
+    def errors(self) -> List[str]:
+        return self.texts(ERROR)
+
+    # ------------------------------------------------------------------ the one call path
+    def call(self, function: str, *args) -> int:
+        """``fmi2<function>(component, *args)``: its status (``function`` with or without the ``fmi2`` prefix)."""
+        name = function[4:] if function.startswith("fmi2") else function
+        seen = len(self.messages)
+        status = int(getattr(self.slave.dll, "fmi2" + name)(self.slave.component, *args))
+        if self.calls is not None:
+            self.calls.append((name, status, [m.text for m in self.messages[seen:] if m.status >= WARNING]))
+        return status
+
+    def require(self, status: int, function: str, worst: int = WARNING) -> int:
+        """``status``, or :class:`FMIStatusError` when it is worse than ``worst``."""
+        if status > worst:
+            raise FMIStatusError(function, status, self.texts(WARNING))
+        return status
+
+    # ------------------------------------------------------------------ life cycle
+    def setup(self, start: Optional[float] = None, stop: Optional[float] = None) -> int:
+        from fmpy.fmi2 import fmi2Boolean, fmi2Real
+        self.time = self.binary.start if start is None else start
+        return self.call("SetupExperiment", fmi2Boolean(0), fmi2Real(0.0), fmi2Real(self.time),
+                         fmi2Boolean(stop is not None), fmi2Real(stop or 0.0))
+
+    def enter_init(self, start: Optional[float] = None) -> int:
+        """fmi2SetupExperiment then fmi2EnterInitializationMode: the worse of the two statuses."""
+        return max(self.setup(start), self.call("EnterInitializationMode"))
+
+    def exit_init(self) -> int:
+        return self.call("ExitInitializationMode")
+
+    def start(self, values: Optional[Mapping[Union[str, Variable], Any]] = None, start: Optional[float] = None,
+              **by_name: Any) -> int:
+        """Setup, enter initialization, set ``values`` (and ``by_name``), exit: the worst status of those calls."""
+        pairs = list((values or {}).items()) + list(by_name.items())
+        statuses = [self.enter_init(start)] + [self.set(k, v) for k, v in pairs]
+        return max(statuses + [self.exit_init()])
+
+    def initialize(self, values: Optional[Mapping[Union[str, Variable], Any]] = None, start: Optional[float] = None,
+                   **by_name: Any) -> None:
+        """:meth:`start`, requiring fmi2OK of every call (else :class:`FMIStatusError`)."""
+        self.require(self.start(values, start, **by_name), "ExitInitializationMode", worst=OK)
+
+    def reset(self) -> int:
+        self.time = self.binary.start
+        return self.call("Reset")
+
+    def terminate(self) -> int:
+        return self.call("Terminate")
+
+    def free(self) -> None:
+        if self.slave.component:
+            self.slave.freeInstance()
+            self.slave.component = None
+
+    def __enter__(self) -> "RawInstance":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.free()
+
+    # ------------------------------------------------------------------ values
+    def _refs(self, names: Sequence[Union[str, Variable]]) -> List[int]:
+        return [n.vr if isinstance(n, Variable) else self.vr[n] for n in names]
+
+    def set_values(self, kind: str, vrs: Sequence[int], values: Sequence[Any]) -> int:
+        """fmi2Set<kind> (Real, Integer, Enumeration, Boolean, String) of ``values`` at ``vrs``."""
+        from fmpy.fmi2 import fmi2ValueReference
+        ctype = _ctypes()[kind]
+        vals = [v.encode() if isinstance(v, str) else v for v in values]
+        return self.call("Set" + ("Integer" if kind == "Enumeration" else kind),
+                         (fmi2ValueReference * len(vrs))(*vrs), ctypes.c_size_t(len(vrs)), (ctype * len(vals))(*vals))
+
+    def get_values(self, kind: str, vrs: Sequence[int]) -> Tuple[int, list]:
+        """fmi2Get<kind> at ``vrs``: ``(status, values)``."""
+        from fmpy.fmi2 import fmi2ValueReference
+        out = (_ctypes()[kind] * len(vrs))()
+        status = self.call("Get" + ("Integer" if kind == "Enumeration" else kind),
+                           (fmi2ValueReference * len(vrs))(*vrs), ctypes.c_size_t(len(vrs)), out)
+        return status, list(out)
+
+    def set(self, variable: Union[str, Variable], value: Any) -> int:
+        """Set one variable (by name or :class:`Variable`), typed by its declared type."""
+        v = variable if isinstance(variable, Variable) else self.variables[variable]
+        return self.set_values(v.type, [v.vr], [value])
+
+    def set_real(self, **values: float) -> int:
+        """fmi2SetReal of ``values`` by name, in one call."""
+        return self.set_values("Real", self._refs(list(values)), [float(x) for x in values.values()])
+
+    def get_reals(self, names: Sequence[Union[str, Variable]]) -> Tuple[int, List[float]]:
+        return self.get_values("Real", self._refs(names))
+
+    # ------------------------------------------------------------------ stepping, status
+    def do_step(self, t: float, h: Optional[float] = None, no_set_prior: bool = True) -> int:
+        """fmi2DoStep(t, h) [s], or ``do_step(h)`` from the instance's own time; the time moves on when accepted."""
+        from fmpy.fmi2 import fmi2Boolean, fmi2Real
+        t0, h = (self.time, t) if h is None else (t, h)
+        status = self.call("DoStep", fmi2Real(t0), fmi2Real(h), fmi2Boolean(no_set_prior))
+        if status <= WARNING:
+            self.time = t0 + h
+        return status
+
+    def real_status(self, kind: int) -> Tuple[int, float]:
+        from fmpy.fmi2 import fmi2Real
+        v = fmi2Real()
+        return self.call("GetRealStatus", ctypes.c_int(kind), ctypes.byref(v)), v.value
+
+    def boolean_status(self, kind: int) -> Tuple[int, int]:
+        from fmpy.fmi2 import fmi2Boolean
+        v = fmi2Boolean()
+        return self.call("GetBooleanStatus", ctypes.c_int(kind), ctypes.byref(v)), v.value
+
+    def set_debug_logging(self, on: bool, categories: Sequence[str] = ()) -> int:
+        from fmpy.fmi2 import fmi2Boolean, fmi2String
+        cats = (fmi2String * len(categories))(*[c.encode() for c in categories])
+        return self.call("SetDebugLogging", fmi2Boolean(1 if on else 0), ctypes.c_size_t(len(categories)), cats)
+
+    # ------------------------------------------------------------------ FMU state
+    def get_state(self):
+        from fmpy.fmi2 import fmi2FMUstate
+        state = fmi2FMUstate()
+        return self.call("GetFMUstate", ctypes.byref(state)), state
+
+    def set_state(self, state) -> int:
+        return self.call("SetFMUstate", state)
+
+    def free_state(self, state) -> int:
+        return self.call("FreeFMUstate", ctypes.byref(state))
+
+    def serialize(self, state) -> Tuple[int, bytes]:
+        size = ctypes.c_size_t()
+        status = self.call("SerializedFMUstateSize", state, ctypes.byref(size))
+        if status != OK:
+            return status, b""
+        buf = ctypes.create_string_buffer(size.value)
+        return self.call("SerializeFMUstate", state, buf, size), buf.raw
+
+    def deserialize(self, blob: bytes):
+        from fmpy.fmi2 import fmi2FMUstate
+        state = fmi2FMUstate()
+        buf = ctypes.create_string_buffer(blob, len(blob))
+        return self.call("DeSerializeFMUstate", buf, ctypes.c_size_t(len(blob)), ctypes.byref(state)), state
+
+
+def unpacked(path) -> Binary:
+    """The FMU file at ``path`` checked (:mod:`airsusp_fmu.host.archive`), read and unpacked once per process."""
+    from pathlib import Path
+    from ..host.locate import extract, read_description
+    path = Path(path).resolve()
+    md = read_description(path)
+    return Binary(extract(path), md.guid, md.coSimulation.modelIdentifier, variables_of(md))
+
+
+_LIBC = None
+
+
+def printf_formatted(message: str) -> str:
+    """``message`` as a C host that passes it to printf as the format (no arguments) shows it."""
+    global _LIBC
+    if _LIBC is None:
+        _LIBC = ctypes.CDLL(None)
+    buf = ctypes.create_string_buffer(4 * len(message) + 16)
+    _LIBC.snprintf(buf, ctypes.c_size_t(len(buf)), message.encode())
+    return buf.value.decode()
