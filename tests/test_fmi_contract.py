@@ -15,17 +15,18 @@ from fmpy.fmi2 import fmi2Real
 from airsusp_fmu.export.build import BuildError, check_pythonfmu_version
 from airsusp_fmu.physics import FAVParams, Strut
 
-from fmi_raw import DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, RawFMU, printf_formatted
+from airsusp_fmu.compliance.raw import (DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, RawInstance,
+                                        printf_formatted)
 
 pytestmark = pytest.mark.fmu
 
 
-def _usable_after_reset(f: RawFMU) -> None:
+def _usable_after_reset(f: RawInstance) -> None:
     """fmi2Reset brings an instance in state error back: it initializes and steps."""
     assert f.call("Reset") == OK
     f.initialize()
     assert f.do_step(0.0, 0.01) == OK
-    st, values = f.get("Real", f.outputs)
+    st, values = f.get_values("Real", f.outputs)
     assert st == OK and all(math.isfinite(v) for v in values)
 
 
@@ -33,21 +34,21 @@ def _usable_after_reset(f: RawFMU) -> None:
 @pytest.mark.parametrize("kind", ["Real", "Integer", "Boolean", "String"])
 @pytest.mark.parametrize("direction", ["get", "set"])
 def test_unknown_value_reference_is_an_error_not_fatal(fmu_paths, kind, direction):
-    with RawFMU(fmu_paths["BPRQuarterCar"]) as f:
+    with RawInstance(fmu_paths["BPRQuarterCar"]) as f:
         f.initialize()
         if direction == "get":
-            st, _ = f.get(kind, [9999])
+            st, _ = f.get_values(kind, [9999])
         else:
-            st = f.set(kind, [9999], ["x" if kind == "String" else 1])
+            st = f.set_values(kind, [9999], ["x" if kind == "String" else 1])
         assert st == ERROR
         assert any("9999 is not a value reference of this FMU" in m for m in f.errors()), f.messages
         _usable_after_reset(f)
 
 
 def test_wrong_type_and_output_references_are_errors(fmu_paths):
-    with RawFMU(fmu_paths["FAVStrut"]) as f:
+    with RawInstance(fmu_paths["FAVStrut"]) as f:
         f.initialize()
-        st, _ = f.get("Integer", [f.vr["F"]])
+        st, _ = f.get_values("Integer", [f.vr["F"]])
         assert st == ERROR and any(f"{f.vr['F']} (F) is a Real, not an Integer" in m for m in f.errors())
         _usable_after_reset(f)
         assert f.set_real(F=1.0) == ERROR
@@ -56,7 +57,7 @@ def test_wrong_type_and_output_references_are_errors(fmu_paths):
 
 
 # ----------------------------------------------------------------------------- serialized states
-def _blob(f: RawFMU) -> bytes:
+def _blob(f: RawInstance) -> bytes:
     st, state = f.get_state()
     assert st == OK
     st, blob = f.serialize(state)
@@ -71,7 +72,7 @@ def _blob(f: RawFMU) -> bytes:
     (lambda b: b[:-10] + bytes([b[-10] ^ 1]) + b[-9:], "checksum does not match"),
 ])
 def test_deserializing_bytes_that_are_no_state_is_an_error(fmu_paths, corrupt, why):
-    with RawFMU(fmu_paths["FAVQuarterCar"]) as f:
+    with RawInstance(fmu_paths["FAVQuarterCar"]) as f:
         f.initialize()
         blob = _blob(f)
         st, state = f.deserialize(corrupt(blob))
@@ -83,7 +84,7 @@ def test_deserializing_bytes_that_are_no_state_is_an_error(fmu_paths, corrupt, w
 
 
 def test_state_of_another_fmu_is_refused(fmu_paths):
-    with RawFMU(fmu_paths["BPRStrut"], "a") as a, RawFMU(fmu_paths["FAVStrut"], "b") as b:
+    with RawInstance(fmu_paths["BPRStrut"], "a") as a, RawInstance(fmu_paths["FAVStrut"], "b") as b:
         a.initialize()
         b.initialize()
         st, _ = b.deserialize(_blob(a))
@@ -92,19 +93,19 @@ def test_state_of_another_fmu_is_refused(fmu_paths):
 
 # ----------------------------------------------------------------------------- call sequence
 def test_do_step_after_terminate_is_refused(fmu_paths):
-    with RawFMU(fmu_paths["PassiveQuarterCar"]) as f:
+    with RawInstance(fmu_paths["PassiveQuarterCar"]) as f:
         f.initialize()
         assert f.do_step(0.0, 0.01) == OK
         assert f.call("Terminate") == OK
         assert f.do_step(0.01, 0.01) == ERROR
         assert "fmi2DoStep: not allowed in state terminated (allowed in: stepComplete)" in f.errors()[-1]
-        st, (z,) = f.get_real("z")                              # outputs can still be read
+        st, (z,) = f.get_reals(["z"])                              # outputs can still be read
         assert st == OK and math.isfinite(z)
         _usable_after_reset(f)
 
 
 def test_cancel_step_and_unprovided_functions_are_errors(fmu_paths):
-    with RawFMU(fmu_paths["BPRStrut"]) as f:
+    with RawInstance(fmu_paths["BPRStrut"]) as f:
         f.initialize()
         assert f.call("CancelStep") == ERROR
         assert "fmi2CancelStep: not allowed in state stepComplete" in f.errors()[-1]
@@ -118,7 +119,7 @@ def test_cancel_step_and_unprovided_functions_are_errors(fmu_paths):
 
 # ----------------------------------------------------------------------------- time
 def test_step_that_does_not_start_at_the_instance_time_is_refused(fmu_paths):
-    with RawFMU(fmu_paths["FAVQuarterCar"]) as f:
+    with RawInstance(fmu_paths["FAVQuarterCar"]) as f:
         f.initialize()
         assert f.do_step(5.0, 0.01) == ERROR
         msg = f.errors()[-1]
@@ -129,7 +130,7 @@ def test_step_that_does_not_start_at_the_instance_time_is_refused(fmu_paths):
 
 
 def test_accumulated_rounding_is_accepted_and_a_restored_state_carries_the_time(fmu_paths):
-    with RawFMU(fmu_paths["BPRQuarterCar"]) as f:
+    with RawInstance(fmu_paths["BPRQuarterCar"]) as f:
         f.initialize()
         h, t = 1e-3, 0.0
         for k in range(300):                                     # a master's running sum vs k h
@@ -147,7 +148,7 @@ def test_accumulated_rounding_is_accepted_and_a_restored_state_carries_the_time(
 
 
 def test_start_time_of_setup_experiment_is_the_first_communication_point(fmu_paths):
-    with RawFMU(fmu_paths["FAVStrut"]) as f:
+    with RawInstance(fmu_paths["FAVStrut"]) as f:
         f.initialize(start=2.5)
         assert f.do_step(2.5, 0.01) == OK
         assert f.real_status(LAST_SUCCESSFUL_TIME) == (OK, 2.51)
@@ -161,7 +162,7 @@ def test_discarded_step_succeeds_in_halves_after_restoring_the_state(fmu_paths):
     # needs about 65000 sub-steps, above the 50000 a step may take: fmi2Discard. Each 0.2 s half needs
     # about 33000 and completes.
     start = {"linearized": False, "resistance": 1, "R": 300.0}
-    with RawFMU(fmu_paths["FAVStrut"]) as f:
+    with RawInstance(fmu_paths["FAVStrut"]) as f:
         f.initialize(**start)
         assert f.set_real(x=0.0, dx=0.05) == OK
         st, before = f.get_state()
@@ -175,7 +176,7 @@ def test_discarded_step_succeeds_in_halves_after_restoring_the_state(fmu_paths):
         assert f.set_state(before) == OK
         for t in (0.0, 0.2):
             assert f.do_step(t, 0.2) == OK, f.errors()
-        st, (F,) = f.get_real("F")
+        st, (F,) = f.get_reals(["F"])
         assert st == OK
     model = Strut(FAVParams(linearized=False, resistance=1, R=300.0))
     model.step(0.2, 0.0, 0.05)
@@ -191,7 +192,7 @@ def test_discarded_step_succeeds_in_halves_after_restoring_the_state(fmu_paths):
     ("SetDebugLogging", (1, ctypes.c_size_t(0), None)),
 ])
 def test_null_component_is_an_error(fmu_paths, name, args):
-    with RawFMU(fmu_paths["FAVStrut"]) as f:
+    with RawInstance(fmu_paths["FAVStrut"]) as f:
         assert getattr(f.dll, "fmi2" + name)(None, *args) == ERROR
         f.dll.fmi2FreeInstance(None)                             # ignored
         f.initialize()                                           # the real instance is untouched
@@ -199,15 +200,16 @@ def test_null_component_is_an_error(fmu_paths, name, args):
 
 
 def test_model_exchange_instantiation_is_refused_with_a_message(fmu_paths):
-    with RawFMU(fmu_paths["FAVStrut"]) as f:
-        comp = f.dll.fmi2Instantiate(b"me", 0, f.md.guid.encode(), b"file:///nowhere", ctypes.byref(f._cb), 0, 0)
+    with RawInstance(fmu_paths["FAVStrut"]) as f:
+        comp = f.dll.fmi2Instantiate(b"me", 0, f.binary.guid.encode(), b"file:///nowhere", ctypes.byref(f.callbacks),
+                                     0, 0)
         assert not comp
         assert "co-simulation only" in f.errors()[-1]
 
 
 # ----------------------------------------------------------------------------- logging
 def test_debug_logging_forwards_messages_by_category_with_their_status(fmu_paths):
-    with RawFMU(fmu_paths["BPRStrut"], logging=False) as f:
+    with RawInstance(fmu_paths["BPRStrut"], logging=False) as f:
         f.initialize()
         assert not [m for s, _, m in f.messages if s == OK]      # no debug message unless asked
         assert f.set_real(x=float("nan")) == ERROR               # errors always reach the host
@@ -227,7 +229,7 @@ def test_debug_logging_forwards_messages_by_category_with_their_status(fmu_paths
 
 
 def test_turbulent_flow_warning_reaches_the_host_with_its_status(fmu_paths):
-    with RawFMU(fmu_paths["BPRStrut"], logging=False) as f:
+    with RawInstance(fmu_paths["BPRStrut"], logging=False) as f:
         f.initialize(linearized=False, resistance=2)
         for k in range(40):
             t = 0.005 * k
@@ -240,7 +242,7 @@ def test_turbulent_flow_warning_reaches_the_host_with_its_status(fmu_paths):
 def test_percent_in_a_message_reaches_a_printf_host_exactly(fmu_paths):
     # the layer doubles every '%' of a message once, so a host that formats the message printf-style
     # (as the FMI logger's signature invites) shows it as it was written; the slave does not touch it
-    with RawFMU(fmu_paths["FAVStrut"]) as f:
+    with RawInstance(fmu_paths["FAVStrut"]) as f:
         assert f.set_debug_logging(True, ["bogus%s%d%%"]) == ERROR
         status, category, raw = f.messages[-1]
         assert (status, category) == (ERROR, "logStatusError")

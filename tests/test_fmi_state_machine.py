@@ -21,7 +21,8 @@ import pytest
 from hypothesis import HealthCheck, settings, strategies as st
 from hypothesis.stateful import Bundle, RuleBasedStateMachine, consumes, initialize, invariant, rule
 
-from fmi_raw import DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, DO_STEP_STATUS, RawFMU
+from airsusp_fmu.compliance.raw import (DISCARD, DO_STEP_STATUS, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED,
+                                        RawInstance)
 
 pytestmark = pytest.mark.fmu
 
@@ -124,7 +125,7 @@ class FMICallSequences(RuleBasedStateMachine):
 
     @initialize(ready=st.booleans())
     def start(self, ready):
-        self.fmu = RawFMU(FMICallSequences.path, "sm")
+        self.fmu = RawInstance(FMICallSequences.path, "sm")
         self.model = Model()
         self.vr = self.fmu.vr
         self.saved = []
@@ -208,13 +209,13 @@ class FMICallSequences(RuleBasedStateMachine):
     @rule(value=st.booleans())
     def set_linearized(self, value):
         expected = self.model.expect("SetBoolean", ERROR if self.model.state == STEP_COMPLETE else OK)
-        self.check(self.fmu.set("Boolean", [self.vr["linearized"]], [value]), expected, "set linearized")
+        self.check(self.fmu.set_values("Boolean", [self.vr["linearized"]], [value]), expected, "set linearized")
 
     @rule()
     def get_outputs(self):
         # before initialization the outputs come from the parameters set so far: invalid ones are reported
         expected = self.model.expect("GetReal", ERROR if self.model.bad and not self.model.initialized else OK)
-        st_, values = self.fmu.get("Real", self.fmu.outputs)
+        st_, values = self.fmu.get_values("Real", self.fmu.outputs)
         self.check(st_, expected, "get outputs")
         if st_ == OK:
             assert all(math.isfinite(v) for v in values), values
@@ -329,7 +330,8 @@ class FMICallSequences(RuleBasedStateMachine):
         f = self.fmu
         if call == "unknown reference":
             self.model.expect(("Set" if setting else "Get") + kind, ERROR)
-            st_ = f.set(kind, [9999], ["s" if kind == "String" else 0]) if setting else f.get(kind, [9999])[0]
+            st_ = (f.set_values(kind, [9999], ["s" if kind == "String" else 0]) if setting
+                   else f.get_values(kind, [9999])[0])
         elif call == "cancel step":
             self.model.expect("CancelStep", ERROR)
             st_ = f.call("CancelStep")

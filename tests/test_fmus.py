@@ -1,4 +1,4 @@
-"""Tier 3: the built FMUs through fmpy's FMU2Slave, as an external co-simulation master drives them.
+"""Tier 3: the built FMUs through the raw FMI caller, as an external co-simulation master drives them.
 
 The master feeds a sampled sine road with the chord slope du = (u_{k+1} - u_k)/h,
 so the FMU integrates the exact piecewise-linear interpolant of the samples:
@@ -13,12 +13,11 @@ import sys
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, FMIStatusError, RawInstance
 from airsusp_fmu.physics import BPRParams, FAVParams, chi_star, h_star
 
 from helpers import steady_response
@@ -29,63 +28,73 @@ STEPS_PER_PERIOD = 200
 
 
 class Master:
-    """A minimal co-simulation master over fmpy's FMU2Slave (start values by name, log captured)."""
-
-    _extracted = {}
+    """A minimal co-simulation master over the raw caller: start values by name; a call that answers worse
+    than fmi2Warning raises :class:`FMIStatusError` (its status and the FMU's messages), as a master stops."""
 
     def __init__(self, path, name="inst", start=None, logging=False):
-        self.md = read_model_description(str(path))
-        if path not in Master._extracted:
-            Master._extracted[path] = extract(str(path))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.types = {v.name: v.type for v in self.md.modelVariables}
-        self.log = []
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=Master._extracted[path],
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(loggingOn=logging, callbacks=None)
-        self._logger_ref = self.fmu.callbacks  # keep alive
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for k, v in (start or {}).items():
-            self.set(k, v)
-        self.fmu.exitInitializationMode()
-        self.t = 0.0
+        self.raw = RawInstance(path, name, logging=logging)
+        self.vr = self.raw.vr
+        self.outputs = [v.name for v in self.raw.binary.variables if v.causality == "output"]
+        self.raw.initialize(start or {}, start=0.0)
+
+    @property
+    def t(self):
+        return self.raw.time
+
+    @t.setter
+    def t(self, value):
+        self.raw.time = value
+
+    def _ok(self, status, function):
+        return self.raw.require(status, function)
 
     def set(self, name, value):
-        t = self.types[name]
-        if t == "Real":
-            self.fmu.setReal([self.vr[name]], [float(value)])
-        elif t == "Integer":
-            self.fmu.setInteger([self.vr[name]], [int(value)])
-        else:
-            self.fmu.setBoolean([self.vr[name]], [bool(value)])
+        self._ok(self.raw.set(name, value), "Set")
+
+    def set_real(self, **values):
+        self._ok(self.raw.set_real(**values), "SetReal")
 
     def get(self, *names):
-        return self.fmu.getReal([self.vr[n] for n in names])
+        status, values = self.raw.get_reals(names)
+        self._ok(status, "GetReal")
+        return values
 
-    def step(self, h, **inputs):
+    def step(self, h, t=None, **inputs):
+        """Set ``inputs`` by name, then fmi2DoStep by ``h`` from ``t`` (default the running time)."""
         if inputs:
-            names = list(inputs)
-            self.fmu.setReal([self.vr[n] for n in names], [float(inputs[n]) for n in names])
-        self.fmu.doStep(self.t, h)
-        self.t += h
+            self.set_real(**inputs)
+        self._ok(self.raw.do_step(self.t if t is None else t, h), "DoStep")
 
     def restart(self, start=None):
         """fmi2Reset and initialize again: a run that starts over at t = 0 must (the instance keeps its time)."""
-        self.fmu.reset()
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for k, v in (start or {}).items():
-            self.set(k, v)
-        self.fmu.exitInitializationMode()
-        self.t = 0.0
+        self._ok(self.raw.reset(), "Reset")
+        self.raw.initialize(start or {}, start=0.0)
+
+    def get_state(self):
+        status, state = self.raw.get_state()
+        self._ok(status, "GetFMUstate")
+        return state
+
+    def set_state(self, state):
+        self._ok(self.raw.set_state(state), "SetFMUstate")
+
+    def free_state(self, state):
+        self._ok(self.raw.free_state(state), "FreeFMUstate")
+
+    def serialize(self, state):
+        status, blob = self.raw.serialize(state)
+        self._ok(status, "SerializeFMUstate")
+        return blob
+
+    def deserialize(self, blob):
+        status, state = self.raw.deserialize(blob)
+        self._ok(status, "DeSerializeFMUstate")
+        return state
 
     def free(self):
-        try:
-            self.fmu.terminate()
-        except FMICallException as exc:   # in state error the standard allows only reset and free
-            assert exc.status == 3
-        self.fmu.freeInstance()
+        # in state error the standard allows only reset and free: fmi2Terminate answers fmi2Error there
+        assert self.raw.terminate() in (OK, WARNING, ERROR)
+        self.raw.free()
 
     def __enter__(self):
         return self
@@ -96,13 +105,11 @@ class Master:
 
 def steady_gain(master, omega, amplitude=1e-3, settle_s=25.0, fit_periods=4, inputs=("u", "du"), out="z"):
     """Complex out/input amplitude ratio after settling, fitted over whole periods (an fmpy master's loop)."""
-    vr_in, vr_out, fmu = [master.vr[inputs[0]], master.vr[inputs[1]]], [master.vr[out]], master.fmu
+    value, rate = inputs
 
     def step(t, h, u, du):
-        fmu.setReal(vr_in, [u, du])
-        fmu.doStep(t, h)
-        master.t = t + h
-    return steady_response(step, lambda u, du: fmu.getReal(vr_out)[0], amplitude, omega, STEPS_PER_PERIOD,
+        master.step(h, t, **{value: u, rate: du})
+    return steady_response(step, lambda u, du: master.get(out)[0], amplitude, omega, STEPS_PER_PERIOD,
                            settle_s, fit_periods)
 
 
@@ -141,10 +148,7 @@ def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
     co = analytic.coefficients(params)
     with Master(fmu_paths[f"{arch}QuarterCar"]) as m:
         for chi in (0.5, 1.0, chi_star(6.0), 1.8, 3.0):
-            m.fmu.reset()
-            m.fmu.setupExperiment(startTime=0.0)
-            m.fmu.enterInitializationMode()
-            m.fmu.exitInitializationMode()
+            m.restart()
             H = steady_gain(m, chi * co["omega_n"])
             Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # Eq. 27/31: within 0.5 % in magnitude and 0.5 degrees in phase
@@ -170,12 +174,7 @@ def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
     co = analytic.coefficients(params)
     with Master(fmu_paths[f"{arch}QuarterCar"], start={"linearized": False, "resistance": resistance}) as m:
         for chi in (1.0, chi_star(6.0)):
-            m.fmu.reset()
-            m.fmu.setupExperiment(startTime=0.0)
-            m.fmu.enterInitializationMode()
-            m.set("linearized", False)
-            m.set("resistance", resistance)
-            m.fmu.exitInitializationMode()
+            m.restart({"linearized": False, "resistance": resistance})
             H = steady_gain(m, chi * co["omega_n"], amplitude=1e-3, settle_s=12.0, fit_periods=2)
             Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # nonlinear model at 1 mm road amplitude: |H| within 1 % of the linear Eq. 27
@@ -238,7 +237,7 @@ def test_result_does_not_depend_on_slicing(fmu_paths, name):
 def test_state_save_restore_and_serialize_exact(fmu_paths, name, start):
     m = Master(fmu_paths[name], start=start)
     w, dw = ("u", "du") if "Quarter" in name else ("x", "dx")
-    outs = [v.name for v in m.md.modelVariables if v.causality == "output"]
+    outs = m.outputs
     h = 0.004
 
     def run(n):
@@ -252,23 +251,23 @@ def test_state_save_restore_and_serialize_exact(fmu_paths, name, start):
     try:
         run(60)
         t1 = m.t
-        state = m.fmu.getFMUstate()
-        blob = m.fmu.serializeFMUstate(state)
+        state = m.get_state()
+        blob = m.serialize(state)
         first = run(80)
-        m.fmu.setFMUstate(state)
+        m.set_state(state)
         m.t = t1
         again = run(80)
         assert again == first                               # to the last bit
-        restored = m.fmu.deSerializeFMUstate(blob)
-        m.fmu.setFMUstate(restored)
+        restored = m.deserialize(blob)
+        m.set_state(restored)
         m.t = t1
         assert run(80) == first
-        m.fmu.freeFMUstate(state)
-        m.fmu.freeFMUstate(restored)
+        m.free_state(state)
+        m.free_state(restored)
         # a second instance restored from the serialized bytes continues identically
         other = Master(fmu_paths[name], "other", start=start)
-        st2 = other.fmu.deSerializeFMUstate(blob)
-        other.fmu.setFMUstate(st2)
+        st2 = other.deserialize(blob)
+        other.set_state(st2)
         other.t = t1
         m, keep = other, m
         assert run(80) == first
@@ -308,8 +307,8 @@ def test_many_instances_in_one_process(fmu_paths):
 
 
 # ----------------------------------------------------------------------------- bad input
-def _expect_error(call, status=3):
-    with pytest.raises(FMICallException) as err:
+def _expect_error(call, status=ERROR):
+    with pytest.raises(FMIStatusError) as err:
         call()
     assert err.value.status == status
     return err
@@ -323,83 +322,55 @@ def _expect_error(call, status=3):
     ("M", 600.0, "P_S0 = 600000.0 Pa violates the rule: (P - P_atm)*A_S = M*g"),
     ("b", 1.5, "b = 1.5 violates the rule: finite and 0 <= b < 1"),
 ])
-def test_bad_parameter_gives_fmi2error_with_message(fmu_paths, name, value, needle, capfd):
-    md = read_model_description(str(fmu_paths["BPRQuarterCar"]))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_paths["BPRQuarterCar"])),
-                    modelIdentifier="BPRQuarterCar", instanceName="bad")
-    messages = []
-    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
-        fmi2CallbackFreeMemoryTYPE, calloc, free
-
-    def logger(env, instance, status, category, message):
-        messages.append((status, message.decode()))
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    fmu.instantiate(loggingOn=False, callbacks=cb)
-    try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setReal([vr[name]], [value])
-        _expect_error(fmu.exitInitializationMode)
-        assert any(s == 3 and needle in m for s, m in messages), messages
-        _expect_error(lambda: fmu.doStep(0.0, 0.01))           # refuses to step until reset
-        fmu.reset()                                              # fmi2Reset clears the error state
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
-        fmu.doStep(0.0, 0.01)
-    finally:
-        fmu.terminate()
-        fmu.freeInstance()
+def test_bad_parameter_gives_fmi2error_with_message(fmu_paths, name, value, needle):
+    with RawInstance(fmu_paths["BPRQuarterCar"], "bad", logging=False) as f:
+        assert f.enter_init(0.0) == OK
+        assert f.set(name, value) == OK
+        assert f.exit_init() == ERROR
+        assert any(s == ERROR and needle in m for s, _, m in f.messages), f.messages
+        assert f.do_step(0.0, 0.01) == ERROR                     # refuses to step until reset
+        assert f.reset() == OK                                     # fmi2Reset clears the error state
+        f.initialize(start=0.0)
+        assert f.do_step(0.0, 0.01) == OK
+        assert f.terminate() == OK
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
 def test_nonfinite_road_gives_error(fmu_paths, value):
     with Master(fmu_paths["FAVQuarterCar"]) as m:
-        _expect_error(lambda: m.fmu.setReal([m.vr["u"]], [value]))
-        _expect_error(lambda: m.fmu.doStep(0.0, 0.01))
+        _expect_error(lambda: m.set_real(u=value))
+        _expect_error(lambda: m.step(0.01))
         assert not any(math.isnan(x) for x in m.get("z", "F", "P_S"))  # never NaN outputs
 
 
 def test_strut_extension_beyond_semistroke_gives_error(fmu_paths):
     with Master(fmu_paths["BPRStrut"]) as m:
-        _expect_error(lambda: m.fmu.setReal([m.vr["x"]], [0.1001]))
+        _expect_error(lambda: m.set_real(x=0.1001))
 
 
 def test_quarter_car_stroke_beyond_semistroke_gives_error(fmu_paths):
     with Master(fmu_paths["PassiveQuarterCar"]) as m:          # a road set beyond the semi-stroke
-        _expect_error(lambda: m.fmu.setReal([m.vr["u"]], [0.25]))
+        _expect_error(lambda: m.set_real(u=0.25))
     with Master(fmu_paths["BPRQuarterCar"]) as m:              # a ramp that leaves it during the step
-        m.fmu.setReal([m.vr["u"], m.vr["du"]], [0.0, 20.0])    # 20 m/s for 10 ms: 0.2 m of road
-        _expect_error(lambda: m.fmu.doStep(0.0, 0.01))
+        m.set_real(u=0.0, du=20.0)                              # 20 m/s for 10 ms: 0.2 m of road
+        _expect_error(lambda: m.step(0.01))
         assert m.get("z") == [0.0]                              # the state stays at the step's start
 
 
 def test_parameter_after_initialization_gives_error(fmu_paths):
     with Master(fmu_paths["BPRStrut"]) as m:
-        _expect_error(lambda: m.fmu.setReal([m.vr["R"]], [1e7]))
+        _expect_error(lambda: m.set_real(R=1e7))
 
 
 def test_resistance_out_of_range_gives_error(fmu_paths):
-    md = read_model_description(str(fmu_paths["FAVStrut"]))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_paths["FAVStrut"])),
-                    modelIdentifier="FAVStrut", instanceName="r")
-    fmu.instantiate()
-    try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        vr = {v.name: v.valueReference for v in md.modelVariables}
-        _expect_error(lambda: fmu.setInteger([vr["resistance"]], [0]))
-        fmu.reset()                         # after fmi2Error the standard allows no set before fmi2Reset
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        _expect_error(lambda: fmu.setBoolean([vr["linearized"]], [True]) or
-                      fmu.setInteger([vr["resistance"]], [3]) or fmu.exitInitializationMode())
-    finally:
-        fmu.freeInstance()                  # in state error: free (fmi2Terminate is not allowed there)
+    with RawInstance(fmu_paths["FAVStrut"], "r", logging=False) as f:   # freed in state error (no terminate)
+        f.enter_init(0.0)
+        assert f.set("resistance", 0) == ERROR
+        assert f.reset() == OK                # after fmi2Error the standard allows no set before fmi2Reset
+        f.enter_init(0.0)
+        statuses = [f.set("linearized", True), f.set("resistance", 3)]
+        statuses.append(f.exit_init() if max(statuses) == OK else max(statuses))
+        assert ERROR in statuses and max(statuses) == ERROR, statuses
 
 
 @pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVStrut"])

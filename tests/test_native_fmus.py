@@ -21,92 +21,40 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
 from airsusp_fmu.catalog import FMU_NAMES
+from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, RawInstance
 from airsusp_fmu.export.native import native_path
 
 pytestmark = pytest.mark.fmu
 
-OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 QUARTER_CARS = ("BPRQuarterCar", "FAVQuarterCar", "PassiveQuarterCar")
-_UNZIPPED = {}
 
 
-class Raw:
-    """fmpy's FMU2Slave with the statuses returned (not raised) and every log message kept."""
+def _raw(path, name="inst"):
+    """A raw instance as a master without debug logging gets it; ``calls`` kept (status and messages per call)."""
+    return RawInstance(path, name, logging=False, trace=True)
 
-    def __init__(self, path, name="inst"):
-        path = str(path)
-        self.md = read_model_description(path)
-        if path not in _UNZIPPED:
-            _UNZIPPED[path] = extract(path)
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.types = {v.name: v.type for v in self.md.modelVariables}
-        self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output" and v.type == "Real"]
-        self.log = []
-        self.calls = []  # (method, status, messages logged during the call)
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(self._logger)
-        self._cb.allocateMemory = defaultCallbacks.allocateMemory
-        self._cb.freeMemory = defaultCallbacks.freeMemory
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=_UNZIPPED[path],
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=self._cb)
-        self.t = 0.0
 
-    def _logger(self, env, instance, status, category, message):
-        self.log.append((status, message.decode("utf-8", "replace")))
+def _step(m, h, w=None, dw=None):
+    """Set the value and rate inputs (when given), then fmi2DoStep by ``h`` from the instance's time."""
+    if w is not None:
+        names = [v.name for v in m.binary.variables if v.causality == "input"]
+        status = m.set_real(**{names[0]: w, names[1]: dw})
+        if status not in (OK, WARNING):
+            return status
+    return m.do_step(h)
 
-    def call(self, method, *args):
-        """The status of ``fmu.method(*args)`` (fmpy raises for statuses above fmi2Warning).
 
-        A ``method`` named ``fmi2...`` is the raw FMI function (the component is passed first),
-        which returns fmi2Warning too.
-        """
-        n = len(self.log)
-        if method.startswith("fmi2"):
-            args = (self.fmu.component,) + args
-        try:
-            res = getattr(self.fmu, method)(*args)
-            status = res if isinstance(res, int) else OK
-        except FMICallException as exc:
-            status = exc.status
-        self.calls.append((method, status, [t for st, t in self.log[n:] if st >= WARNING]))
-        return status
+def _real_outputs(m):
+    return [v.name for v in m.binary.variables if v.causality == "output" and v.type == "Real"]
 
-    def set(self, name, value):
-        kind = self.types[name]
-        vr = (ctypes.c_uint * 1)(self.vr[name])
-        if kind == "Real":
-            return self.call("fmi2SetReal", vr, 1, (ctypes.c_double * 1)(float(value)))
-        return self.call(f"fmi2Set{kind}", vr, 1, (ctypes.c_int * 1)(int(value)))
 
-    def start(self, values=None):
-        statuses = [self.call("setupExperiment", None, 0.0), self.call("enterInitializationMode")]
-        statuses += [self.set(k, v) for k, v in (values or {}).items()]
-        statuses.append(self.call("exitInitializationMode"))
-        return max(statuses)
-
-    def step(self, h, w=None, dw=None):
-        names = [v.name for v in self.md.modelVariables if v.causality == "input"]
-        if w is not None:
-            status = self.call("fmi2SetReal", (ctypes.c_uint * 2)(self.vr[names[0]], self.vr[names[1]]), 2,
-                               (ctypes.c_double * 2)(w, dw))
-            if status not in (OK, WARNING):
-                return status
-        status = self.call("fmi2DoStep", self.t, h, 1)
-        if status in (OK, WARNING):
-            self.t += h
-        return status
-
-    def get(self, names=None):
-        names = names or self.outputs
-        return self.fmu.getReal([self.vr[n] for n in names])
-
-    def free(self):
-        self.fmu.freeInstance()
+def _get(m, names=None):
+    """The Real outputs (or ``names``) as read with fmi2GetReal, which must return fmi2OK."""
+    status, values = m.get_reals(names or _real_outputs(m))
+    assert status == OK, m.texts()
+    return values
 
 
 def _pair(fmu_dir, name):
@@ -179,14 +127,14 @@ def step_plan(kind, duration=1.5):
 
 def run(path, start, plan, strut):
     """Outputs after every step of ``plan`` for the road (a strut gets half the road as extension)."""
-    m = Raw(path)
-    assert m.start(start) == OK, m.log
+    m = _raw(path)
+    assert m.start(start) == OK, m.messages
     scale = 0.5 if strut else 1.0
     rows = []
     for h in plan:
-        w0, w1 = scale * road(m.t), scale * road(m.t + h)
-        assert m.step(h, w0, (w1 - w0) / h) in (OK, WARNING), m.log
-        rows.append(m.get())
+        w0, w1 = scale * road(m.time), scale * road(m.time + h)
+        assert _step(m, h, w0, (w1 - w0) / h) in (OK, WARNING), m.messages
+        rows.append(_get(m))
     m.free()
     return np.array(rows)
 
@@ -208,7 +156,7 @@ def test_trajectory_equals_the_pythonfmu_twin(fmu_dir, name, law, linearized, pl
     scale = np.max(np.abs(a), axis=0)
     assert np.all(np.isfinite(b))
     err = np.max(np.abs(a - b), axis=0) / np.where(scale > 0, scale, 1.0)
-    assert np.all(err <= tol), dict(zip(Raw(native).outputs, err))
+    assert np.all(err <= tol), dict(zip(_real_outputs(_raw(native)), err))
 
 
 # ---------------------------------------------------------------------- the error contract
@@ -224,7 +172,7 @@ def _same_message(a, b):
 
 
 def _bad_cases():
-    """(name, description, script): a script drives a fresh Raw and returns its statuses."""
+    """(name, description, script): a script drives a fresh raw instance and returns its statuses."""
     def set_init(**values):
         def script(m):
             return [m.start(values)]
@@ -236,7 +184,7 @@ def _bad_cases():
             for k, v in inputs:
                 out.append(m.set(k, v))
             for h, w, dw in steps:
-                out.append(m.step(h, w, dw))
+                out.append(_step(m, h, w, dw))
             if late:
                 out.append(m.set(*late))
             return out
@@ -274,7 +222,7 @@ def _bad_cases():
 def test_bad_inputs_give_the_same_statuses_and_messages_on_both_kinds(fmu_dir, name, what, script):
     runs = []
     for path in _pair(fmu_dir, name):
-        m = Raw(path)
+        m = _raw(path)
         script(m)
         runs.append(m.calls)
         m.free()
@@ -291,18 +239,17 @@ def test_bad_inputs_give_the_same_statuses_and_messages_on_both_kinds(fmu_dir, n
 
 
 def test_messages_name_variable_value_unit_and_rule(fmu_dir):
-    m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
+    m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
     assert m.start({"R": -1.0, "h_D": -0.5}) == ERROR
-    texts = [t for _, t in m.log]
+    texts = m.texts()
     # every problem is collected before refusing
     assert "R = -1.0 Pa.s/kg violates the rule: finite and > 0" in texts
     assert "h_D = -0.5 m violates the rule: finite and > 0" in texts
     m.free()
-    m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
-    m.call("setupExperiment", None, 0.0)
-    m.call("enterInitializationMode")
+    m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
+    m.enter_init(0.0)
     assert m.set("h_D", float("nan")) == ERROR
-    assert "h_D = nan m violates the rule: a finite number" in [t for _, t in m.log]
+    assert "h_D = nan m violates the rule: a finite number" in m.texts()
     m.free()
 
 
@@ -312,48 +259,47 @@ def _drive(m, n, t0=0.0, h=1e-3):
     for k in range(n):
         t = t0 + k * h
         w0, w1 = road(t), road(t + h)
-        assert m.step(h, w0, (w1 - w0) / h) == OK, m.log
-        out.append(m.get())
+        assert _step(m, h, w0, (w1 - w0) / h) == OK, m.messages
+        out.append(_get(m))
     return out
 
 
 @pytest.mark.parametrize("linearized", [True, False])
 @pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVStrut"])
 def test_state_get_set_serialize_is_bit_identical(fmu_dir, name, linearized):
-    m = Raw(native_path(fmu_dir, name))
+    m = _raw(native_path(fmu_dir, name))
     m.start({"linearized": linearized})
     _drive(m, 250)
-    state = m.fmu.getFMUstate()
-    t_saved = m.t
+    st, state = m.get_state()
+    assert st == OK
+    t_saved = m.time
     first = _drive(m, 200, t_saved)
-    m.fmu.setFMUstate(state)
-    m.t = t_saved
+    assert m.set_state(state) == OK
+    m.time = t_saved
     again = _drive(m, 200, t_saved)
     assert np.array_equal(np.array(first), np.array(again))
-    blob = m.fmu.serializeFMUstate(state)
-    m.fmu.freeFMUstate(state)
-    other = Raw(native_path(fmu_dir, name), "other")
+    st, blob = m.serialize(state)
+    assert st == OK and m.free_state(state) == OK
+    other = _raw(native_path(fmu_dir, name), "other")
     other.start({})
-    restored = other.fmu.deSerializeFMUstate(blob)
-    other.fmu.setFMUstate(restored)
-    other.t = t_saved
+    st, restored = other.deserialize(blob)
+    assert st == OK and other.set_state(restored) == OK
+    other.time = t_saved
     third = _drive(other, 200, t_saved)
     assert np.array_equal(np.array(first), np.array(third))
-    other.fmu.freeFMUstate(restored)
+    assert other.free_state(restored) == OK
     m.free()
     other.free()
 
 
 def test_reset_gives_the_fresh_run_again(fmu_dir):
-    m = Raw(native_path(fmu_dir, "FAVQuarterCar"))
+    m = _raw(native_path(fmu_dir, "FAVQuarterCar"))
     m.start({"linearized": False, "R": 2e7})
     fresh = _drive(m, 300)
-    assert m.call("reset") == OK
-    m.t = 0.0
+    assert m.reset() == OK and m.time == 0.0
     m.start({"linearized": False})
-    start_R = next(v.start for v in m.md.modelVariables if v.name == "R")
-    assert m.get(["R"]) == [float(start_R)]          # reset restores the start values
-    assert m.call("reset") == OK
+    assert _get(m, ["R"]) == [m.variables["R"].start]       # reset restores the start values
+    assert m.reset() == OK
     m.start({"linearized": False, "R": 2e7})
     assert np.array_equal(np.array(fresh), np.array(_drive(m, 300)))
     m.free()
@@ -364,11 +310,11 @@ def test_ten_instances_at_once_each_give_their_own_run(fmu_dir):
     Rs = [1e7 * (1 + 0.2 * i) for i in range(10)]
     alone = []
     for R in Rs:
-        m = Raw(path)
+        m = _raw(path)
         m.start({"R": R, "linearized": False})
         alone.append(_drive(m, 400))
         m.free()
-    many = [Raw(path, f"i{i}") for i in range(10)]
+    many = [_raw(path, f"i{i}") for i in range(10)]
     for m, R in zip(many, Rs):
         m.start({"R": R, "linearized": False})
     together = [[] for _ in many]
@@ -376,8 +322,8 @@ def test_ten_instances_at_once_each_give_their_own_run(fmu_dir):
         t, h = k * 1e-3, 1e-3
         for i, m in enumerate(many):
             w0, w1 = road(t), road(t + h)
-            assert m.step(h, w0, (w1 - w0) / h) == OK
-            together[i].append(m.get())
+            assert _step(m, h, w0, (w1 - w0) / h) == OK
+            together[i].append(_get(m))
     for a, b in zip(alone, together):
         assert np.array_equal(np.array(a), np.array(b))
     assert not np.array_equal(np.array(together[0]), np.array(together[9]))
@@ -387,61 +333,61 @@ def test_ten_instances_at_once_each_give_their_own_run(fmu_dir):
 
 # ---------------------------------------------------------------------- the FMI contract
 def test_unknown_value_reference_is_an_error_with_a_message(fmu_dir):
-    m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
+    m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
     m.start()
-    assert m.call("getReal", [9999]) == ERROR
-    assert any("unknown value reference 9999" in t for _, t in m.log)
-    assert m.call("reset") == OK and m.start() == OK and m.step(1e-3, 0.0, 0.0) == OK
+    assert m.get_values("Real", [9999])[0] == ERROR
+    assert any("unknown value reference 9999" in t for t in m.texts())
+    assert m.reset() == OK and m.start() == OK and _step(m, 1e-3, 0.0, 0.0) == OK
     m.free()
 
 
 def test_do_step_after_terminate_is_refused(fmu_dir):
-    m = Raw(native_path(fmu_dir, "FAVStrut"))
+    m = _raw(native_path(fmu_dir, "FAVStrut"))
     m.start()
-    assert m.call("terminate") == OK
-    assert m.call("doStep", 0.0, 1e-3) == ERROR
-    assert any("fmi2DoStep: not allowed in state terminated (allowed in: stepComplete)" in t for _, t in m.log)
+    assert m.terminate() == OK
+    assert m.do_step(0.0, 1e-3) == ERROR
+    assert any("fmi2DoStep: not allowed in state terminated (allowed in: stepComplete)" in t for t in m.texts())
     m.free()
 
 
 def test_do_step_at_another_time_is_refused_naming_both(fmu_dir):
-    m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
+    m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
     m.start()
-    assert m.call("doStep", 5.0, 1e-3) == ERROR
-    assert any("currentCommunicationPoint = 5.0 s is not the instance's time 0.0 s" in t for _, t in m.log)
+    assert m.do_step(5.0, 1e-3) == ERROR
+    assert any("currentCommunicationPoint = 5.0 s is not the instance's time 0.0 s" in t for t in m.texts())
     m.free()
-    m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
+    m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
     m.start()
     # a master's accumulated rounding is accepted: 1000 steps of 1e-3 from a running sum
     t = 0.0
     for k in range(1000):
-        assert m.call("doStep", t, 1e-3) == OK
+        assert m.do_step(t, 1e-3) == OK
         t += 1e-3
-    assert t != 1.0 and m.call("doStep", 1.0, 1e-3) == OK
+    assert t != 1.0 and m.do_step(1.0, 1e-3) == OK
     m.free()
 
 
 def test_garbage_state_bytes_are_an_error(fmu_dir):
-    m = Raw(native_path(fmu_dir, "PassiveQuarterCar"))
+    m = _raw(native_path(fmu_dir, "PassiveQuarterCar"))
     m.start()
-    state = m.fmu.getFMUstate()
-    blob = bytearray(m.fmu.serializeFMUstate(state))
+    st, state = m.get_state()
+    st, blob = m.serialize(state)
+    assert st == OK
+    blob = bytearray(blob)
     blob[-3] ^= 0xFF
-    with pytest.raises(FMICallException) as exc:
-        m.fmu.deSerializeFMUstate(bytes(blob))
-    assert exc.value.status == ERROR
-    assert any("not a state of this FMU" in t for _, t in m.log)
-    m.fmu.freeFMUstate(state)
+    assert m.deserialize(bytes(blob))[0] == ERROR
+    assert any("not a state of this FMU" in t for t in m.texts())
+    assert m.free_state(state) == OK
     m.free()
 
 
 def test_error_latches_until_reset(fmu_dir):
-    m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
+    m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
     m.start()
     assert m.set("u", 0.5) == ERROR
-    assert m.step(1e-3, 0.0, 0.0) == ERROR   # refused by the state machine: the instance is in error
-    assert m.call("reset") == OK
-    assert m.start() == OK and m.step(1e-3, 0.0, 0.0) == OK
+    assert _step(m, 1e-3, 0.0, 0.0) == ERROR   # refused by the state machine: the instance is in error
+    assert m.reset() == OK
+    assert m.start() == OK and _step(m, 1e-3, 0.0, 0.0) == OK
     m.free()
 
 
@@ -518,22 +464,22 @@ class CallingSequence(RuleBasedStateMachine):
 
     @initialize()
     def start(self):
-        self.m = Raw(self.path, "sm")
+        self.m = _raw(self.path, "sm")
         self.state, self.time, self.saved = "instantiated", 0.0, None
 
     def teardown(self):
         if getattr(self, "m", None) is not None:
             if self.saved is not None:
-                self.m.fmu.freeFMUstate(self.saved[0])
+                self.m.free_state(self.saved[0])
             self.m.free()
 
     def _expect(self, call, status, ok_status=OK, after=None):
         if self.state not in _ALLOWED[call]:
             assert status == ERROR, (call, self.state, status)
-            assert f"fmi2{call[0].upper()}{call[1:]}: not allowed in state {self.state}" in self.m.log[-1][1]
+            assert f"fmi2{call[0].upper()}{call[1:]}: not allowed in state {self.state}" in self.m.messages[-1].text
             self.state = "error"             # a refused call returned fmi2Error: the instance is in state error
             return False
-        assert status == ok_status, (call, self.state, status, self.m.log[-3:])
+        assert status == ok_status, (call, self.state, status, self.m.messages[-3:])
         if ok_status == ERROR:
             self.state = "error"
         elif after:
@@ -542,23 +488,23 @@ class CallingSequence(RuleBasedStateMachine):
 
     @rule()
     def setup_experiment(self):
-        self._expect("setupExperiment", self.m.call("setupExperiment", None, 0.0))
+        self._expect("setupExperiment", self.m.setup(0.0))
 
     @rule()
     def enter(self):
-        self._expect("enterInitializationMode", self.m.call("enterInitializationMode"), after="initializationMode")
+        self._expect("enterInitializationMode", self.m.call("EnterInitializationMode"), after="initializationMode")
 
     @rule()
     def exit(self):
-        self._expect("exitInitializationMode", self.m.call("exitInitializationMode"), after="stepComplete")
+        self._expect("exitInitializationMode", self.m.exit_init(), after="stepComplete")
 
     @rule()
     def terminate(self):
-        self._expect("terminate", self.m.call("terminate"), after="terminated")
+        self._expect("terminate", self.m.terminate(), after="terminated")
 
     @rule()
     def reset(self):
-        if self._expect("reset", self.m.call("reset"), after="instantiated"):
+        if self._expect("reset", self.m.call("Reset"), after="instantiated"):
             self.time = 0.0
 
     @rule()
@@ -592,7 +538,7 @@ class CallingSequence(RuleBasedStateMachine):
     @rule()
     def get_state(self):
         if self.saved is not None:
-            self.m.fmu.freeFMUstate(self.saved[0])
+            self.m.free_state(self.saved[0])
             self.saved = None
         state = ctypes.c_void_p()
         if self._expect("getFMUstate", self.m.call("fmi2GetFMUstate", ctypes.byref(state))):
@@ -601,7 +547,7 @@ class CallingSequence(RuleBasedStateMachine):
     @precondition(lambda self: self.saved is not None)
     @rule()
     def set_state(self):
-        if self._expect("setFMUstate", self.m.call("setFMUstate", self.saved[0])):
+        if self._expect("setFMUstate", self.m.set_state(self.saved[0])):
             # the FMU state carries its calling-sequence state: the saved one comes back
             self.time, self.state = self.saved[1], self.saved[2]
 
@@ -638,15 +584,15 @@ def test_a_long_step_after_a_jump_of_the_input_is_sub_stepped_not_discarded(fmu_
     discarded the whole step instead). The result equals the same second in 1 ms steps.
     """
     path = native_path(fmu_dir, "FAVStrut")
-    one = Raw(path)
+    one = _raw(path)
     one.start({"linearized": False})
-    assert one.step(h, 0.09, 0.0) == OK, one.log
-    many = Raw(path)
+    assert _step(one, h, 0.09, 0.0) == OK, one.messages
+    many = _raw(path)
     many.start({"linearized": False})
     n = int(round(h / 1e-2))
     for _ in range(n):
-        assert many.step(1e-2, 0.09, 0.0) == OK
-    a, b = dict(zip(one.outputs, one.get())), dict(zip(many.outputs, many.get()))
+        assert _step(many, 1e-2, 0.09, 0.0) == OK
+    a, b = dict(zip(_real_outputs(one), _get(one))), dict(zip(_real_outputs(many), _get(many)))
     for k in ("F", "P_S", "P_A"):                 # both to the integrator's tolerance (rtol 1e-9)
         assert a[k] == pytest.approx(b[k], rel=1e-8), k
     assert a["F_dyn"] == pytest.approx(b["F_dyn"], abs=1e-8 * abs(b["F"]))

@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 import fmpy
 
-from fmi_raw import LAST_SUCCESSFUL_TIME, OK, WARNING, RawFMU
+from airsusp_fmu.compliance.raw import LAST_SUCCESSFUL_TIME, OK, WARNING, RawInstance
 
 pytestmark = pytest.mark.fmu
 
@@ -91,7 +91,7 @@ _log_step = st.floats(-7.0, math.log10(0.5)).map(lambda e: 10.0 ** e)
           steps=st.lists(_log_step, min_size=1, max_size=25))
 def test_random_step_sizes_reach_the_stop_time(fmu_paths, name, law, steps):
     (w, dw), a = _signals(name)
-    with RawFMU(fmu_paths[name]) as f:
+    with RawInstance(fmu_paths[name]) as f:
         f.initialize(linearized=False, resistance=law)
         t = 0.0
         for h in steps:
@@ -100,6 +100,6 @@ def test_random_step_sizes_reach_the_stop_time(fmu_paths, name, law, steps):
             # fmi2Warning is a completed step (the laminar pipe warns once of turbulent flow)
             assert f.do_step(t, h) in (OK, WARNING), (t, h, f.errors())
             t += h
-            st_, values = f.get("Real", f.outputs)
+            st_, values = f.get_values("Real", f.outputs)
             assert st_ == OK and all(math.isfinite(v) for v in values)
         assert f.real_status(LAST_SUCCESSFUL_TIME) == (OK, pytest.approx(t, rel=1e-12))
