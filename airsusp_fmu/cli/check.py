@@ -50,11 +50,12 @@ _TOOL_HELP = "the {tool} binary (default: ${variable}, else on PATH); a path tha
 
 def register(subparsers) -> None:
     """Add ``check`` and ``cross-check`` to an argparse ``subparsers`` object (``handler`` set on each)."""
+    from ..catalog import FMU_KINDS
     c = subparsers.add_parser("check", help="contract checks on any FMU (for CI)", description=CHECK_DESCRIPTION)
     c.add_argument("fmu", metavar="FMU", help="a .fmu file, or the model identifier of a project FMU")
     c.add_argument("--fmu-dir", type=Path, default=None, metavar="DIR",
                    help="folder of built FMUs for a model identifier (default build/fmus; built there if missing)")
-    c.add_argument("--kind", choices=("python", "native"), default="python",
+    c.add_argument("--kind", choices=FMU_KINDS, default="python",
                    help="which FMU a model identifier means (default python); a .fmu path is used as it is")
     c.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                    help="print the results as one JSON object (or write it to FILE)")
