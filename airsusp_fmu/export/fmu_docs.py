@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any, Dict, List
 
+from ..physics.assemblies import RTOL, RTOL_ORIFICE
 from ..physics.constants import STOP_METAL_CONTACT, STOP_REFERENCE_CURVE
 from ..physics.rules import RULES
 
@@ -133,7 +134,9 @@ _INTEGRATION = {
     True: "<p><code>linearized = true</code> (the default): the paper's linear model (Eq. 4, 9); a "
           "communication step is the matrix exponential of the system with the input ramp as two extra "
           "states, exact for any step size. <code>linearized = false</code>: Eq. 2 per chamber with the gas "
-          "masses as states, adaptive Dormand-Prince 5(4) sub-steps to a relative tolerance of 1e-9.</p>",
+          f"masses as states, adaptive Dormand-Prince 5(4) sub-steps to a relative tolerance of {RTOL:g} "
+          f"({RTOL_ORIFICE:g} with the ISO 6358 orifice, whose steep flow near zero pressure difference "
+          "amplifies the gas masses' errors).</p>",
     False: "<p>The system is linear; a communication step is its matrix exponential with the input ramp as "
            "two extra states, exact for any step size.</p>",
 }

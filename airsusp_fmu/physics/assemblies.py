@@ -6,7 +6,8 @@ for a quarter-car, the extension ``x, dx`` for a strut):
 
 - linearized: the inputs are two extra states (w' = dw, dw' = 0), so the step
   is ``expm(A h)``, exact for any h;
-- nonlinear: Dormand-Prince 5(4) sub-steps to ``rtol`` (default 1e-9) with
+- nonlinear: Dormand-Prince 5(4) sub-steps to ``rtol`` (default 1e-9; 2e-10
+  with the ISO 6358 orifice, see ``default_rtol``) with
   per-state absolute tolerances. The chamber states are gas masses, from which
   Eq. 2's isentropes give the pressures, so a jump of the input (a value held
   over a step) compresses the chambers exactly.
@@ -17,11 +18,12 @@ can save and restore them exactly.
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Sequence
+from typing import Dict, List, Optional, Sequence
 
 from .architectures import Network, network_for
 from .errors import InputError, ParameterError, StrokeLimitError, Violation
 from .components import EndStop, Tyre
+from .constants import RESISTANCE_ORIFICE
 from .integrators import ExactLinearStep, dopri45, hybrid_step
 from .linalg import affine_map, expm, linear_matrix, matvec
 from .params import PassiveParams, levelling_violations
@@ -30,6 +32,16 @@ from .table1 import passive_coefficients
 
 #: default relative tolerance of the nonlinear sub-steps
 RTOL = 1e-9
+#: ... with the ISO 6358 orifice (Eq. 7): its flow is steep and kinked near zero pressure difference (2 % of
+#: the choked flow over the last 1e-4 of pressure ratio), so m_flow amplifies a gas mass's relative error
+#: about 1e4 times; at 1e-9 it was off by up to 2.4e-4 of its peak against an independent integration, at
+#: 2e-10 within 1e-4 (tests/test_nonlinear_accuracy.py) for about 1.15 times the evaluations
+RTOL_ORIFICE = 2e-10
+
+
+def default_rtol(params) -> float:
+    """Relative tolerance of the nonlinear sub-steps: :data:`RTOL_ORIFICE` with the orifice, else :data:`RTOL`."""
+    return RTOL_ORIFICE if getattr(params, "resistance", None) == RESISTANCE_ORIFICE else RTOL
 
 
 def _finite(name: str, value: float, unit: str) -> float:
@@ -170,7 +182,7 @@ class QuarterCar(_Assembly):
 
     input_names = ("u", "du")
 
-    def __init__(self, params, rtol: float = RTOL):
+    def __init__(self, params, rtol: Optional[float] = None):
         problems = levelling_violations(params)
         if problems:
             raise ParameterError(problems, "quarter-car")
@@ -179,7 +191,7 @@ class QuarterCar(_Assembly):
         self.M = params.M
         self.g = params.g
         self.linearized = bool(params.linearized)
-        self.rtol = rtol
+        self.rtol = default_rtol(params) if rtol is None else rtol
         n = len(self.net.chambers)
         self._atol = [1e-12, 1e-10] + [1e-12 * m0 for m0 in self.net.static_masses()]
         if self.linearized:
@@ -265,11 +277,11 @@ class Strut(_Assembly):
 
     input_names = ("x", "dx")
 
-    def __init__(self, params, rtol: float = RTOL):
+    def __init__(self, params, rtol: Optional[float] = None):
         self.params = params
         self.net: Network = network_for(params)
         self.linearized = bool(params.linearized)
-        self.rtol = rtol
+        self.rtol = default_rtol(params) if rtol is None else rtol
         n = len(self.net.chambers)
         self._atol = [1e-12 * m0 for m0 in self.net.static_masses()]
         if self.linearized:
@@ -385,13 +397,13 @@ class QuarterCar2(_Assembly):
     input_names = ("u", "du")
     piecewise = True
 
-    def __init__(self, params, rtol: float = RTOL):
+    def __init__(self, params, rtol: Optional[float] = None):
         problems = levelling_violations(params)
         if problems:
             raise ParameterError(problems, "two-mass quarter-car")
         self.params = params
         self.M, self.m_u, self.g = params.M, params.m_u, params.g
-        self.rtol = rtol
+        self.rtol = default_rtol(params) if rtol is None else rtol
         self.tyre = Tyre(params.k_t, params.c_t, (self.M + self.m_u) * self.g)
         self.passive = isinstance(params, PassiveParams)
         if self.passive:

@@ -261,6 +261,9 @@ typedef enum {
 #define AIRSUSP_MAX_STATES 7
 #define AIRSUSP_N_MODES 6 /* tyre in contact or not x stop side -1, 0, +1 */
 #define AIRSUSP_RTOL 1e-9
+/* with the ISO 6358 orifice, whose steep, kinked flow near zero pressure difference amplifies a gas
+   mass's error about 1e4 times (physics/assemblies.py: RTOL_ORIFICE) */
+#define AIRSUSP_RTOL_ORIFICE 2e-10
 typedef struct {
     airsusp_kind kind;
     airsusp_design design;

@@ -127,7 +127,9 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
     memset(a, 0, sizeof *a);
     a->kind = kind;
     a->design = design;
-    a->rtol = AIRSUSP_RTOL;
+    /* default_rtol: a pneumatic design with the ISO 6358 orifice sub-steps to the tighter tolerance */
+    a->rtol = (design == AIRSUSP_BPR || design == AIRSUSP_FAV) && p->resistance == AIRSUSP_RESISTANCE_ORIFICE
+                  ? AIRSUSP_RTOL_ORIFICE : AIRSUSP_RTOL;
     a->M = p->M;
     a->g = p->g;
     a->input_names[0] = "u";
