@@ -18,6 +18,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from airsusp_fmu.export.native import FMI_LAYER, MODEL_SOURCES, include_dir, source_path
+from airsusp_fmu.export.physics_header import write_physics_header
 from airsusp_fmu.physics import (BPRParams, Chamber, FAVParams, LaminarPipe, LinearResistance, Orifice,
                                  ParameterError, PassiveParams, PassiveQuarterCar, QuarterCar, Strut,
                                  bpr_network, fav_network)
@@ -149,8 +150,9 @@ def lib(tmp_path_factory):
     d = tmp_path_factory.mktemp("native_harness")
     (d / "harness.c").write_text(HARNESS)
     sources = [str(source_path(f)) for f in MODEL_SOURCES if f != FMI_LAYER]
+    write_physics_header(d)  # the generated constants, output orders and parameter struct
     out = d / "harness.so"
-    subprocess.run([cc, "-std=c99", "-O2", "-shared", "-fPIC", "-I", str(include_dir()), "-o", str(out),
+    subprocess.run([cc, "-std=c99", "-O2", "-shared", "-fPIC", "-I", str(include_dir()), "-I", str(d), "-o", str(out),
                     str(d / "harness.c"), *sources, "-lm"], check=True)
     return ctypes.CDLL(str(out))
 

@@ -14,7 +14,9 @@ installed) and the C sources in ``sources/``, listed in the modelDescription, so
 a host on another platform can compile it (``fmpy.build.build_platform_binary``).
 ``sources/`` is flat (FMI 2.0 gives a host one include folder, ``sources/``): the model
 (``fmu_src/model``), the FMI layer (``fmu_src/fmi2``), the headers (``fmu_src/include``)
-and the FMU's generated header side by side.
+and the two generated headers side by side: ``airsusp_physics.h`` (the constants, output
+orders and parameter struct of :mod:`airsusp_fmu.physics`, :mod:`.physics_header`) and the
+FMU's ``airsusp_interface.h``.
 """
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ from typing import Dict, Iterable, List, Optional, Sequence
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from . import fmu_docs
+from . import fmu_docs, physics_header
 from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, physics_dir,
                      read_stamp, slave_dir, stage)
 
@@ -86,7 +88,8 @@ def source_path(name: str) -> Path:
 def source_hash() -> str:
     """SHA-256 of everything a native FMU is made from: C sources, headers, slaves, physics."""
     return files_hash([*model_dir().glob("*.[ch]"), *fmi2_dir().glob("*.[ch]"), *include_dir().glob("*.h"),
-                       *slave_dir().glob("*.py"), *physics_dir().glob("*.py"), Path(__file__), *fmu_docs.SOURCES])
+                       *slave_dir().glob("*.py"), *physics_dir().glob("*.py"), Path(__file__), Path(physics_header.__file__),
+                       *fmu_docs.SOURCES])
 
 
 def is_current(fmu: Path) -> bool:
@@ -212,6 +215,7 @@ def write_sources(slave, guid: str, dest: Path) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
     for f in (*MODEL_SOURCES, *MODEL_HEADERS, STATE_MACHINE_HEADER, *FMI_HEADERS):
         shutil.copy2(source_path(f), dest / f)
+    physics_header.write_physics_header(dest)
     (dest / GENERATED_HEADER).write_text(interface_header(slave, guid))
     return dest
 
@@ -241,6 +245,7 @@ def _run_all(cmds: Sequence[List[str]], what: str) -> None:
 def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str, List[Path]]:
     """The model's object files for every platform with a compiler (the same for every FMU)."""
     cmds, objects = [], {}
+    generated = physics_header.write_physics_header(Path(work) / "generated").parent
     for platform, cc in ccs.items():
         if cc is None:
             continue
@@ -251,8 +256,8 @@ def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str
             if f == FMI_LAYER:
                 continue
             obj = folder / (f[:-2] + ".o")
-            cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(include_dir()), "-c",
-                         str(source_path(f)), "-o", str(obj)])
+            cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(include_dir()), "-I",
+                         str(generated), "-c", str(source_path(f)), "-o", str(obj)])
             objects[platform].append(obj)
     _run_all(cmds, "the native model")
     return objects

@@ -23,6 +23,11 @@
 
 #include <stddef.h>
 
+/* The constants, each assembly's output order and the parameter struct, generated at build time
+   from airsusp_fmu.physics (airsusp_fmu/export/physics_header.py) into the build's work folder and
+   every native FMU's sources/: the C reads the Python facts, it keeps no copy of its own. */
+#include "airsusp_physics.h"
+
 /* ------------------------------------------------------------------ errors.c */
 #define AIRSUSP_TEXT 1024
 
@@ -47,14 +52,6 @@ airsusp_code airsusp_fail(airsusp_error *err, airsusp_code code, const char *fmt
 /* Set err to an input violation of a number (formatted by airsusp_format_number). */
 airsusp_code airsusp_input_violation(airsusp_error *err, const char *name, double value, const char *unit,
                                      const char *rule);
-
-/* ------------------------------------------------------------------ constants.py */
-#define AIRSUSP_T_ANR 293.15   /* ISO 8778 standard reference temperature [K] */
-#define AIRSUSP_RHO_ANR 1.185  /* ISO 8778 standard reference density [kg/m3] */
-#define AIRSUSP_RE_LAMINAR 2300.0
-#define AIRSUSP_RESISTANCE_LINEAR 1
-#define AIRSUSP_RESISTANCE_LAMINAR 2
-#define AIRSUSP_RESISTANCE_ORIFICE 3
 
 /* ------------------------------------------------------------------ components.c */
 typedef struct {
@@ -125,7 +122,6 @@ double end_stop_stored_energy(const airsusp_end_stop *s, double x);
 
 /* ------------------------------------------------------------------ linalg.c */
 #define AIRSUSP_MAX_DIM 10     /* largest linear system: the BPR two-mass car, 7 states + u, du, 1 */
-#define AIRSUSP_MAX_OUTPUTS 13 /* z, v, a, F, stroke, m_flow, F_stop, z_u, F_tyre, lift_off, three pressures */
 typedef double airsusp_matrix[AIRSUSP_MAX_DIM][AIRSUSP_MAX_DIM];
 
 void matmul(int n, airsusp_matrix A, airsusp_matrix B, airsusp_matrix out);
@@ -165,28 +161,12 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
 typedef airsusp_code (*airsusp_advance)(void *ctx, int mode, double t, double *y, double tau, double *hint,
                                         airsusp_error *err);
 typedef int (*airsusp_mode_of)(void *ctx, double t, const double *y);
-#define AIRSUSP_MAX_EVENTS 10000
-#define AIRSUSP_MAX_PIECES 50000 /* integrators.py MAX_PIECES: a longer step is refused at once */
 airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void *ctx, int n, double *y, double h,
                          double max_piece, double event_tol, double *hint, int *events, airsusp_error *err);
 
 /* ------------------------------------------------------------------ params.c */
-/* The values of every parameter of the three designs (fields absent from a design keep their
-   defaults and are not read). */
-typedef struct {
-    double M, A_S, V_S0, P_S0, A_D, V_D0, P_D0, T_D0, R, h_S, h_D;
-    double V_A0, P_0, T_0;
-    int resistance;
-    double D, L, mu, C, b;
-    int linearized;
-    double gamma, R_g, P_atm, g;
-    double omega_n, zeta;
-    int end_stops;
-    double stop_clearance, k_stop, k3_stop, c_stop;
-    double m_u, k_t, c_t;
-    double height, length, speed, t0; /* the sprung body's cosine bump */
-} airsusp_params;
-
+/* airsusp_params (generated): the values of every parameter of the designs (fields absent from a
+   design keep their defaults and are not read). */
 typedef enum { AIRSUSP_BPR = 1, AIRSUSP_FAV = 2, AIRSUSP_PASSIVE = 3, AIRSUSP_BODY = 4 } airsusp_design;
 
 /* A list of broken rules, collected before anything is refused. */
@@ -260,7 +240,6 @@ typedef enum {
 
 #define AIRSUSP_MAX_STATES 7
 #define AIRSUSP_N_MODES 6 /* tyre in contact or not x stop side -1, 0, +1 */
-#define AIRSUSP_RTOL 1e-9
 typedef struct {
     airsusp_kind kind;
     airsusp_design design;

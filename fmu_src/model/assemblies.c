@@ -9,15 +9,15 @@
 #include <math.h>
 #include <string.h>
 
-static const char *const QUARTER_CAR_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "m_flow", "F_stop"};
-static const char *const PASSIVE_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "F_stop"};
-static const char *const STRUT_OUTPUTS[] = {"F", "F_dyn", "m_flow", "F_stop", "dF"};
-static const char *const QUARTER_CAR2_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "m_flow", "F_stop", "z_u", "F_tyre",
-                                                   "lift_off"};
-static const char *const PASSIVE2_OUTPUTS[] = {"z", "v", "a", "F", "stroke", "F_stop", "z_u", "F_tyre", "lift_off"};
+/* the outputs before the chamber pressures, in the order of the Python outputs() (airsusp_physics.h);
+   each is written at its generated index AIRSUSP_OUT_<assembly>_<name> */
+static const char *const QUARTER_CAR_OUTPUTS[] = AIRSUSP_QUARTER_CAR_OUTPUT_NAMES;
+static const char *const PASSIVE_OUTPUTS[] = AIRSUSP_PASSIVE_OUTPUT_NAMES;
+static const char *const STRUT_OUTPUTS[] = AIRSUSP_STRUT_OUTPUT_NAMES;
+static const char *const QUARTER_CAR2_OUTPUTS[] = AIRSUSP_QUARTER_CAR2_OUTPUT_NAMES;
+static const char *const PASSIVE2_OUTPUTS[] = AIRSUSP_PASSIVE2_OUTPUT_NAMES;
 
 #define M_PI_ 3.14159265358979323846 /* math.pi (C99 has no M_PI) */
-#define EVENT_TOL 1e-10 /* assemblies.py EVENT_TOL: bisection width of a mode change [s] */
 
 /* ------------------------------------------------------------------ linear systems (probed) */
 /* QuarterCar: s = [z, v, q..., u, du] */
@@ -105,7 +105,7 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
         a->linearized = 1;
         a->h_S = p->h_S;
         a->n = 4;
-        names(a, PASSIVE2_OUTPUTS, 9, 0);
+        names(a, PASSIVE2_OUTPUTS, AIRSUSP_PASSIVE2_N_OUTPUTS, 0);
     } else {
         a->linearized = p->linearized != 0;
         if (a->design == AIRSUSP_BPR) bpr_network(p, &a->net);
@@ -114,7 +114,7 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
         network_static_masses(&a->net, m0);
         for (i = 0; i < nc; i++) a->atol_pw[4 + i] = a->linearized ? 1e-6 : 1e-12 * m0[i];
         a->n = 4 + nc;
-        names(a, QUARTER_CAR2_OUTPUTS, 10, 1);
+        names(a, QUARTER_CAR2_OUTPUTS, AIRSUSP_QUARTER_CAR2_N_OUTPUTS, 1);
     }
     setup_stops(a, p, a->m_u, p->k_t);
     a->piecewise = 1;
@@ -144,7 +144,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
         passive_coefficients(p, &a->k, &a->c);
         a->h_S = p->h_S;
         a->n = 2;
-        names(a, PASSIVE_OUTPUTS, 6, 0);
+        names(a, PASSIVE_OUTPUTS, AIRSUSP_PASSIVE_N_OUTPUTS, 0);
         linear_matrix(passive_linear, a, 4, A);
         setup_stops(a, p, a->M, a->k);
         a->piecewise = a->has_stop;
@@ -161,7 +161,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
             a->atol[0] = 1e-12;
             a->atol[1] = 1e-10;
             for (i = 0; i < nc; i++) a->atol[2 + i] = 1e-12 * m0[i];
-            names(a, QUARTER_CAR_OUTPUTS, 7, 1);
+            names(a, QUARTER_CAR_OUTPUTS, AIRSUSP_QUARTER_CAR_N_OUTPUTS, 1);
             if (a->linearized) linear_matrix(quarter_car_linear, a, a->n + 2, A);
             setup_stops(a, p, a->M, 0.0);
             a->piecewise = a->has_stop;
@@ -172,7 +172,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
             for (i = 0; i < nc; i++) a->atol[i] = 1e-12 * m0[i];
             a->input_names[0] = "x";
             a->input_names[1] = "dx";
-            names(a, STRUT_OUTPUTS, 5, 1);
+            names(a, STRUT_OUTPUTS, AIRSUSP_STRUT_N_OUTPUTS, 1);
             if (a->linearized) linear_matrix(strut_linear, a, a->n + 2, A);
             setup_stops(a, p, 1.0, 0.0); /* a force of the prescribed extension: no piecewise step */
         }
@@ -368,7 +368,7 @@ static airsusp_code advance(void *ctx, int mode, double t, double *y, double tau
     }
     pc->mode = mode;
     pc->t0 = t;
-    return dopri45(mode_rhs, pc, n, y, tau, a->rtol, a->atol_pw, hint, 50000, &accepted, err);
+    return dopri45(mode_rhs, pc, n, y, tau, a->rtol, a->atol_pw, hint, AIRSUSP_MAX_SUBSTEPS, &accepted, err);
 }
 
 /* _piecewise_step: equal pieces h / n <= max_piece, every mode change located (hybrid_step) */
@@ -384,7 +384,7 @@ static airsusp_code piecewise_step(airsusp_assembly *a, double *y, double h, dou
     pc.dw = dw;
     pc.t0 = 0.0;
     pc.mode = 0;
-    return hybrid_step(advance, mode_of, &pc, a->n, y, h, a->piece, EVENT_TOL, h_try, &events, err);
+    return hybrid_step(advance, mode_of, &pc, a->n, y, h, a->piece, AIRSUSP_EVENT_TOL, h_try, &events, err);
 }
 
 /* ------------------------------------------------------------------ step */
@@ -415,7 +415,7 @@ airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, a
         r.a = a;
         r.w = w;
         r.dw = dw;
-        rc = dopri45(ramp_rhs, &r, a->n, y_new, h, a->rtol, a->atol, &h_try, 50000, &accepted, err);
+        rc = dopri45(ramp_rhs, &r, a->n, y_new, h, a->rtol, a->atol, &h_try, AIRSUSP_MAX_SUBSTEPS, &accepted, err);
         if (rc != AIRSUSP_OK) return rc;
     }
     /* a refused step leaves the whole state as it was */
@@ -433,7 +433,7 @@ static airsusp_code two_mass_outputs(const airsusp_assembly *a, const double *y,
     const airsusp_network *net = &a->net;
     double P[AIRSUSP_MAX_CHAMBERS], G[1], x = y[0] - y[2], dx = y[1] - y[3], F, F_stop, F_t;
     airsusp_code rc;
-    int i, k = 5;
+    int i;
     F_stop = a->has_stop ? end_stop_force(&a->stop, x, dx) : 0.0;
     if (a->passive) {
         F = -a->k * x - a->c * dx;
@@ -448,18 +448,29 @@ static airsusp_code two_mass_outputs(const airsusp_assembly *a, const double *y,
     }
     F += F_stop;
     F_t = tyre_force(&a->tyre, w, dw, y[2], y[3]);
-    out[0] = y[0];
-    out[1] = y[1];
-    out[2] = F / a->M;
-    out[3] = F;
-    out[4] = x;
-    if (!a->passive) out[k++] = G[0];
-    out[k++] = F_stop;
-    out[k++] = y[2];
-    out[k++] = F_t - a->tyre.static_load;
-    out[k++] = F_t > 0.0 ? 0.0 : 1.0;
-    if (!a->passive)
-        for (i = 0; i < net->n_chambers; i++) out[k++] = P[i];
+    if (a->passive) {
+        out[AIRSUSP_OUT_PASSIVE2_z] = y[0];
+        out[AIRSUSP_OUT_PASSIVE2_v] = y[1];
+        out[AIRSUSP_OUT_PASSIVE2_a] = F / a->M;
+        out[AIRSUSP_OUT_PASSIVE2_F] = F;
+        out[AIRSUSP_OUT_PASSIVE2_stroke] = x;
+        out[AIRSUSP_OUT_PASSIVE2_F_stop] = F_stop;
+        out[AIRSUSP_OUT_PASSIVE2_z_u] = y[2];
+        out[AIRSUSP_OUT_PASSIVE2_F_tyre] = F_t - a->tyre.static_load;
+        out[AIRSUSP_OUT_PASSIVE2_lift_off] = F_t > 0.0 ? 0.0 : 1.0;
+        return AIRSUSP_OK;
+    }
+    out[AIRSUSP_OUT_QUARTER_CAR2_z] = y[0];
+    out[AIRSUSP_OUT_QUARTER_CAR2_v] = y[1];
+    out[AIRSUSP_OUT_QUARTER_CAR2_a] = F / a->M;
+    out[AIRSUSP_OUT_QUARTER_CAR2_F] = F;
+    out[AIRSUSP_OUT_QUARTER_CAR2_stroke] = x;
+    out[AIRSUSP_OUT_QUARTER_CAR2_m_flow] = G[0];
+    out[AIRSUSP_OUT_QUARTER_CAR2_F_stop] = F_stop;
+    out[AIRSUSP_OUT_QUARTER_CAR2_z_u] = y[2];
+    out[AIRSUSP_OUT_QUARTER_CAR2_F_tyre] = F_t - a->tyre.static_load;
+    out[AIRSUSP_OUT_QUARTER_CAR2_lift_off] = F_t > 0.0 ? 0.0 : 1.0;
+    for (i = 0; i < net->n_chambers; i++) out[AIRSUSP_QUARTER_CAR2_N_OUTPUTS + i] = P[i];
     return AIRSUSP_OK;
 }
 
@@ -477,12 +488,12 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
     if (a->kind == AIRSUSP_PASSIVE_QUARTER_CAR) {
         double F_stop = a->has_stop ? end_stop_force(&a->stop, y[0] - w, y[1] - dw) : 0.0;
         F = -a->k * (y[0] - w) - a->c * (y[1] - dw) + F_stop;
-        out[0] = y[0];
-        out[1] = y[1];
-        out[2] = F / a->M;
-        out[3] = F;
-        out[4] = y[0] - w;
-        out[5] = F_stop;
+        out[AIRSUSP_OUT_PASSIVE_z] = y[0];
+        out[AIRSUSP_OUT_PASSIVE_v] = y[1];
+        out[AIRSUSP_OUT_PASSIVE_a] = F / a->M;
+        out[AIRSUSP_OUT_PASSIVE_F] = F;
+        out[AIRSUSP_OUT_PASSIVE_stroke] = y[0] - w;
+        out[AIRSUSP_OUT_PASSIVE_F_stop] = F_stop;
         return AIRSUSP_OK;
     }
     x = a->kind == AIRSUSP_QUARTER_CAR ? y[0] - w : w;
@@ -500,14 +511,14 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         double F_stop = a->has_stop ? end_stop_force(&a->stop, x, y[1] - dw) : 0.0;
         F = network_force(net, P) - (a->linearized ? network_static_force(net) : a->M * a->g);
         F += F_stop;
-        out[0] = y[0];
-        out[1] = y[1];
-        out[2] = F / a->M;
-        out[3] = F;
-        out[4] = x;
-        out[5] = G[0];
-        out[6] = F_stop;
-        first = 7;
+        out[AIRSUSP_OUT_QUARTER_CAR_z] = y[0];
+        out[AIRSUSP_OUT_QUARTER_CAR_v] = y[1];
+        out[AIRSUSP_OUT_QUARTER_CAR_a] = F / a->M;
+        out[AIRSUSP_OUT_QUARTER_CAR_F] = F;
+        out[AIRSUSP_OUT_QUARTER_CAR_stroke] = x;
+        out[AIRSUSP_OUT_QUARTER_CAR_m_flow] = G[0];
+        out[AIRSUSP_OUT_QUARTER_CAR_F_stop] = F_stop;
+        first = AIRSUSP_QUARTER_CAR_N_OUTPUTS;
     } else {
         double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, dq[AIRSUSP_MAX_CHAMBERS],
                dP[AIRSUSP_MAX_CHAMBERS];
@@ -518,12 +529,13 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         } else {
             network_pressure_rates(net, P, x, dw, dP);
         }
-        out[0] = F;
-        out[1] = F - network_static_force(net);
-        out[2] = G[0];
-        out[3] = F_stop;
-        out[4] = network_force_rate(net, dP) + (a->has_stop ? end_stop_force_rate(&a->stop, x, dw) : 0.0);
-        first = 5;
+        out[AIRSUSP_OUT_STRUT_F] = F;
+        out[AIRSUSP_OUT_STRUT_F_dyn] = F - network_static_force(net);
+        out[AIRSUSP_OUT_STRUT_m_flow] = G[0];
+        out[AIRSUSP_OUT_STRUT_F_stop] = F_stop;
+        out[AIRSUSP_OUT_STRUT_dF] = network_force_rate(net, dP) + (a->has_stop ? end_stop_force_rate(&a->stop, x, dw)
+                                                                                : 0.0);
+        first = AIRSUSP_STRUT_N_OUTPUTS;
     }
     for (i = 0; i < net->n_chambers; i++) out[first + i] = P[i];
     return AIRSUSP_OK;

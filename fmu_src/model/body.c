@@ -9,7 +9,7 @@
 
 #define PI 3.141592653589793
 
-static const char *const BODY_OUTPUTS[] = {"x", "dx", "z", "v", "a", "u", "du"};
+static const char *const BODY_OUTPUTS[] = AIRSUSP_BODY_OUTPUT_NAMES; /* generated, airsusp_physics.h */
 
 void cosine_bump(const airsusp_params *p, double t, double *u, double *du) {
     double crossing = p->length / p->speed, tau = (t - p->t0) / crossing;
@@ -34,7 +34,7 @@ void body_init(airsusp_assembly *a, const airsusp_params *p) {
     a->input_units[0] = "N";
     a->input_units[1] = "N/s";
     a->n_outputs = 0;
-    for (i = 0; i < 7; i++) a->output_names[a->n_outputs++] = BODY_OUTPUTS[i];
+    for (i = 0; i < AIRSUSP_BODY_N_OUTPUTS; i++) a->output_names[a->n_outputs++] = BODY_OUTPUTS[i];
 }
 
 void body_step(airsusp_assembly *a, double h, double F, double dF) {
@@ -47,11 +47,11 @@ void body_step(airsusp_assembly *a, double h, double F, double dF) {
 void body_outputs(const airsusp_assembly *a, const double *y, double F, double *out) {
     double u, du;
     cosine_bump(&a->bump, y[2], &u, &du);
-    out[0] = y[0] - u;
-    out[1] = y[1] - du;
-    out[2] = y[0];
-    out[3] = y[1];
-    out[4] = F / a->M - a->g;
-    out[5] = u;
-    out[6] = du;
+    out[AIRSUSP_OUT_BODY_x] = y[0] - u;
+    out[AIRSUSP_OUT_BODY_dx] = y[1] - du;
+    out[AIRSUSP_OUT_BODY_z] = y[0];
+    out[AIRSUSP_OUT_BODY_v] = y[1];
+    out[AIRSUSP_OUT_BODY_a] = F / a->M - a->g;
+    out[AIRSUSP_OUT_BODY_u] = u;
+    out[AIRSUSP_OUT_BODY_du] = du;
 }

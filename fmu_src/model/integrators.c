@@ -45,13 +45,11 @@ static const double A_[7][6] = {
 static const double E_[7] = {71.0 / 57600, 0.0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525,
                              -1.0 / 40}; /* b5 - b4 */
 
-/* A sub-step that would leave less than this fraction of itself before the end of the communication
-   step is stretched to the end: masters compute steps from accumulated times, so a step of
-   h (1 +- 1e-12) must not end in a sub-step of rounding size (physics/integrators.py: STRETCH). */
-#define STRETCH 0.1
-/* The smallest sub-step after a rejection, relative to the communication step; below it the step is
-   given up (a shorter communication step lowers this floor). */
-#define MIN_RELATIVE_SUBSTEP 1e-12
+/* AIRSUSP_STRETCH (generated from physics/integrators.py STRETCH): a sub-step that would leave less than this
+   fraction of itself before the end of the communication step is stretched to the end: masters
+   compute steps from accumulated times, so a step of h (1 +- 1e-12) must not end in a sub-step of
+   rounding size. AIRSUSP_MIN_RELATIVE_SUBSTEP: the smallest sub-step after a rejection, relative to the
+   communication step; below it the step is given up (a shorter communication step lowers this floor). */
 
 /* One Dormand-Prince sub-step of hs from (t, y) with first slope k[0]: the 5th-order point in y5, its
    slope in k[6], the error norm in *norm (infinite when a stage left the model's domain: the model
@@ -94,7 +92,7 @@ static airsusp_code attempt(airsusp_rhs f, const void *ctx, int n, double t, con
 airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h, double rtol, const double *atol,
                      double *h_try, int max_substeps, int *accepted, airsusp_error *err) {
     double k[7][AIRSUSP_MAX_STATES], yw[AIRSUSP_MAX_STATES], y5[AIRSUSP_MAX_STATES];
-    double t = 0.0, grow = 5.0, h_min = MIN_RELATIVE_SUBSTEP * h;
+    double t = 0.0, grow = 5.0, h_min = AIRSUSP_MIN_RELATIVE_SUBSTEP * h;
     double hs = (*h_try > 0.0 && *h_try < INFINITY) ? *h_try : h;
     int tries = 0;
     airsusp_code rc;
@@ -108,7 +106,7 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
             return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "more than %d sub-steps in a %.17g s step "
                                 "(relative tolerance %.17g)", max_substeps, h, rtol);
         tries++;
-        last = hs * (1.0 + STRETCH) >= h - t;
+        last = hs * (1.0 + AIRSUSP_STRETCH) >= h - t;
         used = last ? h - t : hs;
         if ((rc = attempt(f, ctx, n, t, yw, k, used, rtol, atol, y5, &norm, err)) != AIRSUSP_OK) return rc;
         if (norm <= 1.0) {
@@ -135,8 +133,8 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
             grow = 1.0; /* no growth right after a rejection */
             if (hs < h_min)
                 return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "sub-step fell below %.17g s (%g of the "
-                                    "%.17g s step) at t = %.17g s into the step", h_min, MIN_RELATIVE_SUBSTEP,
-                                    h, t);
+                                    "%.17g s step) at t = %.17g s into the step", h_min,
+                                    AIRSUSP_MIN_RELATIVE_SUBSTEP, h, t);
         }
     }
     memcpy(y, yw, sizeof(double) * (size_t)n);
@@ -144,11 +142,9 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
     return AIRSUSP_OK;
 }
 
-/* integrators.py STRETCH: a piece that would leave less than this fraction of itself is stretched to the end */
-#define HYBRID_STRETCH 0.1
-
 /* hybrid_step (integrators.py): a piecewise-smooth system over h [s], each mode change located by
-   bisection to event_tol [s]; pieces of at most max_piece, the last one stretched to the end. */
+   bisection to event_tol [s]; pieces of at most max_piece, the last one stretched to the end (a piece
+   that would leave less than AIRSUSP_STRETCH of itself). */
 airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void *ctx, int n, double *y, double h,
                          double max_piece, double event_tol, double *hint, int *events, airsusp_error *err) {
     double t = 0.0, y1[AIRSUSP_MAX_DIM], yb[AIRSUSP_MAX_DIM], yc[AIRSUSP_MAX_DIM];
@@ -166,7 +162,7 @@ airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void 
     }
     mode = mode_of(ctx, 0.0, y);
     while (t < h) {
-        double piece = h - t <= max_piece * (1.0 + HYBRID_STRETCH) ? h - t : max_piece, hint1 = *hint;
+        double piece = h - t <= max_piece * (1.0 + AIRSUSP_STRETCH) ? h - t : max_piece, hint1 = *hint;
         double a = 0.0, b;
         int m1, mb;
         memcpy(y1, y, bytes);

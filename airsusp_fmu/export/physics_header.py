@@ -1,0 +1,148 @@
+"""The C copies of Python facts, generated from :mod:`airsusp_fmu.physics` at build time.
+
+The C model (``fmu_src/model``) reads three kinds of facts that the Python physics defines:
+the named constants (``AIRSUSP_T_ANR``, the integrators' limits, ...), each assembly's output
+order, and the parameter struct (one field per field of the design dataclasses). Written
+by hand twice they drift apart silently (an output read by position under another name); so
+``airsusp_physics.h`` is generated from the Python side into the build's work folder and into
+every native FMU's ``sources/``, and the repository holds no hand copy of it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import inspect
+from pathlib import Path
+from typing import Dict, List, Sequence, Tuple
+
+from ..physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassiveParams, PassiveParams2, PassiveQuarterCar,
+                       QuarterCar, QuarterCar2, SprungBody, SprungBodyParams, Strut, assemblies, constants,
+                       integrators)
+
+from .common import BuildError
+
+HEADER = "airsusp_physics.h"
+
+
+def constants_table() -> Dict[str, Tuple[str, object, str]]:
+    """C macro -> (the Python fact, its value, what it is): the constants the C model reads."""
+    dopri_substeps = inspect.signature(integrators.dopri45).parameters["max_substeps"].default
+    return {
+        "AIRSUSP_T_ANR": ("constants.T_ANR", constants.T_ANR, "ISO 8778 standard reference temperature [K]"),
+        "AIRSUSP_RHO_ANR": ("constants.RHO_ANR", constants.RHO_ANR, "ISO 8778 standard reference density [kg/m3]"),
+        "AIRSUSP_RE_LAMINAR": ("constants.RE_LAMINAR", constants.RE_LAMINAR,
+                               "pipe Reynolds number up to which Eq. 8 holds [1]"),
+        "AIRSUSP_RESISTANCE_LINEAR": ("constants.RESISTANCE_LINEAR", constants.RESISTANCE_LINEAR, "linear R (Eq. 9)"),
+        "AIRSUSP_RESISTANCE_LAMINAR": ("constants.RESISTANCE_LAMINAR", constants.RESISTANCE_LAMINAR,
+                                       "laminar narrow pipe (Eq. 8)"),
+        "AIRSUSP_RESISTANCE_ORIFICE": ("constants.RESISTANCE_ORIFICE", constants.RESISTANCE_ORIFICE,
+                                       "ISO 6358 orifice (Eq. 7)"),
+        "AIRSUSP_RTOL": ("assemblies.RTOL", assemblies.RTOL, "relative tolerance of the nonlinear models [1]"),
+        "AIRSUSP_EVENT_TOL": ("assemblies.QuarterCar.EVENT_TOL", QuarterCar.EVENT_TOL,
+                              "bisection width of a mode change [s]"),
+        "AIRSUSP_STRETCH": ("integrators.STRETCH", integrators.STRETCH,
+                            "a sub-step or piece leaving less than this fraction of itself is stretched to the end"),
+        "AIRSUSP_MIN_RELATIVE_SUBSTEP": ("integrators.MIN_RELATIVE_SUBSTEP", integrators.MIN_RELATIVE_SUBSTEP,
+                                         "smallest sub-step after a rejection, relative to the step [1]"),
+        "AIRSUSP_MAX_SUBSTEPS": ("integrators.dopri45(max_substeps)", dopri_substeps,
+                                 "Dormand-Prince tries in one communication step"),
+        "AIRSUSP_MAX_EVENTS": ("integrators.MAX_EVENTS", integrators.MAX_EVENTS, "mode changes in one step"),
+        "AIRSUSP_MAX_PIECES": ("integrators.MAX_PIECES", integrators.MAX_PIECES,
+                               "a longer step is refused at once [pieces]"),
+    }
+
+
+#: C key -> (the Python assembly, the designs it is built for): each has one output order
+ASSEMBLIES = {
+    "QUARTER_CAR": (QuarterCar, (BPRParams, FAVParams)),
+    "STRUT": (Strut, (BPRParams, FAVParams)),
+    "PASSIVE": (PassiveQuarterCar, (PassiveParams,)),
+    "QUARTER_CAR2": (QuarterCar2, (BPRParams2, FAVParams2)),
+    "PASSIVE2": (QuarterCar2, (PassiveParams2,)),
+    "BODY": (SprungBody, (SprungBodyParams,)),
+}
+#: the designs whose fields make the C parameter struct, in this order
+PARAMS_CLASSES = (BPRParams2, FAVParams2, PassiveParams2, SprungBodyParams)
+
+
+def python_outputs(assembly, params) -> Tuple[List[str], List[str]]:
+    """The output names of ``assembly(params)`` at rest: those before the chamber pressures, and the pressures."""
+    names = list(assembly(params).outputs(0.0, 0.0))
+    net = getattr(assembly(params), "net", None)
+    pressures = list(net.pressure_names) if net is not None else []
+    fixed = names[:len(names) - len(pressures)]
+    if names[len(fixed):] != pressures:
+        raise BuildError(f"{assembly.__name__}({type(params).__name__}).outputs() = {names}: the C model "
+                              f"writes the chamber pressures {pressures} last, so they must come last")
+    return fixed, pressures
+
+
+def output_orders() -> Dict[str, List[str]]:
+    """C key -> the outputs before the pressures, the same for every design of that assembly."""
+    orders = {}
+    for key, (assembly, designs) in ASSEMBLIES.items():
+        seen = {d.__name__: python_outputs(assembly, d())[0] for d in designs}
+        if len({tuple(v) for v in seen.values()}) != 1:
+            raise BuildError(f"{assembly.__name__}: the outputs before the pressures differ by design "
+                                  f"({seen}); the C model has one order per assembly")
+        orders[key] = next(iter(seen.values()))
+    return orders
+
+
+def max_outputs() -> int:
+    """The most outputs of any assembly of any design (the fixed ones plus its pressures)."""
+    return max(sum(map(len, python_outputs(a, d()))) for a, designs in ASSEMBLIES.values() for d in designs)
+
+
+def params_fields() -> List[Tuple[str, str]]:
+    """(C type, name) of every field of the designs, in first-seen order (int for int and bool fields)."""
+    fields: Dict[str, str] = {}
+    for cls in PARAMS_CLASSES:
+        for f in dataclasses.fields(cls):
+            ctype = {"float": "double", "int": "int", "bool": "int"}.get(str(f.type))
+            if ctype is None:
+                raise BuildError(f"{cls.__name__}.{f.name}: type {f.type!r}; the C struct holds float, int "
+                                      f"and bool fields only")
+            if fields.setdefault(f.name, ctype) != ctype:
+                raise BuildError(f"field {f.name}: {ctype} in {cls.__name__} but {fields[f.name]} before")
+    return list(((t, n) for n, t in fields.items()))
+
+
+def _c_literal(v) -> str:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise BuildError(f"constant {v!r}: only int and float constants have a C copy")
+    return str(v) if isinstance(v, int) else repr(float(v))
+
+
+def _c_strings(names: Sequence[str]) -> str:
+    return "{" + ", ".join(f'"{n}"' for n in names) + "}"
+
+
+def physics_header() -> str:
+    """The text of ``airsusp_physics.h``."""
+    lines = ["/* Generated by airsusp_fmu.export.physics_header from airsusp_fmu.physics: do not edit. */",
+             "#ifndef AIRSUSP_PHYSICS_H", "#define AIRSUSP_PHYSICS_H", "", "/* the Python constants */"]
+    lines += [f"#define {macro} {_c_literal(value)} /* {fact}: {what} */"
+              for macro, (fact, value, what) in constants_table().items()]
+    lines += ["", "/* each assembly's outputs before its chamber pressures, in the order of the Python outputs() */",
+              f"#define AIRSUSP_MAX_OUTPUTS {max_outputs()} /* the most of any assembly, pressures included */"]
+    for key, names in output_orders().items():
+        assembly, designs = ASSEMBLIES[key]
+        lines += [f"/* {assembly.__name__}({', '.join(d.__name__ for d in designs)}) */",
+                  f"#define AIRSUSP_{key}_N_OUTPUTS {len(names)}",
+                  f"#define AIRSUSP_{key}_OUTPUT_NAMES {_c_strings(names)}",
+                  "enum {", *(f"    AIRSUSP_OUT_{key}_{n} = {i}," for i, n in enumerate(names)), "};"]
+    lines += ["", "/* the values of every parameter of the designs "
+              f"({', '.join(c.__name__ for c in PARAMS_CLASSES)}); a design reads its own fields */",
+              "typedef struct {"]
+    lines += [f"    {ctype} {name};" for ctype, name in params_fields()]
+    lines += ["} airsusp_params;", "", "#endif", ""]
+    return "\n".join(lines)
+
+
+def write_physics_header(folder: Path) -> Path:
+    """Write ``airsusp_physics.h`` into ``folder`` (created if needed) and return its path."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / HEADER
+    path.write_text(physics_header())
+    return path
