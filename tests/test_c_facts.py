@@ -18,7 +18,8 @@ import pytest
 
 from airsusp_fmu.export.common import BuildError, fmu_source_dir
 from airsusp_fmu.export.native import FMI_LAYER, MODEL_SOURCES, include_dir, source_path
-from airsusp_fmu.export.physics_header import HEADER, constants_table, physics_header, python_outputs, write_physics_header
+from airsusp_fmu.export.physics_header import (HEADER, constants_table, max_outputs, physics_header,
+                                               python_outputs, write_physics_header)
 from airsusp_fmu.physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassiveParams, PassiveParams2,
                                  PassiveQuarterCar, QuarterCar, QuarterCar2, SprungBody, SprungBodyParams, Strut,
                                  assemblies, constants, integrators)
@@ -28,7 +29,8 @@ pytestmark = pytest.mark.closed_form
 #: each macro and the Python value it must equal
 CONSTANTS = {
     "AIRSUSP_T_ANR": constants.T_ANR, "AIRSUSP_RHO_ANR": constants.RHO_ANR, "AIRSUSP_RE_LAMINAR": constants.RE_LAMINAR,
-    "AIRSUSP_RESISTANCE_LINEAR": constants.RESISTANCE_LINEAR, "AIRSUSP_RESISTANCE_LAMINAR": constants.RESISTANCE_LAMINAR,
+    "AIRSUSP_RESISTANCE_LINEAR": constants.RESISTANCE_LINEAR,
+    "AIRSUSP_RESISTANCE_LAMINAR": constants.RESISTANCE_LAMINAR,
     "AIRSUSP_RESISTANCE_ORIFICE": constants.RESISTANCE_ORIFICE, "AIRSUSP_RTOL": assemblies.RTOL,
     "AIRSUSP_EVENT_TOL": QuarterCar.EVENT_TOL, "AIRSUSP_STRETCH": integrators.STRETCH,
     "AIRSUSP_MIN_RELATIVE_SUBSTEP": integrators.MIN_RELATIVE_SUBSTEP,
@@ -104,7 +106,7 @@ def test_c_constants_equal_the_python_constants(lib):
         assert lib.h_constant(i) == value, macro
 
 
-#: (assembly, params, h [s], w, dw): every assembly of every design, linearized or not, stops on or off
+#: (assembly, params, field overrides): every assembly of every design, linearized or not, stops on or off
 CASES = [(a, p, {"linearized": lin, "end_stops": stops}) for a in (QuarterCar, Strut) for p in (BPRParams, FAVParams)
          for lin in (False, True) for stops in (False, True)]
 CASES += [(PassiveQuarterCar, PassiveParams, {"end_stops": s}) for s in (False, True)]
@@ -128,7 +130,7 @@ def test_c_output_names_and_values_equal_python_outputs(lib, case):
     lib.h_clear()
     for f in dataclasses.fields(params):
         assert lib.h_set(f.name.encode(), float(getattr(params, f.name))) == 1, f.name
-    names, out = (ctypes.c_char_p * 13)(), (ctypes.c_double * 13)()
+    names, out = (ctypes.c_char_p * max_outputs())(), (ctypes.c_double * max_outputs())()
     n = lib.h_outputs(KIND[assembly], DESIGN[params_cls], h, w, dw, names, out)
     assert n > 0, f"the C step or outputs failed ({n})"
     py = assembly(params)

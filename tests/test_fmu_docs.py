@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from airsusp_fmu.export import fmu_docs
+from airsusp_fmu.export.common import load_slave
 
 pytestmark = pytest.mark.fmu
 
@@ -159,7 +160,7 @@ def test_icon_decodes_to_a_drawing(all_fmus):
 
 
 def test_composition_is_read_from_the_physics(staged_slaves):
-    slaves = {n: fmu_docs.load_slave(n, staged_slaves) for n in ("BPRQuarterCar", "FAVStrut", "SprungBody")}
+    slaves = {n: load_slave(n, staged_slaves) for n in ("BPRQuarterCar", "FAVStrut", "SprungBody")}
     bpr = fmu_docs.composition(slaves["BPRQuarterCar"])
     assert bpr.cylinders == [("S",), ("DA", "DB")] and bpr.links == [("DA", "DB")] and bpr.mass and bpr.road
     fav = fmu_docs.composition(slaves["FAVStrut"])
@@ -170,4 +171,4 @@ def test_composition_is_read_from_the_physics(staged_slaves):
 
 def test_unknown_kind_is_refused(staged_slaves):
     with pytest.raises(ValueError, match="kind = 'java'"):
-        fmu_docs.documentation_html(fmu_docs.load_slave("BPRStrut", staged_slaves), "java")
+        fmu_docs.documentation_html(load_slave("BPRStrut", staged_slaves), "java")

@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Optional
 
 from . import fmu_docs
-from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, include_dir, physics_dir,
-                     read_stamp, slave_dir, stage, validate)
+from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, include_dir, load_slave,
+                     physics_dir, read_stamp, slave_dir, stage, validate)
 
 from ..catalog import ALL_NAMES, BODY_NAMES, NATIVE_SUBDIR  # noqa: F401
 
@@ -168,7 +168,7 @@ def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
         needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
         canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
     )
-    _rewrite_binaries(Path(fmu), name, shim, fmu_docs.fmu_files(fmu_docs.load_slave(name, staged), "python"))
+    _rewrite_binaries(Path(fmu), name, shim, fmu_docs.fmu_files(load_slave(name, staged, "doc"), "python"))
     return Path(fmu)
 
 

@@ -5,8 +5,10 @@ resources, the build stamp and the fmpy validation.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import shutil
+import sys
 import zipfile
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional
@@ -64,6 +66,25 @@ def stage(dest: Path) -> Path:
         shutil.rmtree(phys)
     shutil.copytree(physics_dir(), phys, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     return dest
+
+
+def load_slave(name: str, staged: Path, instance_name: str = "build"):
+    """An instance of the slave ``name`` from the staged FMU resources (:func:`stage`): the same script,
+    base and physics the FMU holds, for its variable specs, ``to_xml`` and documentation.
+
+    The script is imported as the module ``_staged_<name>`` (registered in ``sys.modules``, so that its
+    physics is found from the instance, ``sys.modules[type(slave).__module__].physics``).
+    """
+    staged = Path(staged)
+    spec = importlib.util.spec_from_file_location(f"_staged_{name}", staged / f"{name}.py")
+    sys.path.insert(0, str(staged))
+    try:
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+        return getattr(module, name)(instance_name=instance_name)
+    finally:
+        sys.path.remove(str(staged))
 
 
 #: name, inside an FMU, of the stamp that records which sources it was built from

@@ -10,7 +10,6 @@ The icon is the architecture's schematic (:mod:`airsusp_fmu.export.schematic`).
 from __future__ import annotations
 
 import html
-import importlib.util
 import math
 import sys
 from pathlib import Path
@@ -25,18 +24,6 @@ ICON_ENTRY = "model.png"
 KINDS = ("python", "native")
 #: the modules the page and the icon are made by: a change to them makes a built FMU stale
 SOURCES = (Path(__file__), Path(__file__).with_name("schematic.py"))
-
-
-def load_slave(name: str, staged: Path):
-    """An instance of the slave ``name`` from the staged FMU resources (its specs and modelDescription)."""
-    spec = importlib.util.spec_from_file_location(f"_doc_{name}", Path(staged) / f"{name}.py")
-    sys.path.insert(0, str(staged))
-    try:
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return getattr(module, name)(instance_name="doc")
-    finally:
-        sys.path.remove(str(staged))
 
 
 def fmu_files(slave, kind: str) -> Dict[str, bytes]:

@@ -21,7 +21,6 @@ FMU's ``airsusp_interface.h``.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import json
 import os
 import shutil
@@ -36,8 +35,8 @@ from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from . import fmu_docs, physics_header
-from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, physics_dir,
-                     read_stamp, slave_dir, stage)
+from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, load_slave,
+                     physics_dir, read_stamp, slave_dir, stage)
 
 #: the native FMUs live in this subfolder of the build folder, under the same names
 from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
@@ -45,7 +44,8 @@ from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
 #: FMI layer (``fmu_src/fmi2``, :data:`FMI_LAYER`)
 MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
                  "architectures.c", "assemblies.c", "body.c", "fmi2_cs.c")
-#: the headers of ``fmu_src/include`` (the FMI 2.0 standard headers: 2-clause BSD, Modelica Association)
+#: the headers from ``fmu_src/include`` in every native FMU's ``sources/``: the model's, the state machine
+#: and the FMI 2.0 standard headers (2-clause BSD, Modelica Association)
 MODEL_HEADERS = ("airsusp_model.h",)
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 STATE_MACHINE_HEADER = "fmi2_state_machine.h"
@@ -88,8 +88,8 @@ def source_path(name: str) -> Path:
 def source_hash() -> str:
     """SHA-256 of everything a native FMU is made from: C sources, headers, slaves, physics."""
     return files_hash([*model_dir().glob("*.[ch]"), *fmi2_dir().glob("*.[ch]"), *include_dir().glob("*.h"),
-                       *slave_dir().glob("*.py"), *physics_dir().glob("*.py"), Path(__file__), Path(physics_header.__file__),
-                       *fmu_docs.SOURCES])
+                       *slave_dir().glob("*.py"), *physics_dir().glob("*.py"), Path(__file__),
+                       Path(physics_header.__file__), *fmu_docs.SOURCES])
 
 
 def is_current(fmu: Path) -> bool:
@@ -99,19 +99,6 @@ def is_current(fmu: Path) -> bool:
 
 
 # ---------------------------------------------------------------------- interface from the slave
-def load_slave(name: str, staged: Path):
-    """An instance of the Python slave ``name`` from the staged FMU resources (its specs and to_xml)."""
-    spec = importlib.util.spec_from_file_location(f"_native_{name}", staged / f"{name}.py")
-    sys.path.insert(0, str(staged))
-    try:
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module  # the interface generator reads the script's physics from it
-        spec.loader.exec_module(module)
-        return getattr(module, name)(instance_name="native-build")
-    finally:
-        sys.path.remove(str(staged))
-
-
 def model_description(slave, guid: str) -> bytes:
     """The slave's modelDescription.xml with a new GUID, this generation tool and ``<SourceFiles>``."""
     from .. import __version__
@@ -289,7 +276,7 @@ def build_native_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[s
                      objects: Optional[Dict[str, List[Path]]] = None) -> Path:
     """Build ``out/<name>.fmu``, the native twin of the pythonfmu FMU ``name``."""
     from .. import __version__
-    slave = load_slave(name, staged)
+    slave = load_slave(name, staged, "native-build")
     guid = "{" + str(uuid.uuid4()) + "}"
     src = write_sources(slave, guid, work / name / "sources")
     binaries, cmds = {}, []
