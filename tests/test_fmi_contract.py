@@ -8,14 +8,17 @@ from __future__ import annotations
 
 import ctypes
 import math
+import struct
 
 import pytest
+from fmpy import read_model_description
 from fmpy.fmi2 import fmi2Real
 
 from airsusp_fmu.export.build import BuildError, check_pythonfmu_version
 from airsusp_fmu.physics import FAVParams, Strut
 
 from fmi_raw import DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, RawFMU, printf_formatted
+from fmu_kinds import KINDS, fmu_of
 
 pytestmark = pytest.mark.fmu
 
@@ -64,14 +67,45 @@ def _blob(f: RawFMU) -> bytes:
     return blob
 
 
+#: airsusp_state.h's airsusp_serial_header (x86-64): magic, version, machine state, time, last successful
+#: time, GUID hash, size of the bytes after it, their checksum
+SERIAL_HEADER = struct.Struct("<8sIiddQQQ")
+STEP_COMPLETE = 1 << 3  # FMI2SM_STEP_COMPLETE
+
+
+def fnv1a(data: bytes) -> int:
+    """FNV-1a, 64 bit: offset basis 14695981039346656037, prime 1099511628211 (mod 2**64)."""
+    h = 14695981039346656037
+    for byte in data:
+        h = ((h ^ byte) * 1099511628211) % 2 ** 64
+    return h
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_serialized_state_has_the_header_both_kinds_share(fmu_paths, kind):
+    """Both kinds write airsusp_state.h's header with the standard FNV-1a of the GUID and of the bytes after
+    it (the pythonfmu kind's status layer used an offset basis one digit short before)."""
+    path = fmu_of(fmu_paths, kind, "BPRStrut")
+    with RawFMU(path) as f:
+        f.initialize()
+        assert f.do_step(0.0, 0.01) == OK
+        blob = _blob(f)
+    magic, version, state, time, last, guid_hash, size, checksum = SERIAL_HEADER.unpack_from(blob)
+    assert (magic, version, state) == (b"AIRSUSPS", 2, STEP_COMPLETE)
+    assert time == pytest.approx(0.01, rel=1e-12) and last == pytest.approx(0.01, rel=1e-12)
+    assert guid_hash == fnv1a(read_model_description(str(path)).guid.encode())
+    assert size == len(blob) - SERIAL_HEADER.size and checksum == fnv1a(blob[SERIAL_HEADER.size:])
+
+
+@pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("corrupt,why", [
     (lambda b: b"not a state", "shorter than the header"),
     (lambda b: bytes(64) + b, "no airsusp state header"),
     (lambda b: b[:-3], "its length does not match"),
     (lambda b: b[:-10] + bytes([b[-10] ^ 1]) + b[-9:], "checksum does not match"),
 ])
-def test_deserializing_bytes_that_are_no_state_is_an_error(fmu_paths, corrupt, why):
-    with RawFMU(fmu_paths["FAVQuarterCar"]) as f:
+def test_deserializing_bytes_that_are_no_state_is_an_error(fmu_paths, corrupt, why, kind):
+    with RawFMU(fmu_of(fmu_paths, kind, "FAVQuarterCar")) as f:
         f.initialize()
         blob = _blob(f)
         st, state = f.deserialize(corrupt(blob))
@@ -82,8 +116,9 @@ def test_deserializing_bytes_that_are_no_state_is_an_error(fmu_paths, corrupt, w
         assert st == OK and f.set_state(state) == OK and f.free_state(state) == OK
 
 
-def test_state_of_another_fmu_is_refused(fmu_paths):
-    with RawFMU(fmu_paths["BPRStrut"], "a") as a, RawFMU(fmu_paths["FAVStrut"], "b") as b:
+@pytest.mark.parametrize("kind", KINDS)
+def test_state_of_another_fmu_is_refused(fmu_paths, kind):
+    with RawFMU(fmu_of(fmu_paths, kind, "BPRStrut"), "a") as a, RawFMU(fmu_of(fmu_paths, kind, "FAVStrut"), "b") as b:
         a.initialize()
         b.initialize()
         st, _ = b.deserialize(_blob(a))

@@ -34,7 +34,8 @@ def source_hash() -> str:
 
 
 #: the headers of ``fmu_src/include`` the status layer includes
-STATUS_LAYER_HEADERS = ("fmi2_state_machine.h",)
+STATUS_LAYER_HEADERS = ("fmi2_state_machine.h", "airsusp_state.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
+                        "fmi2TypesPlatform.h")
 
 
 def status_layer_headers() -> List[Path]:

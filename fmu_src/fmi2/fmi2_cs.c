@@ -22,6 +22,7 @@
 #include "fmi2Functions.h"
 #include "fmi2_state_machine.h"
 #include "airsusp_model.h"
+#include "airsusp_state.h"
 
 typedef enum { VAR_REAL, VAR_INTEGER, VAR_BOOLEAN } var_type;
 typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } var_causality;
@@ -70,12 +71,6 @@ typedef struct {
 } instance;
 
 #define STATE_MAGIC 0x41495253u /* "AIRS" */
-typedef struct {
-    uint32_t magic;
-    uint32_t size;
-    uint64_t checksum;
-    char guid[64];
-} state_header;
 
 typedef struct {
     uint32_t magic;
@@ -587,36 +582,25 @@ fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *state) {
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
-/* FNV-1a over the saved bytes: a serialized state that was changed or cut is refused */
-static uint64_t checksum(const void *data, size_t n) {
-    const unsigned char *p = (const unsigned char *)data;
-    uint64_t h = 14695981039346656037ULL;
-    size_t i;
-    for (i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ULL;
-    return h;
-}
-
+/* The serialized form: the header of both kinds (airsusp_state.h), then the saved_state. */
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate state, size_t *size) {
     BEGIN(SerializedFMUstateSize);
     (void)state;
-    *size = sizeof(state_header) + sizeof(saved_state);
+    *size = sizeof(airsusp_serial_header) + sizeof(saved_state);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
     const fmu_state *st = (const fmu_state *)state;
-    state_header hd;
+    airsusp_serial_header hd;
     BEGIN(SerializeFMUstate);
     if (!st || st->magic != STATE_MAGIC || size < sizeof hd + sizeof st->s) {
         report(c, fmi2Error, 0, "fmi2SerializeFMUstate: not a state of this FMU, or %lu bytes are fewer than the "
                "%lu it needs", (unsigned long)size, (unsigned long)(sizeof hd + sizeof st->s));
         return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
     }
-    memset(&hd, 0, sizeof hd);
-    hd.magic = STATE_MAGIC;
-    hd.size = (uint32_t)sizeof st->s;
-    hd.checksum = checksum(&st->s, sizeof st->s);
-    strncpy(hd.guid, AIRSUSP_GUID, sizeof hd.guid - 1);
+    hd = airsusp_serial_header_of(st->s.sm, st->s.time, st->s.time, airsusp_guid_hash(AIRSUSP_GUID), &st->s,
+                                  sizeof st->s);
     memcpy(bytes, &hd, sizeof hd);
     memcpy(bytes + sizeof hd, &st->s, sizeof st->s);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
@@ -624,18 +608,19 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate state, fm
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    state_header hd;
+    airsusp_serial_header hd;
+    const char *problem;
     fmu_state *st;
     BEGIN(DeSerializeFMUstate);
-    if (!bytes || !state || size != sizeof hd + sizeof(saved_state)) {
-        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: not a state of this FMU (%lu bytes, a state has %lu)",
-               (unsigned long)size, (unsigned long)(sizeof hd + sizeof(saved_state)));
+    if (!state) {
+        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: FMUstate is NULL");
         return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
     }
-    memcpy(&hd, bytes, sizeof hd);
-    if (hd.magic != STATE_MAGIC || hd.size != sizeof(saved_state) || strncmp(hd.guid, AIRSUSP_GUID, sizeof hd.guid) ||
-        hd.checksum != checksum(bytes + sizeof hd, sizeof(saved_state))) {
-        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: not a state of this FMU (wrong header, GUID or checksum)");
+    problem = airsusp_serial_problem(bytes, size, airsusp_guid_hash(AIRSUSP_GUID), &hd);
+    if (!problem && hd.size != sizeof(saved_state)) problem = "its length is not that of this FMU's state";
+    if (problem) {
+        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: not a state of this FMU (%lu bytes): %s",
+               (unsigned long)size, problem);
         return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
     }
     st = (fmu_state *)calloc(1, sizeof *st);

@@ -19,8 +19,9 @@
  *   the rounding masters accumulate); a master that goes back restores a state,
  *   which carries the time and the machine state;
  * - FMU states wrap pythonfmu's with the machine state and the time; serialized
- *   states carry a header (magic, version, the instance's GUID, a checksum), so
- *   bytes that are not a state of this FMU are refused here with fmi2Error;
+ *   states carry the header both kinds share (airsusp_state.h: magic, version,
+ *   machine state, time, a hash of the GUID, FNV-1a checksum), so bytes that are
+ *   not a state of this FMU are refused here with fmi2Error;
  * - the status inquiries (fmi2Get*Status), which pythonfmu does not answer;
  * - a NULL component is refused by every function.
  *
@@ -39,34 +40,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "airsusp_state.h"
+#include "fmi2Functions.h"
 #include "fmi2_state_machine.h"
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef char fmi2Char;
-typedef const fmi2Char *fmi2String;
-typedef char fmi2Byte;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
-typedef void (*fmi2CallbackFreeMemory)(void *);
-typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
-typedef struct {
-    fmi2CallbackLogger logger;
-    fmi2CallbackAllocateMemory allocateMemory;
-    fmi2CallbackFreeMemory freeMemory;
-    fmi2StepFinished stepFinished;
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
-
-#define EXPORT __attribute__((visibility("default")))
+#define EXPORT FMI2_Export
 #define MAX_CATEGORIES 32
 
 typedef struct {
@@ -306,13 +284,6 @@ static fmi2Status finish(Shim *s, fmi2sm_call call, fmi2Status returned) {
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
-static uint64_t fnv1a(const void *data, size_t n) {
-    const unsigned char *p = (const unsigned char *)data;
-    uint64_t h = 1469598103934665603ull;
-    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
-}
-
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                                      const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                                      fmi2Boolean loggingOn) {
@@ -340,7 +311,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     s->mine.logger = shim_logger;
     s->mine.componentEnvironment = s;
     s->host_logging = loggingOn;
-    s->guid_hash = fnv1a(guid, strlen(guid));
+    s->guid_hash = airsusp_guid_hash(guid);
     s->inner = inner.Instantiate(name, type, guid, resources, &s->mine, visible, 1);
     if (!s->inner) {
         free(s->name);
@@ -563,20 +534,7 @@ EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *st) {
     return r;
 }
 
-/* the serialized form: this header, then pythonfmu's bytes */
-static const char SERIAL_MAGIC[8] = {'A', 'I', 'R', 'S', 'U', 'S', 'P', 'S'};
-#define SERIAL_VERSION 1u
-typedef struct {
-    char magic[8];
-    uint32_t version;
-    int32_t state;
-    double time;
-    double last_successful;
-    uint64_t guid_hash;
-    uint64_t inner_size;
-    uint64_t checksum; /* FNV-1a of the inner bytes */
-} SerialHeader;
-
+/* the serialized form: the header of both kinds (airsusp_state.h), then pythonfmu's bytes */
 EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate st, size_t *size) {
     BEGIN(c, SerializedFMUstateSize);
     ShimState *w = own_state(st);
@@ -584,7 +542,7 @@ EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate st, s
     REQUIRE(s, size, SerializedFMUstateSize, "size is NULL");
     size_t n = 0;
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.SerializedFMUstateSize(s->inner, w->inner, &n));
-    if (r <= fmi2Warning) *size = sizeof(SerialHeader) + n;
+    if (r <= fmi2Warning) *size = sizeof(airsusp_serial_header) + n;
     return r;
 }
 
@@ -596,51 +554,28 @@ EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate st, fmi2By
     size_t need = 0;
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.SerializedFMUstateSize(s->inner, w->inner, &need));
     if (r > fmi2Warning) return r;
-    if (n < sizeof(SerialHeader) + need)
+    if (n < sizeof(airsusp_serial_header) + need)
         return refuse(s, "fmi2SerializeFMUstate: size = %zu bytes is less than the %zu that "
-                      "fmi2SerializedFMUstateSize gives", n, sizeof(SerialHeader) + need);
-    r = finish(s, FMI2SM_CALL_OTHER, inner.SerializeFMUstate(s->inner, w->inner, b + sizeof(SerialHeader), need));
+                      "fmi2SerializedFMUstateSize gives", n, sizeof(airsusp_serial_header) + need);
+    fmi2Byte *body = b + sizeof(airsusp_serial_header);
+    r = finish(s, FMI2SM_CALL_OTHER, inner.SerializeFMUstate(s->inner, w->inner, body, need));
     if (r > fmi2Warning) return r;
-    SerialHeader hd;
-    memset(&hd, 0, sizeof hd);
-    memcpy(hd.magic, SERIAL_MAGIC, sizeof hd.magic);
-    hd.version = SERIAL_VERSION;
-    hd.state = w->state;
-    hd.time = w->time;
-    hd.last_successful = w->last_successful;
-    hd.guid_hash = s->guid_hash;
-    hd.inner_size = need;
-    hd.checksum = fnv1a(b + sizeof(SerialHeader), need);
+    airsusp_serial_header hd = airsusp_serial_header_of(w->state, w->time, w->last_successful, s->guid_hash, body,
+                                                        need);
     memcpy(b, &hd, sizeof hd);
     return r;
-}
-
-/* why `b` of `n` bytes is not a serialized state of this FMU, or NULL when it is one */
-static const char *serial_problem(const Shim *s, const fmi2Byte b[], size_t n, SerialHeader *hd) {
-    if (!b) return "serializedState is NULL";
-    if (n < sizeof *hd) return "shorter than the header of a serialized state";
-    memcpy(hd, b, sizeof *hd);
-    if (memcmp(hd->magic, SERIAL_MAGIC, sizeof hd->magic) != 0) return "no airsusp state header";
-    if (hd->version != SERIAL_VERSION) return "a state of another version of the status layer";
-    if (hd->guid_hash != s->guid_hash) return "a state of another FMU (its GUID differs)";
-    if (hd->inner_size != n - sizeof *hd) return "its length does not match its header";
-    if (hd->checksum != fnv1a(b + sizeof *hd, n - sizeof *hd)) return "its checksum does not match (corrupted)";
-    if (!(hd->state & FMI2SM_SETTLED) || (hd->state & (hd->state - 1)) || !isfinite(hd->time))
-        return "its machine state or time is not valid";
-    return NULL;
 }
 
 EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *st) {
     BEGIN(c, DeSerializeFMUstate);
     REQUIRE(s, st, DeSerializeFMUstate, "FMUstate is NULL");
-    SerialHeader hd;
-    const char *problem = serial_problem(s, b, n, &hd);
-    if (problem) return refuse(s, "fmi2DeSerializeFMUstate: %zu bytes are not a serialized state of this FMU: %s",
-                               n, problem);
+    airsusp_serial_header hd;
+    const char *problem = airsusp_serial_problem(b, n, s->guid_hash, &hd);
+    if (problem) return refuse(s, "fmi2DeSerializeFMUstate: not a state of this FMU (%zu bytes): %s", n, problem);
     ShimState *w = (ShimState *)calloc(1, sizeof(ShimState));
     if (!w) return refuse(s, "fmi2DeSerializeFMUstate: out of memory");
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER,
-                          inner.DeSerializeFMUstate(s->inner, b + sizeof hd, (size_t)hd.inner_size, &w->inner));
+                          inner.DeSerializeFMUstate(s->inner, b + sizeof hd, (size_t)hd.size, &w->inner));
     if (r > fmi2Warning) {
         free(w);
         return r;
