@@ -1,6 +1,9 @@
 """Shared base of the airsusp FMU slaves: a thin adapter from FMI to ``airsusp_physics``.
 
-What this layer adds to pythonfmu 0.7.0 (see the project notes):
+What this layer adds to pythonfmu 0.7.0, whose own modelDescription has no units
+(pythonfmu issue #33) and no InitialUnknowns (#131, #193), whose FMU state holds
+only the registered getters' values, and whose C layer turns any exception in a
+slave method into fmi2Fatal (what a host sees of it: docs/hosts.md):
 
 - ``to_xml``: UnitDefinitions, unit/displayUnit/min/max on every Real,
   ModelStructure/InitialUnknowns;
@@ -10,8 +13,8 @@ What this layer adds to pythonfmu 0.7.0 (see the project notes):
   into fmi2Fatal, lose its text and tear the instance down). A refused value,
   an unknown value reference or a failed step is logged with status fmi2Error
   (or fmi2Discard where a smaller step may help) naming the variable, its
-  value, unit and rule; the FMU's native status layer
-  (``native/status_shim.c``) returns that status from the FMI call. The layer
+  value, unit and rule; the FMU's native status layer (``status_shim.c``
+  beside this file) returns that status from the FMI call. The layer
   also holds the FMI call sequence (the state machine, the instance's time);
   the slave itself refuses to step an invalid model until fmi2Reset.
 
