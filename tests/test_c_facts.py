@@ -59,14 +59,20 @@ int h_set(const char *name, double v) {
 %(setters)s
     return 0;
 }
-/* the assembly's output names and its outputs after one step of h with the ramp w + dw t */
-int h_outputs(int kind, int design, double h, double w, double dw, const char **names, double *out) {
+/* the assembly's input names and units, its output names and its outputs after one step of h with the
+   ramp w + dw t */
+int h_outputs(int kind, int design, double h, double w, double dw, const char **inputs, const char **names,
+              double *out) {
     airsusp_error err;
     int i;
     assembly_init(&A, (airsusp_kind)kind, (airsusp_design)design, &P);
     if (assembly_step(&A, h, w, dw, &err) != AIRSUSP_OK) return -1;
     for (i = 0; i < AIRSUSP_MAX_OUTPUTS; i++) out[i] = NAN; /* a slot the C does not write stays NaN */
     if (assembly_outputs(&A, w + dw * h, dw, out, &err) != AIRSUSP_OK) return -2;
+    for (i = 0; i < 2; i++) {
+        inputs[i] = A.input_names[i];
+        inputs[2 + i] = A.input_units[i];
+    }
     for (i = 0; i < A.n_outputs; i++) names[i] = A.output_names[i];
     return A.n_outputs;
 }
@@ -96,7 +102,8 @@ def lib(tmp_path_factory):
     lib.h_constant.restype = ctypes.c_double
     lib.h_set.argtypes = [ctypes.c_char_p, ctypes.c_double]
     lib.h_outputs.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                              ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_double)]
+                              ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_char_p),
+                              ctypes.POINTER(ctypes.c_double)]
     return lib
 
 
@@ -122,7 +129,8 @@ def _id(case):
 @pytest.mark.parametrize("case", CASES, ids=map(_id, CASES))
 def test_c_output_names_and_values_equal_python_outputs(lib, case):
     """C ``output_names`` == the keys of Python ``outputs()``, in order, and each C slot holds its Python value
-    (rel 1e-9: the C evaluates in Python's order; the linearized outputs go through a probed affine map)."""
+    (rel 1e-9: the C evaluates in Python's order; the linearized outputs go through a probed affine map);
+    the C input names and units are the Python ``input_names`` and ``input_units``."""
     assembly, params_cls, extra = case
     params = dataclasses.replace(params_cls(), **{k: v for k, v in extra.items()
                                                   if k in {f.name for f in dataclasses.fields(params_cls)}})
@@ -130,10 +138,12 @@ def test_c_output_names_and_values_equal_python_outputs(lib, case):
     lib.h_clear()
     for f in dataclasses.fields(params):
         assert lib.h_set(f.name.encode(), float(getattr(params, f.name))) == 1, f.name
-    names, out = (ctypes.c_char_p * max_outputs())(), (ctypes.c_double * max_outputs())()
-    n = lib.h_outputs(KIND[assembly], DESIGN[params_cls], h, w, dw, names, out)
+    inputs, names = (ctypes.c_char_p * 4)(), (ctypes.c_char_p * max_outputs())()
+    out = (ctypes.c_double * max_outputs())()
+    n = lib.h_outputs(KIND[assembly], DESIGN[params_cls], h, w, dw, inputs, names, out)
     assert n > 0, f"the C step or outputs failed ({n})"
     py = assembly(params)
+    assert [s.decode() for s in inputs] == [*py.input_names, *py.input_units]
     py.step(h, w, dw)
     expected = py.outputs(w + dw * h, dw)
     assert [names[i].decode() for i in range(n)] == list(expected)

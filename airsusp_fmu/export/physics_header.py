@@ -1,8 +1,8 @@
 """The C copies of Python facts, generated from :mod:`airsusp_fmu.physics` at build time.
 
 The C model (``fmu_src/model``) reads three kinds of facts that the Python physics defines:
-the named constants (``AIRSUSP_T_ANR``, the integrators' limits, ...), each assembly's output
-order, and the parameter struct (one field per field of the design dataclasses). Written
+the named constants (``AIRSUSP_T_ANR``, the integrators' limits, ...), each assembly's input
+names and units and its output order, and the parameter struct (one field per field of the design dataclasses). Written
 by hand twice they drift apart silently (an output read by position under another name); so
 ``airsusp_physics.h`` is generated from the Python side into the build's work folder and into
 every native FMU's ``sources/``, and the repository holds no hand copy of it.
@@ -123,11 +123,14 @@ def physics_header() -> str:
              "#ifndef AIRSUSP_PHYSICS_H", "#define AIRSUSP_PHYSICS_H", "", "/* the Python constants */"]
     lines += [f"#define {macro} {_c_literal(value)} /* {fact}: {what} */"
               for macro, (fact, value, what) in constants_table().items()]
-    lines += ["", "/* each assembly's outputs before its chamber pressures, in the order of the Python outputs() */",
+    lines += ["", "/* each assembly's inputs (w, dw) and units, and its outputs before its chamber pressures in the",
+              "   order of the Python outputs() */",
               f"#define AIRSUSP_MAX_OUTPUTS {max_outputs()} /* the most of any assembly, pressures included */"]
     for key, names in output_orders().items():
         assembly, designs = ASSEMBLIES[key]
         lines += [f"/* {assembly.__name__}({', '.join(d.__name__ for d in designs)}) */",
+                  f"#define AIRSUSP_{key}_INPUT_NAMES {_c_strings(assembly.input_names)}",
+                  f"#define AIRSUSP_{key}_INPUT_UNITS {_c_strings(assembly.input_units)}",
                   f"#define AIRSUSP_{key}_N_OUTPUTS {len(names)}",
                   f"#define AIRSUSP_{key}_OUTPUT_NAMES {_c_strings(names)}",
                   "enum {", *(f"    AIRSUSP_OUT_{key}_{n} = {i}," for i, n in enumerate(names)), "};"]

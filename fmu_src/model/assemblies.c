@@ -16,6 +16,17 @@ static const char *const PASSIVE_OUTPUTS[] = AIRSUSP_PASSIVE_OUTPUT_NAMES;
 static const char *const STRUT_OUTPUTS[] = AIRSUSP_STRUT_OUTPUT_NAMES;
 static const char *const QUARTER_CAR2_OUTPUTS[] = AIRSUSP_QUARTER_CAR2_OUTPUT_NAMES;
 static const char *const PASSIVE2_OUTPUTS[] = AIRSUSP_PASSIVE2_OUTPUT_NAMES;
+/* the input ramp w, dw of each (names and units of the Python input_names, input_units) */
+static const char *const QUARTER_CAR_INPUTS[2] = AIRSUSP_QUARTER_CAR_INPUT_NAMES;
+static const char *const QUARTER_CAR_UNITS[2] = AIRSUSP_QUARTER_CAR_INPUT_UNITS;
+static const char *const PASSIVE_INPUTS[2] = AIRSUSP_PASSIVE_INPUT_NAMES;
+static const char *const PASSIVE_UNITS[2] = AIRSUSP_PASSIVE_INPUT_UNITS;
+static const char *const STRUT_INPUTS[2] = AIRSUSP_STRUT_INPUT_NAMES;
+static const char *const STRUT_UNITS[2] = AIRSUSP_STRUT_INPUT_UNITS;
+static const char *const QUARTER_CAR2_INPUTS[2] = AIRSUSP_QUARTER_CAR2_INPUT_NAMES;
+static const char *const QUARTER_CAR2_UNITS[2] = AIRSUSP_QUARTER_CAR2_INPUT_UNITS;
+static const char *const PASSIVE2_INPUTS[2] = AIRSUSP_PASSIVE2_INPUT_NAMES;
+static const char *const PASSIVE2_UNITS[2] = AIRSUSP_PASSIVE2_INPUT_UNITS;
 
 #define M_PI_ 3.14159265358979323846 /* math.pi (C99 has no M_PI) */
 
@@ -62,8 +73,13 @@ static void outputs_of_extended(const void *ctx, const double *s, double *out) {
 }
 
 /* ------------------------------------------------------------------ construction */
-static void names(airsusp_assembly *a, const char *const *fixed, int n_fixed, int with_pressures) {
+static void names(airsusp_assembly *a, const char *const *inputs, const char *const *units, const char *const *fixed,
+                  int n_fixed, int with_pressures) {
     int i;
+    for (i = 0; i < 2; i++) {
+        a->input_names[i] = inputs[i];
+        a->input_units[i] = units[i];
+    }
     a->n_outputs = 0;
     for (i = 0; i < n_fixed; i++) a->output_names[a->n_outputs++] = fixed[i];
     if (with_pressures)
@@ -105,7 +121,7 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
         a->linearized = 1;
         a->h_S = p->h_S;
         a->n = 4;
-        names(a, PASSIVE2_OUTPUTS, AIRSUSP_PASSIVE2_N_OUTPUTS, 0);
+        names(a, PASSIVE2_INPUTS, PASSIVE2_UNITS, PASSIVE2_OUTPUTS, AIRSUSP_PASSIVE2_N_OUTPUTS, 0);
     } else {
         a->linearized = p->linearized != 0;
         if (a->design == AIRSUSP_BPR) bpr_network(p, &a->net);
@@ -114,7 +130,7 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
         network_static_masses(&a->net, m0);
         for (i = 0; i < nc; i++) a->atol_pw[4 + i] = a->linearized ? 1e-6 : 1e-12 * m0[i];
         a->n = 4 + nc;
-        names(a, QUARTER_CAR2_OUTPUTS, AIRSUSP_QUARTER_CAR2_N_OUTPUTS, 1);
+        names(a, QUARTER_CAR2_INPUTS, QUARTER_CAR2_UNITS, QUARTER_CAR2_OUTPUTS, AIRSUSP_QUARTER_CAR2_N_OUTPUTS, 1);
     }
     setup_stops(a, p, a->m_u, p->k_t);
     a->piecewise = 1;
@@ -130,8 +146,6 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
     a->rtol = AIRSUSP_RTOL;
     a->M = p->M;
     a->g = p->g;
-    a->input_names[0] = "u";
-    a->input_names[1] = "du";
     if (kind == AIRSUSP_SPRUNG_BODY) {
         body_init(a, p);
         assembly_reset(a);
@@ -144,7 +158,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
         passive_coefficients(p, &a->k, &a->c);
         a->h_S = p->h_S;
         a->n = 2;
-        names(a, PASSIVE_OUTPUTS, AIRSUSP_PASSIVE_N_OUTPUTS, 0);
+        names(a, PASSIVE_INPUTS, PASSIVE_UNITS, PASSIVE_OUTPUTS, AIRSUSP_PASSIVE_N_OUTPUTS, 0);
         linear_matrix(passive_linear, a, 4, A);
         setup_stops(a, p, a->M, a->k);
         a->piecewise = a->has_stop;
@@ -161,7 +175,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
             a->atol[0] = 1e-12;
             a->atol[1] = 1e-10;
             for (i = 0; i < nc; i++) a->atol[2 + i] = 1e-12 * m0[i];
-            names(a, QUARTER_CAR_OUTPUTS, AIRSUSP_QUARTER_CAR_N_OUTPUTS, 1);
+            names(a, QUARTER_CAR_INPUTS, QUARTER_CAR_UNITS, QUARTER_CAR_OUTPUTS, AIRSUSP_QUARTER_CAR_N_OUTPUTS, 1);
             if (a->linearized) linear_matrix(quarter_car_linear, a, a->n + 2, A);
             setup_stops(a, p, a->M, 0.0);
             a->piecewise = a->has_stop;
@@ -170,15 +184,11 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
         } else {
             a->n = nc;
             for (i = 0; i < nc; i++) a->atol[i] = 1e-12 * m0[i];
-            a->input_names[0] = "x";
-            a->input_names[1] = "dx";
-            names(a, STRUT_OUTPUTS, AIRSUSP_STRUT_N_OUTPUTS, 1);
+            names(a, STRUT_INPUTS, STRUT_UNITS, STRUT_OUTPUTS, AIRSUSP_STRUT_N_OUTPUTS, 1);
             if (a->linearized) linear_matrix(strut_linear, a, a->n + 2, A);
             setup_stops(a, p, 1.0, 0.0); /* a force of the prescribed extension: no piecewise step */
         }
     }
-    a->input_units[0] = "m";
-    a->input_units[1] = "m/s";
     if (a->linearized && kind != AIRSUSP_QUARTER_CAR2) {
         exact_step_init(&a->stepper, a->n + 2, A);
         if (!a->has_stop) affine_map(outputs_of_extended, a, a->n + 2, a->n_outputs, a->out_C, a->out_d);

@@ -9,7 +9,10 @@
 
 #define PI 3.141592653589793
 
-static const char *const BODY_OUTPUTS[] = AIRSUSP_BODY_OUTPUT_NAMES; /* generated, airsusp_physics.h */
+/* generated, airsusp_physics.h */
+static const char *const BODY_OUTPUTS[] = AIRSUSP_BODY_OUTPUT_NAMES;
+static const char *const BODY_INPUTS[2] = AIRSUSP_BODY_INPUT_NAMES;
+static const char *const BODY_UNITS[2] = AIRSUSP_BODY_INPUT_UNITS;
 
 void cosine_bump(const airsusp_params *p, double t, double *u, double *du) {
     double crossing = p->length / p->speed, tau = (t - p->t0) / crossing;
@@ -29,10 +32,10 @@ void body_init(airsusp_assembly *a, const airsusp_params *p) {
     a->g = p->g;
     a->bump = *p;
     a->n = 3;
-    a->input_names[0] = "F";
-    a->input_names[1] = "dF";
-    a->input_units[0] = "N";
-    a->input_units[1] = "N/s";
+    for (i = 0; i < 2; i++) {
+        a->input_names[i] = BODY_INPUTS[i];
+        a->input_units[i] = BODY_UNITS[i];
+    }
     a->n_outputs = 0;
     for (i = 0; i < AIRSUSP_BODY_N_OUTPUTS; i++) a->output_names[a->n_outputs++] = BODY_OUTPUTS[i];
 }
