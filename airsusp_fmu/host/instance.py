@@ -1,27 +1,20 @@
-"""One FMI 2.0 co-simulation instance through fmpy: life cycle, the one status check, raw I/O.
+"""One FMI 2.0 co-simulation instance through fmpy: life cycle, raw I/O, FMU states.
 
 What this layer guarantees:
 
 - **start values by name, checked before anything is set** (the pure checks
   of :mod:`airsusp_fmu.host.start_values`); a start value the FMU itself refuses
   at initialization is a :class:`RefusedStartValueError` naming the variable;
-- **one place checks FMI status** (:meth:`FMUInstance._check`): a status of
-  fmi2Discard or worse raises :class:`FMUError` (:class:`FMUDiscard` for a
-  discarded step) carrying the messages the FMU logged, captured with a
-  logger callback;
+- **one place checks FMI status** (:func:`airsusp_fmu.host.status.raise_for_status`,
+  through :meth:`FMUInstance._check`): a status of fmi2Discard or worse raises
+  :class:`FMUError` (:class:`FMUDiscard` for a discarded step) carrying the
+  messages the FMU logged (:mod:`airsusp_fmu.host.fmi_log` captures them); a
+  Ctrl-C inside a pythonfmu slave is a :class:`KeyboardInterrupt` again;
 - **one instance, reused**: repeated runs call ``fmi2Reset`` on the same
   ``FMU2Slave`` instead of instantiating again (pythonfmu instances are costly
   and fmpy's repeated ``simulate_fmu`` has crashed after many runs);
 - **the FMI calling sequence**: the time given to ``fmi2DoStep`` is the
   instance's own running time (the sum of the steps, as the FMU adds them).
-
-Notes
------
-fmpy formats the FMU's variadic log messages in a small native proxy that
-keeps a single process-wide Python logger. This module registers one
-dispatcher that routes each message to its instance by the
-``componentEnvironment`` pointer, and registers it again at every
-:meth:`FMUInstance.initialize` in case other fmpy code replaced it in between.
 """
 from __future__ import annotations
 
@@ -30,197 +23,42 @@ import ctypes
 import dataclasses
 import itertools
 import os
-import sys
 import weakref
-from collections import deque
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from .fmi_log import LogCapture, fast_calls, register_logger
 from .locate import UnsupportedFMUError, extract, read_description, resolve_fmu
-from ..physics import AirsuspError, ParameterError, Violation
+from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
                            check_start_values, params_class, start_of, violations_in_log)
+from .status import (STATUS_LABELS, FMUDiscard, FMUError, LogMessage, RefusedStartValueError, UnknownOutputError,
+                     raise_for_status)
 
 __all__ = ["FMUInstance", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError", "LogMessage",
            "STATUS_LABELS", "ASSEMBLIES"]
 
 PathLike = Union[str, os.PathLike]
 
-STATUS_LABELS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal", 5: "fmi2Pending"}
-
 #: assembly -> its (value, rate) input pair: a quarter-car takes the road, a strut its extension
 ASSEMBLIES = {"quarter-car": ("u", "du"), "strut": ("x", "dx")}
 
-
-# =========================================================================== exceptions
-@dataclass(frozen=True)
-class LogMessage:
-    """One message an FMU logged: ``status`` (0 OK .. 4 fatal), ``category``, ``message``."""
-
-    status: int
-    category: str
-    message: str
-
-    def __str__(self) -> str:
-        return f"[{STATUS_LABELS.get(self.status, self.status)}] {self.message}"
-
-
-class FMUError(AirsuspError, RuntimeError):
-    """An FMU call returned fmi2Discard, fmi2Error or fmi2Fatal.
-
-    Attributes
-    ----------
-    fmu : str
-        Model identifier.
-    function : str
-        The FMI function (``fmi2DoStep``, ``fmi2ExitInitializationMode``, ...).
-    status : int
-        The FMI status it returned (2 discard, 3 error, 4 fatal).
-    log : list of LogMessage
-        What the FMU logged since the previous check, the FMU's own account of the failure.
-    partial : ndarray or None
-        For :meth:`FMUInstance.simulate`-style runs: the rows completed before the failure
-        (same dtype as a full result); set by the layer that drove the steps.
-    failed_at : float or None [s]
-        Start time of the step that failed.
-    """
-
-    def __init__(self, fmu: str, function: str, status: int, log: Sequence[LogMessage], context: str = ""):
-        self.fmu, self.function, self.status = fmu, function, status
-        self.log: List[LogMessage] = list(log)
-        self.context = context
-        self.partial: Optional[np.ndarray] = None
-        self.failed_at: Optional[float] = None
-        self.completed = 0
-        head = f"{fmu}: {function} returned {STATUS_LABELS.get(status, status)}"
-        if context:
-            head += f" ({context})"
-        if self.log:
-            head += "\nFMU log:\n" + "\n".join(f"  {m}" for m in self.log)
-        else:
-            head += " (the FMU logged nothing)"
-        Exception.__init__(self, head)  # not super(): a subclass may also be a StartValueError
-
-    @property
-    def log_text(self) -> str:
-        """The FMU's messages, one per line."""
-        return "\n".join(m.message for m in self.log)
-
-
-class FMUDiscard(FMUError):
-    """fmi2DoStep returned fmi2Discard: the step was refused; restore a saved state before stepping again."""
-
-
-class RefusedStartValueError(FMUError, StartValueError):
-    """The FMU itself refused start values (at fmi2SetReal/... or fmi2ExitInitializationMode): a usage error.
-
-    Both an :class:`FMUError` (``function``, ``status``, ``log``) and a
-    :class:`~airsusp_fmu.host.start_values.StartValueError` (``violations``, read from the FMU's log).
-    """
-
-    def __init__(self, violations: Sequence[Violation], fmu: str, function: str, status: int,
-                 log: Sequence[LogMessage], valid: Sequence[str] = ()):
-        FMUError.__init__(self, fmu, function, status, log, "the FMU refused start values")
-        self.violations = list(violations)
-        self.valid = list(valid)
-        self.args = (f"start values of {fmu} refused by the FMU: " + "; ".join(str(v) for v in self.violations)
-                     + "\n" + self.args[0],)
-
-    def __str__(self) -> str:
-        return self.args[0]
-
-
-class UnknownOutputError(ParameterError):
-    """Names asked for as outputs that the FMU does not have as outputs; the message lists its outputs."""
-
-    def __init__(self, names: Sequence[str], fmu: str, outputs: Sequence[str]):
-        super().__init__([Violation(n, n, "", f"an output of {fmu}") for n in names], f"outputs of {fmu}")
-        self.names, self.outputs = list(names), list(outputs)
-        what = ", ".join(self.names)
-        self.args = (f"{what} {'is' if len(self.names) == 1 else 'are'} not an output of {fmu}; "
-                     f"its outputs are {', '.join(self.outputs)}",)
-
-    def __str__(self) -> str:
-        return self.args[0]
-
-
-# =========================================================================== logger dispatch
-_REGISTRY: "weakref.WeakValueDictionary[int, FMUInstance]" = weakref.WeakValueDictionary()
-_IDS = itertools.count(1)
-_LOGGER_CFUNC = None
-_PROXY_PROBE = None
-
-
-def _fmi2():
-    from fmpy import fmi2
-    return fmi2
+#: every open instance, freed at exit while the interpreter is still whole (pythonfmu's slave lives in it)
+_OPEN: "weakref.WeakValueDictionary[int, FMUInstance]" = weakref.WeakValueDictionary()
+_KEYS = itertools.count(1)
 
 
 @atexit.register
 def _free_instances() -> None:
-    """Free every open instance while the interpreter is still whole (pythonfmu's slave lives in it)."""
-    for fmu in list(_REGISTRY.values()):
+    """Free every open instance at exit."""
+    for fmu in list(_OPEN.values()):
         try:
             fmu.close()
         except Exception:  # pragma: no cover - exiting anyway
             pass
-
-
-def _dispatch(env, instance, status, category, message):
-    key = int(env) if env else 0
-    text = message.decode("utf-8", "replace") if message else ""
-    cat = category.decode("utf-8", "replace") if category else ""
-    fmu = _REGISTRY.get(key)
-    if fmu is None:  # a message from an FMU this module did not open (e.g. fmpy.simulate_fmu): print it
-        inst = instance.decode("utf-8", "replace") if instance else "?"
-        print(f"[{STATUS_LABELS.get(status, status)}] {inst}: {text}", file=sys.stderr)
-        return
-    fmu._log.append(LogMessage(int(status), cat, text))
-
-
-def _logger_cfunc():
-    global _LOGGER_CFUNC
-    if _LOGGER_CFUNC is None:
-        _LOGGER_CFUNC = _fmi2().fmi2CallbackLoggerTYPE(_dispatch)
-    return _LOGGER_CFUNC
-
-
-def _register_logger() -> None:
-    """Make the dispatcher fmpy's process-wide logger again (fmpy's native proxy keeps only one)."""
-    global _PROXY_PROBE
-    from fmpy.logging import addLoggerProxy
-    probe = _fmi2().fmi2CallbackFunctions()
-    probe.logger = _logger_cfunc()
-    addLoggerProxy(ctypes.byref(probe))
-    _PROXY_PROBE = probe
-
-
-def _callbacks(env_id: int):
-    fmi2 = _fmi2()
-    from fmpy import calloc, free
-    from fmpy.logging import addLoggerProxy
-    cb = fmi2.fmi2CallbackFunctions()
-    cb.logger = _logger_cfunc()
-    cb.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(free)
-    cb.componentEnvironment = ctypes.c_void_p(env_id)
-    addLoggerProxy(ctypes.byref(cb))
-    return cb
-
-
-def _fast_calls(dll) -> Dict[str, Any]:
-    """Own prototypes of the three stepping calls, taking raw addresses (no per-step ctypes objects)."""
-    vp, sz, i, d = ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int, ctypes.c_double
-
-    def fn(name, *argtypes):
-        addr = ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
-        return ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(addr)
-    return {"set": fn("fmi2SetReal", vp, vp, sz, vp), "get": fn("fmi2GetReal", vp, vp, sz, vp),
-            "get_bool": fn("fmi2GetBoolean", vp, vp, sz, vp), "step": fn("fmi2DoStep", vp, d, d, i)}
 
 
 def _in_order(names: Sequence[str], reals: Sequence[str], out_r: np.ndarray, out_b: np.ndarray) -> np.ndarray:
@@ -233,6 +71,7 @@ def _in_order(names: Sequence[str], reals: Sequence[str], out_r: np.ndarray, out
     for j, name in enumerate(names):
         out[:, j] = out_r[:, ri[name]] if name in ri else (out_b[:, bi[name]] != 0)
     return out
+
 
 
 # =========================================================================== the instance
@@ -262,9 +101,8 @@ class FMUInstance:
         self.variables = {v.name: v for v in md.modelVariables}
         self.can_restore_state = bool(md.coSimulation.canGetAndSetFMUstate)
         self.debug_logging = debug_logging
-        self._log: deque = deque(maxlen=2000)
-        self._env_id = next(_IDS)
-        _REGISTRY[self._env_id] = self
+        self._log = LogCapture()
+        _OPEN[next(_KEYS)] = self
         self._slave = None
         self._callbacks = None
         self._component = None
@@ -376,11 +214,8 @@ class FMUInstance:
     # ------------------------------------------------------------------ status
     def _check(self, status: int, function: str, context: str = "") -> None:
         """The one place that checks an FMI status: discard or worse raises, with the FMU's log."""
-        if status in (0, 1):
-            return  # warnings stay in self.log
-        msgs = list(self._log)
-        self._log.clear()
-        raise (FMUDiscard if status == 2 else FMUError)(self.name, function, status, msgs, context)
+        if status not in (0, 1):  # warnings stay in self.log
+            raise_for_status(self.name, status, function, self._log.take(), context)
 
     def _call(self, function: str, *args) -> None:
         self._check(getattr(self._dll, function)(self._component, *args), function)
@@ -388,7 +223,7 @@ class FMUInstance:
     @property
     def log(self) -> List[LogMessage]:
         """Messages logged since the last error (warnings included)."""
-        return list(self._log)
+        return self._log.messages()
 
     @property
     def time(self) -> float:
@@ -401,9 +236,9 @@ class FMUInstance:
         unzip = extract(self.path)
         md = self.model_description
         self._slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
-                                instanceName=f"{self.name}_{self._env_id}")
+                                instanceName=f"{self.name}_{self._log.env_id}")
         self._dll = self._slave.dll
-        self._callbacks = _callbacks(self._env_id)
+        self._callbacks = self._log.callbacks()
         resources = Path(unzip, "resources").as_uri().encode("utf-8")
         comp = self._dll.fmi2Instantiate(self._slave.instanceName.encode("utf-8"), 1, md.guid.encode("utf-8"),
                                          resources, ctypes.byref(self._callbacks), 0,
@@ -413,11 +248,11 @@ class FMUInstance:
         self._component = comp
         self._slave.component = comp
         self._slave.callbacks = self._callbacks
-        self._fast = _fast_calls(self._dll)
+        self._fast = fast_calls(self._dll)
 
     def _fresh(self) -> None:
         """An instance in the instantiated state: the first one, or the same one reset."""
-        _register_logger()
+        register_logger()
         if self._component is None:
             self._instantiate()
             return

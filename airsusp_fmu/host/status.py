@@ -1,0 +1,150 @@
+"""FMI statuses as Python: the exceptions of a failed call and the one check of a returned status.
+
+:func:`raise_for_status` is the one place that turns an FMI status into an
+exception: fmi2OK and fmi2Warning return (the warning stays in the log),
+fmi2Discard raises :class:`FMUDiscard`, fmi2Error and fmi2Fatal raise
+:class:`FMUError`, each carrying what the FMU logged; a fatal status that a
+Ctrl-C caused inside a pythonfmu slave raises :class:`KeyboardInterrupt`.
+
+Notes
+-----
+A pythonfmu FMU runs its model in the host's own interpreter, so the
+``KeyboardInterrupt`` of a Ctrl-C is raised inside the slave's Python code.
+pythonfmu turns any exception of a slave method into fmi2Fatal and logs its
+``repr``: the interrupt reaches the host as a fatal status whose message names
+``KeyboardInterrupt``. The host gives the user back the interrupt, not an FMU
+failure.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import List, Optional, Sequence
+
+import numpy as np
+
+from ..physics import AirsuspError, ParameterError, Violation
+from .start_values import StartValueError
+
+__all__ = ["STATUS_LABELS", "LogMessage", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError",
+           "raise_for_status", "is_interrupt"]
+
+STATUS_LABELS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal", 5: "fmi2Pending"}
+FATAL = 4
+#: how pythonfmu logs a slave's KeyboardInterrupt: the exception's repr in its fatal message
+_INTERRUPT = re.compile(r"\bKeyboardInterrupt\b")
+
+@dataclass(frozen=True)
+class LogMessage:
+    """One message an FMU logged: ``status`` (0 OK .. 4 fatal), ``category``, ``message``."""
+
+    status: int
+    category: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"[{STATUS_LABELS.get(self.status, self.status)}] {self.message}"
+
+
+class FMUError(AirsuspError, RuntimeError):
+    """An FMU call returned fmi2Discard, fmi2Error or fmi2Fatal.
+
+    Attributes
+    ----------
+    fmu : str
+        Model identifier.
+    function : str
+        The FMI function (``fmi2DoStep``, ``fmi2ExitInitializationMode``, ...).
+    status : int
+        The FMI status it returned (2 discard, 3 error, 4 fatal).
+    log : list of LogMessage
+        What the FMU logged since the previous check, the FMU's own account of the failure.
+    partial : ndarray or None
+        For :meth:`FMUInstance.simulate`-style runs: the rows completed before the failure
+        (same dtype as a full result); set by the layer that drove the steps.
+    failed_at : float or None [s]
+        Start time of the step that failed.
+    """
+
+    def __init__(self, fmu: str, function: str, status: int, log: Sequence[LogMessage], context: str = ""):
+        self.fmu, self.function, self.status = fmu, function, status
+        self.log: List[LogMessage] = list(log)
+        self.context = context
+        self.partial: Optional[np.ndarray] = None
+        self.failed_at: Optional[float] = None
+        self.completed = 0
+        head = f"{fmu}: {function} returned {STATUS_LABELS.get(status, status)}"
+        if context:
+            head += f" ({context})"
+        if self.log:
+            head += "\nFMU log:\n" + "\n".join(f"  {m}" for m in self.log)
+        else:
+            head += " (the FMU logged nothing)"
+        Exception.__init__(self, head)  # not super(): a subclass may also be a StartValueError
+
+    @property
+    def log_text(self) -> str:
+        """The FMU's messages, one per line."""
+        return "\n".join(m.message for m in self.log)
+
+
+class FMUDiscard(FMUError):
+    """fmi2DoStep returned fmi2Discard: the step was refused; restore a saved state before stepping again."""
+
+
+class RefusedStartValueError(FMUError, StartValueError):
+    """The FMU itself refused start values (at fmi2SetReal/... or fmi2ExitInitializationMode): a usage error.
+
+    Both an :class:`FMUError` (``function``, ``status``, ``log``) and a
+    :class:`~airsusp_fmu.host.start_values.StartValueError` (``violations``, read from the FMU's log).
+    """
+
+    def __init__(self, violations: Sequence[Violation], fmu: str, function: str, status: int,
+                 log: Sequence[LogMessage], valid: Sequence[str] = ()):
+        FMUError.__init__(self, fmu, function, status, log, "the FMU refused start values")
+        self.violations = list(violations)
+        self.valid = list(valid)
+        self.args = (f"start values of {fmu} refused by the FMU: " + "; ".join(str(v) for v in self.violations)
+                     + "\n" + self.args[0],)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+class UnknownOutputError(ParameterError):
+    """Names asked for as outputs that the FMU does not have as outputs; the message lists its outputs."""
+
+    def __init__(self, names: Sequence[str], fmu: str, outputs: Sequence[str]):
+        super().__init__([Violation(n, n, "", f"an output of {fmu}") for n in names], f"outputs of {fmu}")
+        self.names, self.outputs = list(names), list(outputs)
+        what = ", ".join(self.names)
+        self.args = (f"{what} {'is' if len(self.names) == 1 else 'are'} not an output of {fmu}; "
+                     f"its outputs are {', '.join(self.outputs)}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+def is_interrupt(status: int, log: Sequence[LogMessage]) -> bool:
+    """True when a fatal ``status`` came from a Ctrl-C: the FMU logged a fatal message naming KeyboardInterrupt."""
+    return status == FATAL and any(m.status == FATAL and _INTERRUPT.search(m.message) for m in log)
+
+
+def raise_for_status(fmu: str, status: int, function: str, log: Sequence[LogMessage], context: str = "") -> None:
+    """Return for fmi2OK and fmi2Warning; otherwise raise, with ``log`` (what the FMU logged since the last check).
+
+    Raises
+    ------
+    FMUDiscard
+        ``status`` is fmi2Discard.
+    FMUError
+        ``status`` is fmi2Error, fmi2Fatal or fmi2Pending.
+    KeyboardInterrupt
+        ``status`` is the fmi2Fatal of a Ctrl-C inside a pythonfmu slave (see the notes of this module).
+    """
+    if status in (0, 1):
+        return
+    error = (FMUDiscard if status == 2 else FMUError)(fmu, function, status, log, context)
+    if is_interrupt(status, log):
+        raise KeyboardInterrupt(f"{fmu}: interrupted in {function}") from error
+    raise error

@@ -1,0 +1,94 @@
+"""Ctrl-C is an interrupt, not an FMU failure, even when it lands inside a pythonfmu slave.
+
+A pythonfmu FMU runs its model in the host's interpreter: the KeyboardInterrupt of a Ctrl-C is
+raised inside the slave's Python code, and pythonfmu turns it into fmi2Fatal with the exception's
+repr in its log. The driver's status check gives the interrupt back (exit 130 from the CLI, as
+every other command), instead of "fmi2DoStep returned fmi2Fatal" and exit 1.
+"""
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from airsusp_fmu.host.status import FMUError, LogMessage, is_interrupt, raise_for_status
+
+#: what pythonfmu 0.7.0 logs when a slave's do_step raised KeyboardInterrupt (seen on a Ctrl-C)
+PYTHONFMU_INTERRUPT = "Fatal py exception encountered: [doStep] PyObject_CallMethod\nKeyboardInterrupt()"
+
+
+@pytest.mark.closed_form
+def test_a_fatal_status_from_a_keyboard_interrupt_raises_keyboard_interrupt():
+    log = [LogMessage(4, "logStatusFatal", PYTHONFMU_INTERRUPT)]
+    assert is_interrupt(4, log)
+    with pytest.raises(KeyboardInterrupt) as exc:
+        raise_for_status("BPRQuarterCar", 4, "fmi2DoStep", log)
+    assert isinstance(exc.value.__cause__, FMUError) and exc.value.__cause__.log == log   # the FMU's account is kept
+
+
+@pytest.mark.closed_form
+@pytest.mark.parametrize("status,message", [
+    (4, "Fatal py exception encountered: [doStep] PyObject_CallMethod\nZeroDivisionError('division by zero')"),
+    (3, "KeyboardInterrupt() mentioned in an error is not an interrupt: only a fatal status is"),
+])
+def test_other_failures_stay_fmu_errors(status, message):
+    log = [LogMessage(status, "logStatusFatal" if status == 4 else "logStatusError", message)]
+    assert not is_interrupt(status, log)
+    with pytest.raises(FMUError):
+        raise_for_status("BPRQuarterCar", status, "fmi2DoStep", log)
+
+
+@pytest.mark.closed_form
+def test_ok_and_warning_return():
+    assert raise_for_status("X", 0, "fmi2DoStep", []) is None
+    assert raise_for_status("X", 1, "fmi2DoStep", [LogMessage(1, "logStatusWarning", "w")]) is None
+
+
+def _read_into(stream, buffer: list) -> None:
+    while True:
+        chunk = os.read(stream.fileno(), 4096)
+        if not chunk:
+            return
+        buffer.append(chunk.decode("utf-8", "replace"))
+
+
+def _default_sigint() -> None:
+    # a child of a shell's background job inherits SIGINT ignored, and Python then installs no handler
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.mark.fmu
+def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path):
+    cmd = [sys.executable, "-c", "import sys; from airsusp_fmu.cli.main import main; sys.exit(main())",
+           "sweep", "BPRQuarterCar", "--fmu-dir", str(fmu_dir), "--set", "linearized=false", "--n", "60",
+           "--jobs", "1", "--out", str(tmp_path / "sweep.csv")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=_default_sigint,
+                            cwd=tmp_path)
+    err: list = []
+    reader = threading.Thread(target=_read_into, args=(proc.stderr, err), daemon=True)
+    reader.start()
+    try:
+        # wait until the sweep is stepping: its progress shows a frequency done (most of its time is in the slave)
+        deadline = time.monotonic() + 180.0
+        while not re.search(r"\b[1-9]\d*/60\b", "".join(err)):
+            assert proc.poll() is None, "".join(err)
+            assert time.monotonic() < deadline, "the sweep showed no progress in 180 s: " + "".join(err)[-2000:]
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    reader.join(timeout=10)
+    text = "".join(err)
+    assert code == 130, text[-2000:]
+    assert "interrupted" in text.splitlines()[-1]
+    assert "fmi2Fatal" not in text and "KeyboardInterrupt" not in text
+    assert not (tmp_path / "sweep.csv").exists()          # no half-written result
