@@ -10,6 +10,7 @@ from .architectures import ARCHITECTURES, Link, Network, bpr_network, fav_networ
 from .assemblies import PassiveQuarterCar, QuarterCar, QuarterCar2, Strut, end_stop_for
 from .body import SprungBody, SprungBodyParams, cosine_bump
 from .components import Chamber, EndStop, LaminarPipe, LinearResistance, Orifice, Tyre, reservoir
+from .outputs import OUTPUT_RANGES, RangeWatch
 from .errors import (AirsuspError, InputError, IntegrationError, ParameterError, StrokeLimitError,
                      Violation)
 from .params import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassiveParams, PassiveParams2,

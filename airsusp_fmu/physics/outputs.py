@@ -1,0 +1,102 @@
+"""The outputs' declared ranges and the watch that reports an output leaving its range (standard library only).
+
+One table (:data:`OUTPUT_RANGES`) gives the [min, max] every FMU declares for
+an output in its modelDescription, and the rule both kinds of FMU apply while
+running: an output that leaves its declared range is reported with
+fmi2Warning and a message (:func:`excursion_text`), once per excursion: when
+it leaves, not again until it has come back into its range and left again.
+
+Which outputs can leave their range:
+
+- the absolute pressures (``P_S``, ``P_DA``, ``P_DB``, ``P_A``, min 0 Pa): the
+  linearized model (Eq. 4, 9) gives P = P0 + dP with dP linear in the stroke
+  and the gas masses, so a large stroke drives a chamber's pressure below zero
+  (a quarter-car's 92 mm road step in 20 ms: P_DB about -27 kPa). The nonlinear
+  model's pressures stay positive (the chamber volumes do, by the stroke rule);
+- every other output is declared without a range: a stroke beyond a
+  semi-stroke is refused with fmi2Error by the stroke rule of the inputs
+  (:class:`~.errors.StrokeLimitError`), not reported as an output out of range.
+
+The native FMUs' tables are generated from this module (the range, its text
+and the reasons), so the two kinds report the same message.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Iterable, List, Mapping, Optional, Set, Tuple
+
+from .errors import format_number
+
+__all__ = ["OUTPUT_RANGES", "REASON_LINEARIZED", "REASON_NONLINEAR", "declared_range", "range_text",
+           "excursion_text", "outside", "RangeWatch"]
+
+#: output name -> (min, max) it declares (None: unbounded); every absolute pressure is >= 0
+OUTPUT_RANGES: Dict[str, Tuple[Optional[float], Optional[float]]] = {
+    "P_S": (0.0, None), "P_DA": (0.0, None), "P_DB": (0.0, None), "P_A": (0.0, None),
+}
+
+#: why an output of the linearized model left its range
+REASON_LINEARIZED = ("the linearization no longer holds (the linearized model, Eq. 4 and 9, assumes pressure changes "
+                     "small against the static pressures); results go on, linearized = false gives the nonlinear "
+                     "model")
+#: why an output of the nonlinear model left its range
+REASON_NONLINEAR = "the model is outside the range it was made for; results go on"
+
+
+def declared_range(name: str) -> Tuple[Optional[float], Optional[float]]:
+    """The (min, max) output ``name`` declares; (None, None) for an output without a range."""
+    return OUTPUT_RANGES.get(name, (None, None))
+
+
+def range_text(name: str, unit: str) -> str:
+    """The declared range as a message states it: ``[0, inf) Pa``."""
+    lo, hi = declared_range(name)
+    left = "(-inf" if lo is None else f"[{format_number(float(lo))}"
+    right = "inf)" if hi is None else f"{format_number(float(hi))}]"
+    return f"{left}, {right} {unit}"
+
+
+def outside(name: str, value: float) -> bool:
+    """True when ``value`` is outside the declared range of output ``name`` (NaN is not: it is refused elsewhere)."""
+    lo, hi = declared_range(name)
+    return (lo is not None and value < lo) or (hi is not None and value > hi)
+
+
+def excursion_text(name: str, value: float, unit: str, time: float, linearized: bool) -> str:
+    """The warning for output ``name`` [unit] that left its range with ``value`` at ``time`` [s]."""
+    reason = REASON_LINEARIZED if linearized else REASON_NONLINEAR
+    return (f"at t = {format_number(float(time))} s {name} = {format_number(float(value))} {unit} left its declared "
+            f"range {range_text(name, unit)}: {reason}")
+
+
+class RangeWatch:
+    """Which ranged outputs are outside their range now; tells which ones just left it.
+
+    Parameters
+    ----------
+    names : iterable of str
+        The outputs of one FMU; those without a declared range are not watched.
+    """
+
+    def __init__(self, names: Iterable[str]):
+        self.names: List[str] = [n for n in names if declared_range(n) != (None, None)]
+        self.out: Set[str] = set()
+
+    def update(self, values: Mapping[str, float]) -> List[str]:
+        """Record ``values`` (a name -> value mapping holding every watched name); the names that just left."""
+        left = []
+        for name in self.names:
+            v = values[name]
+            if math.isfinite(v) and outside(name, v):
+                if name not in self.out:
+                    self.out.add(name)
+                    left.append(name)
+            else:
+                self.out.discard(name)
+        return left
+
+    def get_state(self) -> List[str]:
+        return sorted(self.out)
+
+    def set_state(self, out: Iterable[str]) -> None:
+        self.out = set(out) & set(self.names)
