@@ -22,6 +22,7 @@ import dataclasses
 import importlib.util
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -151,6 +152,33 @@ def _c_value(v) -> str:
     return repr(float(v))
 
 
+def _output_range_lines(physics, slave, out_names: Sequence[str]) -> List[str]:
+    """The C table of the outputs' declared ranges and the excursion warning (``physics.outputs``)."""
+    ranges = physics.outputs
+    fields = re.findall(r"\{(\w+)\}", ranges.EXCURSION_FORMAT)
+    if tuple(fields) != ranges.EXCURSION_FIELDS:
+        raise BuildError(f"physics.outputs.EXCURSION_FORMAT has the fields {fields}; the native FMUs pass "
+                         f"{list(ranges.EXCURSION_FIELDS)} in that order")
+    c_format = re.sub(r"\{\w+\}", "%s", ranges.EXCURSION_FORMAT.replace("%", "%%"))
+    units = [slave.specs[n].unit if n in slave.specs else "" for n in out_names]
+    lo = [ranges.declared_range(n)[0] for n in out_names]
+    hi = [ranges.declared_range(n)[1] for n in out_names]
+    return [
+        "/* by output index: does it declare a range, its min and max, the range as a message states it */",
+        "static const int AIRSUSP_OUTPUT_RANGED[] = {"
+        + ", ".join("1" if ranges.declared_range(n) != (None, None) else "0" for n in out_names) + "};",
+        "static const double AIRSUSP_OUTPUT_MIN[] = {" + ", ".join("-HUGE_VAL" if v is None else repr(float(v))
+                                                                    for v in lo) + "};",
+        "static const double AIRSUSP_OUTPUT_MAX[] = {" + ", ".join("HUGE_VAL" if v is None else repr(float(v))
+                                                                    for v in hi) + "};",
+        "static const char *const AIRSUSP_OUTPUT_UNITS[] = {" + ", ".join(map(_c_string, units)) + "};",
+        "static const char *const AIRSUSP_OUTPUT_RANGE_TEXT[] = {"
+        + ", ".join(_c_string(ranges.range_text(n, u)) for n, u in zip(out_names, units)) + "};",
+        f"#define AIRSUSP_EXCURSION_FORMAT {_c_string(c_format)} /* time, name, value, unit, range, reason */",
+        f"#define AIRSUSP_REASON_LINEARIZED {_c_string(ranges.REASON_LINEARIZED)}",
+        f"#define AIRSUSP_REASON_NONLINEAR {_c_string(ranges.REASON_NONLINEAR)}", ""]
+
+
 def interface_header(slave, guid: str) -> str:
     """``airsusp_interface.h`` of one FMU: its identity, rules, variables and default parameters."""
     physics, design, kind = _design_and_kind(slave)
@@ -180,6 +208,7 @@ def interface_header(slave, guid: str) -> str:
         f"static const char *const AIRSUSP_INPUT_NAMES[2] = {{{_c_string(inputs[0])}, {_c_string(inputs[1])}}};",
         f"#define AIRSUSP_N_OUTPUT_NAMES {len(out_names)}",
         "static const char *const AIRSUSP_OUTPUT_NAMES[] = {" + ", ".join(map(_c_string, out_names)) + "};", "",
+        *_output_range_lines(physics, slave, out_names),
         f"#define AIRSUSP_N_VARIABLES {len(specs)}",
         "/* by value reference: name, type, causality, unit, rule, parameter offset, input/output index, design field */",
         "static const variable AIRSUSP_VARIABLES[] = {",

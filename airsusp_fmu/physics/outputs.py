@@ -27,14 +27,18 @@ from typing import Dict, Iterable, List, Mapping, Optional, Set, Tuple
 
 from .errors import format_number
 
-__all__ = ["OUTPUT_RANGES", "REASON_LINEARIZED", "REASON_NONLINEAR", "declared_range", "range_text",
-           "excursion_text", "outside", "RangeWatch"]
+__all__ = ["OUTPUT_RANGES", "EXCURSION_FORMAT", "EXCURSION_FIELDS", "REASON_LINEARIZED", "REASON_NONLINEAR",
+           "declared_range", "range_text", "excursion_text", "outside", "RangeWatch"]
 
 #: output name -> (min, max) it declares (None: unbounded); every absolute pressure is >= 0
 OUTPUT_RANGES: Dict[str, Tuple[Optional[float], Optional[float]]] = {
     "P_S": (0.0, None), "P_DA": (0.0, None), "P_DB": (0.0, None), "P_A": (0.0, None),
 }
 
+#: the warning of an output that left its range; the native FMUs' printf format is made from it, so its
+#: fields come in the order of EXCURSION_FIELDS
+EXCURSION_FORMAT = "at t = {time} s {name} = {value} {unit} left its declared range {range}: {reason}"
+EXCURSION_FIELDS = ("time", "name", "value", "unit", "range", "reason")
 #: why an output of the linearized model left its range
 REASON_LINEARIZED = ("the linearization no longer holds (the linearized model, Eq. 4 and 9, assumes pressure changes "
                      "small against the static pressures); results go on, linearized = false gives the nonlinear "
@@ -64,9 +68,9 @@ def outside(name: str, value: float) -> bool:
 
 def excursion_text(name: str, value: float, unit: str, time: float, linearized: bool) -> str:
     """The warning for output ``name`` [unit] that left its range with ``value`` at ``time`` [s]."""
-    reason = REASON_LINEARIZED if linearized else REASON_NONLINEAR
-    return (f"at t = {format_number(float(time))} s {name} = {format_number(float(value))} {unit} left its declared "
-            f"range {range_text(name, unit)}: {reason}")
+    return EXCURSION_FORMAT.format(time=format_number(float(time)), name=name, value=format_number(float(value)),
+                                   unit=unit, range=range_text(name, unit),
+                                   reason=REASON_LINEARIZED if linearized else REASON_NONLINEAR)
 
 
 class RangeWatch:

@@ -52,6 +52,7 @@ typedef struct {
     int initialized;
     int failed;
     int re_warned;
+    unsigned char out_of_range[AIRSUSP_MAX_OUTPUTS]; /* a ranged output outside its range now (warned once) */
     int sm;                 /* the calling-sequence state it was saved in (see restore) */
     char failed_text[AIRSUSP_TEXT];
 } saved_state;
@@ -218,6 +219,37 @@ static void check_input_now(instance *c) {
     if (assembly_check_inputs(&c->model, c->s.w, c->s.dw, &err) != AIRSUSP_OK) report(c, fmi2Error, 1, "%s", err.text);
 }
 
+/* Warn (fmi2Warning) of every ranged output of c->out that just left its declared range (physics.outputs):
+   once per excursion, again only after it came back into its range. */
+static void report_excursions(instance *c) {
+    char t[64], v[64];
+    int i;
+    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) {
+        double x = c->out[i];
+        int out = AIRSUSP_OUTPUT_RANGED[i] && isfinite(x) && (x < AIRSUSP_OUTPUT_MIN[i] || x > AIRSUSP_OUTPUT_MAX[i]);
+        if (out && !c->s.out_of_range[i]) {
+            airsusp_format_number(c->s.time, t, sizeof t);
+            airsusp_format_number(x, v, sizeof v);
+            report(c, fmi2Warning, 0, AIRSUSP_EXCURSION_FORMAT, t, AIRSUSP_OUTPUT_NAMES[i], v, AIRSUSP_OUTPUT_UNITS[i],
+                   AIRSUSP_OUTPUT_RANGE_TEXT[i], c->model.linearized ? AIRSUSP_REASON_LINEARIZED : AIRSUSP_REASON_NONLINEAR);
+        }
+        c->s.out_of_range[i] = (unsigned char)out;
+    }
+}
+
+/* Evaluate the outputs after a step when some declare a range, so the step reports an excursion; a
+   failure to evaluate them is left to the read that needs them (it reports it with fmi2Error). */
+static void watch_outputs(instance *c) {
+    airsusp_error err;
+    int i, any = 0;
+    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) any |= AIRSUSP_OUTPUT_RANGED[i];
+    if (!any || assembly_outputs(&c->model, c->s.w, c->s.dw, c->out, &err) != AIRSUSP_OK) return;
+    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++)
+        if (!isfinite(c->out[i])) return;
+    c->out_valid = 1;
+    report_excursions(c);
+}
+
 /* The outputs at the current state; before initialization those of the static state of the
    parameters set so far. Returns 0 (with the problem reported) when they cannot be computed. */
 static int outputs(instance *c) {
@@ -259,6 +291,7 @@ static int outputs(instance *c) {
         return 1; /* not cached: every read reports again */
     }
     c->out_valid = 1;
+    if (c->s.initialized) report_excursions(c);
     return 1;
 }
 
@@ -747,6 +780,7 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real t, fmi2Real h, fmi2Boole
     /* the input now is the end of the ramp used over the step, until the master sets a new one */
     c->s.w = c->s.w + c->s.dw * h;
     c->out_valid = 0;
+    watch_outputs(c);
     check_validity(c);
     return finish(c, FMI2SM_CALL_DO_STEP, fmi2OK);
 }

@@ -21,13 +21,13 @@ class SprungBody(base.AirsuspSlave):
     inputs = (("F", "N", "Total strut force on the body, up (static F0 = M g plus dynamic)"),
               ("dF", "N/s", "Rate of the strut force; over a step the force is F + dF (t - t_k) "
                             "(leave 0 for a force held over the step)"))
-    outputs = (("x", "m", "Strut extension from its static length, x = z - u (x > 0 extends the strut)", None),
-               ("dx", "m/s", "Strut extension rate, dx = v - du", None),
-               ("z", "m", "Body displacement from static equilibrium (z > 0 up)", None),
-               ("v", "m/s", "Body velocity", None),
-               ("a", "m/s2", "Body acceleration, (F - M g) / M", None),
-               ("u", "m", "Road displacement under the wheel (the cosine bump)", None),
-               ("du", "m/s", "Road velocity", None))
+    outputs = (("x", "m", "Strut extension from its static length, x = z - u (x > 0 extends the strut)"),
+               ("dx", "m/s", "Strut extension rate, dx = v - du"),
+               ("z", "m", "Body displacement from static equilibrium (z > 0 up)"),
+               ("v", "m/s", "Body velocity"),
+               ("a", "m/s2", "Body acceleration, (F - M g) / M"),
+               ("u", "m", "Road displacement under the wheel (the cosine bump)"),
+               ("du", "m/s", "Road velocity"))
 
     def _assemble(self, latch):
         # the road is a function of time: the body's clock starts at the experiment's start time

@@ -2,15 +2,16 @@
 
 What this layer adds to pythonfmu 0.7.0 (see the project notes):
 
-- ``to_xml``: UnitDefinitions, unit/displayUnit/min/max on every Real,
-  ModelStructure/InitialUnknowns;
+- ``to_xml``: UnitDefinitions, unit/displayUnit/min/max on every Real (an
+  output's range from ``physics.outputs``), ModelStructure/InitialUnknowns;
 - exact state: ``_get_fmu_state`` saves the assembly's internal state, the
   inputs, the parameters and the flags, not only the registered getters;
 - errors: no Python exception leaves a slave method (pythonfmu would turn it
   into fmi2Fatal, lose its text and tear the instance down). A refused value,
   an unknown value reference or a failed step is logged with status fmi2Error
   (or fmi2Discard where a smaller step may help) naming the variable, its
-  value, unit and rule; the FMU's native status layer
+  value, unit and rule; an output that leaves its declared range is logged
+  with fmi2Warning, once per excursion; the FMU's native status layer
   (``native/status_shim.c``) returns that status from the FMI call. The layer
   also holds the FMI call sequence (the state machine, the instance's time);
   the slave itself refuses to step an invalid model until fmi2Reset.
@@ -99,7 +100,7 @@ class AirsuspSlave(Fmi2Slave):
     unused: Dict[str, str] = {}
     #: (name, unit, description) of the two inputs: the value and its rate
     inputs: Sequence[tuple] = ()
-    #: (name, unit, description, min)
+    #: (name, unit, description) of the Real outputs (the range an output declares comes from physics.outputs)
     outputs: Sequence[tuple] = ()
     #: (name, description) of Boolean outputs (1.0 / 0.0 in the assembly's outputs)
     boolean_outputs: Sequence[tuple] = ()
@@ -116,6 +117,8 @@ class AirsuspSlave(Fmi2Slave):
         self._initialized = False
         self._failed: Optional[str] = None
         self._re_warned = False
+        #: the ranged outputs outside their declared range now (each was warned of once when it left)
+        self._ranges = physics.RangeWatch(name for name, _, _ in self.outputs)
         self._time = 0.0
         self._model = None
         self._out_cache: Optional[Dict[str, float]] = None
@@ -127,8 +130,9 @@ class AirsuspSlave(Fmi2Slave):
         (wn, wu, wd), (dn, du, dd) = self.inputs
         self._add(VarSpec(wn, "Real", "input", wu, wd, 0.0, display=_OUTPUT_DISPLAY.get(wu)))
         self._add(VarSpec(dn, "Real", "input", du, dd, 0.0))
-        for name, unit, desc, vmin in self.outputs:
-            self._add(VarSpec(name, "Real", "output", unit, desc, None, vmin, display=_OUTPUT_DISPLAY.get(unit)))
+        for name, unit, desc in self.outputs:
+            vmin, vmax = physics.outputs.declared_range(name)
+            self._add(VarSpec(name, "Real", "output", unit, desc, None, vmin, vmax, display=_OUTPUT_DISPLAY.get(unit)))
         for name, desc in self.boolean_outputs:
             self._add(VarSpec(name, "Boolean", "output", description=desc))
 
@@ -335,8 +339,31 @@ class AirsuspSlave(Fmi2Slave):
         # the input now is the end of the ramp used over the step, until the master sets a new one
         self._w_set = self._w_set + self._dw_set * step_size
         self._out_cache = None
+        self._watch_outputs()
         self._check_validity()
         return True
+
+    def _watch_outputs(self) -> None:
+        """Evaluate the outputs after a step when some declare a range, so the step reports an excursion.
+
+        A failure to evaluate them is left to the read that needs them (it reports it with fmi2Error).
+        """
+        if not self._ranges.names:
+            return
+        try:
+            out = self._model.outputs(self._w_set, self._dw_set)
+        except Exception:
+            return
+        if all(map(math.isfinite, out.values())):
+            self._out_cache = out
+            self._report_excursions(out)
+
+    def _report_excursions(self, out: Dict[str, float]) -> None:
+        """Warn (fmi2Warning) of every ranged output that just left its declared range (physics.outputs)."""
+        for name in self._ranges.update(out):
+            text = physics.outputs.excursion_text(name, out[name], self.specs[name].unit, self._time,
+                                                  bool(self._values.get("linearized", False)))
+            self._report(text, Fmi2Status.warning, latch=False)
 
     def _check_validity(self) -> None:
         """Warn once (fmi2Warning) when a laminar pipe carries a flow that is not laminar."""
@@ -374,13 +401,16 @@ class AirsuspSlave(Fmi2Slave):
                              f"any physical range (rule: every output is finite)")
                 return out[name]  # not cached: every read of it reports again
             self._out_cache = out
+            if self._initialized:
+                self._report_excursions(out)
         return self._out_cache[name]
 
     # ------------------------------------------------------------------ state (exact)
     def _get_fmu_state(self) -> Dict[str, Any]:
         return {"fmu": type(self).__name__, "values": dict(self._values), "initialized": self._initialized,
                 "failed": self._failed, "time": self._time, "w": self._w_set, "dw": self._dw_set,
-                "model": self._model.get_state() if self._initialized else None}
+                "model": self._model.get_state() if self._initialized else None,
+                "out_of_range": self._ranges.get_state()}
 
     def _set_fmu_state(self, state: Dict[str, Any]) -> None:
         """Restore a saved state; one that is not a state of this FMU is refused and changes nothing."""
@@ -395,11 +425,13 @@ class AirsuspSlave(Fmi2Slave):
                 model = self.assembly(self._params(values))
                 model.set_state(state["model"])
             failed, time, w, dw = state["failed"], float(state["time"]), float(state["w"]), float(state["dw"])
+            out_of_range = [str(n) for n in state["out_of_range"]]
         except Exception as exc:
             self._report(f"fmi2SetFMUstate: not a state of this FMU ({exc!r})")
             return
         self._values, self._failed, self._time, self._w_set, self._dw_set = values, failed, time, w, dw
         self._model, self._initialized, self._out_cache = model, model is not None, None
+        self._ranges.set_state(out_of_range)
 
     @staticmethod
     def _fmu_state_from_bytes(state: bytes) -> Dict[str, Any]:
@@ -506,40 +538,39 @@ _PRESSURE_DESC = {"P_S": "Absolute pressure of the spring chamber S", "P_DA": "A
 
 
 def quarter_car_outputs(pressures=(), flow_desc=""):
-    out = [("z", "m", "Sprung-mass displacement from static equilibrium", None),
-           ("v", "m/s", "Sprung-mass velocity", None),
-           ("a", "m/s2", "Sprung-mass acceleration", None),
-           ("F", "N", "Dynamic suspension force on the mass (total minus M g, end stops included)", None),
-           ("stroke", "m", "Suspension stroke z - u (z - z_u in a two-mass quarter-car)", None)]
+    out = [("z", "m", "Sprung-mass displacement from static equilibrium"),
+           ("v", "m/s", "Sprung-mass velocity"),
+           ("a", "m/s2", "Sprung-mass acceleration"),
+           ("F", "N", "Dynamic suspension force on the mass (total minus M g, end stops included)"),
+           ("stroke", "m", "Suspension stroke z - u (z - z_u in a two-mass quarter-car)")]
     return out + _pneumatic_outputs(pressures, flow_desc) + [_F_STOP]
 
 
 def strut_outputs(pressures, flow_desc):
-    return ([("F", "N", "Total force of the strut on the body (static F0 plus dynamic, end stops included)", None),
-             ("F_dyn", "N", "Dynamic force of the strut: F - F0", None)] + _pneumatic_outputs(pressures, flow_desc)
+    return ([("F", "N", "Total force of the strut on the body (static F0 plus dynamic, end stops included)"),
+             ("F_dyn", "N", "Dynamic force of the strut: F - F0")] + _pneumatic_outputs(pressures, flow_desc)
             + [_F_STOP, _DF])
 
 
 _F_STOP = ("F_stop", "N", "Force of the end stops on the body along the extension (0 while free or with "
-                          "end_stops = false; included in F)", None)
+                          "end_stops = false; included in F)")
 _DF = ("dF", "N/s", "Rate of F along the step's input ramp x + dx (t - t_k), at the end of the step: connect it to "
-                    "the body's force-rate input, so a master that holds inputs over a step passes on F + dF (t - t_k)",
-       None)
+                    "the body's force-rate input, so a master that holds inputs over a step passes on F + dF (t - t_k)")
 
 
 def quarter_car2_outputs(pressures=(), flow_desc=""):
     """The one-mass outputs (stroke z - z_u) plus the wheel's and the tyre's (``lift_off`` is Boolean)."""
     return quarter_car_outputs(pressures, flow_desc) + [
-        ("z_u", "m", "Wheel (unsprung mass) displacement from static equilibrium", None),
+        ("z_u", "m", "Wheel (unsprung mass) displacement from static equilibrium"),
         ("F_tyre", "N", "Dynamic tyre load: total minus (M + m_u) g, positive = more load than static; "
-                        "-(M + m_u) g while the wheel flies", None)]
+                        "-(M + m_u) g while the wheel flies")]
 
 
 TWO_MASS_BOOLEAN_OUTPUTS = (("lift_off", "true while the tyre has left the road (it carries no load)"),)
 
 
 def _pneumatic_outputs(pressures, flow_desc):
-    out = [(p, "Pa", _PRESSURE_DESC[p], 0.0) for p in pressures]
+    out = [(p, "Pa", _PRESSURE_DESC[p]) for p in pressures]
     if pressures:
-        out.append(("m_flow", "kg/s", flow_desc, None))
+        out.append(("m_flow", "kg/s", flow_desc))
     return out
