@@ -122,10 +122,10 @@ def test_step_that_does_not_start_at_the_instance_time_is_refused(fmu_paths):
         f.initialize()
         assert f.do_step(5.0, 0.01) == ERROR
         msg = f.errors()[-1]
-        assert "currentCommunicationPoint = 5 s is not the instance's time 0 s" in msg
+        assert "currentCommunicationPoint = 5.0 s is not the instance's time 0.0 s" in msg
         _usable_after_reset(f)                                   # now at t = 0.01
         assert f.do_step(0.0, 0.01) == ERROR                     # the same step again
-        assert "currentCommunicationPoint = 0 s is not the instance's time 0.01 s" in f.errors()[-1]
+        assert "currentCommunicationPoint = 0.0 s is not the instance's time 0.01 s" in f.errors()[-1]
 
 
 def test_accumulated_rounding_is_accepted_and_a_restored_state_carries_the_time(fmu_paths):

@@ -430,7 +430,8 @@ def test_garbage_state_bytes_are_an_error(fmu_dir):
     with pytest.raises(FMICallException) as exc:
         m.fmu.deSerializeFMUstate(bytes(blob))
     assert exc.value.status == ERROR
-    assert any("not a state of this FMU" in t for _, t in m.log)
+    assert any("are not a serialized state of this FMU: its checksum does not match (corrupted)" in t
+               for _, t in m.log)
     m.fmu.freeFMUstate(state)
     m.free()
 

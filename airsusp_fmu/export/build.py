@@ -34,7 +34,7 @@ def source_hash() -> str:
 
 
 #: the headers of ``fmu_src/include`` the status layer includes
-STATUS_LAYER_HEADERS = ("fmi2_state_machine.h",)
+STATUS_LAYER_HEADERS = ("fmi2_state_machine.h", "fmi2_messages.h")
 
 
 def status_layer_headers() -> List[Path]:

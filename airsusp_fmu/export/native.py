@@ -48,6 +48,8 @@ MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "param
 MODEL_HEADERS = ("airsusp_model.h",)
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 STATE_MACHINE_HEADER = "fmi2_state_machine.h"
+#: the messages of a misused call, the same in both kinds (the status layer includes it too)
+MESSAGES_HEADER = "fmi2_messages.h"
 GENERATED_HEADER = "airsusp_interface.h"
 #: the warnings every compiler must be silent under
 WARNINGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror")
@@ -239,7 +241,7 @@ def write_sources(slave, guid: str, dest: Path) -> Path:
     """Lay out ``sources/`` of one FMU in ``dest``: the C model, the FMI layer, the headers."""
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    for f in (*MODEL_SOURCES, *MODEL_HEADERS, STATE_MACHINE_HEADER, *FMI_HEADERS):
+    for f in (*MODEL_SOURCES, *MODEL_HEADERS, STATE_MACHINE_HEADER, MESSAGES_HEADER, *FMI_HEADERS):
         shutil.copy2(source_path(f), dest / f)
     (dest / GENERATED_HEADER).write_text(interface_header(slave, guid))
     return dest

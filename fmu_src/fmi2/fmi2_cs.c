@@ -10,7 +10,9 @@
  * fmi2Error, naming the variable, its value, its unit and the rule; the first such error is kept
  * and the instance refuses to step until fmi2Reset. A nonlinear step the integrator cannot
  * complete is fmi2Discard (retry with a smaller step). A call the state machine does not allow is
- * fmi2Error and changes nothing.
+ * fmi2Error and changes nothing. A misused call (a step from another time, a garbage FMU state,
+ * bytes that are not a serialized state, a NULL argument) is refused with the message and status
+ * of the table both kinds share (fmi2_messages.h); a serialized state has the same header.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -20,6 +22,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "fmi2_messages.h"
 #include "fmi2_state_machine.h"
 #include "airsusp_model.h"
 
@@ -71,12 +74,6 @@ typedef struct {
 } instance;
 
 #define STATE_MAGIC 0x41495253u /* "AIRS" */
-typedef struct {
-    uint32_t magic;
-    uint32_t size;
-    uint64_t checksum;
-    char guid[64];
-} state_header;
 
 typedef struct {
     uint32_t magic;
@@ -143,6 +140,20 @@ static int allowed(instance *c, int states, const char *function) {
     instance *c = (instance *)component;                                                               \
     if (!c) return fmi2Error;                                                                          \
     if (!allowed(c, FMI2SM_ALLOWED_##function, "fmi2" #function)) return fmi2Error
+
+/* A misused call: the message (a format of fmi2_messages.h), then fmi2Error and the error state. */
+static fmi2Status refuse(instance *c, const char *fmt, ...) {
+    char text[2 * AIRSUSP_TEXT];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
+    report(c, fmi2Error, 0, "%s", text);
+    return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
+}
+/* a pointer argument the call cannot do without */
+#define REQUIRE(cond, function, what) \
+    if (!(cond)) return refuse(c, FMI2MSG_NULL, "fmi2" #function, what)
 
 /* ------------------------------------------------------------------ values */
 static double *param_real(instance *c, const variable *v) { return (double *)((char *)&c->s.params + v->offset); }
@@ -345,26 +356,26 @@ void fmi2FreeInstance(fmi2Component component) {
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, size_t n, const fmi2String cats[]) {
+    size_t i;
     BEGIN(SetDebugLogging);
-    (void)n;
-    (void)cats;
+    REQUIRE(n == 0 || cats, SetDebugLogging, FMI2MSG_NULL_CATEGORIES);
+    for (i = 0; i < n; i++)
+        if (!fmi2msg_known_category(cats[i]))
+            return refuse(c, FMI2MSG_CATEGORY, (unsigned long)i, cats[i] ? cats[i] : "(null)");
     c->logging_on = loggingOn;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    char a[40], b[40];
     BEGIN(SetupExperiment);
     (void)toleranceDefined;
     (void)tolerance;
-    (void)stopTimeDefined;
-    (void)stopTime;
-    if (!isfinite(startTime)) {
-        char num[64];
-        airsusp_repr(startTime, num, sizeof num);
-        report(c, fmi2Error, 0, "startTime = %s s violates the rule: a finite number", num);
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
+    fmi2msg_repr(startTime, a, sizeof a);
+    if (!isfinite(startTime)) return refuse(c, FMI2MSG_START_TIME, a);
+    fmi2msg_repr(stopTime, b, sizeof b);
+    if (stopTimeDefined && !(stopTime >= startTime)) return refuse(c, FMI2MSG_STOP_TIME, b, a);
     c->s.time = startTime;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
@@ -407,6 +418,7 @@ static int get_real(instance *c, const variable *v, double *out) {
 fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t n, fmi2Real value[]) {
     size_t i;
     BEGIN(GetReal);
+    REQUIRE(n == 0 || (vr && value), GetReal, FMI2MSG_NULL_VALUES);
     for (i = 0; i < n; i++) {
         const variable *v = lookup(c, vr[i], VAR_REAL, "fmi2GetReal");
         if (v) get_real(c, v, &value[i]);
@@ -417,6 +429,7 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
 fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t n, fmi2Integer value[]) {
     size_t i;
     BEGIN(GetInteger);
+    REQUIRE(n == 0 || (vr && value), GetInteger, FMI2MSG_NULL_VALUES);
     for (i = 0; i < n; i++) {
         const variable *v = lookup(c, vr[i], VAR_INTEGER, "fmi2GetInteger");
         if (v) value[i] = *param_int(c, v);
@@ -427,6 +440,7 @@ fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[]
 fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[], size_t n, fmi2Boolean value[]) {
     size_t i;
     BEGIN(GetBoolean);
+    REQUIRE(n == 0 || (vr && value), GetBoolean, FMI2MSG_NULL_VALUES);
     for (i = 0; i < n; i++) {
         const variable *v = lookup(c, vr[i], VAR_BOOLEAN, "fmi2GetBoolean");
         if (!v) continue;
@@ -444,6 +458,7 @@ fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[]
 fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[], size_t n, fmi2String value[]) {
     size_t i;
     BEGIN(GetString);
+    REQUIRE(n == 0 || (vr && value), GetString, FMI2MSG_NULL_VALUES);
     (void)value;
     for (i = 0; i < n; i++)
         report(c, fmi2Error, 0, "fmi2GetString: unknown value reference %u (%s has no String variable)", vr[i],
@@ -504,6 +519,7 @@ static void set_real(instance *c, const variable *v, double x) {
 fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t n, const fmi2Real value[]) {
     size_t i;
     BEGIN(SetReal);
+    REQUIRE(n == 0 || (vr && value), SetReal, FMI2MSG_NULL_VALUES);
     for (i = 0; i < n; i++) {
         const variable *v = lookup(c, vr[i], VAR_REAL, "fmi2SetReal");
         if (v) set_real(c, v, value[i]);
@@ -516,6 +532,7 @@ fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[]
     size_t i;
     char num[32], text[AIRSUSP_TEXT];
     BEGIN(SetInteger);
+    REQUIRE(n == 0 || (vr && value), SetInteger, FMI2MSG_NULL_VALUES);
     for (i = 0; i < n; i++) {
         const variable *v = lookup(c, vr[i], VAR_INTEGER, "fmi2SetInteger");
         if (!v) continue;
@@ -536,6 +553,7 @@ fmi2Status fmi2SetBoolean(fmi2Component component, const fmi2ValueReference vr[]
                           const fmi2Boolean value[]) {
     size_t i;
     BEGIN(SetBoolean);
+    REQUIRE(n == 0 || (vr && value), SetBoolean, FMI2MSG_NULL_VALUES);
     for (i = 0; i < n; i++) {
         const variable *v = lookup(c, vr[i], VAR_BOOLEAN, "fmi2SetBoolean");
         if (!v || !settable(c, v, value[i] ? 1.0 : 0.0)) continue;
@@ -549,6 +567,7 @@ fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[],
                          const fmi2String value[]) {
     size_t i;
     BEGIN(SetString);
+    REQUIRE(n == 0 || (vr && value), SetString, FMI2MSG_NULL_VALUES);
     (void)value;
     for (i = 0; i < n; i++)
         report(c, fmi2Error, 0, "fmi2SetString: unknown value reference %u (%s has no String variable)", vr[i],
@@ -582,74 +601,63 @@ static void restore(instance *c, const saved_state *s) {
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *state) {
     fmu_state *st;
     BEGIN(GetFMUstate);
-    if (!state) {
-        report(c, fmi2Error, 0, "fmi2GetFMUstate: no place for the state (FMUstate is NULL)");
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
+    REQUIRE(state, GetFMUstate, FMI2MSG_NULL_STATE);
     st = (fmu_state *)*state;
+    if (st && st->magic != STATE_MAGIC) return refuse(c, FMI2MSG_NOT_A_STATE_TO_OVERWRITE);
     if (!st) st = (fmu_state *)calloc(1, sizeof *st);
-    else if (st->magic != STATE_MAGIC) st = NULL;
-    if (!st) {
-        report(c, fmi2Error, 0, "fmi2GetFMUstate: out of memory, or not a state of this FMU to overwrite");
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
+    if (!st) return refuse(c, FMI2MSG_OUT_OF_MEMORY, "fmi2GetFMUstate");
     st->magic = STATE_MAGIC;
     save(c, &st->s);
     *state = st;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
+/* the state behind a host's FMUstate, or NULL when it is not one of this FMU (NULL, freed, garbage) */
+static fmu_state *own_state(fmi2FMUstate state) {
+    fmu_state *st = (fmu_state *)state;
+    return st && st->magic == STATE_MAGIC ? st : NULL;
+}
+
 fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate state) {
-    const fmu_state *st = (const fmu_state *)state;
+    const fmu_state *st = own_state(state);
     BEGIN(SetFMUstate);
-    if (!st || st->magic != STATE_MAGIC) {
-        report(c, fmi2Error, 0, "fmi2SetFMUstate: not a state of this FMU");
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
+    if (!st) return refuse(c, FMI2MSG_NOT_A_STATE, "fmi2SetFMUstate");
     restore(c, &st->s);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *state) {
+    fmu_state *st;
     BEGIN(FreeFMUstate);
-    if (state && *state) {
-        ((fmu_state *)*state)->magic = 0;
-        free(*state);
-        *state = NULL;
-    }
+    if (!state || !*state) return finish(c, FMI2SM_CALL_OTHER, fmi2OK); /* the standard: a NULL state is ignored */
+    st = own_state(*state);
+    if (!st) return refuse(c, FMI2MSG_NOT_A_STATE, "fmi2FreeFMUstate");
+    st->magic = 0;
+    free(st);
+    *state = NULL;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
-/* FNV-1a over the saved bytes: a serialized state that was changed or cut is refused */
-static uint64_t checksum(const void *data, size_t n) {
-    const unsigned char *p = (const unsigned char *)data;
-    uint64_t h = 14695981039346656037ULL;
-    size_t i;
-    for (i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ULL;
-    return h;
-}
+/* the hash of this FMU's GUID, which a serialized state carries */
+static uint64_t guid_hash(void) { return fmi2msg_fnv1a(AIRSUSP_GUID, strlen(AIRSUSP_GUID)); }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate state, size_t *size) {
     BEGIN(SerializedFMUstateSize);
-    (void)state;
-    *size = sizeof(state_header) + sizeof(saved_state);
+    if (!own_state(state)) return refuse(c, FMI2MSG_NOT_A_STATE, "fmi2SerializedFMUstateSize");
+    REQUIRE(size, SerializedFMUstateSize, FMI2MSG_NULL_SIZE);
+    *size = sizeof(fmi2msg_serial_header) + sizeof(saved_state);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
-    const fmu_state *st = (const fmu_state *)state;
-    state_header hd;
+    const fmu_state *st = own_state(state);
+    fmi2msg_serial_header hd;
+    const size_t need = sizeof hd + sizeof(saved_state);
     BEGIN(SerializeFMUstate);
-    if (!st || st->magic != STATE_MAGIC || size < sizeof hd + sizeof st->s) {
-        report(c, fmi2Error, 0, "fmi2SerializeFMUstate: not a state of this FMU, or %lu bytes are fewer than the "
-               "%lu it needs", (unsigned long)size, (unsigned long)(sizeof hd + sizeof st->s));
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
-    memset(&hd, 0, sizeof hd);
-    hd.magic = STATE_MAGIC;
-    hd.size = (uint32_t)sizeof st->s;
-    hd.checksum = checksum(&st->s, sizeof st->s);
-    strncpy(hd.guid, AIRSUSP_GUID, sizeof hd.guid - 1);
+    if (!st) return refuse(c, FMI2MSG_NOT_A_STATE, "fmi2SerializeFMUstate");
+    REQUIRE(bytes, SerializeFMUstate, FMI2MSG_NULL_BYTES);
+    if (size < need) return refuse(c, FMI2MSG_SHORT_BUFFER, (unsigned long)size, (unsigned long)need);
+    fmi2msg_serial_header_of(&hd, st->s.sm, st->s.time, st->s.time, guid_hash(), &st->s, sizeof st->s);
     memcpy(bytes, &hd, sizeof hd);
     memcpy(bytes + sizeof hd, &st->s, sizeof st->s);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
@@ -657,25 +665,16 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate state, fm
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    state_header hd;
+    fmi2msg_serial_header hd;
     fmu_state *st;
+    const char *problem;
     BEGIN(DeSerializeFMUstate);
-    if (!bytes || !state || size != sizeof hd + sizeof(saved_state)) {
-        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: not a state of this FMU (%lu bytes, a state has %lu)",
-               (unsigned long)size, (unsigned long)(sizeof hd + sizeof(saved_state)));
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
-    memcpy(&hd, bytes, sizeof hd);
-    if (hd.magic != STATE_MAGIC || hd.size != sizeof(saved_state) || strncmp(hd.guid, AIRSUSP_GUID, sizeof hd.guid) ||
-        hd.checksum != checksum(bytes + sizeof hd, sizeof(saved_state))) {
-        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: not a state of this FMU (wrong header, GUID or checksum)");
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
+    REQUIRE(state, DeSerializeFMUstate, FMI2MSG_NULL_STATE);
+    problem = fmi2msg_serial_problem(bytes, size, guid_hash(), &hd);
+    if (!problem && hd.inner_size != sizeof(saved_state)) problem = "a state of another version of this FMU";
+    if (problem) return refuse(c, FMI2MSG_NOT_SERIALIZED, (unsigned long)size, problem);
     st = (fmu_state *)calloc(1, sizeof *st);
-    if (!st) {
-        report(c, fmi2Error, 0, "fmi2DeSerializeFMUstate: out of memory");
-        return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
-    }
+    if (!st) return refuse(c, FMI2MSG_OUT_OF_MEMORY, "fmi2DeSerializeFMUstate");
     st->magic = STATE_MAGIC;
     memcpy(&st->s, bytes + sizeof hd, sizeof st->s);
     *state = st;
@@ -688,25 +687,21 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2Value
                                         fmi2Real dz[]) {
     BEGIN(GetDirectionalDerivative);
     (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
-    report(c, fmi2Error, 0, "fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative=false)");
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
+    return refuse(c, FMI2MSG_NO_DIRECTIONAL_DERIVATIVE);
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t n,
                                        const fmi2Integer order[], const fmi2Real value[]) {
     BEGIN(SetRealInputDerivatives);
     (void)vr; (void)n; (void)order; (void)value;
-    report(c, fmi2Error, 0, "fmi2SetRealInputDerivatives is not provided (canInterpolateInputs=false): set the "
-           "input's rate variable instead");
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
+    return refuse(c, FMI2MSG_NO_INPUT_DERIVATIVES);
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t n,
                                         const fmi2Integer order[], fmi2Real value[]) {
     BEGIN(GetRealOutputDerivatives);
     (void)vr; (void)n; (void)order; (void)value;
-    report(c, fmi2Error, 0, "fmi2GetRealOutputDerivatives is not provided (maxOutputDerivativeOrder=0)");
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Error);
+    return refuse(c, FMI2MSG_NO_OUTPUT_DERIVATIVES);
 }
 
 /* ------------------------------------------------------------------ FMI 2.0: stepping */
@@ -733,14 +728,10 @@ static void check_validity(instance *c) {
     }
 }
 
-/* A master's time may differ from the instance's by the rounding it accumulates. */
-#define TIME_TOLERANCE 1e-9
-
 fmi2Status fmi2DoStep(fmi2Component component, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     airsusp_error err;
     airsusp_code rc;
-    char t0[64], t1[64], now[64], tol[64];
-    double tolerance;
+    char t0[64], t1[64];
     BEGIN(DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (c->s.failed) {
@@ -752,14 +743,10 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real t, fmi2Real h, fmi2Boole
         report(c, fmi2Error, 1, "fmi2DoStep before fmi2ExitInitializationMode");
         return finish(c, FMI2SM_CALL_DO_STEP, fmi2Error);
     }
-    tolerance = TIME_TOLERANCE * fmax(1.0, fabs(c->s.time));
-    if (!(fabs(t - c->s.time) <= tolerance)) {
-        airsusp_repr(t, t0, sizeof t0);
-        airsusp_repr(c->s.time, now, sizeof now);
-        airsusp_repr(tolerance, tol, sizeof tol);
-        report(c, fmi2Error, 0, "fmi2DoStep refused: currentCommunicationPoint = %s s is not the instance's time "
-               "%s s (tolerance %s s); restore a state with fmi2SetFMUstate to go back in time", t0, now, tol);
-        return finish(c, FMI2SM_CALL_DO_STEP, fmi2Error);
+    if (!(fabs(t - c->s.time) <= fmi2msg_time_tolerance(c->s.time))) {
+        char text[512];
+        fmi2msg_step_time(text, sizeof text, t, c->s.time);
+        return refuse(c, "%s", text);
     }
     assembly_set_time(&c->model, t); /* a road follows the master's clock, not a sum of step sizes */
     rc = assembly_step(&c->model, h, c->s.w, c->s.dw, &err);
@@ -791,43 +778,41 @@ fmi2Status fmi2CancelStep(fmi2Component component) {
 }
 
 /* Steps are synchronous: only the last successful time and the terminated flag have a value. */
+static fmi2Status no_status(instance *c, const char *function, fmi2StatusKind s) {
+    report(c, fmi2Discard, 0, FMI2MSG_STATUS_KIND, function, (int)s);
+    return finish(c, FMI2SM_CALL_OTHER, fmi2Discard);
+}
+
 fmi2Status fmi2GetStatus(fmi2Component component, const fmi2StatusKind s, fmi2Status *value) {
     BEGIN(GetStatus);
-    (void)value;
-    report(c, fmi2Discard, 0, "fmi2GetStatus(%d): no such status (fmi2DoStep is synchronous)", (int)s);
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Discard);
+    REQUIRE(value, GetStatus, FMI2MSG_NULL_VALUE);
+    return no_status(c, "fmi2GetStatus", s);
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component component, const fmi2StatusKind s, fmi2Real *value) {
     BEGIN(GetRealStatus);
-    if (s == fmi2LastSuccessfulTime) {
-        *value = c->s.time;
-        return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
-    }
-    report(c, fmi2Discard, 0, "fmi2GetRealStatus(%d): no such status", (int)s);
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Discard);
+    REQUIRE(value, GetRealStatus, FMI2MSG_NULL_VALUE);
+    if (s != fmi2LastSuccessfulTime) return no_status(c, "fmi2GetRealStatus", s);
+    *value = c->s.time;
+    return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component component, const fmi2StatusKind s, fmi2Integer *value) {
     BEGIN(GetIntegerStatus);
-    (void)value;
-    report(c, fmi2Discard, 0, "fmi2GetIntegerStatus(%d): no such status", (int)s);
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Discard);
+    REQUIRE(value, GetIntegerStatus, FMI2MSG_NULL_VALUE);
+    return no_status(c, "fmi2GetIntegerStatus", s);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component component, const fmi2StatusKind s, fmi2Boolean *value) {
     BEGIN(GetBooleanStatus);
-    if (s == fmi2Terminated) {
-        *value = fmi2False;
-        return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
-    }
-    report(c, fmi2Discard, 0, "fmi2GetBooleanStatus(%d): no such status", (int)s);
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Discard);
+    REQUIRE(value, GetBooleanStatus, FMI2MSG_NULL_VALUE);
+    if (s != fmi2Terminated) return no_status(c, "fmi2GetBooleanStatus", s);
+    *value = fmi2False; /* the FMU never asks to end the simulation: a discarded step can be retried shorter */
+    return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, fmi2String *value) {
     BEGIN(GetStringStatus);
-    (void)value;
-    report(c, fmi2Discard, 0, "fmi2GetStringStatus(%d): no such status", (int)s);
-    return finish(c, FMI2SM_CALL_OTHER, fmi2Discard);
+    REQUIRE(value, GetStringStatus, FMI2MSG_NULL_VALUE);
+    return no_status(c, "fmi2GetStringStatus", s);
 }

@@ -24,6 +24,8 @@
  * - the status inquiries (fmi2Get*Status), which pythonfmu does not answer;
  * - a NULL component is refused by every function.
  *
+ * Every refusal is worded from the table both kinds share (fmi2_messages.h).
+ *
  * Logging: the inner library always logs everything to this layer; messages of
  * status fmi2Warning and worse always reach the host, the others only when the
  * host turned debug logging on (for the categories it chose, if any). This
@@ -39,6 +41,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fmi2_messages.h"
 #include "fmi2_state_machine.h"
 
 typedef void *fmi2Component;
@@ -95,10 +98,6 @@ typedef struct {
     fmi2FMUstate inner;
 } ShimState;
 
-/* the log categories pythonfmu's slave declares in the modelDescription */
-static const char *const CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
-                                          "logStatusFatal", "logAll"};
-#define N_CATEGORIES (sizeof CATEGORIES / sizeof CATEGORIES[0])
 
 /* ------------------------------------------------------------------ the inner library */
 #define INNER_FUNCTIONS(X)                                                                          \
@@ -300,18 +299,12 @@ static fmi2Status finish(Shim *s, fmi2sm_call call, fmi2Status returned) {
     } while (0)
 /* a pointer argument the call cannot do without */
 #define REQUIRE(s, cond, F, what) \
-    if (!(cond)) return refuse(s, "fmi2" #F ": %s", what)
+    if (!(cond)) return refuse(s, FMI2MSG_NULL, "fmi2" #F, what)
 
 /* ------------------------------------------------------------------ FMI 2.0 API */
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
-static uint64_t fnv1a(const void *data, size_t n) {
-    const unsigned char *p = (const unsigned char *)data;
-    uint64_t h = 1469598103934665603ull;
-    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
-}
 
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                                      const fmi2CallbackFunctions *functions, fmi2Boolean visible,
@@ -340,7 +333,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     s->mine.logger = shim_logger;
     s->mine.componentEnvironment = s;
     s->host_logging = loggingOn;
-    s->guid_hash = fnv1a(guid, strlen(guid));
+    s->guid_hash = fmi2msg_fnv1a(guid, strlen(guid));
     s->inner = inner.Instantiate(name, type, guid, resources, &s->mine, visible, 1);
     if (!s->inner) {
         free(s->name);
@@ -363,20 +356,12 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
     free(s);
 }
 
-static int known_category(const char *category) {
-    for (size_t k = 0; k < N_CATEGORIES; k++)
-        if (strcmp(category, CATEGORIES[k]) == 0) return 1;
-    return 0;
-}
-
 EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n, const fmi2String cats[]) {
     BEGIN(c, SetDebugLogging);
-    REQUIRE(s, n == 0 || cats, SetDebugLogging, "categories is NULL but nCategories > 0");
+    REQUIRE(s, n == 0 || cats, SetDebugLogging, FMI2MSG_NULL_CATEGORIES);
     for (size_t i = 0; i < n; i++) {
-        if (!cats[i] || !known_category(cats[i]))
-            return refuse(s, "fmi2SetDebugLogging: categories[%zu] = \"%s\" is not a log category of this FMU "
-                          "(logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, logAll)", i,
-                          cats[i] ? cats[i] : "(null)");
+        if (!fmi2msg_known_category(cats[i]))
+            return refuse(s, FMI2MSG_CATEGORY, (unsigned long)i, cats[i] ? cats[i] : "(null)");
     }
     if (n > MAX_CATEGORIES) n = MAX_CATEGORIES;
     for (size_t i = 0; i < s->n_categories; i++) free(s->categories[i]);
@@ -392,9 +377,11 @@ EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, si
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, fmi2Real tol, fmi2Real start,
                                       fmi2Boolean stopDefined, fmi2Real stop) {
     BEGIN(c, SetupExperiment);
-    if (!isfinite(start)) return refuse(s, "fmi2SetupExperiment: startTime = %.17g s is not a finite number", start);
-    if (stopDefined && !(stop >= start))
-        return refuse(s, "fmi2SetupExperiment: stopTime = %.17g s is before startTime = %.17g s", stop, start);
+    char a[40], b[40];
+    fmi2msg_repr(start, a, sizeof a);
+    if (!isfinite(start)) return refuse(s, FMI2MSG_START_TIME, a);
+    fmi2msg_repr(stop, b, sizeof b);
+    if (stopDefined && !(stop >= start)) return refuse(s, FMI2MSG_STOP_TIME, b, a);
     s->start_time = s->time = s->last_successful = start;
     return finish(s, FMI2SM_CALL_OTHER, inner.SetupExperiment(s->inner, tolDefined, tol, start, stopDefined, stop));
 }
@@ -417,7 +404,7 @@ EXPORT fmi2Status fmi2Reset(fmi2Component c) {
 #define FWD_VALUES(name, type)                                                                     \
     EXPORT fmi2Status fmi2##name(fmi2Component c, const fmi2ValueReference vr[], size_t n, type v[]) { \
         BEGIN(c, name);                                                                            \
-        REQUIRE(s, n == 0 || (vr && v), name, "vr or value is NULL but nvr > 0");                 \
+        REQUIRE(s, n == 0 || (vr && v), name, FMI2MSG_NULL_VALUES);                                \
         return finish(s, FMI2SM_CALL_OTHER, inner.name(s->inner, vr, n, v));                       \
     }
 FWD_VALUES(GetReal, fmi2Real)
@@ -430,16 +417,14 @@ FWD_VALUES(SetBoolean, const fmi2Boolean)
 FWD_VALUES(SetString, const fmi2String)
 
 /* ------------------------------------------------------------------ stepping */
-/* how far a communication point may be from the instance's time: the rounding a master accumulates
-   over many steps (1e-9 relative to max(1, |t|)) plus a few ulps */
-static double time_tolerance(double t) { return 1e-9 * fmax(1.0, fabs(t)) + 4.0 * ldexp(fabs(t), -52); }
 
 EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior) {
     BEGIN(c, DoStep);
-    if (!(fabs(t - s->time) <= time_tolerance(s->time)))
-        return refuse(s, "fmi2DoStep: currentCommunicationPoint = %.17g s is not the instance's time %.17g s "
-                      "(they may differ by %.3g s of rounding); to go back, restore a state saved at that time "
-                      "with fmi2SetFMUstate", t, s->time, time_tolerance(s->time));
+    if (!(fabs(t - s->time) <= fmi2msg_time_tolerance(s->time))) {
+        char text[512];
+        fmi2msg_step_time(text, sizeof text, t, s->time);
+        return refuse(s, "%s", text);
+    }
     fmi2Status st = finish(s, FMI2SM_CALL_DO_STEP, inner.DoStep(s->inner, t, h, noSetPrior));
     if (st <= fmi2Warning) s->time = s->last_successful = t + h;
     return st;
@@ -456,57 +441,54 @@ EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueR
                                                fmi2Real dz[]) {
     (void)u, (void)nu, (void)z, (void)nz, (void)dv, (void)dz;
     BEGIN(c, GetDirectionalDerivative);
-    return refuse(s, "fmi2GetDirectionalDerivative: not provided by this FMU (providesDirectionalDerivative "
-                  "is false)");
+    return refuse(s, FMI2MSG_NO_DIRECTIONAL_DERIVATIVE);
 }
 EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                               const fmi2Integer order[], const fmi2Real v[]) {
     (void)vr, (void)n, (void)order, (void)v;
     BEGIN(c, SetRealInputDerivatives);
-    return refuse(s, "fmi2SetRealInputDerivatives: not provided by this FMU (canInterpolateInputs is false; "
-                  "give the input's rate through its own input variable)");
+    return refuse(s, FMI2MSG_NO_INPUT_DERIVATIVES);
 }
 EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                                const fmi2Integer order[], fmi2Real v[]) {
     (void)vr, (void)n, (void)order, (void)v;
     BEGIN(c, GetRealOutputDerivatives);
-    return refuse(s, "fmi2GetRealOutputDerivatives: not provided by this FMU (maxOutputDerivativeOrder is 0)");
+    return refuse(s, FMI2MSG_NO_OUTPUT_DERIVATIVES);
 }
 
 /* ------------------------------------------------------------------ status inquiries */
 static fmi2Status not_available(Shim *s, const char *function, fmi2StatusKind k) {
-    report(s, fmi2Discard, "%s: status kind %d is not available from this FMU (it never returns fmi2Pending)",
-           function, (int)k);
+    report(s, fmi2Discard, FMI2MSG_STATUS_KIND, function, (int)k);
     return fmi2Discard;
 }
 
 EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) {
     BEGIN(c, GetStatus);
-    REQUIRE(s, v, GetStatus, "value is NULL");
+    REQUIRE(s, v, GetStatus, FMI2MSG_NULL_VALUE);
     return not_available(s, "fmi2GetStatus", k);
 }
 EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) {
     BEGIN(c, GetRealStatus);
-    REQUIRE(s, v, GetRealStatus, "value is NULL");
+    REQUIRE(s, v, GetRealStatus, FMI2MSG_NULL_VALUE);
     if (k != fmi2LastSuccessfulTime) return not_available(s, "fmi2GetRealStatus", k);
     *v = s->last_successful;
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) {
     BEGIN(c, GetIntegerStatus);
-    REQUIRE(s, v, GetIntegerStatus, "value is NULL");
+    REQUIRE(s, v, GetIntegerStatus, FMI2MSG_NULL_VALUE);
     return not_available(s, "fmi2GetIntegerStatus", k);
 }
 EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) {
     BEGIN(c, GetBooleanStatus);
-    REQUIRE(s, v, GetBooleanStatus, "value is NULL");
+    REQUIRE(s, v, GetBooleanStatus, FMI2MSG_NULL_VALUE);
     if (k != fmi2Terminated) return not_available(s, "fmi2GetBooleanStatus", k);
     *v = 0; /* the FMU never asks to end the simulation: a discarded step can be retried shorter */
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) {
     BEGIN(c, GetStringStatus);
-    REQUIRE(s, v, GetStringStatus, "value is NULL");
+    REQUIRE(s, v, GetStringStatus, FMI2MSG_NULL_VALUE);
     return not_available(s, "fmi2GetStringStatus", k);
 }
 
@@ -518,10 +500,9 @@ static ShimState *own_state(fmi2FMUstate st) {
 
 EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *st) {
     BEGIN(c, GetFMUstate);
-    REQUIRE(s, st, GetFMUstate, "FMUstate is NULL");
+    REQUIRE(s, st, GetFMUstate, FMI2MSG_NULL_STATE);
     ShimState *w = *st ? own_state(*st) : (ShimState *)calloc(1, sizeof(ShimState));
-    if (!w) return refuse(s, *st ? "fmi2GetFMUstate: *FMUstate is not a state of this FMU (pass NULL for a new one)"
-                                 : "fmi2GetFMUstate: out of memory");
+    if (!w) return *st ? refuse(s, FMI2MSG_NOT_A_STATE_TO_OVERWRITE) : refuse(s, FMI2MSG_OUT_OF_MEMORY, "fmi2GetFMUstate");
     fmi2FMUstate fresh = NULL;
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.GetFMUstate(s->inner, &fresh));
     if (r > fmi2Warning) {
@@ -541,7 +522,7 @@ EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *st) {
 EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate st) {
     BEGIN(c, SetFMUstate);
     ShimState *w = own_state(st);
-    if (!w) return refuse(s, "fmi2SetFMUstate: not a state of this FMU (NULL, freed, or from another library)");
+    if (!w) return refuse(s, FMI2MSG_NOT_A_STATE, "fmi2SetFMUstate");
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.SetFMUstate(s->inner, w->inner));
     if (r <= fmi2Warning) {
         s->state = w->state;
@@ -555,7 +536,7 @@ EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *st) {
     BEGIN(c, FreeFMUstate);
     if (!st || !*st) return fmi2OK; /* the standard: a NULL state is ignored */
     ShimState *w = own_state(*st);
-    if (!w) return refuse(s, "fmi2FreeFMUstate: not a state of this FMU (freed already, or from another library)");
+    if (!w) return refuse(s, FMI2MSG_NOT_A_STATE, "fmi2FreeFMUstate");
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.FreeFMUstate(s->inner, &w->inner));
     w->magic = 0;
     free(w);
@@ -563,25 +544,14 @@ EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *st) {
     return r;
 }
 
-/* the serialized form: this header, then pythonfmu's bytes */
-static const char SERIAL_MAGIC[8] = {'A', 'I', 'R', 'S', 'U', 'S', 'P', 'S'};
-#define SERIAL_VERSION 1u
-typedef struct {
-    char magic[8];
-    uint32_t version;
-    int32_t state;
-    double time;
-    double last_successful;
-    uint64_t guid_hash;
-    uint64_t inner_size;
-    uint64_t checksum; /* FNV-1a of the inner bytes */
-} SerialHeader;
+/* the serialized form: the header of fmi2_messages.h, then pythonfmu's bytes */
+typedef fmi2msg_serial_header SerialHeader;
 
 EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate st, size_t *size) {
     BEGIN(c, SerializedFMUstateSize);
     ShimState *w = own_state(st);
-    if (!w) return refuse(s, "fmi2SerializedFMUstateSize: not a state of this FMU");
-    REQUIRE(s, size, SerializedFMUstateSize, "size is NULL");
+    if (!w) return refuse(s, FMI2MSG_NOT_A_STATE, "fmi2SerializedFMUstateSize");
+    REQUIRE(s, size, SerializedFMUstateSize, FMI2MSG_NULL_SIZE);
     size_t n = 0;
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.SerializedFMUstateSize(s->inner, w->inner, &n));
     if (r <= fmi2Warning) *size = sizeof(SerialHeader) + n;
@@ -591,54 +561,29 @@ EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate st, s
 EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate st, fmi2Byte b[], size_t n) {
     BEGIN(c, SerializeFMUstate);
     ShimState *w = own_state(st);
-    if (!w) return refuse(s, "fmi2SerializeFMUstate: not a state of this FMU");
-    REQUIRE(s, b, SerializeFMUstate, "serializedState is NULL");
+    if (!w) return refuse(s, FMI2MSG_NOT_A_STATE, "fmi2SerializeFMUstate");
+    REQUIRE(s, b, SerializeFMUstate, FMI2MSG_NULL_BYTES);
     size_t need = 0;
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER, inner.SerializedFMUstateSize(s->inner, w->inner, &need));
     if (r > fmi2Warning) return r;
     if (n < sizeof(SerialHeader) + need)
-        return refuse(s, "fmi2SerializeFMUstate: size = %zu bytes is less than the %zu that "
-                      "fmi2SerializedFMUstateSize gives", n, sizeof(SerialHeader) + need);
+        return refuse(s, FMI2MSG_SHORT_BUFFER, (unsigned long)n, (unsigned long)(sizeof(SerialHeader) + need));
     r = finish(s, FMI2SM_CALL_OTHER, inner.SerializeFMUstate(s->inner, w->inner, b + sizeof(SerialHeader), need));
     if (r > fmi2Warning) return r;
     SerialHeader hd;
-    memset(&hd, 0, sizeof hd);
-    memcpy(hd.magic, SERIAL_MAGIC, sizeof hd.magic);
-    hd.version = SERIAL_VERSION;
-    hd.state = w->state;
-    hd.time = w->time;
-    hd.last_successful = w->last_successful;
-    hd.guid_hash = s->guid_hash;
-    hd.inner_size = need;
-    hd.checksum = fnv1a(b + sizeof(SerialHeader), need);
+    fmi2msg_serial_header_of(&hd, w->state, w->time, w->last_successful, s->guid_hash, b + sizeof(SerialHeader), need);
     memcpy(b, &hd, sizeof hd);
     return r;
 }
 
-/* why `b` of `n` bytes is not a serialized state of this FMU, or NULL when it is one */
-static const char *serial_problem(const Shim *s, const fmi2Byte b[], size_t n, SerialHeader *hd) {
-    if (!b) return "serializedState is NULL";
-    if (n < sizeof *hd) return "shorter than the header of a serialized state";
-    memcpy(hd, b, sizeof *hd);
-    if (memcmp(hd->magic, SERIAL_MAGIC, sizeof hd->magic) != 0) return "no airsusp state header";
-    if (hd->version != SERIAL_VERSION) return "a state of another version of the status layer";
-    if (hd->guid_hash != s->guid_hash) return "a state of another FMU (its GUID differs)";
-    if (hd->inner_size != n - sizeof *hd) return "its length does not match its header";
-    if (hd->checksum != fnv1a(b + sizeof *hd, n - sizeof *hd)) return "its checksum does not match (corrupted)";
-    if (!(hd->state & FMI2SM_SETTLED) || (hd->state & (hd->state - 1)) || !isfinite(hd->time))
-        return "its machine state or time is not valid";
-    return NULL;
-}
-
 EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *st) {
     BEGIN(c, DeSerializeFMUstate);
-    REQUIRE(s, st, DeSerializeFMUstate, "FMUstate is NULL");
+    REQUIRE(s, st, DeSerializeFMUstate, FMI2MSG_NULL_STATE);
     SerialHeader hd;
-    const char *problem = serial_problem(s, b, n, &hd);
-    if (problem) return refuse(s, "fmi2DeSerializeFMUstate: %zu bytes are not a serialized state of this FMU: %s",
-                               n, problem);
+    const char *problem = fmi2msg_serial_problem(b, n, s->guid_hash, &hd);
+    if (problem) return refuse(s, FMI2MSG_NOT_SERIALIZED, (unsigned long)n, problem);
     ShimState *w = (ShimState *)calloc(1, sizeof(ShimState));
-    if (!w) return refuse(s, "fmi2DeSerializeFMUstate: out of memory");
+    if (!w) return refuse(s, FMI2MSG_OUT_OF_MEMORY, "fmi2DeSerializeFMUstate");
     fmi2Status r = finish(s, FMI2SM_CALL_OTHER,
                           inner.DeSerializeFMUstate(s->inner, b + sizeof hd, (size_t)hd.inner_size, &w->inner));
     if (r > fmi2Warning) {

@@ -1,0 +1,189 @@
+/*
+ * The messages of a misused FMI call, one table for every airsusp FMU binary.
+ *
+ * The pythonfmu kind's status layer (status_shim.c) and the native kind's FMI layer (fmi2_cs.c)
+ * both refuse a misused call with these texts and these statuses, so a master reads the same
+ * message whichever kind it loaded (tests/test_misuse_messages.py compares them letter for
+ * letter). A call the state machine does not allow is worded by fmi2sm_refusal
+ * (fmi2_state_machine.h). With the texts live the checks they report, so both kinds check alike:
+ * how far a step may start from the instance's time, the header of a serialized FMU state, the
+ * log categories, and numbers shown as Python's repr shows them (as the model's messages do).
+ *
+ * Every message is fmi2Error, except FMI2MSG_STATUS_KIND (fmi2Discard). C99, no FMI types.
+ */
+#ifndef AIRSUSP_FMI2_MESSAGES_H
+#define AIRSUSP_FMI2_MESSAGES_H
+
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2_state_machine.h"
+
+/* ------------------------------------------------------------------ the table */
+/* fmi2DoStep from another time: currentCommunicationPoint, the instance's time, the tolerance [s] */
+#define FMI2MSG_STEP_TIME                                                                                   \
+    "fmi2DoStep: currentCommunicationPoint = %s s is not the instance's time %s s (they may differ by %s s " \
+    "of rounding); to go back, restore a state saved at that time with fmi2SetFMUstate"
+/* fmi2SetupExperiment: startTime; stopTime, startTime [s] */
+#define FMI2MSG_START_TIME "fmi2SetupExperiment: startTime = %s s is not a finite number"
+#define FMI2MSG_STOP_TIME "fmi2SetupExperiment: stopTime = %s s is before startTime = %s s"
+/* fmi2SetDebugLogging: the index (unsigned long) and the name of a category the FMU does not declare */
+#define FMI2MSG_CATEGORIES "logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, logAll"
+#define FMI2MSG_CATEGORY \
+    "fmi2SetDebugLogging: categories[%lu] = \"%s\" is not a log category of this FMU (" FMI2MSG_CATEGORIES ")"
+/* a pointer argument the call cannot do without: the function, then one of the FMI2MSG_NULL_* */
+#define FMI2MSG_NULL "%s: %s"
+#define FMI2MSG_NULL_VALUES "vr or value is NULL but nvr > 0"
+#define FMI2MSG_NULL_CATEGORIES "categories is NULL but nCategories > 0"
+#define FMI2MSG_NULL_STATE "FMUstate is NULL"
+#define FMI2MSG_NULL_SIZE "size is NULL"
+#define FMI2MSG_NULL_BYTES "serializedState is NULL"
+#define FMI2MSG_NULL_VALUE "value is NULL"
+/* an FMU state that is not one this FMU made (or was freed): the function */
+#define FMI2MSG_NOT_A_STATE "%s: not a state of this FMU (NULL, freed, or from another FMU)"
+#define FMI2MSG_NOT_A_STATE_TO_OVERWRITE \
+    "fmi2GetFMUstate: *FMUstate is not a state of this FMU (pass NULL for a new one)"
+#define FMI2MSG_OUT_OF_MEMORY "%s: out of memory"
+/* fmi2SerializeFMUstate into fewer bytes than the state needs: given, needed (unsigned long) */
+#define FMI2MSG_SHORT_BUFFER \
+    "fmi2SerializeFMUstate: size = %lu bytes is less than the %lu that fmi2SerializedFMUstateSize gives"
+/* fmi2DeSerializeFMUstate: the number of bytes (unsigned long), then why (fmi2msg_serial_problem) */
+#define FMI2MSG_NOT_SERIALIZED "fmi2DeSerializeFMUstate: %lu bytes are not a serialized state of this FMU: %s"
+#define FMI2MSG_NO_DIRECTIONAL_DERIVATIVE \
+    "fmi2GetDirectionalDerivative: not provided by this FMU (providesDirectionalDerivative is false)"
+#define FMI2MSG_NO_INPUT_DERIVATIVES                                                                        \
+    "fmi2SetRealInputDerivatives: not provided by this FMU (canInterpolateInputs is false; give the "       \
+    "input's rate through its own input variable)"
+#define FMI2MSG_NO_OUTPUT_DERIVATIVES \
+    "fmi2GetRealOutputDerivatives: not provided by this FMU (maxOutputDerivativeOrder is 0)"
+/* fmi2Get*Status of a kind the FMU has no value for (fmi2Discard): the function, the kind */
+#define FMI2MSG_STATUS_KIND "%s: status kind %d is not available from this FMU (it never returns fmi2Pending)"
+
+/* ------------------------------------------------------------------ what the messages report */
+/* A number as Python's repr shows it: the shortest digits that read back to the same double, fixed
+   notation for 1e-4 <= |v| < 1e16 ("5.0", "0.001", "1e-05", "nan"). */
+static inline void fmi2msg_repr(double v, char *buf, size_t n) {
+    char tmp[40], digits[24], out[64];
+    int p, exp10, nd = 0, k = 0, i;
+    const char *s;
+    if (isnan(v)) { snprintf(buf, n, "nan"); return; }
+    if (isinf(v)) { snprintf(buf, n, v > 0 ? "inf" : "-inf"); return; }
+    if (v == 0.0) { snprintf(buf, n, signbit(v) ? "-0.0" : "0.0"); return; }
+    for (p = 1; p <= 17; p++) {
+        snprintf(tmp, sizeof tmp, "%.*e", p - 1, v);
+        if (strtod(tmp, NULL) == v) break;
+    }
+    s = tmp; /* [-]d[.ddd]e[+-]xx */
+    if (*s == '-') { out[k++] = '-'; s++; }
+    for (; *s && *s != 'e'; s++)
+        if (*s != '.') digits[nd++] = *s;
+    digits[nd] = '\0';
+    exp10 = atoi(s + 1);
+    if (exp10 >= -4 && exp10 < 16) {
+        if (exp10 < 0) {
+            out[k++] = '0'; out[k++] = '.';
+            for (i = 0; i < -exp10 - 1; i++) out[k++] = '0';
+            for (i = 0; i < nd; i++) out[k++] = digits[i];
+        } else {
+            for (i = 0; i <= exp10; i++) out[k++] = i < nd ? digits[i] : '0';
+            out[k++] = '.';
+            if (nd > exp10 + 1)
+                for (i = exp10 + 1; i < nd; i++) out[k++] = digits[i];
+            else
+                out[k++] = '0';
+        }
+        out[k] = '\0';
+    } else {
+        out[k++] = digits[0];
+        if (nd > 1) {
+            out[k++] = '.';
+            for (i = 1; i < nd; i++) out[k++] = digits[i];
+        }
+        snprintf(out + k, sizeof out - (size_t)k, "e%c%02d", exp10 < 0 ? '-' : '+', abs(exp10));
+    }
+    snprintf(buf, n, "%s", out);
+}
+
+/* How far a step's currentCommunicationPoint may be from the instance's time [s]: the rounding a
+   master accumulates over many steps (1e-9 relative to max(1, |t|)) plus a few ulps. */
+static inline double fmi2msg_time_tolerance(double t) { return 1e-9 * fmax(1.0, fabs(t)) + 4.0 * ldexp(fabs(t), -52); }
+
+/* The message of a step from another time than the instance's `now`. */
+static inline void fmi2msg_step_time(char *out, size_t n, double t, double now) {
+    char a[40], b[40], tol[40];
+    fmi2msg_repr(t, a, sizeof a);
+    fmi2msg_repr(now, b, sizeof b);
+    fmi2msg_repr(fmi2msg_time_tolerance(now), tol, sizeof tol);
+    snprintf(out, n, FMI2MSG_STEP_TIME, a, b, tol);
+}
+
+/* Is `category` one of FMI2MSG_CATEGORIES? */
+static inline int fmi2msg_known_category(const char *category) {
+    static const char *const names[] = {"logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal",
+                                        "logAll"};
+    size_t k;
+    if (!category) return 0;
+    for (k = 0; k < sizeof names / sizeof names[0]; k++)
+        if (strcmp(category, names[k]) == 0) return 1;
+    return 0;
+}
+
+/* FNV-1a: a serialized state's checksum, and the hash of the GUID it was saved under. */
+static inline uint64_t fmi2msg_fnv1a(const void *data, size_t n) {
+    const unsigned char *p = (const unsigned char *)data;
+    uint64_t h = 14695981039346656037ull; /* the FNV-1a 64-bit offset basis */
+    size_t i;
+    for (i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+/* A serialized FMU state is this header, then the kind's own bytes of the state. */
+#define FMI2MSG_SERIAL_VERSION 1u
+typedef struct {
+    char magic[8];          /* "AIRSUSPS" */
+    uint32_t version;
+    int32_t state;          /* the calling-sequence state it was saved in (one FMI2SM_* bit) */
+    double time;            /* the instance's time */
+    double last_successful; /* the end of the last completed step */
+    uint64_t guid_hash;     /* fmi2msg_fnv1a of the GUID of the instance that saved it */
+    uint64_t inner_size;    /* the bytes after the header */
+    uint64_t checksum;      /* fmi2msg_fnv1a of those bytes */
+} fmi2msg_serial_header;
+
+static inline void fmi2msg_serial_header_of(fmi2msg_serial_header *hd, int state, double time,
+                                            double last_successful, uint64_t guid_hash, const void *inner,
+                                            size_t inner_size) {
+    memset(hd, 0, sizeof *hd);
+    memcpy(hd->magic, "AIRSUSPS", sizeof hd->magic);
+    hd->version = FMI2MSG_SERIAL_VERSION;
+    hd->state = state;
+    hd->time = time;
+    hd->last_successful = last_successful;
+    hd->guid_hash = guid_hash;
+    hd->inner_size = inner_size;
+    hd->checksum = fmi2msg_fnv1a(inner, inner_size);
+}
+
+/* Why `b` of `n` bytes is not a serialized state of the instance whose GUID hashes to `guid_hash`
+   (the reason FMI2MSG_NOT_SERIALIZED states), or NULL when it is one (its header is then in *hd). */
+static inline const char *fmi2msg_serial_problem(const void *b, size_t n, uint64_t guid_hash,
+                                                 fmi2msg_serial_header *hd) {
+    if (!b) return FMI2MSG_NULL_BYTES;
+    if (n < sizeof *hd) return "shorter than the header of a serialized state";
+    memcpy(hd, b, sizeof *hd);
+    if (memcmp(hd->magic, "AIRSUSPS", sizeof hd->magic) != 0) return "no airsusp state header";
+    if (hd->version != FMI2MSG_SERIAL_VERSION) return "a state of another version of this FMU";
+    if (hd->guid_hash != guid_hash) return "a state of another FMU (its GUID differs)";
+    if (hd->inner_size != n - sizeof *hd) return "its length does not match its header";
+    if (hd->checksum != fmi2msg_fnv1a((const char *)b + sizeof *hd, n - sizeof *hd))
+        return "its checksum does not match (corrupted)";
+    if (!(hd->state & FMI2SM_SETTLED) || (hd->state & (hd->state - 1)) || !isfinite(hd->time))
+        return "its machine state or time is not valid";
+    return NULL;
+}
+
+#endif

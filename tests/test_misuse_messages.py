@@ -1,0 +1,203 @@
+"""Both kinds word a misused call the same, letter for letter, and return the same status.
+
+A call at the wrong time (the state machine), a step from another time, a garbage or foreign FMU
+state, bytes that are not a serialized state, a NULL argument, a function the FMU does not provide:
+the pythonfmu kind's status layer and the native kind's FMI layer format these from one table of
+messages (``fmi2_messages.h``), so a master's log reads the same whichever kind it loaded. The test
+drives each case on a fresh instance of each kind and compares, call by call, the status and every
+message the host's logger received (fmpy's logger callback). Only the size of a kind's own
+serialized state may differ (pickled Python behind the header in one, a C struct in the other).
+"""
+from __future__ import annotations
+
+import ctypes
+import random
+import re
+
+import pytest
+from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate, fmi2Real
+
+from fmi_raw import RawFMU
+from fmu_kinds import fmu_of
+
+pytestmark = pytest.mark.fmu
+
+OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
+
+
+class Probe(RawFMU):
+    """A RawFMU that keeps, per call, (call, status, the messages of status fmi2Warning and worse it logged)."""
+
+    def __init__(self, path):
+        super().__init__(path, name="probe")
+        self.calls = []
+
+    def call(self, name, *args):
+        n = len(self.messages)
+        status = super().call(name, *args)
+        self.calls.append((name, status, [m for s, _, m in self.messages[n:] if s >= WARNING]))
+        return status
+
+
+def _garbage(n, seed=15):
+    rng = random.Random(seed)
+    return bytes(rng.randrange(256) for _ in range(n))
+
+
+def _garbage_state():
+    buf = ctypes.create_string_buffer(_garbage(512), 512)
+    return buf, ctypes.cast(buf, fmi2FMUstate)
+
+
+def _serialized(p):
+    st, state = p.get_state()
+    assert st == OK
+    st, blob = p.serialize(state)
+    assert st == OK
+    p.free_state(state)
+    return blob
+
+
+def _set_garbage_state(p):
+    p.initialize()
+    buf, state = _garbage_state()
+    p.set_state(state)
+
+
+def _free_garbage_state(p):
+    p.initialize()
+    buf, state = _garbage_state()
+    p.free_state(state)
+
+
+def _size_of_garbage_state(p):
+    p.initialize()
+    buf, state = _garbage_state()
+    size = ctypes.c_size_t()
+    p.call("SerializedFMUstateSize", state, ctypes.byref(size))
+
+
+def _serialize_garbage_state(p):
+    p.initialize()
+    buf, state = _garbage_state()
+    out = ctypes.create_string_buffer(4096)
+    p.call("SerializeFMUstate", state, out, ctypes.c_size_t(4096))
+
+
+def _serialize_into_a_short_buffer(p):
+    p.initialize()
+    st, state = p.get_state()
+    out = ctypes.create_string_buffer(16)
+    p.call("SerializeFMUstate", state, out, ctypes.c_size_t(16))
+    p.free_state(state)
+
+
+def _deserialize(make_blob):
+    def case(p):
+        p.initialize()
+        p.deserialize(make_blob(p))
+    return case
+
+
+def _corrupted(p):
+    blob = bytearray(_serialized(p))
+    blob[-3] ^= 0xFF
+    return bytes(blob)
+
+
+def _foreign(p):
+    other = Probe(p.path_of_twin)
+    other.initialize()
+    blob = _serialized(other)
+    other.free()
+    return blob
+
+
+def _set_overwritten_garbage(p):
+    p.initialize()
+    buf, state = _garbage_state()
+    holder = fmi2FMUstate(state.value)
+    p.call("GetFMUstate", ctypes.byref(holder))
+
+
+def _null_values(p):
+    p.initialize()
+    p.call("SetReal", None, ctypes.c_size_t(2), None)
+    p.call("GetReal", None, ctypes.c_size_t(2), None)
+
+
+def _status(kind_fn, kind):
+    def case(p):
+        p.initialize()
+        p.do_step(0.0, 1e-3)
+        value = {"Status": ctypes.c_int, "RealStatus": fmi2Real, "IntegerStatus": ctypes.c_int,
+                 "BooleanStatus": fmi2Boolean, "StringStatus": ctypes.c_char_p}[kind_fn]()
+        p.call("Get" + kind_fn, ctypes.c_int(kind), ctypes.byref(value))
+    return case
+
+
+CASES = {
+    "doStep before setup": lambda p: p.do_step(0.0, 1e-3),
+    "doStep in initialization mode": lambda p: (p.setup(), p.call("EnterInitializationMode"), p.do_step(0.0, 1e-3)),
+    "doStep from another time": lambda p: (p.initialize(), p.do_step(5.0, 1e-3)),
+    "doStep from the start again": lambda p: (p.initialize(), p.do_step(0.0, 0.25), p.do_step(0.0, 0.25)),
+    "doStep after terminate": lambda p: (p.initialize(), p.call("Terminate"), p.do_step(0.0, 1e-3)),
+    "doStep after an error": lambda p: (p.initialize(), p.do_step(1.0, 1e-3), p.do_step(0.0, 1e-3)),
+    "enterInitializationMode twice": lambda p: (p.setup(), p.call("EnterInitializationMode"),
+                                                 p.call("EnterInitializationMode")),
+    "exitInitializationMode first": lambda p: p.call("ExitInitializationMode"),
+    "setupExperiment after initialization": lambda p: (p.initialize(), p.setup()),
+    "cancelStep": lambda p: (p.initialize(), p.call("CancelStep")),
+    "setupExperiment start not finite": lambda p: p.setup(float("nan")),
+    "setupExperiment stop before start": lambda p: p.call("SetupExperiment", fmi2Boolean(0), fmi2Real(0.0),
+                                                            fmi2Real(1.0), fmi2Boolean(1), fmi2Real(0.5)),
+    "setDebugLogging unknown category": lambda p: p.set_debug_logging(True, ["logStatusWarning", "logEvents"]),
+    "setFMUstate garbage": _set_garbage_state,
+    "setFMUstate NULL": lambda p: (p.initialize(), p.set_state(fmi2FMUstate())),
+    "freeFMUstate garbage": _free_garbage_state,
+    "serializedFMUstateSize garbage": _size_of_garbage_state,
+    "serializeFMUstate garbage": _serialize_garbage_state,
+    "serializeFMUstate short buffer": _serialize_into_a_short_buffer,
+    "getFMUstate into garbage": _set_overwritten_garbage,
+    "getFMUstate NULL": lambda p: (p.initialize(), p.call("GetFMUstate", None)),
+    "deSerializeFMUstate garbage": _deserialize(lambda p: _garbage(512)),
+    "deSerializeFMUstate too short": _deserialize(lambda p: _garbage(10)),
+    "deSerializeFMUstate cut": _deserialize(lambda p: _serialized(p)[:-8]),
+    "deSerializeFMUstate corrupted": _deserialize(_corrupted),
+    "deSerializeFMUstate of another FMU": _deserialize(_foreign),
+    "NULL values": _null_values,
+    "getDirectionalDerivative": lambda p: (p.initialize(), p.call("GetDirectionalDerivative", None, 0, None, 0,
+                                                                  None, None)),
+    "setRealInputDerivatives": lambda p: (p.initialize(), p.call("SetRealInputDerivatives", None, 0, None, None)),
+    "getRealOutputDerivatives": lambda p: (p.initialize(), p.call("GetRealOutputDerivatives", None, 0, None, None)),
+    "getStatus": _status("Status", 0),
+    "getRealStatus doStepStatus": _status("RealStatus", 0),
+    "getIntegerStatus": _status("IntegerStatus", 0),
+    "getBooleanStatus doStepStatus": _status("BooleanStatus", 0),
+    "getStringStatus": _status("StringStatus", 0),
+}
+
+
+#: the byte counts of a kind's own serialized state (cut, corrupted, of another FMU, the size it needs)
+_STATE_SIZE = re.compile(r"\b\d+(?= bytes are not)|(?<=less than the )\d+(?= that)")
+
+
+def _run(path, twin, case):
+    p = Probe(path)
+    p.path_of_twin = twin
+    try:
+        CASES[case](p)
+        return [(name, status, [_STATE_SIZE.sub("<n>", m) for m in msgs]) for name, status, msgs in p.calls]
+    finally:
+        p.free()
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_misused_call_reads_the_same_in_both_kinds(fmu_paths, case):
+    runs = {kind: _run(fmu_of(fmu_paths, kind, "BPRQuarterCar"), fmu_of(fmu_paths, kind, "FAVStrut"), case)
+            for kind in ("python", "native")}
+    python, native = runs["python"], runs["native"]
+    assert native == python
+    refused = [c for c in python if c[1] >= DISCARD]
+    assert refused, "the case refuses a call"
+    assert all(msgs for _, _, msgs in refused), "every refusal says why"
