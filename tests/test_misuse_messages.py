@@ -3,7 +3,8 @@
 A call at the wrong time (the state machine), a step from another time, a garbage or foreign FMU
 state, bytes that are not a serialized state, a NULL argument, a function the FMU does not provide:
 the pythonfmu kind's status layer and the native kind's FMI layer format these from one table of
-messages (``fmi2_messages.h``), so a master's log reads the same whichever kind it loaded. The test
+messages (``fmi2_messages.h``); a value reference a call cannot use is worded from the slave's
+``VR_MESSAGES``, which the build generates into the native FMU's interface header. So a master's log reads the same whichever kind it loaded. The test
 drives each case on a fresh instance of each kind and compares, call by call, the status and every
 message the host's logger received (fmpy's logger callback). Only the size of a kind's own
 serialized state may differ (pickled Python behind the header in one, a C struct in the other).
@@ -175,6 +176,15 @@ CASES = {
     "getIntegerStatus": _status("IntegerStatus", 0),
     "getBooleanStatus doStepStatus": _status("BooleanStatus", 0),
     "getStringStatus": _status("StringStatus", 0),
+    "getReal of an unknown reference": lambda p: (p.initialize(), p.get("Real", [9999])),
+    "getReal of an Integer and an unknown reference": lambda p: (p.initialize(),
+                                                                 p.get("Real", [p.vr["resistance"], 9999])),
+    "setReal of an output": lambda p: (p.initialize(), p.set("Real", [p.vr["z"]], [0.5])),
+    "setInteger of a Real": lambda p: (p.setup(), p.call("EnterInitializationMode"),
+                                       p.set("Integer", [p.vr["M"]], [1])),
+    "getBoolean of a Real": lambda p: (p.initialize(), p.get("Boolean", [p.vr["z"]])),
+    "getString": lambda p: (p.initialize(), p.get("String", [0])),
+    "setString": lambda p: (p.initialize(), p.set("String", [0, 9999], ["a", "b"])),
 }
 
 

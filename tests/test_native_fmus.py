@@ -390,7 +390,7 @@ def test_unknown_value_reference_is_an_error_with_a_message(fmu_dir):
     m = Raw(native_path(fmu_dir, "BPRQuarterCar"))
     m.start()
     assert m.call("getReal", [9999]) == ERROR
-    assert any("unknown value reference 9999" in t for _, t in m.log)
+    assert any("9999 is not a value reference of this FMU" in t for _, t in m.log)
     assert m.call("reset") == OK and m.start() == OK and m.step(1e-3, 0.0, 0.0) == OK
     m.free()
 

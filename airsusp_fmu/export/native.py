@@ -154,6 +154,21 @@ def _c_value(v) -> str:
     return repr(float(v))
 
 
+#: the printf conversion of each field of the slave's VR_MESSAGES
+_VR_CONVERSIONS = {"vr": "%u", "last": "%d"}
+
+
+def _vr_message_lines(slave) -> List[str]:
+    """The C formats of the slave's messages about value references a call cannot use (``VR_MESSAGES``)."""
+    lines = []
+    for key, (text, fields) in sys.modules[type(slave).__module__].base.VR_MESSAGES.items():
+        if tuple(re.findall(r"\{(\w+)\}", text)) != tuple(fields):
+            raise BuildError(f"VR_MESSAGES[{key!r}] = {text!r} does not have the fields {fields} in that order")
+        c_format = re.sub(r"\{(\w+)\}", lambda m: _VR_CONVERSIONS.get(m.group(1), "%s"), text.replace("%", "%%"))
+        lines.append(f"#define AIRSUSP_VR_{key.upper()} {_c_string(c_format)} /* {', '.join(fields)} */")
+    return lines + [""]
+
+
 def _output_range_lines(physics, slave, out_names: Sequence[str]) -> List[str]:
     """The C table of the outputs' declared ranges and the excursion warning (``physics.outputs``)."""
     ranges = physics.outputs
@@ -211,6 +226,7 @@ def interface_header(slave, guid: str) -> str:
         f"#define AIRSUSP_N_OUTPUT_NAMES {len(out_names)}",
         "static const char *const AIRSUSP_OUTPUT_NAMES[] = {" + ", ".join(map(_c_string, out_names)) + "};", "",
         *_output_range_lines(physics, slave, out_names),
+        *_vr_message_lines(slave),
         f"#define AIRSUSP_N_VARIABLES {len(specs)}",
         "/* by value reference: name, type, causality, unit, rule, parameter offset, input/output index, design field */",
         "static const variable AIRSUSP_VARIABLES[] = {",

@@ -159,20 +159,33 @@ static fmi2Status refuse(instance *c, const char *fmt, ...) {
 static double *param_real(instance *c, const variable *v) { return (double *)((char *)&c->s.params + v->offset); }
 static int *param_int(instance *c, const variable *v) { return (int *)((char *)&c->s.params + v->offset); }
 
-static const variable *lookup(instance *c, fmi2ValueReference vr, var_type type, const char *function) {
-    static const char *const TYPE[] = {"Real", "Integer", "Boolean"};
-    if (vr >= AIRSUSP_N_VARIABLES) {
-        report(c, fmi2Error, 0, "%s: unknown value reference %u (%s has %d variables, 0 to %d)", function, vr,
-               AIRSUSP_MODEL_IDENTIFIER, AIRSUSP_N_VARIABLES, AIRSUSP_N_VARIABLES - 1);
-        return NULL;
+#define VAR_STRING 3 /* no variable has it: every reference of a String call is refused */
+
+/* 1 when every reference in vr is a variable of `type` (settable, if `setting`); otherwise one message
+   naming every bad reference, worded as the Python slave's (its VR_MESSAGES, generated into
+   airsusp_interface.h), and nothing is read or set. */
+static int check_references(instance *c, const fmi2ValueReference vr[], size_t n, int type, const char *function,
+                            int setting) {
+    static const char *const A_TYPE[] = {"a Real", "an Integer", "a Boolean", "a String"};
+    char text[2 * AIRSUSP_TEXT], one[256];
+    size_t i;
+    int bad = 0;
+    snprintf(text, sizeof text, "%s: ", function);
+    for (i = 0; i < n; i++) {
+        const variable *v = vr[i] < AIRSUSP_N_VARIABLES ? &AIRSUSP_VARIABLES[vr[i]] : NULL;
+        if (!v)
+            snprintf(one, sizeof one, AIRSUSP_VR_UNKNOWN, vr[i], AIRSUSP_N_VARIABLES - 1);
+        else if ((int)v->type != type)
+            snprintf(one, sizeof one, AIRSUSP_VR_TYPE, vr[i], v->name, A_TYPE[v->type], A_TYPE[type]);
+        else if (setting && v->causality == CAUSALITY_OUTPUT)
+            snprintf(one, sizeof one, AIRSUSP_VR_OUTPUT, vr[i], v->name);
+        else
+            continue;
+        if (bad++) strncat(text, "; ", sizeof text - strlen(text) - 1);
+        strncat(text, one, sizeof text - strlen(text) - 1);
     }
-    if (AIRSUSP_VARIABLES[vr].type != type) {
-        report(c, fmi2Error, 0, "%s: value reference %u is %s, a%s %s variable", function, vr,
-               AIRSUSP_VARIABLES[vr].name, AIRSUSP_VARIABLES[vr].type == VAR_INTEGER ? "n" : "",
-               TYPE[AIRSUSP_VARIABLES[vr].type]);
-        return NULL;
-    }
-    return &AIRSUSP_VARIABLES[vr];
+    if (bad) report(c, fmi2Error, 0, "%s", text);
+    return !bad;
 }
 
 /* Every broken rule of the current parameters (field rules, then the design's cross-field rules,
@@ -419,10 +432,11 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
     size_t i;
     BEGIN(GetReal);
     REQUIRE(n == 0 || (vr && value), GetReal, FMI2MSG_NULL_VALUES);
-    for (i = 0; i < n; i++) {
-        const variable *v = lookup(c, vr[i], VAR_REAL, "fmi2GetReal");
-        if (v) get_real(c, v, &value[i]);
+    if (!check_references(c, vr, n, VAR_REAL, "fmi2GetReal", 0)) {
+        for (i = 0; i < n; i++) value[i] = NAN;
+        return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
     }
+    for (i = 0; i < n; i++) get_real(c, &AIRSUSP_VARIABLES[vr[i]], &value[i]);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
@@ -430,10 +444,11 @@ fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[]
     size_t i;
     BEGIN(GetInteger);
     REQUIRE(n == 0 || (vr && value), GetInteger, FMI2MSG_NULL_VALUES);
-    for (i = 0; i < n; i++) {
-        const variable *v = lookup(c, vr[i], VAR_INTEGER, "fmi2GetInteger");
-        if (v) value[i] = *param_int(c, v);
+    if (!check_references(c, vr, n, VAR_INTEGER, "fmi2GetInteger", 0)) {
+        for (i = 0; i < n; i++) value[i] = 0;
+        return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
     }
+    for (i = 0; i < n; i++) value[i] = *param_int(c, &AIRSUSP_VARIABLES[vr[i]]);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
@@ -441,9 +456,12 @@ fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[]
     size_t i;
     BEGIN(GetBoolean);
     REQUIRE(n == 0 || (vr && value), GetBoolean, FMI2MSG_NULL_VALUES);
+    if (!check_references(c, vr, n, VAR_BOOLEAN, "fmi2GetBoolean", 0)) {
+        for (i = 0; i < n; i++) value[i] = fmi2False;
+        return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
+    }
     for (i = 0; i < n; i++) {
-        const variable *v = lookup(c, vr[i], VAR_BOOLEAN, "fmi2GetBoolean");
-        if (!v) continue;
+        const variable *v = &AIRSUSP_VARIABLES[vr[i]];
         if (v->causality == CAUSALITY_OUTPUT) { /* lift_off: the Python slave's output != 0.0 */
             double x;
             get_real(c, v, &x);
@@ -459,10 +477,8 @@ fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[],
     size_t i;
     BEGIN(GetString);
     REQUIRE(n == 0 || (vr && value), GetString, FMI2MSG_NULL_VALUES);
-    (void)value;
-    for (i = 0; i < n; i++)
-        report(c, fmi2Error, 0, "fmi2GetString: unknown value reference %u (%s has no String variable)", vr[i],
-               AIRSUSP_MODEL_IDENTIFIER);
+    if (!check_references(c, vr, n, VAR_STRING, "fmi2GetString", 0))
+        for (i = 0; i < n; i++) value[i] = "";
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
@@ -481,11 +497,6 @@ static int settable(instance *c, const variable *v, double x) {
     if (c->s.failed) {
         report(c, fmi2Error, 0, "%s not set: the instance is in the error state (%s); call fmi2Reset", v->name,
                c->s.failed_text);
-        return 0;
-    }
-    if (v->causality == CAUSALITY_OUTPUT) {
-        value_text(v, x, num, sizeof num);
-        report(c, fmi2Error, 0, "%s = %s %s refused: %s is an output", v->name, num, v->unit, v->name);
         return 0;
     }
     if (v->causality == CAUSALITY_PARAMETER && c->s.initialized) {
@@ -520,10 +531,8 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
     size_t i;
     BEGIN(SetReal);
     REQUIRE(n == 0 || (vr && value), SetReal, FMI2MSG_NULL_VALUES);
-    for (i = 0; i < n; i++) {
-        const variable *v = lookup(c, vr[i], VAR_REAL, "fmi2SetReal");
-        if (v) set_real(c, v, value[i]);
-    }
+    if (!check_references(c, vr, n, VAR_REAL, "fmi2SetReal", 1)) return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
+    for (i = 0; i < n; i++) set_real(c, &AIRSUSP_VARIABLES[vr[i]], value[i]);
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
@@ -533,9 +542,9 @@ fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[]
     char num[32], text[AIRSUSP_TEXT];
     BEGIN(SetInteger);
     REQUIRE(n == 0 || (vr && value), SetInteger, FMI2MSG_NULL_VALUES);
+    if (!check_references(c, vr, n, VAR_INTEGER, "fmi2SetInteger", 1)) return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
     for (i = 0; i < n; i++) {
-        const variable *v = lookup(c, vr[i], VAR_INTEGER, "fmi2SetInteger");
-        if (!v) continue;
+        const variable *v = &AIRSUSP_VARIABLES[vr[i]];
         if (!settable(c, v, (double)value[i])) continue;
         if (v->rule >= 0 && !airsusp_rule_holds(v->rule, (double)value[i], &c->s.params)) {
             snprintf(num, sizeof num, "%d", (int)value[i]);
@@ -554,9 +563,10 @@ fmi2Status fmi2SetBoolean(fmi2Component component, const fmi2ValueReference vr[]
     size_t i;
     BEGIN(SetBoolean);
     REQUIRE(n == 0 || (vr && value), SetBoolean, FMI2MSG_NULL_VALUES);
+    if (!check_references(c, vr, n, VAR_BOOLEAN, "fmi2SetBoolean", 1)) return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
     for (i = 0; i < n; i++) {
-        const variable *v = lookup(c, vr[i], VAR_BOOLEAN, "fmi2SetBoolean");
-        if (!v || !settable(c, v, value[i] ? 1.0 : 0.0)) continue;
+        const variable *v = &AIRSUSP_VARIABLES[vr[i]];
+        if (!settable(c, v, value[i] ? 1.0 : 0.0)) continue;
         *param_int(c, v) = value[i] ? 1 : 0;
         c->out_valid = 0;
     }
@@ -565,13 +575,10 @@ fmi2Status fmi2SetBoolean(fmi2Component component, const fmi2ValueReference vr[]
 
 fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[], size_t n,
                          const fmi2String value[]) {
-    size_t i;
     BEGIN(SetString);
     REQUIRE(n == 0 || (vr && value), SetString, FMI2MSG_NULL_VALUES);
     (void)value;
-    for (i = 0; i < n; i++)
-        report(c, fmi2Error, 0, "fmi2SetString: unknown value reference %u (%s has no String variable)", vr[i],
-               AIRSUSP_MODEL_IDENTIFIER);
+    check_references(c, vr, n, VAR_STRING, "fmi2SetString", 1); /* this FMU has no String variable */
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 

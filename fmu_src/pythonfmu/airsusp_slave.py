@@ -51,6 +51,15 @@ class VarSpec:
         self.min, self.max, self.display = vmin, vmax, display
 
 
+#: why a call cannot use a value reference: (message, its fields in order). One message per call names every
+#: bad reference ("fmi2GetReal: " then the problems joined by "; "); the native FMUs' printf formats are
+#: generated from this table (a vr is %u, last %d, the others %s)
+VR_MESSAGES = {
+    "unknown": ("{vr} is not a value reference of this FMU (0 to {last})", ("vr", "last")),
+    "type": ("{vr} ({name}) is {var_type}, not {call_type}", ("vr", "name", "var_type", "call_type")),
+    "output": ("{vr} ({name}) is an output: it cannot be set", ("vr", "name")),
+}
+
 #: parameters every FMU declares (the interface contract), whether or not they enter its model
 COMMON_PARAMETERS = ("gamma", "R_g", "P_atm", "g")
 
@@ -178,12 +187,13 @@ class AirsuspSlave(Fmi2Slave):
         for vr in vrs:
             var = self.vars.get(vr)
             if var is None:
-                problems.append(f"{vr} is not a value reference of this FMU (0 to {len(self.vars) - 1})")
+                problems.append(VR_MESSAGES["unknown"][0].format(vr=vr, last=len(self.vars) - 1))
             elif not isinstance(var, kind):
-                problems.append(f"{vr} ({var.name}) is {_article(type(var).__name__)}, not "
-                                f"{_article(kind.__name__)}")
+                problems.append(VR_MESSAGES["type"][0].format(vr=vr, name=var.name,
+                                                              var_type=_article(type(var).__name__),
+                                                              call_type=_article(kind.__name__)))
             elif setting and var.setter is None:
-                problems.append(f"{vr} ({var.name}) is an output: it cannot be set")
+                problems.append(VR_MESSAGES["output"][0].format(vr=vr, name=var.name))
         if problems:
             self._report(f"{function}: " + "; ".join(problems), latch=False)
         return not problems
