@@ -17,7 +17,7 @@ import time
 
 import pytest
 
-from airsusp_fmu.host.status import FMUError, LogMessage, is_interrupt, raise_for_status
+from airsusp_fmu.host.status import DeferredInterrupt, FMUError, LogMessage, is_interrupt, raise_for_status
 
 #: what pythonfmu 0.7.0 logs when a slave's do_step raised KeyboardInterrupt (seen on a Ctrl-C)
 PYTHONFMU_INTERRUPT = "Fatal py exception encountered: [doStep] PyObject_CallMethod\nKeyboardInterrupt()"
@@ -48,6 +48,24 @@ def test_other_failures_stay_fmu_errors(status, message):
 def test_ok_and_warning_return():
     assert raise_for_status("X", 0, "fmi2DoStep", []) is None
     assert raise_for_status("X", 1, "fmi2DoStep", [LogMessage(1, "logStatusWarning", "w")]) is None
+
+
+@pytest.mark.closed_form
+def test_a_ctrl_c_during_fmu_calls_is_held_and_raised_between_them():
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with pytest.raises(KeyboardInterrupt):
+        with DeferredInterrupt() as held:
+            signal.raise_signal(signal.SIGINT)      # as if it arrived inside the slave's Python code
+            assert held.pending                     # held, not raised there
+            held.check()                            # raised here, between two FMU calls
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with pytest.raises(KeyboardInterrupt):
+        with DeferredInterrupt():
+            signal.raise_signal(signal.SIGINT)      # the last call's Ctrl-C: raised on leaving
+    with pytest.raises(KeyboardInterrupt):
+        with DeferredInterrupt(active=False):       # a native FMU: nothing held, Python raises at once
+            signal.raise_signal(signal.SIGINT)
+            raise AssertionError("not reached")
 
 
 def _read_into(stream, buffer: list) -> None:

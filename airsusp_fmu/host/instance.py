@@ -35,8 +35,8 @@ from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
                            check_start_values, params_class, start_of, violations_in_log)
-from .status import (STATUS_LABELS, FMUDiscard, FMUError, LogMessage, RefusedStartValueError, UnknownOutputError,
-                     raise_for_status)
+from .status import (STATUS_LABELS, DeferredInterrupt, FMUDiscard, FMUError, LogMessage, RefusedStartValueError,
+                     UnknownOutputError, raise_for_status)
 
 __all__ = ["FMUInstance", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError", "LogMessage",
            "STATUS_LABELS", "ASSEMBLIES"]
@@ -218,7 +218,13 @@ class FMUInstance:
             raise_for_status(self.name, status, function, self._log.take(), context)
 
     def _call(self, function: str, *args) -> None:
-        self._check(getattr(self._dll, function)(self._component, *args), function)
+        with self._interrupts():
+            status = getattr(self._dll, function)(self._component, *args)
+        self._check(status, function)
+
+    def _interrupts(self) -> DeferredInterrupt:
+        """A context that holds a Ctrl-C until the FMU call returns (for an FMU whose model runs in this Python)."""
+        return DeferredInterrupt(active=self.kind == "python")
 
     @property
     def log(self) -> List[LogMessage]:
@@ -383,8 +389,9 @@ class FMUInstance:
         """One ``fmi2DoStep`` over ``h`` [s] from the instance's :attr:`time`."""
         self._require()
         t = self._time
-        self._check(self._dll.fmi2DoStep(self._component, t, float(h), 1), "fmi2DoStep",
-                    f"t = {format_number(t)} s, h = {format_number(h)} s")
+        with self._interrupts():
+            status = self._dll.fmi2DoStep(self._component, t, float(h), 1)
+        self._check(status, "fmi2DoStep", f"t = {format_number(t)} s, h = {format_number(h)} s")
         self._time = t + float(h)
 
     def run_steps(self, t0: float, h: float, inputs: np.ndarray, input_names: Sequence[str],
@@ -436,23 +443,28 @@ class FMUInstance:
         bi, bo, bb, m_r, m_b = 8 * m_in, 8 * len(reals), 4 * len(bools), len(reals), len(bools)
         t, k = float(t0), 0
         try:
-            for k in range(n):
-                st = setr(c, vi, m_in, ia + bi * k)
-                if st:
-                    self._check(st, "fmi2SetReal", f"before the step at t = {format_number(t)} s")
-                st = dostep(c, t, h, 1)
-                if st:
-                    self._check(st, "fmi2DoStep", f"t = {format_number(t)} s, h = {format_number(h)} s")
-                t = t + h
-                st = getr(c, vo, m_r, oa + bo * k)
-                if st:
-                    self._check(st, "fmi2GetReal", f"after the step at t = {format_number(t)} s")
-                if m_b:
-                    st = getb(c, vb, m_b, ba + bb * k)
+            with self._interrupts() as held:                # a Ctrl-C is raised between two steps
+                for k in range(n):
+                    held.check()
+                    st = setr(c, vi, m_in, ia + bi * k)
                     if st:
-                        self._check(st, "fmi2GetBoolean", f"after the step at t = {format_number(t)} s")
+                        self._check(st, "fmi2SetReal", f"before the step at t = {format_number(t)} s")
+                    st = dostep(c, t, h, 1)
+                    if st:
+                        self._check(st, "fmi2DoStep", f"t = {format_number(t)} s, h = {format_number(h)} s")
+                    t = t + h
+                    st = getr(c, vo, m_r, oa + bo * k)
+                    if st:
+                        self._check(st, "fmi2GetReal", f"after the step at t = {format_number(t)} s")
+                    if m_b:
+                        st = getb(c, vb, m_b, ba + bb * k)
+                        if st:
+                            self._check(st, "fmi2GetBoolean", f"after the step at t = {format_number(t)} s")
         except FMUError as exc:
             exc.completed, exc.partial, exc.failed_at = k, _in_order(output_names, reals, out_r, out_b)[:k].copy(), t
+            self._time = t
+            raise
+        except KeyboardInterrupt:
             self._time = t
             raise
         out = _in_order(output_names, reals, out_r, out_b)

@@ -13,7 +13,10 @@ A pythonfmu FMU runs its model in the host's own interpreter, so the
 pythonfmu turns any exception of a slave method into fmi2Fatal and logs its
 ``repr``: the interrupt reaches the host as a fatal status whose message names
 ``KeyboardInterrupt``. The host gives the user back the interrupt, not an FMU
-failure.
+failure. The driver also holds a Ctrl-C while it runs a pythonfmu FMU's calls
+(:class:`DeferredInterrupt`) and raises it between two calls, so the model never
+sees it; the fatal status is what remains for an interrupt that reaches the slave
+anyway (another thread, another SIGINT handler).
 """
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ from ..physics import AirsuspError, ParameterError, Violation
 from .start_values import StartValueError
 
 __all__ = ["STATUS_LABELS", "LogMessage", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError",
-           "raise_for_status", "is_interrupt"]
+           "raise_for_status", "is_interrupt", "DeferredInterrupt"]
 
 STATUS_LABELS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal", 5: "fmi2Pending"}
 FATAL = 4
@@ -148,3 +151,50 @@ def raise_for_status(fmu: str, status: int, function: str, log: Sequence[LogMess
     if is_interrupt(status, log):
         raise KeyboardInterrupt(f"{fmu}: interrupted in {function}") from error
     raise error
+
+
+class DeferredInterrupt:
+    """Hold a Ctrl-C that arrives during a run of FMU calls, and raise it between two calls.
+
+    A pythonfmu FMU runs its model in this interpreter: the KeyboardInterrupt of a Ctrl-C would be
+    raised inside the slave's Python code, where pythonfmu turns it into fmi2Fatal, or, inside its
+    own glue code, may lose it (seen: a sweep that ran on after the Ctrl-C and crashed at exit).
+    While this context is active (in the main thread, when Python's default SIGINT handler is the
+    one installed), a SIGINT only sets :attr:`pending`; :meth:`check` raises the KeyboardInterrupt
+    once the FMU call in progress has returned, and leaving the context raises it too.
+
+    Parameters
+    ----------
+    active : bool
+        False for an FMU whose model does not run in this interpreter (a native one): nothing is held.
+    """
+
+    def __init__(self, active: bool = True):
+        self.active = active
+        self.pending = False
+        self._previous = None
+
+    def __enter__(self) -> "DeferredInterrupt":
+        import signal
+        import threading
+        if (self.active and threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            self._previous = signal.signal(signal.SIGINT, self._hold)
+        return self
+
+    def _hold(self, signum, frame) -> None:
+        self.pending = True
+
+    def check(self) -> None:
+        """Raise the KeyboardInterrupt of a Ctrl-C held so far."""
+        if self.pending:
+            self.pending = False
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc) -> None:
+        if self._previous is not None:
+            import signal
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+        if exc[0] is None:
+            self.check()
