@@ -336,7 +336,7 @@ def test_unknown_value_reference_is_an_error_with_a_message(fmu_dir):
     m = _raw(native_path(fmu_dir, "BPRQuarterCar"))
     m.start()
     assert m.get_values("Real", [9999])[0] == ERROR
-    assert any("unknown value reference 9999" in t for t in m.texts())
+    assert any("9999 is not a value reference of this FMU" in t for t in m.texts())
     assert m.reset() == OK and m.start() == OK and _step(m, 1e-3, 0.0, 0.0) == OK
     m.free()
 
@@ -376,7 +376,8 @@ def test_garbage_state_bytes_are_an_error(fmu_dir):
     blob = bytearray(blob)
     blob[-3] ^= 0xFF
     assert m.deserialize(bytes(blob))[0] == ERROR
-    assert any("not a state of this FMU" in t for t in m.texts())
+    assert any("are not a serialized state of this FMU: its checksum does not match (corrupted)" in t
+               for t in m.texts())
     assert m.free_state(state) == OK
     m.free()
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -49,6 +50,8 @@ MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "param
 MODEL_HEADERS = ("airsusp_model.h", "airsusp_state.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 STATE_MACHINE_HEADER = "fmi2_state_machine.h"
+#: the messages of a misused call, the same in both kinds (the status layer includes it too)
+MESSAGES_HEADER = "fmi2_messages.h"
 GENERATED_HEADER = "airsusp_interface.h"
 #: the warnings every compiler must be silent under
 WARNINGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror")
@@ -141,6 +144,48 @@ def _c_value(v) -> str:
     return repr(float(v))
 
 
+#: the printf conversion of each field of the slave's VR_MESSAGES
+_VR_CONVERSIONS = {"vr": "%u", "last": "%d"}
+
+
+def _vr_message_lines(slave) -> List[str]:
+    """The C formats of the slave's messages about value references a call cannot use (``VR_MESSAGES``)."""
+    lines = []
+    for key, (text, fields) in sys.modules[type(slave).__module__].base.VR_MESSAGES.items():
+        if tuple(re.findall(r"\{(\w+)\}", text)) != tuple(fields):
+            raise BuildError(f"VR_MESSAGES[{key!r}] = {text!r} does not have the fields {fields} in that order")
+        c_format = re.sub(r"\{(\w+)\}", lambda m: _VR_CONVERSIONS.get(m.group(1), "%s"), text.replace("%", "%%"))
+        lines.append(f"#define AIRSUSP_VR_{key.upper()} {_c_string(c_format)} /* {', '.join(fields)} */")
+    return lines + [""]
+
+
+def _output_range_lines(physics, slave, out_names: Sequence[str]) -> List[str]:
+    """The C table of the outputs' declared ranges and the excursion warning (``physics.outputs``)."""
+    ranges = physics.outputs
+    fields = re.findall(r"\{(\w+)\}", ranges.EXCURSION_FORMAT)
+    if tuple(fields) != ranges.EXCURSION_FIELDS:
+        raise BuildError(f"physics.outputs.EXCURSION_FORMAT has the fields {fields}; the native FMUs pass "
+                         f"{list(ranges.EXCURSION_FIELDS)} in that order")
+    c_format = re.sub(r"\{\w+\}", "%s", ranges.EXCURSION_FORMAT.replace("%", "%%"))
+    units = [slave.specs[n].unit if n in slave.specs else "" for n in out_names]
+    lo = [ranges.declared_range(n)[0] for n in out_names]
+    hi = [ranges.declared_range(n)[1] for n in out_names]
+    return [
+        "/* by output index: does it declare a range, its min and max, the range as a message states it */",
+        "static const int AIRSUSP_OUTPUT_RANGED[] = {"
+        + ", ".join("1" if ranges.declared_range(n) != (None, None) else "0" for n in out_names) + "};",
+        "static const double AIRSUSP_OUTPUT_MIN[] = {" + ", ".join("-HUGE_VAL" if v is None else repr(float(v))
+                                                                    for v in lo) + "};",
+        "static const double AIRSUSP_OUTPUT_MAX[] = {" + ", ".join("HUGE_VAL" if v is None else repr(float(v))
+                                                                    for v in hi) + "};",
+        "static const char *const AIRSUSP_OUTPUT_UNITS[] = {" + ", ".join(map(_c_string, units)) + "};",
+        "static const char *const AIRSUSP_OUTPUT_RANGE_TEXT[] = {"
+        + ", ".join(_c_string(ranges.range_text(n, u)) for n, u in zip(out_names, units)) + "};",
+        f"#define AIRSUSP_EXCURSION_FORMAT {_c_string(c_format)} /* time, name, value, unit, range, reason */",
+        f"#define AIRSUSP_REASON_LINEARIZED {_c_string(ranges.REASON_LINEARIZED)}",
+        f"#define AIRSUSP_REASON_NONLINEAR {_c_string(ranges.REASON_NONLINEAR)}", ""]
+
+
 def interface_header(slave, guid: str) -> str:
     """``airsusp_interface.h`` of one FMU: its identity, rules, variables and default parameters."""
     physics, design, kind = _design_and_kind(slave)
@@ -170,6 +215,8 @@ def interface_header(slave, guid: str) -> str:
         f"static const char *const AIRSUSP_INPUT_NAMES[2] = {{{_c_string(inputs[0])}, {_c_string(inputs[1])}}};",
         f"#define AIRSUSP_N_OUTPUT_NAMES {len(out_names)}",
         "static const char *const AIRSUSP_OUTPUT_NAMES[] = {" + ", ".join(map(_c_string, out_names)) + "};", "",
+        *_output_range_lines(physics, slave, out_names),
+        *_vr_message_lines(slave),
         f"#define AIRSUSP_N_VARIABLES {len(specs)}",
         "/* by value reference: name, type, causality, unit, rule, parameter offset, input/output index, design field */",
         "static const variable AIRSUSP_VARIABLES[] = {",
@@ -200,7 +247,7 @@ def write_sources(slave, guid: str, dest: Path) -> Path:
     """Lay out ``sources/`` of one FMU in ``dest``: the C model, the FMI layer, the headers."""
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    for f in (*MODEL_SOURCES, *MODEL_HEADERS, STATE_MACHINE_HEADER, *FMI_HEADERS):
+    for f in (*MODEL_SOURCES, *MODEL_HEADERS, STATE_MACHINE_HEADER, MESSAGES_HEADER, *FMI_HEADERS):
         shutil.copy2(source_path(f), dest / f)
     physics_header.write_physics_header(dest)
     (dest / GENERATED_HEADER).write_text(interface_header(slave, guid))

@@ -66,7 +66,7 @@ static inline const char *airsusp_serial_problem(const char *b, size_t n, uint64
     if (n < sizeof *hd) return "shorter than the header of a serialized state";
     memcpy(hd, b, sizeof *hd);
     if (memcmp(hd->magic, AIRSUSP_SERIAL_MAGIC, sizeof hd->magic) != 0) return "no airsusp state header";
-    if (hd->version != AIRSUSP_SERIAL_VERSION) return "a state of another version of this FMU's state format";
+    if (hd->version != AIRSUSP_SERIAL_VERSION) return "a state of another version of this FMU";
     if (hd->guid_hash != guid_hash) return "a state of another FMU (its GUID differs)";
     if (hd->size != n - sizeof *hd) return "its length does not match its header";
     if (hd->checksum != airsusp_fnv1a(b + sizeof *hd, n - sizeof *hd)) return "its checksum does not match (corrupted)";
