@@ -193,3 +193,11 @@ def test_modules_are_small():
     big = [f"{p.relative_to(PACKAGE)}: {n} lines" for p in sorted(PACKAGE.rglob("*.py"))
            if _module_name(p) not in TABLES_AND_KERNELS and (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES]
     assert big == []
+
+
+def test_every_package_is_installed():
+    """pyproject.toml names every package of airsusp_fmu/ (a missing one is absent from a non-editable install)."""
+    tomllib = pytest.importorskip("tomllib")              # Python >= 3.11
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {_module_name(p.parent / "__init__.py") for p in PACKAGE.rglob("__init__.py")}
+    assert found - listed == set()

@@ -2,19 +2,17 @@
 
 What this layer guarantees:
 
-- **start values by name, checked before anything is set** (the pure checks
-  of :mod:`airsusp_fmu.host.start_values`); a start value the FMU itself refuses
-  at initialization is a :class:`RefusedStartValueError` naming the variable;
-- **one place checks FMI status** (:func:`airsusp_fmu.host.status.raise_for_status`,
-  through :meth:`FMUInstance._check`): a status of fmi2Discard or worse raises
-  :class:`FMUError` (:class:`FMUDiscard` for a discarded step) carrying the
-  messages the FMU logged (:mod:`airsusp_fmu.host.fmi_log` captures them); a
-  Ctrl-C inside a pythonfmu slave is a :class:`KeyboardInterrupt` again;
-- **one instance, reused**: repeated runs call ``fmi2Reset`` on the same
-  ``FMU2Slave`` instead of instantiating again (pythonfmu instances are costly
-  and fmpy's repeated ``simulate_fmu`` has crashed after many runs);
-- **the FMI calling sequence**: the time given to ``fmi2DoStep`` is the
-  instance's own running time (the sum of the steps, as the FMU adds them).
+- **start values by name, checked before anything is set** (the pure checks of
+  :mod:`airsusp_fmu.host.start_values`); a start value the FMU itself refuses at initialization is a
+  :class:`RefusedStartValueError` naming the variable;
+- **one place checks FMI status** (:func:`airsusp_fmu.host.status.raise_for_status`, through
+  :meth:`FMUInstance._check`): a status of fmi2Discard or worse raises :class:`FMUError`
+  (:class:`FMUDiscard` for a discarded step) carrying the messages the FMU logged
+  (:mod:`airsusp_fmu.host.fmi_log` captures them); a Ctrl-C inside a pythonfmu slave is a
+  :class:`KeyboardInterrupt` again;
+- **one instance, reused**: repeated runs call ``fmi2Reset`` on the same ``FMU2Slave`` (pythonfmu instances
+  are costly, and fmpy's repeated ``simulate_fmu`` has crashed after many runs);
+- **the FMI calling sequence**: ``fmi2DoStep`` gets the instance's own running time (the sum of its steps).
 """
 from __future__ import annotations
 

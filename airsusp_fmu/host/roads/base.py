@@ -1,0 +1,90 @@
+"""What every road is: :class:`Road` (``u(t)`` [m], its exact derivative ``du(t)`` [m/s]), the road's
+error, and the rule-table checks the road constructors share."""
+from __future__ import annotations
+
+from typing import Any, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ...physics import AirsuspError, ParameterError, Violation
+from ...physics.rules import Rule, check, raise_all, violation
+
+
+class RoadSpecError(AirsuspError, ValueError):
+    """A road specification (CLI ``--road``) or road parameter is not valid."""
+
+
+def python_number(value: Any) -> Any:
+    """A numpy scalar as the Python number it holds (the rule table checks Python ints and floats)."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def real_setting(name: str, value: Any, unit: str, rule: Any) -> float:
+    """``value`` as a float after the rule table's check (a ParameterError in the context "road")."""
+    return float(check(name, python_number(value), unit, rule, where="road"))
+
+
+def integer_setting(name: str, value: Any, rule: Rule) -> int:
+    return int(check(name, python_number(value), "", rule, where="road"))
+
+
+def line_frequencies(values: Sequence[float]) -> np.ndarray:
+    """Line frequencies [Hz]: a non-empty list, each finite and > 0 (every bad line is named)."""
+    f = np.asarray(values, dtype=float).ravel()
+    if f.size == 0:
+        raise ParameterError([Violation("frequencies", [], "Hz", "a non-empty list of frequencies")], "road")
+    raise_all((violation(f"frequencies[{i}]", float(v), "Hz", "positive") for i, v in enumerate(f)), "road")
+    return f
+
+
+
+class Road:
+    """A road profile: ``u(t)`` [m] and its exact derivative ``du(t)`` [m/s].
+
+    Attributes
+    ----------
+    duration : float or None [s]
+        The road's natural length in time (None: unbounded, e.g. a sine).
+    max_frequency : float or None [Hz]
+        Highest frequency in the road (None: a corner, e.g. a CSV road).
+    """
+
+    duration: Optional[float] = None
+    max_frequency: Optional[float] = None
+    #: last time [s] at which the road is defined (None: every t >= 0, e.g. a sine or an event that holds 0)
+    end_time: Optional[float] = None
+
+    def check_duration(self, duration: float) -> float:
+        """Return ``duration`` [s] when the road is defined over [0, duration]; else raise.
+
+        Only a road with an :attr:`end_time` (a CSV road) can refuse: a run beyond its
+        last sample would otherwise hold the last value without a word.
+        """
+        return duration
+
+    def check_inputs(self, inputs: Sequence[str]) -> None:
+        """Raise when this road is not for an FMU whose two inputs are ``inputs`` (value, rate).
+
+        Analytic roads fit any FMU (``u, du`` of a quarter-car or ``x, dx`` of a strut);
+        a CSV road fits the FMU whose value input names its column.
+        """
+
+    def u(self, t) -> np.ndarray:
+        """Displacement [m] at times ``t`` [s]."""
+        raise NotImplementedError
+
+    def du(self, t) -> np.ndarray:
+        """Velocity [m/s] at times ``t`` [s]: the exact derivative of :meth:`u`."""
+        raise NotImplementedError
+
+    def __call__(self, t) -> Tuple[np.ndarray, np.ndarray]:
+        return self.u(t), self.du(t)
+
+    def default_step(self, steps_per_period: int = 40) -> float:
+        """A communication step [s] resolving the road: ``1 / (steps_per_period * max_frequency)``, at most 10 ms."""
+        if self.max_frequency:
+            return min(0.01, 1.0 / (steps_per_period * self.max_frequency))
+        return 1e-3
+
+    def describe(self) -> str:
+        return type(self).__name__

@@ -1,0 +1,271 @@
+"""Measured roads: :class:`CSVRoad` reads ``time,u[,du]`` or ``time,x[,dx]`` columns by name, every bad
+field named by line and column (:class:`RoadCSVError`)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ...physics import ParameterError, Violation
+from ...physics.errors import format_number
+from ...physics.rules import Rule, greater_than, violation
+from .base import Road, RoadSpecError, python_number
+
+
+# --------------------------------------------------------------------------- CSV
+#: the input pairs a road CSV can hold, by what they drive: (value column [m], rate column [m/s])
+CSV_INPUTS: Dict[str, Tuple[str, str]] = {"quarter-car road": ("u", "du"), "strut extension": ("x", "dx")}
+#: problems a road CSV error lists before it says how many more there are
+_CSV_PROBLEMS_SHOWN = 10
+
+
+class RoadCSVError(RoadSpecError, ParameterError):
+    """A road CSV file cannot be used: the message names the file and, for a bad value, its line and column.
+
+    ``path`` is the file; ``violations`` lists each bad value (line and column,
+    value, unit, rule) where the problem is a value.
+    """
+
+    def __init__(self, path, problems: Sequence[Any]):
+        self.path = Path(path)
+        self.violations = [p for p in problems if isinstance(p, Violation)]
+        head = f"road CSV {str(path)!r}"
+        shown = [str(p) for p in problems[:_CSV_PROBLEMS_SHOWN]]
+        more = len(problems) - len(shown)
+        if more:
+            shown.append(f"and {more} more")
+        if len(shown) == 1:
+            msg = f"{head}: {shown[0]}"
+        else:
+            msg = f"{head}: {len(problems)} problems:\n" + "\n".join(f"  - {s}" for s in shown)
+        ValueError.__init__(self, msg)
+
+
+def _expected_columns(columns: Optional[Sequence[str]]) -> str:
+    """The header a road CSV needs, as an error states it."""
+    if columns is not None:
+        return f"time,{columns[0]}[,{columns[1]}]"
+    return " or ".join(f"time,{v}[,{r}] (a {what})" for what, (v, r) in CSV_INPUTS.items())
+
+
+def _csv_text(path: Path) -> List[str]:
+    """The file's lines (a BOM dropped), or a RoadCSVError saying why it cannot be read."""
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            return fh.read().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RoadCSVError(path, [f"cannot be read: {exc}"]) from None
+
+
+def _is_content(line: str) -> bool:
+    """A line that is not blank (nor only commas) and not a ``#`` comment."""
+    bare = line.strip()
+    return bool(bare.replace(",", "").strip()) and not bare.startswith("#")
+
+
+def _csv_fields(line: str) -> List[str]:
+    import csv
+
+    return [f.strip() for f in next(csv.reader([line], skipinitialspace=True), [])]
+
+
+def _csv_lines(text: List[str]) -> List[Tuple[int, List[str]]]:
+    """``(line number, fields)`` of every content line (:func:`_is_content`)."""
+    return [(i + 1, _csv_fields(ln)) for i, ln in enumerate(text) if _is_content(ln)]
+
+
+def _csv_fast(text: List[str], header_line: int, width: int) -> Optional[np.ndarray]:
+    """The data after the header when every line is a row of ``width`` finite numbers, else None.
+
+    numpy's reader is fast but names no line; a file it does not take whole is
+    read again field by field (:func:`_csv_numbers`) so that each problem is named.
+    """
+    body = text[header_line:]
+    while body and not body[-1].strip():
+        body.pop()
+    if len(body) < 2 or any(not _is_content(ln) or '"' in ln for ln in body):
+        return None
+    try:
+        data = np.loadtxt(body, delimiter=",", ndmin=2, dtype=float)
+    except ValueError:
+        return None
+    if data.shape != (len(body), width) or not np.all(np.isfinite(data)):
+        return None
+    return data
+
+
+def _csv_columns(path: Path, header: List[str], columns: Optional[Sequence[str]]) -> Tuple[str, str]:
+    """The (value, rate) column pair of a header, by name; anything else is an error naming the expected header."""
+    wanted = [tuple(columns)] if columns is not None else list(CSV_INPUTS.values())
+    found = [vr for vr in wanted if vr[0] in header]
+    dup = sorted({n for n in header if header.count(n) > 1})
+    if len(found) == 1 and not dup:
+        value, rate = found[0]
+        extra = [n for n in header if n not in ("time", value, rate)]
+        if "time" in header and not extra:
+            return value, rate
+    shown = ", ".join(header)
+    raise RoadCSVError(path, [f"columns {shown}: expected the header {_expected_columns(columns)}"
+                              + (f"; duplicated: {', '.join(dup)}" if dup else "")])
+
+
+def _csv_numbers(lines, header: List[str], units: Dict[str, str]) -> Tuple[np.ndarray, List[Any], np.ndarray]:
+    """The data rows as an array (one column per header name), the fields that are not numbers, and their rows.
+
+    A field that is missing or not a number is named by line and column and
+    left NaN in the array; the returned row mask marks it, so it is not reported twice.
+    """
+    reported = np.zeros(len(lines), dtype=bool)
+    try:
+        return np.array([f for _, f in lines], dtype=float).reshape(len(lines), len(header)), [], reported
+    except ValueError:
+        pass
+    data = np.full((len(lines), len(header)), np.nan)
+    problems: List[Any] = []
+    for r, (n, fields) in enumerate(lines):
+        if len(fields) != len(header):
+            problems.append(f"line {n} has {len(fields)} fields; the header has {len(header)} ({', '.join(header)})")
+            reported[r] = True
+            continue
+        for c, (col, text) in enumerate(zip(header, fields)):
+            try:
+                data[r, c] = float(text)
+            except ValueError:
+                problems.append(Violation(f"line {n}, column {col}", text, units[col], "a finite number"))
+                reported[r] = True
+    return data, problems, reported
+
+
+def _csv_value_problems(lines, header: List[str], data: np.ndarray, units: Dict[str, str],
+                        reported: np.ndarray) -> List[Any]:
+    """Non-finite values, then times that do not increase, each named by line and column.
+
+    ``reported`` marks the rows already named for a field that is not a number.
+    """
+    numbers = [n for n, _ in lines]
+    problems: List[Any] = []
+    for r, c in zip(*np.nonzero(~np.isfinite(data) & ~reported[:, None])):
+        problems.append(violation(f"line {numbers[r]}, column {header[c]}", float(data[r, c]), units[header[c]],
+                                  "finite"))
+    t = data[:, header.index("time")]
+    for r in np.nonzero(~(np.diff(t) > 0) & np.isfinite(t[1:]) & np.isfinite(t[:-1]))[0]:
+        problems.append(violation(f"line {numbers[r + 1]}, column time", float(t[r + 1]), "s",
+                                  greater_than(float(t[r]), f"the time at line {numbers[r]}: times increase")))
+    return problems
+
+
+def _read_road_csv(path: Path, columns: Optional[Sequence[str]]):
+    """``(value column, rate column, header, data)`` of a road CSV; every problem found is raised at once."""
+    text = _csv_text(path)
+    first = next((i for i, ln in enumerate(text) if _is_content(ln)), None)
+    if first is None:
+        raise RoadCSVError(path, [f"is empty: expected the header {_expected_columns(columns)} and at "
+                                  "least 2 data rows"])
+    header = _csv_fields(text[first])
+    value, rate = _csv_columns(path, header, columns)
+    data = _csv_fast(text, first + 1, len(header))
+    if data is None or not np.all(np.diff(data[:, header.index("time")]) > 0):
+        rows = _csv_lines(text)[1:]
+        if len(rows) < 2:
+            raise RoadCSVError(path, [f"has {len(rows)} data row{'' if len(rows) == 1 else 's'} after its "
+                                      "header: a road needs at least 2 (its start and end time)"])
+        units = {"time": "s", value: "m", rate: "m/s"}
+        data, problems, reported = _csv_numbers(rows, header, units)
+        problems += _csv_value_problems(rows, header, data, units, reported)
+        if problems:
+            raise RoadCSVError(path, problems)
+    return value, rate, header, data
+
+
+class CSVRoad(Road):
+    """A road read from a CSV file: ``time,u[,du]`` (a quarter-car road) or ``time,x[,dx]`` (a strut extension).
+
+    Columns are found by name, in any order: ``time`` [s], the value [m] and,
+    optionally, its rate [m/s]. ``columns`` names the FMU's input pair
+    (``("u", "du")`` or ``("x", "dx")``, e.g. ``FMU.input_pair``); without it the
+    header must hold exactly one of the two. Any other column, a missing one, a
+    field that is not a finite number and a time that does not increase are
+    errors naming the line (counted from 1, the header included) and the column.
+    Blank lines and lines starting with ``#`` are skipped. Two rows make a
+    valid (short) road.
+
+    Without the rate column the road is the piecewise-linear interpolation of
+    the samples and its rate the slope on each interval; with it, the cubic
+    Hermite interpolation of both, so value and rate stay consistent either
+    way. The road is defined up to its last time, :attr:`end_time` [s]:
+    :meth:`check_duration` refuses a run beyond it (the road would hold its
+    last value there, ``du`` = 0). Before its first time the road holds its
+    first value.
+
+    Raises
+    ------
+    RoadCSVError
+        The file cannot be read, is empty or has only a header, its columns
+        are not the expected ones, or a field breaks its rule.
+    """
+
+    def __init__(self, path, columns: Optional[Sequence[str]] = None):
+        self.path = Path(path)
+        if columns is not None and (isinstance(columns, str) or len(columns) != 2):
+            raise RoadSpecError(f"road CSV columns = {columns!r}: expected a (value, rate) pair such as ('u', 'du')")
+        value, rate, header, data = _read_road_csv(self.path, columns)
+        self.columns = (value, rate)
+        self.t = data[:, header.index("time")]
+        self.values = data[:, header.index(value)]
+        self.rates = data[:, header.index(rate)] if rate in header else None
+        self.duration = self.end_time = float(self.t[-1])
+        self._dt = float(np.median(np.diff(self.t)))
+
+    def check_duration(self, duration: float) -> float:
+        """Return ``duration`` [s] if it is within the CSV, at most :attr:`end_time`; else raise RoadCSVError."""
+        end = self.end_time
+        rule = Rule("<= end_time", f"finite and <= {format_number(end)} s, the CSV's end time (its last row)",
+                    lambda v, c: v <= end)
+        v = violation("duration", python_number(duration), "s", rule)
+        if v is not None:
+            raise RoadCSVError(self.path, [v])
+        return duration
+
+    def check_inputs(self, inputs: Sequence[str]) -> None:
+        """Raise RoadCSVError unless the CSV's value column is ``inputs[0]`` (the FMU's value input)."""
+        names = tuple(inputs)
+        if names[:1] != self.columns[:1]:
+            what = next((w for w, vr in CSV_INPUTS.items() if vr[0] == self.columns[0]), "road")
+            raise RoadCSVError(self.path, [f"holds {self.columns[0]} (a {what}), but the FMU's inputs are "
+                                           f"{', '.join(names)}: expected the header {_expected_columns(names)}"])
+
+    def _locate(self, t):
+        t = np.asarray(t, dtype=float)
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.t.size - 2)
+        h = self.t[i + 1] - self.t[i]
+        s = np.clip((t - self.t[i]) / h, 0.0, 1.0)
+        inside = (t >= self.t[0]) & (t < self.t[-1])
+        return i, h, s, inside
+
+    def u(self, t):
+        i, h, s, _ = self._locate(t)
+        u0, u1 = self.values[i], self.values[i + 1]
+        if self.rates is None:
+            return u0 + (u1 - u0) * s
+        d0, d1 = self.rates[i] * h, self.rates[i + 1] * h
+        return ((2 * s ** 3 - 3 * s ** 2 + 1) * u0 + (s ** 3 - 2 * s ** 2 + s) * d0
+                + (-2 * s ** 3 + 3 * s ** 2) * u1 + (s ** 3 - s ** 2) * d1)
+
+    def du(self, t):
+        i, h, s, inside = self._locate(t)
+        u0, u1 = self.values[i], self.values[i + 1]
+        if self.rates is None:
+            return np.where(inside, (u1 - u0) / h, 0.0)
+        d0, d1 = self.rates[i] * h, self.rates[i + 1] * h
+        ds = ((6 * s ** 2 - 6 * s) * u0 + (3 * s ** 2 - 4 * s + 1) * d0 + (-6 * s ** 2 + 6 * s) * u1
+              + (3 * s ** 2 - 2 * s) * d1)
+        return np.where(inside, ds / h, 0.0)
+
+    def default_step(self, steps_per_period: int = 40) -> float:
+        return self._dt
+
+    def describe(self) -> str:
+        return f"road from {self.path.name} ({self.t.size} samples)"
+
+

@@ -1,0 +1,98 @@
+"""Roads from a command-line spec (``KIND:key=value,...``): the road table :data:`ROAD_KINDS`, with each
+key's parameter, converter and unit, and :func:`parse_road`."""
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+
+from .base import Road, RoadSpecError
+from .csv_road import CSVRoad
+from .iso8608 import ISO8608Road
+from .periodic import Chirp, Multisine, Sine, SteppedSine
+from .transients import CosineBump, Pothole, SmoothedStep
+
+
+# --------------------------------------------------------------------------- spec parsing
+def _float_list(text: str) -> List[float]:
+    return [float(x) for x in text.replace(";", "/").split("/") if x.strip()]
+
+
+# kind -> (factory, {key: (parameter name, converter, help)})
+ROAD_KINDS: Dict[str, Tuple[Any, Dict[str, Tuple[str, Any, str]]]] = {
+    "sine": (Sine, {"amplitude": ("amplitude", float, "m"), "frequency": ("frequency", float, "Hz"),
+                    "phase": ("phase", float, "rad")}),
+    "stepped": (SteppedSine, {"amplitude": ("amplitude", float, "m"),
+                              "frequencies": ("frequencies", _float_list, "Hz, slash-separated (0.5/1/2)"),
+                              "cycles": ("cycles", int, "per frequency")}),
+    "chirp": (Chirp, {"amplitude": ("amplitude", float, "m"), "f0": ("f0", float, "Hz"), "f1": ("f1", float, "Hz"),
+                      "duration": ("duration", float, "s"), "method": ("method", str, "linear or log")}),
+    "multisine": (Multisine, {"frequencies": ("frequencies", _float_list, "Hz, slash-separated"),
+                              "amplitude": ("amplitudes", float, "m per line")}),
+    "step": (SmoothedStep, {"height": ("height", float, "m"), "t0": ("t0", float, "s"), "rise": ("rise", float, "s")}),
+    "bump": (CosineBump, {"height": ("height", float, "m"), "length": ("length", float, "m"),
+                          "speed": ("speed", float, "m/s"), "t0": ("t0", float, "s")}),
+    "pothole": (Pothole, {"depth": ("depth", float, "m"), "length": ("length", float, "m"),
+                          "speed": ("speed", float, "m/s"), "t0": ("t0", float, "s")}),
+    "iso8608": (ISO8608Road, {"class": ("road_class", str, "A to H"), "speed": ("speed", float, "m/s"),
+                              "length": ("length", float, "m"), "seed": ("seed", int, "integer"),
+                              "n_min": ("n_min", float, "cycles/m"), "n_max": ("n_max", float, "cycles/m"),
+                              "waves": ("waves", int, "number of cosines")}),
+    "csv": (CSVRoad, {"path": ("path", str, "file with time,u[,du] or time,x[,dx] columns")}),
+}
+#: another name for a road kind -> (the kind, the keys it presets)
+ROAD_ALIASES = {"logchirp": ("chirp", {"method": "log"}), "iso": ("iso8608", {})}
+
+
+def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
+    """A road from a spec ``KIND:key=value,key=value`` (``KIND`` alone for the defaults).
+
+    Kinds and keys (SI units): ``sine`` (amplitude, frequency, phase),
+    ``stepped`` (amplitude, frequencies=0.5/1/2, cycles), ``chirp`` (amplitude,
+    f0, f1, duration, method=linear|log), ``logchirp``, ``multisine``
+    (frequencies, amplitude), ``step`` (height, t0, rise), ``bump`` (height,
+    length, speed, t0), ``pothole`` (depth, length, speed, t0), ``iso8608``
+    (class, speed, length, seed, n_min, n_max, waves) and ``csv`` (path). A
+    bare path ending in ``.csv`` is a CSV road.
+
+    ``inputs`` is the input pair of the FMU the road will drive (``FMU.input_pair``:
+    ``("u", "du")`` or ``("x", "dx")``); a CSV road then reads those columns
+    (:class:`CSVRoad`). Analytic roads fit either.
+
+    Raises
+    ------
+    RoadSpecError
+        Unknown kind or key (the message lists the valid ones), a value that
+        does not convert; :class:`~airsusp_fmu.physics.ParameterError` for a
+        value that breaks a rule; :class:`RoadCSVError` for a CSV that cannot be used.
+    """
+    text = spec.strip()
+    kind, _, rest = text.partition(":")
+    kind = kind.strip().lower()
+    if kind not in ROAD_KINDS and kind not in ROAD_ALIASES and text.lower().endswith(".csv"):
+        return CSVRoad(text, columns=inputs)
+    preset: Dict[str, Any] = {}
+    if kind in ROAD_ALIASES:
+        kind, preset = ROAD_ALIASES[kind][0], dict(ROAD_ALIASES[kind][1])
+    if kind not in ROAD_KINDS:
+        raise RoadSpecError(f"road kind {kind!r} unknown: choose from {', '.join(list(ROAD_KINDS) + list(ROAD_ALIASES))}")
+    factory, keys = ROAD_KINDS[kind]
+    kwargs = dict(preset)
+    if kind == "csv":
+        path = rest.strip()
+        if path.startswith("path="):
+            path = path[5:]
+        if not path:
+            raise RoadSpecError("road csv needs a file: csv:path=road.csv")
+        return CSVRoad(path, columns=inputs)
+    for item in filter(None, (s.strip() for s in rest.split(","))):
+        key, eq, value = item.partition("=")
+        key = key.strip()
+        if not eq or key not in keys:
+            raise RoadSpecError(f"road {kind}: {item!r} is not KEY=VALUE with KEY one of "
+                                + ", ".join(f"{k} [{v[2]}]" for k, v in keys.items()))
+        pname, conv, unit = keys[key]
+        try:
+            kwargs[pname] = conv(value.strip())
+        except ValueError:
+            raise RoadSpecError(f"road {kind}: {key} = {value.strip()!r} is not a valid value ({unit})") from None
+    return factory(**kwargs)
