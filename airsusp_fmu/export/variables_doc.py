@@ -32,12 +32,12 @@ COMMAND = "python -m airsusp_fmu.export.variables_doc docs/variables.md --readme
 
 def load_slaves(names: Sequence[str] = ALL_NAMES, staged: Optional[Path] = None) -> List[object]:
     """One slave instance per FMU name, from ``staged`` FMU resources (staged afresh when None)."""
-    from .common import stage
+    from .common import load_slave, stage
     if staged is not None:
-        return [fmu_docs.load_slave(n, Path(staged)) for n in names]
+        return [load_slave(n, Path(staged)) for n in names]
     with tempfile.TemporaryDirectory(prefix="airsusp_vardoc_") as tmp:
         folder = stage(Path(tmp) / "stage")
-        return [fmu_docs.load_slave(n, folder) for n in names]
+        return [load_slave(n, folder) for n in names]
 
 
 def _cell(text: str) -> str:
