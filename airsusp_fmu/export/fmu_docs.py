@@ -189,7 +189,9 @@ fmi2Discard, the state left at the start of the step; a shorter step can then su
 <li>After fmi2Error the instance is in state error: restore a saved state (fmi2SetFMUstate) or call fmi2Reset.
 After fmi2Discard restore the state saved before the step and retry with a shorter step.</li>
 <li>Bytes that are not a serialized state of this FMU: fmi2Error from fmi2DeSerializeFMUstate. A laminar pipe
-whose flow is not laminar (Re &gt; 2300): fmi2Warning, once. An output that would not be finite: fmi2Error from
+whose flow is not laminar (Re &gt; 2300): fmi2Warning, once. An output that leaves its declared range (an
+absolute pressure below 0 Pa, the linearized model at a large stroke): fmi2Warning with a message, once per
+excursion; the step completes and the results go on. An output that would not be finite: fmi2Error from
 fmi2GetReal.</li>
 </ul>"""
 
@@ -202,8 +204,9 @@ _HOST = {
               "build had MinGW-w64, <code>binaries/win64</code>. On another platform compile <code>sources/</code> "
               "(listed in the modelDescription), e.g. with <code>fmpy.build.build_platform_binary</code> or "
               "<code>cc -std=c99 -O2 -shared -fPIC -I sources -o NAME.so sources/*.c -lm</code>. The same "
-              "interface, errors and messages as the pythonfmu FMU of the same name; only the GUID, the "
-              "generation tool and the binaries differ.</li>",
+              "interface, statuses and messages as the pythonfmu FMU of the same name; only the GUID, the "
+              "generation tool, the binaries and the size of a serialized FMU state differ (a state "
+              "serialized by one kind is refused by the other).</li>",
 }
 _HOST_COMMON = """<li>Any step size, in any sequence. State get/set and serialization are exact.</li>
 <li>The FMI 2.0 co-simulation state machine holds: a call its state does not allow returns fmi2Error with a
