@@ -18,26 +18,14 @@ import re
 import pytest
 from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate, fmi2Real
 
-from fmi_raw import RawFMU
+from airsusp_fmu.compliance.raw import DISCARD, ERROR, OK, WARNING, RawInstance
 from fmu_kinds import fmu_of
 
 pytestmark = pytest.mark.fmu
 
-OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
-
-
-class Probe(RawFMU):
-    """A RawFMU that keeps, per call, (call, status, the messages of status fmi2Warning and worse it logged)."""
-
-    def __init__(self, path):
-        super().__init__(path, name="probe")
-        self.calls = []
-
-    def call(self, name, *args):
-        n = len(self.messages)
-        status = super().call(name, *args)
-        self.calls.append((name, status, [m for s, _, m in self.messages[n:] if s >= WARNING]))
-        return status
+def Probe(path) -> RawInstance:
+    """A raw instance that keeps, per call, (call, status, the messages of status fmi2Warning and worse it logged)."""
+    return RawInstance(path, name="probe", trace=True)
 
 
 def _garbage(n, seed=15):
@@ -176,15 +164,15 @@ CASES = {
     "getIntegerStatus": _status("IntegerStatus", 0),
     "getBooleanStatus doStepStatus": _status("BooleanStatus", 0),
     "getStringStatus": _status("StringStatus", 0),
-    "getReal of an unknown reference": lambda p: (p.initialize(), p.get("Real", [9999])),
+    "getReal of an unknown reference": lambda p: (p.initialize(), p.get_values("Real", [9999])),
     "getReal of an Integer and an unknown reference": lambda p: (p.initialize(),
-                                                                 p.get("Real", [p.vr["resistance"], 9999])),
-    "setReal of an output": lambda p: (p.initialize(), p.set("Real", [p.vr["z"]], [0.5])),
+                                                                 p.get_values("Real", [p.vr["resistance"], 9999])),
+    "setReal of an output": lambda p: (p.initialize(), p.set_values("Real", [p.vr["z"]], [0.5])),
     "setInteger of a Real": lambda p: (p.setup(), p.call("EnterInitializationMode"),
-                                       p.set("Integer", [p.vr["M"]], [1])),
-    "getBoolean of a Real": lambda p: (p.initialize(), p.get("Boolean", [p.vr["z"]])),
-    "getString": lambda p: (p.initialize(), p.get("String", [0])),
-    "setString": lambda p: (p.initialize(), p.set("String", [0, 9999], ["a", "b"])),
+                                       p.set_values("Integer", [p.vr["M"]], [1])),
+    "getBoolean of a Real": lambda p: (p.initialize(), p.get_values("Boolean", [p.vr["z"]])),
+    "getString": lambda p: (p.initialize(), p.get_values("String", [0])),
+    "setString": lambda p: (p.initialize(), p.set_values("String", [0, 9999], ["a", "b"])),
 }
 
 
