@@ -284,7 +284,7 @@ def test_cross_check_exit_2_and_writes_nothing(bad, tmp_path, monkeypatch, capsy
     tree = tmp_path / "tree"
     assert _run(["cross-check", "--out", str(tree), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("airsusp-fmu: cross-check: ")
+    assert len(err) == 1 and err[0].startswith("airsusp-fmu cross-check: error: ")
     _names_member_and_rule(kind, err[0])
     assert not tree.exists() or not any(tree.iterdir())
 

@@ -216,7 +216,7 @@ def test_a_named_tool_that_does_not_exist_is_a_usage_error(fmu_paths, tmp_path, 
     missing = str(tmp_path / "nonexistent")
     assert cli_check(["check", str(fmu_paths["FAVStrut"]), "--fmucheck", missing]) == 2
     err = capsys.readouterr().err.strip()
-    assert err == f"airsusp-fmu: check: --fmucheck {missing!r}: no such file ({missing})"
+    assert err == f"airsusp-fmu check: error: --fmucheck {missing!r}: no such file ({missing})"
     monkeypatch.setenv("AIRSUSP_FMUCHECK", missing)
     assert cli_check(["check", str(fmu_paths["FAVStrut"])]) == 2
     assert f"$AIRSUSP_FMUCHECK = {missing!r}: no such file" in capsys.readouterr().err

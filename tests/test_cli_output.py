@@ -273,8 +273,10 @@ def test_a_sweep_warning_is_one_prefixed_line_not_a_python_warning(capsys, tmp_p
     """Far above resonance the stepped sine does not settle to tol: the ConvergenceWarning, as one line."""
     code, _, err = run(capsys, "sweep", fmu_paths["BPRQuarterCar"], "--fmin", "1000", "--fmax", "1000", "--n", "1",
                        "--jobs", "1", "--out", tmp_path / "hf.csv", "--quiet")
-    assert code == 0
-    assert lines_of(err) and all(ln.startswith("airsusp-fmu sweep: warning: ") for ln in lines_of(err)), err
+    assert code == 1                                 # not settled and above the stated accuracy: a failed sweep
+    *warned, failed = lines_of(err)
+    assert warned and all(ln.startswith("airsusp-fmu sweep: warning: ") for ln in warned), err
+    assert failed.startswith("airsusp-fmu sweep: failed: ") and "did not settle" in failed, err
     assert "did not settle" in err and "ConvergenceWarning" not in err and ".py:" not in err
 
 

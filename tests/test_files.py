@@ -226,13 +226,14 @@ def test_a_table_on_standard_output_has_no_sidecar(tmp_path, monkeypatch, capsys
 def test_text_cells_never_shift_numpys_columns(tmp_path):
     """compare's and paper's CSVs hold text (an FMU's message, a curve's label): a comma in it would split
     the row for numpy.genfromtxt, which knows no quoting."""
-    from airsusp_fmu.paper import Curve, _write_curves
+    from airsusp_fmu.paper import Curve
+    from airsusp_fmu.paper.report import write_curves
     from airsusp_fmu.ride.compare import Comparison, RideCase, RideRun, RoadSpec
     message = 'BPRQuarterCar2: fmi2DoStep returned fmi2Error (t = 0.075 s, h = 0.0003 s) FMU log: "stroke"\nnext'
     runs = (RideRun(RideCase("BPR", "BPRQuarterCar2", "R", 0.5, 8e6), None, message),
             RideRun(RideCase("FAV", "FAVQuarterCar2", "R", 1.0, 8.6e6), None, "stopped, twice"))
     (tmp_path / "c.csv").write_text(Comparison(RoadSpec("H", 30.0, 50.0, 1), runs).to_csv())
-    _write_curves(tmp_path / "p.csv", [Curve("H*, chi* (Eq. 32)", "closed form", {"lambda": np.array([2.0, 3.0]),
+    write_curves(tmp_path / "p.csv", [Curve("H*, chi* (Eq. 32)", "closed form", {"lambda": np.array([2.0, 3.0]),
                                                                                     "chi": np.array([1.1, 1.2])})])
     for name, width, rows in (("c.csv", 13, 2), ("p.csv", 4, 2)):
         data = np.genfromtxt(tmp_path / name, delimiter=",", names=True, dtype=None, encoding="utf-8")

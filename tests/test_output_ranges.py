@@ -152,11 +152,11 @@ def test_a_restored_state_carries_the_excursion(staged_slaves):
 def _step_road_run(path):
     """The CLI's repro (road step:height=0.092,t0=0,rise=0.02, 0.1 s at 1 ms): (statuses, warnings, P_DB)."""
     import numpy as np
-    from fmi_raw import RawFMU
+    from airsusp_fmu.compliance.raw import RawInstance
     from airsusp_fmu.host.roads import SmoothedStep
     road = SmoothedStep(height=0.092, t0=0.0, rise=0.02)
     statuses, warnings, p_db = [], [], []
-    with RawFMU(path) as f:
+    with RawInstance(path) as f:
         f.initialize()
         h = 1e-3
         for k in range(100):
@@ -165,7 +165,7 @@ def _step_road_run(path):
             n = len(f.messages)
             statuses.append(f.do_step(k * h, h))
             warnings.append([m for s, _, m in f.messages[n:] if s >= 1])
-            st, (value,) = f.get_real("P_DB")
+            st, (value,) = f.get_reals(["P_DB"])
             assert st == 0                                     # the read after the warned step: same excursion
             p_db.append(value)
     return statuses, warnings, p_db
