@@ -33,9 +33,15 @@ class Master:
 
     def __init__(self, path, name="inst", start=None, logging=False):
         self.raw = RawInstance(path, name, logging=logging)
+        self.md = read_model_description(str(path))
         self.vr = self.raw.vr
         self.outputs = [v.name for v in self.raw.binary.variables if v.causality == "output"]
         self.raw.initialize(start or {}, start=0.0)
+
+    @property
+    def fmu(self):
+        """fmpy's FMU2Slave of the same instance, for the calls this master does not wrap (fmpy raises on an error)."""
+        return self.raw.slave
 
     @property
     def t(self):
