@@ -49,7 +49,7 @@ for p in (ROOT, ROOT / "benchmarks"):
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
-from airsusp_fmu.closed_forms import one_mass as analytic  # noqa: E402
+from airsusp_fmu.closed_forms import one_mass  # noqa: E402
 from airsusp_fmu.export.build import FMU_NAMES, build_all  # noqa: E402
 from airsusp_fmu.export.native import native_path  # noqa: E402
 from airsusp_fmu.host.fmu import FMU  # noqa: E402
@@ -246,7 +246,7 @@ def sweep_figures(folder: Path, n: int, repeat: int):
     name = "BPRQuarterCar"
     native, py = native_path(folder, name), folder / f"{name}.fmu"
     freqs = log_frequencies(0.1, 10.0, n)
-    Ha = analytic.transmissibility(FMU(str(py)).params(), 2 * np.pi * freqs)
+    Ha = one_mass.transmissibility(FMU(str(py)).params(), 2 * np.pi * freqs)
 
     def err(H):
         return float(np.max(np.abs(H - Ha) / np.abs(Ha)))

@@ -45,7 +45,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from airsusp_fmu.closed_forms import one_mass as analytic  # noqa: E402
+from airsusp_fmu.closed_forms import one_mass  # noqa: E402
 from airsusp_fmu.sweeps.batch import SweepTask, run_sweeps  # noqa: E402
 from airsusp_fmu.export.build import build_all  # noqa: E402
 from airsusp_fmu.host.fmu import FMU  # noqa: E402
@@ -130,7 +130,7 @@ def main() -> int:
     paths = {n: str((folder / f"{n}.fmu").resolve()) for n in NAMES}
     freqs = log_frequencies(0.1, 10.0, args.n)
     omega = 2 * np.pi * freqs
-    closed = {n: analytic.transmissibility(FMU(paths[n]).params(), omega) for n in NAMES}
+    closed = {n: one_mass.transmissibility(FMU(paths[n]).params(), omega) for n in NAMES}
     tasks = [SweepTask(paths[n], freqs, amplitude=AMPLITUDE) for n in NAMES]
 
     print(f"{args.n} log-spaced frequencies, 0.1-10 Hz, amplitude {AMPLITUDE} m, FMUs: {', '.join(NAMES)}")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.cli.main import main
 from airsusp_fmu.physics import BPRParams, FAVParams, PassiveParams
 
@@ -143,7 +143,7 @@ def test_sweep_csv_against_closed_form(capsys, fmu_paths, tmp_path, name, cls):
     assert head == ["frequency_hz", "omega_rad_s", "magnitude", "phase_deg", "analytic_magnitude",
                     "analytic_phase_deg"]
     assert np.allclose(d[:, 0], np.geomspace(0.2, 8, 6)) and np.allclose(d[:, 1], 2 * np.pi * d[:, 0])
-    Ha = analytic.transmissibility(cls(), d[:, 1])                      # computed here, independently
+    Ha = one_mass.transmissibility(cls(), d[:, 1])                      # computed here, independently
     assert np.allclose(d[:, 4], np.abs(Ha), rtol=1e-9)
     assert np.max(np.abs(d[:, 2] - np.abs(Ha)) / np.abs(Ha)) < 0.005
     assert np.max(np.abs(d[:, 3] - np.degrees(np.unwrap(np.angle(Ha))))) < 0.5
@@ -156,7 +156,7 @@ def test_sweep_strut_multisine_plot_and_pool(capsys, fmu_paths, tmp_path):
                          "--fmax", "5", "--n", "6", "--out", out_csv, "--plot", png)
     assert code == 0 and png.is_file() and "largest deviation" in out
     head, m = read_csv(out_csv)
-    Ha = analytic.dynamic_stiffness(BPRParams(), m[:, 1])
+    Ha = one_mass.dynamic_stiffness(BPRParams(), m[:, 1])
     assert np.max(np.abs(m[:, 2] - np.abs(Ha)) / np.abs(Ha)) < 0.005
     # the stepped sine at the multisine's own frequencies, in a 2-process pool, agrees with it
     step_csv = tmp_path / "s.csv"
@@ -188,7 +188,7 @@ def test_sweep_on_a_dask_cluster(capsys, fmu_paths, tmp_path):
                            cluster.scheduler_address, "--out", out_csv, "--quiet")
     assert code == 0, err
     head, d = read_csv(out_csv)
-    Ha = analytic.transmissibility(PassiveParams(), d[:, 1])
+    Ha = one_mass.transmissibility(PassiveParams(), d[:, 1])
     assert np.max(np.abs(d[:, 2] - np.abs(Ha)) / np.abs(Ha)) < 0.005
 
 

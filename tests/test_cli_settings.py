@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.cli.main import build_parser, main
 from airsusp_fmu.physics import BPRParams
 
@@ -196,7 +196,7 @@ def test_stiffness_option_gives_k_near_zero_degrees(capsys, tmp_path, fmu_paths)
     assert run(capsys, "sweep", *common, "--out", a)[0] == 0
     assert run(capsys, "sweep", *common, "--stiffness", "--out", b)[0] == 0
     fx, k = np.loadtxt(a, delimiter=",", skiprows=1), np.loadtxt(b, delimiter=",", skiprows=1)
-    H = analytic.dynamic_stiffness(BPRParams(), fx[:, 1])            # F_dyn/x, Eq. 16
+    H = one_mass.dynamic_stiffness(BPRParams(), fx[:, 1])            # F_dyn/x, Eq. 16
     assert abs(fx[0, 3] + 180) < 15 and abs(k[0, 3]) < 15            # 0.1 Hz: near -180 deg and near 0 deg
     assert np.allclose(k[:, 2], fx[:, 2], rtol=1e-9)
     assert np.allclose(np.exp(1j * np.radians(k[:, 3])), np.exp(1j * np.angle(-H)), atol=0.01)

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.design import (RequirementError, RoadAmplitudeError, bpr_from_table1, capillary_bundle, design,
                                 fav_cost_of_omega_chi, fav_from_table1, h_star_limit, linear_amplitude_limit,
                                 omega_n_max, omega_n_max_paper, orifice_conductance, peak_transmissibility, pressure_phasors,
@@ -130,7 +130,7 @@ def test_table1_round_trip(omega_n, psi, lam):
         # levelling: (P - P_atm) A_S = M g
         assert levelling_violations(p) == []
         # invariant point (Eq. 32): |H(j chi*)| = H* for any psi
-        assert abs(complex(analytic.transmissibility(p, t["omega_chi_star"]))) == pytest.approx(t["H_star"],
+        assert abs(complex(one_mass.transmissibility(p, t["omega_chi_star"]))) == pytest.approx(t["H_star"],
                                                                                                 rel=1e-12)
     # BPR damper sized to its travel: V_D0 = A_D h_D
     assert b.V_D0 == pytest.approx(b.A_D * 0.08, rel=1e-14)
@@ -368,7 +368,7 @@ def test_peak_off_the_optimum_against_a_dense_grid():
     for p in (what_if_damper_pressure(2.0), what_if_damper_pressure(0.5), what_if_temperature(393.0)["FAV"]):
         H_max, w_peak = peak_transmissibility(p)
         w = np.linspace(0.05, 5.0, 200001) * table1_forward(p)["omega_n"]
-        H = np.abs(analytic.transmissibility(p, w))
+        H = np.abs(one_mass.transmissibility(p, w))
         assert H_max >= H.max() - 1e-12 and H_max == pytest.approx(H.max(), rel=1e-8)
         assert w_peak == pytest.approx(w[np.argmax(H)], rel=1e-4)
         assert H_max > table1_forward(p)["H_star"]  # off the optimum the peak is above the invariant point
@@ -427,7 +427,7 @@ def test_pressure_phasors_against_closed_forms(paper):
     p = paper.bpr.parameters
     w, u0 = 8.8, 0.01
     ph = pressure_phasors(p, w, u0)
-    H = complex(analytic.transmissibility(p, w))
+    H = complex(one_mass.transmissibility(p, w))
     # Newton: M (j w)^2 Z = F with Z = H U (the network's force vs the Eq. 27 closed form)
     assert abs(ph["force"] - p.M * (1j * w) ** 2 * H * u0) <= 1e-9 * abs(ph["force"])
     # BPR damper: dP = p_DA - p_DB = -2 c s/(s + omega_D) X, c = gamma P_D0 A_D / V_D0, omega_D from Table 1

@@ -13,7 +13,7 @@ import shutil
 import numpy as np
 import pytest
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.design import design, resistance_geometry
 
 pytestmark = pytest.mark.fmu
@@ -102,7 +102,7 @@ def test_round_trip_fmu_sweep_peaks_at_the_design(which, fmu_paths, tmp_path):
             assert abs(a - _amplitude(t, z, f * w0, end=len(t) - 1 - 2 * SPP)) <= 1e-6 * a
             H.append(a / u0)
         H = np.array(H)
-        closed = np.abs(analytic.transmissibility(d.parameters, factors * w0))
+        closed = np.abs(one_mass.transmissibility(d.parameters, factors * w0))
         # the road is the linear interpolant of the sampled sine; its first harmonic is sinc^2(omega h/2) u0,
         # 1 - (2 pi/200)^2/12 = 1 - 8.2e-5: measured |H| equals Eq. 31 within 2e-4
         assert np.max(np.abs(H / closed - 1)) < 2e-4
@@ -149,6 +149,6 @@ def test_resistance_geometry_through_the_nonlinear_fmus(paper, fmu_paths, tmp_pa
         g = resistance_geometry(d.parameters, road_amplitude=u0, omega=wn)
         t, z, F, x = _run_fmu(path, {**sv, "resistance": 3, "linearized": False, "C": g.C}, wn, u0,
                               tmpdir=tmp_path / f"{tag}w")
-        closed = abs(complex(analytic.transmissibility(d.parameters, wn)))
+        closed = abs(complex(one_mass.transmissibility(d.parameters, wn)))
         assert _amplitude(t, z, wn) / u0 == pytest.approx(closed, rel=0.02)
         assert _energy_last_cycle(F, x) == pytest.approx(g.energy_per_cycle, rel=0.03)

@@ -16,7 +16,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, FMIStatusError, RawInstance
 from airsusp_fmu.physics import BPRParams, FAVParams, chi_star, h_star
 
@@ -151,12 +151,12 @@ def test_model_description_declares_what_a_host_needs(fmu_paths):
 @pytest.mark.parametrize("arch", ["BPR", "FAV"])
 def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
     params = BPRParams() if arch == "BPR" else FAVParams()
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     with Master(fmu_paths[f"{arch}QuarterCar"]) as m:
         for chi in (0.5, 1.0, chi_star(6.0), 1.8, 3.0):
             m.restart()
             H = steady_gain(m, chi * co["omega_n"])
-            Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+            Ha = one_mass.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # Eq. 27/31: within 0.5 % in magnitude and 0.5 degrees in phase
             assert abs(H) == pytest.approx(abs(Ha), rel=5e-3), chi
             assert abs(math.degrees(np.angle(H / Ha))) < 0.5, chi
@@ -167,7 +167,7 @@ def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
 def test_invariant_point_for_any_R(fmu_paths, arch, r_factor):
     params = BPRParams() if arch == "BPR" else FAVParams()
     R = params.R * r_factor
-    co = analytic.coefficients(params.replace(R=R))
+    co = one_mass.coefficients(params.replace(R=R))
     with Master(fmu_paths[f"{arch}QuarterCar"], start={"R": R}) as m:
         H = steady_gain(m, chi_star(co["lambda"]) * co["omega_n"])
     # Eq. 32: |H(j chi*)| = (lambda + 1)/(lambda - 1) = 1.4 for lambda = 6, whatever R (psi)
@@ -177,12 +177,12 @@ def test_invariant_point_for_any_R(fmu_paths, arch, r_factor):
 @pytest.mark.parametrize("arch,resistance", [("BPR", 1), ("FAV", 1), ("BPR", 2), ("FAV", 2)])
 def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
     params = BPRParams() if arch == "BPR" else FAVParams()
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     with Master(fmu_paths[f"{arch}QuarterCar"], start={"linearized": False, "resistance": resistance}) as m:
         for chi in (1.0, chi_star(6.0)):
             m.restart({"linearized": False, "resistance": resistance})
             H = steady_gain(m, chi * co["omega_n"], amplitude=1e-3, settle_s=12.0, fit_periods=2)
-            Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+            Ha = one_mass.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # nonlinear model at 1 mm road amplitude: |H| within 1 % of the linear Eq. 27
             assert abs(H) == pytest.approx(abs(Ha), rel=1e-2), chi
 
@@ -190,7 +190,7 @@ def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
 @pytest.mark.parametrize("arch", ["BPR", "FAV"])
 def test_strut_dynamic_stiffness_low_and_high_frequency(fmu_paths, arch):
     params = BPRParams() if arch == "BPR" else FAVParams()
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     with Master(fmu_paths[f"{arch}Strut"]) as m:
         w_low = co["omega_zero"] / 50.0
         w_high = co["omega_pole"] * 50.0
@@ -203,7 +203,7 @@ def test_strut_dynamic_stiffness_low_and_high_frequency(fmu_paths, arch):
     # FAV k_S) well above the pole; at a factor 50 from the corners the exact value differs from the
     # asymptote by < 0.1 % (BPR) / 2 % (FAV), so compare with the exact Eq. 16/24 to 0.5 % and the asymptote to 3 %
     for K, w, k_asym in ((K_low, w_low, co["k_low"]), (K_high, w_high, co["k_high"])):
-        Ka = analytic.dynamic_stiffness(params, w)
+        Ka = one_mass.dynamic_stiffness(params, w)
         assert abs(K) == pytest.approx(abs(Ka), rel=5e-3)
         assert abs(math.degrees(np.angle(K / Ka))) < 0.5
         assert abs(K) == pytest.approx(k_asym, rel=3e-2)

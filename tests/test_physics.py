@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.physics import (BPRParams, FAVParams, LaminarPipe, Orifice, ParameterError, PassiveParams,
                                  PassiveQuarterCar, QuarterCar, StrokeLimitError, Strut, bpr_coefficients,
                                  chi_star, fav_coefficients, h_star, psi_star)
@@ -54,21 +54,21 @@ def test_invariant_point_closed_forms():
     # Eq. 32: chi* = sqrt(2 lam/(lam+1)), H* = (lam+1)/(lam-1); Eq. 33: psi* = sqrt((lam+1)/(2 lam^2))
     for lam in (1.5, 3.5, 6.0, 20.0):
         for psi in (0.05, 0.3, 1.0, 5.0):
-            H = analytic.transmissibility_dimensionless(chi_star(lam), psi, lam)
+            H = one_mass.transmissibility_dimensionless(chi_star(lam), psi, lam)
             assert abs(H) == pytest.approx(h_star(lam), rel=1e-12)
         # psi* makes chi* the maximum: |H| at chi* +- 1% is below H*
         for dchi in (-0.01, 0.01):
-            assert abs(analytic.transmissibility_dimensionless(chi_star(lam) * (1 + dchi), psi_star(lam), lam)) \
+            assert abs(one_mass.transmissibility_dimensionless(chi_star(lam) * (1 + dchi), psi_star(lam), lam)) \
                 < h_star(lam)
 
 
 def test_limits_eq28_eq29():
     chi = np.linspace(0.1, 3.0, 50)
     # Eq. 28: psi -> 0 gives 1 / (1 - chi^2)
-    H0 = analytic.transmissibility_dimensionless(chi[chi != 1], 1e-9, 6.0)
+    H0 = one_mass.transmissibility_dimensionless(chi[chi != 1], 1e-9, 6.0)
     assert np.allclose(H0, 1.0 / (1.0 - chi[chi != 1] ** 2), rtol=1e-6)
     # Eq. 29: psi -> inf gives 1 / (1 - chi^2 / lambda)
-    Hinf = analytic.transmissibility_dimensionless(chi, 1e9, 6.0)
+    Hinf = one_mass.transmissibility_dimensionless(chi, 1e9, 6.0)
     assert np.allclose(Hinf, 1.0 / (1.0 - chi ** 2 / 6.0), rtol=1e-6)
 
 
@@ -88,12 +88,12 @@ def _freq_response(A, n_state, in_cols, out_row, omega):
 def test_quarter_car_matrix_realizes_eq27(params):
     q = QuarterCar(params)
     n = len(q.A) - 2
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     for chi in (0.2, 0.7, 1.0, chi_star(co["lambda"]), 2.0, 5.0):
         w = chi * co["omega_n"]
         H = _freq_response(q.A, n, (n, n + 1), lambda x: x[0], w)
         # Eq. 27 with the Table 1 psi, lambda, omega_n of the same design
-        Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+        Ha = one_mass.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
         assert abs(H - Ha) <= 1e-9 * abs(Ha)
 
 
@@ -108,7 +108,7 @@ def test_strut_matrix_realizes_eq16_eq24(params):
             return sum(ch.sigma * ch.A * (xi - ci) for ch, xi, ci in zip(net.chambers, x, cst))
         K = _freq_response(s.A, n, (n, n + 1), force, w)
         # Eq. 16 (BPR) / Eq. 24 (FAV): F/x = -k_low (s/omega_zero + 1)/(s/omega_pole + 1)
-        Ka = analytic.dynamic_stiffness(params, w)
+        Ka = one_mass.dynamic_stiffness(params, w)
         assert abs(K - Ka) <= 1e-9 * abs(Ka)
 
 
@@ -120,11 +120,11 @@ def _steady_response(model, U, omega, steps_per_period=200, settle_s=25.0, fit_p
 
 @pytest.mark.parametrize("params", [BPRParams(), FAVParams()], ids=["BPR", "FAV"])
 def test_linear_quarter_car_time_domain_matches_eq27(params):
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     for chi in (0.5, 1.0, chi_star(6.0), 2.0):
         w = chi * co["omega_n"]
         H = _steady_response(QuarterCar(params), 1e-3, w)
-        Ha = analytic.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
+        Ha = one_mass.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
         # |H| within 0.05 %, phase within 0.05 deg of Eq. 27
         assert abs(H) == pytest.approx(abs(Ha), rel=5e-4)
         assert abs(math.degrees(np.angle(H / Ha))) < 0.05
@@ -135,7 +135,7 @@ def test_linear_quarter_car_time_domain_matches_eq27(params):
                                     FAVParams(linearized=False, resistance=2)],
                          ids=["BPR-R", "FAV-R", "BPR-pipe", "FAV-pipe"])
 def test_nonlinear_converges_to_linear_at_small_amplitude(params):
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     w = chi_star(co["lambda"]) * co["omega_n"]
     H = _steady_response(QuarterCar(params), 1e-4, w, steps_per_period=100, settle_s=12.0, fit_periods=2)
     # at 0.1 mm the adiabatic and density nonlinearities are O(amplitude/h): within 0.2 % of Eq. 27
@@ -147,7 +147,7 @@ def test_passive_matches_eq34():
     for w in (3.0, p.omega_n, 20.0):
         H = _steady_response(PassiveQuarterCar(p), 1e-3, w)
         # Eq. 34: (2 zeta wn s + wn^2) / (s^2 + 2 zeta wn s + wn^2)
-        Ha = analytic.passive_transmissibility(w, p.omega_n, p.zeta)
+        Ha = one_mass.passive_transmissibility(w, p.omega_n, p.zeta)
         assert abs(H) == pytest.approx(abs(Ha), rel=5e-4)
         assert abs(math.degrees(np.angle(H / Ha))) < 0.05
 

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from airsusp_fmu.closed_forms import one_mass as analytic
+from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.host.fmu import (FMU, FMUDiscard, FMUError, FMUNotFoundError, SetFileError, StartValueError, load_set_file, parse_assignments, write_csv)
 from airsusp_fmu.physics import AirsuspError, BPRParams, FAVParams, PassiveParams
 from airsusp_fmu.host.roads import CSVRoad, Sine
@@ -213,7 +213,7 @@ def test_design_json_drives_the_fmus(fmus, tmp_path):
 @pytest.mark.parametrize("name", sorted(QUARTER))
 def test_stepped_sweep_matches_eq27(fmus, name):
     r = sweep(fmus[name], FREQS, jobs=1)
-    Ha = analytic.transmissibility(QUARTER[name](), 2 * np.pi * FREQS)
+    Ha = one_mass.transmissibility(QUARTER[name](), 2 * np.pi * FREQS)
     assert np.allclose(r.analytic, Ha, rtol=1e-12)
     assert np.max(np.abs(r.magnitude - np.abs(Ha)) / np.abs(Ha)) < 0.005
     assert np.max(np.abs(np.degrees(np.angle(r.response / Ha)))) < 0.5
@@ -226,11 +226,11 @@ def test_stepped_sweep_matches_eq27(fmus, name):
 def test_strut_dynamic_stiffness(fmus, name):
     """The same machinery on a strut gives |F_dyn/x| and its phase (Fig. 4, 5, 7): Eq. 16 / 24."""
     p = BPRParams() if name.startswith("BPR") else FAVParams()
-    co = analytic.coefficients(p)
+    co = one_mass.coefficients(p)
     f = np.geomspace(0.2 * co["omega_zero"], 5 * co["omega_pole"], 5) / (2 * np.pi)
     r = sweep(fmus[name], f, jobs=1)
     assert r.quantity == "dynamic stiffness F_dyn/x" and r.unit == "N/m"
-    Ha = analytic.dynamic_stiffness(p, 2 * np.pi * f)
+    Ha = one_mass.dynamic_stiffness(p, 2 * np.pi * f)
     assert np.max(np.abs(r.response - Ha) / np.abs(Ha)) < 5e-4
     assert np.max(np.abs(r.phase_deviation_deg)) < 0.05
     assert abs(r.magnitude[0] - co["k_low"]) / co["k_low"] < 0.1 and abs(r.magnitude[-1] - co["k_high"]) / co["k_high"] < 0.1
@@ -270,7 +270,7 @@ def test_nonlinear_model_depends_on_amplitude(fmus):
     f = [4.0]
     small = sweep(fmu, f, amplitude=0.002, start_values={"linearized": False}, jobs=1)
     large = sweep(fmu, f, amplitude=0.03, start_values={"linearized": False}, jobs=1)
-    lin = abs(analytic.transmissibility(BPRParams(), 2 * np.pi * 4.0))
+    lin = abs(one_mass.transmissibility(BPRParams(), 2 * np.pi * 4.0))
     assert not small.has_analytic and small.analytic_magnitude is None
     assert abs(small.magnitude[0] - lin) / lin < 0.01
     assert abs(large.magnitude[0] - lin) / lin > 0.03
@@ -343,7 +343,7 @@ def test_discarded_step_restarts_the_frequency_finer(fmus, monkeypatch):
     monkeypatch.setattr(FMU, "run_steps", coarse_fails)
     r = stepped_point(fmu, 1.0)
     assert r.N == 128 and r.converged and 64 in seen
-    ref = analytic.transmissibility(PassiveParams(), 2 * np.pi)
+    ref = one_mass.transmissibility(PassiveParams(), 2 * np.pi)
     assert abs(r.H - ref) / abs(ref) < 1e-4
     monkeypatch.setattr(FMU, "run_steps", lambda *a, **k: coarse_fails(a[0], a[1], a[2], a[3][:50], a[4], a[5]))
     with pytest.raises(FMUDiscard):

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from airsusp_fmu.closed_forms import one_mass as analytic
-from airsusp_fmu.closed_forms import two_mass as analytic2
+from airsusp_fmu.closed_forms import one_mass
+from airsusp_fmu.closed_forms import two_mass
 from airsusp_fmu.physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, ParameterError, PassiveParams,
                                  PassiveParams2, QuarterCar2)
 from airsusp_fmu.physics.table1 import passive_coefficients
@@ -29,8 +29,8 @@ OMEGA = np.linspace(0.5, 80.0, 160)
 @pytest.mark.parametrize("params", [BPRParams(), FAVParams(), PassiveParams()])
 def test_one_mass_from_strut_stiffness_is_eq27(params):
     # K / (M s^2 + K) with K = -F_dyn/x of Eq. 16/24 (k + c s, Eq. 34) is Eq. 27 (Eq. 34) to rounding
-    H1 = analytic2.one_mass_transmissibility(params, OMEGA)
-    assert np.max(np.abs(H1 - analytic.transmissibility(params, OMEGA))) < 1e-12
+    H1 = two_mass.one_mass_transmissibility(params, OMEGA)
+    assert np.max(np.abs(H1 - one_mass.transmissibility(params, OMEGA))) < 1e-12
 
 
 @pytest.mark.closed_form
@@ -38,11 +38,11 @@ def test_one_mass_from_strut_stiffness_is_eq27(params):
 def test_two_mass_tends_to_eq27_at_first_order(cls):
     # m_u = eps m0, k_t = k0 / eps: Z/U - H1 = -H1 s^2 (m_u + M H1) / K_t + O(eps^2) = O(eps), so halving
     # eps halves the largest difference over 0.5..80 rad/s (ratio 2 within 5 %), and at eps = 1/64 it is < 1 %
-    one = analytic.transmissibility(cls(), OMEGA)
+    one = one_mass.transmissibility(cls(), OMEGA)
     errs = []
     for eps in (1 / 16, 1 / 32, 1 / 64):
         p = cls(m_u=50.0 * eps, k_t=2.3e5 / eps, c_t=0.0)
-        errs.append(np.max(np.abs(analytic2.body_transmissibility(p, OMEGA) - one)))
+        errs.append(np.max(np.abs(two_mass.body_transmissibility(p, OMEGA) - one)))
     assert errs[0] / errs[1] == pytest.approx(2.0, rel=0.05)
     assert errs[1] / errs[2] == pytest.approx(2.0, rel=0.05)
     assert errs[2] < 1e-2
@@ -91,11 +91,11 @@ def _steady(master, omega, names, amplitude=1e-3, settle_s=12.0, steps_per_perio
 def test_linear_two_mass_fmu_matches_closed_forms(fmu_paths, name, params):
     # body, wheel and tyre-load responses of a 1 mm sine (no lift-off) at the body mode, between the
     # modes and at wheel hop: within 0.5 % in magnitude and 0.5 degrees in phase, as the one-mass tests
-    for omega in (analytic.coefficients(params)["omega_n"], 25.0, math.sqrt(params.k_t / params.m_u)):
+    for omega in (one_mass.coefficients(params)["omega_n"], 25.0, math.sqrt(params.k_t / params.m_u)):
         with Master(fmu_paths[name], start={"c_t": 200.0}) as m:
             got = _steady(m, omega, ("z", "z_u", "F_tyre"))
-        want = [analytic2.body_transmissibility(params, omega), analytic2.wheel_transmissibility(params, omega),
-                analytic2.tyre_load_transmissibility(params, omega)]
+        want = [two_mass.body_transmissibility(params, omega), two_mass.wheel_transmissibility(params, omega),
+                two_mass.tyre_load_transmissibility(params, omega)]
         for g, w, what in zip(got, want, ("z", "z_u", "F_tyre")):
             assert abs(g) == pytest.approx(abs(w), rel=5e-3), (what, omega)
             assert abs(math.degrees(np.angle(g / w))) < 0.5, (what, omega)
@@ -110,17 +110,17 @@ def test_sweep_of_a_two_mass_car_compares_with_the_two_mass_closed_form(fmu_path
     from airsusp_fmu.sweeps.sweep import sweep
     f = np.array([1.0, 4.0, 10.0])
     r = sweep(fmu_paths[name], f, jobs=1)
-    want = analytic2.body_transmissibility(params, 2 * np.pi * f)
+    want = two_mass.body_transmissibility(params, 2 * np.pi * f)
     assert r.analytic is not None and np.allclose(r.analytic, want, rtol=1e-12)
     assert np.max(np.abs(r.deviation)) < 5e-3 and np.max(np.abs(r.phase_deviation_deg)) < 0.5
     assert r.max_deviation()["magnitude"] < 5e-3
-    one_mass = analytic.transmissibility(params, 2 * np.pi * f)
-    assert np.max(np.abs(r.magnitude / np.abs(one_mass) - 1.0)) > 0.1   # the two references do differ here
+    H_one = one_mass.transmissibility(params, 2 * np.pi * f)
+    assert np.max(np.abs(r.magnitude / np.abs(H_one) - 1.0)) > 0.1   # the two references do differ here
 
 
 @pytest.mark.fmu
-@pytest.mark.parametrize("output, response", [("z_u", analytic2.wheel_transmissibility),
-                                              ("F_tyre", analytic2.tyre_load_transmissibility)])
+@pytest.mark.parametrize("output, response", [("z_u", two_mass.wheel_transmissibility),
+                                              ("F_tyre", two_mass.tyre_load_transmissibility)])
 def test_sweep_of_the_wheel_and_the_tyre_load_has_their_closed_forms(fmu_paths, output, response):
     # Z_u/U [1] and F_tyre/U = K_t (1 - Z_u/U) [N/m] of the passive two-mass car: within 0.5 %, 0.5 deg
     from airsusp_fmu.sweeps.sweep import sweep

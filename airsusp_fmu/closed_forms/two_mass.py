@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import one_mass as analytic
+from . import one_mass
 from ..physics import PassiveParams
 from ..physics.table1 import passive_coefficients
 
@@ -32,7 +32,7 @@ def strut_stiffness(params, omega) -> np.ndarray:
     if isinstance(params, PassiveParams):
         co = passive_coefficients(params)
         return co["k"] + co["c"] * 1j * omega
-    return -analytic.dynamic_stiffness(params, omega)
+    return -one_mass.dynamic_stiffness(params, omega)
 
 
 def one_mass_transmissibility(params, omega) -> np.ndarray:

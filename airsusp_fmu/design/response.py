@@ -10,7 +10,7 @@ from typing import Any, Dict, Tuple
 
 import numpy as np
 
-from ..closed_forms import one_mass as analytic
+from ..closed_forms import one_mass
 from ..physics.architectures import network_for
 from .inverse import table1_forward
 
@@ -27,10 +27,10 @@ def peak_transmissibility(p) -> Tuple[float, float]:
 
     wn = table1_forward(p)["omega_n"]
     chi = np.geomspace(0.05, 20.0, 4001)
-    H = np.abs(analytic.transmissibility(p, chi * wn))
+    H = np.abs(one_mass.transmissibility(p, chi * wn))
     i = int(np.argmax(H))
     lo, hi = chi[max(i - 1, 0)], chi[min(i + 1, len(chi) - 1)]
-    res = minimize_scalar(lambda x: -abs(complex(analytic.transmissibility(p, x * wn))), bounds=(lo, hi),
+    res = minimize_scalar(lambda x: -abs(complex(one_mass.transmissibility(p, x * wn))), bounds=(lo, hi),
                           method="bounded", options={"xatol": 1e-10})
     if -res.fun >= H[i]:
         return float(-res.fun), float(res.x * wn)
@@ -57,7 +57,7 @@ def pressure_phasors(p, omega: float, road_amplitude: float) -> Dict[str, Any]:
     n = len(net.chambers)
     Aq = np.array([f([1.0 if j == i else 0.0 for j in range(n)], 0.0) for i in range(n)]).T
     bx = np.array(f([0.0] * n, 1.0))
-    H = complex(analytic.transmissibility(p, omega))
+    H = complex(one_mass.transmissibility(p, omega))
     X = (H - 1.0) * road_amplitude
     Q = np.linalg.solve(1j * omega * np.eye(n) - Aq, bx * X)
     cx = np.array([ch.linear_stiffness(net.gamma) for ch in net.chambers])

@@ -12,7 +12,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..closed_forms import one_mass as analytic
+from ..closed_forms import one_mass
 from ..physics import PassiveParams
 from ..physics.table1 import chi_star, h_star, psi_star
 from ..sweeps.batch import SweepTask
@@ -71,7 +71,7 @@ def _hz(omega):
 
 
 def _plan_fig4(points, bpr):
-    co = analytic.coefficients(bpr)
+    co = one_mass.coefficients(bpr)
     w = np.geomspace(0.05 * co["omega_D"], 20 * co["omega_D"], points)
     sv = bpr.replace(A_S=DAMPER_ONLY_A_S)
     p = FigurePlan("4", [("damper", SweepTask("BPRStrut", _hz(w), amplitude=0.01, start_values=sv, label="BPR damper"))])
@@ -79,8 +79,8 @@ def _plan_fig4(points, bpr):
     def finish(res):
         r = res["damper"]
         wd = np.geomspace(w[0], w[-1], 300)
-        Hd = analytic.damper_stiffness(bpr, wd)
-        Ha = analytic.damper_stiffness(bpr, r.omega_rad_s)
+        Hd = one_mass.damper_stiffness(bpr, wd)
+        Ha = one_mass.damper_stiffness(bpr, r.omega_rad_s)
         fmu = _fmu_curve("BPR damper", r, Ha)
         line = _line("Eq. 11", wd, Hd)
         fig, axes = _mag_phase()
@@ -100,7 +100,7 @@ def _plan_fig4(points, bpr):
 
 
 def _plan_strut(number, name, params, points):
-    co = analytic.coefficients(params)
+    co = one_mass.coefficients(params)
     w = np.geomspace(0.1 * co["omega_zero"], 10 * co["omega_pole"], points)
     arch = name[:3]
     p = FigurePlan(number, [("strut", SweepTask(name, _hz(w), amplitude=0.01, start_values=params,
@@ -110,7 +110,7 @@ def _plan_strut(number, name, params, points):
     def finish(res):
         r = res["strut"]
         wd = np.geomspace(w[0], w[-1], 300)
-        Hd = analytic.dynamic_stiffness(params, wd)
+        Hd = one_mass.dynamic_stiffness(params, wd)
         fmu = _fmu_curve(f"{name} FMU", r, r.analytic)
         line = _line(eq, wd, Hd)
         fig, (am, ap) = _mag_phase()
@@ -134,7 +134,7 @@ def _plan_strut(number, name, params, points):
 
 def _plan_fig9(points, bpr):
     lam = LAMBDA_FIG9
-    wn = analytic.coefficients(bpr)["omega_n"]
+    wn = one_mass.coefficients(bpr)["omega_n"]
     ps = psi_star(lam)
     psis = [0.15, ps, 1.0, 3.0]
     cs, Hs = chi_star(lam), h_star(lam)
@@ -152,7 +152,7 @@ def _plan_fig9(points, bpr):
         lines = [(0.0, "psi -> 0 (Eq. 28)")] + [(q, f"psi = {q:.3g}" + (" = psi*" if q == ps else "")) for q in psis] \
             + [(math.inf, "psi -> inf (Eq. 29)")]
         for i, (q, lab) in enumerate(lines):
-            H = analytic.transmissibility_dimensionless(cd, q, lam)
+            H = one_mass.transmissibility_dimensionless(cd, q, lam)
             style = "--" if q in (0.0, math.inf) else "-"
             am.semilogx(cd, np.abs(H), style, color=f"C{i}", lw=1.1, label=f"{lab} (closed form)")
             ap.semilogx(cd, np.degrees(np.unwrap(np.angle(H))), style, color=f"C{i}", lw=1.1)
@@ -164,7 +164,7 @@ def _plan_fig9(points, bpr):
             if key in res:
                 r = res[key]
                 x = r.omega_rad_s / wn
-                Ha = analytic.transmissibility_dimensionless(x, q, lam)
+                Ha = one_mass.transmissibility_dimensionless(x, q, lam)
                 am.semilogx(x, r.magnitude, color=f"C{i}", label="FMU points" if not fmus else None, **FMU_MARKER)
                 ap.semilogx(x, align_branch(r.phase_deg, np.degrees(np.angle(Ha))), color=f"C{i}", **FMU_MARKER)
                 f = _fmu_curve(lab + " (FMU)", r, Ha)
@@ -186,7 +186,7 @@ FIG10_FACTORS = (0.5, 1.0, 2.0)
 
 
 def _plan_fig10(bpr):
-    wn = analytic.coefficients(bpr)["omega_n"]
+    wn = one_mass.coefficients(bpr)["omega_n"]
     p = FigurePlan("10")
     for lam in FIG10_LAMBDAS:
         for fac in FIG10_FACTORS:
@@ -225,9 +225,9 @@ def _fig10_points(res, lam: float, ax, color: str) -> Curve:
     parts = []
     for j, fac in enumerate(FIG10_FACTORS):
         q = fac * psi_star(lam)
-        ax.plot(cd, np.abs(analytic.transmissibility_dimensionless(cd, q, lam)), color=color, lw=0.8,
+        ax.plot(cd, np.abs(one_mass.transmissibility_dimensionless(cd, q, lam)), color=color, lw=0.8,
                 alpha=0.35 + 0.3 * j)
-        Ha = analytic.transmissibility_dimensionless(np.array([cs]), q, lam)
+        Ha = one_mass.transmissibility_dimensionless(np.array([cs]), q, lam)
         c = _fmu_curve("", res[f"{lam}/{fac}"], Ha / np.abs(Ha) * Hs)   # magnitude H*: every psi passes there
         c.columns.update(**{"lambda": np.array([lam]), "psi": np.array([q]), "chi": np.array([cs])})
         parts.append(c)

@@ -1,7 +1,7 @@
 """The paper's parameter algebra: Table 1, Eq. 12, 17, 22-24, 32-33 (standard library only).
 
 This module is the single source of the linear coefficients. The FMUs, the
-analytic transfer functions (``airsusp_fmu.analytic``) and the design tool all
+analytic transfer functions (``airsusp_fmu.closed_forms.one_mass``) and the design tool all
 take their numbers from here.
 
 Symbols (SI units): ``k`` stiffness [N/m], ``omega`` [rad/s], ``psi`` and

@@ -67,8 +67,8 @@ DISCARD_RETRIES = 3
 ERRORS = ("raise", "record")
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
-_S = (_GL_X + 1.0) / 2.0
-_W = _GL_W / 2.0
+_GL_NODES = (_GL_X + 1.0) / 2.0   # 20-point Gauss-Legendre nodes and weights on [0, 1]
+_GL_WEIGHTS = _GL_W / 2.0
 
 
 # =========================================================================== typed pieces
@@ -173,12 +173,12 @@ def _kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     piecewise-linear (hat) kernel, each ``int phi(s) exp(-j theta s) ds`` over [-1, 1].
     """
     th = np.atleast_1d(np.asarray(theta, dtype=float))[:, None]
-    s = _S[None, :]
+    s = _GL_NODES[None, :]
     ep, en = np.exp(-1j * th * s), np.exp(-1j * th * (s - 1.0))
     h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
     h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
-    P0 = np.sum(_W * (h00 * ep + h01 * en), axis=1)
-    P1 = np.sum(_W * (h10 * ep + h11 * en), axis=1)
+    P0 = np.sum(_GL_WEIGHTS * (h00 * ep + h01 * en), axis=1)
+    P1 = np.sum(_GL_WEIGHTS * (h10 * ep + h11 * en), axis=1)
     PL = np.sinc(th[:, 0] / (2 * np.pi)) ** 2
     return P0, P1, PL
 

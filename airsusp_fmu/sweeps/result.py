@@ -14,7 +14,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ..closed_forms import one_mass as analytic
+from ..closed_forms import one_mass
 from ..closed_forms import two_mass
 from ..host.instance import FMUInstance
 from .measure import MeasurementError, RawSweep, ResponseSpec, interpolation_error
@@ -93,9 +93,9 @@ def closed_form_of(params, assembly: str, output: str, omega, sign: float = 1.0)
         response = TWO_MASS_RESPONSES.get(output)
         return None if response is None else response(params, omega)
     if assembly == "quarter-car" and output == "z":
-        return analytic.transmissibility(params, omega)
+        return one_mass.transmissibility(params, omega)
     if assembly == "strut" and output == "F_dyn" and not isinstance(params, PassiveParams):
-        return sign * analytic.dynamic_stiffness(params, omega)
+        return sign * one_mass.dynamic_stiffness(params, omega)
     return None
 
 
