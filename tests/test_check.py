@@ -24,7 +24,7 @@ from fmu_kinds import CASES, fmu_of
 pytestmark = pytest.mark.fmu
 
 ALL = ("archive", "fmpy-validate", "declared-ranges", "compliance-checker", "nan-inputs", "min-max",
-       "state-round-trip", "step-cut", "reset", "many-instances")
+       "output-ranges", "state-round-trip", "step-cut", "reset", "many-instances")
 
 
 def with_model_description(src, dest, edit):
@@ -46,9 +46,10 @@ def test_our_fmus_pass_every_check(fmu_paths, kind, name):
     assert tuple(results) == ALL
     failed = [r.line() for r in results.values() if r.status == "fail"]
     assert not failed, failed
-    # our FMUs claim every capability, so only an absent tool may skip, and step-cut for a car whose tyre
-    # lifts off (its modes switch within a step: it claims no exact steps)
-    may_skip = {"compliance-checker"} | ({"step-cut"} if name.endswith("QuarterCar2") else set())
+    # our FMUs claim every capability, so only an absent tool may skip, step-cut for a car whose tyre
+    # lifts off (its modes switch within a step: it claims no exact steps), and output-ranges for the passive cars
+    may_skip = {"compliance-checker"} | ({"step-cut"} if name.endswith("QuarterCar2") else set()) \
+        | ({"output-ranges"} if name.startswith("Passive") else set())   # no pressure: no output declares a range
     skipped = [r.line() for r in results.values() if r.status == "skip"]
     assert all(r.name in may_skip for r in results.values() if r.status == "skip"), skipped
     if tools.find_tool("fmuCheck") is not None:
@@ -57,6 +58,26 @@ def test_our_fmus_pass_every_check(fmu_paths, kind, name):
         assert results["step-cut"].status == "skip"
     elif name != "PassiveQuarterCar":           # the claim holds for the linearized model without end stops
         assert "linearized = true, end_stops = false" in results["step-cut"].detail
+
+
+@pytest.mark.parametrize("kind", ["python", "native"])
+def test_output_ranges_sees_the_linearized_pressures_leave_their_range_with_a_warning(fmu_paths, kind):
+    """The excitation at 9x drives the linearized BPR car's chamber pressures below 0 Pa (their declared min):
+    each excursion comes with fmi2Warning and a message, so the check passes having seen some."""
+    r = check.check_output_ranges(check.load(fmu_of(fmu_paths, kind, "BPRQuarterCar")))
+    assert r.status == "pass", r.line()
+    seen = int(re.match(r"(\d+) excursion", r.detail).group(1))
+    assert seen >= 1
+
+
+def test_an_output_range_the_fmu_does_not_warn_about_fails_output_ranges(fmu_paths, tmp_path):
+    # the copy declares P_DB <= 1 bar while its static pressure is 6 bar: outside from the first step, and the
+    # FMU (whose ranges are its own) says nothing: the check must name the silent output
+    def lie(xml):
+        return re.sub(r'(name="P_DB"[^>]*>\s*<Real [^/]*?)min="0"', r'\1min="0" max="1e5"', xml, count=1)
+    broken = with_model_description(fmu_paths["BPRQuarterCar"], tmp_path / "BPRQuarterCar.fmu", lie)
+    r = check.check_output_ranges(check.load(broken))
+    assert r.status == "fail" and r.detail.startswith("P_DB = ") and "no warning" in r.detail, r.line()
 
 
 def test_a_max_the_fmu_does_not_enforce_fails_min_max(fmu_paths, tmp_path):

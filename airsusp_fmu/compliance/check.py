@@ -16,6 +16,9 @@ The checks (those of :mod:`airsusp_fmu.compliance.static` first):
 - ``min-max``: a value outside each parameter's or input's declared min/max is
   refused with fmi2Error and a message (at the set, or at
   fmi2ExitInitializationMode / fmi2DoStep);
+- ``output-ranges``: driven by the excitation at 1, 3 and 9 times its amplitude, every output that
+  leaves its declared min/max does so with fmi2Warning and a message (at the fmi2DoStep or the
+  fmi2GetReal where it is first seen outside), once per excursion at least; never silently with fmi2OK;
 - ``state-round-trip``: when ``canGetAndSetFMUstate``: a saved state restored
   (and, when ``canSerializeFMUstate``, serialized into a fresh instance) gives
   bit-identical outputs;
@@ -206,6 +209,56 @@ def check_min_max(info: FMUInfo) -> CheckResult:
     return result("min-max", problems, f"{len(cases)} out-of-range value(s) refused with fmi2Error and a message")
 
 
+#: the excitation's amplitudes the output-range check drives an FMU with, and the steps at each
+OUTPUT_RANGE_SCALES = (1.0, 3.0, 9.0)
+OUTPUT_RANGE_STEPS = 200
+
+
+def _silent_excursions(info: FMUInfo, scale: float, outs: Sequence[Variable]) -> Tuple[List[str], int]:
+    """(outputs seen outside their range with no warning in that excursion, excursions seen) of one run."""
+    inst = _fresh(info, "ranges")
+    warned = [False] * len(outs)
+    silent, seen = [], 0
+    try:
+        for k in range(OUTPUT_RANGE_STEPS):
+            for v, x in excitation(info, k, scale).items():
+                inst.set(v, x)
+            n = len(inst.messages)
+            st = inst.do_step(info.step)
+            if st >= ERROR:
+                break                                   # a rule refused the step (e.g. a stroke past its stop)
+            st_get, ys = inst.get_reals(outs)
+            said = max(st, st_get) == WARNING and any(m.status >= WARNING for m in inst.messages[n:])
+            for i, (v, y) in enumerate(zip(outs, ys)):
+                outside = (v.min is not None and y < v.min) or (v.max is not None and y > v.max)
+                if outside and not warned[i]:
+                    seen += 1
+                    warned[i] = bool(said)
+                    if not said:
+                        silent.append(f"{v.name} = {y!r} left [{v.min}, {v.max}] at t = {inst.time!r} s "
+                                      f"(scale {scale:g}) with {STATUS_NAMES[max(st, st_get)]} and no warning")
+                elif not outside:
+                    warned[i] = False
+    finally:
+        inst.free()
+    return silent, seen
+
+
+def check_output_ranges(info: FMUInfo) -> CheckResult:
+    """An output outside its declared min/max comes with fmi2Warning and a message, never with fmi2OK."""
+    outs = [v for v in info.of("output", "Real") if v.min is not None or v.max is not None]
+    if not outs:
+        return CheckResult("output-ranges", "skip", "no Real output declares a min or max")
+    problems, seen = [], 0
+    for scale in OUTPUT_RANGE_SCALES:
+        silent, n = _silent_excursions(info, scale, outs)
+        problems += silent
+        seen += n
+    detail = (f"{seen} excursion(s) outside a declared output range, each with fmi2Warning and a message" if seen
+              else "no output left its declared range")
+    return result("output-ranges", problems, f"{detail} ({len(OUTPUT_RANGE_SCALES)} x {OUTPUT_RANGE_STEPS} steps)")
+
+
 def check_state_round_trip(info: FMUInfo) -> CheckResult:
     """A saved FMU state restored (and serialized into a fresh instance) gives bit-identical outputs."""
     if not info.can_get_set_state:
@@ -321,6 +374,7 @@ CHECKS: Tuple[Tuple[str, Callable[[FMUInfo], CheckResult]], ...] = (
     ("declared-ranges", check_declared_ranges),
     ("nan-inputs", check_nan_inputs),
     ("min-max", check_min_max),
+    ("output-ranges", check_output_ranges),
     ("state-round-trip", check_state_round_trip),
     ("step-cut", check_step_cut),
     ("reset", check_reset),
