@@ -5,6 +5,10 @@ through :func:`airsusp_fmu.export.build.build_all`, including the fmpy validatio
 returns ``{model identifier: Path}``. ``staged_slaves`` lays out the FMU
 resources (slave scripts, base, ``airsusp_physics``) in a folder on
 ``sys.path`` so slaves can be instantiated in-process.
+
+fmusim and the FMU Compliance Checker are found through ``AIRSUSP_FMUSIM`` and ``AIRSUSP_FMUCHECK``
+(set here to ``../shared/tools/bin/`` beside the checkout when they are unset and the binaries are
+there) or PATH; see ``tools.py`` for what a test does when a tool is missing.
 """
 from __future__ import annotations
 
@@ -20,6 +24,13 @@ os.environ.setdefault("AIRSUSP_FMU_WERROR", "1")
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+
+from tools import TOOLS  # noqa: E402
+
+SHARED_TOOLS = ROOT.parent / "shared" / "tools" / "bin"
+for _tool in TOOLS.values():
+    if _tool.variable and not os.environ.get(_tool.variable) and (SHARED_TOOLS / _tool.name).is_file():
+        os.environ[_tool.variable] = str(SHARED_TOOLS / _tool.name)
 
 
 @pytest.fixture(scope="session")

@@ -8,6 +8,7 @@ from airsusp_fmu.sweeps.batch import SweepTask, run_sweeps, sweep_batch
 from airsusp_fmu.host.fmu import FMUError, StartValueError
 from airsusp_fmu.physics import BPRParams
 from airsusp_fmu.sweeps.sweep import sweep
+from tools import require_module
 
 pytestmark = pytest.mark.fmu
 
@@ -39,7 +40,7 @@ def test_process_pool_equals_serial(fmu_paths, serial):
 
 
 def test_dask_local_cluster_equals_serial(fmu_paths, serial):
-    distributed = pytest.importorskip("distributed")
+    distributed = require_module("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")

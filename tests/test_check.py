@@ -17,6 +17,7 @@ import pytest
 from airsusp_fmu.compliance import check
 from airsusp_fmu.cli.check import main as cli_check
 from fmu_kinds import CASES, fmu_of
+from tools import find
 
 pytestmark = pytest.mark.fmu
 
@@ -39,7 +40,8 @@ def with_model_description(src, dest, edit):
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_our_fmus_pass_every_check(fmu_paths, kind, name):
-    results = {r.name: r for r in check.run_checks(fmu_of(fmu_paths, kind, name))}
+    fmucheck = find("fmuCheck")
+    results = {r.name: r for r in check.run_checks(fmu_of(fmu_paths, kind, name), fmucheck=fmucheck)}
     assert tuple(results) == ALL
     failed = [r.line() for r in results.values() if r.status == "fail"]
     assert not failed, failed
@@ -48,7 +50,7 @@ def test_our_fmus_pass_every_check(fmu_paths, kind, name):
     may_skip = {"compliance-checker"} | ({"step-cut"} if name.endswith("QuarterCar2") else set())
     skipped = [r.line() for r in results.values() if r.status == "skip"]
     assert all(r.name in may_skip for r in results.values() if r.status == "skip"), skipped
-    if check.find_tool("fmuCheck") is not None:
+    if fmucheck is not None:
         assert results["compliance-checker"].status == "pass"
     if name.endswith("QuarterCar2"):
         assert results["step-cut"].status == "skip"

@@ -13,6 +13,7 @@ import pytest
 from airsusp_fmu.closed_forms import one_mass as analytic
 from airsusp_fmu.cli.main import main
 from airsusp_fmu.physics import BPRParams, FAVParams, PassiveParams
+from tools import require_module
 
 pytestmark = pytest.mark.fmu
 
@@ -180,7 +181,7 @@ def test_sweep_nonlinear_has_no_closed_form_columns(capsys, fmu_paths, tmp_path)
 
 
 def test_sweep_on_a_dask_cluster(capsys, fmu_paths, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    distributed = require_module("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         out_csv = tmp_path / "d.csv"

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from airsusp_fmu.cli.main import main
+from tools import require_module
 
 pytestmark = pytest.mark.fmu
 
@@ -238,7 +239,7 @@ def test_a_duration_too_large_for_memory_is_refused_with_the_limit(capsys, tmp_p
 
 
 def test_a_wrong_dask_address_is_one_line(capsys, tmp_path, fmu_paths):
-    pytest.importorskip("distributed")
+    require_module("distributed")
     code, _, err = run(capsys, "sweep", fmu_paths["PassiveQuarterCar"], "--n", "2", "--dask", "notanaddress",
                        "--out", tmp_path / "x.csv")
     assert code == 2 and "--dask" in one_line(err) and "notanaddress" in err

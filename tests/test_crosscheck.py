@@ -15,6 +15,7 @@ from airsusp_fmu.compliance import crosscheck as xc
 from airsusp_fmu.catalog import FMU_NAMES
 from airsusp_fmu.cli.check import main as cli_check
 from fmu_kinds import KINDS
+from tools import find, require_tool
 
 pytestmark = pytest.mark.fmu
 
@@ -31,7 +32,7 @@ def _kind_paths(fmu_paths):
 def tree(fmu_paths, tmp_path_factory):
     out = tmp_path_factory.mktemp("xc")
     fmus = _kind_paths(fmu_paths)
-    lines = xc.cross_check(out, fmus)
+    lines = xc.cross_check(out, fmus, fmusim=find("fmusim"), fmucheck=find("fmuCheck"))
     return out, fmus, lines
 
 
@@ -40,8 +41,16 @@ def test_validator_reports_no_problem(tree):
     n_fmus, n_results, problems = xc.validate(out)
     assert problems == []
     assert n_fmus == len(FMU_NAMES) * len(fmus)
-    assert n_results == n_fmus * len(xc.importers())
+    assert n_results == n_fmus * len(xc.importers(find("fmusim"), find("fmuCheck")))
     print(f"\ncross-check tree: {n_fmus} FMUs, {n_results} results, 0 problems")
+
+
+def test_the_c_hosts_import_every_fmu(tree):
+    require_tool("fmusim")
+    require_tool("fmuCheck")
+    out, fmus, _ = tree
+    hosts = {p.name for p in (out / "results/2.0/cs/linux64").iterdir()}
+    assert {"FMPy", "fmusim", "FMUComplianceChecker"} == hosts
 
 
 def test_every_import_passes(tree):

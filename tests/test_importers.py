@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ import pytest
 from airsusp_fmu.compliance import check
 from airsusp_fmu.compliance import crosscheck as xc
 from fmu_kinds import CASES, fmu_of
+from tools import require_module, require_tool
 
 pytestmark = pytest.mark.fmu
 
@@ -54,13 +56,6 @@ def assert_same(host, ref, what):
     assert np.max(np.abs(ref)) > 0
 
 
-def _tool(name):
-    exe = check.find_tool(name)
-    if exe is None:
-        pytest.skip(f"{name} not found on PATH nor in shared/tools/bin beside the checkout")
-    return exe
-
-
 @pytest.mark.parametrize("kind,name", CASES)
 def test_fmpy_validates_and_equals_the_driver(fmu_paths, kind, name):
     from fmpy.validation import validate_fmu
@@ -73,7 +68,7 @@ def test_fmpy_validates_and_equals_the_driver(fmu_paths, kind, name):
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_libcosimpy(fmu_paths, kind, name):
-    pytest.importorskip("libcosimpy", reason="libcosimpy is in the test extra: pip install -e '.[test]'")
+    require_module("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
@@ -100,12 +95,8 @@ def test_libcosimpy(fmu_paths, kind, name):
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_ecospy(fmu_paths, kind, name):
-    try:
-        import ecospy
-    except OSError as exc:  # its native library needs libtbb12 (Debian)
-        pytest.skip(f"ecospy does not load here: {exc}")
-    except ImportError:
-        pytest.skip("ecospy not installed (it is in the test extra)")
+    require_tool("libtbb.so.12")  # without it ecospy's engine does not load
+    ecospy = require_module("ecospy")
     path = fmu_of(fmu_paths, kind, name)
     table, ref = fmpy_run(path)
     info, ins, outs = _names(path)
@@ -128,7 +119,7 @@ def test_ecospy(fmu_paths, kind, name):
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_fmusim_with_a_csv_road(fmu_paths, kind, name, tmp_path):
-    exe = _tool("fmusim")
+    exe = require_tool("fmusim")
     path = fmu_of(fmu_paths, kind, name)
     table, ref = fmpy_run(path)
     info, ins, outs = _names(path)
@@ -146,7 +137,7 @@ def test_fmusim_with_a_csv_road(fmu_paths, kind, name, tmp_path):
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_compliance_checker_0_warnings_0_errors(fmu_paths, kind, name, tmp_path):
-    exe = _tool("fmuCheck")
+    exe = require_tool("fmuCheck")
     path = fmu_of(fmu_paths, kind, name)
     table, ref = fmpy_run(path)
     info, ins, outs = _names(path)
@@ -159,9 +150,10 @@ def test_compliance_checker_0_warnings_0_errors(fmu_paths, kind, name, tmp_path)
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_fmutool_check_reports_no_error(fmu_paths, kind, name):
-    exe = shutil.which("fmutool")
-    if exe is None:
-        pytest.skip("fmutool (fmu-manipulation-toolbox, in the test extra) not installed")
+    require_module("fmu_manipulation_toolbox")
+    # its console script, beside this interpreter when the environment is not activated
+    exe = shutil.which("fmutool") or shutil.which("fmutool", path=str(Path(sys.executable).parent))
+    assert exe, "fmu-manipulation-toolbox is installed without its fmutool command"
     path = fmu_of(fmu_paths, kind, name)
     res = subprocess.run([exe, "-input", str(path), "-check"], capture_output=True, text=True, timeout=120)
     text = res.stdout + res.stderr

@@ -1,9 +1,10 @@
 """The native FMUs in the hosts a vehicle toolchain uses, with nothing installed beside them.
 
 fmpy (validate, simulate_fmu), libcosimpy, the project's C master without any preload,
-fmusim and the FMU Compliance Checker (from ``../shared/tools/bin`` or PATH; skipped with a
-reason when absent), Windows (the win64 DLL through the master cross-compiled with MinGW-w64,
-run under Wine), and another platform (``sources/`` compiled by fmpy's CMake build).
+fmusim and the FMU Compliance Checker (from ``AIRSUSP_FMUSIM`` / ``AIRSUSP_FMUCHECK`` or PATH),
+Windows (the win64 DLL through the master cross-compiled with MinGW-w64, run under Wine), and another
+platform (``sources/`` compiled by fmpy's CMake build). A missing tool skips its test with the reason
+(``tools.py``).
 Also: the sources compile without a warning under ``-std=c99 -Wall -Wextra -pedantic``.
 """
 from __future__ import annotations
@@ -23,21 +24,11 @@ from fmpy.validation import validate_fmu
 from airsusp_fmu.catalog import FMU_NAMES
 from airsusp_fmu.export.native import MODEL_SOURCES, WIN64_CC, native_path
 from airsusp_fmu.physics import BPRParams, QuarterCar
+from tools import require_module, require_tool
 
 pytestmark = pytest.mark.fmu
 
 HERE = Path(__file__).resolve().parent
-TOOLS = HERE.parent.parent / "shared" / "tools" / "bin"
-
-
-def _tool(name):
-    path = TOOLS / name
-    if path.is_file() and os.access(path, os.X_OK):
-        return str(path)
-    found = shutil.which(name)
-    if found is None:
-        pytest.skip(f"{name} not found in ../shared/tools/bin or on PATH (a third-party FMI host; see the README)")
-    return found
 
 
 def _vr(path):
@@ -64,7 +55,7 @@ def test_sources_compile_without_a_warning(fmu_dir, tmp_path, compiler):
     if cc is None:
         if compiler == "gcc":
             pytest.fail("gcc is required")
-        pytest.skip(f"{compiler} is not installed (.ci/run installs it)")
+        cc = require_tool(compiler)
     sources = Path(extract(str(native_path(fmu_dir, "BPRQuarterCar")), unzipdir=str(tmp_path / "fmu"))) / "sources"
     res = _compile_all(cc, sources, tmp_path)
     assert res.returncode == 0 and res.stderr == "", res.stderr
@@ -110,7 +101,7 @@ def _cosim_run(path, steps=1500, h=1e-3):
 
 
 def test_libcosimpy_runs_the_native_fmu_as_the_pythonfmu_one(fmu_dir):
-    pytest.importorskip("libcosimpy", reason="libcosimpy is in the test extra: pip install -e '.[test]'")
+    require_module("libcosimpy")
     a = _cosim_run(fmu_dir / "BPRQuarterCar.fmu")
     b = _cosim_run(native_path(fmu_dir, "BPRQuarterCar"))
     assert np.max(np.abs(a)) > 0
@@ -162,9 +153,7 @@ def test_c_master_runs_the_native_fmu_without_any_preload(master, native_unzippe
 # ---------------------------------------------------------------------- Windows under Wine
 @pytest.fixture(scope="module")
 def wine_master(tmp_path_factory):
-    cc, wine = shutil.which(WIN64_CC), shutil.which("wine") or shutil.which("wine64")
-    if cc is None or wine is None:
-        pytest.skip(f"{WIN64_CC} and wine are needed (.ci/run installs gcc-mingw-w64-x86-64 and wine64)")
+    cc, wine = require_tool(WIN64_CC), require_tool("wine")
     exe = tmp_path_factory.mktemp("c_host_win") / "master.exe"
     subprocess.run([cc, "-O1", "-o", str(exe), str(HERE / "c_host" / "master.c")], check=True)
     env = dict(os.environ, WINEDEBUG="-all")
@@ -191,9 +180,8 @@ def test_win64_binary_under_wine_gives_the_linux64_trajectory(master, wine_maste
 
 # ---------------------------------------------------------------------- another platform
 def test_sources_compile_into_a_working_fmu_without_the_binaries(fmu_dir, tmp_path):
-    pytest.importorskip("fmpy.build")
-    if shutil.which("cmake") is None:
-        pytest.skip("cmake is not installed (fmpy's source build needs it)")
+    require_tool("cmake")
+    require_tool("make")
     from fmpy.build import build_platform_binary
     path = native_path(fmu_dir, "FAVQuarterCar")
     unzipped = Path(extract(str(path), unzipdir=str(tmp_path / "src_fmu")))
@@ -220,7 +208,7 @@ def _write_csv(path, table):
 
 @pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVStrut"])
 def test_fmusim_trajectory_with_a_csv_road_equals_fmpy(fmu_dir, tmp_path, name):
-    fmusim = _tool("fmusim")
+    fmusim = require_tool("fmusim")
     path = native_path(fmu_dir, name)
     inputs = ("x", "dx") if "Strut" in name else ("u", "du")
     table = _road_table(inputs, scale=0.5)
@@ -240,7 +228,7 @@ def test_fmusim_trajectory_with_a_csv_road_equals_fmpy(fmu_dir, tmp_path, name):
 
 @pytest.mark.parametrize("name", FMU_NAMES)
 def test_compliance_checker_reports_no_warning_and_no_error(fmu_dir, tmp_path, name):
-    checker = _tool("fmuCheck")
+    checker = require_tool("fmuCheck")
     res = subprocess.run([checker, "-l", "3", "-s", "2", "-h", "1e-3", "-o", str(tmp_path / "out.csv"),
                           "-e", str(tmp_path / "log.txt"), str(native_path(fmu_dir, name))],
                          capture_output=True, text=True, timeout=120)

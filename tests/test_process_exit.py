@@ -10,11 +10,12 @@ valgrind and looks for it.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 
 import pytest
+
+from tools import require_tool
 
 pytestmark = pytest.mark.fmu
 
@@ -37,9 +38,7 @@ print("done")
 
 
 def test_no_use_after_free_in_pythonfmu_at_exit(fmu_paths, tmp_path):
-    valgrind = shutil.which("valgrind")
-    if valgrind is None:
-        pytest.skip("valgrind is not installed (Debian's valgrind package)")
+    valgrind = require_tool("valgrind")
     script = tmp_path / "session.py"
     script.write_text(SESSION)
     env = dict(os.environ, PYTHONMALLOC="malloc")

@@ -32,6 +32,7 @@ from airsusp_fmu.host.roads import CosineBump
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "toolchain"
 sys.path.insert(0, str(EXAMPLE))
 import toolchain  # noqa: E402  (the worked example is the code under test)
+from tools import require_module  # noqa: E402
 
 ROAD = CosineBump(height=0.05, length=0.5, speed=10.0, t0=0.5)  # SprungBodyParams' default bump
 STOP = 1.0
@@ -174,7 +175,7 @@ RATES = {"both": (True, True), "no dF": (True, False), "neither": (False, False)
 @pytest.fixture(scope="module")
 def coupling_errors(fmus, tmp_path_factory):
     """Peak |z_ssp - z_qc| / peak |z_qc| at each step size, for each set of rate connections (``RATES``)."""
-    pytest.importorskip("libcosimpy", reason="libcosimpy is in the test extra: pip install -e '.[test]'")
+    require_module("libcosimpy")
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     log_output_level(CosimLogLevel.ERROR)
     folder = tmp_path_factory.mktemp("ssp")

@@ -20,11 +20,12 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
-build_native = pytest.importorskip("airsusp_fmu.export.native", reason="the native build is not in this tree")
+from airsusp_fmu.export import native as build_native
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "toolchain"
 sys.path.insert(0, str(EXAMPLE))
 import toolchain  # noqa: E402
+from tools import require_module  # noqa: E402
 
 pytestmark = pytest.mark.fmu
 
@@ -108,7 +109,7 @@ def test_native_body_refuses_a_bad_force_like_the_python_one(pairs):
 
 
 def test_ssp_of_native_fmus_runs_like_the_python_one(pairs, tmp_path):
-    pytest.importorskip("libcosimpy", reason="libcosimpy is in the test extra: pip install -e '.[test]'")
+    require_module("libcosimpy")
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     log_output_level(CosimLogLevel.ERROR)
     result = []
