@@ -25,7 +25,9 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
 from airsusp_fmu.catalog import FMU_NAMES
-from airsusp_fmu.export.native import native_path
+from airsusp_fmu.export import native as native_build
+from airsusp_fmu.export.native import WIN64_CC, native_path
+from tools import require_tool
 
 pytestmark = pytest.mark.fmu
 
@@ -148,13 +150,33 @@ def test_model_descriptions_agree_field_by_field(fmu_dir, name):
 
 
 @pytest.mark.parametrize("name", FMU_NAMES)
-def test_native_fmu_carries_both_platforms_and_its_sources(fmu_dir, name):
+def test_native_fmu_carries_linux64_and_its_sources(fmu_dir, name):
     with zipfile.ZipFile(native_path(fmu_dir, name)) as z:
         names = set(z.namelist())
     assert f"binaries/linux64/{name}.so" in names
-    assert f"binaries/win64/{name}.dll" in names, "x86_64-w64-mingw32-gcc is needed (see .ci/run)"
     for f in ("fmi2_cs.c", "airsusp_model.h", "airsusp_interface.h", "fmi2_state_machine.h", "fmi2Functions.h"):
         assert f"sources/{f}" in names
+
+
+@pytest.mark.parametrize("name", FMU_NAMES)
+def test_native_fmu_carries_win64_when_mingw_is_installed(fmu_dir, name):
+    require_tool(WIN64_CC)
+    with zipfile.ZipFile(native_path(fmu_dir, name)) as z:
+        assert f"binaries/win64/{name}.dll" in z.namelist()
+
+
+def test_a_build_without_mingw_warns_that_it_leaves_out_win64(tmp_path, monkeypatch, capsys):
+    # a compiler name no machine has stands for a machine without MinGW-w64
+    monkeypatch.setattr(native_build, "WIN64_CC", "x86_64-w64-mingw32-gcc-not-installed")
+    with pytest.warns(native_build.MissingPlatformWarning) as caught:
+        fmu = native_build.build_native(tmp_path, ["PassiveQuarterCar"])["PassiveQuarterCar"]  # fmpy validates it
+    assert [str(w.message) for w in caught] == [
+        "the native FMUs have no win64 binary: x86_64-w64-mingw32-gcc, MinGW-w64 (Debian package "
+        "gcc-mingw-w64-x86-64) not found; they remain valid FMUs for linux64 and carry their C sources for "
+        "other platforms"]
+    assert f"note: {caught[0].message}" in capsys.readouterr().out.splitlines()
+    with zipfile.ZipFile(fmu) as z:
+        assert [n for n in z.namelist() if n.startswith("binaries/")] == ["binaries/linux64/PassiveQuarterCar.so"]
 
 
 # ---------------------------------------------------------------------- trajectories

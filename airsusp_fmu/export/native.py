@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import uuid
+import warnings
 import zipfile
 from pathlib import Path
 from typing import Dict, Iterable, List, Optional, Sequence
@@ -49,6 +50,14 @@ WARNINGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror")
 CAPABILITIES = dict(needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                     canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False)
 WIN64_CC = "x86_64-w64-mingw32-gcc"
+#: the compiler each platform's binary needs, and where a user gets it, for the left-out-binary warning
+CC_SOURCE = {"linux64": "gcc or $CC on Linux (Debian package gcc)",
+             "win64": f"{WIN64_CC}, MinGW-w64 (Debian package gcc-mingw-w64-x86-64)"}
+
+
+class MissingPlatformWarning(UserWarning):
+    """A native FMU is built without one platform's binary, for want of its compiler (the FMU stays valid:
+    a host on that platform can compile it from ``sources/``)."""
 
 
 def native_path(fmu_dir: Path, name: str) -> Path:
@@ -313,11 +322,21 @@ def build_native(out: Path, names: Iterable[str] = FMU_NAMES, check: bool = True
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ccs = compilers()
-    if not quiet and ccs["win64"] is None:
-        print(f"note: {WIN64_CC} not found: the native FMUs get no win64 binary", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="airsusp_native_") as tmp:
         tmp = Path(tmp)
         staged = stage(tmp / "stage")
         objects = compile_model_objects(ccs, tmp / "work")
-        return build_each(names, lambda name: build_native_one(name, out, staged, tmp / "work", ccs, objects),
-                          check, quiet, " (native)")
+        built = build_each(names, lambda name: build_native_one(name, out, staged, tmp / "work", ccs, objects),
+                           check, quiet, " (native)")
+    for text in left_out(ccs):
+        warnings.warn(text, MissingPlatformWarning, stacklevel=2)
+        if not quiet:
+            print(f"note: {text}")
+    return built
+
+
+def left_out(ccs: Dict[str, Optional[str]]) -> List[str]:
+    """One sentence for each platform whose binary a build with the compilers ``ccs`` leaves out, and why."""
+    return [f"the native FMUs have no {platform} binary: {CC_SOURCE[platform]} not found; they remain valid "
+            f"FMUs for {', '.join(p for p, c in ccs.items() if c)} and carry their C sources for other platforms"
+            for platform, cc in ccs.items() if cc is None and any(ccs.values())]
