@@ -1,17 +1,22 @@
-"""Shared fixtures.
+"""Shared fixtures and the session's set-up.
 
-``fmu_paths`` builds the five FMUs once per test session (the way a user does,
-through :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and
-returns ``{model identifier: Path}``. ``staged_slaves`` lays out the FMU
-resources (slave scripts, base, ``airsusp_physics``) in a folder on
-``sys.path`` so slaves can be instantiated in-process.
+``fmu_paths`` builds the FMUs once per test session (the way a user does, through
+:func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and returns
+``{model identifier: Path}``; under pytest-xdist the workers share that one build (a folder named
+by the sources' hash beside the workers' temporary folders, made by the first worker under a file
+lock). ``staged_slaves`` lays out the FMU resources (slave scripts, base, ``airsusp_physics``) in a
+folder on ``sys.path`` so slaves can be instantiated in-process.
 
-fmusim and the FMU Compliance Checker are found through ``AIRSUSP_FMUSIM`` and ``AIRSUSP_FMUCHECK``
-(set here to ``../shared/tools/bin/`` beside the checkout when they are unset and the binaries are
-there) or PATH; see ``tools.py`` for what a test does when a tool is missing.
+The whole suite (no test named on the command line) runs on every core with pytest-xdist when it is
+installed; a selection runs in one process unless ``-n`` says otherwise; ``-p no:xdist`` or ``-n 0``
+runs serially. fmusim and the FMU Compliance Checker are found through ``AIRSUSP_FMUSIM`` and
+``AIRSUSP_FMUCHECK`` (set here to ``../shared/tools/bin/`` beside the checkout when they are unset and
+the binaries are there) or PATH; see ``tools.py`` for what a test does when a tool is missing.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import sys
 from pathlib import Path
@@ -33,11 +38,79 @@ for _tool in TOOLS.values():
         os.environ[_tool.variable] = str(SHARED_TOOLS / _tool.name)
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config):
+    """The whole suite runs on every core (pytest-xdist's ``-n auto``) unless ``-n`` is given; the tests
+    that share a module's fixture run in one worker (``--dist loadgroup``, the groups made below)."""
+    if not config.pluginmanager.hasplugin("xdist") or hasattr(config, "workerinput"):
+        return
+    if (config.args_source == pytest.Config.ArgsSource.TESTPATHS and config.option.numprocesses is None
+            and not config.option.usepdb and not config.option.collectonly):
+        config.option.numprocesses = "auto"
+    if config.option.numprocesses and config.option.dist == "no":
+        config.option.dist = "loadgroup"
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that uses a module-scoped fixture joins its module's group: one worker computes the fixture
+    (a tree of cross-check results, sixteen cycling processes) instead of every worker."""
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    for item in items:
+        defs = getattr(item, "_fixtureinfo", None)
+        scopes = {d[-1].scope for d in defs.name2fixturedefs.values()} if defs else set()
+        if "module" in scopes or "class" in scopes:
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+
+
+def pytest_terminal_summary(terminalreporter):
+    """The number of cases each property-based test tried (``record_property("cases", (group, what, n))``)."""
+    tried = {}
+    for report in terminalreporter.getreports("passed") + terminalreporter.getreports("failed"):
+        for key, value in getattr(report, "user_properties", ()):
+            if key == "cases" and report.when == "call":
+                group, what, n = value
+                tried.setdefault(group, {}).setdefault(what, 0)
+                tried[group][what] += n
+    for group, counts in sorted(tried.items()):
+        terminalreporter.write_line(f"{group}: {sum(counts.values())} cases in all")
+        for what, n in sorted(counts.items()):
+            terminalreporter.write_line(f"  {what}: {n} cases")
+
+
+def _build_key() -> str:
+    """The sources' hash of both kinds: a build made from other sources is never reused."""
+    from airsusp_fmu.export import build, native
+    return hashlib.sha256((build.source_hash() + native.source_hash()).encode()).hexdigest()[:16]
+
+
+def _shared_build(folder: Path) -> dict:
+    """The FMUs in ``folder``, each kind built by the first worker that takes its lock: two workers build
+    the two kinds side by side, a later one waits for both. Returns the pythonfmu FMUs (as build_all)."""
+    from filelock import FileLock, Timeout
+    from airsusp_fmu.export.build import build_all
+    done = {}
+    for wait in (0, -1):  # first take a kind nobody builds yet, then wait for the others
+        for kind in ("native", "python"):
+            index = folder / f"{kind}.json"
+            try:
+                with FileLock(f"{folder}-{kind}.lock", timeout=wait):
+                    if not index.is_file():
+                        paths = build_all(folder, quiet=True, kind=kind)
+                        index.write_text(json.dumps({name: str(path) for name, path in paths.items()}))
+            except Timeout:
+                continue
+            done[kind] = {name: Path(path) for name, path in json.loads(index.read_text()).items()}
+    return done["python"]
+
+
 @pytest.fixture(scope="session")
 def fmu_paths(tmp_path_factory):
-    from airsusp_fmu.export.build import build_all
-    out = tmp_path_factory.mktemp("fmus")
-    return build_all(out, quiet=True)
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:  # one process: build in this session's folder
+        from airsusp_fmu.export.build import build_all
+        return build_all(tmp_path_factory.mktemp("fmus"), quiet=True)
+    # the parent of a worker's temporary folder is the session's, shared by all its workers
+    return _shared_build(tmp_path_factory.getbasetemp().parent / f"fmus-{_build_key()}")
 
 
 @pytest.fixture(scope="session")
