@@ -10,7 +10,9 @@ NaN, infinite, uneven) and call sequence:
 A hang is caught by a watchdog (faulthandler): a case still running after 120 s dumps the stack and ends
 the process. Hypothesis found one: a linearized step of 1e300 s looped for ever in the balancing of
 expm(A h) (A h overflowed to inf); a regression test below runs it in a subprocess with a timeout.
-The number of cases each test tried is written at the end of the module's run, to quote it.
+Each fuzzer starts from explicit cases at the edges (every special step size in one run, each call out
+of order) and then tries EXAMPLES drawn cases; the number of cases each tried is written at the end of
+the run (the ``cases`` summary), to quote it.
 """
 from __future__ import annotations
 
@@ -23,17 +25,19 @@ import sys
 from collections import Counter
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from airsusp_fmu.compliance import check
 from fmu_kinds import CASES, fmu_of
 
 pytestmark = pytest.mark.fmu
 
-EXAMPLES = 60
+EXAMPLES = 15
 TRIED: Counter = Counter()
 #: the calls of the current case (written to CASE_FILE before each call, so a hang names its case)
 HISTORY: list = []
+#: the fuzzer running in this process (for the case file)
+FUZZING = [""]
 CASE_FILE = os.environ.get("AIRSUSP_FUZZ_CASE_FILE")
 SPECIAL = [0.0, -0.0, 5e-324, 1e-300, 1e-12, 1e300, -1e300, -1.0, math.nan, math.inf, -math.inf]
 reals = st.one_of(st.sampled_from(SPECIAL), st.floats(allow_nan=True, allow_infinity=True),
@@ -52,24 +56,11 @@ def _arm() -> None:
     faulthandler.dump_traceback_later(HANG_S, exit=True)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def watchdog_and_report(request):
-    yield
-    total = sum(TRIED.values())
-    lines = [f"fuzz_fmi: {total} cases in all"] + [f"  {k}: {n} cases" for k, n in sorted(TRIED.items())]
-    capture = request.config.pluginmanager.get_plugin("capturemanager")
-    if capture is not None:
-        with capture.global_and_fixture_disabled():
-            print("\n" + "\n".join(lines))
-    else:
-        print("\n".join(lines))
-
-
 def _checked(inst: check.Instance, what: str, call) -> int:
     """Run one FMI call; assert the status properties; return the status."""
     if CASE_FILE:
         with open(CASE_FILE, "w") as f:
-            f.write(f"{inst.info.identifier}: {' ; '.join(HISTORY[-12:] + [what])}\n")
+            f.write(f"{inst.info.identifier}, {FUZZING[0]} fuzzer: {' ; '.join(HISTORY[-12:] + [what])}\n")
     HISTORY.append(what)
     before = len(inst.messages)
     st_ = call()
@@ -129,6 +120,8 @@ def fuzz_inputs_and_steps(info, kind):
     @FUZZ
     @given(st.booleans(), st.lists(st.tuples(st.lists(reals, min_size=2, max_size=2), steps), min_size=1,
                                    max_size=8))
+    @example(False, EDGE_STEPS)
+    @example(True, EDGE_STEPS)
     def run(nonlinear, sequence):
         TRIED[f"inputs and steps {kind}"] += 1
         _arm()
@@ -153,13 +146,30 @@ def fuzz_inputs_and_steps(info, kind):
 
 OPS = ("setup", "enter", "exit", "set", "get", "step", "get_state", "set_state", "serialize", "reset",
        "terminate", "status")
+#: every special step size in one run, each after an input at an edge (a refused step resets the FMU)
+EDGE_STEPS = [((a, b), h) for (a, b), h in zip([(0.0, 0.0), (0.01, -0.0), (math.nan, 0.0), (0.0, math.inf),
+                                                (1e300, -1e300), (5e-324, 0.2)] * 3,
+                                               [0.0, 5e-324, 1e-300, 1e-12, 1e-3, 1e300, -1e-3, -1.0, math.nan,
+                                                math.inf, -math.inf, 0.25, 1e6, 1e3, 1.0, 1e-9])]
+#: call sequences out of the FMI order: before initialization, after terminate, states before and after reset
+EDGE_CALLS = [["step", "get", "set", "exit", "get_state", "set_state"],
+              ["enter", "step", "terminate", "step", "reset", "set", "step", "get"],
+              ["enter", "exit", "get_state", "reset", "set_state", "step", "serialize", "status"],
+              ["setup", "setup", "enter", "enter", "exit", "exit", "terminate", "terminate", "reset", "terminate"]]
 
 
 def fuzz_call_sequences(info, kind):
     inputs, outs = info.of("input", "Real"), info.of("output", "Real")
 
+    def edge(calls):
+        return example([(op, 0.01, 1e-3) for op in calls])
+
     @FUZZ
     @given(st.lists(st.tuples(st.sampled_from(OPS), reals, steps), min_size=1, max_size=20))
+    @edge(EDGE_CALLS[0])
+    @edge(EDGE_CALLS[1])
+    @edge(EDGE_CALLS[2])
+    @edge(EDGE_CALLS[3])
     def run(ops):
         TRIED[f"call sequences {kind}"] += 1
         _arm()
@@ -219,17 +229,21 @@ FUZZERS = {"parameters": fuzz_parameters, "inputs_and_steps": fuzz_inputs_and_st
 
 
 def child(which: str, path: str, kind: str) -> None:
-    """Entry point of the child process: run one fuzzer on one FMU, print the cases tried."""
-    _arm()
-    FUZZERS[which](check.load(path), kind)
+    """Entry point of the child process: run the fuzzers ``which`` (comma-separated) on one FMU, print
+    the cases tried."""
+    info = check.load(path)
+    for name in which.split(","):
+        FUZZING[0] = name
+        FUZZERS[name](info, kind)
     print(json.dumps(dict(TRIED)))
 
 
-@pytest.mark.parametrize("which", sorted(FUZZERS))
 @pytest.mark.parametrize("kind,name", CASES)
-def test_fuzz(fmu_paths, kind, name, which, tmp_path):
-    """One fuzzer on one FMU in a child process: a crash or a hang fails this test, not the session."""
+def test_fuzz(fmu_paths, kind, name, tmp_path, record_property):
+    """Every fuzzer on one FMU in a child process: a crash or a hang fails this test, not the session, and
+    names the fuzzer and the call it was in."""
     path = fmu_of(fmu_paths, kind, name)
+    which = ",".join(sorted(FUZZERS))
     here = os.path.dirname(os.path.abspath(__file__))
     case_file = tmp_path / "case.txt"
     env = dict(os.environ, AIRSUSP_FUZZ_CASE_FILE=str(case_file),
@@ -237,7 +251,7 @@ def test_fuzz(fmu_paths, kind, name, which, tmp_path):
     code = f"import test_fuzz_fmi as T; T.child({which!r}, {str(path)!r}, {kind!r})"
     try:
         res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
-                             timeout=HANG_S + 60)
+                             timeout=len(FUZZERS) * HANG_S + 60)
         rc, out, err = res.returncode, res.stdout, res.stderr
     except subprocess.TimeoutExpired as exc:
         rc, out, err = "timeout", exc.stdout or "", exc.stderr or ""
@@ -245,7 +259,7 @@ def test_fuzz(fmu_paths, kind, name, which, tmp_path):
     assert rc == 0, (f"{which} fuzzing of {kind} {name}: exit {rc} (a hang ends the child after {HANG_S} s); "
                      f"the call it was in: {last}\n{(err if isinstance(err, str) else err.decode())[-3000:]}")
     for key, n in json.loads(out.strip().splitlines()[-1]).items():
-        TRIED[f"{key} {name}"] += n
+        record_property("cases", ("fuzz_fmi", f"{key} {name}", n))
 
 
 # --------------------------------------------------------------------------- what the fuzzing found
