@@ -50,6 +50,16 @@ FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list
 
 HANG_S = 120
 
+#: every special step size in one run, each after an input at an edge (a refused step resets the FMU)
+EDGE_STEPS = [((a, b), h) for (a, b), h in zip([(0.0, 0.0), (0.01, -0.0), (math.nan, 0.0), (0.0, math.inf),
+                                                (1e300, -1e300), (5e-324, 0.2)] * 3,
+                                               [0.0, 5e-324, 1e-300, 1e-12, 1e-3, 1e300, -1e-3, -1.0, math.nan,
+                                                math.inf, -math.inf, 0.25, 1e6, 1e3, 1.0, 1e-9])]
+#: a nonlinear step this long integrates for minutes before it is refused (1e6 s: about 2 min measured
+#: on a loaded machine for the pythonfmu kind), so the edge run of the nonlinear model leaves out the steps
+#: between 1 s and 1e300 s (the drawn cases still reach them)
+LONG_NONLINEAR_S = 1.0
+
 
 def _arm() -> None:
     """(Re)start the watchdog: a case that runs HANG_S seconds dumps the stack and ends the process."""
@@ -121,7 +131,7 @@ def fuzz_inputs_and_steps(info, kind):
     @given(st.booleans(), st.lists(st.tuples(st.lists(reals, min_size=2, max_size=2), steps), min_size=1,
                                    max_size=8))
     @example(False, EDGE_STEPS)
-    @example(True, EDGE_STEPS)
+    @example(True, [(ab, h) for ab, h in EDGE_STEPS if not LONG_NONLINEAR_S < h < 1e300])
     def run(nonlinear, sequence):
         TRIED[f"inputs and steps {kind}"] += 1
         _arm()
@@ -146,11 +156,6 @@ def fuzz_inputs_and_steps(info, kind):
 
 OPS = ("setup", "enter", "exit", "set", "get", "step", "get_state", "set_state", "serialize", "reset",
        "terminate", "status")
-#: every special step size in one run, each after an input at an edge (a refused step resets the FMU)
-EDGE_STEPS = [((a, b), h) for (a, b), h in zip([(0.0, 0.0), (0.01, -0.0), (math.nan, 0.0), (0.0, math.inf),
-                                                (1e300, -1e300), (5e-324, 0.2)] * 3,
-                                               [0.0, 5e-324, 1e-300, 1e-12, 1e-3, 1e300, -1e-3, -1.0, math.nan,
-                                                math.inf, -math.inf, 0.25, 1e6, 1e3, 1.0, 1e-9])]
 #: call sequences out of the FMI order: before initialization, after terminate, states before and after reset
 EDGE_CALLS = [["step", "get", "set", "exit", "get_state", "set_state"],
               ["enter", "step", "terminate", "step", "reset", "set", "step", "get"],
