@@ -42,7 +42,12 @@ for _tool in TOOLS.values():
 def pytest_cmdline_main(config):
     """The whole suite runs on every core (pytest-xdist's ``-n auto``) unless ``-n`` is given; the tests
     that share a module's fixture run in one worker (``--dist loadgroup``, the groups made below)."""
-    if not config.pluginmanager.hasplugin("xdist") or hasattr(config, "workerinput"):
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    if hasattr(config, "workerinput"):
+        # a worker parses the command line again, so it does not see the loadgroup chosen here: it always
+        # reports the groups (the schedulers other than loadgroup ignore them)
+        config.option.loadgroup = True
         return
     if (config.args_source == pytest.Config.ArgsSource.TESTPATHS and config.option.numprocesses is None
             and not config.option.usepdb and not config.option.collectonly):
