@@ -63,6 +63,13 @@ def test_the_script_lists_the_packages_of_the_missing_tools(bare_path):
     assert [p for p in res.stdout.split() if p in commands] == commands
 
 
+def test_the_script_prints_no_empty_line():
+    # .ci/run reads one package a line: an empty line would be an empty package name for apt-get
+    res = subprocess.run([sys.executable, str(ROOT / "tests" / "tools.py")], capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 0 and "" not in res.stdout.splitlines(), res
+
+
 def test_ci_installs_from_the_table_and_runs_strict():
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert any("python3 tests/tools.py" in line and "apt" not in line for line in ci)

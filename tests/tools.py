@@ -17,7 +17,6 @@ import ctypes
 import importlib
 import os
 import shutil
-import sys
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
@@ -118,5 +117,5 @@ def missing_packages():
 
 
 if __name__ == "__main__":
-    print("\n".join(missing_packages()))
-    sys.exit(0)
+    for package in missing_packages():
+        print(package)
