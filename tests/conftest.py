@@ -1,6 +1,6 @@
-"""Shared fixtures and the session's set-up.
+"""Shared fixtures and the test run's set-up.
 
-``fmu_paths`` builds the FMUs once per test session (the way a user does, through
+``fmu_paths`` builds the FMUs once per test run (the way a user does, through
 :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and returns
 ``{model identifier: Path}``; under pytest-xdist the workers share that one build (a folder named
 by the sources' hash beside the workers' temporary folders, made by the first worker under a file
@@ -111,10 +111,10 @@ def _shared_build(folder: Path) -> dict:
 
 @pytest.fixture(scope="session")
 def fmu_paths(tmp_path_factory):
-    if os.environ.get("PYTEST_XDIST_WORKER") is None:  # one process: build in this session's folder
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:  # one process: build in this run's folder
         from airsusp_fmu.export.build import build_all
         return build_all(tmp_path_factory.mktemp("fmus"), quiet=True)
-    # the parent of a worker's temporary folder is the session's, shared by all its workers
+    # the parent of a worker's temporary folder is the run's, shared by all its workers
     return _shared_build(tmp_path_factory.getbasetemp().parent / f"fmus-{_build_key()}")
 
 

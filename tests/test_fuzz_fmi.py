@@ -245,7 +245,7 @@ def child(which: str, path: str, kind: str) -> None:
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_fuzz(fmu_paths, kind, name, tmp_path, record_property):
-    """Every fuzzer on one FMU in a child process: a crash or a hang fails this test, not the session, and
+    """Every fuzzer on one FMU in a child process: a crash or a hang fails this test, not the run, and
     names the fuzzer and the call it was in."""
     path = fmu_of(fmu_paths, kind, name)
     which = ",".join(sorted(FUZZERS))
