@@ -20,6 +20,7 @@ import pytest
 from airsusp_fmu.compliance import check, tools
 from airsusp_fmu.cli.check import main as cli_check
 from fmu_kinds import CASES, fmu_of
+from tools import find
 
 pytestmark = pytest.mark.fmu
 
@@ -42,7 +43,8 @@ def with_model_description(src, dest, edit):
 
 @pytest.mark.parametrize("kind,name", CASES)
 def test_our_fmus_pass_every_check(fmu_paths, kind, name):
-    results = {r.name: r for r in check.run_checks(fmu_of(fmu_paths, kind, name))}
+    fmucheck = find("fmuCheck")
+    results = {r.name: r for r in check.run_checks(fmu_of(fmu_paths, kind, name), fmucheck=fmucheck)}
     assert tuple(results) == ALL
     failed = [r.line() for r in results.values() if r.status == "fail"]
     assert not failed, failed
@@ -52,7 +54,7 @@ def test_our_fmus_pass_every_check(fmu_paths, kind, name):
         | ({"output-ranges"} if name.startswith("Passive") else set())   # no pressure: no output declares a range
     skipped = [r.line() for r in results.values() if r.status == "skip"]
     assert all(r.name in may_skip for r in results.values() if r.status == "skip"), skipped
-    if tools.find_tool("fmuCheck") is not None:
+    if fmucheck is not None:
         assert results["compliance-checker"].status == "pass", results["compliance-checker"].line()
     if name.endswith("QuarterCar2"):
         assert results["step-cut"].status == "skip"
