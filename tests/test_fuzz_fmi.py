@@ -66,7 +66,7 @@ def _arm() -> None:
     faulthandler.dump_traceback_later(HANG_S, exit=True)
 
 
-def _checked(inst: check.Instance, what: str, call) -> int:
+def _checked(inst: check.LoggingInstance, what: str, call) -> int:
     """Run one FMI call; assert the status properties; return the status."""
     if CASE_FILE:
         with open(CASE_FILE, "w") as f:
@@ -80,7 +80,7 @@ def _checked(inst: check.Instance, what: str, call) -> int:
     return st_
 
 
-def _outputs_finite_if_ok(inst: check.Instance, what: str) -> None:
+def _outputs_finite_if_ok(inst: check.LoggingInstance, what: str) -> None:
     outs = inst.info.of("output", "Real")
     st_, y = inst.get_reals(outs)
     if st_ == check.OK:
@@ -106,7 +106,7 @@ def fuzz_parameters(info, kind):
         _arm()
         HISTORY.clear()
         chosen = data.draw(st.lists(st.sampled_from(params), max_size=4, unique_by=lambda v: v.name))
-        inst = check.Instance(info, "fuzz")
+        inst = check.LoggingInstance(info, "fuzz")
         try:
             _checked(inst, "enter", inst.enter_init)
             for v in chosen:
@@ -136,7 +136,7 @@ def fuzz_inputs_and_steps(info, kind):
         TRIED[f"inputs and steps {kind}"] += 1
         _arm()
         HISTORY.clear()
-        inst = check.Instance(info, "fuzz")
+        inst = check.LoggingInstance(info, "fuzz")
         try:
             values = {v: False for v in info.variables if v.name == "linearized" and nonlinear}
             inst.initialize(values)
@@ -179,7 +179,7 @@ def fuzz_call_sequences(info, kind):
         TRIED[f"call sequences {kind}"] += 1
         _arm()
         HISTORY.clear()
-        inst = check.Instance(info, "fuzz")
+        inst = check.LoggingInstance(info, "fuzz")
         states = []
         try:
             for op, x, h in ops:
@@ -273,7 +273,7 @@ import sys
 from airsusp_fmu import check
 for path in sys.argv[1:]:
     info = check.load(path)
-    inst = check.Instance(info, "long")
+    inst = check.LoggingInstance(info, "long")
     inst.initialize()
     ins = info.of("input", "Real")
     inst.set(ins[0], 0.01)

@@ -41,7 +41,7 @@ _CYCLER = textwrap.dedent("""
             return int(f.read().split()[1]) * page
 
     def cycle(k):
-        inst = check.Instance(info, f"cycle{k}")
+        inst = check.LoggingInstance(info, f"cycle{k}")
         inst.initialize()
         check.run(inst, 5, k0=k)
         assert inst.call("Terminate") == check.OK
@@ -106,7 +106,7 @@ _TOUCH = textwrap.dedent("""
     before = sorted((os.path.relpath(os.path.join(r, f), info.unzipdir), os.path.getsize(os.path.join(r, f)))
                     for r, _, fs in os.walk(info.unzipdir) for f in fs)
     for k in range(3):
-        inst = check.Instance(info, f"files{k}")
+        inst = check.LoggingInstance(info, f"files{k}")
         inst.initialize()
         check.run(inst, 20, k0=k)
         st, state = inst.get_state()

@@ -46,7 +46,7 @@ from .tools import find_tool, host_environment, libpython, run_fmucheck
 
 __all__ = ["run_checks", "CHECKS", "NAMES", "check_declared_ranges", "range_problems", "CheckResult",
            "NotAnFMUError", "FMUInfo", "ExactSteps", "Variable", "load", "excitation", "run", "out_of_range_values",
-           "summary", "as_json", "find_tool", "host_environment", "libpython", "run_fmucheck", "Instance", "OK",
+           "summary", "as_json", "find_tool", "host_environment", "libpython", "run_fmucheck", "LoggingInstance", "OK",
            "WARNING", "DISCARD", "ERROR", "FATAL", "STATUS_NAMES", "ANNOTATION_TOOL"]
 
 #: steps of the excitation run most checks use
@@ -55,7 +55,7 @@ N_STEPS = 60
 N_INSTANCES = 10
 
 
-class Instance(RawInstance):
+class LoggingInstance(RawInstance):
     """A raw instance as the checks make it: logging on (what an FMU says when it refuses is checked too)."""
 
     def __init__(self, info: FMUInfo, name: str = "check", logging: bool = True, trace: bool = False):
@@ -103,7 +103,7 @@ def _start_values(info: FMUInfo, when: bool) -> Dict[Variable, object]:
     return out
 
 
-def run(inst: Instance, steps: int, scale: float = 1.0, cuts: Sequence[float] = (1.0,), k0: int = 0) -> np.ndarray:
+def run(inst: LoggingInstance, steps: int, scale: float = 1.0, cuts: Sequence[float] = (1.0,), k0: int = 0) -> np.ndarray:
     """Step ``steps`` communication intervals with the excitation; outputs at each end (rows).
 
     Each interval is cut into fractions ``cuts``; held inputs keep their value over the cuts, declared ramps
@@ -141,14 +141,14 @@ def _identical(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.tobytes() == b.tobytes()
 
 
-def _fresh(info: FMUInfo, name: str = "check", when: bool = False) -> Instance:
-    inst = Instance(info, name)
+def _fresh(info: FMUInfo, name: str = "check", when: bool = False) -> LoggingInstance:
+    inst = LoggingInstance(info, name)
     inst.initialize(_start_values(info, when))
     return inst
 
 
 # =========================================================================== the checks
-def _refused(inst: Instance, status: int, then: Callable[[], int]) -> Optional[str]:
+def _refused(inst: LoggingInstance, status: int, then: Callable[[], int]) -> Optional[str]:
     """None when the value was refused with fmi2Error and a message (at the set, else at ``then``)."""
     if status == OK:
         status = then()
@@ -194,7 +194,7 @@ def check_min_max(info: FMUInfo) -> CheckResult:
         return CheckResult("min-max", "skip", "no parameter or input declares a min or max")
     problems = []
     for v, x in cases:
-        inst = Instance(info, "range")
+        inst = LoggingInstance(info, "range")
         try:
             if v.causality == "parameter":
                 inst.enter_init()
