@@ -149,3 +149,19 @@ def test_no_string_variable_carries_code(fmu_paths, kind, name):
     md = read_model_description(str(fmu_of(fmu_paths, kind, name)))
     assert [v.name for v in md.modelVariables if v.type == "String"] == []
     assert {v.type for v in md.modelVariables} <= {"Real", "Integer", "Boolean"}
+
+
+def test_instantiating_keeps_the_hosts_bytecode_setting(fmu_paths):
+    """The status layer turns sys.dont_write_bytecode on only while pythonfmu imports the slave (so the
+    FMU's extraction folder gets no __pycache__) and puts the host's own value back."""
+    import sys
+    from airsusp_fmu.compliance.raw import RawInstance
+    before = sys.dont_write_bytecode
+    try:
+        for setting in (False, True):
+            sys.dont_write_bytecode = setting
+            with RawInstance(fmu_paths["FAVStrut"]) as inst:
+                inst.initialize()
+                assert sys.dont_write_bytecode is setting
+    finally:
+        sys.dont_write_bytecode = before

@@ -134,6 +134,53 @@ static void release_python_state_at_exit(void *h) {
     if (release_python_state && !registered && atexit(release_python_state_now) == 0) registered = 1;
 }
 
+/* pythonfmu imports the slave, its base, the physics and its own package from resources/ during
+   fmi2Instantiate; with the host's sys.dont_write_bytecode off, that writes __pycache__ folders into the
+   FMU's extraction folder (an FMU writes no file). The import runs with it on and the host's value is put
+   back after. The Python C API is the host process's (as pythonfmu's library finds it); where there is
+   none, or no interpreter yet, nothing is done. */
+typedef struct {
+    void *(*get)(const char *);
+    int (*set)(const char *, void *);
+    void (*incref)(void *);
+    void (*decref)(void *);
+    int (*ensure)(void);
+    void (*release)(int);
+    void *true_object;
+    void *saved;
+    int gil;
+} no_bytecode_scope;
+
+static int no_bytecode_begin(no_bytecode_scope *b) {
+    int (*initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    memset(b, 0, sizeof *b);
+    *(void **)&b->get = dlsym(RTLD_DEFAULT, "PySys_GetObject");
+    *(void **)&b->set = dlsym(RTLD_DEFAULT, "PySys_SetObject");
+    *(void **)&b->incref = dlsym(RTLD_DEFAULT, "Py_IncRef");
+    *(void **)&b->decref = dlsym(RTLD_DEFAULT, "Py_DecRef");
+    *(void **)&b->ensure = dlsym(RTLD_DEFAULT, "PyGILState_Ensure");
+    *(void **)&b->release = dlsym(RTLD_DEFAULT, "PyGILState_Release");
+    b->true_object = dlsym(RTLD_DEFAULT, "_Py_TrueStruct");
+    if (!initialized || !initialized() || !b->get || !b->set || !b->incref || !b->decref || !b->ensure ||
+        !b->release || !b->true_object)
+        return 0;
+    b->gil = b->ensure();
+    b->saved = b->get("dont_write_bytecode");
+    if (b->saved) b->incref(b->saved);
+    b->set("dont_write_bytecode", b->true_object);
+    b->release(b->gil);
+    return 1;
+}
+
+static void no_bytecode_end(no_bytecode_scope *b) {
+    b->gil = b->ensure();
+    if (b->saved) {
+        b->set("dont_write_bytecode", b->saved);
+        b->decref(b->saved);
+    }
+    b->release(b->gil);
+}
+
 static int load_inner(char *err, size_t n) {
     if (inner.handle) return 1;
     Dl_info info;
@@ -312,7 +359,10 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     s->mine.componentEnvironment = s;
     s->host_logging = loggingOn;
     s->guid_hash = airsusp_guid_hash(guid);
+    no_bytecode_scope scope;
+    int scoped = no_bytecode_begin(&scope);
     s->inner = inner.Instantiate(name, type, guid, resources, &s->mine, visible, 1);
+    if (scoped) no_bytecode_end(&scope);
     if (!s->inner) {
         free(s->name);
         free(s);
