@@ -38,7 +38,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .description import ANNOTATION_TOOL, ExactSteps, FMUInfo, NotAnFMUError, load, require_zip
-from .raw import DISCARD, ERROR, FATAL, OK, STATUS_NAMES, WARNING, RawInstance, Variable
+from .raw import DISCARD, ERROR, FATAL, OK, STATUS_NAMES, WARNING, RawInstance, Variable, status_name
 from .results import CheckResult, as_json, guarded, result, summary
 from .static import (check_archive_rules, check_compliance_checker, check_declared_ranges, check_fmpy_validate,
                      range_problems)
@@ -236,7 +236,7 @@ def _silent_excursions(info: FMUInfo, scale: float, outs: Sequence[Variable]) ->
                     warned[i] = bool(said)
                     if not said:
                         silent.append(f"{v.name} = {y!r} left [{v.min}, {v.max}] at t = {inst.time!r} s "
-                                      f"(scale {scale:g}) with {STATUS_NAMES[max(st, st_get)]} and no warning")
+                                      f"(scale {scale:g}) with {status_name(max(st, st_get))} and no warning")
                 elif not outside:
                     warned[i] = False
     finally:

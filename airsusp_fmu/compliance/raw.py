@@ -6,7 +6,7 @@ from ``doStep``), so a check of how an FMU answers a call cannot use them.
 set their argument types) and returns the status as an ``int``; the FMU's
 messages arrive through a logger callback with their status and category.
 This module is the one place the FMI 2.0 status codes and status kinds are
-named; the contract checks and the tests drive FMUs through it.
+numbered (their names are the driver's table, host.status.STATUS_LABELS); the contract checks and the tests drive FMUs through it.
 """
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import os
 from dataclasses import dataclass
 from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple, Union
 
+from ..host.status import STATUS_LABELS
 from ..physics import AirsuspError
 
 __all__ = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING", "STATUS_NAMES", "status_name",
@@ -23,7 +24,8 @@ __all__ = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING", "STATUS_NAME
 
 #: fmi2Status
 OK, WARNING, DISCARD, ERROR, FATAL, PENDING = 0, 1, 2, 3, 4, 5
-STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
+#: their names, from the driver's one table of them
+STATUS_NAMES = tuple(STATUS_LABELS[k] for k in (OK, WARNING, DISCARD, ERROR, FATAL, PENDING))
 #: fmi2StatusKind
 DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME, TERMINATED = 0, 1, 2, 3
 
