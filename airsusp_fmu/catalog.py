@@ -7,7 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["FMU_NAMES", "BODY_NAMES", "ALL_NAMES", "FMU_KINDS", "DEFAULT_OUT", "NATIVE_SUBDIR", "fmu_path"]
+__all__ = ["FMU_NAMES", "BODY_NAMES", "ALL_NAMES", "FMU_KINDS", "DEFAULT_OUT", "NATIVE_SUBDIR", "FMI3_SUBDIR",
+           "fmu_path"]
 
 #: the suspension FMUs, by model identifier: one-mass quarter-cars (Fig. 1 with its body), struts (no mass,
 #: for a host that owns the masses) and two-mass quarter-cars (a wheel mass and a tyre spring)
@@ -23,9 +24,13 @@ FMU_KINDS = ("python", "native")
 DEFAULT_OUT = Path("build") / "fmus"
 #: the sub-folder of a build folder that holds the native kind
 NATIVE_SUBDIR = "native"
+#: the sub-folder of a build folder that holds the FMI 3.0 FMUs (native C, co-simulation)
+FMI3_SUBDIR = "fmi3"
 
 
 def fmu_path(folder: Path, name: str, kind: str) -> Path:
-    """Where a build into ``folder`` puts the FMU ``name`` of ``kind`` (``"python"`` or ``"native"``)."""
+    """Where a build into ``folder`` puts the FMU ``name`` of ``kind``: ``"python"`` or ``"native"`` (FMI 2.0),
+    or ``"fmi3"`` (the native model as an FMI 3.0 FMU)."""
     folder = Path(folder)
-    return folder / NATIVE_SUBDIR / f"{name}.fmu" if kind == "native" else folder / f"{name}.fmu"
+    sub = {"native": NATIVE_SUBDIR, "fmi3": FMI3_SUBDIR}.get(kind)
+    return folder / sub / f"{name}.fmu" if sub else folder / f"{name}.fmu"

@@ -1,7 +1,7 @@
 """Shared fixtures and the test run's set-up.
 
-``fmu_paths`` builds every suspension FMU of ``airsusp_fmu.catalog.FMU_NAMES``, in both kinds,
-once per test run (the way a user does, through
+``fmu_paths`` builds every suspension FMU of ``airsusp_fmu.catalog.FMU_NAMES``, in both kinds and
+(native) as FMI 3.0 too (``fmi3_paths``), once per test run (the way a user does, through
 :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and returns
 ``{model identifier: Path}``; under pytest-xdist the workers share that one build (a folder named
 by the sources' hash beside the workers' temporary folders, made by the first worker under a file
@@ -86,23 +86,30 @@ def pytest_terminal_summary(terminalreporter):
 
 def _build_key() -> str:
     """The sources' hash of both kinds: a build made from other sources is never reused."""
-    from airsusp_fmu.export import build, native
-    return hashlib.sha256((build.source_hash() + native.source_hash()).encode()).hexdigest()[:16]
+    from airsusp_fmu.export import build, native, native3
+    return hashlib.sha256((build.source_hash() + native.source_hash() + native3.source_hash()).encode()
+                          ).hexdigest()[:16]
+
+
+#: the parts of the shared build, each built by one worker: what build_all is asked for each
+BUILD_PARTS = {"native": dict(kind="native", fmi="2"), "python": dict(kind="python"),
+               "fmi3": dict(kind="native", fmi="3")}
 
 
 def _shared_build(folder: Path) -> dict:
-    """The FMUs in ``folder``, each kind built by the first worker that takes its lock: two workers build
-    the two kinds side by side, a later one waits for both. Returns the pythonfmu FMUs (as build_all)."""
+    """The FMUs in ``folder``, each part (:data:`BUILD_PARTS`) built by the first worker that takes its lock:
+    two workers build two parts side by side, a later one waits for all. Returns the pythonfmu FMUs (as
+    build_all)."""
     from filelock import FileLock, Timeout
     from airsusp_fmu.export.build import build_all
     done = {}
     for wait in (0, -1):  # first take a kind nobody builds yet, then wait for the others
-        for kind in ("native", "python"):
+        for kind, part in BUILD_PARTS.items():
             index = folder / f"{kind}.json"
             try:
                 with FileLock(f"{folder}-{kind}.lock", timeout=wait):
                     if not index.is_file():
-                        paths = build_all(folder, quiet=True, kind=kind)
+                        paths = build_all(folder, quiet=True, **part)
                         index.write_text(json.dumps({name: str(path) for name, path in paths.items()}))
             except Timeout:
                 continue
@@ -122,6 +129,14 @@ def fmu_paths(tmp_path_factory):
 @pytest.fixture(scope="session")
 def fmu_dir(fmu_paths):
     return next(iter(fmu_paths.values())).parent
+
+
+@pytest.fixture(scope="session")
+def fmi3_paths(fmu_dir):
+    """``{model identifier: Path}`` of the FMUs of FMI 3.0 from the same build (``<fmu_dir>/fmi3/<Name>.fmu``)."""
+    from airsusp_fmu.catalog import FMU_NAMES
+    from airsusp_fmu.export.native3 import fmi3_path
+    return {name: fmi3_path(fmu_dir, name) for name in FMU_NAMES}
 
 
 @pytest.fixture(scope="session")

@@ -88,6 +88,11 @@ def test_build(capsys, tmp_path):
     code, out, _ = run(capsys, "build", "--out", tmp_path / "fmus", "--only", "PassiveQuarterCar")
     assert code == 0 and (tmp_path / "fmus" / "PassiveQuarterCar.fmu").is_file()
     assert "PassiveQuarterCar.fmu" in out
+    # the default builds both FMI versions: FMI 2.0 (pythonfmu, native) and FMI 3.0 (native)
+    for sub in ("native", "fmi3"):
+        assert (tmp_path / "fmus" / sub / "PassiveQuarterCar.fmu").is_file(), sub
+    code, _, err = run(capsys, "build", "--out", tmp_path / "py3", "--kind", "python", "--fmi", "3")
+    assert code == 1 and "the pythonfmu FMUs are FMI 2.0 only" in err and not (tmp_path / "py3" / "fmi3").exists()
 
 
 def test_info(capsys, fmu_paths):

@@ -27,7 +27,7 @@ pytestmark = pytest.mark.fmu
 @pytest.fixture(scope="session")
 def body_fmu(tmp_path_factory):
     from airsusp_fmu.export.build import build_all
-    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True)["SprungBody"]
+    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True, fmi="2")["SprungBody"]
 
 
 @pytest.fixture(scope="session")

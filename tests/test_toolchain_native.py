@@ -35,7 +35,7 @@ def pairs(tmp_path_factory, fmu_paths):
     """{name: (pythonfmu path, native path)} of the body (built here) and the session's BPR strut."""
     from airsusp_fmu.export.build import build_all
     out = tmp_path_factory.mktemp("twins")
-    built = {**build_all(out, names=["SprungBody"], quiet=True, kind="all"), "BPRStrut": fmu_paths["BPRStrut"]}
+    built = {**build_all(out, names=["SprungBody"], quiet=True, kind="all", fmi="2"), "BPRStrut": fmu_paths["BPRStrut"]}
     return {n: (p, build_native.native_path(p.parent, n)) for n, p in built.items()}
 
 

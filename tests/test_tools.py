@@ -22,7 +22,7 @@ def bare_path(tmp_path, monkeypatch):
             monkeypatch.delenv(tool.variable, raising=False)
 
 
-@pytest.mark.parametrize("name", sorted(n for n, t in tools.TOOLS.items() if not t.library))
+@pytest.mark.parametrize("name", sorted(n for n, t in tools.TOOLS.items() if not t.library and not t.files))
 def test_a_missing_tool_skips_naming_its_package(bare_path, monkeypatch, name):
     monkeypatch.delenv(tools.STRICT_VARIABLE, raising=False)
     with pytest.raises(pytest.skip.Exception) as skipped:
@@ -55,12 +55,23 @@ def test_a_variable_names_the_binary_and_a_wrong_one_is_an_error(bare_path, monk
 
 
 def test_the_script_lists_the_packages_of_the_missing_tools(bare_path):
-    # run with a bare PATH: every command tool is missing (the library may be installed)
+    # run with a bare PATH: every command tool is missing (a library or a package of files may be installed)
     res = subprocess.run([sys.executable, str(ROOT / "tests" / "tools.py")], capture_output=True, text=True,
                          timeout=60)
     assert res.returncode == 0, res.stderr
-    commands = [t.package for t in tools.TOOLS.values() if t.package and not t.library]
+    commands = [t.package for t in tools.TOOLS.values() if t.package and not t.library and not t.files]
     assert [p for p in res.stdout.split() if p in commands] == commands
+
+
+def test_a_package_of_files_is_found_by_its_files(monkeypatch, tmp_path):
+    lib = tmp_path / "libc.so.6"
+    tool = tools.TOOLS["libc6-dev-arm64-cross"]
+    monkeypatch.setitem(tools.TOOLS, tool.name, tools.Tool(tool.name, tool.package, tool.what, files=(str(lib),)))
+    monkeypatch.delenv(tools.STRICT_VARIABLE, raising=False)
+    with pytest.raises(pytest.skip.Exception, match=r"\(the aarch64 C library .*; Debian package libc6-dev-arm64-cross\)"):
+        tools.require_tool(tool.name)
+    lib.write_text("")
+    assert tools.require_tool(tool.name) == str(lib)
 
 
 def test_the_script_prints_no_empty_line():

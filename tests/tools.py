@@ -33,6 +33,7 @@ class Tool:
     commands: Tuple[str, ...] = ()  # the command names to look for on PATH (default: ``name``)
     library: bool = False           # ``name`` is a shared library's soname, not a command
     variable: Optional[str] = None  # an environment variable that names the binary
+    files: Tuple[str, ...] = ()     # a package of files (a cross C library): any of these paths is there
 
     def where(self) -> str:
         """Where a user gets it, for the skip reason."""
@@ -49,6 +50,10 @@ TOOLS = {t.name: t for t in (
     Tool("clang", "clang", "the second C compiler the native sources must pass"),
     Tool("x86_64-w64-mingw32-gcc", "gcc-mingw-w64-x86-64", "MinGW-w64, the compiler of the win64 binaries"),
     Tool("wine", "wine", "Wine, to run the win64 binaries", commands=("wine", "wine64")),
+    Tool("aarch64-linux-gnu-gcc", "gcc-aarch64-linux-gnu", "the cross compiler of the aarch64-linux binaries"),
+    Tool("libc6-dev-arm64-cross", "libc6-dev-arm64-cross", "the aarch64 C library to link a test host against",
+         files=("/usr/aarch64-linux-gnu/lib/libc.so.6",)),
+    Tool("qemu-aarch64", "qemu-user", "qemu-user, to run aarch64-linux programs on another machine"),
     Tool("valgrind", "valgrind", "valgrind, to find use-after-free at interpreter exit"),
     Tool("libtbb.so.12", "libtbb12", "oneTBB's runtime, which ecospy's engine loads", library=True),
     Tool("fmusim", None, "the Modelica Reference-FMUs' FMI host", variable="AIRSUSP_FMUSIM"),
@@ -68,6 +73,8 @@ def strict() -> bool:
 def find(name: str) -> Optional[str]:
     """The path of tool ``name`` (a command) or its soname (a library) on this machine, or None."""
     tool = TOOLS[name]
+    if tool.files:
+        return next((f for f in tool.files if os.path.isfile(f)), None)
     if tool.library:
         try:
             ctypes.CDLL(tool.name)

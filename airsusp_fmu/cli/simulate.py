@@ -54,7 +54,8 @@ def register(sub) -> None:
 def _add_build(sub) -> None:
     from ..catalog import ALL_NAMES, DEFAULT_OUT, FMU_NAMES
     b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)", epilog=EXIT_EPILOG,
-                       description="Build the airsusp FMI 2.0 co-simulation FMUs and validate them with fmpy.")
+                       description="Build the airsusp co-simulation FMUs (FMI 2.0: pythonfmu and native; FMI 3.0: "
+                                   "native) and validate them with fmpy.")
     b.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR", help="output folder (default build/fmus)")
     b.add_argument("--only", nargs="+", choices=ALL_NAMES, default=list(FMU_NAMES), metavar="NAME",
                    help=f"build only these FMUs (default the {len(FMU_NAMES)} suspension FMUs; also SprungBody, "
@@ -62,6 +63,8 @@ def _add_build(sub) -> None:
     b.add_argument("--no-validate", action="store_true", help="skip the fmpy validation")
     b.add_argument("--kind", choices=("python", "native", "all"), default="all",
                    help="pythonfmu FMUs (DIR/NAME.fmu), native C FMUs (DIR/native/NAME.fmu) or both (default all)")
+    b.add_argument("--fmi", choices=("2", "3", "all"), default="all",
+                   help="FMUs of FMI 2.0, of FMI 3.0 (native kind, DIR/fmi3/NAME.fmu) or both (default all)")
     quiet_option(b)
     b.set_defaults(handler=cmd_build)
 
@@ -100,7 +103,8 @@ def cmd_build(args) -> int:
     from ..export.build import build_all
     from ..host.files import check_output
     check_output(args.out, "--out", folder=True)
-    build_all(args.out, args.only, check=not args.no_validate, quiet=args.quiet, kind=args.kind)
+    build_all(args.out, args.only, check=not args.no_validate, quiet=args.quiet, kind=args.kind,
+              fmi=args.fmi)
     return 0
 
 

@@ -344,7 +344,7 @@ def build_kind(kind: str, out: Path) -> Dict[str, Path]:
     if kind == "python":
         return build_all(out, quiet=True) if "kind" not in build_all.__code__.co_varnames \
             else build_all(out, quiet=True, kind="python")
-    return build_all(out, quiet=True, kind=kind)
+    return build_all(out, quiet=True, kind=kind, fmi="2")  # the FMI 2.0 part of the tree
 
 
 def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fmusim: Optional[str] = None,

@@ -23,7 +23,7 @@ from . import fmu_docs
 from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, include_dir, load_slave,
                      physics_dir, read_stamp, slave_dir, stage, validate)
 
-from ..catalog import ALL_NAMES, BODY_NAMES, NATIVE_SUBDIR  # noqa: F401
+from ..catalog import ALL_NAMES, BODY_NAMES, FMI3_SUBDIR, NATIVE_SUBDIR  # noqa: F401
 
 
 def source_hash() -> str:
@@ -175,19 +175,23 @@ def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
 
 #: which FMUs build_all makes: the pythonfmu kind, the native kind, or both
 KINDS = ("python", "native", "all")
+#: which FMI versions build_all makes: 2.0 (both kinds), 3.0 (the native kind only) or both
+FMI_VERSIONS = ("2", "3", "all")
 
 
 def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: bool = True,
-              quiet: bool = False, kind: str = "all") -> Dict[str, Path]:
+              quiet: bool = False, kind: str = "all", fmi: str = "all") -> Dict[str, Path]:
     """Build the FMUs into ``out`` and (by default) validate each with fmpy.
 
     ``kind`` is ``"python"`` (``out/<Name>.fmu``), ``"native"`` (``out/native/<Name>.fmu``)
-    or ``"all"`` (both).
+    or ``"all"`` (both); ``fmi`` is ``"2"``, ``"3"`` or ``"all"`` (both): FMI 3.0 FMUs are of the
+    native kind (``out/fmi3/<Name>.fmu``), the pythonfmu FMUs are FMI 2.0 only.
 
     Returns
     -------
     dict
-        model identifier -> path of the ``.fmu`` (the pythonfmu one unless ``kind`` is ``"native"``).
+        model identifier -> path of the ``.fmu``: the pythonfmu one, else the FMI 2.0 native one, else
+        (``fmi="3"``) the FMI 3.0 one.
 
     Raises
     ------
@@ -206,12 +210,20 @@ def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: 
         raise BuildError(f"unknown FMU name(s) {unknown}: choose from {', '.join(ALL_NAMES)}")
     if kind not in KINDS:
         raise BuildError(f"kind = {kind!r}: choose from {', '.join(KINDS)}")
-    native = {}
-    if kind in ("native", "all"):
+    if fmi not in FMI_VERSIONS:
+        raise BuildError(f"fmi = {fmi!r}: choose from {', '.join(FMI_VERSIONS)}")
+    if kind == "python" and fmi == "3":
+        raise BuildError("kind = 'python' with fmi = '3': the pythonfmu FMUs are FMI 2.0 only; FMI 3.0 FMUs are "
+                         "of the native kind (kind 'native' or 'all')")
+    built = {}
+    if kind in ("native", "all") and fmi in ("3", "all"):
+        from .native3 import build_fmi3
+        built = build_fmi3(out / FMI3_SUBDIR, names, check=check, quiet=quiet)
+    if kind in ("native", "all") and fmi in ("2", "all"):
         from .native import build_native
-        native = build_native(out / NATIVE_SUBDIR, names, check=check, quiet=quiet)
-    if kind == "native":
-        return native
+        built = build_native(out / NATIVE_SUBDIR, names, check=check, quiet=quiet)
+    if kind == "native" or fmi == "3":
+        return built
     with tempfile.TemporaryDirectory(prefix="airsusp_build_") as tmp:
         tmp = Path(tmp)
         staged = stage(tmp / "stage")
@@ -221,17 +233,20 @@ def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: 
 
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="build_fmus.py", description=(
-        f"Build the airsusp FMI 2.0 co-simulation FMUs: the {len(FMU_NAMES)} suspension FMUs "
-        f"({', '.join(FMU_NAMES)}), each as a pythonfmu and a native FMU unless --kind says one."))
+        f"Build the airsusp co-simulation FMUs: the {len(FMU_NAMES)} suspension FMUs "
+        f"({', '.join(FMU_NAMES)}), each as a pythonfmu and a native FMI 2.0 FMU and a native FMI 3.0 FMU "
+        f"unless --kind or --fmi says which."))
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default: build/fmus)")
     ap.add_argument("--only", nargs="+", choices=ALL_NAMES, default=list(FMU_NAMES), help="build only these FMUs")
     ap.add_argument("--no-validate", action="store_true", help="skip the fmpy validation of each FMU")
     ap.add_argument("--quiet", action="store_true", help="print nothing on success")
     ap.add_argument("--kind", choices=KINDS, default="all",
                     help="pythonfmu FMUs (DIR/<Name>.fmu), native ones (DIR/native/<Name>.fmu) or all (default)")
+    ap.add_argument("--fmi", choices=FMI_VERSIONS, default="all",
+                    help="FMUs of FMI 2.0, of FMI 3.0 (native kind: DIR/fmi3/<Name>.fmu) or all (default)")
     args = ap.parse_args(argv)
     try:
-        build_all(args.out, args.only, check=not args.no_validate, quiet=args.quiet, kind=args.kind)
+        build_all(args.out, args.only, check=not args.no_validate, quiet=args.quiet, kind=args.kind, fmi=args.fmi)
     except BuildError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

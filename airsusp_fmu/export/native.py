@@ -269,11 +269,16 @@ def compilers() -> Dict[str, Optional[str]]:
     return {"linux64": cc if sys.platform.startswith("linux") else None, "win64": shutil.which(WIN64_CC)}
 
 
+def _is_linux(platform: str) -> bool:
+    """Is ``platform`` (an FMI 2.0 folder, ``linux64``, or an FMI 3.0 tuple, ``aarch64-linux``) a Linux one?"""
+    return platform == "linux64" or platform.endswith("-linux")
+
+
 def _platform_flags(platform: str) -> List[str]:
-    return ["-fPIC", "-fvisibility=hidden"] if platform == "linux64" else []
+    return ["-fPIC", "-fvisibility=hidden"] if _is_linux(platform) else []
 
 
-def _run_all(cmds: Sequence[List[str]], what: str) -> None:
+def run_all(cmds: Sequence[List[str]], what: str) -> None:
     """Run compiler commands side by side; any failure or warning is a BuildError."""
     procs = [subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in cmds]
     problems = []
@@ -302,18 +307,21 @@ def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str
             cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(include_dir()), "-I",
                          str(generated), "-c", str(source_path(f)), "-o", str(obj)])
             objects[platform].append(obj)
-    _run_all(cmds, "the native model")
+    run_all(cmds, "the native model")
     return objects
 
 
-def _link_command(sources: Path, out: Path, platform: str, cc: str, objects: Optional[Sequence[Path]]) -> List[str]:
+def link_command(sources: Path, out: Path, platform: str, cc: str, objects: Optional[Sequence[Path]],
+                  layer: str = FMI_LAYER) -> List[str]:
+    """The command that compiles the FMI ``layer`` in ``sources`` and links it with the model ``objects``
+    (all of ``MODEL_SOURCES`` from ``sources`` when None) into the shared library ``out``."""
     cmd = [cc, *WARNINGS, "-O2", "-shared", *_platform_flags(platform), "-I", str(sources)]
-    if platform != "linux64":
+    if not _is_linux(platform):
         cmd.append("-static-libgcc")
     if objects is None:
         files = [str(sources / f) for f in MODEL_SOURCES]
     else:
-        files = [str(sources / FMI_LAYER), *map(str, objects)]
+        files = [str(sources / layer), *map(str, objects)]
     return cmd + ["-o", str(out), *files, "-lm"]
 
 
@@ -324,7 +332,7 @@ def compile_binary(sources: Path, out: Path, platform: str, cc: str,
     ``objects``: the model's object files from :func:`compile_model_objects`, so that only the
     FMI layer (which includes the FMU's generated header) is compiled here.
     """
-    _run_all([_link_command(sources, out, platform, cc, objects)], f"the native FMU for {platform}")
+    run_all([link_command(sources, out, platform, cc, objects)], f"the native FMU for {platform}")
     return out
 
 
@@ -340,8 +348,8 @@ def build_native_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[s
         if cc is None:
             continue
         binaries[platform] = work / name / f"{name}{'.so' if platform == 'linux64' else '.dll'}"
-        cmds.append(_link_command(src, binaries[platform], platform, cc, (objects or {}).get(platform)))
-    _run_all(cmds, f"the native FMU {name}")
+        cmds.append(link_command(src, binaries[platform], platform, cc, (objects or {}).get(platform)))
+    run_all(cmds, f"the native FMU {name}")
     if not binaries:
         raise BuildError("no C compiler found for any platform (gcc or $CC, x86_64-w64-mingw32-gcc)")
     fmu = Path(out) / f"{name}.fmu"

@@ -88,7 +88,7 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
             raise FMUNotFoundError(f"{path} is missing: build it with `airsusp-fmu build --kind {kind} --out {folder}`")
         # the one place the driver reaches into the export layer: a named FMU is built on demand
         from ..export.build import build_all
-        build_all(folder, names=[text], quiet=quiet, kind=kind)
+        build_all(folder, names=[text], quiet=quiet, kind=kind, fmi="2")  # the driver opens FMI 2.0 FMUs
     return _admitted(path.resolve(), max_unzipped_size)
 
 

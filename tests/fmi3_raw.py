@@ -1,0 +1,100 @@
+"""A raw FMI 3.0 co-simulation caller for the tests: ctypes over an FMU's x86_64-linux binary, every call's
+status returned as the FMU gave it and every logged message kept (``messages``: status, category, text)."""
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+from fmpy import read_model_description
+
+OK, WARNING, DISCARD, ERROR, FATAL = range(5)
+_INSTANCE, _VR, _SIZE, _BOOL, _DOUBLE = ctypes.c_void_p, ctypes.c_uint32, ctypes.c_size_t, ctypes.c_bool, ctypes.c_double
+LOG = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+#: the ctypes element type of each FMI 3.0 variable type the FMUs have
+C_TYPES = {"Float64": ctypes.c_double, "Int32": ctypes.c_int32, "Boolean": ctypes.c_bool}
+
+
+class Raw3:
+    """One FMI 3.0 co-simulation instance of the unzipped FMU in ``unzipped`` (``model`` its identifier)."""
+
+    def __init__(self, unzipped: Path, name: str = "raw3", token: str = None, event_mode: bool = False):
+        unzipped = Path(unzipped)
+        md = read_model_description(str(unzipped))
+        self.model = md.coSimulation.modelIdentifier
+        self.token = md.instantiationToken
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.type = {v.name: v.type for v in md.modelVariables}
+        self.outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"
+                        and v.type == "Float64"]
+        self.dll = ctypes.CDLL(str(unzipped / "binaries" / "x86_64-linux" / f"{self.model}.so"))
+        self.messages = []
+        self._log = LOG(lambda env, status, category, text: self.messages.append(
+            (status, category.decode(), text.decode())))
+        f = self.dll.fmi3InstantiateCoSimulation
+        f.restype = _INSTANCE
+        f.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, _BOOL, _BOOL, _BOOL, _BOOL,
+                      ctypes.c_void_p, _SIZE, ctypes.c_void_p, LOG, ctypes.c_void_p]
+        self.instance = f(name.encode(), (token or self.token).encode(), str(unzipped / "resources").encode(),
+                          False, False, event_mode, False, None, 0, None, self._log, None)
+
+    def call(self, function: str, *args) -> int:
+        """``fmi3<function>(instance, *args)``: the status."""
+        return getattr(self.dll, f"fmi3{function}")(_INSTANCE(self.instance), *args)
+
+    def last(self) -> str:
+        """The text of the last message."""
+        return self.messages[-1][2] if self.messages else ""
+
+    def enter(self, start: float = 0.0) -> int:
+        return self.call("EnterInitializationMode", _BOOL(False), _DOUBLE(0.0), _DOUBLE(start), _BOOL(False),
+                         _DOUBLE(0.0))
+
+    def set_values(self, kind: str, vrs, values) -> int:
+        n = len(vrs)
+        return self.call(f"Set{kind}", (_VR * n)(*vrs), _SIZE(n), (C_TYPES.get(kind, ctypes.c_double) * n)(*values),
+                         _SIZE(n))
+
+    def get_values(self, kind: str, vrs):
+        n = len(vrs)
+        out = (C_TYPES.get(kind, ctypes.c_double) * max(n, 1))()
+        status = self.call(f"Get{kind}", (_VR * n)(*vrs), _SIZE(n), out, _SIZE(n))
+        return status, list(out)[:n]
+
+    def set_float64(self, **values) -> int:
+        return self.set_values("Float64", [self.vr[k] for k in values], list(values.values()))
+
+    def do_step(self, t: float, h: float):
+        """``fmi3DoStep``: (status, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime)."""
+        flags = [_BOOL(True), _BOOL(True), _BOOL(True)]
+        last = _DOUBLE(-1.0)
+        status = self.call("DoStep", _DOUBLE(t), _DOUBLE(h), _BOOL(True), *map(ctypes.byref, flags),
+                           ctypes.byref(last))
+        return (status, *(f.value for f in flags), last.value)
+
+    def get_state(self):
+        state = ctypes.c_void_p()
+        return self.call("GetFMUState", ctypes.byref(state)), state
+
+    def set_state(self, state) -> int:
+        return self.call("SetFMUState", state)
+
+    def free_state(self, state) -> int:
+        return self.call("FreeFMUState", ctypes.byref(state))
+
+    def serialize(self, state):
+        size = _SIZE()
+        status = self.call("SerializedFMUStateSize", state, ctypes.byref(size))
+        if status != OK:
+            return status, b""
+        data = (ctypes.c_uint8 * size.value)()
+        return self.call("SerializeFMUState", state, data, size), bytes(data)
+
+    def deserialize(self, data: bytes):
+        state = ctypes.c_void_p()
+        buf = (ctypes.c_uint8 * max(len(data), 1)).from_buffer_copy(data or b"\0")
+        return self.call("DeserializeFMUState", buf, _SIZE(len(data)), ctypes.byref(state)), state
+
+    def free(self):
+        if self.instance:
+            self.dll.fmi3FreeInstance(_INSTANCE(self.instance))
+            self.instance = None
