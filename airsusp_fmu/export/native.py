@@ -45,7 +45,7 @@ from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
 #: the C sources of every native FMU, compiled in this order: the model (``fmu_src/model``), then the
 #: FMI layer (``fmu_src/fmi2``, :data:`FMI_LAYER`)
 MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
-                 "architectures.c", "assemblies.c", "body.c", "fmi2_cs.c")
+                 "architectures.c", "assemblies.c", "body.c", "exchange.c", "fmi2_cs.c")
 #: the headers from ``fmu_src/include`` in every native FMU's ``sources/``: the model's, the serialized
 #: state's, the state machine and the FMI 2.0 standard headers (2-clause BSD, Modelica Association)
 MODEL_HEADERS = ("airsusp_model.h", "airsusp_state.h")

@@ -14,6 +14,7 @@
  *   assemblies.c    assemblies.py     quarter-car (Eq. 25-26), strut, passive quarter-car (Eq. 34),
  *                                     two-mass quarter-car (tyre with lift-off), end stops
  *   body.c          body.py           the sprung body of a toolchain coupling (M z'' = F - M g, a bump road)
+ *   exchange.c      (none)            Model Exchange: states, derivatives, event indicators, Jacobian
  *
  * All quantities are SI (the units of the Python docstrings). Floating-point operations are
  * written in the order Python evaluates them, so results agree with the Python physics to rounding.
@@ -268,6 +269,7 @@ typedef struct {
     airsusp_matrix mode_A[AIRSUSP_N_MODES];
     airsusp_exact_step mode_step[AIRSUSP_N_MODES];
     airsusp_params bump;                  /* sprung body: its parameters (the road) */
+    int mode;                             /* model exchange: the mode held between events (exchange.c) */
 } airsusp_assembly;
 
 /* Build the assembly of kind for design from valid parameters (see params.c for the rules). */
@@ -288,6 +290,54 @@ airsusp_code assembly_rhs(const airsusp_assembly *a, const double *y, double w, 
                           airsusp_error *err);
 /* The time [s] of a model whose equations depend on it (the sprung body's road); others ignore it. */
 void assembly_set_time(airsusp_assembly *a, double t);
+/* The smooth dynamics of a piecewise assembly's mode (tyre contact, engaged stop) at road u, du; `one`
+   carries the constant loads (1 in use, a probe coordinate when a mode's matrix is probed). */
+airsusp_code assembly_rhs_mode(const airsusp_assembly *a, const double *y, double u, double du, int mode,
+                               double one, double *dydt, airsusp_error *err);
+/* The mode of state y at road u, du (contact and stop side, as the piecewise step sees it). */
+int assembly_mode(const airsusp_assembly *a, const double *y, double u, double du);
+#define AIRSUSP_MODE_SIDE(m) ((m) % 3 - 1)
+#define AIRSUSP_MODE_CONTACT(m) ((m) >= 3)
+
+/* ------------------------------------------------------------------ exchange.c */
+/*
+ * Model Exchange: the assembly as equations a host's integrator solves, dx/dt = f(x, w, dw) in the
+ * current mode, with event indicators whose sign changes are the mode changes (state events). The
+ * continuous states are the assembly's own state vector (the same order and units as its step:
+ * positions [m], velocities [m/s], then the chambers' gas masses [kg], or their q = p + c x [Pa] when
+ * linearized), without the sprung body's time (its road is a function of the host's time, given by
+ * assembly_set_time). Every count comes from the assembly; the arrays a caller passes have
+ * airsusp_n_states (at most AIRSUSP_MAX_STATES) or airsusp_n_event_indicators (at most
+ * AIRSUSP_MAX_EVENT_INDICATORS) elements. The inputs w, dw are the step's (road u, du; extension x, dx;
+ * force F, dF), held by the caller.
+ */
+#define AIRSUSP_MAX_EVENT_INDICATORS 3
+int airsusp_n_states(const airsusp_assembly *a);
+void airsusp_get_states(const airsusp_assembly *a, double *x);
+void airsusp_set_states(airsusp_assembly *a, const double *x);
+/* The scale of each state, for a host's absolute tolerances (static gas masses, static pressures, ...). */
+void airsusp_nominals(const airsusp_assembly *a, double *nominal);
+/* dx/dt at the current state in the current mode; an input error when the state has no pressures
+   (a volume gone), an integration error when a derivative is not finite. */
+airsusp_code airsusp_derivatives(const airsusp_assembly *a, double w, double dw, double *dxdt, airsusp_error *err);
+/* Event indicators, each > 0 where its contact is on: bump stop x - clearance, rebound stop
+   -x - clearance (both 1 when the stops are off), tyre contact margin (two-mass cars). The count
+   does not depend on the parameters, so a modelDescription can declare it. */
+int airsusp_n_event_indicators(const airsusp_assembly *a);
+void airsusp_event_indicators(const airsusp_assembly *a, double w, double dw, double *z);
+/* At an event (initialization, a state event, new inputs): the mode of the current state becomes
+   the one derivatives use; returns 1 when it changed. */
+int airsusp_update_mode(airsusp_assembly *a, double w, double dw);
+/* 1 when the equations of every mode are linear in (x, w, dw) apart from the stops' law, whose
+   derivative is analytic: the linearized models (and the passive ones). */
+int airsusp_has_jacobian(const airsusp_assembly *a);
+/* The state-space matrices of the current mode at the current state: jac[i][j] = d(dx_i/dt)/d s_j for
+   s = [x..., w, dw] (A then B); an input error for a model without them (airsusp_has_jacobian 0). */
+airsusp_code airsusp_jacobian(const airsusp_assembly *a, double w, double dw, double jac[][AIRSUSP_MAX_DIM],
+                              airsusp_error *err);
+/* The stroke rule at the current state: the check a completed step of the host's integrator meets
+   (as assembly_step's at the end of a communication step). */
+airsusp_code airsusp_check_state(const airsusp_assembly *a, double w, airsusp_error *err);
 
 /* ------------------------------------------------------------------ body.c */
 /* Road displacement u [m] and velocity du [m/s] of the sprung body's cosine bump at time t [s]. */

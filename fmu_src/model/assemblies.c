@@ -209,9 +209,16 @@ void assembly_initial_state(const airsusp_assembly *a, double *y) {
 void assembly_reset(airsusp_assembly *a) {
     assembly_initial_state(a, a->y);
     a->h_try = 0.0;
+    a->mode = a->piecewise ? assembly_mode(a, a->y, 0.0, 0.0) : 0; /* the static state, road at rest */
 }
 
 /* ------------------------------------------------------------------ checks */
+static airsusp_code check_stroke_at(const airsusp_assembly *a, const double *y, double w, airsusp_error *err);
+
+airsusp_code airsusp_check_state(const airsusp_assembly *a, double w, airsusp_error *err) {
+    return check_stroke_at(a, a->y, w, err);
+}
+
 static airsusp_code check_stroke_at(const airsusp_assembly *a, const double *y, double w, airsusp_error *err) {
     char rule[128], h[64];
     double x;
@@ -283,8 +290,8 @@ static airsusp_code ramp_rhs(const void *ctx, double t, const double *y, double 
 
 /* _rhs_mode: the smooth dynamics of a mode at road u, du; `one` carries the constant loads (1 in use,
    a probe coordinate when the linear matrix of a mode is probed) */
-static airsusp_code rhs_mode(const airsusp_assembly *a, const double *y, double u, double du, int mode, double one,
-                             double *dydt, airsusp_error *err) {
+airsusp_code assembly_rhs_mode(const airsusp_assembly *a, const double *y, double u, double du, int mode,
+                               double one, double *dydt, airsusp_error *err) {
     const airsusp_network *net = &a->net;
     double P[AIRSUSP_MAX_CHAMBERS], F, x, dx;
     int side = MODE_SIDE(mode), nb = a->kind == AIRSUSP_QUARTER_CAR2 ? 4 : 2;
@@ -319,14 +326,16 @@ typedef struct {
     int mode;
 } piecewise_ctx;
 
+int assembly_mode(const airsusp_assembly *a, const double *y, double u, double du) {
+    if (a->kind == AIRSUSP_QUARTER_CAR2)
+        return MODE(tyre_contact_margin(&a->tyre, u, du, y[2], y[3]) > 0.0,
+                    a->has_stop ? end_stop_side(&a->stop, y[0] - y[2]) : 0);
+    return MODE(1, a->has_stop ? end_stop_side(&a->stop, y[0] - u) : 0);
+}
+
 static int mode_of(void *ctx, double t, const double *y) {
     const piecewise_ctx *pc = (const piecewise_ctx *)ctx;
-    const airsusp_assembly *a = pc->a;
-    double u = pc->w + pc->dw * t;
-    if (a->kind == AIRSUSP_QUARTER_CAR2)
-        return MODE(tyre_contact_margin(&a->tyre, u, pc->dw, y[2], y[3]) > 0.0,
-                    a->has_stop ? end_stop_side(&a->stop, y[0] - y[2]) : 0);
-    return MODE(1, end_stop_side(&a->stop, y[0] - u));
+    return assembly_mode(pc->a, y, pc->w + pc->dw * t, pc->dw);
 }
 
 /* a mode's linear system on s = [y, u, du, 1] */
@@ -334,7 +343,7 @@ static void mode_linear(const void *ctx, const double *s, double *out) {
     const piecewise_ctx *pc = (const piecewise_ctx *)ctx;
     int n = pc->a->n;
     airsusp_error err;
-    rhs_mode(pc->a, s, s[n], s[n + 1], pc->mode, s[n + 2], out, &err);
+    assembly_rhs_mode(pc->a, s, s[n], s[n + 1], pc->mode, s[n + 2], out, &err);
     out[n] = s[n + 1];
     out[n + 1] = 0.0;
     out[n + 2] = 0.0;
@@ -342,7 +351,7 @@ static void mode_linear(const void *ctx, const double *s, double *out) {
 
 static airsusp_code mode_rhs(const void *ctx, double t, const double *y, double *dydt, airsusp_error *err) {
     const piecewise_ctx *pc = (const piecewise_ctx *)ctx;
-    return rhs_mode(pc->a, y, pc->w + pc->dw * (pc->t0 + t), pc->dw, pc->mode, 1.0, dydt, err);
+    return assembly_rhs_mode(pc->a, y, pc->w + pc->dw * (pc->t0 + t), pc->dw, pc->mode, 1.0, dydt, err);
 }
 
 static airsusp_code advance(void *ctx, int mode, double t, double *y, double tau, double *hint, airsusp_error *err) {

@@ -1,0 +1,176 @@
+/* Model Exchange: an assembly as the equations a host's integrator solves (airsusp_model.h, exchange.c).
+   The same right-hand sides as the communication step's integrators (assemblies.c): the probed
+   matrix of a linearized model, the adaptive integrator's nonlinear right-hand side, or the smooth
+   dynamics of the current mode of a piecewise model (end stops, tyre lift-off), the mode being held
+   between events and changed only by airsusp_update_mode, so the host's integrator sees smooth
+   equations and locates each mode change from the event indicators. */
+#include "airsusp_model.h"
+
+#include <math.h>
+#include <string.h>
+
+/* where the chambers' states begin in an assembly's state vector */
+static int chamber_offset(const airsusp_assembly *a) {
+    switch (a->kind) {
+    case AIRSUSP_QUARTER_CAR: return 2;
+    case AIRSUSP_QUARTER_CAR2: return 4;
+    case AIRSUSP_STRUT: return 0;
+    default: return a->n; /* no chambers */
+    }
+}
+
+int airsusp_n_states(const airsusp_assembly *a) {
+    /* the sprung body's last state is the time of its road: the host's time, not a state of its own */
+    return a->kind == AIRSUSP_SPRUNG_BODY ? a->n - 1 : a->n;
+}
+
+void airsusp_get_states(const airsusp_assembly *a, double *x) {
+    memcpy(x, a->y, sizeof(double) * (size_t)airsusp_n_states(a));
+}
+
+void airsusp_set_states(airsusp_assembly *a, const double *x) {
+    memcpy(a->y, x, sizeof(double) * (size_t)airsusp_n_states(a));
+}
+
+void airsusp_nominals(const airsusp_assembly *a, double *nominal) {
+    double m0[AIRSUSP_MAX_CHAMBERS];
+    int i, first = chamber_offset(a), n = airsusp_n_states(a);
+    /* positions [m] and velocities [m/s] alternate before the chambers: a stroke's scale, 0.1 m */
+    for (i = 0; i < first && i < n; i++) nominal[i] = i % 2 == 0 ? 0.1 : 1.0;
+    if (first >= n) return;
+    if (!a->linearized) network_static_masses(&a->net, m0);
+    for (i = first; i < n; i++) {
+        int k = (i - first) % a->net.n_chambers;
+        /* a gas mass scales with its static mass [kg]; a linearized q = p + c x with the static pressure [Pa] */
+        nominal[i] = a->linearized ? a->net.chambers[k].P0 : m0[k];
+    }
+}
+
+/* the derivatives of a model stepped by expm: the probed matrix's rows of the states, on [x, w, dw] */
+static void linear_derivatives(const airsusp_assembly *a, double w, double dw, double *dxdt) {
+    double s[AIRSUSP_MAX_DIM];
+    memcpy(s, a->y, sizeof(double) * (size_t)a->n);
+    s[a->n] = w;
+    s[a->n + 1] = dw;
+    matvec(a->n, a->n + 2, &a->stepper.A[0][0], AIRSUSP_MAX_DIM, s, dxdt);
+}
+
+airsusp_code airsusp_derivatives(const airsusp_assembly *a, double w, double dw, double *dxdt, airsusp_error *err) {
+    airsusp_code rc = AIRSUSP_OK;
+    int i, n = airsusp_n_states(a);
+    if (a->kind == AIRSUSP_SPRUNG_BODY) { /* M z'' = F - M g */
+        dxdt[0] = a->y[1];
+        dxdt[1] = w / a->M - a->g;
+    } else if (a->piecewise) {
+        rc = assembly_rhs_mode(a, a->y, w, dw, a->mode, 1.0, dxdt, err);
+    } else if (a->linearized) {
+        linear_derivatives(a, w, dw, dxdt);
+    } else {
+        rc = assembly_rhs(a, a->y, w, dw, dxdt, err);
+    }
+    if (rc != AIRSUSP_OK) return rc;
+    for (i = 0; i < n; i++)
+        if (!isfinite(dxdt[i]))
+            return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "the derivative of state %d is not finite (%g)", i,
+                                dxdt[i]);
+    return AIRSUSP_OK;
+}
+
+int airsusp_n_event_indicators(const airsusp_assembly *a) {
+    switch (a->kind) {
+    case AIRSUSP_QUARTER_CAR:
+    case AIRSUSP_PASSIVE_QUARTER_CAR: return 2;  /* the two stops */
+    case AIRSUSP_QUARTER_CAR2: return 3;         /* the two stops and the tyre */
+    default: return 0; /* a strut's stop force follows its input x, a body has no contact */
+    }
+}
+
+/* the suspension's stroke [m] and its rate [m/s] at state y for road u, du */
+static void stroke_of(const airsusp_assembly *a, const double *y, double u, double du, double *x, double *dx) {
+    *x = a->kind == AIRSUSP_QUARTER_CAR2 ? y[0] - y[2] : y[0] - u;
+    *dx = a->kind == AIRSUSP_QUARTER_CAR2 ? y[1] - y[3] : y[1] - du;
+}
+
+void airsusp_event_indicators(const airsusp_assembly *a, double w, double dw, double *z) {
+    double x, dx;
+    if (airsusp_n_event_indicators(a) == 0) return;
+    stroke_of(a, a->y, w, dw, &x, &dx);
+    /* > 0 exactly where end_stop_side and tyre_contact_margin (assembly_mode) say the contact is on */
+    z[0] = a->has_stop ? x - a->stop.clearance : 1.0;
+    z[1] = a->has_stop ? -x - a->stop.clearance : 1.0;
+    if (a->kind == AIRSUSP_QUARTER_CAR2) z[2] = tyre_contact_margin(&a->tyre, w, dw, a->y[2], a->y[3]);
+}
+
+int airsusp_update_mode(airsusp_assembly *a, double w, double dw) {
+    int mode;
+    if (!a->piecewise) return 0;
+    mode = assembly_mode(a, a->y, w, dw);
+    if (mode == a->mode) return 0;
+    a->mode = mode;
+    return 1;
+}
+
+int airsusp_has_jacobian(const airsusp_assembly *a) { return a->kind != AIRSUSP_SPRUNG_BODY && a->linearized; }
+
+typedef struct {
+    const airsusp_assembly *a;
+    int mode;
+} mode_probe;
+
+/* the linear part of a mode (its stop left out) on s = [x, w, dw, 1] */
+static void mode_map(const void *ctx, const double *s, double *out) {
+    const mode_probe *p = (const mode_probe *)ctx;
+    int n = p->a->n, mode = p->mode - AIRSUSP_MODE_SIDE(p->mode); /* the same contact, no stop */
+    airsusp_error err;
+    assembly_rhs_mode(p->a, s, s[n], s[n + 1], mode, s[n + 2], out, &err);
+    out[n] = out[n + 1] = out[n + 2] = 0.0;
+}
+
+/* the engaged stop's part: F = -side max(0, k d + k3 d^3 + c side dx), d = side x - clearance */
+static void add_stop_jacobian(const airsusp_assembly *a, double w, double dw, double jac[][AIRSUSP_MAX_DIM]) {
+    int side = AIRSUSP_MODE_SIDE(a->mode), n = a->n, two = a->kind == AIRSUSP_QUARTER_CAR2;
+    double x, dx, d, f, Fx, Fdx;
+    if (!side) return;
+    stroke_of(a, a->y, w, dw, &x, &dx);
+    d = side * x - a->stop.clearance;
+    f = a->stop.k * d + a->stop.k3 * pow(d, 3.0) + a->stop.c * (side * dx);
+    if (!(f > 0.0)) return;
+    Fx = -(a->stop.k + 3.0 * a->stop.k3 * d * d); /* dF/dx, the same on either side */
+    Fdx = -a->stop.c;
+    jac[1][0] += Fx / a->M;
+    jac[1][1] += Fdx / a->M;
+    if (two) { /* x = z - z_u acts on the body and, reversed, on the wheel */
+        jac[1][2] -= Fx / a->M;
+        jac[1][3] -= Fdx / a->M;
+        jac[3][0] -= Fx / a->m_u;
+        jac[3][1] -= Fdx / a->m_u;
+        jac[3][2] += Fx / a->m_u;
+        jac[3][3] += Fdx / a->m_u;
+    } else { /* x = z - u */
+        jac[1][n] -= Fx / a->M;
+        jac[1][n + 1] -= Fdx / a->M;
+    }
+}
+
+airsusp_code airsusp_jacobian(const airsusp_assembly *a, double w, double dw, double jac[][AIRSUSP_MAX_DIM],
+                              airsusp_error *err) {
+    int i, j, n = a->n;
+    if (!airsusp_has_jacobian(a))
+        return airsusp_fail(err, AIRSUSP_INPUT_ERROR, "the nonlinear model provides no state-space matrices");
+    if (!a->piecewise) {
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n + 2; j++) jac[i][j] = a->stepper.A[i][j];
+        return AIRSUSP_OK;
+    }
+    {
+        airsusp_matrix M;
+        mode_probe p;
+        p.a = a;
+        p.mode = a->mode;
+        linear_matrix(mode_map, &p, n + 3, M); /* exact: the mode's equations are linear in s */
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n + 2; j++) jac[i][j] = M[i][j];
+    }
+    add_stop_jacobian(a, w, dw, jac);
+    return AIRSUSP_OK;
+}
