@@ -90,6 +90,17 @@ def test_archive_carries_every_platform_with_a_compiler_and_its_sources(fmi3_pat
         assert f"sources/{header}" in names
 
 
+@pytest.mark.parametrize("compiler", ["gcc", "clang", WIN64_CC, AARCH64_CC])
+def test_the_fmi3_layer_compiles_without_a_warning(fmi3_paths, tmp_path, compiler):
+    cc = require_tool(compiler)
+    with zipfile.ZipFile(fmi3_paths["BPRQuarterCar2"]) as z:
+        z.extractall(tmp_path, [n for n in z.namelist() if n.startswith("sources/")])
+    res = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", "-c", "-I",
+                          str(tmp_path / "sources"), str(tmp_path / "sources" / "fmi3_cs.c"), "-o",
+                          str(tmp_path / "fmi3_cs.o")], capture_output=True, text=True)
+    assert res.returncode == 0 and not res.stderr.strip(), res.stderr
+
+
 # ---------------------------------------------------------------------- trajectories
 def _start(md2):
     """Run the nonlinear model where the FMU has both (the linearized one is the default of some)."""
@@ -173,6 +184,8 @@ def test_instantiation_refuses_another_token_and_event_mode(strut3):
     assert (status, event, terminate, early, last) == (OK, False, False, False, 0.01)
     assert f.get_values("Float64", [f.vr["time"]]) == (OK, [0.01])
     assert f.set_float64(time=1.0) == ERROR and "time" in f.last()
+    assert f.get_values("Boolean", [f.vr["time"]])[0] == ERROR
+    assert f.last() == f"fmi3GetBoolean: {f.vr['time']} (time) is a Float64, not a Boolean"
     f.free()
 
 

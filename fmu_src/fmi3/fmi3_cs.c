@@ -287,6 +287,16 @@ static int names_time(const fmi3ValueReference vr[], size_t n) {
     return 0;
 }
 
+/* a call of another type than Float64 that names time: refused as the engine refuses a reference of
+   another type (the engine does not know time) */
+static fmi3Status time_of_another_type(instance3 *c, const char *function, const char *call_type) {
+    char text[256];
+    snprintf(text, sizeof text, AIRSUSP_VR_TYPE, (unsigned)TIME_VR, "time", "a Float64", call_type);
+    return refuse3(c, "%s: %s", function, text);
+}
+#define NOT_TIME(function, call_type)                                                                      \
+    if (names_time(valueReferences, nValueReferences)) return time_of_another_type(c, "fmi3" #function, call_type)
+
 fmi3Status fmi3GetFloat64(fmi3Instance instance_, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
     size_t i;
@@ -318,6 +328,7 @@ fmi3Status fmi3GetInt32(fmi3Instance instance_, const fmi3ValueReference valueRe
                         fmi3Int32 values[], size_t nValues) {
     BEGIN3(GetInt32, FMI3SM_ALLOWED_Get);
     VALUES3(GetInt32);
+    NOT_TIME(GetInt32, "an Int32");
     return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2GetInteger(c->engine, valueReferences, nValueReferences, values));
 }
 
@@ -325,6 +336,7 @@ fmi3Status fmi3SetInt32(fmi3Instance instance_, const fmi3ValueReference valueRe
                         const fmi3Int32 values[], size_t nValues) {
     BEGIN3(SetInt32, FMI3SM_ALLOWED_Set);
     VALUES3(SetInt32);
+    NOT_TIME(SetInt32, "an Int32");
     return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2SetInteger(c->engine, valueReferences, nValueReferences, values));
 }
 
@@ -336,6 +348,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance_, const fmi3ValueReference value
     int status;
     BEGIN3(GetBoolean, FMI3SM_ALLOWED_Get);
     VALUES3(GetBoolean);
+    NOT_TIME(GetBoolean, "a Boolean");
     b = (fmi2Boolean *)calloc(nValues + 1, sizeof *b);
     if (!b) return refuse3(c, FMI2MSG_OUT_OF_MEMORY, "fmi3GetBoolean");
     status = airsusp_fmi2GetBoolean(c->engine, valueReferences, nValueReferences, b);
@@ -351,6 +364,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance_, const fmi3ValueReference value
     int status;
     BEGIN3(SetBoolean, FMI3SM_ALLOWED_Set);
     VALUES3(SetBoolean);
+    NOT_TIME(SetBoolean, "a Boolean");
     b = (fmi2Boolean *)calloc(nValues + 1, sizeof *b);
     if (!b) return refuse3(c, FMI2MSG_OUT_OF_MEMORY, "fmi3SetBoolean");
     for (i = 0; i < nValues; i++) b[i] = values[i] ? fmi2True : fmi2False;
