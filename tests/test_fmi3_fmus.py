@@ -26,7 +26,7 @@ from fmpy.validation import validate_fmu
 from airsusp_fmu.catalog import FMU_NAMES
 from airsusp_fmu.export.native import WIN64_CC, native_path
 from airsusp_fmu.export.native3 import AARCH64_CC
-from fmi3_raw import ERROR, OK, Raw3
+from fmi3_raw import DISCARD, ERROR, OK, Raw3
 from tools import require_tool
 
 pytestmark = pytest.mark.fmu
@@ -186,6 +186,28 @@ def test_instantiation_refuses_another_token_and_event_mode(strut3):
     assert f.set_float64(time=1.0) == ERROR and "time" in f.last()
     assert f.get_values("Boolean", [f.vr["time"]])[0] == ERROR
     assert f.last() == f"fmi3GetBoolean: {f.vr['time']} (time) is a Float64, not a Boolean"
+    f.free()
+
+
+def test_a_discarded_step_leaves_step_discarded_until_a_state_is_restored(strut3):
+    # the FMI 2.0 contract test's case (tests/test_fmi_contract.py): the nonlinear FAV strut with R = 300
+    # Pa.s/kg needs about 65000 sub-steps for 0.4 s, above the 50000 a step may take; 0.2 s halves complete
+    f = Raw3(strut3)
+    assert f.set_values("Boolean", [f.vr["linearized"]], [False]) == OK
+    assert f.set_values("Int32", [f.vr["resistance"]], [1]) == OK and f.set_float64(R=300.0) == OK
+    assert f.enter() == OK and f.call("ExitInitializationMode") == OK
+    assert f.set_float64(x=0.0, dx=0.05) == OK
+    status, before = f.get_state()
+    assert status == OK
+    assert f.do_step(0.0, 0.4) == (DISCARD, False, False, False, 0.0)  # lastSuccessfulTime: the step's start
+    assert "retry with a smaller communication step" in f.last()
+    assert f.do_step(0.0, 0.2)[0] == ERROR
+    assert f.last().startswith("fmi3DoStep: not allowed in state stepDiscarded (allowed in: stepMode); after "
+                               "fmi3Discard restore a state saved before the step with fmi3SetFMUState")
+    assert f.set_state(before) == OK
+    assert f.do_step(0.0, 0.2) == (OK, False, False, False, 0.2)
+    assert f.do_step(0.2, 0.2) == (OK, False, False, False, 0.4)
+    assert f.free_state(before) == OK
     f.free()
 
 
