@@ -78,11 +78,15 @@ def test_archive_carries_every_platform_with_a_compiler_and_its_sources(fmi3_pat
     with zipfile.ZipFile(fmi3_paths[name]) as z:
         names = set(z.namelist())
         description = ET.fromstring(z.read("sources/buildDescription.xml"))
+        page = z.read("documentation/index.html").decode()
     assert f"binaries/x86_64-linux/{name}.so" in names
     if shutil.which(WIN64_CC):
         assert f"binaries/x86_64-windows/{name}.dll" in names
     if shutil.which(AARCH64_CC):
         assert f"binaries/aarch64-linux/{name}.so" in names
+    # the page speaks FMI 3.0 (its functions, its icon's place) and no FMI 2.0 name is left in it
+    assert "fmi3DoStep" in page and "fmi2" not in page and "FMI 2.0 co-simulation" not in page
+    assert "<img src='../terminalsAndIcons/icon.png'" in page and "terminalsAndIcons/icon.png" in names
     files = [f.get("name") for f in description.iterfind("BuildConfiguration/SourceFileSet/SourceFile")]
     assert files[0] == "fmi3_cs.c" and all(f"sources/{f}" in names for f in files)
     for header in ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h", "fmi3_state_machine.h",

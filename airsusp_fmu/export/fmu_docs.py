@@ -22,7 +22,9 @@ from ..physics.rules import RULES
 #: where, inside an FMU, the page and the icon go (FMI 2.0, section 2.1: the icon is model.png at the root)
 DOC_ENTRY = "documentation/index.html"
 ICON_ENTRY = "model.png"
-KINDS = ("python", "native")
+KINDS = ("python", "native", "fmi3")
+#: where each kind's FMU keeps the icon (FMI 2.0: ``model.png``; FMI 3.0: ``terminalsAndIcons/icon.png``)
+ICON_ENTRIES = {"python": ICON_ENTRY, "native": ICON_ENTRY, "fmi3": "terminalsAndIcons/icon.png"}
 #: the modules the page and the icon are made by: a change to them makes a built FMU stale
 SOURCES = (Path(__file__), Path(__file__).with_name("schematic.py"))
 
@@ -31,7 +33,7 @@ def fmu_files(slave, kind: str) -> Dict[str, bytes]:
     """The archive entries (name -> bytes) of the page and the icon of ``slave``'s FMU of ``kind``."""
     from .schematic import schematic_png
     return {DOC_ENTRY: documentation_html(slave, kind).encode("utf-8"),
-            ICON_ENTRY: schematic_png(composition(slave))}
+            ICON_ENTRIES[kind]: schematic_png(composition(slave))}
 
 
 def design(slave) -> str:
@@ -200,6 +202,14 @@ _HOST = {
               "only the standard library and the sources in <code>resources/</code>. Python hosts (fmpy, "
               "libcosimpy) need nothing; C/C++ hosts must preload libpython "
               "(<code>LD_PRELOAD=libpython3.X.so</code>).</li>",
+    "fmi3": "<li>Nothing: the model is C (libc and libm only), in <code>binaries/x86_64-linux</code>, "
+            "<code>binaries/x86_64-windows</code> and <code>binaries/aarch64-linux</code> (each when the build had "
+            "its compiler). On another platform compile <code>sources/</code> as "
+            "<code>sources/buildDescription.xml</code> says, e.g. with <code>fmpy.build.build_platform_binary"
+            "</code>. The FMI 2.0 native FMU of the same name in FMI 3.0 terms: the same variables and value "
+            "references (and <code>time</code>, the independent variable, after them), the same trajectories, "
+            "statuses and messages with the FMI 3.0 names. Co-simulation without event mode "
+            "(<code>eventModeUsed = false</code>) and without intermediate update.</li>",
     "native": "<li>Nothing: the model is C (libc and libm only), in <code>binaries/linux64</code> and, when the "
               "build had MinGW-w64, <code>binaries/win64</code>. On another platform compile <code>sources/</code> "
               "(listed in the modelDescription), e.g. with <code>fmpy.build.build_platform_binary</code> or "
@@ -223,7 +233,25 @@ larger).</li>"""
 def _host_section(kind: str) -> str:
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: choose from {', '.join(KINDS)}")
-    return f"<h2>What a host needs</h2><ul>{_HOST[kind]}{_HOST_COMMON}</ul>"
+    common = fmi3_names(_HOST_COMMON) if kind == "fmi3" else _HOST_COMMON
+    return f"<h2>What a host needs</h2><ul>{_HOST[kind]}{common}</ul>"
+
+
+def fmi3_names(text: str) -> str:
+    """``text`` with the FMI 2.0 names replaced by FMI 3.0's from the one table the FMI 3.0 layer renames its
+    messages with (``FMI3MSG_NAMES`` of ``fmu_src/include/fmi3_messages.h``), the same way: at each place
+    the first name of the table that starts there."""
+    import re
+    from .common import include_dir
+    header = (include_dir() / "fmi3_messages.h").read_text()
+    block = header[header.index("FMI3MSG_NAMES[][2] = {"):]
+    pairs = re.findall(r'\{"([^"]+)", "([^"]+)"\}', block[:block.index("};")])
+    out, i = [], 0
+    while i < len(text):
+        hit = next(((old, new) for old, new in pairs if text.startswith(old, i)), None)
+        out.append(hit[1] if hit else text[i])
+        i += len(hit[0]) if hit else 1
+    return "".join(out)
 
 
 # ---------------------------------------------------------------------- the variable table
@@ -276,11 +304,13 @@ def _table(slave) -> str:
 
 
 def documentation_html(slave, kind: str) -> str:
-    """``documentation/index.html`` of ``slave``'s FMU of ``kind`` (``python`` or ``native``): XHTML-clean."""
+    """``documentation/index.html`` of ``slave``'s FMU of ``kind`` (``python``, ``native`` or ``fmi3``, whose
+    page names the FMI 3.0 functions, :func:`fmi3_names`): XHTML-clean."""
     name = html.escape(slave.modelName)
+    host = _host_section(kind)  # refuses an unknown kind first
     return ("<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'/>"
             f"<title>{name}</title></head><body>\n"
             f"<h1>{name}</h1><p>{html.escape(slave.model_description)}.</p>"
-            f"<p><img src='../model.png' alt='schematic of {name}'/></p>\n"
-            f"{_model_section(slave)}\n{_CONVENTIONS}\n{_table(slave)}\n{_ERRORS}\n{_host_section(kind)}\n"
-            "</body></html>\n")
+            f"<p><img src='../{ICON_ENTRIES[kind]}' alt='schematic of {name}'/></p>\n"
+            f"{_model_section(slave)}\n{_CONVENTIONS}\n{_table(slave)}\n"
+            f"{fmi3_names(_ERRORS) if kind == 'fmi3' else _ERRORS}\n{host}\n</body></html>\n")

@@ -194,9 +194,8 @@ def build_fmi3_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[str
     tmp = fmu.with_suffix(".tmp")
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", fmi3_model_description(slave, token))
-        for entry, data in fmu_docs.fmu_files(slave, "native").items():
-            # FMI 3.0 keeps the icon in terminalsAndIcons/ (FMI 2.0: model.png at the top)
-            z.writestr("terminalsAndIcons/icon.png" if entry == "model.png" else entry, data)
+        for entry, data in fmu_docs.fmu_files(slave, "fmi3").items():  # the page and the icon
+            z.writestr(entry, data)
         for platform, path in binaries.items():
             z.write(path, f"binaries/{platform}/{path.name}")
         for f in sorted(src.iterdir()):

@@ -36,6 +36,7 @@ static const char *const FMI3MSG_NAMES[][2] = {
     {"a Real", "a Float64"},
     {"an Integer", "an Int32"},
     {"a GUID", "an instantiationToken"},
+    {"FMI 2.0", "FMI 3.0"},
 };
 
 /* an FMI 3.0 call or argument this FMU does not provide: the function, what it is */
