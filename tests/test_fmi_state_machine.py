@@ -74,8 +74,14 @@ def _c_table():
             for k in macros if k.startswith("FMI2SM_ALLOWED_")}
 
 
+#: the states only a Model Exchange instance reaches (its table: test_model_exchange.py)
+ME_STATES = {"eventMode", "continuousTimeMode"}
+
+
 def test_c_table_is_the_standards_table():
-    assert _c_table() == ALLOWED
+    table = _c_table()
+    assert set(ALLOWED) <= set(table)
+    assert {f: table[f] - ME_STATES for f in ALLOWED} == ALLOWED
 
 
 # ----------------------------------------------------------------------------- the model

@@ -64,11 +64,33 @@ def _pair(fmu_dir, name):
 
 
 # ---------------------------------------------------------------------- the interface
+def _strip_model_exchange(root):
+    """Take out what the native kind adds for Model Exchange (checked in test_model_exchange.py): the element,
+    the event indicator count, the local state and derivative variables, their ModelStructure entries."""
+    root.attrib.pop("numberOfEventIndicators", None)
+    me = root.find("ModelExchange")
+    if me is not None:
+        root.remove(me)
+    variables = root.find("ModelVariables")
+    local = [sv for sv in variables if sv.get("causality") == "local"]
+    first = len(variables) - len(local) + 1  # the locals come last: indices from here on are Model Exchange's
+    assert all(sv is variables[first - 1 + i] for i, sv in enumerate(local))
+    for sv in local:
+        variables.remove(sv)
+    structure = root.find("ModelStructure")
+    if structure.find("Derivatives") is not None:
+        structure.remove(structure.find("Derivatives"))
+    initial = structure.find("InitialUnknowns")
+    for u in [u for u in initial if int(u.get("index")) >= first]:
+        initial.remove(u)
+
+
 def _md_fields(path):
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
     for key in ("guid", "generationTool", "generationDateAndTime"):
         root.attrib.pop(key)
+    _strip_model_exchange(root)
     cs = root.find("CoSimulation")
     files = cs.find("SourceFiles")
     sources = [] if files is None else [f.get("name") for f in files]

@@ -112,6 +112,9 @@ class RawInstance:
         only with it).
     trace : bool
         Keep ``calls``: ``(function, status, messages of fmi2Warning and worse logged during the call)``.
+    model_exchange : bool
+        Instantiate for FMI 2.0 Model Exchange (``fmi2ModelExchange``, fmpy's ``FMU2Model``) instead of
+        co-simulation; the FMU must declare ``<ModelExchange>``.
 
     Raises
     ------
@@ -120,8 +123,8 @@ class RawInstance:
     """
 
     def __init__(self, fmu: Union[str, os.PathLike, Binary], name: str = "raw", logging: bool = False,
-                 trace: bool = False):
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                 trace: bool = False, model_exchange: bool = False):
+        from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, calloc, free)
         binary = unpacked(fmu) if isinstance(fmu, (str, os.PathLike)) else fmu
         self.binary = binary
@@ -131,8 +134,9 @@ class RawInstance:
         self.vr: Dict[str, int] = {v.name: v.vr for v in binary.variables}
         #: the value references of the outputs, in the modelDescription's order
         self.outputs: List[int] = [v.vr for v in binary.variables if v.causality == "output"]
-        self.slave = FMU2Slave(guid=binary.guid, unzipDirectory=binary.unzipdir, modelIdentifier=binary.identifier,
-                               instanceName=name)
+        kind = FMU2Model if model_exchange else FMU2Slave
+        self.slave = kind(guid=binary.guid, unzipDirectory=binary.unzipdir, modelIdentifier=binary.identifier,
+                          instanceName=name)
         cb = fmi2CallbackFunctions()
         cb.logger = fmi2CallbackLoggerTYPE(self._log)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)

@@ -1,6 +1,6 @@
 /*
- * The FMI 2.0 co-simulation layer of the native airsusp FMUs: the twin of the Python slave
- * (airsusp_slave.py). It keeps the FMI calling sequence (the shared table fmi2_state_machine.h),
+ * The FMI 2.0 layer of the native airsusp FMUs: co-simulation, the twin of the Python slave
+ * (airsusp_slave.py), and Model Exchange (fmi2_me.c, included at the end: one instance serves either). It keeps the FMI calling sequence (the shared table fmi2_state_machine.h),
  * the instance's values and the FMU state; the model is airsusp_model.h, which knows no FMI.
  *
  * The variables, their rules and rule texts come from airsusp_interface.h, which the build
@@ -28,7 +28,8 @@
 #include "airsusp_state.h"
 
 typedef enum { VAR_REAL, VAR_INTEGER, VAR_BOOLEAN } var_type;
-typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } var_causality;
+/* a continuous state that is no output, and a state's derivative: local variables of Model Exchange */
+typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_STATE, CAUSALITY_DERIVATIVE } var_causality;
 
 /* One FMU variable, indexed by its value reference. */
 typedef struct {
@@ -38,7 +39,7 @@ typedef struct {
     const char *unit;
     int rule;          /* index into AIRSUSP_RULE_TEXT, -1 for none */
     size_t offset;     /* parameters: offsetof(airsusp_params, name) */
-    int index;         /* inputs: 0 value, 1 rate */
+    int index;         /* inputs: 0 value, 1 rate; outputs: output index; states, derivatives: state index */
     int in_design;     /* parameters: a field of the design (checked with it), else a common parameter */
 } variable;
 
@@ -53,6 +54,7 @@ typedef struct {
     double time;
     double y[AIRSUSP_MAX_STATES];
     double h_try;
+    int mode;               /* the mode Model Exchange holds between events */
     int initialized;
     int failed;
     int re_warned;
@@ -66,6 +68,7 @@ typedef struct {
     fmi2CallbackFunctions cb;
     int logging_on;
     int sm;
+    int me;                 /* instantiated for Model Exchange (else co-simulation) */
     fmi2Status worst;       /* worst status logged during the current call */
     saved_state s;
     airsusp_assembly model; /* built from s.params at fmi2ExitInitializationMode */
@@ -180,6 +183,9 @@ static int check_references(instance *c, const fmi2ValueReference vr[], size_t n
             snprintf(one, sizeof one, AIRSUSP_VR_TYPE, vr[i], v->name, A_TYPE[v->type], A_TYPE[type]);
         else if (setting && v->causality == CAUSALITY_OUTPUT)
             snprintf(one, sizeof one, AIRSUSP_VR_OUTPUT, vr[i], v->name);
+        else if (setting && v->causality >= CAUSALITY_STATE)
+            snprintf(one, sizeof one, FMI2MSG_NOT_SETTABLE, vr[i], v->name,
+                     v->causality == CAUSALITY_STATE ? "continuous state" : "state derivative");
         else
             continue;
         if (bad++) strncat(text, "; ", sizeof text - strlen(text) - 1);
@@ -338,7 +344,8 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     (void)resources;
     (void)visible;
     if (!functions) return NULL;
-    if (type != fmi2CoSimulation) problem = "is a co-simulation FMU: fmi2Type must be fmi2CoSimulation";
+    if (type != fmi2CoSimulation && type != fmi2ModelExchange)
+        problem = "has co-simulation and Model Exchange: fmi2Type must be fmi2CoSimulation or fmi2ModelExchange";
     else if (!guid || strcmp(guid, AIRSUSP_GUID) != 0) problem = "was given a GUID that is not its own " AIRSUSP_GUID;
     if (problem) {
         if (functions->logger)
@@ -357,6 +364,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     c->cb = *functions;
     c->logging_on = loggingOn;
     c->sm = FMI2SM_INSTANTIATED;
+    c->me = type == fmi2ModelExchange;
     for (i = 0; i < AIRSUSP_N_VARIABLES; i++) c->out_index[i] = AIRSUSP_VARIABLES[i].index;
     set_defaults(c);
     return c;
@@ -405,8 +413,9 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component component) {
         c->s.initialized = 1;
         c->out_valid = 0;
         check_input_now(c);
+        airsusp_update_mode(&c->model, c->s.w, c->s.dw); /* Model Exchange starts in the mode of the state */
     }
-    return finish(c, FMI2SM_CALL_EXIT_INITIALIZATION, fmi2OK);
+    return finish(c, c->me ? FMI2SM_CALL_EXIT_INITIALIZATION_ME : FMI2SM_CALL_EXIT_INITIALIZATION, fmi2OK);
 }
 
 fmi2Status fmi2Terminate(fmi2Component component) {
@@ -421,7 +430,10 @@ fmi2Status fmi2Reset(fmi2Component component) {
 }
 
 /* ------------------------------------------------------------------ FMI 2.0: get */
+static int me_get_real(instance *c, const variable *v, double *out);
+
 static int get_real(instance *c, const variable *v, double *out) {
+    if (v->causality >= CAUSALITY_STATE) return me_get_real(c, v, out);
     if (v->causality == CAUSALITY_PARAMETER) *out = *param_real(c, v);
     else if (v->causality == CAUSALITY_INPUT) *out = c->s.input_values[v->index];
     else if (outputs(c)) *out = c->out[c->out_index[v - AIRSUSP_VARIABLES]];
@@ -588,6 +600,7 @@ static void save(const instance *c, saved_state *s) {
     *s = c->s;
     memcpy(s->y, c->model.y, sizeof s->y);
     s->h_try = c->model.h_try;
+    s->mode = c->model.mode;
     s->sm = c->sm;
 }
 
@@ -603,6 +616,7 @@ static void restore(instance *c, const saved_state *s) {
         assembly_init(&c->model, AIRSUSP_KIND, AIRSUSP_DESIGN, &c->s.params);
         memcpy(c->model.y, s->y, sizeof s->y);
         c->model.h_try = s->h_try;
+        c->model.mode = s->mode;
     }
 }
 
@@ -689,15 +703,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte bytes
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
-/* ------------------------------------------------------------------ FMI 2.0: derivatives (not provided) */
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2ValueReference u[], size_t nu,
-                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
-                                        fmi2Real dz[]) {
-    BEGIN(GetDirectionalDerivative);
-    (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
-    return refuse(c, FMI2MSG_NO_DIRECTIONAL_DERIVATIVE);
-}
-
+/* ------------------------------------------------------------------ FMI 2.0: input and output derivatives */
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t n,
                                        const fmi2Integer order[], const fmi2Real value[]) {
     BEGIN(SetRealInputDerivatives);
@@ -824,3 +830,6 @@ fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, 
     REQUIRE(value, GetStringStatus, FMI2MSG_NULL_VALUE);
     return no_status(c, "fmi2GetStringStatus", s);
 }
+
+/* ------------------------------------------------------------------ FMI 2.0: Model Exchange */
+#include "fmi2_me.c"

@@ -296,6 +296,7 @@ airsusp_code assembly_rhs_mode(const airsusp_assembly *a, const double *y, doubl
                                double one, double *dydt, airsusp_error *err);
 /* The mode of state y at road u, du (contact and stop side, as the piecewise step sees it). */
 int assembly_mode(const airsusp_assembly *a, const double *y, double u, double du);
+#define AIRSUSP_MODE(contact, side) (3 * (contact) + (side) + 1)
 #define AIRSUSP_MODE_SIDE(m) ((m) % 3 - 1)
 #define AIRSUSP_MODE_CONTACT(m) ((m) >= 3)
 
@@ -315,7 +316,8 @@ int assembly_mode(const airsusp_assembly *a, const double *y, double u, double d
 int airsusp_n_states(const airsusp_assembly *a);
 void airsusp_get_states(const airsusp_assembly *a, double *x);
 void airsusp_set_states(airsusp_assembly *a, const double *x);
-/* The scale of each state, for a host's absolute tolerances (static gas masses, static pressures, ...). */
+/* The scale of each state: a host integrator's absolute tolerance rtol * nominal controls the error as the
+   communication step does (positions 1 mm, velocities 0.1 m/s, linearized q 1 kPa, gas masses their static mass). */
 void airsusp_nominals(const airsusp_assembly *a, double *nominal);
 /* dx/dt at the current state in the current mode; an input error when the state has no pressures
    (a volume gone), an integration error when a derivative is not finite. */
@@ -326,7 +328,8 @@ airsusp_code airsusp_derivatives(const airsusp_assembly *a, double w, double dw,
 int airsusp_n_event_indicators(const airsusp_assembly *a);
 void airsusp_event_indicators(const airsusp_assembly *a, double w, double dw, double *z);
 /* At an event (initialization, a state event, new inputs): the mode of the current state becomes
-   the one derivatives use; returns 1 when it changed. */
+   the one derivatives use (an indicator exactly 0 is a crossing: its contact changes); returns 1 when
+   the mode changed. */
 int airsusp_update_mode(airsusp_assembly *a, double w, double dw);
 /* 1 when the equations of every mode are linear in (x, w, dw) apart from the stops' law, whose
    derivative is analytic: the linearized models (and the passive ones). */

@@ -61,6 +61,16 @@
     "input's rate through its own input variable)"
 #define FMI2MSG_NO_OUTPUT_DERIVATIVES \
     "fmi2GetRealOutputDerivatives: not provided by this FMU (maxOutputDerivativeOrder is 0)"
+/* Model Exchange (native kind): the function, then what it is about */
+#define FMI2MSG_NOT_MODEL_EXCHANGE \
+    "%s: a co-simulation instance has no Model Exchange calls (instantiate it with fmi2ModelExchange)"
+#define FMI2MSG_COUNT "%s: %s = %lu, but this FMU has %lu"
+#define FMI2MSG_BEFORE_INITIALIZATION "%s: the model exists after fmi2ExitInitializationMode"
+#define FMI2MSG_NOT_SETTABLE \
+    "value reference %u (%s) is a %s of the Model Exchange interface: it is set by fmi2SetContinuousStates, " \
+    "not fmi2SetReal"
+#define FMI2MSG_STATE_VALUE "%s: state %lu (%s) = %s is not a finite number"
+#define FMI2MSG_JACOBIAN_VR "fmi2GetDirectionalDerivative: value reference %u (%s) is not %s"
 /* fmi2Get*Status of a kind the FMU has no value for (fmi2Discard): the function, the kind */
 #define FMI2MSG_STATUS_KIND "%s: status kind %d is not available from this FMU (it never returns fmi2Pending)"
 

@@ -1,7 +1,9 @@
 /*
- * The FMI 2.0 co-simulation state machine, as one table shared by every airsusp FMU binary.
+ * The FMI 2.0 state machine of co-simulation and Model Exchange, as one table shared by every
+ * airsusp FMU binary (an instance lives in the states of the interface it was instantiated for:
+ * the step states for co-simulation, event and continuous-time mode for Model Exchange).
  *
- * The states of the standard's calling-sequence diagram for co-simulation are bits; for each FMI
+ * The states of the standard's calling-sequence diagrams are bits; for each FMI
  * function FMI2SM_ALLOWED_<function> is the set of states in which the standard allows the call. A
  * call outside its set is refused with fmi2Error and a message naming the function and the state;
  * like every fmi2Error it leaves the instance in state error (FMI 2.0, 2.1.3: then only a restored
@@ -28,13 +30,18 @@ enum {
     FMI2SM_STEP_CANCELED = 1 << 6,       /* fmi2CancelStep */
     FMI2SM_TERMINATED = 1 << 7,          /* after fmi2Terminate */
     FMI2SM_ERROR = 1 << 8,               /* a call returned fmi2Error */
-    FMI2SM_FATAL = 1 << 9                /* a call returned fmi2Fatal */
+    FMI2SM_FATAL = 1 << 9,               /* a call returned fmi2Fatal */
+    FMI2SM_EVENT_MODE = 1 << 10,         /* Model Exchange: after fmi2ExitInitializationMode, fmi2EnterEventMode */
+    FMI2SM_CONTINUOUS_TIME_MODE = 1 << 11 /* Model Exchange: after fmi2EnterContinuousTimeMode */
 };
+#define FMI2SM_LAST_STATE FMI2SM_CONTINUOUS_TIME_MODE
+/* the Model Exchange states in which the model's equations are evaluated */
+#define FMI2SM_ME_RUNNING (FMI2SM_EVENT_MODE | FMI2SM_CONTINUOUS_TIME_MODE)
 
 #define FMI2SM_ANY_LIVE                                                                            \
     (FMI2SM_INSTANTIATED | FMI2SM_INITIALIZATION_MODE | FMI2SM_STEP_COMPLETE |                     \
      FMI2SM_STEP_IN_PROGRESS | FMI2SM_STEP_FAILED | FMI2SM_STEP_CANCELED | FMI2SM_TERMINATED |     \
-     FMI2SM_ERROR)
+     FMI2SM_ERROR | FMI2SM_ME_RUNNING)
 /* every live state but a step in progress (its result is still to come) */
 #define FMI2SM_SETTLED (FMI2SM_ANY_LIVE & ~FMI2SM_STEP_IN_PROGRESS)
 
@@ -46,18 +53,21 @@ enum {
 #define FMI2SM_ALLOWED_SetupExperiment FMI2SM_INSTANTIATED
 #define FMI2SM_ALLOWED_EnterInitializationMode FMI2SM_INSTANTIATED
 #define FMI2SM_ALLOWED_ExitInitializationMode FMI2SM_INITIALIZATION_MODE
-#define FMI2SM_ALLOWED_Terminate (FMI2SM_STEP_COMPLETE | FMI2SM_STEP_FAILED)
+#define FMI2SM_ALLOWED_Terminate (FMI2SM_STEP_COMPLETE | FMI2SM_STEP_FAILED | FMI2SM_ME_RUNNING)
 #define FMI2SM_ALLOWED_Reset FMI2SM_SETTLED
 #define FMI2SM_ALLOWED_GetReal                                                                     \
     (FMI2SM_INITIALIZATION_MODE | FMI2SM_STEP_COMPLETE | FMI2SM_STEP_FAILED |                      \
-     FMI2SM_STEP_CANCELED | FMI2SM_TERMINATED | FMI2SM_ERROR)
+     FMI2SM_STEP_CANCELED | FMI2SM_TERMINATED | FMI2SM_ERROR | FMI2SM_ME_RUNNING)
 #define FMI2SM_ALLOWED_GetInteger FMI2SM_ALLOWED_GetReal
 #define FMI2SM_ALLOWED_GetBoolean FMI2SM_ALLOWED_GetReal
 #define FMI2SM_ALLOWED_GetString FMI2SM_ALLOWED_GetReal
-#define FMI2SM_ALLOWED_SetReal (FMI2SM_INSTANTIATED | FMI2SM_INITIALIZATION_MODE | FMI2SM_STEP_COMPLETE)
-#define FMI2SM_ALLOWED_SetInteger FMI2SM_ALLOWED_SetReal
-#define FMI2SM_ALLOWED_SetBoolean FMI2SM_ALLOWED_SetReal
-#define FMI2SM_ALLOWED_SetString FMI2SM_ALLOWED_SetReal
+/* Model Exchange: Real inputs in either mode, the other types (parameters here) in event mode only */
+#define FMI2SM_ALLOWED_SetReal                                                                     \
+    (FMI2SM_INSTANTIATED | FMI2SM_INITIALIZATION_MODE | FMI2SM_STEP_COMPLETE | FMI2SM_ME_RUNNING)
+#define FMI2SM_ALLOWED_SetInteger                                                                  \
+    (FMI2SM_INSTANTIATED | FMI2SM_INITIALIZATION_MODE | FMI2SM_STEP_COMPLETE | FMI2SM_EVENT_MODE)
+#define FMI2SM_ALLOWED_SetBoolean FMI2SM_ALLOWED_SetInteger
+#define FMI2SM_ALLOWED_SetString FMI2SM_ALLOWED_SetInteger
 #define FMI2SM_ALLOWED_GetFMUstate FMI2SM_SETTLED
 #define FMI2SM_ALLOWED_SetFMUstate FMI2SM_SETTLED
 #define FMI2SM_ALLOWED_FreeFMUstate FMI2SM_SETTLED
@@ -78,13 +88,29 @@ enum {
 #define FMI2SM_ALLOWED_GetIntegerStatus FMI2SM_ALLOWED_GetStatus
 #define FMI2SM_ALLOWED_GetBooleanStatus FMI2SM_ALLOWED_GetStatus
 #define FMI2SM_ALLOWED_GetStringStatus FMI2SM_ALLOWED_GetStatus
+/* Model Exchange only */
+#define FMI2SM_ALLOWED_EnterEventMode FMI2SM_ME_RUNNING
+#define FMI2SM_ALLOWED_NewDiscreteStates FMI2SM_EVENT_MODE
+#define FMI2SM_ALLOWED_EnterContinuousTimeMode FMI2SM_EVENT_MODE
+#define FMI2SM_ALLOWED_CompletedIntegratorStep FMI2SM_CONTINUOUS_TIME_MODE
+#define FMI2SM_ALLOWED_SetTime FMI2SM_ME_RUNNING
+#define FMI2SM_ALLOWED_SetContinuousStates FMI2SM_CONTINUOUS_TIME_MODE
+#define FMI2SM_ALLOWED_GetEventIndicators                                                          \
+    (FMI2SM_INITIALIZATION_MODE | FMI2SM_ME_RUNNING | FMI2SM_TERMINATED | FMI2SM_ERROR)
+#define FMI2SM_ALLOWED_GetContinuousStates FMI2SM_ALLOWED_GetEventIndicators
+#define FMI2SM_ALLOWED_GetDerivatives (FMI2SM_ME_RUNNING | FMI2SM_TERMINATED | FMI2SM_ERROR)
+#define FMI2SM_ALLOWED_GetNominalsOfContinuousStates                                              \
+    (FMI2SM_INSTANTIATED | FMI2SM_ME_RUNNING | FMI2SM_TERMINATED | FMI2SM_ERROR)
 
 /* The functions whose success moves the instance to another state. */
 typedef enum {
     FMI2SM_CALL_OTHER,
     FMI2SM_CALL_INSTANTIATE,
     FMI2SM_CALL_ENTER_INITIALIZATION,
-    FMI2SM_CALL_EXIT_INITIALIZATION,
+    FMI2SM_CALL_EXIT_INITIALIZATION,    /* co-simulation: to stepComplete */
+    FMI2SM_CALL_EXIT_INITIALIZATION_ME, /* Model Exchange: to eventMode */
+    FMI2SM_CALL_ENTER_EVENT_MODE,
+    FMI2SM_CALL_ENTER_CONTINUOUS_TIME_MODE,
     FMI2SM_CALL_DO_STEP,
     FMI2SM_CALL_CANCEL_STEP,
     FMI2SM_CALL_TERMINATE,
@@ -104,6 +130,8 @@ static inline const char *fmi2sm_name(int state) {
     case FMI2SM_TERMINATED: return "terminated";
     case FMI2SM_ERROR: return "error";
     case FMI2SM_FATAL: return "fatal";
+    case FMI2SM_EVENT_MODE: return "eventMode";
+    case FMI2SM_CONTINUOUS_TIME_MODE: return "continuousTimeMode";
     default: return "unknown";
     }
 }
@@ -115,7 +143,7 @@ static inline void fmi2sm_refusal(char *out, size_t n, const char *function, int
     size_t used;
     int bit;
     snprintf(out, n, "%s: not allowed in state %s (allowed in: ", function, fmi2sm_name(state));
-    for (bit = FMI2SM_START_END; bit <= FMI2SM_FATAL; bit <<= 1) {
+    for (bit = FMI2SM_START_END; bit <= FMI2SM_LAST_STATE; bit <<= 1) {
         if (!(allowed & bit)) continue;
         used = strlen(out);
         if (used + 1 < n) snprintf(out + used, n - used, "%s%s", out[used - 1] == ' ' ? "" : ", ", fmi2sm_name(bit));
@@ -140,6 +168,9 @@ static inline int fmi2sm_after(int state, fmi2sm_call call, int status) {
     case FMI2SM_CALL_INSTANTIATE: return FMI2SM_INSTANTIATED;
     case FMI2SM_CALL_ENTER_INITIALIZATION: return FMI2SM_INITIALIZATION_MODE;
     case FMI2SM_CALL_EXIT_INITIALIZATION: return FMI2SM_STEP_COMPLETE;
+    case FMI2SM_CALL_EXIT_INITIALIZATION_ME: return FMI2SM_EVENT_MODE;
+    case FMI2SM_CALL_ENTER_EVENT_MODE: return FMI2SM_EVENT_MODE;
+    case FMI2SM_CALL_ENTER_CONTINUOUS_TIME_MODE: return FMI2SM_CONTINUOUS_TIME_MODE;
     case FMI2SM_CALL_DO_STEP:
         if (status == 2) return FMI2SM_STEP_FAILED;
         if (status == 5) return FMI2SM_STEP_IN_PROGRESS;

@@ -32,18 +32,17 @@ void airsusp_set_states(airsusp_assembly *a, const double *x) {
     memcpy(a->y, x, sizeof(double) * (size_t)airsusp_n_states(a));
 }
 
+/* The scales of the communication step's error control (its absolute tolerance over its relative one,
+   assemblies.c): a host integrator that takes rtol * nominal as its absolute tolerance controls the
+   error as the step does. Positions 1 mm, velocities 0.1 m/s, a linearized q 1 kPa; a gas mass its
+   static mass (its error is relative). */
 void airsusp_nominals(const airsusp_assembly *a, double *nominal) {
     double m0[AIRSUSP_MAX_CHAMBERS];
     int i, first = chamber_offset(a), n = airsusp_n_states(a);
-    /* positions [m] and velocities [m/s] alternate before the chambers: a stroke's scale, 0.1 m */
-    for (i = 0; i < first && i < n; i++) nominal[i] = i % 2 == 0 ? 0.1 : 1.0;
+    for (i = 0; i < first && i < n; i++) nominal[i] = i % 2 == 0 ? 1e-3 : 0.1;
     if (first >= n) return;
     if (!a->linearized) network_static_masses(&a->net, m0);
-    for (i = first; i < n; i++) {
-        int k = (i - first) % a->net.n_chambers;
-        /* a gas mass scales with its static mass [kg]; a linearized q = p + c x with the static pressure [Pa] */
-        nominal[i] = a->linearized ? a->net.chambers[k].P0 : m0[k];
-    }
+    for (i = first; i < n; i++) nominal[i] = a->linearized ? 1e3 : m0[(i - first) % a->net.n_chambers];
 }
 
 /* the derivatives of a model stepped by expm: the probed matrix's rows of the states, on [x, w, dw] */
@@ -102,9 +101,20 @@ void airsusp_event_indicators(const airsusp_assembly *a, double w, double dw, do
 }
 
 int airsusp_update_mode(airsusp_assembly *a, double w, double dw) {
-    int mode;
+    double z[AIRSUSP_MAX_EVENT_INDICATORS];
+    int mode, contact, side, old_side = AIRSUSP_MODE_SIDE(a->mode);
     if (!a->piecewise) return 0;
     mode = assembly_mode(a, a->y, w, dw);
+    contact = AIRSUSP_MODE_CONTACT(mode);
+    side = AIRSUSP_MODE_SIDE(mode);
+    /* A host's root finder stops where an indicator changed sign or where it is exactly 0 (seen: a
+       landing wheel at zero penetration). At 0 the contact it bounds is neither on nor off by the
+       state's sign, so it changes: the crossing the host located. */
+    airsusp_event_indicators(a, w, dw, z);
+    if (a->kind == AIRSUSP_QUARTER_CAR2 && z[2] == 0.0) contact = !AIRSUSP_MODE_CONTACT(a->mode);
+    if (a->has_stop && z[0] == 0.0) side = old_side == 1 ? 0 : 1;
+    if (a->has_stop && z[1] == 0.0) side = old_side == -1 ? 0 : -1;
+    mode = AIRSUSP_MODE(contact, side);
     if (mode == a->mode) return 0;
     a->mode = mode;
     return 1;
