@@ -51,6 +51,8 @@ def _entries(path):
 def _md_variables(xml: bytes):
     rows = []
     for sv in ET.fromstring(xml).find("ModelVariables"):
+        if sv.get("causality") == "local":  # a native FMU's Model Exchange states: docs/model_exchange.md
+            continue
         t = sv[0]
         rows.append({"name": sv.get("name"), "causality": sv.get("causality"), "type": t.tag,
                      "unit": t.get("unit", ""), "start": t.get("start", ""), "min": t.get("min", ""),

@@ -16,6 +16,7 @@ import random
 import re
 
 import pytest
+from fmpy import read_model_description
 from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate, fmi2Real
 
 from airsusp_fmu.compliance.raw import DISCARD, ERROR, OK, WARNING, RawInstance
@@ -178,6 +179,9 @@ CASES = {
 
 #: the byte counts of a kind's own serialized state (cut, corrupted, of another FMU, the size it needs)
 _STATE_SIZE = re.compile(r"\b\d+(?= bytes are not)|(?<=less than the )\d+(?= that)")
+#: the last value reference an unknown one is told of: the native kind has Model Exchange's state and
+#: derivative variables after the co-simulation interface's (checked against each modelDescription)
+_LAST_VR = re.compile(r"(?<=is not a value reference of this FMU \(0 to )\d+(?=\))")
 
 
 def _run(path, twin, case):
@@ -185,7 +189,10 @@ def _run(path, twin, case):
     p.path_of_twin = twin
     try:
         CASES[case](p)
-        return [(name, status, [_STATE_SIZE.sub("<n>", m) for m in msgs]) for name, status, msgs in p.calls]
+        last = str(max(v.valueReference for v in read_model_description(str(path)).modelVariables))
+        assert all(n == last for _, _, msgs in p.calls for m in msgs for n in _LAST_VR.findall(m))
+        return [(name, status, [_LAST_VR.sub("<last>", _STATE_SIZE.sub("<n>", m)) for m in msgs])
+                for name, status, msgs in p.calls]
     finally:
         p.free()
 

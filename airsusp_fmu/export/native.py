@@ -248,7 +248,8 @@ def interface_header(slave, guid: str) -> str:
         unit = s.unit if s.kind == "Real" else ""
         lines.append(f"    {{{_c_string(s.name)}, {vtype}, {caus}, {_c_string(unit)}, {rule}, {offset}, {index}, "
                      f"{int(s.name in field_names)}}},")
-    lines += [*me_rows, "};", "", "/* the start values, and the defaults of the design's fields the FMU does not declare */",
+    lines += [*me_rows, "};", "",
+              "/* the start values, and the defaults of the design's fields the FMU does not declare */",
               "static void airsusp_default_params(airsusp_params *p) {"]
     values = {f.name: getattr(defaults, f.name) for f in dataclasses.fields(slave.params_cls)}
     for s in specs:

@@ -29,7 +29,9 @@
 
 typedef enum { VAR_REAL, VAR_INTEGER, VAR_BOOLEAN } var_type;
 /* a continuous state that is no output, and a state's derivative: local variables of Model Exchange */
-typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_STATE, CAUSALITY_DERIVATIVE } var_causality;
+typedef enum {
+    CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_STATE, CAUSALITY_DERIVATIVE
+} var_causality;
 
 /* One FMU variable, indexed by its value reference. */
 typedef struct {
