@@ -111,16 +111,12 @@ def _model_structure(ms2: ET.Element, vr_of_index: Dict[str, str]) -> ET.Element
     return ms
 
 
-def time_value_reference(slave) -> int:
-    """The value reference of ``time`` (the independent variable): one after the FMI 2.0 FMU's last."""
-    return len(slave.specs)
-
-
 def fmi3_model_description(slave, token: str) -> bytes:
     """The FMI 3.0 modelDescription.xml of ``slave``'s native FMU, from its FMI 2.0 one (:func:`.native
     .model_description`: the same variables), with the instantiation ``token``."""
     md2 = ET.fromstring(native.model_description(slave, token))
-    attrs = {k: v for k, v in md2.attrib.items() if k not in ("fmiVersion", "guid")}
+    # FMI 3.0 declares event indicators in ModelStructure, not as a count (and this FMU is co-simulation only)
+    attrs = {k: v for k, v in md2.attrib.items() if k not in ("fmiVersion", "guid", "numberOfEventIndicators")}
     root = ET.Element("fmiModelDescription", {"fmiVersion": "3.0", "modelName": attrs.pop("modelName"),
                                               "instantiationToken": token, **attrs})
     # the FMI 3.0 layer is co-simulation only: a <ModelExchange> of the FMI 2.0 FMU is not carried over
@@ -145,7 +141,8 @@ def fmi3_model_description(slave, token: str) -> bytes:
     scalars = md2.findall("ModelVariables/ScalarVariable")
     # FMI 3.0 wants the independent variable; its reference is the first after the FMI 2.0 ones (the C
     # layer's AIRSUSP_N_VARIABLES), so that every other reference stays the FMI 2.0 FMU's
-    ET.SubElement(variables, "Float64", {"name": "time", "valueReference": str(time_value_reference(slave)),
+    time_vr = 1 + max(int(sv.get("valueReference")) for sv in scalars)
+    ET.SubElement(variables, "Float64", {"name": "time", "valueReference": str(time_vr),
                                          "causality": "independent", "variability": "continuous",
                                          "description": "Simulation time", "unit": "s"})
     vr_of_index = {str(i): sv.get("valueReference") for i, sv in enumerate(scalars, start=1)}
