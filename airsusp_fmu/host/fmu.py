@@ -48,9 +48,9 @@ class FMU(FMUInstance):
 
     def simulate(self, road, duration: float, step: Optional[float] = None, start_values: Any = None,
                  outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
-                 progress: bool = False) -> np.ndarray:
+                 progress: bool = False, engine: Optional[str] = None) -> np.ndarray:
         """Drive the FMU with a road (quarter-car) or an extension history (strut).
 
         See :func:`airsusp_fmu.host.simulation.simulate` (the parameters, the result and the errors).
         """
-        return simulate(self, road, duration, step, start_values, outputs, max_subdivisions, progress)
+        return simulate(self, road, duration, step, start_values, outputs, max_subdivisions, progress, engine)

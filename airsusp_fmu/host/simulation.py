@@ -23,6 +23,7 @@ from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .engine import chosen_engine
 from .instance import ASSEMBLIES, FMUDiscard, FMUError, FMUInstance
 from .locate import UnsupportedFMUError
 from .roads import ROAD_KINDS, Road
@@ -189,7 +190,7 @@ def _run_chunk(fmu: FMUInstance, road, t, w, slope, k: int, stop: int, h: float,
 @state_ranges
 def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = None, start_values: Any = None,
              outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
-             progress: bool = False) -> np.ndarray:
+             progress: bool = False, engine: Optional[str] = None) -> np.ndarray:
     """Drive ``fmu`` with a road (quarter-car) or an extension history (strut) from 0 to ``duration``.
 
     Parameters
@@ -211,7 +212,12 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     max_subdivisions : int
         Times a discarded step may be halved (<<max_subdivisions>>).
     progress : bool
-        A tqdm progress bar over the steps.
+        A tqdm progress bar over the steps (the Python path's).
+    engine : {"c", "python"} or None
+        ``"c"``: the whole run in the C stepping engine (:mod:`airsusp_fmu.host.engine`; the same
+        step sequence, so the same rows); a step the FMU discards is then run again here, where
+        it is halved from saved states. ``"python"``: here. None (the default): the C engine
+        where it builds, else here.
 
     Returns
     -------
@@ -246,9 +252,44 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
     n, h, t = _grid(duration, step, 3 + len(outs))
-    fmu.initialize(start_values)
+    eng = chosen_engine(fmu, engine)
+    values = fmu.check_start_values(start_values) if start_values is not None else {}
     w = np.asarray(road.u(t), dtype=float)
     slope = np.diff(w) / np.diff(t)
+    try:
+        rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope) if eng is not None else None
+        if rows is None:
+            rows = _run_python(fmu, road, t, w, slope, h, values, names_in, outs, max_subdivisions, progress)
+    except FMUError as exc:
+        rows = exc.partial
+        if rows is None:                # initialization failed: nothing ran
+            raise
+        done = int(np.argmax(np.isnan(rows).any(axis=1))) if np.isnan(rows).any() else n + 1
+        exc.partial = _result(t, w, np.asarray(road.du(t[:done]), dtype=float), rows, names_in, outs, done)
+        exc.failed_at = float(t[done - 1])
+        exc.args = (exc.args[0] + f"\nthe run failed at t = {format_number(exc.failed_at)} s; "
+                                  f"{done} of {n + 1} rows were completed",)
+        raise
+    return _result(t, w, np.asarray(road.du(t), dtype=float), rows, names_in, outs)
+
+
+def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope) -> Optional[np.ndarray]:
+    """The rows of a run in the C engine, None to run it here instead (a discarded step, halved here)."""
+    rows, done, status = eng.simulate(values, names_in, outs, h, w, slope)
+    if status == 0:
+        return rows
+    if status == 2 and fmu.can_restore_state:
+        return None
+    exc = eng.error(h)
+    exc.partial = rows if done > 0 else None   # None: initialization failed, nothing ran
+    raise exc
+
+
+def _run_python(fmu: FMUInstance, road, t, w, slope, h: float, values, names_in, outs, max_subdivisions: int,
+                progress: bool) -> np.ndarray:
+    """The rows of a run here, chunk by chunk; a failure raises with the rows so far in ``exc.partial``."""
+    n = slope.size
+    fmu.initialize(values)
     rows = np.full((n + 1, len(outs)), np.nan)
     fmu.set({names_in[0]: w[0], names_in[1]: slope[0]})
     rows[0] = fmu.get(outs)
@@ -262,16 +303,12 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
                 bar.update(stop - k)
             k = stop
     except FMUError as exc:
-        done = int(np.argmax(np.isnan(rows).any(axis=1))) if np.isnan(rows).any() else n + 1
-        exc.partial = _result(t, w, np.asarray(road.du(t[:done]), dtype=float), rows, names_in, outs, done)
-        exc.failed_at = float(t[done - 1])
-        exc.args = (exc.args[0] + f"\nthe run failed at t = {format_number(exc.failed_at)} s; "
-                                  f"{done} of {n + 1} rows were completed",)
+        exc.partial = rows
         raise
     finally:
         if bar is not None:
             bar.close()
-    return _result(t, w, np.asarray(road.du(t), dtype=float), rows, names_in, outs)
+    return rows
 
 
 def _bar(fmu: FMUInstance, n: int, progress: bool):

@@ -193,33 +193,37 @@ def _static_load(fmu, start_values: Mapping[str, Any]) -> Optional[float]:
 
 
 def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
-             progress: bool = False) -> RideMetrics:
+             progress: bool = False, engine: Optional[str] = None) -> RideMetrics:
     """Drive an open quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
 
-    Raises the driver's errors (an FMU that stops the run, bad start values) as they are.
+    ``engine``: where the run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C
+    stepping engine where it builds). Raises the driver's errors (an FMU that stops the run, bad
+    start values) as they are.
     """
-    return ride_history(fmu, road, duration, start_values, progress)[1]
+    return ride_history(fmu, road, duration, start_values, progress, engine=engine)[1]
 
 
 def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
-                 progress: bool = False, outputs: Sequence[str] = ()) -> Tuple[Any, RideMetrics]:
+                 progress: bool = False, outputs: Sequence[str] = (), engine: Optional[str] = None
+                 ) -> Tuple[Any, RideMetrics]:
     """:func:`run_ride` with the time history it measured: ``(data, metrics)``, ``data`` the driver's
     structured array of the outputs the metrics need, then ``outputs``."""
     values = dict(start_values or {})
     # only the Real outputs the metrics need (lift-off follows from F_tyre: a total tyre load of 0)
     needed = [o for o in RIDE_OUTPUTS if o in fmu.outputs]
     needed += [o for o in outputs if o not in needed]
-    data = fmu.simulate(road, duration, start_values=values or None, outputs=needed, progress=progress)
+    data = fmu.simulate(road, duration, start_values=values or None, outputs=needed, progress=progress,
+                        engine=engine)
     return data, ride_metrics(data, static_load=_static_load(fmu, values))
 
 
 # --------------------------------------------------------------------------- worker side
-def _run_case(case: RideCase, road: RoadSpec) -> RideRun:
+def _run_case(case: RideCase, road: RoadSpec, engine: Optional[str] = None) -> RideRun:
     """One run in this process; the FMU is opened for it and closed after it."""
     from ..host.fmu import FMU, FMUError
     with FMU(case.fmu, build=False) as fmu:
         try:
-            return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values))
+            return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values, engine=engine))
         except (FMUError, AirsuspError) as exc:  # the FMU stopped the run: kept, with its reason
             return RideRun(case, None, _reason(exc))
 
@@ -232,7 +236,8 @@ def _reason(exc: Exception) -> str:
     return text[:400]
 
 
-def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: bool) -> List[RideRun]:
+def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: bool,
+             engine: Optional[str] = None) -> List[RideRun]:
     """Every case, in this process (one worker) or in a spawn process pool; results in the order of ``todo``."""
     bar = None
     if progress:
@@ -242,12 +247,12 @@ def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: b
     try:
         if workers <= 1 or len(todo) <= 1:
             for i, c in enumerate(todo):
-                out[i] = _run_case(c, road)
+                out[i] = _run_case(c, road, engine)
                 if bar is not None:
                     bar.update(1)
         else:
             from ..sweeps.batch import process_map
-            out = process_map(_run_case, [(c, road) for c in todo], workers, bar)
+            out = process_map(_run_case, [(c, road, engine) for c in todo], workers, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -353,7 +358,7 @@ def _check_road(road: RoadSpec) -> RoadSpec:
 
 def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FACTORS, jobs: Optional[int] = None,
             progress: bool = False, models: Optional[Mapping[str, str]] = None, kind: str = "python",
-            set_file=None) -> Comparison:
+            set_file=None, engine: Optional[str] = None) -> Comparison:
     """Run the comparison on ``road``.
 
     Parameters
@@ -376,6 +381,9 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
         The designs compared instead of the FMUs' own: a design JSON (``airsusp-fmu design --json``:
         BPR and FAV each get their entry; a suspension without one keeps its design), or a
         ``NAME=VALUE`` file for every suspension (:func:`design_values`). Each is swept about its values.
+    engine : {"c", "python"} or None
+        Where each run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C stepping
+        engine where it builds, else Python).
 
     Returns
     -------
@@ -402,4 +410,4 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
             fmu.close()
     from ..sweeps.batch import available_cpus
     workers = jobs if jobs is not None else available_cpus()
-    return Comparison(road, tuple(_run_all(todo, road, workers, progress)))
+    return Comparison(road, tuple(_run_all(todo, road, workers, progress, engine)))

@@ -42,6 +42,7 @@ from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..host.engine import engine_violation, resolve_engine
 from ..host.instance import FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError
 from ..host.locate import file_digest, resolve_fmu
 from ..host.simulation import road_inputs
@@ -110,6 +111,7 @@ class _Unit:
     start_values: CheckedStartValues
     settings: MeasureSettings
     errors: str = "raise"
+    engine: Optional[str] = None
     digest: str = ""
     data: Optional[bytes] = None
 
@@ -156,7 +158,7 @@ def _run_unit(unit: _Unit, fmu: Optional[FMUInstance] = None, progress: bool = F
             path = materialize(unit.name, unit.digest, unit.data) if unit.data is not None else unit.path
             fmu = cached_fmu(path)
         return _Outcome(raw=measure(fmu, unit.method, unit.frequencies, unit.spec, unit.start_values,
-                                    unit.settings, progress, unit.errors))
+                                    unit.settings, progress, unit.errors, unit.engine))
     except Exception as exc:
         return _Outcome(failure=_failure(exc))
 
@@ -196,7 +198,7 @@ def _chunks_per_task(tasks: int, workers: int) -> int:
     return per
 
 
-def _units(prepared: Sequence[_Prepared], workers: int, errors: str) -> List[_Unit]:
+def _units(prepared: Sequence[_Prepared], workers: int, errors: str, engine: Optional[str] = None) -> List[_Unit]:
     per = _chunks_per_task(len(prepared), workers)
     units = []
     for i, p in enumerate(prepared):
@@ -204,7 +206,7 @@ def _units(prepared: Sequence[_Prepared], workers: int, errors: str) -> List[_Un
         k = min(per, f.size) if t.method == "stepped" else 1
         for c in range(k):  # interleaved: every chunk gets low and high (slow) frequencies alike
             units.append(_Unit(i, c, str(p.fmu.path), p.fmu.name, t.method, f[c::k], p.spec, p.start_values,
-                               t.settings, errors))
+                               t.settings, errors, engine))
     return units
 
 
@@ -221,7 +223,7 @@ def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation
     return problems + output_violations(fmu, output, task.stiffness)
 
 
-def _check_batch(tasks: Sequence[SweepTask], fmus: Sequence[FMUInstance], jobs, errors) -> None:
+def _check_batch(tasks: Sequence[SweepTask], fmus: Sequence[FMUInstance], jobs, errors, engine=None) -> None:
     """Check every task and the batch's own settings at once: one ParameterError lists every problem.
 
     First each FMU must be one the driver can drive (its own error, naming what it needs).
@@ -231,6 +233,7 @@ def _check_batch(tasks: Sequence[SweepTask], fmus: Sequence[FMUInstance], jobs, 
     problems: List[Optional[Violation]] = list(setting_violations({"jobs": jobs}))
     if errors not in ERRORS:
         problems.append(Violation("errors", errors, "", " or ".join(repr(e) for e in ERRORS)))
+    problems.append(engine_violation(engine))
     for task, fmu in zip(tasks, fmus):
         problems += [p for p in _task_problems(task, fmu) if p is not None and p not in problems]
     names = sorted({f.name for f in fmus})
@@ -274,7 +277,7 @@ class SweepBatch(list):
 
 
 def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=None, fmu_dir=None,
-               progress: bool = False, errors: str = "raise") -> SweepBatch:
+               progress: bool = False, errors: str = "raise", engine: Optional[str] = None) -> SweepBatch:
     """Run sweeps, in parallel; results in the order of ``tasks``.
 
     Parameters
@@ -293,6 +296,11 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
         ``"raise"``: the first FMU failure is raised and nothing is returned. ``"record"``: a
         frequency the FMU fails gets a NaN response and the FMU's reason, its result is marked
         failed, every other result is kept (usage errors are raised either way).
+    engine : {"c", "python"} or None
+        Where a stepped sine runs: ``"c"``, the C stepping engine (:mod:`airsusp_fmu.host.engine`, the
+        same numbers; an :class:`~airsusp_fmu.host.engine.EngineUnavailableError` where it does not build);
+        ``"python"``; None (the default) the C engine where it builds, else Python. A multisine runs in
+        Python either way.
 
     Returns
     -------
@@ -312,12 +320,14 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
     """
     tasks = list(tasks)
     fmus = [_open(t, fmu_dir) for t in tasks]
-    _check_batch(tasks, fmus, jobs, errors)
+    _check_batch(tasks, fmus, jobs, errors, engine)
+    if engine == "c":
+        resolve_engine(engine)   # no compiler: one clear error here, before any work
     if not tasks:
         return SweepBatch()
     prepared = [_prepare(t, f) for t, f in zip(tasks, fmus)]
     workers = dask_workers(client) if client is not None else (jobs or _default_workers(prepared))
-    units = _units(prepared, workers, errors)
+    units = _units(prepared, workers, errors, engine)
     local = {str(p.fmu.path): p.fmu for p in prepared}
     raws = execute(units, workers, client, progress, local)
     out = SweepBatch()
@@ -416,7 +426,7 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
                 method: str = "stepped", output: Optional[str] = None, steps_per_period: Optional[int] = None,
                 tol: float = DEFAULT_TOL, labels: Optional[Sequence[str]] = None, jobs: Optional[int] = None,
                 client=None, fmu_dir=None, progress: bool = False, stiffness: bool = False,
-                errors: str = "raise") -> SweepBatch:
+                errors: str = "raise", engine: Optional[str] = None) -> SweepBatch:
     """Sweeps of one FMU over design variants x road amplitudes, in parallel.
 
     Parameters
@@ -430,6 +440,8 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
         One per variant.
     errors : {"raise", "record"}
         As :func:`run_sweeps`: ``"record"`` keeps every variant, the failed ones marked with the FMU's reason.
+    engine : {"c", "python"} or None
+        As :func:`run_sweeps` (default: the C stepping engine where it builds).
 
     Returns
     -------
@@ -448,5 +460,6 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
             tasks.append(SweepTask(fmu=fmu, frequencies=freqs, amplitude=a, method=method, start_values=v,
                                    output=output, steps_per_period=steps_per_period, tol=tol, label=lab,
                                    stiffness=stiffness))
-    return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors)
+    return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
+                      engine=engine)
 

@@ -40,18 +40,22 @@ multisine run) is kept as a NaN phasor with the FMU's reason in
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..host.instance import FMUDiscard, FMUError, FMUInstance
-from ..physics import AirsuspError, ParameterError, Violation
+from ..physics import ParameterError, Violation
 from ..physics.rules import raise_all
 from ..host.roads import schroeder_phases
 from .spec import (STEPS_HERMITE, STEPS_LINEAR, MeasureSettings, ResponseSpec, default_output, output_violations,
                    response_spec, steps_for)
 from ..host.settings import frequency_problem, setting_violations, state_ranges
+from ..host.engine import resolve_engine
+from .stepped_c import measure_stepped_c, uses_c
+from .phasors import (DISCARD_RETRIES, ERRORS, MeasurementError, RawSweep, SteppedPoint, at_frequency, failure_text,
+                      fourier_kernels, interpolation_error, settle_estimate)
 
 __all__ = ["MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
@@ -60,84 +64,6 @@ __all__ = ["MeasurementError", "ERRORS", "failure_text", "output_violations", "l
 
 #: sliding windows per multisine period
 MULTISINE_BLOCKS = 8
-#: how many times a frequency is restarted with twice the steps per period after a discarded step
-DISCARD_RETRIES = 3
-
-#: what a failing frequency does: "raise" its FMUError, or "record" it (NaN phasor, the FMU's reason kept)
-ERRORS = ("raise", "record")
-
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
-_GL_NODES = (_GL_X + 1.0) / 2.0   # 20-point Gauss-Legendre nodes and weights on [0, 1]
-_GL_WEIGHTS = _GL_W / 2.0
-
-
-# =========================================================================== typed pieces
-class MeasurementError(AirsuspError, RuntimeError):
-    """A measurement that gave no finite response (it is never returned with a NaN in it)."""
-
-
-@dataclass
-class RawSweep:
-    """Raw measurement of a frequency set (one run, a chunk, or merged chunks), one entry per frequency.
-
-    Attributes
-    ----------
-    frequency_hz : ndarray [Hz]
-    H : ndarray of complex [unit of output / unit of input]
-        Output phasor per unit input phasor.
-    settle : ndarray [1]
-        Estimated remaining transient, relative.
-    converged : ndarray of bool
-    periods : ndarray
-        Periods simulated.
-    theta : ndarray [rad]
-        omega h of each frequency.
-    N : ndarray of int
-        Steps per period.
-    failure : ndarray of str (object)
-        Why the FMU gave no response at a frequency (``errors="record"``: its ``H`` is NaN), "" where measured.
-    """
-
-    frequency_hz: np.ndarray
-    H: np.ndarray
-    settle: np.ndarray
-    converged: np.ndarray
-    periods: np.ndarray
-    theta: np.ndarray
-    N: np.ndarray
-    failure: np.ndarray
-
-    @classmethod
-    def failed(cls, frequencies: Sequence[float], N: int, reason: str) -> "RawSweep":
-        """No response at any of ``frequencies`` [Hz] (NaN phasors), each failed for ``reason``."""
-        f = np.asarray(frequencies, dtype=float).ravel()
-        return cls(f, np.full(f.size, complex(np.nan, np.nan)), np.full(f.size, np.inf), np.zeros(f.size, bool),
-                   np.zeros(f.size, int), np.full(f.size, 2 * np.pi / N), np.full(f.size, N, dtype=int),
-                   np.full(f.size, reason, dtype=object))
-
-    @classmethod
-    def concat(cls, parts: Sequence["RawSweep"]) -> "RawSweep":
-        """The chunks of one sweep as one raw measurement."""
-        return cls(**{f.name: np.concatenate([np.atleast_1d(getattr(p, f.name)) for p in parts])
-                      for f in fields(cls)})
-
-    def sorted(self) -> "RawSweep":
-        """The same measurement in increasing frequency."""
-        order = np.argsort(self.frequency_hz, kind="stable")
-        return replace(self, **{f.name: np.asarray(getattr(self, f.name))[order] for f in fields(self)})
-
-
-@dataclass(frozen=True)
-class SteppedPoint:
-    """One stepped-sine frequency: ``H``, ``settle``, ``converged``, ``periods``, ``theta`` = omega h, ``N``."""
-
-    H: complex
-    settle: float
-    converged: bool
-    periods: int
-    theta: float
-    N: int
-
 
 @dataclass(frozen=True)
 class MultisinePlan:
@@ -165,63 +91,7 @@ def log_frequencies(fmin: float = 0.1, fmax: float = 10.0, n: int = 30) -> np.nd
 
 
 
-# =========================================================================== numerical kernels
-def _kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fourier weights of the interpolation kernels at theta = omega h.
-
-    Returns ``(P0, P1, PL)``: cubic Hermite value and slope kernels and the
-    piecewise-linear (hat) kernel, each ``int phi(s) exp(-j theta s) ds`` over [-1, 1].
-    """
-    th = np.atleast_1d(np.asarray(theta, dtype=float))[:, None]
-    s = _GL_NODES[None, :]
-    ep, en = np.exp(-1j * th * s), np.exp(-1j * th * (s - 1.0))
-    h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
-    h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
-    P0 = np.sum(_GL_WEIGHTS * (h00 * ep + h01 * en), axis=1)
-    P1 = np.sum(_GL_WEIGHTS * (h10 * ep + h11 * en), axis=1)
-    PL = np.sinc(th[:, 0] / (2 * np.pi)) ** 2
-    return P0, P1, PL
-
-
-def interpolation_error(theta, hermite: bool) -> np.ndarray:
-    """Relative size of what the road's interpolation leaves in a phasor at theta = omega h [1].
-
-    With a derivative output: the response to the first interpolation harmonics,
-    2 sinc^2 at omega_s - omega; without: the hat kernel's loss 1 - sinc^2(theta / 2).
-    """
-    th = np.asarray(theta, dtype=float)
-    if hermite:
-        return 2.0 * (np.sin(th / 2) / (np.pi - th / 2)) ** 2
-    return 1.0 - _kernels(th)[2]
-
-
-def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
-    """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes).
-
-    Changes at the rounding level (below 1e-13 of the response) count as settled, whatever their ratio.
-    """
-    c2, c1, c0 = history[-1], history[-2], history[-3]
-    d2, d1 = np.abs(c2 - c1), np.abs(c1 - c0)
-    scale = np.abs(c2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rho = np.where(d1 > 0, d2 / d1, 0.0)
-        tail = np.where(rho < 1.0, d2 * rho / (1.0 - rho), np.inf)
-        est = np.maximum(d2, tail) / np.where(scale > 0, scale, np.inf)
-        est = np.where(d2 <= 1e-13 * scale, d2 / np.where(scale > 0, scale, 1.0), est)
-    return np.where(np.isfinite(est), est, np.inf)
-
-
 # =========================================================================== stepped sine
-def _at_frequency(exc: FMUError, f: float) -> FMUError:
-    """The same FMU failure, its context naming the sweep frequency."""
-    if type(exc) not in (FMUError, FMUDiscard):
-        return exc  # a refused start value stays what it is: a usage error
-    new = type(exc)(exc.fmu, exc.function, exc.status, exc.log,
-                    f"sweep at {f:.6g} Hz" + (f", {exc.context}" if exc.context else ""))
-    new.frequency_hz = f
-    return new
-
-
 def stepped_point(fmu: FMUInstance, frequency: float, spec: Optional[ResponseSpec] = None,
                   start_values: Any = None, settings: MeasureSettings = MeasureSettings()) -> SteppedPoint:
     """One stepped-sine frequency [Hz]: run until settled, fit the last whole period.
@@ -264,7 +134,7 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     road[-1] = road[0]
     inputs = np.column_stack([road[:-1], np.diff(road) / h])
     E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N        # samples at the ends of the N steps
-    P0, P1, PL = (k[0] for k in _kernels(theta))
+    P0, P1, PL = (k[0] for k in fourier_kernels(theta))
     U = PL * np.dot(road[1:], E)
     outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
     names_in = [spec.input, spec.rate]
@@ -283,13 +153,6 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
                 converged = True
                 break
     return SteppedPoint(complex(history[-1][0]), settle, converged, periods, theta, N)
-
-
-def failure_text(exc: FMUError) -> str:
-    """An FMU failure on one line: the FMU, the call and status, where, and the FMU's own reason."""
-    head = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
-    return " ".join((head + (f": {reason}" if reason and reason not in head else "")).split())
 
 
 def _steps(spec: ResponseSpec, settings: MeasureSettings) -> int:
@@ -316,7 +179,7 @@ def measure_stepped(fmu: FMUInstance, frequencies: Sequence[float], spec: Respon
         try:
             p = stepped_point(fmu, f, spec, start_values, settings)
         except FMUError as exc:
-            exc = _at_frequency(exc, float(f))
+            exc = at_frequency(exc, float(f))
             if errors != "record" or type(exc) not in (FMUError, FMUDiscard):   # a refused start value: usage
                 raise exc from None
             parts.append(RawSweep.failed([f], _steps(spec, settings), failure_text(exc)))
@@ -388,7 +251,7 @@ def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: Mea
     plan = multisine_plan(frequencies, N)
     n = plan.frequency_hz.size
     theta = 2 * np.pi * plan.frequency_hz * plan.h
-    kernels = _kernels(theta)
+    kernels = fourier_kernels(theta)
     phases = schroeder_phases(n)
     a = settings.amplitude / math.sqrt(n)
 
@@ -453,7 +316,16 @@ METHODS: Dict[str, Callable[..., RawSweep]] = {"stepped": measure_stepped, "mult
 
 def measure(fmu: FMUInstance, method: str, frequencies: Sequence[float], spec: ResponseSpec,
             start_values: Any = None, settings: MeasureSettings = MeasureSettings(),
-            progress: bool = False, errors: str = "raise") -> RawSweep:
+            progress: bool = False, errors: str = "raise", engine: Optional[str] = None) -> RawSweep:
     """The raw measurement of ``frequencies`` [Hz] on the open ``fmu`` by ``method`` (a key of :data:`METHODS`);
-    ``errors`` (:data:`ERRORS`): a frequency the FMU fails is raised, or recorded as a NaN phasor with its reason."""
+    ``errors`` (:data:`ERRORS`): a frequency the FMU fails is raised, or recorded as a NaN phasor with its reason.
+
+    ``engine`` (:data:`~airsusp_fmu.host.engine.ENGINES`): ``"c"`` runs a stepped sine in the C stepping
+    engine (:func:`~airsusp_fmu.sweeps.stepped_c.measure_stepped_c`, the same numbers), ``"python"`` here;
+    None (the default) the C engine where it builds. A multisine runs here either way.
+    """
+    if method == "stepped" and uses_c(fmu, engine):
+        return measure_stepped_c(fmu, frequencies, spec, start_values, settings, progress, errors)
+    if engine is not None:
+        resolve_engine(engine)   # a bad name is an error whatever the method
     return METHODS[method](fmu, frequencies, spec, start_values, settings, progress, errors)

@@ -47,7 +47,7 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
           n: int = 30, amplitude: float = DEFAULT_AMPLITUDE, method: str = "stepped", start_values: Any = None,
           output: Optional[str] = None, steps_per_period: Optional[int] = None, tol: float = DEFAULT_TOL,
           jobs: Optional[int] = None, client=None, fmu_dir=None, progress: bool = False, label: str = "",
-          stiffness: bool = False, errors: str = "raise") -> SweepResult:
+          stiffness: bool = False, errors: str = "raise", engine: Optional[str] = None) -> SweepResult:
     """Transmissibility (quarter-car FMU) or dynamic stiffness (strut FMU) over frequency.
 
     Parameters
@@ -89,6 +89,10 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         ``"raise"``: an FMU failure at any frequency is raised. ``"record"``: that frequency's
         response is NaN, the FMU's reason is kept, and the result is marked
         (:attr:`SweepResult.failed`, :attr:`SweepResult.failure`); the other frequencies are measured.
+    engine : {"c", "python"} or None
+        Where a stepped sine runs: the C stepping engine (``"c"``: whole frequency lists per call into
+        C, the same numbers as Python to rounding) or ``"python"``; None (the default) the C engine where
+        it builds (a C compiler is there), else Python (see :func:`~airsusp_fmu.sweeps.batch.run_sweeps`).
 
     Returns
     -------
@@ -113,4 +117,5 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
     task = SweepTask(fmu=fmu, frequencies=frequencies, amplitude=amplitude, method=method,
                      start_values=start_values, output=output, steps_per_period=steps_per_period, tol=tol,
                      label=label, stiffness=stiffness)
-    return run_sweeps([task], jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors)[0]
+    return run_sweeps([task], jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
+                      engine=engine)[0]

@@ -1,0 +1,162 @@
+"""The pieces of a phasor measurement that every engine shares: the typed raw results, the Fourier
+kernels of the interpolated road and output, the settle estimate and the one-line failure text.
+
+:mod:`airsusp_fmu.sweeps.measure` (the Python engine) and :mod:`airsusp_fmu.sweeps.stepped_c` (the C
+stepping engine's stepped sine) both measure with these, so the two give the same numbers.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from typing import List, Sequence, Tuple
+
+import numpy as np
+
+from ..host.instance import FMUDiscard, FMUError
+from ..physics import AirsuspError
+
+__all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
+           "interpolation_error", "settle_estimate", "at_frequency", "failure_text"]
+
+#: how many times a frequency is restarted with twice the steps per period after a discarded step
+DISCARD_RETRIES = 3
+
+#: what a failing frequency does: "raise" its FMUError, or "record" it (NaN phasor, the FMU's reason kept)
+ERRORS = ("raise", "record")
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
+_GL_NODES = (_GL_X + 1.0) / 2.0   # 20-point Gauss-Legendre nodes and weights on [0, 1]
+_GL_WEIGHTS = _GL_W / 2.0
+
+
+# =========================================================================== typed pieces
+class MeasurementError(AirsuspError, RuntimeError):
+    """A measurement that gave no finite response (it is never returned with a NaN in it)."""
+
+
+@dataclass
+class RawSweep:
+    """Raw measurement of a frequency set (one run, a chunk, or merged chunks), one entry per frequency.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray [Hz]
+    H : ndarray of complex [unit of output / unit of input]
+        Output phasor per unit input phasor.
+    settle : ndarray [1]
+        Estimated remaining transient, relative.
+    converged : ndarray of bool
+    periods : ndarray
+        Periods simulated.
+    theta : ndarray [rad]
+        omega h of each frequency.
+    N : ndarray of int
+        Steps per period.
+    failure : ndarray of str (object)
+        Why the FMU gave no response at a frequency (``errors="record"``: its ``H`` is NaN), "" where measured.
+    """
+
+    frequency_hz: np.ndarray
+    H: np.ndarray
+    settle: np.ndarray
+    converged: np.ndarray
+    periods: np.ndarray
+    theta: np.ndarray
+    N: np.ndarray
+    failure: np.ndarray
+
+    @classmethod
+    def failed(cls, frequencies: Sequence[float], N: int, reason: str) -> "RawSweep":
+        """No response at any of ``frequencies`` [Hz] (NaN phasors), each failed for ``reason``."""
+        f = np.asarray(frequencies, dtype=float).ravel()
+        return cls(f, np.full(f.size, complex(np.nan, np.nan)), np.full(f.size, np.inf), np.zeros(f.size, bool),
+                   np.zeros(f.size, int), np.full(f.size, 2 * np.pi / N), np.full(f.size, N, dtype=int),
+                   np.full(f.size, reason, dtype=object))
+
+    @classmethod
+    def concat(cls, parts: Sequence["RawSweep"]) -> "RawSweep":
+        """The chunks of one sweep as one raw measurement."""
+        return cls(**{f.name: np.concatenate([np.atleast_1d(getattr(p, f.name)) for p in parts])
+                      for f in fields(cls)})
+
+    def sorted(self) -> "RawSweep":
+        """The same measurement in increasing frequency."""
+        order = np.argsort(self.frequency_hz, kind="stable")
+        return replace(self, **{f.name: np.asarray(getattr(self, f.name))[order] for f in fields(self)})
+
+
+@dataclass(frozen=True)
+class SteppedPoint:
+    """One stepped-sine frequency: ``H``, ``settle``, ``converged``, ``periods``, ``theta`` = omega h, ``N``."""
+
+    H: complex
+    settle: float
+    converged: bool
+    periods: int
+    theta: float
+    N: int
+
+
+
+# =========================================================================== numerical kernels
+def fourier_kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fourier weights of the interpolation kernels at theta = omega h.
+
+    Returns ``(P0, P1, PL)``: cubic Hermite value and slope kernels and the
+    piecewise-linear (hat) kernel, each ``int phi(s) exp(-j theta s) ds`` over [-1, 1].
+    """
+    th = np.atleast_1d(np.asarray(theta, dtype=float))[:, None]
+    s = _GL_NODES[None, :]
+    ep, en = np.exp(-1j * th * s), np.exp(-1j * th * (s - 1.0))
+    h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
+    h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
+    P0 = np.sum(_GL_WEIGHTS * (h00 * ep + h01 * en), axis=1)
+    P1 = np.sum(_GL_WEIGHTS * (h10 * ep + h11 * en), axis=1)
+    PL = np.sinc(th[:, 0] / (2 * np.pi)) ** 2
+    return P0, P1, PL
+
+
+def interpolation_error(theta, hermite: bool) -> np.ndarray:
+    """Relative size of what the road's interpolation leaves in a phasor at theta = omega h [1].
+
+    With a derivative output: the response to the first interpolation harmonics,
+    2 sinc^2 at omega_s - omega; without: the hat kernel's loss 1 - sinc^2(theta / 2).
+    """
+    th = np.asarray(theta, dtype=float)
+    if hermite:
+        return 2.0 * (np.sin(th / 2) / (np.pi - th / 2)) ** 2
+    return 1.0 - fourier_kernels(th)[2]
+
+
+def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
+    """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes).
+
+    Changes at the rounding level (below 1e-13 of the response) count as settled, whatever their ratio.
+    """
+    c2, c1, c0 = history[-1], history[-2], history[-3]
+    d2, d1 = np.abs(c2 - c1), np.abs(c1 - c0)
+    scale = np.abs(c2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = np.where(d1 > 0, d2 / d1, 0.0)
+        tail = np.where(rho < 1.0, d2 * rho / (1.0 - rho), np.inf)
+        est = np.maximum(d2, tail) / np.where(scale > 0, scale, np.inf)
+        est = np.where(d2 <= 1e-13 * scale, d2 / np.where(scale > 0, scale, 1.0), est)
+    return np.where(np.isfinite(est), est, np.inf)
+
+
+def at_frequency(exc: FMUError, f: float) -> FMUError:
+    """The same FMU failure, its context naming the sweep frequency."""
+    if type(exc) not in (FMUError, FMUDiscard):
+        return exc  # a refused start value stays what it is: a usage error
+    new = type(exc)(exc.fmu, exc.function, exc.status, exc.log,
+                    f"sweep at {f:.6g} Hz" + (f", {exc.context}" if exc.context else ""))
+    new.frequency_hz = f
+    return new
+
+
+
+def failure_text(exc: FMUError) -> str:
+    """An FMU failure on one line: the FMU, the call and status, where, and the FMU's own reason."""
+    head = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
+    return " ".join((head + (f": {reason}" if reason and reason not in head else "")).split())
+

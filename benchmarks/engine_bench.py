@@ -1,0 +1,231 @@
+#!/usr/bin/env python3
+"""Benchmark: the C stepping engine (``airsusp_fmu.host.engine``), every figure beside its baseline in this run.
+
+1. **Per step of a stepped sine**: the engine (``measure(..., engine="c")``, 400 periods of 64 steps at
+   1 Hz, never settling) against a bare C loop on the same native binary doing the same FMI calls
+   (fmi2SetReal of the road and its rate, fmi2DoStep, fmi2GetReal of z and v) and against the Python
+   path (``engine="python"``), linearized and nonlinear BPR quarter-car [us/step].
+   Target: the engine within 2x of the bare C loop.
+2. **A 60-frequency 0.1-10 Hz BPR sweep, native, in this process** (``sweep(..., jobs=1)``), engine c
+   against python, linearized and nonlinear; best of ``--repeat``. Target: at most 30 ms.
+3. **Design space**: ``sweep_batch`` of native linearized BPR (R and V_D0 x0.5 to x2) and FAV (R and V_A0
+   x0.5 to x2) quarter-cars, ``--variants`` in all (default 10,000, half each) x 30 frequencies on 2
+   processes; and ``--nonlinear`` (default 1,000) BPR variants with the ISO 6358 orifice at 10 mm (C and
+   V_D0 x0.5 to x2). Baseline: the Python path on a 1 % sample, scaled. Targets: under 60 s and 120 s.
+4. **A 10 s ride run of the native two-mass BPR car at 1 kHz output** (``FMU.simulate``) with both
+   engines, and the engine's own C run alone. Target: under 20 ms.
+
+Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonlinear N] [--skip-design]``.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from airsusp_fmu.export.build import build_all  # noqa: E402
+from airsusp_fmu.export.native import native_path  # noqa: E402
+from airsusp_fmu.host import roads  # noqa: E402
+from airsusp_fmu.host.engine import engine_for  # noqa: E402
+from airsusp_fmu.host.fmu import FMU  # noqa: E402
+from airsusp_fmu.host.locate import extract  # noqa: E402
+from airsusp_fmu.sweeps.batch import sweep_batch  # noqa: E402
+from airsusp_fmu.sweeps.measure import MeasureSettings, measure, response_spec  # noqa: E402
+from airsusp_fmu.sweeps.sweep import sweep  # noqa: E402
+
+BARE_LOOP = r"""
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+typedef void *(*inst_t)(const char *, int, const char *, const char *, const void *, int, int);
+typedef int (*c_t)(void *);
+typedef int (*b_t)(void *, const unsigned *, size_t, const int *);
+typedef int (*setup_t)(void *, int, double, double, int, double);
+typedef int (*r_t)(void *, const unsigned *, size_t, double *);
+typedef int (*ds_t)(void *, double, double, int);
+struct cb { void *l, *a, *f, *s, *e; };
+static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
+/* usage: loop <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized> <steps>: a 1 Hz,
+   1 cm sine at 64 steps per period, the road precomputed (as the engine does per frequency) */
+int main(int argc, char **argv) {
+    void *h = dlopen(argv[1], RTLD_NOW);
+    if (!h || argc != 10) { printf("cannot load\n"); return 2; }
+    inst_t inst = (inst_t)dlsym(h, "fmi2Instantiate");
+    setup_t setup = (setup_t)dlsym(h, "fmi2SetupExperiment");
+    c_t enter = (c_t)dlsym(h, "fmi2EnterInitializationMode"), leave = (c_t)dlsym(h, "fmi2ExitInitializationMode");
+    b_t setb = (b_t)dlsym(h, "fmi2SetBoolean");
+    r_t setr = (r_t)dlsym(h, "fmi2SetReal"), getr = (r_t)dlsym(h, "fmi2GetReal");
+    ds_t step = (ds_t)dlsym(h, "fmi2DoStep");
+    struct cb cb = {0, 0, 0, 0, 0};
+    unsigned vin[2] = {(unsigned)atoi(argv[3]), (unsigned)atoi(argv[4])};
+    unsigned vout[2] = {(unsigned)atoi(argv[5]), (unsigned)atoi(argv[6])}, vl = (unsigned)atoi(argv[7]);
+    int lin = atoi(argv[8]), n = atoi(argv[9]), k, N = 64;
+    double t = 0.0, hs = 1.0 / N, t0, in[2], out[2], road[65], acc = 0.0;
+    void *c = inst("bench", 1, argv[2], "", &cb, 0, 0);
+    if (!c) { printf("instantiate failed\n"); return 2; }
+    for (k = 0; k <= N; k++) road[k] = 0.01 * sin(2 * M_PI * k / N);
+    setup(c, 0, 0.0, 0.0, 0, 0.0);
+    enter(c);
+    setb(c, &vl, 1, &lin);
+    leave(c);
+    t0 = now();
+    for (k = 0; k < n; k++) {
+        in[0] = road[k % N];
+        in[1] = (road[k % N + 1] - road[k % N]) / hs;
+        setr(c, vin, 2, in);
+        if (step(c, t, hs, 1) > 1) { printf("step failed\n"); return 1; }
+        t += hs;
+        getr(c, vout, 2, out);
+        acc += out[0];
+    }
+    printf("bare_us %.5f %g\n", (now() - t0) / n * 1e6, acc);
+    return 0;
+}
+"""
+
+
+def best(fn, repeat):
+    """(best wall time [s], last result) of ``repeat`` calls."""
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+# ---------------------------------------------------------------------- 1. per step
+def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -> float:
+    exe = tmp / "loop"
+    if not exe.is_file():
+        (tmp / "loop.c").write_text(BARE_LOOP)
+        subprocess.run([cc, "-O2", "-o", str(exe), str(tmp / "loop.c"), "-ldl", "-lm"], check=True)
+    with FMU(path) as fmu:
+        vr = {n: v.valueReference for n, v in fmu.variables.items()}
+        so = Path(extract(path)) / "binaries" / "linux64" / f"{fmu.name}.so"
+        guid = fmu.model_description.guid
+    out = subprocess.run([str(exe), str(so), guid, *(str(vr[n]) for n in ("u", "du", "z", "v", "linearized")),
+                          "1" if linearized else "0", str(steps)], capture_output=True, text=True, check=True)
+    return float(out.stdout.split()[1])
+
+
+def per_step(folder: Path, repeat: int) -> None:
+    cc = shutil.which("gcc") or shutil.which("cc")
+    path = native_path(folder, "BPRQuarterCar")
+    settings = MeasureSettings(tol=1e-300, max_periods=400)            # never settles: 400 periods x 64 steps
+    print("1. per step of a stepped sine on the native BPRQuarterCar (set u, du; doStep; get z, v) [us/step]")
+    print(f"   {'model':<10} {'bare C loop':>12} {'engine c':>9} {'c/bare':>7} {'python':>8} {'python/c':>9}")
+    with tempfile.TemporaryDirectory(prefix="airsusp_engine_bench_") as tmp, FMU(path) as fmu:
+        spec = response_spec(fmu)
+        for lin in (True, False):
+            values = fmu.check_start_values({"linearized": lin})
+            steps = 400 * 64 * 4
+            tc, raw = best(lambda: measure(fmu, "stepped", [1.0, 1.1, 1.2, 1.3], spec, values, settings,
+                                            engine="c"), repeat)
+            assert int(raw.periods.sum()) * 64 == steps
+            tp, _ = best(lambda: measure(fmu, "stepped", [1.0], spec, values, settings, engine="python"), 1)
+            bare = bare_loop_us(path, lin, steps, Path(tmp), cc)
+            c_us, py_us = tc / steps * 1e6, tp / (steps / 4) * 1e6
+            print(f"   {'linear' if lin else 'nonlinear':<10} {bare:12.3f} {c_us:9.3f} {c_us / bare:6.2f}x "
+                  f"{py_us:8.2f} {py_us / c_us:8.1f}x   (target: c within 2x of bare)", flush=True)
+
+
+# ---------------------------------------------------------------------- 2. a 60-frequency sweep
+def sweep60(folder: Path, repeat: int) -> None:
+    path = native_path(folder, "BPRQuarterCar")
+    print("\n2. 60-frequency 0.1-10 Hz sweep of the native BPRQuarterCar in this process (jobs=1), best of "
+          f"{repeat} [ms]")
+    for lin in (True, False):
+        t = {e: best(lambda: sweep(path, fmin=0.1, fmax=10.0, n=60, jobs=1, engine=e,
+                                   start_values={"linearized": lin}), repeat if e == "c" else 1)
+             for e in ("c", "python")}
+        dev = np.max(np.abs(t["c"][1].response - t["python"][1].response) / np.abs(t["python"][1].response))
+        print(f"   {'linear' if lin else 'nonlinear':<10} engine c {t['c'][0] * 1e3:8.1f}   python "
+              f"{t['python'][0] * 1e3:8.1f}   ({t['python'][0] / t['c'][0]:.1f}x; largest difference "
+              f"{dev:.1e} relative; target c <= 30 ms)", flush=True)
+
+
+# ---------------------------------------------------------------------- 3. design space
+def grid(n: int, a: str, b: str, base) -> list:
+    k = max(1, int(round(np.sqrt(n))))
+    fa, fb = np.geomspace(0.5, 2.0, k), np.geomspace(0.5, 2.0, max(1, int(np.ceil(n / k))))
+    return [{a: base[a] * x, b: base[b] * y} for x in fa for y in fb][:n]
+
+
+def design(folder: Path, variants: int, nonlinear: int) -> None:
+    print(f"\n3. design space: sweep_batch x 30 frequencies (0.1-10 Hz) on 2 processes, engine c; baseline: "
+          f"the Python path on 1 % of the variants, scaled [s]")
+    plans = [("BPRQuarterCar", "R", "V_D0", {}, variants // 2, 60.0),
+             ("FAVQuarterCar", "R", "V_A0", {}, variants - variants // 2, 60.0),
+             ("BPRQuarterCar", "C", "V_D0", {"linearized": False, "resistance": 3}, nonlinear, 120.0)]
+    for name, a, b, extra, n, target in plans:
+        if n <= 0:
+            continue
+        path = native_path(folder, name)
+        with FMU(path) as fmu:
+            base = dict(fmu.default_start_values())
+        vs = [dict(extra, **v) for v in grid(n, a, b, base)]
+        t0 = time.perf_counter()
+        res = sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record")
+        tc = time.perf_counter() - t0
+        sample = vs[::100] or vs[:1]
+        t0 = time.perf_counter()
+        sweep_batch(path, variants=sample, n=30, jobs=2, engine="python", errors="record")
+        tp = (time.perf_counter() - t0) * len(vs) / len(sample)
+        label = f"{name} {'nonlinear orifice' if extra else 'linearized'} ({a}, {b})"
+        print(f"   {label:<44} {len(vs):6d} variants: engine c {tc:7.1f}  python ~{tp:8.1f} "
+              f"({tp / tc:.0f}x); {len(res.failed)} failed; target < {target:g} s (this share)", flush=True)
+
+
+# ---------------------------------------------------------------------- 4. a ride run
+def ride(folder: Path, repeat: int) -> None:
+    path = native_path(folder, "BPRQuarterCar2")
+    road = roads.Sine(0.01, 1.5)
+    print(f"\n4. 10 s ride run of the native BPRQuarterCar2 at 1 kHz output (FMU.simulate, every output), best of "
+          f"{repeat} [ms]")
+    with FMU(path) as fmu:
+        tc, dc = best(lambda: fmu.simulate(road, 10.0, step=1e-3, engine="c"), repeat)
+        tp, dp = best(lambda: fmu.simulate(road, 10.0, step=1e-3, engine="python"), 1)
+        eng = engine_for(fmu)
+        t = np.arange(10001) * 1e-3
+        w = road.u(t)
+        slope = np.diff(w) / 1e-3
+        te, _ = best(lambda: eng.simulate({}, ["u", "du"], fmu.outputs, 1e-3, w, slope), repeat)
+    same = all(np.array_equal(dc[n], dp[n]) for n in dc.dtype.names)
+    print(f"   engine c {tc * 1e3:7.1f} (of which the C run {te * 1e3:.1f})   python {tp * 1e3:7.1f} "
+          f"({tp / tc:.1f}x); rows identical: {same}; target < 20 ms")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--fmu-dir", type=Path, default=None, help="folder of built FMUs, both kinds (default: build)")
+    ap.add_argument("--repeat", type=int, default=3, help="timing repeats (3)")
+    ap.add_argument("--variants", type=int, default=10000, help="linearized design variants, BPR and FAV (10000)")
+    ap.add_argument("--nonlinear", type=int, default=1000, help="nonlinear orifice BPR variants (1000)")
+    ap.add_argument("--skip-design", action="store_true", help="skip part 3")
+    args = ap.parse_args()
+    folder = args.fmu_dir or ROOT / "build" / "fmus"
+    if not native_path(folder, "BPRQuarterCar2").is_file():
+        build_all(folder, quiet=True, kind="all")
+    per_step(folder, args.repeat)
+    sweep60(folder, args.repeat)
+    ride(folder, args.repeat)
+    if not args.skip_design:
+        design(folder, args.variants, args.nonlinear)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,134 @@
+"""The C stepping engine: the same numbers as the Python path (stepped sine and road runs, both kinds), the
+same failures, and its build (cached per source hash, a clear error and the Python path without a compiler)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from airsusp_fmu.host import roads
+from airsusp_fmu.host.engine import EngineUnavailableError, build, engine_for, resolve_engine
+from airsusp_fmu.host.fmu import FMU
+from airsusp_fmu.host.instance import FMUError, RefusedStartValueError
+from airsusp_fmu.physics import ParameterError
+from airsusp_fmu.sweeps.measure import log_frequencies, measure, response_spec
+from airsusp_fmu.sweeps.sweep import sweep
+
+from fmu_kinds import fmu_of
+
+pytestmark = pytest.mark.fmu
+
+
+def _both(fmu, freqs, **kw):
+    spec = response_spec(fmu)
+    return [measure(fmu, "stepped", freqs, spec, engine=e, **kw) for e in ("python", "c")]
+
+
+def _same_points(py, c):
+    # the same step sequence and settle rule: equal phasors to rounding, the same periods, steps and verdicts;
+    # the settle estimate is a difference of phasors, so it agrees to rounding of the phasor (1e-13 absolute)
+    assert np.array_equal(py.frequency_hz, c.frequency_hz)
+    assert np.all(np.abs(c.H - py.H) <= 1e-12 * np.abs(py.H))
+    assert np.array_equal(py.periods, c.periods) and np.array_equal(py.N, c.N)
+    assert np.array_equal(py.converged, c.converged)
+    np.testing.assert_allclose(c.settle, py.settle, rtol=1e-6, atol=1e-13)
+
+
+@pytest.mark.parametrize("kind, name, n", [("native", "BPRQuarterCar", 12), ("native", "FAVStrut", 4),
+                                           ("python", "BPRQuarterCar", 3)])
+def test_the_engine_measures_what_the_python_path_measures(fmu_paths, kind, name, n):
+    # z/u (Hermite, z and v) on the quarter-cars, F_dyn/x (piecewise linear, 256 steps) on the strut;
+    # 0.1-10 Hz spans the settle rule's cases: a slow low end, the resonance, a fast high end
+    with FMU(fmu_of(fmu_paths, kind, name)) as fmu:
+        py, c = _both(fmu, log_frequencies(0.1, 10.0, n))
+    _same_points(py, c)
+    assert np.all(c.converged) and np.all(c.failure == "")
+
+
+def test_a_discarded_or_failed_frequency_is_reported_as_the_python_path_reports_it(fmu_paths):
+    # R = 2e9 locks the damper: at 2.67 Hz the stroke passes its end stop (fmi2Error, the FMU says why);
+    # "record" keeps the other frequencies, "raise" raises the same FMUError with the FMU's log
+    path = fmu_of(fmu_paths, "native", "BPRQuarterCar")
+    kw = dict(start_values={"R": 2e9}, tol=1e-3, jobs=1)
+    py = sweep(path, [0.5, 2.67, 1.0], errors="record", engine="python", **kw)
+    c = sweep(path, [0.5, 2.67, 1.0], errors="record", engine="c", **kw)
+    assert list(c.failures) == list(py.failures) and c.failures[2] and "h_S = 0.1 m" in c.failures[2]
+    assert np.allclose(c.response[:2], py.response[:2], rtol=1e-12, atol=0)
+    errors = []
+    for engine in ("python", "c"):
+        with pytest.raises(FMUError) as exc:
+            sweep(path, [2.67], engine=engine, **kw)
+        errors.append(exc.value)
+    assert type(errors[0]) is type(errors[1]) and str(errors[0]) == str(errors[1])
+    assert errors[1].status == 3 and "sweep at 2.67 Hz" in str(errors[1]) and "semi-stroke" in errors[1].log_text
+
+
+def test_a_start_value_the_fmu_refuses_is_the_same_usage_error(fmu_paths):
+    with FMU(fmu_of(fmu_paths, "native", "BPRQuarterCar")) as fmu:
+        spec = response_spec(fmu)
+        seen = []
+        for engine in ("python", "c"):
+            with pytest.raises(RefusedStartValueError) as exc:
+                # R = 0 passes the modelDescription's min (0); the FMU refuses it at initialization
+                measure(fmu, "stepped", [1.0], spec, fmu.check_start_values({"R": 0}), engine=engine)
+            seen.append(exc.value)
+        assert np.isfinite(measure(fmu, "stepped", [1.0], spec, engine="c").H).all()   # recovers through reset
+    assert [v.name for v in seen[1].violations] == ["R"] and str(seen[0]) == str(seen[1])
+    assert seen[1].function == "fmi2ExitInitializationMode"
+
+
+@pytest.mark.parametrize("kind, duration", [("native", 3.0), ("python", 0.3)])
+def test_a_road_run_in_the_engine_gives_the_same_rows(fmu_paths, kind, duration):
+    # the same inputs at the same times through the same FMI calls: bit-identical rows (two-mass car,
+    # every output, lift_off a Boolean read as 0 or 1)
+    with FMU(fmu_of(fmu_paths, kind, "BPRQuarterCar2")) as fmu:
+        road = roads.Sine(0.02, 9.0)
+        py = fmu.simulate(road, duration, step=1e-3, start_values={"R": 3e7}, engine="python")
+        c = fmu.simulate(road, duration, step=1e-3, start_values={"R": 3e7}, engine="c")
+    assert py.dtype == c.dtype and len(c) == int(round(duration / 1e-3)) + 1
+    for name in py.dtype.names:
+        assert np.array_equal(py[name], c[name]), name
+
+
+def test_a_road_run_that_fails_part_way_keeps_the_same_partial_rows(fmu_paths):
+    with FMU(fmu_of(fmu_paths, "native", "BPRQuarterCar")) as fmu:
+        road = roads.Sine(0.5, 2.0)                                  # 0.5 m: beyond the stroke
+        seen = []
+        for engine in ("python", "c"):
+            with pytest.raises(FMUError) as exc:
+                fmu.simulate(road, 2.0, step=1e-3, engine=engine)
+            seen.append(exc.value)
+    py, c = seen
+    assert str(py) == str(c) and py.failed_at == c.failed_at and 0 < len(c.partial) < 2001
+    for name in py.partial.dtype.names:
+        assert np.array_equal(py.partial[name], c.partial[name]), name
+
+
+def test_without_a_compiler_c_is_a_clear_error_and_the_default_is_python(fmu_paths, tmp_path, monkeypatch):
+    monkeypatch.setenv(build.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.setattr(build, "_LOADED", {})
+    with pytest.raises(EngineUnavailableError, match=r"C compiler.*engine='python'"):
+        resolve_engine("c")
+    assert resolve_engine(None) == "python"
+    r = sweep(fmu_of(fmu_paths, "native", "PassiveQuarterCar"), [1.0], jobs=1)   # the default: measured in Python
+    assert r.converged.all()
+    with pytest.raises(ParameterError, match="engine = 'fortran'"):
+        resolve_engine("fortran")
+
+
+def test_the_engine_is_compiled_once_per_source_into_the_user_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv(build.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setattr(build, "_LOADED", {})
+    build.engine_library()
+    folder = tmp_path / "cache" / "engine" / build.engine_hash()
+    lib = folder / "airsusp_engine.so"
+    assert [p.name for p in folder.iterdir()] == [lib.name]          # renamed into place: no temporary left
+    stamp = lib.stat().st_mtime_ns
+    monkeypatch.setattr(build, "_LOADED", {})
+    build.engine_library()
+    assert lib.stat().st_mtime_ns == stamp                            # found in the cache, not compiled again
+
+
+def test_one_engine_per_instance_reused(fmu_paths):
+    with FMU(fmu_of(fmu_paths, "native", "PassiveQuarterCar")) as fmu:
+        assert engine_for(fmu) is engine_for(fmu)
