@@ -2,7 +2,7 @@
 """Benchmark: the C stepping engine (``airsusp_fmu.host.engine``), every figure beside its baseline in this run.
 
 1. **Per step of a stepped sine**: the engine (``measure(..., engine="c")``, 400 periods of 64 steps at
-   1 Hz, never settling) against a bare C loop on the same native binary doing the same FMI calls
+   1 Hz: min_periods = max_periods = 400) against a bare C loop on the same native binary doing the same FMI calls
    (fmi2SetReal of the road and its rate, fmi2DoStep, fmi2GetReal of z and v) and against the Python
    path (``engine="python"``), linearized and nonlinear BPR quarter-car [us/step].
    Target: the engine within 2x of the bare C loop.
@@ -20,6 +20,7 @@ Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonli
 from __future__ import annotations
 
 import argparse
+import resource
 import shutil
 import subprocess
 import sys
@@ -56,7 +57,7 @@ typedef int (*setup_t)(void *, int, double, double, int, double);
 typedef int (*r_t)(void *, const unsigned *, size_t, double *);
 typedef int (*ds_t)(void *, double, double, int);
 struct cb { void *l, *a, *f, *s, *e; };
-static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
+static double now(void) { struct timespec ts; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
 /* usage: loop <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized> <steps>: a 1 Hz,
    1 cm sine at 64 steps per period, the road precomputed (as the engine does per frequency) */
 int main(int argc, char **argv) {
@@ -96,14 +97,24 @@ int main(int argc, char **argv) {
 """
 
 
+def cpu_now() -> float:
+    """CPU time [s] of this process and its finished children (a pool's workers once it is shut down)."""
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ch.ru_utime + ch.ru_stime
+
+
 def best(fn, repeat):
-    """(best wall time [s], last result) of ``repeat`` calls."""
-    times, out = [], None
+    """(best wall time [s], last result, best CPU time [s]) of ``repeat`` calls.
+
+    On a shared machine the wall time grows with the other load; the CPU time is what the work costs.
+    """
+    times, cpus, out = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_now()
         out = fn()
         times.append(time.perf_counter() - t0)
-    return min(times), out
+        cpus.append(cpu_now() - c0)
+    return min(times), out, min(cpus)
 
 
 # ---------------------------------------------------------------------- 1. per step
@@ -124,18 +135,19 @@ def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -
 def per_step(folder: Path, repeat: int) -> None:
     cc = shutil.which("gcc") or shutil.which("cc")
     path = native_path(folder, "BPRQuarterCar")
-    settings = MeasureSettings(tol=1e-300, max_periods=400)            # never settles: 400 periods x 64 steps
-    print("1. per step of a stepped sine on the native BPRQuarterCar (set u, du; doStep; get z, v) [us/step]")
+    settings = MeasureSettings(min_periods=400, max_periods=400)       # 400 periods x 64 steps, settled or not
+    print("1. per step of a stepped sine on the native BPRQuarterCar (set u, du; doStep; get z, v), h = 1/64 s, "
+          "CPU time [us/step]")
     print(f"   {'model':<10} {'bare C loop':>12} {'engine c':>9} {'c/bare':>7} {'python':>8} {'python/c':>9}")
     with tempfile.TemporaryDirectory(prefix="airsusp_engine_bench_") as tmp, FMU(path) as fmu:
         spec = response_spec(fmu)
         for lin in (True, False):
             values = fmu.check_start_values({"linearized": lin})
             steps = 400 * 64 * 4
-            tc, raw = best(lambda: measure(fmu, "stepped", [1.0, 1.1, 1.2, 1.3], spec, values, settings,
-                                            engine="c"), repeat)
+            _, raw, tc = best(lambda: measure(fmu, "stepped", [1.0, 1.1, 1.2, 1.3], spec, values, settings,
+                                              engine="c"), repeat)
             assert int(raw.periods.sum()) * 64 == steps
-            tp, _ = best(lambda: measure(fmu, "stepped", [1.0], spec, values, settings, engine="python"), 1)
+            _, _, tp = best(lambda: measure(fmu, "stepped", [1.0], spec, values, settings, engine="python"), 1)
             bare = bare_loop_us(path, lin, steps, Path(tmp), cc)
             c_us, py_us = tc / steps * 1e6, tp / (steps / 4) * 1e6
             print(f"   {'linear' if lin else 'nonlinear':<10} {bare:12.3f} {c_us:9.3f} {c_us / bare:6.2f}x "
@@ -152,9 +164,10 @@ def sweep60(folder: Path, repeat: int) -> None:
                                    start_values={"linearized": lin}), repeat if e == "c" else 1)
              for e in ("c", "python")}
         dev = np.max(np.abs(t["c"][1].response - t["python"][1].response) / np.abs(t["python"][1].response))
-        print(f"   {'linear' if lin else 'nonlinear':<10} engine c {t['c'][0] * 1e3:8.1f}   python "
-              f"{t['python'][0] * 1e3:8.1f}   ({t['python'][0] / t['c'][0]:.1f}x; largest difference "
-              f"{dev:.1e} relative; target c <= 30 ms)", flush=True)
+        print(f"   {'linear' if lin else 'nonlinear':<10} engine c {t['c'][0] * 1e3:7.1f} wall {t['c'][2] * 1e3:7.1f} "
+              f"CPU   python {t['python'][0] * 1e3:7.1f} wall {t['python'][2] * 1e3:7.1f} CPU   "
+              f"({t['python'][2] / t['c'][2]:.1f}x CPU; largest difference {dev:.1e} relative; target c <= 30 ms)",
+              flush=True)
 
 
 # ---------------------------------------------------------------------- 3. design space
@@ -177,16 +190,15 @@ def design(folder: Path, variants: int, nonlinear: int) -> None:
         with FMU(path) as fmu:
             base = dict(fmu.default_start_values())
         vs = [dict(extra, **v) for v in grid(n, a, b, base)]
-        t0 = time.perf_counter()
-        res = sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record")
-        tc = time.perf_counter() - t0
+        tc, res, cc = best(lambda: sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record"), 1)
         sample = vs[::100] or vs[:1]
-        t0 = time.perf_counter()
-        sweep_batch(path, variants=sample, n=30, jobs=2, engine="python", errors="record")
-        tp = (time.perf_counter() - t0) * len(vs) / len(sample)
+        tp, _, cp = best(lambda: sweep_batch(path, variants=sample, n=30, jobs=2, engine="python",
+                                             errors="record"), 1)
+        tp, cp = tp * len(vs) / len(sample), cp * len(vs) / len(sample)
         label = f"{name} {'nonlinear orifice' if extra else 'linearized'} ({a}, {b})"
-        print(f"   {label:<44} {len(vs):6d} variants: engine c {tc:7.1f}  python ~{tp:8.1f} "
-              f"({tp / tc:.0f}x); {len(res.failed)} failed; target < {target:g} s (this share)", flush=True)
+        print(f"   {label:<44} {len(vs):6d} variants: engine c {tc:7.1f} wall {cc:7.1f} CPU   python ~{tp:8.1f} "
+              f"wall ~{cp:8.1f} CPU ({cp / cc:.0f}x CPU); {len(res.failed)} failed; target < {target:g} s wall "
+              f"on 2 cores", flush=True)
 
 
 # ---------------------------------------------------------------------- 4. a ride run
@@ -196,16 +208,16 @@ def ride(folder: Path, repeat: int) -> None:
     print(f"\n4. 10 s ride run of the native BPRQuarterCar2 at 1 kHz output (FMU.simulate, every output), best of "
           f"{repeat} [ms]")
     with FMU(path) as fmu:
-        tc, dc = best(lambda: fmu.simulate(road, 10.0, step=1e-3, engine="c"), repeat)
-        tp, dp = best(lambda: fmu.simulate(road, 10.0, step=1e-3, engine="python"), 1)
+        tc, dc, cc = best(lambda: fmu.simulate(road, 10.0, step=1e-3, engine="c"), repeat)
+        tp, dp, cp = best(lambda: fmu.simulate(road, 10.0, step=1e-3, engine="python"), 1)
         eng = engine_for(fmu)
         t = np.arange(10001) * 1e-3
         w = road.u(t)
         slope = np.diff(w) / 1e-3
-        te, _ = best(lambda: eng.simulate({}, ["u", "du"], fmu.outputs, 1e-3, w, slope), repeat)
+        te, _, ce = best(lambda: eng.simulate({}, ["u", "du"], fmu.outputs, 1e-3, w, slope), repeat)
     same = all(np.array_equal(dc[n], dp[n]) for n in dc.dtype.names)
-    print(f"   engine c {tc * 1e3:7.1f} (of which the C run {te * 1e3:.1f})   python {tp * 1e3:7.1f} "
-          f"({tp / tc:.1f}x); rows identical: {same}; target < 20 ms")
+    print(f"   engine c {tc * 1e3:7.1f} wall {cc * 1e3:7.1f} CPU (the C run alone {ce * 1e3:.1f} CPU)   python "
+          f"{tp * 1e3:7.1f} wall {cp * 1e3:7.1f} CPU ({cp / cc:.1f}x CPU); rows identical: {same}; target < 20 ms")
 
 
 def main() -> int:

@@ -131,7 +131,7 @@ def test_a_discarded_step_restores_the_saved_state_before_stepping_again(fmus, m
 
     monkeypatch.setattr(FMUInstance, "run_steps", flaky)
     monkeypatch.setattr(FMUInstance, "set_state", recording_set)
-    data = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02)
+    data = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02, engine="python")   # the restore is the Python path's
     i = events.index("discard")
     assert events[i + 1] == "restore"                   # restored before any further step
     monkeypatch.undo()

@@ -148,7 +148,7 @@ def test_discarded_step_is_halved(fmus, monkeypatch):
         return real(self, t0, h, inputs, names_in, names_out)
 
     monkeypatch.setattr(FMU, "run_steps", flaky)
-    data = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02)
+    data = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02, engine="python")   # the halving is the Python path's
     assert len(data) == 26 and 0.01 in [round(c, 10) for c in calls]
     monkeypatch.setattr(FMU, "run_steps", real)
     ref = fmu.simulate(Sine(0.01, 1.0), 0.5, step=0.02)
