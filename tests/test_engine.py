@@ -132,3 +132,30 @@ def test_the_engine_is_compiled_once_per_source_into_the_user_cache(tmp_path, mo
 def test_one_engine_per_instance_reused(fmu_paths):
     with FMU(fmu_of(fmu_paths, "native", "PassiveQuarterCar")) as fmu:
         assert engine_for(fmu) is engine_for(fmu)
+
+
+def test_extrapolated_settling_does_not_scale_with_one_over_damping(fmu_paths):
+    # the BPR quarter-car's damping peaks near its design R; R x0.05 and x20 are lightly damped (the
+    # waiting rule needs up to 10x the periods, and hits max_periods at x0.05). With extrapolate=True
+    # (Shanks' e_3 of the period phasors, exact for three geometric transient modes) every variant
+    # costs at most 3x the design's steps, and the phasors are within the reported settle estimate
+    # (1.5x: the estimate is a geometric tail, not a bound) of a 1e-12 reference
+    from airsusp_fmu.sweeps.measure import MeasureSettings
+    freqs = log_frequencies(0.1, 10.0, 12)
+    with FMU(fmu_of(fmu_paths, "native", "BPRQuarterCar")) as fmu:
+        spec, R = response_spec(fmu), fmu.default_start_values()["R"]
+        steps = {}
+        for factor in (1.0, 0.05, 20.0):
+            values = fmu.check_start_values({"R": R * factor})
+            ref = measure(fmu, "stepped", freqs, spec, values, MeasureSettings(amplitude=1e-3, tol=1e-12,
+                                                                              max_periods=4000), engine="c")
+            wait = measure(fmu, "stepped", freqs, spec, values, MeasureSettings(amplitude=1e-3), engine="c")
+            fast = [measure(fmu, "stepped", freqs, spec, values, MeasureSettings(amplitude=1e-3, extrapolate=True),
+                            engine=e) for e in ("c", "python")]
+            assert ref.converged.all() and fast[0].converged.all()
+            err = np.abs(fast[0].H - ref.H) / np.abs(ref.H)
+            assert np.all(err <= np.maximum(1.5 * fast[0].settle, 1e-10)) and err.max() < 2e-5
+            assert np.all(np.abs(fast[1].H - fast[0].H) <= 1e-9 * np.abs(fast[0].H))   # Python path: same rule
+            steps[factor] = (int((wait.periods * wait.N).sum()), int((fast[0].periods * fast[0].N).sum()))
+    assert max(steps[0.05][0], steps[20.0][0]) > 5 * steps[1.0][0]          # waiting scales with 1/damping
+    assert max(steps[0.05][1], steps[20.0][1]) <= 3 * steps[1.0][1]         # extrapolating does not

@@ -79,11 +79,12 @@ class SweepTask:
     label: str = ""
     stiffness: bool = False
     max_periods: Optional[int] = None
+    extrapolate: bool = False
 
     @property
     def settings(self) -> MeasureSettings:
         return MeasureSettings(amplitude=self.amplitude, steps_per_period=self.steps_per_period, tol=self.tol,
-                               max_periods=self.max_periods)
+                               max_periods=self.max_periods, extrapolate=bool(self.extrapolate))
 
 
 @dataclass
@@ -426,7 +427,7 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
                 method: str = "stepped", output: Optional[str] = None, steps_per_period: Optional[int] = None,
                 tol: float = DEFAULT_TOL, labels: Optional[Sequence[str]] = None, jobs: Optional[int] = None,
                 client=None, fmu_dir=None, progress: bool = False, stiffness: bool = False,
-                errors: str = "raise", engine: Optional[str] = None) -> SweepBatch:
+                errors: str = "raise", engine: Optional[str] = None, extrapolate: bool = False) -> SweepBatch:
     """Sweeps of one FMU over design variants x road amplitudes, in parallel.
 
     Parameters
@@ -442,6 +443,9 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
         As :func:`run_sweeps`: ``"record"`` keeps every variant, the failed ones marked with the FMU's reason.
     engine : {"c", "python"} or None
         As :func:`run_sweeps` (default: the C stepping engine where it builds).
+    extrapolate : bool
+        As :func:`~airsusp_fmu.sweeps.sweep.sweep`: stop each frequency when the phasors extrapolated
+        past the transient modes settle (lightly damped variants cost about what well-damped ones do).
 
     Returns
     -------
@@ -459,7 +463,7 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
                 lab = (lab + " " if lab else "") + f"A = {a:g} m"
             tasks.append(SweepTask(fmu=fmu, frequencies=freqs, amplitude=a, method=method, start_values=v,
                                    output=output, steps_per_period=steps_per_period, tol=tol, label=lab,
-                                   stiffness=stiffness))
+                                   stiffness=stiffness, extrapolate=extrapolate))
     return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
                       engine=engine)
 

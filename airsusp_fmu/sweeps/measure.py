@@ -54,8 +54,9 @@ from .spec import (STEPS_HERMITE, STEPS_LINEAR, MeasureSettings, ResponseSpec, d
 from ..host.settings import frequency_problem, setting_violations, state_ranges
 from ..host.engine import resolve_engine
 from .stepped_c import measure_stepped_c, uses_c
-from .phasors import (DISCARD_RETRIES, ERRORS, MeasurementError, RawSweep, SteppedPoint, at_frequency, failure_text,
-                      fourier_kernels, interpolation_error, settle_estimate)
+from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementError, RawSweep, SteppedPoint,
+                      at_frequency, extrapolate_modes, failure_text, fourier_kernels, interpolation_error, settled,
+                      settle_estimate)
 
 __all__ = ["MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
@@ -138,21 +139,26 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     U = PL * np.dot(road[1:], E)
     outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
     names_in = [spec.input, spec.rate]
-    history: List[np.ndarray] = []
-    settle, ok_streak, converged, periods = np.inf, 0, False, 0
+    history: List[complex] = []
+    extrapolated: List[complex] = []
+    settle, ok_streak, converged, periods, H = np.inf, 0, False, 0, complex(np.nan, np.nan)
+    order = 2 * EXTRAPOLATION_MODES + 1
     max_periods = settings.max_periods if settings.max_periods is not None else 400
     for periods in range(1, max_periods + 1):
         y = fmu.run_steps(fmu.time, h, inputs, names_in, outs)
         Dz = np.dot(y[:, 0], E)
         Z = P0 * Dz + h * P1 * np.dot(y[:, 1], E) if spec.derivative else PL * Dz
-        history.append(np.array([Z / U]))
+        history.append(complex(Z / U))
+        H = history[-1]
+        if settings.extrapolate and len(history) >= order:
+            extrapolated.append(extrapolate_modes(history[-order:]))
         if len(history) >= 3 and periods >= settings.min_periods:
-            settle = float(settle_estimate(history)[0])
+            settle, H = settled(history, extrapolated, settings.extrapolate)
             ok_streak = ok_streak + 1 if settle <= settings.tol else 0
             if ok_streak >= settings.confirm or (settle <= 0.01 * settings.tol):
                 converged = True
                 break
-    return SteppedPoint(complex(history[-1][0]), settle, converged, periods, theta, N)
+    return SteppedPoint(H, settle, converged, periods, theta, N)
 
 
 def _steps(spec: ResponseSpec, settings: MeasureSettings) -> int:

@@ -7,6 +7,7 @@ stepping engine's stepped sine) both measure with these, so the two give the sam
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+import math
 from typing import List, Sequence, Tuple
 
 import numpy as np
@@ -15,7 +16,12 @@ from ..host.instance import FMUDiscard, FMUError
 from ..physics import AirsuspError
 
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
-           "interpolation_error", "settle_estimate", "at_frequency", "failure_text"]
+           "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
+           "extrapolate_modes", "settled"]
+
+#: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
+#: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
+EXTRAPOLATION_MODES = 3
 
 #: how many times a frequency is restarted with twice the steps per period after a discarded step
 DISCARD_RETRIES = 3
@@ -160,3 +166,41 @@ def failure_text(exc: FMUError) -> str:
     reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
     return " ".join((head + (f": {reason}" if reason and reason not in head else "")).split())
 
+
+
+def extrapolate_modes(values: Sequence[complex], modes: int = EXTRAPOLATION_MODES) -> complex:
+    """The limit of a phasor sequence whose transient is ``modes`` geometric terms (Shanks' transformation
+    e_modes by Wynn's epsilon algorithm on the last ``2 modes + 1`` values); NaN where it is undefined.
+
+    A linear FMU's period-by-period phasor is H + sum_i a_i lambda_i^p, lambda_i = exp(s_i T) for each
+    transient mode s_i: the transformation is exact for ``modes`` such terms. Each reciprocal is
+    conj(d) / |d|^2 written out, the same operations the C engine performs.
+    """
+    prev = [0j] * (2 * modes + 2)
+    cur = [complex(v) for v in values[-(2 * modes + 1):]]
+    for _ in range(2 * modes):
+        nxt = []
+        for i in range(len(cur) - 1):
+            d = cur[i + 1] - cur[i]
+            m = d.real * d.real + d.imag * d.imag
+            if not m > 0.0:
+                return complex(math.nan, math.nan)
+            nxt.append(prev[i + 1] + complex(d.real / m, -d.imag / m))
+        prev, cur = cur, nxt
+    return cur[0]
+
+
+def settled(history: List[complex], extrapolated: List[complex], extrapolate: bool) -> Tuple[float, complex]:
+    """The settle estimate [1] after the last period and the phasor it vouches for.
+
+    Waiting: :func:`settle_estimate` of the measured phasors and the last one. Extrapolating as well
+    (``extrapolate``): the same estimate of the sequence of extrapolated limits
+    (:func:`extrapolate_modes`: how much they still change, with the geometric tail of that change),
+    and the last limit, where it is the smaller estimate.
+    """
+    est = float(settle_estimate([np.array([h]) for h in history[-3:]])[0])
+    if extrapolate and len(extrapolated) >= 3 and all(np.isfinite(x) for x in extrapolated[-3:]):
+        ext = float(settle_estimate([np.array([x]) for x in extrapolated[-3:]])[0])
+        if ext < est:
+            return ext, extrapolated[-1]
+    return est, history[-1]

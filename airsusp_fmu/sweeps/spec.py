@@ -48,7 +48,10 @@ class ResponseSpec:
 class MeasureSettings:
     """Numerical settings of a measurement (ranges: :data:`airsusp_fmu.host.settings.SETTINGS`).
 
-    ``steps_per_period`` and ``max_periods`` None mean the method's default.
+    ``steps_per_period`` and ``max_periods`` None mean the method's default. ``extrapolate`` (stepped
+    sine): also extrapolate each frequency's phasor sequence past its transient modes and stop when those
+    limits settle (:func:`~airsusp_fmu.sweeps.phasors.settled`), so a lightly damped variant does not wait
+    for its transient to decay.
     """
 
     amplitude: float = DEFAULT_AMPLITUDE
@@ -57,6 +60,7 @@ class MeasureSettings:
     max_periods: Optional[int] = None
     min_periods: int = 3
     confirm: int = 2
+    extrapolate: bool = False
 
 
 def default_output(fmu: FMUInstance) -> str:

@@ -47,7 +47,8 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
           n: int = 30, amplitude: float = DEFAULT_AMPLITUDE, method: str = "stepped", start_values: Any = None,
           output: Optional[str] = None, steps_per_period: Optional[int] = None, tol: float = DEFAULT_TOL,
           jobs: Optional[int] = None, client=None, fmu_dir=None, progress: bool = False, label: str = "",
-          stiffness: bool = False, errors: str = "raise", engine: Optional[str] = None) -> SweepResult:
+          stiffness: bool = False, errors: str = "raise", engine: Optional[str] = None,
+          extrapolate: bool = False) -> SweepResult:
     """Transmissibility (quarter-car FMU) or dynamic stiffness (strut FMU) over frequency.
 
     Parameters
@@ -93,6 +94,12 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         Where a stepped sine runs: the C stepping engine (``"c"``: whole frequency lists per call into
         C, the same numbers as Python to rounding) or ``"python"``; None (the default) the C engine where
         it builds (a C compiler is there), else Python (see :func:`~airsusp_fmu.sweeps.batch.run_sweeps`).
+    extrapolate : bool
+        Stepped sine: besides waiting for the transient to decay, extrapolate each frequency's
+        period-by-period phasors past their transient modes (Shanks' transformation, exact for a
+        linear FMU's three modes) and stop as soon as those limits settle to ``tol`` (their
+        change and its geometric tail: the settle estimate then reported). A lightly damped design
+        then costs about what a well-damped one does; off by default (the waiting rule alone).
 
     Returns
     -------
@@ -116,6 +123,6 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         frequencies = log_frequencies(fmin, fmax, n)
     task = SweepTask(fmu=fmu, frequencies=frequencies, amplitude=amplitude, method=method,
                      start_values=start_values, output=output, steps_per_period=steps_per_period, tol=tol,
-                     label=label, stiffness=stiffness)
+                     label=label, stiffness=stiffness, extrapolate=extrapolate)
     return run_sweeps([task], jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
                       engine=engine)[0]

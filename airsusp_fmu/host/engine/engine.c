@@ -84,8 +84,12 @@ typedef struct {
 
 typedef struct {
     double amplitude, tol;
-    int min_periods, confirm, max_periods, retries, derivative;
+    int min_periods, confirm, max_periods, retries, derivative, extrapolate;
 } EngStepped;
+
+/* transient modes the extrapolated settle rule removes (airsusp_fmu.sweeps.phasors.EXTRAPOLATION_MODES) */
+#define ENG_MODES 3
+#define ENG_ORDER (2 * ENG_MODES + 1)
 
 /* one stepped frequency's result, the fields of airsusp_fmu.sweeps.measure.SteppedPoint */
 typedef struct {
@@ -353,6 +357,59 @@ static double eng_settle(double complex c0, double complex c1, double complex c2
     return isfinite(est) ? est : INFINITY;
 }
 
+/* extrapolate_modes of airsusp_fmu.sweeps.phasors: Shanks' e_ENG_MODES of the last ENG_ORDER phasors by
+ * Wynn's epsilon algorithm, each reciprocal written out as conj(d) / |d|^2; NaN where undefined. */
+static double complex eng_extrapolate(const double complex *v) {
+    double complex prev[ENG_ORDER + 1], cur[ENG_ORDER], nxt[ENG_ORDER];
+    int i, r, n = ENG_ORDER;
+    for (i = 0; i <= ENG_ORDER; i++)
+        prev[i] = 0.0;
+    for (i = 0; i < n; i++)
+        cur[i] = v[i];
+    for (r = 0; r < 2 * ENG_MODES; r++, n--) {
+        for (i = 0; i < n - 1; i++) {
+            double complex d = cur[i + 1] - cur[i];
+            double m = creal(d) * creal(d) + cimag(d) * cimag(d);
+            if (!(m > 0.0))
+                return NAN + I * NAN;
+            nxt[i] = prev[i + 1] + (creal(d) / m + I * (-cimag(d) / m));
+        }
+        for (i = 0; i < n; i++)
+            prev[i] = cur[i];
+        for (i = 0; i < n - 1; i++)
+            cur[i] = nxt[i];
+    }
+    return cur[0];
+}
+
+/* settled of airsusp_fmu.sweeps.phasors: the settle estimate of the measured phasors, or of the
+ * extrapolated limits where that is smaller (then *H is the last limit). */
+static double eng_settled(const double complex *hist, const double complex *ext, int n_ext, int extrapolate,
+                          double complex *H) {
+    double est = eng_settle(hist[ENG_ORDER - 3], hist[ENG_ORDER - 2], hist[ENG_ORDER - 1]);
+    *H = hist[ENG_ORDER - 1];
+    if (extrapolate && n_ext >= 3) {
+        int i, finite = 1;
+        for (i = 0; i < 3; i++)
+            finite &= isfinite(creal(ext[i])) && isfinite(cimag(ext[i]));
+        if (finite) {
+            double x = eng_settle(ext[0], ext[1], ext[2]);
+            if (x < est) {
+                *H = ext[2];
+                return x;
+            }
+        }
+    }
+    return est;
+}
+
+static void eng_push(double complex *a, int n, double complex v) {
+    int i;
+    for (i = 0; i < n - 1; i++)
+        a[i] = a[i + 1];
+    a[n - 1] = v;
+}
+
 /* work arrays of one frequency at N steps per period */
 typedef struct {
     double *road, *Ec, *Es, *y;
@@ -396,16 +453,18 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
                      const EngStepped *s, EngPoint *out) {
     size_t m = io->n_real;
     double T = 1.0 / f, h = T / N, t = 0.0, settle = INFINITY;
-    double complex U = 0.0, hist[3] = {0.0, 0.0, 0.0};
-    int j, k, periods, ok_streak = 0, converged = 0, st;
+    double complex U = 0.0, H = NAN + I * NAN, hist[ENG_ORDER] = {0.0}, ext[3] = {0.0};
+    int j, k, periods, ok_streak = 0, converged = 0, st, n_ext = 0;
     EngWork w;
+    if (N < 1)
+        return eng_fail(e, "the engine's steps per period (N < 1)", fmi2Error, 0.0, -1);
     if (!eng_work(&w, N, m)) {
         eng_work_free(&w);
         return eng_fail(e, "the engine's work arrays (out of memory)", fmi2Fatal, 0.0, -1);
     }
-    for (j = 0; j <= N; j++)
+    for (j = 0; j < N; j++)
         w.road[j] = s->amplitude * sin(2 * M_PI * j / N);
-    w.road[N] = w.road[0];
+    w.road[N] = w.road[0];   /* the period closes on its first sample */
     for (k = 0; k < N; k++) {
         double complex E = cexp(-2.0 * I * M_PI * (k + 1) / N) / N;
         w.Ec[k] = creal(E);
@@ -419,11 +478,14 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
             st = eng_step(e, io, &t, h, w.road[k], (w.road[k + 1] - w.road[k]) / h, w.y + m * (size_t)k, k);
         if (st)
             break;
-        hist[0] = hist[1];
-        hist[1] = hist[2];
-        hist[2] = eng_phasor(&w, N, m, h, s->derivative, kern, U);
+        eng_push(hist, ENG_ORDER, eng_phasor(&w, N, m, h, s->derivative, kern, U));
+        H = hist[ENG_ORDER - 1];
+        if (s->extrapolate && periods >= ENG_ORDER) {
+            eng_push(ext, 3, eng_extrapolate(hist));
+            n_ext++;
+        }
         if (periods >= 3 && periods >= s->min_periods) {
-            settle = eng_settle(hist[0], hist[1], hist[2]);
+            settle = eng_settled(hist, ext, n_ext, s->extrapolate, &H);
             ok_streak = settle <= s->tol ? ok_streak + 1 : 0;
             if (ok_streak >= s->confirm || settle <= 0.01 * s->tol) {
                 converged = 1;
@@ -432,8 +494,8 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
         }
     }
     eng_work_free(&w);
-    out->H_re = creal(hist[2]);
-    out->H_im = cimag(hist[2]);
+    out->H_re = creal(H);
+    out->H_im = cimag(H);
     out->settle = settle;
     out->converged = converged;
     out->periods = periods > s->max_periods ? s->max_periods : periods;

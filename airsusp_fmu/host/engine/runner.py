@@ -44,7 +44,7 @@ class _IO(ctypes.Structure):
 class _Stepped(ctypes.Structure):
     _fields_ = [("amplitude", ctypes.c_double), ("tol", ctypes.c_double), ("min_periods", ctypes.c_int),
                 ("confirm", ctypes.c_int), ("max_periods", ctypes.c_int), ("retries", ctypes.c_int),
-                ("derivative", ctypes.c_int)]
+                ("derivative", ctypes.c_int), ("extrapolate", ctypes.c_int)]
 
 
 class _Point(ctypes.Structure):
@@ -232,7 +232,8 @@ class Engine:
         k = np.ascontiguousarray(kernels, dtype=float)
         pts = np.zeros(f.size, dtype=POINT_DTYPE)
         s = _Stepped(float(settings["amplitude"]), float(settings["tol"]), int(settings["min_periods"]),
-                     int(settings["confirm"]), int(settings["max_periods"]), k.shape[0] - 1, 1 if len(outputs) > 1 else 0)
+                     int(settings["confirm"]), int(settings["max_periods"]), k.shape[0] - 1,
+                     1 if len(outputs) > 1 else 0, 1 if settings.get("extrapolate") else 0)
         done = self.lib.eng_stepped(self.handle, ctypes.byref(start), ctypes.byref(io), f.size,
                                     f.ctypes.data_as(_dp), int(N), k.ctypes.data_as(_dp), ctypes.byref(s),
                                     pts.ctypes.data)
