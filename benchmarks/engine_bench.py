@@ -172,9 +172,18 @@ def sweep60(folder: Path, repeat: int) -> None:
 
 # ---------------------------------------------------------------------- 3. design space
 def grid(n: int, a: str, b: str, base) -> list:
+    """``n`` variants on a log grid of ``a`` and ``b`` x0.5 to x2. A smaller damper chamber (V_D0) gets
+    its stroke h_D scaled with it: the design sits at the rule A_D h_D <= V_D0, which the FMU enforces."""
     k = max(1, int(round(np.sqrt(n))))
     fa, fb = np.geomspace(0.5, 2.0, k), np.geomspace(0.5, 2.0, max(1, int(np.ceil(n / k))))
-    return [{a: base[a] * x, b: base[b] * y} for x in fa for y in fb][:n]
+    out = []
+    for x in fa:
+        for y in fb:
+            v = {a: base[a] * x, b: base[b] * y}
+            if b == "V_D0" and y < 1.0:
+                v["h_D"] = base["h_D"] * y
+            out.append(v)
+    return out[:n]
 
 
 def design(folder: Path, variants: int, nonlinear: int) -> None:
@@ -191,6 +200,8 @@ def design(folder: Path, variants: int, nonlinear: int) -> None:
             base = dict(fmu.default_start_values())
         vs = [dict(extra, **v) for v in grid(n, a, b, base)]
         tc, res, cc = best(lambda: sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record"), 1)
+        tx, resx, cx = best(lambda: sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record",
+                                                extrapolate=True), 1)
         sample = vs[::100] or vs[:1]
         tp, _, cp = best(lambda: sweep_batch(path, variants=sample, n=30, jobs=2, engine="python",
                                              errors="record"), 1)
@@ -199,6 +210,8 @@ def design(folder: Path, variants: int, nonlinear: int) -> None:
         print(f"   {label:<44} {len(vs):6d} variants: engine c {tc:7.1f} wall {cc:7.1f} CPU   python ~{tp:8.1f} "
               f"wall ~{cp:8.1f} CPU ({cp / cc:.0f}x CPU); {len(res.failed)} failed; target < {target:g} s wall "
               f"on 2 cores", flush=True)
+        print(f"   {'':<44} {'':6} extrapolate=True: {tx:7.1f} wall {cx:7.1f} CPU; {len(resx.failed)} failed",
+              flush=True)
 
 
 # ---------------------------------------------------------------------- 4. a ride run

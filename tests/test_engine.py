@@ -159,3 +159,26 @@ def test_extrapolated_settling_does_not_scale_with_one_over_damping(fmu_paths):
             steps[factor] = (int((wait.periods * wait.N).sum()), int((fast[0].periods * fast[0].N).sum()))
     assert max(steps[0.05][0], steps[20.0][0]) > 5 * steps[1.0][0]          # waiting scales with 1/damping
     assert max(steps[0.05][1], steps[20.0][1]) <= 3 * steps[1.0][1]         # extrapolating does not
+
+
+def test_a_batch_streams_its_results_and_an_interrupt_keeps_the_finished_ones(fmu_paths, monkeypatch):
+    # iter_sweeps yields each task's result as it is done (the same as run_sweeps'); a Ctrl-C in the
+    # middle of run_sweeps leaves the finished results on the interrupt
+    from airsusp_fmu.sweeps import batch
+    path = fmu_of(fmu_paths, "native", "PassiveQuarterCar")
+    tasks = [batch.SweepTask(path, [0.5, 2.0], start_values={"zeta": z}) for z in (0.2, 0.35, 0.5)]
+    streamed = dict(batch.iter_sweeps(tasks, jobs=1))
+    whole = batch.run_sweeps(tasks, jobs=1)
+    assert sorted(streamed) == [0, 1, 2]
+    assert all(np.array_equal(streamed[i].response, whole[i].response) for i in range(3))
+    real, calls = batch.assemble, []
+
+    def interrupted(*a, **k):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+    monkeypatch.setattr(batch, "assemble", interrupted)
+    with pytest.raises(KeyboardInterrupt) as exc:
+        batch.run_sweeps(tasks, jobs=1)
+    assert len(exc.value.partial) == 2 and np.array_equal(exc.value.partial[1].response, whole[1].response)

@@ -78,7 +78,8 @@ def _check_request(figs: Sequence[str], points: Any) -> None:
 
 
 def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points: int = 12,
-              figures: Optional[Sequence[str]] = None, progress: bool = True, kind: str = "python") -> PaperReport:
+              figures: Optional[Sequence[str]] = None, progress: bool = True, kind: str = "python",
+              engine: Optional[str] = None) -> PaperReport:
     """Reproduce the paper's figures into ``out``: PNG and CSV per figure, and ``report.md``.
 
     Parameters
@@ -98,6 +99,9 @@ def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points
     progress : bool
     kind : {"python", "native"}
         Which kind of the project's FMUs runs the figures (see :func:`~airsusp_fmu.host.locate.resolve_fmu`).
+    engine : {"c", "python"} or None
+        Where the stepped sines run (:func:`~airsusp_fmu.sweeps.batch.run_sweeps`; default the C
+        stepping engine where it builds).
 
     Returns
     -------
@@ -115,7 +119,7 @@ def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points
     tasks = [replace(t, fmu=paths[t.fmu]) for p in plans for _, t in p.tasks]
     index = [(i, key) for i, p in enumerate(plans) for key, _ in p.tasks]
     workers = 1 if jobs == 1 else (jobs or available_cpus())
-    results = run_sweeps(tasks, jobs=jobs, client=client, progress=progress)
+    results = run_sweeps(tasks, jobs=jobs, client=client, progress=progress, engine=engine)
     per_plan: List[Dict[str, SweepResult]] = [dict() for _ in plans]
     for (i, key), r in zip(index, results):
         per_plan[i][key] = r

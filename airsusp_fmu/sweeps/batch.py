@@ -35,28 +35,28 @@ from __future__ import annotations
 
 import contextlib
 import math
-import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..host.engine import engine_violation, resolve_engine
-from ..host.instance import FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError
+from ..host.instance import FMUInstance
 from ..host.locate import file_digest, resolve_fmu
 from ..host.simulation import road_inputs
-from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, materialize, process_map,
+from .units import Outcome, Unit, collect, run_remote, run_unit
+from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map,
                         without_main_module)
 from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, default_output, log_frequencies,
-                      measure, output_violations, response_spec)
-from ..physics import ParameterError, Violation
+                      output_violations, response_spec)
+from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
 from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations
 from ..host.start_values import CheckedStartValues
 
-__all__ = ["SweepTask", "SweepBatch", "run_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
+__all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
            "DaskMissingError", "process_map"]
 
 
@@ -98,96 +98,6 @@ class _Prepared:
     start_values: CheckedStartValues
 
 
-@dataclass
-class _Unit:
-    """What one worker call measures (picklable: plain data only)."""
-
-    task: int
-    chunk: int
-    path: str
-    name: str
-    method: str
-    frequencies: np.ndarray
-    spec: ResponseSpec
-    start_values: CheckedStartValues
-    settings: MeasureSettings
-    errors: str = "raise"
-    engine: Optional[str] = None
-    digest: str = ""
-    data: Optional[bytes] = None
-
-
-@dataclass
-class _Failure:
-    """An exception of a worker as data, rebuilt in the calling process by :func:`_rebuild`."""
-
-    category: str                  # "fmu", "refused", "parameter" or "bug"
-    text: str
-    fmu: str = ""
-    function: str = ""
-    status: int = 0
-    discard: bool = False
-    log: List[Tuple[int, str, str]] = field(default_factory=list)
-    context: str = ""
-    violations: List[Violation] = field(default_factory=list)
-
-
-@dataclass
-class _Outcome:
-    raw: Optional[RawSweep] = None
-    failure: Optional[_Failure] = None
-
-
-# =========================================================================== worker side
-def _failure(exc: BaseException) -> _Failure:
-    log = [(m.status, m.category, m.message) for m in getattr(exc, "log", [])]
-    if isinstance(exc, RefusedStartValueError):
-        return _Failure("refused", str(exc), exc.fmu, exc.function, exc.status, log=log,
-                        violations=list(exc.violations))
-    if isinstance(exc, FMUError):
-        return _Failure("fmu", str(exc), exc.fmu, exc.function, exc.status, isinstance(exc, FMUDiscard), log,
-                        exc.context)
-    if isinstance(exc, ParameterError):
-        return _Failure("parameter", str(exc), violations=list(exc.violations))
-    return _Failure("bug", f"{exc!r}\n{traceback.format_exc()}")
-
-
-def _run_unit(unit: _Unit, fmu: Optional[FMUInstance] = None, progress: bool = False) -> _Outcome:
-    """Measure one unit; an exception comes back as data (FMU and parameter errors are rebuilt by the caller)."""
-    try:
-        if fmu is None:
-            path = materialize(unit.name, unit.digest, unit.data) if unit.data is not None else unit.path
-            fmu = cached_fmu(path)
-        return _Outcome(raw=measure(fmu, unit.method, unit.frequencies, unit.spec, unit.start_values,
-                                    unit.settings, progress, unit.errors, unit.engine))
-    except Exception as exc:
-        return _Outcome(failure=_failure(exc))
-
-
-def _run_remote(unit: _Unit, data: bytes) -> _Outcome:
-    unit.data = data
-    return _run_unit(unit)
-
-
-# =========================================================================== calling side
-def _rebuild(f: _Failure, unit: _Unit) -> BaseException:
-    """The worker's exception again, naming the FMU and the sweep's frequencies."""
-    log = [LogMessage(*m) for m in f.log]
-    if f.category == "refused":
-        return RefusedStartValueError(f.violations, f.fmu, f.function, f.status, log)
-    if f.category == "fmu":
-        return (FMUDiscard if f.discard else FMUError)(f.fmu, f.function, f.status, log, f.context)
-    if f.category == "parameter":
-        return ParameterError(f.violations, unit.name)
-    freqs = ", ".join(f"{x:.6g}" for x in unit.frequencies[:6])
-    return RuntimeError(f"{unit.name}: the sweep at {freqs} Hz failed in a worker:\n{f.text}")
-
-
-def _collect(outcome: _Outcome, unit: _Unit) -> RawSweep:
-    if outcome.failure is not None:
-        raise _rebuild(outcome.failure, unit)
-    return outcome.raw
-
 
 def _chunks_per_task(tasks: int, workers: int) -> int:
     """About four units per worker, and a whole number of rounds when the tasks are alike."""
@@ -199,14 +109,14 @@ def _chunks_per_task(tasks: int, workers: int) -> int:
     return per
 
 
-def _units(prepared: Sequence[_Prepared], workers: int, errors: str, engine: Optional[str] = None) -> List[_Unit]:
+def _units(prepared: Sequence[_Prepared], workers: int, errors: str, engine: Optional[str] = None) -> List[Unit]:
     per = _chunks_per_task(len(prepared), workers)
     units = []
     for i, p in enumerate(prepared):
         f, t = p.frequencies, p.task
         k = min(per, f.size) if t.method == "stepped" else 1
         for c in range(k):  # interleaved: every chunk gets low and high (slow) frequencies alike
-            units.append(_Unit(i, c, str(p.fmu.path), p.fmu.name, t.method, f[c::k], p.spec, p.start_values,
+            units.append(Unit(i, c, str(p.fmu.path), p.fmu.name, t.method, f[c::k], p.spec, p.start_values,
                                t.settings, errors, engine))
     return units
 
@@ -318,6 +228,30 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
     FMUError
         With ``errors="raise"``: the first failing unit's error, naming the FMU and the frequency,
         with the FMU's log.
+    KeyboardInterrupt
+        A Ctrl-C: the results finished so far are on it as ``exc.partial`` (a SweepBatch, in task
+        order); :func:`iter_sweeps` streams them as they finish.
+    """
+    tasks = list(tasks)
+    out = SweepBatch([None] * len(tasks))
+    try:
+        for i, result in iter_sweeps(tasks, jobs, client, fmu_dir, progress, errors, engine):
+            out[i] = result
+    except KeyboardInterrupt as exc:   # what was finished stays with the interrupt
+        exc.partial = SweepBatch(r for r in out if r is not None)
+        raise
+    return out
+
+
+def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=None, fmu_dir=None,
+                progress: bool = False, errors: str = "raise", engine: Optional[str] = None
+                ) -> Iterator[Tuple[int, SweepResult]]:
+    """:func:`run_sweeps` as a stream: ``(index of the task, its SweepResult)`` as each task is done.
+
+    Every task is checked before any work (the same errors as :func:`run_sweeps`); a large batch
+    then yields its results while the rest is measured, so a caller can store or plot them as
+    they come, keep what it has on an interrupt (closing the stream cancels what has not started),
+    and with ``errors="record"`` never loses a result to one failing FMU.
     """
     tasks = list(tasks)
     fmus = [_open(t, fmu_dir) for t in tasks]
@@ -325,18 +259,25 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
     if engine == "c":
         resolve_engine(engine)   # no compiler: one clear error here, before any work
     if not tasks:
-        return SweepBatch()
+        return
     prepared = [_prepare(t, f) for t, f in zip(tasks, fmus)]
     workers = dask_workers(client) if client is not None else (jobs or _default_workers(prepared))
     units = _units(prepared, workers, errors, engine)
     local = {str(p.fmu.path): p.fmu for p in prepared}
-    raws = execute(units, workers, client, progress, local)
-    out = SweepBatch()
-    for i, p in enumerate(prepared):
-        raw = RawSweep.concat([r for u, r in zip(units, raws) if u.task == i])
-        out.append(assemble(p.fmu, raw, p.spec, p.task.method, p.task.amplitude, p.start_values, p.task.label,
-                            p.task.tol, errors))
-    return out
+    left = [0] * len(prepared)
+    for u in units:
+        left[u.task] += 1
+    raws: List[Optional[RawSweep]] = [None] * len(units)
+    with contextlib.closing(_outcomes(units, workers, client, progress, local)) as outcomes:
+        for k, outcome in outcomes:   # on the first failure: cancel what has not started, then raise
+            raws[k] = collect(outcome, units[k])
+            i = units[k].task
+            left[i] -= 1
+            if left[i] == 0:
+                p = prepared[i]
+                raw = RawSweep.concat([r for u, r in zip(units, raws) if u.task == i])
+                yield i, assemble(p.fmu, raw, p.spec, p.task.method, p.task.amplitude, p.start_values,
+                                  p.task.label, p.task.tol, errors)
 
 
 def _default_workers(prepared) -> int:
@@ -351,19 +292,23 @@ def _default_workers(prepared) -> int:
     return available_cpus()
 
 
-def execute(units: Sequence[_Unit], workers: int, client=None, progress: bool = False,
+def _outcomes(units: Sequence[Unit], workers: int, client, progress: bool,
+              local: Dict[str, FMUInstance]) -> Iterator[Tuple[int, Outcome]]:
+    """(unit index, outcome) as the units finish: here (one worker or one unit), in a pool or on dask."""
+    if client is not None:
+        return _run_dask(units, client, progress)
+    if workers <= 1 or len(units) <= 1:
+        return _run_serial(units, progress, local)
+    return _run_pool(units, min(workers, len(units)), progress)
+
+
+def execute(units: Sequence[Unit], workers: int, client=None, progress: bool = False,
             local: Optional[Dict[str, FMUInstance]] = None) -> List[RawSweep]:
     """Measure every unit, here (one worker or one unit), in a process pool, or on a dask cluster."""
-    if client is not None:
-        outcomes = _run_dask(units, client, progress)
-    elif workers <= 1 or len(units) <= 1:
-        outcomes = _run_serial(units, progress, local or {})
-    else:
-        outcomes = _run_pool(units, min(workers, len(units)), progress)
     raws: List[Optional[RawSweep]] = [None] * len(units)
-    with contextlib.closing(outcomes):  # on the first failure: cancel what has not started, then raise
-        for i, outcome in outcomes:
-            raws[i] = _collect(outcome, units[i])
+    with contextlib.closing(_outcomes(units, workers, client, progress, local or {})) as outcomes:
+        for i, outcome in outcomes:  # on the first failure: cancel what has not started, then raise
+            raws[i] = collect(outcome, units[i])
     return raws
 
 
@@ -374,7 +319,7 @@ def _bar(total: int, enabled: bool, desc: str):
     return tqdm(total=total, desc=desc, unit="unit")
 
 
-def _counted(items: Iterator[Tuple[int, _Outcome]], bar) -> Iterator[Tuple[int, _Outcome]]:
+def _counted(items: Iterator[Tuple[int, Outcome]], bar) -> Iterator[Tuple[int, Outcome]]:
     try:
         for item in items:
             if bar is not None:
@@ -385,13 +330,13 @@ def _counted(items: Iterator[Tuple[int, _Outcome]], bar) -> Iterator[Tuple[int, 
             bar.close()
 
 
-def _run_serial(units, progress, local) -> Iterator[Tuple[int, _Outcome]]:
+def _run_serial(units, progress, local) -> Iterator[Tuple[int, Outcome]]:
     inner = progress and len(units) == 1
     bar = _bar(len(units), progress and not inner, "sweeps")
-    return _counted(((i, _run_unit(u, local.get(u.path), inner)) for i, u in enumerate(units)), bar)
+    return _counted(((i, run_unit(u, local.get(u.path), inner)) for i, u in enumerate(units)), bar)
 
 
-def _run_pool(units, workers, progress) -> Iterator[Tuple[int, _Outcome]]:
+def _run_pool(units, workers, progress) -> Iterator[Tuple[int, Outcome]]:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     # longest units first (highest total frequency: they settle over the most periods)
@@ -399,7 +344,7 @@ def _run_pool(units, workers, progress) -> Iterator[Tuple[int, _Outcome]]:
     bar = _bar(len(units), progress, f"sweeps ({workers} processes)")
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
         with without_main_module():  # a spawn pool starts all its workers at the first submit
-            futs = {pool.submit(_run_unit, units[i]): i for i in order}
+            futs = {pool.submit(run_unit, units[i]): i for i in order}
         try:
             yield from _counted(((futs[f], f.result()) for f in as_completed(futs)), bar)
         finally:
@@ -407,7 +352,7 @@ def _run_pool(units, workers, progress) -> Iterator[Tuple[int, _Outcome]]:
                 f.cancel()
 
 
-def _run_dask(units, client, progress) -> Iterator[Tuple[int, _Outcome]]:
+def _run_dask(units, client, progress) -> Iterator[Tuple[int, Outcome]]:
     from distributed import as_completed
     shipped: Dict[str, Tuple[str, Any]] = {}
     for u in units:
@@ -416,8 +361,8 @@ def _run_dask(units, client, progress) -> Iterator[Tuple[int, _Outcome]]:
     futs = {}
     for i, u in enumerate(units):
         digest, data_future = shipped[u.path]
-        remote = _Unit(**{**u.__dict__, "digest": digest, "data": None})
-        futs[client.submit(_run_remote, remote, data_future, pure=False)] = i
+        remote = Unit(**{**u.__dict__, "digest": digest, "data": None})
+        futs[client.submit(run_remote, remote, data_future, pure=False)] = i
     bar = _bar(len(units), progress, "sweeps (dask)")
     return _counted(((futs[f], f.result()) for f in as_completed(list(futs))), bar)
 

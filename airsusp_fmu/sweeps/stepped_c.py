@@ -16,6 +16,7 @@ A failure stops the call at its frequency: the engine's status, FMI function and
 """
 from __future__ import annotations
 
+import functools
 from typing import Any, List, Optional, Sequence
 
 import numpy as np
@@ -38,13 +39,17 @@ def uses_c(fmu: FMUInstance, engine: Optional[str]) -> bool:
     return chosen_engine(fmu, engine) is not None
 
 
+@functools.lru_cache(maxsize=64)
 def stepped_kernels(N: int, retries: int = DISCARD_RETRIES) -> np.ndarray:
-    """The interpolation kernels at N, 2N, ... steps per period: rows of Re P0, Im P0, Re P1, Im P1, PL."""
+    """The interpolation kernels at N, 2N, ... steps per period: rows of Re P0, Im P0, Re P1, Im P1, PL
+    (read-only; computed once per N)."""
     rows = []
     for attempt in range(retries + 1):
         P0, P1, PL = (k[0] for k in fourier_kernels(2 * np.pi / (N * 2 ** attempt)))
         rows.append([P0.real, P0.imag, P1.real, P1.imag, float(np.real(PL))])
-    return np.array(rows, dtype=float)
+    out = np.array(rows, dtype=float)
+    out.flags.writeable = False
+    return out
 
 
 def _measured(f: np.ndarray, pts: np.ndarray) -> RawSweep:

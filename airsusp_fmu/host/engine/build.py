@@ -13,6 +13,7 @@ default (``engine=None``) measures in Python instead.
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import os
 import shutil
@@ -49,8 +50,10 @@ def engine_source() -> Path:
     return Path(__file__).with_name("engine.c")
 
 
+@functools.lru_cache(maxsize=None)
 def engine_hash() -> str:
-    """First 16 hex digits of the SHA-256 of the engine's source and the FMI headers it includes."""
+    """First 16 hex digits of the SHA-256 of the engine's source and the FMI headers it includes
+    (read once per process: the installed source does not change under a running driver)."""
     h = hashlib.sha256(engine_source().read_bytes())
     for name in _HEADERS:
         h.update((include_dir() / name).read_bytes())
