@@ -14,6 +14,8 @@
    V_D0 x0.5 to x2). Baseline: the Python path on a 1 % sample, scaled. Targets: under 60 s and 120 s.
 4. **A 10 s ride run of the native two-mass BPR car at 1 kHz output** (``FMU.simulate``) with both
    engines, and the engine's own C run alone. Target: under 20 ms.
+5. **Settling and damping**: the design R and R x0.05, x20 (lightly damped), waiting against
+   ``extrapolate=True``. Target: a lightly damped variant at most 3x the design's cost.
 
 Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonlinear N] [--skip-design]``.
 """
@@ -233,6 +235,26 @@ def ride(folder: Path, repeat: int) -> None:
           f"{tp * 1e3:7.1f} wall {cp * 1e3:7.1f} CPU ({cp / cc:.1f}x CPU); rows identical: {same}; target < 20 ms")
 
 
+# ---------------------------------------------------------------------- 5. settling and damping
+def settling(folder: Path, repeat: int) -> None:
+    path = native_path(folder, "BPRQuarterCar")
+    print("\n5. settling of the native linearized BPRQuarterCar, 30 frequencies 0.1-10 Hz at 1 mm, engine c: the "
+          "design R and two lightly damped variants, waiting vs extrapolate=True, best of "
+          f"{repeat} [CPU ms, steps]")
+    with FMU(path) as fmu:
+        spec, R = response_spec(fmu), fmu.default_start_values()["R"]
+        freqs = np.geomspace(0.1, 10.0, 30)
+        for factor in (1.0, 0.05, 20.0):
+            values = fmu.check_start_values({"R": R * factor})
+            row = []
+            for ex in (False, True):
+                st = MeasureSettings(amplitude=1e-3, extrapolate=ex)
+                _, raw, cpu = best(lambda: measure(fmu, "stepped", freqs, spec, values, st, engine="c"), repeat)
+                row.append(f"{cpu * 1e3:7.1f} ms {int((raw.periods * raw.N).sum()):7d} steps "
+                           f"{'settled' if raw.converged.all() else 'NOT settled':<11}")
+            print(f"   R x{factor:<5g} waiting {row[0]}  extrapolating {row[1]}", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", type=Path, default=None, help="folder of built FMUs, both kinds (default: build)")
@@ -247,6 +269,7 @@ def main() -> int:
     per_step(folder, args.repeat)
     sweep60(folder, args.repeat)
     ride(folder, args.repeat)
+    settling(folder, args.repeat)
     if not args.skip_design:
         design(folder, args.variants, args.nonlinear)
     return 0
