@@ -182,3 +182,13 @@ def test_a_batch_streams_its_results_and_an_interrupt_keeps_the_finished_ones(fm
     with pytest.raises(KeyboardInterrupt) as exc:
         batch.run_sweeps(tasks, jobs=1)
     assert len(exc.value.partial) == 2 and np.array_equal(exc.value.partial[1].response, whole[1].response)
+
+
+def test_the_command_line_chooses_the_engine(fmu_paths, tmp_path):
+    from airsusp_fmu.cli.main import main
+    path = fmu_of(fmu_paths, "native", "PassiveQuarterCar")
+    for engine in ("c", "python"):
+        assert main(["sweep", str(path), "--n", "2", "--engine", engine, "--extrapolate",
+                     "--out", str(tmp_path / f"{engine}.csv"), "-q"]) == 0
+    c, py = ((tmp_path / f"{e}.csv").read_text().splitlines() for e in ("c", "python"))
+    assert len(c) == 3 and c == py        # printed to 10 digits: the two engines agree far below that

@@ -51,6 +51,10 @@ def _add_sweep(sub) -> None:
     set_options(w)
     parallel_options(w)
     errors_option(w)
+    engine_option(w)
+    w.add_argument("--extrapolate", action="store_true",
+                   help="stepped sine: stop each frequency when its phasors extrapolated past the transient modes "
+                        "settle (a lightly damped design then costs about what a well-damped one does)")
     w.add_argument("--out", type=Path, required=True, metavar="CSV",
                    help="CSV file to write (- for standard output), with its sidecar CSV.json")
     w.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot magnitude and phase")
@@ -67,6 +71,14 @@ def errors_option(p) -> None:
                         "others and exits 1 (default raise)")
 
 
+def engine_option(p) -> None:
+    """``--engine c|python``: where the FMU is stepped (:mod:`airsusp_fmu.host.engine`)."""
+    from ..host.engine import ENGINES
+    p.add_argument("--engine", choices=ENGINES, default=None,
+                   help="step the FMU in the C stepping engine (c: the same numbers, whole runs in C; an error "
+                        "without a C compiler) or in Python (default: c where it builds, else python)")
+
+
 def _add_paper(sub) -> None:
     pp = sub.add_parser("paper", help="reproduce the paper's figures (PNG, CSV, report.md)", epilog=EXIT_EPILOG,
                         description="Reproduce Figures 4, 5, 7, 9, 10, 11, 12 and 13 of the paper: FMU sweep points "
@@ -80,6 +92,7 @@ def _add_paper(sub) -> None:
     pp.add_argument("--figures", nargs="+", default=None, metavar="N",
                     help="only these figures (4 5 7 9 10 11 12 13)")
     parallel_options(pp)
+    engine_option(pp)
     quiet_option(pp)
     pp.set_defaults(handler=cmd_paper)
 
@@ -127,7 +140,7 @@ def _sweep_options(args, values, client) -> dict:
     kw = {k: v for k, v in given.items() if v is not None}
     return dict(kw, amplitude=args.amplitude, method=args.method, stiffness=args.stiffness,
                 start_values=values or None, jobs=args.jobs, client=client, progress=progress(args),
-                errors=args.errors)
+                errors=args.errors, engine=args.engine, extrapolate=args.extrapolate)
 
 
 def _sweep_summary(args, res) -> str:
@@ -145,7 +158,7 @@ def cmd_paper(args) -> int:
     client = dask_client(args)
     try:
         rep = reproduce(args.out, fmu_dir=args.fmu_dir, jobs=args.jobs, client=client, points=args.points,
-                        figures=args.figures, progress=progress(args), kind=args.kind)
+                        figures=args.figures, progress=progress(args), kind=args.kind, engine=args.engine)
     finally:
         if client is not None:
             client.close()
