@@ -2,7 +2,7 @@
 
 The shared library is built once per user and source: in ``$AIRSUSP_FMU_CACHE`` (else
 ``$XDG_CACHE_HOME/airsusp-fmu``, else ``~/.cache/airsusp-fmu``), under ``engine/<hash>/``, where
-``<hash>`` covers the engine's source and the FMI headers it includes. The compiler writes a temporary
+``<hash>`` covers the engine's source, its header and the FMI headers it includes. The compiler writes a temporary
 file in that folder which is then renamed into place, so a second process never loads a half-written
 library, and two processes compiling at once both end with the same file.
 
@@ -46,7 +46,7 @@ class EngineUnavailableError(AirsuspError, RuntimeError):
 
 
 def engine_source() -> Path:
-    """``engine.c``, beside this module."""
+    """``engine.c``, beside this module (with its header ``engine.h``)."""
     return Path(__file__).with_name("engine.c")
 
 
@@ -55,6 +55,7 @@ def engine_hash() -> str:
     """First 16 hex digits of the SHA-256 of the engine's source and the FMI headers it includes
     (read once per process: the installed source does not change under a running driver)."""
     h = hashlib.sha256(engine_source().read_bytes())
+    h.update(engine_source().with_name("engine.h").read_bytes())
     for name in _HEADERS:
         h.update((include_dir() / name).read_bytes())
     return h.hexdigest()[:16]
@@ -85,8 +86,8 @@ def _compile(out: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=".engine-", suffix=".so", dir=str(out.parent))
     os.close(fd)
     strict = ["-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", *strict, "-I", str(include_dir()), "-o", tmp,
-           str(engine_source()), "-ldl", "-lm"]
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", *strict, "-I", str(include_dir()),
+           "-I", str(engine_source().parent), "-o", tmp, str(engine_source()), "-ldl", "-lm"]
     try:
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
