@@ -23,7 +23,8 @@ from ..physics import PassiveParams
 from ..physics.table1 import passive_coefficients
 
 __all__ = ["strut_stiffness", "one_mass_transmissibility", "wheel_transmissibility",
-           "body_transmissibility", "tyre_load_transmissibility"]
+           "body_transmissibility", "tyre_load_transmissibility", "wheel_transmissibility_of",
+           "body_transmissibility_of"]
 
 
 def strut_stiffness(params, omega) -> np.ndarray:
@@ -44,14 +45,27 @@ def one_mass_transmissibility(params, omega) -> np.ndarray:
 
 def wheel_transmissibility(params, omega) -> np.ndarray:
     """Z_u / U [1] at ``omega`` [rad/s]: K_t / (m_u s^2 + K_t + M s^2 H1), complex."""
-    s = 1j * np.asarray(omega, dtype=float)
-    Kt = params.k_t + params.c_t * s
-    return Kt / (params.m_u * s ** 2 + Kt + params.M * s ** 2 * one_mass_transmissibility(params, omega))
+    return wheel_transmissibility_of(strut_stiffness(params, omega), params, omega)
 
 
 def body_transmissibility(params, omega) -> np.ndarray:
     """Z / U [1] at ``omega`` [rad/s]: H1 Z_u / U, complex."""
-    return one_mass_transmissibility(params, omega) * wheel_transmissibility(params, omega)
+    return body_transmissibility_of(strut_stiffness(params, omega), params, omega)
+
+
+def wheel_transmissibility_of(K, params, omega) -> np.ndarray:
+    """Z_u / U [1] of a strut of stiffness ``K`` = -F_dyn/x [N/m] (complex, at ``omega`` [rad/s]) between the body
+    ``params.M`` [kg] and the wheel ``params.m_u`` [kg] on the tyre ``k_t`` [N/m], ``c_t`` [N s/m]."""
+    s = 1j * np.asarray(omega, dtype=float)
+    Kt = params.k_t + params.c_t * s
+    H1 = K / (params.M * s ** 2 + K)
+    return Kt / (params.m_u * s ** 2 + Kt + params.M * s ** 2 * H1)
+
+
+def body_transmissibility_of(K, params, omega) -> np.ndarray:
+    """Z / U [1] of a strut of stiffness ``K`` [N/m] (as :func:`wheel_transmissibility_of`): H1 Z_u / U."""
+    s = 1j * np.asarray(omega, dtype=float)
+    return K / (params.M * s ** 2 + K) * wheel_transmissibility_of(K, params, omega)
 
 
 def tyre_load_transmissibility(params, omega) -> np.ndarray:
