@@ -27,7 +27,8 @@ LAYERS = (
     ("export",),                                        # building FMUs (pythonfmu and native)
     ("host",),                                          # driving one FMU (builds a named one on demand)
     ("sweeps", "compliance"),                           # measuring; checking any FMU
-    ("ride",),                                          # ride comfort (runs its roads through the sweeps' executor)
+    ("ride", "thermal"),                                # ride comfort (runs its roads through the sweeps' executor);
+                                                        # the heat in the chambers on a drive
     ("paper", "demo"),                                  # the paper's figures, the demo
     ("cli",),                                           # the command line
 )

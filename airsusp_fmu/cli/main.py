@@ -8,7 +8,8 @@ Subcommands (``airsusp-fmu SUBCOMMAND --help`` for each), one module per command
   --out CSV [--plot PNG]`` and ``paper --out DIR`` (:mod:`airsusp_fmu.cli.sweep`);
 - ``design``: the Section 5 design tool (:mod:`airsusp_fmu.cli.design`);
 - ``ride``, ``compare``: ride comfort and road holding on ISO 8608 roads (:mod:`airsusp_fmu.cli.ride`);
-- ``check FMU`` and ``cross-check --out DIR``: FMU compliance (:mod:`airsusp_fmu.cli.check`).
+- ``check FMU`` and ``cross-check --out DIR``: FMU compliance (:mod:`airsusp_fmu.cli.check`);
+- ``thermal --out DIR``: the heat in the chambers (:mod:`airsusp_fmu.cli.thermal`).
 
 ``FMU`` is a ``.fmu`` path or a model identifier (``BPRQuarterCar``, ...) of an
 FMU in ``--fmu-dir`` (default ``build/fmus``), built there when missing.
@@ -59,8 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import ride as cli_ride
     from . import simulate as cli_simulate
     from . import sweep as cli_sweep
+    from . import thermal as cli_thermal
     for add in (cli_simulate.register, cli_sweep.register, _register_design, cli_check.register,
-                cli_ride.register):
+                cli_ride.register, cli_thermal.register):
         add(sub)
     return p
 

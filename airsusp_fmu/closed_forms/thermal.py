@@ -54,8 +54,8 @@ from . import two_mass
 from ..physics import BPRParams, FAVParams
 from ..physics.errors import ParameterError, Violation
 
-__all__ = ["wall_areas", "default_h_w", "time_constants", "polytropic_index", "effective_polytropic_index",
-           "loss_angle", "transition_frequency", "spring_stiffness", "strut_stiffness", "dynamic_stiffness",
+__all__ = ["wall_areas", "default_h_w", "wall_coefficient", "time_constants", "polytropic_index",
+           "effective_polytropic_index", "loss_angle", "transition_frequency", "spring_stiffness", "strut_stiffness", "dynamic_stiffness",
            "transmissibility", "body_transmissibility", "wheel_transmissibility", "CHAMBERS",
            "PELZ_CENTRE_HZ"]
 
@@ -111,7 +111,8 @@ def default_h_w() -> float:
     return float(f"{h:.3g}")
 
 
-def _h_w(params, h_w: Optional[float]) -> float:
+def wall_coefficient(params, h_w: Optional[float] = None) -> float:
+    """h_w [W/(m2.K)]: ``h_w`` when given, else ``params.h_w`` where the design has one, else :func:`default_h_w`."""
     h = getattr(params, "h_w", None) if h_w is None else h_w
     h = default_h_w() if h is None else float(h)
     if not (h >= 0.0):                            # NaN too
@@ -139,7 +140,7 @@ def time_constants(params, h_w: Optional[float] = None, A_w: Optional[Mapping[st
     A_w : mapping, optional
         Chamber -> wall area [m2] overriding :func:`wall_areas`.
     """
-    h = _h_w(params, h_w)
+    h = wall_coefficient(params, h_w)
     areas = dict(wall_areas(params), **(A_w or {}))
     out = {}
     for name, P0, V0, T0 in _static_states(params):

@@ -1,0 +1,134 @@
+"""``airsusp-fmu thermal``: the heat in the chambers, (a) the air spring's dynamic stiffness against frequency
+and (b) the warming over an ISO 8608 drive, with the design drift (:mod:`airsusp_fmu.thermal`)."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import List, Optional, Tuple
+
+from .common import number_option, one_line, print_error, quiet_option
+
+__all__ = ["register", "run_thermal", "DESCRIPTION"]
+
+DESCRIPTION = ("The heat in the chambers of the paper's BPR and FAV designs. (a) The air spring's effective "
+               "polytropic index |k| V0/(A^2 P0) and the dynamic stiffness of the spring and of the whole strut "
+               "against frequency (closed form with the wall heat transfer h_w; --fmu-points adds stepped-sine "
+               "points of the linearized thermal strut FMUs). (b) The BPR damper and FAV gas warming over a "
+               "seeded ISO 8608 drive on the thermal quarter-car FMUs (thermal = true, linearized = false): gas "
+               "temperatures against time, their steady state (the mean of the last fifth), and the drift of psi, "
+               "lambda, H* and the peak of |H| with Table 1 at the warmed temperature, beside the paper's 393 K "
+               "(Fig. 12). Writes thermal.md, thermal_spectrum.csv, thermal_drive.csv (each CSV with its .json "
+               "sidecar: units, the study's numbers) and thermal.png to --out.")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``thermal`` options."""
+    from ..catalog import FMU_KINDS
+    from ..thermal.drive import DRIVE_STEP
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--h-w", type=float, default=None, metavar="W_M2K",
+                   help="wall heat-transfer coefficient h_w [W/(m2.K)], >= 0 (default the designs' and FMUs', "
+                        "9.22: the BPR spring's transition at 0.01 Hz)")
+    a = p.add_argument_group("(a) dynamic stiffness")
+    number_option(a, "--fmin", "fmin", float, default=1e-4, metavar="HZ")
+    number_option(a, "--fmax", "fmax", float, default=10.0, metavar="HZ")
+    number_option(a, "--n", "n", int, default=201, metavar="N")
+    a.add_argument("--fmu-points", type=int, default=0, metavar="N",
+                   help="log-spaced frequencies over --fmin..--fmax at which the thermal strut FMUs are swept, "
+                        ">= 0 (0: closed form only)")
+    b = p.add_argument_group("(b) drive (ISO 8608)")
+    b.add_argument("--no-drive", action="store_true", help="no drive: part (a) and the 393 K drift only")
+    b.add_argument("--road-class", default="C", metavar="CLASS", help="ISO 8608 road class A to H (C)")
+    b.add_argument("--speed", type=float, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
+    number_option(b, "--duration", "duration", float, default=600.0, metavar="S")
+    number_option(b, "--step", "step", float, default=DRIVE_STEP, metavar="S")
+    b.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
+    b.add_argument("--one-mass", action="store_true",
+                   help="the one-mass quarter-cars (rigid tyre, the paper's) instead of the two-mass ones")
+    number_option(b, "--jobs", "jobs", int, metavar="N", extra="; default one per CPU, at most one per architecture")
+    p.add_argument("--fmu-dir", type=Path, default=None, metavar="DIR",
+                   help="folder of built FMUs (default build/fmus; built there if missing)")
+    p.add_argument("--kind", choices=FMU_KINDS, default="native",
+                   help="which kind of the project's FMUs: native (C, the default: the drive is 600 000 steps) "
+                        "or python (pythonfmu)")
+    quiet_option(p)
+
+
+def register(subparsers) -> None:
+    """Add the ``thermal`` subcommand to an argparse ``subparsers`` object."""
+    p = subparsers.add_parser("thermal", help="heat in the chambers: dynamic stiffness against frequency, "
+                                              "warming on an ISO 8608 drive, design drift",
+                              description=DESCRIPTION)
+    add_arguments(p)
+    p.set_defaults(handler=run_thermal)
+
+
+def _problems(args) -> List[Tuple[str, object]]:
+    """Every bad option the settings table does not check, as (option, violation)."""
+    from ..host.roads import iso8608_gd0
+    from ..physics.errors import ParameterError
+    from ..physics.rules import integer_at_least, violation
+    found = [("--h-w", violation("h_w", args.h_w, "W/(m2.K)", "nonneg")) if args.h_w is not None else ("", None),
+             ("--fmu-points", violation("fmu_points", args.fmu_points, "", integer_at_least(0)))]
+    if not args.no_drive:
+        try:
+            iso8608_gd0(args.road_class)
+        except ParameterError as exc:
+            found += [("--road-class", v) for v in exc.violations]
+        found += [("--speed", violation("speed", args.speed, "m/s", "positive")),
+                  ("--seed", violation("seed", args.seed, "", integer_at_least(0)))]
+    return [(o, v) for o, v in found if v is not None]
+
+
+def _check_outputs(args) -> Optional[str]:
+    """None when every file of the study can be written into --out (and its sidecars), else the one-line reason."""
+    from ..host.files import OutputPathError, check_output, sidecar_path
+    from ..thermal import STUDY_FILES
+    try:
+        check_output(args.out, "--out", folder=True)
+        for f in STUDY_FILES:
+            check_output(args.out / f, "--out")
+            side = sidecar_path(args.out / f) if f.endswith(".csv") else None
+            if side is not None:
+                check_output(side, "--out's sidecar")
+    except OutputPathError as exc:
+        return one_line(exc)
+    return None
+
+
+def run_thermal(args: argparse.Namespace) -> int:
+    """Run ``thermal`` with parsed ``args``; the exit code (0 ok, 2 bad input, 1 a failed run)."""
+    problems = _problems(args)
+    if problems:
+        print_error("thermal", "; ".join(f"{o}: {v}" for o, v in problems))
+        return 2
+    bad_out = _check_outputs(args)
+    if bad_out:
+        print_error("thermal", bad_out)
+        return 2
+    import numpy as np
+    from ..host.fmu import FMUError
+    from ..physics.errors import AirsuspError
+    from ..thermal import DriveSpec, thermal_study, write_study
+    drive = None if args.no_drive else DriveSpec(args.road_class.strip().upper(), args.speed, args.duration,
+                                                 args.seed, args.step)
+    points = np.geomspace(args.fmin, args.fmax, args.fmu_points) if args.fmu_points else ()
+    quiet = bool(getattr(args, "quiet", False))
+    try:
+        study = thermal_study(h_w=args.h_w, fmin=args.fmin, fmax=args.fmax, n=args.n, drive=drive,
+                              fmu_points=points, fmu_dir=args.fmu_dir, kind=args.kind, one_mass=args.one_mass,
+                              jobs=args.jobs, progress=not quiet)
+    except FMUError as exc:
+        print_error("thermal", one_line(exc), "run failed")
+        return 1
+    except AirsuspError as exc:
+        code = 2 if isinstance(exc, ValueError) else 1
+        print_error("thermal", one_line(exc), "error" if code == 2 else "failed")
+        return code
+    from ..physics import __version__
+    written = write_study(study, args.out, {"written_by": f"airsusp-fmu {__version__}", "command": "thermal",
+                                            "kind": args.kind})
+    if not quiet:
+        print(study.to_markdown())
+        print(f"wrote {', '.join(str(p) for p in written)}")
+    return 0

@@ -1,0 +1,229 @@
+"""Part (b) of the thermal study: the BPR damper and the FAV reservoir warming over a drive on an ISO 8608 road.
+
+:func:`warm_drive` runs each architecture's thermal quarter-car FMU (``thermal = true``, ``linearized =
+false``: the energy balance, whose resistance turns the road's work into heat) over one seeded ISO 8608
+road and keeps its gas temperatures, the heat to the walls ``Q_w`` [W], the dissipated work ``E_diss`` [J]
+and the stroke as block means over ``record_step`` (one row a second by default). A :class:`WarmingRun`
+gives the steady state (the mean over the last fifth of the drive), the warming over the static
+temperature and the mixed temperature of the heated chambers, the one temperature Table 1 takes
+(:mod:`airsusp_fmu.thermal.drift`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..physics.rules import check, integer_at_least, raise_all, violation
+from .spectrum import require_thermal
+
+__all__ = ["DriveSpec", "WarmingRun", "warm_drive", "run_warming", "DRIVE_MODELS", "TEMPERATURES", "HEATED",
+           "STEADY_FRACTION", "DRIVE_STEP"]
+
+#: per architecture: the two-mass and the one-mass quarter-car FMU
+DRIVE_MODELS = {"BPR": ("BPRQuarterCar2", "BPRQuarterCar"), "FAV": ("FAVQuarterCar2", "FAVQuarterCar")}
+#: the gas temperature outputs of each architecture [K]
+TEMPERATURES = {"BPR": ("T_S", "T_DA", "T_DB"), "FAV": ("T_S", "T_A")}
+#: the chambers whose gas the resistance heats: their mixed temperature is the design's warmed temperature
+HEATED = {"BPR": ("DA", "DB"), "FAV": ("S", "A")}
+#: the outputs recorded besides the temperatures
+RECORDED = ("Q_w", "E_diss", "stroke")
+#: the last fraction of the drive whose mean is the steady state
+STEADY_FRACTION = 0.2
+#: the drive's communication step [s]: 18 steps a period at the road's 56.6 Hz top (2.83 cycles/m at
+#: 20 m/s), where the ISO 8608 displacement is 1e-4 of its value at 1 Hz
+DRIVE_STEP = 1e-3
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """An ISO 8608 drive as plain data: class, speed [m/s], duration [s], seed, communication step [s]."""
+
+    road_class: str = "C"
+    speed: float = 20.0
+    duration: float = 600.0
+    seed: int = 1
+    step: float = DRIVE_STEP
+
+    def road(self):
+        """The :class:`~airsusp_fmu.host.roads.ISO8608Road` (its own checks name a bad class, speed, seed)."""
+        from ..host.roads import ISO8608Road
+        return ISO8608Road(self.road_class, self.speed, self.speed * self.duration, self.seed)
+
+    def check(self) -> "DriveSpec":
+        raise_all([violation("duration", self.duration, "s", "positive"),
+                   violation("step", self.step, "s", "positive")], "thermal drive")
+        self.road()
+        return self
+
+    def describe(self) -> str:
+        return (f"ISO 8608 class {self.road_class} road at {self.speed:g} m/s for {self.duration:g} s "
+                f"({self.speed * self.duration:g} m, seed {self.seed})")
+
+
+@dataclass(frozen=True)
+class WarmingRun:
+    """One architecture's drive: block means of its temperatures, Q_w, E_diss and stroke over time.
+
+    Attributes
+    ----------
+    architecture : str
+    fmu : str
+        The FMU's name.
+    time : ndarray [s]
+        The end of each block.
+    columns : dict
+        Output name -> ndarray (temperatures [K], ``Q_w`` [W], ``E_diss`` [J] at the block's end, ``stroke`` [m]).
+    T0 : float [K]
+        The static gas temperature.
+    V0 : dict
+        Chamber -> static volume [m3] (for the mixed temperature).
+    h_w : float [W/(m2.K)]
+    run_time : float [s]
+        Wall-clock time of the FMU run.
+    steps : int
+        Communication steps.
+    """
+
+    architecture: str
+    fmu: str
+    time: np.ndarray
+    columns: Dict[str, np.ndarray]
+    T0: float
+    V0: Dict[str, float]
+    h_w: float
+    run_time: float
+    steps: int
+    start_values: Dict[str, Any] = field(default_factory=dict)
+
+    def _window(self) -> np.ndarray:
+        return self.time >= self.time[-1] * (1.0 - STEADY_FRACTION)
+
+    def steady(self, name: str) -> float:
+        """The mean of ``name`` over the last :data:`STEADY_FRACTION` of the drive."""
+        return float(np.mean(self.columns[name][self._window()]))
+
+    def warming(self) -> Dict[str, float]:
+        """Chamber -> steady temperature minus T0 [K]."""
+        return {t[2:]: self.steady(t) - self.T0 for t in TEMPERATURES[self.architecture]}
+
+    def mixed_temperature(self) -> float:
+        """The steady temperature [K] the heated chambers' gas reaches mixed at one pressure in their volume:
+        T_mix = sum V_i / sum (V_i / T_i) (energy sum m_i c_v T_i kept, m_i = P V_i / (R_g T_i))."""
+        names = HEATED[self.architecture]
+        return sum(self.V0[c] for c in names) / sum(self.V0[c] / self.steady(f"T_{c}") for c in names)
+
+    def dissipation_power(self) -> float:
+        """Mean work dissipated at the resistance [W] over the steady window: the slope of E_diss."""
+        w = self._window()
+        t, e = self.time[w], self.columns["E_diss"][w]
+        return float((e[-1] - e[0]) / (t[-1] - t[0])) if len(t) > 1 else float("nan")
+
+    def summary(self) -> Dict[str, float]:
+        """The run's numbers: steady temperatures [K], warming [K], T_mix [K], P_diss and Q_w [W], stroke [m]."""
+        out = {f"{t}_steady": self.steady(t) for t in TEMPERATURES[self.architecture]}
+        out.update({f"warming_{c}": v for c, v in self.warming().items()})
+        out.update(T_mix=self.mixed_temperature(), P_diss=self.dissipation_power(), Q_w_steady=self.steady("Q_w"),
+                   stroke_steady=self.steady("stroke"), E_diss=float(self.columns["E_diss"][-1]),
+                   run_time=self.run_time, steps=float(self.steps))
+        return out
+
+
+def _block_means(data: np.ndarray, names: Sequence[str], dt: float, record_step: float) -> Tuple[np.ndarray, dict]:
+    """Rows 1.. of ``data`` in blocks of round(record_step / dt) steps: their mean (E_diss: the block's end)."""
+    k = max(1, int(round(record_step / dt)))
+    n = (len(data) - 1) // k
+    rows = data[1:1 + n * k]
+    t = rows["time"].reshape(n, k)[:, -1]
+    cols = {c: (rows[c].reshape(n, k)[:, -1] if c == "E_diss" else rows[c].reshape(n, k).mean(axis=1))
+            for c in names}
+    return t, cols
+
+
+def _volumes(arch: str, values: Mapping[str, Any]) -> Dict[str, float]:
+    if arch == "BPR":
+        return {"S": float(values["V_S0"]), "DA": float(values["V_D0"]), "DB": float(values["V_D0"])}
+    return {"S": float(values["V_S0"]), "A": float(values["V_A0"])}
+
+
+def run_warming(arch: str, fmu_path: str, spec: DriveSpec, start_values: Optional[Mapping[str, Any]] = None,
+                record_step: float = 1.0, progress: bool = False) -> WarmingRun:
+    """One architecture's drive on the thermal quarter-car FMU at ``fmu_path`` (opened and closed here).
+
+    ``start_values`` are given on top of ``thermal = true``, ``linearized = false``.
+
+    Raises
+    ------
+    ThermalFMUError
+        The FMU has no thermal interface (``thermal``, ``h_w``, the temperature outputs, Q_w, E_diss).
+    FMUError
+        The FMU stopped the run (a stroke past a cylinder's end, ...), with its reason.
+    """
+    from ..host.fmu import FMU
+    names = list(TEMPERATURES[arch]) + list(RECORDED)
+    with FMU(fmu_path, build=False) as fmu:
+        require_thermal(fmu, names)
+        values = dict(thermal=True, linearized=False, **dict(start_values or {}))
+        fmu.check_start_values(values)
+        defaults = dict(fmu.default_start_values(), **values)
+        t0 = time.perf_counter()
+        data = fmu.simulate(spec.road(), spec.duration, step=spec.step, start_values=values, outputs=names,
+                            progress=progress)
+        run_time = time.perf_counter() - t0
+        name = fmu.name
+    dt = float(data["time"][1] - data["time"][0])
+    t, cols = _block_means(data, names, dt, record_step)
+    T0 = float(defaults["T_D0"] if arch == "BPR" else defaults["T_0"])
+    return WarmingRun(arch, name, t, cols, T0, _volumes(arch, defaults), float(defaults["h_w"]), run_time,
+                      len(data) - 1, dict(values))
+
+
+def _paths(fmu_dir, kind: str, models: Optional[Mapping[str, str]], one_mass: bool) -> Dict[str, str]:
+    from ..catalog import FMU_NAMES
+    from ..host.fmu import resolve_fmu
+    chosen = {}
+    for arch, (two, one) in DRIVE_MODELS.items():
+        name = (models or {}).get(arch) or (one if one_mass or two not in FMU_NAMES else two)
+        chosen[arch] = str(resolve_fmu(name, fmu_dir, kind=kind))
+    return chosen
+
+
+def warm_drive(spec: DriveSpec = DriveSpec(), fmu_dir=None, kind: str = "native", h_w: Optional[float] = None,
+               models: Optional[Mapping[str, str]] = None, one_mass: bool = False, jobs: Optional[int] = None,
+               record_step: float = 1.0, progress: bool = False) -> Dict[str, WarmingRun]:
+    """Drive the BPR and the FAV thermal quarter-cars over ``spec``'s road; ``{"BPR": WarmingRun, "FAV": ...}``.
+
+    Parameters
+    ----------
+    spec : DriveSpec
+        Road class, speed [m/s], duration [s], seed, communication step [s].
+    fmu_dir : path, optional
+        Folder of built FMUs (default ``build/fmus``; missing FMUs are built there).
+    kind : {"native", "python"}
+        Which kind of the project's FMUs a model identifier means.
+    h_w : float [W/(m2.K)], optional
+        Wall heat-transfer coefficient (default: the FMU's).
+    models : mapping, optional
+        ``{"BPR": model identifier or .fmu path, "FAV": ...}`` instead of :data:`DRIVE_MODELS`.
+    one_mass : bool
+        The one-mass quarter-cars (the paper's, rigid tyre) instead of the two-mass ones.
+    jobs : int, optional
+        Processes (None: one per CPU, at most one per architecture; 1: this process).
+    record_step : float [s]
+        Length of the blocks the history is averaged over.
+    """
+    spec.check()
+    raise_all([violation("record_step", record_step, "s", "positive")]
+              + ([violation("h_w", h_w, "W/(m2.K)", "nonneg")] if h_w is not None else []), "thermal drive")
+    if jobs is not None:
+        check("jobs", jobs, "", integer_at_least(1), where="thermal drive")
+    paths = _paths(fmu_dir, kind, models, one_mass)
+    values = {} if h_w is None else {"h_w": float(h_w)}
+    calls = [(arch, path, spec, values, record_step, progress and (jobs == 1)) for arch, path in paths.items()]
+    from ..sweeps.processes import available_cpus, process_map
+    workers = min(len(calls), jobs if jobs is not None else available_cpus())
+    runs: List[WarmingRun] = ([run_warming(*c) for c in calls] if workers <= 1
+                              else process_map(run_warming, calls, workers))
+    return {r.architecture: r for r in runs}
