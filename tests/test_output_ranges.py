@@ -28,10 +28,10 @@ def _ramp_road(model, height=0.092, rise=0.02, h=1e-3, n=100):
 
 
 @pytest.mark.closed_form
-def test_every_pressure_declares_min_0_and_nothing_else_has_a_range():
-    pressures = {"P_S", "P_DA", "P_DB", "P_A"}
-    assert set(OUTPUT_RANGES) == pressures
-    assert all(OUTPUT_RANGES[p] == (0.0, None) for p in pressures)
+def test_every_pressure_and_temperature_declares_min_0_and_nothing_else_has_a_range():
+    absolute = {"P_S", "P_DA", "P_DB", "P_A", "T_S", "T_DA", "T_DB", "T_A"}
+    assert set(OUTPUT_RANGES) == absolute
+    assert all(OUTPUT_RANGES[p] == (0.0, None) for p in absolute)
     assert range_text("P_DB", "Pa") == "[0.0, inf) Pa"
 
 

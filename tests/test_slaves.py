@@ -28,6 +28,11 @@ PARAMS = {
 END_STOPS = ["end_stops", "stop_clearance", "k_stop", "k3_stop", "c_stop"]   # every quarter-car and strut
 for _names in PARAMS.values():
     _names.extend(END_STOPS)
+PARAMS["BPR"] += ["thermal", "h_w", "T_w", "A_w_S", "A_w_DA", "A_w_DB"]   # heat in the chambers
+PARAMS["FAV"] += ["thermal", "h_w", "T_w", "A_w_S", "A_w_A"]
+#: every pneumatic quarter-car and strut: the gas temperatures, the heat to the walls, the dissipated work
+THERMAL = {name: ["T_" + p[2:] for p in pressures] + ["Q_w", "E_diss"]
+           for name, pressures in {**QUARTER_CARS, **STRUTS}.items() if pressures}
 
 
 def make(staged_slaves, name):
@@ -66,10 +71,10 @@ def test_interface_contract(staged_slaves, name):
     if name in STRUTS:
         params -= {"M"}
         assert by_causality(s, "input") == {"x", "dx"}
-        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", "F_stop", "dF", *STRUTS[name]}
+        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", "F_stop", "dF", *STRUTS[name], *THERMAL[name]}
     else:
         assert by_causality(s, "input") == {"u", "du"}
-        extra = {"m_flow"} if QUARTER_CARS[name] else set()
+        extra = {"m_flow", *THERMAL[name]} if QUARTER_CARS[name] else set()
         assert by_causality(s, "output") == {"z", "v", "a", "F", "stroke", "F_stop", *QUARTER_CARS[name], *extra}
     assert by_causality(s, "parameter") == params
 

@@ -2,7 +2,7 @@
 
 The C model (``fmu_src/model``) reads three kinds of facts that the Python physics defines:
 the named constants (``AIRSUSP_T_ANR``, the integrators' limits, ...), each assembly's input
-names and units and its output order, and the parameter struct (one field per field of the design dataclasses). Written
+names and units and its output order (the per-chamber pressures and temperatures last), and the parameter struct (one field per field of the design dataclasses). Written
 by hand twice they drift apart silently (an output read by position under another name); so
 ``airsusp_physics.h`` is generated from the Python side into the build's work folder and into
 every native FMU's ``sources/``, and the repository holds no hand copy of it.
@@ -16,7 +16,7 @@ from typing import Dict, List, Sequence, Tuple
 
 from ..physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassiveParams, PassiveParams2, PassiveQuarterCar,
                        QuarterCar, QuarterCar2, SprungBody, SprungBodyParams, Strut, assemblies, constants,
-                       integrators)
+                       integrators, outputs)
 
 from .common import BuildError
 
@@ -31,6 +31,8 @@ def constants_table() -> Dict[str, Tuple[str, object, str]]:
         "AIRSUSP_RHO_ANR": ("constants.RHO_ANR", constants.RHO_ANR, "ISO 8778 standard reference density [kg/m3]"),
         "AIRSUSP_RE_LAMINAR": ("constants.RE_LAMINAR", constants.RE_LAMINAR,
                                "pipe Reynolds number up to which Eq. 8 holds [1]"),
+        "AIRSUSP_SUTHERLAND_S_AIR": ("constants.SUTHERLAND_S_AIR", constants.SUTHERLAND_S_AIR,
+                                     "Sutherland's constant of air [K]: the laminar pipe's viscosity at T (thermal)"),
         "AIRSUSP_RESISTANCE_LINEAR": ("constants.RESISTANCE_LINEAR", constants.RESISTANCE_LINEAR, "linear R (Eq. 9)"),
         "AIRSUSP_RESISTANCE_LAMINAR": ("constants.RESISTANCE_LAMINAR", constants.RESISTANCE_LAMINAR,
                                        "laminar narrow pipe (Eq. 8)"),
@@ -68,15 +70,16 @@ PARAMS_CLASSES = (BPRParams2, FAVParams2, PassiveParams2, SprungBodyParams)
 
 
 def python_outputs(assembly, params) -> Tuple[List[str], List[str]]:
-    """The output names of ``assembly(params)`` at rest: those before the chamber pressures, and the pressures."""
+    """The output names of ``assembly(params)`` at rest: those before the per-chamber outputs, and those
+    (the chamber pressures, then the chamber temperatures: ``physics.outputs.CHAMBER_OUTPUTS``)."""
     names = list(assembly(params).outputs(0.0, 0.0))
     net = getattr(assembly(params), "net", None)
-    pressures = list(net.pressure_names) if net is not None else []
-    fixed = names[:len(names) - len(pressures)]
-    if names[len(fixed):] != pressures:
+    chambers = outputs.chamber_output_names(net.pressure_names) if net is not None else []
+    fixed = names[:len(names) - len(chambers)]
+    if names[len(fixed):] != chambers:
         raise BuildError(f"{assembly.__name__}({type(params).__name__}).outputs() = {names}: the C model "
-                              f"writes the chamber pressures {pressures} last, so they must come last")
-    return fixed, pressures
+                              f"writes the chamber outputs {chambers} last, so they must come last")
+    return fixed, chambers
 
 
 def output_orders() -> Dict[str, List[str]]:
@@ -92,7 +95,7 @@ def output_orders() -> Dict[str, List[str]]:
 
 
 def max_outputs() -> int:
-    """The most outputs of any assembly of any design (the fixed ones plus its pressures)."""
+    """The most outputs of any assembly of any design (the fixed ones plus its per-chamber ones)."""
     return max(sum(map(len, python_outputs(a, d()))) for a, designs in ASSEMBLIES.values() for d in designs)
 
 
@@ -126,9 +129,11 @@ def physics_header() -> str:
              "#ifndef AIRSUSP_PHYSICS_H", "#define AIRSUSP_PHYSICS_H", "", "/* the Python constants */"]
     lines += [f"#define {macro} {_c_literal(value)} /* {fact}: {what} */"
               for macro, (fact, value, what) in constants_table().items()]
-    lines += ["", "/* each assembly's inputs (w, dw) and units, and its outputs before its chamber pressures in the",
-              "   order of the Python outputs() */",
-              f"#define AIRSUSP_MAX_OUTPUTS {max_outputs()} /* the most of any assembly, pressures included */"]
+    groups = ", then ".join(f"every chamber's {prefix}_<chamber>" for prefix, _, _ in outputs.CHAMBER_OUTPUTS)
+    lines += ["", "/* each assembly's inputs (w, dw) and units, and its outputs before its per-chamber outputs in the",
+              f"   order of the Python outputs(); the per-chamber outputs follow: {groups} */",
+              f"#define AIRSUSP_N_CHAMBER_OUTPUTS {len(outputs.CHAMBER_OUTPUTS)} /* per-chamber output groups */",
+              f"#define AIRSUSP_MAX_OUTPUTS {max_outputs()} /* the most of any assembly, per-chamber ones included */"]
     for key, names in output_orders().items():
         assembly, designs = ASSEMBLIES[key]
         lines += [f"/* {assembly.__name__}({', '.join(d.__name__ for d in designs)}) */",

@@ -15,6 +15,7 @@ from .errors import (AirsuspError, InputError, IntegrationError, ParameterError,
                      Violation)
 from .params import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassiveParams, PassiveParams2,
                      RESISTANCE_LAMINAR, RESISTANCE_LINEAR, RESISTANCE_NAMES, RESISTANCE_ORIFICE, levelling_violations, pipe_diameter_for)
+from .thermal import sutherland_viscosity, transition_h_w, wall_areas, wall_temperature
 from .table1 import (bpr_coefficients, bpr_section5, chi_star, fav_coefficients, fav_section5, h_star,
                      lambda_from_h_star, passive_coefficients, psi_star)
 

@@ -16,6 +16,7 @@ from typing import Callable, Dict, List, Sequence, Tuple
 
 from .components import Chamber, LaminarPipe, reservoir
 from .errors import IntegrationError, StrokeLimitError, Violation
+from .outputs import temperature_name
 from .params import BPRParams, FAVParams, resistance_law
 
 
@@ -131,6 +132,28 @@ class Network:
     def linear_pressures(self, q: Sequence[float], x: float) -> List[float]:
         """Absolute pressures [Pa] of the linear model from states q and extension x [m]."""
         return [ch.P0 + qi - ch.linear_stiffness(self.gamma) * x for ch, qi in zip(self.chambers, q)]
+
+    # ---------------------------------------------------------------- outputs per chamber
+    @property
+    def temperature_names(self) -> List[str]:
+        return [temperature_name(ch.name) for ch in self.chambers]
+
+    def isentropic_temperatures(self, P: Sequence[float]) -> List[float]:
+        """Gas temperatures [K] on the isentropes of Eq. 2 at absolute pressures ``P`` [Pa]."""
+        return [ch.temperature(p, self.gamma) for ch, p in zip(self.chambers, P)]
+
+    def linear_temperatures(self, P: Sequence[float]) -> List[float]:
+        """The isentropes' temperatures linearized at the static state: T0 (1 + (gamma-1)/gamma (P - P0)/P0) [K]."""
+        k = (self.gamma - 1.0) / self.gamma
+        return [ch.T0 * (1.0 + k * (p - ch.P0) / ch.P0) for ch, p in zip(self.chambers, P)]
+
+    def energy_outputs(self, P: Sequence[float], T: Sequence[float], Q_w: float, E_diss: float) -> Dict[str, float]:
+        """The outputs after an assembly's own: ``Q_w`` [W], ``E_diss`` [J], then the pressures ``P`` [Pa] and
+        temperatures ``T`` [K] of the chambers (``outputs.THERMAL_OUTPUTS``, ``outputs.CHAMBER_OUTPUTS`` order)."""
+        out = {"Q_w": Q_w, "E_diss": E_diss}
+        out.update(zip(self.pressure_names, P))
+        out.update(zip(self.temperature_names, T))
+        return out
 
     def linear_flows(self, P: Sequence[float]) -> List[float]:
         return [(P[ln.a] - P[ln.b]) / Rl for ln, Rl in zip(self.links, self.linear_R())]

@@ -81,6 +81,11 @@ class _Assembly:
         vals = matvec(C, list(self.y) + [w, dw])
         return {k: v + dk for k, v, dk in zip(names, vals, d)}
 
+    def _energy_outputs(self, y, P) -> Dict[str, float]:
+        """Q_w, E_diss, then the chambers' pressures ``P`` [Pa] and temperatures (``Network.energy_outputs``)."""
+        T = self.net.linear_temperatures(P) if self.linearized else self.net.isentropic_temperatures(P)
+        return self.net.energy_outputs(P, T, 0.0, 0.0)
+
     def get_state(self) -> List[float]:
         return list(self.y) + [self.h_try]
 
@@ -264,7 +269,7 @@ class QuarterCar(_Assembly):
         F_stop = self.stop.force(x, y[1] - du) if self.stop is not None else 0.0
         F += F_stop
         out = {"z": y[0], "v": y[1], "a": F / self.M, "F": F, "stroke": x, "m_flow": flows[0], "F_stop": F_stop}
-        out.update(zip(self.net.pressure_names, P))
+        out.update(self._energy_outputs(y, P))
         return out
 
 
@@ -319,7 +324,7 @@ class Strut(_Assembly):
             dP = self.net.pressure_rates(P, x, dx)
         dF = self.net.force_rate(dP) + (self.stop.force_rate(x, dx) if self.stop is not None else 0.0)
         out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0], "F_stop": F_stop, "dF": dF}
-        out.update(zip(self.net.pressure_names, P))
+        out.update(self._energy_outputs(y, P))
         return out
 
 
@@ -481,11 +486,11 @@ class QuarterCar2(_Assembly):
         elif self.linearized:
             P = self.net.linear_pressures(y[4:], x)
             F = self.net.force(P) - self.net.static_force
-            pressures, flow = dict(zip(self.net.pressure_names, P)), {"m_flow": self.net.linear_flows(P)[0]}
+            pressures, flow = self._energy_outputs(y, P), {"m_flow": self.net.linear_flows(P)[0]}
         else:
             P = self.net.pressures(y[4:], x)
             F = self.net.force(P) - self.M * self.g
-            pressures, flow = dict(zip(self.net.pressure_names, P)), {"m_flow": self.net.flows(P)[0]}
+            pressures, flow = self._energy_outputs(y, P), {"m_flow": self.net.flows(P)[0]}
         F += F_stop
         F_t = self.tyre.force(u, du, zu, vu)
         # the one-mass car's order (z ... stroke, m_flow, F_stop), then the wheel's, then the pressures

@@ -13,6 +13,13 @@ RHO_ANR = 1.185             #: ISO 8778 standard reference density [kg/m3]
 MU_AIR = 1.81e-5            #: dynamic viscosity of air at 293 K [Pa s]
 B_CRIT = 0.5                #: default ISO 6358 critical pressure ratio [1]
 RE_LAMINAR = 2300.0         #: pipe Reynolds number up to which the flow is laminar (Eq. 8 holds) [1]
+#: Sutherland's constant of air [K]: mu(T) = mu0 (T/T0)^(3/2) (T0 + S) / (T + S) (F. M. White, Viscous Fluid
+#: Flow, 3rd ed., Table 1-2: S = 110.4 K for air, within 2 % from 170 to 1900 K)
+SUTHERLAND_S_AIR = 110.4
+#: frequency [Hz] at which the default wall heat-transfer coefficient centres the air spring's transition from
+#: isothermal to adiabatic stiffness: the geometric centre of the 0.001-0.1 Hz band measured by Pelz and
+#: Buttenbender ("The dynamic stiffness of an air-spring", ISMA 2004)
+F_THERMAL_TRANSITION = 0.01
 
 #: resistance laws selectable with the Integer parameter ``resistance``
 RESISTANCE_LINEAR = 1

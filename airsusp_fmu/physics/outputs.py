@@ -13,6 +13,8 @@ Which outputs can leave their range:
   and the gas masses, so a large stroke drives a chamber's pressure below zero
   (a quarter-car's 92 mm road step in 20 ms: P_DB about -27 kPa). The nonlinear
   model's pressures stay positive (the chamber volumes do, by the stroke rule);
+- the gas temperatures (``T_S``, ``T_DA``, ``T_DB``, ``T_A``, min 0 K): likewise only in the linearized
+  models, whose temperatures are linear in the state (T0 (1 + (gamma-1)/gamma p/P0) on the isentrope);
 - every other output is declared without a range: a stroke beyond a
   semi-stroke is refused with fmi2Error by the stroke rule of the inputs
   (:class:`~.errors.StrokeLimitError`), not reported as an output out of range.
@@ -27,12 +29,42 @@ from typing import Dict, Iterable, List, Mapping, Optional, Set, Tuple
 
 from .errors import format_number
 
-__all__ = ["OUTPUT_RANGES", "EXCURSION_FORMAT", "EXCURSION_FIELDS", "REASON_LINEARIZED", "REASON_NONLINEAR",
+__all__ = ["THERMAL_OUTPUTS", "CHAMBER_OUTPUTS", "temperature_name", "chamber_output_names", "OUTPUT_RANGES", "EXCURSION_FORMAT", "EXCURSION_FIELDS", "REASON_LINEARIZED", "REASON_NONLINEAR",
            "declared_range", "range_text", "excursion_text", "outside", "RangeWatch"]
 
-#: output name -> (min, max) it declares (None: unbounded); every absolute pressure is >= 0
+#: (name, unit, description) of the energy outputs of every BPR and FAV assembly (quarter-car, strut, two-mass
+#: car), which its outputs() gives after its other outputs and before the per-chamber ones (in this order)
+THERMAL_OUTPUTS: Tuple[Tuple[str, str, str], ...] = (
+    ("Q_w", "W", "Total heat from the gas to the chamber walls, sum of h_w A_w (T - T_w) over the chambers "
+                 "(0 with thermal = false)"),
+    ("E_diss", "J", "Work dissipated at the resistance since the start (or the last reset): the integral of "
+                    "the isentropic enthalpy drop of the flow through it (linearized: of (p_a - p_b)^2 / "
+                    "(R rho0))"),
+)
+#: (prefix, unit, description) of the per-chamber outputs, which outputs() gives last in this order: every
+#: chamber's pressure (P_S, P_DA, P_DB / P_S, P_A), then every chamber's temperature (T_S, T_DA, T_DB / T_S,
+#: T_A); ``{chamber}`` is the chamber's suffix (S, DA, DB, A)
+CHAMBER_OUTPUTS: Tuple[Tuple[str, str, str], ...] = (
+    ("P", "Pa", "Absolute pressure of chamber {chamber}"),
+    ("T", "K", "Gas temperature of chamber {chamber} (thermal = false: the isentrope's)"),
+)
+
+
+def temperature_name(pressure_name: str) -> str:
+    """The temperature output of the chamber whose pressure output is ``pressure_name`` (P_DA -> T_DA)."""
+    return "T_" + pressure_name[2:]
+
+
+def chamber_output_names(pressure_names: Iterable[str]) -> List[str]:
+    """The per-chamber outputs in :data:`CHAMBER_OUTPUTS` order for chambers of these pressure outputs."""
+    pressures = list(pressure_names)
+    return [prefix + p[1:] for prefix, _, _ in CHAMBER_OUTPUTS for p in pressures]
+
+
+#: output name -> (min, max) it declares (None: unbounded); every absolute pressure and temperature is >= 0
 OUTPUT_RANGES: Dict[str, Tuple[Optional[float], Optional[float]]] = {
     "P_S": (0.0, None), "P_DA": (0.0, None), "P_DB": (0.0, None), "P_A": (0.0, None),
+    "T_S": (0.0, None), "T_DA": (0.0, None), "T_DB": (0.0, None), "T_A": (0.0, None),
 }
 
 #: the warning of an output that left its range; the native FMUs' printf format is made from it, so its

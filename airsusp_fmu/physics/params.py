@@ -193,6 +193,41 @@ _STOPS = dict(
                             "buffer is elastic", "nonneg"),
 )
 
+#: default wall heat-transfer coefficient h_w [W/(m2.K)] of every chamber (thermal = true). A chamber's gas
+#: exchanges heat with its wall over the time constant tau = m0 c_v / (h_w A_w); linearized (no flow), its
+#: pressure per volume change is the isothermal one, P0 / V0, times (1 + i omega tau gamma) / (1 + i omega tau):
+#: its stiffness goes from isothermal (omega tau << 1) to adiabatic (gamma times that, omega tau >> 1) with the
+#: largest phase lead at omega tau sqrt(gamma) = 1. The default puts that centre, for the BPR spring chamber S of the
+#: default design with its geometric wall area (``thermal.wall_areas``), at ``F_THERMAL_TRANSITION`` = 0.01 Hz,
+#: the geometric centre of the 0.001-0.1 Hz band of Pelz and Buttenbender (ISMA 2004):
+#: tau = 1 / (2 pi 0.01 sqrt(1.4)) = 13.45 s, m0 = 0.02553 kg, A_w = 0.1477 m2, h_w = m0 c_v / (tau A_w)
+#: = 9.2216, stored to 3 significant digits (``thermal.transition_h_w`` recomputes it, a test checks).
+#: The same value serves FAV (its spring chamber S then centres at 0.0135 Hz).
+H_W_DEFAULT = 9.22
+
+
+def _thermal_fields(T0_name: str, chambers: Tuple[Tuple[str, str], ...]) -> Dict[str, Any]:
+    """The thermal parameters of a design whose chambers are ``(suffix, description)`` at static T ``T0_name``."""
+    out = dict(
+        thermal=_p(False, "", "true: chamber energy balance (gas mass and internal energy per chamber, heat "
+                              "exchange with the walls); false: the paper's isentropic chambers (Eq. 2, 4)", "bool"),
+        h_w=_p(H_W_DEFAULT, "W/(m2.K)", "Wall heat-transfer coefficient of every chamber (thermal = true); "
+                                        "default: puts the air spring's isothermal-to-adiabatic stiffness "
+                                        "transition at 0.01 Hz", "nonneg"),
+        T_w=_p(0.0, "K", f"Wall temperature (thermal = true); 0: the chambers' static temperature {T0_name}",
+               "nonneg"),
+    )
+    for suffix, what in chambers:
+        out[f"A_w_{suffix}"] = _p(0.0, "m2", f"Wall area through which {what} exchanges heat (thermal = true); "
+                                             f"0: from its geometry (see thermal.wall_areas)", "nonneg", display="cm2")
+    return out
+
+
+_THERMAL_BPR = _thermal_fields("T_D0", (("S", "the spring chamber S"), ("DA", "damper chamber DA"),
+                                        ("DB", "damper chamber DB")))
+_THERMAL_FAV = _thermal_fields("T_0", (("S", "the spring chamber S"), ("A", "the reservoir A")))
+
+
 #: tyre of the two-mass quarter-cars (``components.Tyre``, point contact). Defaults: an unsprung mass of
 #: 10 % of the 500 kg sprung mass and a passenger-car radial tyre's vertical stiffness, as in the TU Delft
 #: vehicle-dynamics course's quarter-car (B. Shyrokau, 2022: m_s = 410 kg, m_u = 45 kg, k_t = 230 kN/m);
@@ -218,6 +253,8 @@ class BPRParams(_Pneumatic):
     h_S, h_D : float [m]  semi-strokes of the spring and damper cylinders
     resistance : int  1 linear R, 2 laminar pipe (D, L, mu), 3 ISO 6358 orifice (C, b)
     linearized : bool  true: the paper's linear model (Eq. 4, 9); false: Eq. 2 per chamber
+    thermal : bool  true: energy balance per chamber with wall heat transfer ``h_w`` [W/(m2 K)] to walls at
+        ``T_w`` [K] through ``A_w_S``, ``A_w_DA``, ``A_w_DB`` [m2] (0: ``thermal.wall_temperature``, ``thermal.wall_areas``)
     """
 
     M: float = _p(500.0, "kg", "Quarter-car sprung mass")
@@ -249,6 +286,12 @@ class BPRParams(_Pneumatic):
     k_stop: float = _STOPS["k_stop"]
     k3_stop: float = _STOPS["k3_stop"]
     c_stop: float = _STOPS["c_stop"]
+    thermal: bool = _THERMAL_BPR["thermal"]
+    h_w: float = _THERMAL_BPR["h_w"]
+    T_w: float = _THERMAL_BPR["T_w"]
+    A_w_S: float = _THERMAL_BPR["A_w_S"]
+    A_w_DA: float = _THERMAL_BPR["A_w_DA"]
+    A_w_DB: float = _THERMAL_BPR["A_w_DB"]
 
     @property
     def _resistance_P0(self) -> float:
@@ -278,6 +321,8 @@ class FAVParams(_Pneumatic):
     P_0, T_0 : static absolute pressure [Pa] and temperature [K] of spring and reservoir
     R : float [s Pa/kg]  linear fluidic resistance (Eq. 9)
     h_S : float [m]  semi-stroke of the spring cylinder
+    thermal : bool  true: energy balance per chamber with wall heat transfer ``h_w`` [W/(m2 K)] to walls at
+        ``T_w`` [K] through ``A_w_S``, ``A_w_A`` [m2] (0: ``thermal.wall_temperature``, ``thermal.wall_areas``)
     """
 
     M: float = _p(500.0, "kg", "Quarter-car sprung mass")
@@ -306,6 +351,11 @@ class FAVParams(_Pneumatic):
     k_stop: float = _STOPS["k_stop"]
     k3_stop: float = _STOPS["k3_stop"]
     c_stop: float = _STOPS["c_stop"]
+    thermal: bool = _THERMAL_FAV["thermal"]
+    h_w: float = _THERMAL_FAV["h_w"]
+    T_w: float = _THERMAL_FAV["T_w"]
+    A_w_S: float = _THERMAL_FAV["A_w_S"]
+    A_w_A: float = _THERMAL_FAV["A_w_A"]
 
     @property
     def _resistance_P0(self) -> float:
@@ -400,3 +450,4 @@ def levelling_violations(p) -> List[Violation]:
         return [Violation(name, P, "Pa", f"(P - P_atm)*A_S = M*g (levelled static equilibrium); "
                                          f"with M = {p.M!r} kg, A_S = {p.A_S!r} m2 that is {name} = {level!r} Pa")]
     return []
+

@@ -38,7 +38,7 @@ from airsusp_physics.rules import RULES, violation
 from airsusp_physics.units import UNITS
 
 #: display unit shown by default for output units (parameters use their field metadata)
-_OUTPUT_DISPLAY = {"m": "mm", "Pa": "bar", "kg/s": "g/s"}
+_OUTPUT_DISPLAY = {"m": "mm", "Pa": "bar", "kg/s": "g/s", "K": "degC"}
 _BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 
@@ -556,13 +556,22 @@ def quarter_car_outputs(pressures=(), flow_desc=""):
            ("a", "m/s2", "Sprung-mass acceleration"),
            ("F", "N", "Dynamic suspension force on the mass (total minus M g, end stops included)"),
            ("stroke", "m", "Suspension stroke z - u (z - z_u in a two-mass quarter-car)")]
-    return out + _pneumatic_outputs(pressures, flow_desc) + [_F_STOP]
+    return out + _pneumatic_outputs(pressures, flow_desc) + [_F_STOP] + _thermal_outputs(pressures)
 
 
 def strut_outputs(pressures, flow_desc):
     return ([("F", "N", "Total force of the strut on the body (static F0 plus dynamic, end stops included)"),
              ("F_dyn", "N", "Dynamic force of the strut: F - F0")] + _pneumatic_outputs(pressures, flow_desc)
-            + [_F_STOP, _DF])
+            + [_F_STOP, _DF] + _thermal_outputs(pressures))
+
+
+def _thermal_outputs(pressures):
+    """The chambers' temperatures, then Q_w and E_diss (``physics.outputs``), for a pneumatic suspension."""
+    if not pressures:
+        return []
+    _, unit, desc = physics.outputs.CHAMBER_OUTPUTS[1]
+    out = [(physics.outputs.temperature_name(p), unit, desc.format(chamber=p[2:])) for p in pressures]
+    return out + [tuple(spec) for spec in physics.outputs.THERMAL_OUTPUTS]
 
 
 _F_STOP = ("F_stop", "N", "Force of the end stops on the body along the extension (0 while free or with "
@@ -573,10 +582,12 @@ _DF = ("dF", "N/s", "Rate of F along the step's input ramp x + dx (t - t_k), at 
 
 def quarter_car2_outputs(pressures=(), flow_desc=""):
     """The one-mass outputs (stroke z - z_u) plus the wheel's and the tyre's (``lift_off`` is Boolean)."""
-    return quarter_car_outputs(pressures, flow_desc) + [
+    one_mass = quarter_car_outputs(pressures, flow_desc)
+    n = len(_thermal_outputs(pressures))
+    return one_mass[:len(one_mass) - n] + [
         ("z_u", "m", "Wheel (unsprung mass) displacement from static equilibrium"),
         ("F_tyre", "N", "Dynamic tyre load: total minus (M + m_u) g, positive = more load than static; "
-                        "-(M + m_u) g while the wheel flies")]
+                        "-(M + m_u) g while the wheel flies")] + one_mass[len(one_mass) - n:]
 
 
 TWO_MASS_BOOLEAN_OUTPUTS = (("lift_off", "true while the tyre has left the road (it carries no load)"),)
