@@ -15,6 +15,7 @@ import pytest
 
 from airsusp_fmu.closed_forms import one_mass, thermal, two_mass
 from airsusp_fmu.physics import BPRParams, BPRParams2, FAVParams, FAVParams2, ParameterError
+from airsusp_fmu.physics.constants import F_THERMAL_TRANSITION
 from airsusp_fmu.physics.table1 import bpr_coefficients, fav_coefficients
 
 pytestmark = pytest.mark.closed_form
@@ -59,7 +60,7 @@ def test_pelz_transition_of_the_air_spring():
     assert np.allclose(np.abs(k) / k_iso, n_eff, rtol=1e-13)
     assert abs(n_eff[0] - 1.0) < 1e-2 and abs(n_eff[-1] - g) < 1e-4       # omega tau = 8e-3 and 8e3
     w_c = thermal.transition_frequency(tau, g)
-    assert w_c == pytest.approx(2 * np.pi * thermal.PELZ_CENTRE_HZ, rel=2e-3)   # the default h_w's purpose
+    assert w_c == pytest.approx(2 * np.pi * F_THERMAL_TRANSITION, rel=2e-3)     # the default h_w's purpose
     assert thermal.effective_polytropic_index(w_c, tau, g) == pytest.approx(math.sqrt(g), rel=1e-13)
     fine = w_c * np.geomspace(0.5, 2.0, 20001)
     phase = thermal.loss_angle(fine, tau, g)
@@ -69,6 +70,7 @@ def test_pelz_transition_of_the_air_spring():
 
 
 def test_wall_areas_and_default_h_w_from_the_geometry():
+    # the closed form reads the design's walls (physics.wall_areas) and h_w
     # cylinder r = sqrt(A/pi), l = V0/A: A_w = 2 A + 2 pi r l; FAV reservoir r = (V/(2 pi))^(1/3): 6 pi r^2
     b, f = BPRParams(), FAVParams()
     cyl = lambda A, V: 2 * A + 2 * math.pi * math.sqrt(A / math.pi) * V / A     # noqa: E731
@@ -76,11 +78,15 @@ def test_wall_areas_and_default_h_w_from_the_geometry():
                                                    "DB": cyl(b.A_D, b.V_D0)}, rel=1e-15)
     assert thermal.wall_areas(f)["A"] == pytest.approx(6 * math.pi * (f.V_A0 / (2 * math.pi)) ** (2 / 3), rel=1e-15)
     # tau_S = m0 c_v / (h_w A_w_S) = 1 / (2 pi 0.01 Hz sqrt(1.4)) = 13.45 s, up to the 3-digit rounding of h_w
-    h = thermal.default_h_w()
+    h = b.h_w
     assert h == pytest.approx(9.2, abs=0.05)
     tau = b.P_S0 * b.V_S0 / ((b.gamma - 1) * b.T_D0) / (h * cyl(b.A_S, b.V_S0))
     assert tau == pytest.approx(1 / (2 * math.pi * 0.01 * math.sqrt(1.4)), rel=1e-3)
     assert thermal.time_constants(b, h_w=0.0)["DA"] == math.inf
+    # a wall area given as a parameter is the one used, as an override mapping is
+    given = b.replace(A_w_DA=0.3, h_w=20.0)
+    assert thermal.wall_areas(given)["DA"] == 0.3
+    assert np.array_equal(thermal.transmissibility(given, OMEGA), thermal.transmissibility(b, OMEGA, 20.0, {"DA": 0.3}))
 
 
 def test_bad_h_w_is_named():
@@ -145,7 +151,7 @@ CASES = [(BPRParams(), None), (FAVParams(), None),
 
 @pytest.mark.parametrize("p, A_w", CASES, ids=["BPR", "FAV", "BPR-walls", "FAV-walls"])
 def test_closed_form_equals_the_state_space(p, A_w):
-    h_w = 25.0 if A_w else thermal.default_h_w()
+    h_w = 25.0 if A_w else p.h_w
     areas = dict(thermal.wall_areas(p), **(A_w or {}))
     omega = OMEGA[::4]
     H_ss = _frequency_response(*_state_space(p, h_w, areas, wheel=False), omega)

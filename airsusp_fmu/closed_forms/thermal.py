@@ -38,10 +38,10 @@ temperature equations, which moves the operating point but not a transfer functi
 static temperature (warmed to its wall's) is another static state: give its parameters (e.g.
 :func:`airsusp_fmu.design.what_if_temperature`).
 
-Wall areas and h_w follow the physics' rule (:func:`wall_areas`, :func:`default_h_w`): a chamber of piston
-area A and static volume V0 is a circular cylinder, r = sqrt(A/pi), l = V0/A, A_w = 2 A + 2 pi r l; the FAV
-reservoir a cylinder as tall as wide, r = (V_A0 / (2 pi))^(1/3), A_w = 6 pi r^2. The default h_w puts the
-transition of the default BPR spring S at f = 0.01 Hz (omega tau sqrt(gamma) = 1, tau = 13.45 s).
+Wall areas and h_w are the design's (:func:`airsusp_fmu.physics.wall_areas`, ``params.h_w``): a chamber of
+piston area A and static volume V0 is a circular cylinder, r = sqrt(A/pi), l = V0/A, A_w = 2 A + 2 pi r l;
+the FAV reservoir a cylinder as tall as wide, r = (V_A0 / (2 pi))^(1/3), A_w = 6 pi r^2. The default h_w
+puts the transition of the default BPR spring S at f = 0.01 Hz (omega tau sqrt(gamma) = 1, tau = 13.45 s).
 """
 from __future__ import annotations
 
@@ -52,18 +52,15 @@ import numpy as np
 
 from . import two_mass
 from ..physics import BPRParams, FAVParams
+from ..physics import wall_areas as physics_wall_areas
 from ..physics.errors import ParameterError, Violation
 
-__all__ = ["wall_areas", "default_h_w", "wall_coefficient", "time_constants", "polytropic_index",
+__all__ = ["wall_areas", "wall_coefficient", "time_constants", "polytropic_index",
            "effective_polytropic_index", "loss_angle", "transition_frequency", "spring_stiffness", "strut_stiffness", "dynamic_stiffness",
-           "transmissibility", "body_transmissibility", "wheel_transmissibility", "CHAMBERS",
-           "PELZ_CENTRE_HZ"]
+           "transmissibility", "body_transmissibility", "wheel_transmissibility", "CHAMBERS"]
 
 #: chambers of each architecture, in the physics' order
 CHAMBERS = {"BPR": ("S", "DA", "DB"), "FAV": ("S", "A")}
-#: where the default h_w centres the spring's transition [Hz]: the geometric centre of the
-#: Pelz-Buttenbender band 0.001-0.1 Hz
-PELZ_CENTRE_HZ = 0.01
 
 
 def _architecture(params) -> str:
@@ -74,47 +71,16 @@ def _architecture(params) -> str:
     raise TypeError(f"no thermal closed form for {type(params).__name__} (BPR and FAV designs only)")
 
 
-def _cylinder_wall(A: float, V0: float) -> float:
-    """Both end faces and the mantle of a cylinder of section ``A`` [m2] and volume ``V0`` [m3]: 2 A + 2 pi r l."""
-    r, length = math.sqrt(A / math.pi), V0 / A
-    return 2.0 * A + 2.0 * math.pi * r * length
-
-
 def wall_areas(params) -> Dict[str, float]:
-    """Wall area [m2] of each chamber: the parameter ``A_w_<chamber>`` where given (> 0), else the geometry's.
-
-    Returns
-    -------
-    dict
-        ``{"S", "DA", "DB"}`` (BPR) or ``{"S", "A"}`` (FAV) -> A_w [m2].
-    """
-    arch = _architecture(params)
-    if arch == "BPR":
-        geo = {"S": _cylinder_wall(params.A_S, params.V_S0), "DA": _cylinder_wall(params.A_D, params.V_D0),
-               "DB": _cylinder_wall(params.A_D, params.V_D0)}
-    else:
-        r = (params.V_A0 / (2.0 * math.pi)) ** (1.0 / 3.0)
-        geo = {"S": _cylinder_wall(params.A_S, params.V_S0), "A": 6.0 * math.pi * r * r}
-    given = {k: float(getattr(params, f"A_w_{k}", 0.0) or 0.0) for k in geo}
-    return {k: (given[k] if given[k] > 0.0 else geo[k]) for k in geo}
-
-
-def default_h_w() -> float:
-    """The default wall coefficient [W/(m2.K)]: tau of the default BPR spring S = 1 / (2 pi 0.01 Hz sqrt(gamma)).
-
-    tau = m0 c_v / (h_w A_w_S), m0 c_v = P_S0 V_S0 / ((gamma - 1) T_D0), so h_w = m0 c_v / (tau A_w_S);
-    rounded to 3 significant digits as the physics stores it.
-    """
-    p = BPRParams()
-    tau = 1.0 / (2.0 * math.pi * PELZ_CENTRE_HZ * math.sqrt(p.gamma))
-    h = p.P_S0 * p.V_S0 / ((p.gamma - 1.0) * p.T_D0) / (tau * wall_areas(p)["S"])
-    return float(f"{h:.3g}")
+    """Wall area [m2] of each chamber, by chamber (``S``, ``DA``, ``DB`` / ``S``, ``A``): the physics' rule,
+    :func:`airsusp_fmu.physics.wall_areas` (``A_w_<chamber>`` where > 0, else from the geometry)."""
+    _architecture(params)
+    return {name[4:]: area for name, area in physics_wall_areas(params).items()}
 
 
 def wall_coefficient(params, h_w: Optional[float] = None) -> float:
-    """h_w [W/(m2.K)]: ``h_w`` when given, else ``params.h_w`` where the design has one, else :func:`default_h_w`."""
-    h = getattr(params, "h_w", None) if h_w is None else h_w
-    h = default_h_w() if h is None else float(h)
+    """h_w [W/(m2.K)]: ``h_w`` when given, else ``params.h_w``."""
+    h = float(params.h_w if h_w is None else h_w)
     if not (h >= 0.0):                            # NaN too
         raise ParameterError([Violation("h_w", h, "W/(m2.K)", ">= 0 (a wall heat-transfer coefficient)")],
                              "thermal closed form")
@@ -136,10 +102,11 @@ def time_constants(params, h_w: Optional[float] = None, A_w: Optional[Mapping[st
     ----------
     params : BPRParams or FAVParams
     h_w : float [W/(m2.K)], optional
-        Wall heat-transfer coefficient; default ``params.h_w`` where it has one, else :func:`default_h_w`.
+        Wall heat-transfer coefficient; default ``params.h_w``.
     A_w : mapping, optional
         Chamber -> wall area [m2] overriding :func:`wall_areas`.
     """
+    _architecture(params)
     h = wall_coefficient(params, h_w)
     areas = dict(wall_areas(params), **(A_w or {}))
     out = {}

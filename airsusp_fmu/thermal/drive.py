@@ -17,7 +17,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from ..physics.rules import check, integer_at_least, raise_all, violation
-from .spectrum import require_thermal
+from .spectrum import ThermalFMUError, require_thermal
 
 __all__ = ["DriveSpec", "WarmingRun", "warm_drive", "run_warming", "DRIVE_MODELS", "TEMPERATURES", "HEATED",
            "STEADY_FRACTION", "DRIVE_STEP"]
@@ -173,6 +173,9 @@ def run_warming(arch: str, fmu_path: str, spec: DriveSpec, start_values: Optiona
                             progress=progress)
         run_time = time.perf_counter() - t0
         name = fmu.name
+    if not np.any(data["E_diss"] != 0.0):
+        raise ThermalFMUError(f"{name} reported no dissipated work (E_diss = 0 throughout the drive) with "
+                              f"thermal = true: it does not compute the chamber energy balance")
     dt = float(data["time"][1] - data["time"][0])
     t, cols = _block_means(data, names, dt, record_step)
     T0 = float(defaults["T_D0"] if arch == "BPR" else defaults["T_0"])

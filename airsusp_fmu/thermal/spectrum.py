@@ -131,7 +131,7 @@ def stiffness_spectrum(bpr: Optional[BPRParams] = None, fav: Optional[FAVParams]
     bpr, fav : parameter sets, optional
         Default the paper's Section 5 designs.
     h_w : float [W/(m2.K)], optional
-        Wall heat-transfer coefficient; default the designs' (:func:`airsusp_fmu.closed_forms.thermal.default_h_w`).
+        Wall heat-transfer coefficient; default the designs' ``h_w``.
     fmin, fmax : float [Hz]
         Band, 0 < fmin < fmax.
     n : int

@@ -1,0 +1,96 @@
+"""The thermal study (``airsusp_fmu.thermal``, ``airsusp-fmu thermal``): its closed-form part, the drive's
+bookkeeping on known histories, the design drift against the what-if table, the command's files and refusals."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from airsusp_fmu.cli.main import main as cli
+from airsusp_fmu.closed_forms import thermal as cf
+from airsusp_fmu.design import what_if_table
+from airsusp_fmu.host.tables import read_sidecar
+from airsusp_fmu.thermal import WarmingRun, drift_rows, stiffness_spectrum
+
+
+@pytest.mark.closed_form
+def test_spectrum_is_the_closed_form_and_spans_isothermal_to_adiabatic():
+    s = stiffness_spectrum(n=81)
+    assert s.frequency_hz[0] == pytest.approx(1e-4) and s.frequency_hz[-1] == pytest.approx(10.0)
+    # transition of the default BPR spring: omega tau sqrt(gamma) = 1 at 0.01 Hz (the default h_w's derivation)
+    assert s.transition_hz("BPR") == pytest.approx(0.01, rel=2e-3)
+    for a, p in s.params.items():
+        assert s.n_eff[a][0] == pytest.approx(1.0, abs=1e-3) and s.n_eff[a][-1] == pytest.approx(p.gamma, rel=1e-6)
+        w = 2 * np.pi * s.frequency_hz
+        assert np.array_equal(s.strut[a], cf.strut_stiffness(p, w))
+    t = s.table()
+    assert t.dtype.names[:3] == ("f", "n_eff_BPR", "k_spring_BPR")
+    assert [s.units(n) for n in ("f", "n_eff_FAV", "k_spring_FAV", "loss_spring_BPR", "K_strut_BPR")] == \
+        ["Hz", "1", "N/m", "deg", "N/m"]
+
+
+def _run(arch="BPR", T0=293.0, dT=(2.0, 30.0, 28.0), tau=9.0, P=25.0, duration=600.0):
+    # T = T0 + dT (1 - exp(-t/tau)), E_diss = P t: the steady window (last fifth) mean is dT within exp(-480/9)
+    t = np.arange(1.0, duration + 1.0)
+    names = ("T_S", "T_DA", "T_DB") if arch == "BPR" else ("T_S", "T_A")
+    cols = {n: T0 + d * (1 - np.exp(-t / tau)) for n, d in zip(names, dT)}
+    cols.update(Q_w=P * (1 - np.exp(-t / tau)), E_diss=P * t, stroke=np.full_like(t, 1e-3))
+    V0 = {"S": 3.6e-3, "DA": 6.7e-4, "DB": 6.7e-4} if arch == "BPR" else {"S": 9.8e-4, "A": 4.9e-3}
+    return WarmingRun(arch, "X", t, cols, T0, V0, 9.22, 1.0, 600000)
+
+
+@pytest.mark.closed_form
+def test_warming_run_steady_state_mix_and_power():
+    r = _run()
+    assert r.warming() == pytest.approx({"S": 2.0, "DA": 30.0, "DB": 28.0}, rel=1e-12)
+    # mixed at one pressure in the volumes: T = sum V / sum V/T (equal damper volumes: the harmonic mean)
+    assert r.mixed_temperature() == pytest.approx(2.0 / (1 / 323.0 + 1 / 321.0), rel=1e-12)
+    assert r.dissipation_power() == pytest.approx(25.0, rel=1e-12)
+    assert r.summary()["Q_w_steady"] == pytest.approx(25.0, rel=1e-12)
+    f = _run("FAV", dT=(10.0, 20.0))
+    assert f.mixed_temperature() == pytest.approx((9.8e-4 + 4.9e-3) / (9.8e-4 / 303.0 + 4.9e-3 / 313.0), rel=1e-12)
+
+
+@pytest.mark.closed_form
+def test_drift_rows_agree_with_the_what_if_table():
+    rows = drift_rows({"BPR": 320.0}, h_w=0.0)
+    nominal = {r["architecture"]: r for r in rows if r["case"] == "nominal"}
+    assert nominal["BPR"]["lambda"] == pytest.approx(6.0) and nominal["BPR"]["H_star"] == pytest.approx(1.4)
+    hot = {r["architecture"]: r for r in rows if r["case"] == "paper 393 K"}
+    table = {r["architecture"]: r for r in what_if_table() if r["case"] == "T = 393 K"}
+    for a in ("BPR", "FAV"):
+        for k in ("psi", "lambda", "H_star", "H_peak", "omega_peak"):
+            assert hot[a][k] == pytest.approx(table[a][k], rel=1e-12)
+        # with h_w = 0 the thermal closed form is Eq. 27: the two peaks agree
+        assert hot[a]["H_peak_wall"] == pytest.approx(hot[a]["H_peak"], rel=1e-8)
+        assert hot[a]["d_psi"] == pytest.approx(100 * (table[a]["psi"] / nominal[a]["psi"] - 1), rel=1e-12)
+    # the BPR damper heated at constant volume: P_D0 -> P_D0 T / T_D0, and lambda - 1 = k_D / k_S scales with P_D0
+    warm = next(r for r in rows if r["case"].startswith("warmed"))
+    assert (warm["lambda"] - 1) / (nominal["BPR"]["lambda"] - 1) == pytest.approx(320.0 / 293.0, rel=1e-12)
+    assert not any(r["architecture"] == "FAV" and r["case"].startswith("warmed") for r in rows)
+
+
+@pytest.mark.closed_form
+def test_command_writes_the_closed_form_study(tmp_path):
+    out = tmp_path / "study"
+    assert cli(["thermal", "--out", str(out), "--no-drive", "--n", "41", "-q"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["thermal.md", "thermal_spectrum.csv", "thermal_spectrum.csv.json", "thermal.png"])
+    side = read_sidecar(out / "thermal_spectrum.csv")
+    assert side["rows"] == 41 and {"name": "K_strut_FAV", "unit": "N/m"} in side["columns"]
+    assert side["study"]["transition_hz"]["BPR"] == pytest.approx(0.01, rel=2e-3)
+    import pandas
+    assert list(pandas.read_csv(out / "thermal_spectrum.csv").columns) == [c["name"] for c in side["columns"]]
+    assert "paper 393 K" in (out / "thermal.md").read_text()
+
+
+@pytest.mark.closed_form
+def test_command_refuses_bad_options_in_one_line(tmp_path, capsys):
+    code = cli(["thermal", "--out", str(tmp_path / "o"), "--h-w", "-2", "--speed", "0", "--road-class", "J",
+                "--fmu-points", "-1"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1
+    for name in ("--h-w: h_w = -2.0 W/(m2.K)", "--speed: speed = 0.0 m/s", "--road-class", "--fmu-points"):
+        assert name in err
+    assert not (tmp_path / "o").exists()
+    assert cli(["thermal", "--out", str(tmp_path / "o"), "--duration", "0"]) == 2
+    assert "--duration = 0 s violates the rule" in capsys.readouterr().err
