@@ -94,3 +94,18 @@ def test_command_refuses_bad_options_in_one_line(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
     assert cli(["thermal", "--out", str(tmp_path / "o"), "--duration", "0"]) == 2
     assert "--duration = 0 s violates the rule" in capsys.readouterr().err
+
+
+@pytest.mark.closed_form
+def test_sampled_road_is_the_iso8608_road_on_the_grid():
+    # sum_i a_i cos(2 pi n_i v t + phi_i) by complex rotations per block equals the road's own sum to rounding
+    from airsusp_fmu.host.roads import ISO8608Road
+    from airsusp_fmu.thermal.drive import SampledRoad
+    road = ISO8608Road("C", 20.0, 20.0 * 30.0, 3)
+    sampled = SampledRoad(road, 30.0, 1e-3)
+    idx = np.r_[0:3000, 27000:30001]
+    t = sampled.grid[idx]
+    assert np.max(np.abs(sampled.u(sampled.grid)[idx] - road.u(t))) < 1e-13
+    assert np.max(np.abs(sampled.du(sampled.grid)[idx] - road.du(t))) < 1e-11 * np.max(np.abs(road.du(t)))
+    assert sampled.u(sampled.grid)[-1] == road.u(np.array([30.0]))[0]
+    assert np.array_equal(sampled.u(t[:5]), road.u(t[:5]))              # off the grid: the road itself
