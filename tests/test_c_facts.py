@@ -29,6 +29,7 @@ pytestmark = pytest.mark.closed_form
 #: each macro and the Python value it must equal
 CONSTANTS = {
     "AIRSUSP_T_ANR": constants.T_ANR, "AIRSUSP_RHO_ANR": constants.RHO_ANR, "AIRSUSP_RE_LAMINAR": constants.RE_LAMINAR,
+    "AIRSUSP_SUTHERLAND_S_AIR": constants.SUTHERLAND_S_AIR,
     "AIRSUSP_RESISTANCE_LINEAR": constants.RESISTANCE_LINEAR,
     "AIRSUSP_RESISTANCE_LAMINAR": constants.RESISTANCE_LAMINAR,
     "AIRSUSP_RESISTANCE_ORIFICE": constants.RESISTANCE_ORIFICE, "AIRSUSP_RTOL": assemblies.RTOL, "AIRSUSP_RTOL_ORIFICE": assemblies.RTOL_ORIFICE,
@@ -177,5 +178,5 @@ def test_an_output_order_the_c_cannot_follow_is_a_build_error():
         def outputs(self, w, dw):
             out = super().outputs(w, dw)
             return {"P_S": out.pop("P_S"), **out}
-    with pytest.raises(BuildError, match="pressures .* last"):
+    with pytest.raises(BuildError, match="chamber outputs .* last"):
         python_outputs(Reordered, BPRParams())

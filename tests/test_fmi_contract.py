@@ -92,7 +92,7 @@ def test_serialized_state_has_the_header_both_kinds_share(fmu_paths, kind):
         assert f.do_step(0.0, 0.01) == OK
         blob = _blob(f)
     magic, version, state, time, last, guid_hash, size, checksum = SERIAL_HEADER.unpack_from(blob)
-    assert (magic, version, state) == (b"AIRSUSPS", 2, STEP_COMPLETE)
+    assert (magic, version, state) == (b"AIRSUSPS", 3, STEP_COMPLETE)
     assert time == pytest.approx(0.01, rel=1e-12) and last == pytest.approx(0.01, rel=1e-12)
     assert guid_hash == fnv1a(read_model_description(str(path)).guid.encode())
     assert size == len(blob) - SERIAL_HEADER.size and checksum == fnv1a(blob[SERIAL_HEADER.size:])

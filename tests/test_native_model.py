@@ -262,7 +262,7 @@ def test_linear_system_matrices_equal_python(lib, d, which, omega, zeta):
         p = _design(d)
         design = 1 if d["design"] == "BPR" else 2
         py = QuarterCar(p) if kind == 1 else Strut(p)
-    A, C, dv, rows = arr([0.0] * 100), arr([0.0] * 130), arr([0.0] * 13), ctypes.c_int()  # MAX_DIM 10, 13 outputs
+    A, C, dv, rows = arr([0.0] * 169), arr([0.0] * 40 * 13), arr([0.0] * 40), ctypes.c_int()  # MAX_DIM 13, <= 40 outputs
     dim = lib.h_matrices(kind, design, _values(p), A, C, dv, ctypes.byref(rows))
     assert dim == len(py.A)
     for i in range(dim):

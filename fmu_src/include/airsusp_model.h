@@ -4,13 +4,15 @@
  *
  *   errors.c        errors.py         messages: numbers as Python prints them, violation texts
  *   components.c    components.py     chamber (Eq. 2, 4, 5), linear R (Eq. 9), laminar pipe (Eq. 8),
- *                                     ISO 6358 orifice (Eq. 7), point-contact tyre, end stops
+ *                                     ISO 6358 orifice (Eq. 7), Sutherland's viscosity, point-contact
+ *                                     tyre, end stops
  *   linalg.c        linalg.py         balancing, expm, probing a linear or affine map
  *   integrators.c   integrators.py    exact linear step expm(A h), adaptive Dormand-Prince 5(4),
  *                                     piecewise-smooth step with mode changes located by bisection
  *   params.c        params.py         cross-field rules of the designs (levelling, travel, ...)
  *   table1.c        table1.py         linear coefficients (Table 1), passive k and c (Eq. 34)
- *   architectures.c architectures.py  chambers joined by resistances: BPR and FAV networks
+ *   architectures.c architectures.py  chambers joined by resistances: BPR and FAV networks, isentropic
+ *                                     (Eq. 2, 4) or with the chambers' energy balance and wall heat
  *   assemblies.c    assemblies.py     quarter-car (Eq. 25-26), strut, passive quarter-car (Eq. 34),
  *                                     two-mass quarter-car (tyre with lift-off), end stops
  *   body.c          body.py           the sprung body of a toolchain coupling (M z'' = F - M g, a bump road)
@@ -62,6 +64,8 @@ typedef struct {
     double V0, P0, T0;  /* static volume [m3], absolute pressure [Pa], temperature [K] */
     double h;           /* semi-stroke [m] (HUGE_VAL for a reservoir) */
     const char *h_name; /* parameter name of the semi-stroke, "h_S" */
+    const char *t_name; /* output name of its temperature, "T_S" */
+    double A_w;         /* wall area exchanging heat with the gas [m2] */
 } airsusp_chamber;
 
 double chamber_volume(const airsusp_chamber *ch, double x);
@@ -76,6 +80,10 @@ double chamber_linear_capacity(const airsusp_chamber *ch, double gamma, double R
 double chamber_force(const airsusp_chamber *ch, double P, double P_atm);
 double chamber_force_rate(const airsusp_chamber *ch, double dP);
 airsusp_chamber reservoir(const char *name, const char *label, double V0, double P0, double T0);
+/* The wall area [m2] of a circular cylinder of piston area A [m2] and volume V0 [m3] (both ends and the
+   mantle), and of a reservoir of volume V0 as tall as its diameter. */
+double cylinder_wall_area(double A, double V0);
+double reservoir_wall_area(double V0);
 
 /* A fluidic resistance: one of the three laws, with that law's parameters. */
 typedef struct {
@@ -89,6 +97,8 @@ double linear_resistance_flow(const airsusp_resistance *r, double P1, double P2)
 double laminar_pipe_k(const airsusp_resistance *r);
 double laminar_pipe_flow(const airsusp_resistance *r, double P1, double T1, double P2, double T2, double R_g);
 double laminar_pipe_reynolds(const airsusp_resistance *r, double G);
+/* Sutherland's law: the viscosity [Pa s] at T [K] of a gas of viscosity mu at T0 [K] */
+double sutherland_viscosity(double mu, double T0, double T);
 double orifice_one_way(const airsusp_resistance *r, double Pu, double Tu, double Pd);
 double orifice_flow(const airsusp_resistance *r, double P1, double T1, double P2, double T2);
 /* The flow [kg/s] from port 1 to port 2 by the resistance's law. */
@@ -121,7 +131,7 @@ double end_stop_force_rate(const airsusp_end_stop *s, double x, double dx);
 double end_stop_stored_energy(const airsusp_end_stop *s, double x);
 
 /* ------------------------------------------------------------------ linalg.c */
-#define AIRSUSP_MAX_DIM 10     /* largest linear system: the BPR two-mass car, 7 states + u, du, 1 */
+#define AIRSUSP_MAX_DIM 13     /* largest linear system: the thermal BPR two-mass car, 10 states + u, du, 1 */
 typedef double airsusp_matrix[AIRSUSP_MAX_DIM][AIRSUSP_MAX_DIM];
 
 void matmul(int n, airsusp_matrix A, airsusp_matrix B, airsusp_matrix out);
@@ -134,6 +144,11 @@ typedef void (*airsusp_map)(const void *ctx, const double *s, double *out);
 void linear_matrix(airsusp_map f, const void *ctx, int n, airsusp_matrix out);
 /* Matrix C (m x n) and offset d of an affine map f(s) = C s + d with m outputs, by probing. */
 void affine_map(airsusp_map f, const void *ctx, int n, int m, double C[][AIRSUSP_MAX_DIM], double d[]);
+/* W = integral over [0, h] of expm(A^T t) Q expm(A t) dt, so that the integral of s^T Q s along ds/dt = A s
+   from s0 is s0^T W s0 (a Taylor series on h / 2^k, then W(2t) = W(t) + E(t)^T W(t) E(t), E(2t) = E(t)^2). */
+void quadratic_integral(int n, airsusp_matrix A, airsusp_matrix Q, double h, airsusp_matrix W);
+/* s^T W s */
+double quadratic_form(int n, airsusp_matrix W, const double *s);
 
 /* ------------------------------------------------------------------ integrators.c */
 #define AIRSUSP_CACHE 16
@@ -143,11 +158,18 @@ typedef struct {
     int n_cached, next;
     double cached_h[AIRSUSP_CACHE];
     airsusp_matrix cached[AIRSUSP_CACHE];
+    int has_q;                            /* a quadratic form s^T Q s is integrated along each step */
+    airsusp_matrix Q;
+    airsusp_matrix cached_W[AIRSUSP_CACHE];
 } airsusp_exact_step;
 
 void exact_step_init(airsusp_exact_step *st, int n, airsusp_matrix A);
 /* s <- expm(A h) s, exact for the autonomous linear system ds/dt = A s over any h [s]. */
 void exact_step(airsusp_exact_step *st, double *s, double h);
+/* Integrate s^T Q s, Q = c c^T scale, along the steps (c: n coefficients). */
+void exact_step_set_quadrature(airsusp_exact_step *st, const double *c, double scale);
+/* The integral of s^T Q s over the step of h [s] from s (before exact_step moves it), exact. */
+double exact_step_quadrature(airsusp_exact_step *st, const double *s, double h);
 
 /* dy/dt = f(t, y) for the adaptive integrator; returns AIRSUSP_OK or an error set in err. */
 typedef airsusp_code (*airsusp_rhs)(const void *ctx, double t, const double *y, double *dydt, airsusp_error *err);
@@ -157,9 +179,10 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
                      double *h_try, int max_substeps, int *accepted, airsusp_error *err);
 
 /* hybrid_step: the smooth dynamics of a mode over tau from (t, y) (y replaced, *hint the sub-step
-   hint), and the mode of a state at t. */
+   hint; quadrature 0: a bisection's trial, whose quadrature states may be left as they were, since
+   the piece kept is advanced again with quadrature 1), and the mode of a state at t. */
 typedef airsusp_code (*airsusp_advance)(void *ctx, int mode, double t, double *y, double tau, double *hint,
-                                        airsusp_error *err);
+                                        int quadrature, airsusp_error *err);
 typedef int (*airsusp_mode_of)(void *ctx, double t, const double *y);
 airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void *ctx, int n, double *y, double h,
                          double max_piece, double event_tol, double *hint, int *events, airsusp_error *err);
@@ -209,6 +232,10 @@ typedef struct {
     airsusp_chamber chambers[AIRSUSP_MAX_CHAMBERS];
     airsusp_link links[1];
     double gamma, R_g, P_atm;
+    int thermal;        /* 1: energy balance per chamber (mass and internal energy, or their perturbations) */
+    double h_w, T_w;    /* wall heat-transfer coefficient [W/(m2.K)], wall temperature [K] */
+    double c_v, c_p;    /* specific heats [J/(kg.K)] */
+    double T_mu;        /* the temperature [K] at which mu is given (the static one) */
 } airsusp_network;
 
 airsusp_resistance resistance_law(const airsusp_params *p);
@@ -230,6 +257,29 @@ void network_linear_q_rates(const airsusp_network *net, const double *q, double 
 void network_linear_pressures(const airsusp_network *net, const double *q, double x, double *P);
 void network_linear_flows(const airsusp_network *net, const double *P, double *G);
 double network_stroke_limit(const airsusp_network *net);
+/* The chamber states of a network: nonlinear isentropic m_i; thermal m_i then U_i [J]; linearized q_i;
+   linearized thermal dm_i [kg] then theta_i [K] (THERMAL.md). */
+int network_n_states(const airsusp_network *net);
+/* The chamber states at rest (static masses, their internal energies m0 c_v T0; zeros when linearized). */
+void network_initial_states(const airsusp_network *net, int linearized, double *ys);
+/* The pressures P [Pa] and temperatures T [K] of chamber states ys at extension x (an error when a volume,
+   mass or internal energy leaves its range). */
+airsusp_code network_gas(const airsusp_network *net, int linearized, const double *ys, double x, double *P, double *T,
+                         airsusp_error *err);
+/* The flow of each link at P, T: the law at the upstream chamber's state (laminar: Sutherland's mu when thermal). */
+void network_gas_flows(const airsusp_network *net, int linearized, const double *P, const double *T, double *G);
+/* d(ys)/dt at extension x, rate dx, from network_gas's P, T; *dE the power dissipated at the resistances [W]. */
+void network_gas_rates(const airsusp_network *net, int linearized, const double *ys, const double *P, const double *T,
+                       double x, double dx, double *rate, double *dE);
+/* dP/dt [Pa/s] of every chamber along the state rates `rate` at extension rate dx. */
+void network_gas_pressure_rates(const airsusp_network *net, int linearized, const double *ys, const double *rate,
+                                const double *P, double x, double dx, double *dP);
+/* Q_w [W]: the heat from the gas to the walls at temperatures T (0 when not thermal). */
+double network_wall_heat(const airsusp_network *net, const double *T);
+/* (P_a - P_b) of link 0 in the linearized model at states ys, extension x; rho0 R of link 0 (the linearized
+   dissipation is (P_a - P_b)^2 / (R rho0)). */
+double network_linear_gap(const airsusp_network *net, const double *ys, double x);
+double network_linear_dissipation_scale(const airsusp_network *net);
 airsusp_code network_check_stroke(const airsusp_network *net, double x, const char *name, airsusp_error *err);
 
 /* ------------------------------------------------------------------ assemblies.c */
@@ -238,7 +288,7 @@ typedef enum {
     AIRSUSP_SPRUNG_BODY = 5
 } airsusp_kind;
 
-#define AIRSUSP_MAX_STATES 7
+#define AIRSUSP_MAX_STATES 11 /* the thermal BPR two-mass car: 4 + 6 chamber states, then E_diss */
 #define AIRSUSP_N_MODES 6 /* tyre in contact or not x stop side -1, 0, +1 */
 typedef struct {
     airsusp_kind kind;
@@ -247,7 +297,9 @@ typedef struct {
     airsusp_network net;
     double M, g, rtol;                    /* quarter-car mass [kg], gravity [m/s2] */
     double k, c, h_S;                     /* passive spring [N/m], damper [N s/m], semi-stroke [m] */
-    int n;                                /* states (without the two inputs) */
+    int n;                                /* states (without the two inputs and E_diss) */
+    int nb;                               /* mechanical states before the chamber states (0, 2 or 4) */
+    int pneumatic;                        /* a network of chambers: y[n] is E_diss [J], a quadrature */
     double y[AIRSUSP_MAX_STATES];
     double h_try;                         /* sub-step hint of the nonlinear integrator [s] */
     double atol[AIRSUSP_MAX_STATES];
@@ -255,6 +307,7 @@ typedef struct {
     const char *input_units[2];
     int n_outputs;
     const char *output_names[AIRSUSP_MAX_OUTPUTS];
+    int first_P, first_T, i_Q_w, i_E_diss;  /* where the chamber pressures, temperatures, Q_w, E_diss are (-1: none) */
     airsusp_exact_step stepper;           /* linearized: expm(A h) of states plus input ramp */
     double out_C[AIRSUSP_MAX_OUTPUTS][AIRSUSP_MAX_DIM], out_d[AIRSUSP_MAX_OUTPUTS];
     /* end stops, tyre and the piecewise step (assemblies.py _piecewise_step) */

@@ -31,15 +31,27 @@ static airsusp_chamber chamber(const char *name, const char *label, double A, in
     ch.T0 = T0;
     ch.h = h;
     ch.h_name = h_name;
+    ch.t_name = "T";
+    ch.A_w = 0.0;
     return ch;
 }
 
-static void gas(const airsusp_params *p, airsusp_network *net) {
+/* a wall area parameter, 0 meaning the rule's value from the geometry */
+static double wall_area(double given, double from_geometry) { return given > 0.0 ? given : from_geometry; }
+
+/* the gas, the link's law and the wall heat of a design whose chambers are at rest at T0 [K] */
+static void gas(const airsusp_params *p, double T0, airsusp_network *net) {
     net->gamma = p->gamma;
     net->R_g = p->R_g;
     net->P_atm = p->P_atm;
     net->n_links = 1;
     net->links[0].law = resistance_law(p);
+    net->thermal = p->thermal != 0;
+    net->h_w = p->h_w;
+    net->T_w = p->T_w > 0.0 ? p->T_w : T0;
+    net->c_v = p->R_g / (p->gamma - 1.0);
+    net->c_p = p->gamma * net->c_v;
+    net->T_mu = T0;
 }
 
 /* BPR (Fig. 3): S isolated (its T0 never enters); DA grows and DB shrinks with the extension */
@@ -48,7 +60,13 @@ void bpr_network(const airsusp_params *p, airsusp_network *net) {
     net->chambers[0] = chamber("P_S", "S", p->A_S, +1, p->V_S0, p->P_S0, p->T_D0, p->h_S, "h_S");
     net->chambers[1] = chamber("P_DA", "DA", p->A_D, +1, p->V_D0, p->P_D0, p->T_D0, p->h_D, "h_D");
     net->chambers[2] = chamber("P_DB", "DB", p->A_D, -1, p->V_D0, p->P_D0, p->T_D0, p->h_D, "h_D");
-    gas(p, net);
+    net->chambers[0].t_name = "T_S";
+    net->chambers[1].t_name = "T_DA";
+    net->chambers[2].t_name = "T_DB";
+    net->chambers[0].A_w = wall_area(p->A_w_S, cylinder_wall_area(p->A_S, p->V_S0));
+    net->chambers[1].A_w = wall_area(p->A_w_DA, cylinder_wall_area(p->A_D, p->V_D0));
+    net->chambers[2].A_w = wall_area(p->A_w_DB, cylinder_wall_area(p->A_D, p->V_D0));
+    gas(p, p->T_D0, net);
     net->links[0].a = 1;
     net->links[0].b = 2;
 }
@@ -58,7 +76,11 @@ void fav_network(const airsusp_params *p, airsusp_network *net) {
     net->n_chambers = 2;
     net->chambers[0] = chamber("P_S", "S", p->A_S, +1, p->V_S0, p->P_0, p->T_0, p->h_S, "h_S");
     net->chambers[1] = reservoir("P_A", "A", p->V_A0, p->P_0, p->T_0);
-    gas(p, net);
+    net->chambers[0].t_name = "T_S";
+    net->chambers[1].t_name = "T_A";
+    net->chambers[0].A_w = wall_area(p->A_w_S, cylinder_wall_area(p->A_S, p->V_S0));
+    net->chambers[1].A_w = wall_area(p->A_w_A, reservoir_wall_area(p->V_A0));
+    gas(p, p->T_0, net);
     net->links[0].a = 0;
     net->links[0].b = 1;
 }
@@ -213,4 +235,186 @@ airsusp_code network_check_stroke(const airsusp_network *net, double x, const ch
         }
     }
     return AIRSUSP_OK;
+}
+
+/* ---------------------------------------------------------------- the gas in every model (THERMAL.md) */
+int network_n_states(const airsusp_network *net) { return net->thermal ? 2 * net->n_chambers : net->n_chambers; }
+
+static airsusp_code out_of_range(airsusp_error *err, const char *what, const char *label, double v,
+                                 const char *unit) {
+    char num[64];
+    airsusp_repr(v, num, sizeof num);
+    return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "%s of chamber %s = %s %s left the physical range (> 0)",
+                        what, label, num, unit);
+}
+
+/* thermal, nonlinear: T = U / (m c_v), P = m R_g T / V = (gamma - 1) U / V */
+static airsusp_code thermal_gas(const airsusp_network *net, const double *ys, double x, double *P, double *T,
+                                airsusp_error *err) {
+    int i, n = net->n_chambers;
+    for (i = 0; i < n; i++) {
+        const airsusp_chamber *ch = &net->chambers[i];
+        double V = chamber_volume(ch, x), m = ys[i], U = ys[n + i];
+        if (V <= 0.0) {
+            char rule[96];
+            snprintf(rule, sizeof rule, "the volume of chamber %s stays > 0", ch->label);
+            return airsusp_input_violation(err, "x", x, "m", rule);
+        }
+        if (!(m > 0.0)) return out_of_range(err, "gas mass", ch->label, m, "kg");
+        if (!(U > 0.0)) return out_of_range(err, "internal energy", ch->label, U, "J");
+        T[i] = U / (m * net->c_v);
+        P[i] = (net->gamma - 1.0) * U / V;
+    }
+    return AIRSUSP_OK;
+}
+
+/* linearized thermal: p_i / P0_i = dm_i / m0_i + theta_i / T0_i - sigma_i A_i x / V0_i, T_i = T0_i + theta_i */
+static void linear_thermal_gas(const airsusp_network *net, const double *ys, double x, double *P, double *T) {
+    int i, n = net->n_chambers;
+    for (i = 0; i < n; i++) {
+        const airsusp_chamber *ch = &net->chambers[i];
+        double m0 = chamber_mass0(ch, net->R_g);
+        P[i] = ch->P0 + ch->P0 * (ys[i] / m0 + ys[n + i] / ch->T0 - ch->sigma * ch->A * x / ch->V0);
+        T[i] = ch->T0 + ys[n + i];
+    }
+}
+
+airsusp_code network_gas(const airsusp_network *net, int linearized, const double *ys, double x, double *P, double *T,
+                         airsusp_error *err) {
+    double k = (net->gamma - 1.0) / net->gamma;
+    int i;
+    airsusp_code rc;
+    if (net->thermal) {
+        if (!linearized) return thermal_gas(net, ys, x, P, T, err);
+        linear_thermal_gas(net, ys, x, P, T);
+        return AIRSUSP_OK;
+    }
+    if (linearized) { /* the isentrope linearized: T0 (1 + (gamma - 1)/gamma p/P0) */
+        network_linear_pressures(net, ys, x, P);
+        for (i = 0; i < net->n_chambers; i++) {
+            const airsusp_chamber *ch = &net->chambers[i];
+            T[i] = ch->T0 * (1.0 + k * (P[i] - ch->P0) / ch->P0);
+        }
+        return AIRSUSP_OK;
+    }
+    if ((rc = network_pressures(net, ys, x, P, err)) != AIRSUSP_OK) return rc;
+    for (i = 0; i < net->n_chambers; i++) T[i] = chamber_temperature(&net->chambers[i], P[i], net->gamma);
+    return AIRSUSP_OK;
+}
+
+void network_gas_flows(const airsusp_network *net, int linearized, const double *P, const double *T, double *G) {
+    int l;
+    if (linearized) {
+        network_linear_flows(net, P, G);
+        return;
+    }
+    for (l = 0; l < net->n_links; l++) {
+        const airsusp_link *ln = &net->links[l];
+        airsusp_resistance law = ln->law;
+        if (net->thermal && law.law == AIRSUSP_RESISTANCE_LAMINAR) /* mu at the upstream (higher-pressure) gas */
+            law.mu = sutherland_viscosity(law.mu, net->T_mu, P[ln->a] >= P[ln->b] ? T[ln->a] : T[ln->b]);
+        G[l] = resistance_flow(&law, P[ln->a], T[ln->a], P[ln->b], T[ln->b], net->R_g);
+    }
+}
+
+/* the isentropic enthalpy drop across the resistances [W]: |G| c_p T_up (1 - (P_down/P_up)^((gamma-1)/gamma)) */
+static double dissipation(const airsusp_network *net, const double *P, const double *T, const double *G) {
+    double s = 0.0;
+    int l;
+    for (l = 0; l < net->n_links; l++) {
+        int up = G[l] >= 0.0 ? net->links[l].a : net->links[l].b, down = G[l] >= 0.0 ? net->links[l].b : net->links[l].a;
+        s += fabs(G[l]) * net->c_p * T[up] * (1.0 - pow(P[down] / P[up], (net->gamma - 1.0) / net->gamma));
+    }
+    return s;
+}
+
+double network_linear_dissipation_scale(const airsusp_network *net) {
+    double R[1];
+    const airsusp_chamber *ca = &net->chambers[net->links[0].a];
+    network_linear_R(net, R);
+    return 1.0 / (R[0] * chamber_density0(ca, net->R_g));
+}
+
+double network_linear_gap(const airsusp_network *net, const double *ys, double x) {
+    double P[AIRSUSP_MAX_CHAMBERS], T[AIRSUSP_MAX_CHAMBERS];
+    network_gas(net, 1, ys, x, P, T, NULL);
+    return P[net->links[0].a] - P[net->links[0].b];
+}
+
+void network_gas_rates(const airsusp_network *net, int linearized, const double *ys, const double *P, const double *T,
+                       double x, double dx, double *rate, double *dE) {
+    double G[1], G_in[AIRSUSP_MAX_CHAMBERS];
+    int i, l, n = net->n_chambers;
+    if (linearized && !net->thermal) {
+        double gap = P[net->links[0].a] - P[net->links[0].b];
+        network_linear_q_rates(net, ys, x, rate);
+        *dE = gap * gap * network_linear_dissipation_scale(net);
+        return;
+    }
+    network_gas_flows(net, linearized, P, T, G);
+    for (i = 0; i < n; i++) G_in[i] = 0.0;
+    for (l = 0; l < net->n_links; l++) {
+        G_in[net->links[l].a] -= G[l];
+        G_in[net->links[l].b] += G[l];
+    }
+    for (i = 0; i < n; i++) rate[i] = G_in[i];
+    if (linearized) { /* m0 c_v dtheta/dt = -P0 sigma A dx + R_g T0 G_in - h_w A_w theta */
+        double gap = P[net->links[0].a] - P[net->links[0].b];
+        for (i = 0; i < n; i++) {
+            const airsusp_chamber *ch = &net->chambers[i];
+            rate[n + i] = (-ch->P0 * ch->sigma * ch->A * dx + net->R_g * ch->T0 * G_in[i] - net->h_w * ch->A_w * ys[n + i])
+                          / (chamber_mass0(ch, net->R_g) * net->c_v);
+        }
+        *dE = gap * gap * network_linear_dissipation_scale(net);
+        return;
+    }
+    *dE = dissipation(net, P, T, G);
+    if (!net->thermal) return;
+    /* dU/dt: the enthalpy G c_p T_up carried by each link, the piston work -P dV/dt, the wall heat */
+    for (i = 0; i < n; i++) rate[n + i] = 0.0;
+    for (l = 0; l < net->n_links; l++) {
+        int a = net->links[l].a, b = net->links[l].b;
+        double H = G[l] * net->c_p * (G[l] >= 0.0 ? T[a] : T[b]);
+        rate[n + a] -= H;
+        rate[n + b] += H;
+    }
+    for (i = 0; i < n; i++) {
+        const airsusp_chamber *ch = &net->chambers[i];
+        rate[n + i] += -P[i] * (ch->sigma * ch->A * dx) + net->h_w * ch->A_w * (net->T_w - T[i]);
+    }
+}
+
+void network_gas_pressure_rates(const airsusp_network *net, int linearized, const double *ys, const double *rate,
+                                const double *P, double x, double dx, double *dP) {
+    int i, n = net->n_chambers;
+    if (!net->thermal) {
+        if (linearized) network_linear_pressure_rates(net, rate, dx, dP);
+        else network_pressure_rates(net, P, x, dx, dP);
+        return;
+    }
+    (void)ys;
+    for (i = 0; i < n; i++) {
+        const airsusp_chamber *ch = &net->chambers[i];
+        if (linearized)
+            dP[i] = ch->P0 * (rate[i] / chamber_mass0(ch, net->R_g) + rate[n + i] / ch->T0 - ch->sigma * ch->A * dx / ch->V0);
+        else /* P V = (gamma - 1) U */
+            dP[i] = ((net->gamma - 1.0) * rate[n + i] - P[i] * (ch->sigma * ch->A * dx)) / chamber_volume(ch, x);
+    }
+}
+
+double network_wall_heat(const airsusp_network *net, const double *T) {
+    double s = 0.0;
+    int i;
+    if (!net->thermal) return 0.0;
+    for (i = 0; i < net->n_chambers; i++) s += net->h_w * net->chambers[i].A_w * (T[i] - net->T_w);
+    return s;
+}
+
+void network_initial_states(const airsusp_network *net, int linearized, double *ys) {
+    int i, n = net->n_chambers;
+    for (i = 0; i < network_n_states(net); i++) ys[i] = 0.0;
+    if (linearized) return;
+    network_static_masses(net, ys);
+    if (net->thermal)
+        for (i = 0; i < n; i++) ys[n + i] = ys[i] * net->c_v * net->chambers[i].T0; /* U0 = m0 c_v T0 */
 }

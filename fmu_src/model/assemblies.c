@@ -3,7 +3,11 @@
    input w(t + tau) = w0 + dw0 tau (the road u, du, or the extension x, dx):
    - linearized: the inputs are two extra states (w' = dw, dw' = 0), so the step is expm(A h), exact;
    - nonlinear: Dormand-Prince 5(4) sub-steps to rtol with per-state absolute tolerances, the
-     chamber states being gas masses (Eq. 2 isentropes give the pressures). */
+     chamber states being gas masses (Eq. 2 isentropes give the pressures), or gas masses and internal
+     energies (thermal = true).
+   A pneumatic assembly's state ends with E_diss [J], the work dissipated at the resistance: a quadrature
+   outside the step-size control (absolute tolerance inf), integrated exactly along the linear steps
+   (exact_step_quadrature), so that it changes no other state. */
 #include "airsusp_model.h"
 
 #include <math.h>
@@ -35,24 +39,47 @@ static const char *const PASSIVE2_UNITS[2] = AIRSUSP_PASSIVE2_INPUT_UNITS;
 static void quarter_car_linear(const void *ctx, const double *s, double *out) {
     const airsusp_assembly *a = (const airsusp_assembly *)ctx;
     const airsusp_network *net = &a->net;
-    int n = net->n_chambers;
-    double P[AIRSUSP_MAX_CHAMBERS], z = s[0], v = s[1], u = s[2 + n], du = s[3 + n], x = z - u, F;
-    network_linear_pressures(net, s + 2, x, P);
+    int n = a->n;
+    double P[AIRSUSP_MAX_CHAMBERS], T[AIRSUSP_MAX_CHAMBERS], z = s[0], v = s[1], u = s[n], du = s[n + 1], x = z - u;
+    double F, dE;
+    network_gas(net, 1, s + 2, x, P, T, NULL);
     F = network_force(net, P) - network_static_force(net);
     out[0] = v;
     out[1] = F / a->M;
-    network_linear_q_rates(net, s + 2, x, out + 2);
-    out[2 + n] = du;
-    out[3 + n] = 0.0;
+    network_gas_rates(net, 1, s + 2, P, T, x, v - du, out + 2, &dE);
+    out[n] = du;
+    out[n + 1] = 0.0;
 }
 
-/* Strut: s = [q..., x, dx] */
+/* Strut: s = [chamber states..., x, dx] */
 static void strut_linear(const void *ctx, const double *s, double *out) {
     const airsusp_assembly *a = (const airsusp_assembly *)ctx;
-    int n = a->net.n_chambers;
-    network_linear_q_rates(&a->net, s, s[n], out);
+    int n = a->n;
+    double P[AIRSUSP_MAX_CHAMBERS], T[AIRSUSP_MAX_CHAMBERS], dE;
+    network_gas(&a->net, 1, s, s[n], P, T, NULL);
+    network_gas_rates(&a->net, 1, s, P, T, s[n], s[n + 1], out, &dE);
     out[n] = s[n + 1];
     out[n + 1] = 0.0;
+}
+
+/* the pressure difference across the link of a linear system's state s = [y..., u or x, ...] */
+static double linear_gap(const airsusp_assembly *a, const double *s) {
+    double x = a->kind == AIRSUSP_STRUT ? s[a->n] : a->kind == AIRSUSP_QUARTER_CAR2 ? s[0] - s[2] : s[0] - s[a->n];
+    return network_linear_gap(&a->net, s + a->nb, x);
+}
+
+/* the linearized dissipation (P_a - P_b)^2 / (R rho0) = s^T (c c^T / (R rho0)) s along the steps of st */
+static void set_dissipation(const airsusp_assembly *a, airsusp_exact_step *st) {
+    double e[AIRSUSP_MAX_DIM], c[AIRSUSP_MAX_DIM], g0;
+    int i, j;
+    for (i = 0; i < st->n; i++) e[i] = 0.0;
+    g0 = linear_gap(a, e);
+    for (j = 0; j < st->n; j++) {
+        e[j] = 1.0;
+        c[j] = linear_gap(a, e) - g0;
+        e[j] = 0.0;
+    }
+    exact_step_set_quadrature(st, c, network_linear_dissipation_scale(&a->net));
 }
 
 /* Passive: s = [z, v, u, du], M z'' = -k (z - u) - c (z' - du) */
@@ -70,6 +97,7 @@ static void outputs_of_extended(const void *ctx, const double *s, double *out) {
     const airsusp_assembly *a = (const airsusp_assembly *)ctx;
     airsusp_error err;
     assembly_evaluate_outputs(a, s, s[a->n], s[a->n + 1], out, &err);
+    if (a->i_E_diss >= 0) out[a->i_E_diss] = 0.0; /* a state of its own, added by assembly_outputs */
 }
 
 /* ------------------------------------------------------------------ construction */
@@ -81,9 +109,33 @@ static void names(airsusp_assembly *a, const char *const *inputs, const char *co
         a->input_units[i] = units[i];
     }
     a->n_outputs = 0;
-    for (i = 0; i < n_fixed; i++) a->output_names[a->n_outputs++] = fixed[i];
-    if (with_pressures)
-        for (i = 0; i < a->net.n_chambers; i++) a->output_names[a->n_outputs++] = a->net.chambers[i].name;
+    a->first_P = a->first_T = a->i_Q_w = a->i_E_diss = -1;
+    for (i = 0; i < n_fixed; i++) {
+        if (strcmp(fixed[i], "Q_w") == 0) a->i_Q_w = i;
+        if (strcmp(fixed[i], "E_diss") == 0) a->i_E_diss = i;
+        a->output_names[a->n_outputs++] = fixed[i];
+    }
+    if (!with_pressures) return;
+    a->first_P = a->n_outputs;
+    for (i = 0; i < a->net.n_chambers; i++) a->output_names[a->n_outputs++] = a->net.chambers[i].name;
+    a->first_T = a->n_outputs;
+    for (i = 0; i < a->net.n_chambers; i++) a->output_names[a->n_outputs++] = a->net.chambers[i].t_name;
+}
+
+/* the absolute tolerances of the chamber states (then E_diss, outside the error norm: inf) */
+static void chamber_atol(const airsusp_assembly *a, double *atol, int linearized_pw) {
+    const airsusp_network *net = &a->net;
+    double m0[AIRSUSP_MAX_CHAMBERS];
+    int i, nc = net->n_chambers;
+    network_static_masses(net, m0);
+    for (i = 0; i < nc; i++) {
+        const airsusp_chamber *ch = &net->chambers[i];
+        if (!a->linearized || net->thermal) atol[i] = 1e-12 * m0[i];    /* m_i or dm_i [kg] */
+        else atol[i] = linearized_pw ? 1e-6 : 1e-12 * m0[i];           /* q_i [Pa] */
+        if (net->thermal) atol[nc + i] = a->linearized ? 1e-12 * ch->T0  /* theta_i [K] */
+                                                        : 1e-12 * m0[i] * net->c_v * ch->T0; /* U_i [J] */
+    }
+    atol[network_n_states(net)] = INFINITY;
 }
 
 /* _setup_stops: the end stops (if on) and the longest piece of a piecewise step, 1/16 of the shortest
@@ -105,8 +157,6 @@ static void setup_stops(airsusp_assembly *a, const airsusp_params *p, double mas
 }
 
 static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
-    double m0[AIRSUSP_MAX_CHAMBERS];
-    int i, nc;
     a->m_u = p->m_u;
     a->tyre.k_t = p->k_t;
     a->tyre.c_t = p->c_t;
@@ -121,15 +171,16 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
         a->linearized = 1;
         a->h_S = p->h_S;
         a->n = 4;
+        a->nb = 4;
         names(a, PASSIVE2_INPUTS, PASSIVE2_UNITS, PASSIVE2_OUTPUTS, AIRSUSP_PASSIVE2_N_OUTPUTS, 0);
     } else {
         a->linearized = p->linearized != 0;
         if (a->design == AIRSUSP_BPR) bpr_network(p, &a->net);
         else fav_network(p, &a->net);
-        nc = a->net.n_chambers;
-        network_static_masses(&a->net, m0);
-        for (i = 0; i < nc; i++) a->atol_pw[4 + i] = a->linearized ? 1e-6 : 1e-12 * m0[i];
-        a->n = 4 + nc;
+        a->pneumatic = 1;
+        a->nb = 4;
+        chamber_atol(a, a->atol_pw + 4, 1);
+        a->n = 4 + network_n_states(&a->net);
         names(a, QUARTER_CAR2_INPUTS, QUARTER_CAR2_UNITS, QUARTER_CAR2_OUTPUTS, AIRSUSP_QUARTER_CAR2_N_OUTPUTS, 1);
     }
     setup_stops(a, p, a->m_u, p->k_t);
@@ -138,8 +189,7 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
 
 void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design, const airsusp_params *p) {
     airsusp_matrix A;
-    double m0[AIRSUSP_MAX_CHAMBERS];
-    int i, nc;
+    int ns;
     memset(a, 0, sizeof *a);
     a->kind = kind;
     a->design = design;
@@ -160,6 +210,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
         passive_coefficients(p, &a->k, &a->c);
         a->h_S = p->h_S;
         a->n = 2;
+        a->nb = 2;
         names(a, PASSIVE_INPUTS, PASSIVE_UNITS, PASSIVE_OUTPUTS, AIRSUSP_PASSIVE_N_OUTPUTS, 0);
         linear_matrix(passive_linear, a, 4, A);
         setup_stops(a, p, a->M, a->k);
@@ -170,22 +221,25 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
         a->linearized = p->linearized != 0;
         if (design == AIRSUSP_BPR) bpr_network(p, &a->net);
         else fav_network(p, &a->net);
-        nc = a->net.n_chambers;
-        network_static_masses(&a->net, m0);
+        a->pneumatic = 1;
+        ns = network_n_states(&a->net);
         if (kind == AIRSUSP_QUARTER_CAR) {
-            a->n = 2 + nc;
+            a->nb = 2;
+            a->n = 2 + ns;
             a->atol[0] = 1e-12;
             a->atol[1] = 1e-10;
-            for (i = 0; i < nc; i++) a->atol[2 + i] = 1e-12 * m0[i];
+            chamber_atol(a, a->atol + 2, 0);
             names(a, QUARTER_CAR_INPUTS, QUARTER_CAR_UNITS, QUARTER_CAR_OUTPUTS, AIRSUSP_QUARTER_CAR_N_OUTPUTS, 1);
             if (a->linearized) linear_matrix(quarter_car_linear, a, a->n + 2, A);
             setup_stops(a, p, a->M, 0.0);
             a->piecewise = a->has_stop;
-            for (i = 0; i < a->n; i++) a->atol_pw[i] = a->linearized ? (i == 0 ? 1e-12 : i == 1 ? 1e-10 : 1e-6)
-                                                                      : a->atol[i];
+            a->atol_pw[0] = 1e-12;
+            a->atol_pw[1] = 1e-10;
+            chamber_atol(a, a->atol_pw + 2, 1);
         } else {
-            a->n = nc;
-            for (i = 0; i < nc; i++) a->atol[i] = 1e-12 * m0[i];
+            a->nb = 0;
+            a->n = ns;
+            chamber_atol(a, a->atol, 0);
             names(a, STRUT_INPUTS, STRUT_UNITS, STRUT_OUTPUTS, AIRSUSP_STRUT_N_OUTPUTS, 1);
             if (a->linearized) linear_matrix(strut_linear, a, a->n + 2, A);
             setup_stops(a, p, 1.0, 0.0); /* a force of the prescribed extension: no piecewise step */
@@ -193,6 +247,7 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
     }
     if (a->linearized && kind != AIRSUSP_QUARTER_CAR2) {
         exact_step_init(&a->stepper, a->n + 2, A);
+        if (a->pneumatic) set_dissipation(a, &a->stepper);
         if (!a->has_stop) affine_map(outputs_of_extended, a, a->n + 2, a->n_outputs, a->out_C, a->out_d);
     }
     assembly_reset(a);
@@ -200,10 +255,8 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
 
 void assembly_initial_state(const airsusp_assembly *a, double *y) {
     int i;
-    for (i = 0; i < a->n; i++) y[i] = 0.0;
-    if (!a->linearized && a->kind != AIRSUSP_SPRUNG_BODY)
-        network_static_masses(&a->net, a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : a->kind == AIRSUSP_QUARTER_CAR2 ? y + 4
-                                                                                                             : y);
+    for (i = 0; i < a->n + a->pneumatic; i++) y[i] = 0.0; /* E_diss = 0 */
+    if (a->pneumatic) network_initial_states(&a->net, a->linearized, y + a->nb);
 }
 
 void assembly_reset(airsusp_assembly *a) {
@@ -247,20 +300,24 @@ airsusp_code assembly_check_inputs(const airsusp_assembly *a, double w, double d
 }
 
 /* ------------------------------------------------------------------ nonlinear right-hand side */
+/* the chamber state rates and dE_diss/dt of states ys at extension x, rate dx; the pressures into P */
+static airsusp_code gas_dynamics(const airsusp_assembly *a, const double *ys, double x, double dx, double *P,
+                                 double *rate, double *dE, airsusp_error *err) {
+    double T[AIRSUSP_MAX_CHAMBERS];
+    airsusp_code rc;
+    if ((rc = network_gas(&a->net, a->linearized, ys, x, P, T, err)) != AIRSUSP_OK) return rc;
+    network_gas_rates(&a->net, a->linearized, ys, P, T, x, dx, rate, dE);
+    return AIRSUSP_OK;
+}
+
 airsusp_code assembly_rhs(const airsusp_assembly *a, const double *y, double w, double dw, double *dydt,
                           airsusp_error *err) {
     double P[AIRSUSP_MAX_CHAMBERS];
     airsusp_code rc;
-    (void)dw;
-    if (a->kind == AIRSUSP_STRUT) {
-        if ((rc = network_pressures(&a->net, y, w, P, err)) != AIRSUSP_OK) return rc;
-        network_mass_rates(&a->net, P, dydt);
-        return AIRSUSP_OK;
-    }
-    if ((rc = network_pressures(&a->net, y + 2, y[0] - w, P, err)) != AIRSUSP_OK) return rc;
+    if (a->kind == AIRSUSP_STRUT) return gas_dynamics(a, y, w, dw, P, dydt, dydt + a->n, err);
+    if ((rc = gas_dynamics(a, y + 2, y[0] - w, y[1] - dw, P, dydt + 2, dydt + a->n, err)) != AIRSUSP_OK) return rc;
     dydt[0] = y[1];
     dydt[1] = (network_force(&a->net, P) - a->M * a->g) / a->M;
-    network_mass_rates(&a->net, P, dydt + 2);
     return AIRSUSP_OK;
 }
 
@@ -287,20 +344,15 @@ static airsusp_code rhs_mode(const airsusp_assembly *a, const double *y, double 
                              double *dydt, airsusp_error *err) {
     const airsusp_network *net = &a->net;
     double P[AIRSUSP_MAX_CHAMBERS], F, x, dx;
-    int side = MODE_SIDE(mode), nb = a->kind == AIRSUSP_QUARTER_CAR2 ? 4 : 2;
+    int side = MODE_SIDE(mode), nb = a->nb;
     airsusp_code rc;
     x = a->kind == AIRSUSP_QUARTER_CAR2 ? y[0] - y[2] : y[0] - u;
     dx = a->kind == AIRSUSP_QUARTER_CAR2 ? y[1] - y[3] : y[1] - du;
     if (a->kind == AIRSUSP_PASSIVE_QUARTER_CAR || a->passive) {
         F = -a->k * x - a->c * dx;
-    } else if (a->linearized) {
-        network_linear_pressures(net, y + nb, x, P);
-        F = network_force(net, P) - network_static_force(net);
-        network_linear_q_rates(net, y + nb, x, dydt + nb);
     } else {
-        if ((rc = network_pressures(net, y + nb, x, P, err)) != AIRSUSP_OK) return rc;
-        F = network_force(net, P) - a->M * a->g * one;
-        network_mass_rates(net, P, dydt + nb);
+        if ((rc = gas_dynamics(a, y + nb, x, dx, P, dydt + nb, dydt + a->n, err)) != AIRSUSP_OK) return rc;
+        F = network_force(net, P) - (a->linearized ? network_static_force(net) : a->M * a->g * one);
     }
     if (side) F += end_stop_force_on(&a->stop, side, x, dx);
     dydt[0] = y[1];
@@ -345,17 +397,19 @@ static airsusp_code mode_rhs(const void *ctx, double t, const double *y, double 
     return rhs_mode(pc->a, y, pc->w + pc->dw * (pc->t0 + t), pc->dw, pc->mode, 1.0, dydt, err);
 }
 
-static airsusp_code advance(void *ctx, int mode, double t, double *y, double tau, double *hint, airsusp_error *err) {
+static airsusp_code advance(void *ctx, int mode, double t, double *y, double tau, double *hint, int quadrature,
+                            airsusp_error *err) {
     piecewise_ctx *pc = (piecewise_ctx *)ctx;
     airsusp_assembly *a = pc->a;
     int n = a->n, accepted;
     if (a->linearized && MODE_SIDE(mode) == 0) {
-        double s[AIRSUSP_MAX_DIM];
+        double s[AIRSUSP_MAX_DIM], dE = 0.0;
         int i;
         if (!a->mode_ready[mode]) {
             pc->mode = mode;
             linear_matrix(mode_linear, pc, n + 3, a->mode_A[mode]);
             exact_step_init(&a->mode_step[mode], n + 3, a->mode_A[mode]);
+            if (a->pneumatic) set_dissipation(a, &a->mode_step[mode]);
             a->mode_ready[mode] = 1;
         }
         for (i = 0; i < n; i++) s[i] = y[i];
@@ -364,6 +418,7 @@ static airsusp_code advance(void *ctx, int mode, double t, double *y, double tau
         s[n + 2] = 1.0;
         /* the regular pieces reuse a cached propagator; a bisection's trial lengths do not */
         if (fabs(tau - a->piece) <= 1e-13 * a->piece) {
+            if (a->pneumatic) dE = exact_step_quadrature(&a->mode_step[mode], s, a->piece);
             exact_step(&a->mode_step[mode], s, a->piece);
         } else {
             airsusp_matrix At, E;
@@ -371,16 +426,22 @@ static airsusp_code advance(void *ctx, int mode, double t, double *y, double tau
             int j;
             for (i = 0; i < n + 3; i++)
                 for (j = 0; j < n + 3; j++) At[i][j] = a->mode_A[mode][i][j] * tau;
+            if (a->pneumatic && quadrature) {
+                quadratic_integral(n + 3, a->mode_A[mode], a->mode_step[mode].Q, tau, E);
+                dE = quadratic_form(n + 3, E, s);
+            }
             expm(n + 3, At, E);
             matvec(n + 3, n + 3, &E[0][0], AIRSUSP_MAX_DIM, s, out);
             memcpy(s, out, sizeof(double) * (size_t)(n + 3));
         }
         memcpy(y, s, sizeof(double) * (size_t)n);
+        if (a->pneumatic) y[n] += dE;
         return AIRSUSP_OK;
     }
     pc->mode = mode;
     pc->t0 = t;
-    return dopri45(mode_rhs, pc, n, y, tau, a->rtol, a->atol_pw, hint, AIRSUSP_MAX_SUBSTEPS, &accepted, err);
+    return dopri45(mode_rhs, pc, n + a->pneumatic, y, tau, a->rtol, a->atol_pw, hint, AIRSUSP_MAX_SUBSTEPS, &accepted,
+                   err);
 }
 
 /* _piecewise_step: equal pieces h / n <= max_piece, every mode change located (hybrid_step) */
@@ -396,14 +457,15 @@ static airsusp_code piecewise_step(airsusp_assembly *a, double *y, double h, dou
     pc.dw = dw;
     pc.t0 = 0.0;
     pc.mode = 0;
-    return hybrid_step(advance, mode_of, &pc, a->n, y, h, a->piece, AIRSUSP_EVENT_TOL, h_try, &events, err);
+    return hybrid_step(advance, mode_of, &pc, a->n + a->pneumatic, y, h, a->piece, AIRSUSP_EVENT_TOL, h_try, &events,
+                       err);
 }
 
 /* ------------------------------------------------------------------ step */
 airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, airsusp_error *err) {
     double y_new[AIRSUSP_MAX_DIM], h_try = a->h_try;
     airsusp_code rc;
-    int accepted, i;
+    int accepted, i, n_all = a->n + a->pneumatic;
     if (!(isfinite(h) && h > 0.0)) return airsusp_input_violation(err, "communicationStepSize", h, "s",
                                                                   "finite and > 0");
     if ((rc = assembly_check_inputs(a, w, dw, err)) != AIRSUSP_OK) return rc;
@@ -411,13 +473,16 @@ airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, a
         body_step(a, h, w, dw);
         return AIRSUSP_OK;
     }
-    memcpy(y_new, a->y, sizeof(double) * (size_t)a->n);
+    memcpy(y_new, a->y, sizeof(double) * (size_t)n_all);
     if (a->piecewise) {
         if ((rc = piecewise_step(a, y_new, h, w, dw, &h_try, err)) != AIRSUSP_OK) return rc;
     } else if (a->linearized) {
+        double E = a->pneumatic ? y_new[a->n] : 0.0, dE;
         y_new[a->n] = w;
         y_new[a->n + 1] = dw;
+        dE = a->pneumatic ? exact_step_quadrature(&a->stepper, y_new, h) : 0.0;
         exact_step(&a->stepper, y_new, h);
+        if (a->pneumatic) y_new[a->n] = E + dE;
         for (i = 0; i < a->n; i++)
             if (!isfinite(y_new[i]))  /* as physics/integrators.py: ExactLinearStep.propagator */
                 return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR,
@@ -427,36 +492,42 @@ airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, a
         r.a = a;
         r.w = w;
         r.dw = dw;
-        rc = dopri45(ramp_rhs, &r, a->n, y_new, h, a->rtol, a->atol, &h_try, AIRSUSP_MAX_SUBSTEPS, &accepted, err);
+        rc = dopri45(ramp_rhs, &r, n_all, y_new, h, a->rtol, a->atol, &h_try, AIRSUSP_MAX_SUBSTEPS, &accepted, err);
         if (rc != AIRSUSP_OK) return rc;
     }
     /* a refused step leaves the whole state as it was */
     if ((rc = check_stroke_at(a, y_new, w + dw * h, err)) != AIRSUSP_OK) return rc;
-    memcpy(a->y, y_new, sizeof(double) * (size_t)a->n);
+    memcpy(a->y, y_new, sizeof(double) * (size_t)n_all);
     a->h_try = h_try;
     return AIRSUSP_OK;
 }
 
 /* ------------------------------------------------------------------ outputs */
+/* the chamber pressures and temperatures, Q_w and E_diss of a pneumatic assembly at state y */
+static void gas_outputs(const airsusp_assembly *a, const double *y, const double *P, const double *T, double *out) {
+    int i;
+    for (i = 0; i < a->net.n_chambers; i++) {
+        out[a->first_P + i] = P[i];
+        out[a->first_T + i] = T[i];
+    }
+    if (a->i_Q_w >= 0) out[a->i_Q_w] = network_wall_heat(&a->net, T);
+    if (a->i_E_diss >= 0) out[a->i_E_diss] = y[a->n];
+}
+
 /* QuarterCar2._evaluate_outputs: the one-mass car's outputs with stroke z - z_u, then z_u, the dynamic
    tyre load (-(M + m_u) g in flight), lift_off (1 flying) and F_stop, then the pressures */
 static airsusp_code two_mass_outputs(const airsusp_assembly *a, const double *y, double w, double dw, double *out,
                                      airsusp_error *err) {
     const airsusp_network *net = &a->net;
-    double P[AIRSUSP_MAX_CHAMBERS], G[1], x = y[0] - y[2], dx = y[1] - y[3], F, F_stop, F_t;
+    double P[AIRSUSP_MAX_CHAMBERS], T[AIRSUSP_MAX_CHAMBERS], G[1], x = y[0] - y[2], dx = y[1] - y[3], F, F_stop, F_t;
     airsusp_code rc;
-    int i;
     F_stop = a->has_stop ? end_stop_force(&a->stop, x, dx) : 0.0;
     if (a->passive) {
         F = -a->k * x - a->c * dx;
-    } else if (a->linearized) {
-        network_linear_pressures(net, y + 4, x, P);
-        F = network_force(net, P) - network_static_force(net);
-        network_linear_flows(net, P, G);
     } else {
-        if ((rc = network_pressures(net, y + 4, x, P, err)) != AIRSUSP_OK) return rc;
-        F = network_force(net, P) - a->M * a->g;
-        network_flows(net, P, G);
+        if ((rc = network_gas(net, a->linearized, y + 4, x, P, T, err)) != AIRSUSP_OK) return rc;
+        F = network_force(net, P) - (a->linearized ? network_static_force(net) : a->M * a->g);
+        network_gas_flows(net, a->linearized, P, T, G);
     }
     F += F_stop;
     F_t = tyre_force(&a->tyre, w, dw, y[2], y[3]);
@@ -482,16 +553,16 @@ static airsusp_code two_mass_outputs(const airsusp_assembly *a, const double *y,
     out[AIRSUSP_OUT_QUARTER_CAR2_z_u] = y[2];
     out[AIRSUSP_OUT_QUARTER_CAR2_F_tyre] = F_t - a->tyre.static_load;
     out[AIRSUSP_OUT_QUARTER_CAR2_lift_off] = F_t > 0.0 ? 0.0 : 1.0;
-    for (i = 0; i < net->n_chambers; i++) out[AIRSUSP_QUARTER_CAR2_N_OUTPUTS + i] = P[i];
+    gas_outputs(a, y, P, T, out);
     return AIRSUSP_OK;
 }
 
 airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *y, double w, double dw,
                                        double *out, airsusp_error *err) {
     const airsusp_network *net = &a->net;
-    double P[AIRSUSP_MAX_CHAMBERS], G[1], x, F;
+    double P[AIRSUSP_MAX_CHAMBERS], T[AIRSUSP_MAX_CHAMBERS], G[1], x, F;
+    const double *states;
     airsusp_code rc;
-    int i, first;
     if (a->kind == AIRSUSP_QUARTER_CAR2) return two_mass_outputs(a, y, w, dw, out, err);
     if (a->kind == AIRSUSP_SPRUNG_BODY) {
         body_outputs(a, y, w, out);
@@ -509,16 +580,9 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         return AIRSUSP_OK;
     }
     x = a->kind == AIRSUSP_QUARTER_CAR ? y[0] - w : w;
-    {
-        const double *states = a->kind == AIRSUSP_QUARTER_CAR ? y + 2 : y;
-        if (a->linearized) {
-            network_linear_pressures(net, states, x, P);
-        } else if ((rc = network_pressures(net, states, x, P, err)) != AIRSUSP_OK) {
-            return rc;
-        }
-    }
-    if (a->linearized) network_linear_flows(net, P, G);
-    else network_flows(net, P, G);
+    states = y + a->nb;
+    if ((rc = network_gas(net, a->linearized, states, x, P, T, err)) != AIRSUSP_OK) return rc;
+    network_gas_flows(net, a->linearized, P, T, G);
     if (a->kind == AIRSUSP_QUARTER_CAR) {
         double F_stop = a->has_stop ? end_stop_force(&a->stop, x, y[1] - dw) : 0.0;
         F = network_force(net, P) - (a->linearized ? network_static_force(net) : a->M * a->g);
@@ -530,26 +594,20 @@ airsusp_code assembly_evaluate_outputs(const airsusp_assembly *a, const double *
         out[AIRSUSP_OUT_QUARTER_CAR_stroke] = x;
         out[AIRSUSP_OUT_QUARTER_CAR_m_flow] = G[0];
         out[AIRSUSP_OUT_QUARTER_CAR_F_stop] = F_stop;
-        first = AIRSUSP_QUARTER_CAR_N_OUTPUTS;
     } else {
-        double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, dq[AIRSUSP_MAX_CHAMBERS],
-               dP[AIRSUSP_MAX_CHAMBERS];
+        double F_stop = a->has_stop ? end_stop_force(&a->stop, x, dw) : 0.0, rate[2 * AIRSUSP_MAX_CHAMBERS],
+               dP[AIRSUSP_MAX_CHAMBERS], dE;
         F = network_force(net, P) + F_stop;
-        if (a->linearized) {
-            network_linear_q_rates(net, y, x, dq); /* a strut's states are y */
-            network_linear_pressure_rates(net, dq, dw, dP);
-        } else {
-            network_pressure_rates(net, P, x, dw, dP);
-        }
+        network_gas_rates(net, a->linearized, states, P, T, x, dw, rate, &dE); /* a strut's states are y */
+        network_gas_pressure_rates(net, a->linearized, states, rate, P, x, dw, dP);
         out[AIRSUSP_OUT_STRUT_F] = F;
         out[AIRSUSP_OUT_STRUT_F_dyn] = F - network_static_force(net);
         out[AIRSUSP_OUT_STRUT_m_flow] = G[0];
         out[AIRSUSP_OUT_STRUT_F_stop] = F_stop;
         out[AIRSUSP_OUT_STRUT_dF] = network_force_rate(net, dP) + (a->has_stop ? end_stop_force_rate(&a->stop, x, dw)
                                                                                 : 0.0);
-        first = AIRSUSP_STRUT_N_OUTPUTS;
     }
-    for (i = 0; i < net->n_chambers; i++) out[first + i] = P[i];
+    gas_outputs(a, y, P, T, out);
     return AIRSUSP_OK;
 }
 
@@ -564,6 +622,7 @@ airsusp_code assembly_outputs(const airsusp_assembly *a, double w, double dw, do
     s[a->n + 1] = dw;
     matvec(a->n_outputs, a->n + 2, &a->out_C[0][0], AIRSUSP_MAX_DIM, s, out);
     for (i = 0; i < a->n_outputs; i++) out[i] = out[i] + a->out_d[i];
+    if (a->i_E_diss >= 0) out[a->i_E_diss] = a->y[a->n]; /* a state, not an affine map of s */
     return AIRSUSP_OK;
 }
 

@@ -56,7 +56,21 @@ airsusp_chamber reservoir(const char *name, const char *label, double V0, double
     ch.T0 = T0;
     ch.h = HUGE_VAL;
     ch.h_name = "h";
+    ch.t_name = "T";
+    ch.A_w = 0.0;
     return ch;
+}
+
+/* the wall-area rule (THERMAL.md, params.py wall_areas): a cylinder of radius r = sqrt(A/pi) and length
+   l = V0/A has A_w = 2 A + 2 pi r l; a reservoir as tall as its diameter, r = (V0/(2 pi))^(1/3), 6 pi r^2 */
+double cylinder_wall_area(double A, double V0) {
+    double r = sqrt(A / PI), l = V0 / A;
+    return 2.0 * A + 2.0 * PI * r * l;
+}
+
+double reservoir_wall_area(double V0) {
+    double r = pow(V0 / (2.0 * PI), 1.0 / 3.0);
+    return 6.0 * PI * r * r;
 }
 
 /* ------------------------------------------------------------------ resistances */
@@ -72,6 +86,11 @@ double laminar_pipe_flow(const airsusp_resistance *r, double P1, double T1, doub
 }
 
 double laminar_pipe_reynolds(const airsusp_resistance *r, double G) { return 4.0 * fabs(G) / (PI * r->D * r->mu); }
+
+/* mu(T) = mu (T/T0)^(3/2) (T0 + S)/(T + S), S = 110.4 K for air (White, Viscous Fluid Flow) */
+double sutherland_viscosity(double mu, double T0, double T) {
+    return mu * pow(T / T0, 1.5) * (T0 + AIRSUSP_SUTHERLAND_S_AIR) / (T + AIRSUSP_SUTHERLAND_S_AIR);
+}
 
 /* Eq. 7, ISO 6358: choked for P_D/P_U <= b, subsonic above; continued linearly to zero over the
    last r_lin of pressure ratio, where the ISO law's slope would be infinite. */

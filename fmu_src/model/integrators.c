@@ -10,19 +10,39 @@ void exact_step_init(airsusp_exact_step *st, int n, airsusp_matrix A) {
     memcpy(st->A, A, sizeof(airsusp_matrix));
 }
 
-/* expm(A h), kept for the last AIRSUSP_CACHE step sizes (a master mostly repeats a few) */
-static const double *propagator(airsusp_exact_step *st, double h) {
+/* expm(A h) (and W(h) of the quadrature), kept for the last AIRSUSP_CACHE step sizes (a master mostly
+   repeats a few) */
+static int slot_of(airsusp_exact_step *st, double h) {
     airsusp_matrix Ah;
     int i, j, slot;
     for (i = 0; i < st->n_cached; i++)
-        if (st->cached_h[i] == h) return &st->cached[i][0][0];
+        if (st->cached_h[i] == h) return i;
     for (i = 0; i < st->n; i++)
         for (j = 0; j < st->n; j++) Ah[i][j] = st->A[i][j] * h;
     slot = st->n_cached < AIRSUSP_CACHE ? st->n_cached++ : st->next;
     st->next = (slot + 1) % AIRSUSP_CACHE;
     expm(st->n, Ah, st->cached[slot]);
+    if (st->has_q) quadratic_integral(st->n, st->A, st->Q, h, st->cached_W[slot]);
     st->cached_h[slot] = h;
-    return &st->cached[slot][0][0];
+    return slot;
+}
+
+static const double *propagator(airsusp_exact_step *st, double h) { return &st->cached[slot_of(st, h)][0][0]; }
+
+void exact_step_set_quadrature(airsusp_exact_step *st, const double *c, double scale) {
+    int i, j;
+    st->has_q = 1;
+    for (i = 0; i < st->n; i++)
+        for (j = 0; j < st->n; j++) st->Q[i][j] = c[i] * c[j] * scale;
+}
+
+/* the slot of the propagator of h (computed if needed), with its quadrature matrix W(h) when wanted */
+static int slot_of(airsusp_exact_step *st, double h);
+
+double exact_step_quadrature(airsusp_exact_step *st, const double *s, double h) {
+    int slot = slot_of(st, h);
+    if (!st->has_q) return 0.0;
+    return quadratic_form(st->n, st->cached_W[slot], s);
 }
 
 void exact_step(airsusp_exact_step *st, double *s, double h) {
@@ -166,7 +186,7 @@ airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void 
         double a = 0.0, b;
         int m1, mb;
         memcpy(y1, y, bytes);
-        if ((rc = advance(ctx, mode, t, y1, piece, &hint1, err)) != AIRSUSP_OK) return rc;
+        if ((rc = advance(ctx, mode, t, y1, piece, &hint1, 1, err)) != AIRSUSP_OK) return rc;
         m1 = mode_of(ctx, t + piece, y1);
         if (m1 == mode) {
             t = piece == h - t ? h : t + piece;
@@ -181,7 +201,7 @@ airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void 
             double c = 0.5 * (a + b), hc = *hint;
             int mc;
             memcpy(yc, y, bytes);
-            if ((rc = advance(ctx, mode, t, yc, c, &hc, err)) != AIRSUSP_OK) return rc;
+            if ((rc = advance(ctx, mode, t, yc, c, &hc, 0, err)) != AIRSUSP_OK) return rc;
             mc = mode_of(ctx, t + c, yc);
             if (mc == mode) {
                 a = c;
@@ -190,6 +210,11 @@ airsusp_code hybrid_step(airsusp_advance advance, airsusp_mode_of mode_of, void 
                 memcpy(yb, yc, bytes);
                 mb = mc;
             }
+        }
+        if (b != piece) { /* the piece kept came from a trial: advance it again with its quadratures */
+            double hb = *hint;
+            memcpy(yb, y, bytes);
+            if ((rc = advance(ctx, mode, t, yb, b, &hb, 1, err)) != AIRSUSP_OK) return rc;
         }
         if (++*events > AIRSUSP_MAX_EVENTS) {
             char hs[64], ts[64];

@@ -134,3 +134,80 @@ void affine_map(airsusp_map f, const void *ctx, int n, int m, double C[][AIRSUSP
         for (i = 0; i < m; i++) C[i][j] = col[i] - d[i];
     }
 }
+
+/* s^T W s, as sum_i s_i (sum_j W_ij s_j) */
+double quadratic_form(int n, airsusp_matrix W, const double *s) {
+    double total = 0.0;
+    int i, j;
+    for (i = 0; i < n; i++) {
+        double r = 0.0;
+        for (j = 0; j < n; j++) r += W[i][j] * s[j];
+        total += s[i] * r;
+    }
+    return total;
+}
+
+void quadratic_integral(int n, airsusp_matrix A, airsusp_matrix Q, double h, airsusp_matrix W) {
+    airsusp_matrix B, X, Y, E, term, T;
+    double nrm, tk, fact;
+    int i, j, k, s = 0;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) B[i][j] = A[i][j] * h;
+    nrm = norm1(n, B);
+    if (!isfinite(nrm)) {
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) W[i][j] = NAN;
+        return;
+    }
+    if (nrm > 0.25) s = (int)ceil(log2(nrm / 0.25));
+    if (s < 0) s = 0;
+    tk = ldexp(h, -s);
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) B[i][j] = A[i][j] * tk;
+    /* on t = h / 2^s: W = sum_k t L^k(Q) / (k + 1)!, L(X) = B^T X + X B with B = A t; E = sum_k B^k / k! */
+    identity(n, E);
+    identity(n, term);
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
+            X[i][j] = Q[i][j];
+            W[i][j] = Q[i][j] * tk;
+        }
+    fact = 1.0;
+    for (k = 1; k < 19; k++) {
+        matmul(n, term, B, term);
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) {
+                term[i][j] /= (double)k;
+                E[i][j] += term[i][j];
+            }
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) {
+                double v = 0.0;
+                int m;
+                for (m = 0; m < n; m++) v += B[m][i] * X[m][j] + X[i][m] * B[m][j];
+                Y[i][j] = v;
+            }
+        fact *= (double)(k + 1);
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) {
+                X[i][j] = Y[i][j];
+                W[i][j] += X[i][j] * (tk / fact);
+            }
+    }
+    /* doubling: W(2t) = W(t) + E(t)^T W(t) E(t), E(2t) = E(t)^2 */
+    for (k = 0; k < s; k++) {
+        matmul(n, W, E, T);
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) {
+                double v = 0.0;
+                int m;
+                for (m = 0; m < n; m++) v += E[m][i] * T[m][j];
+                Y[i][j] = v;
+            }
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) W[i][j] += Y[i][j];
+        matmul(n, E, E, E);
+    }
+    for (i = 0; i < n; i++) /* symmetric to rounding: make it exactly so */
+        for (j = 0; j < i; j++) W[i][j] = W[j][i] = 0.5 * (W[i][j] + W[j][i]);
+}
