@@ -48,7 +48,7 @@ def test_isentropic_drive_unchanged(name):
         P, T = out[ch.name], out["T_" + ch.name[2:]]
         expect = (ch.T0 * (1.0 + (g - 1.0) / g * (P - ch.P0) / ch.P0) if changes["linearized"]
                   else ch.T0 * (P / ch.P0) ** ((g - 1.0) / g))
-        # linearized outputs come from the affine map probed with unit states (assemblies._Assembly.outputs),
+        # linearized outputs come from the affine map probed with unit states (assemblies.Assembly.outputs),
         # whose coefficients carry the rounding of T0 + 1.4e-4 K - T0: about 2e-12 of T here
         assert math.isclose(T, expect, rel_tol=1e-11 if changes["linearized"] else 1e-15), (ch.name, T, expect)
     assert out["Q_w"] == 0.0

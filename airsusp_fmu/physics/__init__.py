@@ -7,7 +7,8 @@ the standard library and use only relative imports.
 __version__ = "0.1.0"
 
 from .architectures import ARCHITECTURES, Link, Network, bpr_network, fav_network, network_for
-from .assemblies import PassiveQuarterCar, QuarterCar, QuarterCar2, Strut, end_stop_for
+from .assemblies import PassiveQuarterCar, QuarterCar, Strut, end_stop_for
+from .two_mass import QuarterCar2
 from .body import SprungBody, SprungBodyParams, cosine_bump
 from .components import Chamber, EndStop, LaminarPipe, LinearResistance, Orifice, Tyre, reservoir
 from .outputs import OUTPUT_RANGES, RangeWatch

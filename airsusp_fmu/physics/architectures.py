@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from .components import Chamber, LaminarPipe, reservoir
 from .errors import IntegrationError, StrokeLimitError, Violation
 from .outputs import temperature_name
 from .params import BPRParams, FAVParams, resistance_law
+from .thermal import wall_areas, wall_temperature
 
 
 @dataclass(frozen=True)
@@ -30,14 +31,29 @@ class Link:
 
 
 @dataclass(frozen=True)
+class Walls:
+    """The chambers' walls of the energy balance: coefficient ``h_w`` [W/(m2 K)], area per chamber
+    ``areas`` [m2] (in the network's chamber order), temperature ``T_w`` [K]."""
+
+    h_w: float
+    areas: Tuple[float, ...]
+    T_w: float
+
+
+@dataclass(frozen=True)
 class Network:
-    """Chambers joined by resistances, all moved by one strut extension ``x`` [m]."""
+    """Chambers joined by resistances, all moved by one strut extension ``x`` [m].
+
+    ``walls``: None for the paper's isentropic chambers, the :class:`Walls` of the energy balance
+    (``thermal = true``) otherwise.
+    """
 
     chambers: Tuple[Chamber, ...]
     links: Tuple[Link, ...]
     gamma: float
     R_g: float
     P_atm: float
+    walls: Optional[Walls] = None
 
     @property
     def pressure_names(self) -> List[str]:
@@ -188,14 +204,21 @@ def bpr_network(p: BPRParams) -> Network:
     S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_S0, p.T_D0, p.h_S, "h_S")  # isolated: its T0 never enters
     DA = Chamber("P_DA", p.A_D, +1, p.V_D0, p.P_D0, p.T_D0, p.h_D, "h_D")
     DB = Chamber("P_DB", p.A_D, -1, p.V_D0, p.P_D0, p.T_D0, p.h_D, "h_D")
-    return Network((S, DA, DB), (Link(1, 2, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
+    return Network((S, DA, DB), (Link(1, 2, resistance_law(p)),), p.gamma, p.R_g, p.P_atm, _walls(p))
 
 
 def fav_network(p: FAVParams) -> Network:
     """FAV (Fig. 6): spring S joined to reservoir A through the resistance S -> A."""
     S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_0, p.T_0, p.h_S, "h_S")
     A = reservoir("P_A", p.V_A0, p.P_0, p.T_0)
-    return Network((S, A), (Link(0, 1, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
+    return Network((S, A), (Link(0, 1, resistance_law(p)),), p.gamma, p.R_g, p.P_atm, _walls(p))
+
+
+def _walls(p) -> Optional[Walls]:
+    """The design's chamber walls with thermal = true (areas by ``thermal.wall_areas``, in chamber order)."""
+    if not p.thermal:
+        return None
+    return Walls(p.h_w, tuple(wall_areas(p).values()), wall_temperature(p))
 
 
 #: architecture name -> (parameter class, composition)

@@ -22,9 +22,10 @@ from typing import Dict, List, Optional, Sequence
 
 from .architectures import Network, network_for
 from .errors import InputError, ParameterError, StrokeLimitError, Violation
-from .components import EndStop, Tyre
+from .components import EndStop
 from .constants import RESISTANCE_ORIFICE
-from .integrators import ExactLinearStep, dopri45, hybrid_step
+from .gas import gas_model
+from .integrators import ExactLinearStep, ExactQuadrature, dopri45, hybrid_step
 from .linalg import affine_map, expm, linear_matrix, matvec
 from .params import PassiveParams, levelling_violations
 from .rules import violation
@@ -51,7 +52,7 @@ def _finite(name: str, value: float, unit: str) -> float:
     return float(value)
 
 
-class _Assembly:
+class Assembly:
     """Common machinery: a state vector, an exact or adaptive step, ramp inputs."""
 
     input_names = ("w", "dw")
@@ -59,6 +60,9 @@ class _Assembly:
     _out_map = None  # (names, C, d) of the linearized outputs, probed on first use
     stop = None      # components.EndStop when the end stops are on
     piecewise = False  # True: steps go through hybrid_step (tyre contact, end stops)
+    #: True: the last entry of the state is the dissipated work E_diss [J], a quadrature: it enters neither the
+    #: other states' rates nor the step-size control (absolute tolerance inf), so it changes no other output
+    quadrature = False
 
     def check_inputs(self, w: float, dw: float) -> None:
         """Raise :class:`InputError` for a non-finite input."""
@@ -74,17 +78,40 @@ class _Assembly:
         """
         if not self.linearized or self.stop is not None:  # the stops' force is not affine
             return self._evaluate_outputs(self.y, w, dw)
+        q = 1 if self.quadrature else 0   # E_diss is quadratic in the state: not in the affine map
+        n = len(self.y) - q
         if self._out_map is None:
-            n = len(self.y)
-            self._out_map = affine_map(lambda s: self._evaluate_outputs(s[:n], s[n], s[n + 1]), n + 2)
+            self._out_map = affine_map(lambda s: self._evaluate_outputs(s[:n] + [0.0] * q, s[n], s[n + 1]), n + 2)
         names, C, d = self._out_map
-        vals = matvec(C, list(self.y) + [w, dw])
-        return {k: v + dk for k, v, dk in zip(names, vals, d)}
+        vals = matvec(C, list(self.y[:n]) + [w, dw])
+        out = {k: v + dk for k, v, dk in zip(names, vals, d)}
+        if q:
+            out["E_diss"] = self.y[-1]
+        return out
 
-    def _energy_outputs(self, y, P) -> Dict[str, float]:
-        """Q_w, E_diss, then the chambers' pressures ``P`` [Pa] and temperatures (``Network.energy_outputs``)."""
-        T = self.net.linear_temperatures(P) if self.linearized else self.net.isentropic_temperatures(P)
-        return self.net.energy_outputs(P, T, 0.0, 0.0)
+    def _energy_outputs(self, y, ych, P) -> Dict[str, float]:
+        """Q_w, E_diss (the last state), then the chambers' pressures ``P`` [Pa] and temperatures (of the chamber
+        states ``ych``), as ``Network.energy_outputs`` orders them."""
+        T = self.gas.temperatures(ych, P)
+        return self.net.energy_outputs(P, T, self.gas.wall_heat(T), y[-1])
+
+    def _dissipation_quadrature(self, A, chambers: slice, stroke) -> ExactQuadrature:
+        """The exact quadrature of E_diss over a linear step of ``ds/dt = A s``: dE/dt = s^T Q s with
+        Q = sum over links of c c^T / (R rho0), c^T s = p_a - p_b (the linearized models' pressures are
+        linear in s: the chamber states ``s[chambers]`` and the stroke ``stroke(s)``)."""
+        n = len(A)
+        gas = self.gas
+
+        def dp(s):
+            P = gas.pressures(s[chambers], stroke(s))
+            return {str(k): P[ln.a] - P[ln.b] for k, ln in enumerate(self.net.links)}
+        _, C, _ = affine_map(dp, n)
+        Q = [[0.0] * n for _ in range(n)]
+        for c, (ln, Rr) in zip(C, gas.dissipation_links):
+            for i in range(n):
+                for j in range(n):
+                    Q[i][j] += c[i] * c[j] / Rr
+        return ExactQuadrature(A, Q)
 
     def get_state(self) -> List[float]:
         return list(self.y) + [self.h_try]
@@ -108,6 +135,9 @@ class _Assembly:
         h_try = self.h_try
         if self.piecewise:
             y_new, h_try = self._piecewise_step(h, w, dw)
+        elif self.linearized and self.quadrature:
+            s = list(self.y[:-1]) + [w, dw]
+            y_new = self._stepper.step(s, h)[:-2] + [self.y[-1] + self._quad.integral(s, h)]
         elif self.linearized:
             y_new = self._stepper.step(list(self.y) + [w, dw], h)[:-2]
         else:
@@ -131,33 +161,60 @@ class _Assembly:
         n = max(1, math.ceil(h / self._max_piece * (1.0 - 1e-12))) if math.isfinite(self._max_piece) else 1
         self._piece = h / n
 
+        calls = {}   # id of a piece's end state -> (that state, its start, mode, start time, length)
+
         def advance(mode, t, y, tau, hint):
-            return self._advance(mode, t, y, tau, hint, w, dw)
+            y1, hint1 = self._advance(mode, t, y, tau, hint, w, dw)
+            calls[id(y1)] = (y1, y, mode, t, tau)
+            return y1, hint1
         y, hint, _ = hybrid_step(advance, lambda t, y: self._mode(y, w + dw * t, dw), self.y, h,
                                  self._piece, self.EVENT_TOL, self.h_try)
+        if self.quadrature and self.linearized:
+            E = self._linear_pieces_dissipation(calls, y, w, dw)
+            y = list(y)
+            y[-1] += E
         return y, hint
+
+    def _linear_pieces_dissipation(self, calls, y, w, dw) -> float:
+        """E_diss over the pieces of the step that a linear mode advanced (their _advance leaves E as it was).
+
+        The pieces the step is made of are found back from its end state: each is the piece that ended
+        in the state the next one started from (a bisection's trials end elsewhere). Each adds
+        s0^T W(tau) s0 of its mode (:class:`ExactQuadrature`), s0 = [y, w + dw t, dw, 1] at its start.
+        """
+        total, cur = 0.0, y
+        while id(cur) in calls and calls[id(cur)][0] is cur:
+            _, y0, mode, t, tau = calls.pop(id(cur))
+            if self._mode_is_linear(mode):
+                total += self._linear_mode(mode)[2].integral(list(y0[:-1]) + [w + dw * t, dw, 1.0], tau)
+            cur = y0
+        return total
 
     def _advance(self, mode, t, y, tau, hint, w, dw):
         if self.linearized and self._mode_is_linear(mode):
-            A, stepper = self._linear_mode(mode)
+            A, stepper, _ = self._linear_mode(mode)
             # the regular pieces reuse a cached propagator; a bisection's trial lengths and the rest
             # of a step after a mode change do not
             P = (stepper.propagator(self._piece) if abs(tau - self._piece) <= 1e-13 * self._piece
                  else expm([[a * tau for a in row] for row in A]))
-            n = len(y)
-            return matvec(P, list(y) + [w + dw * t, dw, 1.0])[:n], hint
+            q = 1 if self.quadrature else 0   # E_diss: added over the step's pieces at its end
+            n = len(y) - q
+            return matvec(P, list(y[:n]) + [w + dw * t, dw, 1.0])[:n] + list(y[n:]), hint
         y1, hint1, _ = dopri45(lambda tt, yy: self._rhs_mode(yy, w + dw * (t + tt), dw, mode, 1.0), 0.0, y, tau,
                                self.rtol, self._atol_pw, hint)
         return y1, hint1
 
     def _linear_mode(self, mode):
-        """(A, ExactLinearStep) of a linear mode on the state [y, u, du, 1] (the 1 carries constant loads)."""
+        """(A, ExactLinearStep, E_diss quadrature or None) of a linear mode on the state [y, u, du, 1] (the 1
+        carries constant loads; y without E_diss)."""
         cache = self.__dict__.setdefault("_linear_modes", {})
         if mode not in cache:
-            n = len(self.y)
-            A = linear_matrix(lambda s: self._rhs_mode(s[:n], s[n], s[n + 1], mode, s[n + 2]) + [s[n + 1], 0.0, 0.0],
-                              n + 3)
-            cache[mode] = (A, ExactLinearStep(A))
+            q = 1 if self.quadrature else 0
+            n = len(self.y) - q
+            A = linear_matrix(lambda s: self._rhs_mode(s[:n] + [0.0] * q, s[n], s[n + 1], mode, s[n + 2])[:n]
+                              + [s[n + 1], 0.0, 0.0], n + 3)
+            quad = self._dissipation_quadrature(A, self._chambers, lambda s: self._stroke_of(s, n)) if q else None
+            cache[mode] = (A, ExactLinearStep(A), quad)
         return cache[mode]
 
     def _mode_is_linear(self, mode) -> bool:
@@ -178,14 +235,16 @@ class _Assembly:
         self._max_piece = 2.0 * math.pi * math.sqrt(mass / k) / 16.0 if k > 0.0 else math.inf
 
 
-class QuarterCar(_Assembly):
+class QuarterCar(Assembly):
     """Sprung mass M on a pneumatic suspension, road displacement at the base (Eq. 25-26).
 
-    State: z [m], v [m/s] of the mass (from static equilibrium), then per
-    chamber q_i [Pa] (linearized, q = p + c x) or the gas mass m_i [kg] (nonlinear).
+    State: z [m], v [m/s] of the mass (from static equilibrium), then the chamber states of the gas
+    model (``gas``: q_i [Pa] linearized, q = p + c x; gas masses m_i [kg] nonlinear; with
+    thermal = true also the temperature perturbations or internal energies), then E_diss [J].
     """
 
     input_names = ("u", "du")
+    quadrature = True
 
     def __init__(self, params, rtol: Optional[float] = None):
         problems = levelling_violations(params)
@@ -196,54 +255,54 @@ class QuarterCar(_Assembly):
         self.M = params.M
         self.g = params.g
         self.linearized = bool(params.linearized)
+        self.gas = gas_model(self.net, self.linearized)
         self.rtol = default_rtol(params) if rtol is None else rtol
-        n = len(self.net.chambers)
-        self._atol = [1e-12, 1e-10] + [1e-12 * m0 for m0 in self.net.static_masses()]
+        nc = len(self.gas.initial())
+        self._chambers = slice(2, 2 + nc)
         if self.linearized:
-            qf = self.net.linear_q_rates()
-            net = self.net
-
             def f(s):
-                z, v, q, u, du = s[0], s[1], s[2:2 + n], s[2 + n], s[3 + n]
-                x = z - u
-                F = net.force(net.linear_pressures(q, x)) - net.static_force
-                return [v, F / self.M] + qf(q, x) + [du, 0.0]
-            self.A = linear_matrix(f, n + 4)
+                z, v, yc, u, du = s[0], s[1], s[2:2 + nc], s[2 + nc], s[3 + nc]
+                P, rates, _ = self.gas.rates(yc, z - u, v - du)
+                return [v, (self.net.force(P) - self.net.static_force) / self.M] + rates + [du, 0.0]
+            self.A = linear_matrix(f, nc + 4)
             self._stepper = ExactLinearStep(self.A)
-            self._qf = qf
+            self._quad = self._dissipation_quadrature(self.A, self._chambers, lambda s: self._stroke_of(s, nc + 2))
+        else:
+            self._atol = [1e-12, 1e-10] + self.gas.atol() + [math.inf]
         self._setup_stops(params, self.M, 0.0)
         self.piecewise = self.stop is not None
-        self._atol_pw = self._atol if not self.linearized else [1e-12, 1e-10] + [1e-6] * n
+        self._atol_pw = (self._atol if not self.linearized else [1e-12, 1e-10] + [1e-6] * nc + [math.inf])
         self.reset()
 
+    @staticmethod
+    def _stroke_of(s, n):
+        """The stroke z - u of an extended state s = [z, v, chamber states, u, du, ...] with n states before u."""
+        return s[0] - s[n]
+
     def initial_state(self) -> List[float]:
-        if self.linearized:
-            return [0.0, 0.0] + [0.0] * len(self.net.chambers)
-        return [0.0, 0.0] + self.net.static_masses()
+        return [0.0, 0.0] + self.gas.initial() + [0.0]
 
     def _mode(self, y, u, du):
         return (True, self.stop.side(y[0] - u))
 
     def _rhs_mode(self, y, u, du, mode, one):
-        """Eq. 25-26 plus the engaged stop of ``mode`` (linearized: Eq. 4 in the q states)."""
+        """Eq. 25-26 plus the engaged stop of ``mode`` and the chambers' gas model; the last rate is dE_diss/dt."""
         z, v = y[0], y[1]
         x = z - u
+        P, rates, dE = self.gas.rates(y[2:-1], x, v - du)
         if self.linearized:
-            F = self.net.force(self.net.linear_pressures(y[2:], x)) - self.net.static_force
-            rates = self._qf(y[2:], x)
+            F = self.net.force(P) - self.net.static_force
         else:
-            P = self.net.pressures(y[2:], x)
             F = self.net.force(P) - self.M * self.g * one
-            rates = self.net.mass_rates(P)
         if mode[1]:
             F += self.stop.force_on(mode[1], x, v - du)
-        return [v, F / self.M] + rates
+        return [v, F / self.M] + rates + [dE]
 
     def _rhs(self, y, u, du):
         z, v = y[0], y[1]
-        P = self.net.pressures(y[2:], z - u)
+        P, rates, dE = self.gas.rates(y[2:-1], z - u, v - du)
         F = self.net.force(P) - self.M * self.g
-        return [v, F / self.M] + self.net.mass_rates(P)
+        return [v, F / self.M] + rates + [dE]
 
     def check_inputs(self, u: float, du: float) -> None:
         """Finite road, and a stroke z - u within every cylinder's semi-stroke at the current state."""
@@ -259,52 +318,56 @@ class QuarterCar(_Assembly):
         ``F`` [N] is the dynamic force on the mass (total strut force minus M g).
         """
         x = y[0] - u
-        P = self.net.linear_pressures(y[2:], x) if self.linearized else self.net.pressures(y[2:], x)
+        ych = y[2:-1]
+        P = self.gas.pressures(ych, x)
         if self.linearized:
             F = self.net.force(P) - self.net.static_force
-            flows = self.net.linear_flows(P)
         else:
             F = self.net.force(P) - self.M * self.g
-            flows = self.net.flows(P)
+        flows = self.gas.flows(ych, P)
         F_stop = self.stop.force(x, y[1] - du) if self.stop is not None else 0.0
         F += F_stop
         out = {"z": y[0], "v": y[1], "a": F / self.M, "F": F, "stroke": x, "m_flow": flows[0], "F_stop": F_stop}
-        out.update(self._energy_outputs(y, P))
+        out.update(self._energy_outputs(y, ych, P))
         return out
 
 
-class Strut(_Assembly):
+class Strut(Assembly):
     """The suspension alone, driven by its extension x [m] (x = z - u in a quarter-car).
 
     Outputs the total force ``F`` = F0 + ``F_dyn`` [N] on the body and its rate ``dF`` [N/s] along the
     step's input ramp x + dx (t - t_k), which a master can pass on to the body as the force's slope.
+    State: the chamber states of the gas model, then E_diss [J].
     """
 
     input_names = ("x", "dx")
+    quadrature = True
 
     def __init__(self, params, rtol: Optional[float] = None):
         self.params = params
         self.net: Network = network_for(params)
         self.linearized = bool(params.linearized)
+        self.gas = gas_model(self.net, self.linearized)
         self.rtol = default_rtol(params) if rtol is None else rtol
-        n = len(self.net.chambers)
-        self._atol = [1e-12 * m0 for m0 in self.net.static_masses()]
+        nc = len(self.gas.initial())
+        self._chambers = slice(0, nc)
+        self._atol = self.gas.atol() + [math.inf] if not self.linearized else None
         if self.linearized:
-            qf = self._qf = self.net.linear_q_rates()
-
             def f(s):
-                q, x, dx = s[:n], s[n], s[n + 1]
-                return qf(q, x) + [dx, 0.0]
-            self.A = linear_matrix(f, n + 2)
+                yc, x, dx = s[:nc], s[nc], s[nc + 1]
+                return self.gas.rates(yc, x, dx)[1] + [dx, 0.0]
+            self.A = linear_matrix(f, nc + 2)
             self._stepper = ExactLinearStep(self.A)
+            self._quad = self._dissipation_quadrature(self.A, self._chambers, lambda s: s[nc])
         self.stop = end_stop_for(params)  # a force of the prescribed extension: no dynamics of its own
         self.reset()
 
     def initial_state(self) -> List[float]:
-        return [0.0] * len(self.net.chambers) if self.linearized else self.net.static_masses()
+        return self.gas.initial() + [0.0]
 
     def _rhs(self, y, x, dx):
-        return self.net.mass_rates(self.net.pressures(y, x))
+        _, rates, dE = self.gas.rates(y[:-1], x, dx)
+        return rates + [dE]
 
     def check_inputs(self, x: float, dx: float) -> None:
         super().check_inputs(x, dx)
@@ -314,21 +377,19 @@ class Strut(_Assembly):
         self.net.check_stroke(x_end, "x")
 
     def _evaluate_outputs(self, y, x: float, dx: float) -> Dict[str, float]:
-        P = self.net.linear_pressures(y, x) if self.linearized else self.net.pressures(y, x)
+        ych = y[:-1]
+        P = self.gas.pressures(ych, x)
         F_stop = self.stop.force(x, dx) if self.stop is not None else 0.0
         F = self.net.force(P) + F_stop
-        flows = self.net.linear_flows(P) if self.linearized else self.net.flows(P)
-        if self.linearized:
-            dP = self.net.linear_pressure_rates(self._qf(y, x), dx)
-        else:
-            dP = self.net.pressure_rates(P, x, dx)
+        flows = self.gas.flows(ych, P)
+        dP = self.gas.pressure_rates(ych, P, x, dx)
         dF = self.net.force_rate(dP) + (self.stop.force_rate(x, dx) if self.stop is not None else 0.0)
         out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0], "F_stop": F_stop, "dF": dF}
-        out.update(self._energy_outputs(y, P))
+        out.update(self._energy_outputs(y, ych, P))
         return out
 
 
-class PassiveQuarterCar(_Assembly):
+class PassiveQuarterCar(Assembly):
     """Passive reference (Eq. 34): M z'' = -k (z - u) - c (z' - du), always linear and exact."""
 
     input_names = ("u", "du")
@@ -385,116 +446,3 @@ def end_stop_for(params):
     if not getattr(params, "end_stops", False):
         return None
     return EndStop(params.stop_clearance, params.k_stop, params.k3_stop, params.c_stop)
-
-
-class QuarterCar2(_Assembly):
-    """Two-mass quarter-car: body M on the suspension, wheel m_u on a point-contact tyre over the road.
-
-    State: z, v of the body, z_u, v_u of the wheel [m, m/s] (from static equilibrium), then the
-    suspension's chamber states as in :class:`QuarterCar` (none for the passive suspension).
-    The suspension carries M g and the tyre (M + m_u) g at rest. The tyre pushes only
-    (``components.Tyre``): while it would pull on the road the wheel flies, and it lands when
-    it meets the road again; each lift-off and landing (and each end-stop engagement) is
-    located within the step (``hybrid_step``). Linearized, every mode is linear and is
-    advanced by its exact propagator; a step with a mode change is split at the change.
-    """
-
-    input_names = ("u", "du")
-    piecewise = True
-
-    def __init__(self, params, rtol: Optional[float] = None):
-        problems = levelling_violations(params)
-        if problems:
-            raise ParameterError(problems, "two-mass quarter-car")
-        self.params = params
-        self.M, self.m_u, self.g = params.M, params.m_u, params.g
-        self.rtol = default_rtol(params) if rtol is None else rtol
-        self.tyre = Tyre(params.k_t, params.c_t, (self.M + self.m_u) * self.g)
-        self.passive = isinstance(params, PassiveParams)
-        if self.passive:
-            co = passive_coefficients(params)
-            self.k, self.c, self.net, self.linearized = co["k"], co["c"], None, True
-            self.h_S, ch_atol = params.h_S, []
-        else:
-            self.net = network_for(params)
-            self.linearized = bool(params.linearized)
-            self._qf = self.net.linear_q_rates() if self.linearized else None
-            ch_atol = ([1e-6] * len(self.net.chambers) if self.linearized
-                       else [1e-12 * m0 for m0 in self.net.static_masses()])
-        self._atol_pw = [1e-12, 1e-10, 1e-12, 1e-10] + ch_atol
-        self._setup_stops(params, self.m_u, params.k_t)
-        self.reset()
-
-    def initial_state(self) -> List[float]:
-        if self.passive:
-            return [0.0] * 4
-        return [0.0] * 4 + ([0.0] * len(self.net.chambers) if self.linearized else self.net.static_masses())
-
-    def _mode(self, y, u, du):
-        contact = self.tyre.contact_margin(u, du, y[2], y[3]) > 0.0
-        return (contact, self.stop.side(y[0] - y[2]) if self.stop is not None else 0)
-
-    def _suspension(self, ych, x, dx, one):
-        """Dynamic suspension force [N] on the body (total minus M g) and the chamber state rates."""
-        if self.passive:
-            return -self.k * x - self.c * dx, []
-        if self.linearized:
-            return self.net.force(self.net.linear_pressures(ych, x)) - self.net.static_force, self._qf(ych, x)
-        P = self.net.pressures(ych, x)
-        return self.net.force(P) - self.M * self.g * one, self.net.mass_rates(P)
-
-    def _rhs_mode(self, y, u, du, mode, one):
-        """M z'' = F_s + F_stop, m_u z_u'' = F_tyre - F_s - F_stop (dynamic forces, weights balanced at rest)."""
-        z, v, zu, vu = y[0], y[1], y[2], y[3]
-        x, dx = z - zu, v - vu
-        F, rates = self._suspension(y[4:], x, dx, one)
-        if mode[1]:
-            F += self.stop.force_on(mode[1], x, dx)
-        if mode[0]:
-            F_t = self.tyre.dynamic_law(u, du, zu, vu)
-        else:
-            F_t = -self.tyre.static_load * one
-        return [v, F / self.M, vu, (F_t - F) / self.m_u] + rates
-
-    def check_inputs(self, u: float, du: float) -> None:
-        """Finite road; the stroke z - z_u within every cylinder's semi-stroke (it does not depend on u)."""
-        super().check_inputs(u, du)
-        self._check_end(self.y, u)
-
-    def _check_end(self, y, u_end):
-        x = y[0] - y[2]
-        if self.passive:
-            if not abs(x) <= self.h_S:
-                raise StrokeLimitError(Violation("stroke", x, "m",
-                                                 f"|stroke| <= h_S = {self.h_S!r} m, the semi-stroke"))
-        else:
-            self.net.check_stroke(x, "stroke")
-
-    def outputs(self, u: float, du: float) -> Dict[str, float]:
-        return self._evaluate_outputs(self.y, u, du)  # the tyre's contact makes them piecewise
-
-    def _evaluate_outputs(self, y, u: float, du: float) -> Dict[str, float]:
-        """Body outputs as :class:`QuarterCar`'s with stroke z - z_u, plus ``z_u`` [m], ``F_tyre`` [N]
-        (dynamic tyre load: total minus (M + m_u) g, so -(M + m_u) g in flight), ``lift_off`` (1.0 flying)
-        and ``F_stop`` [N]."""
-        z, v, zu, vu = y[0], y[1], y[2], y[3]
-        x, dx = z - zu, v - vu
-        F_stop = self.stop.force(x, dx) if self.stop is not None else 0.0
-        pressures, flow = {}, {}
-        if self.passive:
-            F = -self.k * x - self.c * dx
-        elif self.linearized:
-            P = self.net.linear_pressures(y[4:], x)
-            F = self.net.force(P) - self.net.static_force
-            pressures, flow = self._energy_outputs(y, P), {"m_flow": self.net.linear_flows(P)[0]}
-        else:
-            P = self.net.pressures(y[4:], x)
-            F = self.net.force(P) - self.M * self.g
-            pressures, flow = self._energy_outputs(y, P), {"m_flow": self.net.flows(P)[0]}
-        F += F_stop
-        F_t = self.tyre.force(u, du, zu, vu)
-        # the one-mass car's order (z ... stroke, m_flow, F_stop), then the wheel's, then the pressures
-        out = {"z": z, "v": v, "a": F / self.M, "F": F, "stroke": x, **flow, "F_stop": F_stop, "z_u": zu,
-               "F_tyre": F_t - self.tyre.static_load, "lift_off": 0.0 if F_t > 0.0 else 1.0}
-        out.update(pressures)
-        return out

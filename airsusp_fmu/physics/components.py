@@ -111,22 +111,37 @@ class LinearResistance:
         return self.R
 
 
+def sutherland_viscosity(mu0: float, T0: float, T: float) -> float:
+    """Dynamic viscosity [Pa s] of air at ``T`` [K] from ``mu0`` [Pa s] at ``T0`` [K], Sutherland's law:
+    mu0 (T/T0)^(3/2) (T0 + S) / (T + S), S = ``constants.SUTHERLAND_S_AIR`` = 110.4 K."""
+    S = c.SUTHERLAND_S_AIR
+    return mu0 * (T / T0) ** 1.5 * (T0 + S) / (T + S)
+
+
 @dataclass(frozen=True)
 class LaminarPipe:
     """Eq. 8: G = rho_U pi D^4 / (128 mu L) (P_U - P_D), rho_U the upstream density P_U / (R_g T_U).
 
     ``D``, ``L`` [m], ``mu`` [Pa s]. Flow runs either way; the upstream side is
     the one at the higher pressure, so G is continuous (and zero) at P_1 = P_2.
+    ``T_mu`` [K] > 0: ``mu`` is the viscosity at ``T_mu`` and the flow uses
+    :func:`sutherland_viscosity` at the upstream temperature (the chambers' energy
+    balance); 0 (default): ``mu`` at every temperature (the paper's isentropic model).
     """
 
     D: float
     L: float
     mu: float
+    T_mu: float = 0.0
 
     def _k(self) -> float:
         return math.pi * self.D ** 4 / (128.0 * self.mu * self.L)
 
     def flow(self, P1: float, T1: float, P2: float, T2: float, R_g: float) -> float:
+        if self.T_mu > 0.0:
+            Pu, Tu = (P1, T1) if P1 >= P2 else (P2, T2)
+            mu = sutherland_viscosity(self.mu, self.T_mu, Tu)
+            return Pu / (R_g * Tu) * math.pi * self.D ** 4 / (128.0 * mu * self.L) * (P1 - P2)
         rho_u = P1 / (R_g * T1) if P1 >= P2 else P2 / (R_g * T2)
         return rho_u * self._k() * (P1 - P2)
 

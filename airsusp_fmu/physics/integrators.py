@@ -13,7 +13,7 @@ from collections import OrderedDict
 from typing import Callable, List, Sequence, Tuple
 
 from .errors import IntegrationError
-from .linalg import Matrix, expm, matvec
+from .linalg import Matrix, expm, matmul, matvec
 
 
 class ExactLinearStep:
@@ -43,6 +43,59 @@ class ExactLinearStep:
 
     def step(self, s: Sequence[float], h: float) -> List[float]:
         return matvec(self.propagator(h), s)
+
+
+class ExactQuadrature:
+    """Exact integral of a quadratic form of the state of ``ds/dt = A s`` over a step ``h`` [s].
+
+    int_0^h s(t)^T Q s(t) dt = s(0)^T W(h) s(0) with W(h) = int_0^h expm(A^T t) Q expm(A t) dt, computed
+    by Van Loan's block exponential (C. F. Van Loan, "Computing integrals involving the matrix
+    exponential", IEEE TAC 23(3), 1978): expm([[-A^T, Q], [0, A]] tau) = [[., F12], [0, F22]] gives
+    W(tau) = F22^T F12, taken over tau = h / 2^k with |A| tau <= 1 (where the block -A^T cannot
+    overflow) and doubled k times, W(2 tau) = W(tau) + Phi(tau)^T W(tau) Phi(tau), Phi(2 tau) = Phi(tau)^2.
+    A small cache keeps W per step length.
+    """
+
+    def __init__(self, A: Matrix, Q: Matrix, cache_size: int = 16):
+        self.A, self.Q = A, Q
+        self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
+        self._cache_size = cache_size
+
+    def gramian(self, h: float) -> Matrix:
+        W = self._cache.get(h)
+        if W is not None:
+            self._cache.move_to_end(h)
+            return W
+        n = len(self.A)
+        norm = max(sum(abs(v) for v in row) for row in self.A) if n else 0.0
+        k = max(0, math.ceil(math.log2(norm * h))) if norm * h > 1.0 else 0
+        tau = h / 2.0 ** k
+        block = [[-self.A[j][i] * tau for j in range(n)] + [q * tau for q in self.Q[i]] for i in range(n)]
+        block += [[0.0] * n + [a * tau for a in self.A[i]] for i in range(n)]
+        F = expm(block)
+        Phi = [row[n:] for row in F[n:]]
+        F12 = [row[n:] for row in F[:n]]
+        W = _mat_tn(Phi, F12)
+        for _ in range(k):
+            W = [[a + b for a, b in zip(ra, rb)] for ra, rb in zip(W, _mat_tn(Phi, matmul(W, Phi)))]
+            Phi = matmul(Phi, Phi)
+        if not all(math.isfinite(v) for row in W for v in row):
+            raise IntegrationError(f"the exact quadrature over h = {h!r} s overflows")
+        self._cache[h] = W
+        if len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return W
+
+    def integral(self, s: Sequence[float], h: float) -> float:
+        """int_0^h s(t)^T Q s(t) dt for s(0) = ``s``."""
+        Ws = matvec(self.gramian(h), s)
+        return sum(a * b for a, b in zip(s, Ws))
+
+
+def _mat_tn(A: Matrix, B: Matrix) -> Matrix:
+    """A^T B."""
+    n, m = len(A[0]), len(B[0])
+    return [[sum(A[k][i] * B[k][j] for k in range(len(A))) for j in range(m)] for i in range(n)]
 
 
 # Dormand-Prince 5(4) tableau

@@ -116,7 +116,8 @@ def resistance_law(p):
     if p.resistance == RESISTANCE_LINEAR:
         return LinearResistance(p.R)
     if p.resistance == RESISTANCE_LAMINAR:
-        return LaminarPipe(p.D, p.L, p.mu)
+        # the energy balance (thermal) takes the viscosity at the upstream gas's temperature
+        return LaminarPipe(p.D, p.L, p.mu, p._resistance_T0 if getattr(p, "thermal", False) else 0.0)
     if p.resistance == RESISTANCE_ORIFICE:
         return Orifice(p.C, p.b)
     raise ValueError(f"resistance = {p.resistance!r}")  # unreachable: validated by the dataclass
@@ -138,6 +139,12 @@ class _Pneumatic(_Validated):
             out.append(Violation("linearized", True, "1",
                                  "linearized = true needs resistance 1 or 2: the ISO 6358 orifice (3) has "
                                  "no linearization at zero pressure difference (infinite slope)"))
+        T0 = self._resistance_T0
+        if self.linearized and self.thermal and self.T_w not in (0.0, T0):
+            out.append(Violation("T_w", self.T_w, "K",
+                                 f"T_w = 0 or T_w = {T0!r} K (the static temperature) with linearized = true and "
+                                 f"thermal = true: the linearized model is about the static equilibrium, which a "
+                                 f"wall at another temperature does not keep"))
         return out
 
     def _derived_checks(self, coefficients, names: str) -> List[Violation]:

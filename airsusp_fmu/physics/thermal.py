@@ -11,14 +11,9 @@ import math
 from typing import Dict
 
 from . import constants as c
+from .components import sutherland_viscosity  # noqa: F401 (one of the rules this module gathers)
 from .params import BPRParams, FAVParams
 
-
-def sutherland_viscosity(mu0: float, T0: float, T: float) -> float:
-    """Dynamic viscosity [Pa s] of air at ``T`` [K] from ``mu0`` [Pa s] at ``T0`` [K], Sutherland's law:
-    mu0 (T/T0)^(3/2) (T0 + S) / (T + S), S = ``constants.SUTHERLAND_S_AIR`` = 110.4 K."""
-    S = c.SUTHERLAND_S_AIR
-    return mu0 * (T / T0) ** 1.5 * (T0 + S) / (T + S)
 
 def cylinder_wall_area(A: float, V0: float) -> float:
     """Wall area [m2] of a chamber of piston area ``A`` [m2] and static volume ``V0`` [m3].
