@@ -35,7 +35,8 @@ def _run(arch="BPR", T0=293.0, dT=(2.0, 30.0, 28.0), tau=9.0, P=25.0, duration=6
     cols = {n: T0 + d * (1 - np.exp(-t / tau)) for n, d in zip(names, dT)}
     cols.update(Q_w=P * (1 - np.exp(-t / tau)), E_diss=P * t, stroke=np.full_like(t, 1e-3))
     V0 = {"S": 3.6e-3, "DA": 6.7e-4, "DB": 6.7e-4} if arch == "BPR" else {"S": 9.8e-4, "A": 4.9e-3}
-    return WarmingRun(arch, "X", t, cols, T0, V0, 9.22, 1.0, 600000)
+    G = {c: 9.22 * 0.04 for c in V0}
+    return WarmingRun(arch, "X", t, cols, T0, V0, G, 1.0, 600000)
 
 
 @pytest.mark.closed_form
@@ -46,6 +47,9 @@ def test_warming_run_steady_state_mix_and_power():
     assert r.mixed_temperature() == pytest.approx(2.0 / (1 / 323.0 + 1 / 321.0), rel=1e-12)
     assert r.dissipation_power() == pytest.approx(25.0, rel=1e-12)
     assert r.summary()["Q_w_steady"] == pytest.approx(25.0, rel=1e-12)
+    # the energy books: T0 + P_diss / (h_w (A_w_DA + A_w_DB)); a completed run's drift takes the measured T_mix
+    assert r.balance_temperature() == pytest.approx(293.0 + 25.0 / (2 * 9.22 * 0.04), rel=1e-12)
+    assert r.warmed_temperature() == r.mixed_temperature()
     f = _run("FAV", dT=(10.0, 20.0))
     assert f.mixed_temperature() == pytest.approx((9.8e-4 + 4.9e-3) / (9.8e-4 / 303.0 + 4.9e-3 / 313.0), rel=1e-12)
 

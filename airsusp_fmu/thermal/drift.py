@@ -57,7 +57,8 @@ def _row(arch: str, case: str, p, T: float, h_w: Optional[float], nominal: Optio
 
 
 def drift_rows(warmed: Mapping[str, float], bpr: Optional[BPRParams] = None, fav: Optional[FAVParams] = None,
-               h_w: Optional[float] = None, hot: float = PAPER_HOT_K) -> List[Dict[str, Any]]:
+               h_w: Optional[float] = None, hot: float = PAPER_HOT_K,
+               labels: Optional[Mapping[str, str]] = None) -> List[Dict[str, Any]]:
     """Rows: per architecture the nominal design, the design at ``warmed[arch]`` [K] and at ``hot`` [K].
 
     Parameters
@@ -71,6 +72,8 @@ def drift_rows(warmed: Mapping[str, float], bpr: Optional[BPRParams] = None, fav
         Wall coefficient of ``H_peak_wall`` (default the designs').
     hot : float [K]
         The paper's fixed hot case.
+    labels : mapping, optional
+        ``{arch: case}`` naming a warmed row otherwise called "warmed by the drive".
 
     Returns
     -------
@@ -83,7 +86,8 @@ def drift_rows(warmed: Mapping[str, float], bpr: Optional[BPRParams] = None, fav
         T0 = p.T_D0 if arch == "BPR" else p.T_0
         nominal = _row(arch, "nominal", p, T0, h_w, None)
         rows.append(nominal)
-        cases = ([("warmed by the drive", warmed[arch])] if arch in warmed else []) + [(f"paper {hot:g} K", hot)]
+        label = (labels or {}).get(arch, "warmed by the drive")
+        cases = ([(label, warmed[arch])] if arch in warmed else []) + [(f"paper {hot:g} K", hot)]
         for case, T in cases:
             hotter = what_if_temperature(T, bpr=designs["BPR"], fav=designs["FAV"])[arch]
             rows.append(_row(arch, case, hotter, T, h_w, nominal))

@@ -17,6 +17,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from ..host.roads import Road
+from ..host.simulation import grid_steps
 from ..physics.rules import check, integer_at_least, raise_all, violation
 from .spectrum import ThermalFMUError, require_thermal
 
@@ -91,7 +92,6 @@ class SampledRoad(Road):
     (:func:`iso8608_samples`), shared by the runs; any other time is the road's own evaluation."""
 
     def __init__(self, road, duration: float, step: float):
-        from ..host.simulation import grid_steps
         self.road, self.max_frequency = road, road.max_frequency
         n = grid_steps(duration, step)
         h = duration / n
@@ -129,14 +129,17 @@ class WarmingRun:
     columns : dict
         Output name -> ndarray (temperatures [K], ``Q_w`` [W], ``E_diss`` [J] at the block's end, ``stroke`` [m]).
     T0 : float [K]
-        The static gas temperature.
+        The static gas temperature (and the wall's, T_w = 0).
     V0 : dict
         Chamber -> static volume [m3] (for the mixed temperature).
-    h_w : float [W/(m2.K)]
+    conductance : dict
+        Chamber -> h_w A_w [W/K].
     run_time : float [s]
         Wall-clock time of the FMU run.
     steps : int
-        Communication steps.
+        Communication steps made.
+    stopped : str
+        Why the FMU stopped the run before the drive's end ("" when it completed).
     """
 
     architecture: str
@@ -145,16 +148,17 @@ class WarmingRun:
     columns: Dict[str, np.ndarray]
     T0: float
     V0: Dict[str, float]
-    h_w: float
+    conductance: Dict[str, float]
     run_time: float
     steps: int
     start_values: Dict[str, Any] = field(default_factory=dict)
+    stopped: str = ""
 
     def _window(self) -> np.ndarray:
         return self.time >= self.time[-1] * (1.0 - STEADY_FRACTION)
 
     def steady(self, name: str) -> float:
-        """The mean of ``name`` over the last :data:`STEADY_FRACTION` of the drive."""
+        """The mean of ``name`` over the last :data:`STEADY_FRACTION` of the drive (of what ran, if it stopped)."""
         return float(np.mean(self.columns[name][self._window()]))
 
     def warming(self) -> Dict[str, float]:
@@ -168,18 +172,35 @@ class WarmingRun:
         return sum(self.V0[c] for c in names) / sum(self.V0[c] / self.steady(f"T_{c}") for c in names)
 
     def dissipation_power(self) -> float:
-        """Mean work dissipated at the resistance [W] over the steady window: the slope of E_diss."""
+        """Mean work dissipated at the resistance [W]: the slope of E_diss over the steady window, or over
+        the whole of a run the FMU stopped (the road's power, no steady state)."""
+        if self.stopped:
+            return float(self.columns["E_diss"][-1] / self.time[-1])
         w = self._window()
         t, e = self.time[w], self.columns["E_diss"][w]
         return float((e[-1] - e[0]) / (t[-1] - t[0])) if len(t) > 1 else float("nan")
 
-    def summary(self) -> Dict[str, float]:
-        """The run's numbers: steady temperatures [K], warming [K], T_mix [K], P_diss and Q_w [W], stroke [m]."""
-        out = {f"{t}_steady": self.steady(t) for t in TEMPERATURES[self.architecture]}
+    def balance_temperature(self) -> float:
+        """The steady temperature [K] of the energy books: the heated chambers' walls carry the dissipated
+        power away, T0 + P_diss / sum h_w A_w (the spring's own hysteresis aside)."""
+        g = sum(self.conductance[c] for c in HEATED[self.architecture])
+        return self.T0 + self.dissipation_power() / g if g > 0.0 else float("inf")
+
+    def warmed_temperature(self) -> float:
+        """The warmed temperature the design drift takes [K]: the measured T_mix, or the energy books' for a
+        drive the FMU stopped before its steady state."""
+        return self.balance_temperature() if self.stopped else self.mixed_temperature()
+
+    def summary(self) -> Dict[str, Any]:
+        """The run's numbers: steady temperatures [K], warming [K], T_mix and the energy books' [K], P_diss and
+        Q_w [W], stroke [m], E_diss [J], run time [s], steps, and why it stopped."""
+        out: Dict[str, Any] = {f"{t}_steady": self.steady(t) for t in TEMPERATURES[self.architecture]}
         out.update({f"warming_{c}": v for c, v in self.warming().items()})
-        out.update(T_mix=self.mixed_temperature(), P_diss=self.dissipation_power(), Q_w_steady=self.steady("Q_w"),
-                   stroke_steady=self.steady("stroke"), E_diss=float(self.columns["E_diss"][-1]),
-                   run_time=self.run_time, steps=float(self.steps))
+        out.update(T_mix=self.mixed_temperature(), T_balance=self.balance_temperature(),
+                   T_warmed=self.warmed_temperature(), P_diss=self.dissipation_power(),
+                   Q_w_steady=self.steady("Q_w"), stroke_steady=self.steady("stroke"),
+                   E_diss=float(self.columns["E_diss"][-1]), run_time=self.run_time, steps=self.steps,
+                   ended_at=float(self.time[-1]), stopped=self.stopped)
         return out
 
 
@@ -200,40 +221,60 @@ def _volumes(arch: str, values: Mapping[str, Any]) -> Dict[str, float]:
     return {"S": float(values["V_S0"]), "A": float(values["V_A0"])}
 
 
+def _conductances(arch: str, fmu_name: str, values: Mapping[str, Any]) -> Dict[str, float]:
+    """Chamber -> h_w A_w [W/K] of the design the FMU runs (its walls by the physics' rule)."""
+    import dataclasses
+    from ..closed_forms.thermal import wall_areas
+    from ..host.fmu import params_class
+    cls = params_class(fmu_name)
+    p = cls.from_mapping({f.name: values[f.name] for f in dataclasses.fields(cls) if f.name in values})
+    return {c: float(values["h_w"]) * a for c, a in wall_areas(p).items()}
+
+
 def run_warming(arch: str, fmu_path: str, spec: DriveSpec, start_values: Optional[Mapping[str, Any]] = None,
                 record_step: float = 1.0, progress: bool = False, road=None) -> WarmingRun:
     """One architecture's drive on the thermal quarter-car FMU at ``fmu_path`` (opened and closed here).
 
     ``start_values`` are given on top of ``thermal = true``, ``linearized = false``; ``road`` is
-    ``spec.road()`` or its :class:`SampledRoad`.
+    ``spec.road()`` or its :class:`SampledRoad`. A run the FMU stops (a stroke past a cylinder's end) is
+    kept up to there, with the FMU's reason in :attr:`WarmingRun.stopped`.
 
     Raises
     ------
     ThermalFMUError
-        The FMU has no thermal interface (``thermal``, ``h_w``, the temperature outputs, Q_w, E_diss).
-    FMUError
-        The FMU stopped the run (a stroke past a cylinder's end, ...), with its reason.
+        The FMU has no thermal interface (``thermal``, ``h_w``, the temperature outputs, Q_w, E_diss),
+        or it stopped before a first block.
     """
-    from ..host.fmu import FMU
+    from ..host.fmu import FMU, FMUError
+    from ..sweeps.measure import failure_text
     names = list(TEMPERATURES[arch]) + list(RECORDED)
+    stopped = ""
     with FMU(fmu_path, build=False) as fmu:
         require_thermal(fmu, names)
         values = dict(thermal=True, linearized=False, **dict(start_values or {}))
         fmu.check_start_values(values)
         defaults = dict(fmu.default_start_values(), **values)
         t0 = time.perf_counter()
-        data = fmu.simulate(road if road is not None else spec.road(), spec.duration, step=spec.step, start_values=values, outputs=names,
-                            progress=progress)
+        try:
+            data = fmu.simulate(road if road is not None else spec.road(), spec.duration, step=spec.step,
+                                start_values=values, outputs=names, progress=progress)
+        except FMUError as exc:
+            data, stopped = getattr(exc, "partial", None), failure_text(exc)
         run_time = time.perf_counter() - t0
         name = fmu.name
+    _check_history(name, data, stopped, record_step / spec.step)
+    t, cols = _block_means(data, names, spec.duration / grid_steps(spec.duration, spec.step), record_step)
+    T0 = float(defaults["T_D0"] if arch == "BPR" else defaults["T_0"])
+    return WarmingRun(arch, name, t, cols, T0, _volumes(arch, defaults), _conductances(arch, name, defaults),
+                      run_time, len(data) - 1, dict(values), stopped)
+
+
+def _check_history(name: str, data, stopped: str, block_steps: float) -> None:
+    if data is None or len(data) < 2 * block_steps + 1:
+        raise ThermalFMUError(f"{name} stopped the drive before its second block: {stopped}")
     if not np.any(data["E_diss"] != 0.0):
         raise ThermalFMUError(f"{name} reported no dissipated work (E_diss = 0 throughout the drive) with "
                               f"thermal = true: it does not compute the chamber energy balance")
-    dt = float(data["time"][1] - data["time"][0])
-    t, cols = _block_means(data, names, dt, record_step)
-    T0 = float(defaults["T_D0"] if arch == "BPR" else defaults["T_0"])
-    return WarmingRun(arch, name, t, cols, T0, _volumes(arch, defaults), float(defaults["h_w"]), run_time,
-                      len(data) - 1, dict(values))
 
 
 def _paths(fmu_dir, kind: str, models: Optional[Mapping[str, str]], one_mass: bool) -> Dict[str, str]:

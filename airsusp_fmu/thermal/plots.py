@@ -41,7 +41,8 @@ def _drive_panel(ax, study) -> None:
         for name, values in r.columns.items():
             if name.startswith("T_"):
                 ax.plot(r.time, values, _CHAMBER_LINES.get(name, "-"), color=_COLOURS.get(a), label=f"{a} {name}")
-        ax.axhline(r.mixed_temperature(), color=_COLOURS.get(a), lw=0.6, alpha=0.6)
+        ax.axhline(r.balance_temperature(), color=_COLOURS.get(a), lw=0.8, ls="-.", alpha=0.7,
+                   label=f"{a} T0 + P_diss / sum h_w A_w" + (" (run stopped)" if r.stopped else ""))
     ax.set_xlabel("time [s]")
     ax.set_ylabel("gas temperature [K] (1 s means)")
     ax.set_title(f"(b) {study.drive.describe()}", fontsize=9)

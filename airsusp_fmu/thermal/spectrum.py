@@ -152,7 +152,8 @@ def stiffness_spectrum(bpr: Optional[BPRParams] = None, fav: Optional[FAVParams]
 
 def fmu_stiffness_points(spectrum: StiffnessSpectrum, frequencies_hz: Sequence[float], fmu_dir=None,
                          kind: str = "python", models: Optional[Mapping[str, str]] = None,
-                         amplitude: float = 1e-3, progress: bool = False) -> StiffnessSpectrum:
+                         amplitude: float = 1e-3, steps_per_period: int = 1024,
+                         progress: bool = False) -> StiffnessSpectrum:
     """The spectrum with FMU points: a stepped-sine sweep of each linearized thermal strut FMU.
 
     Parameters
@@ -164,6 +165,9 @@ def fmu_stiffness_points(spectrum: StiffnessSpectrum, frequencies_hz: Sequence[f
         Where the FMUs are (:func:`airsusp_fmu.host.fmu.resolve_fmu`); ``models`` overrides :data:`STRUTS`.
     amplitude : float [m]
         Extension amplitude (the linear model does not depend on it).
+    steps_per_period : int
+        Communication steps per period: the sweep's road-interpolation error is about (pi / N)^2, 1e-5 at
+        1024 (the sweep's default 256 gives 1.5e-4).
 
     Raises
     ------
@@ -171,7 +175,7 @@ def fmu_stiffness_points(spectrum: StiffnessSpectrum, frequencies_hz: Sequence[f
         A strut FMU without the thermal interface.
     """
     from ..host.fmu import FMU, resolve_fmu
-    from ..sweeps import sweep
+    from ..sweeps.sweep import sweep
     points = {}
     for arch, name in dict(STRUTS, **(models or {})).items():
         p = spectrum.params[arch]
@@ -179,7 +183,7 @@ def fmu_stiffness_points(spectrum: StiffnessSpectrum, frequencies_hz: Sequence[f
             require_thermal(fmu)
             values = _start_values(fmu, p, spectrum.h_w)
             res = sweep(fmu, list(frequencies_hz), amplitude=amplitude, start_values=values, stiffness=True,
-                        jobs=1, progress=progress, label=f"{arch} thermal")
+                        steps_per_period=steps_per_period, jobs=1, progress=progress, label=f"{arch} thermal")
         f = np.asarray(res.frequency_hz, dtype=float)
         points[arch] = StrutPoints(fmu.name, f, np.asarray(res.response), cf.strut_stiffness(p, 2 * np.pi * f,
                                                                                               spectrum.h_w))

@@ -32,13 +32,16 @@ class ThermalStudy:
     drift: List[Dict[str, Any]] = field(default_factory=list)
 
     def drive_table(self) -> Optional[np.ndarray]:
-        """``time`` [s], then ``<arch>_<output>`` per run (block means), as a structured array; None without runs."""
+        """``time`` [s], then ``<arch>_<output>`` per run (block means; NaN after the end of a run the FMU
+        stopped), as a structured array; None without runs."""
         if not self.runs:
             return None
-        n = min(len(r.time) for r in self.runs.values())
-        cols = {"time": next(iter(self.runs.values())).time[:n]}
-        for arch, r in self.runs.items():
-            cols.update({f"{arch}_{k}": v[:n] for k, v in r.columns.items()})
+        longest = max(self.runs.values(), key=lambda r: len(r.time))
+        n = len(longest.time)
+        cols = {"time": longest.time}
+        for arch, r in self.runs.items():              # a run the FMU stopped: NaN after its end
+            cols.update({f"{arch}_{k}": np.pad(v, (0, n - len(v)), constant_values=np.nan)
+                         for k, v in r.columns.items()})
         out = np.empty(n, dtype=[(k, float) for k in cols])
         for k, v in cols.items():
             out[k] = v
@@ -82,16 +85,22 @@ class ThermalStudy:
 
 
 def _runs_table(runs: Dict[str, WarmingRun]) -> str:
-    head = "| architecture | FMU | steady temperatures [K] | warming [K] | T_mix [K] | P_diss [W] | Q_w [W] | " \
-           "stroke [mm] | run [s] |"
-    lines = [head, "|---|---|---|---|---|---|---|---|---|"]
+    head = "| architecture | FMU | driven [s] | mean temperatures, last fifth [K] | warming [K] | T_mix [K] | " \
+           "T0 + P_diss / sum h_w A_w [K] | P_diss [W] | Q_w [W] | stroke [mm] | run [s] |"
+    lines = [head, "|" + "---|" * 11]
+    notes = []
     for a, r in runs.items():
         sm = r.summary()
         temps = ", ".join(f"{t} {sm[t + '_steady']:.2f}" for t in TEMPERATURES[a])
         warm = ", ".join(f"{c} {v:+.2f}" for c, v in r.warming().items())
-        lines.append(f"| {a} | {r.fmu} | {temps} | {warm} | {sm['T_mix']:.2f} | {sm['P_diss']:.3g} | "
-                     f"{sm['Q_w_steady']:.3g} | {1e3 * sm['stroke_steady']:.2f} | {r.run_time:.1f} |")
-    return "\n".join(lines)
+        lines.append(f"| {a} | {r.fmu} | {sm['ended_at']:.4g} | {temps} | {warm} | {sm['T_mix']:.2f} | "
+                     f"{sm['T_balance']:.2f} | {sm['P_diss']:.4g} | {sm['Q_w_steady']:.4g} | "
+                     f"{1e3 * sm['stroke_steady']:.2f} | {r.run_time:.1f} |")
+        if r.stopped:
+            notes.append(f"- {a}: the FMU stopped the drive at t = {sm['ended_at']:.4g} s: {r.stopped}. Its "
+                         f"temperatures are no steady state; the drift takes the energy books' "
+                         f"T0 + P_diss / sum h_w A_w = {sm['T_balance']:.2f} K.")
+    return "\n".join(lines + ([""] + notes if notes else []))
 
 
 def _drift_table(rows: Sequence[Dict[str, Any]]) -> str:
@@ -133,8 +142,9 @@ def thermal_study(h_w: Optional[float] = None, fmin: float = FMIN_HZ, fmax: floa
         spectrum = fmu_stiffness_points(spectrum, fmu_points, fmu_dir=fmu_dir, kind=kind, progress=progress)
     runs = {} if drive is None else warm_drive(drive, fmu_dir=fmu_dir, kind=kind, h_w=h_w, one_mass=one_mass,
                                                jobs=jobs, progress=progress)
-    warmed = {a: r.mixed_temperature() for a, r in runs.items()}
-    return ThermalStudy(spectrum, drive, runs, drift_rows(warmed, h_w=h_w))
+    warmed = {a: r.warmed_temperature() for a, r in runs.items()}
+    labels = {a: "warmed (energy books: the run stopped)" for a, r in runs.items() if r.stopped}
+    return ThermalStudy(spectrum, drive, runs, drift_rows(warmed, h_w=h_w, labels=labels))
 
 
 def write_study(study: ThermalStudy, folder, metadata: Optional[Dict[str, Any]] = None) -> List[Path]:
