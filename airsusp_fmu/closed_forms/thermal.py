@@ -31,7 +31,7 @@ complex polytropic index n_i(s) of each chamber: gamma for h_w = 0 (tau = inf, t
 The effective polytropic index of a chamber is n_eff(omega) = |n(j omega)| = |k(j omega)| V0 / (A^2 P0): it
 moves from 1 (isothermal, omega tau << 1) to gamma (adiabatic, omega tau >> 1) and passes sqrt(gamma), the
 geometric centre, at omega tau sqrt(gamma) = 1, where the loss angle arg n is largest,
-atan((gamma - 1) / (2 sqrt(gamma))) (8.6 deg for air).
+atan((gamma - 1) / (2 sqrt(gamma))) (9.6 deg for air).
 
 The wall temperature T_w does not enter: in the linear model T_w - T0 is a constant forcing of the
 temperature equations, which moves the operating point but not a transfer function. A gas at another
