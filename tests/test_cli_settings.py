@@ -27,7 +27,11 @@ NUMERIC_OPTIONS = [("simulate", "--duration", "duration"), ("simulate", "--step"
                    ("sweep", "--fmin", "fmin"), ("sweep", "--fmax", "fmax"), ("sweep", "--n", "n"),
                    ("sweep", "--amplitude", "amplitude"), ("sweep", "--steps-per-period", "steps_per_period"),
                    ("sweep", "--tol", "tol"), ("sweep", "--jobs", "jobs"), ("paper", "--points", "points"),
-                   ("paper", "--jobs", "jobs")]
+                   ("paper", "--jobs", "jobs"), ("thermal", "--fmin", "fmin"), ("thermal", "--fmax", "fmax"),
+                   ("thermal", "--n", "n"), ("thermal", "--duration", "duration"), ("thermal", "--step", "step"),
+                   ("thermal", "--jobs", "jobs")]
+#: numerical options a command checks itself against their rules (tests/test_thermal_study.py)
+SELF_CHECKED = {("thermal", "--h-w"), ("thermal", "--speed"), ("thermal", "--seed"), ("thermal", "--fmu-points")}
 
 
 def run(capsys, *argv):
@@ -67,7 +71,8 @@ def test_the_table_covers_every_numerical_option():
         if command in ("design", "ride", "compare"):  # these check their options themselves (test_ride_cli)
             continue
         for a in p._actions:
-            if a.type is not None and getattr(a.type, "__name__", "") in ("int", "float"):
+            if a.type is not None and getattr(a.type, "__name__", "") in ("int", "float") \
+                    and (command, a.option_strings[0]) not in SELF_CHECKED:
                 found.add((command, a.option_strings[0]))
     assert found == {(c, o) for c, o, _ in NUMERIC_OPTIONS}
 
