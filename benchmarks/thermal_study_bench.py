@@ -12,7 +12,7 @@ What is measured (all in this run, on the same ISO 8608 class C road at 20 m/s, 
 Wall time (the target's) and, for the runs in this process, CPU time. The sealed FAV stops where its warmed
 gas lifts its body past the spring's stroke; its time is up to there (the baseline FAV runs the whole drive).
 
-Run: ``python benchmarks/thermal_bench.py [--duration 600] [--jobs 2] [--fmu-dir DIR]``.
+Run: ``python benchmarks/thermal_study_bench.py [--duration 600] [--jobs 2] [--fmu-dir DIR]``.
 """
 from __future__ import annotations
 
