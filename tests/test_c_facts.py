@@ -120,6 +120,10 @@ CASES = [(a, p, {"linearized": lin, "end_stops": stops}) for a in (QuarterCar, S
 CASES += [(PassiveQuarterCar, PassiveParams, {"end_stops": s}) for s in (False, True)]
 CASES += [(QuarterCar2, p, {"linearized": lin}) for p in (BPRParams2, FAVParams2) for lin in (False, True)]
 CASES += [(QuarterCar2, PassiveParams2, {}), (SprungBody, SprungBodyParams, {"height": 0.05, "t0": 0.0})]
+# the chambers' energy balance: every pneumatic assembly, linearized or not, with its wall heat
+CASES += [(a, p, {"linearized": lin, "thermal": True, "h_w": 200.0, "end_stops": stops})
+          for a, p in ((QuarterCar, BPRParams), (Strut, FAVParams), (QuarterCar2, BPRParams2), (QuarterCar2, FAVParams2))
+          for lin in (False, True) for stops in (False, True)]
 
 
 def _id(case):

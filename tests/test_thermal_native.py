@@ -257,3 +257,55 @@ def test_c_energy_balance_equals_an_independent_integration(lib, assembly, cls, 
     assert ref[-1, -1] > 0.0  # work was dissipated
     if changes["h_w"] == 0.0:
         assert np.all(got[:, cols.index("Q_w")] == 0.0)
+
+
+# ---------------------------------------------------------------------- the C against the Python physics
+def python_drive(assembly, params, amplitude, plan):
+    model, rows, t = assembly(params), [], 0.0
+    for h in plan:
+        w0, w1 = amplitude * math.sin(9 * t), amplitude * math.sin(9 * (t + h))
+        model.step(h, w0, (w1 - w0) / h)
+        rows.append(list(model.outputs(w1, (w1 - w0) / h).values()))
+        t += h
+    return list(model.outputs(w1, (w1 - w0) / h)), np.array(rows)
+
+
+def c_plan_drive(lib, kind, params, amplitude, plan):
+    lib.h_clear()
+    for f in dataclasses.fields(params):
+        assert lib.h_set(f.name.encode(), float(getattr(params, f.name))) == 1, f.name
+    n = lib.h_init(kind, 1 if isinstance(params, BPRParams) else 2)
+    out, names, rows, t = (ctypes.c_double * n)(), (ctypes.c_char_p * n)(), [], 0.0
+    for h in plan:
+        w0, w1 = amplitude * math.sin(9 * t), amplitude * math.sin(9 * (t + h))
+        assert lib.h_step(h, w0, (w1 - w0) / h) == 0
+        assert lib.h_outputs(w1, (w1 - w0) / h, out, names) == n
+        rows.append(list(out))
+        t += h
+    return [names[i].decode() for i in range(n)], np.array(rows)
+
+
+KINDS = {"QuarterCar": 1, "Strut": 2, "QuarterCar2": 4}
+PAIRS = [("QuarterCar", BPRParams, dict(linearized=False, resistance=2), 0.03),
+         ("Strut", FAVParams, dict(linearized=False, resistance=3), 0.02),
+         ("QuarterCar", FAVParams, dict(linearized=True, resistance=1, end_stops=True, stop_clearance=0.02), 0.05),
+         ("Strut", BPRParams, dict(linearized=True, resistance=2), 0.02),
+         ("QuarterCar2", BPRParams2, dict(linearized=True, resistance=1, end_stops=True, stop_clearance=0.02), 0.06),
+         ("QuarterCar2", FAVParams2, dict(linearized=False, resistance=1), 0.06)]
+
+
+@pytest.mark.parametrize("assembly,cls,changes,amplitude", PAIRS,
+                         ids=[f"{a}-{c.__name__}-{'lin' if ch['linearized'] else 'nonlin'}-R{ch['resistance']}"
+                              for a, c, ch, _ in PAIRS])
+def test_c_thermal_model_equals_the_python_physics(lib, assembly, cls, changes, amplitude):
+    """Every output after every step of an uneven plan (the two-mass car lifts off, the stops engage): the
+    exact linear steps to 1e-11, Dormand-Prince to 1e-8 of each output's range (issue 17's native check)."""
+    from airsusp_fmu import physics
+    params = cls().replace(thermal=True, h_w=200.0, **changes)
+    plan = [1e-3, 3.7e-3, 0.5e-3, 7e-3] * 25
+    names, py = python_drive(getattr(physics, assembly), params, amplitude, plan)
+    c_names, c = c_plan_drive(lib, KINDS[assembly], params, amplitude, plan)
+    assert c_names == names
+    scale = np.max(np.abs(py), axis=0)
+    err = np.max(np.abs(c - py), axis=0) / np.where(scale > 0, scale, 1.0)
+    assert np.all(err <= (1e-11 if changes["linearized"] else 1e-8)), dict(zip(names, err))

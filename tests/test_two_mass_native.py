@@ -50,7 +50,11 @@ CASES = [("PassiveQuarterCar2", {"end_stops": True, "stop_clearance": 0.03, "c_t
          ("FAVQuarterCar2", {"linearized": False, "end_stops": True, "stop_clearance": 0.03}, 1e-8),
          ("FAVQuarterCar", {"linearized": False, "end_stops": True, "stop_clearance": 0.03}, 1e-8),
          ("PassiveQuarterCar", {"end_stops": True, "stop_clearance": 0.02}, 1e-8),
-         ("BPRStrut", {"end_stops": True, "stop_clearance": 0.02}, 1e-11)]
+         ("BPRStrut", {"end_stops": True, "stop_clearance": 0.02}, 1e-11),
+         # the chambers' energy balance (thermal = true, the walls' heat 20 times the default's)
+         ("BPRQuarterCar2", {"thermal": True, "h_w": 200.0, "end_stops": True, "stop_clearance": 0.03}, 1e-11),
+         ("FAVQuarterCar", {"thermal": True, "h_w": 200.0, "linearized": False, "resistance": 2}, 1e-8),
+         ("BPRStrut", {"thermal": True, "h_w": 200.0, "linearized": False, "resistance": 3}, 1e-8)]
 
 
 @pytest.mark.parametrize("plan", list(PLANS))

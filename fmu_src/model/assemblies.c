@@ -128,12 +128,10 @@ static void chamber_atol(const airsusp_assembly *a, double *atol, int linearized
     double m0[AIRSUSP_MAX_CHAMBERS];
     int i, nc = net->n_chambers;
     network_static_masses(net, m0);
-    for (i = 0; i < nc; i++) {
-        const airsusp_chamber *ch = &net->chambers[i];
-        if (!a->linearized || net->thermal) atol[i] = 1e-12 * m0[i];    /* m_i or dm_i [kg] */
-        else atol[i] = linearized_pw ? 1e-6 : 1e-12 * m0[i];           /* q_i [Pa] */
-        if (net->thermal) atol[nc + i] = a->linearized ? 1e-12 * ch->T0  /* theta_i [K] */
-                                                        : 1e-12 * m0[i] * net->c_v * ch->T0; /* U_i [J] */
+    for (i = 0; i < network_n_states(net); i++) {
+        if (a->linearized && linearized_pw) atol[i] = 1e-6; /* as the Python models: every linearized state */
+        else if (i < nc) atol[i] = 1e-12 * m0[i];            /* m_i [kg] */
+        else atol[i] = 1e-12 * m0[i - nc] * net->c_v * net->chambers[i - nc].T0; /* U_i [J] */
     }
     atol[network_n_states(net)] = INFINITY;
 }

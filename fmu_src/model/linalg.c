@@ -148,11 +148,17 @@ double quadratic_form(int n, airsusp_matrix W, const double *s) {
 }
 
 void quadratic_integral(int n, airsusp_matrix A, airsusp_matrix Q, double h, airsusp_matrix W) {
-    airsusp_matrix B, X, Y, E, term, T;
-    double nrm, tk, fact;
+    airsusp_matrix B, X, Y, E, term, T, Qb;
+    double nrm, tk, fact, d[AIRSUSP_MAX_DIM];
     int i, j, k, s = 0;
+    /* in the balanced coordinates s = D sb (the states' scales differ by many orders: Pa, kg, m):
+       B = D^-1 A D, Qb = D Q D, W = D^-1 Wb D^-1 */
+    balance(n, A, d);
     for (i = 0; i < n; i++)
-        for (j = 0; j < n; j++) B[i][j] = A[i][j] * h;
+        for (j = 0; j < n; j++) {
+            B[i][j] = A[i][j] * d[j] / d[i] * h;
+            Qb[i][j] = d[i] * Q[i][j] * d[j];
+        }
     nrm = norm1(n, B);
     if (!isfinite(nrm)) {
         for (i = 0; i < n; i++)
@@ -163,14 +169,14 @@ void quadratic_integral(int n, airsusp_matrix A, airsusp_matrix Q, double h, air
     if (s < 0) s = 0;
     tk = ldexp(h, -s);
     for (i = 0; i < n; i++)
-        for (j = 0; j < n; j++) B[i][j] = A[i][j] * tk;
+        for (j = 0; j < n; j++) B[i][j] = A[i][j] * d[j] / d[i] * tk;
     /* on t = h / 2^s: W = sum_k t L^k(Q) / (k + 1)!, L(X) = B^T X + X B with B = A t; E = sum_k B^k / k! */
     identity(n, E);
     identity(n, term);
     for (i = 0; i < n; i++)
         for (j = 0; j < n; j++) {
-            X[i][j] = Q[i][j];
-            W[i][j] = Q[i][j] * tk;
+            X[i][j] = Qb[i][j];
+            W[i][j] = Qb[i][j] * tk;
         }
     fact = 1.0;
     for (k = 1; k < 19; k++) {
@@ -208,6 +214,6 @@ void quadratic_integral(int n, airsusp_matrix A, airsusp_matrix Q, double h, air
             for (j = 0; j < n; j++) W[i][j] += Y[i][j];
         matmul(n, E, E, E);
     }
-    for (i = 0; i < n; i++) /* symmetric to rounding: make it exactly so */
-        for (j = 0; j < i; j++) W[i][j] = W[j][i] = 0.5 * (W[i][j] + W[j][i]);
+    for (i = 0; i < n; i++) /* symmetric to rounding: make it exactly so, and back to the states' scales */
+        for (j = 0; j <= i; j++) W[i][j] = W[j][i] = 0.5 * (W[i][j] + W[j][i]) / (d[i] * d[j]);
 }
