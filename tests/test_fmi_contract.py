@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import re
 import struct
 
 import pytest
@@ -15,6 +16,7 @@ from fmpy import read_model_description
 from fmpy.fmi2 import fmi2Real
 
 from airsusp_fmu.export.build import BuildError, check_pythonfmu_version
+from airsusp_fmu.export.common import include_dir
 from airsusp_fmu.physics import FAVParams, Strut
 
 from airsusp_fmu.compliance.raw import (DISCARD, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED, RawInstance,
@@ -72,6 +74,9 @@ def _blob(f: RawInstance) -> bytes:
 #: time, GUID hash, size of the bytes after it, their checksum
 SERIAL_HEADER = struct.Struct("<8sIiddQQQ")
 STEP_COMPLETE = 1 << 3  # FMI2SM_STEP_COMPLETE
+#: AIRSUSP_SERIAL_VERSION of airsusp_state.h, which both kinds write
+SERIAL_VERSION = int(re.search(r"#define AIRSUSP_SERIAL_VERSION (\d+)u",
+                               (include_dir() / "airsusp_state.h").read_text())[1])
 
 
 def fnv1a(data: bytes) -> int:
@@ -92,7 +97,7 @@ def test_serialized_state_has_the_header_both_kinds_share(fmu_paths, kind):
         assert f.do_step(0.0, 0.01) == OK
         blob = _blob(f)
     magic, version, state, time, last, guid_hash, size, checksum = SERIAL_HEADER.unpack_from(blob)
-    assert (magic, version, state) == (b"AIRSUSPS", 2, STEP_COMPLETE)
+    assert (magic, version, state) == (b"AIRSUSPS", SERIAL_VERSION, STEP_COMPLETE)
     assert time == pytest.approx(0.01, rel=1e-12) and last == pytest.approx(0.01, rel=1e-12)
     assert guid_hash == fnv1a(read_model_description(str(path)).guid.encode())
     assert size == len(blob) - SERIAL_HEADER.size and checksum == fnv1a(blob[SERIAL_HEADER.size:])

@@ -146,7 +146,9 @@ def test_stroke_beyond_semistroke_fails_step(staged_slaves):
 
 
 @pytest.mark.parametrize("name,extra", [("BPRQuarterCar", {}), ("FAVQuarterCar", {"linearized": False}),
-                                        ("BPRStrut", {"linearized": False})])
+                                        ("BPRStrut", {"linearized": False}),
+                                        ("BPRQuarterCar", {"linearized": False, "thermal": True}),
+                                        ("FAVStrut", {"thermal": True})])
 def test_state_roundtrip_through_json_is_exact(staged_slaves, name, extra):
     s = make(staged_slaves, name)
     for k, v in extra.items():
@@ -172,6 +174,10 @@ def test_state_roundtrip_through_json_is_exact(staged_slaves, name, extra):
     again = run(50, 0.1)
     assert first == again                                       # bit for bit
     assert json.loads(blob)["model"]                            # internal states are in the saved state
+    if extra.get("thermal"):   # the chambers' masses and energies (or temperature perturbations) and E_diss
+        n = {"BPR": 3, "FAV": 2}[name[:3]]
+        assert len(json.loads(blob)["model"]) == (2 if "Quarter" in name else 0) + 2 * n + 2
+        assert s.get_real([vr(s, "E_diss")])[0] > 0.0 and s.get_real([vr(s, "Q_w")])[0] != 0.0
 
 
 def test_initial_outputs_follow_parameters_set_in_initialization(staged_slaves):

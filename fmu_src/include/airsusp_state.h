@@ -16,8 +16,9 @@
 
 #include "fmi2_state_machine.h"
 
-/* 2: one header for both kinds, and the status layer's FNV-1a with the standard offset basis */
-#define AIRSUSP_SERIAL_VERSION 2u
+/* 2: one header for both kinds, and the status layer's FNV-1a with the standard offset basis;
+   3: the models' states hold the chambers' energy balance (thermal) and the dissipated work E_diss */
+#define AIRSUSP_SERIAL_VERSION 3u
 static const char AIRSUSP_SERIAL_MAGIC[8] = {'A', 'I', 'R', 'S', 'U', 'S', 'P', 'S'};
 
 typedef struct {
