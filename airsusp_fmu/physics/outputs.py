@@ -29,7 +29,8 @@ from typing import Dict, Iterable, List, Mapping, Optional, Set, Tuple
 
 from .errors import format_number
 
-__all__ = ["THERMAL_OUTPUTS", "CHAMBER_OUTPUTS", "temperature_name", "chamber_output_names", "OUTPUT_RANGES", "EXCURSION_FORMAT", "EXCURSION_FIELDS", "REASON_LINEARIZED", "REASON_NONLINEAR",
+__all__ = ["THERMAL_OUTPUTS", "CHAMBER_OUTPUTS", "temperature_name", "chamber_output_names",
+           "OUTPUT_RANGES", "EXCURSION_FORMAT", "EXCURSION_FIELDS", "REASON_LINEARIZED", "REASON_NONLINEAR",
            "declared_range", "range_text", "excursion_text", "outside", "RangeWatch"]
 
 #: (name, unit, description) of the energy outputs of every BPR and FAV assembly (quarter-car, strut, two-mass

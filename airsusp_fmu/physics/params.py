@@ -261,7 +261,8 @@ class BPRParams(_Pneumatic):
     resistance : int  1 linear R, 2 laminar pipe (D, L, mu), 3 ISO 6358 orifice (C, b)
     linearized : bool  true: the paper's linear model (Eq. 4, 9); false: Eq. 2 per chamber
     thermal : bool  true: energy balance per chamber with wall heat transfer ``h_w`` [W/(m2 K)] to walls at
-        ``T_w`` [K] through ``A_w_S``, ``A_w_DA``, ``A_w_DB`` [m2] (0: ``thermal.wall_temperature``, ``thermal.wall_areas``)
+        ``T_w`` [K] through ``A_w_S``, ``A_w_DA``, ``A_w_DB`` [m2] (0: ``thermal.wall_temperature``,
+        ``thermal.wall_areas``)
     """
 
     M: float = _p(500.0, "kg", "Quarter-car sprung mass")
@@ -283,7 +284,8 @@ class BPRParams(_Pneumatic):
     mu: float = _p(c.MU_AIR, "Pa.s", "Dynamic viscosity of air (resistance = 2)")
     C: float = _p(ORIFICE_C_DEFAULT["BPR"], "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
     b: float = _p(c.B_CRIT, "1", "ISO 6358 critical pressure ratio (resistance = 3)", "unit_interval")
-    linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear adiabatic chambers", "bool")
+    linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear chambers (Eq. 2, or the "
+                                    "energy balance with thermal = true)", "bool")
     gamma: float = _GAS["gamma"]
     R_g: float = _GAS["R_g"]
     P_atm: float = _GAS["P_atm"]
@@ -348,7 +350,8 @@ class FAVParams(_Pneumatic):
     mu: float = _p(c.MU_AIR, "Pa.s", "Dynamic viscosity of air (resistance = 2)")
     C: float = _p(ORIFICE_C_DEFAULT["FAV"], "m3/(s.Pa)", "ISO 6358 sonic conductance (resistance = 3)")
     b: float = _p(c.B_CRIT, "1", "ISO 6358 critical pressure ratio (resistance = 3)", "unit_interval")
-    linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear adiabatic chambers", "bool")
+    linearized: bool = _p(True, "", "true: the paper's linearized model; false: nonlinear chambers (Eq. 2, or the "
+                                    "energy balance with thermal = true)", "bool")
     gamma: float = _GAS["gamma"]
     R_g: float = _GAS["R_g"]
     P_atm: float = _GAS["P_atm"]
