@@ -289,7 +289,7 @@ def test_linearized_dissipation_is_exact_for_any_step():
         f.append((o["P_S"] - o["P_A"]) ** 2 / R_rho0)
     simpson = 1e-3 / 3.0 * (f[0] + f[-1] + 4.0 * sum(f[1:-1:2]) + 2.0 * sum(f[2:-1:2]))
     E1, E2 = one.outputs(0.01, 0.02)["E_diss"], many.outputs(0.01, 0.02)["E_diss"]
-    assert E1 == pytest.approx(E2, rel=1e-11) and E1 == pytest.approx(simpson, rel=1e-8) and E1 > 0.0
+    assert E1 == pytest.approx(E2, rel=1e-12) and E1 == pytest.approx(simpson, rel=1e-8) and E1 > 0.0
     for name, v in one.outputs(0.01, 0.02).items():   # the exact step of the other states too
         assert v == pytest.approx(many.outputs(0.01, 0.02)[name], rel=1e-9, abs=1e-9)
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from typing import Callable, List, Sequence, Tuple
+from typing import Callable, List, Optional, Sequence, Tuple
 
 from .errors import IntegrationError
-from .linalg import Matrix, expm, matmul, matvec
+from .linalg import Matrix, balance, expm, inverse, matmul, matvec, norm1
 
 
 class ExactLinearStep:
@@ -53,11 +53,15 @@ class ExactQuadrature:
     exponential", IEEE TAC 23(3), 1978): expm([[-A^T, Q], [0, A]] tau) = [[., F12], [0, F22]] gives
     W(tau) = F22^T F12, taken over tau = h / 2^k with |A| tau <= 1 (where the block -A^T cannot
     overflow) and doubled k times, W(2 tau) = W(tau) + Phi(tau)^T W(tau) Phi(tau), Phi(2 tau) = Phi(tau)^2.
-    A small cache keeps W per step length.
+    A small cache keeps W per step length. ``T`` (optional, invertible): ``Q`` is the form in the
+    coordinates s' = T s, where the quadrature is taken (A' = T A T^-1) and which ``integral`` maps ``s``
+    to; coordinates in which the form has no cancellation keep W accurate to rounding.
     """
 
-    def __init__(self, A: Matrix, Q: Matrix, cache_size: int = 16):
-        self.A, self.Q = A, Q
+    def __init__(self, A: Matrix, Q: Matrix, T: Optional[Matrix] = None, cache_size: int = 16):
+        if T is not None:
+            A = matmul(T, matmul(A, inverse(T)))
+        self.A, self.Q, self.T = A, Q, T
         self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
         self._cache_size = cache_size
 
@@ -67,18 +71,18 @@ class ExactQuadrature:
             self._cache.move_to_end(h)
             return W
         n = len(self.A)
-        norm = max(sum(abs(v) for v in row) for row in self.A) if n else 0.0
+        d = balance(self.A)   # the norm of A in balanced units decides how far the block can reach
+        norm = norm1([[self.A[i][j] * d[j] / d[i] for j in range(n)] for i in range(n)]) if n else 0.0
         k = max(0, math.ceil(math.log2(norm * h))) if norm * h > 1.0 else 0
         tau = h / 2.0 ** k
         block = [[-self.A[j][i] * tau for j in range(n)] + [q * tau for q in self.Q[i]] for i in range(n)]
         block += [[0.0] * n + [a * tau for a in self.A[i]] for i in range(n)]
         F = expm(block)
-        Phi = [row[n:] for row in F[n:]]
         F12 = [row[n:] for row in F[:n]]
-        W = _mat_tn(Phi, F12)
-        for _ in range(k):
+        W = _mat_tn([row[n:] for row in F[n:]], F12)
+        for j in range(k):   # Phi(tau 2^j) from expm itself: repeated squaring would compound its rounding
+            Phi = expm([[a * tau * 2.0 ** j for a in row] for row in self.A])
             W = [[a + b for a, b in zip(ra, rb)] for ra, rb in zip(W, _mat_tn(Phi, matmul(W, Phi)))]
-            Phi = matmul(Phi, Phi)
         if not all(math.isfinite(v) for row in W for v in row):
             raise IntegrationError(f"the exact quadrature over h = {h!r} s overflows")
         self._cache[h] = W
@@ -88,6 +92,8 @@ class ExactQuadrature:
 
     def integral(self, s: Sequence[float], h: float) -> float:
         """int_0^h s(t)^T Q s(t) dt for s(0) = ``s``."""
+        if self.T is not None:
+            s = matvec(self.T, s)
         Ws = matvec(self.gramian(h), s)
         return sum(a * b for a, b in zip(s, Ws))
 
