@@ -28,6 +28,11 @@ PARAMS = {
 END_STOPS = ["end_stops", "stop_clearance", "k_stop", "k3_stop", "c_stop"]   # every quarter-car and strut
 for _names in PARAMS.values():
     _names.extend(END_STOPS)
+PARAMS["BPR"] += ["thermal", "h_w", "T_w", "A_w_S", "A_w_DA", "A_w_DB"]   # heat in the chambers
+PARAMS["FAV"] += ["thermal", "h_w", "T_w", "A_w_S", "A_w_A"]
+#: every pneumatic quarter-car and strut: the gas temperatures, the heat to the walls, the dissipated work
+THERMAL = {name: ["T_" + p[2:] for p in pressures] + ["Q_w", "E_diss"]
+           for name, pressures in {**QUARTER_CARS, **STRUTS}.items() if pressures}
 
 
 def make(staged_slaves, name):
@@ -66,10 +71,10 @@ def test_interface_contract(staged_slaves, name):
     if name in STRUTS:
         params -= {"M"}
         assert by_causality(s, "input") == {"x", "dx"}
-        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", "F_stop", "dF", *STRUTS[name]}
+        assert by_causality(s, "output") == {"F", "F_dyn", "m_flow", "F_stop", "dF", *STRUTS[name], *THERMAL[name]}
     else:
         assert by_causality(s, "input") == {"u", "du"}
-        extra = {"m_flow"} if QUARTER_CARS[name] else set()
+        extra = {"m_flow", *THERMAL[name]} if QUARTER_CARS[name] else set()
         assert by_causality(s, "output") == {"z", "v", "a", "F", "stroke", "F_stop", *QUARTER_CARS[name], *extra}
     assert by_causality(s, "parameter") == params
 
@@ -141,7 +146,9 @@ def test_stroke_beyond_semistroke_fails_step(staged_slaves):
 
 
 @pytest.mark.parametrize("name,extra", [("BPRQuarterCar", {}), ("FAVQuarterCar", {"linearized": False}),
-                                        ("BPRStrut", {"linearized": False})])
+                                        ("BPRStrut", {"linearized": False}),
+                                        ("BPRQuarterCar", {"linearized": False, "thermal": True}),
+                                        ("FAVStrut", {"thermal": True})])
 def test_state_roundtrip_through_json_is_exact(staged_slaves, name, extra):
     s = make(staged_slaves, name)
     for k, v in extra.items():
@@ -167,6 +174,10 @@ def test_state_roundtrip_through_json_is_exact(staged_slaves, name, extra):
     again = run(50, 0.1)
     assert first == again                                       # bit for bit
     assert json.loads(blob)["model"]                            # internal states are in the saved state
+    if extra.get("thermal"):   # the chambers' masses and energies (or temperature perturbations) and E_diss
+        n = {"BPR": 3, "FAV": 2}[name[:3]]
+        assert len(json.loads(blob)["model"]) == (2 if "Quarter" in name else 0) + 2 * n + 2
+        assert s.get_real([vr(s, "E_diss")])[0] > 0.0 and s.get_real([vr(s, "Q_w")])[0] != 0.0
 
 
 def test_initial_outputs_follow_parameters_set_in_initialization(staged_slaves):

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from .components import Chamber, LaminarPipe, reservoir
 from .errors import IntegrationError, StrokeLimitError, Violation
+from .outputs import temperature_name
 from .params import BPRParams, FAVParams, resistance_law
+from .thermal import wall_areas, wall_temperature
 
 
 @dataclass(frozen=True)
@@ -29,14 +31,29 @@ class Link:
 
 
 @dataclass(frozen=True)
+class Walls:
+    """The chambers' walls of the energy balance: coefficient ``h_w`` [W/(m2 K)], area per chamber
+    ``areas`` [m2] (in the network's chamber order), temperature ``T_w`` [K]."""
+
+    h_w: float
+    areas: Tuple[float, ...]
+    T_w: float
+
+
+@dataclass(frozen=True)
 class Network:
-    """Chambers joined by resistances, all moved by one strut extension ``x`` [m]."""
+    """Chambers joined by resistances, all moved by one strut extension ``x`` [m].
+
+    ``walls``: None for the paper's isentropic chambers, the :class:`Walls` of the energy balance
+    (``thermal = true``) otherwise.
+    """
 
     chambers: Tuple[Chamber, ...]
     links: Tuple[Link, ...]
     gamma: float
     R_g: float
     P_atm: float
+    walls: Optional[Walls] = None
 
     @property
     def pressure_names(self) -> List[str]:
@@ -132,6 +149,28 @@ class Network:
         """Absolute pressures [Pa] of the linear model from states q and extension x [m]."""
         return [ch.P0 + qi - ch.linear_stiffness(self.gamma) * x for ch, qi in zip(self.chambers, q)]
 
+    # ---------------------------------------------------------------- outputs per chamber
+    @property
+    def temperature_names(self) -> List[str]:
+        return [temperature_name(ch.name) for ch in self.chambers]
+
+    def isentropic_temperatures(self, P: Sequence[float]) -> List[float]:
+        """Gas temperatures [K] on the isentropes of Eq. 2 at absolute pressures ``P`` [Pa]."""
+        return [ch.temperature(p, self.gamma) for ch, p in zip(self.chambers, P)]
+
+    def linear_temperatures(self, P: Sequence[float]) -> List[float]:
+        """The isentropes' temperatures linearized at the static state: T0 (1 + (gamma-1)/gamma (P - P0)/P0) [K]."""
+        k = (self.gamma - 1.0) / self.gamma
+        return [ch.T0 * (1.0 + k * (p - ch.P0) / ch.P0) for ch, p in zip(self.chambers, P)]
+
+    def energy_outputs(self, P: Sequence[float], T: Sequence[float], Q_w: float, E_diss: float) -> Dict[str, float]:
+        """The outputs after an assembly's own: ``Q_w`` [W], ``E_diss`` [J], then the pressures ``P`` [Pa] and
+        temperatures ``T`` [K] of the chambers (``outputs.THERMAL_OUTPUTS``, ``outputs.CHAMBER_OUTPUTS`` order)."""
+        out = {"Q_w": Q_w, "E_diss": E_diss}
+        out.update(zip(self.pressure_names, P))
+        out.update(zip(self.temperature_names, T))
+        return out
+
     def linear_flows(self, P: Sequence[float]) -> List[float]:
         return [(P[ln.a] - P[ln.b]) / Rl for ln, Rl in zip(self.links, self.linear_R())]
 
@@ -165,14 +204,21 @@ def bpr_network(p: BPRParams) -> Network:
     S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_S0, p.T_D0, p.h_S, "h_S")  # isolated: its T0 never enters
     DA = Chamber("P_DA", p.A_D, +1, p.V_D0, p.P_D0, p.T_D0, p.h_D, "h_D")
     DB = Chamber("P_DB", p.A_D, -1, p.V_D0, p.P_D0, p.T_D0, p.h_D, "h_D")
-    return Network((S, DA, DB), (Link(1, 2, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
+    return Network((S, DA, DB), (Link(1, 2, resistance_law(p)),), p.gamma, p.R_g, p.P_atm, _walls(p))
 
 
 def fav_network(p: FAVParams) -> Network:
     """FAV (Fig. 6): spring S joined to reservoir A through the resistance S -> A."""
     S = Chamber("P_S", p.A_S, +1, p.V_S0, p.P_0, p.T_0, p.h_S, "h_S")
     A = reservoir("P_A", p.V_A0, p.P_0, p.T_0)
-    return Network((S, A), (Link(0, 1, resistance_law(p)),), p.gamma, p.R_g, p.P_atm)
+    return Network((S, A), (Link(0, 1, resistance_law(p)),), p.gamma, p.R_g, p.P_atm, _walls(p))
+
+
+def _walls(p) -> Optional[Walls]:
+    """The design's chamber walls with thermal = true (areas by ``thermal.wall_areas``, in chamber order)."""
+    if not p.thermal:
+        return None
+    return Walls(p.h_w, tuple(wall_areas(p).values()), wall_temperature(p))
 
 
 #: architecture name -> (parameter class, composition)
