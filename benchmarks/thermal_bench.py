@@ -11,7 +11,8 @@ wall heat (h_w, T_w and the wall areas at their defaults):
    in a C loop (a small C program compiled here with gcc loads the binary; 2000 steps of warm-up, then
    ``--c-steps`` steps) [us/step];
 2. **pythonfmu**: the same steps through fmpy's FMU2Slave (setReal, doStep, getReal of every output),
-   the best of ``--repeat`` runs of ``--steps`` steps [us/step]; and the Python physics alone
+   the best of ``--repeat`` blocks of ``--steps`` steps, the blocks of the isentropic and the thermal
+   instance taken in turn [us/step]; and the Python physics alone
    (``assembly.step``), the part of that step the energy balance changes [us/step].
 
 Run: ``python benchmarks/thermal_bench.py [--fmu-dir DIR] [--steps N] [--repeat N] [--c-steps N]``.
@@ -139,43 +140,65 @@ def native_figures(folder: Path, steps: int):
     return out
 
 
-def fmpy_step_us(path: Path, start, amp: float, steps: int, repeat: int) -> float:
-    md, vr, inputs = _vr(path)
-    outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="bench")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setBoolean([vr["linearized"], vr["thermal"]], [False, start["thermal"]])
-    fmu.setInteger([vr["resistance"]], [start["resistance"]])
-    fmu.exitInitializationMode()
-    vin, t, best = [vr[inputs[0]], vr[inputs[1]]], 0.0, math.inf
-    for _ in range(repeat):
+class _FMPYRun:
+    """One nonlinear FMU instance through fmpy, driven on by blocks of steps (setReal, doStep, getReal)."""
+
+    def __init__(self, path: Path, start, amp: float):
+        md, vr, inputs = _vr(path)
+        self.outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.fmu.setBoolean([vr["linearized"], vr["thermal"]], [False, start["thermal"]])
+        self.fmu.setInteger([vr["resistance"]], [start["resistance"]])
+        self.fmu.exitInitializationMode()
+        self.vin, self.amp, self.t = [vr[inputs[0]], vr[inputs[1]]], amp, 0.0
+
+    def block_us(self, steps: int) -> float:
         t0 = time.perf_counter()
         for _ in range(steps):
-            u0, u1 = amp * math.sin(OMEGA * t), amp * math.sin(OMEGA * (t + H))
-            fmu.setReal(vin, [u0, (u1 - u0) / H])
-            fmu.doStep(t, H)
-            fmu.getReal(outs)
-            t += H
-        best = min(best, (time.perf_counter() - t0) / steps * 1e6)
-    fmu.terminate()
-    fmu.freeInstance()
-    return best
+            u0, u1 = self.amp * math.sin(OMEGA * self.t), self.amp * math.sin(OMEGA * (self.t + H))
+            self.fmu.setReal(self.vin, [u0, (u1 - u0) / H])
+            self.fmu.doStep(self.t, H)
+            self.fmu.getReal(self.outs)
+            self.t += H
+        return (time.perf_counter() - t0) / steps * 1e6
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
 
 
-def physics_step_us(assembly, cls, start, amp: float, steps: int, repeat: int) -> float:
-    model = assembly(cls().replace(linearized=False, **start))
-    t, best = 0.0, math.inf
-    for _ in range(repeat):
+class _PhysicsRun:
+    """The Python physics alone (``assembly.step``), driven on by blocks of steps."""
+
+    def __init__(self, assembly, cls, start, amp: float):
+        self.model, self.amp, self.t = assembly(cls().replace(linearized=False, **start)), amp, 0.0
+
+    def block_us(self, steps: int) -> float:
         t0 = time.perf_counter()
         for _ in range(steps):
-            u0, u1 = amp * math.sin(OMEGA * t), amp * math.sin(OMEGA * (t + H))
-            model.step(H, u0, (u1 - u0) / H)
-            t += H
-        best = min(best, (time.perf_counter() - t0) / steps * 1e6)
-    return best
+            u0, u1 = self.amp * math.sin(OMEGA * self.t), self.amp * math.sin(OMEGA * (self.t + H))
+            self.model.step(H, u0, (u1 - u0) / H)
+            self.t += H
+        return (time.perf_counter() - t0) / steps * 1e6
+
+    def close(self):
+        pass
+
+
+def interleaved(iso, th, steps: int, repeat: int):
+    """(isentropic, thermal) us per step: blocks of the two runs taken in turn, the best block of each (a
+    load that comes and goes on the machine hits both alike)."""
+    a, b = math.inf, math.inf
+    for _ in range(repeat):
+        a = min(a, iso.block_us(steps))
+        b = min(b, th.block_us(steps))
+    iso.close()
+    th.close()
+    return a, b
 
 
 def report(title, rows):
@@ -194,8 +217,8 @@ def report(title, rows):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", type=Path, default=None, help="folder of built FMUs, both kinds (default: build)")
-    ap.add_argument("--steps", type=int, default=1000, help="steps per pythonfmu timing run (1000)")
-    ap.add_argument("--repeat", type=int, default=3, help="pythonfmu timing runs, the best counts (3)")
+    ap.add_argument("--steps", type=int, default=200, help="steps per pythonfmu timing block (200)")
+    ap.add_argument("--repeat", type=int, default=7, help="pythonfmu timing blocks of each model, the best counts (7)")
     ap.add_argument("--c-steps", type=int, default=20000, help="steps of the native C loop (20000)")
     args = ap.parse_args()
     tmp = None
@@ -212,13 +235,15 @@ def main() -> int:
     for name, (assembly, cls, amp) in MODELS.items():
         for law in LAWS:
             iso, th = ({"thermal": False, "resistance": law}, {"thermal": True, "resistance": law})
-            rows_fmu.append((f"{name} R{law}", fmpy_step_us(folder / f"{name}.fmu", iso, amp, args.steps, args.repeat),
-                             fmpy_step_us(folder / f"{name}.fmu", th, amp, args.steps, args.repeat)))
+            path = folder / f"{name}.fmu"
+            rows_fmu.append((f"{name} R{law}", *interleaved(_FMPYRun(path, iso, amp), _FMPYRun(path, th, amp),
+                                                           args.steps, args.repeat)))
             rows_py.append((f"{assembly.__name__}({cls.__name__}) R{law}",
-                            physics_step_us(assembly, cls, iso, amp, args.steps, args.repeat),
-                            physics_step_us(assembly, cls, th, amp, args.steps, args.repeat)))
+                            *interleaved(_PhysicsRun(assembly, cls, iso, amp), _PhysicsRun(assembly, cls, th, amp),
+                                         args.steps, args.repeat)))
     ok &= report(f"2. pythonfmu: setReal, doStep of {H:g} s, getReal of every output through fmpy, best of "
-                 f"{args.repeat} x {args.steps} steps, nonlinear [us/step]", rows_fmu)
+                 f"{args.repeat} blocks of {args.steps} steps taken in turn with the isentropic twin, nonlinear "
+                 f"[us/step]", rows_fmu)
     ok &= report("   the Python physics alone (assembly.step), the same drive [us/step]", rows_py)
     if tmp is not None:
         tmp.cleanup()

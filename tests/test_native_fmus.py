@@ -166,6 +166,14 @@ CASES = [(name, law, lin) for name in FMU_NAMES if not name.startswith("Passive"
         [(name, None, True) for name in FMU_NAMES if name.startswith("Passive")]
 
 
+#: E_diss of the linearized models, relative: the pythonfmu kind's quadrature (Van Loan's block exponential,
+#: physics/integrators.py) is within 2e-10 of an integration by scipy at rtol 1e-13 over these drives (the
+#: linearized BPR and FAV quarter-cars, 200 steps of 10 ms or uneven: 3e-11 to 1.8e-10), the native one
+#: (balanced Taylor series and doubling, linalg.c) within 1e-14 (tests/test_thermal_native.py); every other
+#: output agrees to 1e-11
+E_DISS_LINEARIZED_TOL = 1e-9
+
+
 @pytest.mark.parametrize("plan", ["2e-3", "1e-2", "uneven"])
 @pytest.mark.parametrize("name,law,linearized", CASES)
 def test_trajectory_equals_the_pythonfmu_twin(fmu_dir, name, law, linearized, plan):
@@ -174,11 +182,15 @@ def test_trajectory_equals_the_pythonfmu_twin(fmu_dir, name, law, linearized, pl
     py, native = _pair(fmu_dir, name)
     a = run(py, start, hs, "Strut" in name)
     b = run(native, start, hs, "Strut" in name)
-    tol = 1e-11 if linearized else 1e-8
+    m = _raw(native)
+    names = _real_outputs(m)
+    m.free()
+    tol = np.array([E_DISS_LINEARIZED_TOL if linearized and n == "E_diss" else 1e-11 if linearized else 1e-8
+                    for n in names])
     scale = np.max(np.abs(a), axis=0)
     assert np.all(np.isfinite(b))
     err = np.max(np.abs(a - b), axis=0) / np.where(scale > 0, scale, 1.0)
-    assert np.all(err <= tol), dict(zip(_real_outputs(_raw(native)), err))
+    assert np.all(err <= tol), {n: e for n, e, t in zip(names, err, tol) if not e <= t}
 
 
 # ---------------------------------------------------------------------- the error contract

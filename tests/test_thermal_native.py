@@ -302,10 +302,40 @@ def test_c_thermal_model_equals_the_python_physics(lib, assembly, cls, changes, 
     exact linear steps to 1e-11, Dormand-Prince to 1e-8 of each output's range (issue 17's native check)."""
     from airsusp_fmu import physics
     params = cls().replace(thermal=True, h_w=200.0, **changes)
-    plan = [1e-3, 3.7e-3, 0.5e-3, 7e-3] * 25
+    plan = [1e-3, 3.7e-3, 0.5e-3, 7e-3] * 16  # 0.2 s: the road reaches its crest, the stops and the lift-off
     names, py = python_drive(getattr(physics, assembly), params, amplitude, plan)
     c_names, c = c_plan_drive(lib, KINDS[assembly], params, amplitude, plan)
     assert c_names == names
     scale = np.max(np.abs(py), axis=0)
     err = np.max(np.abs(c - py), axis=0) / np.where(scale > 0, scale, 1.0)
     assert np.all(err <= (1e-11 if changes["linearized"] else 1e-8)), dict(zip(names, err))
+    if changes.get("end_stops"):
+        assert np.abs(py[:, names.index("F_stop")]).max() > 0.0  # the drive engaged a stop
+
+
+@pytest.mark.parametrize("cls", [BPRParams, FAVParams])
+def test_c_linearized_e_diss_is_the_exact_integral(lib, cls):
+    """E_diss of the linearized isentropic quarter-car, the integral of (P_a - P_b)^2 / (R rho0) along the exact
+    steps, against scipy integrating it beside ds/dt = A s (rtol 1e-13) over uneven steps of up to 20 ms:
+    within 1e-13 of its final value (measured 1e-14; the pythonfmu kind's Van Loan quadrature: 2e-10)."""
+    from airsusp_fmu import physics
+    params = cls()
+    plan = [1e-3, 2e-2, 3.7e-3, 0.5e-3, 1.1e-2] * 10
+    names, c = c_plan_drive(lib, 1, params, 0.02, plan)
+    model = physics.QuarterCar(params)
+    A, net, n = np.array(model.A), model.net, len(model.A) - 2
+    (a, b), R = (net.links[0].a, net.links[0].b), net.linear_R()[0]
+    rho0 = net.chambers[a].P0 / (params.R_g * net.chambers[a].T0)
+
+    def f(t, y):
+        P = net.linear_pressures(list(y[2:n]), y[0] - y[n])
+        return list(A @ y[:-1]) + [(P[a] - P[b]) ** 2 / (R * rho0)]
+    y, t, ref = np.zeros(n + 3), 0.0, []
+    for h in plan:
+        w0, w1 = 0.02 * math.sin(9 * t), 0.02 * math.sin(9 * (t + h))
+        y[n], y[n + 1] = w0, (w1 - w0) / h
+        y = solve_ivp(f, (0.0, h), y, method="DOP853", rtol=1e-13, atol=1e-18).y[:, -1]
+        ref.append(y[-1])
+        t += h
+    E = c[:, names.index("E_diss")]
+    assert np.max(np.abs(E - ref)) <= 1e-13 * ref[-1]
