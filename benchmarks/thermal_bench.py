@@ -9,7 +9,8 @@ wall heat (h_w, T_w and the wall areas at their defaults):
 
 1. **native**: ``fmi2DoStep`` with ``fmi2SetReal`` of the input and its rate before each step, timed
    in a C loop (a small C program compiled here with gcc loads the binary; 2000 steps of warm-up, then
-   ``--c-steps`` steps) [us/step];
+   ``--c-steps`` steps in blocks of 1000, the isentropic and the thermal instance in turn, the best
+   block of each) [us/step];
 2. **pythonfmu**: the same steps through fmpy's FMU2Slave (setReal, doStep, getReal of every output),
    the best of ``--repeat`` blocks of ``--steps`` steps, the blocks of the isentropic and the thermal
    instance taken in turn [us/step]; and the Python physics alone
@@ -66,7 +67,32 @@ typedef void (*free_t)(void *);
 struct cb { void *l, *a, *f, *s, *e; };
 static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
 /* usage: loop <binary> <guid> <vr w> <vr dw> <vr linearized> <vr thermal> <vr resistance> <law> <amplitude> <steps>
-   prints the us per step of the isentropic and of the thermal model, nonlinear, one after the other */
+   prints the us per step of the isentropic and of the thermal model, nonlinear: blocks of 1000 steps of the two
+   instances in turn (after 2000 of warm-up each), the best block of each */
+static void *make(inst_t inst, setup_t setup, c_t enter, c_t leave, b_t setb, i_t seti, const char *guid,
+                  const unsigned *vb, unsigned vres, int thermal, int law) {
+    static struct cb cb = {0, 0, 0, 0, 0};
+    int flags[2] = {0, thermal};
+    void *c = inst("bench", 1, guid, "", &cb, 0, 0);
+    if (!c) return NULL;
+    setup(c, 0, 0.0, 0.0, 0, 0.0);
+    enter(c);
+    setb(c, vb, 2, flags);
+    seti(c, &vres, 1, &law);
+    leave(c);
+    return c;
+}
+static int run(sr_t setr, ds_t step, void *c, const unsigned *vr, double amp, double *t, int n) {
+    double hs = 1e-3, in[2];
+    int k;
+    for (k = 0; k < n; k++, *t += hs) {
+        in[0] = amp * sin(9.42477796076938 * *t);
+        in[1] = (amp * sin(9.42477796076938 * (*t + hs)) - in[0]) / hs;
+        setr(c, vr, 2, in);
+        if (step(c, *t, hs, 1) > 1) return 1;
+    }
+    return 0;
+}
 int main(int argc, char **argv) {
     void *h = dlopen(argv[1], RTLD_NOW);
     if (!h || argc != 11) { printf("cannot load\n"); return 2; }
@@ -78,31 +104,25 @@ int main(int argc, char **argv) {
     sr_t setr = (sr_t)dlsym(h, "fmi2SetReal");
     ds_t step = (ds_t)dlsym(h, "fmi2DoStep");
     free_t fr = (free_t)dlsym(h, "fmi2FreeInstance");
-    struct cb cb = {0, 0, 0, 0, 0};
     unsigned vr[2] = {(unsigned)atoi(argv[3]), (unsigned)atoi(argv[4])}, vb[2] = {(unsigned)atoi(argv[5]),
              (unsigned)atoi(argv[6])}, vres = (unsigned)atoi(argv[7]);
-    double amp = atof(argv[9]);
-    int law = atoi(argv[8]), n = atoi(argv[10]), thermal, k;
-    for (thermal = 0; thermal <= 1; thermal++) {
-        double t = 0.0, hs = 1e-3, t0 = 0.0, in[2];
-        int flags[2] = {0, thermal};
-        void *c = inst("bench", 1, argv[2], "", &cb, 0, 0);
-        if (!c) { printf("instantiate failed\n"); return 2; }
-        setup(c, 0, 0.0, 0.0, 0, 0.0);
-        enter(c);
-        setb(c, vb, 2, flags);
-        seti(c, &vres, 1, &law);
-        leave(c);
-        for (k = 0; k < 2000 + n; k++, t += hs) {
-            if (k == 2000) t0 = now();
-            in[0] = amp * sin(9.42477796076938 * t);
-            in[1] = (amp * sin(9.42477796076938 * (t + hs)) - in[0]) / hs;
-            setr(c, vr, 2, in);
-            if (step(c, t, hs, 1) > 1) { printf("step failed\n"); return 1; }
-        }
-        printf("%s_us %.4f\n", thermal ? "thermal" : "isentropic", (now() - t0) / n * 1e6);
-        fr(c);
+    double amp = atof(argv[9]), t[2] = {0.0, 0.0}, best[2] = {1e300, 1e300};
+    int law = atoi(argv[8]), n = atoi(argv[10]), i, b;
+    void *c[2];
+    for (i = 0; i < 2; i++) {
+        c[i] = make(inst, setup, enter, leave, setb, seti, argv[2], vb, vres, i, law);
+        if (!c[i] || run(setr, step, c[i], vr, amp, &t[i], 2000)) { printf("failed\n"); return 1; }
     }
+    for (b = 0; b < (n + 999) / 1000; b++)
+        for (i = 0; i < 2; i++) {
+            double t0 = now(), us;
+            if (run(setr, step, c[i], vr, amp, &t[i], 1000)) { printf("step failed\n"); return 1; }
+            us = (now() - t0) / 1000 * 1e6;
+            if (us < best[i]) best[i] = us;
+        }
+    printf("isentropic_us %.4f\nthermal_us %.4f\n", best[0], best[1]);
+    fr(c[0]);
+    fr(c[1]);
     return 0;
 }
 """
@@ -228,8 +248,8 @@ def main() -> int:
         folder = Path(tmp.name)
         build_all(folder, quiet=True, kind="all")
     native = native_figures(folder, args.c_steps)
-    ok = report(f"1. native: setReal + fmi2DoStep of {H:g} s in a C loop, {args.c_steps} steps after 2000 of "
-                f"warm-up, nonlinear [us/step]",
+    ok = report(f"1. native: setReal + fmi2DoStep of {H:g} s in a C loop, the best of blocks of 1000 steps "
+                f"({args.c_steps} in all, the two instances in turn), nonlinear [us/step]",
                 [(f"{name} R{law}", *native[name, law]) for name, law in native])
     rows_fmu, rows_py = [], []
     for name, (assembly, cls, amp) in MODELS.items():
