@@ -57,6 +57,12 @@ int h_step(double h, double w, double dw) {
     airsusp_error err;
     return (int)assembly_step(&A, h, w, dw, &err);
 }
+int h_wall_areas(double *out) {
+    int i;
+    for (i = 0; i < A.net.n_chambers; i++) out[i] = A.net.chambers[i].A_w;
+    out[i] = A.net.T_w;
+    return A.net.n_chambers;
+}
 int h_outputs(double w, double dw, double *out, const char **names) {
     airsusp_error err;
     int i;
@@ -339,3 +345,23 @@ def test_c_linearized_e_diss_is_the_exact_integral(lib, cls):
         t += h
     E = c[:, names.index("E_diss")]
     assert np.max(np.abs(E - ref)) <= 1e-13 * ref[-1]
+
+
+@pytest.mark.parametrize("cls,given", [(BPRParams, {}), (FAVParams, {}), (BPRParams, {"A_w_DB": 0.03, "T_w": 300.0}),
+                                       (FAVParams, {"A_w_S": 0.2, "A_w_A": 0.4})])
+def test_c_wall_rule_equals_the_python_rule(lib, cls, given):
+    """The C's wall areas and wall temperature are physics.thermal's wall_areas and wall_temperature (0: from the
+    geometry, a cylinder's ends and mantle, the reservoir as tall as its diameter; the static temperature)."""
+    from airsusp_fmu.physics.thermal import wall_areas, wall_temperature
+    params = cls().replace(thermal=True, **given)
+    lib.h_clear()
+    for f in dataclasses.fields(params):
+        lib.h_set(f.name.encode(), float(getattr(params, f.name)))
+    lib.h_init(2, 1 if cls is BPRParams else 2)
+    out = (ctypes.c_double * 4)()
+    n = lib.h_wall_areas(out)
+    expected = list(wall_areas(params).values()) + [wall_temperature(params)]
+    assert list(out)[:n + 1] == pytest.approx(expected, rel=1e-15, abs=0.0)
+    for name, value in given.items():
+        if name.startswith("A_w"):
+            assert out[list(wall_areas(params)).index(name)] == value
