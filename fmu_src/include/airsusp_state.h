@@ -17,7 +17,7 @@
 #include "fmi2_state_machine.h"
 
 /* 2: one header for both kinds, and the status layer's FNV-1a with the standard offset basis;
-   3: the states of the chambers' energy balance and E_diss (thermal models) */
+   3: the models' states hold the chambers' energy balance (thermal) and the dissipated work E_diss */
 #define AIRSUSP_SERIAL_VERSION 3u
 static const char AIRSUSP_SERIAL_MAGIC[8] = {'A', 'I', 'R', 'S', 'U', 'S', 'P', 'S'};
 
