@@ -166,14 +166,6 @@ CASES = [(name, law, lin) for name in FMU_NAMES if not name.startswith("Passive"
         [(name, None, True) for name in FMU_NAMES if name.startswith("Passive")]
 
 
-#: E_diss of the linearized models, relative: the pythonfmu kind's quadrature (Van Loan's block exponential,
-#: physics/integrators.py) is within 2e-10 of an integration by scipy at rtol 1e-13 over these drives (the
-#: linearized BPR and FAV quarter-cars, 200 steps of 10 ms or uneven: 3e-11 to 1.8e-10), the native one
-#: (balanced Taylor series and doubling, linalg.c) within 1e-14 (tests/test_thermal_native.py); every other
-#: output agrees to 1e-11
-E_DISS_LINEARIZED_TOL = 1e-9
-
-
 @pytest.mark.parametrize("plan", ["2e-3", "1e-2", "uneven"])
 @pytest.mark.parametrize("name,law,linearized", CASES)
 def test_trajectory_equals_the_pythonfmu_twin(fmu_dir, name, law, linearized, plan):
@@ -185,8 +177,7 @@ def test_trajectory_equals_the_pythonfmu_twin(fmu_dir, name, law, linearized, pl
     m = _raw(native)
     names = _real_outputs(m)
     m.free()
-    tol = np.array([E_DISS_LINEARIZED_TOL if linearized and n == "E_diss" else 1e-11 if linearized else 1e-8
-                    for n in names])
+    tol = np.full(len(names), 1e-11 if linearized else 1e-8)
     scale = np.max(np.abs(a), axis=0)
     assert np.all(np.isfinite(b))
     err = np.max(np.abs(a - b), axis=0) / np.where(scale > 0, scale, 1.0)
@@ -230,6 +221,8 @@ def _bad_cases():
         ("BPRQuarterCar", "several bad parameters at once", set_init(R=-1.0, V_S0=0.0, gamma=0.5)),
         ("BPRQuarterCar", "unknown resistance law", set_init(resistance=5)),
         ("BPRQuarterCar", "linearized orifice", set_init(resistance=3, linearized=True)),
+        ("BPRQuarterCar", "linearized energy balance, wall at another temperature",
+         set_init(thermal=True, T_w=300.0)),
         ("BPRQuarterCar", "not levelled", set_init(P_S0=7e5)),
         ("BPRQuarterCar", "stroke beyond the volume", set_init(h_S=0.5)),
         ("BPRQuarterCar", "P below atmospheric", set_init(P_D0=5e4)),

@@ -323,7 +323,7 @@ def test_c_thermal_model_equals_the_python_physics(lib, assembly, cls, changes, 
 def test_c_linearized_e_diss_is_the_exact_integral(lib, cls):
     """E_diss of the linearized isentropic quarter-car, the integral of (P_a - P_b)^2 / (R rho0) along the exact
     steps, against scipy integrating it beside ds/dt = A s (rtol 1e-13) over uneven steps of up to 20 ms:
-    within 1e-13 of its final value (measured 1e-14; the pythonfmu kind's Van Loan quadrature: 2e-10)."""
+    within 1e-13 of its final value (measured 1e-14)."""
     from airsusp_fmu import physics
     params = cls()
     plan = [1e-3, 2e-2, 3.7e-3, 0.5e-3, 1.1e-2] * 10
@@ -347,7 +347,7 @@ def test_c_linearized_e_diss_is_the_exact_integral(lib, cls):
     assert np.max(np.abs(E - ref)) <= 1e-13 * ref[-1]
 
 
-@pytest.mark.parametrize("cls,given", [(BPRParams, {}), (FAVParams, {}), (BPRParams, {"A_w_DB": 0.03, "T_w": 300.0}),
+@pytest.mark.parametrize("cls,given", [(BPRParams, {}), (FAVParams, {}), (BPRParams, {"A_w_DB": 0.03, "T_w": 300.0, "linearized": False}),
                                        (FAVParams, {"A_w_S": 0.2, "A_w_A": 0.4})])
 def test_c_wall_rule_equals_the_python_rule(lib, cls, given):
     """The C's wall areas and wall temperature are physics.thermal's wall_areas and wall_temperature (0: from the
@@ -363,5 +363,5 @@ def test_c_wall_rule_equals_the_python_rule(lib, cls, given):
     expected = list(wall_areas(params).values()) + [wall_temperature(params)]
     assert list(out)[:n + 1] == pytest.approx(expected, rel=1e-15, abs=0.0)
     for name, value in given.items():
-        if name.startswith("A_w"):
+        if name.startswith("A_w_"):
             assert out[list(wall_areas(params)).index(name)] == value

@@ -14,7 +14,6 @@ import pytest
 from airsusp_fmu.export.native import native_path
 
 from test_fmus import Master
-from test_native_fmus import E_DISS_LINEARIZED_TOL
 
 pytestmark = pytest.mark.fmu
 
@@ -68,9 +67,7 @@ def test_native_equals_pythonfmu_through_lift_off_and_stops(fmu_dir, name, start
     _, b = _run(native_path(fmu_dir, name), start, PLANS[plan])
     scale = np.max(np.abs(a), axis=0)
     err = np.max(np.abs(a - b), axis=0) / np.where(scale > 0, scale, 1.0)
-    # E_diss of a linearized model: the pythonfmu kind's quadrature is the less accurate, 2e-10 (see
-    # test_native_fmus.E_DISS_LINEARIZED_TOL)
-    tol = np.array([max(tol, E_DISS_LINEARIZED_TOL) if n == "E_diss" else tol for n in names])
+    tol = np.full(len(names), tol)
     assert np.all(err <= tol), {n: e for n, e, t in zip(names, err, tol) if not e <= t}
     if "lift_off" in names:
         flown = a[:, names.index("lift_off")]

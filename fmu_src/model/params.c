@@ -22,11 +22,21 @@ double params_R_linear(airsusp_design design, const airsusp_params *p) {
     return p->R;
 }
 
-static void gas_checks(const airsusp_params *p, airsusp_violations *out) {
+static void gas_checks(airsusp_design design, const airsusp_params *p, airsusp_violations *out) {
+    double T0 = design == AIRSUSP_BPR ? p->T_D0 : p->T_0;
     if (p->linearized && p->resistance == AIRSUSP_RESISTANCE_ORIFICE)
         violations_add(out, "linearized", "True", "1",
                        "linearized = true needs resistance 1 or 2: the ISO 6358 orifice (3) has no linearization "
                        "at zero pressure difference (infinite slope)");
+    if (p->linearized && p->thermal && !(p->T_w == 0.0 || p->T_w == T0)) {
+        char num[64], t0[64], rule[AIRSUSP_TEXT];
+        airsusp_format_number(p->T_w, num, sizeof num);
+        airsusp_repr(T0, t0, sizeof t0);
+        snprintf(rule, sizeof rule, "T_w = 0 or T_w = %s K (the static temperature) with linearized = true and "
+                 "thermal = true: the linearized model is about the static equilibrium, which a wall at another "
+                 "temperature does not keep", t0);
+        violations_add(out, "T_w", num, "K", rule);
+    }
 }
 
 /* the chamber volume V0 - A h must stay >= 0 over the whole travel */
@@ -95,7 +105,7 @@ void params_cross_checks(airsusp_design design, const airsusp_params *p, airsusp
         stop_checks(design, p, out);
         return;
     }
-    gas_checks(p, out);
+    gas_checks(design, p, out);
     travel("h_S", p->h_S, p->A_S, p->V_S0, "V_S0", "A_S", out);
     if (design == AIRSUSP_BPR) travel("h_D", p->h_D, p->A_D, p->V_D0, "V_D0", "A_D", out);
     stop_checks(design, p, out);
