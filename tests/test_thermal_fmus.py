@@ -32,7 +32,8 @@ def test_pythonfmu_runs_the_energy_balance(fmu_paths, name, assembly, params, st
         model.step(h, table[w][k], table[dw][k])
         ref = model.outputs(table[w][k] + table[dw][k] * h, table[dw][k])
         for o in outs:
-            assert res[o][k + 1] == pytest.approx(ref[o], rel=1e-12, abs=1e-12), (k, o)
+            # fmpy's input interpolation at t_k (its times accumulate h) moves the inputs by rounding
+            assert res[o][k + 1] == pytest.approx(ref[o], rel=1e-9, abs=1e-12), (k, o)
     assert res["E_diss"][-1] > 0.0 and res["Q_w"][-1] != 0.0
     assert res["T_S"][-1] != pytest.approx(physics.network_for(params()).chambers[0].temperature(
         res["P_S"][-1], params().gamma), rel=1e-6)    # off the isentrope: the gas exchanged heat

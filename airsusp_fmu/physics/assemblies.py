@@ -26,7 +26,7 @@ from .components import EndStop
 from .constants import RESISTANCE_ORIFICE
 from .gas import gas_model
 from .integrators import ExactLinearStep, ExactQuadrature, dopri45, hybrid_step
-from .linalg import affine_map, expm, identity, linear_matrix, matvec
+from .linalg import affine_map, expm, linear_matrix, matvec
 from .params import PassiveParams, levelling_violations
 from .rules import violation
 from .table1 import passive_coefficients
@@ -98,30 +98,14 @@ class Assembly:
     def _dissipation_quadrature(self, A, chambers: slice, stroke) -> ExactQuadrature:
         """The exact quadrature of E_diss over a linear step of ``ds/dt = A s``: dE/dt = s^T Q s with
         Q = sum over links of c c^T / (R rho0), c^T s = p_a - p_b (the linearized models' pressures are
-        linear in s: the chamber states ``s[chambers]`` and the stroke ``stroke(s)``).
-
-        It is taken with the chambers' pressure perturbations in place of their first states (q_i or dm_i):
-        in the states themselves p_a - p_b is a difference of large terms (q - c x), whose cancellation
-        cost W 1e-10 of its accuracy over a 0.5 s step.
-        """
-        n = len(A)
+        linear in s: the chamber states ``s[chambers]`` and the stroke ``stroke(s)``)."""
         gas = self.gas
 
-        def pressures(s):
+        def dp(s):
             P = gas.pressures(s[chambers], stroke(s))
-            return {str(i): v for i, v in enumerate(P)}
-        _, rows, _ = affine_map(pressures, n)
-        T = [list(r) for r in identity(n)]
-        for i, row in enumerate(rows):
-            T[chambers.start + i] = row
-        Q = [[0.0] * n for _ in range(n)]
-        for ln, Rr in gas.dissipation_links:
-            c = [0.0] * n
-            c[chambers.start + ln.a], c[chambers.start + ln.b] = 1.0, -1.0   # p_a - p_b in the new coordinates
-            for i in range(n):
-                for j in range(n):
-                    Q[i][j] += c[i] * c[j] / Rr
-        return ExactQuadrature(A, Q, T)
+            return {str(k): P[ln.a] - P[ln.b] for k, ln in enumerate(self.net.links)}
+        _, rows, _ = affine_map(dp, len(A))
+        return ExactQuadrature(A, rows, [Rr for _, Rr in gas.dissipation_links])
 
     def get_state(self) -> List[float]:
         return list(self.y) + [self.h_try]

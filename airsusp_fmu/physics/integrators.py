@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from typing import Callable, List, Optional, Sequence, Tuple
+from typing import Callable, List, Sequence, Tuple
 
 from .errors import IntegrationError
-from .linalg import Matrix, balance, expm, inverse, matmul, matvec, norm1
+from .linalg import Matrix, balance, expm, matmul, matvec, norm1
 
 
 class ExactLinearStep:
@@ -45,23 +45,43 @@ class ExactLinearStep:
         return matvec(self.propagator(h), s)
 
 
+def gauss_legendre(n: int) -> Tuple[List[float], List[float]]:
+    """Nodes and weights of the n-point Gauss-Legendre rule on [0, 1] (Newton on P_n from Chebyshev guesses)."""
+    nodes, weights = [], []
+    for i in range(1, n + 1):
+        x = math.cos(math.pi * (i - 0.25) / (n + 0.5))
+        for _ in range(100):
+            p0, p1 = 1.0, x
+            for k in range(2, n + 1):
+                p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
+            dp = n * (x * p1 - p0) / (x * x - 1.0)
+            dx = p1 / dp
+            x -= dx
+            if abs(dx) < 1e-16:
+                break
+        nodes.append(0.5 * (1.0 - x))
+        weights.append(1.0 / ((1.0 - x * x) * dp * dp))
+    return nodes, weights
+
+
+_GL_NODES, _GL_WEIGHTS = gauss_legendre(8)
+
+
 class ExactQuadrature:
     """Exact integral of a quadratic form of the state of ``ds/dt = A s`` over a step ``h`` [s].
 
-    int_0^h s(t)^T Q s(t) dt = s(0)^T W(h) s(0) with W(h) = int_0^h expm(A^T t) Q expm(A t) dt, computed
-    by Van Loan's block exponential (C. F. Van Loan, "Computing integrals involving the matrix
-    exponential", IEEE TAC 23(3), 1978): expm([[-A^T, Q], [0, A]] tau) = [[., F12], [0, F22]] gives
-    W(tau) = F22^T F12, taken over tau = h / 2^k with |A| tau <= 1 (where the block -A^T cannot
-    overflow) and doubled k times, W(2 tau) = W(tau) + Phi(tau)^T W(tau) Phi(tau), Phi(2 tau) = Phi(tau)^2.
-    A small cache keeps W per step length. ``T`` (optional, invertible): ``Q`` is the form in the
-    coordinates s' = T s, where the quadrature is taken (A' = T A T^-1) and which ``integral`` maps ``s``
-    to; coordinates in which the form has no cancellation keep W accurate to rounding.
+    int_0^h s(t)^T Q s(t) dt = s(0)^T W(h) s(0), W(h) = int_0^h expm(A^T t) Q expm(A t) dt, for
+    Q = sum_l c_l c_l^T / r_l (``rows`` c_l, ``r`` the divisors r_l > 0). W is taken over
+    tau = h / 2^k, where A's balanced norm times tau is at most 1/4, by the 8-point Gauss-Legendre rule
+    (exact to rounding there: its error is about (2 |A| tau)^16 / 16!, below 1e-18), each node's term
+    g g^T / r with g = expm(A^T t) c (a sum of positive semi-definite terms, so W keeps the relative
+    accuracy of the form), then doubled k times, W(2 tau) = W(tau) + Phi(tau)^T W(tau) Phi(tau), each
+    Phi(tau 2^j) = expm(A tau 2^j). A small cache keeps W per step length. (A change of coordinates
+    T A T^-1 would cost W its accuracy: the linearized models' A mixes entries of 1e9 and 1.)
     """
 
-    def __init__(self, A: Matrix, Q: Matrix, T: Optional[Matrix] = None, cache_size: int = 16):
-        if T is not None:
-            A = matmul(T, matmul(A, inverse(T)))
-        self.A, self.Q, self.T = A, Q, T
+    def __init__(self, A: Matrix, rows: Sequence[Sequence[float]], r: Sequence[float], cache_size: int = 16):
+        self.A, self.rows, self.r = A, [list(c) for c in rows], list(r)
         self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
         self._cache_size = cache_size
 
@@ -70,18 +90,24 @@ class ExactQuadrature:
         if W is not None:
             self._cache.move_to_end(h)
             return W
-        n = len(self.A)
-        d = balance(self.A)   # the norm of A in balanced units decides how far the block can reach
-        norm = norm1([[self.A[i][j] * d[j] / d[i] for j in range(n)] for i in range(n)]) if n else 0.0
-        k = max(0, math.ceil(math.log2(norm * h))) if norm * h > 1.0 else 0
+        A, n = self.A, len(self.A)
+        d = balance(A)
+        norm = norm1([[A[i][j] * d[j] / d[i] for j in range(n)] for i in range(n)]) if n else 0.0
+        k = max(0, math.ceil(math.log2(4.0 * norm * h))) if 4.0 * norm * h > 1.0 else 0
         tau = h / 2.0 ** k
-        block = [[-self.A[j][i] * tau for j in range(n)] + [q * tau for q in self.Q[i]] for i in range(n)]
-        block += [[0.0] * n + [a * tau for a in self.A[i]] for i in range(n)]
-        F = expm(block)
-        F12 = [row[n:] for row in F[:n]]
-        W = _mat_tn([row[n:] for row in F[n:]], F12)
-        for j in range(k):   # Phi(tau 2^j) from expm itself: repeated squaring would compound its rounding
-            Phi = expm([[a * tau * 2.0 ** j for a in row] for row in self.A])
+        W = [[0.0] * n for _ in range(n)]
+        for x, w in zip(_GL_NODES, _GL_WEIGHTS):
+            PhiT = expm([[A[j][i] * tau * x for j in range(n)] for i in range(n)])
+            for c, r in zip(self.rows, self.r):
+                g = matvec(PhiT, c)
+                f = w * tau / r
+                for i in range(n):
+                    gi = f * g[i]
+                    Wi = W[i]
+                    for j in range(n):
+                        Wi[j] += gi * g[j]
+        for j in range(k):
+            Phi = expm([[a * tau * 2.0 ** j for a in row] for row in A])
             W = [[a + b for a, b in zip(ra, rb)] for ra, rb in zip(W, _mat_tn(Phi, matmul(W, Phi)))]
         if not all(math.isfinite(v) for row in W for v in row):
             raise IntegrationError(f"the exact quadrature over h = {h!r} s overflows")
@@ -92,8 +118,6 @@ class ExactQuadrature:
 
     def integral(self, s: Sequence[float], h: float) -> float:
         """int_0^h s(t)^T Q s(t) dt for s(0) = ``s``."""
-        if self.T is not None:
-            s = matvec(self.T, s)
         Ws = matvec(self.gramian(h), s)
         return sum(a * b for a, b in zip(s, Ws))
 

@@ -25,24 +25,6 @@ def matvec(A: Matrix, x: Sequence[float]) -> List[float]:
     return [sum(map(mul, row, x)) for row in A]
 
 
-def inverse(A: Matrix) -> Matrix:
-    """Inverse of a square matrix by Gauss-Jordan elimination with partial pivoting."""
-    n = len(A)
-    M = [list(map(float, row)) + [1.0 if i == j else 0.0 for j in range(n)] for i, row in enumerate(A)]
-    for c in range(n):
-        r = max(range(c, n), key=lambda i: abs(M[i][c]))
-        if M[r][c] == 0.0:
-            raise ValueError("singular matrix")
-        M[c], M[r] = M[r], M[c]
-        piv = M[c][c]
-        M[c] = [v / piv for v in M[c]]
-        for i in range(n):
-            if i != c and M[i][c] != 0.0:
-                f = M[i][c]
-                M[i] = [a - f * b for a, b in zip(M[i], M[c])]
-    return [row[n:] for row in M]
-
-
 def norm1(A: Matrix) -> float:
     n = len(A)
     return max(sum(abs(A[i][j]) for i in range(n)) for j in range(n)) if n else 0.0
