@@ -9,9 +9,11 @@ wall heat (h_w, T_w and the wall areas at their defaults):
 
 1. **native**: ``fmi2DoStep`` with ``fmi2SetReal`` of the input and its rate before each step, timed
    in a C loop (a small C program compiled here with gcc loads the binary; 2000 steps of warm-up, then
-   ``--c-steps`` steps) [us/step];
+   ``--c-steps`` steps in blocks of 1000, the isentropic and the thermal instance in turn, the best
+   block of each) [us/step];
 2. **pythonfmu**: the same steps through fmpy's FMU2Slave (setReal, doStep, getReal of every output),
-   the best of ``--repeat`` runs of ``--steps`` steps [us/step]; and the Python physics alone
+   the best of ``--repeat`` blocks of ``--steps`` steps, the blocks of the isentropic and the thermal
+   instance taken in turn [us/step]; and the Python physics alone
    (``assembly.step``), the part of that step the energy balance changes [us/step].
 
 Run: ``python benchmarks/thermal_bench.py [--fmu-dir DIR] [--steps N] [--repeat N] [--c-steps N]``.
@@ -65,7 +67,32 @@ typedef void (*free_t)(void *);
 struct cb { void *l, *a, *f, *s, *e; };
 static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
 /* usage: loop <binary> <guid> <vr w> <vr dw> <vr linearized> <vr thermal> <vr resistance> <law> <amplitude> <steps>
-   prints the us per step of the isentropic and of the thermal model, nonlinear, one after the other */
+   prints the us per step of the isentropic and of the thermal model, nonlinear: blocks of 1000 steps of the two
+   instances in turn (after 2000 of warm-up each), the best block of each */
+static void *make(inst_t inst, setup_t setup, c_t enter, c_t leave, b_t setb, i_t seti, const char *guid,
+                  const unsigned *vb, unsigned vres, int thermal, int law) {
+    static struct cb cb = {0, 0, 0, 0, 0};
+    int flags[2] = {0, thermal};
+    void *c = inst("bench", 1, guid, "", &cb, 0, 0);
+    if (!c) return NULL;
+    setup(c, 0, 0.0, 0.0, 0, 0.0);
+    enter(c);
+    setb(c, vb, 2, flags);
+    seti(c, &vres, 1, &law);
+    leave(c);
+    return c;
+}
+static int run(sr_t setr, ds_t step, void *c, const unsigned *vr, double amp, double *t, int n) {
+    double hs = 1e-3, in[2];
+    int k;
+    for (k = 0; k < n; k++, *t += hs) {
+        in[0] = amp * sin(9.42477796076938 * *t);
+        in[1] = (amp * sin(9.42477796076938 * (*t + hs)) - in[0]) / hs;
+        setr(c, vr, 2, in);
+        if (step(c, *t, hs, 1) > 1) return 1;
+    }
+    return 0;
+}
 int main(int argc, char **argv) {
     void *h = dlopen(argv[1], RTLD_NOW);
     if (!h || argc != 11) { printf("cannot load\n"); return 2; }
@@ -77,31 +104,25 @@ int main(int argc, char **argv) {
     sr_t setr = (sr_t)dlsym(h, "fmi2SetReal");
     ds_t step = (ds_t)dlsym(h, "fmi2DoStep");
     free_t fr = (free_t)dlsym(h, "fmi2FreeInstance");
-    struct cb cb = {0, 0, 0, 0, 0};
     unsigned vr[2] = {(unsigned)atoi(argv[3]), (unsigned)atoi(argv[4])}, vb[2] = {(unsigned)atoi(argv[5]),
              (unsigned)atoi(argv[6])}, vres = (unsigned)atoi(argv[7]);
-    double amp = atof(argv[9]);
-    int law = atoi(argv[8]), n = atoi(argv[10]), thermal, k;
-    for (thermal = 0; thermal <= 1; thermal++) {
-        double t = 0.0, hs = 1e-3, t0 = 0.0, in[2];
-        int flags[2] = {0, thermal};
-        void *c = inst("bench", 1, argv[2], "", &cb, 0, 0);
-        if (!c) { printf("instantiate failed\n"); return 2; }
-        setup(c, 0, 0.0, 0.0, 0, 0.0);
-        enter(c);
-        setb(c, vb, 2, flags);
-        seti(c, &vres, 1, &law);
-        leave(c);
-        for (k = 0; k < 2000 + n; k++, t += hs) {
-            if (k == 2000) t0 = now();
-            in[0] = amp * sin(9.42477796076938 * t);
-            in[1] = (amp * sin(9.42477796076938 * (t + hs)) - in[0]) / hs;
-            setr(c, vr, 2, in);
-            if (step(c, t, hs, 1) > 1) { printf("step failed\n"); return 1; }
-        }
-        printf("%s_us %.4f\n", thermal ? "thermal" : "isentropic", (now() - t0) / n * 1e6);
-        fr(c);
+    double amp = atof(argv[9]), t[2] = {0.0, 0.0}, best[2] = {1e300, 1e300};
+    int law = atoi(argv[8]), n = atoi(argv[10]), i, b;
+    void *c[2];
+    for (i = 0; i < 2; i++) {
+        c[i] = make(inst, setup, enter, leave, setb, seti, argv[2], vb, vres, i, law);
+        if (!c[i] || run(setr, step, c[i], vr, amp, &t[i], 2000)) { printf("failed\n"); return 1; }
     }
+    for (b = 0; b < (n + 999) / 1000; b++)
+        for (i = 0; i < 2; i++) {
+            double t0 = now(), us;
+            if (run(setr, step, c[i], vr, amp, &t[i], 1000)) { printf("step failed\n"); return 1; }
+            us = (now() - t0) / 1000 * 1e6;
+            if (us < best[i]) best[i] = us;
+        }
+    printf("isentropic_us %.4f\nthermal_us %.4f\n", best[0], best[1]);
+    fr(c[0]);
+    fr(c[1]);
     return 0;
 }
 """
@@ -139,43 +160,65 @@ def native_figures(folder: Path, steps: int):
     return out
 
 
-def fmpy_step_us(path: Path, start, amp: float, steps: int, repeat: int) -> float:
-    md, vr, inputs = _vr(path)
-    outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="bench")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setBoolean([vr["linearized"], vr["thermal"]], [False, start["thermal"]])
-    fmu.setInteger([vr["resistance"]], [start["resistance"]])
-    fmu.exitInitializationMode()
-    vin, t, best = [vr[inputs[0]], vr[inputs[1]]], 0.0, math.inf
-    for _ in range(repeat):
+class _FMPYRun:
+    """One nonlinear FMU instance through fmpy, driven on by blocks of steps (setReal, doStep, getReal)."""
+
+    def __init__(self, path: Path, start, amp: float):
+        md, vr, inputs = _vr(path)
+        self.outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.fmu.setBoolean([vr["linearized"], vr["thermal"]], [False, start["thermal"]])
+        self.fmu.setInteger([vr["resistance"]], [start["resistance"]])
+        self.fmu.exitInitializationMode()
+        self.vin, self.amp, self.t = [vr[inputs[0]], vr[inputs[1]]], amp, 0.0
+
+    def block_us(self, steps: int) -> float:
         t0 = time.perf_counter()
         for _ in range(steps):
-            u0, u1 = amp * math.sin(OMEGA * t), amp * math.sin(OMEGA * (t + H))
-            fmu.setReal(vin, [u0, (u1 - u0) / H])
-            fmu.doStep(t, H)
-            fmu.getReal(outs)
-            t += H
-        best = min(best, (time.perf_counter() - t0) / steps * 1e6)
-    fmu.terminate()
-    fmu.freeInstance()
-    return best
+            u0, u1 = self.amp * math.sin(OMEGA * self.t), self.amp * math.sin(OMEGA * (self.t + H))
+            self.fmu.setReal(self.vin, [u0, (u1 - u0) / H])
+            self.fmu.doStep(self.t, H)
+            self.fmu.getReal(self.outs)
+            self.t += H
+        return (time.perf_counter() - t0) / steps * 1e6
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
 
 
-def physics_step_us(assembly, cls, start, amp: float, steps: int, repeat: int) -> float:
-    model = assembly(cls().replace(linearized=False, **start))
-    t, best = 0.0, math.inf
-    for _ in range(repeat):
+class _PhysicsRun:
+    """The Python physics alone (``assembly.step``), driven on by blocks of steps."""
+
+    def __init__(self, assembly, cls, start, amp: float):
+        self.model, self.amp, self.t = assembly(cls().replace(linearized=False, **start)), amp, 0.0
+
+    def block_us(self, steps: int) -> float:
         t0 = time.perf_counter()
         for _ in range(steps):
-            u0, u1 = amp * math.sin(OMEGA * t), amp * math.sin(OMEGA * (t + H))
-            model.step(H, u0, (u1 - u0) / H)
-            t += H
-        best = min(best, (time.perf_counter() - t0) / steps * 1e6)
-    return best
+            u0, u1 = self.amp * math.sin(OMEGA * self.t), self.amp * math.sin(OMEGA * (self.t + H))
+            self.model.step(H, u0, (u1 - u0) / H)
+            self.t += H
+        return (time.perf_counter() - t0) / steps * 1e6
+
+    def close(self):
+        pass
+
+
+def interleaved(iso, th, steps: int, repeat: int):
+    """(isentropic, thermal) us per step: blocks of the two runs taken in turn, the best block of each (a
+    load that comes and goes on the machine hits both alike)."""
+    a, b = math.inf, math.inf
+    for _ in range(repeat):
+        a = min(a, iso.block_us(steps))
+        b = min(b, th.block_us(steps))
+    iso.close()
+    th.close()
+    return a, b
 
 
 def report(title, rows):
@@ -194,8 +237,8 @@ def report(title, rows):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", type=Path, default=None, help="folder of built FMUs, both kinds (default: build)")
-    ap.add_argument("--steps", type=int, default=1000, help="steps per pythonfmu timing run (1000)")
-    ap.add_argument("--repeat", type=int, default=3, help="pythonfmu timing runs, the best counts (3)")
+    ap.add_argument("--steps", type=int, default=200, help="steps per pythonfmu timing block (200)")
+    ap.add_argument("--repeat", type=int, default=7, help="pythonfmu timing blocks of each model, the best counts (7)")
     ap.add_argument("--c-steps", type=int, default=20000, help="steps of the native C loop (20000)")
     args = ap.parse_args()
     tmp = None
@@ -205,20 +248,22 @@ def main() -> int:
         folder = Path(tmp.name)
         build_all(folder, quiet=True, kind="all")
     native = native_figures(folder, args.c_steps)
-    ok = report(f"1. native: setReal + fmi2DoStep of {H:g} s in a C loop, {args.c_steps} steps after 2000 of "
-                f"warm-up, nonlinear [us/step]",
+    ok = report(f"1. native: setReal + fmi2DoStep of {H:g} s in a C loop, the best of blocks of 1000 steps "
+                f"({args.c_steps} in all, the two instances in turn), nonlinear [us/step]",
                 [(f"{name} R{law}", *native[name, law]) for name, law in native])
     rows_fmu, rows_py = [], []
     for name, (assembly, cls, amp) in MODELS.items():
         for law in LAWS:
             iso, th = ({"thermal": False, "resistance": law}, {"thermal": True, "resistance": law})
-            rows_fmu.append((f"{name} R{law}", fmpy_step_us(folder / f"{name}.fmu", iso, amp, args.steps, args.repeat),
-                             fmpy_step_us(folder / f"{name}.fmu", th, amp, args.steps, args.repeat)))
+            path = folder / f"{name}.fmu"
+            rows_fmu.append((f"{name} R{law}", *interleaved(_FMPYRun(path, iso, amp), _FMPYRun(path, th, amp),
+                                                           args.steps, args.repeat)))
             rows_py.append((f"{assembly.__name__}({cls.__name__}) R{law}",
-                            physics_step_us(assembly, cls, iso, amp, args.steps, args.repeat),
-                            physics_step_us(assembly, cls, th, amp, args.steps, args.repeat)))
+                            *interleaved(_PhysicsRun(assembly, cls, iso, amp), _PhysicsRun(assembly, cls, th, amp),
+                                         args.steps, args.repeat)))
     ok &= report(f"2. pythonfmu: setReal, doStep of {H:g} s, getReal of every output through fmpy, best of "
-                 f"{args.repeat} x {args.steps} steps, nonlinear [us/step]", rows_fmu)
+                 f"{args.repeat} blocks of {args.steps} steps taken in turn with the isentropic twin, nonlinear "
+                 f"[us/step]", rows_fmu)
     ok &= report("   the Python physics alone (assembly.step), the same drive [us/step]", rows_py)
     if tmp is not None:
         tmp.cleanup()

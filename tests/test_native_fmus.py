@@ -196,11 +196,14 @@ def test_trajectory_equals_the_pythonfmu_twin(fmu_dir, name, law, linearized, pl
     py, native = _pair(fmu_dir, name)
     a = run(py, start, hs, "Strut" in name)
     b = run(native, start, hs, "Strut" in name)
-    tol = 1e-11 if linearized else 1e-8
+    m = _raw(native)
+    names = _real_outputs(m)
+    m.free()
+    tol = np.full(len(names), 1e-11 if linearized else 1e-8)
     scale = np.max(np.abs(a), axis=0)
     assert np.all(np.isfinite(b))
     err = np.max(np.abs(a - b), axis=0) / np.where(scale > 0, scale, 1.0)
-    assert np.all(err <= tol), dict(zip(_real_outputs(_raw(native)), err))
+    assert np.all(err <= tol), {n: e for n, e, t in zip(names, err, tol) if not e <= t}
 
 
 # ---------------------------------------------------------------------- the error contract
@@ -240,6 +243,8 @@ def _bad_cases():
         ("BPRQuarterCar", "several bad parameters at once", set_init(R=-1.0, V_S0=0.0, gamma=0.5)),
         ("BPRQuarterCar", "unknown resistance law", set_init(resistance=5)),
         ("BPRQuarterCar", "linearized orifice", set_init(resistance=3, linearized=True)),
+        ("BPRQuarterCar", "linearized energy balance, wall at another temperature",
+         set_init(thermal=True, T_w=300.0)),
         ("BPRQuarterCar", "not levelled", set_init(P_S0=7e5)),
         ("BPRQuarterCar", "stroke beyond the volume", set_init(h_S=0.5)),
         ("BPRQuarterCar", "P below atmospheric", set_init(P_D0=5e4)),

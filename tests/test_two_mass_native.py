@@ -67,7 +67,8 @@ def test_native_equals_pythonfmu_through_lift_off_and_stops(fmu_dir, name, start
     _, b = _run(native_path(fmu_dir, name), start, PLANS[plan])
     scale = np.max(np.abs(a), axis=0)
     err = np.max(np.abs(a - b), axis=0) / np.where(scale > 0, scale, 1.0)
-    assert np.all(err <= tol), dict(zip(names, err))
+    tol = np.full(len(names), tol)
+    assert np.all(err <= tol), {n: e for n, e, t in zip(names, err, tol) if not e <= t}
     if "lift_off" in names:
         flown = a[:, names.index("lift_off")]
         assert flown.any() and not flown.all()
