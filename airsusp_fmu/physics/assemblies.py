@@ -180,6 +180,8 @@ class Assembly:
         while id(cur) in calls and calls[id(cur)][0] is cur:
             _, y0, mode, t, tau = calls.pop(id(cur))
             if self._mode_is_linear(mode):
+                # a regular piece within rounding of the cached length was advanced by its cached propagator
+                tau = self._piece if abs(tau - self._piece) <= 1e-13 * self._piece else tau
                 total += self._linear_mode(mode)[2].integral(list(y0[:-1]) + [w + dw * t, dw, 1.0], tau)
             cur = y0
         return total
