@@ -55,9 +55,10 @@ EDGE_STEPS = [((a, b), h) for (a, b), h in zip([(0.0, 0.0), (0.01, -0.0), (math.
                                                 (1e300, -1e300), (5e-324, 0.2)] * 3,
                                                [0.0, 5e-324, 1e-300, 1e-12, 1e-3, 1e300, -1e-3, -1.0, math.nan,
                                                 math.inf, -math.inf, 0.25, 1e6, 1e3, 1.0, 1e-9])]
-#: a nonlinear step this long integrates for minutes before it is refused (1e6 s: about 2 min measured
-#: on a loaded machine for the pythonfmu kind), so the edge run of the nonlinear model leaves out the steps
-#: between 1 s and 1e300 s (the drawn cases still reach them)
+#: a nonlinear step this long integrates for minutes before it is refused (1e6 s: 50000 sub-steps, 7 s of
+#: one core, about 2 min measured on a loaded machine for the pythonfmu kind), so the nonlinear runs, edge
+#: and drawn, leave out the steps between 1 s and 1e300 s: test_a_long_nonlinear_step_ends takes them,
+#: once each, on both integrators of both kinds
 LONG_NONLINEAR_S = 1.0
 
 
@@ -124,15 +125,28 @@ def fuzz_parameters(info, kind):
     run()
 
 
+def _not_long(h: float) -> bool:
+    return not LONG_NONLINEAR_S < h < 1e300
+
+
+def _sequences(step_sizes):
+    return st.lists(st.tuples(st.lists(reals, min_size=2, max_size=2), step_sizes), min_size=1, max_size=8)
+
+
+#: (nonlinear, [((a, b), h), ...]): the nonlinear model's steps leave out the long ones (LONG_NONLINEAR_S)
+_input_and_step_cases = st.one_of(st.tuples(st.just(False), _sequences(steps)),
+                                  st.tuples(st.just(True), _sequences(steps.filter(_not_long))))
+
+
 def fuzz_inputs_and_steps(info, kind):
     inputs = info.of("input", "Real")
 
     @FUZZ
-    @given(st.booleans(), st.lists(st.tuples(st.lists(reals, min_size=2, max_size=2), steps), min_size=1,
-                                   max_size=8))
-    @example(False, EDGE_STEPS)
-    @example(True, [(ab, h) for ab, h in EDGE_STEPS if not LONG_NONLINEAR_S < h < 1e300])
-    def run(nonlinear, sequence):
+    @given(_input_and_step_cases)
+    @example((False, EDGE_STEPS))
+    @example((True, [(ab, h) for ab, h in EDGE_STEPS if _not_long(h)]))
+    def run(case):
+        nonlinear, sequence = case
         TRIED[f"inputs and steps {kind}"] += 1
         _arm()
         HISTORY.clear()
@@ -300,6 +314,47 @@ def test_a_step_of_1e300_s_ends(fmu_paths, kind):
     for line in lines:  # fmi2OK with finite outputs (a stable model at rest), or refused with a message
         assert line.split()[1:3] == ["fmi2OK", "True"] or (
             line.split()[1] in ("fmi2Discard", "fmi2Error") and not line.endswith("[]")), line
+    print("\n" + "\n".join(lines))
+
+
+_LONG_NONLINEAR_STEP = """
+import sys
+from airsusp_fmu import check
+for path in sys.argv[1:]:
+    for h in (1e3, 1e6):
+        info = check.load(path)
+        inst = check.LoggingInstance(info, "long")
+        inst.initialize({v: False for v in info.variables if v.name == "linearized"})
+        ins = info.of("input", "Real")
+        inst.set(ins[0], 0.01)
+        inst.set(ins[1], 0.0)
+        st = inst.do_step(h)
+        y = inst.get_reals(info.of("output", "Real"))[1]
+        print(info.identifier, h, check.STATUS_NAMES[st], all(abs(v) < float("inf") for v in y),
+              inst.texts(check.DISCARD)[-1:])
+        inst.free()
+"""
+#: the nonlinear models of each integrator: the adaptive one (BPRQuarterCar) and the piecewise one (its tyre
+#: lifts off: BPRQuarterCar2); the native kind is fast enough to take every nonlinear model
+_LONG_NONLINEAR_MODELS = {"python": ("BPRQuarterCar", "BPRQuarterCar2"),
+                          "native": ("BPRQuarterCar", "FAVQuarterCar", "BPRStrut", "FAVStrut", "BPRQuarterCar2",
+                                     "FAVQuarterCar2")}
+
+
+@pytest.mark.parametrize("kind", ["python", "native"])
+def test_a_long_nonlinear_step_ends(fmu_paths, kind):
+    """A nonlinear step of 1e3 s and of 1e6 s (the long steps the fuzzers leave out for the nonlinear model)
+    ends within the watchdog's time: fmi2OK with finite outputs, or fmi2Discard / fmi2Error with a message."""
+    paths = [str(fmu_of(fmu_paths, kind, n)) for n in _LONG_NONLINEAR_MODELS[kind]]
+    res = subprocess.run([sys.executable, "-c", _LONG_NONLINEAR_STEP, *paths], capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    lines = res.stdout.splitlines()
+    assert len(lines) == 2 * len(paths)
+    for line in lines:
+        status, finite = line.split()[2:4]
+        assert (status, finite) == ("fmi2OK", "True") or (
+            status in ("fmi2Discard", "fmi2Error") and not line.endswith("[]")), line
     print("\n" + "\n".join(lines))
 
 

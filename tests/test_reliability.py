@@ -1,6 +1,10 @@
 """Reliability: 1000 instantiate/step/free cycles per FMU in one process, and an FMU touches no file.
 
 Each FMU cycles in a subprocess of its own, so a crash shows as a failed test with its exit status.
+A cycle is what a host that loads the FMU per run does: load the shared library (dlopen), instantiate,
+initialize, step, terminate, free, unload (dlclose), through the package's raw instance with a lean
+ctypes stand-in for fmpy's FMU2Slave: fmpy wraps each of the library's functions in Python at every load
+(3 ms a load, most of a native cycle), which only the host pays; the FMU sees the same calls.
 Resident memory is read from /proc/self/statm (resident pages x page size) after a warm-up of 50
 cycles and again after 1000 more: it may grow less than 10 MB for the pythonfmu kind (an interpreter
 inside) and less than 1 MB for the native kind.
@@ -30,8 +34,32 @@ CYCLES, WARMUP = 1000, 50
 LIMIT_MB = {"python": 10.0, "native": 1.0}
 
 _CYCLER = textwrap.dedent("""
-    import json, os, sys
+    import ctypes, json, os, sys
+    from pathlib import Path
+    import fmpy, fmpy.fmi2
     from airsusp_fmu import check
+
+    class LeanSlave:
+        # what RawInstance uses of fmpy's FMU2Slave: dll, component, instantiate, freeInstance
+        def __init__(self, guid, unzipDirectory, modelIdentifier, instanceName):
+            self.guid, self.unzipDirectory, self.instanceName = guid, unzipDirectory, instanceName
+            binary = Path(unzipDirectory, "binaries", fmpy.platform, modelIdentifier + fmpy.sharedLibraryExtension)
+            self.dll = ctypes.CDLL(str(binary))
+            self.dll.fmi2Instantiate.restype = ctypes.c_void_p
+            self.dll.fmi2FreeInstance.restype = None
+            self.component = None
+
+        def instantiate(self, loggingOn, callbacks):
+            address = self.dll.fmi2Instantiate(self.instanceName.encode(), fmpy.fmi2.fmi2CoSimulation,
+                                               self.guid.encode(), Path(self.unzipDirectory, "resources").as_uri().encode(),
+                                               ctypes.byref(callbacks), 0, int(loggingOn))
+            self.component = ctypes.c_void_p(address) if address else None  # passed as a pointer, argtypes unset
+
+        def freeInstance(self):
+            self.dll.fmi2FreeInstance(self.component)
+            fmpy.freeLibrary(self.dll._handle)
+
+    fmpy.fmi2.FMU2Slave = LeanSlave
     info = check.load(sys.argv[1])
     cycles, warmup = int(sys.argv[2]), int(sys.argv[3])
     page = os.sysconf("SC_PAGE_SIZE")
