@@ -55,11 +55,36 @@ def pytest_cmdline_main(config):
         config.option.numprocesses = "auto"
     if config.option.numprocesses and config.option.dist == "no":
         config.option.dist = "loadgroup"
+        # the work goes out in the order collected (LONGEST_FIRST), not by the groups' sizes
+        config.option.loadscopereorder = False
+
+
+#: the tests that cost most (seconds of one core on the 2-core reference machine, measured per test), longest
+#: first: the workers start them first, so no long test starts while the other workers run out of work.
+#: A node id starts with one of these; the rest keep their order behind them.
+LONGEST_FIRST = (
+    "test_reliability.py::test_1000_cycles",      # 70 s: sixteen cycling processes (one group)
+    "test_crosscheck.py",                         # 60 s: the cross-check tree (one group)
+    "test_fmi_contract.py::test_discarded_step",  # 25 s: 180000 sub-steps in the pythonfmu kind and in-process
+    "test_process_exit.py",                       # 20 s: a session under valgrind
+    "test_cli.py::test_paper",                    # 20 s: builds one FMU, every figure
+    "test_nonlinear_fmus.py",                     # 80 s in 60 tests of 1-5 s
+    "test_importers.py",                          # 60 s in 96 tests
+    "test_fuzz_fmi.py",                           # 60 s in 20 child processes
+    "test_check.py::test_our_fmus_pass_every_check",
+)
+
+
+def _cost_rank(item) -> int:
+    path, _, rest = item.nodeid.partition("::")
+    key = f"{path.rsplit('/', 1)[-1]}::{rest}"
+    return next((i for i, prefix in enumerate(LONGEST_FIRST) if key.startswith(prefix)), len(LONGEST_FIRST))
 
 
 def pytest_collection_modifyitems(config, items):
     """A test that uses a module-scoped fixture joins its module's group: one worker computes the fixture
-    (a tree of cross-check results, sixteen cycling processes) instead of every worker."""
+    (a tree of cross-check results, sixteen cycling processes) instead of every worker. Under xdist the
+    longest tests come first (LONGEST_FIRST)."""
     if not config.pluginmanager.hasplugin("xdist"):
         return
     for item in items:
@@ -67,6 +92,8 @@ def pytest_collection_modifyitems(config, items):
         scopes = {d[-1].scope for d in defs.name2fixturedefs.values()} if defs else set()
         if "module" in scopes or "class" in scopes:
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+    if hasattr(config, "workerinput"):       # the workers collect; every worker sorts alike (a stable sort)
+        items.sort(key=_cost_rank)
 
 
 def pytest_terminal_summary(terminalreporter):
