@@ -61,16 +61,17 @@ def pytest_cmdline_main(config):
 
 #: the tests that cost most (seconds of one core on the 2-core reference machine, measured per test), longest
 #: first: the workers start them first, so no long test starts while the other workers run out of work.
-#: A node id starts with one of these; the rest keep their order behind them.
+#: A node id starts with one of these (an entry takes every test of a module-scoped fixture, so the fixture is
+#: made once); the rest keep their order behind them.
 LONGEST_FIRST = (
-    "test_reliability.py::test_1000_cycles",      # 70 s: sixteen cycling processes (one group)
-    "test_crosscheck.py",                         # 60 s: the cross-check tree (one group)
-    "test_fmi_contract.py::test_discarded_step",  # 25 s: 180000 sub-steps in the pythonfmu kind and in-process
-    "test_process_exit.py",                       # 20 s: a session under valgrind
-    "test_cli.py::test_paper",                    # 20 s: builds one FMU, every figure
-    "test_nonlinear_fmus.py",                     # 80 s in 60 tests of 1-5 s
-    "test_importers.py",                          # 60 s in 96 tests
-    "test_fuzz_fmi.py",                           # 60 s in 20 child processes
+    "test_reliability.py::test_1000_cycles",      # 68 s: sixteen cycling processes at once (one group)
+    "test_crosscheck.py",                         # 48 s: the cross-check tree, 16 FMUs x 3 importers (one group)
+    "test_cli.py::test_paper",                    # 19 s: builds one FMU, every figure
+    "test_process_exit.py",                       # 16 s: a session under valgrind
+    "test_fmi_contract.py::test_discarded_step",  # 14 s: 180000 sub-steps in the pythonfmu kind and in-process
+    "test_nonlinear_fmus.py",                     # 121 s in 73 tests of up to 4 s
+    "test_fuzz_fmi.py",                           # 60 s in 20 tests of 2-4 s (child processes)
+    "test_importers.py",                          # 96 tests of up to a few s
     "test_check.py::test_our_fmus_pass_every_check",
 )
 

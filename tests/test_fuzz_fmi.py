@@ -12,7 +12,9 @@ the process. Hypothesis found one: a linearized step of 1e300 s looped for ever 
 expm(A h) (A h overflowed to inf); a regression test below runs it in a subprocess with a timeout.
 Each fuzzer starts from explicit cases at the edges (every special step size in one run, each call out
 of order) and then tries EXAMPLES drawn cases; the number of cases each tried is written at the end of
-the run (the ``cases`` summary), to quote it.
+the run (the ``cases`` summary), to quote it. The nonlinear model's steps longer than LONG_NONLINEAR_S
+(7 s of one core for 1e6 s in the pythonfmu kind) are not drawn: test_a_long_nonlinear_step_ends takes
+1e3 s and 1e6 s once on each integrator of each kind.
 """
 from __future__ import annotations
 
