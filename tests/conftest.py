@@ -65,7 +65,7 @@ def pytest_cmdline_main(config):
 #: made once); the rest keep their order behind them.
 LONGEST_FIRST = (
     "test_reliability.py::test_1000_cycles",      # 68 s: sixteen cycling processes at once (one group)
-    "test_crosscheck.py",                         # 48 s: the cross-check tree, 16 FMUs x 3 importers (one group)
+    "test_crosscheck.py",                         # 48 s: the cross-check tree, each FMU of each kind in 3 importers
     "test_cli.py::test_paper",                    # 19 s: builds one FMU, every figure
     "test_process_exit.py",                       # 16 s: a session under valgrind
     "test_fmi_contract.py::test_discarded_step",  # 14 s: 180000 sub-steps in the pythonfmu kind and in-process
