@@ -55,11 +55,37 @@ def pytest_cmdline_main(config):
         config.option.numprocesses = "auto"
     if config.option.numprocesses and config.option.dist == "no":
         config.option.dist = "loadgroup"
+        # the work goes out in the order collected (LONGEST_FIRST), not by the groups' sizes
+        config.option.loadscopereorder = False
+
+
+#: the tests that cost most (seconds of one core on the 2-core reference machine, measured per test), longest
+#: first: the workers start them first, so no long test starts while the other workers run out of work.
+#: A node id starts with one of these (an entry takes every test of a module-scoped fixture, so the fixture is
+#: made once); the rest keep their order behind them.
+LONGEST_FIRST = (
+    "test_reliability.py::test_1000_cycles",      # 68 s: sixteen cycling processes at once (one group)
+    "test_crosscheck.py",                         # 48 s: the cross-check tree, each FMU of each kind in 3 importers
+    "test_cli.py::test_paper",                    # 19 s: builds one FMU, every figure
+    "test_process_exit.py",                       # 16 s: a session under valgrind
+    "test_fmi_contract.py::test_discarded_step",  # 14 s: 180000 sub-steps in the pythonfmu kind and in-process
+    "test_nonlinear_fmus.py",                     # 121 s in 73 tests of up to 4 s
+    "test_fuzz_fmi.py",                           # 60 s in 20 tests of 2-4 s (child processes)
+    "test_importers.py",                          # 96 tests of up to a few s
+    "test_check.py::test_our_fmus_pass_every_check",
+)
+
+
+def _cost_rank(item) -> int:
+    path, _, rest = item.nodeid.partition("::")
+    key = f"{path.rsplit('/', 1)[-1]}::{rest}"
+    return next((i for i, prefix in enumerate(LONGEST_FIRST) if key.startswith(prefix)), len(LONGEST_FIRST))
 
 
 def pytest_collection_modifyitems(config, items):
     """A test that uses a module-scoped fixture joins its module's group: one worker computes the fixture
-    (a tree of cross-check results, sixteen cycling processes) instead of every worker."""
+    (a tree of cross-check results, sixteen cycling processes) instead of every worker. Under xdist the
+    longest tests come first (LONGEST_FIRST)."""
     if not config.pluginmanager.hasplugin("xdist"):
         return
     for item in items:
@@ -67,6 +93,8 @@ def pytest_collection_modifyitems(config, items):
         scopes = {d[-1].scope for d in defs.name2fixturedefs.values()} if defs else set()
         if "module" in scopes or "class" in scopes:
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+    if hasattr(config, "workerinput"):       # the workers collect; every worker sorts alike (a stable sort)
+        items.sort(key=_cost_rank)
 
 
 def pytest_terminal_summary(terminalreporter):
