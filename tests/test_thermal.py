@@ -106,8 +106,8 @@ def test_energy_books_close_over_a_cycle(changes):
     #     d/dt [kinetic + potential + sum P V / (gamma-1)] = F_s du - P_atm sum sigma A dx - dE_diss/dt.
     # So "the gas warms by exactly the dissipated work" is, precisely: with h_w = 0 the energy balance keeps
     # in the gas all the work the pistons do on it, where the isentropic model drops E_diss of it.
-    # Measured residuals, one cycle at 10 mm / 1.4 Hz on the BPR car: 2.9e-8 J (R1), 3.9e-7 J (R3), about
-    # 3e-9 J (h_w = 0, isentropic) against a road work of 23 J and a gas energy U of 8.3e3 J: within 1e-9 of
+    # Measured residuals, one cycle at 10 mm / 1.4 Hz on the BPR car: 3.3e-8 J (R1), 3.9e-7 J (R3), about
+    # 2e-9 J (h_w = 0), 3e-9 J (isentropic) against a road work of 23 J and a gas energy U of 8.3e3 J: within 1e-9 of
     # U (the error of the integrator at its relative tolerance of the states m, U).
     p = physics.BPRParams(linearized=False, **changes)
     dE, W, Q, E_diss, U0 = _books(p)

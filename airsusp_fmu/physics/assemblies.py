@@ -89,10 +89,10 @@ class Assembly:
             out["E_diss"] = self.y[-1]
         return out
 
-    def _energy_outputs(self, y, ych, P) -> Dict[str, float]:
+    def _energy_outputs(self, y, ych, P, x: float) -> Dict[str, float]:
         """Q_w, E_diss (the last state), then the chambers' pressures ``P`` [Pa] and temperatures (of the chamber
-        states ``ych``), as ``Network.energy_outputs`` orders them."""
-        T = self.gas.temperatures(ych, P)
+        states ``ych`` at extension ``x`` [m]), as ``Network.energy_outputs`` orders them."""
+        T = self.gas.temperatures(ych, P, x)
         return self.net.energy_outputs(P, T, self.gas.wall_heat(T), y[-1])
 
     def _dissipation_quadrature(self, A, chambers: slice, stroke) -> ExactQuadrature:
@@ -236,7 +236,7 @@ class QuarterCar(Assembly):
 
     State: z [m], v [m/s] of the mass (from static equilibrium), then the chamber states of the gas
     model (``gas``: q_i [Pa] linearized, q = p + c x; gas masses m_i [kg] nonlinear; with
-    thermal = true also the temperature perturbations or internal energies), then E_diss [J].
+    thermal = true also theta_s or the adiabat's internal energies E, see ``gas``), then E_diss [J].
     """
 
     input_names = ("u", "du")
@@ -320,11 +320,11 @@ class QuarterCar(Assembly):
             F = self.net.force(P) - self.net.static_force
         else:
             F = self.net.force(P) - self.M * self.g
-        flows = self.gas.flows(ych, P)
+        flows = self.gas.flows(ych, P, x)
         F_stop = self.stop.force(x, y[1] - du) if self.stop is not None else 0.0
         F += F_stop
         out = {"z": y[0], "v": y[1], "a": F / self.M, "F": F, "stroke": x, "m_flow": flows[0], "F_stop": F_stop}
-        out.update(self._energy_outputs(y, ych, P))
+        out.update(self._energy_outputs(y, ych, P, x))
         return out
 
 
@@ -377,11 +377,11 @@ class Strut(Assembly):
         P = self.gas.pressures(ych, x)
         F_stop = self.stop.force(x, dx) if self.stop is not None else 0.0
         F = self.net.force(P) + F_stop
-        flows = self.gas.flows(ych, P)
+        flows = self.gas.flows(ych, P, x)
         dP = self.gas.pressure_rates(ych, P, x, dx)
         dF = self.net.force_rate(dP) + (self.stop.force_rate(x, dx) if self.stop is not None else 0.0)
         out = {"F": F, "F_dyn": F - self.net.static_force, "m_flow": flows[0], "F_stop": F_stop, "dF": dF}
-        out.update(self._energy_outputs(y, ych, P))
+        out.update(self._energy_outputs(y, ych, P, x))
         return out
 
 

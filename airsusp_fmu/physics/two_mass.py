@@ -125,7 +125,7 @@ class QuarterCar2(Assembly):
             ych = y[4:-1]
             P = self.gas.pressures(ych, x)
             F = self.net.force(P) - (self.net.static_force if self.linearized else self.M * self.g)
-            pressures, flow = self._energy_outputs(y, ych, P), {"m_flow": self.gas.flows(ych, P)[0]}
+            pressures, flow = self._energy_outputs(y, ych, P, x), {"m_flow": self.gas.flows(ych, P, x)[0]}
         F += F_stop
         F_t = self.tyre.force(u, du, zu, vu)
         # the one-mass car's order (z ... stroke, m_flow, F_stop), then the wheel's, then the pressures

@@ -258,10 +258,12 @@ void network_linear_q_rates(const airsusp_network *net, const double *q, double 
 void network_linear_pressures(const airsusp_network *net, const double *q, double x, double *P);
 void network_linear_flows(const airsusp_network *net, const double *P, double *G);
 double network_stroke_limit(const airsusp_network *net);
-/* The chamber states of a network: nonlinear isentropic m_i; thermal m_i then U_i [J]; linearized q_i;
-   linearized thermal dm_i [kg] then theta_i [K] (THERMAL.md). */
+/* The chamber states of a network: nonlinear isentropic m_i; thermal m_i then E_i = U_i (V_i / V0_i)^(gamma - 1)
+   [J] (the internal energy along the adiabat at the static volume); linearized q_i; linearized thermal dm_i [kg]
+   then theta_s,i = theta_i + (gamma - 1) T0_i sigma_i A_i x / V0_i [K], theta_i = T_i - T0_i (THERMAL.md): states
+   whose rates have no dx/dt, so that a jump of x between steps is adiabatic as in the isentropic models. */
 int network_n_states(const airsusp_network *net);
-/* The chamber states at rest (static masses, their internal energies m0 c_v T0; zeros when linearized). */
+/* The chamber states at rest, x = 0 (static masses, their internal energies m0 c_v T0; zeros when linearized). */
 void network_initial_states(const airsusp_network *net, int linearized, double *ys);
 /* The pressures P [Pa] and temperatures T [K] of chamber states ys at extension x (an error when a volume,
    mass or internal energy leaves its range). */
@@ -269,7 +271,8 @@ airsusp_code network_gas(const airsusp_network *net, int linearized, const doubl
                          airsusp_error *err);
 /* The flow of each link at P, T: the law at the upstream chamber's state (laminar: Sutherland's mu when thermal). */
 void network_gas_flows(const airsusp_network *net, int linearized, const double *P, const double *T, double *G);
-/* d(ys)/dt at extension x, rate dx, from network_gas's P, T; *dE the power dissipated at the resistances [W]. */
+/* d(ys)/dt at extension x, rate dx, from network_gas's P, T; *dE the power dissipated at the resistances [W]. No
+   model's rates depend on dx: the states are chosen so (a jump of x between steps is then adiabatic). */
 void network_gas_rates(const airsusp_network *net, int linearized, const double *ys, const double *P, const double *T,
                        double x, double dx, double *rate, double *dE);
 /* dP/dt [Pa/s] of every chamber along the state rates `rate` at extension rate dx. */

@@ -248,34 +248,48 @@ static airsusp_code out_of_range(airsusp_error *err, const char *what, const cha
                         what, label, num, unit);
 }
 
-/* thermal, nonlinear: T = U / (m c_v), P = m R_g T / V = (gamma - 1) U / V */
+/* (V / V0)^(gamma - 1) of chamber ch at volume V: the factor from U to the adiabat's E = U (V / V0)^(gamma - 1) */
+static double adiabat_factor(const airsusp_network *net, const airsusp_chamber *ch, double V) {
+    return pow(V / ch->V0, net->gamma - 1.0);
+}
+
+/* thermal, nonlinear: the states m, E (THERMAL.md, the adiabat's E = U (V / V0)^(gamma - 1), so that a jump of x
+   keeps m and E and is adiabatic): U = E (V0 / V)^(gamma - 1), T = U / (m c_v), P = (gamma - 1) U / V */
 static airsusp_code thermal_gas(const airsusp_network *net, const double *ys, double x, double *P, double *T,
                                 airsusp_error *err) {
     int i, n = net->n_chambers;
     for (i = 0; i < n; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
-        double V = chamber_volume(ch, x), m = ys[i], U = ys[n + i];
+        double V = chamber_volume(ch, x), m = ys[i], E = ys[n + i], U;
         if (V <= 0.0) {
             char rule[96];
             snprintf(rule, sizeof rule, "the volume of chamber %s stays > 0", ch->label);
             return airsusp_input_violation(err, "x", x, "m", rule);
         }
         if (!(m > 0.0)) return out_of_range(err, "gas mass", ch->label, m, "kg");
-        if (!(U > 0.0)) return out_of_range(err, "internal energy", ch->label, U, "J");
-        T[i] = U / (m * net->c_v);
+        if (!(E > 0.0)) return out_of_range(err, "internal energy (at the static volume)", ch->label, E, "J");
+        U = E / adiabat_factor(net, ch, V);
         P[i] = (net->gamma - 1.0) * U / V;
+        T[i] = U / (m * net->c_v);
     }
     return AIRSUSP_OK;
 }
 
-/* linearized thermal: p_i / P0_i = dm_i / m0_i + theta_i / T0_i - sigma_i A_i x / V0_i, T_i = T0_i + theta_i */
+/* a_i = (gamma - 1) T0_i sigma_i A_i / V0_i [K/m]: theta_s,i = theta_i + a_i x has no dx/dt in its rate, as
+   m0 c_v a = P0 sigma A (m0 R_g T0 = P0 V0) cancels the piston work -P0 sigma A dx/dt */
+static double linear_thermal_slope(const airsusp_network *net, const airsusp_chamber *ch) {
+    return (net->gamma - 1.0) * ch->T0 * ch->sigma * ch->A / ch->V0;
+}
+
+/* linearized thermal, states dm_i, theta_s,i: theta_i = theta_s,i - a_i x,
+   p_i / P0_i = dm_i / m0_i + theta_i / T0_i - sigma_i A_i x / V0_i, T_i = T0_i + theta_i */
 static void linear_thermal_gas(const airsusp_network *net, const double *ys, double x, double *P, double *T) {
     int i, n = net->n_chambers;
     for (i = 0; i < n; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
-        double m0 = chamber_mass0(ch, net->R_g);
-        P[i] = ch->P0 + ch->P0 * (ys[i] / m0 + ys[n + i] / ch->T0 - ch->sigma * ch->A * x / ch->V0);
-        T[i] = ch->T0 + ys[n + i];
+        double m0 = chamber_mass0(ch, net->R_g), theta = ys[n + i] - linear_thermal_slope(net, ch) * x;
+        P[i] = ch->P0 + ch->P0 * (ys[i] / m0 + theta / ch->T0 - ch->sigma * ch->A * x / ch->V0);
+        T[i] = ch->T0 + theta;
     }
 }
 
@@ -345,6 +359,7 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
                        double x, double dx, double *rate, double *dE) {
     double G[1], G_in[AIRSUSP_MAX_CHAMBERS];
     int i, l, n = net->n_chambers;
+    (void)dx; /* every model's chamber states are chosen so that their rates have no dx/dt (no piston work) */
     if (linearized && !net->thermal) {
         double gap = P[net->links[0].a] - P[net->links[0].b];
         network_linear_q_rates(net, ys, x, rate);
@@ -358,19 +373,21 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
         G_in[net->links[l].b] += G[l];
     }
     for (i = 0; i < n; i++) rate[i] = G_in[i];
-    if (linearized) { /* m0 c_v dtheta/dt = -P0 sigma A dx + R_g T0 G_in - h_w A_w theta */
+    if (linearized) { /* m0 c_v dtheta_s/dt = R_g T0 G_in - h_w A_w theta, theta = T - T0 (the piston work cancels) */
         double gap = P[net->links[0].a] - P[net->links[0].b];
         for (i = 0; i < n; i++) {
             const airsusp_chamber *ch = &net->chambers[i];
-            rate[n + i] = (-ch->P0 * ch->sigma * ch->A * dx + net->R_g * ch->T0 * G_in[i] - net->h_w * ch->A_w * ys[n + i])
-                          / (chamber_mass0(ch, net->R_g) * net->c_v);
+            double theta = ys[n + i] - linear_thermal_slope(net, ch) * x;
+            rate[n + i] = (net->R_g * ch->T0 * G_in[i] - net->h_w * ch->A_w * theta) / (chamber_mass0(ch, net->R_g) * net->c_v);
         }
         *dE = gap * gap * network_linear_dissipation_scale(net);
         return;
     }
     *dE = dissipation(net, P, T, G);
     if (!net->thermal) return;
-    /* dU/dt: the enthalpy G c_p T_up carried by each link, the piston work -P dV/dt, the wall heat */
+    /* dE/dt = (V / V0)^(gamma - 1) (sum H_in - sum H_out + Q): with E = U (V / V0)^(gamma - 1) and
+       dU/dt = -P dV/dt + sum H + Q, dE/dt = (V / V0)^(gamma - 1) (dU/dt + (gamma - 1) U / V dV/dt) and
+       (gamma - 1) U / V = P, so the piston work cancels. First the enthalpy G c_p T_up of each link: */
     for (i = 0; i < n; i++) rate[n + i] = 0.0;
     for (l = 0; l < net->n_links; l++) {
         int a = net->links[l].a, b = net->links[l].b;
@@ -378,9 +395,10 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
         rate[n + a] -= H;
         rate[n + b] += H;
     }
-    for (i = 0; i < n; i++) {
+    for (i = 0; i < n; i++) { /* the wall heat, then the factor */
         const airsusp_chamber *ch = &net->chambers[i];
-        rate[n + i] += -P[i] * (ch->sigma * ch->A * dx) + net->h_w * ch->A_w * (net->T_w - T[i]);
+        rate[n + i] += net->h_w * ch->A_w * (net->T_w - T[i]);
+        rate[n + i] *= adiabat_factor(net, ch, chamber_volume(ch, x));
     }
 }
 
@@ -395,10 +413,14 @@ void network_gas_pressure_rates(const airsusp_network *net, int linearized, cons
     (void)ys;
     for (i = 0; i < n; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
-        if (linearized)
-            dP[i] = ch->P0 * (rate[i] / chamber_mass0(ch, net->R_g) + rate[n + i] / ch->T0 - ch->sigma * ch->A * dx / ch->V0);
-        else /* P V = (gamma - 1) U */
-            dP[i] = ((net->gamma - 1.0) * rate[n + i] - P[i] * (ch->sigma * ch->A * dx)) / chamber_volume(ch, x);
+        if (linearized) { /* dtheta/dt = dtheta_s/dt - a dx */
+            double dtheta = rate[n + i] - linear_thermal_slope(net, ch) * dx;
+            dP[i] = ch->P0 * (rate[i] / chamber_mass0(ch, net->R_g) + dtheta / ch->T0 - ch->sigma * ch->A * dx / ch->V0);
+        } else { /* P V = (gamma - 1) U, dU/dt = (V0 / V)^(gamma - 1) dE/dt - P dV/dt */
+            double V = chamber_volume(ch, x), dV = ch->sigma * ch->A * dx;
+            double dU = rate[n + i] / adiabat_factor(net, ch, V) - P[i] * dV;
+            dP[i] = ((net->gamma - 1.0) * dU - P[i] * dV) / V;
+        }
     }
 }
 
@@ -416,5 +438,5 @@ void network_initial_states(const airsusp_network *net, int linearized, double *
     if (linearized) return;
     network_static_masses(net, ys);
     if (net->thermal)
-        for (i = 0; i < n; i++) ys[n + i] = ys[i] * net->c_v * net->chambers[i].T0; /* U0 = m0 c_v T0 */
+        for (i = 0; i < n; i++) ys[n + i] = ys[i] * net->c_v * net->chambers[i].T0; /* E0 = U0 = m0 c_v T0 */
 }

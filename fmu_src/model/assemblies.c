@@ -4,7 +4,7 @@
    - linearized: the inputs are two extra states (w' = dw, dw' = 0), so the step is expm(A h), exact;
    - nonlinear: Dormand-Prince 5(4) sub-steps to rtol with per-state absolute tolerances, the
      chamber states being gas masses (Eq. 2 isentropes give the pressures), or gas masses and internal
-     energies (thermal = true).
+     energies along the adiabat to the static volume (thermal = true).
    A pneumatic assembly's state ends with E_diss [J], the work dissipated at the resistance: a quadrature
    outside the step-size control (absolute tolerance inf), integrated exactly along the linear steps
    (exact_step_quadrature), so that it changes no other state. */
@@ -131,7 +131,7 @@ static void chamber_atol(const airsusp_assembly *a, double *atol, int linearized
     for (i = 0; i < network_n_states(net); i++) {
         if (a->linearized && linearized_pw) atol[i] = 1e-6; /* as the Python models: every linearized state */
         else if (i < nc) atol[i] = 1e-12 * m0[i];            /* m_i [kg] */
-        else atol[i] = 1e-12 * m0[i - nc] * net->c_v * net->chambers[i - nc].T0; /* U_i [J] */
+        else atol[i] = 1e-12 * m0[i - nc] * net->c_v * net->chambers[i - nc].T0; /* E_i [J] */
     }
     atol[network_n_states(net)] = INFINITY;
 }
