@@ -23,6 +23,15 @@ from xml.etree import ElementTree as ET
 #: the event indicators of each assembly (``airsusp_n_event_indicators`` in C gives the same counts)
 EVENT_INDICATORS = {"QuarterCar": ("bump stop", "rebound stop"), "PassiveQuarterCar": ("bump stop", "rebound stop"),
                     "QuarterCar2": ("bump stop", "rebound stop", "tyre contact"), "Strut": (), "SprungBody": ()}
+#: the FMI 3.0 variable of each event indicator (FMI 3.0 gives each a value reference): name, unit, description
+EVENT_INDICATOR_VARIABLES = {
+    "bump stop": ("event_indicator_bump_stop", "m", "Event indicator of the bump stop: x - stop_clearance, "
+                  "positive while engaged (1 with end_stops = false)"),
+    "rebound stop": ("event_indicator_rebound_stop", "m", "Event indicator of the rebound stop: -x - "
+                     "stop_clearance, positive while engaged (1 with end_stops = false)"),
+    "tyre contact": ("event_indicator_tyre_contact", "m", "Event indicator of the tyre's contact: its margin, "
+                     "positive while the tyre touches the road"),
+}
 #: the mechanical states before the chambers' (the sprung body's time is the host's, not a state)
 MECHANICAL = {"QuarterCar": ("z", "v"), "PassiveQuarterCar": ("z", "v"), "QuarterCar2": ("z", "v", "z_u", "v_u"),
               "Strut": (), "SprungBody": ("z", "v")}
@@ -48,7 +57,9 @@ def states(slave) -> List[State]:
     """The continuous states of ``slave``'s model, in the order of the C assembly's state vector."""
     kind = assembly_name(slave)
     assembly = slave.assembly(slave.params_cls())
-    n = len(assembly.initial_state()) - (1 if kind == "SprungBody" else 0)
+    # the sprung body's last entry is its road's time (the host's); a pneumatic assembly's is E_diss, a
+    # quadrature the C assembly keeps after its state vector (a->n), outside the continuous states
+    n = len(assembly.initial_state()) - (1 if kind == "SprungBody" else 0) - (1 if getattr(assembly, "quadrature", False) else 0)
     out = [State(m, *_MECHANICAL_TEXT[m]) for m in MECHANICAL[kind]]
     chambers = [c.name[2:] if c.name.startswith("P_") else c.name
                 for c in getattr(getattr(assembly, "net", None), "chambers", ())]
@@ -83,6 +94,11 @@ def dependencies(slave) -> List[Tuple[List[str], List[str]]]:
         else:  # v of a one-mass car (the road under the stroke), v_u (the tyre on the road)
             out.append((mech + chambers, [w, dw]))
     return out
+
+
+def event_indicators(slave) -> List[Tuple[str, str, str]]:
+    """The (name, unit, description) of each event indicator's variable, in the C model's order."""
+    return [EVENT_INDICATOR_VARIABLES[e] for e in EVENT_INDICATORS[assembly_name(slave)]]
 
 
 def provides_jacobian(slave) -> bool:
@@ -166,6 +182,8 @@ def interface_lines(slave, n_variables: int) -> Tuple[List[str], List[str]]:
     head = [f"#define AIRSUSP_N_STATES {len(names)}",
             f"#define AIRSUSP_N_EVENT_INDICATORS {len(EVENT_INDICATORS[assembly_name(slave)])}",
             f"#define AIRSUSP_PROVIDES_JACOBIAN {int(provides_jacobian(slave))}",
+            "/* the names of the event indicators' variables (FMI 3.0 declares them after time) */",
+            "#define AIRSUSP_EVENT_INDICATOR_NAMES " + "".join(f'"{n}", ' for n, _, _ in event_indicators(slave)),
             "/* the value references of the continuous states and of their derivatives, by state */",
             "static const fmi2ValueReference AIRSUSP_STATE_VR[] = {" + ", ".join(map(str, state_vr)) + "};",
             "static const fmi2ValueReference AIRSUSP_DERIVATIVE_VR[] = {" + ", ".join(map(str, der_vr)) + "};", ""]

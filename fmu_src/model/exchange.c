@@ -55,23 +55,29 @@ static void linear_derivatives(const airsusp_assembly *a, double w, double dw, d
 }
 
 airsusp_code airsusp_derivatives(const airsusp_assembly *a, double w, double dw, double *dxdt, airsusp_error *err) {
+    /* the assembly's rates end with dE_diss/dt (its quadrature, after the continuous states): they go to a
+       buffer of the whole state, and only the continuous states' reach dxdt, the host's array of n (a
+       nonlinear strut had written one double past a host's array: a heap corruption seen at free) */
+    double all[AIRSUSP_MAX_DIM];
     airsusp_code rc = AIRSUSP_OK;
     int i, n = airsusp_n_states(a);
     if (a->kind == AIRSUSP_SPRUNG_BODY) { /* M z'' = F - M g */
-        dxdt[0] = a->y[1];
-        dxdt[1] = w / a->M - a->g;
+        all[0] = a->y[1];
+        all[1] = w / a->M - a->g;
     } else if (a->piecewise) {
-        rc = assembly_rhs_mode(a, a->y, w, dw, a->mode, 1.0, dxdt, err);
+        rc = assembly_rhs_mode(a, a->y, w, dw, a->mode, 1.0, all, err);
     } else if (a->linearized) {
-        linear_derivatives(a, w, dw, dxdt);
+        linear_derivatives(a, w, dw, all);
     } else {
-        rc = assembly_rhs(a, a->y, w, dw, dxdt, err);
+        rc = assembly_rhs(a, a->y, w, dw, all, err);
     }
     if (rc != AIRSUSP_OK) return rc;
-    for (i = 0; i < n; i++)
-        if (!isfinite(dxdt[i]))
+    for (i = 0; i < n; i++) {
+        if (!isfinite(all[i]))
             return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "the derivative of state %d is not finite (%g)", i,
-                                dxdt[i]);
+                                all[i]);
+        dxdt[i] = all[i];
+    }
     return AIRSUSP_OK;
 }
 
