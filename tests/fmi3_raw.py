@@ -1,4 +1,4 @@
-"""A raw FMI 3.0 co-simulation caller for the tests: ctypes over an FMU's x86_64-linux binary, every call's
+"""A raw FMI 3.0 caller for the tests (co-simulation or Model Exchange): ctypes over an FMU's x86_64-linux binary, every call's
 status returned as the FMU gave it and every logged message kept (``messages``: status, category, text)."""
 from __future__ import annotations
 
@@ -15,9 +15,11 @@ C_TYPES = {"Float64": ctypes.c_double, "Int32": ctypes.c_int32, "Boolean": ctype
 
 
 class Raw3:
-    """One FMI 3.0 co-simulation instance of the unzipped FMU in ``unzipped`` (``model`` its identifier)."""
+    """One FMI 3.0 instance of the unzipped FMU in ``unzipped`` (``model`` its identifier): co-simulation, or
+    Model Exchange with ``model_exchange=True``."""
 
-    def __init__(self, unzipped: Path, name: str = "raw3", token: str = None, event_mode: bool = False):
+    def __init__(self, unzipped: Path, name: str = "raw3", token: str = None, event_mode: bool = False,
+                 model_exchange: bool = False):
         unzipped = Path(unzipped)
         md = read_model_description(str(unzipped))
         self.model = md.coSimulation.modelIdentifier
@@ -30,6 +32,14 @@ class Raw3:
         self.messages = []
         self._log = LOG(lambda env, status, category, text: self.messages.append(
             (status, category.decode(), text.decode())))
+        self.n_states, self.n_indicators = md.numberOfContinuousStates, md.numberOfEventIndicators
+        if model_exchange:
+            f = self.dll.fmi3InstantiateModelExchange
+            f.restype = _INSTANCE
+            f.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, _BOOL, _BOOL, ctypes.c_void_p, LOG]
+            self.instance = f(name.encode(), (token or self.token).encode(), str(unzipped / "resources").encode(),
+                              False, False, None, self._log)
+            return
         f = self.dll.fmi3InstantiateCoSimulation
         f.restype = _INSTANCE
         f.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, _BOOL, _BOOL, _BOOL, _BOOL,
@@ -70,6 +80,25 @@ class Raw3:
         status = self.call("DoStep", _DOUBLE(t), _DOUBLE(h), _BOOL(True), *map(ctypes.byref, flags),
                            ctypes.byref(last))
         return (status, *(f.value for f in flags), last.value)
+
+    def vector(self, function: str, n: int):
+        """``fmi3<function>(instance, x, n)`` of a vector call: (status, the values)."""
+        x = (_DOUBLE * max(n, 1))()
+        return self.call(function, x, _SIZE(n)), list(x)[:n]
+
+    def update_discrete_states(self):
+        """``fmi3UpdateDiscreteStates``: (status, discreteStatesNeedUpdate, terminateSimulation,
+        nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime)."""
+        flags = [_BOOL(True) for _ in range(5)]
+        t = _DOUBLE(-1.0)
+        status = self.call("UpdateDiscreteStates", *map(ctypes.byref, flags), ctypes.byref(t))
+        return (status, *(f.value for f in flags), t.value)
+
+    def completed_integrator_step(self):
+        """``fmi3CompletedIntegratorStep``: (status, enterEventMode, terminateSimulation)."""
+        flags = [_BOOL(True), _BOOL(True)]
+        status = self.call("CompletedIntegratorStep", _BOOL(True), *map(ctypes.byref, flags))
+        return (status, *(f.value for f in flags))
 
     def get_state(self):
         state = ctypes.c_void_p()

@@ -56,12 +56,15 @@ def test_fmpy_validate_is_clean(fmi3_paths, name):
 def test_interface_is_the_fmi2_fmus(fmu_dir, fmi3_paths, name):
     md2 = read_model_description(str(native_path(fmu_dir, name)))
     md3 = read_model_description(str(fmi3_paths[name]))
-    assert (md3.fmiVersion, md3.modelExchange, md3.coSimulation.modelIdentifier) == ("3.0", None, name)
+    assert (md3.fmiVersion, md3.modelExchange.modelIdentifier, md3.coSimulation.modelIdentifier) == ("3.0", name,
+                                                                                                    name)
     with zipfile.ZipFile(fmi3_paths[name]) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
     assert root.get("instantiationToken").startswith("{") and root.get("guid") is None
     v3 = {v.name: v for v in md3.modelVariables}
     assert v3.pop("time").causality == "independent"
+    for indicator in [n for n in v3 if n.startswith("event_indicator_")]:  # FMI 3.0's (test_fmi3_model_exchange)
+        assert v3.pop(indicator).causality == "local"
     assert list(v3) == [v.name for v in md2.modelVariables]
     for v in md2.modelVariables:
         w = v3[v.name]

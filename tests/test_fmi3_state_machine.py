@@ -1,12 +1,15 @@
-"""Tier 3: random FMI 3.0 call sequences against a model of the co-simulation state machine.
+"""Tier 3: random FMI 3.0 call sequences against a model of the co-simulation and Model Exchange state machines.
 
 As tests/test_fmi_state_machine.py does for FMI 2.0: a hypothesis ``RuleBasedStateMachine`` drives the
 FMI 3.0 FAVStrut through its raw fmi3* functions (tests/fmi3_raw.py) with valid and invalid calls and
-arguments, and predicts each call's status from a Python model of the FMI 3.0 co-simulation state
-machine without event mode (written here from the standard's state diagram, independently of the C
-table, which a separate test compares with it). Every status must be the predicted one, no call may
-crash the process, outputs read with fmi3OK are never NaN, and fmi3DoStep's out-parameters say no
-event, no termination, no early return and the step's end as the last successful time.
+arguments, and predicts each call's status from a Python model of the FMI 3.0 state machines (written here
+from the standard's state diagrams, independently of the C table, which a separate test compares with it):
+co-simulation without event mode, and Model Exchange (an instance of either, drawn per example: eventMode,
+continuousTimeMode, fmi3UpdateDiscreteStates, fmi3CompletedIntegratorStep, fmi3SetTime, the states and
+derivatives). Every status must be the predicted one, no call may crash the process, outputs read with
+fmi3OK are never NaN, and fmi3DoStep's out-parameters say no event, no termination, no early return and the
+step's end as the last successful time; fmi3UpdateDiscreteStates's say no further update, no termination,
+no changed nominals or values and no time event.
 """
 from __future__ import annotations
 
@@ -84,12 +87,19 @@ STROKE = 0.1     # the FAV strut's semi-stroke h_S [m]
 class Model:
     """What the FMU's state should be: machine state, time, inputs, parameter validity."""
 
-    def __init__(self):
+    def __init__(self, me=False):
+        self.me = me
         self.reset()
 
     def reset(self):
         self.state, self.time, self.x, self.dx = INSTANTIATED, 0.0, 0.0, 0.0
         self.bad, self.initialized = False, False
+
+    @property
+    def running(self):
+        """After initialization, where parameters are fixed: stepMode, or Model Exchange's eventMode and
+        continuousTimeMode."""
+        return self.state in (STEP, EVENT, CONTINUOUS)
 
     def snapshot(self):
         return dict(vars(self))
@@ -122,10 +132,10 @@ class FMI3CallSequences(RuleBasedStateMachine):
     states = Bundle("states")
     blobs = Bundle("blobs")
 
-    @initialize(ready=st.booleans())
-    def start(self, ready):
-        self.fmu = Raw3(FMI3CallSequences.unzipped, "sm3")
-        self.model = Model()
+    @initialize(ready=st.booleans(), me=st.booleans())
+    def start(self, ready, me):
+        self.fmu = Raw3(FMI3CallSequences.unzipped, "sm3", model_exchange=me)
+        self.model = Model(me)
         self.vr = self.fmu.vr
         self.saved = []
         if ready:
@@ -148,7 +158,7 @@ class FMI3CallSequences(RuleBasedStateMachine):
         expected = self.model.expect("ExitInitializationMode", ERROR if self.model.bad else OK)
         self.check(self.fmu.call("ExitInitializationMode"), expected, "exit")
         if expected == OK:
-            self.model.state, self.model.initialized = STEP, True
+            self.model.state, self.model.initialized = EVENT if self.model.me else STEP, True
 
     @rule()
     def terminate(self):
@@ -189,7 +199,7 @@ class FMI3CallSequences(RuleBasedStateMachine):
     def set_parameter(self, value):
         # h_S: 0.1 m is valid, -1 m breaks its rule (found at fmi3ExitInitializationMode), NaN is refused when
         # set; after initialization every parameter is fixed
-        fixed = self.model.state == STEP
+        fixed = self.model.running
         expected = self.model.expect("Set", ERROR if fixed or math.isnan(value) else OK)
         self.check(self.fmu.set_float64(h_S=value), expected, f"set h_S = {value!r}")
         if expected == OK:
@@ -197,7 +207,7 @@ class FMI3CallSequences(RuleBasedStateMachine):
 
     @rule(value=st.booleans())
     def set_linearized(self, value):
-        expected = self.model.expect("Set", ERROR if self.model.state == STEP else OK)
+        expected = self.model.expect("Set", ERROR if self.model.running else OK)
         self.check(self.fmu.set_values("Boolean", [self.vr["linearized"]], [value]), expected, "set linearized")
 
     @rule()
@@ -227,12 +237,94 @@ class FMI3CallSequences(RuleBasedStateMachine):
 
     @rule(n=st.integers(1, 6), h=st.floats(1e-4, 0.05), x=st.floats(-0.05, 0.05), dx=st.floats(-0.5, 0.5))
     def run(self, n, h, x, dx):
+        if self.model.me:
+            return self.integrate(n, h, x, dx)
         if self.model.state != STEP:
             self.reset_and_initialize(0.0)
         for _ in range(n):
             self.set_input("x", x)
             self.set_input("dx", dx)
             self.do_step(h, False)
+
+    # ---------------------------------------------------------------- Model Exchange
+    def integrate(self, n, h, x, dx):
+        """What a solver calls: from a new initialization's event update into continuous time, then for each
+        step the inputs, the time, the states, the derivatives and the completed step."""
+        if self.model.state not in (EVENT, CONTINUOUS):
+            self.reset_and_initialize(0.0)
+        if self.model.state == EVENT:
+            self.update_discrete_states()
+            self.enter_continuous_time_mode()
+        for _ in range(n):
+            self.set_input("x", x)
+            self.set_input("dx", dx)
+            self.set_time(self.model.time + h)
+            self.set_continuous_states(1.0)
+            self.get_vector("GetContinuousStateDerivatives")
+            self.completed_integrator_step()
+
+    @rule()
+    def enter_event_mode(self):
+        # a co-simulation instance has no event mode (hasEventMode = false): refused where the table allows it
+        expected = self.model.expect("EnterEventMode", OK if self.model.me else ERROR)
+        self.check(self.fmu.call("EnterEventMode"), expected, "enter event mode")
+        if expected == OK:
+            self.model.state = EVENT
+
+    @rule()
+    def update_discrete_states(self):
+        expected = self.model.expect("UpdateDiscreteStates", OK)
+        status, *flags = self.fmu.update_discrete_states()
+        self.check(status, expected, "update discrete states")
+        if status == OK:  # the mode follows from the state in one pass; positions, masses are continuous
+            assert flags == [False, False, False, False, False, 0.0]
+
+    @rule()
+    def enter_continuous_time_mode(self):
+        expected = self.model.expect("EnterContinuousTimeMode", OK)
+        self.check(self.fmu.call("EnterContinuousTimeMode"), expected, "enter continuous-time mode")
+        if expected == OK:
+            self.model.state = CONTINUOUS
+
+    @rule(t=_mostly(st.floats(0.0, 2.0), st.sampled_from([float("nan"), float("inf")])))
+    def set_time(self, t):
+        expected = self.model.expect("SetTime", OK if math.isfinite(t) else ERROR)
+        self.check(self.fmu.call("SetTime", ctypes.c_double(t)), expected, f"set time {t!r}")
+        if expected == OK:
+            self.model.time = t
+
+    @rule()
+    def completed_integrator_step(self):
+        # the strut's stroke is its input x, always within h_S here: the step's end meets the stroke rule
+        expected = self.model.expect("CompletedIntegratorStep", OK)
+        status, event, terminate = self.fmu.completed_integrator_step()
+        self.check(status, expected, "completed integrator step")
+        if status == OK:
+            assert (event, terminate) == (False, False)
+
+    @rule(scale=st.sampled_from([1.0, 1.0 + 1e-9, float("nan")]))
+    def set_continuous_states(self, scale):
+        m = self.model
+        n = self.fmu.n_states
+        status, x = self.fmu.vector("GetContinuousStates", n)
+        x = [v * scale for v in x] if status == OK else [1.0] * n
+        expected = m.expect("SetContinuousStates", OK if all(map(math.isfinite, x)) else ERROR)
+        self.check(self.fmu.call("SetContinuousStates", (ctypes.c_double * n)(*x), ctypes.c_size_t(n)),
+                   expected, f"set continuous states x {scale!r}")
+
+    @rule(function=st.sampled_from(["GetContinuousStateDerivatives", "GetContinuousStates",
+                                    "GetNominalsOfContinuousStates"]))
+    def get_vector(self, function):
+        # a co-simulation instance has none; before initialization the model of the parameters set so far
+        # (refused when they break a rule); in state error after a failed initialization no model exists
+        m = self.model
+        no_model = (m.state == INITIALIZATION and m.bad) or (m.state == ERROR_STATE and not m.initialized
+                                                             and function == "GetContinuousStateDerivatives")
+        expected = m.expect(function, ERROR if not m.me or no_model else OK)
+        status, values = self.fmu.vector(function, self.fmu.n_states)
+        self.check(status, expected, function)
+        if status == OK:
+            assert all(math.isfinite(v) for v in values), values
 
     # ---------------------------------------------------------------- states
     @rule(target=states)
@@ -311,9 +403,12 @@ class FMI3CallSequences(RuleBasedStateMachine):
         elif call == "no such type":
             m.expect("Set" if setting else "Get", ERROR)
             status = f.set_values("Int64", [0], [0]) if setting else f.get_values("Float32", [0])[0]
-        elif call == "event mode":
+        elif call == "event mode" and not m.me:
             m.expect("EnterEventMode", ERROR)
             status = f.call("EnterEventMode")
+        elif call == "event mode":  # Model Exchange has event mode, but no fmi3EvaluateDiscreteStates
+            m.expect("EvaluateDiscreteStates", ERROR)
+            status = f.call("EvaluateDiscreteStates")
         elif call == "step mode":
             m.expect("EnterStepMode", ERROR)
             status = f.call("EnterStepMode")
@@ -321,9 +416,13 @@ class FMI3CallSequences(RuleBasedStateMachine):
             m.expect("Clocks", ERROR)
             vr = (ctypes.c_uint32 * 1)(0)
             status = f.call("GetClock", vr, ctypes.c_size_t(1), (ctypes.c_bool * 1)())
-        elif call == "continuous states":
+        elif call == "continuous states" and not m.me:
             m.expect("GetNumberOfContinuousStates", ERROR)
             status = f.call("GetNumberOfContinuousStates", ctypes.byref(ctypes.c_size_t()))
+        elif call == "continuous states":  # one more than the FMU has
+            m.expect("GetContinuousStates", ERROR)
+            n = f.n_states + 1
+            status = f.call("GetContinuousStates", (ctypes.c_double * n)(), ctypes.c_size_t(n))
         elif call == "garbage state":
             m.expect("DeserializeFMUState", ERROR)
             status = f.deserialize(data)[0]

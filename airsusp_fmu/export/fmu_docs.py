@@ -209,7 +209,9 @@ _HOST = {
             "</code>. The FMI 2.0 native FMU of the same name in FMI 3.0 terms: the same variables and value "
             "references (and <code>time</code>, the independent variable, after them), the same trajectories, "
             "statuses and messages with the FMI 3.0 names. Co-simulation without event mode "
-            "(<code>eventModeUsed = false</code>) and without intermediate update.</li>",
+            "(<code>eventModeUsed = false</code>) and without intermediate update; Model Exchange "
+            "(<code>fmi3InstantiateModelExchange</code>) with the FMI 2.0 FMU's continuous states, derivatives and "
+            "event indicators, each event indicator a Float64 local after <code>time</code>.</li>",
     "native": "<li>Nothing: the model is C (libc and libm only), in <code>binaries/linux64</code> and, when the "
               "build had MinGW-w64, <code>binaries/win64</code>. On another platform compile <code>sources/</code> "
               "(listed in the modelDescription), e.g. with <code>fmpy.build.build_platform_binary</code> or "
@@ -222,7 +224,8 @@ _HOST_COMMON = """<li>Any step size, in any sequence. State get/set and serializ
 <li>The FMI 2.0 co-simulation state machine holds: a call its state does not allow returns fmi2Error with a
 message. fmi2DoStep starts at the instance's time (the startTime, then the end of the last step; the rounding
 masters accumulate is accepted).</li>
-<li>canInterpolateInputs is false: use the rate inputs instead of fmi2SetRealInputDerivatives.</li>
+<li>Input derivatives: canInterpolateInputs is false; use the rate inputs instead of
+fmi2SetRealInputDerivatives.</li>
 <li>Parameters are fixed: set them before fmi2ExitInitializationMode.</li>
 <li>Quarter-cars require the levelled static equilibrium (P - P_atm) A_S = M g within 1e-6. A strut coupled to a
 separate body needs M = F0 / g for the body to start at rest; a master connects the body's x and dx to the
@@ -279,11 +282,17 @@ def _rule_text(spec) -> str:
 COLUMNS = ("name", "causality", "type", "unit", "start", "min", "max", "rule", "description")
 
 
-def variable_rows(slave) -> List[Dict[str, str]]:
-    """One row per FMU variable, in value-reference order, from the slave's variable specs."""
+#: the type names of FMI 3.0 for the FMI 2.0 ones (Boolean stays)
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32"}
+
+
+def variable_rows(slave, kind: str = "native") -> List[Dict[str, str]]:
+    """One row per FMU variable, in value-reference order, from the slave's variable specs; the type in FMI
+    3.0's names (Float64, Int32) for ``kind`` fmi3."""
     rows = []
     for spec in slave.specs.values():
-        rows.append({"name": spec.name, "causality": spec.causality, "type": spec.kind,
+        type_name = FMI3_TYPES.get(spec.kind, spec.kind) if kind == "fmi3" else spec.kind
+        rows.append({"name": spec.name, "causality": spec.causality, "type": type_name,
                      "unit": spec.unit if spec.kind == "Real" else "",
                      "start": repr(float(spec.start)) if spec.kind == "Real" and spec.start is not None
                      else _number(spec.start), "min": _number(spec.min), "max": _number(spec.max),
@@ -291,12 +300,12 @@ def variable_rows(slave) -> List[Dict[str, str]]:
     return rows
 
 
-def _table(slave) -> str:
+def _table(slave, kind: str) -> str:
     head = "".join(f"<th>{c}</th>" for c in COLUMNS)
     def cell(c, text):
         text = html.escape(text)
         return f"<td class='{c}'>" + (f"<code>{text}</code>" if c == "name" else text) + "</td>"
-    body = "".join("<tr>" + "".join(cell(c, r[c]) for c in COLUMNS) + "</tr>\n" for r in variable_rows(slave))
+    body = "".join("<tr>" + "".join(cell(c, r[c]) for c in COLUMNS) + "</tr>\n" for r in variable_rows(slave, kind))
     return ("<h2>Variables</h2><p>Every variable of the modelDescription, in value-reference order; start is "
             "the default (empty: computed at initialization).</p>"
             f"<table id='variables' border='1' cellpadding='3'><thead><tr>{head}</tr></thead>\n"
@@ -312,5 +321,5 @@ def documentation_html(slave, kind: str) -> str:
             f"<title>{name}</title></head><body>\n"
             f"<h1>{name}</h1><p>{html.escape(slave.model_description)}.</p>"
             f"<p><img src='../{ICON_ENTRIES[kind]}' alt='schematic of {name}'/></p>\n"
-            f"{_model_section(slave)}\n{_CONVENTIONS}\n{_table(slave)}\n"
+            f"{_model_section(slave)}\n{_CONVENTIONS}\n{_table(slave, kind)}\n"
             f"{fmi3_names(_ERRORS) if kind == 'fmi3' else _ERRORS}\n{host}\n</body></html>\n")

@@ -1,12 +1,14 @@
-"""Build the FMI 3.0 native FMUs: the native model and interface of :mod:`.native`, as FMI 3.0 co-simulation.
+"""Build the FMI 3.0 native FMUs: the native model and interface of :mod:`.native`, as FMI 3.0 co-simulation
+and Model Exchange (both in one FMU, one binary).
 
 One source for both versions: the C model, the generated ``airsusp_interface.h`` (variables, rules, rule
-texts, messages) and the FMI 2.0 layer are :mod:`.native`'s, and the FMI 3.0 layer (``fmu_src/fmi3``) runs
-that FMI 2.0 layer as its engine; the modelDescription is the FMI 2.0 one (the slave's ``to_xml``, the same
+texts, messages) and the FMI 2.0 layer are :mod:`.native`'s, and the FMI 3.0 layer (``fmu_src/fmi3``: co-simulation and
+Model Exchange) runs that FMI 2.0 layer as its engine; the modelDescription is the FMI 2.0 one (the slave's ``to_xml``, the same
 names, units, ranges, start values and descriptions), rewritten into the FMI 3.0 schema by
 :func:`fmi3_model_description`: ``instantiationToken`` for ``guid``, ``Float64`` / ``Int32`` / ``Boolean``
-variables with the same value references (unique across types already), ``Output`` / ``InitialUnknown``
-by value reference.
+variables with the same value references (unique across types already), ``<ModelExchange>`` beside
+``<CoSimulation>``, ``Output`` / ``ContinuousStateDerivative`` / ``InitialUnknown`` by value reference, and
+after ``time`` one ``Float64`` local per event indicator, each an ``EventIndicator``.
 
 Each FMU is ``DIR/fmi3/<Name>.fmu`` with ``binaries/x86_64-linux/<Name>.so`` (gcc or ``$CC``),
 ``binaries/x86_64-windows/<Name>.dll`` (MinGW-w64) and ``binaries/aarch64-linux/<Name>.so`` (Debian's
@@ -28,12 +30,14 @@ from typing import Dict, Iterable, List, Optional
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from . import fmu_docs, native
+from . import fmu_docs, model_exchange, native
 from .common import FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, load_slave, stage
 from ..catalog import fmu_path
 
 #: the FMI 3.0 layer, which includes the FMI 2.0 layer (``fmi2_cs.c``) as its engine
 FMI3_LAYER = "fmi3_cs.c"
+#: its Model Exchange half, included by ``fmi3_cs.c`` (in ``sources/``, not a ``SourceFile``)
+FMI3_LAYER_PARTS = ("fmi3_me.c",)
 #: the FMI 3.0 standard headers (2-clause BSD, Modelica Association) and the FMI 3.0 state machine and names
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h", "fmi3_state_machine.h",
                 "fmi3_messages.h")
@@ -85,6 +89,19 @@ def _co_simulation(cs2: ET.Element) -> ET.Element:
     return ET.Element("CoSimulation", attrs)
 
 
+def _model_exchange(me2: ET.Element) -> ET.Element:
+    """FMI 3.0 ``ModelExchange`` from the FMI 2.0 one (completedIntegratorStepNotNeeded = false is
+    needsCompletedIntegratorStep = true: the stroke rule is checked there)."""
+    attrs = {k: me2.get(k) for k in ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess")
+             if me2.get(k) is not None}
+    attrs.update(canGetAndSetFMUState=me2.get("canGetAndSetFMUstate", "false"),
+                 canSerializeFMUState=me2.get("canSerializeFMUstate", "false"),
+                 providesDirectionalDerivative=me2.get("providesDirectionalDerivative", "false"),
+                 needsCompletedIntegratorStep="false" if me2.get("completedIntegratorStepNotNeeded") == "true"
+                 else "true", providesEvaluateDiscreteStates="false")
+    return ET.Element("ModelExchange", attrs)
+
+
 def _variable(sv: ET.Element, vr_of_index: Dict[str, str]) -> ET.Element:
     """An FMI 3.0 variable element from an FMI 2.0 ``ScalarVariable``: the type element's attributes join it
     (a ``derivative``, an FMI 2.0 variable index, becomes the value reference FMI 3.0 wants)."""
@@ -96,8 +113,9 @@ def _variable(sv: ET.Element, vr_of_index: Dict[str, str]) -> ET.Element:
     return ET.Element(_TYPES[typed.tag], attrs)
 
 
-def _model_structure(ms2: ET.Element, vr_of_index: Dict[str, str]) -> ET.Element:
-    """FMI 3.0 ``ModelStructure``: ``Output`` and ``InitialUnknown`` by value reference, dependencies too."""
+def _model_structure(ms2: ET.Element, vr_of_index: Dict[str, str], indicator_vrs: List[str]) -> ET.Element:
+    """FMI 3.0 ``ModelStructure``: ``Output``, ``ContinuousStateDerivative`` and ``InitialUnknown`` by value
+    reference, dependencies too, then one ``EventIndicator`` per indicator variable."""
     ms = ET.Element("ModelStructure")
     for group, tag in (("Outputs", "Output"), ("Derivatives", "ContinuousStateDerivative"),
                        ("InitialUnknowns", "InitialUnknown")):
@@ -108,6 +126,8 @@ def _model_structure(ms2: ET.Element, vr_of_index: Dict[str, str]) -> ET.Element
             if unknown.get("dependenciesKind") is not None:
                 attrs["dependenciesKind"] = unknown.get("dependenciesKind")
             ET.SubElement(ms, tag, attrs)
+    for vr in indicator_vrs:
+        ET.SubElement(ms, "EventIndicator", {"valueReference": vr})
     return ms
 
 
@@ -115,11 +135,11 @@ def fmi3_model_description(slave, token: str) -> bytes:
     """The FMI 3.0 modelDescription.xml of ``slave``'s native FMU, from its FMI 2.0 one (:func:`.native
     .model_description`: the same variables), with the instantiation ``token``."""
     md2 = ET.fromstring(native.model_description(slave, token))
-    # FMI 3.0 declares event indicators in ModelStructure, not as a count (and this FMU is co-simulation only)
+    # FMI 3.0 declares event indicators in ModelStructure, each with a variable, not as a count
     attrs = {k: v for k, v in md2.attrib.items() if k not in ("fmiVersion", "guid", "numberOfEventIndicators")}
     root = ET.Element("fmiModelDescription", {"fmiVersion": "3.0", "modelName": attrs.pop("modelName"),
                                               "instantiationToken": token, **attrs})
-    # the FMI 3.0 layer is co-simulation only: a <ModelExchange> of the FMI 2.0 FMU is not carried over
+    root.append(_model_exchange(md2.find("ModelExchange")))  # the schema's order: ModelExchange, CoSimulation
     root.append(_co_simulation(md2.find("CoSimulation")))
     for tag in ("UnitDefinitions", "TypeDefinitions", "LogCategories", "DefaultExperiment"):
         element = md2.find(tag)
@@ -148,7 +168,13 @@ def fmi3_model_description(slave, token: str) -> bytes:
     vr_of_index = {str(i): sv.get("valueReference") for i, sv in enumerate(scalars, start=1)}
     for sv in scalars:
         variables.append(_variable(sv, vr_of_index))
-    root.append(_model_structure(md2.find("ModelStructure"), vr_of_index))
+    # then one Float64 local per event indicator (FMI 3.0 names each by a value reference), after time
+    indicator_vrs = []
+    for i, (name, unit, description) in enumerate(model_exchange.event_indicators(slave), start=1):
+        indicator_vrs.append(str(time_vr + i))
+        ET.SubElement(variables, "Float64", {"name": name, "valueReference": indicator_vrs[-1], "causality": "local",
+                                             "variability": "continuous", "description": description, "unit": unit})
+    root.append(_model_structure(md2.find("ModelStructure"), vr_of_index, indicator_vrs))
     return minidom.parseString(ET.tostring(root, encoding="unicode")).toprettyxml(indent="\t", encoding="UTF-8")
 
 
@@ -168,7 +194,8 @@ def write_sources(slave, token: str, dest: Path) -> Path:
     """``sources/`` of one FMI 3.0 FMU: the FMI 2.0 FMU's (:func:`.native.write_sources`), the FMI 3.0
     layer and headers, and ``buildDescription.xml``."""
     dest = native.write_sources(slave, token, dest)
-    shutil.copy2(fmi3_dir() / FMI3_LAYER, dest / FMI3_LAYER)
+    for f in (FMI3_LAYER, *FMI3_LAYER_PARTS):
+        shutil.copy2(fmi3_dir() / f, dest / f)
     for f in FMI3_HEADERS:
         shutil.copy2(include_dir() / f, dest / f)
     (dest / BUILD_DESCRIPTION).write_bytes(build_description(slave.modelName))

@@ -46,6 +46,9 @@ typedef struct {
 } variable;
 
 #include "airsusp_interface.h"
+#ifndef AIRSUSP_LAST_VR /* the last value reference of the FMU (the FMI 3.0 layer adds time and more) */
+#define AIRSUSP_LAST_VR (AIRSUSP_N_VARIABLES - 1)
+#endif
 
 /* ------------------------------------------------------------------ the instance */
 /* Everything an FMU state holds, without pointers, so it serializes as bytes. */
@@ -180,7 +183,7 @@ static int check_references(instance *c, const fmi2ValueReference vr[], size_t n
     for (i = 0; i < n; i++) {
         const variable *v = vr[i] < AIRSUSP_N_VARIABLES ? &AIRSUSP_VARIABLES[vr[i]] : NULL;
         if (!v)
-            snprintf(one, sizeof one, AIRSUSP_VR_UNKNOWN, vr[i], AIRSUSP_N_VARIABLES - 1);
+            snprintf(one, sizeof one, AIRSUSP_VR_UNKNOWN, vr[i], AIRSUSP_LAST_VR);
         else if ((int)v->type != type)
             snprintf(one, sizeof one, AIRSUSP_VR_TYPE, vr[i], v->name, A_TYPE[v->type], A_TYPE[type]);
         else if (setting && v->causality == CAUSALITY_OUTPUT)

@@ -1,5 +1,6 @@
 /*
- * The FMI 3.0 co-simulation layer of the native airsusp FMUs.
+ * The FMI 3.0 layer of the native airsusp FMUs: co-simulation here, Model Exchange in fmi3_me.c
+ * (included at the end: one instance serves either).
  *
  * One engine for both versions: the FMI 2.0 layer (fmi2_cs.c) is compiled into this file under
  * internal names (airsusp_fmi2*, exported by no binary), so an FMI 3.0 FMU has the variables, rules,
@@ -61,6 +62,19 @@
 #define fmi2GetIntegerStatus airsusp_fmi2GetIntegerStatus
 #define fmi2GetBooleanStatus airsusp_fmi2GetBooleanStatus
 #define fmi2GetStringStatus airsusp_fmi2GetStringStatus
+#define fmi2EnterEventMode airsusp_fmi2EnterEventMode
+#define fmi2NewDiscreteStates airsusp_fmi2NewDiscreteStates
+#define fmi2EnterContinuousTimeMode airsusp_fmi2EnterContinuousTimeMode
+#define fmi2CompletedIntegratorStep airsusp_fmi2CompletedIntegratorStep
+#define fmi2SetTime airsusp_fmi2SetTime
+#define fmi2SetContinuousStates airsusp_fmi2SetContinuousStates
+#define fmi2GetDerivatives airsusp_fmi2GetDerivatives
+#define fmi2GetEventIndicators airsusp_fmi2GetEventIndicators
+#define fmi2GetContinuousStates airsusp_fmi2GetContinuousStates
+#define fmi2GetNominalsOfContinuousStates airsusp_fmi2GetNominalsOfContinuousStates
+/* the last value reference of an FMI 3.0 FMU: time (AIRSUSP_N_VARIABLES), then one per event indicator, so
+   that the engine's "no value reference of this FMU (0 to N)" names the FMI 3.0 range */
+#define AIRSUSP_LAST_VR (AIRSUSP_N_VARIABLES + AIRSUSP_N_EVENT_INDICATORS)
 #include "fmi2_cs.c"
 
 /* ------------------------------------------------------------------ the FMI 3.0 instance */
@@ -79,6 +93,8 @@ static int state_of_engine(int sm2) {
     case FMI2SM_INITIALIZATION_MODE: return FMI3SM_INITIALIZATION_MODE;
     case FMI2SM_STEP_COMPLETE: return FMI3SM_STEP_MODE;
     case FMI2SM_STEP_FAILED: return FMI3SM_STEP_DISCARDED;
+    case FMI2SM_EVENT_MODE: return FMI3SM_EVENT_MODE;
+    case FMI2SM_CONTINUOUS_TIME_MODE: return FMI3SM_CONTINUOUS_TIME_MODE;
     case FMI2SM_TERMINATED: return FMI3SM_TERMINATED;
     case FMI2SM_FATAL: return FMI3SM_FATAL;
     default: return FMI3SM_ERROR;
@@ -201,16 +217,6 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     return c;
 }
 
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
-                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
-                                          fmi3InstanceEnvironment instanceEnvironment,
-                                          fmi3LogMessageCallback logMessage) {
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
-    no_instance(instanceEnvironment, logMessage, "is not a Model Exchange FMU (its modelDescription has no "
-                                                 "<ModelExchange>): instantiate it with fmi3InstantiateCoSimulation");
-    return NULL;
-}
-
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
                                                fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                                fmi3InstanceEnvironment instanceEnvironment,
@@ -243,7 +249,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance_, fmi3Boolean toler
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance_) {
     BEGIN3(ExitInitializationMode, FMI3SM_ALLOWED_ExitInitializationMode);
-    return done(c, FMI3SM_CALL_EXIT_INITIALIZATION_CS, airsusp_fmi2ExitInitializationMode(c->engine));
+    return done(c, c->engine->me ? FMI3SM_CALL_EXIT_INITIALIZATION_ME : FMI3SM_CALL_EXIT_INITIALIZATION_CS,
+                airsusp_fmi2ExitInitializationMode(c->engine));
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance_) {
@@ -266,8 +273,6 @@ static fmi3Status not_provided(instance3 *c, const char *function, const char *w
     return not_provided(c, "fmi3" #function, what)
 #define NOT_PROVIDED(function, what) NOT_PROVIDED_AS(function, function, what)
 
-fmi3Status fmi3EnterEventMode(fmi3Instance instance_) { NOT_PROVIDED(EnterEventMode, "hasEventMode is false"); }
-
 /* ------------------------------------------------------------------ values */
 /* every variable is a scalar: nValues must be nValueReferences */
 #define VALUES3(function)                                                                                  \
@@ -277,37 +282,56 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance_) { NOT_PROVIDED(EnterEventM
         return refuse3(c, FMI3MSG_N_VALUES, "fmi3" #function, (unsigned long)nValues,                    \
                        (unsigned long)nValueReferences)
 
-/* the independent variable time: the reference after the FMI 2.0 FMU's last (its modelDescription says so) */
+/* the independent variable time: the reference after the FMI 2.0 FMU's last (its modelDescription says so),
+   then the event indicators' variables (FMI 3.0 gives each a value reference), which the engine does not know */
 #define TIME_VR ((fmi3ValueReference)AIRSUSP_N_VARIABLES)
+static const char *const FMI3_ONLY_NAMES[] = {"time", AIRSUSP_EVENT_INDICATOR_NAMES};
 
-static int names_time(const fmi3ValueReference vr[], size_t n) {
+static int fmi3_only(fmi3ValueReference vr) { return vr >= TIME_VR && vr <= AIRSUSP_LAST_VR; }
+
+static int names_fmi3_only(const fmi3ValueReference vr[], size_t n) {
     size_t i;
     for (i = 0; i < n; i++)
-        if (vr[i] == TIME_VR) return 1;
+        if (fmi3_only(vr[i])) return 1;
     return 0;
 }
 
-/* a call of another type than Float64 that names time: refused as the engine refuses a reference of
-   another type (the engine does not know time) */
-static fmi3Status time_of_another_type(instance3 *c, const char *function, const char *call_type) {
+/* a call of another type than Float64 that names time or an event indicator: refused as the engine refuses a
+   reference of another type */
+static fmi3Status fmi3_only_of_another_type(instance3 *c, const char *function, const char *call_type,
+                                            const fmi3ValueReference vr[], size_t n) {
     char text[256];
-    snprintf(text, sizeof text, AIRSUSP_VR_TYPE, (unsigned)TIME_VR, "time", "a Float64", call_type);
+    size_t i = 0;
+    while (i < n && !fmi3_only(vr[i])) i++;
+    snprintf(text, sizeof text, AIRSUSP_VR_TYPE, (unsigned)vr[i], FMI3_ONLY_NAMES[vr[i] - TIME_VR], "a Float64",
+             call_type);
     return refuse3(c, "%s: %s", function, text);
 }
 #define NOT_TIME(function, call_type)                                                                      \
-    if (names_time(valueReferences, nValueReferences)) return time_of_another_type(c, "fmi3" #function, call_type)
+    if (names_fmi3_only(valueReferences, nValueReferences))                                                \
+    return fmi3_only_of_another_type(c, "fmi3" #function, call_type, valueReferences, nValueReferences)
+
+static int indicators_now(instance3 *c, double z[]); /* fmi3_me.c */
+static fmi3Status model_refused(instance3 *c);
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance_, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
+    double z[AIRSUSP_N_EVENT_INDICATORS + 1];
     size_t i;
-    int status = fmi2OK, one;
+    int status = fmi2OK, one, have_z = 0;
     BEGIN3(GetFloat64, FMI3SM_ALLOWED_Get);
     VALUES3(GetFloat64);
-    if (!names_time(valueReferences, nValueReferences))
+    if (!names_fmi3_only(valueReferences, nValueReferences))
         return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2GetReal(c->engine, valueReferences, nValueReferences, values));
     for (i = 0; i < nValueReferences; i++) {
         if (valueReferences[i] == TIME_VR) {
             values[i] = c->engine->s.time;
+            continue;
+        }
+        if (fmi3_only(valueReferences[i])) {
+            if (!have_z && !indicators_now(c, z)) return model_refused(c); /* parameters that break a rule */
+            have_z = 1;
+            values[i] = z[valueReferences[i] - TIME_VR - 1];
             continue;
         }
         one = airsusp_fmi2GetReal(c->engine, &valueReferences[i], 1, &values[i]);
@@ -320,7 +344,13 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance_, const fmi3ValueReference value
                           const fmi3Float64 values[], size_t nValues) {
     BEGIN3(SetFloat64, FMI3SM_ALLOWED_Set);
     VALUES3(SetFloat64);
-    if (names_time(valueReferences, nValueReferences)) return refuse3(c, FMI3MSG_SET_TIME, (unsigned)TIME_VR);
+    if (names_fmi3_only(valueReferences, nValueReferences)) {
+        size_t i = 0;
+        while (!fmi3_only(valueReferences[i])) i++;
+        return refuse3(c, FMI3MSG_SET_FMI3_ONLY, (unsigned)valueReferences[i],
+                       FMI3_ONLY_NAMES[valueReferences[i] - TIME_VR],
+                       valueReferences[i] == TIME_VR ? "the independent variable" : "an event indicator");
+    }
     return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2SetReal(c->engine, valueReferences, nValueReferences, values));
 }
 
@@ -571,60 +601,6 @@ fmi3Status fmi3ActivateModelPartition(fmi3Instance instance_, fmi3ValueReference
     NOT_PROVIDED(ActivateModelPartition, "it has no model partition");
 }
 
-/* ------------------------------------------------------------------ Model Exchange (not in this interface) */
-#define NO_ME "this FMU's modelDescription has no <ModelExchange>"
-fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance_) {
-    NOT_PROVIDED(EvaluateDiscreteStates, "providesEvaluateDiscreteStates is false");
-}
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance_, fmi3Boolean *discreteStatesNeedUpdate,
-                                    fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
-                                    fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
-                                    fmi3Float64 *nextEventTime) {
-    (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged;
-    (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
-    NOT_PROVIDED(UpdateDiscreteStates, NO_ME);
-}
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance_) { NOT_PROVIDED(EnterContinuousTimeMode, NO_ME); }
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance_, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
-    (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
-    NOT_PROVIDED(CompletedIntegratorStep, NO_ME);
-}
-fmi3Status fmi3SetTime(fmi3Instance instance_, fmi3Float64 time) {
-    (void)time;
-    NOT_PROVIDED(SetTime, NO_ME);
-}
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance_, const fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates) {
-    (void)continuousStates; (void)nContinuousStates;
-    NOT_PROVIDED(SetContinuousStates, NO_ME);
-}
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance_, fmi3Float64 derivatives[],
-                                             size_t nContinuousStates) {
-    (void)derivatives; (void)nContinuousStates;
-    NOT_PROVIDED(GetContinuousStateDerivatives, NO_ME);
-}
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance_, fmi3Float64 eventIndicators[], size_t nEventIndicators) {
-    (void)eventIndicators; (void)nEventIndicators;
-    NOT_PROVIDED(GetEventIndicators, NO_ME);
-}
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance_, fmi3Float64 continuousStates[], size_t nContinuousStates) {
-    (void)continuousStates; (void)nContinuousStates;
-    NOT_PROVIDED(GetContinuousStates, NO_ME);
-}
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance_, fmi3Float64 nominals[],
-                                             size_t nContinuousStates) {
-    (void)nominals; (void)nContinuousStates;
-    NOT_PROVIDED(GetNominalsOfContinuousStates, NO_ME);
-}
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance_, size_t *nEventIndicators) {
-    (void)nEventIndicators;
-    NOT_PROVIDED(GetNumberOfEventIndicators, NO_ME);
-}
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance_, size_t *nContinuousStates) {
-    (void)nContinuousStates;
-    NOT_PROVIDED(GetNumberOfContinuousStates, NO_ME);
-}
 fmi3Status fmi3EnterStepMode(fmi3Instance instance_) { NOT_PROVIDED(EnterStepMode, "hasEventMode is false"); }
 
 /* ------------------------------------------------------------------ stepping */
@@ -643,3 +619,5 @@ fmi3Status fmi3DoStep(fmi3Instance instance_, fmi3Float64 currentCommunicationPo
     *lastSuccessfulTime = c->engine->s.time;
     return done(c, FMI3SM_CALL_DO_STEP, status);
 }
+
+#include "fmi3_me.c"

@@ -31,12 +31,17 @@ static const char *const FMI3MSG_NAMES[][2] = {
     {"fmi2SetReal", "fmi3SetFloat64"},
     {"fmi2GetInteger", "fmi3GetInt32"},
     {"fmi2SetInteger", "fmi3SetInt32"},
+    {"fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"},
+    {"fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"},
+    {"fmi2ModelExchange", "fmi3InstantiateModelExchange"},
+    {"fmi2CoSimulation", "fmi3InstantiateCoSimulation"},
     {"fmi2", "fmi3"},
     {"FMUstate", "FMUState"},
     {"a Real", "a Float64"},
     {"an Integer", "an Int32"},
     {"a GUID", "an instantiationToken"},
     {"FMI 2.0", "FMI 3.0"},
+    {"canInterpolateInputs is false", "the FMU takes no input derivatives"}, /* FMI 3.0 has no such attribute */
 };
 
 /* an FMI 3.0 call or argument this FMU does not provide: the function, what it is */
@@ -50,8 +55,8 @@ static const char *const FMI3MSG_NAMES[][2] = {
     "was asked for %lu intermediate variables, but provides no intermediate update (providesIntermediateUpdate = false)"
 /* a Get or Set of a type the FMU has no variable of: the function, the type, the first value reference */
 #define FMI3MSG_NO_TYPE "%s: this FMU has no %s variable (valueReferences[0] = %u)"
-/* fmi3SetFloat64 of the independent variable: its value reference */
-#define FMI3MSG_SET_TIME "fmi3SetFloat64: valueReferences names time (%u), the independent variable, which no call sets"
+/* fmi3SetFloat64 of time or an event indicator: its value reference, its name, what it is */
+#define FMI3MSG_SET_FMI3_ONLY "fmi3SetFloat64: valueReferences names %u (%s), %s, which no call sets"
 /* a pointer argument the call cannot do without: the function, what */
 #define FMI3MSG_NULL "%s: %s is NULL"
 
