@@ -379,3 +379,15 @@ def test_a_wheel_located_at_zero_penetration_lands(fmu_dir):
     # on the road the tyre's damper pushes: c_t (du - v_u) / m_u more than in flight
     assert landed - flying == pytest.approx(c_t * -v_u / m_u, rel=1e-9)
     m.free()
+
+
+def test_thermal_chambers_are_refused_in_model_exchange(fmu_dir):
+    # the modelDescription declares the continuous states of thermal = false (a fixed number); the energy
+    # balance has a second state per chamber, so Model Exchange refuses it at fmi2ExitInitializationMode
+    # instead of reading or writing the host's arrays past the declared size; co-simulation runs it
+    for name in ("BPRQuarterCar", "FAVStrut"):
+        with RawInstance(native_path(fmu_dir, name), "me", model_exchange=True) as m:
+            assert m.start({"thermal": True}, start=0.0) == ERROR
+            assert "thermal = true is co-simulation only" in m.errors()[-1], m.errors()
+        with RawInstance(native_path(fmu_dir, name), "cs") as m:
+            assert m.start({"thermal": True}, start=0.0) == OK, m.texts()

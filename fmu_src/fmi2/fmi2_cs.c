@@ -247,6 +247,14 @@ static int assemble(instance *c, airsusp_assembly *m, int latch) {
         assembly_init(m, AIRSUSP_KIND, AIRSUSP_DESIGN, &c->s.params);
         assembly_set_time(m, c->s.time);
     }
+    /* the modelDescription declares the continuous states of thermal = false (a fixed number): a model with
+       more (the energy balance's second state per chamber) is refused rather than let the host's arrays of
+       the declared size be read or written past their end */
+    if (ok && c->me && airsusp_n_states(m) != AIRSUSP_N_STATES) {
+        report(c, fmi2Error, latch, "thermal = true is co-simulation only: Model Exchange declares %d continuous "
+               "states (thermal = false), this model has %d", AIRSUSP_N_STATES, airsusp_n_states(m));
+        ok = 0;
+    }
     return ok;
 }
 
