@@ -32,7 +32,8 @@ def _kind_paths(fmu_paths):
 def tree(fmu_paths, tmp_path_factory):
     out = tmp_path_factory.mktemp("xc")
     fmus = _kind_paths(fmu_paths)
-    lines = xc.cross_check(out, fmus, fmusim=find("fmusim"), fmucheck=find("fmuCheck"))
+    # the FMI 2.0 co-simulation part (the Model Exchange and FMI 3.0 parts: test_driver_interfaces)
+    lines = xc.cross_check(out, fmus, fmusim=find("fmusim"), fmucheck=find("fmuCheck"), parts=[("2.0", "cs")])
     return out, fmus, lines
 
 

@@ -320,7 +320,8 @@ def test_a_discarded_multisine_restarts_finer(fmus, monkeypatch):
 
 
 def test_an_fmu_that_exists_but_does_not_fit_has_its_own_error(fmu_paths, tmp_path):
-    """Not found and unsuitable are two errors: a model-exchange-only FMU is an UnsupportedFMUError."""
+    """Not found and unsuitable are two errors: a model-exchange-only FMU asked for co-simulation is an
+    UnsupportedFMUError (without an interface asked, the driver opens it as Model Exchange)."""
     import zipfile
     from airsusp_fmu.host.fmu import FMUNotFoundError, UnsupportedFMUError
     me = tmp_path / "ModelExchangeOnly.fmu"
@@ -331,8 +332,10 @@ def test_an_fmu_that_exists_but_does_not_fit_has_its_own_error(fmu_paths, tmp_pa
                 data = re.sub(rb"<CoSimulation [^>]*?(modelIdentifier=\"\w+\")[^>]*/>", rb"<ModelExchange \1/>", data)
             zout.writestr(item, data)
     with pytest.raises(UnsupportedFMUError, match="co-simulation") as exc:
-        FMU(me)
-    assert not isinstance(exc.value, FMUNotFoundError)
+        FMU(me, interface="cs")
+    assert not isinstance(exc.value, FMUNotFoundError) and "\n" not in str(exc.value)
+    with FMU(me) as opened:
+        assert opened.interface == "me"
     with pytest.raises(FMUNotFoundError):
         FMU(tmp_path / "Missing.fmu")
 

@@ -62,13 +62,18 @@ def register(subparsers) -> None:
                    help="print the results as one JSON object (or write it to FILE)")
     c.add_argument("--fmucheck", default=None, metavar="PATH", help=_TOOL_HELP.format(tool="fmuCheck",
                                                                                        variable="AIRSUSP_FMUCHECK"))
+    c.add_argument("--fmusim", default=None, metavar="PATH", help=_TOOL_HELP.format(tool="fmusim",
+                                                                                     variable="AIRSUSP_FMUSIM"))
+    from .common import interface_options
+    interface_options(c)
     c.add_argument("--quiet", "-q", action="store_true", help="print only the failed checks and the summary")
     c.set_defaults(handler=run_check)
     x = subparsers.add_parser("cross-check", help="write the FMI Cross-Check tree of every FMU",
                               description=CROSS_CHECK_DESCRIPTION)
     x.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder of the tree")
-    x.add_argument("--kind", choices=("python", "native", "all"), default="all",
-                   help="which kind of FMU (default all that this installation builds)")
+    x.add_argument("--kind", choices=("python", "native", "fmi3", "all"), default="all",
+                   help="which kind of FMU: python (FMI 2.0 cs), native (FMI 2.0 cs and me), fmi3 (FMI 3.0 cs) "
+                        "(default all that this installation builds)")
     x.add_argument("--fmusim", default=None, metavar="PATH", help=_TOOL_HELP.format(tool="fmusim",
                                                                                      variable="AIRSUSP_FMUSIM"))
     x.add_argument("--fmucheck", default=None, metavar="PATH", help=_TOOL_HELP.format(tool="fmuCheck",
@@ -91,7 +96,7 @@ def _target(args: argparse.Namespace) -> str:
     if text.lower().endswith(".fmu") or os.sep in text or (os.altsep and os.altsep in text) or os.path.exists(text):
         return text
     from ..host.locate import resolve_fmu
-    return str(resolve_fmu(text, args.fmu_dir, kind=args.kind))
+    return str(resolve_fmu(text, args.fmu_dir, kind=args.kind, fmi=args.fmi))
 
 
 def run_check(args: argparse.Namespace) -> int:
@@ -104,7 +109,11 @@ def run_check(args: argparse.Namespace) -> int:
         fmu = _target(args)
         if to_file:
             check_output(args.json, "--json", inputs=[fmu])
-        results = run_checks(fmu, args.fmucheck)
+        from ..compliance.interfaces import needs_interface_checks, run_interface_checks
+        if needs_interface_checks(fmu, args.interface):
+            results = run_interface_checks(fmu, args.interface, args.fmucheck, args.fmusim)
+        else:
+            results = run_checks(fmu, args.fmucheck)
     except (NotAnFMUError, OutputPathError, AirsuspError) as exc:
         return _fail("check", one_line(exc), 2)
     failed = any(r.status == "fail" for r in results)

@@ -155,6 +155,17 @@ def fmu_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fmu-dir", type=Path, default=None, metavar="DIR",
                    help="folder of built FMUs for a model identifier (default build/fmus; built there if missing)")
     kind_option(p)
+    interface_options(p)
+
+
+def interface_options(p: argparse.ArgumentParser) -> None:
+    """``--interface cs|me`` and ``--fmi 2|3``: which interface of the FMU runs, which FMI version a name means."""
+    p.add_argument("--interface", choices=("cs", "me"), default=None,
+                   help="co-simulation (cs) or Model Exchange (me, integrated by fmpy's CVode, rtol 1e-10) where "
+                        "the FMU declares both (default: cs where declared); an FMU without it is refused")
+    p.add_argument("--fmi", choices=("2", "3"), default=None,
+                   help="the FMI version a model identifier means: 2 (default) or 3 (with --kind native: "
+                        "DIR/fmi3/NAME.fmu); a .fmu path's own fmiVersion decides")
 
 
 def kind_option(p: argparse.ArgumentParser) -> None:
@@ -321,7 +332,11 @@ def partial_written(path, rows: int, last_time: float) -> str:
 def result_metadata(fmu, entries: dict) -> dict:
     """The sidecar entries every command's result has (what wrote it, the FMU), then ``entries``."""
     from ..physics import __version__
-    about = {"name": fmu.name, "path": str(fmu.path), "kind": fmu.kind}
+    about = {"name": fmu.name, "path": str(fmu.path), "kind": fmu.kind,
+             "fmi_version": getattr(fmu, "fmi_version", "2.0"), "interface": getattr(fmu, "interface", "cs")}
+    if about["interface"] == "me":
+        from ..host.exchange import ME_SOLVER
+        about["solver"] = ME_SOLVER
     return dict({"written_by": f"{PROG} {__version__}", "fmu": about}, **entries)
 
 
@@ -331,7 +346,8 @@ def open_fmu(args):
     if args.fmu_dir is not None and args.fmu_dir.exists() and not args.fmu_dir.is_dir():
         raise usage(args.command, f"--fmu-dir {str(args.fmu_dir)!r} is a file, not a folder of FMUs")
     try:
-        return FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind)
+        return FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind, fmi=getattr(args, "fmi", None),
+                   interface=getattr(args, "interface", None))
     except zipfile.BadZipFile:
         raise usage(args.command, f"FMU {args.fmu!r} is not an FMU: the file is not a zip archive") from None
 

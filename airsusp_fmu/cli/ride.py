@@ -78,6 +78,8 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
                    help="also write the time history (time, the road u, du and every output) as CSV, - for "
                         "standard output; a file gets a sidecar CSV.json with the units (as simulate)")
     _common(p)
+    from .common import interface_options
+    interface_options(p)
 
 
 def add_compare_arguments(p: argparse.ArgumentParser) -> None:
@@ -197,7 +199,7 @@ def run_ride(args: argparse.Namespace) -> int:
     to_file = args.json not in (None, "-")
     try:
         road = ISO8608Road(args.road_class, args.speed, args.speed * args.duration, args.seed)
-        fmu = FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind)
+        fmu = FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind, fmi=args.fmi, interface=args.interface)
     except AirsuspError as exc:
         print_error("ride", one_line(exc))
         return 2

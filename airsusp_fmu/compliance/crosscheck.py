@@ -47,8 +47,12 @@ from .description import load
 from .tools import find_tool, host_environment, run_fmucheck
 
 FMI_VERSION, FMI_TYPE, PLATFORM = "2.0", "cs", "linux64"
-#: exporting tool name of each kind of FMU in the tree
-TOOL_NAMES = {"python": "airsusp-fmu", "native": "airsusp-fmu-native"}
+#: exporting tool name of each kind of FMU in the tree (the FMI 3.0 FMUs are the native model's)
+TOOL_NAMES = {"python": "airsusp-fmu", "native": "airsusp-fmu-native", "fmi3": "airsusp-fmu-native"}
+#: the parts of the tree, (FMI version, interface), each kind's FMUs are written into where their
+#: modelDescription declares the interface (the driver runs no FMI 3.0 Model Exchange); the platform
+#: folder stays linux64, the one fmpy's validator accepts
+PARTS = {"python": (("2.0", "cs"),), "native": (("2.0", "cs"), ("2.0", "me")), "fmi3": (("3.0", "cs"),)}
 #: the reference experiment [s] and the relative tolerance the results are held to
 START, STOP, STEP, REL_TOL = 0.0, 2.0, 1e-3, 1e-9
 #: the Cross-Check band: reference resampled on BAND_SAMPLES points, widened by BAND_WIDTH samples in time and by
@@ -91,11 +95,12 @@ def read_csv(path: Path) -> Tuple[List[str], np.ndarray]:
     return names, data
 
 
-def reference(fmu_path: Path, inputs: np.ndarray) -> Tuple[List[str], np.ndarray]:
-    """``(names, rows)``: time and every Real output at each communication point, by this package's driver."""
+def reference(fmu_path: Path, inputs: np.ndarray, interface: str = "cs") -> Tuple[List[str], np.ndarray]:
+    """``(names, rows)``: time and every Real output at each communication point, by this package's driver
+    through ``interface`` (Model Exchange: fmpy's CVode, rtol 1e-10, the same ramp over each step)."""
     from ..host.fmu import FMU
-    with FMU(fmu_path, build=False) as fmu:
-        outs = [o for o in fmu.outputs if fmu.variables[o].type == "Real"]
+    with FMU(fmu_path, build=False, interface=interface) as fmu:
+        outs = [o for o in fmu.outputs if fmu.variables[o].type in ("Real", "Float64")]
         names_in = list(fmu.input_pair)
         fmu.initialize(start_time=START)
         # as the Cross-Check's importers do: the inputs at a communication point are set before the step
@@ -173,11 +178,19 @@ class Importer:
     note: str
 
 
-def _run_fmpy(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work: Path) -> None:
+def _fmpy(fmi_type: str) -> Callable:
+    def run(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work: Path) -> None:
+        _run_fmpy(fmu, in_csv, out_csv, fmi_type)
+    return run
+
+
+def _run_fmpy(fmu: Path, in_csv: Path, out_csv: Path, fmi_type: str = "cs") -> None:
     from fmpy import simulate_fmu
     from fmpy.util import read_csv as fmpy_read_csv
+    extra = dict(fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-6) if fmi_type == "me" else \
+        dict(fmi_type="CoSimulation")
     result = simulate_fmu(str(fmu), start_time=START, stop_time=STOP, output_interval=STEP,
-                          input=fmpy_read_csv(str(in_csv)))
+                          input=fmpy_read_csv(str(in_csv)), **extra)
     names = list(result.dtype.names)
     write_csv(out_csv, names, np.column_stack([result[n] for n in names]))
 
@@ -190,17 +203,19 @@ def _subprocess(cmd: List[str], generation_tool: str, work: Path) -> str:
     return res.stdout + res.stderr
 
 
-def _fmusim(exe: str) -> Callable:
+def _fmusim(exe: str, fmi_type: str = "cs") -> Callable:
+    solver = ["--solver", "cvode"] if fmi_type == "me" else []
+
     def run(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work: Path) -> None:
-        _subprocess([exe, "--interface-type", "cs", "--start-time", repr(START), "--stop-time", repr(STOP),
+        _subprocess([exe, "--interface-type", fmi_type, *solver, "--start-time", repr(START), "--stop-time", repr(STOP),
                      "--output-interval", repr(STEP), "--input-file", str(in_csv), "--output-file", str(out_csv),
                      str(fmu)], generation_tool, work)
     return run
 
 
-def _fmucheck(exe: str) -> Callable:
+def _fmucheck(exe: str, fmi_type: str = "cs") -> Callable:
     def run(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work: Path) -> None:
-        code, warnings, errors, text = run_fmucheck(load(fmu), exe, work, in_csv, STOP, STEP)
+        code, warnings, errors, text = run_fmucheck(load(fmu), exe, work, in_csv, STOP, STEP, fmi_type)
         if code != 0 or warnings != 0 or errors != 0:
             raise RuntimeError(f"fmuCheck exit {code}, {warnings} warning(s), {errors} error(s)")
         shutil.copyfile(work / "fmucheck_out.csv", out_csv)
@@ -216,31 +231,38 @@ def _version(exe: str, flag: str, pattern: str) -> str:
     return m.group(1) if m else "unknown"
 
 
-def importers(fmusim: Optional[str] = None, fmucheck: Optional[str] = None) -> List[Importer]:
-    """fmpy, and fmusim and the FMU Compliance Checker where found."""
+def importers(fmusim: Optional[str] = None, fmucheck: Optional[str] = None,
+              part: Tuple[str, str] = (FMI_VERSION, FMI_TYPE)) -> List[Importer]:
+    """fmpy, and fmusim and the FMU Compliance Checker (FMI 2.0 only) where found, for a part of the tree."""
     import fmpy
-    found = [Importer("FMPy", fmpy.__version__, _run_fmpy, "fmpy.simulate_fmu with the input table, "
-                      "output_interval = the step (inputs interpolated from the table at each point)")]
+    version, fmi_type = part
+    how = ("fmpy.simulate_fmu(fmi_type='ModelExchange', solver='CVode', relative_tolerance=1e-6) with the "
+           "input table (inputs set at each communication point)") if fmi_type == "me" else (
+        "fmpy.simulate_fmu with the input table, output_interval = the step (inputs interpolated from the "
+        "table at each point)")
+    found = [Importer("FMPy", fmpy.__version__, _fmpy(fmi_type), how)]
     exe = find_tool("fmusim", fmusim, "--fmusim")
     if exe:
-        found.append(Importer("fmusim", _version(exe, "--version", r"fmusim\s+(\S+)"), _fmusim(exe),
-                              "fmusim --interface-type cs with --input-file (the Modelica Association's "
-                              "Reference-FMUs host)"))
+        found.append(Importer("fmusim", _version(exe, "--version", r"fmusim\s+(\S+)"), _fmusim(exe, fmi_type),
+                              f"fmusim --interface-type {fmi_type}{' --solver cvode' * (fmi_type == 'me')} with "
+                              f"--input-file (the Modelica Association's Reference-FMUs host)"))
     exe = find_tool("fmuCheck", fmucheck, "--fmucheck")
-    if exe:
-        found.append(Importer("FMUComplianceChecker", _version(exe, "-v", r"checker\s+(\S+)"), _fmucheck(exe),
-                              "fmuCheck -l 3 -s STOP -h STEP -n 0 -i <model>_in.csv; passes only with 0 warnings "
-                              "and 0 errors"))
+    if exe and version == "2.0":
+        found.append(Importer("FMUComplianceChecker", _version(exe, "-v", r"checker\s+(\S+)"),
+                              _fmucheck(exe, fmi_type), f"fmuCheck -l 3 -k {fmi_type} -s STOP -h "
+                              f"STEP -n 0 -i <model>_in.csv; passes only with 0 warnings and 0 errors"))
     return found
 
 
 # =========================================================================== the tree
-def fmu_folder(out: Path, kind: str, model: str, version: str) -> Path:
-    return Path(out) / "fmus" / FMI_VERSION / FMI_TYPE / PLATFORM / TOOL_NAMES[kind] / version / model
+def fmu_folder(out: Path, kind: str, model: str, version: str, part: Tuple[str, str] = (FMI_VERSION, FMI_TYPE)
+               ) -> Path:
+    return Path(out) / "fmus" / part[0] / part[1] / PLATFORM / TOOL_NAMES[kind] / version / model
 
 
-def result_folder(out: Path, importer: Importer, kind: str, model: str, version: str) -> Path:
-    return (Path(out) / "results" / FMI_VERSION / FMI_TYPE / PLATFORM / importer.name / importer.version
+def result_folder(out: Path, importer: Importer, kind: str, model: str, version: str,
+                  part: Tuple[str, str] = (FMI_VERSION, FMI_TYPE)) -> Path:
+    return (Path(out) / "results" / part[0] / part[1] / PLATFORM / importer.name / importer.version
             / TOOL_NAMES[kind] / version / model)
 
 
@@ -269,25 +291,27 @@ _RESULT_README = """# {model} ({kind}) imported by {importer} {importer_version}
 """
 
 _KIND_TEXT = {"python": "pythonfmu (the model in Python; a C host preloads libpython)",
-              "native": "native (the model in C; no requirement on the host)"}
+              "native": "native (the model in C; no requirement on the host)",
+              "fmi3": "native FMI 3.0 (the model in C; no requirement on the host)"}
 
 
-def write_fmu_entry(out: Path, kind: str, fmu: Path, version: str) -> Tuple[Path, List[str], np.ndarray]:
-    """Write one FMU's folder; returns it with the reference (names, rows)."""
+def write_fmu_entry(out: Path, kind: str, fmu: Path, version: str, part: Tuple[str, str] = (FMI_VERSION, FMI_TYPE)
+                    ) -> Tuple[Path, List[str], np.ndarray]:
+    """Write one FMU's folder in a part of the tree; returns it with the reference (names, rows)."""
+    from fmpy import read_model_description
     out, fmu = Path(out).resolve(), Path(fmu).resolve()
-    info = load(fmu)
-    model = info.identifier
-    folder = fmu_folder(out, kind, model, version)
+    md = read_model_description(str(fmu))
+    model = (md.coSimulation or md.modelExchange).modelIdentifier
+    folder = fmu_folder(out, kind, model, version, part)
     folder.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(fmu, folder / f"{model}.fmu")
-    inputs = [v.name for v in info.of("input", "Real")]
+    inputs = [v.name for v in md.modelVariables if v.causality == "input" and v.type in ("Real", "Float64")]
     table = input_table(inputs)
     write_csv(folder / f"{model}_in.csv", ["time"] + inputs, table)
-    names, rows = reference(fmu, table)
+    names, rows = reference(fmu, table, part[1])
     write_csv(folder / f"{model}_ref.csv", names, rows)
     (folder / f"{model}_ref.opt").write_text(f"StartTime, {START!r}\nStopTime, {STOP!r}\nStepSize, {STEP!r}\n"
                                              f"RelTol, {REL_TOL!r}\n")
-    from fmpy import read_model_description
     (folder / "ReadMe.md").write_text(_FMU_README.format(
         model=model, kind=kind, tool=TOOL_NAMES[kind], version=version, kind_text=_KIND_TEXT[kind],
         description=read_model_description(str(fmu)).description or model, inputs=", ".join(inputs),
@@ -296,11 +320,13 @@ def write_fmu_entry(out: Path, kind: str, fmu: Path, version: str) -> Tuple[Path
 
 
 def write_result(out: Path, importer: Importer, kind: str, fmu_entry: Path, version: str,
-                 ref_names: Sequence[str], ref: np.ndarray) -> Tuple[bool, str]:
+                 ref_names: Sequence[str], ref: np.ndarray, part: Tuple[str, str] = (FMI_VERSION, FMI_TYPE)
+                 ) -> Tuple[bool, str]:
     """Run ``importer`` on one FMU of the tree and write its result folder; ``(passed, one line)``."""
+    from fmpy import read_model_description
     out, fmu_entry = Path(out).resolve(), Path(fmu_entry).resolve()
     model = fmu_entry.name
-    folder = result_folder(out, importer, kind, model, version)
+    folder = result_folder(out, importer, kind, model, version, part)
     if folder.exists():
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
@@ -308,7 +334,7 @@ def write_result(out: Path, importer: Importer, kind: str, fmu_entry: Path, vers
     fmu = fmu_entry / f"{model}.fmu"
     with tempfile.TemporaryDirectory(prefix="airsusp_xc_") as tmp:
         try:
-            importer.run(fmu, load(fmu).generation_tool, fmu_entry / f"{model}_in.csv", out_csv, Path(tmp))
+            importer.run(fmu, read_model_description(str(fmu)).generationTool or "", fmu_entry / f"{model}_in.csv", out_csv, Path(tmp))
             names, rows = read_csv(out_csv)
             cmp = compare(names, rows, ref_names, ref)
         except Exception as exc:  # a failed import is a result ("failed"), not a crash of the tree
@@ -327,15 +353,17 @@ def write_result(out: Path, importer: Importer, kind: str, fmu_entry: Path, vers
         model=model, kind=kind, importer=importer.name, importer_version=importer.version, note=importer.note,
         start=START, stop=STOP, step=STEP, verdict="passed" if cmp.passed else f"failed ({cmp.problem})",
         band=band, deviation=deviation, rel_tol=REL_TOL))
-    return cmp.passed, f"{importer.name} {importer.version}: {kind} {model}: " + (
+    return cmp.passed, f"{importer.name} {importer.version}: FMI {part[0]} {part[1]} {kind} {model}: " + (
         f"passed (max deviation {deviation})" if cmp.passed else f"FAILED: {cmp.problem}")
 
 
 def available_kinds() -> Tuple[str, ...]:
-    """The kinds of FMU this package builds (``python``, and ``native`` where the native build exists)."""
+    """The kinds of FMU this package builds (``python``, and ``native`` and its FMI 3.0 twin ``fmi3`` where the
+    native build exists)."""
     from ..export import build
     kinds = getattr(build, "KINDS", ("python",))
-    return tuple(k for k in ("python", "native") if k in kinds or k == "python")
+    found = tuple(k for k in ("python", "native") if k in kinds or k == "python")
+    return found + ("fmi3",) * ("native" in found)
 
 
 def build_kind(kind: str, out: Path) -> Dict[str, Path]:
@@ -344,12 +372,18 @@ def build_kind(kind: str, out: Path) -> Dict[str, Path]:
     if kind == "python":
         return build_all(out, quiet=True) if "kind" not in build_all.__code__.co_varnames \
             else build_all(out, quiet=True, kind="python")
-    return build_all(out, quiet=True, kind=kind, fmi="2")  # the FMI 2.0 part of the tree
+    if kind == "fmi3":
+        from ..export.native3 import build_fmi3
+        return build_fmi3(out, quiet=True)
+    return build_all(out, quiet=True, kind=kind, fmi="2")
 
 
 def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fmusim: Optional[str] = None,
-                fmucheck: Optional[str] = None, progress: Optional[Callable[[str], None]] = None) -> List[Tuple[bool, str]]:
+                fmucheck: Optional[str] = None, progress: Optional[Callable[[str], None]] = None,
+                parts: Optional[Sequence[Tuple[str, str]]] = None) -> List[Tuple[bool, str]]:
     """Write the Cross-Check tree of ``fmus`` (``{kind: {model: path}}``; default: build every kind) into ``out``.
+
+    Each FMU goes into every part of :data:`PARTS` for its kind that it declares (``parts``: only those).
 
     Returns one ``(passed, line)`` per importer and FMU.
 
@@ -363,7 +397,7 @@ def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fm
     from .. import __version__
     out = Path(out).resolve()
     lines: List[Tuple[bool, str]] = []
-    found = importers(fmusim, fmucheck)
+    found = {(FMI_VERSION, FMI_TYPE): importers(fmusim, fmucheck)}
     with tempfile.TemporaryDirectory(prefix="airsusp_xc_build_") as tmp:
         if fmus is None:
             fmus = {kind: build_kind(kind, Path(tmp) / kind) for kind in available_kinds()}
@@ -373,12 +407,21 @@ def cross_check(out: Path, fmus: Optional[Dict[str, Dict[str, Path]]] = None, fm
                 check_archive(path)
         for kind, paths in fmus.items():
             for model, path in paths.items():
-                entry, ref_names, ref = write_fmu_entry(out, kind, Path(path), __version__)
-                for importer in found:
-                    lines.append(write_result(out, importer, kind, entry, __version__, ref_names, ref))
-                    if progress:
-                        progress(lines[-1][1])
+                for part in [p for p in _parts_of(kind, Path(path)) if parts is None or p in parts]:
+                    entry, ref_names, ref = write_fmu_entry(out, kind, Path(path), __version__, part)
+                    for importer in found.setdefault(part, importers(fmusim, fmucheck, part)):
+                        lines.append(write_result(out, importer, kind, entry, __version__, ref_names, ref, part))
+                        if progress:
+                            progress(lines[-1][1])
     return lines
+
+
+def _parts_of(kind: str, path: Path) -> List[Tuple[str, str]]:
+    """The parts of the tree an FMU of ``kind`` goes into: those of :data:`PARTS` its modelDescription declares."""
+    from fmpy import read_model_description
+    md = read_model_description(str(path))
+    have = {"cs": md.coSimulation is not None, "me": md.modelExchange is not None}
+    return [p for p in PARTS.get(kind, ((FMI_VERSION, FMI_TYPE),)) if p[0] == md.fmiVersion and have[p[1]]]
 
 
 def validate(out: Path) -> Tuple[int, int, List[str]]:

@@ -312,7 +312,7 @@ def unpacked(path) -> Binary:
     from pathlib import Path
     from ..host.locate import extract, read_description
     path = Path(path).resolve()
-    md = read_description(path)
+    md = read_description(path, versions=("2.0",))
     return Binary(extract(path), md.guid, md.coSimulation.modelIdentifier, variables_of(md))
 
 

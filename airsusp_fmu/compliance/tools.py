@@ -87,16 +87,18 @@ _FMU_SUMMARY = re.compile(r"FMU reported:\s*(\d+)\s*warning\(s\) and error\(s\)"
 
 
 def run_fmucheck(info: FMUInfo, exe: str, work: Path, input_csv: Optional[Path] = None,
-                 stop: Optional[float] = None, step: Optional[float] = None) -> Tuple[int, int, int, str]:
+                 stop: Optional[float] = None, step: Optional[float] = None,
+                 interface: Optional[str] = None) -> Tuple[int, int, int, str]:
     """Run fmuCheck in ``work``; ``(exit code, warnings (the checker's plus what the FMU logged), errors, log)``.
 
     -1 warnings and errors: no summary was printed. The FMU unpacks into ``work`` (``-t``); every path is
-    made absolute first, since the tool runs with ``work`` as its folder.
+    made absolute first, since the tool runs with ``work`` as its folder. ``interface``: ``-k cs`` or ``-k me``, that
+    interface only (None: the XML and every interface the FMU declares; the checker's ``-m`` mangles names).
     """
     work = Path(work).resolve()
     unpack = Path(tempfile.mkdtemp(prefix="unpack_", dir=work))
     cmd = [os.path.abspath(exe), "-l", "3", "-t", str(unpack), "-e", str(work / "fmucheck.log"),
-           "-o", str(work / "fmucheck_out.csv")]
+           "-o", str(work / "fmucheck_out.csv")] + (["-k", interface] if interface else [])
     if stop is not None:
         cmd += ["-s", repr(stop)]
     if step is not None:

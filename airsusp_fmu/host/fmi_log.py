@@ -19,7 +19,7 @@ from typing import Any, Dict, List
 
 from .status import STATUS_LABELS, LogMessage
 
-__all__ = ["LogCapture", "register_logger", "fast_calls"]
+__all__ = ["LogCapture", "register_logger", "fast_calls", "fmi3_logger"]
 
 _CAPTURES: "weakref.WeakValueDictionary[int, LogCapture]" = weakref.WeakValueDictionary()
 _IDS = itertools.count(1)
@@ -93,6 +93,25 @@ def _logger_cfunc():
     if _LOGGER_CFUNC is None:
         _LOGGER_CFUNC = _fmi2().fmi2CallbackLoggerTYPE(_dispatch)
     return _LOGGER_CFUNC
+
+
+_FMI3_LOGGER = None
+
+
+def _dispatch3(env, status, category, message):
+    _dispatch(env, b"", status, category, message)
+
+
+def fmi3_logger():
+    """The ``fmi3LogMessageCallback`` that routes an FMI 3.0 message to its capture (its instanceEnvironment).
+
+    FMI 3.0 passes the message formatted (no variadic arguments), so no proxy is needed.
+    """
+    global _FMI3_LOGGER
+    if _FMI3_LOGGER is None:
+        _FMI3_LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p,
+                                        ctypes.c_char_p)(_dispatch3)
+    return _FMI3_LOGGER
 
 
 def register_logger() -> None:

@@ -19,9 +19,11 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from .exchange import ME_SOLVER, MEInstance
+from .instance3 import FMU3Instance
 from .instance import (ASSEMBLIES, FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError,
                        STATUS_LABELS, UnknownOutputError)
-from .locate import CorruptFMUError, FMUNotFoundError, UnsupportedFMUError, file_digest, resolve_fmu
+from .locate import (INTERFACES, CorruptFMUError, FMUNotFoundError, UnsupportedFMUError, file_digest, interfaces_of, read_description, resolve_fmu)
 from .simulation import simulate
 from .start_values import (CheckedStartValues, SetFileError, StartValueError, load_set_file, params_class,
                            parse_assignments)
@@ -31,20 +33,46 @@ __all__ = ["FMU", "FMUError", "FMUDiscard", "FMUNotFoundError", "UnsupportedFMUE
            "StartValueError", "RefusedStartValueError", "UnknownOutputError", "SetFileError", "CheckedStartValues",
            "LogMessage",
            "resolve_fmu", "load_set_file", "parse_assignments", "write_csv", "params_class", "file_digest",
-           "STATUS_LABELS", "ASSEMBLIES"]
+           "STATUS_LABELS", "ASSEMBLIES", "INTERFACES", "ME_SOLVER", "fmu_class"]
 
 
 class FMU(FMUInstance):
-    """An FMI 2.0 co-simulation FMU driven through fmpy's ``FMU2Slave``, one instance reused.
+    """An FMU the driver runs: FMI 2.0 co-simulation, FMI 2.0 Model Exchange or FMI 3.0 co-simulation.
 
-    The parameters (``fmu``, ``fmu_dir``, ``build``, ``debug_logging``, ``kind``) are those of
-    :class:`~airsusp_fmu.host.instance.FMUInstance`; this class adds :meth:`simulate`.
+    The parameters ``fmu``, ``fmu_dir``, ``build``, ``debug_logging``, ``kind`` and ``max_unzipped_size``
+    are those of :class:`~airsusp_fmu.host.instance.FMUInstance`; this class adds :meth:`simulate` and two:
+
+    Parameters
+    ----------
+    fmi : {"2", "3"} or None
+        For a model identifier, the FMI version (``"3"``: ``fmu_dir/fmi3/<Name>.fmu``, native kind); a
+        path's own ``fmiVersion`` decides for a path.
+    interface : {"cs", "me"} or None
+        Co-simulation (fmpy's ``FMU2Slave`` calls, or FMI 3.0's) or Model Exchange, integrated by fmpy's
+        CVode (:data:`ME_SOLVER`, :mod:`airsusp_fmu.host.exchange`). Default: co-simulation where the FMU
+        declares it. An FMU without the interface asked is an :class:`UnsupportedFMUError` (one line).
+
+    The object is an instance of the class that drives that version and interface (:func:`fmu_class`),
+    so ``isinstance(fmu, FMU)`` holds for each.
 
     Examples
     --------
     >>> with FMU("BPRQuarterCar") as fmu:                               # doctest: +SKIP
     ...     out = fmu.simulate(roads.Sine(0.01, 1.5), duration=5.0, start_values={"R": 2e7})
+    >>> FMU("BPRQuarterCar", kind="native", interface="me")          # doctest: +SKIP
+    >>> FMU("BPRQuarterCar", kind="native", fmi=3)                   # doctest: +SKIP
     """
+
+    def __new__(cls, fmu=None, fmu_dir=None, build: bool = True, debug_logging: bool = False, kind: str = "python",
+                max_unzipped_size=None, fmi=None, interface: Optional[str] = None):
+        if cls is FMU:
+            cls = fmu_class(resolve_fmu(fmu, fmu_dir, build, kind=kind, max_unzipped_size=max_unzipped_size,
+                                        fmi=fmi), interface, max_unzipped_size)
+        return object.__new__(cls)
+
+    def __init__(self, fmu, fmu_dir=None, build: bool = True, debug_logging: bool = False, kind: str = "python",
+                 max_unzipped_size=None, fmi=None, interface: Optional[str] = None):
+        super().__init__(fmu, fmu_dir, build, debug_logging, kind, max_unzipped_size, fmi)
 
     def simulate(self, road, duration: float, step: Optional[float] = None, start_values: Any = None,
                  outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
@@ -54,3 +82,33 @@ class FMU(FMUInstance):
         See :func:`airsusp_fmu.host.simulation.simulate` (the parameters, the result and the errors).
         """
         return simulate(self, road, duration, step, start_values, outputs, max_subdivisions, progress, engine)
+
+
+class _FMU2ME(MEInstance, FMU):
+    """FMI 2.0 Model Exchange, through fmpy's CVode."""
+
+
+class _FMU3(FMU3Instance, FMU):
+    """FMI 3.0 co-simulation."""
+
+
+def fmu_class(path, interface: Optional[str] = None, max_unzipped_size=None) -> type:
+    """The :class:`FMU` class that drives the FMU file at ``path`` through ``interface`` (None: co-simulation
+    where declared, else Model Exchange).
+
+    Raises
+    ------
+    UnsupportedFMUError
+        An interface that is not ``cs`` or ``me``, one the FMU does not declare, or FMI 3.0 Model Exchange
+        (not run by the driver); each in one line.
+    """
+    if interface is not None and interface not in INTERFACES:
+        raise UnsupportedFMUError(f"interface = {interface!r}: give one of {', '.join(INTERFACES)}")
+    md = read_description(path, max_unzipped_size, interface)
+    have = interfaces_of(md)
+    interface = interface or (have[0] if have else "cs")
+    version = md.fmiVersion
+    if version == "3.0" and interface == "me":
+        raise UnsupportedFMUError(f"{path.name}: the driver runs FMI 3.0 FMUs as co-simulation only "
+                                  f"(--interface cs); FMI 2.0 Model Exchange: the native FMI 2.0 FMU")
+    return {("2.0", "cs"): FMU, ("2.0", "me"): _FMU2ME, ("3.0", "cs"): _FMU3}.get((version, interface), FMU)

@@ -1,5 +1,6 @@
 """One FMI 2.0 co-simulation instance through fmpy: life cycle, raw I/O, FMU states.
 
+The FMI 3.0 instance (:mod:`.instance3`) and the Model Exchange one (:mod:`.exchange`) derive from it.
 What this layer guarantees:
 
 - **start values by name, checked before anything is set** (the pure checks of
@@ -28,6 +29,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from .fmi_log import LogCapture, fast_calls, register_logger
+from .outputs import in_order
 from .locate import UnsupportedFMUError, extract, read_description, resolve_fmu
 from ..physics import Violation
 from ..physics.errors import format_number
@@ -59,19 +61,6 @@ def _free_instances() -> None:
             pass
 
 
-def _in_order(names: Sequence[str], reals: Sequence[str], out_r: np.ndarray, out_b: np.ndarray) -> np.ndarray:
-    """The Real and the Boolean (0 or 1) output columns side by side, in the order of ``names``."""
-    if out_b.shape[1] == 0:
-        return out_r
-    out = np.empty((out_r.shape[0], len(names)), dtype=float)
-    ri = {n: i for i, n in enumerate(reals)}
-    bi = {n: i for i, n in enumerate(o for o in names if o not in ri)}
-    for j, name in enumerate(names):
-        out[:, j] = out_r[:, ri[name]] if name in ri else (out_b[:, bi[name]] != 0)
-    return out
-
-
-
 # =========================================================================== the instance
 class FMUInstance:
     """An FMI 2.0 co-simulation FMU driven through fmpy's ``FMU2Slave``, one instance reused.
@@ -93,14 +82,18 @@ class FMUInstance:
         the zip directory is checked before anything unpacks it (:mod:`airsusp_fmu.host.archive`).
     """
 
+    #: fmi2Instantiate's fmi2Type and the interface driven: co-simulation (the Model Exchange instance: 0, "me")
+    FMI_TYPE, INTERFACE = 1, "cs"
+
     def __init__(self, fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool = True,
-                 debug_logging: bool = False, kind: str = "python", max_unzipped_size=None):
-        self.path: Path = resolve_fmu(fmu, fmu_dir, build, kind=kind, max_unzipped_size=max_unzipped_size)
-        self.model_description = read_description(self.path, max_unzipped_size)
-        md = self.model_description
-        self.name: str = md.coSimulation.modelIdentifier
+                 debug_logging: bool = False, kind: str = "python", max_unzipped_size=None, fmi=None):
+        self.path: Path = resolve_fmu(fmu, fmu_dir, build, kind=kind, max_unzipped_size=max_unzipped_size, fmi=fmi)
+        self.model_description = md = read_description(self.path, max_unzipped_size, self.INTERFACE)
+        iface = md.coSimulation if self.INTERFACE == "cs" else md.modelExchange
+        self.name: str = iface.modelIdentifier
+        self.fmi_version: str = md.fmiVersion
         self.variables = {v.name: v for v in md.modelVariables}
-        self.can_restore_state = bool(md.coSimulation.canGetAndSetFMUstate)
+        self.can_restore_state = bool(iface.canGetAndSetFMUstate)
         self.debug_logging = debug_logging
         self._max_unzipped_size = max_unzipped_size
         self._log = LogCapture()
@@ -120,6 +113,11 @@ class FMUInstance:
         return [v.name for v in self.model_description.modelVariables if v.causality in causalities]
 
     @property
+    def interface(self) -> str:
+        """``"cs"`` (co-simulation) or ``"me"`` (Model Exchange): the interface this instance drives."""
+        return self.INTERFACE
+
+    @property
     def parameters(self) -> List[str]:
         """Names of the parameters (settable before initialization)."""
         return self._names("parameter")
@@ -133,7 +131,7 @@ class FMUInstance:
     def outputs(self) -> List[str]:
         """Names of the Real and Boolean outputs (a Boolean, a two-mass car's ``lift_off``, reads as 0 or 1)."""
         return [v.name for v in self.model_description.modelVariables
-                if v.causality == "output" and v.type in ("Real", "Boolean")]
+                if v.causality == "output" and v.type in ("Real", "Float64", "Boolean")]
 
     @property
     def settable(self) -> List[str]:
@@ -248,7 +246,7 @@ class FMUInstance:
         self._dll = self._slave.dll
         self._callbacks = self._log.callbacks()
         resources = Path(unzip, "resources").as_uri().encode("utf-8")
-        comp = self._dll.fmi2Instantiate(self._slave.instanceName.encode("utf-8"), 1, md.guid.encode("utf-8"),
+        comp = self._dll.fmi2Instantiate(self._slave.instanceName.encode("utf-8"), self.FMI_TYPE, md.guid.encode("utf-8"),
                                          resources, ctypes.byref(self._callbacks), 0,
                                          1 if self.debug_logging else 0)
         if not comp:
@@ -295,11 +293,10 @@ class FMUInstance:
         self._fresh()
         self._initialized = False
         self._log.clear()
-        self._call("fmi2SetupExperiment", 0, 0.0, float(start_time), 0, 0.0)
-        self._call("fmi2EnterInitializationMode")
+        self._start(start_time)
         try:
             self._set_values(values)
-            self._call("fmi2ExitInitializationMode")
+            self._exit_initialization()
         except FMUError as exc:
             settable = {n: v for n, v in self.variables.items() if v.causality in ("parameter", "input")}
             found = violations_in_log([m.message for m in exc.log], settable)
@@ -310,6 +307,14 @@ class FMUInstance:
         self._initialized = True
         self._time = float(start_time)
         return values
+
+    def _start(self, start_time: float) -> None:
+        """Set up the experiment from ``start_time`` [s] and enter initialization mode."""
+        self._call("fmi2SetupExperiment", 0, 0.0, float(start_time), 0, 0.0)
+        self._call("fmi2EnterInitializationMode")
+
+    def _exit_initialization(self) -> None:
+        self._call("fmi2ExitInitializationMode")
 
     def _set_values(self, values: Mapping[str, Any]) -> None:
         from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference
@@ -376,7 +381,7 @@ class FMUInstance:
         out_b = (ctypes.c_int * len(bools))()
         if bools:
             self._call("fmi2GetBoolean", self._vrs(bools), len(bools), out_b)
-        return _in_order(names, reals, np.array([out_r[:]], dtype=float),
+        return in_order(names, reals, np.array([out_r[:]], dtype=float),
                          np.array([out_b[:]], dtype=np.int32).reshape(1, len(bools)))[0]
 
     def set(self, values: Mapping[str, float]) -> None:
@@ -403,16 +408,13 @@ class FMUInstance:
         Parameters
         ----------
         t0 : float [s]
-            The instance's :attr:`time` (the FMU refuses a step from another time).
+            The instance's :attr:`time`; the k-th step starts at ``t0 + h + ... + h`` as the FMU sums it.
         h : float [s]
-            Communication step; the k-th step starts at ``t0 + h + ... + h`` summed
-            as the FMU sums its time.
+            Communication step.
         inputs : ndarray, shape (n, m_in)
-            Real input values per step (held by the FMU as given, e.g. ``u`` and its ramp ``du``).
-        input_names : sequence of str
-            Real variables set before each step.
-        output_names : sequence of str
-            Real or Boolean outputs read after each step (a Boolean as 0.0 or 1.0).
+            Real input values per step (held as given, e.g. ``u`` and its ramp ``du``), set before each step.
+        input_names, output_names : sequence of str
+            The Real inputs set and the Real or Boolean outputs read (a Boolean as 0.0 or 1.0) per step.
 
         Returns
         -------
@@ -421,11 +423,9 @@ class FMUInstance:
 
         Raises
         ------
-        FMUDiscard
-            A step was discarded; ``exc.completed`` steps were done, ``exc.partial``
-            holds their outputs and ``exc.failed_at`` [s] is the start of the refused step.
         FMUError
-            Any other failure, with the FMU's log (and the same attributes).
+            With the FMU's log (:class:`FMUDiscard` for a discarded step); ``exc.completed`` steps were
+            done, ``exc.partial`` holds their outputs, ``exc.failed_at`` [s] is the refused step's start.
         """
         self._require()
         inputs = np.ascontiguousarray(inputs, dtype=float)
@@ -463,13 +463,13 @@ class FMUInstance:
                         if st:
                             self._check(st, "fmi2GetBoolean", f"after the step at t = {format_number(t)} s")
         except FMUError as exc:
-            exc.completed, exc.partial, exc.failed_at = k, _in_order(output_names, reals, out_r, out_b)[:k].copy(), t
+            exc.completed, exc.partial, exc.failed_at = k, in_order(output_names, reals, out_r, out_b)[:k].copy(), t
             self._time = t
             raise
         except KeyboardInterrupt:
             self._time = t
             raise
-        out = _in_order(output_names, reals, out_r, out_b)
+        out = in_order(output_names, reals, out_r, out_b)
         self._time = t
         return out
 

@@ -22,7 +22,12 @@ from ..physics import AirsuspError
 from .archive import check_archive
 
 __all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "resolve_fmu", "read_description",
-           "extract", "file_digest"]
+           "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
+
+#: the interfaces the driver runs: co-simulation and Model Exchange (by its CLI names)
+INTERFACES = {"cs": "co-simulation", "me": "Model Exchange"}
+#: the FMI versions the driver opens, by the ``--fmi`` value that chooses them for a model identifier
+FMI_VERSIONS = {"2": "2.0", "3": "3.0"}
 
 PathLike = Union[str, os.PathLike]
 
@@ -42,7 +47,7 @@ class CorruptFMUError(AirsuspError, ValueError):
 
 
 def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool = True,
-                quiet: bool = True, kind: str = "python", max_unzipped_size=None) -> Path:
+                quiet: bool = True, kind: str = "python", max_unzipped_size=None, fmi=None) -> Path:
     """The path of an FMU given by path or by model identifier.
 
     Parameters
@@ -63,6 +68,9 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
     max_unzipped_size : int or str, optional [bytes]
         The bound of :func:`~airsusp_fmu.host.archive.check_archive` (default ``$AIRSUSP_FMU_MAX_UNZIPPED_SIZE``,
         else 1 GiB): the archive's zip directory is checked before anything reads the FMU.
+    fmi : {"2", "3"} or None
+        The FMI version a model identifier means (default 2): ``"3"`` is the native model's FMI 3.0 FMU,
+        ``fmu_dir/fmi3/<Name>.fmu`` (``kind`` must then be native). A path is used as it is.
 
     Raises
     ------
@@ -81,7 +89,13 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
         raise FMUNotFoundError(f"kind = {kind!r}: a model identifier means one of the kinds {', '.join(FMU_KINDS)}")
     if text not in ALL_NAMES:
         raise FMUNotFoundError(f"unknown FMU {text!r}: give a path to a .fmu file or one of {', '.join(ALL_NAMES)}")
+    fmi = "2" if fmi is None else str(fmi)
+    if fmi not in FMI_VERSIONS or (fmi == "3" and kind != "native"):
+        raise UnsupportedFMUError(f"fmi = {fmi!r} with kind = {kind!r}: a model identifier means FMI 2 (either "
+                                  f"kind) or FMI 3 (kind native; the pythonfmu FMUs are FMI 2.0 only)")
     folder = Path(fmu_dir) if fmu_dir is not None else DEFAULT_OUT
+    if fmi == "3":
+        return _fmi3_path(folder, text, build, quiet, max_unzipped_size)
     path = fmu_path(folder, text, kind)
     if not path.is_file() or (build and not _is_current(path, kind)):
         if not build:
@@ -89,6 +103,17 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
         # the one place the driver reaches into the export layer: a named FMU is built on demand
         from ..export.build import build_all
         build_all(folder, names=[text], quiet=quiet, kind=kind, fmi="2")  # the driver opens FMI 2.0 FMUs
+    return _admitted(path.resolve(), max_unzipped_size)
+
+
+def _fmi3_path(folder: Path, name: str, build: bool, quiet: bool, max_unzipped_size) -> Path:
+    """The FMI 3.0 FMU of ``name`` in ``folder``, built there when it is missing."""
+    path = fmu_path(folder, name, "fmi3")
+    if not path.is_file():
+        if not build:
+            raise FMUNotFoundError(f"{path} is missing: build it with `airsusp-fmu build --fmi 3 --out {folder}`")
+        from ..export.build import build_all
+        build_all(folder, names=[name], quiet=quiet, kind="native", fmi="3")
     return _admitted(path.resolve(), max_unzipped_size)
 
 
@@ -110,15 +135,17 @@ def _is_current(path: Path, kind: str) -> bool:
     return is_current(path)
 
 
-def read_description(path: Path, max_unzipped_size=None):
-    """The fmpy ModelDescription of an FMU file, checked to be FMI 2.0 co-simulation.
+def read_description(path: Path, max_unzipped_size=None, interface: Optional[str] = "cs",
+                     versions=("2.0", "3.0")):
+    """The fmpy ModelDescription of an FMU file, checked to be of an FMI version in ``versions`` with ``interface``
+    (``"cs"``, ``"me"``; None: any).
 
     Raises
     ------
     CorruptFMUError
         Not a zip archive, or no readable modelDescription.xml.
     UnsupportedFMUError
-        Another FMI version, or no co-simulation interface.
+        Another FMI version, or no such interface (the message, one line, names what the FMU declares).
     UnsafeArchiveError
         The archive breaks a rule of :mod:`airsusp_fmu.host.archive` (checked first).
     """
@@ -132,10 +159,26 @@ def read_description(path: Path, max_unzipped_size=None):
         raise CorruptFMUError(f"{path} is not an FMU: the archive has no modelDescription.xml") from None
     except Exception as exc:  # fmpy raises plain exceptions for an unreadable XML
         raise CorruptFMUError(f"{path} is not a readable FMU: {exc}") from None
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise UnsupportedFMUError(f"{path}: an FMI 2.0 co-simulation FMU is required "
-                                  f"(found FMI {md.fmiVersion}, co-simulation: {md.coSimulation is not None})")
+    if md.fmiVersion not in versions:
+        raise UnsupportedFMUError(f"{path}: FMI {md.fmiVersion} is not supported here (the driver opens FMI "
+                                  f"{' and '.join(versions)})")
+    have = interfaces_of(md)
+    if interface is not None and interface not in have:
+        declared = " and ".join(INTERFACES[i] for i in have) or "no interface the driver runs"
+        raise UnsupportedFMUError(f"{path.name}: an FMI {md.fmiVersion} FMU without {INTERFACES[interface]} "
+                                  f"(--interface {interface}); it declares {declared}")
     return md
+
+
+def interfaces_of(md) -> tuple:
+    """The interfaces an fmpy ModelDescription declares, of ``("cs", "me")``, co-simulation first."""
+    return tuple(i for i, element in (("cs", md.coSimulation), ("me", md.modelExchange)) if element is not None)
+
+
+def fmi_version_of(path: PathLike) -> str:
+    """The ``fmiVersion`` of an FMU file's modelDescription (``"2.0"``, ``"3.0"``), read without unpacking."""
+    from fmpy import read_model_description
+    return read_model_description(os.fspath(path)).fmiVersion
 
 
 _EXTRACTED: Dict[Tuple[str, int, int], str] = {}

@@ -12,6 +12,11 @@ steps again. A run that fails part way raises its :class:`~airsusp_fmu.host.inst
 with the rows completed (``exc.partial``, the dtype of a full result) and the
 time of the failure (``exc.failed_at`` [s]).
 
+Model Exchange (an :class:`~airsusp_fmu.host.exchange.MEInstance`) is integrated by fmpy's CVode with the
+inputs set in every right-hand side: the cubic Hermite road through the road's exact value and rate at
+the communication points (:func:`hermite_road`), so CVode runs through them without a restart. The C
+engine drives FMI 2.0 co-simulation only; Model Exchange and FMI 3.0 run here, whatever ``engine`` says.
+
 The driver feeds two Real inputs, a displacement [m] and its rate [m/s]
 (:func:`road_inputs`); an FMU without them (a body driven by a force) is refused
 before anything runs, as is a road that is not a road (:func:`as_road`).
@@ -31,7 +36,7 @@ from ..physics.errors import format_number
 from .settings import result_size_violation, setting_violations, state_ranges
 from ..physics.rules import raise_all
 
-__all__ = ["simulate", "grid_steps", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
+__all__ = ["simulate", "hermite_road", "grid_steps", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
 
 #: the road classes of :mod:`airsusp_fmu.host.roads`, by name (what ``road`` may be)
 ROAD_CLASSES = tuple(dict.fromkeys(factory.__name__ for factory, _ in ROAD_KINDS.values()))
@@ -63,7 +68,8 @@ def road_inputs(fmu: FMUInstance) -> Tuple[str, str]:
     pair = ASSEMBLIES.get(fmu.assembly) or tuple(fmu.inputs)
     if len(pair) == 2:
         variables = [fmu.variables[n] for n in pair]
-        if all(v.type == "Real" and (v.unit or want) == want for v, want in zip(variables, DRIVEN_UNITS)):
+        if all(v.type in ("Real", "Float64") and (v.unit or want) == want
+               for v, want in zip(variables, DRIVEN_UNITS)):
             return pair[0], pair[1]
     found = ", ".join(f"{n} [{fmu.unit(n) or '-'}]" for n in fmu.inputs) or "none"
     raise UnsupportedFMUError(
@@ -214,7 +220,7 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     progress : bool
         A tqdm progress bar over the steps (the Python path's).
     engine : {"c", "python"} or None
-        ``"c"``: the whole run in the C stepping engine (:mod:`airsusp_fmu.host.engine`; the same
+        (FMI 2.0 co-simulation only: Model Exchange and FMI 3.0 always run here.) ``"c"``: the whole run in the C stepping engine (:mod:`airsusp_fmu.host.engine`; the same
         step sequence, so the same rows); a step the FMU discards is then run again here, where
         it is halved from saved states. ``"python"``: here. None (the default): the C engine
         where it builds, else here.
@@ -258,7 +264,9 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     slope = np.diff(w) / np.diff(t)
     try:
         rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope) if eng is not None else None
-        if rows is None:
+        if fmu.interface == "me":
+            rows = _run_me(fmu, road, t, values, names_in, outs)
+        elif rows is None:
             rows = _run_python(fmu, road, t, w, slope, h, values, names_in, outs, max_subdivisions, progress)
     except FMUError as exc:
         rows = exc.partial
@@ -283,6 +291,47 @@ def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope) ->
     exc = eng.error(h)
     exc.partial = rows if done > 0 else None   # None: initialization failed, nothing ran
     raise exc
+
+
+def _run_me(fmu, road, t, values, names_in, outs) -> np.ndarray:
+    """The rows of a Model Exchange run (:meth:`~airsusp_fmu.host.exchange.MEInstance.integrate`), the outputs
+    at the grid ``t``; the inputs in every right-hand side are :func:`hermite_road`'s."""
+    inputs_at = hermite_road(t, np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float))
+    fmu.initialize(values)
+    rows = np.full((t.size, len(outs)), np.nan)
+    fmu.set(dict(zip(names_in, inputs_at(float(t[0])))))
+    rows[0] = fmu.get(outs)
+    try:
+        rows[1:] = fmu.integrate(inputs_at, t, names_in, outs)
+    except FMUError as exc:
+        rows[1:1 + exc.completed] = exc.partial
+        exc.partial = rows
+        raise
+    return rows
+
+
+def hermite_road(t: np.ndarray, w: np.ndarray, dw: np.ndarray):
+    """``inputs_at(time) -> (value, rate)``: the cubic Hermite interpolant through the road's exact value
+    ``w`` [m] and rate ``dw`` [m/s] at the equal-step grid ``t`` [s], and its derivative.
+
+    Continuous with its rate (a solver needs no restart at the grid points, unlike the chord slopes of
+    co-simulation, whose rate jumps there) and fourth-order accurate: on a step h the value's error is
+    at most ``h^4 / 384`` times the road's largest fourth derivative (for a sine of omega,
+    ``(omega h)^4 / 384`` of its amplitude), against the chord's ``(omega h)^2 / 8``. Plain Python:
+    a solver calls it per right-hand side.
+    """
+    t0, h, last = float(t[0]), float(t[1] - t[0]) if t.size > 1 else 1.0, t.size - 2
+    wl, dl = w.tolist(), dw.tolist()
+
+    def inputs_at(time: float):
+        k = min(max(int((time - t0) / h), 0), max(last, 0))
+        s = (time - t0) / h - k
+        a, b, da, db = wl[k], wl[k + 1], dl[k] * h, dl[k + 1] * h
+        s2, s3 = s * s, s * s * s
+        value = (2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + s) * da + (-2 * s3 + 3 * s2) * b + (s3 - s2) * db
+        rate = ((6 * s2 - 6 * s) * (a - b) + (3 * s2 - 4 * s + 1) * da + (3 * s2 - 2 * s) * db) / h
+        return value, rate
+    return inputs_at
 
 
 def _run_python(fmu: FMUInstance, road, t, w, slope, h: float, values, names_in, outs, max_subdivisions: int,

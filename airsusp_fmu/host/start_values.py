@@ -95,12 +95,16 @@ def _as_bool(value: Any) -> bool:
     raise TypeError("a Boolean (true/false)")
 
 
+#: an FMI 3.0 type -> the FMI 2.0 type whose rules it follows here
+FMI2_TYPE = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer"}
+
+
 def typed_value(var, value: Any) -> Any:
     """``value`` converted to the Python type of ``var`` (strings from a command line or a file included).
 
     Raises TypeError (the rule as text) or ValueError for a value of another type.
     """
-    t = var.type
+    t = FMI2_TYPE.get(var.type, var.type)
     if t == "Real":
         if isinstance(value, bool):
             raise TypeError("a number, not a Boolean")
@@ -184,10 +188,11 @@ def _problem(model: str, var, name: str, raw: Any):
         value = typed_value(var, raw)
     except (TypeError, ValueError) as exc:
         return None, Violation(name, raw, unit, str(exc) if isinstance(exc, TypeError) else f"a {var.type} value")
-    if var.type == "Real" and violation(name, value, unit, "finite") is not None:
+    kind = FMI2_TYPE.get(var.type, var.type)
+    if kind == "Real" and violation(name, value, unit, "finite") is not None:
         return None, violation(name, value, unit, "finite")
     lo, hi = _bound(var.min), _bound(var.max)
-    if var.type in ("Real", "Integer") and ((lo is not None and value < lo) or (hi is not None and value > hi)):
+    if kind in ("Real", "Integer") and ((lo is not None and value < lo) or (hi is not None and value > hi)):
         return None, Violation(name, value, unit, _range_text(name, var, unit))
     return value, None
 

@@ -117,7 +117,7 @@ def _units(prepared: Sequence[_Prepared], workers: int, errors: str, engine: Opt
         k = min(per, f.size) if t.method == "stepped" else 1
         for c in range(k):  # interleaved: every chunk gets low and high (slow) frequencies alike
             units.append(Unit(i, c, str(p.fmu.path), p.fmu.name, t.method, f[c::k], p.spec, p.start_values,
-                               t.settings, errors, engine))
+                               t.settings, errors, engine, interface=p.fmu.interface))
     return units
 
 

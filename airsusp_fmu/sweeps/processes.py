@@ -37,16 +37,18 @@ def available_cpus() -> int:
 
 
 #: this process's open FMUs, by (path, mtime, size)
-WORKER_FMUS: Dict[Tuple[str, int, int], FMUInstance] = {}
+WORKER_FMUS: Dict[Tuple[str, int, int, str], FMUInstance] = {}
 
 
-def cached_fmu(path: str) -> FMUInstance:
-    """This process's open instance of the FMU file ``path`` (opened once per file version, reused)."""
+def cached_fmu(path: str, interface: str = "cs") -> FMUInstance:
+    """This process's open instance of the FMU file ``path`` through ``interface`` (``"cs"``, ``"me"``), opened
+    once per file version and interface, reused; its FMI version is the file's."""
+    from ..host.fmu import FMU
     st = os.stat(path)
-    key = (str(path), st.st_mtime_ns, st.st_size)   # a rebuilt file is another FMU
+    key = (str(path), st.st_mtime_ns, st.st_size, interface)   # a rebuilt file is another FMU
     fmu = WORKER_FMUS.get(key)
     if fmu is None:
-        fmu = FMUInstance(path, build=False)
+        fmu = FMU(path, build=False, interface=interface)
         WORKER_FMUS[key] = fmu
     return fmu
 

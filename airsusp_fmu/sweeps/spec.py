@@ -70,7 +70,7 @@ def default_output(fmu: FMUInstance) -> str:
 
 
 def _real_outputs(fmu: FMUInstance) -> List[str]:
-    return [o for o in fmu.outputs if fmu.variables[o].type == "Real"]
+    return [o for o in fmu.outputs if fmu.variables[o].type in ("Real", "Float64")]
 
 
 def output_violations(fmu: FMUInstance, output: str, stiffness: bool = False) -> List[Violation]:

@@ -40,6 +40,7 @@ class Unit:
     engine: Optional[str] = None
     digest: str = ""
     data: Optional[bytes] = None
+    interface: str = "cs"
 
 
 @dataclass
@@ -82,7 +83,7 @@ def run_unit(unit: Unit, fmu: Optional[FMUInstance] = None, progress: bool = Fal
     try:
         if fmu is None:
             path = materialize(unit.name, unit.digest, unit.data) if unit.data is not None else unit.path
-            fmu = cached_fmu(path)
+            fmu = cached_fmu(path, unit.interface)
         return Outcome(raw=measure(fmu, unit.method, unit.frequencies, unit.spec, unit.start_values,
                                     unit.settings, progress, unit.errors, unit.engine))
     except Exception as exc:

@@ -48,13 +48,19 @@ def resolve_engine(engine: Optional[str]) -> str:
     return "c" if engine_available() is None else "python"
 
 
+def runs_in_engine(fmu: FMUInstance) -> bool:
+    """True for an FMI 2.0 co-simulation instance: the C engine drives nothing else (Model Exchange and FMI 3.0
+    run in the Python path, whatever ``engine`` says)."""
+    return getattr(fmu, "fmi_version", "2.0") == "2.0" and getattr(fmu, "interface", "cs") == "cs"
+
+
 def chosen_engine(fmu: FMUInstance, engine: Optional[str]) -> Optional[Engine]:
     """The C engine of ``fmu`` when a call with ``engine`` runs in C, else None (the Python path).
 
     ``engine="c"`` where the engine does not build or cannot load the FMU's binary raises its
     :class:`EngineUnavailableError`; the default None falls back to the Python path there.
     """
-    if resolve_engine(engine) != "c":
+    if resolve_engine(engine) != "c" or not runs_in_engine(fmu):
         return None
     try:
         return engine_for(fmu)

@@ -1,0 +1,259 @@
+"""One FMI 2.0 Model Exchange instance, integrated by fmpy's CVode (SUNDIALS, BDF, dense Newton).
+
+:class:`MEInstance` is :class:`~airsusp_fmu.host.instance.FMUInstance` (start values, outputs, the one
+status check, states) instantiated with ``fmi2ModelExchange`` and integrated here with
+``fmpy.sundials.CVodeSolver``: relative tolerance ``rtol`` (default 1e-10), absolute tolerances ``rtol``
+times the FMU's nominals, the FMU's event indicators as CVode's root functions, and at a root
+``fmi2EnterEventMode``, ``fmi2NewDiscreteStates`` until none is needed, ``fmi2EnterContinuousTimeMode``
+and a CVode restart.
+
+Unlike fmpy's own Model Exchange loop (which sets inputs at communication points only), the driver sets
+the inputs inside every right-hand side and root evaluation, at CVode's time:
+
+- :meth:`MEInstance.integrate` (what ``simulate`` uses): the road's own ``u(t)``, ``du(t)``, smooth for a
+  smooth road, so CVode runs through the communication points without a restart; the outputs there
+  are read from CVode's interpolated state (to its tolerance).
+- :meth:`MEInstance.run_steps` (what the sweeps and anything stepping use): co-simulation's contract,
+  the input of step k is ``u_k + du_k (t - t_k)`` and ``du_k`` over ``[t_k, t_k + h]``, CVode stopped at
+  ``t_k + h`` (``CVodeSetStopTime``) and restarted there, as the ramp's slope jumps.
+
+A status of fmi2Discard in a right-hand side (a state CVode tried at which the derivatives cannot be
+computed) is CVode's recoverable failure (it retries a shorter step); worse is unrecoverable, and the
+:class:`~airsusp_fmu.host.status.FMUError` is raised with the FMU's log once CVode returns.
+"""
+from __future__ import annotations
+
+import ctypes
+from typing import Callable, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .instance import FMUInstance
+from .status import FMUDiscard, FMUError
+from ..physics.errors import format_number
+
+__all__ = ["MEInstance", "ME_SOLVER"]
+
+#: the solver the Model Exchange path uses, as the driver's results and sidecars name it
+ME_SOLVER = "fmpy CVode (SUNDIALS BDF), rtol 1e-10, atol rtol x nominals, inputs set in every right-hand side"
+
+_vp, _sz, _d, _i = ctypes.c_void_p, ctypes.c_size_t, ctypes.c_double, ctypes.c_int
+_PROTOTYPES = {"fmi2SetTime": (_vp, _d), "fmi2SetContinuousStates": (_vp, _vp, _sz),
+               "fmi2GetContinuousStates": (_vp, _vp, _sz), "fmi2GetDerivatives": (_vp, _vp, _sz),
+               "fmi2GetEventIndicators": (_vp, _vp, _sz), "fmi2GetNominalsOfContinuousStates": (_vp, _vp, _sz),
+               "fmi2SetReal": (_vp, _vp, _sz, _vp), "fmi2CompletedIntegratorStep": (_vp, _i, _vp, _vp),
+               "fmi2EnterEventMode": (_vp,), "fmi2EnterContinuousTimeMode": (_vp,),
+               "fmi2NewDiscreteStates": (_vp, _vp)}
+
+
+def _stop_time_fn():
+    from fmpy.sundials.libraries import sundials_cvode
+    fn = sundials_cvode.CVodeSetStopTime
+    fn.argtypes, fn.restype = [ctypes.c_void_p, ctypes.c_double], ctypes.c_int
+    return fn
+
+
+class MEInstance(FMUInstance):
+    """An FMI 2.0 Model Exchange FMU, integrated by fmpy's CVode; one instance reused (``fmi2Reset``).
+
+    The parameters are :class:`~airsusp_fmu.host.instance.FMUInstance`'s; ``rtol`` [1] is CVode's
+    relative tolerance (set the attribute to change it).
+    """
+
+    FMI_TYPE, INTERFACE = 0, "me"
+    rtol = 1e-10
+
+    def _exit_initialization(self) -> None:
+        super()._exit_initialization()
+        self._raw = {n: ctypes.CFUNCTYPE(_i, *a)(ctypes.cast(getattr(self._slave.dll, n), _vp).value)
+                     for n, a in _PROTOTYPES.items()}
+        self._event_iteration()
+        self._checked("fmi2EnterContinuousTimeMode")
+        md = self.model_description
+        self._nx, self._nz = md.numberOfContinuousStates, md.numberOfEventIndicators
+        self._solver = None
+
+    def _event_iteration(self) -> None:
+        """fmi2NewDiscreteStates until the FMU needs no more (after initialization and at each event)."""
+        from fmpy.fmi2 import fmi2EventInfo
+        info = fmi2EventInfo()
+        info.newDiscreteStatesNeeded = 1
+        while info.newDiscreteStatesNeeded:
+            self._checked("fmi2NewDiscreteStates", ctypes.byref(info))
+            if info.terminateSimulation:
+                raise FMUError(self.name, "fmi2NewDiscreteStates", 3, self._log.take(),
+                               f"the FMU asked to terminate at t = {format_number(self._time)} s")
+
+    def _checked(self, function: str, *args) -> None:
+        status = self._raw[function](self._component, *args)
+        if status not in (0, 1):
+            self._check(status, function, f"t = {format_number(self._time)} s")
+
+    # ------------------------------------------------------------------ the solver
+    def _make_solver(self, inputs_at: Callable[[float], Tuple[float, float]], input_names: Sequence[str]):
+        from fmpy.sundials import CVodeSolver
+        vin = self._vrs(list(input_names))
+        buf = (_d * 2)()
+        me = self
+
+        def set_time(t):
+            me._checked("fmi2SetTime", float(t))
+            buf[0], buf[1] = me._inputs_at(t)
+            me._checked("fmi2SetReal", vin, 2, buf)
+
+        class _Apply:
+            def apply(self, t):
+                pass                   # set_time, called first in every evaluation, set the inputs already
+
+        from fmpy.sundials import NV_DATA_S
+        raw_fn, comp, nx = self._raw, self._component, self._nx
+        st_time, st_real, st_x = raw_fn["fmi2SetTime"], raw_fn["fmi2SetReal"], raw_fn["fmi2SetContinuousStates"]
+        get_dx, get_z = raw_fn["fmi2GetDerivatives"], raw_fn["fmi2GetEventIndicators"]
+        names = ("fmi2SetTime", "fmi2SetReal", "fmi2SetContinuousStates")
+
+        def evaluate(t, y, read, out, n):
+            """Time, inputs at t, states y, then ``read`` (derivatives or indicators) into ``out``."""
+            buf[0], buf[1] = me._inputs_at(t)
+            for name, st in zip(names, (st_time(comp, t), st_real(comp, vin, 2, buf),
+                                        st_x(comp, NV_DATA_S(y), nx))):
+                if st not in (0, 1):
+                    me._check(st, name, f"t = {format_number(t)} s")
+            ctypes.memset(out, 0, 8 * n)     # a value left unwritten is 0 (see zeroed below)
+            st = read(comp, out, n)
+            if st not in (0, 1):
+                me._check(st, "fmi2GetDerivatives" if read is get_dx else "fmi2GetEventIndicators",
+                          f"t = {format_number(t)} s")
+            return 0
+
+        class _Solver(CVodeSolver):
+            failure: Optional[BaseException] = None
+
+            def f(self, t, y, ydot, user_data):
+                return _guarded(self, evaluate, t, y, get_dx, NV_DATA_S(ydot), nx)
+
+            def g(self, t, y, gout, user_data):
+                return _guarded(self, evaluate, t, y, get_z, gout, self.nz)
+
+        self._inputs_at, self._set_time = inputs_at, set_time
+        set_time(self._time)
+        return _Solver(nx=self._nx, nz=self._nz, get_x=_zeroed(me, "fmi2GetContinuousStates"),
+                       set_x=_raw(me, "fmi2SetContinuousStates"), get_dx=_zeroed(me, "fmi2GetDerivatives"),
+                       get_z=_raw(me, "fmi2GetEventIndicators"), get_nominals=_nominals(me),
+                       set_time=set_time, input=_Apply(), startTime=self._time, relativeTolerance=self.rtol,
+                       maxNumSteps=100000)
+
+    def _advance(self, solver, t_end: float) -> None:
+        """Integrate to ``t_end`` [s], handling every state event on the way; the FMU's states are then at t_end."""
+        while True:
+            try:
+                _, roots, t = solver.step(self._time, t_end)
+            except RuntimeError as err:       # CVode gave up: the FMU's own failure first, if it had one
+                exc, solver.failure = solver.failure, None
+                raise exc or FMUError(self.name, "CVode", 3, self._log.take(),
+                                      f"CVode failed after t = {format_number(self._time)} s: {err}") from None
+            solver.failure = None             # a discarded evaluation CVode recovered from
+            root = bool(np.any(roots))        # (CVode's stop-time return is no root)
+            self._time = t
+            enter, term = _i(), _i()
+            self._set_time(t)                 # the FMU's time and inputs at the accepted point
+            self._checked("fmi2CompletedIntegratorStep", 1, ctypes.byref(enter), ctypes.byref(term))
+            if not (root or enter.value):
+                return
+            self._checked("fmi2EnterEventMode")
+            self._event_iteration()
+            self._checked("fmi2EnterContinuousTimeMode")
+            solver.reset(t)
+            if t >= t_end:
+                return
+
+    def integrate(self, inputs_at: Callable[[float], Tuple[float, float]], times: np.ndarray,
+                  input_names: Sequence[str], output_names: Sequence[str]) -> np.ndarray:
+        """The outputs at ``times[1:]`` [s], the inputs set to ``inputs_at(t)`` at every evaluation.
+
+        ``times[0]`` must be the instance's :attr:`time`. A failure raises the FMU's :class:`FMUError`
+        with ``exc.completed``, ``exc.partial`` (the rows done) and ``exc.failed_at`` [s].
+        """
+        self._require()
+        out = np.empty((len(times) - 1, len(output_names)), dtype=float)
+        k = 0
+        try:
+            solver = self._make_solver(inputs_at, input_names)
+            for k in range(len(times) - 1):
+                self._advance(solver, float(times[k + 1]))
+                out[k] = self.get(output_names)
+        except FMUError as exc:
+            exc.completed, exc.partial, exc.failed_at = k, out[:k].copy(), self._time
+            raise
+        return out
+
+    def run_steps(self, t0: float, h: float, inputs: np.ndarray, input_names: Sequence[str],
+                  output_names: Sequence[str]) -> np.ndarray:
+        """Co-simulation's :meth:`FMUInstance.run_steps` contract: step k's input is ``u_k + du_k (t - t_k)``.
+
+        CVode stops at every step's end (the slope changes there) and restarts.
+        """
+        self._require()
+        inputs = np.ascontiguousarray(inputs, dtype=float)
+        n = inputs.shape[0]
+        out = np.empty((n, len(output_names)), dtype=float)
+        stop_time = _stop_time_fn()
+        seg = {"t": float(t0), "u": float(inputs[0, 0]), "du": float(inputs[0, 1])}
+        solver = self._make_solver(lambda t: (seg["u"] + seg["du"] * (t - seg["t"]), seg["du"]), input_names)
+        t, k = float(t0), 0
+        try:
+            for k in range(n):
+                seg.update(t=t, u=float(inputs[k, 0]), du=float(inputs[k, 1]))
+                solver.reset(t)
+                stop_time(solver.cvode_mem, t + h)
+                self._advance(solver, t + h)
+                t = t + h
+                self._time = t
+                out[k] = self.get(output_names)
+        except FMUError as exc:
+            exc.completed, exc.partial, exc.failed_at = k, out[:k].copy(), t
+            raise
+        return out
+
+    def step(self, h: float) -> None:
+        """Integrate over ``h`` [s] with the inputs as set (held): :meth:`run_steps` of one step, no outputs."""
+        u = self.get(list(self.input_pair))
+        self.run_steps(self._time, h, u.reshape(1, 2), list(self.input_pair), [])
+
+
+def _raw(me: MEInstance, name: str):
+    return lambda p, n: me._checked(name, p, n)
+
+
+def _zeroed(me: MEInstance, name: str):
+    """A getter whose buffer is zeroed first: a value the FMU leaves unwritten (seen: the last state of
+    BPRQuarterCar, which declares 6 states and writes 5) is then 0, not what the memory held (a NaN there
+    reached CVode's Jacobian)."""
+    def get(p, n):
+        ctypes.memset(p, 0, 8 * n)
+        me._checked(name, p, n)
+    return get
+
+
+def _nominals(me: MEInstance):
+    """The nominals getter: FMI 2.0 wants every nominal > 0; one that is not (seen: 0 for BPRQuarterCar's
+    last state) would make CVode's absolute tolerance 0 ("too much accuracy requested"): 1 stands in."""
+    zeroed = _zeroed(me, "fmi2GetNominalsOfContinuousStates")
+
+    def get(p, n):
+        zeroed(p, n)
+        for i in range(n):
+            if not 0.0 < p[i] < float("inf"):
+                p[i] = 1.0
+    return get
+
+
+def _guarded(solver, evaluate, *args) -> int:
+    """A CVode callback's return: 0, 1 (recoverable: fmi2Discard, CVode tries a shorter step) or -1 (stop)."""
+    try:
+        return evaluate(*args)
+    except FMUDiscard as exc:
+        solver.failure = exc
+        return 1
+    except BaseException as exc:  # noqa: BLE001 - re-raised by the caller once CVode returns
+        solver.failure = exc
+        return -1
