@@ -142,7 +142,9 @@ def test_compliance_checker_0_warnings_0_errors(fmu_paths, kind, name, tmp_path)
     table, ref = fmpy_run(path)
     info, ins, outs = _names(path)
     xc.write_csv(tmp_path / "road.csv", ["time"] + ins, table)
-    code, warnings, errors, text = check.run_fmucheck(info, exe, tmp_path, tmp_path / "road.csv", xc.STOP, xc.STEP)
+    # -k cs: the native FMUs declare Model Exchange too, and without it the checker runs both into one file
+    code, warnings, errors, text = check.run_fmucheck(info, exe, tmp_path, tmp_path / "road.csv", xc.STOP, xc.STEP,
+                                                      "cs")
     assert (code, warnings, errors) == (0, 0, 0), text[-2000:]
     names, rows = xc.read_csv(tmp_path / "fmucheck_out.csv")
     assert_same(rows[:, [names.index(n) for n in outs]], ref, f"fmuCheck, {kind} {name}")

@@ -36,7 +36,12 @@ INTERFACE_CHECKS = ("archive", "fmpy-validate", "compliance-checker", "fmusim", 
 def needs_interface_checks(path, interface: Optional[str]) -> bool:
     """True for an FMI 3.0 FMU or ``interface == "me"`` (the FMI 2.0 co-simulation checks do not apply)."""
     from fmpy import read_model_description
-    return interface == "me" or read_model_description(str(path)).fmiVersion == "3.0"
+    if interface == "me":
+        return True
+    try:
+        return read_model_description(str(path)).fmiVersion == "3.0"
+    except Exception:  # not an FMU: the FMI 2.0 checks say so, as a usage error
+        return False
 
 
 def run_interface_checks(path, interface: Optional[str] = None, fmucheck: Optional[str] = None,
