@@ -69,8 +69,8 @@ def test_model_exchange_steps_equal_co_simulation(fmu_dir):
     assert max(v for k, v in err.items() if k != "F_stop") < 2e-7, err
 
 
-@pytest.mark.xfail(strict=True, reason="the native FMU's Model Exchange declares E_diss's state (6 states) but "
-                                       "its C model writes 5: E_diss stays 0 in Model Exchange")
+@pytest.mark.xfail(strict=True, reason="E_diss is the co-simulation step's quadrature, not a continuous state: "
+                                       "it reads 0 in Model Exchange")
 def test_model_exchange_integrates_the_dissipated_energy(fmu_dir):
     path = native_path(fmu_dir, "BPRQuarterCar")
     with FMU(path, build=False) as cs, FMU(path, build=False, interface="me") as me:

@@ -201,7 +201,7 @@ def test_compliance_checker_passes_model_exchange(fmu_dir, tmp_path):
     exe = require_tool("fmuCheck")
     for name in FMU_NAMES:
         log = tmp_path / f"{name}.txt"
-        subprocess.run([exe, "-m", "-l", "3", "-o", str(tmp_path / "out.csv"), "-e", str(log),
+        subprocess.run([exe, "-k", "me", "-l", "3", "-o", str(tmp_path / "out.csv"), "-e", str(log),
                         str(native_path(fmu_dir, name))], capture_output=True, timeout=120)
         summary = re.search(r"Checker reported:\s*(\d+) Warning\(s\)\s*(\d+) Error\(s\)", log.read_text())
         assert summary and summary.groups() == ("0", "0"), (name, log.read_text()[-2000:])
