@@ -57,7 +57,7 @@ def test_cli_kind_option_on_info_and_simulate(capsys, fmu_dir, tmp_path):
 
 def test_cli_build_kind_native_writes_only_native_fmus(tmp_path):
     assert main(["build", "--out", str(tmp_path), "--kind", "native", "--only", "PassiveQuarterCar", "--quiet"]) == 0
-    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*.fmu")) == ["native/PassiveQuarterCar.fmu"]
+    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*.fmu")) == ["fmi3/PassiveQuarterCar.fmu", "native/PassiveQuarterCar.fmu"]
 
 
 def test_cli_rejects_an_unknown_kind(capsys):

@@ -42,11 +42,19 @@ def pairs(tmp_path_factory, fmu_paths):
 def _interface(path):
     with zipfile.ZipFile(path) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    for key in ("guid", "generationTool", "generationDateAndTime"):
+    for key in ("guid", "generationTool", "generationDateAndTime", "numberOfEventIndicators"):
         root.attrib.pop(key, None)
     cs = root.find("CoSimulation")
     for sf in cs.findall("SourceFiles"):
         cs.remove(sf)
+    for me in root.findall("ModelExchange"):  # the native kind adds Model Exchange (its states, derivatives
+        root.remove(me)                       # and ModelStructure parts below); the co-simulation interface
+    for local in [v for v in root.find("ModelVariables") if v.get("causality") == "local"]:
+        root.find("ModelVariables").remove(local)  # is the same
+    ms = root.find("ModelStructure")
+    for part in ("Derivatives", "InitialUnknowns"):
+        for e in ms.findall(part):
+            ms.remove(e)
     for e in root.iter():
         e.text = (e.text or "").strip() or None
         e.tail = None

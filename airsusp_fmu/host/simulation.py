@@ -263,7 +263,8 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     w = np.asarray(road.u(t), dtype=float)
     slope = np.diff(w) / np.diff(t)
     try:
-        rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope) if eng is not None else None
+        rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope, _bar(fmu, n, progress)) \
+            if eng is not None else None
         if fmu.interface == "me":
             rows = _run_me(fmu, road, t, values, names_in, outs)
         elif rows is None:
@@ -281,9 +282,16 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     return _result(t, w, np.asarray(road.du(t), dtype=float), rows, names_in, outs)
 
 
-def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope) -> Optional[np.ndarray]:
-    """The rows of a run in the C engine, None to run it here instead (a discarded step, halved here)."""
-    rows, done, status = eng.simulate(values, names_in, outs, h, w, slope)
+def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, bar=None) -> Optional[np.ndarray]:
+    """The rows of a run in the C engine, None to run it here instead (a discarded step, halved here).
+
+    The engine runs every step in one call: a progress ``bar`` shows that call begin and end."""
+    try:
+        rows, done, status = eng.simulate(values, names_in, outs, h, w, slope)
+    finally:
+        if bar is not None:
+            bar.update(bar.total)
+            bar.close()
     if status == 0:
         return rows
     if status == 2 and fmu.can_restore_state:

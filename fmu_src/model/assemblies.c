@@ -490,7 +490,7 @@ airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, a
         dE = a->pneumatic ? exact_step_quadrature(&a->stepper, y_new, h) : 0.0;
         exact_step(&a->stepper, y_new, h);
         if (a->pneumatic) y_new[a->n] = E + dE;
-        for (i = 0; i < a->n; i++)
+        for (i = 0; i < a->n + a->pneumatic; i++) /* E_diss too: its quadrature of a huge h can overflow */
             if (!isfinite(y_new[i]))  /* as physics/integrators.py: ExactLinearStep.propagator */
                 return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR,
                                     "the exact step over h = %.17g s overflows (expm(A h) is not finite)", h);
