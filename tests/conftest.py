@@ -145,6 +145,21 @@ def _shared_build(folder: Path) -> dict:
     return done["python"]
 
 
+@pytest.fixture(scope="session", autouse=True)
+def engine_cache(tmp_path_factory):
+    """The C stepping engine compiles into this run's temporary folder (one for all its workers), not into the
+    user's cache folder: a test run leaves nothing in the user's home. ``AIRSUSP_FMU_CACHE`` set by the caller
+    is kept."""
+    if os.environ.get("AIRSUSP_FMU_CACHE"):
+        yield os.environ["AIRSUSP_FMU_CACHE"]
+        return
+    base = tmp_path_factory.getbasetemp()
+    folder = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "engine-cache"
+    os.environ["AIRSUSP_FMU_CACHE"] = str(folder)
+    yield str(folder)
+    del os.environ["AIRSUSP_FMU_CACHE"]
+
+
 @pytest.fixture(scope="session")
 def fmu_paths(tmp_path_factory):
     if os.environ.get("PYTEST_XDIST_WORKER") is None:  # one process: build in this run's folder
