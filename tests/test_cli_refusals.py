@@ -149,8 +149,9 @@ def test_compare_set_file_takes_the_designs_of_a_design_json(capsys, tmp_path, f
     assert run(capsys, "design", "--mass", "450", "--json", design)[0] == 0
     entries = json.loads(design.read_text())
     out = tmp_path / "cmp"
+    # the set file's subject, so the native kind (the pythonfmu kind's compare: test_ride_cli.py)
     code, _, err = run(capsys, "compare", "--fmu-dir", fmu_dir, "--out", out, "--length", "40", "--factors", "2",
-                       "--set-file", design, "-q")
+                       "--set-file", design, "--kind", "native", "-q")
     assert code == 0, err
     with open(out / "comparison.csv", newline="") as fh:
         rows = {(r["suspension"], r["parameter"], float(r["factor"])): r for r in csv.DictReader(fh)}

@@ -142,8 +142,9 @@ def test_compare_writes_table_csv_and_figure(capsys, tmp_path, fmu_dir):
 
 def test_compare_serial_equals_parallel(capsys, tmp_path, fmu_dir):
     a, b = tmp_path / "a", tmp_path / "b"
-    assert _run(capsys, *_compare(fmu_dir, a, "--jobs", "1", "--factors", "2"))[0] == 0
-    assert _run(capsys, *_compare(fmu_dir, b, "--jobs", "2", "--factors", "2"))[0] == 0
+    # the fan-out's subject, so the native kind (the pythonfmu kind's compare: the test above)
+    assert _run(capsys, *_compare(fmu_dir, a, "--jobs", "1", "--factors", "2", "--kind", "native"))[0] == 0
+    assert _run(capsys, *_compare(fmu_dir, b, "--jobs", "2", "--factors", "2", "--kind", "native"))[0] == 0
     assert (a / "comparison.csv").read_text() == (b / "comparison.csv").read_text()
 
 
