@@ -15,7 +15,8 @@ time of the failure (``exc.failed_at`` [s]).
 Model Exchange (an :class:`~airsusp_fmu.host.exchange.MEInstance`) is integrated by fmpy's CVode with the
 inputs set in every right-hand side: the cubic Hermite road through the road's exact value and rate at
 the communication points (:func:`hermite_road`), so CVode runs through them without a restart. The C
-engine drives FMI 2.0 co-simulation only; Model Exchange and FMI 3.0 run here, whatever ``engine`` says.
+engine runs FMI 2.0 co-simulation and FMI 2.0 Model Exchange (the same CVode and road, the right-hand side
+in C: :mod:`airsusp_fmu.host.engine.model_exchange`); FMI 3.0 runs here, whatever ``engine`` says.
 
 The driver feeds two Real inputs, a displacement [m] and its rate [m/s]
 (:func:`road_inputs`); an FMU without them (a body driven by a force) is refused
@@ -29,6 +30,7 @@ from typing import Any, Optional, Sequence, Tuple
 import numpy as np
 
 from .engine import chosen_engine
+from .engine.model_exchange import me_error, simulate_me
 from .instance import ASSEMBLIES, FMUDiscard, FMUError, FMUInstance
 from .locate import UnsupportedFMUError
 from .roads import ROAD_KINDS, Road
@@ -220,10 +222,11 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     progress : bool
         A tqdm progress bar over the steps (the Python path's).
     engine : {"c", "python"} or None
-        (FMI 2.0 co-simulation only: Model Exchange and FMI 3.0 always run here.) ``"c"``: the whole run in the C stepping engine (:mod:`airsusp_fmu.host.engine`; the same
-        step sequence, so the same rows); a step the FMU discards is then run again here, where
-        it is halved from saved states. ``"python"``: here. None (the default): the C engine
-        where it builds, else here.
+        (FMI 2.0 only: FMI 3.0 always runs here.) ``"c"``: the whole run in the C stepping engine
+        (:mod:`airsusp_fmu.host.engine`; the same step sequence, so the same rows); a step the FMU
+        discards is then run again here, where it is halved from saved states. Model Exchange: fmpy's
+        CVode with the right-hand side in C, the Python path's integration to rounding.
+        ``"python"``: here. None (the default): the C engine where it builds, else here.
 
     Returns
     -------
@@ -258,16 +261,17 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
     n, h, t = _grid(duration, step, 3 + len(outs))
-    eng = chosen_engine(fmu, engine)
+    eng = chosen_engine(fmu, engine, road_run=True)
     values = fmu.check_start_values(start_values) if start_values is not None else {}
     w = np.asarray(road.u(t), dtype=float)
     slope = np.diff(w) / np.diff(t)
     try:
-        rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope, _bar(fmu, n, progress)) \
-            if eng is not None else None
         if fmu.interface == "me":
-            rows = _run_me(fmu, road, t, values, names_in, outs)
-        elif rows is None:
+            rows = _run_me(fmu, road, t, values, names_in, outs, eng)
+        else:
+            rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope, _bar(fmu, n, progress)) \
+                if eng is not None else None
+        if rows is None:
             rows = _run_python(fmu, road, t, w, slope, h, values, names_in, outs, max_subdivisions, progress)
     except FMUError as exc:
         rows = exc.partial
@@ -301,10 +305,20 @@ def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, ba
     raise exc
 
 
-def _run_me(fmu, road, t, values, names_in, outs) -> np.ndarray:
-    """The rows of a Model Exchange run (:meth:`~airsusp_fmu.host.exchange.MEInstance.integrate`), the outputs
-    at the grid ``t``; the inputs in every right-hand side are :func:`hermite_road`'s."""
-    inputs_at = hermite_road(t, np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float))
+def _run_me(fmu, road, t, values, names_in, outs, eng=None) -> np.ndarray:
+    """The rows of a Model Exchange run (:meth:`~airsusp_fmu.host.exchange.MEInstance.integrate`, or with the
+    engine ``eng`` its C twin), the outputs at the grid ``t``; the inputs in every right-hand side are
+    :func:`hermite_road`'s."""
+    w, dw = np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float)
+    if eng is not None:
+        rows, status, stats = simulate_me(eng, values, names_in, outs, fmu.rtol, t, w, dw)
+        if status:
+            exc = me_error(eng, stats)
+            exc.completed, exc.failed_at = max(stats.done - 1, 0), stats.time
+            exc.partial = rows if stats.done > 0 else None   # None: initialization failed, nothing ran
+            raise exc
+        return rows
+    inputs_at = hermite_road(t, w, dw)
     fmu.initialize(values)
     rows = np.full((t.size, len(outs)), np.nan)
     fmu.set(dict(zip(names_in, inputs_at(float(t[0])))))

@@ -113,8 +113,10 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component component, fmi2Boolean noSe
 fmi2Status fmi2SetTime(fmi2Component component, fmi2Real time) {
     char a[40];
     BEGIN_ME(SetTime);
-    fmi2msg_repr(time, a, sizeof a);
-    if (!isfinite(time)) return refuse(c, "fmi2SetTime: time = %s s is not a finite number", a);
+    if (!isfinite(time)) { /* formatted only for the message: a solver sets the time in every right-hand side */
+        fmi2msg_repr(time, a, sizeof a);
+        return refuse(c, "fmi2SetTime: time = %s s is not a finite number", a);
+    }
     c->s.time = time;
     assembly_set_time(&c->model, time); /* the sprung body's road */
     c->out_valid = 0;

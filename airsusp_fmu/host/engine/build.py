@@ -1,8 +1,8 @@
-"""Compiling the stepping engine (``engine.c``) with the system C compiler, cached per source hash.
+"""Compiling the stepping engine (``engine.c``, ``exchange.c``) with the system C compiler, cached per source hash.
 
 The shared library is built once per user and source: in ``$AIRSUSP_FMU_CACHE`` (else
 ``$XDG_CACHE_HOME/airsusp-fmu``, else ``~/.cache/airsusp-fmu``), under ``engine/<hash>/``, where
-``<hash>`` covers the engine's source, its header and the FMI headers it includes. The compiler writes a temporary
+``<hash>`` covers the engine's sources, its header and the FMI headers they include. The compiler writes a temporary
 file in that folder which is then renamed into place, so a second process never loads a half-written
 library, and two processes compiling at once both end with the same file.
 
@@ -50,11 +50,18 @@ def engine_source() -> Path:
     return Path(__file__).with_name("engine.c")
 
 
+def engine_sources() -> tuple:
+    """The engine's C files: ``engine.c`` (co-simulation) and ``exchange.c`` (Model Exchange through CVode)."""
+    return engine_source(), engine_source().with_name("exchange.c")
+
+
 @functools.lru_cache(maxsize=None)
 def engine_hash() -> str:
     """First 16 hex digits of the SHA-256 of the engine's source and the FMI headers it includes
     (read once per process: the installed source does not change under a running driver)."""
-    h = hashlib.sha256(engine_source().read_bytes())
+    h = hashlib.sha256()
+    for source in engine_sources():
+        h.update(source.read_bytes())
     h.update(engine_source().with_name("engine.h").read_bytes())
     for name in _HEADERS:
         h.update((include_dir() / name).read_bytes())
@@ -86,8 +93,9 @@ def _compile(out: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=".engine-", suffix=".so", dir=str(out.parent))
     os.close(fd)
     strict = ["-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", *strict, "-I", str(include_dir()),
-           "-I", str(engine_source().parent), "-o", tmp, str(engine_source()), "-ldl", "-lm"]
+    # -ffp-contract=off: no fused multiply-adds, so the road's Hermite interpolant rounds as Python's does
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", *strict, "-I", str(include_dir()),
+           "-I", str(engine_source().parent), "-o", tmp, *map(str, engine_sources()), "-ldl", "-lm"]
     try:
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:

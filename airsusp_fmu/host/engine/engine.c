@@ -30,6 +30,7 @@ static void eng_logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2St
     if (e == NULL)
         return;
     slot = &e->log[(e->log_first + e->log_count) % ENG_LOG_MAX];
+    e->log_total++;
     if (e->log_count == ENG_LOG_MAX)
         e->log_first = (e->log_first + 1) % ENG_LOG_MAX;   /* the oldest message makes room */
     else
@@ -51,14 +52,33 @@ const char *eng_log_message(const Engine *e, long i, int *status, const char **c
     return m->message;
 }
 
-void eng_log_clear(Engine *e) { e->log_first = e->log_count = 0; }
+void eng_log_clear(Engine *e) { e->log_first = e->log_count = e->log_total = e->log_mark = 0; }
+
+/* the messages the last failure took: absolute indices [*from, *to) (see engine.h) */
+void eng_log_taken(const Engine *e, long *from, long *to) {
+    *from = e->fail_log_from;
+    *to = e->fail_log_to;
+}
+
+/* message j (an absolute index, see engine.h), or NULL when the ring no longer holds it */
+const char *eng_log_at(const Engine *e, long j, int *status, const char **category) {
+    const EngLog *m;
+    if (j < 0 || j >= e->log_total || j < e->log_total - ENG_LOG_MAX)
+        return NULL;
+    m = &e->log[j % ENG_LOG_MAX];
+    *status = m->status;
+    *category = m->category;
+    return m->message;
+}
 
 const char *eng_failed_function(const Engine *e) { return e->failed_function; }
 int eng_failed_status(const Engine *e) { return e->failed_status; }
 double eng_failed_time(const Engine *e) { return e->failed_time; }
 long eng_failed_step(const Engine *e) { return e->failed_step; }
 
-static int eng_fail(Engine *e, const char *function, int status, double t, long step) {
+int eng_fail(Engine *e, const char *function, int status, double t, long step) {
+    e->fail_log_from = e->log_mark;
+    e->fail_log_to = e->log_mark = e->log_total;
     e->failed_function = function;
     e->failed_status = status;
     e->failed_time = t;
@@ -84,6 +104,20 @@ static void *eng_symbol(Engine *e, const char *name, int *missing) {
 
 static int eng_bind(Engine *e) {
     int missing = 0;
+    if (e->fmi_type == fmi2ModelExchange) {
+        e->set_time = (fmi2SetTimeTYPE *)eng_symbol(e, "fmi2SetTime", &missing);
+        e->set_states = (fmi2SetContinuousStatesTYPE *)eng_symbol(e, "fmi2SetContinuousStates", &missing);
+        e->get_states = (fmi2GetContinuousStatesTYPE *)eng_symbol(e, "fmi2GetContinuousStates", &missing);
+        e->get_derivatives = (fmi2GetDerivativesTYPE *)eng_symbol(e, "fmi2GetDerivatives", &missing);
+        e->get_indicators = (fmi2GetEventIndicatorsTYPE *)eng_symbol(e, "fmi2GetEventIndicators", &missing);
+        e->get_nominals = (fmi2GetNominalsOfContinuousStatesTYPE *)eng_symbol(
+            e, "fmi2GetNominalsOfContinuousStates", &missing);
+        e->completed_step = (fmi2CompletedIntegratorStepTYPE *)eng_symbol(e, "fmi2CompletedIntegratorStep", &missing);
+        e->enter_event_mode = (fmi2EnterEventModeTYPE *)eng_symbol(e, "fmi2EnterEventMode", &missing);
+        e->enter_continuous_mode = (fmi2EnterContinuousTimeModeTYPE *)eng_symbol(
+            e, "fmi2EnterContinuousTimeMode", &missing);
+        e->new_discrete_states = (fmi2NewDiscreteStatesTYPE *)eng_symbol(e, "fmi2NewDiscreteStates", &missing);
+    }
     e->instantiate = (fmi2InstantiateTYPE *)eng_symbol(e, "fmi2Instantiate", &missing);
     e->free_instance = (fmi2FreeInstanceTYPE *)eng_symbol(e, "fmi2FreeInstance", &missing);
     e->reset = (fmi2ResetTYPE *)eng_symbol(e, "fmi2Reset", &missing);
@@ -96,13 +130,15 @@ static int eng_bind(Engine *e) {
     e->set_string = (fmi2SetStringTYPE *)eng_symbol(e, "fmi2SetString", &missing);
     e->get_real = (fmi2GetRealTYPE *)eng_symbol(e, "fmi2GetReal", &missing);
     e->get_boolean = (fmi2GetBooleanTYPE *)eng_symbol(e, "fmi2GetBoolean", &missing);
-    e->do_step = (fmi2DoStepTYPE *)eng_symbol(e, "fmi2DoStep", &missing);
+    if (e->fmi_type == fmi2CoSimulation)
+        e->do_step = (fmi2DoStepTYPE *)eng_symbol(e, "fmi2DoStep", &missing);
     return missing;
 }
 
-/* An engine for the FMU binary at lib_path; NULL with the reason in err. Nothing is instantiated yet. */
+/* An engine for the FMU binary at lib_path, instantiated as fmi_type (fmi2CoSimulation or fmi2ModelExchange);
+ * NULL with the reason in err. Nothing is instantiated yet. */
 Engine *eng_open(const char *lib_path, const char *name, const char *guid, const char *resources, int logging,
-                 char *err, size_t err_len) {
+                 int fmi_type, char *err, size_t err_len) {
     Engine *e = calloc(1, sizeof(Engine));
     if (e == NULL) {
         snprintf(err, err_len, "out of memory");
@@ -114,8 +150,10 @@ Engine *eng_open(const char *lib_path, const char *name, const char *guid, const
         free(e);
         return NULL;
     }
+    e->fmi_type = fmi_type == fmi2ModelExchange ? fmi2ModelExchange : fmi2CoSimulation;
     if (eng_bind(e)) {
-        snprintf(err, err_len, "%s does not export every FMI 2.0 co-simulation function the engine calls", lib_path);
+        snprintf(err, err_len, "%s does not export every FMI 2.0 %s function the engine calls", lib_path,
+                 e->fmi_type == fmi2ModelExchange ? "Model Exchange" : "co-simulation");
         free(e);   /* the library stays loaded: unloading an embedded interpreter is not safe */
         return NULL;
     }
@@ -143,7 +181,7 @@ void eng_close(Engine *e) {
 }
 
 static int eng_instantiate(Engine *e) {
-    e->component = e->instantiate(e->name, fmi2CoSimulation, e->guid, e->resources, &e->callbacks, fmi2False,
+    e->component = e->instantiate(e->name, (fmi2Type)e->fmi_type, e->guid, e->resources, &e->callbacks, fmi2False,
                                   e->logging ? fmi2True : fmi2False);
     return e->component ? 0 : eng_fail(e, "fmi2Instantiate", fmi2Fatal, 0.0, -1);
 }
@@ -224,7 +262,7 @@ static int eng_step(Engine *e, const EngIO *io, double *t, double h, double valu
 }
 
 /* The outputs now, before any step (Reals, then Booleans as 0 or 1). */
-static int eng_read(Engine *e, const EngIO *io, double *row) {
+int eng_read(Engine *e, const EngIO *io, double *row) {
     fmi2Component c = e->component;
     if (io->n_real)
         ENG_CHECK(e, e->get_real(c, io->vr_real, io->n_real, row), "fmi2GetReal", 0.0, -1);
@@ -247,6 +285,8 @@ int eng_simulate(Engine *e, const EngStart *start, const EngIO *io, long n, doub
     long k;
     int st;
     *done = 0;
+    if (e->do_step == NULL)
+        return eng_fail(e, "the engine's road run (a Model Exchange engine: exchange.c runs it)", fmi2Fatal, 0.0, -1);
     st = eng_initialize(e, start);
     if (st)
         return st;
@@ -435,6 +475,10 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
 long eng_stepped(Engine *e, const EngStart *start, const EngIO *io, long n, const double *freqs, int N0,
                  const double *kernels, const EngStepped *s, EngPoint *out) {
     long i;
+    if (e->do_step == NULL) {
+        eng_fail(e, "the engine's stepped sine (a Model Exchange engine)", fmi2Fatal, 0.0, -1);
+        return 0;
+    }
     for (i = 0; i < n; i++) {
         int attempt, st = 0;
         for (attempt = 0; attempt <= s->retries; attempt++) {

@@ -17,6 +17,7 @@ typedef struct {
 
 typedef struct {
     void *lib;
+    int fmi_type;   /* fmi2CoSimulation, or fmi2ModelExchange (exchange.c's runs) */
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2ResetTYPE *reset;
@@ -30,12 +31,27 @@ typedef struct {
     fmi2GetRealTYPE *get_real;
     fmi2GetBooleanTYPE *get_boolean;
     fmi2DoStepTYPE *do_step;
+    /* Model Exchange (bound when fmi_type is fmi2ModelExchange) */
+    fmi2SetTimeTYPE *set_time;
+    fmi2SetContinuousStatesTYPE *set_states;
+    fmi2GetContinuousStatesTYPE *get_states;
+    fmi2GetDerivativesTYPE *get_derivatives;
+    fmi2GetEventIndicatorsTYPE *get_indicators;
+    fmi2GetNominalsOfContinuousStatesTYPE *get_nominals;
+    fmi2CompletedIntegratorStepTYPE *completed_step;
+    fmi2EnterEventModeTYPE *enter_event_mode;
+    fmi2EnterContinuousTimeModeTYPE *enter_continuous_mode;
+    fmi2NewDiscreteStatesTYPE *new_discrete_states;
     fmi2Component component;
     fmi2CallbackFunctions callbacks;
     char *name, *guid, *resources;
     int logging;
     EngLog log[ENG_LOG_MAX];
     long log_first, log_count;
+    /* messages since initialization (message j is in log[j % ENG_LOG_MAX] while j >= log_total - ENG_LOG_MAX);
+     * a failure takes those since the previous failure, [fail_log_from, fail_log_to), as the Python path's
+     * log capture hands each exception the messages since the last one */
+    long log_total, log_mark, fail_log_from, fail_log_to;
     const char *failed_function;
     int failed_status;
     double failed_time;
@@ -81,5 +97,35 @@ typedef struct {
     double H_re, H_im, settle, theta;
     int converged, periods, N, status;
 } EngPoint;
+
+/* a Model Exchange run's settings (exchange.c): the FMU's counts, CVode's tolerance and step limit, where the
+ * event times go */
+typedef struct {
+    size_t nx, nz;
+    double rtol;
+    long max_steps;
+    long max_events;     /* the first max_events event times are written to event_times */
+    double *event_times;
+} EngMESettings;
+
+/* where a Model Exchange run's failure was, worded by the caller (airsusp_fmu.host.engine.exchange) */
+#define ENG_ME_PLAIN 0          /* no context: setting the first inputs, reading the outputs */
+#define ENG_ME_AT_TIME 1        /* an FMI call inside the integration, at the time given */
+#define ENG_ME_TERMINATED 2     /* fmi2NewDiscreteStates asked to terminate */
+#define ENG_ME_CVODE 3          /* CVode failed with no failure of the FMU's: its error below */
+#define ENG_ME_INITIALIZATION 4 /* the event iteration or fmi2EnterContinuousTimeMode after initialization */
+
+/* a Model Exchange run's result: rows done, counts, the failure's context and CVode's last error */
+typedef struct {
+    long done, steps, rhs_calls, root_calls, events;
+    double time;
+    int context, cv_flag, cv_code;
+    char cv_function[64], cv_file[256], cv_message[512];
+} EngMEResult;
+
+/* shared with exchange.c (the Model Exchange runs) */
+int eng_fail(Engine *e, const char *function, int status, double t, long step);
+int eng_initialize(Engine *e, const EngStart *start);
+int eng_read(Engine *e, const EngIO *io, double *row);
 
 #endif

@@ -61,10 +61,12 @@ assert POINT_DTYPE.itemsize == ctypes.sizeof(_Point)
 
 _PROTOTYPES = {
     "eng_open": (ctypes.c_void_p, [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int,
-                                   ctypes.c_char_p, ctypes.c_size_t]),
+                                   ctypes.c_int, ctypes.c_char_p, ctypes.c_size_t]),
     "eng_close": (None, [ctypes.c_void_p]),
     "eng_log_count": (ctypes.c_long, [ctypes.c_void_p]),
     "eng_log_message": (ctypes.c_char_p, [ctypes.c_void_p, ctypes.c_long, _ip, ctypes.POINTER(ctypes.c_char_p)]),
+    "eng_log_at": (ctypes.c_char_p, [ctypes.c_void_p, ctypes.c_long, _ip, ctypes.POINTER(ctypes.c_char_p)]),
+    "eng_log_taken": (None, [ctypes.c_void_p, ctypes.POINTER(ctypes.c_long), ctypes.POINTER(ctypes.c_long)]),
     "eng_failed_function": (ctypes.c_char_p, [ctypes.c_void_p]),
     "eng_failed_status": (ctypes.c_int, [ctypes.c_void_p]),
     "eng_failed_time": (ctypes.c_double, [ctypes.c_void_p]),
@@ -115,16 +117,23 @@ class Engine:
     Parameters
     ----------
     fmu : FMUInstance
-        The FMU (its checked, extracted archive and its modelDescription are used).
+        The FMU (its checked, extracted archive and its modelDescription are used), instantiated in the
+        engine with the same fmi2Type (``fmu.FMI_TYPE``: a Model Exchange instance's engine runs
+        :func:`~airsusp_fmu.host.engine.model_exchange.simulate_me` and needs fmpy's CVode).
 
     Raises
     ------
     EngineUnavailableError
-        The engine does not build here, or the FMU has no linux64 binary with the FMI 2.0 functions.
+        The engine does not build here, the FMU has no linux64 binary with the FMI 2.0 functions of its
+        interface, or (Model Exchange) fmpy's SUNDIALS libraries do not load.
     """
 
     def __init__(self, fmu: FMUInstance):
         self.lib = _library()
+        self.fmi_type = int(getattr(fmu, "FMI_TYPE", 1))
+        if self.fmi_type == 0:
+            from .model_exchange import load_cvode
+            load_cvode(self.lib)
         self.fmu = fmu
         unzip = Path(extract(fmu.path))
         binary = unzip / "binaries" / "linux64" / f"{fmu.name}.so"
@@ -134,7 +143,7 @@ class Engine:
         md = fmu.model_description
         self.handle = self.lib.eng_open(str(binary).encode(), f"{fmu.name}_engine".encode(), md.guid.encode(),
                                         (unzip / "resources").as_uri().encode(), 1 if fmu.debug_logging else 0,
-                                        err, len(err))
+                                        self.fmi_type, err, len(err))
         if not self.handle:
             raise EngineUnavailableError(f"{fmu.name}: {err.value.decode('utf-8', 'replace')}")
 
@@ -193,6 +202,20 @@ class Engine:
             msg = self.lib.eng_log_message(self.handle, i, ctypes.byref(status), ctypes.byref(cat))
             out.append(LogMessage(status.value, (cat.value or b"").decode("utf-8", "replace"),
                                   (msg or b"").decode("utf-8", "replace")))
+        return out
+
+    def taken_log(self) -> List[LogMessage]:
+        """What the FMU logged between the failure before the last one (or the initialization) and the last
+        one: what the Python path's log capture hands the last failure's exception (the latest 64 at most)."""
+        first, last = ctypes.c_long(), ctypes.c_long()
+        self.lib.eng_log_taken(self.handle, ctypes.byref(first), ctypes.byref(last))
+        out = []
+        status, cat = ctypes.c_int(), ctypes.c_char_p()
+        for j in range(first.value, last.value):
+            msg = self.lib.eng_log_at(self.handle, j, ctypes.byref(status), ctypes.byref(cat))
+            if msg is not None:
+                out.append(LogMessage(status.value, (cat.value or b"").decode("utf-8", "replace"),
+                                      msg.decode("utf-8", "replace")))
         return out
 
     def failure(self) -> Tuple[int, str, float, int]:

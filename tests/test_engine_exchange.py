@@ -1,0 +1,119 @@
+"""Tier 3: the C engine's Model Exchange run against the Python path's (``MEInstance.integrate``).
+
+Both integrate with the same CVode (fmpy's SUNDIALS: BDF, dense Newton, rtol 1e-10, absolute tolerances
+rtol times the FMU's nominals), the same FMU calls in the same order and the same cubic Hermite road in every
+right-hand side (the C engine evaluates the same formula, without fused multiply-adds), so they agree to
+rounding: held here to 1e-9 of each output's peak (0 is seen), the event times (lift-off, a stop engaging)
+to 1e-8 s, a failure to the same exception text, status and partial rows.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from airsusp_fmu.export.native import native_path
+from airsusp_fmu.host import roads, simulation
+from airsusp_fmu.host.engine import EngineUnavailableError, build, chosen_engine
+from airsusp_fmu.host.exchange import MEInstance
+from airsusp_fmu.host.fmu import FMU
+from airsusp_fmu.host.roads.iso8608 import ISO8608Road
+from airsusp_fmu.host.status import FMUError
+
+pytestmark = pytest.mark.fmu
+
+NONLINEAR = {"linearized": False}
+STOPS = {"linearized": False, "end_stops": True, "stop_clearance": 0.03}
+
+
+class Dips(roads.Road):
+    """Two 50 mm cosine dips over 0.2 s (the road falls faster than g: the tyre lifts off) and a 70 mm bump
+    over 0.1 s (the stroke passes the 30 mm stop clearance), smooth with their rates."""
+
+    parts = ((-0.05, 0.1, 0.3), (-0.05, 0.4, 0.6), (0.07, 0.7, 0.8))
+
+    def u(self, t):
+        t = np.asarray(t, dtype=float)
+        return sum(a * 0.5 * (1 - np.cos(2 * np.pi * np.clip((t - t0) / (t1 - t0), 0, 1))) for a, t0, t1 in self.parts)
+
+    def du(self, t):
+        t = np.asarray(t, dtype=float)
+        return sum(a * np.pi / (t1 - t0) * np.sin(2 * np.pi * np.clip((t - t0) / (t1 - t0), 0, 1))
+                   for a, t0, t1 in self.parts)
+
+    def default_step(self, steps_per_period: int = 40) -> float:
+        return 1e-3
+
+
+def _peak_errors(a, b):
+    return {n: float(np.max(np.abs(a[n] - b[n])) / max(np.max(np.abs(a[n])), 1e-300)) for n in a.dtype.names}
+
+
+def _runs(path, road, duration, start, monkeypatch=None):
+    """(Python rows, C rows, Python event times, C event times) of one road through both paths."""
+    py_events, c_stats = [], []
+    if monkeypatch is not None:
+        iterate, run_c = MEInstance._event_iteration, simulation.simulate_me
+
+        def spy(self):                            # the Python path's event iterations: at initialization, then
+            py_events.append(self.time)           # at each event (its time, the accepted one, is set first)
+            iterate(self)
+
+        def spy_c(*args):
+            rows, status, stats = run_c(*args)
+            c_stats.append(stats)
+            return rows, status, stats
+        monkeypatch.setattr(MEInstance, "_event_iteration", spy)
+        monkeypatch.setattr(simulation, "simulate_me", spy_c)
+    with FMU(path, build=False, interface="me") as me:
+        assert chosen_engine(me, "c", road_run=True) is not None
+        a = me.simulate(road, duration=duration, step=1e-3, start_values=start, engine="python")
+        b = me.simulate(road, duration=duration, step=1e-3, start_values=start, engine="c")
+    c_events = list(c_stats[0].event_times) if c_stats else []
+    return a, b, py_events[1:], c_events
+
+
+def test_c_run_equals_the_python_path_on_a_class_c_road(fmu_dir):
+    road = ISO8608Road("C", speed=20.0, length=20.0, seed=0)
+    a, b, _, _ = _runs(native_path(fmu_dir, "BPRQuarterCar"), road, 1.0, NONLINEAR)
+    err = _peak_errors(a, b)
+    assert max(err.values()) <= 1e-9, err
+    assert np.array_equal(a["time"], b["time"]) and np.max(np.abs(a["stroke"])) > 1e-3   # the road moved it
+
+
+def test_c_run_locates_lift_off_and_stop_engagement_as_the_python_path(fmu_dir, monkeypatch):
+    a, b, t_py, t_c = _runs(native_path(fmu_dir, "FAVQuarterCar2"), Dips(), 1.0, STOPS, monkeypatch)
+    assert a["lift_off"].max() == 1.0 and np.max(np.abs(a["stroke"])) > STOPS["stop_clearance"]
+    assert len(t_c) == len(t_py) >= 4, (t_py, t_c)       # lift-off and landing twice, the stop engaging
+    assert np.max(np.abs(np.subtract(t_c, t_py))) <= 1e-8, (t_py, t_c)
+    err = _peak_errors(a, b)
+    assert max(err.values()) <= 1e-9, err
+
+
+def test_a_right_hand_side_failure_is_the_python_paths_error(fmu_dir):
+    # 150 mm at 8 Hz: the body stays, the stroke follows the road past h_S = 0.1 m, which the FMU refuses
+    # when CVode sets that road value in a right-hand side (fmi2SetReal returns fmi2Error: CVode stops)
+    seen = []
+    with FMU(native_path(fmu_dir, "BPRQuarterCar"), build=False, interface="me") as me:
+        for engine in ("python", "c"):
+            with pytest.raises(FMUError) as e:
+                me.simulate(roads.Sine(0.15, 8.0), duration=0.5, step=1e-3, start_values=NONLINEAR, engine=engine)
+            seen.append(e.value)
+    py, c = seen
+    assert type(py) is type(c) and (py.function, py.status) == (c.function, c.status) == ("fmi2SetReal", 3)
+    assert str(py) == str(c) and "h_S" in str(c)
+    assert py.failed_at == c.failed_at and 0 < len(c.partial) < 501
+    for name in py.partial.dtype.names:
+        assert np.array_equal(py.partial[name], c.partial[name]), name
+
+
+def test_without_a_compiler_model_exchange_runs_in_python(fmu_dir, tmp_path, monkeypatch):
+    monkeypatch.setenv(build.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.setattr(build, "_LOADED", {})
+    with FMU(native_path(fmu_dir, "PassiveQuarterCar"), build=False, interface="me") as me:
+        with pytest.raises(EngineUnavailableError, match=r"C compiler.*engine='python'"):
+            me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3, engine="c")
+        assert chosen_engine(me, None, road_run=True) is None
+        a = me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3)          # the default: Python
+        b = me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3, engine="python")
+    assert np.array_equal(a, b) and np.max(np.abs(a["z"])) > 0
