@@ -263,11 +263,11 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     n, h, t = _grid(duration, step, 3 + len(outs))
     eng = chosen_engine(fmu, engine, road_run=True)
     values = fmu.check_start_values(start_values) if start_values is not None else {}
-    w = np.asarray(road.u(t), dtype=float)
+    w, dw = np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float)   # once: a road may be costly
     slope = np.diff(w) / np.diff(t)
     try:
         if fmu.interface == "me":
-            rows = _run_me(fmu, road, t, values, names_in, outs, eng)
+            rows = _run_me(fmu, t, w, dw, values, names_in, outs, eng)
         else:
             rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope, _bar(fmu, n, progress)) \
                 if eng is not None else None
@@ -278,12 +278,12 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         if rows is None:                # initialization failed: nothing ran
             raise
         done = int(np.argmax(np.isnan(rows).any(axis=1))) if np.isnan(rows).any() else n + 1
-        exc.partial = _result(t, w, np.asarray(road.du(t[:done]), dtype=float), rows, names_in, outs, done)
+        exc.partial = _result(t, w, dw, rows, names_in, outs, done)
         exc.failed_at = float(t[done - 1])
         exc.args = (exc.args[0] + f"\nthe run failed at t = {format_number(exc.failed_at)} s; "
                                   f"{done} of {n + 1} rows were completed",)
         raise
-    return _result(t, w, np.asarray(road.du(t), dtype=float), rows, names_in, outs)
+    return _result(t, w, dw, rows, names_in, outs)
 
 
 def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, bar=None) -> Optional[np.ndarray]:
@@ -305,11 +305,10 @@ def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, ba
     raise exc
 
 
-def _run_me(fmu, road, t, values, names_in, outs, eng=None) -> np.ndarray:
+def _run_me(fmu, t, w, dw, values, names_in, outs, eng=None) -> np.ndarray:
     """The rows of a Model Exchange run (:meth:`~airsusp_fmu.host.exchange.MEInstance.integrate`, or with the
     engine ``eng`` its C twin), the outputs at the grid ``t``; the inputs in every right-hand side are
-    :func:`hermite_road`'s."""
-    w, dw = np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float)
+    :func:`hermite_road`'s through the road's values ``w`` [m] and rates ``dw`` [m/s] at ``t``."""
     if eng is not None:
         rows, status, stats = simulate_me(eng, values, names_in, outs, fmu.rtol, t, w, dw)
         if status:
