@@ -89,18 +89,23 @@ def test_c_run_locates_lift_off_and_stop_engagement_as_the_python_path(fmu_dir, 
     assert max(err.values()) <= 1e-9, err
 
 
-def test_a_right_hand_side_failure_is_the_python_paths_error(fmu_dir):
+@pytest.mark.parametrize("name, road, start, rtol, function, text", [
     # 150 mm at 8 Hz: the body stays, the stroke follows the road past h_S = 0.1 m, which the FMU refuses
     # when CVode sets that road value in a right-hand side (fmi2SetReal returns fmi2Error: CVode stops)
+    ("BPRQuarterCar", roads.Sine(0.15, 8.0), NONLINEAR, 1e-10, "fmi2SetReal", "h_S"),
+    # rtol 1e-17, below the rounding: CVode's own failure ("too much accuracy requested"), no FMU failure
+    ("PassiveQuarterCar", roads.Sine(0.01, 1.5), None, 1e-17, "CVode", "too much accuracy")])
+def test_a_failure_is_the_python_paths_error(fmu_dir, name, road, start, rtol, function, text):
     seen = []
-    with FMU(native_path(fmu_dir, "BPRQuarterCar"), build=False, interface="me") as me:
+    with FMU(native_path(fmu_dir, name), build=False, interface="me") as me:
+        me.rtol = rtol
         for engine in ("python", "c"):
             with pytest.raises(FMUError) as e:
-                me.simulate(roads.Sine(0.15, 8.0), duration=0.5, step=1e-3, start_values=NONLINEAR, engine=engine)
+                me.simulate(road, duration=0.5, step=1e-3, start_values=start, engine=engine)
             seen.append(e.value)
     py, c = seen
-    assert type(py) is type(c) and (py.function, py.status) == (c.function, c.status) == ("fmi2SetReal", 3)
-    assert str(py) == str(c) and "h_S" in str(c)
+    assert type(py) is type(c) and (py.function, py.status) == (c.function, c.status) == (function, 3)
+    assert str(py) == str(c) and text in str(c)
     assert py.failed_at == c.failed_at and 0 < len(c.partial) < 501
     for name in py.partial.dtype.names:
         assert np.array_equal(py.partial[name], c.partial[name]), name
