@@ -97,17 +97,14 @@ def test_by_name_fmi3_and_model_exchange(fmu_dir):
         assert me.interface == "me" and isinstance(me, FMU)
 
 
-def test_engine_runs_model_exchange_road_runs_and_not_fmi3(fmu_dir, fmi3_paths):
-    """The C engine runs FMI 2.0 co-simulation, and Model Exchange's road runs (simulate: the right-hand side
-    in C, the Python path's result to rounding); Model Exchange's stepped units (sweeps) and FMI 3.0 run in
-    the Python path, engine="c" or not."""
+def test_engine_runs_model_exchange_and_not_fmi3(fmu_dir, fmi3_paths):
+    """The C engine runs FMI 2.0 co-simulation and Model Exchange (fmpy's CVode, the right-hand side in C, the
+    Python path's result to rounding: tests/test_engine_exchange.py); FMI 3.0 runs in the Python path."""
     path = native_path(fmu_dir, "PassiveQuarterCar")
     with FMU(path, build=False, interface="me") as me, FMU(fmi3_paths["PassiveQuarterCar"], build=False) as f3, \
             FMU(path, build=False) as cs:
-        assert runs_in_engine(cs) and runs_in_engine(me, road_run=True)
-        assert not runs_in_engine(me) and not runs_in_engine(f3, road_run=True)
-        assert chosen_engine(me, "c") is None and chosen_engine(f3, "c", road_run=True) is None
-        assert chosen_engine(me, "c", road_run=True) is not None
+        assert runs_in_engine(cs) and runs_in_engine(me) and not runs_in_engine(f3)
+        assert chosen_engine(me, "c") is not None and chosen_engine(f3, "c") is None
         a = me.simulate(ROAD, duration=0.1, step=1e-3, engine="c")
         b = me.simulate(ROAD, duration=0.1, step=1e-3, engine="python")
         assert max(_peak_error(b, a, a.dtype.names).values()) <= 1e-9

@@ -4,7 +4,9 @@ Both integrate with the same CVode (fmpy's SUNDIALS: BDF, dense Newton, rtol 1e-
 rtol times the FMU's nominals), the same FMU calls in the same order and the same cubic Hermite road in every
 right-hand side (the C engine evaluates the same formula, without fused multiply-adds), so they agree to
 rounding: held here to 1e-9 of each output's peak (0 is seen), the event times (lift-off, a stop engaging)
-to 1e-8 s, a failure to the same exception text, status and partial rows.
+to 1e-8 s, a failure to the same exception text, status and partial rows. A stepped sine through Model
+Exchange (``MEInstance.run_steps``' input over each step, CVode restarted at every step) measures the
+same phasors to 1e-12 (rounding in the Fourier sums: 1e-15 is seen) with the same periods and verdicts.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from airsusp_fmu.host.exchange import MEInstance
 from airsusp_fmu.host.fmu import FMU
 from airsusp_fmu.host.roads.iso8608 import ISO8608Road
 from airsusp_fmu.host.status import FMUError
+from airsusp_fmu.sweeps.measure import MeasureSettings, measure, response_spec
 
 pytestmark = pytest.mark.fmu
 
@@ -65,7 +68,7 @@ def _runs(path, road, duration, start, monkeypatch=None):
         monkeypatch.setattr(MEInstance, "_event_iteration", spy)
         monkeypatch.setattr(simulation, "simulate_me", spy_c)
     with FMU(path, build=False, interface="me") as me:
-        assert chosen_engine(me, "c", road_run=True) is not None
+        assert chosen_engine(me, "c") is not None
         a = me.simulate(road, duration=duration, step=1e-3, start_values=start, engine="python")
         b = me.simulate(road, duration=duration, step=1e-3, start_values=start, engine="c")
     c_events = list(c_stats[0].event_times) if c_stats else []
@@ -118,7 +121,24 @@ def test_without_a_compiler_model_exchange_runs_in_python(fmu_dir, tmp_path, mon
     with FMU(native_path(fmu_dir, "PassiveQuarterCar"), build=False, interface="me") as me:
         with pytest.raises(EngineUnavailableError, match=r"C compiler.*engine='python'"):
             me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3, engine="c")
-        assert chosen_engine(me, None, road_run=True) is None
+        assert chosen_engine(me, None) is None
         a = me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3)          # the default: Python
         b = me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3, engine="python")
     assert np.array_equal(a, b) and np.max(np.abs(a["z"])) > 0
+
+
+def test_a_stepped_sine_through_model_exchange_measures_what_the_python_path_measures(fmu_dir):
+    with FMU(native_path(fmu_dir, "BPRQuarterCar"), build=False, interface="me") as me:
+        spec = response_spec(me)
+        py, c = [measure(me, "stepped", [1.5], spec, engine=e, start_values=NONLINEAR) for e in ("python", "c")]
+        assert np.all(np.abs(c.H - py.H) <= 1e-12 * np.abs(py.H)), (py.H, c.H)
+        assert np.array_equal(py.periods, c.periods) and np.array_equal(py.N, c.N)
+        assert np.array_equal(py.converged, c.converged) and c.converged.all()
+        # a 150 mm amplitude takes the stroke past h_S: the same failure, worded the same
+        seen = []
+        for engine in ("python", "c"):
+            with pytest.raises(FMUError) as e:
+                measure(me, "stepped", [1.5], spec, engine=engine, start_values=NONLINEAR,
+                        settings=MeasureSettings(amplitude=0.15))
+            seen.append(e.value)
+    assert str(seen[0]) == str(seen[1]) and "h_S" in str(seen[1]) and "1.5 Hz" in str(seen[1])

@@ -30,7 +30,7 @@ from typing import Any, Optional, Sequence, Tuple
 import numpy as np
 
 from .engine import chosen_engine
-from .engine.model_exchange import me_error, simulate_me
+from .engine.model_exchange import simulate_me
 from .instance import ASSEMBLIES, FMUDiscard, FMUError, FMUInstance
 from .locate import UnsupportedFMUError
 from .roads import ROAD_KINDS, Road
@@ -261,7 +261,7 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
     n, h, t = _grid(duration, step, 3 + len(outs))
-    eng = chosen_engine(fmu, engine, road_run=True)
+    eng = chosen_engine(fmu, engine)
     values = fmu.check_start_values(start_values) if start_values is not None else {}
     w, dw = np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float)   # once: a road may be costly
     slope = np.diff(w) / np.diff(t)
@@ -312,7 +312,7 @@ def _run_me(fmu, t, w, dw, values, names_in, outs, eng=None) -> np.ndarray:
     if eng is not None:
         rows, status, stats = simulate_me(eng, values, names_in, outs, fmu.rtol, t, w, dw)
         if status:
-            exc = me_error(eng, stats)
+            exc = eng.error(stats=stats)
             exc.completed, exc.failed_at = max(stats.done - 1, 0), stats.time
             exc.partial = rows if stats.done > 0 else None   # None: initialization failed, nothing ran
             raise exc

@@ -1,7 +1,7 @@
 """The C stepping engine: whole measurement units (stepped-sine frequency lists, road runs) of one FMI 2.0
-co-simulation FMU, run in C (``engine.c``, compiled once per user with the system C compiler), and road runs
-of an FMI 2.0 Model Exchange FMU integrated by fmpy's CVode with the right-hand side in C (``exchange.c``,
-:mod:`.model_exchange`).
+co-simulation FMU, run in C (``engine.c``, compiled once per user with the system C compiler), and the same
+units of an FMI 2.0 Model Exchange FMU, integrated by fmpy's CVode with the right-hand side in C
+(``exchange.c``, :mod:`.model_exchange`).
 
 :func:`resolve_engine` is the one place that decides which engine a driver call uses:
 ``"c"`` (an :class:`EngineUnavailableError` where it does not build), ``"python"``, or None (the
@@ -50,24 +50,19 @@ def resolve_engine(engine: Optional[str]) -> str:
     return "c" if engine_available() is None else "python"
 
 
-def runs_in_engine(fmu: FMUInstance, road_run: bool = False) -> bool:
-    """True where the C engine drives ``fmu``: an FMI 2.0 co-simulation instance (every unit), and with
-    ``road_run`` (``simulate``'s run over a road) an FMI 2.0 Model Exchange one too. FMI 3.0, and the stepped
-    units of Model Exchange (``run_steps``: sweeps), run in the Python path whatever ``engine`` says."""
-    if getattr(fmu, "fmi_version", "2.0") != "2.0":
-        return False
-    interface = getattr(fmu, "interface", "cs")
-    return interface == "cs" or (road_run and interface == "me")
+def runs_in_engine(fmu: FMUInstance) -> bool:
+    """True for an FMI 2.0 instance, co-simulation or Model Exchange (integrated by fmpy's CVode from C): FMI 3.0
+    runs in the Python path, whatever ``engine`` says."""
+    return getattr(fmu, "fmi_version", "2.0") == "2.0" and getattr(fmu, "interface", "cs") in ("cs", "me")
 
 
-def chosen_engine(fmu: FMUInstance, engine: Optional[str], road_run: bool = False) -> Optional[Engine]:
-    """The C engine of ``fmu`` when a call with ``engine`` runs in C, else None (the Python path);
-    ``road_run``: for ``simulate``'s road run (:func:`runs_in_engine`).
+def chosen_engine(fmu: FMUInstance, engine: Optional[str]) -> Optional[Engine]:
+    """The C engine of ``fmu`` when a call with ``engine`` runs in C, else None (the Python path).
 
     ``engine="c"`` where the engine does not build or cannot load the FMU's binary raises its
     :class:`EngineUnavailableError`; the default None falls back to the Python path there.
     """
-    if resolve_engine(engine) != "c" or not runs_in_engine(fmu, road_run):
+    if resolve_engine(engine) != "c" or not runs_in_engine(fmu):
         return None
     try:
         return engine_for(fmu)

@@ -51,8 +51,9 @@ def engine_source() -> Path:
 
 
 def engine_sources() -> tuple:
-    """The engine's C files: ``engine.c`` (co-simulation) and ``exchange.c`` (Model Exchange through CVode)."""
-    return engine_source(), engine_source().with_name("exchange.c")
+    """The engine's C files: ``engine.c`` (co-simulation), ``exchange.c`` (Model Exchange through CVode) and
+    ``sundials.c`` (fmpy's SUNDIALS libraries, bound at run time)."""
+    return tuple(engine_source().with_name(n) for n in ("engine.c", "exchange.c", "sundials.c"))
 
 
 @functools.lru_cache(maxsize=None)
@@ -62,7 +63,8 @@ def engine_hash() -> str:
     h = hashlib.sha256()
     for source in engine_sources():
         h.update(source.read_bytes())
-    h.update(engine_source().with_name("engine.h").read_bytes())
+    for header in ("engine.h", "sundials.h"):
+        h.update(engine_source().with_name(header).read_bytes())
     for name in _HEADERS:
         h.update((include_dir() / name).read_bytes())
     return h.hexdigest()[:16]

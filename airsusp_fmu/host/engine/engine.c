@@ -172,6 +172,7 @@ Engine *eng_open(const char *lib_path, const char *name, const char *guid, const
 void eng_close(Engine *e) {
     if (e == NULL)
         return;
+    eng_me_free(e);
     if (e->component)
         e->free_instance(e->component);
     free(e->name);
@@ -247,8 +248,14 @@ static int eng_step(Engine *e, const EngIO *io, double *t, double h, double valu
     fmi2Component c = e->component;
     in[0] = value;
     in[1] = rate;
-    ENG_CHECK(e, e->set_real(c, io->vr_in, 2, in), "fmi2SetReal", *t, k);
-    ENG_CHECK(e, e->do_step(c, *t, h, fmi2True), "fmi2DoStep", *t, k);
+    if (e->fmi_type == fmi2ModelExchange) {   /* CVode over the step, the input u + du (t - t_k) */
+        int st = eng_me_step(e, io, *t, h, value, rate, k);
+        if (st)
+            return st;
+    } else {
+        ENG_CHECK(e, e->set_real(c, io->vr_in, 2, in), "fmi2SetReal", *t, k);
+        ENG_CHECK(e, e->do_step(c, *t, h, fmi2True), "fmi2DoStep", *t, k);
+    }
     *t = *t + h;
     ENG_CHECK(e, e->get_real(c, io->vr_real, io->n_real, row), "fmi2GetReal", *t, k);
     if (io->n_boolean) {
@@ -285,9 +292,9 @@ int eng_simulate(Engine *e, const EngStart *start, const EngIO *io, long n, doub
     long k;
     int st;
     *done = 0;
-    if (e->do_step == NULL)
-        return eng_fail(e, "the engine's road run (a Model Exchange engine: exchange.c runs it)", fmi2Fatal, 0.0, -1);
     st = eng_initialize(e, start);
+    if (st == 0 && e->fmi_type == fmi2ModelExchange)
+        st = eng_me_begin(e);
     if (st)
         return st;
     in[0] = w[0];
@@ -436,6 +443,8 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
     }
     U *= kern[4];
     st = eng_initialize(e, start);
+    if (st == 0 && e->fmi_type == fmi2ModelExchange)
+        st = eng_me_begin(e);
     for (periods = 1; st == 0 && periods <= s->max_periods; periods++) {
         for (k = 0; k < N && st == 0; k++)
             st = eng_step(e, io, &t, h, w.road[k], (w.road[k + 1] - w.road[k]) / h, w.y + m * (size_t)k, k);
@@ -475,10 +484,6 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
 long eng_stepped(Engine *e, const EngStart *start, const EngIO *io, long n, const double *freqs, int N0,
                  const double *kernels, const EngStepped *s, EngPoint *out) {
     long i;
-    if (e->do_step == NULL) {
-        eng_fail(e, "the engine's stepped sine (a Model Exchange engine)", fmi2Fatal, 0.0, -1);
-        return 0;
-    }
     for (i = 0; i < n; i++) {
         int attempt, st = 0;
         for (attempt = 0; attempt <= s->retries; attempt++) {

@@ -15,6 +15,16 @@ typedef struct {
     char message[ENG_MSG_LEN];
 } EngLog;
 
+/* a Model Exchange run's settings (exchange.c): the FMU's counts, CVode's tolerance and step limit, where the
+ * event times go */
+typedef struct {
+    size_t nx, nz;
+    double rtol;
+    long max_steps;
+    long max_events;     /* the first max_events event times are written to event_times */
+    double *event_times;
+} EngMESettings;
+
 typedef struct {
     void *lib;
     int fmi_type;   /* fmi2CoSimulation, or fmi2ModelExchange (exchange.c's runs) */
@@ -52,6 +62,9 @@ typedef struct {
      * a failure takes those since the previous failure, [fail_log_from, fail_log_to), as the Python path's
      * log capture hands each exception the messages since the last one */
     long log_total, log_mark, fail_log_from, fail_log_to;
+    /* Model Exchange through the stepped units (exchange.c: eng_me_begin, eng_me_step) */
+    EngMESettings me_settings;
+    void *me_run;
     const char *failed_function;
     int failed_status;
     double failed_time;
@@ -98,15 +111,6 @@ typedef struct {
     int converged, periods, N, status;
 } EngPoint;
 
-/* a Model Exchange run's settings (exchange.c): the FMU's counts, CVode's tolerance and step limit, where the
- * event times go */
-typedef struct {
-    size_t nx, nz;
-    double rtol;
-    long max_steps;
-    long max_events;     /* the first max_events event times are written to event_times */
-    double *event_times;
-} EngMESettings;
 
 /* where a Model Exchange run's failure was, worded by the caller (airsusp_fmu.host.engine.exchange) */
 #define ENG_ME_PLAIN 0          /* no context: setting the first inputs, reading the outputs */
@@ -127,5 +131,8 @@ typedef struct {
 int eng_fail(Engine *e, const char *function, int status, double t, long step);
 int eng_initialize(Engine *e, const EngStart *start);
 int eng_read(Engine *e, const EngIO *io, double *row);
+int eng_me_begin(Engine *e);
+int eng_me_step(Engine *e, const EngIO *io, double t, double h, double value, double rate, long k);
+void eng_me_free(Engine *e);
 
 #endif

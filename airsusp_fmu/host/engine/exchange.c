@@ -1,138 +1,19 @@
-/* The engine's Model Exchange run: one FMI 2.0 Model Exchange instance over a sampled road, integrated by
- * the CVode of the SUNDIALS libraries fmpy ships (loaded here with dlopen from the paths the caller gives),
- * every right-hand side and root function in C.
- *
- * It is airsusp_fmu.host.exchange.MEInstance.integrate, call for call: CVode BDF with dense Newton
- * (SUNDenseMatrix, SUNLinSol_Dense), relative tolerance rtol, absolute tolerances rtol times the FMU's
- * nominals (one that is not positive and finite counts as 1), no step limit, at most max_steps steps per
- * output point; the FMU's event indicators as root functions; the inputs set in every right-hand side and
- * root evaluation from the cubic Hermite road through the sampled values and rates (hermite_road of
- * airsusp_fmu.host.simulation, the same formula in the same order); the outputs at the communication points
- * read after CVode's interpolated state is set. At a root (or when fmi2CompletedIntegratorStep asks, or at
- * the FMU's nextEventTime, where CVode is stopped): fmi2EnterEventMode, fmi2NewDiscreteStates until none is
- * needed, fmi2EnterContinuousTimeMode, CVode restarted. fmi2Discard in a right-hand side is CVode's
- * recoverable failure (it retries a shorter step); worse stops the run with the FMU's status, the
- * function, the time and the log (eng_fail). SUNDIALS' own errors are kept (code, function, file,
- * message) for the caller's exception. No Python here.
- */
-#include <dlfcn.h>
+/* The engine's Model Exchange runs: an FMI 2.0 Model Exchange instance integrated by fmpy's CVode (sundials.c),
+ * every right-hand side and root function in C. eng_me_simulate is MEInstance.integrate over a sampled road,
+ * call for call: BDF, dense Newton, rtol and atol = rtol x the nominals (one not positive and finite: 1),
+ * the event indicators as root functions, the inputs in every evaluation from the cubic Hermite road of
+ * hermite_road (the same formula, the same order), the outputs read from CVode's interpolated state. At a
+ * root, at fmi2CompletedIntegratorStep's request or at the FMU's nextEventTime (CVode's stop time): event
+ * mode, fmi2NewDiscreteStates until none is needed, continuous-time mode, CVode restarted. fmi2Discard in a
+ * right-hand side is CVode's recoverable failure; worse stops with the FMU's status and log (eng_fail).
+ * eng_me_step is MEInstance.run_steps' step, for engine.c's stepped units. No Python here. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "engine.h"
-
-/* ------------------------------------------------------------------ the SUNDIALS 7 API, as fmpy ships it */
-typedef void *SUNContext;
-typedef void *N_Vector;
-typedef void *SUNMatrix;
-typedef void *SUNLinearSolver;
-typedef int (*CVRhsFn)(double t, N_Vector y, N_Vector ydot, void *user_data);
-typedef int (*CVRootFn)(double t, N_Vector y, double *gout, void *user_data);
-typedef void (*SUNErrHandlerFn)(int line, const char *func, const char *file, const char *msg, int err_code,
-                                void *err_user_data, SUNContext sunctx);
-
-#define CV_BDF 2
-#define CV_NORMAL 1
-#define CV_ROOT_RETURN 2
-#define CV_TSTOP_RETURN 1
-
-static struct {
-    int loaded;
-    int (*version)(int *, int *, int *, char *, int);
-    int (*context_create)(int, SUNContext *);
-    int (*context_free)(SUNContext *);
-    int (*clear_handlers)(SUNContext);
-    int (*push_handler)(SUNContext, SUNErrHandlerFn, void *);
-    N_Vector (*new_serial)(long long, SUNContext);
-    double *(*data)(N_Vector);
-    void (*destroy)(N_Vector);
-    SUNMatrix (*dense_matrix)(long long, long long, SUNContext);
-    void (*matrix_destroy)(SUNMatrix);
-    SUNLinearSolver (*dense_solver)(N_Vector, SUNMatrix, SUNContext);
-    int (*solver_free)(SUNLinearSolver);
-    void *(*create)(int, SUNContext);
-    int (*init)(void *, CVRhsFn, double, N_Vector);
-    int (*reinit)(void *, double, N_Vector);
-    int (*sv_tolerances)(void *, double, N_Vector);
-    int (*root_init)(void *, int, CVRootFn);
-    int (*set_linear_solver)(void *, SUNLinearSolver, SUNMatrix);
-    int (*set_max_step)(void *, double);
-    int (*set_max_num_steps)(void *, long);
-    int (*set_no_inactive_root_warn)(void *);
-    int (*set_user_data)(void *, void *);
-    int (*set_stop_time)(void *, double);
-    int (*cvode)(void *, double, N_Vector, double *, int);
-    int (*root_info)(void *, int *);
-    int (*num_steps)(void *, long *);
-    int (*num_rhs)(void *, long *);
-    void (*free)(void **);
-} Cv;
-
-static void *cv_symbol(void *lib, const char *name, int *missing) {
-    void *f = lib ? dlsym(lib, name) : NULL;
-    if (f == NULL)
-        *missing = 1;
-    return f;
-}
-
-/* Load fmpy's SUNDIALS libraries (core, nvecserial, sunmatrixdense, sunlinsoldense, cvode: in this order,
- * each resolves the ones before); 0, or -1 with the reason in err. Once per process. */
-int eng_cvode_load(const char *const *paths, char *err, size_t err_len) {
-    void *lib[5];
-    int i, missing = 0, major = 0, minor = 0, patch = 0;
-    char label[16] = "";
-    if (Cv.loaded)
-        return 0;
-    for (i = 0; i < 5; i++) {
-        lib[i] = dlopen(paths[i], RTLD_NOW | RTLD_GLOBAL);
-        if (lib[i] == NULL) {
-            snprintf(err, err_len, "dlopen of fmpy's SUNDIALS library failed: %s", dlerror());
-            return -1;
-        }
-    }
-    *(void **)&Cv.version = cv_symbol(lib[0], "SUNDIALSGetVersionNumber", &missing);
-    *(void **)&Cv.context_create = cv_symbol(lib[0], "SUNContext_Create", &missing);
-    *(void **)&Cv.context_free = cv_symbol(lib[0], "SUNContext_Free", &missing);
-    *(void **)&Cv.clear_handlers = cv_symbol(lib[0], "SUNContext_ClearErrHandlers", &missing);
-    *(void **)&Cv.push_handler = cv_symbol(lib[0], "SUNContext_PushErrHandler", &missing);
-    *(void **)&Cv.data = cv_symbol(lib[0], "N_VGetArrayPointer", &missing);
-    *(void **)&Cv.destroy = cv_symbol(lib[0], "N_VDestroy", &missing);
-    *(void **)&Cv.matrix_destroy = cv_symbol(lib[0], "SUNMatDestroy", &missing);
-    *(void **)&Cv.solver_free = cv_symbol(lib[0], "SUNLinSolFree", &missing);
-    *(void **)&Cv.new_serial = cv_symbol(lib[1], "N_VNew_Serial", &missing);
-    *(void **)&Cv.dense_matrix = cv_symbol(lib[2], "SUNDenseMatrix", &missing);
-    *(void **)&Cv.dense_solver = cv_symbol(lib[3], "SUNLinSol_Dense", &missing);
-    *(void **)&Cv.create = cv_symbol(lib[4], "CVodeCreate", &missing);
-    *(void **)&Cv.init = cv_symbol(lib[4], "CVodeInit", &missing);
-    *(void **)&Cv.reinit = cv_symbol(lib[4], "CVodeReInit", &missing);
-    *(void **)&Cv.sv_tolerances = cv_symbol(lib[4], "CVodeSVtolerances", &missing);
-    *(void **)&Cv.root_init = cv_symbol(lib[4], "CVodeRootInit", &missing);
-    *(void **)&Cv.set_linear_solver = cv_symbol(lib[4], "CVodeSetLinearSolver", &missing);
-    *(void **)&Cv.set_max_step = cv_symbol(lib[4], "CVodeSetMaxStep", &missing);
-    *(void **)&Cv.set_max_num_steps = cv_symbol(lib[4], "CVodeSetMaxNumSteps", &missing);
-    *(void **)&Cv.set_no_inactive_root_warn = cv_symbol(lib[4], "CVodeSetNoInactiveRootWarn", &missing);
-    *(void **)&Cv.set_user_data = cv_symbol(lib[4], "CVodeSetUserData", &missing);
-    *(void **)&Cv.set_stop_time = cv_symbol(lib[4], "CVodeSetStopTime", &missing);
-    *(void **)&Cv.cvode = cv_symbol(lib[4], "CVode", &missing);
-    *(void **)&Cv.root_info = cv_symbol(lib[4], "CVodeGetRootInfo", &missing);
-    *(void **)&Cv.num_steps = cv_symbol(lib[4], "CVodeGetNumSteps", &missing);
-    *(void **)&Cv.num_rhs = cv_symbol(lib[4], "CVodeGetNumRhsEvals", &missing);
-    *(void **)&Cv.free = cv_symbol(lib[4], "CVodeFree", &missing);
-    if (missing) {
-        snprintf(err, err_len, "fmpy's SUNDIALS libraries lack a function of the SUNDIALS 7 API the engine calls");
-        return -1;
-    }
-    Cv.version(&major, &minor, &patch, label, (int)sizeof label);
-    if (major != 7) {
-        snprintf(err, err_len, "fmpy's SUNDIALS is version %d.%d.%d; the engine is written for SUNDIALS 7", major,
-                 minor, patch);
-        return -1;
-    }
-    Cv.loaded = 1;
-    return 0;
-}
+#include "sundials.h"
 
 /* ------------------------------------------------------------------ one run */
 typedef struct {
@@ -141,12 +22,17 @@ typedef struct {
     const EngIO *io;
     EngMEResult *res;
     size_t nx, nz;
-    const double *times, *w, *dw;
+    const double *w, *dw;
     long last;           /* the last road interval's index */
     double t0, h;        /* the road grid's start and step */
     double time;         /* the last accepted time */
     long k;              /* the output row being integrated to */
     int failed;          /* a failure was recorded since CVode last returned */
+    int ramp;            /* the stepped units' input (eng_me_step): seg_u + seg_du (t - seg_t), not the road */
+    double seg_t, seg_u, seg_du;
+    double stop_limit;   /* the stepped units' step end: CVode's stop time (INFINITY: none) */
+    double next_event;   /* the FMU's next time event (INFINITY: none) */
+    EngMEResult own;     /* the stepped units' result (eng_me_result) */
     double *x, *abstol;  /* the data of the vectors below */
     N_Vector vx, vabstol;
     SUNMatrix A;
@@ -155,11 +41,17 @@ typedef struct {
     void *mem;
 } MERun;
 
-/* hermite_road of airsusp_fmu.host.simulation: value and rate of the cubic Hermite interpolant through the
- * samples (w, dw) of the equal-step grid, the interval found as int((t - t0) / h) clamped to the grid. */
+/* The inputs at time: hermite_road's cubic Hermite interpolant through the samples (w, dw) of the equal-step
+ * grid (the interval int((t - t0) / h), clamped), or run_steps' ramp over a step. */
 static void me_road(const MERun *r, double time, double *in) {
-    double q = (time - r->t0) / r->h, s, a, b, da, db, s2, s3;
+    double q, s, a, b, da, db, s2, s3;
     long k;
+    if (r->ramp) {
+        in[0] = r->seg_u + r->seg_du * (time - r->seg_t);
+        in[1] = r->seg_du;
+        return;
+    }
+    q = (time - r->t0) / r->h;
     if (!(q > 0.0))
         k = 0;
     else if (q >= (double)r->last)
@@ -214,7 +106,7 @@ static int me_evaluate(MERun *r, double t, N_Vector y, double *out, int root) {
     st[0] = (int)e->set_time(c, t);
     me_road(r, t, in);
     st[1] = (int)e->set_real(c, r->io->vr_in, 2, in);
-    st[2] = r->nx ? (int)e->set_states(c, Cv.data(y), r->nx) : fmi2OK;
+    st[2] = r->nx ? (int)e->set_states(c, eng_cv.data(y), r->nx) : fmi2OK;
     for (i = 0; i < 3; i++)
         if (st[i] > fmi2Warning)
             return me_fail(r, names[i], st[i], t);
@@ -238,7 +130,7 @@ static int me_callback_status(int st) {
 static int me_rhs(double t, N_Vector y, N_Vector ydot, void *user) {
     MERun *r = (MERun *)user;
     r->res->rhs_calls++;
-    return me_callback_status(me_evaluate(r, t, y, Cv.data(ydot), 0));
+    return me_callback_status(me_evaluate(r, t, y, eng_cv.data(ydot), 0));
 }
 
 static int me_root(double t, N_Vector y, double *gout, void *user) {
@@ -250,8 +142,7 @@ static int me_root(double t, N_Vector y, double *gout, void *user) {
 static void me_error_handler(int line, const char *func, const char *file, const char *msg, int err_code,
                              void *user, SUNContext ctx) {
     EngMEResult *res = (EngMEResult *)user;
-    (void)line;
-    (void)ctx;
+    (void)line, (void)ctx;
     res->cv_code = err_code;
     snprintf(res->cv_function, sizeof res->cv_function, "%s", func ? func : "");
     snprintf(res->cv_file, sizeof res->cv_file, "%s", file ? file : "");
@@ -322,69 +213,70 @@ static int me_solver_failed(MERun *r, int flag) {
 /* The FMU's next time event as CVode's stop time (set just after CVode's (re)start, so never behind it);
  * one not after the current time is no time event. */
 static int me_stop_at(MERun *r, double *next_event) {
+    double stop;
     if (!(*next_event > r->time))
         *next_event = INFINITY;
-    if (*next_event < INFINITY)
-        ME_CV(r, Cv.set_stop_time(r->mem, *next_event));
+    stop = *next_event < r->stop_limit ? *next_event : r->stop_limit;
+    if (stop < INFINITY)
+        ME_CV(r, eng_cv.set_stop_time(r->mem, stop));
     return 0;
 }
 
 static int me_create_solver(MERun *r, double *next_event) {
     size_t n = r->nx ? r->nx : 1;
     int st;
-    ME_CV(r, Cv.context_create(0, &r->ctx));
-    Cv.clear_handlers(r->ctx);
-    ME_CV(r, Cv.push_handler(r->ctx, me_error_handler, r->res));
-    r->vx = Cv.new_serial((long long)n, r->ctx);
-    r->vabstol = Cv.new_serial((long long)n, r->ctx);
+    ME_CV(r, eng_cv.context_create(0, &r->ctx));
+    eng_cv.clear_handlers(r->ctx);
+    ME_CV(r, eng_cv.push_handler(r->ctx, me_error_handler, r->res));
+    r->vx = eng_cv.new_serial((long long)n, r->ctx);
+    r->vabstol = eng_cv.new_serial((long long)n, r->ctx);
     if (r->vx == NULL || r->vabstol == NULL)
         return me_solver_failed(r, -20);
-    r->x = Cv.data(r->vx);
-    r->abstol = Cv.data(r->vabstol);
+    r->x = eng_cv.data(r->vx);
+    r->abstol = eng_cv.data(r->vabstol);
     st = me_get_states(r);
     if (st == 0)
         st = me_tolerances(r);
     if (st)
         return st;
-    r->mem = Cv.create(CV_BDF, r->ctx);
+    r->mem = eng_cv.create(CV_BDF, r->ctx);
     if (r->mem == NULL)
         return me_solver_failed(r, -20);
-    ME_CV(r, Cv.init(r->mem, me_rhs, r->time, r->vx));
-    ME_CV(r, Cv.set_user_data(r->mem, r));
-    ME_CV(r, Cv.sv_tolerances(r->mem, r->s->rtol, r->vabstol));
-    ME_CV(r, Cv.root_init(r->mem, (int)r->nz, me_root));
-    r->A = Cv.dense_matrix((long long)n, (long long)n, r->ctx);
-    r->LS = r->A ? Cv.dense_solver(r->vx, r->A, r->ctx) : NULL;
+    ME_CV(r, eng_cv.init(r->mem, me_rhs, r->time, r->vx));
+    ME_CV(r, eng_cv.set_user_data(r->mem, r));
+    ME_CV(r, eng_cv.sv_tolerances(r->mem, r->s->rtol, r->vabstol));
+    ME_CV(r, eng_cv.root_init(r->mem, (int)r->nz, me_root));
+    r->A = eng_cv.dense_matrix((long long)n, (long long)n, r->ctx);
+    r->LS = r->A ? eng_cv.dense_solver(r->vx, r->A, r->ctx) : NULL;
     if (r->LS == NULL)
         return me_solver_failed(r, -20);
-    ME_CV(r, Cv.set_linear_solver(r->mem, r->LS, r->A));
-    ME_CV(r, Cv.set_max_step(r->mem, INFINITY));
-    ME_CV(r, Cv.set_max_num_steps(r->mem, r->s->max_steps));
-    ME_CV(r, Cv.set_no_inactive_root_warn(r->mem));
+    ME_CV(r, eng_cv.set_linear_solver(r->mem, r->LS, r->A));
+    ME_CV(r, eng_cv.set_max_step(r->mem, INFINITY));
+    ME_CV(r, eng_cv.set_max_num_steps(r->mem, r->s->max_steps));
+    ME_CV(r, eng_cv.set_no_inactive_root_warn(r->mem));
     return me_stop_at(r, next_event);
 }
 
 static void me_free_solver(MERun *r) {
     if (r->mem) {
         long steps = 0;
-        Cv.num_steps(r->mem, &steps);
+        eng_cv.num_steps(r->mem, &steps);
         r->res->steps += steps;
-        Cv.free(&r->mem);
+        eng_cv.free(&r->mem);
     }
     if (r->LS)
-        Cv.solver_free(r->LS);
+        eng_cv.solver_free(r->LS);
     if (r->A)
-        Cv.matrix_destroy(r->A);
+        eng_cv.matrix_destroy(r->A);
     if (r->vx)
-        Cv.destroy(r->vx);
+        eng_cv.destroy(r->vx);
     if (r->vabstol)
-        Cv.destroy(r->vabstol);
+        eng_cv.destroy(r->vabstol);
     if (r->ctx)
-        Cv.context_free(&r->ctx);
+        eng_cv.context_free(&r->ctx);
 }
 
-/* An event at the accepted time: event mode, the discrete states, continuous-time mode, CVode restarted
- * from the FMU's states with its nominals read again. */
+/* An event at the accepted time: CVode restarted from the FMU's states after, its nominals read again. */
 static int me_event(MERun *r, double *next_event) {
     Engine *e = r->e;
     int st;
@@ -402,15 +294,14 @@ static int me_event(MERun *r, double *next_event) {
         st = me_tolerances(r);
     if (st)
         return st;
-    Cv.num_steps(r->mem, &steps);   /* CVodeReInit zeroes the counters */
+    eng_cv.num_steps(r->mem, &steps);   /* CVodeReInit zeroes the counters */
     r->res->steps += steps;
-    ME_CV(r, Cv.reinit(r->mem, r->time, r->vx));
-    ME_CV(r, Cv.sv_tolerances(r->mem, r->s->rtol, r->vabstol));
+    ME_CV(r, eng_cv.reinit(r->mem, r->time, r->vx));
+    ME_CV(r, eng_cv.sv_tolerances(r->mem, r->s->rtol, r->vabstol));
     return me_stop_at(r, next_event);
 }
 
-/* Integrate to t_end, through every event on the way (MEInstance._advance); the FMU's states are then those
- * of CVode's solution at t_end. */
+/* Integrate to t_end through every event on the way (MEInstance._advance): the FMU then holds CVode's states. */
 static int me_advance(MERun *r, double t_end, double *next_event) {
     Engine *e = r->e;
     int st, flag, root, i;
@@ -424,7 +315,7 @@ static int me_advance(MERun *r, double t_end, double *next_event) {
         if (st)
             return st;
         r->failed = 0;
-        flag = Cv.cvode(r->mem, tout, r->vx, &tret, CV_NORMAL);
+        flag = eng_cv.cvode(r->mem, tout, r->vx, &tret, CV_NORMAL);
         st = r->nx ? (int)e->set_states(e->component, r->x, r->nx) : fmi2OK;
         if (flag < 0)   /* the failure CVode met, not this call's (refused in the error state it left) */
             return me_solver_failed(r, flag);
@@ -435,7 +326,7 @@ static int me_advance(MERun *r, double t_end, double *next_event) {
             int *info = r->nz <= 64 ? roots : malloc(sizeof(int) * r->nz);
             if (info == NULL)
                 return eng_fail(e, "the engine's root array (out of memory)", fmi2Fatal, tret, r->k);
-            Cv.root_info(r->mem, info);
+            eng_cv.root_info(r->mem, info);
             for (i = 0; i < (int)r->nz; i++)
                 root |= info[i] != 0;
             if (info != roots)
@@ -471,7 +362,7 @@ int eng_me_simulate(Engine *e, const EngStart *start, const EngMESettings *s, co
     int st;
     memset(res, 0, sizeof *res);
     memset(&r, 0, sizeof r);
-    if (!Cv.loaded || e->fmi_type != fmi2ModelExchange)
+    if (!eng_cv.loaded || e->fmi_type != fmi2ModelExchange)
         return eng_fail(e, "the engine's Model Exchange run (CVode not loaded or a co-simulation engine)",
                         fmi2Fatal, 0.0, -1);
     r.e = e;
@@ -480,13 +371,13 @@ int eng_me_simulate(Engine *e, const EngStart *start, const EngMESettings *s, co
     r.res = res;
     r.nx = s->nx;
     r.nz = s->nz;
-    r.times = times;
     r.w = w;
     r.dw = dw;
     r.t0 = times[0];
     r.h = n > 0 ? times[1] - times[0] : 1.0;
     r.last = n > 0 ? n - 1 : 0;
     r.k = -1;
+    r.stop_limit = INFINITY;
     st = eng_initialize(e, start);
     if (st)
         return st;
@@ -519,17 +410,91 @@ int eng_me_simulate(Engine *e, const EngStart *start, const EngMESettings *s, co
         st = me_create_solver(&r, &next_event);
     for (r.k = 0; st == 0 && r.k < n; r.k++) {
         st = me_advance(&r, times[r.k + 1], &next_event);
-        if (st == 0) {
-            st = eng_read(e, io, rows + m * (size_t)(r.k + 1));
-            if (st) {
-                e->failed_step = r.k;
-                res->context = ENG_ME_PLAIN;
-            }
+        if (st == 0 && (st = eng_read(e, io, rows + m * (size_t)(r.k + 1))) != 0) {
+            e->failed_step = r.k;   /* not initialization's (eng_read says -1) */
+            res->context = ENG_ME_PLAIN;
         }
         if (st == 0)
             res->done = r.k + 2;
     }
     res->time = r.time;
     me_free_solver(&r);
+    return st;
+}
+
+/* ------------------------------------------------------------------ the stepped units (engine.c's, on an ME
+ * instance): the settings are the caller's (eng_me_configure), the run's state lives in e->me_run */
+void eng_me_configure(Engine *e, const EngMESettings *s) { e->me_settings = *s; }
+
+const EngMEResult *eng_me_result(const Engine *e) {
+    static const EngMEResult none;
+    return e->me_run ? &((const MERun *)e->me_run)->own : &none;
+}
+
+void eng_me_free(Engine *e) {
+    if (e->me_run) {
+        me_free_solver((MERun *)e->me_run);
+        free(e->me_run);
+        e->me_run = NULL;
+    }
+}
+
+/* After eng_initialize: the event iteration and continuous-time mode (MEInstance's initialization); the
+ * solver is made at the first step. */
+int eng_me_begin(Engine *e) {
+    MERun *r = (MERun *)e->me_run;
+    int st, cs;
+    if (!eng_cv.loaded)
+        return eng_fail(e, "the engine's Model Exchange run (CVode not loaded)", fmi2Fatal, 0.0, -1);
+    if (r == NULL && (r = (MERun *)calloc(1, sizeof *r)) == NULL)
+        return eng_fail(e, "the engine's Model Exchange run (out of memory)", fmi2Fatal, 0.0, -1);
+    e->me_run = r;
+    me_free_solver(r);
+    memset(r, 0, sizeof *r);
+    r->e = e;
+    r->s = &e->me_settings;
+    r->res = &r->own;
+    r->nx = r->s->nx;
+    r->nz = r->s->nz;
+    r->ramp = 1;
+    r->stop_limit = r->next_event = INFINITY;
+    st = me_event_iteration(r, &r->next_event);
+    if (st == 0 && (cs = (int)e->enter_continuous_mode(e->component)) > fmi2Warning)
+        st = me_fail(r, "fmi2EnterContinuousTimeMode", cs, r->time);
+    if (st)
+        r->res->context = ENG_ME_INITIALIZATION;
+    return st;
+}
+
+/* One step from t over h with the input value + rate (t' - t) (MEInstance.run_steps' step k): CVode restarted
+ * at t from the FMU's states, stopped at t + h, through every event on the way. */
+int eng_me_step(Engine *e, const EngIO *io, double t, double h, double value, double rate, long k) {
+    MERun *r = (MERun *)e->me_run;
+    int st;
+    r->io = io;
+    r->k = k;
+    r->seg_t = t;
+    r->seg_u = value;
+    r->seg_du = rate;
+    r->time = t;
+    if (r->mem == NULL) {
+        st = me_set_time(r, t);
+        if (st == 0)
+            st = me_create_solver(r, &r->next_event);
+        if (st)
+            return st;
+    }
+    st = me_get_states(r);
+    if (st == 0)
+        st = me_tolerances(r);
+    if (st)
+        return st;
+    ME_CV(r, eng_cv.reinit(r->mem, t, r->vx));
+    ME_CV(r, eng_cv.sv_tolerances(r->mem, r->s->rtol, r->vabstol));
+    r->stop_limit = t + h;
+    st = me_stop_at(r, &r->next_event);
+    if (st == 0)
+        st = me_advance(r, t + h, &r->next_event);
+    r->res->time = r->time = t + h;
     return st;
 }

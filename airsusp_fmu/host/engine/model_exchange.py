@@ -1,4 +1,4 @@
-"""Model Exchange road runs in the C engine: fmpy's CVode with the right-hand side in C (``exchange.c``).
+"""Model Exchange in the C engine: fmpy's CVode with the right-hand side in C (``exchange.c``).
 
 :func:`simulate_me` is :meth:`~airsusp_fmu.host.exchange.MEInstance.integrate` as ``simulate`` drives it
 (initialize, the inputs at the first point, the outputs there, then every communication point), run in one
@@ -8,6 +8,10 @@ point), the same road inside every right-hand side and root function (the cubic 
 :func:`~airsusp_fmu.host.simulation.hermite_road`, computed in C by the same formula), the same event
 handling and the same FMU calls in the same order. Each right-hand side costs the FMU's own work and
 no Python; the result equals the Python path's to rounding (tested at 1e-9 of each output's peak).
+
+The engine's stepped units (stepped sines, ``Engine.stepped``) run a Model Exchange instance as
+``MEInstance.run_steps`` does (:func:`configure`): each step's input ``u_k + du_k (t - t_k)``, CVode restarted
+at the step's start and stopped at its end.
 
 A failure is the Python path's: :func:`me_error` builds the same :class:`~airsusp_fmu.host.status.FMUError`
 (function, status, context, and the FMU's messages since the previous failure) from what the engine kept.
@@ -25,7 +29,7 @@ from ..status import FMUError, raise_for_status
 from ...physics.errors import format_number
 from .build import EngineUnavailableError
 
-__all__ = ["simulate_me", "me_error", "load_cvode", "cvode_libraries", "MAX_STEPS", "MAX_EVENTS", "MEStats"]
+__all__ = ["simulate_me", "configure", "stepped_result", "me_error", "load_cvode", "cvode_libraries", "MAX_STEPS", "MAX_EVENTS", "MEStats"]
 
 #: CVode's maxNumSteps per output point, as MEInstance's solver has it
 MAX_STEPS = 100000
@@ -98,7 +102,28 @@ def load_cvode(lib: ctypes.CDLL) -> None:
         run.restype = ctypes.c_int
         run.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(_Settings), ctypes.c_void_p, ctypes.c_long,
                         _dp, _dp, _dp, _dp, ctypes.POINTER(MEStats)]
+        lib.eng_me_configure.restype, lib.eng_me_configure.argtypes = None, [ctypes.c_void_p, ctypes.POINTER(_Settings)]
+        lib.eng_me_result.restype, lib.eng_me_result.argtypes = ctypes.POINTER(MEStats), [ctypes.c_void_p]
         lib._airsusp_cvode = True
+
+
+def _settings(eng, rtol: float, events=None) -> _Settings:
+    md = eng.fmu.model_description
+    return _Settings(md.numberOfContinuousStates, md.numberOfEventIndicators, float(rtol), MAX_STEPS,
+                     0 if events is None else events.size, None if events is None else events.ctypes.data_as(_dp))
+
+
+def configure(eng) -> None:
+    """Give a Model Exchange engine its instance's CVode settings for the stepped units (``eng.stepped``,
+    ``eng.simulate``: ``MEInstance.run_steps`` step by step), the tolerance the instance has now."""
+    eng.lib.eng_me_configure(eng.handle, ctypes.byref(_settings(eng, eng.fmu.rtol)))
+
+
+def stepped_result(eng) -> MEStats:
+    """The last stepped unit's counts and failure record (a copy)."""
+    out = MEStats()
+    ctypes.memmove(ctypes.byref(out), eng.lib.eng_me_result(eng.handle), ctypes.sizeof(MEStats))
+    return out
 
 
 def simulate_me(eng, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str], rtol: float,
@@ -115,15 +140,13 @@ def simulate_me(eng, values: Mapping[str, Any], inputs: Sequence[str], outputs: 
     stats : MEStats
         The run's counts and failure record.
     """
-    md = eng.fmu.model_description
     start, keep_s = eng.start(values)
     io, order, keep_io = eng.io(inputs, outputs)
     arrays = [np.ascontiguousarray(a, dtype=float) for a in (times, w, dw)]
     n = arrays[0].size - 1
     rows = np.full((n + 1, len(order)), np.nan)
     events = np.zeros(MAX_EVENTS)
-    settings = _Settings(md.numberOfContinuousStates, md.numberOfEventIndicators, float(rtol), MAX_STEPS,
-                         MAX_EVENTS, events.ctypes.data_as(_dp))
+    settings = _settings(eng, rtol, events)
     stats = MEStats()
     status = eng.lib.eng_me_simulate(eng.handle, ctypes.byref(start), ctypes.byref(settings), ctypes.byref(io), n,
                                      *[a.ctypes.data_as(_dp) for a in arrays], rows.ctypes.data_as(_dp),
@@ -134,11 +157,9 @@ def simulate_me(eng, values: Mapping[str, Any], inputs: Sequence[str], outputs: 
 
 
 def me_error(eng, stats: MEStats) -> FMUError:
-    """The exception of a failed :func:`simulate_me`, as :meth:`MEInstance.integrate` raises it for the same
-    failure (an initialization failure as :meth:`~airsusp_fmu.host.engine.Engine.error` words it)."""
-    status, function, t, step = eng.failure()
-    if step < 0:                                   # in eng_initialize: a refused start value, ...
-        return eng.error()
+    """The exception of a Model Exchange run's failure after initialization, as ``MEInstance.integrate`` or
+    ``run_steps`` raise it (``Engine.error`` calls this; a failure in initialization it words itself)."""
+    status, function, t, _ = eng.failure()
     context = {PLAIN: "", TERMINATED: f"the FMU asked to terminate at t = {format_number(t)} s"}.get(
         stats.context, f"t = {format_number(t)} s")
     if stats.context == CVODE:

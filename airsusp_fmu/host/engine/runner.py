@@ -224,10 +224,14 @@ class Engine:
         return (self.lib.eng_failed_status(h), self.lib.eng_failed_function(h).decode(),
                 self.lib.eng_failed_time(h), self.lib.eng_failed_step(h))
 
-    def error(self, h: float = 0.0) -> FMUError:
+    def error(self, h: float = 0.0, stats=None) -> FMUError:
         """The exception of the last failure, as the Python path builds it for the same call and status
-        (``h`` [s]: the step, named in a failed fmi2DoStep's context)."""
+        (``h`` [s]: the step, named in a failed fmi2DoStep's context; ``stats``: a Model Exchange road run's
+        record, else the stepped units')."""
         status, function, t, step = self.failure()
+        if self.fmi_type == 0 and step >= 0:
+            from .model_exchange import me_error, stepped_result
+            return me_error(self, stats if stats is not None else stepped_result(self))
         log = self.log()
         if function in ("fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString",
                         "fmi2ExitInitializationMode") and step < 0:
@@ -241,6 +245,12 @@ class Engine:
             return exc
         return FMUError(self.fmu.name, function, status, log, _context(function, t, step, h))
 
+    def _configure(self) -> None:
+        """A Model Exchange engine's CVode settings for the stepped units (the instance's rtol now)."""
+        if self.fmi_type == 0:
+            from .model_exchange import configure
+            configure(self)
+
     # ------------------------------------------------------------------ measurement units
     def stepped(self, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str],
                 frequencies: np.ndarray, N: int, kernels: np.ndarray, settings: Mapping[str, Any]
@@ -249,6 +259,7 @@ class Engine:
 
         ``kernels``: shape (retries + 1, 5), Re and Im of P0 and P1 and PL at N, 2N, ... steps per period.
         """
+        self._configure()
         start, keep_s = self.start(values)
         io, _, keep_io = self.io(inputs, outputs)
         f = np.ascontiguousarray(frequencies, dtype=float)
@@ -266,6 +277,7 @@ class Engine:
     def simulate(self, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str], h: float,
                  w: np.ndarray, slope: np.ndarray) -> Tuple[np.ndarray, int, int]:
         """A run over the sampled road: (rows in the order of ``outputs``, rows done, status)."""
+        self._configure()
         start, keep_s = self.start(values)
         io, order, keep_io = self.io(inputs, outputs)
         w, slope = np.ascontiguousarray(w, dtype=float), np.ascontiguousarray(slope, dtype=float)
