@@ -7,12 +7,20 @@ rounding: held here to 1e-9 of each output's peak (0 is seen), the event times (
 to 1e-8 s, a failure to the same exception text, status and partial rows. A stepped sine through Model
 Exchange (``MEInstance.run_steps``' input over each step, CVode restarted at every step) measures the
 same phasors to 1e-12 (rounding in the Fourier sums: 1e-15 is seen) with the same periods and verdicts.
+Time events (an FMU's ``nextEventTime``), which the project's FMUs do not have, are tested on a small
+FMU of tests/c_host against its closed form.
 """
 from __future__ import annotations
+
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from airsusp_fmu.export.common import include_dir
 from airsusp_fmu.export.native import native_path
 from airsusp_fmu.host import roads, simulation
 from airsusp_fmu.host.engine import EngineUnavailableError, build, chosen_engine
@@ -142,3 +150,59 @@ def test_a_stepped_sine_through_model_exchange_measures_what_the_python_path_mea
                         settings=MeasureSettings(amplitude=0.15))
             seen.append(e.value)
     assert str(seen[0]) == str(seen[1]) and "h_S" in str(seen[1]) and "1.5 Hz" in str(seen[1])
+
+
+_TIME_EVENTS_MD = """<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="TimeEvents" guid="{6f1d6a52-time-events}"
+                     numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="TimeEvents"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous"><Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="du" valueReference="1" causality="input" variability="continuous"><Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="x" valueReference="2" causality="output" variability="continuous" initial="exact">
+      <Real start="0"/></ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="3" causality="local" variability="continuous">
+      <Real derivative="3"/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="4" causality="output" variability="discrete"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="3"/><Unknown index="5"/></Outputs>
+    <Derivatives><Unknown index="4"/></Derivatives>
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+class Level(roads.Road):
+    """A constant road u = 10 mm (rate 0)."""
+
+    def u(self, t):
+        return np.full(np.shape(t), 0.01)
+
+    def du(self, t):
+        return np.zeros(np.shape(t))
+
+
+def test_time_events_stop_cvode_at_the_fmus_next_event_time(tmp_path, monkeypatch):
+    # tests/c_host/time_events.c: der(x) = (1 + n) u, n steps up at t = 0.1, 0.2, ... (its nextEventTime), so
+    # x(t) = u (t + sum_{t_k <= t} (t - t_k)): CVode stopped at each t_k and restarted integrates it exactly
+    cc = shutil.which("cc") or shutil.which("gcc")
+    lib = tmp_path / "TimeEvents.so"
+    subprocess.run([cc, "-shared", "-fPIC", "-O2", "-I", str(include_dir()), "-o", str(lib),
+                    str(Path(__file__).with_name("c_host") / "time_events.c")], check=True)
+    path = tmp_path / "TimeEvents.fmu"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("modelDescription.xml", _TIME_EVENTS_MD)
+        z.write(lib, "binaries/linux64/TimeEvents.so")
+    c_stats, run_c = [], simulation.simulate_me
+    monkeypatch.setattr(simulation, "simulate_me", lambda *a: c_stats.append(run_c(*a)[2]) or run_c(*a))
+    with FMU(path, build=False, interface="me") as me:
+        r = me.simulate(Level(), duration=0.55, step=0.01, engine="c")
+    t_k = np.arange(1, 6) * 0.1                  # as the FMU computes them: 3 x 0.1 is just past the point 0.3
+    assert np.allclose(c_stats[0].event_times, t_k, rtol=0, atol=1e-12), c_stats[0].event_times
+    n = np.array([np.sum(t_k <= t) for t in r["time"]])   # a row at an event time reads the value after it
+    x = 0.01 * (r["time"] + np.array([np.sum(np.clip(t - t_k, 0, None)) for t in r["time"]]))
+    assert np.array_equal(r["n"], n), [(t, a, b) for t, a, b in zip(r["time"], r["n"], n) if a != b]
+    assert np.max(np.abs(r["x"] - x)) <= 1e-9 * np.max(x), np.max(np.abs(r["x"] - x))
