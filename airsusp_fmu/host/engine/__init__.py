@@ -1,5 +1,7 @@
 """The C stepping engine: whole measurement units (stepped-sine frequency lists, road runs) of one FMI 2.0
-co-simulation FMU, run in C (``engine.c``, compiled once per user with the system C compiler).
+co-simulation FMU, run in C (``engine.c``, compiled once per user with the system C compiler), and the same
+units of an FMI 2.0 Model Exchange FMU, integrated by fmpy's CVode with the right-hand side in C
+(``exchange.c``, :mod:`.model_exchange`).
 
 :func:`resolve_engine` is the one place that decides which engine a driver call uses:
 ``"c"`` (an :class:`EngineUnavailableError` where it does not build), ``"python"``, or None (the
@@ -49,9 +51,9 @@ def resolve_engine(engine: Optional[str]) -> str:
 
 
 def runs_in_engine(fmu: FMUInstance) -> bool:
-    """True for an FMI 2.0 co-simulation instance: the C engine drives nothing else (Model Exchange and FMI 3.0
-    run in the Python path, whatever ``engine`` says)."""
-    return getattr(fmu, "fmi_version", "2.0") == "2.0" and getattr(fmu, "interface", "cs") == "cs"
+    """True for an FMI 2.0 instance, co-simulation or Model Exchange (integrated by fmpy's CVode from C): FMI 3.0
+    runs in the Python path, whatever ``engine`` says."""
+    return getattr(fmu, "fmi_version", "2.0") == "2.0" and getattr(fmu, "interface", "cs") in ("cs", "me")
 
 
 def chosen_engine(fmu: FMUInstance, engine: Optional[str]) -> Optional[Engine]:

@@ -61,10 +61,12 @@ assert POINT_DTYPE.itemsize == ctypes.sizeof(_Point)
 
 _PROTOTYPES = {
     "eng_open": (ctypes.c_void_p, [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int,
-                                   ctypes.c_char_p, ctypes.c_size_t]),
+                                   ctypes.c_int, ctypes.c_char_p, ctypes.c_size_t]),
     "eng_close": (None, [ctypes.c_void_p]),
     "eng_log_count": (ctypes.c_long, [ctypes.c_void_p]),
     "eng_log_message": (ctypes.c_char_p, [ctypes.c_void_p, ctypes.c_long, _ip, ctypes.POINTER(ctypes.c_char_p)]),
+    "eng_log_at": (ctypes.c_char_p, [ctypes.c_void_p, ctypes.c_long, _ip, ctypes.POINTER(ctypes.c_char_p)]),
+    "eng_log_taken": (None, [ctypes.c_void_p, ctypes.POINTER(ctypes.c_long), ctypes.POINTER(ctypes.c_long)]),
     "eng_failed_function": (ctypes.c_char_p, [ctypes.c_void_p]),
     "eng_failed_status": (ctypes.c_int, [ctypes.c_void_p]),
     "eng_failed_time": (ctypes.c_double, [ctypes.c_void_p]),
@@ -115,16 +117,23 @@ class Engine:
     Parameters
     ----------
     fmu : FMUInstance
-        The FMU (its checked, extracted archive and its modelDescription are used).
+        The FMU (its checked, extracted archive and its modelDescription are used), instantiated in the
+        engine with the same fmi2Type (``fmu.FMI_TYPE``: a Model Exchange instance's engine runs
+        :func:`~airsusp_fmu.host.engine.model_exchange.simulate_me` and needs fmpy's CVode).
 
     Raises
     ------
     EngineUnavailableError
-        The engine does not build here, or the FMU has no linux64 binary with the FMI 2.0 functions.
+        The engine does not build here, the FMU has no linux64 binary with the FMI 2.0 functions of its
+        interface, or (Model Exchange) fmpy's SUNDIALS libraries do not load.
     """
 
     def __init__(self, fmu: FMUInstance):
         self.lib = _library()
+        self.fmi_type = int(getattr(fmu, "FMI_TYPE", 1))
+        if self.fmi_type == 0:
+            from .model_exchange import load_cvode
+            load_cvode(self.lib)
         self.fmu = fmu
         unzip = Path(extract(fmu.path))
         binary = unzip / "binaries" / "linux64" / f"{fmu.name}.so"
@@ -134,7 +143,7 @@ class Engine:
         md = fmu.model_description
         self.handle = self.lib.eng_open(str(binary).encode(), f"{fmu.name}_engine".encode(), md.guid.encode(),
                                         (unzip / "resources").as_uri().encode(), 1 if fmu.debug_logging else 0,
-                                        err, len(err))
+                                        self.fmi_type, err, len(err))
         if not self.handle:
             raise EngineUnavailableError(f"{fmu.name}: {err.value.decode('utf-8', 'replace')}")
 
@@ -195,16 +204,34 @@ class Engine:
                                   (msg or b"").decode("utf-8", "replace")))
         return out
 
+    def taken_log(self) -> List[LogMessage]:
+        """What the FMU logged between the failure before the last one (or the initialization) and the last
+        one: what the Python path's log capture hands the last failure's exception (the latest 64 at most)."""
+        first, last = ctypes.c_long(), ctypes.c_long()
+        self.lib.eng_log_taken(self.handle, ctypes.byref(first), ctypes.byref(last))
+        out = []
+        status, cat = ctypes.c_int(), ctypes.c_char_p()
+        for j in range(first.value, last.value):
+            msg = self.lib.eng_log_at(self.handle, j, ctypes.byref(status), ctypes.byref(cat))
+            if msg is not None:
+                out.append(LogMessage(status.value, (cat.value or b"").decode("utf-8", "replace"),
+                                      msg.decode("utf-8", "replace")))
+        return out
+
     def failure(self) -> Tuple[int, str, float, int]:
         """The last failure: (status, FMI function, time [s], step index or -1 outside the steps)."""
         h = self.handle
         return (self.lib.eng_failed_status(h), self.lib.eng_failed_function(h).decode(),
                 self.lib.eng_failed_time(h), self.lib.eng_failed_step(h))
 
-    def error(self, h: float = 0.0) -> FMUError:
+    def error(self, h: float = 0.0, stats=None) -> FMUError:
         """The exception of the last failure, as the Python path builds it for the same call and status
-        (``h`` [s]: the step, named in a failed fmi2DoStep's context)."""
+        (``h`` [s]: the step, named in a failed fmi2DoStep's context; ``stats``: a Model Exchange road run's
+        record, else the stepped units')."""
         status, function, t, step = self.failure()
+        if self.fmi_type == 0 and step >= 0:
+            from .model_exchange import me_error, stepped_result
+            return me_error(self, stats if stats is not None else stepped_result(self))
         log = self.log()
         if function in ("fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString",
                         "fmi2ExitInitializationMode") and step < 0:
@@ -218,6 +245,12 @@ class Engine:
             return exc
         return FMUError(self.fmu.name, function, status, log, _context(function, t, step, h))
 
+    def _configure(self) -> None:
+        """A Model Exchange engine's CVode settings for the stepped units (the instance's rtol now)."""
+        if self.fmi_type == 0:
+            from .model_exchange import configure
+            configure(self)
+
     # ------------------------------------------------------------------ measurement units
     def stepped(self, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str],
                 frequencies: np.ndarray, N: int, kernels: np.ndarray, settings: Mapping[str, Any]
@@ -226,6 +259,7 @@ class Engine:
 
         ``kernels``: shape (retries + 1, 5), Re and Im of P0 and P1 and PL at N, 2N, ... steps per period.
         """
+        self._configure()
         start, keep_s = self.start(values)
         io, _, keep_io = self.io(inputs, outputs)
         f = np.ascontiguousarray(frequencies, dtype=float)
@@ -243,6 +277,7 @@ class Engine:
     def simulate(self, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str], h: float,
                  w: np.ndarray, slope: np.ndarray) -> Tuple[np.ndarray, int, int]:
         """A run over the sampled road: (rows in the order of ``outputs``, rows done, status)."""
+        self._configure()
         start, keep_s = self.start(values)
         io, order, keep_io = self.io(inputs, outputs)
         w, slope = np.ascontiguousarray(w, dtype=float), np.ascontiguousarray(slope, dtype=float)
