@@ -69,14 +69,26 @@ def test_model_exchange_steps_equal_co_simulation(fmu_dir):
     assert max(v for k, v in err.items() if k != "F_stop") < 2e-7, err
 
 
-@pytest.mark.xfail(strict=True, reason="E_diss is the co-simulation step's quadrature, not a continuous state: "
-                                       "it reads 0 in Model Exchange")
-def test_model_exchange_integrates_the_dissipated_energy(fmu_dir):
-    path = native_path(fmu_dir, "BPRQuarterCar")
-    with FMU(path, build=False) as cs, FMU(path, build=False, interface="me") as me:
-        a = cs.simulate(ROAD, duration=0.2, step=1e-3, start_values=NONLINEAR, outputs=["E_diss"])
-        b = me.simulate(ROAD, duration=0.2, step=1e-3, start_values=NONLINEAR, outputs=["E_diss"])
-    assert _peak_error(a, b, ["E_diss"])["E_diss"] < 1e-4
+@pytest.mark.parametrize("name, start, tol", [("BPRQuarterCar", NONLINEAR, 1e-6), ("FAVQuarterCar", None, 1e-7)])
+def test_model_exchange_integrates_the_dissipated_energy(fmu_dir, name, start, tol):
+    """E_diss = int P_diss dt [J], a continuous state in Model Exchange (its rate the dissipated power: the
+    isentropic enthalpy drop at the resistance, or (p_a - p_b)^2 / (R rho0) when linearized), against the
+    co-simulation step's quadrature over the same chord ramps. Measured over 500 steps of 1 ms of the 1.5 Hz
+    road (6.6 J dissipated): 3.1e-8 of the final E_diss (nonlinear BPR) and 3.7e-8 (linearized FAV, whose
+    co-simulation quadrature is exact): CVode's error at rtol 1e-10 through 500 restarts, held to the issue's
+    1e-6 for a nonlinear model and to 1e-7 for the linear one (1e-8 is the held-road test's, at rtol 1e-11,
+    in test_model_exchange.py)."""
+    path = native_path(fmu_dir, name)
+    h, n = 1e-3, 500
+    w = ROAD.u(np.arange(n + 1) * h)
+    inputs = np.column_stack([w[:-1], np.diff(w) / h])
+    rows = []
+    for interface in ("cs", "me"):
+        with FMU(path, build=False, interface=interface) as fmu:
+            fmu.initialize(start_values=start)
+            rows.append(fmu.run_steps(0.0, h, inputs, ["u", "du"], ["E_diss"])[:, 0])
+    assert rows[0][-1] > 1.0                  # [J]: the resistance did work
+    assert np.max(np.abs(rows[1] - rows[0])) <= tol * rows[0][-1], np.max(np.abs(rows[1] - rows[0])) / rows[0][-1]
 
 
 def test_fmi3_simulate_equals_fmi2(fmu_dir, fmi3_paths):

@@ -64,7 +64,8 @@ def test_fmusim_runs_fmi3_model_exchange(fmi3_paths, tmp_path):
 def test_model_structure_names_states_derivatives_and_event_indicators(fmu_dir, fmi3_paths, tmp_path):
     for name in FMU_NAMES:
         # the declared states are the C model's: a nominal for each, none zero (the pneumatic models had
-        # declared their E_diss quadrature as one more state, which the C model does not have: nominal 0)
+        # declared their E_diss quadrature as one more state, which the C model did not have: nominal 0; E_diss is
+        # a state now, with the static load's work over 1 mm as its nominal)
         m = Raw3(extract(str(fmi3_paths[name]), unzipdir=str(tmp_path / name)), "me3", model_exchange=True)
         assert m.enter(0.0) == OK
         status, nominals = m.vector("GetNominalsOfContinuousStates", m.n_states)
@@ -146,12 +147,14 @@ def test_model_exchange_calls_and_refusals(unzipped):
     cs.free()
     m = Raw3(strut, "me3", model_exchange=True)
     n = ctypes.c_size_t()
-    assert m.call("GetNumberOfContinuousStates", ctypes.byref(n)) == OK and n.value == m.n_states == 2
+    # two chambers' q, then E_diss
+    assert m.call("GetNumberOfContinuousStates", ctypes.byref(n)) == OK and n.value == m.n_states == 3
     assert m.call("GetNumberOfEventIndicators", ctypes.byref(n)) == OK and n.value == 0
     assert m.enter(0.0) == OK
     # FMI 3.0 reads the derivatives in initialization mode (FMI 2.0 does not): the static state's, zero
-    status, dx = m.vector("GetContinuousStateDerivatives", 2)
-    assert status == OK and dx == [0.0, 0.0], m.messages
+    # (no flow, no dissipated power)
+    status, dx = m.vector("GetContinuousStateDerivatives", 3)
+    assert status == OK and dx == [0.0, 0.0, 0.0], m.messages
     assert m.call("ExitInitializationMode") == OK
     assert m.call("DoStep", ctypes.c_double(0.0), ctypes.c_double(1e-3), ctypes.c_bool(True), None, None, None,
                   None) == ERROR
@@ -160,12 +163,12 @@ def test_model_exchange_calls_and_refusals(unzipped):
     m = _running(strut)
     assert m.set_float64(x=0.01, dx=0.1) == OK
     assert m.call("SetTime", ctypes.c_double(1e-3)) == OK
-    status, dx = m.vector("GetContinuousStateDerivatives", 2)
-    assert status == OK and any(v != 0.0 for v in dx)
+    status, dx = m.vector("GetContinuousStateDerivatives", 3)
+    assert status == OK and any(v != 0.0 for v in dx[:2]) and dx[2] > 0.0   # flows, and the power [W] they dissipate
     assert m.completed_integrator_step() == (OK, False, False)
     assert m.get_values("Float64", [m.vr["time"]]) == (OK, [1e-3])
-    assert m.vector("GetContinuousStateDerivatives", 3)[0] == ERROR
-    assert "nx = 3, but this FMU has 2" in m.last() and "fmi3GetContinuousStateDerivatives" in m.last(), m.last()
+    assert m.vector("GetContinuousStateDerivatives", 4)[0] == ERROR
+    assert "nx = 4, but this FMU has 3" in m.last() and "fmi3GetContinuousStateDerivatives" in m.last(), m.last()
     m.free()
 
 

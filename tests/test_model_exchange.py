@@ -56,15 +56,10 @@ def _inputs(path):
     return "u", "du", road
 
 
-#: outputs Model Exchange does not compute: E_diss [J], the dissipated work, is a quadrature of the
-#: co-simulation step (after the continuous states, not one of them); it reads 0 in Model Exchange
-CO_SIMULATION_ONLY = ("E_diss",)
-
-
 def _real_outputs(path):
+    """Every Real output: E_diss [J] too (the co-simulation step's quadrature, a continuous state here)."""
     md = read_model_description(str(path))
-    return [v.name for v in md.modelVariables if v.causality == "output" and v.type in ("Real", "Float64")
-            and v.name not in CO_SIMULATION_ONLY]
+    return [v.name for v in md.modelVariables if v.causality == "output" and v.type in ("Real", "Float64")]
 
 
 def _co_simulation(path, start):

@@ -57,9 +57,10 @@ def states(slave) -> List[State]:
     """The continuous states of ``slave``'s model, in the order of the C assembly's state vector."""
     kind = assembly_name(slave)
     assembly = slave.assembly(slave.params_cls())
-    # the sprung body's last entry is its road's time (the host's); a pneumatic assembly's is E_diss, a
-    # quadrature the C assembly keeps after its state vector (a->n), outside the continuous states
-    n = len(assembly.initial_state()) - (1 if kind == "SprungBody" else 0) - (1 if getattr(assembly, "quadrature", False) else 0)
+    # the sprung body's last entry is its road's time (the host's); a pneumatic assembly's is E_diss, the
+    # dissipated work: the co-simulation step's quadrature, the last continuous state here (its rate the power)
+    quadrature = bool(getattr(assembly, "quadrature", False))
+    n = len(assembly.initial_state()) - (1 if kind == "SprungBody" else 0) - int(quadrature)
     out = [State(m, *_MECHANICAL_TEXT[m]) for m in MECHANICAL[kind]]
     chambers = [c.name[2:] if c.name.startswith("P_") else c.name
                 for c in getattr(getattr(assembly, "net", None), "chambers", ())]
@@ -68,6 +69,8 @@ def states(slave) -> List[State]:
         label = chambers[i] if rest == len(chambers) else str(i)
         out.append(State(f"chamber_{label}", "", f"State of chamber {label} (a continuous state): its gas mass "
                                                    f"[kg], or q = p + c x [Pa] with linearized = true"))
+    if quadrature:
+        out.append(State("E_diss", "J", "Work dissipated at the resistance (a continuous state)"))
     return out
 
 
@@ -86,7 +89,8 @@ def dependencies(slave) -> List[Tuple[List[str], List[str]]]:
             out.append(([], [w]))
         elif kind == "Strut":  # the chambers' flows at the extension x
             out.append((chambers, [w]))
-        elif name.startswith("chamber_"):  # flows at the pressures of the masses and the stroke
+        elif name.startswith("chamber_") or name == "E_diss":  # flows (and their power) at the pressures of
+            # the masses and the stroke
             out.append((chambers + (["z", "z_u"] if kind == "QuarterCar2" else ["z"]),
                         [] if kind == "QuarterCar2" else [w]))
         elif kind == "QuarterCar2" and name == "v":  # the suspension (and stop) force on the body
@@ -149,7 +153,7 @@ def add_to_model_description(root: ET.Element, slave, source_files: Sequence[str
 
 
 def _rate_unit(unit: str) -> str:
-    return {"m": "m/s", "m/s": "m/s2"}.get(unit, "")
+    return {"m": "m/s", "m/s": "m/s2", "J": "W"}.get(unit, "")
 
 
 def _local(variables: ET.Element, name: str, vr: int, unit: str, description: str, derivative: str = "") -> None:

@@ -362,7 +362,8 @@ int assembly_mode(const airsusp_assembly *a, const double *y, double u, double d
  * current mode, with event indicators whose sign changes are the mode changes (state events). The
  * continuous states are the assembly's own state vector (the same order and units as its step:
  * positions [m], velocities [m/s], then the chambers' gas masses [kg], or their q = p + c x [Pa] when
- * linearized), without the sprung body's time (its road is a function of the host's time, given by
+ * linearized, then the dissipated work E_diss [J] of a pneumatic assembly, whose rate is the power
+ * dissipated at the resistance: a quadratic form of the states when linearized), without the sprung body's time (its road is a function of the host's time, given by
  * assembly_set_time). Every count comes from the assembly; the arrays a caller passes have
  * airsusp_n_states (at most AIRSUSP_MAX_STATES) or airsusp_n_event_indicators (at most
  * AIRSUSP_MAX_EVENT_INDICATORS) elements. The inputs w, dw are the step's (road u, du; extension x, dx;
@@ -391,7 +392,8 @@ int airsusp_update_mode(airsusp_assembly *a, double w, double dw);
    derivative is analytic: the linearized models (and the passive ones). */
 int airsusp_has_jacobian(const airsusp_assembly *a);
 /* The state-space matrices of the current mode at the current state: jac[i][j] = d(dx_i/dt)/d s_j for
-   s = [x..., w, dw] (A then B); an input error for a model without them (airsusp_has_jacobian 0). */
+   s = [x..., w, dw] (A then B; x the continuous states, E_diss's row the gradient of the quadratic
+   power at the current state); an input error for a model without them (airsusp_has_jacobian 0). */
 airsusp_code airsusp_jacobian(const airsusp_assembly *a, double w, double dw, double jac[][AIRSUSP_MAX_DIM],
                               airsusp_error *err);
 /* The stroke rule at the current state: the check a completed step of the host's integrator meets

@@ -20,8 +20,10 @@ static int chamber_offset(const airsusp_assembly *a) {
 }
 
 int airsusp_n_states(const airsusp_assembly *a) {
-    /* the sprung body's last state is the time of its road: the host's time, not a state of its own */
-    return a->kind == AIRSUSP_SPRUNG_BODY ? a->n - 1 : a->n;
+    /* the sprung body's last state is the time of its road: the host's time, not a state of its own; a
+       pneumatic assembly's last is E_diss [J], the communication step's quadrature, here a continuous state
+       whose derivative is the power dissipated at the resistance (a host integrates it with the others) */
+    return a->kind == AIRSUSP_SPRUNG_BODY ? a->n - 1 : a->n + a->pneumatic;
 }
 
 void airsusp_get_states(const airsusp_assembly *a, double *x) {
@@ -35,14 +37,19 @@ void airsusp_set_states(airsusp_assembly *a, const double *x) {
 /* The scales of the communication step's error control (its absolute tolerance over its relative one,
    assemblies.c): a host integrator that takes rtol * nominal as its absolute tolerance controls the
    error as the step does. Positions 1 mm, velocities 0.1 m/s, a linearized q 1 kPa; a gas mass its
-   static mass (its error is relative). */
+   static mass (its error is relative). E_diss, which the step keeps outside its error control, has the
+   work of the static load over the position's 1 mm (4.9 J for the 500 kg car): smaller nominals make the
+   host's step control chase E_diss near 0 for nothing (fmpy's CVode at rtol 1e-10 over 0.5 s of a 1.5 Hz
+   road: 2 to 11 % more right-hand sides at 1e-3 J, the same E_diss), larger ones leave it to the others
+   (the nonlinear BPRStrut: 16 % fewer right-hand sides, E_diss 9x less accurate against co-simulation). */
 void airsusp_nominals(const airsusp_assembly *a, double *nominal) {
     double m0[AIRSUSP_MAX_CHAMBERS];
-    int i, first = chamber_offset(a), n = airsusp_n_states(a);
+    int i, first = chamber_offset(a), n = a->kind == AIRSUSP_SPRUNG_BODY ? airsusp_n_states(a) : a->n;
     for (i = 0; i < first && i < n; i++) nominal[i] = i % 2 == 0 ? 1e-3 : 0.1;
     if (first >= n) return;
     if (!a->linearized) network_static_masses(&a->net, m0);
     for (i = first; i < n; i++) nominal[i] = a->linearized ? 1e3 : m0[(i - first) % a->net.n_chambers];
+    if (a->pneumatic) nominal[n] = network_static_force(&a->net) * 1e-3;
 }
 
 /* the derivatives of a model stepped by expm: the probed matrix's rows of the states, on [x, w, dw] */
@@ -54,10 +61,21 @@ static void linear_derivatives(const airsusp_assembly *a, double w, double dw, d
     matvec(a->n, a->n + 2, &a->stepper.A[0][0], AIRSUSP_MAX_DIM, s, dxdt);
 }
 
+/* the stroke [m] of a linear system's state s = [x..., w, dw] (the assembly's layout: inputs after a->n) */
+static double linear_stroke(const airsusp_assembly *a, const double *s) {
+    return a->kind == AIRSUSP_STRUT ? s[a->n] : a->kind == AIRSUSP_QUARTER_CAR2 ? s[0] - s[2] : s[0] - s[a->n];
+}
+
+/* (P_a - P_b) of the linearized model's link at s = [x..., w, dw]: the dissipated power is gap^2 / (R rho0) */
+static double linear_gap_of(const airsusp_assembly *a, const double *s) {
+    return network_linear_gap(&a->net, s + a->nb, linear_stroke(a, s));
+}
+
 airsusp_code airsusp_derivatives(const airsusp_assembly *a, double w, double dw, double *dxdt, airsusp_error *err) {
-    /* the assembly's rates end with dE_diss/dt (its quadrature, after the continuous states): they go to a
-       buffer of the whole state, and only the continuous states' reach dxdt, the host's array of n (a
-       nonlinear strut had written one double past a host's array: a heap corruption seen at free) */
+    /* the assembly's rates end with dE_diss/dt, the dissipated power [W] (the last continuous state's rate);
+       they go to a buffer of the whole assembly state, and only the continuous states' reach dxdt, the
+       host's array of n (a nonlinear strut had written one double past a host's array: a heap corruption
+       seen at free) */
     double all[AIRSUSP_MAX_DIM];
     airsusp_code rc = AIRSUSP_OK;
     int i, n = airsusp_n_states(a);
@@ -68,6 +86,14 @@ airsusp_code airsusp_derivatives(const airsusp_assembly *a, double w, double dw,
         rc = assembly_rhs_mode(a, a->y, w, dw, a->mode, 1.0, all, err);
     } else if (a->linearized) {
         linear_derivatives(a, w, dw, all);
+        if (a->pneumatic) { /* the probed matrix has no row of the quadratic dE_diss/dt */
+            double s[AIRSUSP_MAX_DIM], gap;
+            memcpy(s, a->y, sizeof(double) * (size_t)a->n);
+            s[a->n] = w;
+            s[a->n + 1] = dw;
+            gap = linear_gap_of(a, s);
+            all[a->n] = gap * gap * network_linear_dissipation_scale(&a->net);
+        }
     } else {
         rc = assembly_rhs(a, a->y, w, dw, all, err);
     }
@@ -168,25 +194,51 @@ static void add_stop_jacobian(const airsusp_assembly *a, double w, double dw, do
     }
 }
 
+/* the row of dE_diss/dt = scale gap(s)^2 in the assembly's layout s = [x..., w, dw]: 2 scale gap dgap/ds_j
+   (gap is linear in s: each dgap/ds_j is the difference of two probes, exact) */
+static void add_power_row(const airsusp_assembly *a, double w, double dw, double *row) {
+    double s[AIRSUSP_MAX_DIM], e[AIRSUSP_MAX_DIM], g0, gap, scale = network_linear_dissipation_scale(&a->net);
+    int j, n = a->n;
+    memcpy(s, a->y, sizeof(double) * (size_t)n);
+    s[n] = w;
+    s[n + 1] = dw;
+    gap = linear_gap_of(a, s);
+    for (j = 0; j < n + 2; j++) e[j] = 0.0;
+    g0 = linear_gap_of(a, e);
+    for (j = 0; j < n + 2; j++) {
+        e[j] = 1.0;
+        row[j] = 2.0 * scale * gap * (linear_gap_of(a, e) - g0);
+        e[j] = 0.0;
+    }
+}
+
 airsusp_code airsusp_jacobian(const airsusp_assembly *a, double w, double dw, double jac[][AIRSUSP_MAX_DIM],
                               airsusp_error *err) {
-    int i, j, n = a->n;
+    /* J on the assembly's layout [x..., w, dw] (x: a->n states, without E_diss), then moved to the host's
+       layout [the continuous states (E_diss last, on which nothing depends), w, dw] */
+    double J[AIRSUSP_MAX_STATES][AIRSUSP_MAX_DIM];
+    int i, j, n = a->n, ns = airsusp_n_states(a);
     if (!airsusp_has_jacobian(a))
         return airsusp_fail(err, AIRSUSP_INPUT_ERROR, "the nonlinear model provides no state-space matrices");
     if (!a->piecewise) {
         for (i = 0; i < n; i++)
-            for (j = 0; j < n + 2; j++) jac[i][j] = a->stepper.A[i][j];
-        return AIRSUSP_OK;
-    }
-    {
+            for (j = 0; j < n + 2; j++) J[i][j] = a->stepper.A[i][j];
+    } else {
         airsusp_matrix M;
         mode_probe p;
         p.a = a;
         p.mode = a->mode;
         linear_matrix(mode_map, &p, n + 3, M); /* exact: the mode's equations are linear in s */
         for (i = 0; i < n; i++)
-            for (j = 0; j < n + 2; j++) jac[i][j] = M[i][j];
+            for (j = 0; j < n + 2; j++) J[i][j] = M[i][j];
+        add_stop_jacobian(a, w, dw, J);
     }
-    add_stop_jacobian(a, w, dw, jac);
+    if (a->pneumatic) add_power_row(a, w, dw, J[n]);
+    for (i = 0; i < ns; i++) {
+        for (j = 0; j < n; j++) jac[i][j] = J[i][j];
+        for (j = n; j < ns; j++) jac[i][j] = 0.0; /* by E_diss */
+        jac[i][ns] = J[i][n];
+        jac[i][ns + 1] = J[i][n + 1];
+    }
     return AIRSUSP_OK;
 }
