@@ -128,9 +128,6 @@ def test_refusals_are_one_line(fmu_paths, fmi3_paths):
     with pytest.raises(UnsupportedFMUError) as e:
         FMU(fmu_paths["PassiveQuarterCar"], build=False, interface="me")      # pythonfmu: co-simulation only
     assert "\n" not in str(e.value) and "without Model Exchange" in str(e.value)
-    with pytest.raises(UnsupportedFMUError) as e:
-        FMU(fmi3_paths["PassiveQuarterCar"], build=False, interface="me")
-    assert "\n" not in str(e.value) and "FMI 3.0" in str(e.value)
     with pytest.raises(UnsupportedFMUError, match="interface = 'xx'"):
         FMU(fmi3_paths["PassiveQuarterCar"], build=False, interface="xx")
     cli = [sys.executable, "-m", "airsusp_fmu.cli", "simulate", str(fmu_paths["PassiveQuarterCar"]),
@@ -151,22 +148,25 @@ def test_sweep_through_model_exchange(fmu_dir):
 
 
 def test_cross_check_model_exchange_and_fmi3_parts(fmu_dir, fmi3_paths, tmp_path):
-    """The 2.0/me and 3.0/cs parts of the Cross-Check tree: written, imported, passed, valid to fmpy."""
+    """The 2.0/me, 3.0/cs and 3.0/me parts of the Cross-Check tree: written, imported (fmusim among the
+    importers of 3.0/me, with --interface-type me), passed, valid to fmpy."""
     from airsusp_fmu.compliance import crosscheck as xc
     from tools import find
     fmus = {"native": {"PassiveQuarterCar": native_path(fmu_dir, "PassiveQuarterCar")},
             "fmi3": {"PassiveQuarterCar": fmi3_paths["PassiveQuarterCar"]}}
     lines = xc.cross_check(tmp_path, fmus, fmusim=find("fmusim"), fmucheck=find("fmuCheck"),
-                           parts=[("2.0", "me"), ("3.0", "cs")])
-    for part in ("2.0/me", "3.0/cs"):
+                           parts=[("2.0", "me"), ("3.0", "cs"), ("3.0", "me")])
+    for part in ("2.0/me", "3.0/cs", "3.0/me"):
         folder = tmp_path / "fmus" / part / "linux64/airsusp-fmu-native/0.1.0/PassiveQuarterCar"
         assert sorted(p.name for p in folder.iterdir()) == sorted(
             ["PassiveQuarterCar.fmu", "PassiveQuarterCar_in.csv", "PassiveQuarterCar_ref.csv",
              "PassiveQuarterCar_ref.opt", "ReadMe.md"])
         assert list((tmp_path / "results" / part / "linux64/FMPy").rglob("passed"))
+    if find("fmusim"):
+        assert list((tmp_path / "results/3.0/me/linux64/fmusim").rglob("passed"))
     assert all(ok for ok, _ in lines), lines
     assert {line.split(": ")[1].split(" native")[0].split(" fmi3")[0] for _, line in lines} == {
-        "FMI 2.0 me", "FMI 3.0 cs"}
+        "FMI 2.0 me", "FMI 3.0 cs", "FMI 3.0 me"}
     n_fmus, n_results, problems = xc.validate(tmp_path)
-    assert n_fmus == 2 and n_results == len(lines)
+    assert n_fmus == 3 and n_results == len(lines)
     assert problems == []

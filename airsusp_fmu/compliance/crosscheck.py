@@ -50,9 +50,9 @@ FMI_VERSION, FMI_TYPE, PLATFORM = "2.0", "cs", "linux64"
 #: exporting tool name of each kind of FMU in the tree (the FMI 3.0 FMUs are the native model's)
 TOOL_NAMES = {"python": "airsusp-fmu", "native": "airsusp-fmu-native", "fmi3": "airsusp-fmu-native"}
 #: the parts of the tree, (FMI version, interface), each kind's FMUs are written into where their
-#: modelDescription declares the interface (the driver runs no FMI 3.0 Model Exchange); the platform
-#: folder stays linux64, the one fmpy's validator accepts
-PARTS = {"python": (("2.0", "cs"),), "native": (("2.0", "cs"), ("2.0", "me")), "fmi3": (("3.0", "cs"),)}
+#: modelDescription declares the interface; the platform folder stays linux64, the one fmpy's validator accepts
+PARTS = {"python": (("2.0", "cs"),), "native": (("2.0", "cs"), ("2.0", "me")),
+         "fmi3": (("3.0", "cs"), ("3.0", "me"))}
 #: the reference experiment [s] and the relative tolerance the results are held to
 START, STOP, STEP, REL_TOL = 0.0, 2.0, 1e-3, 1e-9
 #: the Cross-Check band: reference resampled on BAND_SAMPLES points, widened by BAND_WIDTH samples in time and by

@@ -1,11 +1,13 @@
-"""One FMI 2.0 Model Exchange instance, integrated by fmpy's CVode (SUNDIALS, BDF, dense Newton).
+"""Model Exchange instances integrated by fmpy's CVode (SUNDIALS, BDF, dense Newton).
 
-:class:`MEInstance` is :class:`~airsusp_fmu.host.instance.FMUInstance` (start values, outputs, the one
-status check, states) instantiated with ``fmi2ModelExchange`` and integrated here with
-``fmpy.sundials.CVodeSolver``: relative tolerance ``rtol`` (default 1e-10), absolute tolerances ``rtol``
-times the FMU's nominals, the FMU's event indicators as CVode's root functions, and at a root
-``fmi2EnterEventMode``, ``fmi2NewDiscreteStates`` until none is needed, ``fmi2EnterContinuousTimeMode``
-and a CVode restart.
+:class:`CVodeLoop` is the integration, one for both FMI versions: ``fmpy.sundials.CVodeSolver`` at
+relative tolerance ``rtol`` (default 1e-10), absolute tolerances ``rtol`` times the FMU's nominals, the
+FMU's event indicators as CVode's root functions, and at a root the version's event mode (event
+iteration until no discrete state needs an update, back to continuous-time mode) and a CVode restart.
+The FMI calls it makes are named by role (:attr:`CVodeLoop.ROLES`). :class:`MEInstance` is
+:class:`~airsusp_fmu.host.instance.FMUInstance` (start values, outputs, the one status check, states)
+instantiated with ``fmi2ModelExchange`` on that loop (``fmi2EnterEventMode``, ``fmi2NewDiscreteStates``,
+``fmi2EnterContinuousTimeMode``); :class:`~airsusp_fmu.host.exchange3.ME3Instance` is FMI 3.0's.
 
 Unlike fmpy's own Model Exchange loop (which sets inputs at communication points only), the driver sets
 the inputs inside every right-hand side and root evaluation, at CVode's time:
@@ -24,7 +26,7 @@ computed) is CVode's recoverable failure (it retries a shorter step); worse is u
 from __future__ import annotations
 
 import ctypes
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -32,7 +34,7 @@ from .instance import FMUInstance
 from .status import FMUDiscard, FMUError
 from ..physics.errors import format_number
 
-__all__ = ["MEInstance", "ME_SOLVER"]
+__all__ = ["CVodeLoop", "MEInstance", "ME_SOLVER"]
 
 #: the solver the Model Exchange path uses, as the driver's results and sidecars name it
 ME_SOLVER = "fmpy CVode (SUNDIALS BDF), rtol 1e-10, atol rtol x nominals, inputs set in every right-hand side"
@@ -53,53 +55,56 @@ def _stop_time_fn():
     return fn
 
 
-class MEInstance(FMUInstance):
-    """An FMI 2.0 Model Exchange FMU, integrated by fmpy's CVode; one instance reused (``fmi2Reset``).
+class CVodeLoop:
+    """The Model Exchange integration of either FMI version, by fmpy's CVode (a mixin before the instance class).
 
-    The parameters are :class:`~airsusp_fmu.host.instance.FMUInstance`'s; ``rtol`` [1] is CVode's
-    relative tolerance (set the attribute to change it).
+    A version's class gives :attr:`ROLES` (the FMI function of each role), fills ``_raw`` (function name ->
+    a ctypes function returning the raw status) at initialization, with ``_raw[ROLES["set_inputs"]]`` taking
+    ``(instance, vrs, n, values)``, and defines ``_completed_integrator_step`` (True: enter event mode),
+    ``_enter_event_mode``, ``_event_iteration`` (until no discrete state needs an update) and
+    ``_enter_continuous_time_mode``.
     """
 
-    FMI_TYPE, INTERFACE = 0, "me"
+    #: role -> the FMI function: set_time, set_inputs, set_states, get_states, get_derivatives,
+    #: get_event_indicators, get_nominals
+    ROLES: Dict[str, str] = {}
     rtol = 1e-10
 
-    def _exit_initialization(self) -> None:
-        super()._exit_initialization()
-        self._raw = {n: ctypes.CFUNCTYPE(_i, *a)(ctypes.cast(getattr(self._slave.dll, n), _vp).value)
-                     for n, a in _PROTOTYPES.items()}
-        self._event_iteration()
-        self._checked("fmi2EnterContinuousTimeMode")
+    def _ready_to_integrate(self) -> None:
         md = self.model_description
         self._nx, self._nz = md.numberOfContinuousStates, md.numberOfEventIndicators
         self._solver = None
-
-    def _event_iteration(self) -> None:
-        """fmi2NewDiscreteStates until the FMU needs no more (after initialization and at each event)."""
-        from fmpy.fmi2 import fmi2EventInfo
-        info = fmi2EventInfo()
-        info.newDiscreteStatesNeeded = 1
-        while info.newDiscreteStatesNeeded:
-            self._checked("fmi2NewDiscreteStates", ctypes.byref(info))
-            if info.terminateSimulation:
-                raise FMUError(self.name, "fmi2NewDiscreteStates", 3, self._log.take(),
-                               f"the FMU asked to terminate at t = {format_number(self._time)} s")
+        #: the times [s] of the state events CVode's root finding located since initialization, in order
+        self.state_events: List[float] = []
 
     def _checked(self, function: str, *args) -> None:
         status = self._raw[function](self._component, *args)
         if status not in (0, 1):
             self._check(status, function, f"t = {format_number(self._time)} s")
 
+    def _event(self, set_inputs: Optional[Callable[[], None]] = None) -> None:
+        """The events at the instance's time: event mode, ``set_inputs()`` there (an input event), the event
+        iteration (the FMU's mode follows its state and inputs), continuous-time mode again."""
+        self._enter_event_mode()
+        if set_inputs is not None:
+            set_inputs()
+        self._event_iteration()
+        self._enter_continuous_time_mode()
+
     # ------------------------------------------------------------------ the solver
     def _make_solver(self, inputs_at: Callable[[float], Tuple[float, float]], input_names: Sequence[str]):
         from fmpy.sundials import CVodeSolver
         vin = self._vrs(list(input_names))
         buf = (_d * 2)()
-        me = self
+        me, roles = self, self.ROLES
+
+        def set_inputs(t):
+            buf[0], buf[1] = me._inputs_at(t)
+            me._checked(roles["set_inputs"], vin, 2, buf)
 
         def set_time(t):
-            me._checked("fmi2SetTime", float(t))
-            buf[0], buf[1] = me._inputs_at(t)
-            me._checked("fmi2SetReal", vin, 2, buf)
+            me._checked(roles["set_time"], float(t))
+            set_inputs(t)
 
         class _Apply:
             def apply(self, t):
@@ -107,9 +112,9 @@ class MEInstance(FMUInstance):
 
         from fmpy.sundials import NV_DATA_S
         raw_fn, comp, nx = self._raw, self._component, self._nx
-        st_time, st_real, st_x = raw_fn["fmi2SetTime"], raw_fn["fmi2SetReal"], raw_fn["fmi2SetContinuousStates"]
-        get_dx, get_z = raw_fn["fmi2GetDerivatives"], raw_fn["fmi2GetEventIndicators"]
-        names = ("fmi2SetTime", "fmi2SetReal", "fmi2SetContinuousStates")
+        names = tuple(roles[r] for r in ("set_time", "set_inputs", "set_states"))
+        st_time, st_real, st_x = (raw_fn[n] for n in names)
+        get_dx, get_z = raw_fn[roles["get_derivatives"]], raw_fn[roles["get_event_indicators"]]
 
         def evaluate(t, y, read, out, n):
             """Time, inputs at t, states y, then ``read`` (derivatives or indicators) into ``out``."""
@@ -121,7 +126,7 @@ class MEInstance(FMUInstance):
             ctypes.memset(out, 0, 8 * n)     # a value left unwritten is 0 (see zeroed below)
             st = read(comp, out, n)
             if st not in (0, 1):
-                me._check(st, "fmi2GetDerivatives" if read is get_dx else "fmi2GetEventIndicators",
+                me._check(st, roles["get_derivatives" if read is get_dx else "get_event_indicators"],
                           f"t = {format_number(t)} s")
             return 0
 
@@ -134,11 +139,11 @@ class MEInstance(FMUInstance):
             def g(self, t, y, gout, user_data):
                 return _guarded(self, evaluate, t, y, get_z, gout, self.nz)
 
-        self._inputs_at, self._set_time = inputs_at, set_time
+        self._inputs_at, self._set_time, self._set_inputs = inputs_at, set_time, set_inputs
         set_time(self._time)
-        return _Solver(nx=self._nx, nz=self._nz, get_x=_zeroed(me, "fmi2GetContinuousStates"),
-                       set_x=_raw(me, "fmi2SetContinuousStates"), get_dx=_zeroed(me, "fmi2GetDerivatives"),
-                       get_z=_raw(me, "fmi2GetEventIndicators"), get_nominals=_nominals(me),
+        return _Solver(nx=self._nx, nz=self._nz, get_x=_zeroed(me, roles["get_states"]),
+                       set_x=_raw(me, roles["set_states"]), get_dx=_zeroed(me, roles["get_derivatives"]),
+                       get_z=_raw(me, roles["get_event_indicators"]), get_nominals=_nominals(me),
                        set_time=set_time, input=_Apply(), startTime=self._time, relativeTolerance=self.rtol,
                        maxNumSteps=100000)
 
@@ -154,14 +159,13 @@ class MEInstance(FMUInstance):
             solver.failure = None             # a discarded evaluation CVode recovered from
             root = bool(np.any(roots))        # (CVode's stop-time return is no root)
             self._time = t
-            enter, term = _i(), _i()
             self._set_time(t)                 # the FMU's time and inputs at the accepted point
-            self._checked("fmi2CompletedIntegratorStep", 1, ctypes.byref(enter), ctypes.byref(term))
-            if not (root or enter.value):
+            enter = self._completed_integrator_step()
+            if root:
+                self.state_events.append(t)
+            if not (root or enter):
                 return
-            self._checked("fmi2EnterEventMode")
-            self._event_iteration()
-            self._checked("fmi2EnterContinuousTimeMode")
+            self._event()
             solver.reset(t)
             if t >= t_end:
                 return
@@ -190,7 +194,11 @@ class MEInstance(FMUInstance):
                   output_names: Sequence[str]) -> np.ndarray:
         """Co-simulation's :meth:`FMUInstance.run_steps` contract: step k's input is ``u_k + du_k (t - t_k)``.
 
-        CVode stops at every step's end (the slope changes there) and restarts.
+        CVode stops at every step's end and restarts; each step's start is an input event (the ramp's slope,
+        a held road's value, jump there): its inputs are set in event mode, whose event iteration gives the
+        FMU the mode of its state at those inputs (a road dropping away under the tyre lifts the wheel off at
+        once, as in co-simulation; set in continuous-time mode, no indicator would cross and the tyre would
+        stay on the road).
         """
         self._require()
         inputs = np.ascontiguousarray(inputs, dtype=float)
@@ -203,6 +211,7 @@ class MEInstance(FMUInstance):
         try:
             for k in range(n):
                 seg.update(t=t, u=float(inputs[k, 0]), du=float(inputs[k, 1]))
+                self._event(lambda: self._set_inputs(t))
                 solver.reset(t)
                 stop_time(solver.cvode_mem, t + h)
                 self._advance(solver, t + h)
@@ -220,11 +229,54 @@ class MEInstance(FMUInstance):
         self.run_steps(self._time, h, u.reshape(1, 2), list(self.input_pair), [])
 
 
-def _raw(me: MEInstance, name: str):
+class MEInstance(CVodeLoop, FMUInstance):
+    """An FMI 2.0 Model Exchange FMU, integrated by fmpy's CVode; one instance reused (``fmi2Reset``).
+
+    The parameters are :class:`~airsusp_fmu.host.instance.FMUInstance`'s; ``rtol`` [1] is CVode's
+    relative tolerance (set the attribute to change it).
+    """
+
+    FMI_TYPE, INTERFACE = 0, "me"
+    ROLES = {"set_time": "fmi2SetTime", "set_inputs": "fmi2SetReal", "set_states": "fmi2SetContinuousStates",
+             "get_states": "fmi2GetContinuousStates", "get_derivatives": "fmi2GetDerivatives",
+             "get_event_indicators": "fmi2GetEventIndicators", "get_nominals": "fmi2GetNominalsOfContinuousStates"}
+
+    def _exit_initialization(self) -> None:
+        super()._exit_initialization()
+        self._raw = {n: ctypes.CFUNCTYPE(_i, *a)(ctypes.cast(getattr(self._slave.dll, n), _vp).value)
+                     for n, a in _PROTOTYPES.items()}
+        self._event_iteration()
+        self._checked("fmi2EnterContinuousTimeMode")
+        self._ready_to_integrate()
+
+    def _event_iteration(self) -> None:
+        """fmi2NewDiscreteStates until the FMU needs no more (after initialization and at each event)."""
+        from fmpy.fmi2 import fmi2EventInfo
+        info = fmi2EventInfo()
+        info.newDiscreteStatesNeeded = 1
+        while info.newDiscreteStatesNeeded:
+            self._checked("fmi2NewDiscreteStates", ctypes.byref(info))
+            if info.terminateSimulation:
+                raise FMUError(self.name, "fmi2NewDiscreteStates", 3, self._log.take(),
+                               f"the FMU asked to terminate at t = {format_number(self._time)} s")
+
+    def _completed_integrator_step(self) -> bool:
+        enter, term = _i(), _i()
+        self._checked("fmi2CompletedIntegratorStep", 1, ctypes.byref(enter), ctypes.byref(term))
+        return bool(enter.value)
+
+    def _enter_event_mode(self) -> None:
+        self._checked("fmi2EnterEventMode")
+
+    def _enter_continuous_time_mode(self) -> None:
+        self._checked("fmi2EnterContinuousTimeMode")
+
+
+def _raw(me: CVodeLoop, name: str):
     return lambda p, n: me._checked(name, p, n)
 
 
-def _zeroed(me: MEInstance, name: str):
+def _zeroed(me: CVodeLoop, name: str):
     """A getter whose buffer is zeroed first: a value the FMU leaves unwritten (seen: the last state of
     BPRQuarterCar, which declares 6 states and writes 5) is then 0, not what the memory held (a NaN there
     reached CVode's Jacobian)."""
@@ -234,10 +286,10 @@ def _zeroed(me: MEInstance, name: str):
     return get
 
 
-def _nominals(me: MEInstance):
+def _nominals(me: CVodeLoop):
     """The nominals getter: FMI 2.0 wants every nominal > 0; one that is not (seen: 0 for BPRQuarterCar's
     last state) would make CVode's absolute tolerance 0 ("too much accuracy requested"): 1 stands in."""
-    zeroed = _zeroed(me, "fmi2GetNominalsOfContinuousStates")
+    zeroed = _zeroed(me, me.ROLES["get_nominals"])
 
     def get(p, n):
         zeroed(p, n)

@@ -20,6 +20,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from .exchange import ME_SOLVER, MEInstance
+from .exchange3 import ME3Instance
 from .instance3 import FMU3Instance
 from .instance import (ASSEMBLIES, FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError,
                        STATUS_LABELS, UnknownOutputError)
@@ -92,6 +93,10 @@ class _FMU3(FMU3Instance, FMU):
     """FMI 3.0 co-simulation."""
 
 
+class _FMU3ME(ME3Instance, FMU):
+    """FMI 3.0 Model Exchange, through fmpy's CVode (the FMI 2.0 Model Exchange loop)."""
+
+
 def fmu_class(path, interface: Optional[str] = None, max_unzipped_size=None) -> type:
     """The :class:`FMU` class that drives the FMU file at ``path`` through ``interface`` (None: co-simulation
     where declared, else Model Exchange).
@@ -99,8 +104,7 @@ def fmu_class(path, interface: Optional[str] = None, max_unzipped_size=None) -> 
     Raises
     ------
     UnsupportedFMUError
-        An interface that is not ``cs`` or ``me``, one the FMU does not declare, or FMI 3.0 Model Exchange
-        (not run by the driver); each in one line.
+        An interface that is not ``cs`` or ``me`` or one the FMU does not declare; each in one line.
     """
     if interface is not None and interface not in INTERFACES:
         raise UnsupportedFMUError(f"interface = {interface!r}: give one of {', '.join(INTERFACES)}")
@@ -108,7 +112,5 @@ def fmu_class(path, interface: Optional[str] = None, max_unzipped_size=None) -> 
     have = interfaces_of(md)
     interface = interface or (have[0] if have else "cs")
     version = md.fmiVersion
-    if version == "3.0" and interface == "me":
-        raise UnsupportedFMUError(f"{path.name}: the driver runs FMI 3.0 FMUs as co-simulation only "
-                                  f"(--interface cs); FMI 2.0 Model Exchange: the native FMI 2.0 FMU")
-    return {("2.0", "cs"): FMU, ("2.0", "me"): _FMU2ME, ("3.0", "cs"): _FMU3}.get((version, interface), FMU)
+    return {("2.0", "cs"): FMU, ("2.0", "me"): _FMU2ME, ("3.0", "cs"): _FMU3,
+            ("3.0", "me"): _FMU3ME}.get((version, interface), FMU)

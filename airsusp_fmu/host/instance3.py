@@ -53,20 +53,29 @@ class FMU3Instance(FMUInstance):
     """
 
     def _instantiate(self) -> None:
-        from fmpy.fmi3 import FMU3Slave
         unzip = extract(self.path, self._max_unzipped_size)
         md = self.model_description
-        self._slave = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
-                                instanceName=f"{self.name}_{self._log.env_id}")
+        self._slave = self._library(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
+                                    instanceName=f"{self.name}_{self._log.env_id}")
         self._dll = _Calls(self._slave.dll)
         self._callbacks = fmi3_logger()
         resources = (str(Path(unzip, "resources")) + "/").encode("utf-8")
-        comp = self._dll.fmi3InstantiateCoSimulation(self._slave.instanceName.encode("utf-8"), md.guid.encode(),
-                                                     resources, False, self.debug_logging, False, False, None, 0,
-                                                     self._log.env_id, ctypes.cast(self._callbacks, _vp), None)
+        function, comp = self._new_instance(self._slave.instanceName.encode("utf-8"), md.guid.encode(), resources)
         if not comp:
-            self._check(4, "fmi3InstantiateCoSimulation", "no instance returned")
+            self._check(4, function, "no instance returned")
         self._component = comp
+
+    @staticmethod
+    def _library(**kwargs):
+        """fmpy's loader of the FMU's library for this interface (its platform tuple's folder)."""
+        from fmpy.fmi3 import FMU3Slave
+        return FMU3Slave(**kwargs)
+
+    def _new_instance(self, name: bytes, token: bytes, resources: bytes):
+        """(the instantiation function's name, the new instance or None)."""
+        return "fmi3InstantiateCoSimulation", self._dll.fmi3InstantiateCoSimulation(
+            name, token, resources, False, self.debug_logging, False, False, None, 0, self._log.env_id,
+            ctypes.cast(self._callbacks, _vp), None)
 
     def _fresh(self) -> None:
         register_logger()
