@@ -206,8 +206,10 @@ def test_fmusim_runs_model_exchange(fmu_dir, tmp_path):
     # fmusim's Model Exchange loop (its CVode at its default tolerance) on the held road, every suspension FMU:
     # it runs to the stop time with finite states. Its trajectory is not compared: fmusim's co-simulation of
     # the same input equals ours to 1e-15, its Model Exchange run of PassiveQuarterCar differs from both by
-    # 16 % of the largest z (measured), which fmpy's CVode does not (1e-8, above). Up to 0.8 s: fmusim stops at
-    # an fmi2Warning, which the linearized cars give on the bump (a pressure leaving its declared range)
+    # 16 % of the largest z (2.9 % at --tolerance 1e-6; at 1e-8 its CVode fails after the first road step),
+    # which fmpy's CVode does not (1e-8, above): fmusim's right-hand side sets no inputs (only its root function
+    # does) and it does not restart CVode at an input step (docs/model_exchange.md). Up to 0.8 s: fmusim stops
+    # at an fmi2Warning, which the linearized cars give on the bump (a pressure leaving its declared range)
     exe = require_tool("fmusim")
     for name in FMU_NAMES:
         path = native_path(fmu_dir, name)
