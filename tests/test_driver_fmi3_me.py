@@ -10,8 +10,14 @@ of FMI 2.0 Model Exchange (one loop, the FMI 3.0 calls underneath).
   two-mass car with stops.
 - The state events CVode's root finding located (``state_events``): lift-off and stop engagement within
   1e-8 s of the co-simulation model's own event time (a bisection of its step, as test_model_exchange.py).
+- The command line: ``simulate`` of an FMI 3.0 FMU with ``--interface me``, its sidecar naming the solver.
 """
 from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -90,3 +96,15 @@ def test_fmi3_model_exchange_locates_lift_off_and_stop_engagement(fmu_dir, fmi3_
                                         lambda m: abs(m.get("stroke")[0]) > STOPS["stop_clearance"])
     assert min(abs(t - t_lift) for t in events) < 1e-8, (t_lift, events)
     assert min(abs(t - t_stop) for t in events) < 1e-8, (t_stop, events)
+
+
+def test_cli_simulates_fmi3_model_exchange(fmi3_paths, tmp_path):
+    out = tmp_path / "me3.csv"
+    done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", "simulate", str(fmi3_paths["BPRQuarterCar"]),
+                           "--interface", "me", "--road", "sine", "--duration", "0.05", "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    rows = np.genfromtxt(out, delimiter=",", names=True)
+    assert rows["E_diss"][-1] > 0.0 and np.all(np.isfinite(rows["z"]))
+    about = json.loads(Path(str(out) + ".json").read_text())["fmu"]
+    assert (about["fmi_version"], about["interface"]) == ("3.0", "me") and "CVode" in about["solver"]

@@ -3,9 +3,10 @@
 The native FMUs declare ``<ModelExchange>`` beside ``<CoSimulation>`` (one binary, as the
 Reference-FMUs do). The continuous states are the C assembly's state vector in its order
 (``fmu_src/model/exchange.c``): body and wheel positions and velocities, then one state per
-chamber (its gas mass [kg], or ``q = p + c x`` [Pa] when ``linearized = true``), taken from the
-Python assembly of the same parameters, which the C mirrors (:mod:`airsusp_fmu.physics.assemblies`).
-A state that is an output already (``z``, ``v``, ``z_u``) is that output; the others are local
+chamber (its gas mass [kg], or ``q = p + c x`` [Pa] when ``linearized = true``), then on a pneumatic
+model the dissipated work ``E_diss`` [J] (its rate the dissipated power [W]), taken from the Python
+assembly of the same parameters, which the C mirrors (:mod:`airsusp_fmu.physics.assemblies`). A state
+that is an output already (``z``, ``v``, ``z_u``, ``E_diss``) is that output; the others are local
 variables, and each has a ``der(...)`` local with the ``derivative`` attribute.
 
 The Derivatives' dependencies are the model's structure (which states and inputs each equation

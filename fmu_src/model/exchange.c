@@ -3,7 +3,8 @@
    matrix of a linearized model, the adaptive integrator's nonlinear right-hand side, or the smooth
    dynamics of the current mode of a piecewise model (end stops, tyre lift-off), the mode being held
    between events and changed only by airsusp_update_mode, so the host's integrator sees smooth
-   equations and locates each mode change from the event indicators. */
+   equations and locates each mode change from the event indicators. The dissipated work E_diss, the
+   communication step's quadrature, is the last continuous state: the host integrates its power. */
 #include "airsusp_model.h"
 
 #include <math.h>
