@@ -10,7 +10,8 @@ of FMI 2.0 Model Exchange (one loop, the FMI 3.0 calls underneath).
   two-mass car with stops.
 - The state events CVode's root finding located (``state_events``): lift-off and stop engagement within
   1e-8 s of the co-simulation model's own event time (a bisection of its step, as test_model_exchange.py).
-- The command line: ``simulate`` of an FMI 3.0 FMU with ``--interface me``, its sidecar naming the solver.
+- The command line: ``simulate`` of an FMI 3.0 FMU with ``--interface me``, its sidecar naming the solver; ``check``
+  runs its interface checks (fmusim ``--interface-type me``, the driver, the comparison with co-simulation).
 """
 from __future__ import annotations
 
@@ -108,3 +109,14 @@ def test_cli_simulates_fmi3_model_exchange(fmi3_paths, tmp_path):
     assert rows["E_diss"][-1] > 0.0 and np.all(np.isfinite(rows["z"]))
     about = json.loads(Path(str(out) + ".json").read_text())["fmu"]
     assert (about["fmi_version"], about["interface"]) == ("3.0", "me") and "CVode" in about["solver"]
+
+
+def test_check_runs_fmi3_model_exchange(fmi3_paths):
+    from airsusp_fmu.compliance.interfaces import INTERFACE_CHECKS, run_interface_checks
+    from tools import find
+    results = run_interface_checks(fmi3_paths["PassiveQuarterCar"], "me", fmusim=find("fmusim"))
+    status = {r.name: r.status for r in results}
+    assert list(status) == list(INTERFACE_CHECKS)
+    assert status.pop("compliance-checker") == "skip"       # it reads FMI 1.0 and 2.0 only
+    assert status.pop("fmusim") == ("pass" if find("fmusim") else "skip")
+    assert set(status.values()) == {"pass"}, [r.line() for r in results]
