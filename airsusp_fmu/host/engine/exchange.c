@@ -466,6 +466,23 @@ int eng_me_begin(Engine *e) {
     return st;
 }
 
+/* The step's start as an input event (MEInstance.run_steps): event mode, the step's inputs set there, the
+ * event iteration, continuous-time mode, so that the FMU's mode follows its state at the new inputs (a road
+ * dropping away under the tyre lifts the wheel off at once, as in co-simulation). */
+static int me_input_event(MERun *r, double t) {
+    Engine *e = r->e;
+    double in[2];
+    int st;
+    ME_CHECK(r, e->enter_event_mode(e->component), "fmi2EnterEventMode", t);
+    me_road(r, t, in);
+    ME_CHECK(r, e->set_real(e->component, r->io->vr_in, 2, in), "fmi2SetReal", t);
+    st = me_event_iteration(r, &r->next_event);
+    if (st)
+        return st;
+    ME_CHECK(r, e->enter_continuous_mode(e->component), "fmi2EnterContinuousTimeMode", t);
+    return 0;
+}
+
 /* One step from t over h with the input value + rate (t' - t) (MEInstance.run_steps' step k): CVode restarted
  * at t from the FMU's states, stopped at t + h, through every event on the way. */
 int eng_me_step(Engine *e, const EngIO *io, double t, double h, double value, double rate, long k) {
@@ -484,7 +501,9 @@ int eng_me_step(Engine *e, const EngIO *io, double t, double h, double value, do
         if (st)
             return st;
     }
-    st = me_get_states(r);
+    st = me_input_event(r, t);
+    if (st == 0)
+        st = me_get_states(r);
     if (st == 0)
         st = me_tolerances(r);
     if (st)
