@@ -72,7 +72,7 @@ def register(subparsers) -> None:
                               description=CROSS_CHECK_DESCRIPTION)
     x.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder of the tree")
     x.add_argument("--kind", choices=("python", "native", "fmi3", "all"), default="all",
-                   help="which kind of FMU: python (FMI 2.0 cs), native (FMI 2.0 cs and me), fmi3 (FMI 3.0 cs) "
+                   help="which kind of FMU: python (FMI 2.0 cs), native (FMI 2.0 cs and me), fmi3 (FMI 3.0 cs and me) "
                         "(default all that this installation builds)")
     x.add_argument("--fmusim", default=None, metavar="PATH", help=_TOOL_HELP.format(tool="fmusim",
                                                                                      variable="AIRSUSP_FMUSIM"))

@@ -12,7 +12,8 @@ instantiated with ``fmi2ModelExchange`` on that loop (``fmi2EnterEventMode``, ``
 Unlike fmpy's own Model Exchange loop (which sets inputs at communication points only), the driver sets
 the inputs inside every right-hand side and root evaluation, at CVode's time:
 
-- :meth:`MEInstance.integrate` (what ``simulate`` uses): the road's own ``u(t)``, ``du(t)``, smooth for a
+- :meth:`MEInstance.integrate` (what ``simulate`` uses with ``engine="python"``; the C engine's Model
+  Exchange run, :mod:`airsusp_fmu.host.engine`, makes the same calls from C): the road's own ``u(t)``, ``du(t)``, smooth for a
   smooth road, so CVode runs through the communication points without a restart; the outputs there
   are read from CVode's interpolated state (to its tolerance).
 - :meth:`MEInstance.run_steps` (what the sweeps and anything stepping use): co-simulation's contract,
