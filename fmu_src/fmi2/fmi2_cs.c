@@ -170,11 +170,17 @@ static int *param_int(instance *c, const variable *v) { return (int *)((char *)&
 
 #define VAR_STRING 3 /* no variable has it: every reference of a String call is refused */
 
-/* 1 when every reference in vr is a variable of `type` (settable, if `setting`); otherwise one message
-   naming every bad reference, worded as the Python slave's (its VR_MESSAGES, generated into
-   airsusp_interface.h), and nothing is read or set. */
-static int check_references(instance *c, const fmi2ValueReference vr[], size_t n, int type, const char *function,
-                            int setting) {
+/* Is vr a reference the call may use: a variable of `type`, settable when `setting`? */
+static int reference_ok(fmi2ValueReference vr, int type, int setting) {
+    const variable *v = vr < AIRSUSP_N_VARIABLES ? &AIRSUSP_VARIABLES[vr] : NULL;
+    return v && (int)v->type == type && !(setting && v->causality == CAUSALITY_OUTPUT) &&
+           !(setting && v->causality >= CAUSALITY_STATE);
+}
+
+/* The message naming every bad reference in vr, worded as the Python slave's (its VR_MESSAGES,
+   generated into airsusp_interface.h). */
+static void report_references(instance *c, const fmi2ValueReference vr[], size_t n, int type, const char *function,
+                              int setting) {
     static const char *const A_TYPE[] = {"a Real", "an Integer", "a Boolean", "a String"};
     char text[2 * AIRSUSP_TEXT], one[256];
     size_t i;
@@ -196,8 +202,21 @@ static int check_references(instance *c, const fmi2ValueReference vr[], size_t n
         if (bad++) strncat(text, "; ", sizeof text - strlen(text) - 1);
         strncat(text, one, sizeof text - strlen(text) - 1);
     }
-    if (bad) report(c, fmi2Error, 0, "%s", text);
-    return !bad;
+    report(c, fmi2Error, 0, "%s", text);
+}
+
+/* 1 when every reference in vr is a variable of `type` (settable, if `setting`); otherwise one message
+   naming every bad reference and nothing is read or set. The message is formatted only when a reference
+   is bad: formatting it costs more than a linearized step, and a host calls this twice per step. */
+static int check_references(instance *c, const fmi2ValueReference vr[], size_t n, int type, const char *function,
+                            int setting) {
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (!reference_ok(vr[i], type, setting)) {
+            report_references(c, vr, n, type, function, setting);
+            return 0;
+        }
+    return 1;
 }
 
 /* Every broken rule of the current parameters (field rules, then the design's cross-field rules,
@@ -294,15 +313,34 @@ static void watch_outputs(instance *c) {
     report_excursions(c);
 }
 
-/* The outputs at the current state; before initialization those of the static state of the
-   parameters set so far. Returns 0 (with the problem reported) when they cannot be computed. */
-static int outputs(instance *c) {
+/* Report the outputs of c->out that are not finite (with fmi2Error); 0 when all are finite. */
+static int report_not_finite(instance *c, const char *w_unit, const char *dw_unit) {
+    char bad[512], w[64], dw[64], t[64];
+    int i;
+    bad[0] = '\0';
+    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) {
+        if (!isfinite(c->out[i])) {
+            if (bad[0]) strncat(bad, ", ", sizeof bad - strlen(bad) - 1);
+            strncat(bad, AIRSUSP_OUTPUT_NAMES[i], sizeof bad - strlen(bad) - 1);
+        }
+    }
+    if (!bad[0]) return 0;
+    airsusp_repr(c->s.time, t, sizeof t);
+    airsusp_repr(c->s.w, w, sizeof w);
+    airsusp_repr(c->s.dw, dw, sizeof dw);
+    report(c, fmi2Error, 1, "outputs %s are not finite at t = %s s for %s = %s %s, %s = %s %s: the inputs are "
+           "beyond any physical range (rule: every output is finite)", bad, t, AIRSUSP_INPUT_NAMES[0], w, w_unit,
+           AIRSUSP_INPUT_NAMES[1], dw, dw_unit);
+    return 1;
+}
+
+/* The outputs at the current state, computed when c->out is not valid (see outputs). */
+static int compute_outputs(instance *c) {
     airsusp_error err;
     airsusp_assembly *m = &c->model;
-    int i, ok = 1;
-    char bad[512] = "", w[64], dw[64], t[64];
+    int ok = 1;
+    char t[64];
     const char *w_unit, *dw_unit;
-    if (c->out_valid) return 1;
     if (!c->s.initialized) {
         m = (airsusp_assembly *)malloc(sizeof *m);
         if (!m || !assemble(c, m, 0)) {
@@ -319,25 +357,16 @@ static int outputs(instance *c) {
     dw_unit = m->input_units[1];
     if (m != &c->model) free(m);
     if (!ok) return 0;
-    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) {
-        if (!isfinite(c->out[i])) {
-            if (bad[0]) strncat(bad, ", ", sizeof bad - strlen(bad) - 1);
-            strncat(bad, AIRSUSP_OUTPUT_NAMES[i], sizeof bad - strlen(bad) - 1);
-        }
-    }
-    if (bad[0]) {
-        airsusp_repr(c->s.time, t, sizeof t);
-        airsusp_repr(c->s.w, w, sizeof w);
-        airsusp_repr(c->s.dw, dw, sizeof dw);
-        report(c, fmi2Error, 1, "outputs %s are not finite at t = %s s for %s = %s %s, %s = %s %s: the inputs are "
-               "beyond any physical range (rule: every output is finite)", bad, t, AIRSUSP_INPUT_NAMES[0], w, w_unit,
-               AIRSUSP_INPUT_NAMES[1], dw, dw_unit);
-        return 1; /* not cached: every read reports again */
-    }
+    if (report_not_finite(c, w_unit, dw_unit)) return 1; /* not cached: every read reports again */
     c->out_valid = 1;
     if (c->s.initialized) report_excursions(c);
     return 1;
 }
+
+/* The outputs at the current state; before initialization those of the static state of the
+   parameters set so far. Returns 0 (with the problem reported) when they cannot be computed. The outputs
+   stay valid until an input, a parameter or the state changes (the host reads them once per step). */
+static int outputs(instance *c) { return c->out_valid || compute_outputs(c); }
 
 static void set_defaults(instance *c) {
     memset(&c->s, 0, sizeof c->s);
