@@ -24,9 +24,25 @@ void matmul(int n, airsusp_matrix A, airsusp_matrix B, airsusp_matrix out) {
 }
 
 /* out = A x for a rows x cols matrix stored with row stride `stride` */
+/* Four rows at a time, each summed in column order as one row alone would be (the same bits): the four sums
+   are independent, so they do not wait on each other's additions. */
 void matvec(int rows, int cols, const double *A, size_t stride, const double *x, double *out) {
-    int i, j;
-    for (i = 0; i < rows; i++) {
+    int i = 0, j;
+    for (; i + 4 <= rows; i += 4) {
+        const double *a0 = A + (size_t)i * stride, *a1 = a0 + stride, *a2 = a1 + stride, *a3 = a2 + stride;
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+        for (j = 0; j < cols; j++) {
+            s0 += a0[j] * x[j];
+            s1 += a1[j] * x[j];
+            s2 += a2[j] * x[j];
+            s3 += a3[j] * x[j];
+        }
+        out[i] = s0;
+        out[i + 1] = s1;
+        out[i + 2] = s2;
+        out[i + 3] = s3;
+    }
+    for (; i < rows; i++) {
         double s = 0.0;
         for (j = 0; j < cols; j++) s += A[(size_t)i * stride + (size_t)j] * x[j];
         out[i] = s;
@@ -136,14 +152,12 @@ void affine_map(airsusp_map f, const void *ctx, int n, int m, double C[][AIRSUSP
 }
 
 /* s^T W s, as sum_i s_i (sum_j W_ij s_j) */
+/* the row products W s four rows at a time (as matvec), added to the total in row order */
 double quadratic_form(int n, airsusp_matrix W, const double *s) {
-    double total = 0.0;
-    int i, j;
-    for (i = 0; i < n; i++) {
-        double r = 0.0;
-        for (j = 0; j < n; j++) r += W[i][j] * s[j];
-        total += s[i] * r;
-    }
+    double total = 0.0, r[AIRSUSP_MAX_DIM];
+    int i;
+    matvec(n, n, &W[0][0], AIRSUSP_MAX_DIM, s, r);
+    for (i = 0; i < n; i++) total += s[i] * r[i];
     return total;
 }
 
