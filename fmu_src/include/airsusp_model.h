@@ -275,6 +275,12 @@ void network_gas_flows(const airsusp_network *net, int linearized, const double 
    model's rates depend on dx: the states are chosen so (a jump of x between steps is then adiabatic). */
 void network_gas_rates(const airsusp_network *net, int linearized, const double *ys, const double *P, const double *T,
                        double x, double dx, double *rate, double *dE);
+/* network_gas then network_gas_rates of a nonlinear model (linearized = 0) without T: the same operations, so the
+   same bits, with each pow computed once and only where it is read (an isentropic chamber's temperature where a
+   flow law or the dissipation reads it, the thermal adiabat factor once per chamber): the right-hand side of
+   every Dormand-Prince stage, where pow is most of the cost. */
+airsusp_code network_nonlinear_rates(const airsusp_network *net, const double *ys, double x, double *P, double *rate,
+                                     double *dE, airsusp_error *err);
 /* dP/dt [Pa/s] of every chamber along the state rates `rate` at extension rate dx. */
 void network_gas_pressure_rates(const airsusp_network *net, int linearized, const double *ys, const double *rate,
                                 const double *P, double x, double dx, double *dP);

@@ -256,7 +256,7 @@ static double adiabat_factor(const airsusp_network *net, const airsusp_chamber *
 /* thermal, nonlinear: the states m, E (THERMAL.md, the adiabat's E = U (V / V0)^(gamma - 1), so that a jump of x
    keeps m and E and is adiabatic): U = E (V0 / V)^(gamma - 1), T = U / (m c_v), P = (gamma - 1) U / V */
 static airsusp_code thermal_gas(const airsusp_network *net, const double *ys, double x, double *P, double *T,
-                                airsusp_error *err) {
+                                double *factor, airsusp_error *err) {
     int i, n = net->n_chambers;
     for (i = 0; i < n; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
@@ -268,7 +268,8 @@ static airsusp_code thermal_gas(const airsusp_network *net, const double *ys, do
         }
         if (!(m > 0.0)) return out_of_range(err, "gas mass", ch->label, m, "kg");
         if (!(E > 0.0)) return out_of_range(err, "internal energy (at the static volume)", ch->label, E, "J");
-        U = E / adiabat_factor(net, ch, V);
+        factor[i] = adiabat_factor(net, ch, V);
+        U = E / factor[i];
         P[i] = (net->gamma - 1.0) * U / V;
         T[i] = U / (m * net->c_v);
     }
@@ -299,7 +300,8 @@ airsusp_code network_gas(const airsusp_network *net, int linearized, const doubl
     int i;
     airsusp_code rc;
     if (net->thermal) {
-        if (!linearized) return thermal_gas(net, ys, x, P, T, err);
+        double factor[AIRSUSP_MAX_CHAMBERS];
+        if (!linearized) return thermal_gas(net, ys, x, P, T, factor, err);
         linear_thermal_gas(net, ys, x, P, T);
         return AIRSUSP_OK;
     }
@@ -355,10 +357,23 @@ double network_linear_gap(const airsusp_network *net, const double *ys, double x
     return P[net->links[0].a] - P[net->links[0].b];
 }
 
+static void thermal_energy_rates(const airsusp_network *net, const double *T, const double *G, const double *factor,
+                                 double *rate);
+
+/* dm_i/dt [kg/s] of every chamber: the net inflow through the links of flows G */
+static void inflows(const airsusp_network *net, const double *G, double *G_in) {
+    int i, l;
+    for (i = 0; i < net->n_chambers; i++) G_in[i] = 0.0;
+    for (l = 0; l < net->n_links; l++) {
+        G_in[net->links[l].a] -= G[l];
+        G_in[net->links[l].b] += G[l];
+    }
+}
+
 void network_gas_rates(const airsusp_network *net, int linearized, const double *ys, const double *P, const double *T,
                        double x, double dx, double *rate, double *dE) {
-    double G[1], G_in[AIRSUSP_MAX_CHAMBERS];
-    int i, l, n = net->n_chambers;
+    double G[1], G_in[AIRSUSP_MAX_CHAMBERS], factor[AIRSUSP_MAX_CHAMBERS];
+    int i, n = net->n_chambers;
     (void)dx; /* every model's chamber states are chosen so that their rates have no dx/dt (no piston work) */
     if (linearized && !net->thermal) {
         double gap = P[net->links[0].a] - P[net->links[0].b];
@@ -367,11 +382,7 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
         return;
     }
     network_gas_flows(net, linearized, P, T, G);
-    for (i = 0; i < n; i++) G_in[i] = 0.0;
-    for (l = 0; l < net->n_links; l++) {
-        G_in[net->links[l].a] -= G[l];
-        G_in[net->links[l].b] += G[l];
-    }
+    inflows(net, G, G_in);
     for (i = 0; i < n; i++) rate[i] = G_in[i];
     if (linearized) { /* m0 c_v dtheta_s/dt = R_g T0 G_in - h_w A_w theta, theta = T - T0 (the piston work cancels) */
         double gap = P[net->links[0].a] - P[net->links[0].b];
@@ -385,6 +396,15 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
     }
     *dE = dissipation(net, P, T, G);
     if (!net->thermal) return;
+    for (i = 0; i < n; i++) factor[i] = adiabat_factor(net, &net->chambers[i], chamber_volume(&net->chambers[i], x));
+    thermal_energy_rates(net, T, G, factor, rate);
+}
+
+/* the rates of the thermal states E_i (rate[n + i]) from the flows G and the adiabat factors (V_i / V0_i)^(gamma - 1)
+   at the current volumes */
+static void thermal_energy_rates(const airsusp_network *net, const double *T, const double *G, const double *factor,
+                                 double *rate) {
+    int i, l, n = net->n_chambers;
     /* dE/dt = (V / V0)^(gamma - 1) (sum H_in - sum H_out + Q): with E = U (V / V0)^(gamma - 1) and
        dU/dt = -P dV/dt + sum H + Q, dE/dt = (V / V0)^(gamma - 1) (dU/dt + (gamma - 1) U / V dV/dt) and
        (gamma - 1) U / V = P, so the piston work cancels. First the enthalpy G c_p T_up of each link: */
@@ -398,8 +418,56 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
     for (i = 0; i < n; i++) { /* the wall heat, then the factor */
         const airsusp_chamber *ch = &net->chambers[i];
         rate[n + i] += net->h_w * ch->A_w * (net->T_w - T[i]);
-        rate[n + i] *= adiabat_factor(net, ch, chamber_volume(ch, x));
+        rate[n + i] *= factor[i];
     }
+}
+
+/* the temperature of chamber i at P[i], computed once (known[i]) */
+static double temperature_once(const airsusp_network *net, const double *P, double *T, int *known, int i) {
+    if (!known[i]) {
+        T[i] = chamber_temperature(&net->chambers[i], P[i], net->gamma);
+        known[i] = 1;
+    }
+    return T[i];
+}
+
+/* the isentropic chambers' flows and dissipation with only the temperatures these read: the law's upstream
+   chamber (laminar_pipe_flow and orifice_flow read T of the port at the higher pressure, P1 >= P2; the linear
+   R law none) and each link's upstream chamber by the flow's sign (dissipation) */
+static void isentropic_rates(const airsusp_network *net, const double *P, double *rate, double *dE) {
+    double T[AIRSUSP_MAX_CHAMBERS], G[1], G_in[AIRSUSP_MAX_CHAMBERS];
+    int known[AIRSUSP_MAX_CHAMBERS] = {0}, i, l;
+    for (i = 0; i < net->n_chambers; i++) T[i] = 0.0; /* not read unless computed */
+    for (l = 0; l < net->n_links; l++) {
+        const airsusp_link *ln = &net->links[l];
+        if (ln->law.law == AIRSUSP_RESISTANCE_LAMINAR || ln->law.law == AIRSUSP_RESISTANCE_ORIFICE)
+            temperature_once(net, P, T, known, P[ln->a] >= P[ln->b] ? ln->a : ln->b);
+        G[l] = resistance_flow(&ln->law, P[ln->a], T[ln->a], P[ln->b], T[ln->b], net->R_g);
+    }
+    inflows(net, G, G_in);
+    for (i = 0; i < net->n_chambers; i++) rate[i] = G_in[i];
+    for (l = 0; l < net->n_links; l++)
+        temperature_once(net, P, T, known, G[l] >= 0.0 ? net->links[l].a : net->links[l].b);
+    *dE = dissipation(net, P, T, G);
+}
+
+airsusp_code network_nonlinear_rates(const airsusp_network *net, const double *ys, double x, double *P, double *rate,
+                                     double *dE, airsusp_error *err) {
+    double T[AIRSUSP_MAX_CHAMBERS], G[1], G_in[AIRSUSP_MAX_CHAMBERS], factor[AIRSUSP_MAX_CHAMBERS];
+    int i;
+    airsusp_code rc;
+    if (!net->thermal) {
+        if ((rc = network_pressures(net, ys, x, P, err)) != AIRSUSP_OK) return rc;
+        isentropic_rates(net, P, rate, dE);
+        return AIRSUSP_OK;
+    }
+    if ((rc = thermal_gas(net, ys, x, P, T, factor, err)) != AIRSUSP_OK) return rc;
+    network_gas_flows(net, 0, P, T, G);
+    inflows(net, G, G_in);
+    for (i = 0; i < net->n_chambers; i++) rate[i] = G_in[i];
+    *dE = dissipation(net, P, T, G);
+    thermal_energy_rates(net, T, G, factor, rate);
+    return AIRSUSP_OK;
 }
 
 void network_gas_pressure_rates(const airsusp_network *net, int linearized, const double *ys, const double *rate,

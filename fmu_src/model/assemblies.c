@@ -310,6 +310,7 @@ static airsusp_code gas_dynamics(const airsusp_assembly *a, const double *ys, do
                                  double *rate, double *dE, airsusp_error *err) {
     double T[AIRSUSP_MAX_CHAMBERS];
     airsusp_code rc;
+    if (!a->linearized) return network_nonlinear_rates(&a->net, ys, x, P, rate, dE, err);
     if ((rc = network_gas(&a->net, a->linearized, ys, x, P, T, err)) != AIRSUSP_OK) return rc;
     network_gas_rates(&a->net, a->linearized, ys, P, T, x, dx, rate, dE);
     return AIRSUSP_OK;
