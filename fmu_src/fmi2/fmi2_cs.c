@@ -799,7 +799,8 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real t, fmi2Real h, fmi2Boole
         report(c, fmi2Error, 1, "fmi2DoStep before fmi2ExitInitializationMode");
         return finish(c, FMI2SM_CALL_DO_STEP, fmi2Error);
     }
-    if (!(fabs(t - c->s.time) <= fmi2msg_time_tolerance(c->s.time))) {
+    /* the usual t == now first: the tolerance's ldexp costs more than the rest of the check */
+    if (!((t == c->s.time && isfinite(t)) || fabs(t - c->s.time) <= fmi2msg_time_tolerance(c->s.time))) {
         char text[512];
         fmi2msg_step_time(text, sizeof text, t, c->s.time);
         return refuse(c, "%s", text);

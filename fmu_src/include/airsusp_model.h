@@ -237,6 +237,7 @@ typedef struct {
     double h_w, T_w;    /* wall heat-transfer coefficient [W/(m2.K)], wall temperature [K] */
     double c_v, c_p;    /* specific heats [J/(kg.K)] */
     double T_mu;        /* the temperature [K] at which mu is given (the static one) */
+    double stroke_limit; /* network_stroke_limit of the chambers, which every step checks three times [m] */
 } airsusp_network;
 
 airsusp_resistance resistance_law(const airsusp_params *p);

@@ -52,6 +52,7 @@ static void gas(const airsusp_params *p, double T0, airsusp_network *net) {
     net->c_v = p->R_g / (p->gamma - 1.0);
     net->c_p = p->gamma * net->c_v;
     net->T_mu = T0;
+    net->stroke_limit = network_stroke_limit(net); /* the chambers are set */
 }
 
 /* BPR (Fig. 3): S isolated (its T0 never enters); DA grows and DB shrinks with the extension */
@@ -223,7 +224,7 @@ double network_stroke_limit(const airsusp_network *net) {
 
 airsusp_code network_check_stroke(const airsusp_network *net, double x, const char *name, airsusp_error *err) {
     int i;
-    if (fabs(x) <= network_stroke_limit(net)) return AIRSUSP_OK;
+    if (fabs(x) <= net->stroke_limit) return AIRSUSP_OK;
     for (i = 0; i < net->n_chambers; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
         if (ch->sigma != 0 && !(fabs(x) <= ch->h)) {
