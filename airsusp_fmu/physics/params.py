@@ -93,19 +93,30 @@ class _Validated:
     def as_dict(self) -> Dict[str, Any]:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
+    @classmethod
+    def _refuse_unknown(cls, values: Mapping[str, Any]) -> None:
+        """Rule: every name is a field; the error lists the valid ones."""
+        unknown = sorted(set(values) - {f.name for f in dataclasses.fields(cls)})
+        if unknown:
+            valid = ", ".join(f.name for f in dataclasses.fields(cls))
+            raise ParameterError([Violation(n, values[n], "", f"a parameter of {cls.__name__}: {valid}")
+                                  for n in unknown], cls.__name__)
+
     def replace(self, **changes: Any):
         """A copy with ``changes`` applied (validated again)."""
-        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
-        if unknown:
-            valid = ", ".join(f.name for f in dataclasses.fields(self))
-            raise ParameterError([Violation(n, changes[n], "", f"a parameter of {type(self).__name__}: {valid}")
-                                  for n in unknown], type(self).__name__)
+        self._refuse_unknown(changes)
         return dataclasses.replace(self, **changes)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]):
-        """Build from a name -> value mapping; unknown names are an error listing the valid ones."""
-        return cls().replace(**dict(values))
+        """Build from a name -> value mapping; unknown names are an error listing the valid ones.
+
+        The defaults and ``values`` are validated once, together (as ``cls().replace(**values)`` would, without
+        validating the defaults alone first: a sweep of design variants builds one per variant).
+        """
+        values = dict(values)
+        cls._refuse_unknown(values)
+        return cls(**values)
 
     def __iter__(self) -> Iterator[Tuple[str, Any]]:
         return iter(self.as_dict().items())

@@ -134,35 +134,64 @@ def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation
     return problems + output_violations(fmu, output, task.stiffness)
 
 
+def _task_key(task: SweepTask, fmu: FMUInstance) -> tuple:
+    """What :func:`_task_problems` reads of a task, as its messages would show it (the variants of a batch share
+    it: checked once; by repr and type, so that 1, 1.0 and True or 0.0 and -0.0 are checked each)."""
+    settings = (task.amplitude, task.steps_per_period, task.tol, task.max_periods, task.method, task.output,
+                task.stiffness)
+    return (id(fmu), id(task.frequencies)) + tuple((type(v).__name__, repr(v)) for v in settings)
+
+
 def _check_batch(tasks: Sequence[SweepTask], fmus: Sequence[FMUInstance], jobs, errors, engine=None) -> None:
     """Check every task and the batch's own settings at once: one ParameterError lists every problem.
 
     First each FMU must be one the driver can drive (its own error, naming what it needs).
     """
-    for fmu in fmus:
+    for fmu in {id(f): f for f in fmus}.values():
         road_inputs(fmu)
     problems: List[Optional[Violation]] = list(setting_violations({"jobs": jobs}))
     if errors not in ERRORS:
         problems.append(Violation("errors", errors, "", " or ".join(repr(e) for e in ERRORS)))
     problems.append(engine_violation(engine))
+    checked = set()   # the tasks (and their frequencies) live through the batch: their ids are theirs
     for task, fmu in zip(tasks, fmus):
+        key = _task_key(task, fmu)
+        if key in checked:
+            continue
+        checked.add(key)
         problems += [p for p in _task_problems(task, fmu) if p is not None and p not in problems]
     names = sorted({f.name for f in fmus})
     raise_all(problems, f"sweep of {names[0]}" if len(names) == 1 else "sweep")
 
 
-def _prepare(task: SweepTask, fmu: FMUInstance) -> _Prepared:
-    """A checked task (:func:`_check_batch`) with its start values checked and what it measures."""
+def _prepare(task: SweepTask, fmu: FMUInstance, specs: Dict[tuple, ResponseSpec]) -> _Prepared:
+    """A checked task (:func:`_check_batch`) with its start values checked and what it measures (``specs``: the
+    response specs found so far in the batch, by FMU, output and stiffness: the variants share theirs)."""
     values = fmu.check_start_values(task.start_values) if task.start_values is not None else \
         CheckedStartValues(model=fmu.name)
     freqs = np.asarray(task.frequencies, dtype=float).ravel()
-    return _Prepared(task, fmu, freqs, response_spec(fmu, task.output, task.stiffness), values)
+    key = (id(fmu), task.output, task.stiffness)
+    if key not in specs:
+        specs[key] = response_spec(fmu, task.output, task.stiffness)
+    return _Prepared(task, fmu, freqs, specs[key], values)
 
 
 def _open(task: SweepTask, fmu_dir) -> FMUInstance:
     if isinstance(task.fmu, FMUInstance):
         return task.fmu
     return cached_fmu(str(resolve_fmu(task.fmu, fmu_dir)))
+
+
+def _open_all(tasks: Sequence[SweepTask], fmu_dir) -> List[FMUInstance]:
+    """Each task's open FMU: a path or name that several tasks give (the variants of a batch) is resolved once."""
+    opened: Dict[Any, FMUInstance] = {}
+    out = []
+    for t in tasks:
+        key = t.fmu if isinstance(t.fmu, (str, Path)) else id(t.fmu)
+        if key not in opened:
+            opened[key] = _open(t, fmu_dir)
+        out.append(opened[key])
+    return out
 
 
 class SweepBatch(list):
@@ -254,13 +283,14 @@ def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=N
     and with ``errors="record"`` never loses a result to one failing FMU.
     """
     tasks = list(tasks)
-    fmus = [_open(t, fmu_dir) for t in tasks]
+    fmus = _open_all(tasks, fmu_dir)
     _check_batch(tasks, fmus, jobs, errors, engine)
     if engine == "c":
         resolve_engine(engine)   # no compiler: one clear error here, before any work
     if not tasks:
         return
-    prepared = [_prepare(t, f) for t, f in zip(tasks, fmus)]
+    specs: Dict[tuple, ResponseSpec] = {}
+    prepared = [_prepare(t, f, specs) for t, f in zip(tasks, fmus)]
     workers = dask_workers(client) if client is not None else (jobs or _default_workers(prepared))
     units = _units(prepared, workers, errors, engine)
     local = {str(p.fmu.path): p.fmu for p in prepared}
