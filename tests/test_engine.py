@@ -192,3 +192,28 @@ def test_the_command_line_chooses_the_engine(fmu_paths, tmp_path):
                      "--out", str(tmp_path / f"{engine}.csv"), "-q"]) == 0
     c, py = ((tmp_path / f"{e}.csv").read_text().splitlines() for e in ("c", "python"))
     assert len(c) == 3 and c == py        # printed to 10 digits: the two engines agree far below that
+
+
+def test_simulate_ride_and_compare_choose_the_engine(fmu_paths, fmu_dir, tmp_path, capsys, monkeypatch):
+    # each command hands --engine to the driver: with c the engine runs the road (Engine.simulate is called),
+    # with python it is not, and both write the same rows and metrics (the same steps through the same binary)
+    import json
+    from airsusp_fmu.cli.main import main
+    from airsusp_fmu.host.engine import Engine
+    from airsusp_fmu.ride import compare as ride_compare
+    calls, real_simulate, real_run_all = [], Engine.simulate, ride_compare._run_all
+    monkeypatch.setattr(Engine, "simulate", lambda self, *a, **k: calls.append(1) or real_simulate(self, *a, **k))
+    path, got = str(fmu_of(fmu_paths, "native", "BPRQuarterCar")), {}
+    for engine in ("c", "python"):
+        del calls[:]
+        out = tmp_path / f"{engine}.csv"
+        assert main(["simulate", path, "--road", "sine:amplitude=0.01,frequency=1.5", "--duration", "0.5",
+                     "--engine", engine, "--out", str(out), "-q"]) == 0
+        assert main(["ride", path, "--duration", "1", "--engine", engine, "--quiet", "--json"]) == 0
+        got[engine] = (out.read_text(), json.loads(capsys.readouterr().out), len(calls))
+    assert got["c"][:2] == got["python"][:2] and got["c"][2] == 2 and got["python"][2] == 0
+    engines = []
+    monkeypatch.setattr(ride_compare, "_run_all", lambda *a: engines.append(a[-1]) or real_run_all(*a))
+    assert main(["compare", "--fmu-dir", str(fmu_dir), "--kind", "native", "--out", str(tmp_path / "cmp"), "--length",
+                 "20", "--factors", "2", "--jobs", "1", "--quiet", "--engine", "python"]) == 0
+    assert engines == ["python"]

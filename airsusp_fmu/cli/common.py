@@ -194,6 +194,14 @@ def parallel_options(p: argparse.ArgumentParser) -> None:
                    help="run on an existing dask.distributed scheduler, e.g. tcp://host:8786")
 
 
+def engine_option(p) -> None:
+    """``--engine c|python``: where the FMU is stepped (:mod:`airsusp_fmu.host.engine`)."""
+    from ..host.engine import ENGINES
+    p.add_argument("--engine", choices=ENGINES, default=None,
+                   help="step the FMU in the C stepping engine (c: the same numbers, whole runs in C; an error "
+                        "without a C compiler) or in Python (default: c where it builds, else python)")
+
+
 # =========================================================================== checks before any work
 def check_numbers(args) -> None:
     """Check every numerical option given against its rule, and fmin < fmax; all problems in one usage error.

@@ -26,8 +26,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import (PROG, check_outputs, one_line, partial_written, print_error, set_options, write_history,
-                     writes_stdout)
+from .common import (PROG, check_outputs, engine_option, one_line, partial_written, print_error, set_options,
+                     write_history, writes_stdout)
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
@@ -59,6 +59,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--kind", choices=FMU_KINDS, default="python",
                    help="which FMU a model identifier means: python (pythonfmu, DIR/NAME.fmu) or native "
                         "(C, DIR/native/NAME.fmu); a .fmu path is used as it is (default python)")
+    engine_option(p)
     # SUPPRESS: a --quiet given before the subcommand (airsusp-fmu -q ride ...) is kept
     p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS,
                    help="no progress bar or messages")
@@ -217,7 +218,7 @@ def run_ride(args: argparse.Namespace) -> int:
             return 2
         try:
             data, m = ride_history(fmu, road, args.duration, values, outputs=fmu.outputs if args.out else (),
-                                   progress=not _quiet(args) and args.duration >= PROGRESS_FROM)
+                                   progress=not _quiet(args) and args.duration >= PROGRESS_FROM, engine=args.engine)
         except (FMUError, AirsuspError) as exc:
             if isinstance(exc, ParameterError):   # a setting's rule, refused before the run: a usage error
                 print_error("ride", one_line(exc))
@@ -295,7 +296,7 @@ def run_compare(args: argparse.Namespace) -> int:
     road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
     try:
         res = compare(road, fmu_dir=args.fmu_dir, factors=factors, jobs=args.jobs, progress=not _quiet(args),
-                      kind=args.kind, set_file=args.set_file)
+                      kind=args.kind, set_file=args.set_file, engine=args.engine)
     except AirsuspError as exc:
         code = 2 if isinstance(exc, ValueError) else 1
         print_error("compare", one_line(exc), "error" if code == 2 else "failed")

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import (EXIT_EPILOG, LinesHelpFormatter, PartialRunError, check_output_names, check_outputs, fmu_input,
-                     fmu_options, number_option, open_fmu, progress, quiet_option, save_plot, say, set_options,
-                     start_values, usage, warn, write_history, written)
+from .common import (EXIT_EPILOG, LinesHelpFormatter, PartialRunError, check_output_names, check_outputs,
+                     engine_option, fmu_input, fmu_options, number_option, open_fmu, progress, quiet_option, save_plot,
+                     say, set_options, start_values, usage, warn, write_history, written)
 
 #: what a run the FMU stops part way writes (the sidecar rule of airsusp_fmu.host.tables)
 PARTIAL_TEXT = ("A run the FMU stops part way writes the rows up to the failure, its sidecar saying where and why "
@@ -94,6 +94,7 @@ def _add_simulate(sub) -> None:
     s.add_argument("--out", type=Path, required=True, metavar="CSV",
                    help="CSV file to write (- for standard output), with its sidecar CSV.json")
     s.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot the time histories")
+    engine_option(s)
     quiet_option(s)
     s.set_defaults(handler=cmd_simulate)
 
@@ -207,7 +208,7 @@ def _simulate_to_file(args, fmu, road, duration, values, outputs):
             "start_values": dict(values)}
     try:
         data = fmu.simulate(road, duration, step=args.step, start_values=values, outputs=outputs,
-                            progress=progress(args))
+                            progress=progress(args), engine=args.engine)
     except FMUError as exc:
         partial = getattr(exc, "partial", None)
         if partial is None or len(partial) == 0:

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import (EXIT_EPILOG, check_output_names, check_outputs, dask_client, fmu_input, fmu_options,
-                     kind_option, number_option, open_fmu, parallel_options, progress, quiet_option,
+from .common import (EXIT_EPILOG, check_output_names, check_outputs, dask_client, engine_option, fmu_input,
+                     fmu_options, kind_option, number_option, open_fmu, parallel_options, progress, quiet_option,
                      result_metadata, save_plot, say, set_options, start_values, written)
 
 SWEEP_EPILOG = (
@@ -69,14 +69,6 @@ def errors_option(p) -> None:
                    help="a frequency the FMU fails (a stroke past its end stop): raise stops the sweep and writes "
                         "nothing; record keeps it as a NaN row marked failed=1 with the FMU's reason, measures the "
                         "others and exits 1 (default raise)")
-
-
-def engine_option(p) -> None:
-    """``--engine c|python``: where the FMU is stepped (:mod:`airsusp_fmu.host.engine`)."""
-    from ..host.engine import ENGINES
-    p.add_argument("--engine", choices=ENGINES, default=None,
-                   help="step the FMU in the C stepping engine (c: the same numbers, whole runs in C; an error "
-                        "without a C compiler) or in Python (default: c where it builds, else python)")
 
 
 def _add_paper(sub) -> None:
