@@ -80,6 +80,7 @@ typedef struct {
     int out_index[AIRSUSP_N_VARIABLES];
     double out[AIRSUSP_MAX_OUTPUTS];
     int out_valid;
+    int n_ranged, ranged[AIRSUSP_MAX_OUTPUTS]; /* the outputs that declare a range (AIRSUSP_OUTPUT_RANGED) */
 } instance;
 
 #define STATE_MAGIC 0x41495253u /* "AIRS" */
@@ -286,10 +287,11 @@ static void check_input_now(instance *c) {
    once per excursion, again only after it came back into its range. */
 static void report_excursions(instance *c) {
     char t[64], v[64];
-    int i;
-    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) {
+    int k;
+    for (k = 0; k < c->n_ranged; k++) { /* the others are never out of their range (-inf, inf) */
+        int i = c->ranged[k];
         double x = c->out[i];
-        int out = AIRSUSP_OUTPUT_RANGED[i] && isfinite(x) && (x < AIRSUSP_OUTPUT_MIN[i] || x > AIRSUSP_OUTPUT_MAX[i]);
+        int out = isfinite(x) && (x < AIRSUSP_OUTPUT_MIN[i] || x > AIRSUSP_OUTPUT_MAX[i]);
         if (out && !c->s.out_of_range[i]) {
             airsusp_format_number(c->s.time, t, sizeof t);
             airsusp_format_number(x, v, sizeof v);
@@ -304,9 +306,8 @@ static void report_excursions(instance *c) {
    failure to evaluate them is left to the read that needs them (it reports it with fmi2Error). */
 static void watch_outputs(instance *c) {
     airsusp_error err;
-    int i, any = 0;
-    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) any |= AIRSUSP_OUTPUT_RANGED[i];
-    if (!any || assembly_outputs(&c->model, c->s.w, c->s.dw, c->out, &err) != AIRSUSP_OK) return;
+    int i;
+    if (!c->n_ranged || assembly_outputs(&c->model, c->s.w, c->s.dw, c->out, &err) != AIRSUSP_OK) return;
     for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++)
         if (!isfinite(c->out[i])) return;
     c->out_valid = 1;
@@ -408,6 +409,8 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     c->sm = FMI2SM_INSTANTIATED;
     c->me = type == fmi2ModelExchange;
     for (i = 0; i < AIRSUSP_N_VARIABLES; i++) c->out_index[i] = AIRSUSP_VARIABLES[i].index;
+    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++)
+        if (AIRSUSP_OUTPUT_RANGED[i]) c->ranged[c->n_ranged++] = i;
     set_defaults(c);
     return c;
 }
@@ -651,7 +654,10 @@ static void save(const instance *c, saved_state *s) {
    initialized; one saved after an error keeps that error; a master that rolls back after an
    fmi2Discard can step again). */
 static void restore(instance *c, const saved_state *s) {
+    int i;
     c->s = *s;
+    for (i = 0; i < AIRSUSP_N_OUTPUT_NAMES; i++) /* an output without a range is never out of it */
+        if (!AIRSUSP_OUTPUT_RANGED[i]) c->s.out_of_range[i] = 0;
     c->sm = s->sm;
     c->out_valid = 0;
     if (c->s.initialized) {
