@@ -24,8 +24,8 @@ void matmul(int n, airsusp_matrix A, airsusp_matrix B, airsusp_matrix out) {
 }
 
 /* out = A x for a rows x cols matrix stored with row stride `stride` */
-/* Four rows at a time, each summed in column order as one row alone would be (the same bits): the four sums
-   are independent, so they do not wait on each other's additions. */
+/* Four rows at a time (the last two or three together), each summed in column order as one row alone would be
+   (the same bits): the sums are independent, so they do not wait on each other's additions. */
 void matvec(int rows, int cols, const double *A, size_t stride, const double *x, double *out) {
     int i = 0, j;
     for (; i + 4 <= rows; i += 4) {
@@ -41,6 +41,30 @@ void matvec(int rows, int cols, const double *A, size_t stride, const double *x,
         out[i + 1] = s1;
         out[i + 2] = s2;
         out[i + 3] = s3;
+    }
+    if (rows - i == 3) {
+        const double *a0 = A + (size_t)i * stride, *a1 = a0 + stride, *a2 = a1 + stride;
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+        for (j = 0; j < cols; j++) {
+            s0 += a0[j] * x[j];
+            s1 += a1[j] * x[j];
+            s2 += a2[j] * x[j];
+        }
+        out[i] = s0;
+        out[i + 1] = s1;
+        out[i + 2] = s2;
+        return;
+    }
+    if (rows - i == 2) {
+        const double *a0 = A + (size_t)i * stride, *a1 = a0 + stride;
+        double s0 = 0.0, s1 = 0.0;
+        for (j = 0; j < cols; j++) {
+            s0 += a0[j] * x[j];
+            s1 += a1[j] * x[j];
+        }
+        out[i] = s0;
+        out[i + 1] = s1;
+        return;
     }
     for (; i < rows; i++) {
         double s = 0.0;
