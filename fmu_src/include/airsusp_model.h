@@ -158,13 +158,17 @@ typedef struct {
     airsusp_matrix A;
     int n_cached, next;
     double cached_h[AIRSUSP_CACHE];
-    airsusp_matrix cached[AIRSUSP_CACHE];
     int has_q;                            /* a quadratic form s^T Q s is integrated along each step */
     airsusp_matrix Q;
+    /* the cache, last: only its first n_cached slots are ever read, so an init clears the fields above
+       (offsetof(airsusp_exact_step, cached)) and not these 43 kB */
+    airsusp_matrix cached[AIRSUSP_CACHE];
     airsusp_matrix cached_W[AIRSUSP_CACHE];
 } airsusp_exact_step;
 
 void exact_step_init(airsusp_exact_step *st, int n, airsusp_matrix A);
+/* An empty step of dimension 0 (no propagator cached), as exact_step_init leaves its fields but A. */
+void exact_step_clear(airsusp_exact_step *st);
 /* s <- expm(A h) s, exact for the autonomous linear system ds/dt = A s over any h [s]. */
 void exact_step(airsusp_exact_step *st, double *s, double h);
 /* Integrate s^T Q s, Q = c c^T scale, along the steps (c: n coefficients). */
@@ -319,7 +323,6 @@ typedef struct {
     int n_outputs;
     const char *output_names[AIRSUSP_MAX_OUTPUTS];
     int first_P, first_T, i_Q_w, i_E_diss;  /* where the chamber pressures, temperatures, Q_w, E_diss are (-1: none) */
-    airsusp_exact_step stepper;           /* linearized: expm(A h) of states plus input ramp */
     double out_C[AIRSUSP_MAX_OUTPUTS][AIRSUSP_MAX_DIM], out_d[AIRSUSP_MAX_OUTPUTS];
     /* end stops, tyre and the piecewise step (assemblies.py _piecewise_step) */
     int has_stop, piecewise, passive;     /* passive: the two-mass car's suspension is k, c */
@@ -329,10 +332,13 @@ typedef struct {
     double max_piece, piece;              /* longest and current regular piece [s] */
     double atol_pw[AIRSUSP_MAX_STATES];
     int mode_ready[AIRSUSP_N_MODES];
-    airsusp_matrix mode_A[AIRSUSP_N_MODES];
-    airsusp_exact_step mode_step[AIRSUSP_N_MODES];
     airsusp_params bump;                  /* sprung body: its parameters (the road) */
     int mode;                             /* model exchange: the mode held between events (exchange.c) */
+    /* the propagators, last: assembly_init clears the fields above and the stepper's own (not its cache);
+       a mode's matrix and step are set up before use (mode_ready) */
+    airsusp_exact_step stepper;           /* linearized: expm(A h) of states plus input ramp */
+    airsusp_matrix mode_A[AIRSUSP_N_MODES];
+    airsusp_exact_step mode_step[AIRSUSP_N_MODES];
 } airsusp_assembly;
 
 /* Build the assembly of kind for design from valid parameters (see params.c for the rules). */

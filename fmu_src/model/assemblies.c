@@ -11,6 +11,7 @@
 #include "airsusp_model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 /* the outputs before the chamber pressures, in the order of the Python outputs() (airsusp_physics.h);
@@ -188,7 +189,8 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
 void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design, const airsusp_params *p) {
     airsusp_matrix A;
     int ns;
-    memset(a, 0, sizeof *a);
+    memset(a, 0, offsetof(airsusp_assembly, stepper)); /* not the propagator caches (half a megabyte) */
+    exact_step_clear(&a->stepper);
     a->kind = kind;
     a->design = design;
     /* default_rtol: a pneumatic design with the ISO 6358 orifice sub-steps to the tighter tolerance */

@@ -2,10 +2,13 @@
 #include "airsusp_model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
+void exact_step_clear(airsusp_exact_step *st) { memset(st, 0, offsetof(airsusp_exact_step, cached)); }
+
 void exact_step_init(airsusp_exact_step *st, int n, airsusp_matrix A) {
-    memset(st, 0, sizeof *st);
+    exact_step_clear(st);
     st->n = n;
     memcpy(st->A, A, sizeof(airsusp_matrix));
 }
