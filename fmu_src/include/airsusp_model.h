@@ -158,13 +158,17 @@ typedef struct {
     airsusp_matrix A;
     int n_cached, next;
     double cached_h[AIRSUSP_CACHE];
-    airsusp_matrix cached[AIRSUSP_CACHE];
     int has_q;                            /* a quadratic form s^T Q s is integrated along each step */
     airsusp_matrix Q;
+    /* the cache, last: only its first n_cached slots are ever read, so an init clears the fields above
+       (offsetof(airsusp_exact_step, cached)) and not these 43 kB */
+    airsusp_matrix cached[AIRSUSP_CACHE];
     airsusp_matrix cached_W[AIRSUSP_CACHE];
 } airsusp_exact_step;
 
 void exact_step_init(airsusp_exact_step *st, int n, airsusp_matrix A);
+/* An empty step of dimension 0 (no propagator cached), as exact_step_init leaves its fields but A. */
+void exact_step_clear(airsusp_exact_step *st);
 /* s <- expm(A h) s, exact for the autonomous linear system ds/dt = A s over any h [s]. */
 void exact_step(airsusp_exact_step *st, double *s, double h);
 /* Integrate s^T Q s, Q = c c^T scale, along the steps (c: n coefficients). */
@@ -237,6 +241,7 @@ typedef struct {
     double h_w, T_w;    /* wall heat-transfer coefficient [W/(m2.K)], wall temperature [K] */
     double c_v, c_p;    /* specific heats [J/(kg.K)] */
     double T_mu;        /* the temperature [K] at which mu is given (the static one) */
+    double stroke_limit; /* network_stroke_limit of the chambers, which every step checks three times [m] */
 } airsusp_network;
 
 airsusp_resistance resistance_law(const airsusp_params *p);
@@ -275,6 +280,12 @@ void network_gas_flows(const airsusp_network *net, int linearized, const double 
    model's rates depend on dx: the states are chosen so (a jump of x between steps is then adiabatic). */
 void network_gas_rates(const airsusp_network *net, int linearized, const double *ys, const double *P, const double *T,
                        double x, double dx, double *rate, double *dE);
+/* network_gas then network_gas_rates of a nonlinear model (linearized = 0) without T: the same operations, so the
+   same bits, with each pow computed once and only where it is read (an isentropic chamber's temperature where a
+   flow law or the dissipation reads it, the thermal adiabat factor once per chamber): the right-hand side of
+   every Dormand-Prince stage, where pow is most of the cost. */
+airsusp_code network_nonlinear_rates(const airsusp_network *net, const double *ys, double x, double *P, double *rate,
+                                     double *dE, airsusp_error *err);
 /* dP/dt [Pa/s] of every chamber along the state rates `rate` at extension rate dx. */
 void network_gas_pressure_rates(const airsusp_network *net, int linearized, const double *ys, const double *rate,
                                 const double *P, double x, double dx, double *dP);
@@ -312,7 +323,6 @@ typedef struct {
     int n_outputs;
     const char *output_names[AIRSUSP_MAX_OUTPUTS];
     int first_P, first_T, i_Q_w, i_E_diss;  /* where the chamber pressures, temperatures, Q_w, E_diss are (-1: none) */
-    airsusp_exact_step stepper;           /* linearized: expm(A h) of states plus input ramp */
     double out_C[AIRSUSP_MAX_OUTPUTS][AIRSUSP_MAX_DIM], out_d[AIRSUSP_MAX_OUTPUTS];
     /* end stops, tyre and the piecewise step (assemblies.py _piecewise_step) */
     int has_stop, piecewise, passive;     /* passive: the two-mass car's suspension is k, c */
@@ -322,10 +332,13 @@ typedef struct {
     double max_piece, piece;              /* longest and current regular piece [s] */
     double atol_pw[AIRSUSP_MAX_STATES];
     int mode_ready[AIRSUSP_N_MODES];
-    airsusp_matrix mode_A[AIRSUSP_N_MODES];
-    airsusp_exact_step mode_step[AIRSUSP_N_MODES];
     airsusp_params bump;                  /* sprung body: its parameters (the road) */
     int mode;                             /* model exchange: the mode held between events (exchange.c) */
+    /* the propagators, last: assembly_init clears the fields above and the stepper's own (not its cache);
+       a mode's matrix and step are set up before use (mode_ready) */
+    airsusp_exact_step stepper;           /* linearized: expm(A h) of states plus input ramp */
+    airsusp_matrix mode_A[AIRSUSP_N_MODES];
+    airsusp_exact_step mode_step[AIRSUSP_N_MODES];
 } airsusp_assembly;
 
 /* Build the assembly of kind for design from valid parameters (see params.c for the rules). */
