@@ -120,3 +120,33 @@ def test_check_runs_fmi3_model_exchange(fmi3_paths):
     assert status.pop("compliance-checker") == "skip"       # it reads FMI 1.0 and 2.0 only
     assert status.pop("fmusim") == ("pass" if find("fmusim") else "skip")
     assert set(status.values()) == {"pass"}, [r.line() for r in results]
+
+
+def _cli(*args):
+    done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", *map(str, args)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done
+
+
+def test_cli_sweeps_and_rides_fmi3_model_exchange(fmu_dir, fmi3_paths, tmp_path):
+    # sweep: the passive car's |z/u| at 1 Hz through FMI 3.0 Model Exchange against Eq. 34,
+    # H = (1 + 2 zeta j r) / (1 - r^2 + 2 zeta j r), r = f / f_n (the CSV's analytic columns), to 1e-5
+    _cli("sweep", fmi3_paths["PassiveQuarterCar"], "--interface", "me", "--fmin", "1", "--fmax", "1", "--n", "1",
+         "--jobs", "1", "--out", tmp_path / "s.csv", "-q")
+    s = np.genfromtxt(tmp_path / "s.csv", delimiter=",", names=True)
+    assert abs(s["magnitude"] - s["analytic_magnitude"]) < 1e-5 * s["analytic_magnitude"]
+    assert abs(s["phase_deg"] - s["analytic_phase_deg"]) < 1e-3
+    # ride: the two-mass BPR car over 1 s of class C road through FMI 3.0 Model Exchange: its metrics equal FMI 2.0
+    # Model Exchange's to 1e-9 (the same road, solver and settings) and co-simulation's to 1e-3 (Model Exchange
+    # takes the road's cubic Hermite, co-simulation its chords: the tyre load, 1e-4 apart, sees that most)
+    metrics = {}
+    for key, fmu, extra in (("me3", fmi3_paths["BPRQuarterCar2"], ("--interface", "me")),
+                            ("me2", native_path(fmu_dir, "BPRQuarterCar2"), ("--interface", "me")),
+                            ("cs2", native_path(fmu_dir, "BPRQuarterCar2"), ())):
+        _cli("ride", fmu, *extra, "--road-class", "C", "--speed", "20", "--duration", "1", "--json",
+             tmp_path / f"{key}.json", "-q")
+        metrics[key] = json.loads((tmp_path / f"{key}.json").read_text())
+    for name in ("a_w", "vdv", "stroke_rms", "tyre_load_rms_ratio"):
+        assert metrics["me3"][name] == pytest.approx(metrics["me2"][name], rel=1e-9), name
+        assert metrics["me3"][name] == pytest.approx(metrics["cs2"][name], rel=1e-3), name
