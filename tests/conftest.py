@@ -160,6 +160,16 @@ def engine_cache(tmp_path_factory):
     del os.environ["AIRSUSP_FMU_CACHE"]
 
 
+@pytest.fixture
+def no_c_compiler(tmp_path, monkeypatch):
+    """A machine without a C compiler, as the C stepping engine sees it: ``$CC`` names no executable, an empty
+    engine cache, nothing loaded yet."""
+    from airsusp_fmu.host.engine import build
+    monkeypatch.setenv(build.CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.setattr(build, "_LOADED", {})
+
+
 @pytest.fixture(scope="session")
 def fmu_paths(tmp_path_factory):
     if os.environ.get("PYTEST_XDIST_WORKER") is None:  # one process: build in this run's folder

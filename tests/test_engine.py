@@ -103,10 +103,7 @@ def test_a_road_run_that_fails_part_way_keeps_the_same_partial_rows(fmu_paths):
         assert np.array_equal(py.partial[name], c.partial[name]), name
 
 
-def test_without_a_compiler_c_is_a_clear_error_and_the_default_is_python(fmu_paths, tmp_path, monkeypatch):
-    monkeypatch.setenv(build.CACHE_ENV, str(tmp_path / "cache"))
-    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
-    monkeypatch.setattr(build, "_LOADED", {})
+def test_without_a_compiler_c_is_a_clear_error_and_the_default_is_python(fmu_paths, no_c_compiler):
     with pytest.raises(EngineUnavailableError, match=r"C compiler.*engine='python'"):
         resolve_engine("c")
     assert resolve_engine(None) == "python"

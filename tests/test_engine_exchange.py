@@ -23,7 +23,7 @@ import pytest
 from airsusp_fmu.export.common import include_dir
 from airsusp_fmu.export.native import native_path
 from airsusp_fmu.host import roads, simulation
-from airsusp_fmu.host.engine import EngineUnavailableError, build, chosen_engine
+from airsusp_fmu.host.engine import EngineUnavailableError, chosen_engine
 from airsusp_fmu.host.exchange import MEInstance
 from airsusp_fmu.host.fmu import FMU
 from airsusp_fmu.host.roads.iso8608 import ISO8608Road
@@ -122,10 +122,7 @@ def test_a_failure_is_the_python_paths_error(fmu_dir, name, road, start, rtol, f
         assert np.array_equal(py.partial[name], c.partial[name]), name
 
 
-def test_without_a_compiler_model_exchange_runs_in_python(fmu_dir, tmp_path, monkeypatch):
-    monkeypatch.setenv(build.CACHE_ENV, str(tmp_path / "cache"))
-    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
-    monkeypatch.setattr(build, "_LOADED", {})
+def test_without_a_compiler_model_exchange_runs_in_python(fmu_dir, no_c_compiler):
     with FMU(native_path(fmu_dir, "PassiveQuarterCar"), build=False, interface="me") as me:
         with pytest.raises(EngineUnavailableError, match=r"C compiler.*engine='python'"):
             me.simulate(roads.Sine(0.01, 1.5), duration=0.05, step=1e-3, engine="c")
