@@ -167,10 +167,14 @@ class DeferredInterrupt:
     ----------
     active : bool
         False for an FMU whose model does not run in this interpreter (a native one): nothing is held.
+    flag : ctypes.c_int, optional
+        Set to 1 when a Ctrl-C is held, for a C loop that runs the FMU calls (the C stepping engine) to
+        stop at.
     """
 
-    def __init__(self, active: bool = True):
+    def __init__(self, active: bool = True, flag=None):
         self.active = active
+        self.flag = flag
         self.pending = False
         self._previous = None
 
@@ -184,6 +188,8 @@ class DeferredInterrupt:
 
     def _hold(self, signum, frame) -> None:
         self.pending = True
+        if self.flag is not None:
+            self.flag.value = 1
 
     def check(self) -> None:
         """Raise the KeyboardInterrupt of a Ctrl-C held so far."""

@@ -74,6 +74,8 @@ const char *eng_log_at(const Engine *e, long j, int *status, const char **catego
 const char *eng_failed_function(const Engine *e) { return e->failed_function; }
 int eng_failed_status(const Engine *e) { return e->failed_status; }
 double eng_failed_time(const Engine *e) { return e->failed_time; }
+/* where the caller's Ctrl-C handler writes 1 (Engine.stop) */
+volatile int *eng_stop_flag(Engine *e) { return &e->stop; }
 long eng_failed_step(const Engine *e) { return e->failed_step; }
 
 int eng_fail(Engine *e, const char *function, int status, double t, long step) {
@@ -246,6 +248,8 @@ static int eng_step(Engine *e, const EngIO *io, double *t, double h, double valu
                     long k) {
     double in[2];
     fmi2Component c = e->component;
+    if (e->stop)   /* a Ctrl-C: the caller raises it (no FMU call failed) */
+        return eng_fail(e, "the run (stopped by Ctrl-C)", fmi2Fatal, *t, k);
     in[0] = value;
     in[1] = rate;
     if (e->fmi_type == fmi2ModelExchange) {   /* CVode over the step, the input u + du (t - t_k) */

@@ -65,6 +65,9 @@ typedef struct {
     /* Model Exchange through the stepped units (exchange.c: eng_me_begin, eng_me_step) */
     EngMESettings me_settings;
     void *me_run;
+    /* set to 1 by the caller's Ctrl-C handler (a pythonfmu model's Python runs inside our calls): the run
+     * stops before its next step */
+    volatile int stop;
     const char *failed_function;
     int failed_status;
     double failed_time;

@@ -20,7 +20,7 @@ import numpy as np
 from ..instance import FMUInstance
 from ..locate import extract
 from ..start_values import violations_in_log
-from ..status import FMUError, LogMessage, RefusedStartValueError, raise_for_status
+from ..status import DeferredInterrupt, FMUError, LogMessage, RefusedStartValueError, raise_for_status
 from ...physics.errors import format_number
 from .build import EngineUnavailableError, engine_library
 
@@ -70,6 +70,7 @@ _PROTOTYPES = {
     "eng_failed_function": (ctypes.c_char_p, [ctypes.c_void_p]),
     "eng_failed_status": (ctypes.c_int, [ctypes.c_void_p]),
     "eng_failed_time": (ctypes.c_double, [ctypes.c_void_p]),
+    "eng_stop_flag": (ctypes.c_void_p, [ctypes.c_void_p]),
     "eng_failed_step": (ctypes.c_long, [ctypes.c_void_p]),
     "eng_stepped": (ctypes.c_long, [ctypes.c_void_p, ctypes.POINTER(_Start), ctypes.POINTER(_IO), ctypes.c_long, _dp,
                                     ctypes.c_int, _dp, ctypes.POINTER(_Stepped), ctypes.c_void_p]),
@@ -146,6 +147,7 @@ class Engine:
                                         self.fmi_type, err, len(err))
         if not self.handle:
             raise EngineUnavailableError(f"{fmu.name}: {err.value.decode('utf-8', 'replace')}")
+        self._stop = ctypes.c_int.from_address(self.lib.eng_stop_flag(self.handle))
 
     def __del__(self):
         try:
@@ -251,6 +253,17 @@ class Engine:
             from .model_exchange import configure
             configure(self)
 
+    def _call(self, function, *args):
+        """One engine run on this instance. A pythonfmu model runs in this interpreter, so a Ctrl-C during the
+        run would raise inside the slave (or pythonfmu's glue, which can crash on it): it is held
+        (:class:`~airsusp_fmu.host.status.DeferredInterrupt`), the engine stops before its next step, and the
+        KeyboardInterrupt is raised here."""
+        self._stop.value = 0
+        with DeferredInterrupt(active=self.fmu.kind == "python", flag=self._stop) as held:
+            result = function(self.handle, *args)
+            held.check()
+        return result
+
     # ------------------------------------------------------------------ measurement units
     def stepped(self, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str],
                 frequencies: np.ndarray, N: int, kernels: np.ndarray, settings: Mapping[str, Any]
@@ -268,9 +281,8 @@ class Engine:
         s = _Stepped(float(settings["amplitude"]), float(settings["tol"]), int(settings["min_periods"]),
                      int(settings["confirm"]), int(settings["max_periods"]), k.shape[0] - 1,
                      1 if len(outputs) > 1 else 0, 1 if settings.get("extrapolate") else 0)
-        done = self.lib.eng_stepped(self.handle, ctypes.byref(start), ctypes.byref(io), f.size,
-                                    f.ctypes.data_as(_dp), int(N), k.ctypes.data_as(_dp), ctypes.byref(s),
-                                    pts.ctypes.data)
+        done = self._call(self.lib.eng_stepped, ctypes.byref(start), ctypes.byref(io), f.size,
+                          f.ctypes.data_as(_dp), int(N), k.ctypes.data_as(_dp), ctypes.byref(s), pts.ctypes.data)
         del keep_s, keep_io
         return pts, int(done)
 
@@ -284,9 +296,9 @@ class Engine:
         n = slope.size
         rows = np.full((n + 1, len(order)), np.nan)
         done = ctypes.c_long()
-        status = self.lib.eng_simulate(self.handle, ctypes.byref(start), ctypes.byref(io), n, float(h),
-                                       w.ctypes.data_as(_dp), slope.ctypes.data_as(_dp), rows.ctypes.data_as(_dp),
-                                       ctypes.byref(done))
+        status = self._call(self.lib.eng_simulate, ctypes.byref(start), ctypes.byref(io), n, float(h),
+                            w.ctypes.data_as(_dp), slope.ctypes.data_as(_dp), rows.ctypes.data_as(_dp),
+                            ctypes.byref(done))
         del keep_s, keep_io
         return rows[:, [order.index(o) for o in outputs]], int(done.value), int(status)
 
