@@ -175,6 +175,31 @@ static void no_instance(fmi3InstanceEnvironment env, fmi3LogMessageCallback log,
     log3(env, log, 1, fmi3Error, "logStatusError", text);
 }
 
+/* A new FMI 3.0 instance of either interface over an FMI 2.0 engine of fmi2_type, its log relayed; its state
+   machine after the successful instantiation call `call`. NULL when the engine refuses (it has logged why). */
+static instance3 *new_instance3(fmi3String instanceName, fmi2Type fmi2_type, fmi3String instantiationToken,
+                                fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
+                                fmi3sm_call call) {
+    instance3 *c = (instance3 *)calloc(1, sizeof *c);
+    fmi2CallbackFunctions cb;
+    if (!c) return NULL;
+    c->env = instanceEnvironment;
+    c->log = logMessage;
+    c->logging_on = loggingOn;
+    memset(&cb, 0, sizeof cb);
+    cb.logger = engine_logger;
+    cb.componentEnvironment = c;
+    c->engine = (instance *)airsusp_fmi2Instantiate(instanceName, fmi2_type, instantiationToken, resourcePath, &cb,
+                                                    visible ? fmi2True : fmi2False, loggingOn ? fmi2True : fmi2False);
+    if (!c->engine) {
+        free(c);
+        return NULL;
+    }
+    c->sm = fmi3sm_after(FMI3SM_START_END, call, fmi3OK);
+    return c;
+}
+
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                          fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
@@ -183,8 +208,6 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3InstanceEnvironment instanceEnvironment,
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
-    instance3 *c;
-    fmi2CallbackFunctions cb;
     char text[256];
     (void)earlyReturnAllowed; /* a step never returns early: allowed or not, nothing changes */
     (void)requiredIntermediateVariables;
@@ -198,23 +221,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         no_instance(instanceEnvironment, logMessage, text);
         return NULL;
     }
-    c = (instance3 *)calloc(1, sizeof *c);
-    if (!c) return NULL;
-    c->env = instanceEnvironment;
-    c->log = logMessage;
-    c->logging_on = loggingOn;
-    memset(&cb, 0, sizeof cb);
-    cb.logger = engine_logger;
-    cb.componentEnvironment = c;
-    c->engine = (instance *)airsusp_fmi2Instantiate(instanceName, fmi2CoSimulation, instantiationToken, resourcePath,
-                                                    &cb, visible ? fmi2True : fmi2False,
-                                                    loggingOn ? fmi2True : fmi2False);
-    if (!c->engine) {
-        free(c);
-        return NULL;
-    }
-    c->sm = fmi3sm_after(FMI3SM_START_END, FMI3SM_CALL_INSTANTIATE_CS, fmi3OK);
-    return c;
+    return new_instance3(instanceName, fmi2CoSimulation, instantiationToken, resourcePath, visible, loggingOn,
+                         instanceEnvironment, logMessage, FMI3SM_CALL_INSTANTIATE_CS);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,

@@ -21,24 +21,8 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    instance3 *c = (instance3 *)calloc(1, sizeof *c);
-    fmi2CallbackFunctions cb;
-    if (!c) return NULL;
-    c->env = instanceEnvironment;
-    c->log = logMessage;
-    c->logging_on = loggingOn;
-    memset(&cb, 0, sizeof cb);
-    cb.logger = engine_logger;
-    cb.componentEnvironment = c;
-    c->engine = (instance *)airsusp_fmi2Instantiate(instanceName, fmi2ModelExchange, instantiationToken,
-                                                    resourcePath, &cb, visible ? fmi2True : fmi2False,
-                                                    loggingOn ? fmi2True : fmi2False);
-    if (!c->engine) {
-        free(c);
-        return NULL;
-    }
-    c->sm = fmi3sm_after(FMI3SM_START_END, FMI3SM_CALL_INSTANTIATE_ME, fmi3OK);
-    return c;
+    return new_instance3(instanceName, fmi2ModelExchange, instantiationToken, resourcePath, visible, loggingOn,
+                         instanceEnvironment, logMessage, FMI3SM_CALL_INSTANTIATE_ME);
 }
 
 /* ------------------------------------------------------------------ modes */
