@@ -21,7 +21,7 @@ from fmpy import extract, read_model_description
 from airsusp_fmu.catalog import FMU_NAMES
 from airsusp_fmu.export.native import native_path
 from fmi3_raw import ERROR, OK, Raw3
-from test_model_exchange import CASES, H, _co_simulation, _held_table, _inputs, _model_exchange, _on_grid
+from test_model_exchange import CASES, _co_simulation, _model_exchange, _on_grid, fmusim_held_run
 from tools import require_tool
 
 pytestmark = pytest.mark.fmu
@@ -48,16 +48,7 @@ def test_fmusim_runs_fmi3_model_exchange(fmi3_paths, tmp_path):
     # warning on the bump, where fmusim stops), finite values, on the held road
     exe = require_tool("fmusim")
     for name in FMU_NAMES:
-        path = fmi3_paths[name]
-        w, dw, _ = _inputs(path)
-        (tmp_path / "in.csv").write_text(f"time,{w},{dw}\n" + "".join(
-            f"{float(t)!r},{float(u)!r},{float(d)!r}\n" for t, u, d in _held_table(path)))
-        run = subprocess.run([exe, "--interface-type", "me", "--solver", "cvode", "--stop-time", "0.8",
-                              "--output-interval", str(H), "--input-file", str(tmp_path / "in.csv"),
-                              "--output-file", str(tmp_path / "out.csv"), str(path)],
-                             capture_output=True, text=True, timeout=120)
-        assert run.returncode == 0, (name, run.stdout[-1000:], run.stderr[-1000:])
-        out = np.genfromtxt(tmp_path / "out.csv", delimiter=",", names=True)
+        out = fmusim_held_run(exe, fmi3_paths[name], tmp_path)
         assert out["time"][-1] == pytest.approx(0.8) and all(np.all(np.isfinite(out[n])) for n in out.dtype.names)
 
 

@@ -212,18 +212,22 @@ def test_fmusim_runs_model_exchange(fmu_dir, tmp_path):
     # at an fmi2Warning, which the linearized cars give on the bump (a pressure leaving its declared range)
     exe = require_tool("fmusim")
     for name in FMU_NAMES:
-        path = native_path(fmu_dir, name)
-        w, dw, _ = _inputs(path)
-        table = _held_table(path)
-        (tmp_path / "in.csv").write_text(f"time,{w},{dw}\n" + "".join(
-            f"{float(t)!r},{float(u)!r},{float(d)!r}\n" for t, u, d in table))
-        run = subprocess.run([exe, "--interface-type", "me", "--solver", "cvode", "--stop-time", "0.8",
-                              "--output-interval", str(H), "--input-file", str(tmp_path / "in.csv"),
-                              "--output-file", str(tmp_path / "out.csv"), str(path)],
-                             capture_output=True, text=True, timeout=120)
-        assert run.returncode == 0, (name, run.stdout[-1000:], run.stderr[-1000:])
-        out = np.genfromtxt(tmp_path / "out.csv", delimiter=",", names=True)
+        out = fmusim_held_run(exe, native_path(fmu_dir, name), tmp_path)
         assert out["time"][-1] == pytest.approx(0.8) and all(np.all(np.isfinite(out[n])) for n in out.dtype.names)
+
+
+def fmusim_held_run(exe, path, folder):
+    """fmusim's Model Exchange run (its CVode) of the FMU at ``path`` over the held road table to 0.8 s, the
+    FMU's outputs at every ``H``; its exit status is asserted 0."""
+    w, dw, _ = _inputs(path)
+    (folder / "in.csv").write_text(f"time,{w},{dw}\n" + "".join(
+        f"{float(t)!r},{float(u)!r},{float(d)!r}\n" for t, u, d in _held_table(path)))
+    run = subprocess.run([exe, "--interface-type", "me", "--solver", "cvode", "--stop-time", "0.8",
+                          "--output-interval", str(H), "--input-file", str(folder / "in.csv"),
+                          "--output-file", str(folder / "out.csv"), str(path)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, (path.name, run.stdout[-1000:], run.stderr[-1000:])
+    return np.genfromtxt(folder / "out.csv", delimiter=",", names=True)
 
 
 # ---------------------------------------------------------------------- derivatives, Jacobian, refusals
