@@ -50,8 +50,17 @@ def test_ok_and_warning_return():
     assert raise_for_status("X", 1, "fmi2DoStep", [LogMessage(1, "logStatusWarning", "w")]) is None
 
 
+@pytest.fixture
+def sigint_raises():
+    """Ctrl-C raises KeyboardInterrupt in this process, as in a terminal: a run started as a shell's background
+    job inherits SIGINT ignored, and Python then installs no handler."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.mark.closed_form
-def test_a_ctrl_c_during_fmu_calls_is_held_and_raised_between_them():
+def test_a_ctrl_c_during_fmu_calls_is_held_and_raised_between_them(sigint_raises):
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     with pytest.raises(KeyboardInterrupt):
         with DeferredInterrupt() as held:
