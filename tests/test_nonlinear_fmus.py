@@ -30,8 +30,8 @@ OMEGA = 2 * math.pi * 1.5
 #: communication step [s] -> simulated span [s]. Masters accumulate time, so most steps are
 #: h (1 +- 1e-13); before the integrator stretched a sub-step that would leave a sliver, fmpy's
 #: simulate_fmu stopped at 0.0078 s with 1e-6 s steps and at 0.5002 s with 1e-4 s steps, so those
-#: spans cover the first failures (1e4 and 6e3 steps); the larger steps run for 2 s. About 22000
-#: steps per case at 90-150 us each keeps the 12 cases near half a minute.
+#: spans cover the first failures (1e4 and 6e3 steps); the larger steps run for 2 s (ONE_LAW_STEPS:
+#: the sizes each FMU takes with one law).
 SPANS = {1e-6: 0.01, 1e-5: 0.02, 1e-4: 0.6, 5e-4: 1.0, 1e-3: 2.0}
 
 
@@ -49,22 +49,42 @@ def _input_table(name, span, h):
                     dtype=[("time", float), (w, float), (dw, float)])
 
 
-@pytest.mark.parametrize("h", list(SPANS))
-@pytest.mark.parametrize("law", LAWS)
-@pytest.mark.parametrize("name", NONLINEAR)
+#: the command line: each FMU and law at one step size, the five sizes in turn (12 runs, about 2 s each). It runs
+#: fmpy's simulate_fmu with the same input (the table as CSV in %.18e, which reads back to the same doubles) and
+#: output interval (which alone sets a co-simulation's communication points), so it takes the same steps as
+#: the in-process run of that FMU, law and size, which it replaces: it asserts what that run asserts, and that
+#: the start values reached the FMU (read back from it)
+CLI_CASES = [(name, law, list(SPANS)[(3 * i + law - 1) % len(SPANS)])
+             for i, name in enumerate(NONLINEAR) for law in LAWS]
+#: the step sizes each FMU takes with one law only (every law on some FMU at each size: the command line's
+#: law, else the first): at these sizes every step of every law is one Dormand-Prince attempt, accepted and
+#: stretched to the step's end (counted for each FMU and law: 7 right-hand sides per step, no rejection), so
+#: the laws run the same step sequence and differ only in the right-hand side's values, which the larger steps
+#: (where the orifice law rejects sub-steps) take with every law
+ONE_LAW_STEPS = (1e-6, 1e-5)
+CASES = [(name, law, h) for name in NONLINEAR for h in SPANS
+         for law in (LAWS if h not in ONE_LAW_STEPS else
+                     [c[1] for c in CLI_CASES if c[0] == name and c[2] == h] or LAWS[:1])]
+SIMULATE_CASES = [c for c in CASES if c not in CLI_CASES]
+
+
+def _output(name):
+    return "stroke" if "QuarterCar" in name else "F_dyn"
+
+
+def _assert_reaches_the_stop_time(time, y, span, h):
+    """Every communication point up to the stop time, and the output finite and moving."""
+    assert time[-1] == pytest.approx(span, abs=h * 1e-6)
+    assert len(time) == pytest.approx(span / h + 1, abs=1)
+    assert np.all(np.isfinite(y)) and np.max(np.abs(y)) > 0
+
+
+@pytest.mark.parametrize("name,law,h", SIMULATE_CASES)
 def test_simulate_fmu_reaches_the_stop_time(fmu_paths, name, law, h):
     span = SPANS[h]
     res = fmpy.simulate_fmu(str(fmu_paths[name]), start_values={"linearized": False, "resistance": law},
                             stop_time=span, step_size=h, output_interval=h, input=_input_table(name, span, h))
-    assert res["time"][-1] == pytest.approx(span, abs=h * 1e-6)
-    assert len(res) == pytest.approx(span / h + 1, abs=1)
-    out = "stroke" if "QuarterCar" in name else "F_dyn"
-    assert np.all(np.isfinite(res[out])) and np.max(np.abs(res[out])) > 0
-
-
-#: the command line: each FMU and law at one step size, the five sizes in turn (12 runs, about 2 s each)
-CLI_CASES = [(name, law, list(SPANS)[(3 * i + law - 1) % len(SPANS)])
-             for i, name in enumerate(NONLINEAR) for law in LAWS]
+    _assert_reaches_the_stop_time(res["time"], res[_output(name)], span, h)
 
 
 @pytest.mark.parametrize("name,law,h", CLI_CASES)
@@ -74,13 +94,17 @@ def test_fmpy_command_line_reaches_the_stop_time(fmu_paths, tmp_path, name, law,
     csv_in, csv_out = tmp_path / "in.csv", tmp_path / "out.csv"
     np.savetxt(csv_in, np.column_stack([table[n] for n in table.dtype.names]), delimiter=",",
                header=",".join(table.dtype.names), comments="")
+    out = _output(name)
     cmd = [sys.executable, "-m", "fmpy", "simulate", str(fmu_paths[name]), "--start-values", "linearized", "false",
            "resistance", str(law), "--input-file", str(csv_in), "--output-interval", repr(h),
-           "--stop-time", repr(span), "--output-file", str(csv_out)]
+           "--stop-time", repr(span), "--output-variables", out, "linearized", "resistance",
+           "--output-file", str(csv_out)]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
-    last = csv_out.read_text().strip().splitlines()[-1]
-    assert float(last.split(",")[0]) == pytest.approx(span, abs=h * 1e-6), res.stdout + res.stderr
+    head, *rows = csv_out.read_text().strip().splitlines()
+    columns = dict(zip([n.strip('"') for n in head.split(",")], zip(*(row.split(",") for row in rows))))
+    assert set(columns["linearized"]) == {"False"} and set(map(float, columns["resistance"])) == {law}
+    _assert_reaches_the_stop_time(np.array(columns["time"], float), np.array(columns[out], float), span, h)
 
 
 _log_step = st.floats(-7.0, math.log10(0.5)).map(lambda e: 10.0 ** e)
