@@ -157,12 +157,22 @@ def road(t):
     return bump + sine
 
 
+#: sizes of the uneven plan's steps: one in each twentieth of [1e-4, 2e-2] s, more than the 16 propagators
+#: expm(A h) either kind keeps
+UNEVEN_SIZES = 20
+
+
 def step_plan(kind, duration=1.5):
     if kind == "uneven":
+        # drawn in random order from UNEVEN_SIZES sizes: a size not met before is a fresh propagator in both
+        # kinds, a repeated one the cached one, an evicted one computed again (41 fresh ones in 145 steps in the
+        # pythonfmu kind; a fresh one at every step, each size drawn from the whole interval, proved nothing
+        # more and was 60 % of this test's time)
         rng = random.Random(7)
+        sizes = [1e-4 + (2e-2 - 1e-4) * (k + rng.random()) / UNEVEN_SIZES for k in range(UNEVEN_SIZES)]
         hs, t = [], 0.0
         while t < duration:
-            hs.append(rng.uniform(1e-4, 2e-2))
+            hs.append(rng.choice(sizes))
             t += hs[-1]
         return hs
     h = float(kind)
