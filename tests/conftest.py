@@ -180,6 +180,26 @@ def fmu_paths(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def body_fmu(tmp_path_factory):
+    """The SprungBody FMU (a mass driven by a force: no road inputs, not in ``FMU_NAMES``) of the pythonfmu kind,
+    built once per test run with its native FMI 2.0 twin beside it (``native_path(body_fmu.parent,
+    "SprungBody")``); under pytest-xdist the workers share it, as they share ``fmu_paths``."""
+    from airsusp_fmu.export.build import build_all
+
+    def build(folder):
+        return build_all(folder, names=["SprungBody"], quiet=True, kind="all", fmi="2")["SprungBody"]
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:
+        return build(tmp_path_factory.mktemp("body"))
+    from filelock import FileLock
+    folder = tmp_path_factory.getbasetemp().parent / f"body-{_build_key()}"
+    index = folder / "body.json"
+    with FileLock(f"{folder}.lock"):
+        if not index.is_file():
+            index.write_text(json.dumps(str(build(folder))))
+    return Path(json.loads(index.read_text()))
+
+
+@pytest.fixture(scope="session")
 def fmu_dir(fmu_paths):
     return next(iter(fmu_paths.values())).parent
 

@@ -32,12 +32,6 @@ def one_line(err: str) -> str:
     return lines[0]
 
 
-@pytest.fixture(scope="module")
-def body_fmu(tmp_path_factory):
-    from airsusp_fmu.export.build import build_all
-    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
-
-
 # =========================================================================== exit 2
 @pytest.mark.parametrize("command", [["simulate", "--road", "sine", "--duration", "1"], ["sweep", "--n", "2"]])
 def test_an_fmu_without_road_inputs_is_refused(capsys, tmp_path, body_fmu, command):

@@ -388,12 +388,6 @@ def test_a_boolean_output_is_refused_for_a_sweep_naming_its_type(fmus):
     assert "F_tyre" in text and "lift_off," not in text      # the Real outputs listed, not the Boolean
 
 
-@pytest.fixture(scope="module")
-def body_fmu(tmp_path_factory):
-    from airsusp_fmu.export.build import build_all
-    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
-
-
 def test_an_fmu_without_road_inputs_is_refused_by_simulate_and_sweep(body_fmu):
     # the body's inputs are a force F [N] and its rate: it was driven with the road as a force (x/F = 1.25e7 at
     # 0.1 Hz, the body falling 4.9 m/s); now refused, naming its inputs and what the driver feeds

@@ -25,12 +25,6 @@ pytestmark = pytest.mark.fmu
 
 
 @pytest.fixture(scope="session")
-def body_fmu(tmp_path_factory):
-    from airsusp_fmu.export.build import build_all
-    return build_all(tmp_path_factory.mktemp("body"), names=["SprungBody"], quiet=True, fmi="2")["SprungBody"]
-
-
-@pytest.fixture(scope="session")
 def all_fmus(fmu_paths, body_fmu):
     """(kind, path) of every built FMU: the pythonfmu ones, and the native ones when that build exists."""
     out = [("python", p) for p in fmu_paths.values()] + [("python", body_fmu)]

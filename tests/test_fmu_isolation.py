@@ -37,10 +37,8 @@ for path in sys.argv[1:]:
 '''
 
 
-def test_fmus_run_beside_modules_of_the_same_plain_names(fmu_paths, tmp_path):
-    from airsusp_fmu.export.build import build_all
-    body = build_all(tmp_path, names=["SprungBody"], quiet=True, kind="python")["SprungBody"]
-    paths = [str(fmu_paths["BPRStrut"]), str(fmu_paths["BPRQuarterCar"]), str(body)]
+def test_fmus_run_beside_modules_of_the_same_plain_names(fmu_paths, body_fmu):
+    paths = [str(fmu_paths["BPRStrut"]), str(fmu_paths["BPRQuarterCar"]), str(body_fmu)]
     res = subprocess.run([sys.executable, "-c", POISON, *paths], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
     assert [ln.split()[-1] for ln in res.stdout.splitlines()] == ["6"] * 3, res.stdout

@@ -80,12 +80,10 @@ def test_body_refuses_bad_values_with_every_problem_named():
 
 
 # ---------------------------------------------------------------------- the FMU
-@pytest.fixture(scope="module")
-def fmus(tmp_path_factory, fmu_paths):
-    """The session's BPRStrut and BPRQuarterCar, and a SprungBody built here (pythonfmu kind)."""
-    from airsusp_fmu.export.build import build_all
-    body = build_all(tmp_path_factory.mktemp("toolchain"), names=["SprungBody"], quiet=True, kind="python")
-    return {**{n: fmu_paths[n] for n in ("BPRStrut", "BPRQuarterCar")}, **body}
+@pytest.fixture(scope="session")
+def fmus(fmu_paths, body_fmu):
+    """The session's BPRStrut, BPRQuarterCar and SprungBody (pythonfmu kind)."""
+    return {**{n: fmu_paths[n] for n in ("BPRStrut", "BPRQuarterCar")}, "SprungBody": body_fmu}
 
 
 class _Slave:

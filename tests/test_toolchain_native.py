@@ -30,12 +30,10 @@ from tools import require_module  # noqa: E402
 pytestmark = pytest.mark.fmu
 
 
-@pytest.fixture(scope="module")
-def pairs(tmp_path_factory, fmu_paths):
-    """{name: (pythonfmu path, native path)} of the body (built here) and the session's BPR strut."""
-    from airsusp_fmu.export.build import build_all
-    out = tmp_path_factory.mktemp("twins")
-    built = {**build_all(out, names=["SprungBody"], quiet=True, kind="all", fmi="2"), "BPRStrut": fmu_paths["BPRStrut"]}
+@pytest.fixture(scope="session")
+def pairs(fmu_paths, body_fmu):
+    """{name: (pythonfmu path, native path)} of the session's body and BPR strut."""
+    built = {"SprungBody": body_fmu, "BPRStrut": fmu_paths["BPRStrut"]}
     return {n: (p, build_native.native_path(p.parent, n)) for n, p in built.items()}
 
 
