@@ -5,8 +5,9 @@
 :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and returns
 ``{model identifier: Path}``; under pytest-xdist the workers share that one build (a folder named
 by the sources' hash beside the workers' temporary folders, made by the first worker under a file
-lock). ``staged_slaves`` lays out the FMU resources (slave scripts, base, ``airsusp_physics``) in a
-folder on ``sys.path`` so slaves can be instantiated in-process.
+lock); ``body_fmu`` is the SprungBody FMU (both kinds of FMI 2.0), built and shared the same way.
+``staged_slaves`` lays out the FMU resources (slave scripts, base, ``airsusp_physics``) in a folder on
+``sys.path`` so slaves can be instantiated in-process.
 
 The whole suite (no test named on the command line) runs on every core with pytest-xdist when it is
 installed; a selection runs in one process unless ``-n`` says otherwise; ``-p no:xdist`` or ``-n 0``
