@@ -5,40 +5,120 @@
   u' = du, du' = 0), so a step is exact to rounding whatever its size.
 - :func:`dopri45`: adaptive Dormand-Prince 5(4) over one communication step,
   to a stated relative/absolute tolerance.
+
+The propagators expm(A h) and the quadrature Gramians W(h) are kept in a process-wide memo
+(:data:`MEMO`) keyed by the bits of A (and of the quadratic form) and of h, behind each
+instance's own cache: every new instance of an FMU with the same parameters and step size
+reuses them instead of computing them again (the same computation, done once, so the same bits).
 """
 from __future__ import annotations
 
 import math
+import struct
+import threading
 from collections import OrderedDict
-from typing import Callable, List, Sequence, Tuple
+from operator import mul
+from typing import Callable, Hashable, List, Sequence, Tuple
 
 from .errors import IntegrationError
 from .linalg import Matrix, balance, expm, matmul, matvec, norm1
 
 
+class MatrixMemo:
+    """A bounded, thread-safe memo of matrices computed from exact inputs (least recently used out first).
+
+    Keys are bytes of the inputs' bits (:func:`matrix_key`), so two inputs share an entry only when
+    every double is the same (-0.0 and 0.0 differ); values are stored as tuples of tuples, which no
+    caller can change. Only results are kept: a computation that raises is not, and raises again next
+    time. pythonfmu instances may run in several threads: the table is changed under a lock (a
+    value two threads compute at once is the same bits, whichever is kept).
+    """
+
+    def __init__(self, maxsize: int = 256):
+        self.maxsize = maxsize
+        self._table: "OrderedDict[Hashable, Tuple[Tuple[float, ...], ...]]" = OrderedDict()
+        self._lock = threading.Lock()
+        self.hits = self.misses = 0
+
+    def get(self, key: Hashable, compute: Callable[[], Matrix]) -> Tuple[Tuple[float, ...], ...]:
+        """The value of ``key``, from ``compute()`` (outside the lock) the first time."""
+        with self._lock:
+            value = self._table.get(key)
+            if value is not None:
+                self._table.move_to_end(key)
+                self.hits += 1
+                return value
+            self.misses += 1
+        value = tuple(tuple(row) for row in compute())
+        with self._lock:
+            self._table[key] = value
+            self._table.move_to_end(key)
+            while len(self._table) > self.maxsize:
+                self._table.popitem(last=False)
+        return value
+
+    def clear(self) -> None:
+        """Forget every entry and reset the counters."""
+        with self._lock:
+            self._table.clear()
+            self.hits = self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+
+#: the process-wide memo of expm(A h) and W(h): 256 entries of at most 16 x 16 doubles, a few MB at most
+MEMO = MatrixMemo()
+
+
+def clear_memo() -> None:
+    """Empty :data:`MEMO` (the instances' own caches stay)."""
+    MEMO.clear()
+
+
+def matrix_key(*parts) -> bytes:
+    """The exact bits of matrices, vectors and numbers, with their shapes, as one memo key."""
+    out = []
+    for part in parts:
+        if isinstance(part, (int, float)):
+            out.append(struct.pack("<cd", b"s", part))
+            continue
+        rows = [list(r) for r in part] if part and isinstance(part[0], (list, tuple)) else [list(part)]
+        out.append(struct.pack("<cII", b"m", len(rows), len(rows[0]) if rows else 0))
+        for r in rows:
+            out.append(struct.pack(f"<{len(r)}d", *r))
+    return b"".join(out)
+
+
 class ExactLinearStep:
-    """Exact propagation of ``ds/dt = A s`` over any step ``h`` [s], with a small cache of expm(A h)."""
+    """Exact propagation of ``ds/dt = A s`` over any step ``h`` [s], with a small cache of expm(A h)
+    (in front of the process-wide :data:`MEMO`)."""
 
     def __init__(self, A: Matrix, cache_size: int = 16):
         self.A = A
         self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
         self._cache_size = cache_size
+        self._key = matrix_key(A)
 
     def propagator(self, h: float) -> Matrix:
         P = self._cache.get(h)
         if P is None:
-            Ah = [[a * h for a in row] for row in self.A]
-            # a step so long that A h (or its exponential) overflows has no exact value in doubles
-            if not all(math.isfinite(v) for row in Ah for v in row):
-                raise IntegrationError(f"the exact step over h = {h!r} s overflows (A h is not finite)")
-            P = expm(Ah)
-            if not all(math.isfinite(v) for row in P for v in row):
-                raise IntegrationError(f"the exact step over h = {h!r} s overflows (expm(A h) is not finite)")
+            P = MEMO.get(b"expm" + self._key + matrix_key(h), lambda: self._compute(h))
             self._cache[h] = P
             if len(self._cache) > self._cache_size:
                 self._cache.popitem(last=False)
         else:
             self._cache.move_to_end(h)
+        return P
+
+    def _compute(self, h: float) -> Matrix:
+        Ah = [[a * h for a in row] for row in self.A]
+        # a step so long that A h (or its exponential) overflows has no exact value in doubles
+        if not all(math.isfinite(v) for row in Ah for v in row):
+            raise IntegrationError(f"the exact step over h = {h!r} s overflows (A h is not finite)")
+        P = expm(Ah)
+        if not all(math.isfinite(v) for row in P for v in row):
+            raise IntegrationError(f"the exact step over h = {h!r} s overflows (expm(A h) is not finite)")
         return P
 
     def step(self, s: Sequence[float], h: float) -> List[float]:
@@ -84,12 +164,20 @@ class ExactQuadrature:
         self.A, self.rows, self.r = A, [list(c) for c in rows], list(r)
         self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
         self._cache_size = cache_size
+        self._key = b"gramian" + matrix_key(A, self.rows, self.r)
 
     def gramian(self, h: float) -> Matrix:
         W = self._cache.get(h)
         if W is not None:
             self._cache.move_to_end(h)
             return W
+        W = MEMO.get(self._key + matrix_key(h), lambda: self._compute(h))
+        self._cache[h] = W
+        if len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return W
+
+    def _compute(self, h: float) -> Matrix:
         A, n = self.A, len(self.A)
         d = balance(A)
         norm = norm1([[A[i][j] * d[j] / d[i] for j in range(n)] for i in range(n)]) if n else 0.0
@@ -111,9 +199,6 @@ class ExactQuadrature:
             W = [[a + b for a, b in zip(ra, rb)] for ra, rb in zip(W, _mat_tn(Phi, matmul(W, Phi)))]
         if not all(math.isfinite(v) for row in W for v in row):
             raise IntegrationError(f"the exact quadrature over h = {h!r} s overflows")
-        self._cache[h] = W
-        if len(self._cache) > self._cache_size:
-            self._cache.popitem(last=False)
         return W
 
     def integral(self, s: Sequence[float], h: float) -> float:
@@ -165,19 +250,21 @@ def _attempt(f: Callable[[float, List[float]], List[float]], t: float, y: List[f
     The norm is ``max_i |err_i| / (atol_i + rtol max(|y_i|, |y5_i|))``; it is inf when a stage left
     the region where ``f`` is finite or defined (``f`` raised one of :data:`_OUTSIDE_DOMAIN`).
     """
-    n = len(y)
     ks = [k1]
+    # each sum adds the terms a_ij k_j[m] (j = 0, 1, ...) in the same order with the same built-in sum as
+    # a generator over j would: the stage slopes are only transposed (zip) once per stage
     try:
         for i in range(1, 7):
             a = _A[i]
-            yi = [y[m] + hs * sum(a[j] * ks[j][m] for j in range(i)) for m in range(n)]
+            yi = [ym + hs * sum(map(mul, a, km)) for ym, km in zip(y, zip(*ks))]
             ks.append(f(t + _C[i] * hs, yi))
     except _OUTSIDE_DOMAIN:
         return y, k1, math.inf
     err = 0.0
-    for m in range(n):
-        e = hs * sum(_E[j] * ks[j][m] for j in range(7))
-        if not (math.isfinite(e) and math.isfinite(yi[m])):
+    isfinite = math.isfinite
+    for m, km in enumerate(zip(*ks)):
+        e = hs * sum(map(mul, _E, km))
+        if not (isfinite(e) and isfinite(yi[m])):
             return yi, ks[6], math.inf
         err = max(err, abs(e) / (atol[m] + rtol * max(abs(y[m]), abs(yi[m]))))
     return yi, ks[6], err  # the stage-7 point is the 5th-order solution (FSAL)

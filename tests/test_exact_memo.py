@@ -1,0 +1,109 @@
+"""The process-wide memo of the exact steps' propagators expm(A h) and quadrature Gramians W(h).
+
+A new instance with the parameters and step of an earlier one reuses that instance's matrices (the
+same objects: nothing is computed again); another parameter or step computes its own; the memo is
+bounded, keyed by the exact bits of its inputs, keeps no failed computation, and hands out tuples
+that no caller can change. Its values are those of the computation it saves (compared bit for bit).
+"""
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from airsusp_fmu.physics import BPRParams, IntegrationError, QuarterCar
+from airsusp_fmu.physics.integrators import MEMO, ExactLinearStep, MatrixMemo, clear_memo, matrix_key
+from airsusp_fmu.physics.linalg import expm
+
+pytestmark = pytest.mark.closed_form
+
+H = 1e-3
+
+
+def _stepped(**params) -> QuarterCar:
+    car = QuarterCar(BPRParams(linearized=True, **params))
+    car.step(H, 0.01, 0.0)
+    return car
+
+
+def test_a_second_instance_with_the_same_parameters_reuses_the_propagator_and_the_gramian():
+    clear_memo()
+    first = _stepped()
+    misses = MEMO.misses
+    assert misses == 2                                    # expm(A h) and W(h), once each
+    second = _stepped()
+    assert MEMO.misses == misses and MEMO.hits >= 2       # nothing computed again
+    assert second._stepper.propagator(H) is first._stepper.propagator(H)
+    assert second._quad.gramian(H) is first._quad.gramian(H)
+    assert second.y == first.y                            # and the same step, bit for bit
+    other = _stepped(R=first.params.R * 1.25)             # another resistance, another A: its own matrices
+    assert MEMO.misses == misses + 2
+    assert other._stepper.propagator(H) is not first._stepper.propagator(H)
+    assert other._stepper.propagator(H) != first._stepper.propagator(H)
+    first._stepper.propagator(2 * H)                      # another step length: its own propagator
+    assert MEMO.misses == misses + 3
+
+
+def test_the_memo_holds_the_values_of_the_computation_it_saves():
+    clear_memo()
+    car = _stepped()
+    P, W = car._stepper.propagator(H), car._quad.gramian(H)
+    fresh = expm([[a * H for a in row] for row in car.A])  # what ExactLinearStep computed before the memo
+    assert [list(r) for r in P] == fresh
+    clear_memo()
+    again = _stepped()
+    W2 = again._quad.gramian(H)
+    assert W2 is not W and W2 == W and again.y == car.y
+
+
+def test_the_values_cannot_be_changed_by_a_caller():
+    clear_memo()
+    P = _stepped()._stepper.propagator(H)
+    assert isinstance(P, tuple) and all(isinstance(row, tuple) for row in P)
+    with pytest.raises(TypeError):
+        P[0][0] = 1.0  # type: ignore[index]
+
+
+def test_the_memo_is_bounded_least_recently_used_first_out():
+    memo, computed = MatrixMemo(maxsize=4), []
+
+    def value(k):
+        computed.append(k)
+        return [[float(k)]]
+    for k in range(10):
+        memo.get(k, lambda k=k: value(k))
+    assert len(memo) == 4 and computed == list(range(10))
+    memo.get(9, lambda: value(9))                     # kept: not computed again
+    memo.get(0, lambda: value(0))                     # pushed out: computed again
+    assert computed == list(range(10)) + [0] and len(memo) == 4
+    assert len(MEMO) <= MEMO.maxsize
+
+
+def test_keys_are_the_exact_bits_and_failures_are_not_kept():
+    assert matrix_key([[0.0]]) != matrix_key([[-0.0]])      # equal as numbers, not as bits
+    assert matrix_key([[1.0, 2.0]]) != matrix_key([[1.0], [2.0]])
+    assert matrix_key([[1.0]], 1e-3) != matrix_key([[1.0]], 1e-3 * (1 + 2 ** -52))
+    clear_memo()
+    step = ExactLinearStep([[1e300, 0.0], [0.0, 1.0]])
+    for _ in range(2):                                      # raises each time: nothing was stored
+        with pytest.raises(IntegrationError, match="overflows"):
+            step.propagator(1e10)
+    assert len(MEMO) == 0
+
+
+def test_instances_in_several_threads_get_the_same_matrices():
+    clear_memo()
+    results, errors = [], []
+
+    def run():
+        try:
+            results.append(_stepped().y)
+        except Exception as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+    threads = [threading.Thread(target=run) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors and len(results) == 4 and all(r == results[0] for r in results)
+    assert len(MEMO) == 2
