@@ -91,12 +91,14 @@ class Network:
     def pressures(self, m: Sequence[float], x: float) -> List[float]:
         """Absolute pressures [Pa] of gas masses ``m`` [kg] at extension ``x`` [m] (Eq. 2 isentropes)."""
         out = []
+        gamma, R_g = self.gamma, self.R_g
         for ch, mi in zip(self.chambers, m):
-            if ch.volume(x) <= 0.0:
+            V = ch.volume(x)
+            if V <= 0.0:
                 raise StrokeLimitError(Violation("x", x, "m", f"the volume of chamber {ch.name[2:]} stays > 0"))
             if not mi > 0.0:
                 raise IntegrationError(f"gas mass of chamber {ch.name[2:]} = {mi!r} kg left the physical range (> 0)")
-            out.append(ch.pressure(mi, x, self.gamma, self.R_g))
+            out.append(ch.pressure_in(mi, V, gamma, R_g))
         return out
 
     def static_masses(self) -> List[float]:

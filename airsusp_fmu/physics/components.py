@@ -71,7 +71,11 @@ class Chamber:
 
     def pressure(self, m: float, x: float, gamma: float, R_g: float) -> float:
         """Absolute pressure [Pa] of gas mass ``m`` [kg] at extension ``x`` [m] on the isentrope of Eq. 2."""
-        return self.P0 * (m / (self.density0(R_g) * self.volume(x))) ** gamma
+        return self.pressure_in(m, self.volume(x), gamma, R_g)
+
+    def pressure_in(self, m: float, V: float, gamma: float, R_g: float) -> float:
+        """:meth:`pressure` [Pa] of gas mass ``m`` [kg] at the chamber's volume ``V`` [m3] (computed by the caller)."""
+        return self.P0 * (m / (self.density0(R_g) * V)) ** gamma
 
     # --- Eq. 4, linear: dp/dt = -k_x dx + k_G G_in with p = P - P0
     def linear_stiffness(self, gamma: float) -> float:

@@ -95,7 +95,11 @@ def range_text(name: str, unit: str) -> str:
 
 def outside(name: str, value: float) -> bool:
     """True when ``value`` is outside the declared range of output ``name`` (NaN is not: it is refused elsewhere)."""
-    lo, hi = declared_range(name)
+    return _beyond(value, *declared_range(name))
+
+
+def _beyond(value: float, lo: Optional[float], hi: Optional[float]) -> bool:
+    """True when ``value`` is below ``lo`` or above ``hi`` (a None bound: none on that side)."""
     return (lo is not None and value < lo) or (hi is not None and value > hi)
 
 
@@ -118,13 +122,15 @@ class RangeWatch:
     def __init__(self, names: Iterable[str]):
         self.names: List[str] = [n for n in names if declared_range(n) != (None, None)]
         self.out: Set[str] = set()
+        #: (name, min, max) of each watched output: the table is read once, not at every step
+        self._bounds = [(n, *declared_range(n)) for n in self.names]
 
     def update(self, values: Mapping[str, float]) -> List[str]:
         """Record ``values`` (a name -> value mapping holding every watched name); the names that just left."""
         left = []
-        for name in self.names:
+        for name, lo, hi in self._bounds:
             v = values[name]
-            if math.isfinite(v) and outside(name, v):
+            if math.isfinite(v) and _beyond(v, lo, hi):
                 if name not in self.out:
                     self.out.add(name)
                     left.append(name)
