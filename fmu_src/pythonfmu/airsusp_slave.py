@@ -102,6 +102,20 @@ def parameter_specs(params_cls, exclude: Sequence[str] = (), unused: Optional[Di
     return specs
 
 
+#: (parameter class, exclude, unused) -> its parameter_specs: pythonfmu runs an FMU's script (so makes its slave
+#: class) anew for every instance, this module once per process; the VarSpecs are only read
+_PARAMETER_SPECS: Dict[tuple, List[VarSpec]] = {}
+
+
+def _shared_parameter_specs(params_cls, exclude: Sequence[str], unused: Dict[str, str]) -> List[VarSpec]:
+    """:func:`parameter_specs`, made once per process for each interface."""
+    key = (params_cls, tuple(exclude), tuple(sorted(unused.items())))
+    specs = _PARAMETER_SPECS.get(key)
+    if specs is None:
+        specs = _PARAMETER_SPECS.setdefault(key, parameter_specs(params_cls, exclude, unused))
+    return specs
+
+
 class AirsuspSlave(Fmi2Slave):
     """Base slave. Subclasses set ``params_cls``, ``assembly``, ``inputs``, ``outputs``, ``exclude``, ``unused``."""
 
@@ -137,7 +151,7 @@ class AirsuspSlave(Fmi2Slave):
         # road / extension (value, rate) over the next step: as set by the master, or the end of the last ramp
         self._w_set = 0.0
         self._dw_set = 0.0
-        for spec in parameter_specs(self.params_cls, self.exclude, self.unused):
+        for spec in _shared_parameter_specs(self.params_cls, self.exclude, self.unused):
             self._add(spec)
         (wn, wu, wd), (dn, du, dd) = self.inputs
         self._add(VarSpec(wn, "Real", "input", wu, wd, 0.0, display=_OUTPUT_DISPLAY.get(wu)))
