@@ -197,6 +197,10 @@ class ExactQuadrature:
         for j in range(k):
             Phi = expm([[a * tau * 2.0 ** j for a in row] for row in A])
             W = [[a + b for a, b in zip(ra, rb)] for ra, rb in zip(W, _mat_tn(Phi, matmul(W, Phi)))]
+            if not all(math.isfinite(v) for row in W for v in row):
+                # an entry that overflowed stays inf or NaN in every later doubling (W + Phi^T W Phi), so
+                # the step is refused now: a step of 1e300 s would otherwise run about 1000 more expm
+                break
         if not all(math.isfinite(v) for row in W for v in row):
             raise IntegrationError(f"the exact quadrature over h = {h!r} s overflows")
         return W
