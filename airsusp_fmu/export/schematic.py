@@ -179,8 +179,16 @@ def _force_element(ax, x):
     ax.plot([x, x], [5.0, _TOP], color="black", lw=1.5)
 
 
+#: the PNG of each composition drawn in this process, by its repr: the kinds of one model (pythonfmu, native,
+#: FMI 3.0) carry the same icon, and a drawing costs matplotlib about 0.3 s of a build
+_DRAWN: Dict[str, bytes] = {}
+
+
 def schematic_png(comp: Composition) -> bytes:
     """The schematic of ``comp`` as PNG bytes (SIZE_IN x SIZE_IN inches at DPI)."""
-    buf = io.BytesIO()
-    draw(comp).savefig(buf, format="png", dpi=DPI, facecolor="white")
-    return buf.getvalue()
+    key = repr(comp)
+    if key not in _DRAWN:
+        buf = io.BytesIO()
+        draw(comp).savefig(buf, format="png", dpi=DPI, facecolor="white")
+        _DRAWN[key] = buf.getvalue()
+    return _DRAWN[key]
