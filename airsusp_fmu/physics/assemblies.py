@@ -122,10 +122,9 @@ class Assembly:
 
     def step(self, h: float, w: float, dw: float) -> None:
         """Advance over ``h`` [s] with the input ramp ``w + dw tau`` [m, m/s]."""
-        if not (type(h) is float and 0.0 < h < math.inf):  # the rule "positive", looked up only to report it
-            problem = violation("communicationStepSize", h, "s", "positive")
-            if problem is not None:
-                raise InputError(problem)
+        problem = violation("communicationStepSize", h, "s", "positive")
+        if problem is not None:
+            raise InputError(problem)
         self.check_inputs(w, dw)
         h_try = self.h_try
         if self.piecewise:

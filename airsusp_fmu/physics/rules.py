@@ -54,6 +54,13 @@ class Rule:
 
     def holds(self, value: Any, context: Any = None) -> bool:
         """True when ``value`` satisfies this rule (type, finiteness and the test)."""
+        if type(value) is float and self.kind == "real":  # every step size and fmi2SetReal value: the short way
+            if not math.isfinite(value):
+                return False
+            try:
+                return bool(self.test(value, context))
+            except (TypeError, ValueError, ArithmeticError, AttributeError):
+                return False
         if self.kind == "boolean":
             return isinstance(value, bool) and bool(self.test(value, context))
         if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -257,9 +257,7 @@ class AirsuspSlave(Fmi2Slave):
                          f"set them before fmi2ExitInitializationMode (or fmi2Reset first)")
             return
         rule = "finite" if spec.kind == "Real" else spec.rule if spec.kind == "Integer" else None
-        # a finite float holds the rule "finite" (what fmi2SetReal passes, every step): no lookup of the rule
-        finite_real = rule == "finite" and type(value) is float and math.isfinite(value)
-        problem = violation(name, value, spec.unit, rule) if rule is not None and not finite_real else None
+        problem = violation(name, value, spec.unit, rule) if rule is not None else None
         if problem is not None:
             self._report(str(problem))
             return
