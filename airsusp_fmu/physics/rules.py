@@ -55,12 +55,7 @@ class Rule:
     def holds(self, value: Any, context: Any = None) -> bool:
         """True when ``value`` satisfies this rule (type, finiteness and the test)."""
         if type(value) is float and self.kind == "real":  # every step size and fmi2SetReal value: the short way
-            if not math.isfinite(value):
-                return False
-            try:
-                return bool(self.test(value, context))
-            except (TypeError, ValueError, ArithmeticError, AttributeError):
-                return False
+            return math.isfinite(value) and self._passes(value, context)
         if self.kind == "boolean":
             return isinstance(value, bool) and bool(self.test(value, context))
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -71,6 +66,10 @@ class Rule:
                     return False
         elif not math.isfinite(value):
             return False
+        return self._passes(value, context)
+
+    def _passes(self, value: Any, context: Any) -> bool:
+        """The rule's own test on a value of its kind (a test that cannot take the value fails it)."""
         try:
             return bool(self.test(value, context))
         except (TypeError, ValueError, ArithmeticError, AttributeError):
