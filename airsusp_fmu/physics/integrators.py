@@ -90,26 +90,36 @@ def matrix_key(*parts) -> bytes:
     return b"".join(out)
 
 
+class StepSizeCache:
+    """One owner's matrices for its last ``size`` step sizes h [s] (the fast path of a step), in front of
+    :data:`MEMO` under ``key`` + the bits of h; ``compute(h)`` makes a matrix neither holds."""
+
+    def __init__(self, key: bytes, compute: Callable[[float], Matrix], size: int):
+        self._key, self._compute, self._size = key, compute, size
+        self._table: "OrderedDict[float, Matrix]" = OrderedDict()
+
+    def get(self, h: float) -> Matrix:
+        M = self._table.get(h)
+        if M is not None:
+            self._table.move_to_end(h)
+            return M
+        M = MEMO.get(self._key + matrix_key(h), lambda: self._compute(h))
+        self._table[h] = M
+        if len(self._table) > self._size:
+            self._table.popitem(last=False)
+        return M
+
+
 class ExactLinearStep:
     """Exact propagation of ``ds/dt = A s`` over any step ``h`` [s], with a small cache of expm(A h)
     (in front of the process-wide :data:`MEMO`)."""
 
     def __init__(self, A: Matrix, cache_size: int = 16):
         self.A = A
-        self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
-        self._cache_size = cache_size
-        self._key = matrix_key(A)
+        self._cache = StepSizeCache(b"expm" + matrix_key(A), self._compute, cache_size)
 
     def propagator(self, h: float) -> Matrix:
-        P = self._cache.get(h)
-        if P is None:
-            P = MEMO.get(b"expm" + self._key + matrix_key(h), lambda: self._compute(h))
-            self._cache[h] = P
-            if len(self._cache) > self._cache_size:
-                self._cache.popitem(last=False)
-        else:
-            self._cache.move_to_end(h)
-        return P
+        return self._cache.get(h)
 
     def _compute(self, h: float) -> Matrix:
         Ah = [[a * h for a in row] for row in self.A]
@@ -162,20 +172,10 @@ class ExactQuadrature:
 
     def __init__(self, A: Matrix, rows: Sequence[Sequence[float]], r: Sequence[float], cache_size: int = 16):
         self.A, self.rows, self.r = A, [list(c) for c in rows], list(r)
-        self._cache: "OrderedDict[float, Matrix]" = OrderedDict()
-        self._cache_size = cache_size
-        self._key = b"gramian" + matrix_key(A, self.rows, self.r)
+        self._cache = StepSizeCache(b"gramian" + matrix_key(A, self.rows, self.r), self._compute, cache_size)
 
     def gramian(self, h: float) -> Matrix:
-        W = self._cache.get(h)
-        if W is not None:
-            self._cache.move_to_end(h)
-            return W
-        W = MEMO.get(self._key + matrix_key(h), lambda: self._compute(h))
-        self._cache[h] = W
-        if len(self._cache) > self._cache_size:
-            self._cache.popitem(last=False)
-        return W
+        return self._cache.get(h)
 
     def _compute(self, h: float) -> Matrix:
         A, n = self.A, len(self.A)
