@@ -4,8 +4,9 @@
 (native) as FMI 3.0 too (``fmi3_paths``), once per test run (the way a user does, through
 :func:`airsusp_fmu.export.build.build_all`, including the fmpy validation) and returns
 ``{model identifier: Path}``; under pytest-xdist the workers share that one build (a folder named
-by the sources' hash beside the workers' temporary folders, made by the first worker under a file
-lock); ``body_fmu`` is the SprungBody FMU (both kinds of FMI 2.0), built and shared the same way.
+by the sources' hash beside the workers' temporary folders, each part made by the first worker under a
+file lock; ``fmu_paths`` waits for the two kinds of FMI 2.0, ``fmu_dir`` and ``fmi3_paths`` for all);
+``body_fmu`` is the SprungBody FMU (both kinds of FMI 2.0), built and shared the same way.
 ``staged_slaves`` lays out the FMU resources (slave scripts, base, ``airsusp_physics``) in a folder on
 ``sys.path`` so slaves can be instantiated in-process.
 
@@ -126,15 +127,18 @@ BUILD_PARTS = {"native": dict(kind="native", fmi="2"), "python": dict(kind="pyth
                "fmi3": dict(kind="native", fmi="3")}
 
 
-def _shared_build(folder: Path) -> dict:
+def _shared_build(folder: Path, needed=tuple(BUILD_PARTS)) -> dict:
     """The FMUs in ``folder``, each part (:data:`BUILD_PARTS`) built by the first worker that takes its lock:
-    two workers build two parts side by side, a later one waits for all. Returns the pythonfmu FMUs (as
-    build_all)."""
+    two workers build two parts side by side; then a worker waits only for the parts it ``needed`` (the one
+    whose parts are done goes on to its tests while the other builds the rest). Returns ``{part: {model
+    identifier: Path}}``."""
     from filelock import FileLock, Timeout
     from airsusp_fmu.export.build import build_all
     done = {}
-    for wait in (0, -1):  # first take a kind nobody builds yet, then wait for the others
+    for wait in (0, -1):  # first take a part nobody builds yet, then wait for the needed ones
         for kind, part in BUILD_PARTS.items():
+            if kind in done or (wait and kind not in needed):
+                continue
             index = folder / f"{kind}.json"
             try:
                 with FileLock(f"{folder}-{kind}.lock", timeout=wait):
@@ -144,7 +148,7 @@ def _shared_build(folder: Path) -> dict:
             except Timeout:
                 continue
             done[kind] = {name: Path(path) for name, path in json.loads(index.read_text()).items()}
-    return done["python"]
+    return done
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -177,8 +181,12 @@ def fmu_paths(tmp_path_factory):
     if os.environ.get("PYTEST_XDIST_WORKER") is None:  # one process: build in this run's folder
         from airsusp_fmu.export.build import build_all
         return build_all(tmp_path_factory.mktemp("fmus"), quiet=True)
+    return _shared_build(_shared_folder(tmp_path_factory), ("python", "native"))["python"]
+
+
+def _shared_folder(tmp_path_factory) -> Path:
     # the parent of a worker's temporary folder is the run's, shared by all its workers
-    return _shared_build(tmp_path_factory.getbasetemp().parent / f"fmus-{_build_key()}")
+    return tmp_path_factory.getbasetemp().parent / f"fmus-{_build_key()}"
 
 
 @pytest.fixture(scope="session")
@@ -202,7 +210,10 @@ def body_fmu(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def fmu_dir(fmu_paths):
+def fmu_dir(fmu_paths, tmp_path_factory):
+    """The build folder, every part of it built (a test that names an FMU by kind and FMI version finds it)."""
+    if os.environ.get("PYTEST_XDIST_WORKER") is not None:
+        _shared_build(_shared_folder(tmp_path_factory))
     return next(iter(fmu_paths.values())).parent
 
 

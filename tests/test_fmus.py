@@ -197,7 +197,9 @@ def test_strut_dynamic_stiffness_low_and_high_frequency(fmu_paths, arch):
         K_low = steady_gain(m, w_low, amplitude=1e-3, settle_s=10 / co["omega_pole"] + 2 * math.pi / w_low,
                             fit_periods=2, inputs=("x", "dx"), out="F_dyn")
         m.restart()
-        K_high = steady_gain(m, w_high, amplitude=1e-3, settle_s=10 / co["omega_zero"],
+        # the transient is the pole's alone (K(s) has its one pole at -omega_pole), so 10 of its time constants
+        # leave e^-10 = 4.5e-5 of it: far below the 0.5 % compared
+        K_high = steady_gain(m, w_high, amplitude=1e-3, settle_s=10 / co["omega_pole"],
                              fit_periods=2, inputs=("x", "dx"), out="F_dyn")
     # Eq. 16 / 24: |F/x| -> k_low (BPR k_S, FAV k_SA) well below the zero and k_high (BPR k_S + k_D,
     # FAV k_S) well above the pole; at a factor 50 from the corners the exact value differs from the

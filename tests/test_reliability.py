@@ -6,8 +6,10 @@ initialize, step, terminate, free, unload (dlclose), through the package's raw i
 ctypes stand-in for fmpy's FMU2Slave: fmpy wraps each of the library's functions in Python at every load
 (3 ms a load, most of a native cycle), which only the host pays; the FMU sees the same calls.
 Resident memory is read from /proc/self/statm (resident pages x page size) after a warm-up of 50
-cycles and again after 1000 more: it may grow less than 10 MB for the pythonfmu kind (an interpreter
-inside) and less than 1 MB for the native kind.
+cycles and again after 1000 more: it may grow less than 4 MB for the pythonfmu kind (an interpreter
+inside; pythonfmu 0.7.0 itself keeps about 2 kB of each instantiation) and less than 1 MB for the native kind.
+The pythonfmu bound is below the 5.5 MB a class made anew by each instantiation and never freed gave
+(airsusp_slave.first_definition).
 
 Files: an FMU runs with its working directory, HOME and TMPDIR in empty temporary folders; afterwards
 they are still empty (the extraction folder, made in TMPDIR, is removed at exit) and while it ran, the
@@ -31,7 +33,7 @@ from fmu_kinds import CASES, fmu_of
 pytestmark = pytest.mark.fmu
 
 CYCLES, WARMUP = 1000, 50
-LIMIT_MB = {"python": 10.0, "native": 1.0}
+LIMIT_MB = {"python": 4.0, "native": 1.0}
 
 _CYCLER = textwrap.dedent("""
     import ctypes, json, os, sys

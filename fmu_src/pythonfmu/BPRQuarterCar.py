@@ -15,3 +15,6 @@ class BPRQuarterCar(base.AirsuspSlave):
     assembly = physics.QuarterCar
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car_outputs(('P_S', 'P_DA', 'P_DB'), 'Mass flow through the by-pass resistance, DA to DB')
+
+
+BPRQuarterCar = base.first_definition(globals(), BPRQuarterCar)  # pythonfmu re-runs this script per instance

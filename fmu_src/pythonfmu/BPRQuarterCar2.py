@@ -16,3 +16,6 @@ class BPRQuarterCar2(base.AirsuspSlave):
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car2_outputs(('P_S', 'P_DA', 'P_DB'), 'Mass flow through the by-pass resistance, DA to DB')
     boolean_outputs = base.TWO_MASS_BOOLEAN_OUTPUTS
+
+
+BPRQuarterCar2 = base.first_definition(globals(), BPRQuarterCar2)  # pythonfmu re-runs this script per instance

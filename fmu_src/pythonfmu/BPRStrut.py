@@ -17,3 +17,6 @@ class BPRStrut(base.AirsuspSlave):
     unused = {'g': 'a strut carries no mass; the host applies gravity to its bodies'}
     inputs = base.STRUT_INPUTS
     outputs = base.strut_outputs(('P_S', 'P_DA', 'P_DB'), 'Mass flow through the by-pass resistance, DA to DB')
+
+
+BPRStrut = base.first_definition(globals(), BPRStrut)  # pythonfmu re-runs this script per instance

@@ -15,3 +15,6 @@ class FAVQuarterCar(base.AirsuspSlave):
     assembly = physics.QuarterCar
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car_outputs(('P_S', 'P_A'), 'Mass flow through the resistance, spring S to reservoir A')
+
+
+FAVQuarterCar = base.first_definition(globals(), FAVQuarterCar)  # pythonfmu re-runs this script per instance

@@ -16,3 +16,6 @@ class FAVQuarterCar2(base.AirsuspSlave):
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car2_outputs(('P_S', 'P_A'), 'Mass flow through the resistance, spring S to reservoir A')
     boolean_outputs = base.TWO_MASS_BOOLEAN_OUTPUTS
+
+
+FAVQuarterCar2 = base.first_definition(globals(), FAVQuarterCar2)  # pythonfmu re-runs this script per instance

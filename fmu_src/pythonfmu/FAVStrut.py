@@ -17,3 +17,6 @@ class FAVStrut(base.AirsuspSlave):
     unused = {'g': 'a strut carries no mass; the host applies gravity to its bodies'}
     inputs = base.STRUT_INPUTS
     outputs = base.strut_outputs(('P_S', 'P_A'), 'Mass flow through the resistance, spring S to reservoir A')
+
+
+FAVStrut = base.first_definition(globals(), FAVStrut)  # pythonfmu re-runs this script per instance

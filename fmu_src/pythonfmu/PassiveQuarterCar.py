@@ -16,3 +16,6 @@ class PassiveQuarterCar(base.AirsuspSlave):
     unused = {n: 'the passive reference (metal spring, oil damper) has no gas' for n in ('gamma', 'R_g', 'P_atm')}
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car_outputs()
+
+
+PassiveQuarterCar = base.first_definition(globals(), PassiveQuarterCar)  # pythonfmu re-runs this script per instance

@@ -17,3 +17,6 @@ class PassiveQuarterCar2(base.AirsuspSlave):
     inputs = base.QUARTER_CAR_INPUTS
     outputs = base.quarter_car2_outputs()
     boolean_outputs = base.TWO_MASS_BOOLEAN_OUTPUTS
+
+
+PassiveQuarterCar2 = base.first_definition(globals(), PassiveQuarterCar2)  # pythonfmu re-runs this script per instance

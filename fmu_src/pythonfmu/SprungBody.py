@@ -41,3 +41,6 @@ class SprungBody(base.AirsuspSlave):
         if self._initialized and self._failed is None:
             self._model.set_time(current_time)
         return super().do_step(current_time, step_size)
+
+
+SprungBody = base.first_definition(globals(), SprungBody)  # pythonfmu re-runs this script per instance

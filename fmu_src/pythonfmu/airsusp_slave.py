@@ -555,6 +555,20 @@ def keep_module_alive(module_globals: Dict[str, Any]) -> None:
     ctypes.pythonapi.Py_IncRef(ctypes.py_object(module_globals))
 
 
+def first_definition(module_globals: Dict[str, Any], cls: type) -> type:
+    """The FMU class the script's import defined; bind the script's class name to it at the script's end.
+
+    pythonfmu 0.7.0 re-runs the model script for every instance (with the module's globals and fresh
+    locals), looks for the slave class among the locals, and keeps a list of that class's bases it never
+    releases. A class made anew by each run was kept alive by that list: about 5.5 kB per instance, so a
+    host that instantiates per run grew without bound. Binding the name to the class of the import
+    (``module_globals``) lets each run's new class be freed; pythonfmu makes its instance from the class
+    of the import either way, so nothing else changes
+    (tests/test_reliability.py::test_1000_cycles_no_crash_bounded_memory bounds the growth).
+    """
+    return module_globals.get(cls.__name__, cls)
+
+
 # ---------------------------------------------------------------------- interfaces
 QUARTER_CAR_INPUTS = (("u", "m", "Road displacement under the wheel"),
                       ("du", "m/s", "Road velocity; over a step the road is u + du (t - t_k)"))
