@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, settings, strategies as st
 from hypothesis.stateful import Bundle, RuleBasedStateMachine, consumes, initialize, invariant, rule
 
 from airsusp_fmu.compliance.raw import (DISCARD, DO_STEP_STATUS, ERROR, LAST_SUCCESSFUL_TIME, OK, TERMINATED,
-                                        RawInstance)
+                                        WARNING, RawInstance)
 from airsusp_fmu.export.common import include_dir
 
 pytestmark = pytest.mark.fmu
@@ -234,7 +234,13 @@ class FMICallSequences(RuleBasedStateMachine):
         x_end = m.x + m.dx * h
         ok = not off_time and math.isfinite(h) and h > 0 and abs(x_end) <= STROKE
         expected = m.expect("DoStep", OK if ok else ERROR)
-        self.check(self.fmu.do_step(t, h), expected, f"step t = {t!r}, h = {h!r}, x_end = {x_end!r}")
+        got = self.fmu.do_step(t, h)
+        if expected == OK and got == WARNING:
+            # the linearized strut after a jump of x (-47 mm to +47 mm at one point, found by hypothesis): a pressure
+            # it reports left its declared range, so the step completes with fmi2Warning and says why
+            assert "left its declared range" in self.fmu.messages[-1][2], self.fmu.messages[-1]
+            got = OK
+        self.check(got, expected, f"step t = {t!r}, h = {h!r}, x_end = {x_end!r}")
         if expected == OK:
             m.time = m.last = t + h
             m.x = x_end

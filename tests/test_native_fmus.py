@@ -124,7 +124,8 @@ def test_native_fmu_carries_linux64_and_its_sources(fmu_dir, name):
     with zipfile.ZipFile(native_path(fmu_dir, name)) as z:
         names = set(z.namelist())
     assert f"binaries/linux64/{name}.so" in names
-    for f in ("fmi2_cs.c", "airsusp_model.h", "airsusp_interface.h", "fmi2_state_machine.h", "fmi2Functions.h"):
+    for f in ("fmi2_cs.c", "airsusp_interface.c", "airsusp_model.h", "airsusp_interface.h", "fmi2_state_machine.h",
+              "fmi2Functions.h"):
         assert f"sources/{f}" in names
 
 

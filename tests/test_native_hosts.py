@@ -22,7 +22,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from airsusp_fmu.catalog import FMU_NAMES
-from airsusp_fmu.export.native import MODEL_SOURCES, WIN64_CC, native_path
+from airsusp_fmu.export.native import SOURCE_FILES, WIN64_CC, native_path
 from airsusp_fmu.physics import BPRParams, QuarterCar
 from tools import require_module, require_tool
 
@@ -45,7 +45,7 @@ def _road_table(inputs=("u", "du"), duration=2.0, h=1e-3, scale=1.0):
 # ---------------------------------------------------------------------- compilers
 def _compile_all(cc, sources, tmp):
     res = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-O2", "-c", "-I", str(sources),
-                          *[str(sources / f) for f in MODEL_SOURCES]], capture_output=True, text=True, cwd=tmp)
+                          *[str(sources / f) for f in SOURCE_FILES]], capture_output=True, text=True, cwd=tmp)
     return res
 
 

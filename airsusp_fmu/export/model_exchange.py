@@ -18,7 +18,7 @@ parameter): with the stops off their indicators stay 1.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Sequence, Tuple
+from typing import Dict, List, Sequence, Tuple
 from xml.etree import ElementTree as ET
 
 #: the event indicators of each assembly (``airsusp_n_event_indicators`` in C gives the same counts)
@@ -167,9 +167,10 @@ def _local(variables: ET.Element, name: str, vr: int, unit: str, description: st
     ET.SubElement(sv, "Real", attrs)
 
 
-def interface_lines(slave, n_variables: int) -> Tuple[List[str], List[str]]:
-    """The C of ``airsusp_interface.h`` for Model Exchange: (the counts and value references, the rows of the
-    state and derivative variables for the variable table, from value reference ``n_variables`` on)."""
+def interface_lines(slave, n_variables: int) -> Tuple[List[str], List[str], Dict[str, str]]:
+    """The C of ``airsusp_interface.c`` for Model Exchange: (the tables of the state and derivative value
+    references and of the event indicators' names, the rows of the state and derivative variables for the
+    variable table from value reference ``n_variables`` on, ``{airsusp_interface field: C value}``)."""
     names = [s.name for s in states(slave)]
     specs = slave.specs
     vr, rows, state_vr, der_vr = n_variables, [], [], []
@@ -184,12 +185,14 @@ def interface_lines(slave, n_variables: int) -> Tuple[List[str], List[str]]:
         der_vr.append(vr)
         rows.append(f'    {{"der({s.name})", VAR_REAL, CAUSALITY_DERIVATIVE, "{_rate_unit(s.unit)}", -1, 0, {i}, 0}},')
         vr += 1
-    head = [f"#define AIRSUSP_N_STATES {len(names)}",
-            f"#define AIRSUSP_N_EVENT_INDICATORS {len(EVENT_INDICATORS[assembly_name(slave)])}",
-            f"#define AIRSUSP_PROVIDES_JACOBIAN {int(provides_jacobian(slave))}",
-            "/* the names of the event indicators' variables (FMI 3.0 declares them after time) */",
-            "#define AIRSUSP_EVENT_INDICATOR_NAMES " + "".join(f'"{n}", ' for n, _, _ in event_indicators(slave)),
+    head = ["/* the names of the event indicators' variables (FMI 3.0 declares them after time), NULL-ended */",
+            "static const char *const EVENT_INDICATOR_NAMES[] = {"
+            + "".join(f'"{n}", ' for n, _, _ in event_indicators(slave)) + "NULL};",
             "/* the value references of the continuous states and of their derivatives, by state */",
-            "static const fmi2ValueReference AIRSUSP_STATE_VR[] = {" + ", ".join(map(str, state_vr)) + "};",
-            "static const fmi2ValueReference AIRSUSP_DERIVATIVE_VR[] = {" + ", ".join(map(str, der_vr)) + "};", ""]
-    return head, rows
+            "static const fmi2ValueReference STATE_VR[] = {" + ", ".join(map(str, state_vr)) + "};",
+            "static const fmi2ValueReference DERIVATIVE_VR[] = {" + ", ".join(map(str, der_vr)) + "};", ""]
+    fields = {"n_states": str(len(names)), "n_event_indicators": str(len(EVENT_INDICATORS[assembly_name(slave)])),
+              "provides_jacobian": str(int(provides_jacobian(slave))),
+              "event_indicator_names": "EVENT_INDICATOR_NAMES", "state_vr": "STATE_VR",
+              "derivative_vr": "DERIVATIVE_VR"}
+    return head, rows, fields

@@ -1,7 +1,7 @@
 """Build the native kind of every FMU: the same model in C, for hosts without Python.
 
 One source of truth for the interface: the modelDescription and the C tables of
-variables, rules and rule texts (``airsusp_interface.h``) are generated from the
+variables, rules and rule texts (``airsusp_interface.c``) are generated from the
 Python slave of the same name (its variable specs, from the physics dataclasses'
 field metadata) and from the rule table (``physics.rules``, each rule's
 ``c_test``). The modelDescription is the slave's own ``to_xml`` with the same
@@ -14,9 +14,11 @@ installed) and the C sources in ``sources/``, listed in the modelDescription, so
 a host on another platform can compile it (``fmpy.build.build_platform_binary``).
 ``sources/`` is flat (FMI 2.0 gives a host one include folder, ``sources/``): the model
 (``fmu_src/model``), the FMI layer (``fmu_src/fmi2``), the headers (``fmu_src/include``)
-and the two generated headers side by side: ``airsusp_physics.h`` (the constants, output
+and the two generated files side by side: ``airsusp_physics.h`` (the constants, output
 orders and parameter struct of :mod:`airsusp_fmu.physics`, :mod:`.physics_header`) and the
-FMU's ``airsusp_interface.h``.
+FMU's ``airsusp_interface.c`` (``airsusp_this_fmu``, declared in ``airsusp_interface.h``). The FMI layer
+reads the FMU only through ``airsusp_this_fmu``, so the build compiles it once, with the model, for all
+FMUs, and per FMU only ``airsusp_interface.c``.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ import uuid
 import warnings
 import zipfile
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional, Sequence
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
@@ -46,14 +48,21 @@ from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
 #: FMI layer (``fmu_src/fmi2``, :data:`FMI_LAYER`)
 MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
                  "architectures.c", "assemblies.c", "body.c", "exchange.c", "fmi2_cs.c")
+#: the C files a host compiles into a native FMU (its ``<SourceFiles>``): the model and the FMI layer, and the
+#: FMU's generated interface (``airsusp_interface.c``)
+SOURCE_FILES = (*MODEL_SOURCES, "airsusp_interface.c")
 #: the headers from ``fmu_src/include`` in every native FMU's ``sources/``: the model's, the serialized
 #: state's, the state machine and the FMI 2.0 standard headers (2-clause BSD, Modelica Association)
-MODEL_HEADERS = ("airsusp_model.h", "airsusp_state.h")
+MODEL_HEADERS = ("airsusp_model.h", "airsusp_state.h", "airsusp_interface.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 STATE_MACHINE_HEADER = "fmi2_state_machine.h"
 #: the messages of a misused call, the same in both kinds (the status layer includes it too)
 MESSAGES_HEADER = "fmi2_messages.h"
-GENERATED_HEADER = "airsusp_interface.h"
+#: the interface of each FMU as the FMI layer reads it: the header (``fmu_src/include``) and the generated source
+INTERFACE_HEADER = "airsusp_interface.h"
+GENERATED_SOURCE = SOURCE_FILES[-1]
+#: the room the FMI layer has for an FMU's variables (AIRSUSP_MAX_VARIABLES, airsusp_interface.h)
+MAX_VARIABLES = 128
 #: the warnings every compiler must be silent under
 WARNINGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror")
 #: the options the pythonfmu build declares (build.build_one): the native twin declares the same
@@ -75,7 +84,7 @@ def native_path(fmu_dir: Path, name: str) -> Path:
     return fmu_path(fmu_dir, name, "native")
 
 
-FMI_LAYER = "fmi2_cs.c"  # the only source that includes the generated header
+FMI_LAYER = "fmi2_cs.c"  # the FMI layer, compiled once for every FMU (it reads the FMU's airsusp_this_fmu)
 #: the Model Exchange half of the FMI layer: ``fmi2_cs.c`` includes it (one translation unit shares the
 #: instance and the generated tables), so it is in ``sources/`` but not a ``<SourceFiles>`` entry
 FMI_LAYER_PARTS = ("fmi2_me.c",)
@@ -123,9 +132,9 @@ def model_description(slave, guid: str) -> bytes:
     root.set("generationTool", f"airsusp-fmu {__version__} native (C99)")
     cs = root.find("CoSimulation")
     files = ET.SubElement(cs, "SourceFiles")
-    for f in MODEL_SOURCES:
+    for f in SOURCE_FILES:
         ET.SubElement(files, "File", {"name": f})
-    model_exchange.add_to_model_description(root, slave, MODEL_SOURCES)
+    model_exchange.add_to_model_description(root, slave, SOURCE_FILES)
     text = minidom.parseString(ET.tostring(root, encoding="unicode")).toprettyxml(indent="\t", encoding="UTF-8")
     return text
 
@@ -162,19 +171,21 @@ def _c_value(v) -> str:
 _VR_CONVERSIONS = {"vr": "%u", "last": "%d"}
 
 
-def _vr_message_lines(slave) -> List[str]:
-    """The C formats of the slave's messages about value references a call cannot use (``VR_MESSAGES``)."""
-    lines = []
-    for key, (text, fields) in sys.modules[type(slave).__module__].base.VR_MESSAGES.items():
-        if tuple(re.findall(r"\{(\w+)\}", text)) != tuple(fields):
-            raise BuildError(f"VR_MESSAGES[{key!r}] = {text!r} does not have the fields {fields} in that order")
+def _vr_message_fields(slave) -> Dict[str, str]:
+    """The C formats of the slave's messages about value references a call cannot use (``VR_MESSAGES``), as
+    ``{airsusp_interface field: C string}``."""
+    fields = {}
+    for key, (text, names) in sys.modules[type(slave).__module__].base.VR_MESSAGES.items():
+        if tuple(re.findall(r"\{(\w+)\}", text)) != tuple(names):
+            raise BuildError(f"VR_MESSAGES[{key!r}] = {text!r} does not have the fields {names} in that order")
         c_format = re.sub(r"\{(\w+)\}", lambda m: _VR_CONVERSIONS.get(m.group(1), "%s"), text.replace("%", "%%"))
-        lines.append(f"#define AIRSUSP_VR_{key.upper()} {_c_string(c_format)} /* {', '.join(fields)} */")
-    return lines + [""]
+        fields[f"vr_{key}"] = _c_string(c_format)
+    return fields
 
 
-def _output_range_lines(physics, slave, out_names: Sequence[str]) -> List[str]:
-    """The C table of the outputs' declared ranges and the excursion warning (``physics.outputs``)."""
+def _output_range_lines(physics, slave, out_names: Sequence[str]) -> Tuple[List[str], Dict[str, str]]:
+    """The C tables of the outputs' declared ranges and the excursion warning (``physics.outputs``): (the tables,
+    ``{airsusp_interface field: C value}``)."""
     ranges = physics.outputs
     fields = re.findall(r"\{(\w+)\}", ranges.EXCURSION_FORMAT)
     if tuple(fields) != ranges.EXCURSION_FIELDS:
@@ -184,60 +195,29 @@ def _output_range_lines(physics, slave, out_names: Sequence[str]) -> List[str]:
     units = [slave.specs[n].unit if n in slave.specs else "" for n in out_names]
     lo = [ranges.declared_range(n)[0] for n in out_names]
     hi = [ranges.declared_range(n)[1] for n in out_names]
-    return [
-        "/* by output index: does it declare a range, its min and max, the range as a message states it */",
-        "static const int AIRSUSP_OUTPUT_RANGED[] = {"
-        + ", ".join("1" if ranges.declared_range(n) != (None, None) else "0" for n in out_names) + "};",
-        "static const double AIRSUSP_OUTPUT_MIN[] = {" + ", ".join("-HUGE_VAL" if v is None else repr(float(v))
-                                                                    for v in lo) + "};",
-        "static const double AIRSUSP_OUTPUT_MAX[] = {" + ", ".join("HUGE_VAL" if v is None else repr(float(v))
-                                                                    for v in hi) + "};",
-        "static const char *const AIRSUSP_OUTPUT_UNITS[] = {" + ", ".join(map(_c_string, units)) + "};",
-        "static const char *const AIRSUSP_OUTPUT_RANGE_TEXT[] = {"
-        + ", ".join(_c_string(ranges.range_text(n, u)) for n, u in zip(out_names, units)) + "};",
-        f"#define AIRSUSP_EXCURSION_FORMAT {_c_string(c_format)} /* time, name, value, unit, range, reason */",
-        f"#define AIRSUSP_REASON_LINEARIZED {_c_string(ranges.REASON_LINEARIZED)}",
-        f"#define AIRSUSP_REASON_NONLINEAR {_c_string(ranges.REASON_NONLINEAR)}", ""]
-
-
-def interface_header(slave, guid: str) -> str:
-    """``airsusp_interface.h`` of one FMU: its identity, rules, variables and default parameters."""
-    physics, design, kind = _design_and_kind(slave)
-    rules = sys.modules[type(slave).__module__].physics.rules.RULES
-    specs = list(slave.specs.values())
-    used = sorted({s.rule for s in specs if s.rule is not None and s.causality == "parameter"})
-    rule_index = {r: i for i, r in enumerate(used)}
-    missing = [r for r in used if not rules[r].c_test]
-    if missing:
-        raise BuildError(f"rule(s) {missing} have no c_test: the native FMUs cannot check them")
-    field_names = {f.name for f in dataclasses.fields(slave.params_cls)}
-    defaults = slave.params_cls()
-    out_names = list(slave.assembly(defaults).outputs(0.0, 0.0))
-    inputs = [n for n, _, _ in slave.inputs]
-    me_head, me_rows = model_exchange.interface_lines(slave, len(specs))
     lines = [
-        f"/* Generated by airsusp_fmu.export.native from the {slave.modelName} slave and the rule table: do not edit. */",
-        "#ifndef AIRSUSP_INTERFACE_H", "#define AIRSUSP_INTERFACE_H", "#include <stddef.h>", "",
-        f"#define AIRSUSP_MODEL_IDENTIFIER {_c_string(slave.modelName)}",
-        f"#define AIRSUSP_GUID {_c_string(guid)}",
-        f"#define AIRSUSP_DESIGN {design}", f"#define AIRSUSP_KIND {kind}", "",
-        "static const char *const AIRSUSP_RULE_TEXT[] = {",
-        *([f"    {_c_string(rules[r].text)}, /* {r} */" for r in used] or ['    ""']), "};",
-        "static int airsusp_rule_holds(int rule, double v, const airsusp_params *p) {",
-        "    (void)v;", "    (void)p;", "    switch (rule) {",
-        *[f"    case {i}: return {rules[r].c_test};" for r, i in rule_index.items()],
-        "    default: return 1;", "    }", "}", "",
-        f"static const char *const AIRSUSP_INPUT_NAMES[2] = {{{_c_string(inputs[0])}, {_c_string(inputs[1])}}};",
-        f"#define AIRSUSP_N_OUTPUT_NAMES {len(out_names)}",
-        "static const char *const AIRSUSP_OUTPUT_NAMES[] = {" + ", ".join(map(_c_string, out_names)) + "};", "",
-        *_output_range_lines(physics, slave, out_names),
-        *_vr_message_lines(slave),
-        *me_head,
-        f"#define AIRSUSP_N_VARIABLES {len(specs) + len(me_rows)}",
-        "/* by value reference: name, type, causality, unit, rule, parameter offset, input/output or state index,",
-        "   design field; the Model Exchange states and derivatives last */",
-        "static const variable AIRSUSP_VARIABLES[] = {",
-    ]
+        "/* by output index: does it declare a range, its min and max, the range as a message states it */",
+        "static const int OUTPUT_RANGED[] = {"
+        + ", ".join("1" if ranges.declared_range(n) != (None, None) else "0" for n in out_names) + "};",
+        "static const double OUTPUT_MIN[] = {" + ", ".join("-HUGE_VAL" if v is None else repr(float(v))
+                                                            for v in lo) + "};",
+        "static const double OUTPUT_MAX[] = {" + ", ".join("HUGE_VAL" if v is None else repr(float(v))
+                                                            for v in hi) + "};",
+        "static const char *const OUTPUT_UNITS[] = {" + ", ".join(map(_c_string, units)) + "};",
+        "static const char *const OUTPUT_RANGE_TEXT[] = {"
+        + ", ".join(_c_string(ranges.range_text(n, u)) for n, u in zip(out_names, units)) + "};", ""]
+    return lines, {"output_ranged": "OUTPUT_RANGED", "output_min": "OUTPUT_MIN", "output_max": "OUTPUT_MAX",
+                   "output_units": "OUTPUT_UNITS", "output_range_text": "OUTPUT_RANGE_TEXT",
+                   "excursion_format": _c_string(c_format),
+                   "reason_linearized": _c_string(ranges.REASON_LINEARIZED),
+                   "reason_nonlinear": _c_string(ranges.REASON_NONLINEAR)}
+
+
+def _variable_rows(slave, specs, rule_index: Dict[str, int], inputs: Sequence[str], out_names: Sequence[str]
+                   ) -> List[str]:
+    """The rows of the variable table, by value reference, of the slave's own variables."""
+    field_names = {f.name for f in dataclasses.fields(slave.params_cls)}
+    rows = []
     for s in specs:
         vtype = {"Real": "VAR_REAL", "Integer": "VAR_INTEGER", "Boolean": "VAR_BOOLEAN"}[s.kind]
         caus = {"parameter": "CAUSALITY_PARAMETER", "input": "CAUSALITY_INPUT", "output": "CAUSALITY_OUTPUT"}[s.causality]
@@ -246,18 +226,58 @@ def interface_header(slave, guid: str) -> str:
         index = inputs.index(s.name) if s.causality == "input" else (
             out_names.index(s.name) if s.causality == "output" else 0)
         unit = s.unit if s.kind == "Real" else ""
-        lines.append(f"    {{{_c_string(s.name)}, {vtype}, {caus}, {_c_string(unit)}, {rule}, {offset}, {index}, "
-                     f"{int(s.name in field_names)}}},")
-    lines += [*me_rows, "};", "",
-              "/* the start values, and the defaults of the design's fields the FMU does not declare */",
-              "static void airsusp_default_params(airsusp_params *p) {"]
+        rows.append(f"    {{{_c_string(s.name)}, {vtype}, {caus}, {_c_string(unit)}, {rule}, {offset}, {index}, "
+                    f"{int(s.name in field_names)}}},")
+    return rows
+
+
+def interface_source(slave, guid: str) -> str:
+    """``airsusp_interface.c`` of one FMU: ``airsusp_this_fmu``, its identity, rules, variables and default
+    parameters (the fields of ``airsusp_interface``, ``fmu_src/include/airsusp_interface.h``)."""
+    physics, design, kind = _design_and_kind(slave)
+    rules = sys.modules[type(slave).__module__].physics.rules.RULES
+    specs = list(slave.specs.values())
+    used = sorted({s.rule for s in specs if s.rule is not None and s.causality == "parameter"})
+    rule_index = {r: i for i, r in enumerate(used)}
+    missing = [r for r in used if not rules[r].c_test]
+    if missing:
+        raise BuildError(f"rule(s) {missing} have no c_test: the native FMUs cannot check them")
+    defaults = slave.params_cls()
+    out_names = list(slave.assembly(defaults).outputs(0.0, 0.0))
+    inputs = [n for n, _, _ in slave.inputs]
+    me_head, me_rows, me_fields = model_exchange.interface_lines(slave, len(specs))
+    n_variables = len(specs) + len(me_rows)
+    if n_variables > MAX_VARIABLES:
+        raise BuildError(f"{slave.modelName} has {n_variables} variables; the FMI layer has room for "
+                         f"{MAX_VARIABLES} (AIRSUSP_MAX_VARIABLES in airsusp_interface.h)")
+    range_lines, range_fields = _output_range_lines(physics, slave, out_names)
     values = {f.name: getattr(defaults, f.name) for f in dataclasses.fields(slave.params_cls)}
-    for s in specs:
-        if s.causality == "parameter":
-            values[s.name] = s.start
-    lines += [f"    p->{n} = {_c_value(v)};" for n, v in values.items()]
-    lines += ["}", "", "#endif", ""]
-    return "\n".join(lines)
+    values.update({s.name: s.start for s in specs if s.causality == "parameter"})
+    fields = {"model_identifier": _c_string(slave.modelName), "guid": _c_string(guid), "design": design,
+              "kind": kind, "rule_text": "RULE_TEXT", "rule_holds": "rule_holds", "input_names": "INPUT_NAMES",
+              "n_output_names": str(len(out_names)), "output_names": "OUTPUT_NAMES", **range_fields,
+              **_vr_message_fields(slave), **me_fields, "n_variables": str(n_variables),
+              "variables": "VARIABLES", "default_params": "default_params"}
+    return "\n".join([
+        f"/* Generated by airsusp_fmu.export.native from the {slave.modelName} slave and the rule table: do not edit. */",
+        "#include <math.h>", "#include <stddef.h>", "", '#include "airsusp_interface.h"', "",
+        "static const char *const RULE_TEXT[] = {",
+        *([f"    {_c_string(rules[r].text)}, /* {r} */" for r in used] or ['    ""']), "};",
+        "static int rule_holds(int rule, double v, const airsusp_params *p) {",
+        "    (void)v;", "    (void)p;", "    switch (rule) {",
+        *[f"    case {i}: return {rules[r].c_test};" for r, i in rule_index.items()],
+        "    default: return 1;", "    }", "}", "",
+        f"static const char *const INPUT_NAMES[2] = {{{_c_string(inputs[0])}, {_c_string(inputs[1])}}};",
+        "static const char *const OUTPUT_NAMES[] = {" + ", ".join(map(_c_string, out_names)) + "};", "",
+        *range_lines, *me_head,
+        "/* by value reference: name, type, causality, unit, rule, parameter offset, input/output or state index,",
+        "   design field; the Model Exchange states and derivatives last */",
+        "static const variable VARIABLES[] = {", *_variable_rows(slave, specs, rule_index, inputs, out_names),
+        *me_rows, "};", "",
+        "/* the start values, and the defaults of the design's fields the FMU does not declare */",
+        "static void default_params(airsusp_params *p) {", *[f"    p->{n} = {_c_value(v)};" for n, v in values.items()],
+        "}", "", "const airsusp_interface airsusp_this_fmu = {",
+        *[f"    .{name} = {value}," for name, value in fields.items()], "};", ""])
 
 
 # ---------------------------------------------------------------------- compile and pack
@@ -268,7 +288,7 @@ def write_sources(slave, guid: str, dest: Path) -> Path:
     for f in (*MODEL_SOURCES, *FMI_LAYER_PARTS, *MODEL_HEADERS, STATE_MACHINE_HEADER, MESSAGES_HEADER, *FMI_HEADERS):
         shutil.copy2(source_path(f), dest / f)
     physics_header.write_physics_header(dest)
-    (dest / GENERATED_HEADER).write_text(interface_header(slave, guid))
+    (dest / GENERATED_SOURCE).write_text(interface_source(slave, guid))
     return dest
 
 
@@ -299,8 +319,11 @@ def run_all(cmds: Sequence[List[str]], what: str) -> None:
         raise BuildError(f"compiling {what} failed or warned:\n" + "\n".join(problems))
 
 
-def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str, List[Path]]:
-    """The model's object files for every platform with a compiler (the same for every FMU)."""
+def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path, layer: Optional[Path] = None
+                          ) -> Dict[str, List[Path]]:
+    """The object files every FMU shares, for every platform with a compiler: the model's and the FMI ``layer``'s
+    (``fmu_src/fmi2/fmi2_cs.c`` unless another is given: it knows no FMU, :data:`INTERFACE_HEADER`)."""
+    layer = Path(layer) if layer is not None else source_path(FMI_LAYER)
     cmds, objects = [], {}
     generated = physics_header.write_physics_header(Path(work) / "generated").parent
     for platform, cc in ccs.items():
@@ -309,40 +332,27 @@ def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path) -> Dict[str
         folder = Path(work) / f"objects-{platform}"
         folder.mkdir(parents=True, exist_ok=True)
         objects[platform] = []
-        for f in MODEL_SOURCES:
-            if f == FMI_LAYER:
-                continue
-            obj = folder / (f[:-2] + ".o")
+        for src in [source_path(f) for f in MODEL_SOURCES if f != FMI_LAYER] + [layer]:
+            obj = folder / (src.stem + ".o")
             cmds.append([cc, *WARNINGS, "-O2", *_platform_flags(platform), "-I", str(include_dir()), "-I",
-                         str(generated), "-c", str(source_path(f)), "-o", str(obj)])
+                         str(generated), "-I", str(fmi2_dir()), "-c", str(src), "-o", str(obj)])
             objects[platform].append(obj)
-    run_all(cmds, "the native model")
+    run_all(cmds, "the native model and FMI layer")
     return objects
 
 
-def link_command(sources: Path, out: Path, platform: str, cc: str, objects: Optional[Sequence[Path]],
-                  layer: str = FMI_LAYER) -> List[str]:
-    """The command that compiles the FMI ``layer`` in ``sources`` and links it with the model ``objects``
-    (all of ``MODEL_SOURCES`` from ``sources`` when None) into the shared library ``out``."""
+def link_command(sources: Path, out: Path, platform: str, cc: str, objects: Optional[Sequence[Path]]) -> List[str]:
+    """The command that compiles the FMU's interface in ``sources`` (:data:`GENERATED_SOURCE`) and links it with
+    the shared ``objects`` (the model's and the FMI layer's) into the shared library ``out``; with no objects,
+    it compiles all of :data:`SOURCE_FILES` from ``sources``."""
     cmd = [cc, *WARNINGS, "-O2", "-shared", *_platform_flags(platform), "-I", str(sources)]
     if not _is_linux(platform):
         cmd.append("-static-libgcc")
     if objects is None:
-        files = [str(sources / f) for f in MODEL_SOURCES]
+        files = [str(sources / f) for f in SOURCE_FILES]
     else:
-        files = [str(sources / layer), *map(str, objects)]
+        files = [str(sources / GENERATED_SOURCE), *map(str, objects)]
     return cmd + ["-o", str(out), *files, "-lm"]
-
-
-def compile_binary(sources: Path, out: Path, platform: str, cc: str,
-                   objects: Optional[Sequence[Path]] = None) -> Path:
-    """Compile ``sources/`` into the shared library ``out`` for ``platform`` (``linux64`` or ``win64``).
-
-    ``objects``: the model's object files from :func:`compile_model_objects`, so that only the
-    FMI layer (which includes the FMU's generated header) is compiled here.
-    """
-    run_all([link_command(sources, out, platform, cc, objects)], f"the native FMU for {platform}")
-    return out
 
 
 def build_native_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[str, Optional[str]],

@@ -1,7 +1,7 @@
 """Build the FMI 3.0 native FMUs: the native model and interface of :mod:`.native`, as FMI 3.0 co-simulation
 and Model Exchange (both in one FMU, one binary).
 
-One source for both versions: the C model, the generated ``airsusp_interface.h`` (variables, rules, rule
+One source for both versions: the C model, the generated ``airsusp_interface.c`` (variables, rules, rule
 texts, messages) and the FMI 2.0 layer are :mod:`.native`'s, and the FMI 3.0 layer (``fmu_src/fmi3``: co-simulation and
 Model Exchange) runs that FMI 2.0 layer as its engine; the modelDescription is the FMI 2.0 one (the slave's ``to_xml``, the same
 names, units, ranges, start values and descriptions), rewritten into the FMI 3.0 schema by
@@ -183,7 +183,7 @@ def build_description(model_identifier: str) -> bytes:
     root = ET.Element("fmiBuildDescription", {"fmiVersion": "3.0"})
     config = ET.SubElement(root, "BuildConfiguration", {"modelIdentifier": model_identifier})
     files = ET.SubElement(config, "SourceFileSet", {"language": "C99"})
-    for f in (FMI3_LAYER, *(s for s in native.MODEL_SOURCES if s != native.FMI_LAYER)):
+    for f in (FMI3_LAYER, *(s for s in native.SOURCE_FILES if s != native.FMI_LAYER)):
         ET.SubElement(files, "SourceFile", {"name": f})
     ET.SubElement(config, "Library", {"name": "m", "description": "the C math library (libm)"})
     return minidom.parseString(ET.tostring(root, encoding="unicode")).toprettyxml(indent="\t", encoding="UTF-8")
@@ -212,7 +212,7 @@ def build_fmi3_one(name: str, out: Path, staged: Path, work: Path, ccs: Dict[str
     binaries = {p: work / name / p / f"{name}{PLATFORMS[p]}" for p, cc in ccs.items() if cc}
     for path in binaries.values():
         path.parent.mkdir(parents=True, exist_ok=True)
-    native.run_all([native.link_command(src, binaries[p], p, ccs[p], objects[p], FMI3_LAYER) for p in binaries],
+    native.run_all([native.link_command(src, binaries[p], p, ccs[p], objects[p]) for p in binaries],
                    f"the FMI 3.0 FMU {name}")
     fmu = Path(out) / f"{name}.fmu"
     tmp = fmu.with_suffix(".tmp")
@@ -247,7 +247,7 @@ def build_fmi3(out: Path, names: Iterable[str] = FMU_NAMES, check: bool = True, 
     with tempfile.TemporaryDirectory(prefix="airsusp_fmi3_") as tmp:
         tmp = Path(tmp)
         staged = stage(tmp / "stage")
-        objects = native.compile_model_objects(ccs, tmp / "work")
+        objects = native.compile_model_objects(ccs, tmp / "work", fmi3_dir() / FMI3_LAYER)
         built = build_each(names, lambda name: build_fmi3_one(name, out, staged, tmp / "work", ccs, objects),
                            check, quiet, " (FMI 3.0)")
     for text in left_out(ccs):

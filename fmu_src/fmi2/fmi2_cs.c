@@ -3,8 +3,9 @@
  * (airsusp_slave.py), and Model Exchange (fmi2_me.c, included at the end: one instance serves either). It keeps the FMI calling sequence (the shared table fmi2_state_machine.h),
  * the instance's values and the FMU state; the model is airsusp_model.h, which knows no FMI.
  *
- * The variables, their rules and rule texts come from airsusp_interface.h, which the build
- * generates for each FMU from the same Python metadata as its modelDescription.xml.
+ * The variables, their rules and rule texts come from airsusp_this_fmu (airsusp_interface.h), which the
+ * build generates for each FMU (airsusp_interface.c) from the same Python metadata as its
+ * modelDescription.xml: this layer knows no FMU of its own, so it is compiled once for all.
  *
  * Error contract (the same as the Python kind's): a refused value or a failed step is logged with
  * fmi2Error, naming the variable, its value, its unit and the rule; the first such error is kept
@@ -26,24 +27,6 @@
 #include "fmi2_state_machine.h"
 #include "airsusp_model.h"
 #include "airsusp_state.h"
-
-typedef enum { VAR_REAL, VAR_INTEGER, VAR_BOOLEAN } var_type;
-/* a continuous state that is no output, and a state's derivative: local variables of Model Exchange */
-typedef enum {
-    CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT, CAUSALITY_STATE, CAUSALITY_DERIVATIVE
-} var_causality;
-
-/* One FMU variable, indexed by its value reference. */
-typedef struct {
-    const char *name;
-    var_type type;
-    var_causality causality;
-    const char *unit;
-    int rule;          /* index into AIRSUSP_RULE_TEXT, -1 for none */
-    size_t offset;     /* parameters: offsetof(airsusp_params, name) */
-    int index;         /* inputs: 0 value, 1 rate; outputs: output index; states, derivatives: state index */
-    int in_design;     /* parameters: a field of the design (checked with it), else a common parameter */
-} variable;
 
 #include "airsusp_interface.h"
 #ifndef AIRSUSP_LAST_VR /* the last value reference of the FMU (the FMI 3.0 layer adds time and more) */
@@ -77,7 +60,7 @@ typedef struct {
     fmi2Status worst;       /* worst status logged during the current call */
     saved_state s;
     airsusp_assembly model; /* built from s.params at fmi2ExitInitializationMode */
-    int out_index[AIRSUSP_N_VARIABLES];
+    int out_index[AIRSUSP_MAX_VARIABLES];
     double out[AIRSUSP_MAX_OUTPUTS];
     int out_valid;
     int n_ranged, ranged[AIRSUSP_MAX_OUTPUTS]; /* the outputs that declare a range (AIRSUSP_OUTPUT_RANGED) */
@@ -173,7 +156,7 @@ static int *param_int(instance *c, const variable *v) { return (int *)((char *)&
 
 /* Is vr a reference the call may use: a variable of `type`, settable when `setting`? */
 static int reference_ok(fmi2ValueReference vr, int type, int setting) {
-    const variable *v = vr < AIRSUSP_N_VARIABLES ? &AIRSUSP_VARIABLES[vr] : NULL;
+    const variable *v = AIRSUSP_IS_VR(vr) ? &AIRSUSP_VARIABLES[vr] : NULL;
     return v && (int)v->type == type && !(setting && v->causality == CAUSALITY_OUTPUT) &&
            !(setting && v->causality >= CAUSALITY_STATE);
 }
@@ -188,7 +171,7 @@ static void report_references(instance *c, const fmi2ValueReference vr[], size_t
     int bad = 0;
     snprintf(text, sizeof text, "%s: ", function);
     for (i = 0; i < n; i++) {
-        const variable *v = vr[i] < AIRSUSP_N_VARIABLES ? &AIRSUSP_VARIABLES[vr[i]] : NULL;
+        const variable *v = AIRSUSP_IS_VR(vr[i]) ? &AIRSUSP_VARIABLES[vr[i]] : NULL;
         if (!v)
             snprintf(one, sizeof one, AIRSUSP_VR_UNKNOWN, vr[i], AIRSUSP_LAST_VR);
         else if ((int)v->type != type)
@@ -383,17 +366,20 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible, fmi2Boolean loggingOn) {
     instance *c;
     int i;
-    const char *problem = NULL;
+    const char *problem = NULL, *own_guid = "";
     (void)resources;
     (void)visible;
     if (!functions) return NULL;
     if (type != fmi2CoSimulation && type != fmi2ModelExchange)
         problem = "has co-simulation and Model Exchange: fmi2Type must be fmi2CoSimulation or fmi2ModelExchange";
-    else if (!guid || strcmp(guid, AIRSUSP_GUID) != 0) problem = "was given a GUID that is not its own " AIRSUSP_GUID;
+    else if (!guid || strcmp(guid, AIRSUSP_GUID) != 0) {
+        problem = "was given a GUID that is not its own ";
+        own_guid = AIRSUSP_GUID;
+    }
     if (problem) {
         if (functions->logger)
             functions->logger(functions->componentEnvironment, name ? name : "", fmi2Error, "logStatusError",
-                              AIRSUSP_MODEL_IDENTIFIER " %s", problem);
+                              "%s %s%s", AIRSUSP_MODEL_IDENTIFIER, problem, own_guid);
         return NULL;
     }
     c = (instance *)calloc(1, sizeof *c);

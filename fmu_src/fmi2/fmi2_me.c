@@ -195,13 +195,13 @@ static int known_column(fmi2ValueReference vr) {
     int i;
     for (i = 0; i < AIRSUSP_N_STATES; i++)
         if (AIRSUSP_STATE_VR[i] == vr) return i;
-    if (vr < AIRSUSP_N_VARIABLES && AIRSUSP_VARIABLES[vr].causality == CAUSALITY_INPUT)
+    if (AIRSUSP_IS_VR(vr) && AIRSUSP_VARIABLES[vr].causality == CAUSALITY_INPUT)
         return AIRSUSP_N_STATES + AIRSUSP_VARIABLES[vr].index;
     return -1;
 }
 
 static const char *vr_name(fmi2ValueReference vr) {
-    return vr < AIRSUSP_N_VARIABLES ? AIRSUSP_VARIABLES[vr].name : "no variable";
+    return AIRSUSP_IS_VR(vr) ? AIRSUSP_VARIABLES[vr].name : "no variable";
 }
 
 /* dz = J dv with J the state-space matrices [A B] of the current mode: derivatives by states and inputs */
@@ -220,9 +220,9 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2Value
         if (known_column(vKnown[k]) < 0)
             return refuse(c, FMI2MSG_JACOBIAN_VR, vKnown[k], vr_name(vKnown[k]), "a continuous state or an input");
     for (i = 0; i < nU; i++)
-        if (vUnknown[i] < AIRSUSP_N_VARIABLES && AIRSUSP_VARIABLES[vUnknown[i]].causality != CAUSALITY_DERIVATIVE)
+        if (AIRSUSP_IS_VR(vUnknown[i]) && AIRSUSP_VARIABLES[vUnknown[i]].causality != CAUSALITY_DERIVATIVE)
             return refuse(c, FMI2MSG_JACOBIAN_VR, vUnknown[i], vr_name(vUnknown[i]), "a state derivative");
-        else if (vUnknown[i] >= AIRSUSP_N_VARIABLES)
+        else if (!AIRSUSP_IS_VR(vUnknown[i]))
             return refuse(c, FMI2MSG_JACOBIAN_VR, vUnknown[i], vr_name(vUnknown[i]), "a state derivative");
     if (airsusp_jacobian(&c->model, c->s.w, c->s.dw, jac, &err) != AIRSUSP_OK)
         return refuse(c, "fmi2GetDirectionalDerivative: %s (they exist with linearized = true)", err.text);

@@ -12,7 +12,7 @@
  * and the refusal of every call of a type, mode or interface the FMU does not provide.
  *
  * Value references are the FMI 2.0 FMU's, already unique across types (one table indexed by them,
- * airsusp_interface.h).
+ * airsusp_this_fmu, airsusp_interface.h).
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -293,9 +293,11 @@ static fmi3Status not_provided(instance3 *c, const char *function, const char *w
 /* the independent variable time: the reference after the FMI 2.0 FMU's last (its modelDescription says so),
    then the event indicators' variables (FMI 3.0 gives each a value reference), which the engine does not know */
 #define TIME_VR ((fmi3ValueReference)AIRSUSP_N_VARIABLES)
-static const char *const FMI3_ONLY_NAMES[] = {"time", AIRSUSP_EVENT_INDICATOR_NAMES};
+static const char *fmi3_only_name(fmi3ValueReference vr) {
+    return vr == TIME_VR ? "time" : AIRSUSP_EVENT_INDICATOR_NAMES[vr - TIME_VR - 1];
+}
 
-static int fmi3_only(fmi3ValueReference vr) { return vr >= TIME_VR && vr <= AIRSUSP_LAST_VR; }
+static int fmi3_only(fmi3ValueReference vr) { return vr >= TIME_VR && vr <= (fmi3ValueReference)AIRSUSP_LAST_VR; }
 
 static int names_fmi3_only(const fmi3ValueReference vr[], size_t n) {
     size_t i;
@@ -311,7 +313,7 @@ static fmi3Status fmi3_only_of_another_type(instance3 *c, const char *function, 
     char text[256];
     size_t i = 0;
     while (i < n && !fmi3_only(vr[i])) i++;
-    snprintf(text, sizeof text, AIRSUSP_VR_TYPE, (unsigned)vr[i], FMI3_ONLY_NAMES[vr[i] - TIME_VR], "a Float64",
+    snprintf(text, sizeof text, AIRSUSP_VR_TYPE, (unsigned)vr[i], fmi3_only_name(vr[i]), "a Float64",
              call_type);
     return refuse3(c, "%s: %s", function, text);
 }
@@ -324,7 +326,7 @@ static fmi3Status model_refused(instance3 *c);
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance_, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues) {
-    double z[AIRSUSP_N_EVENT_INDICATORS + 1];
+    double z[AIRSUSP_MAX_EVENT_INDICATORS + 1];
     size_t i;
     int status = fmi2OK, one, have_z = 0;
     BEGIN3(GetFloat64, FMI3SM_ALLOWED_Get);
@@ -356,7 +358,7 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance_, const fmi3ValueReference value
         size_t i = 0;
         while (!fmi3_only(valueReferences[i])) i++;
         return refuse3(c, FMI3MSG_SET_FMI3_ONLY, (unsigned)valueReferences[i],
-                       FMI3_ONLY_NAMES[valueReferences[i] - TIME_VR],
+                       fmi3_only_name(valueReferences[i]),
                        valueReferences[i] == TIME_VR ? "the independent variable" : "an event indicator");
     }
     return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2SetReal(c->engine, valueReferences, nValueReferences, values));

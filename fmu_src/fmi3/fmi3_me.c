@@ -109,7 +109,7 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance_, fmi3Float64
     if (c->sm != FMI3SM_INITIALIZATION_MODE)
         return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2GetDerivatives(c->engine, derivatives, nContinuousStates));
     REQUIRE3(derivatives, GetContinuousStateDerivatives, "derivatives");
-    if (nContinuousStates != AIRSUSP_N_STATES)
+    if (nContinuousStates != (size_t)AIRSUSP_N_STATES)
         return refuse3(c, FMI2MSG_COUNT, "fmi3GetContinuousStateDerivatives", "nContinuousStates",
                        (unsigned long)nContinuousStates, (unsigned long)AIRSUSP_N_STATES);
     if (!(m = current_model(c->engine, &tmp))) return model_refused(c);
@@ -131,7 +131,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance_, fmi3Float64
         return done(c, FMI3SM_CALL_OTHER, airsusp_fmi2GetNominalsOfContinuousStates(c->engine, nominals,
                                                                                      nContinuousStates));
     REQUIRE3(nominals, GetNominalsOfContinuousStates, "nominals");
-    if (nContinuousStates != AIRSUSP_N_STATES)
+    if (nContinuousStates != (size_t)AIRSUSP_N_STATES)
         return refuse3(c, FMI2MSG_COUNT, "fmi3GetNominalsOfContinuousStates", "nContinuousStates",
                        (unsigned long)nContinuousStates, (unsigned long)AIRSUSP_N_STATES);
     if (!(m = current_model(c->engine, &tmp))) return model_refused(c);
