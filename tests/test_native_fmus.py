@@ -129,6 +129,18 @@ def test_native_fmu_carries_linux64_and_its_sources(fmu_dir, name):
         assert f"sources/{f}" in names
 
 
+def test_an_fmu_with_more_variables_than_the_fmi_layer_has_room_for_is_refused(staged_slaves, monkeypatch):
+    # the FMI layer, compiled once for every FMU, keeps a table by value reference of AIRSUSP_MAX_VARIABLES entries
+    from airsusp_fmu.export.common import BuildError, load_slave
+    slave = load_slave("BPRQuarterCar2", staged_slaves)
+    assert native_build.max_variables() == 128
+    assert "const airsusp_interface airsusp_this_fmu = {" in native_build.interface_source(slave, "{0}")
+    monkeypatch.setattr(native_build, "max_variables", lambda: 20)
+    with pytest.raises(BuildError, match=r"BPRQuarterCar2 has \d+ variables; the FMI layer has room for 20 "
+                                         r"\(AIRSUSP_MAX_VARIABLES in airsusp_interface.h\)"):
+        native_build.interface_source(slave, "{0}")
+
+
 @pytest.mark.parametrize("name", FMU_NAMES)
 def test_native_fmu_carries_win64_when_mingw_is_installed(fmu_dir, name):
     require_tool(WIN64_CC)

@@ -48,21 +48,21 @@ from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
 #: FMI layer (``fmu_src/fmi2``, :data:`FMI_LAYER`)
 MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
                  "architectures.c", "assemblies.c", "body.c", "exchange.c", "fmi2_cs.c")
-#: the C files a host compiles into a native FMU (its ``<SourceFiles>``): the model and the FMI layer, and the
-#: FMU's generated interface (``airsusp_interface.c``)
-SOURCE_FILES = (*MODEL_SOURCES, "airsusp_interface.c")
+#: the interface of each FMU as the FMI layer reads it: the header (``fmu_src/include``) and the source the
+#: build generates for each FMU
+INTERFACE_HEADER = "airsusp_interface.h"
+GENERATED_SOURCE = "airsusp_interface.c"
+#: the C files a host compiles into a native FMU (its ``<SourceFiles>``): the model, the FMI layer and the
+#: FMU's generated interface
+SOURCE_FILES = (*MODEL_SOURCES, GENERATED_SOURCE)
 #: the headers from ``fmu_src/include`` in every native FMU's ``sources/``: the model's, the serialized
-#: state's, the state machine and the FMI 2.0 standard headers (2-clause BSD, Modelica Association)
-MODEL_HEADERS = ("airsusp_model.h", "airsusp_state.h", "airsusp_interface.h")
+#: state's, the interface's, the state machine and the FMI 2.0 standard headers (2-clause BSD, Modelica
+#: Association)
+MODEL_HEADERS = ("airsusp_model.h", "airsusp_state.h", INTERFACE_HEADER)
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 STATE_MACHINE_HEADER = "fmi2_state_machine.h"
 #: the messages of a misused call, the same in both kinds (the status layer includes it too)
 MESSAGES_HEADER = "fmi2_messages.h"
-#: the interface of each FMU as the FMI layer reads it: the header (``fmu_src/include``) and the generated source
-INTERFACE_HEADER = "airsusp_interface.h"
-GENERATED_SOURCE = SOURCE_FILES[-1]
-#: the room the FMI layer has for an FMU's variables (AIRSUSP_MAX_VARIABLES, airsusp_interface.h)
-MAX_VARIABLES = 128
 #: the warnings every compiler must be silent under
 WARNINGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror")
 #: the options the pythonfmu build declares (build.build_one): the native twin declares the same
@@ -213,6 +213,12 @@ def _output_range_lines(physics, slave, out_names: Sequence[str]) -> Tuple[List[
                    "reason_nonlinear": _c_string(ranges.REASON_NONLINEAR)}
 
 
+def max_variables() -> int:
+    """The room the FMI layer has for an FMU's variables: ``AIRSUSP_MAX_VARIABLES`` of ``airsusp_interface.h``."""
+    return int(re.search(r"^#define AIRSUSP_MAX_VARIABLES (\d+)", (include_dir() / INTERFACE_HEADER).read_text(),
+                         re.M).group(1))
+
+
 def _variable_rows(slave, specs, rule_index: Dict[str, int], inputs: Sequence[str], out_names: Sequence[str]
                    ) -> List[str]:
     """The rows of the variable table, by value reference, of the slave's own variables."""
@@ -247,9 +253,9 @@ def interface_source(slave, guid: str) -> str:
     inputs = [n for n, _, _ in slave.inputs]
     me_head, me_rows, me_fields = model_exchange.interface_lines(slave, len(specs))
     n_variables = len(specs) + len(me_rows)
-    if n_variables > MAX_VARIABLES:
+    if n_variables > max_variables():
         raise BuildError(f"{slave.modelName} has {n_variables} variables; the FMI layer has room for "
-                         f"{MAX_VARIABLES} (AIRSUSP_MAX_VARIABLES in airsusp_interface.h)")
+                         f"{max_variables()} (AIRSUSP_MAX_VARIABLES in {INTERFACE_HEADER})")
     range_lines, range_fields = _output_range_lines(physics, slave, out_names)
     values = {f.name: getattr(defaults, f.name) for f in dataclasses.fields(slave.params_cls)}
     values.update({s.name: s.start for s in specs if s.causality == "parameter"})
