@@ -220,9 +220,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2Value
         if (known_column(vKnown[k]) < 0)
             return refuse(c, FMI2MSG_JACOBIAN_VR, vKnown[k], vr_name(vKnown[k]), "a continuous state or an input");
     for (i = 0; i < nU; i++)
-        if (AIRSUSP_IS_VR(vUnknown[i]) && AIRSUSP_VARIABLES[vUnknown[i]].causality != CAUSALITY_DERIVATIVE)
-            return refuse(c, FMI2MSG_JACOBIAN_VR, vUnknown[i], vr_name(vUnknown[i]), "a state derivative");
-        else if (!AIRSUSP_IS_VR(vUnknown[i]))
+        if (!AIRSUSP_IS_VR(vUnknown[i]) || AIRSUSP_VARIABLES[vUnknown[i]].causality != CAUSALITY_DERIVATIVE)
             return refuse(c, FMI2MSG_JACOBIAN_VR, vUnknown[i], vr_name(vUnknown[i]), "a state derivative");
     if (airsusp_jacobian(&c->model, c->s.w, c->s.dw, jac, &err) != AIRSUSP_OK)
         return refuse(c, "fmi2GetDirectionalDerivative: %s (they exist with linearized = true)", err.text);
