@@ -335,6 +335,23 @@ def test_jacobian_is_the_finite_differences_within_the_declared_dependencies(fmu
         m.free()
 
 
+def test_a_directional_derivative_of_what_is_no_state_derivative_is_refused(fmu_dir):
+    # an output of the FMU and a reference beyond its last: fmi2Error, naming the reference and what it must be
+    path = native_path(fmu_dir, "BPRQuarterCar")
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    known = (ctypes.c_uint * 1)(vr["z"])
+    m = _me_instance(path, {})
+    try:
+        for unknown, name in ((vr["F"], "F"), (9999, "no variable")):
+            status = m.call("GetDirectionalDerivative", (ctypes.c_uint * 1)(unknown), 1, known, 1,
+                            (ctypes.c_double * 1)(1.0), (ctypes.c_double * 1)())
+            assert status == ERROR and m.messages[-1].text == (
+                f"fmi2GetDirectionalDerivative: value reference {unknown} ({name}) is not a state derivative")
+    finally:
+        m.free()
+
+
 def test_stroke_rule_is_an_error_and_a_lost_volume_a_discard(fmu_dir):
     # a completed integrator step past the semi-stroke is refused as a co-simulation step is (fmi2Error, kept)
     path = native_path(fmu_dir, "PassiveQuarterCar")
