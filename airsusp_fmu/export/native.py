@@ -252,10 +252,10 @@ def interface_source(slave, guid: str) -> str:
     out_names = list(slave.assembly(defaults).outputs(0.0, 0.0))
     inputs = [n for n, _, _ in slave.inputs]
     me_head, me_rows, me_fields = model_exchange.interface_lines(slave, len(specs))
-    n_variables = len(specs) + len(me_rows)
-    if n_variables > max_variables():
+    n_variables, room = len(specs) + len(me_rows), max_variables()
+    if n_variables > room:
         raise BuildError(f"{slave.modelName} has {n_variables} variables; the FMI layer has room for "
-                         f"{max_variables()} (AIRSUSP_MAX_VARIABLES in {INTERFACE_HEADER})")
+                         f"{room} (AIRSUSP_MAX_VARIABLES in {INTERFACE_HEADER})")
     range_lines, range_fields = _output_range_lines(physics, slave, out_names)
     values = {f.name: getattr(defaults, f.name) for f in dataclasses.fields(slave.params_cls)}
     values.update({s.name: s.start for s in specs if s.causality == "parameter"})
