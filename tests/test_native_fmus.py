@@ -13,10 +13,14 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import random
 import re
+import shutil
+import time
 import xml.etree.ElementTree as ET
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -160,6 +164,95 @@ def test_a_build_without_mingw_warns_that_it_leaves_out_win64(tmp_path, monkeypa
     assert f"note: {caught[0].message}" in capsys.readouterr().out.splitlines()
     with zipfile.ZipFile(fmu) as z:
         assert [n for n in z.namelist() if n.startswith("binaries/")] == ["binaries/linux64/PassiveQuarterCar.so"]
+
+
+# ---------------------------------------------------------------------- the object cache
+def _compiles(monkeypatch):
+    """The object files each run_all of the build compiles (``-c``), recorded while the build runs."""
+    compiled, run_all = [], native_build.run_all
+
+    def recording(cmds, what):
+        compiled.extend(Path(c[c.index("-c") + 1]).name for c in cmds if "-c" in c)
+        return run_all(cmds, what)
+    monkeypatch.setattr(native_build, "run_all", recording)
+    return compiled
+
+
+def _binary(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        return z.read(next(n for n in z.namelist() if n.startswith("binaries/linux64/")))
+
+
+def _run(fmu, steps=40, h=0.01):
+    """z and F of a quarter-car FMU over a 1 cm, 2 Hz road sine."""
+    out = []
+    with RawInstance(fmu) as f:
+        f.initialize()
+        for k in range(steps):
+            w = 2.0 * math.pi * 2.0
+            assert f.set_real(u=0.01 * math.sin(w * k * h), du=0.01 * w * math.cos(w * k * h)) == OK
+            assert f.do_step(k * h, h) == OK
+            out.append(f.get_reals(["z", "F"])[1])
+    return out
+
+
+def test_a_second_build_takes_the_cached_objects_and_links_the_same_binary(tmp_path, monkeypatch):
+    monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(native_build, "WIN64_CC", "x86_64-w64-mingw32-gcc-not-installed")  # linux64 alone
+    compiled = _compiles(monkeypatch)
+    with pytest.warns(native_build.MissingPlatformWarning):
+        first = native_build.build_native(tmp_path / "a", ["PassiveQuarterCar"], quiet=True)["PassiveQuarterCar"]
+    assert sorted(compiled) == sorted(native_build.MODEL_SOURCES)                     # the model and the FMI 2.0 layer, once
+    compiled.clear()
+    with pytest.warns(native_build.MissingPlatformWarning):
+        second = native_build.build_native(tmp_path / "b", ["PassiveQuarterCar"], quiet=True)["PassiveQuarterCar"]
+    assert compiled == []                                        # only the FMU's airsusp_interface.c (linked)
+    assert _run(second) == _run(first)          # the binaries differ in the GUID their interface holds
+    from airsusp_fmu.export import native3
+    monkeypatch.setattr(native3, "AARCH64_CC", "aarch64-linux-gnu-gcc-not-installed")
+    with pytest.warns(native_build.MissingPlatformWarning):
+        native3.build_fmi3(tmp_path / "c", ["PassiveQuarterCar"], quiet=True)
+    assert compiled == ["fmi3_cs.c"]                             # the model's objects are the FMI 2.0 build's
+
+
+def test_the_object_key_follows_the_compiler_options_source_and_headers_not_their_folders(tmp_path):
+    cc = native_build.compilers()["linux64"]
+    src_dir, inc = tmp_path / "src", tmp_path / "include"
+    shutil.copytree(native_build.include_dir(), inc)
+    src_dir.mkdir()
+    src = src_dir / "linalg.c"
+    src.write_bytes(native_build.source_path("linalg.c").read_bytes())
+    key = native_build.object_key(cc, ["-O2"], src, [inc])
+    moved = tmp_path / "elsewhere"
+    shutil.copytree(tmp_path / "src", moved / "src")
+    shutil.copytree(inc, moved / "include")
+    assert native_build.object_key(cc, ["-O2"], moved / "src" / "linalg.c", [moved / "include"]) == key
+    assert native_build.object_key(cc, ["-O1"], src, [inc]) != key
+    header = inc / "airsusp_model.h"
+    header.write_bytes(header.read_bytes() + b"\n")
+    assert native_build.object_key(cc, ["-O2"], src, [inc]) != key
+    header.write_bytes(header.read_bytes()[:-1])
+    src.write_bytes(src.read_bytes() + b"\n")
+    assert native_build.object_key(cc, ["-O2"], src, [inc]) != key
+
+
+def test_the_object_cache_drops_objects_unused_for_30_days_and_is_optional(tmp_path, monkeypatch):
+    monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "cache"))
+    folder = native_build.object_cache()
+    old, recent = folder / "old.o", folder / "recent.o"
+    for obj, age_days in ((old, 31), (recent, 29)):
+        obj.write_bytes(b"")
+        os.utime(obj, (time.time() - age_days * 86400,) * 2)
+    assert native_build.object_cache() == folder and not old.exists() and recent.exists()
+    # a cache folder that cannot be made (its parent is a file): the build compiles into its own folder
+    (tmp_path / "file").write_text("")
+    monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "file" / "cache"))
+    assert native_build.object_cache() is None
+    monkeypatch.setattr(native_build, "WIN64_CC", "x86_64-w64-mingw32-gcc-not-installed")
+    compiled = _compiles(monkeypatch)
+    with pytest.warns(native_build.MissingPlatformWarning):
+        fmu = native_build.build_native(tmp_path / "out", ["PassiveQuarterCar"], quiet=True)["PassiveQuarterCar"]
+    assert sorted(compiled) == sorted(native_build.MODEL_SOURCES) and _binary(fmu)
 
 
 # ---------------------------------------------------------------------- trajectories

@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import json
+import os
 import shutil
 import sys
 import zipfile
@@ -39,6 +40,17 @@ def fmu_source_dir() -> Path:
             return cand
     raise BuildError("FMU sources not found: expected fmu_src/pythonfmu/airsusp_slave.py beside the package "
                      "or airsusp_fmu/_fmu_src/pythonfmu/airsusp_slave.py in it")
+
+
+#: environment variable naming the user's cache folder (the compiled engine, the native build's objects)
+CACHE_ENV = "AIRSUSP_FMU_CACHE"
+
+
+def cache_root() -> Path:
+    """The user's cache folder: ``$AIRSUSP_FMU_CACHE``, else ``$XDG_CACHE_HOME/airsusp-fmu``, else
+    ``~/.cache/airsusp-fmu``."""
+    return Path(os.environ.get(CACHE_ENV) or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "airsusp-fmu"))
 
 
 def include_dir() -> Path:

@@ -24,14 +24,12 @@ import threading
 from pathlib import Path
 from typing import Optional
 
-from ...export.common import include_dir
+from ...export.common import CACHE_ENV, cache_root, include_dir
 from ...physics import AirsuspError
 
 __all__ = ["EngineUnavailableError", "engine_source", "engine_hash", "cache_dir", "engine_library",
            "engine_available", "CACHE_ENV", "WERROR_ENV"]
 
-#: environment variable naming the folder the compiled engine is cached in
-CACHE_ENV = "AIRSUSP_FMU_CACHE"
 #: with this environment variable at 1 (tests, CI), compiler warnings are errors
 WERROR_ENV = "AIRSUSP_FMU_WERROR"
 #: the FMI headers the engine includes (part of its hash)
@@ -72,9 +70,7 @@ def engine_hash() -> str:
 
 def cache_dir() -> Path:
     """The user's cache folder for the compiled engine (``$AIRSUSP_FMU_CACHE``, XDG, or ``~/.cache``)."""
-    root = os.environ.get(CACHE_ENV) or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "airsusp-fmu")
-    return Path(root) / "engine"
+    return cache_root() / "engine"
 
 
 def _compiler() -> str:
