@@ -244,15 +244,15 @@ def test_the_object_cache_drops_objects_unused_for_30_days_and_is_optional(tmp_p
         obj.write_bytes(b"")
         os.utime(obj, (time.time() - age_days * 86400,) * 2)
     assert native_build.object_cache() == folder and not old.exists() and recent.exists()
-    # a cache folder that cannot be made (its parent is a file): the build compiles into its own folder
+    # a cache folder that cannot be made (its parent is a file): every object is compiled into the build's folder
     (tmp_path / "file").write_text("")
     monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "file" / "cache"))
     assert native_build.object_cache() is None
-    monkeypatch.setattr(native_build, "WIN64_CC", "x86_64-w64-mingw32-gcc-not-installed")
-    compiled = _compiles(monkeypatch)
-    with pytest.warns(native_build.MissingPlatformWarning):
-        fmu = native_build.build_native(tmp_path / "out", ["PassiveQuarterCar"], quiet=True)["PassiveQuarterCar"]
-    assert sorted(compiled) == sorted(native_build.MODEL_SOURCES) and _binary(fmu)
+    jobs = []
+    monkeypatch.setattr(native_build, "_compile_into", lambda todo, what: jobs.extend(todo))
+    objects = native_build.compile_model_objects({"linux64": native_build.compilers()["linux64"]}, tmp_path / "work")
+    assert [obj for _, obj in jobs] == objects["linux64"] and len(jobs) == len(native_build.MODEL_SOURCES)
+    assert all(obj.parent == tmp_path / "work" / "objects-linux64" for obj in objects["linux64"])
 
 
 # ---------------------------------------------------------------------- trajectories

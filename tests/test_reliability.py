@@ -1,10 +1,11 @@
 """Reliability: 1000 instantiate/step/free cycles per FMU in one process, and an FMU touches no file.
 
 Each FMU cycles in a subprocess of its own, so a crash shows as a failed test with its exit status.
-A cycle is what a host that loads the FMU per run does: load the shared library (dlopen), instantiate,
-initialize, step, terminate, free, unload (dlclose), through the package's raw instance with a lean
-ctypes stand-in for fmpy's FMU2Slave: fmpy wraps each of the library's functions in Python at every load
-(3 ms a load, most of a native cycle), which only the host pays; the FMU sees the same calls.
+A cycle is what a host that loads the FMU per run does: load the shared library (dlopen), instantiate
+(logging on), set up, initialize, 5 steps (fmi2SetReal of check.run's excitation, fmi2DoStep, fmi2GetReal
+of the outputs), terminate, free, unload (dlclose), each call's status required fmi2OK, through bare
+ctypes calls: fmpy wraps each of the library's functions in Python at every load (3 ms a load, most of a
+native cycle), which only the host pays; the FMU sees the same calls.
 Resident memory is read from /proc/self/statm (resident pages x page size) after a warm-up of 50
 cycles and again after 1000 more: it may grow less than 4 MB for the pythonfmu kind (an interpreter
 inside; pythonfmu 0.7.0 itself keeps about 2 kB of each instantiation) and less than 1 MB for the native kind.
@@ -37,51 +38,66 @@ LIMIT_MB = {"python": 4.0, "native": 1.0}
 
 _CYCLER = textwrap.dedent("""
     import ctypes, json, os, sys
+    from ctypes import byref, c_double, c_void_p
     from pathlib import Path
-    import fmpy, fmpy.fmi2
+    import fmpy
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE, calloc, free)
     from airsusp_fmu import check
 
-    class LeanSlave:
-        # what RawInstance uses of fmpy's FMU2Slave: dll, component, instantiate, freeInstance
-        def __init__(self, guid, unzipDirectory, modelIdentifier, instanceName):
-            self.guid, self.unzipDirectory, self.instanceName = guid, unzipDirectory, instanceName
-            binary = Path(unzipDirectory, "binaries", fmpy.platform, modelIdentifier + fmpy.sharedLibraryExtension)
-            self.dll = ctypes.CDLL(str(binary))
-            self.dll.fmi2Instantiate.restype = ctypes.c_void_p
-            self.dll.fmi2FreeInstance.restype = None
-            self.component = None
-
-        def instantiate(self, loggingOn, callbacks):
-            address = self.dll.fmi2Instantiate(self.instanceName.encode(), fmpy.fmi2.fmi2CoSimulation,
-                                               self.guid.encode(), Path(self.unzipDirectory, "resources").as_uri().encode(),
-                                               ctypes.byref(callbacks), 0, int(loggingOn))
-            self.component = ctypes.c_void_p(address) if address else None  # passed as a pointer, argtypes unset
-
-        def freeInstance(self):
-            self.dll.fmi2FreeInstance(self.component)
-            fmpy.freeLibrary(self.dll._handle)
-
-    fmpy.fmi2.FMU2Slave = LeanSlave
     info = check.load(sys.argv[1])
     cycles, warmup = int(sys.argv[2]), int(sys.argv[3])
+    binary = str(Path(info.unzipdir, "binaries", fmpy.platform, info.identifier + fmpy.sharedLibraryExtension))
+    guid, uri = info.guid.encode(), Path(info.unzipdir, "resources").as_uri().encode()
+    messages = []   # of the current cycle (a host that keeps every message grows itself)
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, text: messages.append((status, text)))
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    outs = info.of("output", "Real")
+    out_vr, out_buf = (ctypes.c_uint * len(outs))(*[v.vr for v in outs]), (c_double * len(outs))()
+    STEPS = 5
+
+    def inputs(k):
+        # check.run's excitation at communication point k: the variables' value references and values
+        values = check.excitation(info, k)
+        return len(values), (ctypes.c_uint * len(values))(*[v.vr for v in values]), (c_double * len(values))(*values.values())
+    excitations = [inputs(k) for k in range(warmup + cycles + STEPS)]
     page = os.sysconf("SC_PAGE_SIZE")
 
     def rss():
         with open("/proc/self/statm") as f:
             return int(f.read().split()[1]) * page
 
+    def ok(status, what):
+        if status != 0:
+            raise RuntimeError(f"{what} returned {status}: {messages}")
+
     def cycle(k):
-        inst = check.LoggingInstance(info, f"cycle{k}")
-        inst.initialize()
-        check.run(inst, 5, k0=k)
-        assert inst.call("Terminate") == check.OK
-        inst.free()
+        del messages[:]
+        dll = ctypes.CDLL(binary)       # dlopen, as a host that loads the FMU per run does
+        dll.fmi2Instantiate.restype = c_void_p
+        address = dll.fmi2Instantiate(f"cycle{k}".encode(), 1, guid, uri, byref(cb), 0, 1)  # fmi2CoSimulation, logging on
+        if not address:
+            raise RuntimeError(f"fmi2Instantiate returned NULL: {messages}")
+        comp = c_void_p(address)
+        ok(dll.fmi2SetupExperiment(comp, 0, c_double(0.0), c_double(info.start), 0, c_double(0.0)), "SetupExperiment")
+        ok(dll.fmi2EnterInitializationMode(comp), "EnterInitializationMode")
+        ok(dll.fmi2ExitInitializationMode(comp), "ExitInitializationMode")
+        for j in range(STEPS):
+            n, vr, values = excitations[k + j]
+            ok(dll.fmi2SetReal(comp, vr, n, values), "SetReal")
+            ok(dll.fmi2DoStep(comp, c_double(info.start + j * info.step), c_double(info.step), 1), "DoStep")
+            ok(dll.fmi2GetReal(comp, out_vr, len(outs), out_buf), "GetReal")
+        ok(dll.fmi2Terminate(comp), "Terminate")
+        dll.fmi2FreeInstance(comp)
+        fmpy.freeLibrary(dll._handle)   # dlclose
 
     for k in range(warmup):
         cycle(k)
     before = rss()
     for k in range(cycles):
-        cycle(k)
+        cycle(warmup + k)
     print(json.dumps({"before": before, "after": rss(), "cycles": cycles}))
 """)
 
