@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu.sweeps.batch import SweepTask, run_sweeps, sweep_batch
+from airsusp_fmu.sweeps.batch import SweepTask, process_map, run_sweeps, sweep_batch
 from airsusp_fmu.host.fmu import FMUError, StartValueError
 from airsusp_fmu.physics import BPRParams
 from airsusp_fmu.sweeps.sweep import sweep
@@ -87,6 +87,20 @@ def test_process_map_works_from_a_script_without_a_main_guard(tmp_path):
     res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.count("RESULT") == 1 and "RESULT [2.0, 3.0, 4.0]" in res.stdout
+
+
+def test_pools_fork_their_workers_from_one_fork_server_where_there_is_one():
+    # a worker is never a fork of this process (its threads and loaded FMUs would carry over): on Linux every
+    # pool's workers are forks of one fork server, a child of this process started by its first pool
+    import multiprocessing as mp
+    import os
+    from airsusp_fmu.sweeps.processes import pool_context
+    if "forkserver" not in mp.get_all_start_methods():
+        assert pool_context().get_start_method() == "spawn"
+        return
+    assert pool_context().get_start_method() == "forkserver"
+    parents = [set(process_map(os.getppid, [()] * 4, 2)) for _ in range(2)]
+    assert len(parents[0]) == 1 and parents[0] == parents[1] and os.getpid() not in parents[0]
 
 
 def test_a_batch_with_errors_record_keeps_every_variant(fmu_paths):

@@ -83,8 +83,8 @@ def write_csv(path: Path, names: Sequence[str], rows: np.ndarray) -> Path:
     """A Cross-Check CSV: quoted names, then numbers that read back to the same doubles."""
     with open(path, "w", newline="\n") as f:
         f.write(",".join(f'"{n}"' for n in names) + "\n")
-        for row in rows:
-            f.write(",".join(repr(float(x)) for x in row) + "\n")
+        for row in np.asarray(rows, dtype=float).tolist():      # Python floats: repr is the shortest round trip
+            f.write(",".join(map(repr, row)) + "\n")
     return path
 
 

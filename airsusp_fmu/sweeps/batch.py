@@ -13,7 +13,9 @@ thread-safe. Each worker process opens each FMU once and reuses the instance
 (``fmi2Reset``) for every unit it gets.
 
 - ``jobs=1``: in this process, no pool; an open FMU passed in is used as it is;
-- ``jobs=N`` or ``None`` (one per available CPU): a ``spawn`` process pool. Its
+- ``jobs=N`` or ``None`` (one per available CPU): a process pool
+  (:func:`~airsusp_fmu.sweeps.processes.pool_context`: forked from a fork server
+  that imported this package once, where the platform has one, else spawned). Its
   workers need only this package: they start without importing the caller's
   main module, so a plain script without an ``if __name__ == "__main__":``
   guard, an interactive session and a notebook all work with the defaults;
@@ -46,8 +48,8 @@ from ..host.instance import FMUInstance
 from ..host.locate import file_digest, resolve_fmu
 from ..host.simulation import road_inputs
 from .units import Outcome, Unit, collect, run_remote, run_unit
-from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map,
-                        without_main_module)
+from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, pool_context,
+                        process_map, without_main_module)
 from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, default_output, log_frequencies,
                       output_violations, response_spec)
 from ..physics import Violation
@@ -367,13 +369,12 @@ def _run_serial(units, progress, local) -> Iterator[Tuple[int, Outcome]]:
 
 
 def _run_pool(units, workers, progress) -> Iterator[Tuple[int, Outcome]]:
-    import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     # longest units first (highest total frequency: they settle over the most periods)
     order = sorted(range(len(units)), key=lambda i: -float(np.sum(units[i].frequencies)))
     bar = _bar(len(units), progress, f"sweeps ({workers} processes)")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-        with without_main_module():  # a spawn pool starts all its workers at the first submit
+    with ProcessPoolExecutor(max_workers=workers, mp_context=pool_context()) as pool:
+        with without_main_module():  # the pool starts its workers at the submits
             futs = {pool.submit(run_unit, units[i]): i for i in order}
         try:
             yield from _counted(((futs[f], f.result()) for f in as_completed(futs)), bar)

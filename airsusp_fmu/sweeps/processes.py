@@ -4,7 +4,9 @@
 - the worker side's FMU cache: each worker process opens an FMU file once
   (:func:`cached_fmu`), and a file shipped to a dask worker is written there
   once, by content hash (:func:`materialize`);
-- :func:`without_main_module` and :func:`process_map`: a ``spawn`` pool whose
+- :func:`pool_context`, the start method of every process pool here: workers
+  from a fresh interpreter, forked from a fork server where the platform has one;
+- :func:`without_main_module` and :func:`process_map`: a process pool whose
   workers do not import the caller's ``__main__``, so a script without an
   ``if __name__ == "__main__":`` guard, an interactive session and a notebook
   all work;
@@ -24,8 +26,8 @@ from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
 from ..host.instance import FMUInstance
 from ..physics import AirsuspError
 
-__all__ = ["available_cpus", "cached_fmu", "materialize", "without_main_module", "process_map", "dask_workers",
-           "connect", "DaskMissingError", "WORKER_FMUS"]
+__all__ = ["available_cpus", "cached_fmu", "materialize", "pool_context", "without_main_module", "process_map",
+           "dask_workers", "connect", "DaskMissingError", "WORKER_FMUS", "WORKER_MODULES"]
 
 
 def available_cpus() -> int:
@@ -70,9 +72,9 @@ MAIN_LOCK = threading.Lock()
 
 @contextlib.contextmanager
 def without_main_module() -> Iterator[None]:
-    """Start spawn workers that do not import the caller's ``__main__``.
+    """Start pool workers that do not import the caller's ``__main__``.
 
-    A spawn worker normally re-imports the main script (or ``-m`` module); an
+    A spawned or fork-server worker normally re-imports the main script (or ``-m`` module); an
     unguarded script would then run its sweep again in every worker. The
     workers need only ``airsusp_fmu`` (every unit is plain data), so the main
     module's file and spec are hidden while the workers start.
@@ -92,21 +94,44 @@ def without_main_module() -> Iterator[None]:
                 setattr(main, a, v)
 
 
+#: the modules the pools' workers run (the sweeps' units, the ride runs, the warming runs), which a fork server
+#: imports once (:func:`pool_context`); named, not imported, so that this module stays below them
+WORKER_MODULES = ("airsusp_fmu.sweeps.units", "airsusp_fmu.ride.compare", "airsusp_fmu.thermal.drive")
+
+
+def pool_context():
+    """The multiprocessing context of this package's process pools: ``forkserver`` where the platform has it
+    (Linux, macOS), else ``spawn`` (Windows).
+
+    Either way a worker comes from a fresh interpreter, never from a fork of the caller, whose threads, loaded
+    FMUs and dask client would carry over. The fork server is that interpreter: started by this process's first
+    pool, it imports :data:`WORKER_MODULES` (and not the caller's ``__main__``) once, and each worker is a fork of
+    it, so a later pool's workers start without importing numpy, fmpy and this package again (a pool of two
+    native sweep workers: 0.12-0.16 s against 0.5-0.8 s spawned). It stays until this process ends.
+    """
+    import multiprocessing as mp
+    if "forkserver" not in mp.get_all_start_methods():
+        return mp.get_context("spawn")
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(list(WORKER_MODULES))   # read only when the server starts
+    return ctx
+
+
 def process_map(fn: Callable[..., Any], calls: Sequence[Tuple[Any, ...]], workers: int,
                 bar=None) -> List[Any]:
-    """``[fn(*args) for args in calls]`` in a spawn pool of ``workers`` processes, in the order of ``calls``.
+    """``[fn(*args) for args in calls]`` in a pool of ``workers`` processes (:func:`pool_context`), in the order of
+    ``calls``.
 
     The one way this package fans plain work out to processes besides the sweeps: the workers do not
     import the caller's ``__main__`` (a script without an ``if __name__ == "__main__":`` guard works),
     and the first failure cancels what has not started and is raised. ``fn`` and the arguments must be
     picklable (module-level functions, plain data). ``bar``, a tqdm bar, is advanced per finished call.
     """
-    import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     out: List[Any] = [None] * len(calls)
     size = max(1, min(workers, len(calls)))
-    with ProcessPoolExecutor(max_workers=size, mp_context=mp.get_context("spawn")) as pool:
-        with without_main_module():  # a spawn pool starts all its workers at the first submit
+    with ProcessPoolExecutor(max_workers=size, mp_context=pool_context()) as pool:
+        with without_main_module():  # the pool starts its workers at the submits
             futs = {pool.submit(fn, *args): i for i, args in enumerate(calls)}
         try:
             for f in as_completed(futs):
