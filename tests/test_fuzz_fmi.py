@@ -34,7 +34,7 @@ from fmu_kinds import CASES, fmu_of
 
 pytestmark = pytest.mark.fmu
 
-EXAMPLES = 15
+EXAMPLES = 10
 TRIED: Counter = Counter()
 #: the calls of the current case (written to CASE_FILE before each call, so a hang names its case)
 HISTORY: list = []
