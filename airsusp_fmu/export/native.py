@@ -349,17 +349,23 @@ def object_key(cc: str, options: Sequence[str], source: Path, include_dirs: Sequ
 
 
 def object_cache() -> Optional[Path]:
-    """The folder of the cached objects (made if missing, old objects removed), or None where it cannot be
-    made (a read-only home): the build then compiles every object into its own temporary folder."""
+    """The folder of the cached objects (made if missing, objects unused for :data:`OBJECT_CACHE_DAYS` removed),
+    or None where it cannot be made or written (a read-only home): the build then compiles every object into
+    its own temporary folder."""
     folder = cache_root() / OBJECT_CACHE_SUBDIR
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        old = time.time() - OBJECT_CACHE_DAYS * 86400.0
-        for obj in folder.glob("*.o"):
-            if obj.stat().st_mtime < old:
-                obj.unlink()
     except OSError:
         return None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return None
+    old = time.time() - OBJECT_CACHE_DAYS * 86400.0
+    for obj in folder.glob("*.o"):
+        try:
+            if obj.stat().st_mtime < old:
+                obj.unlink()
+        except OSError:   # removed meanwhile by another build
+            pass
     return folder
 
 

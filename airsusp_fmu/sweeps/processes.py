@@ -106,8 +106,8 @@ def pool_context():
     Either way a worker comes from a fresh interpreter, never from a fork of the caller, whose threads, loaded
     FMUs and dask client would carry over. The fork server is that interpreter: started by this process's first
     pool, it imports :data:`WORKER_MODULES` (and not the caller's ``__main__``) once, and each worker is a fork of
-    it, so a later pool's workers start without importing numpy, fmpy and this package again (a pool of two
-    native sweep workers: 0.12-0.16 s against 0.5-0.8 s spawned). It stays until this process ends.
+    it, so a later pool's workers start without importing numpy, fmpy and this package again (docs/driver.md
+    gives a measurement). It stays until this process ends.
     """
     import multiprocessing as mp
     if "forkserver" not in mp.get_all_start_methods():
