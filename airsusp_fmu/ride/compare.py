@@ -238,7 +238,8 @@ def _reason(exc: Exception) -> str:
 
 def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: bool,
              engine: Optional[str] = None) -> List[RideRun]:
-    """Every case, in this process (one worker) or in a process pool (``pool_context``); results in the order of ``todo``."""
+    """Every case, in this process (one worker) or in a process pool (``process_map``); results in the order of
+    ``todo``."""
     bar = None
     if progress:
         from tqdm import tqdm
