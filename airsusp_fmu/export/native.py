@@ -342,7 +342,7 @@ def object_key(cc: str, options: Sequence[str], source: Path, include_dirs: Sequ
     st = os.stat(exe)
     h.update(f"{exe}\0{st.st_size}\0{st.st_mtime_ns}\0{chr(0).join(options)}\0".encode())
     h.update(source.name.encode() + b"\0" + source.read_bytes() + b"\0")
-    # folder by folder in the compiler's search order (not common.files_hash, which sorts by path: the generated
+    # folder by folder, in a fixed order (not common.files_hash, which sorts by path: the generated
     # header's folder is a new temporary one in every build)
     for folder in (*include_dirs, source.parent):
         for header in sorted(Path(folder).glob("*.h")):
