@@ -107,7 +107,9 @@ def pool_context():
     FMUs and dask client would carry over. The fork server is that interpreter: started by this process's first
     pool, it imports :data:`WORKER_MODULES` (and not the caller's ``__main__``) once, and each worker is a fork of
     it, so a later pool's workers start without importing numpy, fmpy and this package again (docs/driver.md
-    gives a measurement). It stays until this process ends.
+    gives a measurement). It stays until this process ends. multiprocessing keeps one fork server per process:
+    one the caller started before is used as it is, and one started here also serves the caller's own
+    ``forkserver`` pools.
     """
     import multiprocessing as mp
     if "forkserver" not in mp.get_all_start_methods():
