@@ -29,6 +29,7 @@ from fmpy import extract, read_model_description
 from airsusp_fmu.catalog import FMU_NAMES
 from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, RawInstance
 from airsusp_fmu.export import native as native_build
+from airsusp_fmu.export import objects
 from airsusp_fmu.export.native import WIN64_CC, native_path
 from tools import require_tool
 
@@ -202,7 +203,7 @@ def test_a_second_build_takes_the_cached_objects_and_links_the_same_binary(tmp_p
     compiled = _compiles(monkeypatch)
     with pytest.warns(native_build.MissingPlatformWarning):
         first = native_build.build_native(tmp_path / "a", ["PassiveQuarterCar"], quiet=True)["PassiveQuarterCar"]
-    assert sorted(compiled) == sorted(native_build.MODEL_SOURCES)                     # the model and the FMI 2.0 layer, once
+    assert sorted(compiled) == sorted(native_build.MODEL_SOURCES)   # the model and the FMI 2.0 layer, once
     compiled.clear()
     with pytest.warns(native_build.MissingPlatformWarning):
         second = native_build.build_native(tmp_path / "b", ["PassiveQuarterCar"], quiet=True)["PassiveQuarterCar"]
@@ -222,37 +223,37 @@ def test_the_object_key_follows_the_compiler_options_source_and_headers_not_thei
     src_dir.mkdir()
     src = src_dir / "linalg.c"
     src.write_bytes(native_build.source_path("linalg.c").read_bytes())
-    key = native_build.object_key(cc, ["-O2"], src, [inc])
+    key = objects.object_key(cc, ["-O2"], src, [inc])
     moved = tmp_path / "elsewhere"
     shutil.copytree(tmp_path / "src", moved / "src")
     shutil.copytree(inc, moved / "include")
-    assert native_build.object_key(cc, ["-O2"], moved / "src" / "linalg.c", [moved / "include"]) == key
-    assert native_build.object_key(cc, ["-O1"], src, [inc]) != key
+    assert objects.object_key(cc, ["-O2"], moved / "src" / "linalg.c", [moved / "include"]) == key
+    assert objects.object_key(cc, ["-O1"], src, [inc]) != key
     header = inc / "airsusp_model.h"
     header.write_bytes(header.read_bytes() + b"\n")
-    assert native_build.object_key(cc, ["-O2"], src, [inc]) != key
+    assert objects.object_key(cc, ["-O2"], src, [inc]) != key
     header.write_bytes(header.read_bytes()[:-1])
     src.write_bytes(src.read_bytes() + b"\n")
-    assert native_build.object_key(cc, ["-O2"], src, [inc]) != key
+    assert objects.object_key(cc, ["-O2"], src, [inc]) != key
 
 
 def test_the_object_cache_drops_objects_unused_for_30_days_and_is_optional(tmp_path, monkeypatch):
     monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "cache"))
-    folder = native_build.object_cache()
+    folder = objects.object_cache()
     old, recent = folder / "old.o", folder / "recent.o"
     for obj, age_days in ((old, 31), (recent, 29)):
         obj.write_bytes(b"")
         os.utime(obj, (time.time() - age_days * 86400,) * 2)
-    assert native_build.object_cache() == folder and not old.exists() and recent.exists()
+    assert objects.object_cache() == folder and not old.exists() and recent.exists()
     # a cache folder that cannot be made (its parent is a file): every object is compiled into the build's folder
     (tmp_path / "file").write_text("")
     monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "file" / "cache"))
-    assert native_build.object_cache() is None
+    assert objects.object_cache() is None
     jobs = []
     monkeypatch.setattr(native_build, "_compile_into", lambda todo, what: jobs.extend(todo))
-    objects = native_build.compile_model_objects({"linux64": native_build.compilers()["linux64"]}, tmp_path / "work")
-    assert [obj for _, obj in jobs] == objects["linux64"] and len(jobs) == len(native_build.MODEL_SOURCES)
-    assert all(obj.parent == tmp_path / "work" / "objects-linux64" for obj in objects["linux64"])
+    built = native_build.compile_model_objects({"linux64": native_build.compilers()["linux64"]}, tmp_path / "work")
+    assert [obj for _, obj in jobs] == built["linux64"] and len(jobs) == len(native_build.MODEL_SOURCES)
+    assert all(obj.parent == tmp_path / "work" / "objects-linux64" for obj in built["linux64"])
 
 
 # ---------------------------------------------------------------------- trajectories

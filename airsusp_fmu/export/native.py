@@ -23,7 +23,6 @@ FMUs, and per FMU only ``airsusp_interface.c``.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import os
 import re
@@ -31,7 +30,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 import uuid
 import warnings
 import zipfile
@@ -41,8 +39,9 @@ from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from . import fmu_docs, model_exchange, physics_header
-from .common import (FMU_NAMES, STAMP, BuildError, build_each, cache_root, files_hash, fmu_source_dir, include_dir,
-                     load_slave, physics_dir, read_stamp, slave_dir, stage)
+from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, load_slave,
+                     physics_dir, read_stamp, slave_dir, stage)
+from .objects import object_cache, object_key, touch
 
 #: the native FMUs live in this subfolder of the build folder, under the same names
 from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
@@ -327,58 +326,15 @@ def run_all(cmds: Sequence[List[str]], what: str) -> None:
         raise BuildError(f"compiling {what} failed or warned:\n" + "\n".join(problems))
 
 
-#: the shared objects (model and FMI layer) are kept in this folder of the user's cache (:func:`.common.cache_root`),
-#: named by :func:`object_key`; one unused for OBJECT_CACHE_DAYS days is removed by the next build
-OBJECT_CACHE_SUBDIR = "objects"
-OBJECT_CACHE_DAYS = 30
-
-
-def object_key(cc: str, options: Sequence[str], source: Path, include_dirs: Sequence[Path]) -> str:
-    """SHA-256 of what an object compiled from ``source`` depends on: the compiler (its resolved path, size and
-    modification time: an upgrade changes them), the ``options``, and the source and every header it can
-    include (those in ``include_dirs`` and beside it), by name and content; not the folders they are in."""
-    h = hashlib.sha256()
-    exe = os.path.realpath(shutil.which(cc) or cc)
-    st = os.stat(exe)
-    h.update(f"{exe}\0{st.st_size}\0{st.st_mtime_ns}\0{chr(0).join(options)}\0".encode())
-    h.update(source.name.encode() + b"\0" + source.read_bytes() + b"\0")
-    # folder by folder, in a fixed order (not common.files_hash, which sorts by path: the generated
-    # header's folder is a new temporary one in every build)
-    for folder in (*include_dirs, source.parent):
-        for header in sorted(Path(folder).glob("*.h")):
-            h.update(header.name.encode() + b"\0" + header.read_bytes() + b"\0")
-    return h.hexdigest()
-
-
-def object_cache() -> Optional[Path]:
-    """The folder of the cached objects (made if missing, objects unused for :data:`OBJECT_CACHE_DAYS` removed),
-    or None where it cannot be made or written (a read-only home): the build then compiles every object into
-    its own temporary folder."""
-    folder = cache_root() / OBJECT_CACHE_SUBDIR
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        return None
-    if not os.access(folder, os.W_OK | os.X_OK):
-        return None
-    old = time.time() - OBJECT_CACHE_DAYS * 86400.0
-    for obj in folder.glob("*.o"):
-        try:
-            if obj.stat().st_mtime < old:
-                obj.unlink()
-        except OSError:   # removed meanwhile by another build
-            pass
-    return folder
-
-
 def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path, layer: Optional[Path] = None
                           ) -> Dict[str, List[Path]]:
     """The object files every FMU shares, for every platform with a compiler: the model's and the FMI ``layer``'s
     (``fmu_src/fmi2/fmi2_cs.c`` unless another is given: it knows no FMU, :data:`INTERFACE_HEADER`).
 
-    An object whose :func:`object_key` an earlier build compiled is taken from :func:`object_cache` (so the FMI
-    2.0 and FMI 3.0 builds compile the model once); the others are compiled side by side, each into a
-    temporary file renamed into place (two builds at once never read a half-written object)."""
+    An object whose :func:`.objects.object_key` an earlier build compiled is taken from
+    :func:`.objects.object_cache` (so the FMI 2.0 and FMI 3.0 builds compile the model once); the others are
+    compiled side by side, each into a temporary file renamed into place (two builds at once never read a
+    half-written object)."""
     layer = Path(layer) if layer is not None else source_path(FMI_LAYER)
     generated = physics_header.write_physics_header(Path(work) / "generated").parent
     include_dirs = [include_dir(), generated, fmi2_dir()]
@@ -395,19 +351,12 @@ def compile_model_objects(ccs: Dict[str, Optional[str]], work: Path, layer: Opti
             obj = folder / f"{object_key(cc, options, src, include_dirs)[:32]}-{src.stem}.o"
             objects[platform].append(obj)
             if cache is not None and obj.is_file():
-                _touch(obj)
+                touch(obj)
                 continue
             cmd = [cc, *options, *(a for d in include_dirs for a in ("-I", str(d))), "-c", str(src)]
             jobs.append((cmd, obj))
     _compile_into(jobs, "the native model and FMI layer")
     return objects
-
-
-def _touch(path: Path) -> None:
-    try:
-        os.utime(path)   # used: not old
-    except OSError:
-        pass
 
 
 def _compile_into(jobs: Sequence[Tuple[List[str], Path]], what: str) -> None:
