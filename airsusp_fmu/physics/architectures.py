@@ -66,7 +66,8 @@ class Network:
 
     def force(self, P: Sequence[float]) -> float:
         """Total strut force [N] on the body at absolute pressures ``P`` [Pa] (Eq. 5, 14)."""
-        return sum(ch.force(p, self.P_atm) for ch, p in zip(self.chambers, P))
+        P_atm = self.P_atm
+        return sum([ch.force(p, P_atm) for ch, p in zip(self.chambers, P)])
 
     def force_rate(self, dP: Sequence[float]) -> float:
         """d/dt of :meth:`force` [N/s] at the pressure rates ``dP`` [Pa/s]."""
@@ -158,7 +159,8 @@ class Network:
 
     def isentropic_temperatures(self, P: Sequence[float]) -> List[float]:
         """Gas temperatures [K] on the isentropes of Eq. 2 at absolute pressures ``P`` [Pa]."""
-        return [ch.temperature(p, self.gamma) for ch, p in zip(self.chambers, P)]
+        gamma = self.gamma
+        return [ch.temperature(p, gamma) for ch, p in zip(self.chambers, P)]
 
     def linear_temperatures(self, P: Sequence[float]) -> List[float]:
         """The isentropes' temperatures linearized at the static state: T0 (1 + (gamma-1)/gamma (P - P0)/P0) [K]."""

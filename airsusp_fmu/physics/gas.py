@@ -78,15 +78,16 @@ class IsentropicGas:
         net = self.net
         P = net.pressures(yc, x)
         T = net.isentropic_temperatures(P)
-        G = [ln.law.flow(P[ln.a], T[ln.a], P[ln.b], T[ln.b], net.R_g) for ln in net.links]
+        R_g = net.R_g
+        G = [ln.law.flow(P[ln.a], T[ln.a], P[ln.b], T[ln.b], R_g) for ln in net.links]
         return P, _net_inflow(net, G), self.dissipation(P, T, G)
 
     def dissipation(self, P, T, G) -> float:
         """sum over links of |G| c_p T_up (1 - (P_down/P_up)^((gamma-1)/gamma)) [W]."""
-        out = 0.0
+        out, cp, k = 0.0, self._cp, self._k
         for ln, g in zip(self.net.links, G):
             up, down = (ln.a, ln.b) if g >= 0.0 else (ln.b, ln.a)
-            out += abs(g) * self._cp * T[up] * (1.0 - (P[down] / P[up]) ** self._k)
+            out += abs(g) * cp * T[up] * (1.0 - (P[down] / P[up]) ** k)
         return out
 
     def pressure_rates(self, yc, P, x: float, dx: float) -> List[float]:

@@ -17,7 +17,6 @@ import math
 import struct
 import threading
 from collections import OrderedDict
-from operator import mul
 from typing import Callable, Hashable, List, Sequence, Tuple
 
 from .errors import IntegrationError
@@ -247,6 +246,12 @@ MIN_RELATIVE_SUBSTEP = 1e-12
 _OUTSIDE_DOMAIN = (ArithmeticError, ValueError, IntegrationError)
 
 
+(_A21,), (_A31, _A32), (_A41, _A42, _A43), (_A51, _A52, _A53, _A54), (_A61, _A62, _A63, _A64, _A65), \
+    (_A71, _A72, _A73, _A74, _A75, _A76) = _A[1:]
+_E1, _E2, _E3, _E4, _E5, _E6, _E7 = _E
+assert _A72 == _E2 == 0.0 and _C[5] == _C[6] == 1.0   # the terms the stages below leave out
+
+
 def _attempt(f: Callable[[float, List[float]], List[float]], t: float, y: List[float], k1: List[float],
              hs: float, rtol: float, atol: Sequence[float]) -> Tuple[List[float], List[float], float]:
     """One Dormand-Prince sub-step of ``hs`` [s] from ``(t, y)``: the 5th-order point, its slope, the error norm.
@@ -254,24 +259,30 @@ def _attempt(f: Callable[[float, List[float]], List[float]], t: float, y: List[f
     The norm is ``max_i |err_i| / (atol_i + rtol max(|y_i|, |y5_i|))``; it is inf when a stage left
     the region where ``f`` is finite or defined (``f`` raised one of :data:`_OUTSIDE_DOMAIN`).
     """
-    ks = [k1]
-    # each sum adds the terms a_ij k_j[m] (j = 0, 1, ...) in the same order with the same built-in sum as
-    # a generator over j would: the stage slopes are only transposed (zip) once per stage
+    # each stage's sum adds the terms a_ij k_j (j = 1, 2, ...) left to right, written out: this loop is
+    # where the pythonfmu kind spends half its time
     try:
-        for i in range(1, 7):
-            a = _A[i]
-            yi = [ym + hs * sum(map(mul, a, km)) for ym, km in zip(y, zip(*ks))]
-            ks.append(f(t + _C[i] * hs, yi))
+        k2 = f(t + _C[1] * hs, [v + hs * (_A21 * a) for v, a in zip(y, k1)])
+        k3 = f(t + _C[2] * hs, [v + hs * (_A31 * a + _A32 * b) for v, a, b in zip(y, k1, k2)])
+        k4 = f(t + _C[3] * hs, [v + hs * (_A41 * a + _A42 * b + _A43 * c)
+                                for v, a, b, c in zip(y, k1, k2, k3)])
+        k5 = f(t + _C[4] * hs, [v + hs * (_A51 * a + _A52 * b + _A53 * c + _A54 * d)
+                                for v, a, b, c, d in zip(y, k1, k2, k3, k4)])
+        k6 = f(t + hs, [v + hs * (_A61 * a + _A62 * b + _A63 * c + _A64 * d + _A65 * e)
+                        for v, a, b, c, d, e in zip(y, k1, k2, k3, k4, k5)])
+        y5 = [v + hs * (_A71 * a + _A73 * c + _A74 * d + _A75 * e + _A76 * g)
+              for v, a, c, d, e, g in zip(y, k1, k3, k4, k5, k6)]
+        k7 = f(t + hs, y5)
     except _OUTSIDE_DOMAIN:
         return y, k1, math.inf
     err = 0.0
     isfinite = math.isfinite
-    for m, km in enumerate(zip(*ks)):
-        e = hs * sum(map(mul, _E, km))
-        if not (isfinite(e) and isfinite(yi[m])):
-            return yi, ks[6], math.inf
-        err = max(err, abs(e) / (atol[m] + rtol * max(abs(y[m]), abs(yi[m]))))
-    return yi, ks[6], err  # the stage-7 point is the 5th-order solution (FSAL)
+    for v, v5, a, c, d, e, g, k, tol in zip(y, y5, k1, k3, k4, k5, k6, k7, atol):
+        est = hs * (_E1 * a + _E3 * c + _E4 * d + _E5 * e + _E6 * g + _E7 * k)
+        if not (isfinite(est) and isfinite(v5)):
+            return y5, k7, math.inf
+        err = max(err, abs(est) / (tol + rtol * max(abs(v), abs(v5))))
+    return y5, k7, err  # the stage-7 point is the 5th-order solution (FSAL)
 
 
 def dopri45(f: Callable[[float, List[float]], List[float]], t0: float, y0: Sequence[float], h: float,
