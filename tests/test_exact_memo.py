@@ -107,3 +107,30 @@ def test_instances_in_several_threads_get_the_same_matrices():
         t.join()
     assert not errors and len(results) == 4 and all(r == results[0] for r in results)
     assert len(MEMO) == 2
+
+
+def test_a_second_instance_takes_the_probed_linear_maps_of_the_first():
+    # the probes (A, the outputs' affine map, the dissipation's rows) of one class and parameters are computed once
+    # per process; another parameter probes its own, and the values are those a fresh probe gives, bit for bit
+    from airsusp_fmu.physics.assemblies import PROBES
+    from airsusp_fmu.physics.linalg import linear_matrix
+    PROBES.clear()
+    first = _stepped()
+    first.outputs(0.01, 0.0)
+    misses = PROBES.misses
+    assert misses == 3                                   # A, the dissipation's rows, the outputs' map
+    second = _stepped()
+    second.outputs(0.01, 0.0)
+    assert PROBES.misses == misses and second.A is first.A and second._out_map is first._out_map
+    assert second.outputs(0.01, 0.0) == first.outputs(0.01, 0.0)
+    nc = len(first.A) - 4
+
+    def rhs(s):
+        z, v, yc, u, du = s[0], s[1], s[2:2 + nc], s[2 + nc], s[3 + nc]
+        P, rates, _ = first.gas.rates(yc, z - u, v - du)
+        return [v, (first.net.force(P) - first.net.static_force) / first.M] + rates + [du, 0.0]
+    assert [list(r) for r in first.A] == linear_matrix(rhs, nc + 4)
+    other = _stepped(R=first.params.R * 1.25)
+    assert PROBES.misses == misses + 2 and other.A != first.A   # its own A and rows (outputs not read yet)
+    with pytest.raises(TypeError):
+        first.A[0][0] = 1.0  # type: ignore[index]

@@ -18,14 +18,15 @@ can save and restore them exactly.
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Optional, Sequence
+from dataclasses import fields
+from typing import Callable, Dict, List, Optional, Sequence
 
 from .architectures import Network, network_for
 from .errors import InputError, ParameterError, StrokeLimitError, Violation
 from .components import EndStop
 from .constants import RESISTANCE_ORIFICE
 from .gas import gas_model
-from .integrators import ExactLinearStep, ExactQuadrature, dopri45, hybrid_step
+from .integrators import ExactLinearStep, ExactQuadrature, MatrixMemo, dopri45, hybrid_step, matrix_key
 from .linalg import affine_map, expm, linear_matrix, matvec
 from .params import PassiveParams, levelling_violations
 from .rules import violation
@@ -38,6 +39,19 @@ RTOL = 1e-9
 #: about 1e4 times; at 1e-9 it was off by up to 2.4e-4 of its peak against an independent integration, at
 #: 2e-10 within 1e-4 (tests/test_nonlinear_accuracy.py) for about 1.15 times the evaluations
 RTOL_ORIFICE = 2e-10
+
+
+#: the linear maps the assemblies probe from their own equations (a linear mode's matrix A, the linearized
+#: outputs' affine map, the pressure differences of the dissipation): per assembly class, parameters (their bits)
+#: and what is probed, so a new instance with the parameters of an earlier one (a pythonfmu FMU makes one at every
+#: instantiation) takes the earlier one's values instead of probing again: the same computation, the same bits
+PROBES = MatrixMemo(maxsize=256)
+
+
+def _frozen_affine_map(value):
+    """The (names, C, d) of :func:`linalg.affine_map` as tuples."""
+    names, C, d = value
+    return tuple(names), tuple(tuple(row) for row in C), tuple(d)
 
 
 def default_rtol(params) -> float:
@@ -64,6 +78,15 @@ class Assembly:
     #: other states' rates nor the step-size control (absolute tolerance inf), so it changes no other output
     quadrature = False
 
+    def _probed(self, what, compute: Callable, freeze: Optional[Callable] = None):
+        """``compute()``, a probe of the linear map ``what`` (hashable) of these equations, from :data:`PROBES`:
+        computed once per process for this class and the bits of ``self.params`` (a matrix, or what ``freeze``
+        makes immutable)."""
+        p = self.params
+        key = (type(self).__qualname__, type(p).__qualname__, what,
+               matrix_key(*[float(getattr(p, f.name)) for f in fields(p)]))
+        return PROBES.get(key, compute, freeze)
+
     def check_inputs(self, w: float, dw: float) -> None:
         """Raise :class:`InputError` for a non-finite input."""
         if not (math.isfinite(w) and math.isfinite(dw)):
@@ -81,7 +104,8 @@ class Assembly:
         q = 1 if self.quadrature else 0   # E_diss is quadratic in the state: not in the affine map
         n = len(self.y) - q
         if self._out_map is None:
-            self._out_map = affine_map(lambda s: self._evaluate_outputs(s[:n] + [0.0] * q, s[n], s[n + 1]), n + 2)
+            self._out_map = self._probed("outputs", lambda: affine_map(
+                lambda s: self._evaluate_outputs(s[:n] + [0.0] * q, s[n], s[n + 1]), n + 2), _frozen_affine_map)
         names, C, d = self._out_map
         vals = matvec(C, list(self.y[:n]) + [w, dw])
         out = {k: v + dk for k, v, dk in zip(names, vals, d)}
@@ -104,7 +128,7 @@ class Assembly:
         def dp(s):
             P = gas.pressures(s[chambers], stroke(s))
             return {str(k): P[ln.a] - P[ln.b] for k, ln in enumerate(self.net.links)}
-        _, rows, _ = affine_map(dp, len(A))
+        _, rows, _ = self._probed(("dissipation", len(A)), lambda: affine_map(dp, len(A)), _frozen_affine_map)
         return ExactQuadrature(A, rows, [Rr for _, Rr in gas.dissipation_links])
 
     def get_state(self) -> List[float]:
@@ -207,8 +231,9 @@ class Assembly:
         if mode not in cache:
             q = 1 if self.quadrature else 0
             n = len(self.y) - q
-            A = linear_matrix(lambda s: self._rhs_mode(s[:n] + [0.0] * q, s[n], s[n + 1], mode, s[n + 2])[:n]
-                              + [s[n + 1], 0.0, 0.0], n + 3)
+            A = self._probed(("mode", mode), lambda: linear_matrix(
+                lambda s: self._rhs_mode(s[:n] + [0.0] * q, s[n], s[n + 1], mode, s[n + 2])[:n] + [s[n + 1], 0.0, 0.0],
+                n + 3))
             quad = self._dissipation_quadrature(A, self._chambers, lambda s: self._stroke_of(s, n)) if q else None
             cache[mode] = (A, ExactLinearStep(A), quad)
         return cache[mode]
@@ -260,7 +285,7 @@ class QuarterCar(Assembly):
                 z, v, yc, u, du = s[0], s[1], s[2:2 + nc], s[2 + nc], s[3 + nc]
                 P, rates, _ = self.gas.rates(yc, z - u, v - du)
                 return [v, (self.net.force(P) - self.net.static_force) / self.M] + rates + [du, 0.0]
-            self.A = linear_matrix(f, nc + 4)
+            self.A = self._probed("A", lambda: linear_matrix(f, nc + 4))
             self._stepper = ExactLinearStep(self.A)
             self._quad = self._dissipation_quadrature(self.A, self._chambers, lambda s: self._stroke_of(s, nc + 2))
         else:
@@ -352,7 +377,7 @@ class Strut(Assembly):
             def f(s):
                 yc, x, dx = s[:nc], s[nc], s[nc + 1]
                 return self.gas.rates(yc, x, dx)[1] + [dx, 0.0]
-            self.A = linear_matrix(f, nc + 2)
+            self.A = self._probed("A", lambda: linear_matrix(f, nc + 2))
             self._stepper = ExactLinearStep(self.A)
             self._quad = self._dissipation_quadrature(self.A, self._chambers, lambda s: s[nc])
         self.stop = end_stop_for(params)  # a force of the prescribed extension: no dynamics of its own
@@ -400,7 +425,7 @@ class PassiveQuarterCar(Assembly):
         def f(s):
             z, v, u, du = s
             return [v, (-self.k * (z - u) - self.c * (v - du)) / self.M, du, 0.0]
-        self.A = linear_matrix(f, 4)
+        self.A = self._probed("A", lambda: linear_matrix(f, 4))
         self._stepper = ExactLinearStep(self.A)
         self.rtol = RTOL
         self._setup_stops(params, self.M, self.k)

@@ -17,7 +17,7 @@ import math
 import struct
 import threading
 from collections import OrderedDict
-from typing import Callable, Hashable, List, Sequence, Tuple
+from typing import Callable, Hashable, List, Optional, Sequence, Tuple
 
 from .errors import IntegrationError
 from .linalg import Matrix, balance, expm, matmul, matvec, norm1
@@ -39,8 +39,10 @@ class MatrixMemo:
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
-    def get(self, key: Hashable, compute: Callable[[], Matrix]) -> Tuple[Tuple[float, ...], ...]:
-        """The value of ``key``, from ``compute()`` (outside the lock) the first time."""
+    def get(self, key: Hashable, compute: Callable[[], Matrix],
+            freeze: Optional[Callable] = None) -> Tuple[Tuple[float, ...], ...]:
+        """The value of ``key``, from ``compute()`` (outside the lock) the first time, made immutable by
+        ``freeze`` (default: a matrix as a tuple of tuples)."""
         with self._lock:
             value = self._table.get(key)
             if value is not None:
@@ -48,7 +50,8 @@ class MatrixMemo:
                 self.hits += 1
                 return value
             self.misses += 1
-        value = tuple(tuple(row) for row in compute())
+        value = compute()
+        value = tuple(tuple(row) for row in value) if freeze is None else freeze(value)
         with self._lock:
             self._table[key] = value
             self._table.move_to_end(key)

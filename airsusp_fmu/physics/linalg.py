@@ -37,7 +37,7 @@ def balance(A: Matrix) -> List[float]:
     """
     n = len(A)
     d = [1.0] * n
-    M = [row[:] for row in A]
+    M = [list(row) for row in A]
     for _ in range(64):
         converged = True
         for i in range(n):
