@@ -33,6 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+import hypothesis_profiles  # noqa: E402,F401  (loads the suite's hypothesis profile)
 from tools import TOOLS  # noqa: E402
 
 SHARED_TOOLS = ROOT.parent / "shared" / "tools" / "bin"

@@ -29,6 +29,7 @@ from collections import Counter
 import pytest
 from hypothesis import HealthCheck, example, given, settings, strategies as st
 
+import hypothesis_profiles  # noqa: F401  (the child processes load no conftest: the same profile as the run)
 from airsusp_fmu.compliance import check
 from fmu_kinds import CASES, fmu_of
 
@@ -366,3 +367,20 @@ def test_balance_ends_on_an_infinite_entry():
     code = "from airsusp_fmu.physics.linalg import balance; print(balance([[1.0, float('inf')], [1.0, 2.0]]))"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
     assert res.returncode == 0 and res.stdout.strip() == "[1.0, 1.0]"
+
+
+@pytest.mark.parametrize("value,derandomized", [(None, True), ("random", False), ("yes", None)])
+def test_the_fuzzers_draw_the_same_cases_unless_fresh_ones_are_asked_for(value, derandomized):
+    """The profile of tests/hypothesis_profiles.py in a child process, as the fuzzers' children load it:
+    derandomized unless AIRSUSP_HYPOTHESIS=random; another value is refused, naming the variable."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = {k: v for k, v in os.environ.items() if k != "AIRSUSP_HYPOTHESIS"}
+    if value is not None:
+        env["AIRSUSP_HYPOTHESIS"] = value
+    env["PYTHONPATH"] = os.pathsep.join([here, os.path.dirname(here), os.environ.get("PYTHONPATH", "")])
+    res = subprocess.run([sys.executable, "-c", "import test_fuzz_fmi as T; print(T.FUZZ.derandomize)"],
+                         capture_output=True, text=True, env=env, timeout=120)
+    if derandomized is None:
+        assert res.returncode != 0 and "AIRSUSP_HYPOTHESIS = 'yes'" in res.stderr, res.stderr[-2000:]
+    else:
+        assert res.returncode == 0 and res.stdout.split() == [str(derandomized)], res.stderr[-2000:]
