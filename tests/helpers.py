@@ -43,3 +43,18 @@ def steady_response(step, read, amplitude, omega, steps_per_period=200, settle_s
             ts.append(t[k] + h)
             ys.append(read(u[k] + du[k] * h, du[k]))
     return fit_phasor(ts, ys, omega) / amplitude
+
+
+def settle_time(A, decays: float = 12.0) -> float:
+    """Settling time [s] of ``ds/dt = A s``: ``decays`` time constants of its slowest decaying mode.
+
+    A transient has then fallen to e^-decays of where it started (6e-6 for 12): ``decays / min(-Re lambda)``
+    over the eigenvalues lambda [1/s] of ``A`` that are not zero (zeros belong to the conserved gas masses and
+    to the input states w' = dw, dw' = 0 a linearized model carries).
+    """
+    ev = np.linalg.eigvals(np.asarray(A, float))
+    scale = float(np.max(np.abs(ev)))
+    rates = [-e.real for e in ev if abs(e) > 1e-6 * scale]
+    if not rates or min(rates) <= 0.0:
+        raise ValueError(f"no decaying mode to settle: eigenvalues {ev}")
+    return decays / min(rates)

@@ -18,9 +18,9 @@ from fmpy.validation import validate_fmu
 
 from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, FMIStatusError, RawInstance
-from airsusp_fmu.physics import BPRParams, FAVParams, chi_star, h_star
+from airsusp_fmu.physics import BPRParams, FAVParams, QuarterCar, chi_star, h_star
 
-from helpers import steady_response
+from helpers import settle_time, steady_response
 
 pytestmark = pytest.mark.fmu
 
@@ -152,10 +152,13 @@ def test_model_description_declares_what_a_host_needs(fmu_paths):
 def test_linear_transmissibility_matches_eq27(fmu_paths, arch):
     params = BPRParams() if arch == "BPR" else FAVParams()
     co = one_mass.coefficients(params)
+    # the transient has fallen to e^-12 = 6e-6 of its start (12 time constants of the slowest mode of the
+    # linearized model's A): far below the 0.5 % compared
+    settle = settle_time(QuarterCar(params).A)
     with Master(fmu_paths[f"{arch}QuarterCar"]) as m:
         for chi in (0.5, 1.0, chi_star(6.0), 1.8, 3.0):
             m.restart()
-            H = steady_gain(m, chi * co["omega_n"])
+            H = steady_gain(m, chi * co["omega_n"], settle_s=settle)
             Ha = one_mass.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # Eq. 27/31: within 0.5 % in magnitude and 0.5 degrees in phase
             assert abs(H) == pytest.approx(abs(Ha), rel=5e-3), chi
@@ -168,8 +171,9 @@ def test_invariant_point_for_any_R(fmu_paths, arch, r_factor):
     params = BPRParams() if arch == "BPR" else FAVParams()
     R = params.R * r_factor
     co = one_mass.coefficients(params.replace(R=R))
+    settle = settle_time(QuarterCar(params.replace(R=R)).A)   # the transient at e^-12 of its start
     with Master(fmu_paths[f"{arch}QuarterCar"], start={"R": R}) as m:
-        H = steady_gain(m, chi_star(co["lambda"]) * co["omega_n"])
+        H = steady_gain(m, chi_star(co["lambda"]) * co["omega_n"], settle_s=settle)
     # Eq. 32: |H(j chi*)| = (lambda + 1)/(lambda - 1) = 1.4 for lambda = 6, whatever R (psi)
     assert abs(H) == pytest.approx(h_star(co["lambda"]), rel=5e-3)
 
@@ -181,7 +185,9 @@ def test_nonlinear_at_1mm_within_1pct_of_linear(fmu_paths, arch, resistance):
     with Master(fmu_paths[f"{arch}QuarterCar"], start={"linearized": False, "resistance": resistance}) as m:
         for chi in (1.0, chi_star(6.0)):
             m.restart({"linearized": False, "resistance": resistance})
-            H = steady_gain(m, chi * co["omega_n"], amplitude=1e-3, settle_s=12.0, fit_periods=2)
+            # settled as the linearized model to e^-12 (its modes are the nonlinear one's within 1 % at 1 mm)
+            H = steady_gain(m, chi * co["omega_n"], amplitude=1e-3, settle_s=settle_time(QuarterCar(params).A),
+                            fit_periods=2)
             Ha = one_mass.transmissibility_dimensionless(chi, co["psi"], co["lambda"])
             # nonlinear model at 1 mm road amplitude: |H| within 1 % of the linear Eq. 27
             assert abs(H) == pytest.approx(abs(Ha), rel=1e-2), chi

@@ -18,7 +18,7 @@ from airsusp_fmu.physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, P
                                  PassiveParams2, QuarterCar2)
 from airsusp_fmu.physics.table1 import passive_coefficients
 
-from helpers import fit_phasor, sine_ramps
+from helpers import fit_phasor, settle_time, sine_ramps
 from test_fmus import Master
 
 OMEGA = np.linspace(0.5, 80.0, 160)
@@ -91,9 +91,13 @@ def _steady(master, omega, names, amplitude=1e-3, settle_s=12.0, steps_per_perio
 def test_linear_two_mass_fmu_matches_closed_forms(fmu_paths, name, params):
     # body, wheel and tyre-load responses of a 1 mm sine (no lift-off) at the body mode, between the
     # modes and at wheel hop: within 0.5 % in magnitude and 0.5 degrees in phase, as the one-mass tests
+    # settled to e^-12 = 6e-6 of the transient (12 time constants of the slowest mode of the linearized car in
+    # tyre contact): far below the 0.5 % compared
+    model = QuarterCar2(params)
+    settle = settle_time(model._linear_mode(model._mode(model.y, 0.0, 0.0))[0])
     for omega in (one_mass.coefficients(params)["omega_n"], 25.0, math.sqrt(params.k_t / params.m_u)):
         with Master(fmu_paths[name], start={"c_t": 200.0}) as m:
-            got = _steady(m, omega, ("z", "z_u", "F_tyre"))
+            got = _steady(m, omega, ("z", "z_u", "F_tyre"), settle_s=settle)
         want = [two_mass.body_transmissibility(params, omega), two_mass.wheel_transmissibility(params, omega),
                 two_mass.tyre_load_transmissibility(params, omega)]
         for g, w, what in zip(got, want, ("z", "z_u", "F_tyre")):
