@@ -262,8 +262,8 @@ def _attempt(f: Callable[[float, List[float]], List[float]], t: float, y: List[f
     The norm is ``max_i |err_i| / (atol_i + rtol max(|y_i|, |y5_i|))``; it is inf when a stage left
     the region where ``f`` is finite or defined (``f`` raised one of :data:`_OUTSIDE_DOMAIN`).
     """
-    # each stage's sum adds the terms a_ij k_j (j = 1, 2, ...) left to right, written out: this loop is
-    # where the pythonfmu kind spends half its time
+    # each stage adds its nonzero terms a_ij k_j left to right, written out: a nonlinear step of the pythonfmu
+    # kind spends about half its time here, and a loop over the tableau costs more bytecode per term
     try:
         k2 = f(t + _C[1] * hs, [v + hs * (_A21 * a) for v, a in zip(y, k1)])
         k3 = f(t + _C[2] * hs, [v + hs * (_A31 * a + _A32 * b) for v, a, b in zip(y, k1, k2)])
