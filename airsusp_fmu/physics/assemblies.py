@@ -82,10 +82,12 @@ class Assembly:
         """``compute()``, a probe of the linear map ``what`` (hashable) of these equations, from :data:`PROBES`:
         computed once per process for this class and the bits of ``self.params`` (a matrix, or what ``freeze``
         makes immutable)."""
-        p = self.params
-        key = (type(self).__qualname__, type(p).__qualname__, what,
-               matrix_key(*[float(getattr(p, f.name)) for f in fields(p)]))
-        return PROBES.get(key, compute, freeze)
+        base = self.__dict__.get("_probe_key")
+        if base is None:   # once per instance: an instance probes up to three maps and a map per mode
+            p = self.params
+            base = self._probe_key = (type(self).__qualname__, type(p).__qualname__,
+                                      matrix_key(*[float(getattr(p, f.name)) for f in fields(p)]))
+        return PROBES.get(base + (what,), compute, freeze)
 
     def check_inputs(self, w: float, dw: float) -> None:
         """Raise :class:`InputError` for a non-finite input."""
