@@ -25,7 +25,7 @@ import sys, types
 def _refuse(name):
     raise ImportError("poisoned: this FMU used another build's module")
 
-for n in ("airsusp_physics", "airsusp_slave", "BPRStrut", "SprungBody"):
+for n in ("airsusp_physics", "airsusp_slave", "airsusp_variables", "BPRStrut", "SprungBody"):
     m = types.ModuleType(n)
     m.__getattr__ = _refuse            # PEP 562: every attribute of the module refuses
     sys.modules[n] = m
@@ -50,10 +50,11 @@ def test_archive_imports_only_private_names(fmu_paths, name):
     with zipfile.ZipFile(fmu_paths[name]) as z:
         names = z.namelist()
         assert z.read("resources/slavemodule.txt").decode() == name + suffix
-        assert f"resources/{name}{suffix}.py" in names and f"resources/airsusp_slave{suffix}.py" in names
+        assert {f"resources/{m}{suffix}.py" for m in (name, "airsusp_slave", "airsusp_variables")} <= set(names)
         assert f"resources/airsusp_physics{suffix}/__init__.py" in names
-        assert not any(n.startswith(("resources/airsusp_physics/", f"resources/{name}.py")) for n in names)
-        plain = re.compile(r"^\s*(import|from)\s+airsusp_(physics|slave)\b(?!_)", re.M)
+        assert not any(n.startswith(("resources/airsusp_physics/", f"resources/{name}.py", "resources/airsusp_slave.py",
+                                     "resources/airsusp_variables.py")) for n in names)
+        plain = re.compile(r"^\s*(import|from)\s+airsusp_(physics|slave|variables)\b(?!_)", re.M)
         for n in names:
             if n.startswith("resources/") and n.endswith(".py"):
                 assert not plain.search(z.read(n).decode()), n

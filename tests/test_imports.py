@@ -11,6 +11,8 @@ import pytest
 pytestmark = pytest.mark.closed_form
 
 PACKAGE = Path(__file__).resolve().parents[1] / "airsusp_fmu"
+#: the pythonfmu kind's Python sources (the slave base, the variables, one script per FMU): held to the same sizes
+SLAVES = PACKAGE.parent / "fmu_src" / "pythonfmu"
 #: longest function, in lines (its docstring aside)
 MAX_LINES = 60
 #: longest module, in lines, outside declarative tables and numerical kernels
@@ -137,6 +139,7 @@ def _long_functions(tree: ast.Module, module: str) -> List[str]:
 
 def test_functions_are_small():
     long = [f for name, tree in _modules().items() for f in _long_functions(tree, name)]
+    long += [f for p in sorted(SLAVES.glob("*.py")) for f in _long_functions(ast.parse(p.read_text()), p.stem)]
     assert long == []
 
 
@@ -193,6 +196,8 @@ def test_top_level_is_short():
 def test_modules_are_small():
     big = [f"{p.relative_to(PACKAGE)}: {n} lines" for p in sorted(PACKAGE.rglob("*.py"))
            if _module_name(p) not in TABLES_AND_KERNELS and (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES]
+    big += [f"{p.relative_to(SLAVES.parent)}: {n} lines" for p in sorted(SLAVES.glob("*.py"))
+            if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES]
     assert big == []
 
 

@@ -98,11 +98,11 @@ def _platform_dir() -> str:
 
 # Every pythonfmu FMU in a host shares that host's one Python interpreter, and Python imports a
 # module name once per process: a second FMU whose resources hold another ``airsusp_physics``
-# (or ``airsusp_slave``, or the same slave module name) silently runs the first one's code (seen:
-# a newer strut in libcosim beside an older body ran the older base, which refused the newer
-# strut's value references). Inside the FMU the project's modules therefore carry the build's
+# (or ``airsusp_slave``, ``airsusp_variables``, or the same slave module name) silently runs the
+# first one's code (seen: a newer strut in libcosim beside an older body ran the older base, which
+# refused the newer strut's value references). Inside the FMU the project's modules therefore carry the build's
 # source hash in their names; FMUs of one build share them, FMUs of different builds cannot.
-_PRIVATE_MODULES = ("airsusp_physics", "airsusp_slave")
+_PRIVATE_MODULES = ("airsusp_physics", "airsusp_slave", "airsusp_variables")
 _IMPORT = re.compile(rf"^(\s*(?:import|from)\s+)({'|'.join(_PRIVATE_MODULES)})\b", re.M)
 
 
@@ -112,10 +112,9 @@ def module_suffix() -> str:
 
 
 def _private_names(zin: zipfile.ZipFile, suffix: str) -> Dict[str, str]:
-    """Archive name -> name in the FMU for the slave module, the base and the physics package."""
+    """Archive name -> name in the FMU for the slave module, the base, the variables and the physics package."""
     module = zin.read("resources/slavemodule.txt").decode().strip()
-    renames = {f"resources/{module}.py": f"resources/{module}{suffix}.py",
-               "resources/airsusp_slave.py": f"resources/airsusp_slave{suffix}.py"}
+    renames = {f"resources/{name}.py": f"resources/{name}{suffix}.py" for name in (module, *_PRIVATE_MODULES[1:])}
     for n in zin.namelist():
         if n.startswith("resources/airsusp_physics/"):
             renames[n] = n.replace("resources/airsusp_physics/", f"resources/airsusp_physics{suffix}/", 1)
@@ -165,7 +164,7 @@ def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
     script = staged / f"{name}.py"
     fmu = FmuBuilder.build_FMU(
         script, dest=out,
-        project_files=[staged / "airsusp_slave.py", staged / "airsusp_physics"],
+        project_files=[staged / "airsusp_slave.py", staged / "airsusp_variables.py", staged / "airsusp_physics"],
         needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
         canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
     )

@@ -64,8 +64,8 @@ def slave_dir() -> Path:
 
 
 def stage(dest: Path) -> Path:
-    """Lay out the FMU resources as the FMUs hold them: slave scripts, base, ``airsusp_physics/`` (the
-    pythonfmu archive renames the three to private names, ``build.module_suffix``).
+    """Lay out the FMU resources as the FMUs hold them: slave scripts, base, variables, ``airsusp_physics/``
+    (the pythonfmu archive renames them to private names, ``build.module_suffix``).
 
     Tests import slaves from a staged folder to run the same files in-process.
     """

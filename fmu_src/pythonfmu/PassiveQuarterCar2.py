@@ -5,6 +5,7 @@ A thin adapter: the interface is declared here, the physics is
 """
 import airsusp_physics as physics
 import airsusp_slave as base
+import airsusp_variables as variables
 
 base.keep_module_alive(globals())  # pythonfmu 0.7.0 issue #228, see airsusp_slave
 
@@ -14,9 +15,9 @@ class PassiveQuarterCar2(base.AirsuspSlave):
     params_cls = physics.PassiveParams2
     assembly = physics.QuarterCar2
     unused = {n: 'the passive reference (metal spring, oil damper) has no gas' for n in ('gamma', 'R_g', 'P_atm')}
-    inputs = base.QUARTER_CAR_INPUTS
-    outputs = base.quarter_car2_outputs()
-    boolean_outputs = base.TWO_MASS_BOOLEAN_OUTPUTS
+    inputs = variables.QUARTER_CAR_INPUTS
+    outputs = variables.quarter_car2_outputs()
+    boolean_outputs = variables.TWO_MASS_BOOLEAN_OUTPUTS
 
 
 PassiveQuarterCar2 = base.first_definition(globals(), PassiveQuarterCar2)  # pythonfmu re-runs this script per instance

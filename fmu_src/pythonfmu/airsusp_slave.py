@@ -6,7 +6,8 @@ only the registered getters' values, and whose C layer turns any exception in a
 slave method into fmi2Fatal (what a host sees of it: docs/hosts.md):
 
 - ``to_xml``: UnitDefinitions, unit/displayUnit/min/max on every Real (an
-  output's range from ``physics.outputs``), ModelStructure/InitialUnknowns;
+  output's range from ``physics.outputs``), ModelStructure/InitialUnknowns
+  (``airsusp_variables``, which declares every variable from the physics metadata);
 - exact state: ``_get_fmu_state`` saves the assembly's internal state, the
   inputs, the parameters and the flags, not only the registered getters;
 - errors: no Python exception leaves a slave method (pythonfmu would turn it
@@ -19,40 +20,23 @@ slave method into fmi2Fatal (what a host sees of it: docs/hosts.md):
   also holds the FMI call sequence (the state machine, the instance's time);
   the slave itself refuses to step an invalid model until fmi2Reset.
 
-Only the standard library, pythonfmu and the bundled ``airsusp_physics`` are
-imported, so the FMU runs in any host's Python 3.
+Only the standard library, pythonfmu, the bundled ``airsusp_physics`` and
+``airsusp_variables`` are imported, so the FMU runs in any host's Python 3.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
 import traceback
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence
 
 from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
-from xml.etree.ElementTree import Element, SubElement
+from xml.etree.ElementTree import Element
 
 import airsusp_physics as physics
-from airsusp_physics.rules import RULES, violation
-from airsusp_physics.units import UNITS
-
-#: display unit shown by default for output units (parameters use their field metadata)
-_OUTPUT_DISPLAY = {"m": "mm", "Pa": "bar", "kg/s": "g/s", "K": "degC"}
-_BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-
-
-class VarSpec:
-    """One FMU variable: name, type, causality, unit, description, bounds."""
-
-    def __init__(self, name: str, kind: str, causality: str, unit: str = "", description: str = "",
-                 start: Any = None, vmin: Optional[float] = None, vmax: Optional[float] = None,
-                 display: Optional[str] = None, rule: Optional[str] = None):
-        self.name, self.kind, self.causality = name, kind, causality
-        self.rule = rule
-        self.unit, self.description, self.start = unit, description, start
-        self.min, self.max, self.display = vmin, vmax, display
-
+from airsusp_physics.rules import violation
+from airsusp_variables import COMMON_PARAMETERS, VarSpec, annotate, interface_specs
 
 #: why a call cannot use a value reference: (message, its fields in order). One message per call names every
 #: bad reference ("fmi2GetReal: " then the problems joined by "; "); the native FMUs' printf formats are
@@ -62,58 +46,6 @@ VR_MESSAGES = {
     "type": ("{vr} ({name}) is {var_type}, not {call_type}", ("vr", "name", "var_type", "call_type")),
     "output": ("{vr} ({name}) is an output: it cannot be set", ("vr", "name")),
 }
-
-#: parameters every FMU declares (the interface contract), whether or not they enter its model
-COMMON_PARAMETERS = ("gamma", "R_g", "P_atm", "g")
-
-
-def _spec_of_field(f, value, note: str = "") -> VarSpec:
-    md = f.metadata
-    rule = md.get("rule")
-    desc = md["description"] + (f"; {note}" if note else "")
-    if rule == "bool":
-        return VarSpec(f.name, "Boolean", "parameter", description=desc, start=value)
-    r = RULES[rule]
-    if r.kind == "integer":
-        return VarSpec(f.name, "Integer", "parameter", description=desc, start=value, vmin=r.fmi_min,
-                       vmax=r.fmi_max, rule=rule)
-    desc += f" (rule: {r.text})"
-    return VarSpec(f.name, "Real", "parameter", md["unit"] or "1", desc, value, r.fmi_min, r.fmi_max,
-                   md.get("display"), rule)
-
-
-def parameter_specs(params_cls, exclude: Sequence[str] = (), unused: Optional[Dict[str, str]] = None
-                    ) -> List[VarSpec]:
-    """VarSpecs of a physics parameter dataclass from its field metadata, plus the common parameters.
-
-    ``unused`` maps a parameter name to why it does not enter this FMU's model; a common
-    parameter the dataclass lacks takes its metadata from ``BPRParams`` (the gas constants).
-    """
-    unused = unused or {}
-    note = {n: f"not used by this FMU: {why}" for n, why in unused.items()}
-    defaults = params_cls()
-    specs = [_spec_of_field(f, getattr(defaults, f.name), note.get(f.name, ""))
-             for f in dataclasses.fields(params_cls) if f.name not in exclude]
-    have = {sp.name for sp in specs}
-    common = {f.name: f for f in dataclasses.fields(physics.BPRParams)}
-    for name in COMMON_PARAMETERS:
-        if name not in have:
-            specs.append(_spec_of_field(common[name], getattr(physics.BPRParams(), name), note[name]))
-    return specs
-
-
-#: (parameter class, exclude, unused) -> its parameter_specs: pythonfmu runs an FMU's script (so makes its slave
-#: class) anew for every instance, this module once per process; the VarSpecs are only read
-_PARAMETER_SPECS: Dict[tuple, List[VarSpec]] = {}
-
-
-def _shared_parameter_specs(params_cls, exclude: Sequence[str], unused: Dict[str, str]) -> List[VarSpec]:
-    """:func:`parameter_specs`, made once per process for each interface."""
-    key = (params_cls, tuple(exclude), tuple(sorted(unused.items())))
-    specs = _PARAMETER_SPECS.get(key)
-    if specs is None:
-        specs = _PARAMETER_SPECS.setdefault(key, parameter_specs(params_cls, exclude, unused))
-    return specs
 
 
 class AirsuspSlave(Fmi2Slave):
@@ -151,16 +83,9 @@ class AirsuspSlave(Fmi2Slave):
         # road / extension (value, rate) over the next step: as set by the master, or the end of the last ramp
         self._w_set = 0.0
         self._dw_set = 0.0
-        for spec in _shared_parameter_specs(self.params_cls, self.exclude, self.unused):
+        for spec in interface_specs(self.params_cls, self.exclude, self.unused, self.inputs, self.outputs,
+                                    self.boolean_outputs):
             self._add(spec)
-        (wn, wu, wd), (dn, du, dd) = self.inputs
-        self._add(VarSpec(wn, "Real", "input", wu, wd, 0.0, display=_OUTPUT_DISPLAY.get(wu)))
-        self._add(VarSpec(dn, "Real", "input", du, dd, 0.0))
-        for name, unit, desc in self.outputs:
-            vmin, vmax = physics.outputs.declared_range(name)
-            self._add(VarSpec(name, "Real", "output", unit, desc, None, vmin, vmax, display=_OUTPUT_DISPLAY.get(unit)))
-        for name, desc in self.boolean_outputs:
-            self._add(VarSpec(name, "Boolean", "output", description=desc))
 
     # ------------------------------------------------------------------ registration
     def _add(self, spec: VarSpec) -> None:
@@ -474,56 +399,7 @@ class AirsuspSlave(Fmi2Slave):
 
     # ------------------------------------------------------------------ modelDescription
     def to_xml(self, model_options: Dict[str, str] = dict()) -> Element:
-        root = super().to_xml(model_options)
-        used = set()
-        for sv in root.find("ModelVariables"):
-            spec = self.specs[sv.get("name")]
-            child = sv[0]
-            if spec.kind == "Real":
-                if spec.start is not None:  # shortest repr: reads back to the same double (pythonfmu writes 16 digits)
-                    child.set("start", repr(float(spec.start)))
-                child.set("unit", spec.unit)
-                used.add(spec.unit)
-                if spec.display:
-                    child.set("displayUnit", spec.display)
-            if spec.min is not None:
-                child.set("min", _num(spec.min))
-            if spec.max is not None:
-                child.set("max", _num(spec.max))
-        # UnitDefinitions go right after CoSimulation (FMI 2.0 schema order)
-        units = Element("UnitDefinitions")
-        for name in sorted(used):
-            exps, displays = UNITS[name]
-            u = SubElement(units, "Unit", {"name": name})
-            SubElement(u, "BaseUnit", {k: str(exps[k]) for k in _BASE_ORDER if k in exps})
-            for dname, (factor, offset) in displays.items():
-                attrs = {"name": dname, "factor": _num(factor)}
-                if offset:
-                    attrs["offset"] = _num(offset)
-                SubElement(u, "DisplayUnit", attrs)
-        index = list(root).index(root.find("CoSimulation")) + 1
-        root.insert(index, units)
-        structure = root.find("ModelStructure")
-        initial = SubElement(structure, "InitialUnknowns")
-        for i, sv in enumerate(root.find("ModelVariables")):
-            if sv.get("causality") == "output":
-                SubElement(initial, "Unknown", {"index": str(i + 1)})
-        # the exact-step claim `airsusp-fmu check` tests (step-cut): a linear model's step is the exact
-        # solution for the ramp input, so its result does not depend on how an interval is cut (a model
-        # with switched modes, e.g. a tyre that lifts off, flagged by Boolean outputs, makes no claim)
-        if getattr(self, "boolean_outputs", ()):
-            return root
-        vendor = Element("VendorAnnotations")
-        claim = SubElement(SubElement(vendor, "Tool", {"name": "airsusp-fmu"}), "ExactSteps",
-                           {"relativeTolerance": "1e-12"})
-        if "linearized" in self.specs:
-            SubElement(claim, "When", {"variable": "linearized", "value": "true"})
-        if "end_stops" in self.specs:  # an engaged stop is nonlinear: exact only without the stops
-            SubElement(claim, "When", {"variable": "end_stops", "value": "false"})
-        (value, _, _), (slope, _, _) = self.inputs
-        SubElement(claim, "InputRamp", {"value": value, "slope": slope})
-        root.insert(list(root).index(root.find("ModelVariables")), vendor)
-        return root
+        return annotate(super().to_xml(model_options), self.specs, self.inputs, bool(self.boolean_outputs))
 
 
 def _article(word: str) -> str:
@@ -533,12 +409,6 @@ def _article(word: str) -> str:
 def _num_text(v: float) -> str:
     """A number in a message: as given, or to its significant digits (``0.97``, not ``0.9700000000000006``)."""
     return physics.errors.format_number(float(v))
-
-
-def _num(v: float) -> str:
-    """An XML number: integers without a fraction ("0", "1000"), others as the shortest round-trip repr."""
-    v = float(v)
-    return str(int(v)) if v.is_integer() and abs(v) < 1e15 else repr(v)
 
 
 # ---------------------------------------------------------------------- pythonfmu workaround
@@ -569,60 +439,3 @@ def first_definition(module_globals: Dict[str, Any], cls: type) -> type:
     return module_globals.get(cls.__name__, cls)
 
 
-# ---------------------------------------------------------------------- interfaces
-QUARTER_CAR_INPUTS = (("u", "m", "Road displacement under the wheel"),
-                      ("du", "m/s", "Road velocity; over a step the road is u + du (t - t_k)"))
-STRUT_INPUTS = (("x", "m", "Strut extension from its static length (x = z - u in a quarter-car)"),
-                ("dx", "m/s", "Strut extension rate; over a step the extension is x + dx (t - t_k)"))
-_PRESSURE_DESC = {"P_S": "Absolute pressure of the spring chamber S", "P_DA": "Absolute pressure of damper chamber DA",
-                  "P_DB": "Absolute pressure of damper chamber DB", "P_A": "Absolute pressure of the reservoir A"}
-
-
-def quarter_car_outputs(pressures=(), flow_desc=""):
-    out = [("z", "m", "Sprung-mass displacement from static equilibrium"),
-           ("v", "m/s", "Sprung-mass velocity"),
-           ("a", "m/s2", "Sprung-mass acceleration"),
-           ("F", "N", "Dynamic suspension force on the mass (total minus M g, end stops included)"),
-           ("stroke", "m", "Suspension stroke z - u (z - z_u in a two-mass quarter-car)")]
-    return out + _pneumatic_outputs(pressures, flow_desc) + [_F_STOP] + _thermal_outputs(pressures)
-
-
-def strut_outputs(pressures, flow_desc):
-    return ([("F", "N", "Total force of the strut on the body (static F0 plus dynamic, end stops included)"),
-             ("F_dyn", "N", "Dynamic force of the strut: F - F0")] + _pneumatic_outputs(pressures, flow_desc)
-            + [_F_STOP, _DF] + _thermal_outputs(pressures))
-
-
-def _thermal_outputs(pressures):
-    """The chambers' temperatures, then Q_w and E_diss (``physics.outputs``), for a pneumatic suspension."""
-    if not pressures:
-        return []
-    _, unit, desc = physics.outputs.CHAMBER_OUTPUTS[1]
-    out = [(physics.outputs.temperature_name(p), unit, desc.format(chamber=p[2:])) for p in pressures]
-    return out + [tuple(spec) for spec in physics.outputs.THERMAL_OUTPUTS]
-
-
-_F_STOP = ("F_stop", "N", "Force of the end stops on the body along the extension (0 while free or with "
-                          "end_stops = false; included in F)")
-_DF = ("dF", "N/s", "Rate of F along the step's input ramp x + dx (t - t_k), at the end of the step: connect it to "
-                    "the body's force-rate input, so a master that holds inputs over a step passes on F + dF (t - t_k)")
-
-
-def quarter_car2_outputs(pressures=(), flow_desc=""):
-    """The one-mass outputs (stroke z - z_u) plus the wheel's and the tyre's (``lift_off`` is Boolean)."""
-    one_mass = quarter_car_outputs(pressures, flow_desc)
-    n = len(_thermal_outputs(pressures))
-    return one_mass[:len(one_mass) - n] + [
-        ("z_u", "m", "Wheel (unsprung mass) displacement from static equilibrium"),
-        ("F_tyre", "N", "Dynamic tyre load: total minus (M + m_u) g, positive = more load than static; "
-                        "-(M + m_u) g while the wheel flies")] + one_mass[len(one_mass) - n:]
-
-
-TWO_MASS_BOOLEAN_OUTPUTS = (("lift_off", "true while the tyre has left the road (it carries no load)"),)
-
-
-def _pneumatic_outputs(pressures, flow_desc):
-    out = [(p, "Pa", _PRESSURE_DESC[p]) for p in pressures]
-    if pressures:
-        out.append(("m_flow", "kg/s", flow_desc))
-    return out
