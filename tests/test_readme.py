@@ -13,6 +13,7 @@ hyphens, a repeated heading numbered -1, -2, ...
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
 import subprocess
 import sys
@@ -237,3 +238,16 @@ def test_every_file_the_docs_name_exists():
     assert len(named) >= 20
     missing = sorted(p for p in named if not (ROOT / p).exists())
     assert not missing, f"paths in the docs that do not exist: {missing}"
+
+
+def test_the_tqdm_variables_the_docs_name_turn_the_bars_off():
+    """docs/driver.md: the progress bars are tqdm's, and ``TQDM_DISABLE=1`` turns them off (tqdm reads its
+    ``TQDM_*`` environment variables since 4.66.0, with their types fixed in 4.66.1, pyproject's floor)."""
+    assert "`TQDM_DISABLE=1`" in (ROOT / "docs" / "driver.md").read_text()
+    code = "import sys; from tqdm import tqdm; list(tqdm(range(3), file=sys.stderr, desc='bar'))"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("TQDM_")}
+    shown, hidden = (subprocess.run([sys.executable, "-c", code], env=e, capture_output=True, text=True, timeout=60)
+                     for e in (env, dict(env, TQDM_DISABLE="1")))
+    assert shown.returncode == hidden.returncode == 0, shown.stderr + hidden.stderr
+    assert "bar: 100%" in shown.stderr and "3/3" in shown.stderr
+    assert hidden.stderr == ""
