@@ -100,9 +100,12 @@ def _platform_dir() -> str:
 # module name once per process: a second FMU whose resources hold another ``airsusp_physics``
 # (or ``airsusp_slave``, ``airsusp_variables``, or the same slave module name) silently runs the
 # first one's code (seen: a newer strut in libcosim beside an older body ran the older base, which
-# refused the newer strut's value references). Inside the FMU the project's modules therefore carry the build's
-# source hash in their names; FMUs of one build share them, FMUs of different builds cannot.
-_PRIVATE_MODULES = ("airsusp_physics", "airsusp_slave", "airsusp_variables")
+# refused the newer strut's value references). Inside the FMU the project's modules therefore carry
+# the build's source hash in their names; FMUs of one build share them, FMUs of different builds cannot.
+_PRIVATE_PACKAGE = "airsusp_physics"
+#: the project's single-file modules in the FMU's resources (beside the FMU's own script)
+_PRIVATE_FILES = ("airsusp_slave", "airsusp_variables")
+_PRIVATE_MODULES = (_PRIVATE_PACKAGE, *_PRIVATE_FILES)
 _IMPORT = re.compile(rf"^(\s*(?:import|from)\s+)({'|'.join(_PRIVATE_MODULES)})\b", re.M)
 
 
@@ -114,10 +117,11 @@ def module_suffix() -> str:
 def _private_names(zin: zipfile.ZipFile, suffix: str) -> Dict[str, str]:
     """Archive name -> name in the FMU for the slave module, the base, the variables and the physics package."""
     module = zin.read("resources/slavemodule.txt").decode().strip()
-    renames = {f"resources/{name}.py": f"resources/{name}{suffix}.py" for name in (module, *_PRIVATE_MODULES[1:])}
+    renames = {f"resources/{name}.py": f"resources/{name}{suffix}.py" for name in (module, *_PRIVATE_FILES)}
+    package = f"resources/{_PRIVATE_PACKAGE}/"
     for n in zin.namelist():
-        if n.startswith("resources/airsusp_physics/"):
-            renames[n] = n.replace("resources/airsusp_physics/", f"resources/airsusp_physics{suffix}/", 1)
+        if n.startswith(package):
+            renames[n] = n.replace(package, f"resources/{_PRIVATE_PACKAGE}{suffix}/", 1)
     return renames
 
 
@@ -164,7 +168,7 @@ def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
     script = staged / f"{name}.py"
     fmu = FmuBuilder.build_FMU(
         script, dest=out,
-        project_files=[staged / "airsusp_slave.py", staged / "airsusp_variables.py", staged / "airsusp_physics"],
+        project_files=[*(staged / f"{m}.py" for m in _PRIVATE_FILES), staged / _PRIVATE_PACKAGE],
         needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
         canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
     )
