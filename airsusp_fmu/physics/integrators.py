@@ -17,7 +17,7 @@ import math
 import struct
 import threading
 from collections import OrderedDict
-from typing import Callable, Hashable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Hashable, List, Optional, Sequence, Tuple
 
 from .errors import IntegrationError
 from .linalg import Matrix, balance, expm, matmul, matvec, norm1
@@ -27,20 +27,19 @@ class MatrixMemo:
     """A bounded, thread-safe memo of matrices computed from exact inputs (least recently used out first).
 
     Keys are bytes of the inputs' bits (:func:`matrix_key`), so two inputs share an entry only when
-    every double is the same (-0.0 and 0.0 differ); values are stored as tuples of tuples, which no
-    caller can change. Only results are kept: a computation that raises is not, and raises again next
+    every double is the same (-0.0 and 0.0 differ); values are stored as tuples of tuples (or as what a
+    caller's ``freeze`` makes of them, immutable too), which no caller can change. Only results are kept: a computation that raises is not, and raises again next
     time. pythonfmu instances may run in several threads: the table is changed under a lock (a
     value two threads compute at once is the same bits, whichever is kept).
     """
 
     def __init__(self, maxsize: int = 256):
         self.maxsize = maxsize
-        self._table: "OrderedDict[Hashable, Tuple[Tuple[float, ...], ...]]" = OrderedDict()
+        self._table: "OrderedDict[Hashable, Any]" = OrderedDict()
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
-    def get(self, key: Hashable, compute: Callable[[], Matrix],
-            freeze: Optional[Callable] = None) -> Tuple[Tuple[float, ...], ...]:
+    def get(self, key: Hashable, compute: Callable[[], Any], freeze: Optional[Callable[[Any], Any]] = None) -> Any:
         """The value of ``key``, from ``compute()`` (outside the lock) the first time, made immutable by
         ``freeze`` (default: a matrix as a tuple of tuples)."""
         with self._lock:
