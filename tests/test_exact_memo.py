@@ -7,13 +7,15 @@ that no caller can change. Its values are those of the computation it saves (com
 """
 from __future__ import annotations
 
+import math
+import struct
 import threading
 
 import pytest
 
-from airsusp_fmu.physics import BPRParams, IntegrationError, QuarterCar
+from airsusp_fmu.physics import BPRParams, FAVParams, IntegrationError, QuarterCar, linalg
 from airsusp_fmu.physics.integrators import MEMO, ExactLinearStep, MatrixMemo, clear_memo, matrix_key
-from airsusp_fmu.physics.linalg import expm
+from airsusp_fmu.physics.linalg import expm, expm_doublings
 
 pytestmark = pytest.mark.closed_form
 
@@ -54,6 +56,31 @@ def test_the_memo_holds_the_values_of_the_computation_it_saves():
     again = _stepped()
     W2 = again._quad.gramian(H)
     assert W2 is not W and W2 == W and again.y == car.y
+
+
+def _bits(M) -> bytes:
+    return struct.pack(f"{len(M) * len(M[0])}d", *(v for row in M for v in row))
+
+
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams(), BPRParams(R=2e9)])
+@pytest.mark.parametrize("h", [0.25, 10.0, 1e6, 1e30])
+def test_the_gramians_doublings_are_expm_to_the_bit_at_a_fraction_of_its_products(params, h, monkeypatch):
+    """W(h) doubles k times, each time with Phi = expm(A tau 2^j), tau = h / 2^k and k the least with
+    |D^-1 A D| tau <= 1/4 (D: the balancing), as ExactQuadrature takes them. expm_doublings squares the
+    previous Phi's series once where expm would sum the same series again: the same bits as expm of each
+    matrix, for about one product per doubling instead of about 20 (18 for the series, then j squarings)."""
+    A = QuarterCar(params).A
+    d = linalg.balance(A)
+    norm = linalg.norm1([[a * d[j] / d[i] for j, a in enumerate(row)] for i, row in enumerate(A)])
+    k = math.ceil(math.log2(4.0 * norm * h))
+    tau = h / 2.0 ** k
+    each = [expm([[a * tau * 2.0 ** j for a in row] for row in A]) for j in range(k)]
+    products = []
+    real_matmul = linalg.matmul
+    monkeypatch.setattr(linalg, "matmul", lambda X, Y: products.append(1) or real_matmul(X, Y))
+    doubled = list(expm_doublings(A, tau, k))
+    assert [_bits(P) for P in doubled] == [_bits(P) for P in each]
+    assert k >= 5 and len(products) <= 3 * 18 + k < sum(18 + j for j in range(k))
 
 
 def test_the_values_cannot_be_changed_by_a_caller():

@@ -20,7 +20,7 @@ from collections import OrderedDict
 from typing import Any, Callable, Hashable, List, Optional, Sequence, Tuple
 
 from .errors import IntegrationError
-from .linalg import Matrix, balance, expm, matmul, matvec, norm1
+from .linalg import Matrix, balance, expm, expm_doublings, matmul, matvec, norm1
 
 
 class MatrixMemo:
@@ -167,8 +167,11 @@ class ExactQuadrature:
     (exact to rounding there: its error is about (2 |A| tau)^16 / 16!, below 1e-18), each node's term
     g g^T / r with g = expm(A^T t) c (a sum of positive semi-definite terms, so W keeps the relative
     accuracy of the form), then doubled k times, W(2 tau) = W(tau) + Phi(tau)^T W(tau) Phi(tau), each
-    Phi(tau 2^j) = expm(A tau 2^j). A small cache keeps W per step length. (A change of coordinates
-    T A T^-1 would cost W its accuracy: the linearized models' A mixes entries of 1e9 and 1.)
+    Phi(tau 2^j) = expm(A tau 2^j), to the bit, but as the previous one's series squared once more wherever that
+    is the same computation (:func:`~.linalg.expm_doublings`: one product per doubling instead of a series and j
+    squarings, so the k of a long step cost k, not k^2 / 2, products). A small cache keeps W per step length.
+    (A change of coordinates T A T^-1 would cost W its accuracy: the linearized models' A mixes entries of 1e9
+    and 1.)
     """
 
     def __init__(self, A: Matrix, rows: Sequence[Sequence[float]], r: Sequence[float], cache_size: int = 16):
@@ -195,8 +198,7 @@ class ExactQuadrature:
                     Wi = W[i]
                     for j in range(n):
                         Wi[j] += gi * g[j]
-        for j in range(k):
-            Phi = expm([[a * tau * 2.0 ** j for a in row] for row in A])
+        for Phi in expm_doublings(A, tau, k):
             W = [[a + b for a, b in zip(ra, rb)] for ra, rb in zip(W, _mat_tn(Phi, matmul(W, Phi)))]
             if not all(math.isfinite(v) for row in W for v in row):
                 # an entry that overflowed stays inf or NaN in every later doubling (W + Phi^T W Phi), so

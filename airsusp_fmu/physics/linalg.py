@@ -6,8 +6,9 @@ keep the FMU free of numpy.
 from __future__ import annotations
 
 import math
+import struct
 from operator import mul
-from typing import List, Sequence
+from typing import Iterator, List, Sequence
 
 Matrix = List[List[float]]
 
@@ -68,21 +69,61 @@ def expm(A: Matrix) -> Matrix:
     Accurate to a few ulp of the balanced matrix's norm for the small, well
     conditioned systems of this package (relative error far below 1e-12).
     """
+    B, d, s = _scaled(A)
+    E = _series(B)
+    for _ in range(s):
+        E = matmul(E, E)
+    return _unbalanced(E, d)
+
+
+def expm_doublings(A: Matrix, tau: float, k: int) -> Iterator[Matrix]:
+    """``expm(A tau 2^j)`` for j = 0 .. k-1, each the same bits as :func:`expm` of that matrix, one at a time.
+
+    Scaling A tau by 2^j is exact, so the balancing and the series are usually those of the previous j with
+    one squaring more: where the series' matrix has the same bits and one more squaring is due, the previous
+    result is squared once instead of summing the series again (1 product instead of about 20).
+    """
+    last = None  # the previous j: (bits of the series' matrix, balancing, squarings, squared series)
+    for j in range(k):
+        B, d, s = _scaled([[a * tau * 2.0 ** j for a in row] for row in A])
+        bits = struct.pack(f"{len(B) ** 2}d", *(v for row in B for v in row))
+        if last is not None and (bits, d, s - 1) == last[:3]:
+            E = matmul(last[3], last[3])
+        else:
+            E = _series(B)
+            for _ in range(s):
+                E = matmul(E, E)
+        last = (bits, d, s, E)
+        yield _unbalanced(E, d)
+
+
+def _scaled(A: Matrix):
+    """expm's series matrix ``D^-1 A D 2^-s`` (D the balancing, 2^-s brings its norm to 1/4 or below), D's
+    diagonal d and s."""
     n = len(A)
     d = balance(A)
     B = [[A[i][j] * d[j] / d[i] for j in range(n)] for i in range(n)]
     nrm = norm1(B)
     s = max(0, int(math.ceil(math.log2(nrm / 0.25))) if nrm > 0.25 else 0)
     scale = 2.0 ** (-s)
-    B = [[v * scale for v in row] for row in B]
+    return [[v * scale for v in row] for row in B], d, s
+
+
+def _series(B: Matrix) -> Matrix:
+    """The Taylor series of expm(B) to its 18th term."""
+    n = len(B)
     E = identity(n)
     term = identity(n)
     for k in range(1, 19):
         term = matmul(term, B)
         term = [[v / k for v in row] for row in term]
         E = [[e + t for e, t in zip(er, tr)] for er, tr in zip(E, term)]
-    for _ in range(s):
-        E = matmul(E, E)
+    return E
+
+
+def _unbalanced(E: Matrix, d: Sequence[float]) -> Matrix:
+    """``D E D^-1``: a result of the balanced matrix, back to the original's scales."""
+    n = len(E)
     return [[E[i][j] * d[i] / d[j] for j in range(n)] for i in range(n)]
 
 
