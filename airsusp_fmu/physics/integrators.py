@@ -169,7 +169,8 @@ class ExactQuadrature:
     accuracy of the form), then doubled k times, W(2 tau) = W(tau) + Phi(tau)^T W(tau) Phi(tau), each
     Phi(tau 2^j) = expm(A tau 2^j), to the bit, but as the previous one's series squared once more wherever that
     is the same computation (:func:`~.linalg.expm_doublings`: one product per doubling instead of a series and j
-    squarings, so the k of a long step cost k, not k^2 / 2, products). A small cache keeps W per step length.
+    squarings, so the k doublings of a long step cost about k products, not k^2 / 2). A small cache keeps W per
+    step length.
     (A change of coordinates T A T^-1 would cost W its accuracy: the linearized models' A mixes entries of 1e9
     and 1.)
     """

@@ -79,9 +79,10 @@ def expm(A: Matrix) -> Matrix:
 def expm_doublings(A: Matrix, tau: float, k: int) -> Iterator[Matrix]:
     """``expm(A tau 2^j)`` for j = 0 .. k-1, each the same bits as :func:`expm` of that matrix, one at a time.
 
-    Scaling A tau by 2^j is exact, so the balancing and the series are usually those of the previous j with
-    one squaring more: where the series' matrix has the same bits and one more squaring is due, the previous
-    result is squared once instead of summing the series again (1 product instead of about 20).
+    Scaling by 2^j is exact (short of overflow), so the balancing and the series are usually those of the
+    previous j with one squaring more: where the series' matrix has the same bits, the balancing is the same
+    and one more squaring is due, the previous squared series is squared once more (1 product) instead of
+    summing the series again and squaring it s times (18 + s products, s about j). Otherwise: expm's own steps.
     """
     last = None  # the previous j: (bits of the series' matrix, balancing, squarings, squared series)
     for j in range(k):
