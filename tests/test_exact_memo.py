@@ -8,14 +8,13 @@ that no caller can change. Its values are those of the computation it saves (com
 from __future__ import annotations
 
 import math
-import struct
 import threading
 
 import pytest
 
 from airsusp_fmu.physics import BPRParams, FAVParams, IntegrationError, QuarterCar, linalg
-from airsusp_fmu.physics.integrators import MEMO, ExactLinearStep, MatrixMemo, clear_memo, matrix_key
-from airsusp_fmu.physics.linalg import expm, expm_doublings
+from airsusp_fmu.physics.integrators import MEMO, ExactLinearStep, MatrixMemo, clear_memo
+from airsusp_fmu.physics.linalg import expm, expm_doublings, matrix_key
 
 pytestmark = pytest.mark.closed_form
 
@@ -58,10 +57,6 @@ def test_the_memo_holds_the_values_of_the_computation_it_saves():
     assert W2 is not W and W2 == W and again.y == car.y
 
 
-def _bits(M) -> bytes:
-    return struct.pack(f"{len(M) * len(M[0])}d", *(v for row in M for v in row))
-
-
 @pytest.mark.parametrize("params", [BPRParams(), FAVParams(), BPRParams(R=2e9)])
 @pytest.mark.parametrize("h", [0.25, 10.0, 1e6, 1e30])
 def test_the_gramians_doublings_are_expm_to_the_bit_at_a_fraction_of_its_products(params, h, monkeypatch):
@@ -79,7 +74,7 @@ def test_the_gramians_doublings_are_expm_to_the_bit_at_a_fraction_of_its_product
     real_matmul = linalg.matmul
     monkeypatch.setattr(linalg, "matmul", lambda X, Y: products.append(1) or real_matmul(X, Y))
     doubled = list(expm_doublings(A, tau, k))
-    assert [_bits(P) for P in doubled] == [_bits(P) for P in each]
+    assert [matrix_key(P) for P in doubled] == [matrix_key(P) for P in each]
     assert k >= 5 and len(products) <= 3 * 18 + k < sum(18 + j for j in range(k))
 
 

@@ -26,8 +26,8 @@ from .errors import InputError, ParameterError, StrokeLimitError, Violation
 from .components import EndStop
 from .constants import RESISTANCE_ORIFICE
 from .gas import gas_model
-from .integrators import ExactLinearStep, ExactQuadrature, MatrixMemo, dopri45, hybrid_step, matrix_key
-from .linalg import affine_map, expm, linear_matrix, matvec
+from .integrators import ExactLinearStep, ExactQuadrature, MatrixMemo, dopri45, hybrid_step
+from .linalg import affine_map, expm, linear_matrix, matrix_key, matvec
 from .params import PassiveParams, levelling_violations
 from .rules import violation
 from .table1 import passive_coefficients

@@ -14,19 +14,18 @@ reuses them instead of computing them again (the same computation, done once, so
 from __future__ import annotations
 
 import math
-import struct
 import threading
 from collections import OrderedDict
 from typing import Any, Callable, Hashable, List, Optional, Sequence, Tuple
 
 from .errors import IntegrationError
-from .linalg import Matrix, balance, expm, expm_doublings, matmul, matvec, norm1
+from .linalg import Matrix, balance, expm, expm_doublings, matmul, matrix_key, matvec, norm1
 
 
 class MatrixMemo:
     """A bounded, thread-safe memo of matrices computed from exact inputs (least recently used out first).
 
-    Keys are bytes of the inputs' bits (:func:`matrix_key`), so two inputs share an entry only when
+    Keys are bytes of the inputs' bits (:func:`~.linalg.matrix_key`), so two inputs share an entry only when
     every double is the same (-0.0 and 0.0 differ); values are stored as tuples of tuples (or as what a
     caller's ``freeze`` makes of them, immutable too), which no caller can change. Only results are kept: a computation that raises is not, and raises again next
     time. pythonfmu instances may run in several threads: the table is changed under a lock (a
@@ -75,20 +74,6 @@ MEMO = MatrixMemo()
 def clear_memo() -> None:
     """Empty :data:`MEMO` (the instances' own caches stay)."""
     MEMO.clear()
-
-
-def matrix_key(*parts) -> bytes:
-    """The exact bits of matrices, vectors and numbers, with their shapes, as one memo key."""
-    out = []
-    for part in parts:
-        if isinstance(part, (int, float)):
-            out.append(struct.pack("<cd", b"s", part))
-            continue
-        rows = [list(r) for r in part] if part and isinstance(part[0], (list, tuple)) else [list(part)]
-        out.append(struct.pack("<cII", b"m", len(rows), len(rows[0]) if rows else 0))
-        for r in rows:
-            out.append(struct.pack(f"<{len(r)}d", *r))
-    return b"".join(out)
 
 
 class StepSizeCache:

@@ -26,6 +26,20 @@ def matvec(A: Matrix, x: Sequence[float]) -> List[float]:
     return [sum(map(mul, row, x)) for row in A]
 
 
+def matrix_key(*parts) -> bytes:
+    """The exact bits of matrices, vectors and numbers, with their shapes, as one memo key."""
+    out = []
+    for part in parts:
+        if isinstance(part, (int, float)):
+            out.append(struct.pack("<cd", b"s", part))
+            continue
+        rows = [list(r) for r in part] if part and isinstance(part[0], (list, tuple)) else [list(part)]
+        out.append(struct.pack("<cII", b"m", len(rows), len(rows[0]) if rows else 0))
+        for r in rows:
+            out.append(struct.pack(f"<{len(r)}d", *r))
+    return b"".join(out)
+
+
 def norm1(A: Matrix) -> float:
     n = len(A)
     return max(sum(abs(A[i][j]) for i in range(n)) for j in range(n)) if n else 0.0
@@ -87,7 +101,7 @@ def expm_doublings(A: Matrix, tau: float, k: int) -> Iterator[Matrix]:
     last = None  # the previous j: (bits of the series' matrix, balancing, squarings, squared series)
     for j in range(k):
         B, d, s = _scaled([[a * tau * 2.0 ** j for a in row] for row in A])
-        bits = struct.pack(f"{len(B) ** 2}d", *(v for row in B for v in row))
+        bits = matrix_key(B)
         if last is not None and (bits, d, s - 1) == last[:3]:
             E = matmul(last[3], last[3])
         else:
