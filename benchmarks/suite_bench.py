@@ -16,8 +16,7 @@ the same hours of a shared machine), as a user on a fresh machine:
 The environment is HOME, LANG, TMPDIR, proxies and PIP_* only. Before each run the time of a fixed CPU
 loop is printed: a shared machine's speed changes by tens of percent from hour to hour, so a figure is
 compared with its baseline in the same run, not with one measured another day.
-Target (issue: "A fresh machine passes the tests, in minutes"): the tests' wall time at most 240 s on
-the 2-core reference machine.
+Target: the tests' wall time at most 240 s on the 2-core reference machine, no check dropped.
 
 Run: ``python benchmarks/suite_bench.py [--rev REV] [--baseline REV] [--repeat N] [--python-and-gcc]
 [--keep DIR]``.
@@ -107,6 +106,8 @@ def children_cpu_s() -> float:
 def run_revision(rev: str, work: Path, env: dict, command: str) -> dict:
     """Clone at ``rev``, install, run the tests; the figures of this run."""
     install, tests = split_command(command)
+    if work.exists():
+        raise SystemExit(f"{work} exists already: --keep takes a new or empty folder")
     repo = work / "repo"
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(repo)], check=True)
     subprocess.run(["git", "-C", str(repo), "checkout", "--quiet", rev], check=True)
@@ -125,6 +126,14 @@ def run_revision(rev: str, work: Path, env: dict, command: str) -> dict:
     return dict(rev=rev, install=install_s, wall=wall, cpu=cpu, rc=done.returncode, summary=summary.strip("= "))
 
 
+def short_revision(rev: str) -> str:
+    done = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", "--short", f"{rev}^{{commit}}"],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"suite_bench: {rev!r} is not a commit of this repository")
+    return done.stdout.strip()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rev", default="HEAD", help="the revision measured (default HEAD)")
@@ -136,8 +145,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.repeat < 1:
         ap.error(f"--repeat = {args.repeat} violates the rule: at least 1")
-    revs = [subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", r], check=True, capture_output=True,
-                           text=True).stdout.strip() for r in [args.rev] + ([args.baseline] if args.baseline else [])]
+    revs = [short_revision(r) for r in [args.rev] + ([args.baseline] if args.baseline else [])]
     command = readme_test_command(ROOT / "README.md")
     print(f"the README's test command: {command}")
     work = Path(args.keep or tempfile.mkdtemp(prefix="airsusp_suite_bench_")).resolve()
