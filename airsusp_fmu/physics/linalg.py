@@ -84,10 +84,7 @@ def expm(A: Matrix) -> Matrix:
     conditioned systems of this package (relative error far below 1e-12).
     """
     B, d, s = _scaled(A)
-    E = _series(B)
-    for _ in range(s):
-        E = matmul(E, E)
-    return _unbalanced(E, d)
+    return _unbalanced(_squared(_series(B), s), d)
 
 
 def expm_doublings(A: Matrix, tau: float, k: int) -> Iterator[Matrix]:
@@ -105,9 +102,7 @@ def expm_doublings(A: Matrix, tau: float, k: int) -> Iterator[Matrix]:
         if last is not None and (bits, d, s - 1) == last[:3]:
             E = matmul(last[3], last[3])
         else:
-            E = _series(B)
-            for _ in range(s):
-                E = matmul(E, E)
+            E = _squared(_series(B), s)
         last = (bits, d, s, E)
         yield _unbalanced(E, d)
 
@@ -133,6 +128,13 @@ def _series(B: Matrix) -> Matrix:
         term = matmul(term, B)
         term = [[v / k for v in row] for row in term]
         E = [[e + t for e, t in zip(er, tr)] for er, tr in zip(E, term)]
+    return E
+
+
+def _squared(E: Matrix, s: int) -> Matrix:
+    """E squared s times: E^(2^s)."""
+    for _ in range(s):
+        E = matmul(E, E)
     return E
 
 
