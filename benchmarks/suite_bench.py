@@ -13,9 +13,10 @@ the same hours of a shared machine), as a user on a fresh machine:
    compiler, fmusim, fmuCheck): the machine the README promises a passing run on, where the tests
    that need them skip. Shared libraries (libtbb12) cannot be hidden this way.
 
-The environment is HOME, LANG, TMPDIR, proxies and PIP_* only. Before each run the time of a fixed CPU
-loop is printed: a shared machine's speed changes by tens of percent from hour to hour, so a figure is
-compared with its baseline in the same run, not with one measured another day.
+The environment is HOME, LANG, TMPDIR, proxies and PIP_* only. A shared machine's speed changes by tens of
+percent from hour to hour, so a figure is compared with its baseline from the same run, not with one
+measured another day. The time of a fixed CPU loop printed before each run is a rough, one-shot sign of
+that speed only (seen: 0.76 s to 1.40 s before runs of about the same speed).
 Target: the tests' wall time at most 240 s on the 2-core reference machine, no check dropped.
 
 Run: ``python benchmarks/suite_bench.py [--rev REV] [--baseline REV] [--repeat N] [--python-and-gcc]
@@ -92,7 +93,7 @@ def environment(path: str) -> dict:
 
 
 def reference_loop_s() -> float:
-    """CPU seconds of a fixed loop: this machine's speed now."""
+    """CPU seconds of a fixed loop: a rough sign of this machine's speed at this moment."""
     t = time.process_time()
     sum(i * i for i in range(10 ** 7))
     return time.process_time() - t
