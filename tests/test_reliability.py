@@ -12,9 +12,10 @@ inside; pythonfmu 0.7.0 itself keeps about 2 kB of each instantiation) and less 
 The pythonfmu bound is below the 5.5 MB a class made anew by each instantiation and never freed gave
 (airsusp_slave.first_definition).
 
-Files: an FMU runs with its working directory, HOME and TMPDIR in empty temporary folders; afterwards
-they are still empty (the extraction folder, made in TMPDIR, is removed at exit) and while it ran, the
-FMU's extraction folder kept exactly the files it was extracted with.
+Files: the same process runs with its working directory, HOME and TMPDIR in empty temporary folders; after
+the cycles it runs 3 instances through check.run, an FMU state and its serialization, and fmi2Reset. When it
+has ended those folders are still empty (the extraction folder, made in TMPDIR, is removed at exit), and the
+FMU's extraction folder kept exactly the files it was extracted with, through the cycles and those runs.
 The FMUs have no String variable (a test asserts it), so no parameter, input or file can carry code
 for them to run; the pythonfmu kind runs only the scripts in its own resources/.
 """
@@ -47,6 +48,11 @@ _CYCLER = textwrap.dedent("""
 
     info = check.load(sys.argv[1])
     cycles, warmup = int(sys.argv[2]), int(sys.argv[3])
+
+    def extracted():
+        return sorted((os.path.relpath(os.path.join(r, f), info.unzipdir), os.path.getsize(os.path.join(r, f)))
+                      for r, _, fs in os.walk(info.unzipdir) for f in fs)
+    files = extracted()
     binary = str(Path(info.unzipdir, "binaries", fmpy.platform, info.identifier + fmpy.sharedLibraryExtension))
     guid, uri = info.guid.encode(), Path(info.unzipdir, "resources").as_uri().encode()
     messages = []   # of the current cycle (a host that keeps every message grows itself)
@@ -98,60 +104,8 @@ _CYCLER = textwrap.dedent("""
     before = rss()
     for k in range(cycles):
         cycle(warmup + k)
-    print(json.dumps({"before": before, "after": rss(), "cycles": cycles}))
-""")
-
-
-def _env(env=None):
-    root = Path(__file__).resolve().parents[1]
-    env = dict(os.environ if env is None else env)
-    env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
-    return env
-
-
-def _run_python(code: str, *args, cwd=None, env=None, timeout=600):
-    return subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, env=_env(env), timeout=timeout)
-
-
-@pytest.fixture(scope="module")
-def cyclers(fmu_paths):
-    """One cycling process per FMU, all started at once (the machine's cores work on them together)."""
-    procs = {}
-    for kind, name in CASES:
-        try:
-            path = fmu_of(fmu_paths, kind, name)
-        except pytest.skip.Exception:
-            continue
-        procs[kind, name] = subprocess.Popen([sys.executable, "-c", _CYCLER, str(path), str(CYCLES), str(WARMUP)],
-                                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env())
-    yield procs
-    for p in procs.values():
-        if p.poll() is None:
-            p.kill()
-            p.wait()
-
-
-@pytest.mark.parametrize("kind,name", CASES)
-def test_1000_cycles_no_crash_bounded_memory(fmu_paths, cyclers, kind, name):
-    fmu_of(fmu_paths, kind, name)
-    proc = cyclers[kind, name]
-    out, err = proc.communicate(timeout=900)
-    assert proc.returncode == 0, f"the cycling process ended with status {proc.returncode}: {err[-3000:]}"
-    m = json.loads(out.strip().splitlines()[-1])
-    growth_mb = (m["after"] - m["before"]) / 2**20
-    print(f"\n{kind} {name}: {m['cycles']} instantiate/step/free cycles, resident memory "
-          f"{m['before'] / 2**20:.1f} MB -> {m['after'] / 2**20:.1f} MB ({growth_mb:+.2f} MB)")
-    assert growth_mb < LIMIT_MB[kind]
-
-
-_TOUCH = textwrap.dedent("""
-    import os, sys
-    from airsusp_fmu import check
-    info = check.load(sys.argv[1])
-    before = sorted((os.path.relpath(os.path.join(r, f), info.unzipdir), os.path.getsize(os.path.join(r, f)))
-                    for r, _, fs in os.walk(info.unzipdir) for f in fs)
-    for k in range(3):
+    after = rss()
+    for k in range(3):   # what else a host does with an instance: check.run, an FMU state, its bytes, fmi2Reset
         inst = check.LoggingInstance(info, f"files{k}")
         inst.initialize()
         check.run(inst, 20, k0=k)
@@ -159,33 +113,79 @@ _TOUCH = textwrap.dedent("""
         st, blob = inst.serialize(state)
         inst.call("Reset")
         inst.free()
-    after = sorted((os.path.relpath(os.path.join(r, f), info.unzipdir), os.path.getsize(os.path.join(r, f)))
-                   for r, _, fs in os.walk(info.unzipdir) for f in fs)
-    new = sorted(set(after) - set(before))
     # the interpreter may cache the resources' bytecode only if the FMU lets it: it must not
-    print("NEW", new)
-    print("CWD", sorted(os.listdir(".")))
+    new = sorted(set(extracted()) - set(files))
+    print(json.dumps({"before": before, "after": after, "cycles": cycles, "new": new, "cwd": sorted(os.listdir("."))}))
 """)
 
 
+def _env(**extra):
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, **extra)
+    env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+class Cycler:
+    """The cycling process of one FMU, its working directory, HOME and TMPDIR each an empty folder of its own."""
+
+    def __init__(self, path: Path, folder: Path):
+        self.home, self.work, self.tmp = (folder / part for part in ("home", "work", "tmp"))
+        for part in (self.home, self.work, self.tmp):
+            part.mkdir(parents=True)
+        self.proc = subprocess.Popen([sys.executable, "-c", _CYCLER, str(path), str(CYCLES), str(WARMUP)],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=self.work,
+                                     env=_env(HOME=str(self.home), TMPDIR=str(self.tmp)))
+        self._result = None
+
+    def result(self) -> dict:
+        """The process's report (it must have ended with status 0); waits for it the first time."""
+        if self._result is None:
+            out, err = self.proc.communicate(timeout=900)
+            assert self.proc.returncode == 0, \
+                f"the cycling process ended with status {self.proc.returncode}: {err[-3000:]}"
+            self._result = json.loads(out.strip().splitlines()[-1])
+        return self._result
+
+
+@pytest.fixture(scope="module")
+def cyclers(fmu_paths, tmp_path_factory):
+    """One cycling process per FMU, all started at once (the machine's cores work on them together)."""
+    procs = {}
+    for kind, name in CASES:
+        try:
+            path = fmu_of(fmu_paths, kind, name)
+        except pytest.skip.Exception:
+            continue
+        procs[kind, name] = Cycler(path, tmp_path_factory.mktemp(f"cycle-{kind}-{name}"))
+    yield procs
+    for c in procs.values():
+        if c.proc.poll() is None:
+            c.proc.kill()
+            c.proc.wait()
+
+
 @pytest.mark.parametrize("kind,name", CASES)
-def test_writes_no_file(fmu_paths, kind, name, tmp_path):
-    path = fmu_of(fmu_paths, kind, name)
-    home = tmp_path / "home"
-    work = tmp_path / "work"
-    home.mkdir()
-    work.mkdir()
-    env = dict(os.environ, HOME=str(home), TMPDIR=str(tmp_path / "tmp"))
-    (tmp_path / "tmp").mkdir()
-    res = _run_python(_TOUCH, path, cwd=work, env=env)
-    assert res.returncode == 0, res.stderr[-3000:]
-    lines = dict(line.split(" ", 1) for line in res.stdout.splitlines() if line[:3] in ("NEW", "CWD"))
-    assert lines["NEW"] == "[]", f"files appeared in the FMU's extraction folder: {lines['NEW']}"
-    assert lines["CWD"] == "[]"
-    assert list(home.iterdir()) == [], "the FMU wrote into HOME"
-    assert list(work.iterdir()) == [], "the FMU wrote into the working directory"
+def test_1000_cycles_no_crash_bounded_memory(fmu_paths, cyclers, kind, name):
+    fmu_of(fmu_paths, kind, name)
+    m = cyclers[kind, name].result()
+    growth_mb = (m["after"] - m["before"]) / 2**20
+    print(f"\n{kind} {name}: {m['cycles']} instantiate/step/free cycles, resident memory "
+          f"{m['before'] / 2**20:.1f} MB -> {m['after'] / 2**20:.1f} MB ({growth_mb:+.2f} MB)")
+    assert growth_mb < LIMIT_MB[kind]
+
+
+@pytest.mark.parametrize("kind,name", CASES)
+def test_writes_no_file(fmu_paths, cyclers, kind, name):
+    fmu_of(fmu_paths, kind, name)
+    cycler = cyclers[kind, name]
+    m = cycler.result()
+    assert m["new"] == [], f"files appeared in the FMU's extraction folder: {m['new']}"
+    assert m["cwd"] == []
+    assert list(cycler.home.iterdir()) == [], "the FMU wrote into HOME"
+    assert list(cycler.work.iterdir()) == [], "the FMU wrote into the working directory"
     # the extraction folder was made in TMPDIR and removed at exit: anything left there the FMU wrote
-    assert list((tmp_path / "tmp").iterdir()) == [], "a file was left in TMPDIR"
+    assert list(cycler.tmp.iterdir()) == [], "a file was left in TMPDIR"
 
 
 @pytest.mark.parametrize("kind,name", CASES)
