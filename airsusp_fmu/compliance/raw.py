@@ -91,10 +91,16 @@ def variables_of(md) -> List[Variable]:
             for v in md.modelVariables]
 
 
-def _ctypes():
-    from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2String
-    return {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer, "Boolean": fmi2Boolean,
-            "String": fmi2String}
+_CTYPES: Dict[str, type] = {}
+
+
+def _ctypes() -> Dict[str, type]:
+    """The ctypes type of each FMI 2.0 variable type (fmpy's), looked up once: a step's calls use it."""
+    if not _CTYPES:
+        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference
+        _CTYPES.update(Real=fmi2Real, Integer=fmi2Integer, Enumeration=fmi2Integer, Boolean=fmi2Boolean,
+                       String=fmi2String, ValueReference=fmi2ValueReference)
+    return _CTYPES
 
 
 class RawInstance:
@@ -146,6 +152,8 @@ class RawInstance:
         if not self.slave.component:
             raise FMIStatusError("Instantiate", FATAL, ["returned NULL"] + self.texts())
         self.time = binary.start
+        #: an fmi2ValueReference array of each reference list met so far (up to 64), copied for each call
+        self._vr_arrays: Dict[Tuple[int, ...], Any] = {}
 
     @property
     def dll(self):
@@ -227,21 +235,31 @@ class RawInstance:
     def _refs(self, names: Sequence[Union[str, Variable]]) -> List[int]:
         return [n.vr if isinstance(n, Variable) else self.vr[n] for n in names]
 
+    def _vr_array(self, vrs: Sequence[int]):
+        """A new fmi2ValueReference array of ``vrs``, copied from the one kept for the same list (a host reads the
+        same lists at every step): each call has its own array, so an FMU that wrote into one changes no later
+        call."""
+        key = tuple(vrs)
+        kept = self._vr_arrays.get(key)
+        if kept is None:
+            kept = (_ctypes()["ValueReference"] * len(key))(*key)
+            if len(self._vr_arrays) < 64:
+                self._vr_arrays[key] = kept
+        return type(kept).from_buffer_copy(kept)
+
     def set_values(self, kind: str, vrs: Sequence[int], values: Sequence[Any]) -> int:
         """fmi2Set<kind> (Real, Integer, Enumeration, Boolean, String) of ``values`` at ``vrs``."""
-        from fmpy.fmi2 import fmi2ValueReference
         ctype = _ctypes()[kind]
         vals = [v.encode() if isinstance(v, str) else v for v in values]
         return self.call("Set" + ("Integer" if kind == "Enumeration" else kind),
-                         (fmi2ValueReference * len(vrs))(*vrs), ctypes.c_size_t(len(vrs)), (ctype * len(vals))(*vals))
+                         self._vr_array(vrs), ctypes.c_size_t(len(vrs)), (ctype * len(vals))(*vals))
 
     def get_values(self, kind: str, vrs: Sequence[int]) -> Tuple[int, list]:
         """fmi2Get<kind> at ``vrs``: ``(status, values)``."""
-        from fmpy.fmi2 import fmi2ValueReference
         out = (_ctypes()[kind] * len(vrs))()
         status = self.call("Get" + ("Integer" if kind == "Enumeration" else kind),
-                           (fmi2ValueReference * len(vrs))(*vrs), ctypes.c_size_t(len(vrs)), out)
-        return status, list(out)
+                           self._vr_array(vrs), ctypes.c_size_t(len(vrs)), out)
+        return status, out[:]
 
     def set(self, variable: Union[str, Variable], value: Any) -> int:
         """Set one variable (by name or :class:`Variable`), typed by its declared type."""
@@ -258,9 +276,9 @@ class RawInstance:
     # ------------------------------------------------------------------ stepping, status
     def do_step(self, t: float, h: Optional[float] = None, no_set_prior: bool = True) -> int:
         """fmi2DoStep(t, h) [s], or ``do_step(h)`` from the instance's own time; the time moves on when accepted."""
-        from fmpy.fmi2 import fmi2Boolean, fmi2Real
+        types = _ctypes()
         t0, h = (self.time, t) if h is None else (t, h)
-        status = self.call("DoStep", fmi2Real(t0), fmi2Real(h), fmi2Boolean(no_set_prior))
+        status = self.call("DoStep", types["Real"](t0), types["Real"](h), types["Boolean"](no_set_prior))
         if status <= WARNING:
             self.time = t0 + h
         return status

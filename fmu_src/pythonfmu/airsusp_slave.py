@@ -86,6 +86,9 @@ class AirsuspSlave(Fmi2Slave):
         for spec in interface_specs(self.params_cls, self.exclude, self.unused, self.inputs, self.outputs,
                                     self.boolean_outputs):
             self._add(spec)
+        #: the getters of the Real variables by value reference: a read of those alone (what a host does at every
+        #: step) goes straight to them
+        self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
 
     # ------------------------------------------------------------------ registration
     def _add(self, spec: VarSpec) -> None:
@@ -144,6 +147,9 @@ class AirsuspSlave(Fmi2Slave):
         return read(vrs) if self._variables(vrs, kind, function, False) else [default] * len(vrs)
 
     def get_real(self, vrs):
+        getters = self._real_getters
+        if getters.keys() >= set(vrs):   # the same values as pythonfmu's get_real, without its checks
+            return [float(getters[vr]()) for vr in vrs]
         return self._get(vrs, Real, "fmi2GetReal", float("nan"), super().get_real)
 
     def get_integer(self, vrs):
