@@ -1,7 +1,7 @@
 """The suite's hypothesis profiles: the same cases on every run, unless fresh ones are asked for.
 
 Importing this module registers two profiles and loads one (``tests/conftest.py`` imports it for the run,
-``tests/test_fuzz_fmi.py`` for its child processes, which load no conftest):
+``tests/fmi_fuzzers.py`` for the fuzzers' child processes, which load no conftest):
 
 - ``gate`` (``AIRSUSP_HYPOTHESIS`` unset): derandomized, as hypothesis' own ``ci`` profile is: every run
   draws the same cases (until hypothesis, Python or the test changes), so a run's result and its time do not
