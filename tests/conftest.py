@@ -67,7 +67,7 @@ def pytest_cmdline_main(config):
 #: A node id starts with one of these (an entry takes every test of a module-scoped fixture, so the fixture is
 #: made once); the rest keep their order behind them.
 LONGEST_FIRST = (
-    "test_reliability.py::test_1000_cycles",      # 68 s: sixteen cycling processes at once (one group)
+    "test_reliability.py::test_1000_cycles",      # 36-46 s: sixteen cycling processes at once (one group)
     "test_crosscheck.py",                         # 48 s: the cross-check tree, each FMU of each kind in 3 importers
     "test_cli.py::test_paper",                    # 19 s: builds one FMU, every figure
     "test_process_exit.py",                       # 16 s: a session under valgrind

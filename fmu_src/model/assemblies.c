@@ -186,9 +186,55 @@ static void two_mass_init(airsusp_assembly *a, const airsusp_params *p) {
     a->piecewise = 1;
 }
 
+/* The passive quarter-car: Table 1's spring and damper, linear between its end stops. */
+static void passive_init(airsusp_assembly *a, const airsusp_params *p, airsusp_matrix A) {
+    a->linearized = 1;
+    passive_coefficients(p, &a->k, &a->c);
+    a->h_S = p->h_S;
+    a->n = 2;
+    a->nb = 2;
+    names(a, PASSIVE_INPUTS, PASSIVE_UNITS, PASSIVE_OUTPUTS, AIRSUSP_PASSIVE_N_OUTPUTS, 0);
+    linear_matrix(passive_linear, a, 4, A);
+    setup_stops(a, p, a->M, a->k);
+    a->piecewise = a->has_stop;
+    a->atol_pw[0] = 1e-12;
+    a->atol_pw[1] = 1e-10;
+}
+
+/* A pneumatic quarter-car or strut (BPR or FAV network); A is its linear matrix when linearized. */
+static void pneumatic_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design, const airsusp_params *p,
+                           airsusp_matrix A) {
+    int ns;
+    a->linearized = p->linearized != 0;
+    if (design == AIRSUSP_BPR) bpr_network(p, &a->net);
+    else fav_network(p, &a->net);
+    a->pneumatic = 1;
+    ns = network_n_states(&a->net);
+    if (kind == AIRSUSP_QUARTER_CAR) {
+        a->nb = 2;
+        a->n = 2 + ns;
+        a->atol[0] = 1e-12;
+        a->atol[1] = 1e-10;
+        chamber_atol(a, a->atol + 2, 0);
+        names(a, QUARTER_CAR_INPUTS, QUARTER_CAR_UNITS, QUARTER_CAR_OUTPUTS, AIRSUSP_QUARTER_CAR_N_OUTPUTS, 1);
+        if (a->linearized) linear_matrix(quarter_car_linear, a, a->n + 2, A);
+        setup_stops(a, p, a->M, 0.0);
+        a->piecewise = a->has_stop;
+        a->atol_pw[0] = 1e-12;
+        a->atol_pw[1] = 1e-10;
+        chamber_atol(a, a->atol_pw + 2, 1);
+    } else {
+        a->nb = 0;
+        a->n = ns;
+        chamber_atol(a, a->atol, 0);
+        names(a, STRUT_INPUTS, STRUT_UNITS, STRUT_OUTPUTS, AIRSUSP_STRUT_N_OUTPUTS, 1);
+        if (a->linearized) linear_matrix(strut_linear, a, a->n + 2, A);
+        setup_stops(a, p, 1.0, 0.0); /* a force of the prescribed extension: no piecewise step */
+    }
+}
+
 void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design, const airsusp_params *p) {
     airsusp_matrix A;
-    int ns;
     memset(a, 0, offsetof(airsusp_assembly, stepper)); /* not the propagator caches (half a megabyte) */
     exact_step_clear(&a->stepper);
     a->kind = kind;
@@ -203,48 +249,9 @@ void assembly_init(airsusp_assembly *a, airsusp_kind kind, airsusp_design design
         assembly_reset(a);
         return;
     }
-    if (kind == AIRSUSP_QUARTER_CAR2) {
-        two_mass_init(a, p);
-    } else if (kind == AIRSUSP_PASSIVE_QUARTER_CAR) {
-        a->linearized = 1;
-        passive_coefficients(p, &a->k, &a->c);
-        a->h_S = p->h_S;
-        a->n = 2;
-        a->nb = 2;
-        names(a, PASSIVE_INPUTS, PASSIVE_UNITS, PASSIVE_OUTPUTS, AIRSUSP_PASSIVE_N_OUTPUTS, 0);
-        linear_matrix(passive_linear, a, 4, A);
-        setup_stops(a, p, a->M, a->k);
-        a->piecewise = a->has_stop;
-        a->atol_pw[0] = 1e-12;
-        a->atol_pw[1] = 1e-10;
-    } else {
-        a->linearized = p->linearized != 0;
-        if (design == AIRSUSP_BPR) bpr_network(p, &a->net);
-        else fav_network(p, &a->net);
-        a->pneumatic = 1;
-        ns = network_n_states(&a->net);
-        if (kind == AIRSUSP_QUARTER_CAR) {
-            a->nb = 2;
-            a->n = 2 + ns;
-            a->atol[0] = 1e-12;
-            a->atol[1] = 1e-10;
-            chamber_atol(a, a->atol + 2, 0);
-            names(a, QUARTER_CAR_INPUTS, QUARTER_CAR_UNITS, QUARTER_CAR_OUTPUTS, AIRSUSP_QUARTER_CAR_N_OUTPUTS, 1);
-            if (a->linearized) linear_matrix(quarter_car_linear, a, a->n + 2, A);
-            setup_stops(a, p, a->M, 0.0);
-            a->piecewise = a->has_stop;
-            a->atol_pw[0] = 1e-12;
-            a->atol_pw[1] = 1e-10;
-            chamber_atol(a, a->atol_pw + 2, 1);
-        } else {
-            a->nb = 0;
-            a->n = ns;
-            chamber_atol(a, a->atol, 0);
-            names(a, STRUT_INPUTS, STRUT_UNITS, STRUT_OUTPUTS, AIRSUSP_STRUT_N_OUTPUTS, 1);
-            if (a->linearized) linear_matrix(strut_linear, a, a->n + 2, A);
-            setup_stops(a, p, 1.0, 0.0); /* a force of the prescribed extension: no piecewise step */
-        }
-    }
+    if (kind == AIRSUSP_QUARTER_CAR2) two_mass_init(a, p);
+    else if (kind == AIRSUSP_PASSIVE_QUARTER_CAR) passive_init(a, p, A);
+    else pneumatic_init(a, kind, design, p, A);
     if (a->linearized && kind != AIRSUSP_QUARTER_CAR2) {
         exact_step_init(&a->stepper, a->n + 2, A);
         if (a->pneumatic) set_dissipation(a, &a->stepper);
