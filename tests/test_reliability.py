@@ -136,16 +136,15 @@ class Cycler:
         self.proc = subprocess.Popen([sys.executable, "-c", _CYCLER, str(path), str(CYCLES), str(WARMUP)],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=self.work,
                                      env=_env(HOME=str(self.home), TMPDIR=str(self.tmp)))
-        self._result = None
+        self._ended = None
 
     def result(self) -> dict:
         """The process's report (it must have ended with status 0); waits for it the first time."""
-        if self._result is None:
-            out, err = self.proc.communicate(timeout=900)
-            assert self.proc.returncode == 0, \
-                f"the cycling process ended with status {self.proc.returncode}: {err[-3000:]}"
-            self._result = json.loads(out.strip().splitlines()[-1])
-        return self._result
+        if self._ended is None:
+            self._ended = self.proc.communicate(timeout=900)
+        out, err = self._ended
+        assert self.proc.returncode == 0, f"the cycling process ended with status {self.proc.returncode}: {err[-3000:]}"
+        return json.loads(out.strip().splitlines()[-1])
 
 
 @pytest.fixture(scope="module")
