@@ -49,6 +49,7 @@ for p in (ROOT, ROOT / "benchmarks"):
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
+from airsusp_fmu.host.locate import extract as extract_once  # noqa: E402
 from airsusp_fmu.closed_forms import one_mass  # noqa: E402
 from airsusp_fmu.export.build import FMU_NAMES, build_all  # noqa: E402
 from airsusp_fmu.export.native import native_path  # noqa: E402
@@ -124,7 +125,7 @@ def fmpy_step_us(path: Path, linearized, steps: int, repeat: int) -> float:
     vr = {v.name: v.valueReference for v in md.modelVariables}
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
     outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract_once(Path(path)), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="bench")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)

@@ -37,9 +37,10 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from fmpy import extract, read_model_description  # noqa: E402
+from fmpy import read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
+from airsusp_fmu.host.locate import extract as extract_once  # noqa: E402
 from airsusp_fmu.compliance import check  # noqa: E402
 from airsusp_fmu.export.build import build_all  # noqa: E402
 from airsusp_fmu.export.native import native_path  # noqa: E402
@@ -53,7 +54,7 @@ def step_us(path: Path, linearized: bool, steps: int, repeat: int) -> float:
     """Best time of ``repeat`` runs of ``steps`` steps (setReal u, du; doStep; getReal z, v) [us/step]."""
     md = read_model_description(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract_once(Path(path)), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="bench")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)

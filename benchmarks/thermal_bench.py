@@ -36,6 +36,7 @@ if str(ROOT) not in sys.path:
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
+from airsusp_fmu.host.locate import extract as extract_once  # noqa: E402
 from airsusp_fmu import physics  # noqa: E402
 from airsusp_fmu.export.build import build_all  # noqa: E402
 from airsusp_fmu.export.native import native_path  # noqa: E402
@@ -166,7 +167,7 @@ class _FMPYRun:
     def __init__(self, path: Path, start, amp: float):
         md, vr, inputs = _vr(path)
         self.outs = [vr[v.name] for v in md.modelVariables if v.causality == "output"]
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract_once(Path(path)),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)

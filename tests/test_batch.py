@@ -103,6 +103,35 @@ def test_pools_fork_their_workers_from_one_fork_server_where_there_is_one():
     assert len(parents[0]) == 1 and parents[0] == parents[1] and os.getpid() not in parents[0]
 
 
+def test_pool_workers_remove_the_fmus_they_extracted(fmu_paths):
+    # a pool worker ends with os._exit, which runs no atexit handler: each parallel sweep left one extracted
+    # FMU per worker in the temporary folder; multiprocessing's finalizers, which a worker does run, remove them
+    from pathlib import Path
+    from airsusp_fmu.host.locate import extract
+    folders = process_map(extract, [(Path(fmu_paths["BPRQuarterCar"]),)] * 4, 2)
+    assert folders and all(Path(f).name.startswith("airsusp_fmu_") for f in folders)
+    assert [f for f in folders if Path(f).exists()] == []
+
+
+def _make_scratch(folder):
+    from airsusp_fmu.host.scratch import remove_at_exit
+    remove_at_exit(folder)
+
+
+def test_a_forked_child_removes_its_own_folders_and_not_its_parents(tmp_path):
+    import multiprocessing as mp
+    from airsusp_fmu.host.scratch import remove_at_exit
+    parents, childs = tmp_path / "parent", tmp_path / "child"
+    parents.mkdir()
+    childs.mkdir()
+    remove_at_exit(str(parents))
+    child = mp.get_context("fork").Process(target=_make_scratch, args=(str(childs),))
+    child.start()
+    child.join(60)
+    assert child.exitcode == 0
+    assert parents.is_dir() and not childs.exists()
+
+
 def test_a_batch_with_errors_record_keeps_every_variant(fmu_paths):
     # 40 R variants at 10 mm: above about 1e8 Pa s/m3 the damper locks and the stroke passes h_S = 0.1 m at the
     # locked resonance (2.67 Hz). errors="raise" returns nothing; "record" returns all 40, the failed marked

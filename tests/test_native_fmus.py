@@ -569,10 +569,10 @@ def _rss_kib():
         return int(f.read().split()[1]) * 4
 
 
-def test_ten_thousand_instantiate_free_cycles_do_not_grow_memory(fmu_dir):
+def test_ten_thousand_instantiate_free_cycles_do_not_grow_memory(fmu_dir, tmp_path):
     path = native_path(fmu_dir, "BPRQuarterCar")
     md = read_model_description(str(path))
-    lib = ctypes.CDLL(str(extract(str(path))) + "/binaries/linux64/BPRQuarterCar.so")
+    lib = ctypes.CDLL(str(Path(extract(str(path), unzipdir=str(tmp_path)), "binaries", "linux64", "BPRQuarterCar.so")))
     lib.fmi2Instantiate.restype = ctypes.c_void_p
     lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
                                     ctypes.c_void_p, ctypes.c_int, ctypes.c_int]

@@ -239,9 +239,9 @@ def test_compliance_checker_reports_no_warning_and_no_error(fmu_dir, tmp_path, n
     assert "Checker reported: 0 Warning(s) 0 Error(s)" in summary, text
 
 
-def test_native_fmu_needs_no_python(fmu_dir):
+def test_native_fmu_needs_no_python(fmu_dir, tmp_path):
     """The linux64 binary links only the C library and libm: no libpython, no pythonfmu."""
-    unzipped = Path(extract(str(native_path(fmu_dir, "BPRStrut"))))
+    unzipped = Path(extract(str(native_path(fmu_dir, "BPRStrut")), unzipdir=str(tmp_path)))
     so = unzipped / "binaries" / "linux64" / "BPRStrut.so"
     with zipfile.ZipFile(native_path(fmu_dir, "BPRStrut")) as z:
         assert not [n for n in z.namelist() if n.endswith(".py") or "pythonfmu" in n]

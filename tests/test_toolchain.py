@@ -22,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
+from airsusp_fmu.host.locate import extract as extract_once
 from airsusp_fmu.physics import InputError, ParameterError, SprungBody, SprungBodyParams
 from airsusp_fmu.host.roads import CosineBump
 
@@ -90,7 +91,7 @@ class _Slave:
     def __init__(self, path, start=None):
         md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract_once(Path(path)),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="t")
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)

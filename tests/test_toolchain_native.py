@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
+from airsusp_fmu.host.locate import extract as extract_once
 from airsusp_fmu.export import native as build_native
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "toolchain"
@@ -74,7 +75,7 @@ class _Run:
         cb.logger = fmi2CallbackLoggerTYPE(lambda env, inst, st, cat, msg: self.log.append((st, msg.decode())))
         cb.allocateMemory, cb.freeMemory = defaultCallbacks.allocateMemory, defaultCallbacks.freeMemory
         self._cb = cb
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract_once(Path(path)),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="twin")
         self.fmu.instantiate(callbacks=cb)
         self.fmu.setupExperiment(startTime=0.3)

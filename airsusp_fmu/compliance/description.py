@@ -21,14 +21,14 @@ the declared ramps), to ``relativeTolerance`` of each output's largest magnitude
 """
 from __future__ import annotations
 
-import atexit
-import shutil
+import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Optional
 
 from ..host.archive import check_archive
+from ..host.scratch import remove_at_exit
 from .raw import Variable, variables_of
 
 __all__ = ["NotAnFMUError", "ExactSteps", "FMUInfo", "load", "ANNOTATION_TOOL"]
@@ -83,16 +83,6 @@ def _exact_steps(xml: bytes) -> Optional[ExactSteps]:
     return None
 
 
-#: folders this process extracted FMUs into, removed when it exits (a loaded library stays mapped)
-_EXTRACTED: List[str] = []
-
-
-@atexit.register
-def _remove_extracted() -> None:
-    for folder in _EXTRACTED:
-        shutil.rmtree(folder, ignore_errors=True)
-
-
 def require_zip(path) -> Path:
     """``path`` as an absolute path, or :class:`NotAnFMUError` when it is no zip archive."""
     path = Path(path)
@@ -125,8 +115,7 @@ def load(path, max_unzipped_size=None) -> FMUInfo:
     cs, de = md.coSimulation, md.defaultExperiment
     step = float(de.stepSize) if de is not None and de.stepSize else 1e-3
     start = float(de.startTime) if de is not None and de.startTime else 0.0
-    unzipdir = extract(str(path))
-    _EXTRACTED.append(unzipdir)
+    unzipdir = extract(str(path), unzipdir=remove_at_exit(tempfile.mkdtemp(prefix="airsusp_fmu_")))
     return FMUInfo(path, unzipdir, md.guid, cs.modelIdentifier, md.generationTool or "", variables_of(md),
                    bool(cs.canGetAndSetFMUstate), bool(cs.canSerializeFMUstate),
                    bool(cs.canBeInstantiatedOnlyOncePerProcess), start, step, _exact_steps(xml))

@@ -7,10 +7,8 @@ from older sources is rebuilt wherever it is asked for.
 """
 from __future__ import annotations
 
-import atexit
 import hashlib
 import os
-import shutil
 import tempfile
 import threading
 import zipfile
@@ -20,6 +18,7 @@ from typing import Dict, Optional, Tuple, Union
 from ..catalog import ALL_NAMES, DEFAULT_OUT, FMU_KINDS, fmu_path
 from ..physics import AirsuspError
 from .archive import check_archive
+from .scratch import remove_at_exit
 
 __all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "resolve_fmu", "read_description",
            "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
@@ -198,17 +197,11 @@ def extract(path: Path, max_unzipped_size=None) -> str:
             from fmpy import extract as fmpy_extract
             _admitted(path, max_unzipped_size)
             try:
-                d = fmpy_extract(str(path), unzipdir=tempfile.mkdtemp(prefix="airsusp_fmu_"))
+                d = fmpy_extract(str(path), unzipdir=remove_at_exit(tempfile.mkdtemp(prefix="airsusp_fmu_")))
             except zipfile.BadZipFile:
                 raise CorruptFMUError(f"{path} is not an FMU: the file is not a zip archive") from None
             _EXTRACTED[key] = d
     return d
-
-
-@atexit.register
-def _cleanup_extracted() -> None:
-    for d in _EXTRACTED.values():
-        shutil.rmtree(d, ignore_errors=True)
 
 
 def file_digest(path: PathLike) -> str:
