@@ -119,3 +119,89 @@ def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path):
     assert "interrupted" in text.splitlines()[-1]
     assert "fmi2Fatal" not in text and "KeyboardInterrupt" not in text
     assert not (tmp_path / "sweep.csv").exists()          # no half-written result
+
+
+#: four calls of 600 s on two pool workers, interrupted: the pool must not wait for them
+_POOL = """
+import sys, time
+from airsusp_fmu.sweeps.processes import process_map
+print("started", flush=True)
+try:
+    process_map(time.sleep, [(600.0,)] * 4, 2)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(130)
+"""
+
+
+@pytest.mark.closed_form
+@pytest.mark.parametrize("to", ["this process", "the process group"])
+def test_an_interrupt_stops_the_calls_in_the_pool_workers(to):
+    # a terminal's Ctrl-C reaches every process of the command; a notebook's interrupt or kill -INT only the
+    # caller. Either way the calls running in the workers stop and the queued ones are not begun: before, the
+    # pool's shutdown waited for a whole unit per worker (a call handed to a worker cannot be cancelled)
+    def session():
+        _default_sigint()
+        os.setsid()
+    proc = subprocess.Popen([sys.executable, "-c", _POOL], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, preexec_fn=session)
+    try:
+        assert proc.stdout.readline().strip() == "started", proc.stderr.read()
+        time.sleep(3.0)                                      # the workers start and begin their calls
+        if to == "this process":
+            proc.send_signal(signal.SIGINT)
+        else:
+            os.killpg(proc.pid, signal.SIGINT)
+        t0 = time.monotonic()
+        code = proc.wait(timeout=120)                        # the calls would take 600 s
+        waited = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    out, err = proc.stdout.read(), proc.stderr.read()
+    assert code == 130 and "interrupted" in out, err[-2000:]
+    assert waited < 60.0, f"the pool waited {waited:.0f} s for its workers' calls"
+
+
+def _cpu_seconds(pid: int) -> float:
+    try:
+        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+@pytest.mark.fmu
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads the workers' CPU time from /proc")
+def test_an_interrupt_of_a_parallel_pythonfmu_sweep_stops_its_workers_steps(fmu_dir, tmp_path):
+    # only the command gets the SIGINT; each worker is in the C engine's run of a pythonfmu model's steps (a
+    # unit of about two minutes: 0.5 mHz, the orifice law). The worker's own Ctrl-C is held by the model's
+    # step and stops the engine before its next step: before, the command waited for both units
+    cmd = [sys.executable, "-c", "import sys; from airsusp_fmu.cli.main import main; sys.exit(main())",
+           "sweep", "BPRQuarterCar", "--fmu-dir", str(fmu_dir), "--set", "linearized=false", "--set",
+           "resistance=3", "--fmin", "0.0005", "--fmax", "0.0006", "--n", "4", "--jobs", "2", "--quiet",
+           "--out", str(tmp_path / "sweep.csv")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: (_default_sigint(), os.setsid()), cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 120.0
+        while True:   # the fork server (its imports) and two workers that have stepped for 0.3 s
+            busy = [p for p in subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True,
+                                              text=True).stdout.split() if int(p) != proc.pid]
+            if sum(_cpu_seconds(int(p)) >= 0.3 for p in busy) >= 3:
+                break
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()[-2000:]
+            time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        t0 = time.monotonic()
+        code = proc.wait(timeout=120)
+        waited = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    err = proc.stderr.read()
+    assert code == 130 and "interrupted" in err.splitlines()[-1], err[-2000:]
+    assert waited < 60.0, f"the sweep waited {waited:.0f} s for its workers"
+    assert not (tmp_path / "sweep.csv").exists()

@@ -48,8 +48,8 @@ from ..host.instance import FMUInstance
 from ..host.locate import file_digest, resolve_fmu
 from ..host.simulation import road_inputs
 from .units import Outcome, Unit, collect, run_remote, run_unit
-from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, pool_context,
-                        process_map, without_main_module)
+from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map,
+                        worker_pool)
 from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, default_output, log_frequencies,
                       output_violations, response_spec)
 from ..physics import Violation
@@ -281,7 +281,7 @@ def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=N
 
     Every task is checked before any work (the same errors as :func:`run_sweeps`); a large batch
     then yields its results while the rest is measured, so a caller can store or plot them as
-    they come, keep what it has on an interrupt (closing the stream cancels what has not started),
+    they come, keep what it has on an interrupt (closing the stream stops what has not finished),
     and with ``errors="record"`` never loses a result to one failing FMU.
     """
     tasks = list(tasks)
@@ -301,7 +301,7 @@ def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=N
         left[u.task] += 1
     raws: List[Optional[RawSweep]] = [None] * len(units)
     with contextlib.closing(_outcomes(units, workers, client, progress, local)) as outcomes:
-        for k, outcome in outcomes:   # on the first failure: cancel what has not started, then raise
+        for k, outcome in outcomes:   # on the first failure: stop what has not finished, then raise
             raws[k] = collect(outcome, units[k])
             i = units[k].task
             left[i] -= 1
@@ -339,7 +339,7 @@ def execute(units: Sequence[Unit], workers: int, client=None, progress: bool = F
     """Measure every unit, here (one worker or one unit), in a process pool, or on a dask cluster."""
     raws: List[Optional[RawSweep]] = [None] * len(units)
     with contextlib.closing(_outcomes(units, workers, client, progress, local or {})) as outcomes:
-        for i, outcome in outcomes:  # on the first failure: cancel what has not started, then raise
+        for i, outcome in outcomes:  # on the first failure: stop what has not finished, then raise
             raws[i] = collect(outcome, units[i])
     return raws
 
@@ -369,18 +369,13 @@ def _run_serial(units, progress, local) -> Iterator[Tuple[int, Outcome]]:
 
 
 def _run_pool(units, workers, progress) -> Iterator[Tuple[int, Outcome]]:
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
     # longest units first (highest total frequency: they settle over the most periods)
     order = sorted(range(len(units)), key=lambda i: -float(np.sum(units[i].frequencies)))
     bar = _bar(len(units), progress, f"sweeps ({workers} processes)")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=pool_context()) as pool:
-        with without_main_module():  # the pool starts its workers at the submits
-            futs = {pool.submit(run_unit, units[i]): i for i in order}
-        try:
-            yield from _counted(((futs[f], f.result()) for f in as_completed(futs)), bar)
-        finally:
-            for f in futs:
-                f.cancel()
+    with worker_pool(workers) as submit:
+        futs = {submit(run_unit, units[i]): i for i in order}
+        yield from _counted(((futs[f], f.result()) for f in as_completed(futs)), bar)
 
 
 def _run_dask(units, client, progress) -> Iterator[Tuple[int, Outcome]]:

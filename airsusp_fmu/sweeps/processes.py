@@ -6,10 +6,11 @@
   once, by content hash (:func:`materialize`);
 - :func:`pool_context`, the start method of every process pool here: workers
   from a fresh interpreter, forked from a fork server where the platform has one;
-- :func:`without_main_module` and :func:`process_map`: a process pool whose
-  workers do not import the caller's ``__main__``, so a script without an
-  ``if __name__ == "__main__":`` guard, an interactive session and a notebook
-  all work;
+- :func:`without_main_module`, :func:`worker_pool` and :func:`process_map`: a
+  process pool whose workers do not import the caller's ``__main__``, so a
+  script without an ``if __name__ == "__main__":`` guard, an interactive
+  session and a notebook all work, and whose workers stop with the caller
+  (a Ctrl-C, the first failure);
 - :func:`connect`, a dask.distributed client for a running scheduler
   (:class:`DaskMissingError` where dask is not installed), and :func:`dask_workers`.
 """
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
 import tempfile
 import threading
@@ -26,8 +28,8 @@ from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
 from ..host.instance import FMUInstance
 from ..physics import AirsuspError
 
-__all__ = ["available_cpus", "cached_fmu", "materialize", "pool_context", "without_main_module", "process_map",
-           "dask_workers", "connect", "DaskMissingError", "WORKER_FMUS", "WORKER_MODULES"]
+__all__ = ["available_cpus", "cached_fmu", "materialize", "pool_context", "without_main_module", "worker_pool",
+           "pooled", "process_map", "dask_workers", "connect", "DaskMissingError", "WORKER_FMUS", "WORKER_MODULES"]
 
 
 def available_cpus() -> int:
@@ -119,6 +121,80 @@ def pool_context():
     return ctx
 
 
+# --------------------------------------------------------------------------- a pool's workers
+#: in a pool worker: whether a call runs, and whether the caller stopped (under _WORKER_LOCK)
+_WORKER_LOCK = threading.Lock()
+_RUNNING = [False]
+_STOPPED = [False]
+
+
+def _watch(stop) -> None:
+    """Each pool worker's initializer: a thread that turns the caller's ``stop`` into this worker's Ctrl-C."""
+    threading.Thread(target=_relay, args=(stop,), name="airsusp-stop", daemon=True).start()
+
+
+def _relay(stop) -> None:
+    stop.wait()
+    with _WORKER_LOCK:
+        _STOPPED[0] = True
+        if _RUNNING[0]:
+            # to the main thread (a blocking call there returns early), which takes it as it takes a terminal's
+            # Ctrl-C: a pythonfmu model's step holds it (DeferredInterrupt), the C engine stops before its next
+            # step, then KeyboardInterrupt
+            if hasattr(signal, "pthread_kill"):
+                signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+            else:  # pragma: no cover - Windows
+                signal.raise_signal(signal.SIGINT)
+
+
+def pooled(fn: Callable[..., Any], *args: Any) -> Any:
+    """``fn(*args)`` in a worker of :func:`worker_pool`; after a stop or a Ctrl-C, none is begun.
+
+    The calls already queued to a worker cannot be cancelled from the caller; without this each worker
+    ran one more whole unit that nobody reads (seconds to minutes) before the pool's shutdown returned.
+    """
+    with _WORKER_LOCK:
+        if _STOPPED[0]:
+            raise KeyboardInterrupt
+        _RUNNING[0] = True
+    try:
+        return fn(*args)
+    except KeyboardInterrupt:   # a terminal's Ctrl-C reaches every process of the command
+        _STOPPED[0] = True
+        raise
+    finally:
+        with _WORKER_LOCK:
+            _RUNNING[0] = False
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int) -> Iterator[Callable[..., Any]]:
+    """A pool of ``workers`` processes (:func:`pool_context`) for one batch; yields its ``submit(fn, *args)``.
+
+    The workers do not import the caller's ``__main__`` (:func:`without_main_module`). Leaving the block
+    on an exception (the first failure, a Ctrl-C, a closed stream of results) cancels the calls not yet
+    handed to a worker and stops the others: a call in progress is interrupted as by a Ctrl-C, also where
+    only this process got the Ctrl-C (a notebook's interrupt, ``kill -INT``), and a queued one is not begun.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+    ctx = pool_context()
+    stop = ctx.Event()
+    futures: List[Any] = []
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_watch, initargs=(stop,)) as pool:
+        def submit(fn: Callable[..., Any], *args: Any):
+            with without_main_module():  # the pool starts its workers at the submits
+                futures.append(pool.submit(pooled, fn, *args))
+            return futures[-1]
+        try:
+            yield submit
+        except BaseException:
+            stop.set()
+            raise
+        finally:
+            for f in futures:
+                f.cancel()
+
+
 def process_map(fn: Callable[..., Any], calls: Sequence[Tuple[Any, ...]], workers: int,
                 bar=None) -> List[Any]:
     """``[fn(*args) for args in calls]`` in a pool of ``workers`` processes (:func:`pool_context`), in the order of
@@ -126,23 +202,18 @@ def process_map(fn: Callable[..., Any], calls: Sequence[Tuple[Any, ...]], worker
 
     The one way this package fans plain work out to processes besides the sweeps: the workers do not
     import the caller's ``__main__`` (a script without an ``if __name__ == "__main__":`` guard works),
-    and the first failure cancels what has not started and is raised. ``fn`` and the arguments must be
-    picklable (module-level functions, plain data). ``bar``, a tqdm bar, is advanced per finished call.
+    and the first failure stops the other calls (:func:`worker_pool`) and is raised. ``fn`` and the
+    arguments must be picklable (module-level functions, plain data). ``bar``, a tqdm bar, is advanced
+    per finished call.
     """
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
     out: List[Any] = [None] * len(calls)
-    size = max(1, min(workers, len(calls)))
-    with ProcessPoolExecutor(max_workers=size, mp_context=pool_context()) as pool:
-        with without_main_module():  # the pool starts its workers at the submits
-            futs = {pool.submit(fn, *args): i for i, args in enumerate(calls)}
-        try:
-            for f in as_completed(futs):
-                out[futs[f]] = f.result()
-                if bar is not None:
-                    bar.update(1)
-        finally:
-            for f in futs:
-                f.cancel()
+    with worker_pool(max(1, min(workers, len(calls)))) as submit:
+        futs = {submit(fn, *args): i for i, args in enumerate(calls)}
+        for f in as_completed(futs):
+            out[futs[f]] = f.result()
+            if bar is not None:
+                bar.update(1)
     return out
 
 
