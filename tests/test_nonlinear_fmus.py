@@ -49,22 +49,28 @@ def _input_table(name, span, h):
                     dtype=[("time", float), (w, float), (dw, float)])
 
 
-#: the command line: each FMU and law at one step size, the five sizes in turn (12 runs, about 2 s each). It runs
-#: fmpy's simulate_fmu with the same input (the table as CSV in %.18e, which reads back to the same doubles) and
-#: output interval (which alone sets a co-simulation's communication points), so it takes the same steps as
-#: the in-process run of that FMU, law and size, which it replaces: it asserts what that run asserts, and that
-#: the start values reached the FMU (read back from it)
-CLI_CASES = [(name, law, list(SPANS)[(3 * i + law - 1) % len(SPANS)])
-             for i, name in enumerate(NONLINEAR) for law in LAWS]
-#: the step sizes each FMU takes with one law only (every law on some FMU at each size: the command line's
-#: law, else the first): at these sizes every step of every law is one Dormand-Prince attempt, accepted and
-#: stretched to the step's end (counted for each FMU and law: 7 right-hand sides per step, no rejection), so
-#: the laws run the same step sequence and differ only in the right-hand side's values, which the larger steps
-#: (where the orifice law rejects sub-steps) take with every law
+#: the command line: one run per FMU, the three laws and four of the five sizes among them (a run takes up to
+#: 2 s, most of it the interpreter's start and imports). It runs fmpy's simulate_fmu with the same input (the
+#: table as CSV in %.18e, which reads back to the same doubles) and output interval (which alone sets a
+#: co-simulation's communication points), so it takes the same steps as the in-process run of that FMU, law and
+#: size, which it replaces: it asserts what that run asserts, and that the start values reached the FMU (read
+#: back from it)
+CLI_CASES = [(name, LAWS[i % len(LAWS)], list(SPANS)[(2 * i + 1) % len(SPANS)]) for i, name in enumerate(NONLINEAR)]
+#: the step sizes each FMU takes with one law only, every law on some FMU at each size (the command line's law
+#: where it runs that FMU and size): at these sizes every step of every law is one Dormand-Prince attempt,
+#: accepted and stretched to the step's end (counted for each FMU and law: 7 right-hand sides per step, no
+#: rejection), so the laws run the same step sequence and differ only in the right-hand side's values, which the
+#: larger steps (where the orifice law rejects sub-steps) take with every law
 ONE_LAW_STEPS = (1e-6, 1e-5)
+
+
+def _one_law(name, h):
+    cli = [c[1] for c in CLI_CASES if c[0] == name and c[2] == h]
+    return cli or [LAWS[(NONLINEAR.index(name) + list(SPANS).index(h)) % len(LAWS)]]
+
+
 CASES = [(name, law, h) for name in NONLINEAR for h in SPANS
-         for law in (LAWS if h not in ONE_LAW_STEPS else
-                     [c[1] for c in CLI_CASES if c[0] == name and c[2] == h] or LAWS[:1])]
+         for law in (LAWS if h not in ONE_LAW_STEPS else _one_law(name, h))]
 SIMULATE_CASES = [c for c in CASES if c not in CLI_CASES]
 
 
