@@ -159,17 +159,25 @@ def test_an_interrupt_stops_the_calls_in_the_pool_workers(to):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    out, err = proc.stdout.read(), proc.stderr.read()
+    with proc.stdout, proc.stderr:
+        out, err = proc.stdout.read(), proc.stderr.read()
     assert code == 130 and "interrupted" in out, err[-2000:]
     assert waited < 60.0, f"the pool waited {waited:.0f} s for its workers' calls"
 
 
-def _cpu_seconds(pid: int) -> float:
-    try:
-        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    except OSError:
-        return 0.0
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+def _workers_cpu_seconds(session: int) -> list:
+    """CPU seconds of each pool worker of ``session``'s command: its processes that the command did not start
+    itself (a worker is a fork of the fork server)."""
+    seconds = []
+    for pid in subprocess.run(["pgrep", "-s", str(session)], capture_output=True, text=True).stdout.split():
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(pid) != session and int(fields[1]) != session:
+            seconds.append((int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK"))
+    return seconds
 
 
 @pytest.mark.fmu
@@ -186,12 +194,9 @@ def test_an_interrupt_of_a_parallel_pythonfmu_sweep_stops_its_workers_steps(fmu_
                             preexec_fn=lambda: (_default_sigint(), os.setsid()), cwd=tmp_path)
     try:
         deadline = time.monotonic() + 120.0
-        while True:   # the fork server (its imports) and two workers that have stepped for 0.3 s
-            busy = [p for p in subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True,
-                                              text=True).stdout.split() if int(p) != proc.pid]
-            if sum(_cpu_seconds(int(p)) >= 0.3 for p in busy) >= 3:
-                break
-            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()[-2000:]
+        while sum(s >= 0.3 for s in _workers_cpu_seconds(proc.pid)) < 2:   # both workers step
+            if proc.poll() is not None or time.monotonic() > deadline:
+                pytest.fail(f"the sweep's two workers were not stepping within 120 s (exit status {proc.poll()})")
             time.sleep(0.1)
         proc.send_signal(signal.SIGINT)
         t0 = time.monotonic()
@@ -201,7 +206,8 @@ def test_an_interrupt_of_a_parallel_pythonfmu_sweep_stops_its_workers_steps(fmu_
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    err = proc.stderr.read()
+    with proc.stderr:
+        err = proc.stderr.read()
     assert code == 130 and "interrupted" in err.splitlines()[-1], err[-2000:]
     assert waited < 60.0, f"the sweep waited {waited:.0f} s for its workers"
     assert not (tmp_path / "sweep.csv").exists()
