@@ -58,3 +58,24 @@ def test_archive_imports_only_private_names(fmu_paths, name):
         for n in names:
             if n.startswith("resources/") and n.endswith(".py"):
                 assert not plain.search(z.read(n).decode()), n
+
+
+def test_instantiations_leave_one_entry_of_the_fmu_folder_on_the_host_path(fmu_paths, tmp_path):
+    # pythonfmu's loader puts the FMU's resources folder at the front of sys.path at every instantiation: 1000
+    # instances in one host process made 1000 copies, searched at every later import; the slave keeps one
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    path = str(fmu_paths["BPRQuarterCar"])
+    md = read_model_description(path)
+    unzipdir = extract(path, unzipdir=str(tmp_path / "fmu"))
+    before = list(sys.path)
+    try:
+        for k in range(5):
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
+                              instanceName=f"i{k}")
+            slave.instantiate()
+            slave.freeInstance()
+        added = [p for p in sys.path if p not in before]
+        assert len(added) == 1 and added[0].startswith(str(tmp_path)), added
+    finally:
+        sys.path[:] = before

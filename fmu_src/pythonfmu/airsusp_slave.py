@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import traceback
 from typing import Any, Dict, Optional, Sequence
 
@@ -48,6 +49,17 @@ VR_MESSAGES = {
 }
 
 
+def _one_path_entry(folder: Optional[str]) -> None:
+    """Keep one entry of ``folder`` in the host's ``sys.path``.
+
+    pythonfmu's loader puts the resources folder at the front of ``sys.path`` at every instantiation, so a host
+    that instantiated the FMU 10,000 times in one process searched 10,000 copies of one folder at each import.
+    """
+    if folder:
+        while sys.path.count(folder) > 1:
+            sys.path.remove(folder)
+
+
 class AirsuspSlave(Fmi2Slave):
     """Base slave. Subclasses set ``params_cls``, ``assembly``, ``inputs``, ``outputs``, ``exclude``, ``unused``."""
 
@@ -67,6 +79,7 @@ class AirsuspSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _one_path_entry(self.resources)
         self.author = "airsusp-fmu"
         self.description = self.model_description
         self.version = physics.__version__
