@@ -29,7 +29,7 @@ from ..host.instance import FMUInstance
 from ..physics import AirsuspError
 
 __all__ = ["available_cpus", "cached_fmu", "materialize", "pool_context", "without_main_module", "worker_pool",
-           "pooled", "process_map", "dask_workers", "connect", "DaskMissingError", "WORKER_FMUS", "WORKER_MODULES"]
+           "process_map", "dask_workers", "connect", "DaskMissingError", "WORKER_FMUS", "WORKER_MODULES"]
 
 
 def available_cpus() -> int:
@@ -160,7 +160,8 @@ def pooled(fn: Callable[..., Any], *args: Any) -> Any:
     try:
         return fn(*args)
     except KeyboardInterrupt:   # a terminal's Ctrl-C reaches every process of the command
-        _STOPPED[0] = True
+        with _WORKER_LOCK:
+            _STOPPED[0] = True
         raise
     finally:
         with _WORKER_LOCK:
