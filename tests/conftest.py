@@ -72,7 +72,7 @@ LONGEST_FIRST = (
     "test_cli.py::test_paper",                    # 19 s: builds one FMU, every figure
     "test_process_exit.py",                       # 16 s: a session under valgrind
     "test_fmi_contract.py::test_discarded_step",  # 14 s: 180000 sub-steps in the pythonfmu kind and in-process
-    "test_nonlinear_fmus.py",                     # about 55 s in 45 tests of up to 4 s
+    "test_nonlinear_fmus.py",                     # about 29 s in 45 tests of up to 2.5 s
     "test_fuzz_fmi.py",                           # about 30 s in 24 tests of 1-4 s (child processes)
     "test_importers.py",                          # 96 tests of up to a few s
     "test_check.py::test_our_fmus_pass_every_check",
