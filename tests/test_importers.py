@@ -150,15 +150,69 @@ def test_compliance_checker_0_warnings_0_errors(fmu_paths, kind, name, tmp_path)
     assert_same(rows[:, [names.index(n) for n in outs]], ref, f"fmuCheck, {kind} {name}")
 
 
-@pytest.mark.parametrize("kind,name", CASES)
-def test_fmutool_check_reports_no_error(fmu_paths, kind, name):
-    require_module("fmu_manipulation_toolbox")
+#: fmutool's command (``fmutool -input FMU -check``, its console script's function) on each FMU given, in one
+#: process: a run of the console script per FMU cost 0.6 s, most of it the interpreter's start and imports
+_FMUTOOL = r"""
+import sys, traceback
+from fmu_manipulation_toolbox.cli.fmutool import fmutool
+for path in sys.argv[1:]:
+    print("=== " + path, flush=True)
+    sys.argv = ["fmutool", "-input", path, "-check"]
+    try:
+        code = fmutool()
+    except SystemExit as stop:
+        code = stop.code
+    except Exception:
+        traceback.print_exc(file=sys.stdout)
+        code = "exception"
+    print(f"=== exit {code or 0}", flush=True)
+"""
+
+
+def _fmutool_exe() -> str:
     # its console script, beside this interpreter when the environment is not activated
     exe = shutil.which("fmutool") or shutil.which("fmutool", path=str(Path(sys.executable).parent))
     assert exe, "fmu-manipulation-toolbox is installed without its fmutool command"
-    path = fmu_of(fmu_paths, kind, name)
-    res = subprocess.run([exe, "-input", str(path), "-check"], capture_output=True, text=True, timeout=120)
-    text = res.stdout + res.stderr
-    assert res.returncode == 0, text
+    return exe
+
+
+@pytest.fixture(scope="module")
+def fmutool_reports(fmu_paths):
+    """``{FMU path: (exit code, what fmutool printed)}`` for every FMU of each kind (one process)."""
+    require_module("fmu_manipulation_toolbox")
+    _fmutool_exe()
+    paths = [str(fmu_of(fmu_paths, kind, name)) for kind, name in CASES]
+    res = subprocess.run([sys.executable, "-c", _FMUTOOL, *paths], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, timeout=600)   # one stream: each FMU's lines stay between its markers
+    assert res.returncode == 0, res.stdout[-4000:]
+    reports, path, lines = {}, None, []
+    for line in res.stdout.splitlines():
+        if line.startswith("=== exit ") and path is not None:
+            reports[path] = (line[len("=== exit "):], "\n".join(lines))
+            path, lines = None, []
+        elif line.startswith("=== "):
+            path, lines = line[4:], []
+        else:
+            lines.append(line)
+    assert sorted(reports) == sorted(paths), res.stdout[-2000:]
+    return reports
+
+
+def _assert_no_error(code, text):
+    assert code == "0", text
     assert "No semantic error" in text and "compliant with FMI-2.0" in text, text
     assert "ERROR" not in text.upper().replace("NO SEMANTIC ERROR", ""), text
+
+
+@pytest.mark.parametrize("kind,name", CASES)
+def test_fmutool_check_reports_no_error(fmutool_reports, fmu_paths, kind, name):
+    _assert_no_error(*fmutool_reports[str(fmu_of(fmu_paths, kind, name))])
+
+
+def test_the_fmutool_command_checks_an_fmu(fmu_paths):
+    # the console script itself, as a user runs it, on one FMU of each kind
+    require_module("fmu_manipulation_toolbox")
+    for kind, name in (CASES[0], CASES[-1]):
+        res = subprocess.run([_fmutool_exe(), "-input", str(fmu_of(fmu_paths, kind, name)), "-check"],
+                             capture_output=True, text=True, timeout=120)
+        _assert_no_error(str(res.returncode), res.stdout + res.stderr)
