@@ -86,9 +86,10 @@ def native_path(fmu_dir: Path, name: str) -> Path:
 
 
 FMI_LAYER = "fmi2_cs.c"  # the FMI layer, compiled once for every FMU (it reads the FMU's airsusp_this_fmu)
-#: the Model Exchange half of the FMI layer: ``fmi2_cs.c`` includes it (one translation unit shares the
-#: instance and the generated tables), so it is in ``sources/`` but not a ``<SourceFiles>`` entry
-FMI_LAYER_PARTS = ("fmi2_me.c",)
+#: the parts of the FMI layer that ``fmi2_cs.c`` includes: its values, its get and set calls, its FMU state and
+#: the Model Exchange half (one translation unit shares the instance and the generated tables), so they are in
+#: ``sources/`` but not ``<SourceFiles>`` entries
+FMI_LAYER_PARTS = ("fmi2_values.c", "fmi2_get_set.c", "fmi2_fmu_state.c", "fmi2_me.c")
 
 
 def model_dir() -> Path:

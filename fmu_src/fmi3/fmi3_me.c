@@ -1,7 +1,7 @@
 /*
  * The FMI 3.0 Model Exchange half of the native layer. fmi3_cs.c includes this file at its end: both
- * interfaces share the FMI 3.0 instance and its engine, the FMI 2.0 layer (fmi2_cs.c and fmi2_me.c
- * under internal names), so a host compiles fmi3_cs.c only (this file is in sources/ but not a
+ * interfaces share the FMI 3.0 instance and its engine, the FMI 2.0 layer (fmi2_cs.c and the parts it
+ * includes, under internal names), so a host compiles fmi3_cs.c only (this file is in sources/ but not a
  * SourceFile of buildDescription.xml).
  *
  * Each FMI 3.0 Model Exchange call is the FMI 2.0 one after the FMI 3.0 state machine's check:
