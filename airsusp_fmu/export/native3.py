@@ -36,8 +36,8 @@ from ..catalog import fmu_path
 
 #: the FMI 3.0 layer, which includes the FMI 2.0 layer (``fmi2_cs.c``) as its engine
 FMI3_LAYER = "fmi3_cs.c"
-#: its Model Exchange half, included by ``fmi3_cs.c`` (in ``sources/``, not a ``SourceFile``)
-FMI3_LAYER_PARTS = ("fmi3_me.c",)
+#: its values and its Model Exchange half, included by ``fmi3_cs.c`` (in ``sources/``, not ``SourceFile`` entries)
+FMI3_LAYER_PARTS = ("fmi3_values.c", "fmi3_me.c")
 #: the FMI 3.0 standard headers (2-clause BSD, Modelica Association) and the FMI 3.0 state machine and names
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h", "fmi3_state_machine.h",
                 "fmi3_messages.h")
