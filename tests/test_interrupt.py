@@ -114,11 +114,18 @@ def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path):
             proc.kill()
             proc.wait()
     reader.join(timeout=10)
+    proc.stderr.close()
     text = "".join(err)
     assert code == 130, text[-2000:]
     assert "interrupted" in text.splitlines()[-1]
     assert "fmi2Fatal" not in text and "KeyboardInterrupt" not in text
     assert not (tmp_path / "sweep.csv").exists()          # no half-written result
+
+
+def _own_session() -> None:
+    # SIGINT as a terminal leaves it, in a session of its own: os.killpg reaches the command and its workers only
+    _default_sigint()
+    os.setsid()
 
 
 #: four calls of 600 s on two pool workers, interrupted: the pool must not wait for them
@@ -140,28 +147,28 @@ def test_an_interrupt_stops_the_calls_in_the_pool_workers(to):
     # a terminal's Ctrl-C reaches every process of the command; a notebook's interrupt or kill -INT only the
     # caller. Either way the calls running in the workers stop and the queued ones are not begun: before, the
     # pool's shutdown waited for a whole unit per worker (a call handed to a worker cannot be cancelled)
-    def session():
-        _default_sigint()
-        os.setsid()
     proc = subprocess.Popen([sys.executable, "-c", _POOL], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, preexec_fn=session)
+                            text=True, preexec_fn=_own_session)
     try:
-        assert proc.stdout.readline().strip() == "started", proc.stderr.read()
-        time.sleep(3.0)                                      # the workers start and begin their calls
-        if to == "this process":
-            proc.send_signal(signal.SIGINT)
+        first = proc.stdout.readline().strip()
+        if first != "started":   # the script failed before its pool: its stderr is read once it has ended
+            code, waited = proc.wait(timeout=120), 0.0
         else:
-            os.killpg(proc.pid, signal.SIGINT)
-        t0 = time.monotonic()
-        code = proc.wait(timeout=120)                        # the calls would take 600 s
-        waited = time.monotonic() - t0
+            time.sleep(3.0)                                  # the workers start and begin their calls
+            if to == "this process":
+                proc.send_signal(signal.SIGINT)
+            else:
+                os.killpg(proc.pid, signal.SIGINT)
+            t0 = time.monotonic()
+            code = proc.wait(timeout=120)                    # the calls would take 600 s
+            waited = time.monotonic() - t0
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     with proc.stdout, proc.stderr:
         out, err = proc.stdout.read(), proc.stderr.read()
-    assert code == 130 and "interrupted" in out, err[-2000:]
+    assert first == "started" and code == 130 and "interrupted" in out, err[-2000:]
     assert waited < 60.0, f"the pool waited {waited:.0f} s for its workers' calls"
 
 
@@ -191,7 +198,7 @@ def test_an_interrupt_of_a_parallel_pythonfmu_sweep_stops_its_workers_steps(fmu_
            "resistance=3", "--fmin", "0.0005", "--fmax", "0.0006", "--n", "4", "--jobs", "2", "--quiet",
            "--out", str(tmp_path / "sweep.csv")]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: (_default_sigint(), os.setsid()), cwd=tmp_path)
+                            preexec_fn=_own_session, cwd=tmp_path)
     try:
         deadline = time.monotonic() + 120.0
         while sum(s >= 0.3 for s in _workers_cpu_seconds(proc.pid)) < 2:   # both workers step
