@@ -39,15 +39,66 @@ def test_process_pool_equals_serial(fmu_paths, serial):
     assert serial[0].has_analytic and serial[0].max_deviation()["magnitude"] < 5e-4
 
 
-def test_dask_local_cluster_equals_serial(fmu_paths, serial):
+@pytest.fixture(scope="module")
+def dask_client():
     distributed = require_module("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        results = run_sweeps(_tasks(fmu_paths), client=client)
-        also = sweep(fmu_paths["BPRQuarterCar"], FREQS, client=client)   # the API's client argument
+        yield client
+
+
+def test_dask_local_cluster_equals_serial(fmu_paths, serial, dask_client):
+    results = run_sweeps(_tasks(fmu_paths), client=dask_client)
+    also = sweep(fmu_paths["BPRQuarterCar"], FREQS, client=dask_client)   # the API's client argument
     _same(results, serial)
     assert np.array_equal(also.response, serial[0].response)
+
+
+def _batch_tasks(dask_scheduler):
+    return [ts.state for key, ts in dask_scheduler.tasks.items() if str(key).startswith("run_remote")]
+
+
+def test_a_dask_batch_that_stops_at_a_failure_cancels_what_has_not_finished(fmu_paths, dask_client):
+    # a unit that fails at once (0.5 m is beyond the stroke) among six nonlinear pythonfmu sweeps of several
+    # seconds each. errors="raise" stops at the failure. The exception is kept, as a notebook keeps the last
+    # one: its traceback holds the stream, whose as_completed held every future, so the cluster went on
+    # measuring the whole batch for no one; the closed stream now cancels what has not finished.
+    import time
+    slow = [SweepTask(fmu_paths["BPRQuarterCar"], np.geomspace(0.1, 10.0, 40), start_values={"linearized": False})
+            for _ in range(6)]
+    with pytest.raises(FMUError) as exc:
+        run_sweeps([SweepTask(fmu_paths["BPRQuarterCar"], [1.0], amplitude=0.5)] + slow, client=dask_client)
+    assert exc.value.status == 3
+    deadline = time.monotonic() + 10.0                     # the six sweeps take about 20 s on two workers
+    while dask_client.run_on_scheduler(_batch_tasks) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert dask_client.run_on_scheduler(_batch_tasks) == []
+
+
+def test_a_dask_workers_fmu_cache_keeps_the_last_used_and_the_recently_used(tmp_path, monkeypatch):
+    # 16 FMUs used in the last 10 min, 4 half an hour ago, 4 two hours ago; shipping a new one removes only
+    # the 4 that are neither among the 16 last used nor used in the last hour (CACHE_IDLE)
+    import os
+    import tempfile
+    import time
+    from airsusp_fmu.sweeps.processes import CACHE_IDLE, CACHE_KEEP, materialize
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    root, now = tmp_path / "airsusp_fmu_cache", time.time()
+    ages = {f"fresh{i}": 60.0 + i for i in range(CACHE_KEEP)}
+    ages.update({f"warm{i}": CACHE_IDLE / 2 + i for i in range(4)})
+    ages.update({f"stale{i}": 2 * CACHE_IDLE + i for i in range(4)})
+    for digest, age in ages.items():
+        (root / digest).mkdir(parents=True)
+        (root / digest / "BPRQuarterCar.fmu").write_bytes(b"old")
+        os.utime(root / digest, (now - age, now - age))
+    path = materialize("BPRQuarterCar", "new", b"new")
+    assert open(path, "rb").read() == b"new"
+    assert sorted(d.name for d in root.iterdir()) == sorted(["new"] + [d for d in ages if not d.startswith("stale")])
+    # a second use writes nothing and marks the folder used
+    assert materialize("BPRQuarterCar", "warm3", b"ignored") == str(root / "warm3" / "BPRQuarterCar.fmu")
+    assert (root / "warm3" / "BPRQuarterCar.fmu").read_bytes() == b"old"
+    assert now - (root / "warm3").stat().st_mtime < 60.0
 
 
 def test_variants_and_amplitudes(fmu_paths):

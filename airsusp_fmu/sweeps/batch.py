@@ -390,7 +390,15 @@ def _run_dask(units, client, progress) -> Iterator[Tuple[int, Outcome]]:
         remote = Unit(**{**u.__dict__, "digest": digest, "data": None})
         futs[client.submit(run_remote, remote, data_future, pure=False)] = i
     bar = _bar(len(units), progress, "sweeps (dask)")
-    return _counted(((futs[f], f.result()) for f in as_completed(list(futs))), bar)
+    try:
+        yield from _counted(((futs[f], f.result()) for f in as_completed(list(futs))), bar)
+    finally:
+        # a stream closed early (the first failure, a Ctrl-C, a caller that stopped reading): the cluster
+        # drops what has not finished; without this, as_completed's own references would keep the
+        # batch running to its end
+        pending = [f for f in futs if not f.done()]
+        if pending:
+            client.cancel(pending)
 
 
 def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants: Optional[Sequence[Any]] = None,

@@ -18,10 +18,12 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import signal
 import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
 
@@ -57,16 +59,43 @@ def cached_fmu(path: str, interface: str = "cs") -> FMUInstance:
     return fmu
 
 
+#: the shipped FMUs a dask worker's machine keeps (:func:`materialize`): the CACHE_KEEP last used, and any
+#: used in the last CACHE_IDLE seconds [s] (another worker process of the machine may be using it)
+CACHE_KEEP = 16
+CACHE_IDLE = 3600.0
+
+
 def materialize(name: str, digest: str, data: bytes) -> str:
-    """Write a shipped FMU into this worker's cache (by content hash) once; its path."""
-    folder = Path(tempfile.gettempdir()) / "airsusp_fmu_cache" / digest
+    """Write a shipped FMU into this machine's cache (by content hash) once; its path.
+
+    Each use marks the FMU's folder as used; writing a new one removes the folders beyond the
+    :data:`CACHE_KEEP` last used that no one used in :data:`CACHE_IDLE` s, so a long-lived cluster that sees
+    rebuilt FMUs day after day does not fill its temporary folder.
+    """
+    root = Path(tempfile.gettempdir()) / "airsusp_fmu_cache"
+    folder = root / digest
     path = folder / f"{name}.fmu"
-    if not path.is_file():
-        folder.mkdir(parents=True, exist_ok=True)
-        tmp = folder / f".{name}.{os.getpid()}.tmp"
-        tmp.write_bytes(data)
-        tmp.replace(path)
+    if path.is_file():
+        os.utime(folder)
+        return str(path)
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{name}.{os.getpid()}.tmp"
+    tmp.write_bytes(data)
+    tmp.replace(path)
+    _prune_cache(root, folder)
     return str(path)
+
+
+def _prune_cache(root: Path, written: Path) -> None:
+    used = []
+    for d in root.iterdir():
+        with contextlib.suppress(OSError):       # removed meanwhile by another worker
+            used.append((d.stat().st_mtime, d))
+    used.sort(reverse=True)
+    now = time.time()
+    for mtime, d in used[CACHE_KEEP:]:
+        if d != written and now - mtime > CACHE_IDLE:
+            shutil.rmtree(d, ignore_errors=True)
 
 
 MAIN_LOCK = threading.Lock()
