@@ -54,6 +54,7 @@ void h_chamber(const double *c, const double *a, double *out) {
     out[6] = chamber_linear_stiffness(&ch, a[4]);
     out[7] = chamber_linear_capacity(&ch, a[4], a[5]);
     out[8] = chamber_force(&ch, a[1], a[7]);
+    out[9] = chamber_isentrope(&ch, a[6], chamber_volume(&ch, a[0]), a[4], a[5], &out[10]);
 }
 
 /* r: R, D, L, mu, C, b; a: P1, T1, P2, T2, R_g, P0, T0, G */
@@ -177,13 +178,18 @@ def test_chamber_equals_python(lib, A, sigma, V0, P0, T0, x, P, dx, G, gamma, R_
     ch = Chamber("P_S", A, sigma, V0, P0, T0, 0.1, "h_S")
     assume(ch.volume(x) > 0)
     m = mf * ch.mass0(R_g)
-    out = arr([0.0] * 9)
+    out = arr([0.0] * 11)
     lib.h_chamber(arr([A, sigma, V0, P0, T0, 0.1]), arr([x, P, dx, G, gamma, R_g, m, P_atm]), out)
     expected = [ch.volume(x), ch.temperature(P, gamma), ch.pressure_rate(P, x, dx, G, gamma, R_g),
                 ch.density0(R_g), ch.mass0(R_g), ch.pressure(m, x, gamma, R_g), ch.linear_stiffness(gamma),
-                ch.linear_capacity(gamma, R_g), ch.force(P, P_atm)]
+                ch.linear_capacity(gamma, R_g), ch.force(P, P_atm), *ch.isentrope(m, ch.volume(x), gamma, R_g)]
     for k, (e, c) in enumerate(zip(expected, out)):
         assert close(e, c), (k, e, c)
+    # the isentrope's pressure is pressure()'s, bit for bit; its temperature T0 r^gamma / r is
+    # temperature() at that pressure, T0 (P/P0)^((gamma-1)/gamma), to a few roundings
+    P_m, T_m = ch.isentrope(m, ch.volume(x), gamma, R_g)
+    assert P_m == ch.pressure(m, x, gamma, R_g)
+    assert math.isclose(T_m, ch.temperature(P_m, gamma), rel_tol=1e-15)
 
 
 @SETTINGS

@@ -91,7 +91,12 @@ class Network:
 
     def pressures(self, m: Sequence[float], x: float) -> List[float]:
         """Absolute pressures [Pa] of gas masses ``m`` [kg] at extension ``x`` [m] (Eq. 2 isentropes)."""
-        out = []
+        return self.isentropes(m, x)[0]
+
+    def isentropes(self, m: Sequence[float], x: float) -> Tuple[List[float], List[float]]:
+        """(P [Pa], T [K]) of gas masses ``m`` [kg] at extension ``x`` [m] on the Eq. 2 isentropes
+        (:meth:`Chamber.isentrope`)."""
+        P, T = [], []
         gamma, R_g = self.gamma, self.R_g
         for ch, mi in zip(self.chambers, m):
             V = ch.volume(x)
@@ -99,8 +104,10 @@ class Network:
                 raise StrokeLimitError(Violation("x", x, "m", f"the volume of chamber {ch.name[2:]} stays > 0"))
             if not mi > 0.0:
                 raise IntegrationError(f"gas mass of chamber {ch.name[2:]} = {mi!r} kg left the physical range (> 0)")
-            out.append(ch.pressure_in(mi, V, gamma, R_g))
-        return out
+            p, t = ch.isentrope(mi, V, gamma, R_g)
+            P.append(p)
+            T.append(t)
+        return P, T
 
     def static_masses(self) -> List[float]:
         return [ch.mass0(self.R_g) for ch in self.chambers]

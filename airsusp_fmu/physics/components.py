@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Tuple
 
 from . import constants as c
 
@@ -76,6 +77,17 @@ class Chamber:
     def pressure_in(self, m: float, V: float, gamma: float, R_g: float) -> float:
         """:meth:`pressure` [Pa] of gas mass ``m`` [kg] at the chamber's volume ``V`` [m3] (computed by the caller)."""
         return self.P0 * (m / (self.density0(R_g) * V)) ** gamma
+
+    def isentrope(self, m: float, V: float, gamma: float, R_g: float) -> Tuple[float, float]:
+        """(P [Pa], T [K]) of gas mass ``m`` [kg] at volume ``V`` [m3] on the isentrope of Eq. 2.
+
+        With the density ratio r = m / (rho0 V), P = P0 r^gamma (:meth:`pressure_in`, the same bits) and
+        T = T0 r^(gamma-1) = T0 r^gamma / r, which equals :meth:`temperature` at P: one power for both (the
+        nonlinear models' right-hand side spends most of its time in powers).
+        """
+        r = m / (self.density0(R_g) * V)
+        s = r ** gamma
+        return self.P0 * s, self.T0 * s / r
 
     # --- Eq. 4, linear: dp/dt = -k_x dx + k_G G_in with p = P - P0
     def linear_stiffness(self, gamma: float) -> float:

@@ -74,20 +74,32 @@ class IsentropicGas:
         return self.net.flows(P)
 
     def rates(self, yc, x: float, dx: float) -> Tuple[List[float], List[float], float]:
-        """(P [Pa], d yc/dt, dE_diss/dt [W]) at the chamber states ``yc``."""
+        """(P [Pa], d yc/dt, dE_diss/dt [W]) at the chamber states ``yc``.
+
+        The laws read T0 (P/P0)^((gamma-1)/gamma), as the outputs do: the same bits as the paper's isentropic
+        model (tests/test_thermal_unchanged.py); the dissipation takes the isentropes' temperatures of
+        :meth:`Network.isentropes`, which need no power of their own.
+        """
         net = self.net
-        P = net.pressures(yc, x)
+        P, T_isen = net.isentropes(yc, x)
         T = net.isentropic_temperatures(P)
         R_g = net.R_g
         G = [ln.law.flow(P[ln.a], T[ln.a], P[ln.b], T[ln.b], R_g) for ln in net.links]
-        return P, _net_inflow(net, G), self.dissipation(P, T, G)
+        return P, _net_inflow(net, G), self.dissipation(P, T_isen, G)
 
     def dissipation(self, P, T, G) -> float:
-        """sum over links of |G| c_p T_up (1 - (P_down/P_up)^((gamma-1)/gamma)) [W]."""
-        out, cp, k = 0.0, self._cp, self._k
+        """sum over links of |G| c_p T_up (1 - (P_down/P_up)^((gamma-1)/gamma)) [W].
+
+        On the isentropes T_i = T0_i (P_i/P0_i)^((gamma-1)/gamma), so the pressure ratio's power is
+        theta_down/theta_up (P0_down/P0_up)^((gamma-1)/gamma) with theta_i = T_i/T0_i: no power (the last
+        factor is 1, linked chambers sharing their static pressure, or the gas would flow at rest).
+        """
+        out, cp, k, chambers = 0.0, self._cp, self._k, self.net.chambers
         for ln, g in zip(self.net.links, G):
             up, down = (ln.a, ln.b) if g >= 0.0 else (ln.b, ln.a)
-            out += abs(g) * cp * T[up] * (1.0 - (P[down] / P[up]) ** k)
+            cu, cd = chambers[up], chambers[down]
+            q = 1.0 if cd.P0 == cu.P0 else (cd.P0 / cu.P0) ** k
+            out += abs(g) * cp * T[up] * (1.0 - (T[down] / cd.T0) / (T[up] / cu.T0) * q)
         return out
 
     def pressure_rates(self, yc, P, x: float, dx: float) -> List[float]:
@@ -181,6 +193,14 @@ class EnergyBalanceGas(IsentropicGas):
         """dE/dt = (V/V0)^(gamma-1) (sum H_in - sum H_out + Q): dU/dt without its piston work (dx = 0)."""
         P, T, G, dm, dU, r = self._energy_rates(yc, x, 0.0)
         return P, dm + [ri * du for ri, du in zip(r, dU)], self.dissipation(P, T, G)
+
+    def dissipation(self, P, T, G) -> float:
+        """sum over links of |G| c_p T_up (1 - (P_down/P_up)^((gamma-1)/gamma)) [W] (T off the isentropes)."""
+        out, cp, k = 0.0, self._cp, self._k
+        for ln, g in zip(self.net.links, G):
+            up, down = (ln.a, ln.b) if g >= 0.0 else (ln.b, ln.a)
+            out += abs(g) * cp * T[up] * (1.0 - (P[down] / P[up]) ** k)
+        return out
 
     def pressure_rates(self, yc, P, x: float, dx: float) -> List[float]:
         """dP/dt = ((gamma-1) dU/dt - P dV/dt) / V [Pa/s]."""

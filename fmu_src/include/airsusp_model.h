@@ -76,6 +76,7 @@ double chamber_pressure_rate(const airsusp_chamber *ch, double P, double x, doub
 double chamber_density0(const airsusp_chamber *ch, double R_g);
 double chamber_mass0(const airsusp_chamber *ch, double R_g);
 double chamber_pressure(const airsusp_chamber *ch, double m, double x, double gamma, double R_g);
+double chamber_isentrope(const airsusp_chamber *ch, double m, double V, double gamma, double R_g, double *T);
 double chamber_linear_stiffness(const airsusp_chamber *ch, double gamma);
 double chamber_linear_capacity(const airsusp_chamber *ch, double gamma, double R_g);
 double chamber_force(const airsusp_chamber *ch, double P, double P_atm);
@@ -253,6 +254,9 @@ double network_force_rate(const airsusp_network *net, const double *dP);
 void network_flows(const airsusp_network *net, const double *P, double *G);
 airsusp_code network_pressures(const airsusp_network *net, const double *m, double x, double *P,
                                airsusp_error *err);
+/* network_pressures and the chambers' temperatures T [K] on their isentropes (chamber_isentrope) */
+airsusp_code network_isentropes(const airsusp_network *net, const double *m, double x, double *P, double *T,
+                                airsusp_error *err);
 void network_static_masses(const airsusp_network *net, double *m);
 void network_mass_rates(const airsusp_network *net, const double *P, double *G_in);
 void network_pressure_rates(const airsusp_network *net, const double *P, double x, double dx, double *dP);

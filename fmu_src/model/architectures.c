@@ -123,6 +123,11 @@ void network_flows(const airsusp_network *net, const double *P, double *G) {
 
 airsusp_code network_pressures(const airsusp_network *net, const double *m, double x, double *P,
                                airsusp_error *err) {
+    return network_isentropes(net, m, x, P, NULL, err);
+}
+
+airsusp_code network_isentropes(const airsusp_network *net, const double *m, double x, double *P, double *T,
+                                airsusp_error *err) {
     int i;
     for (i = 0; i < net->n_chambers; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
@@ -137,7 +142,7 @@ airsusp_code network_pressures(const airsusp_network *net, const double *m, doub
             return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "gas mass of chamber %s = %s kg left the "
                                 "physical range (> 0)", ch->label, num);
         }
-        P[i] = chamber_pressure(ch, m[i], x, net->gamma, net->R_g);
+        P[i] = chamber_isentrope(ch, m[i], chamber_volume(ch, x), net->gamma, net->R_g, T ? T + i : NULL);
     }
     return AIRSUSP_OK;
 }
@@ -345,6 +350,21 @@ static double dissipation(const airsusp_network *net, const double *P, const dou
     return s;
 }
 
+/* dissipation with the chambers on their isentropes, T_i = T0_i (P_i / P0_i)^((gamma-1)/gamma): the pressure
+   ratio's power is then theta_down / theta_up (P0_down / P0_up)^((gamma-1)/gamma), theta_i = T_i / T0_i, with no
+   pow (the last factor is 1: linked chambers share their static pressure, or the gas would flow at rest) */
+static double isentropic_dissipation(const airsusp_network *net, const double *T, const double *G) {
+    double s = 0.0;
+    int l;
+    for (l = 0; l < net->n_links; l++) {
+        int up = G[l] >= 0.0 ? net->links[l].a : net->links[l].b, down = G[l] >= 0.0 ? net->links[l].b : net->links[l].a;
+        const airsusp_chamber *cu = &net->chambers[up], *cd = &net->chambers[down];
+        double q = cd->P0 == cu->P0 ? 1.0 : pow(cd->P0 / cu->P0, (net->gamma - 1.0) / net->gamma);
+        s += fabs(G[l]) * net->c_p * T[up] * (1.0 - (T[down] / cd->T0) / (T[up] / cu->T0) * q);
+    }
+    return s;
+}
+
 double network_linear_dissipation_scale(const airsusp_network *net) {
     double R[1];
     const airsusp_chamber *ca = &net->chambers[net->links[0].a];
@@ -395,7 +415,7 @@ void network_gas_rates(const airsusp_network *net, int linearized, const double 
         *dE = gap * gap * network_linear_dissipation_scale(net);
         return;
     }
-    *dE = dissipation(net, P, T, G);
+    *dE = net->thermal ? dissipation(net, P, T, G) : isentropic_dissipation(net, T, G);
     if (!net->thermal) return;
     for (i = 0; i < n; i++) factor[i] = adiabat_factor(net, &net->chambers[i], chamber_volume(&net->chambers[i], x));
     thermal_energy_rates(net, T, G, factor, rate);
@@ -423,33 +443,26 @@ static void thermal_energy_rates(const airsusp_network *net, const double *T, co
     }
 }
 
-/* the temperature of chamber i at P[i], computed once (known[i]) */
-static double temperature_once(const airsusp_network *net, const double *P, double *T, int *known, int i) {
-    if (!known[i]) {
-        T[i] = chamber_temperature(&net->chambers[i], P[i], net->gamma);
-        known[i] = 1;
-    }
-    return T[i];
-}
-
-/* the isentropic chambers' flows and dissipation with only the temperatures these read: the law's upstream
-   chamber (laminar_pipe_flow and orifice_flow read T of the port at the higher pressure, P1 >= P2; the linear
-   R law none) and each link's upstream chamber by the flow's sign (dissipation) */
-static void isentropic_rates(const airsusp_network *net, const double *P, double *rate, double *dE) {
+/* the isentropic chambers' flows and dissipation at their pressures P and isentropes' temperatures T_isen
+   (network_isentropes). A law that reads a temperature (laminar_pipe_flow and orifice_flow: the port at the
+   higher pressure, P1 >= P2; the linear R law none) gets T0 (P/P0)^((gamma-1)/gamma) of that chamber, as the
+   outputs do (network_gas): the same bits as the paper's isentropic model (tests/test_thermal_unchanged.py) */
+static void isentropic_rates(const airsusp_network *net, const double *P, const double *T_isen, double *rate,
+                             double *dE) {
     double T[AIRSUSP_MAX_CHAMBERS], G[1], G_in[AIRSUSP_MAX_CHAMBERS];
-    int known[AIRSUSP_MAX_CHAMBERS] = {0}, i, l;
+    int i, l;
     for (i = 0; i < net->n_chambers; i++) T[i] = 0.0; /* not read unless computed */
     for (l = 0; l < net->n_links; l++) {
         const airsusp_link *ln = &net->links[l];
-        if (ln->law.law == AIRSUSP_RESISTANCE_LAMINAR || ln->law.law == AIRSUSP_RESISTANCE_ORIFICE)
-            temperature_once(net, P, T, known, P[ln->a] >= P[ln->b] ? ln->a : ln->b);
+        if (ln->law.law == AIRSUSP_RESISTANCE_LAMINAR || ln->law.law == AIRSUSP_RESISTANCE_ORIFICE) {
+            int up = P[ln->a] >= P[ln->b] ? ln->a : ln->b;
+            T[up] = chamber_temperature(&net->chambers[up], P[up], net->gamma);
+        }
         G[l] = resistance_flow(&ln->law, P[ln->a], T[ln->a], P[ln->b], T[ln->b], net->R_g);
     }
     inflows(net, G, G_in);
     for (i = 0; i < net->n_chambers; i++) rate[i] = G_in[i];
-    for (l = 0; l < net->n_links; l++)
-        temperature_once(net, P, T, known, G[l] >= 0.0 ? net->links[l].a : net->links[l].b);
-    *dE = dissipation(net, P, T, G);
+    *dE = isentropic_dissipation(net, T_isen, G);
 }
 
 airsusp_code network_nonlinear_rates(const airsusp_network *net, const double *ys, double x, double *P, double *rate,
@@ -458,8 +471,8 @@ airsusp_code network_nonlinear_rates(const airsusp_network *net, const double *y
     int i;
     airsusp_code rc;
     if (!net->thermal) {
-        if ((rc = network_pressures(net, ys, x, P, err)) != AIRSUSP_OK) return rc;
-        isentropic_rates(net, P, rate, dE);
+        if ((rc = network_isentropes(net, ys, x, P, T, err)) != AIRSUSP_OK) return rc;
+        isentropic_rates(net, P, T, rate, dE);
         return AIRSUSP_OK;
     }
     if ((rc = thermal_gas(net, ys, x, P, T, factor, err)) != AIRSUSP_OK) return rc;

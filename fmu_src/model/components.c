@@ -27,7 +27,16 @@ double chamber_density0(const airsusp_chamber *ch, double R_g) { return ch->P0 /
 double chamber_mass0(const airsusp_chamber *ch, double R_g) { return chamber_density0(ch, R_g) * ch->V0; }
 
 double chamber_pressure(const airsusp_chamber *ch, double m, double x, double gamma, double R_g) {
-    return ch->P0 * pow(m / (chamber_density0(ch, R_g) * chamber_volume(ch, x)), gamma);
+    return chamber_isentrope(ch, m, chamber_volume(ch, x), gamma, R_g, NULL);
+}
+
+/* P [Pa] of gas mass m in volume V on the isentrope, and its temperature into *T unless T is NULL: with
+   the density ratio r = m / (rho0 V), P = P0 r^gamma and T = T0 r^(gamma - 1) = T0 r^gamma / r, one pow for
+   both (the nonlinear models' right-hand side spends most of its time in pow) */
+double chamber_isentrope(const airsusp_chamber *ch, double m, double V, double gamma, double R_g, double *T) {
+    double r = m / (chamber_density0(ch, R_g) * V), s = pow(r, gamma);
+    if (T) *T = ch->T0 * s / r;
+    return ch->P0 * s;
 }
 
 /* --- Eq. 4, linear: dp/dt = -k_x dx + k_G G_in with p = P - P0 */
