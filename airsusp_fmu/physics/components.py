@@ -119,6 +119,8 @@ class LinearResistance:
     """Eq. 9: G = (P_1 - P_2) / R, ``R`` [s Pa/kg]."""
 
     R: float
+    #: the flow reads no temperature (the laminar pipe and the orifice read the upstream one)
+    reads_temperature = False
 
     def flow(self, P1: float, T1: float, P2: float, T2: float, R_g: float) -> float:
         return (P1 - P2) / self.R
@@ -144,6 +146,9 @@ class LaminarPipe:
     :func:`sutherland_viscosity` at the upstream temperature (the chambers' energy
     balance); 0 (default): ``mu`` at every temperature (the paper's isentropic model).
     """
+
+    #: the flow reads the upstream (higher-pressure) port's temperature
+    reads_temperature = True
 
     D: float
     L: float
@@ -181,6 +186,9 @@ class Orifice:
     (a regularization that changes the flow only where it is below 2% of the
     choked flow).
     """
+
+    #: the flow reads the upstream (higher-pressure) port's temperature
+    reads_temperature = True
 
     C: float
     b: float

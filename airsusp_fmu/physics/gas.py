@@ -57,6 +57,7 @@ class IsentropicGas:
         k = (net.gamma - 1.0) / net.gamma
         self._cp = net.gamma * net.R_g / (net.gamma - 1.0)
         self._k = k
+        self._laws_read_T = any(ln.law.reads_temperature for ln in net.links)
 
     def initial(self) -> List[float]:
         return self.net.static_masses()
@@ -82,7 +83,7 @@ class IsentropicGas:
         """
         net = self.net
         P, T_isen = net.isentropes(yc, x)
-        T = net.isentropic_temperatures(P)
+        T = net.isentropic_temperatures(P) if self._laws_read_T else T_isen
         R_g = net.R_g
         G = [ln.law.flow(P[ln.a], T[ln.a], P[ln.b], T[ln.b], R_g) for ln in net.links]
         return P, _net_inflow(net, G), self.dissipation(P, T_isen, G)
