@@ -22,6 +22,7 @@ Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonli
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import shutil
 import subprocess
@@ -100,9 +101,26 @@ int main(int argc, char **argv) {
 
 
 def cpu_now() -> float:
-    """CPU time [s] of this process and its finished children (a pool's workers once it is shut down)."""
+    """CPU time [s] of this process, its finished children and its live ones with their finished children.
+
+    A pool's workers are forked from a fork server, a child of this process that outlives the pool: they
+    are the server's children, so RUSAGE_CHILDREN never counts them; the server's cutime and cstime in
+    /proc (Linux) do, once the pool is shut down.
+    """
     ch = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return time.process_time() + ch.ru_utime + ch.ru_stime
+    return time.process_time() + ch.ru_utime + ch.ru_stime + _live_children_cpu()
+
+
+def _live_children_cpu() -> float:
+    tick, total = os.sysconf("SC_CLK_TCK"), 0
+    for children in Path("/proc/self/task").glob("*/children"):
+        for pid in children.read_text().split():
+            try:
+                fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:                    # ended meanwhile: RUSAGE_CHILDREN has it once reaped
+                continue
+            total += sum(int(f) for f in fields[11:15])   # utime, stime, cutime, cstime [ticks]
+    return total / tick
 
 
 def best(fn, repeat):
