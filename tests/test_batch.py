@@ -229,6 +229,35 @@ def test_errors_is_checked_with_the_other_settings(fmu_paths):
     assert "errors = 'ignore' violates the rule: 'raise' or 'record'" in str(exc.value)
 
 
+@pytest.mark.parametrize("frequencies,shown", [
+    ("1.0", "'1.0'"), ([[1.0, 2.0]], "[[1.0, 2.0]]"), (np.ones((2, 3)), "'an array of shape (2, 3)'"),
+    (["a"], "['a']"), ([True], "[True]"), ({1.0: 2.0}, "{1.0: 2.0}"), ([], "[]")])
+def test_frequencies_that_are_no_flat_list_of_numbers_are_refused_by_name(fmu_paths, frequencies, shown):
+    # a text, a nested list or array, a Boolean, a mapping were converted (or flattened) into frequencies, or
+    # failed inside numpy; one number and a flat list or 1-D array of them are what a sweep takes
+    from airsusp_fmu.physics import ParameterError
+    with pytest.raises(ParameterError) as exc:
+        sweep(fmu_paths["BPRQuarterCar"], frequencies, jobs=1)
+    assert f"frequencies = {shown} Hz violates the rule: one number or a non-empty flat list of numbers" in str(exc.value)
+
+
+def test_a_frequency_that_is_not_finite_is_shown_as_a_number(fmu_paths):
+    from airsusp_fmu.physics import ParameterError
+    with pytest.raises(ParameterError, match=r"frequencies = nan Hz violates the rule: each finite and > 0"):
+        sweep(fmu_paths["BPRQuarterCar"], np.array([1.0, np.nan]), jobs=1)
+    for one in (2.0, np.float64(2.0), np.array(2.0)):    # one number: one frequency
+        assert sweep(fmu_paths["BPRQuarterCar"], one, jobs=1).frequency_hz.tolist() == [2.0]
+
+
+def test_labels_other_than_one_per_variant_are_refused(fmu_paths):
+    # two variants and one label raised IndexError from inside the batch
+    from airsusp_fmu.physics import ParameterError
+    for labels in (["a"], "ab"):
+        with pytest.raises(ParameterError) as exc:
+            sweep_batch(fmu_paths["BPRQuarterCar"], [1.0], variants=[{}, {}], labels=labels, jobs=1)
+        assert "labels" in str(exc.value) and "one text per variant (here 2)" in str(exc.value)
+
+
 def test_connect_without_dask_says_how_to_install_it(monkeypatch):
     # the import of distributed fails as on a machine without the extra: an ImportError with the remedy
     import sys

@@ -10,6 +10,7 @@ state it (:func:`describe_setting`).
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 from ..physics.errors import Violation, format_number
@@ -137,12 +138,35 @@ def result_size_violation(duration: float, step: float, columns: int) -> Optiona
 
 
 def frequency_problem(frequencies) -> Optional[Any]:
-    """The Violation of a frequency list that is empty or has a value that is not finite and > 0, else None."""
-    values = list(frequencies)
+    """The Violation of frequencies [Hz] that are not one number or a non-empty flat list of numbers (a text,
+    a nested list or array, an empty one), or that have a value not finite and > 0; else None."""
+    values = _frequency_values(frequencies)
     if not values:
-        return Violation("frequencies", values, "Hz", "a non-empty list of " + _POSITIVE.text)
-    bad = [f for f in values if violation("frequency", float(f), "Hz", _POSITIVE) is not None]
+        shown = [] if values is not None else (f"an array of shape {frequencies.shape}"
+                                               if getattr(frequencies, "ndim", 0) > 1 else frequencies)
+        return Violation("frequencies", shown, "Hz", "one number or a non-empty flat list of numbers, each "
+                         + _POSITIVE.text)
+    bad = [f for f in values if violation("frequency", f, "Hz", _POSITIVE) is not None]
     if bad:
         return Violation("frequencies", bad[0] if len(bad) == 1 else bad, "Hz", "each " + _POSITIVE.text)
     return None
+
+
+def _frequency_values(frequencies) -> Optional[List[float]]:
+    """The numbers of ``frequencies`` as floats, or None when it is not one number or a flat list of them."""
+    if getattr(frequencies, "ndim", None) == 0:          # a numpy scalar or 0-d array
+        frequencies = frequencies.item()
+    if _is_number(frequencies):
+        return [float(frequencies)]
+    if isinstance(frequencies, (str, bytes, Mapping)):
+        return None
+    try:
+        values = list(frequencies)
+    except TypeError:
+        return None
+    return [float(v) for v in values] if all(_is_number(v) for v in values) else None
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
 

@@ -125,13 +125,12 @@ def _units(prepared: Sequence[_Prepared], workers: int, errors: str, engine: Opt
 
 def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation]]:
     """Every problem of a task's settings, frequencies and output (None where there is none)."""
-    freqs = np.asarray(task.frequencies, dtype=float).ravel()
     problems: List[Optional[Violation]] = list(setting_violations(
         {"amplitude": task.amplitude, "steps_per_period": task.steps_per_period, "tol": task.tol,
          "max_periods": task.max_periods}))
     if task.method not in METHODS:
         problems.append(Violation("method", task.method, "", " or ".join(repr(m) for m in METHODS)))
-    problems.append(frequency_problem(freqs))
+    problems.append(frequency_problem(task.frequencies))
     output = task.output if task.output is not None else default_output(fmu)
     return problems + output_violations(fmu, output, task.stiffness)
 
@@ -431,9 +430,11 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
     SweepBatch
         Variant-major: ``[v0 a0, v0 a1, ..., v1 a0, ...]``.
     """
-    freqs = log_frequencies(fmin, fmax, n) if frequencies is None else np.asarray(frequencies, dtype=float)
+    freqs = log_frequencies(fmin, fmax, n) if frequencies is None else frequencies   # checked with the tasks
     variants = list(variants) if variants is not None else [None]
     amplitudes = list(amplitudes) if amplitudes is not None else [DEFAULT_AMPLITUDE]
+    if labels is not None and (isinstance(labels, str) or len(labels) != len(variants)):
+        raise_all([Violation("labels", labels, "", f"one text per variant (here {len(variants)})")], "sweep_batch")
     tasks = []
     for i, v in enumerate(variants):
         for a in amplitudes:
