@@ -241,3 +241,37 @@ def test_text_cells_never_shift_numpys_columns(tmp_path):
     assert np.genfromtxt(tmp_path / "p.csv", delimiter=",", names=True)["chi"].tolist() == [1.1, 1.2]
     assert csv_text(message) == ("BPRQuarterCar2: fmi2DoStep returned fmi2Error (t = 0.075 s; h = 0.0003 s) "
                                  "FMU log: 'stroke' next")
+
+
+def test_a_folder_is_refused_by_the_writers_naming_it(tmp_path):
+    # the API's writers (a result's to_csv, atomic_write) raised IsADirectoryError naming their temporary file
+    folder = tmp_path / "results"
+    (folder / "kept").mkdir(parents=True)
+    with pytest.raises(OutputPathError, match=r"'.*results' cannot be written: it is a folder"):
+        with atomic_write(folder) as fh:
+            fh.write("x")
+    with pytest.raises(OutputPathError, match="it is a folder"):
+        write_csv(np.zeros(2, dtype=[("time", float)]), folder)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["kept", "results"]
+
+
+def test_a_figure_is_saved_whole_or_not_at_all(tmp_path, monkeypatch):
+    # plots.save let matplotlib write into the path itself: a save that failed midway (a full disk, a
+    # Ctrl-C) left a truncated file in place of the earlier one
+    from airsusp_fmu.sweeps.plots import new_figure, save
+    fig, axes = new_figure()
+    axes[0][0].plot([0, 1], [0, 1])
+    good = save(fig, tmp_path / "fig.png")
+    before = good.read_bytes()
+    assert before[:8] == b"\x89PNG\r\n\x1a\n"
+
+    def fails_midway(target, **kwargs):                     # what savefig does on a full disk
+        if hasattr(target, "write"):
+            target.write(b"\x89PNG partial")
+        else:
+            Path(target).write_bytes(b"\x89PNG partial")
+        raise OSError("No space left on device")
+    monkeypatch.setattr(fig, "savefig", fails_midway)
+    with pytest.raises(OSError, match="No space left"):
+        save(fig, good)
+    assert good.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["fig.png"]

@@ -223,6 +223,8 @@ def atomic_write(path: PathLike, mode: str = "w", **open_kwargs) -> Iterator[IO]
         with open(target.path, mode, **open_kwargs) as fh:
             yield fh
     else:
+        if target.path.is_dir():        # os.replace would fail naming the temporary file instead
+            raise OutputPathError(f"{str(path)!r} cannot be written: it is a folder")
         with _replacing(target.path, mode, open_kwargs) as fh:
             yield fh
 

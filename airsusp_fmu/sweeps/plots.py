@@ -29,12 +29,13 @@ def new_figure(nrows: int = 1, ncols: int = 1, figsize=(7.0, 5.0), sharex: bool 
 
 
 def save(fig, path, dpi: int = 130):
-    """Save ``fig`` as PNG (or by the suffix of ``path``); returns the path."""
+    """Save ``fig`` as PNG (or by the suffix of ``path``) through a temporary file that replaces ``path``
+    only when complete (:func:`~airsusp_fmu.host.files.atomic_write`); returns the path."""
     from pathlib import Path
+    from ..host.files import atomic_write
     path = Path(path)
-    if not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format=path.suffix.lstrip(".").lower() or "png", dpi=dpi)
     return path
 
 
