@@ -88,6 +88,21 @@ def test_bad_trajectories_are_named():
         ride_metrics(d, static_load=1.0, skip=-1.0)
     with pytest.raises(ParameterError, match="at least two rows"):
         ride_metrics(d[:1], static_load=1.0)
+
+
+def test_every_problem_of_a_ride_metrics_call_is_named_at_once():
+    # the first problem alone was raised (a missing column hid a wrong weighting, method and skip), and a list
+    # of numbers gave AttributeError
+    d = _trajectory(n=1000, tyre=lambda t: 0 * t, lift_off=lambda t: 0 * t)
+    bad = d.copy()
+    bad["F_tyre"][3] = np.nan
+    with pytest.raises(ParameterError) as exc:
+        ride_metrics(bad[["time", "a", "F_tyre"]], weighting="Wz", method="spline", skip=-1.0)
+    assert sorted(v.name for v in exc.value.violations) == ["F_tyre[3]", "method", "skip", "static_load",
+                                                            "trajectory", "weighting"]
+    assert "a column 'stroke'" in str(exc.value) and "one of Wk, Wd" in str(exc.value)
+    with pytest.raises(TypeError, match="a structured ndarray with named columns"):
+        ride_metrics([0.0, 1.0, 2.0])
     slow = _trajectory(n=1000, fs=100.0)
     with pytest.raises(ParameterError, match="sample_rate = 100.0 Hz"):
         ride_metrics(slow)

@@ -27,7 +27,7 @@ import numpy as np
 from . import iso2631
 from ..physics.constants import G_ACC
 from ..physics.errors import ParameterError, Violation
-from ..physics.rules import check, raise_all, violation
+from ..physics.rules import raise_all, violation
 
 __all__ = ["RideMetrics", "ride_metrics", "static_tyre_load", "KEYS", "UNITS", "TYRE_KEYS"]
 
@@ -83,39 +83,65 @@ def static_tyre_load(M: float, m_u: float, g: float = G_ACC) -> float:
     return (M + m_u) * g
 
 
-def _column(trajectory: np.ndarray, name: str, needed_for: str) -> np.ndarray:
+#: the columns every run needs, and what for
+_NEEDED = (("time", "the sample times"), ("a", "the body acceleration, for comfort"),
+           ("stroke", "the suspension stroke, for working space"))
+
+
+def _column_problem(trajectory: np.ndarray, name: str, needed_for: str) -> Optional[Violation]:
+    """The Violation of a column that is missing or has a value that is not finite, else None."""
     names = trajectory.dtype.names or ()
     if name not in names:
-        raise ParameterError([Violation("trajectory", f"columns {', '.join(names) or 'none'}", "",
-                                        f"a column {name!r} ({needed_for})")], "ride metrics")
+        return Violation("trajectory", f"columns {', '.join(names) or 'none'}", "", f"a column {name!r} ({needed_for})")
     x = np.asarray(trajectory[name], dtype=float)
     bad = np.flatnonzero(~np.isfinite(x))
-    if bad.size:
-        raise ParameterError([Violation(f"{name}[{int(bad[0])}]", float(x[bad[0]]), "", "finite")], "ride metrics")
-    return x
+    return Violation(f"{name}[{int(bad[0])}]", float(x[bad[0]]), "", "finite") if bad.size else None
 
 
-def _sample_rate(time: np.ndarray) -> float:
-    """1 / step [Hz] of a uniform time grid of at least two points (relative spread of the steps <= 1e-6)."""
+def _sample_rate_problem(time: np.ndarray) -> Optional[Violation]:
+    """The Violation of a time grid that is not uniform with at least two points (relative spread of the
+    steps <= 1e-6), else None."""
     if time.size < 2:
-        raise ParameterError([Violation("trajectory", f"{time.size} row(s)", "", "at least two rows")],
-                             "ride metrics")
+        return Violation("trajectory", f"{time.size} row(s)", "", "at least two rows")
     dt = np.diff(time)
     h = float(np.mean(dt))
-    check("time step", h, "s", "positive", where="ride metrics")
+    problem = violation("time step", h, "s", "positive")
+    if problem is not None:
+        return problem
     spread = float(np.max(np.abs(dt - h)) / h)
     if spread > 1e-6:
-        raise ParameterError([Violation("time step spread", spread, "1",
-                                        "<= 1e-6 of the mean step (the weighting needs uniform samples)")],
-                             "ride metrics")
-    return 1.0 / h
+        return Violation("time step spread", spread, "1", "<= 1e-6 of the mean step (the weighting needs uniform "
+                                                          "samples)")
+    return None
+
+
+def _problems(trajectory, static_load, weighting: str, method: str, skip) -> list:
+    """Every problem of :func:`ride_metrics`'s arguments at once (None where there is none)."""
+    if not (isinstance(trajectory, np.ndarray) and trajectory.dtype.names):
+        raise TypeError(f"trajectory = an object of type {type(trajectory).__name__}: ride metrics take a "
+                        "structured ndarray with named columns, as FMU.simulate returns")
+    problems = [_column_problem(trajectory, name, why) for name, why in _NEEDED]
+    if problems[0] is None:
+        problems.append(_sample_rate_problem(np.asarray(trajectory["time"], dtype=float)))
+    if weighting not in iso2631.WEIGHTINGS:
+        problems.append(Violation("weighting", weighting, "", f"one of {', '.join(iso2631.WEIGHTINGS)}"))
+    if method not in iso2631.METHODS:
+        problems.append(Violation("method", method, "", f"one of {', '.join(iso2631.METHODS)}"))
+    problems.append(violation("skip", skip, "s", "nonneg"))
+    if "F_tyre" in trajectory.dtype.names:
+        problems.append(_column_problem(trajectory, "F_tyre", "the dynamic tyre load"))
+        problems.append(violation("static_load", static_load, "N", "positive",
+                                  note="the static tyre load (M + m_u) g, needed with a tyre"))
+    if "lift_off" in trajectory.dtype.names:
+        problems.append(_column_problem(trajectory, "lift_off", "the tyre's lift-off flag"))
+    return problems
 
 
 def _airborne(trajectory: np.ndarray, tyre: np.ndarray, load: float) -> np.ndarray:
     """True where the tyre is off the road: the ``lift_off`` column where recorded, else where the
     dynamic tyre load is the static load's negative (a total tyre load of zero, to rounding)."""
     if "lift_off" in (trajectory.dtype.names or ()):
-        return _column(trajectory, "lift_off", "the tyre's lift-off flag") != 0.0
+        return np.asarray(trajectory["lift_off"], dtype=float) != 0.0
     return tyre + load <= 1e-9 * load
 
 
@@ -150,11 +176,9 @@ def ride_metrics(trajectory: np.ndarray, static_load: Optional[float] = None, we
     -------
     RideMetrics
     """
-    time = _column(trajectory, "time", "the sample times")
-    fs = _sample_rate(time)
-    a = _column(trajectory, "a", "the body acceleration, for comfort")
-    stroke = _column(trajectory, "stroke", "the suspension stroke, for working space")
-    skip = check("skip", skip, "s", "nonneg", where="ride metrics")
+    raise_all(_problems(trajectory, static_load, weighting, method, skip), "ride metrics")
+    time, a, stroke = (np.asarray(trajectory[n], dtype=float) for n, _ in _NEEDED)
+    fs, skip = 1.0 / float(np.mean(np.diff(time))), float(skip)
     keep = time - time[0] >= skip - 1e-9 / fs
     if np.count_nonzero(keep) < 2:
         raise ParameterError([Violation("skip", skip, "s", f"shorter than the record, {time[-1] - time[0]!r} s, "
@@ -164,10 +188,9 @@ def ride_metrics(trajectory: np.ndarray, static_load: Optional[float] = None, we
     rms = iso2631.weighted_rms(a_w)
     crest = iso2631.crest_factor(a_w) if rms > 0.0 else None  # a run at rest has no crest factor
     tyre_ratio = lift_off = None
-    if "F_tyre" in (trajectory.dtype.names or ()):
-        load = check("static_load", static_load, "N", "positive", where="ride metrics",
-                     note="the static tyre load (M + m_u) g, needed with a tyre")
-        tyre = _column(trajectory, "F_tyre", "the dynamic tyre load")
+    if "F_tyre" in trajectory.dtype.names:
+        load = float(static_load)
+        tyre = np.asarray(trajectory["F_tyre"], dtype=float)
         tyre_ratio = _rms(tyre[keep]) / load
         lift_off = float(np.mean(_airborne(trajectory, tyre, load)[keep]))
     return RideMetrics(a_w=rms, vdv=iso2631.vibration_dose_value(a_w, fs), crest_factor=crest,
