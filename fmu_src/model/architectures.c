@@ -131,8 +131,9 @@ airsusp_code network_isentropes(const airsusp_network *net, const double *m, dou
     int i;
     for (i = 0; i < net->n_chambers; i++) {
         const airsusp_chamber *ch = &net->chambers[i];
+        double V = chamber_volume(ch, x);
         char rule[96];
-        if (chamber_volume(ch, x) <= 0.0) {
+        if (V <= 0.0) {
             snprintf(rule, sizeof rule, "the volume of chamber %s stays > 0", ch->label);
             return airsusp_input_violation(err, "x", x, "m", rule);
         }
@@ -142,7 +143,7 @@ airsusp_code network_isentropes(const airsusp_network *net, const double *m, dou
             return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "gas mass of chamber %s = %s kg left the "
                                 "physical range (> 0)", ch->label, num);
         }
-        P[i] = chamber_isentrope(ch, m[i], chamber_volume(ch, x), net->gamma, net->R_g, T ? T + i : NULL);
+        P[i] = chamber_isentrope(ch, m[i], V, net->gamma, net->R_g, T ? T + i : NULL);
     }
     return AIRSUSP_OK;
 }
