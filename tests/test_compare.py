@@ -83,3 +83,14 @@ def test_figure_draws_road_holding_and_working_space():
     assert "tyre load" in axes[0].get_ylabel() and "stroke" in axes[1].get_ylabel()
     # one line per curve with at least one run (FAV's R curve keeps its design point)
     assert len(axes[0].get_legend().get_texts()) == 4
+
+
+def test_compare_names_every_bad_setting_before_any_run():
+    # one at a time before (the road's class hid its speed, the factors, jobs and kind), and a bad engine was
+    # not refused at all: every run then failed on it
+    from airsusp_fmu.ride.compare import compare
+    with pytest.raises(ParameterError) as exc:
+        compare(RoadSpec("Z", speed=-1.0), factors=[-1.0], jobs=0, kind="fortran", engine="fortran")
+    assert [v.name for v in exc.value.violations] == ["class", "speed", "factors[0]", "jobs", "kind", "engine"]
+    with pytest.raises(TypeError, match="compare takes a RoadSpec"):
+        compare("C")

@@ -169,3 +169,14 @@ def test_spec_defaults():
     road = R.parse_road("iso8608")
     assert road.road_class == "C" and road.duration == pytest.approx(10.0)
     assert isinstance(R.parse_road("logchirp:f0=1,f1=2"), R.Chirp)
+
+
+def test_an_iso8608_road_names_every_bad_setting_at_once():
+    # the constructor stopped at its first problem: a wrong class hid a negative speed, length and seed
+    with pytest.raises(ParameterError) as exc:
+        R.ISO8608Road("Z", speed=-1.0, length=0.0, seed=-2)
+    assert [v.name for v in exc.value.violations] == ["class", "speed", "length", "seed"]
+    with pytest.raises(ParameterError, match=r"n_max = 0.5 cycles/m violates the rule: finite and > 1.0 "):
+        R.ISO8608Road(n_min=1.0, n_max=0.5)
+    road = R.ISO8608Road(speed=np.float64(10.0), seed=np.int64(3))   # numpy numbers are numbers
+    assert type(road.speed) is float and type(road.seed) is int and road.duration == 20.0

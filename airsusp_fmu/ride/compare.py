@@ -30,7 +30,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
-from ..physics.rules import check, integer_at_least, raise_all, violation
+from ..physics.rules import integer_at_least, raise_all, violation
 from .metrics import KEYS, UNITS, RideMetrics, ride_metrics, static_tyre_load
 
 __all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
@@ -117,11 +117,15 @@ def model_for(suspension: Suspension, available: Sequence[str]) -> str:
     return suspension.two_mass if suspension.two_mass in available else suspension.one_mass
 
 
+def _factor_problems(factors: Sequence[float]) -> List[Optional[Violation]]:
+    if not factors:
+        return [Violation("factors", [], "1", "a non-empty list of factors > 0")]
+    return [violation(f"factors[{i}]", f, "1", "positive") for i, f in enumerate(factors)]
+
+
 def _factors(factors: Sequence[float]) -> Tuple[float, ...]:
     fs = tuple(factors)
-    if not fs:
-        raise ParameterError([Violation("factors", [], "1", "a non-empty list of factors > 0")], "compare")
-    raise_all((violation(f"factors[{i}]", f, "1", "positive") for i, f in enumerate(fs)), "compare")
+    raise_all(_factor_problems(fs), "compare")
     return tuple(sorted(set(float(f) for f in fs) | {1.0}))
 
 
@@ -352,9 +356,26 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
-def _check_road(road: RoadSpec) -> RoadSpec:
-    road.road()  # the road's own checks (class, speed, length, seed), every problem named
-    return road
+def _settings_problems(road: RoadSpec, factors: Tuple[float, ...], jobs, kind: str,
+                       engine: Optional[str]) -> List[Optional[Violation]]:
+    """Every problem of :func:`compare`'s settings at once (None where there is none)."""
+    from ..catalog import FMU_KINDS
+    from ..host.engine import engine_violation
+    if not isinstance(road, RoadSpec):
+        raise TypeError(f"road = an object of type {type(road).__name__}: compare takes a RoadSpec (road_class, "
+                        "speed [m/s], length [m], seed)")
+    problems: List[Optional[Violation]] = []
+    try:
+        road.road()  # the road's own checks (class, speed, length, seed), every problem named
+    except ParameterError as exc:
+        problems += exc.violations
+    problems += _factor_problems(factors)
+    if jobs is not None:
+        problems.append(violation("jobs", jobs, "", integer_at_least(1)))
+    if kind not in FMU_KINDS:
+        problems.append(Violation("kind", kind, "", f"one of {', '.join(FMU_KINDS)} (the kind a model identifier "
+                                                    "means)"))
+    return problems + [engine_violation(engine)]
 
 
 def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FACTORS, jobs: Optional[int] = None,
@@ -392,9 +413,8 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     """
     from ..catalog import FMU_NAMES
     from ..host.fmu import FMU, resolve_fmu
-    _check_road(road)
-    if jobs is not None:
-        check("jobs", jobs, "", integer_at_least(1), where="compare")
+    factors = tuple(factors)
+    raise_all(_settings_problems(road, factors, jobs, kind, engine), "compare")
     chosen = dict(models) if models is not None else {s.label: model_for(s, FMU_NAMES) for s in SUSPENSIONS}
     designs, opened, base = {}, {}, {}
     try:

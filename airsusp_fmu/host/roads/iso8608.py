@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...physics import ParameterError, Violation
-from ...physics.rules import greater_than, integer_at_least
-from .base import Road, integer_setting, real_setting
+from typing import List, Optional
+
+from ...physics import Violation
+from ...physics.rules import greater_than, integer_at_least, raise_all, violation
+from .base import Road, python_number
 
 
 #: ISO 8608 reference spatial frequency n0 [cycles/m]
@@ -16,12 +18,28 @@ ISO8608_N0 = 0.1
 ISO_CLASSES = "ABCDEFGH"
 
 
-def iso8608_gd0(road_class: str) -> float:
-    """ISO 8608 displacement PSD at n0 = 0.1 cycles/m [m^3], geometric mean of the class: 16e-6 * 4**k (A: k = 0)."""
+def _class_problem(road_class: str) -> Optional[Violation]:
     c = str(road_class).strip().upper()
     if len(c) != 1 or c not in ISO_CLASSES:
-        raise ParameterError([Violation("class", road_class, "", "one of the ISO 8608 classes A to H")], "road")
-    return 16e-6 * 4.0 ** ISO_CLASSES.index(c)
+        return Violation("class", road_class, "", "one of the ISO 8608 classes A to H")
+    return None
+
+
+def iso8608_gd0(road_class: str) -> float:
+    """ISO 8608 displacement PSD at n0 = 0.1 cycles/m [m^3], geometric mean of the class: 16e-6 * 4**k (A: k = 0)."""
+    raise_all([_class_problem(road_class)], "road")
+    return 16e-6 * 4.0 ** ISO_CLASSES.index(str(road_class).strip().upper())
+
+
+def _road_problems(road_class, speed, length, n_min, n_max, waves, seed) -> List[Optional[Violation]]:
+    """Every problem of an :class:`ISO8608Road`'s settings at once (None where there is none)."""
+    problems = [_class_problem(road_class)]
+    problems += [violation(name, python_number(value), unit, "positive")
+                 for name, value, unit in (("speed", speed, "m/s"), ("length", length, "m"), ("n_min", n_min, "cycles/m"))]
+    band = greater_than(python_number(n_min), "n_min, the band's lower end") if problems[-1] is None else "positive"
+    return problems + [violation("n_max", python_number(n_max), "cycles/m", band),
+                       violation("waves", python_number(waves), "", integer_at_least(1)),
+                       violation("seed", python_number(seed), "", integer_at_least(0))]
 
 
 def iso8608_psd(n, road_class: str) -> np.ndarray:
@@ -63,14 +81,12 @@ class ISO8608Road(Road):
 
     def __init__(self, road_class: str = "C", speed: float = 20.0, length: float = 200.0, seed: int = 0,
                  n_min: float = 0.011, n_max: float = 2.83, waves: int = 400, start_at_zero: bool = True):
+        raise_all(_road_problems(road_class, speed, length, n_min, n_max, waves, seed), "road")
         self.road_class = str(road_class).strip().upper()
         self.gd0 = iso8608_gd0(self.road_class)
-        self.speed = real_setting("speed", speed, "m/s", "positive")
-        self.length = real_setting("length", length, "m", "positive")
-        self.n_min = real_setting("n_min", n_min, "cycles/m", "positive")
-        self.n_max = real_setting("n_max", n_max, "cycles/m", greater_than(self.n_min, "n_min, the band's lower end"))
-        self.waves = integer_setting("waves", waves, integer_at_least(1))
-        self.seed = integer_setting("seed", seed, integer_at_least(0))
+        self.speed, self.length = float(python_number(speed)), float(python_number(length))
+        self.n_min, self.n_max = float(python_number(n_min)), float(python_number(n_max))
+        self.waves, self.seed = int(python_number(waves)), int(python_number(seed))
         edges = np.geomspace(self.n_min, self.n_max, self.waves + 1)
         self.n = np.sqrt(edges[:-1] * edges[1:])
         band = self.gd0 * ISO8608_N0 ** 2 * (1.0 / edges[:-1] - 1.0 / edges[1:])  # int of G_d over each bin
