@@ -180,3 +180,19 @@ def test_an_iso8608_road_names_every_bad_setting_at_once():
         R.ISO8608Road(n_min=1.0, n_max=0.5)
     road = R.ISO8608Road(speed=np.float64(10.0), seed=np.int64(3))   # numpy numbers are numbers
     assert type(road.speed) is float and type(road.seed) is int and road.duration == 20.0
+
+
+@pytest.mark.parametrize("make,names", [
+    (lambda: R.Sine(np.nan, -1.0, np.inf), ["amplitude", "frequency", "phase"]),
+    (lambda: R.Chirp(np.nan, 0.0, -1.0, 0.0, method="cubic"), ["amplitude", "f0", "f1", "duration", "method"]),
+    (lambda: R.SteppedSine(np.nan, [1.0, -2.0], cycles=0), ["amplitude", "cycles", "frequencies[1]"]),
+    (lambda: R.Multisine([np.nan], np.nan, [np.inf]), ["frequencies[0]", "amplitudes", "phases[0]"]),
+    (lambda: R.SmoothedStep(np.nan, -1.0, 0.0), ["height", "t0", "rise"]),
+    (lambda: R.CosineBump(0.0, -1.0, 0.0, -1.0), ["height", "length", "speed", "t0"]),
+    (lambda: R.Pothole(0.0, -1.0, 0.0, -1.0), ["height", "length", "speed", "t0"]),
+])
+def test_a_road_names_every_bad_setting_at_once(make, names):
+    # each road stopped at its first bad setting (a NaN amplitude hid the rest)
+    with pytest.raises(ParameterError) as exc:
+        make()
+    assert [v.name for v in exc.value.violations] == names

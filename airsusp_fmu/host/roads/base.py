@@ -2,12 +2,12 @@
 error, and the rule-table checks the road constructors share."""
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ...physics import AirsuspError, ParameterError, Violation
-from ...physics.rules import Rule, check, raise_all, violation
+from ...physics import AirsuspError, Violation
+from ...physics.rules import raise_all, violation
 
 
 class RoadSpecError(AirsuspError, ValueError):
@@ -19,22 +19,27 @@ def python_number(value: Any) -> Any:
     return value.item() if isinstance(value, np.generic) else value
 
 
-def real_setting(name: str, value: Any, unit: str, rule: Any) -> float:
-    """``value`` as a float after the rule table's check (a ParameterError in the context "road")."""
-    return float(check(name, python_number(value), unit, rule, where="road"))
+def road_settings(*settings: Tuple, also: Sequence[Optional[Violation]] = ()) -> List[Any]:
+    """A road's settings ``(name, value, unit, rule)``, with a fifth entry ``int`` for an integer one, checked
+    by the rule table together: one ParameterError (context "road") names every problem, these and ``also``
+    (the road's other checks). Returns the values as floats (ints)."""
+    raise_all([violation(s[0], python_number(s[1]), s[2], s[3]) for s in settings] + list(also), "road")
+    return [(s[4] if len(s) > 4 else float)(python_number(s[1])) for s in settings]
 
 
-def integer_setting(name: str, value: Any, rule: Rule) -> int:
-    return int(check(name, python_number(value), "", rule, where="road"))
-
-
-def line_frequencies(values: Sequence[float]) -> np.ndarray:
-    """Line frequencies [Hz]: a non-empty list, each finite and > 0 (every bad line is named)."""
-    f = np.asarray(values, dtype=float).ravel()
+def line_frequency_problems(values: Sequence[float]) -> Tuple[Optional[np.ndarray], List[Violation]]:
+    """Line frequencies [Hz] (a non-empty list, each finite and > 0) and every problem of them; the
+    frequencies are None when there is one."""
+    try:
+        f = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        return None, [Violation("frequencies", values, "Hz", "a non-empty list of frequencies")]
     if f.size == 0:
-        raise ParameterError([Violation("frequencies", [], "Hz", "a non-empty list of frequencies")], "road")
-    raise_all((violation(f"frequencies[{i}]", float(v), "Hz", "positive") for i, v in enumerate(f)), "road")
-    return f
+        return None, [Violation("frequencies", [], "Hz", "a non-empty list of frequencies")]
+    problems = [v for v in (violation(f"frequencies[{i}]", float(x), "Hz", "positive") for i, x in enumerate(f))
+                if v is not None]
+    return (None if problems else f), problems
+
 
 
 

@@ -7,9 +7,9 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from ...physics import ParameterError, Violation
+from ...physics import Violation
 from ...physics.rules import integer_at_least, raise_all, violation
-from .base import Road, integer_setting, line_frequencies, real_setting
+from .base import Road, line_frequency_problems, road_settings
 
 
 # --------------------------------------------------------------------------- periodic
@@ -24,9 +24,9 @@ class Sine(Road):
     """
 
     def __init__(self, amplitude: float = 0.01, frequency: float = 1.0, phase: float = 0.0):
-        self.amplitude = real_setting("amplitude", amplitude, "m", "finite")
-        self.frequency = real_setting("frequency", frequency, "Hz", "positive")
-        self.phase = real_setting("phase", phase, "rad", "finite")
+        self.amplitude, self.frequency, self.phase = road_settings(
+            ("amplitude", amplitude, "m", "finite"), ("frequency", frequency, "Hz", "positive"),
+            ("phase", phase, "rad", "finite"))
         self.max_frequency = self.frequency
 
     def u(self, t):
@@ -55,16 +55,20 @@ class Multisine(Road):
 
     def __init__(self, frequencies: Sequence[float], amplitudes: Union[float, Sequence[float]],
                  phases: Optional[Sequence[float]] = None):
-        f = line_frequencies(frequencies)
+        f, problems = line_frequency_problems(frequencies)
         a = np.asarray(amplitudes, dtype=float)
-        if a.ndim and a.shape != f.shape:
-            raise ParameterError([Violation("amplitudes", a.tolist(), "m", f"one per frequency ({f.size})")], "road")
+        ph = None if phases is None else np.asarray(phases, dtype=float)
+        if f is not None and a.ndim and a.shape != f.shape:
+            problems.append(Violation("amplitudes", a.tolist(), "m", f"one per frequency ({f.size})"))
+        if f is not None and ph is not None and ph.shape != f.shape:
+            problems.append(Violation("phases", ph.tolist(), "rad", f"one per frequency ({f.size})"))
+        problems += [violation(f"amplitudes[{i}]" if a.ndim else "amplitudes", float(v), "m", "finite")
+                     for i, v in enumerate(a.ravel())]
+        problems += [violation(f"phases[{i}]", float(v), "rad", "finite") for i, v in enumerate(np.ravel(ph))
+                     ] if ph is not None else []
+        raise_all(problems, "road")
         a = np.broadcast_to(a, f.shape).copy()
-        ph = schroeder_phases(f.size) if phases is None else np.asarray(phases, dtype=float)
-        if ph.shape != f.shape:
-            raise ParameterError([Violation("phases", ph.tolist(), "rad", f"one per frequency ({f.size})")], "road")
-        raise_all([violation(f"amplitudes[{i}]", float(v), "m", "finite") for i, v in enumerate(a)]
-                  + [violation(f"phases[{i}]", float(v), "rad", "finite") for i, v in enumerate(ph)], "road")
+        ph = schroeder_phases(f.size) if ph is None else ph
         self.frequencies, self.amplitudes, self.phases = f, a, ph
         self.max_frequency = float(f.max())
 
@@ -104,9 +108,10 @@ class SteppedSine(Road):
     """
 
     def __init__(self, amplitude: float, frequencies: Sequence[float], cycles: int = 10):
-        self.amplitude = real_setting("amplitude", amplitude, "m", "finite")
-        f = line_frequencies(frequencies)
-        self.frequencies, self.cycles = f, integer_setting("cycles", cycles, integer_at_least(1))
+        f, problems = line_frequency_problems(frequencies)
+        self.amplitude, self.cycles = road_settings(("amplitude", amplitude, "m", "finite"),
+                                                    ("cycles", cycles, "", integer_at_least(1), int), also=problems)
+        self.frequencies = f
         seg = self.cycles / f
         self.starts = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
         self.duration = float(np.sum(seg))
@@ -141,12 +146,10 @@ class Chirp(Road):
 
     def __init__(self, amplitude: float = 0.01, f0: float = 0.5, f1: float = 10.0, duration: float = 20.0,
                  method: str = "linear"):
-        self.amplitude = real_setting("amplitude", amplitude, "m", "finite")
-        self.f0 = real_setting("f0", f0, "Hz", "positive")
-        self.f1 = real_setting("f1", f1, "Hz", "positive")
-        self.duration = real_setting("duration", duration, "s", "positive")
-        if method not in ("linear", "log"):
-            raise ParameterError([Violation("method", method, "", "'linear' or 'log'")], "road")
+        bad_method = None if method in ("linear", "log") else Violation("method", method, "", "'linear' or 'log'")
+        self.amplitude, self.f0, self.f1, self.duration = road_settings(
+            ("amplitude", amplitude, "m", "finite"), ("f0", f0, "Hz", "positive"), ("f1", f1, "Hz", "positive"),
+            ("duration", duration, "s", "positive"), also=[bad_method])
         if method == "log" and self.f0 == self.f1:
             method = "linear"
         self.method = method

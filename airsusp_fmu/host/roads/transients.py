@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Road, real_setting
+from .base import Road, road_settings
 
 
 # --------------------------------------------------------------------------- events
@@ -15,9 +15,8 @@ class SmoothedStep(Road):
     """
 
     def __init__(self, height: float = 0.02, t0: float = 0.5, rise: float = 0.05):
-        self.height = real_setting("height", height, "m", "finite")
-        self.t0 = real_setting("t0", t0, "s", "nonneg")
-        self.rise = real_setting("rise", rise, "s", "positive")
+        self.height, self.t0, self.rise = road_settings(
+            ("height", height, "m", "finite"), ("t0", t0, "s", "nonneg"), ("rise", rise, "s", "positive"))
         self.max_frequency = 1.0 / (2.0 * self.rise)
 
     def u(self, t):
@@ -45,10 +44,9 @@ class CosineBump(Road):
     sign = 1.0
 
     def __init__(self, height: float = 0.05, length: float = 0.5, speed: float = 10.0, t0: float = 0.5):
-        self.height = real_setting("height", height, "m", "positive")
-        self.length = real_setting("length", length, "m", "positive")
-        self.speed = real_setting("speed", speed, "m/s", "positive")
-        self.t0 = real_setting("t0", t0, "s", "nonneg")
+        self.height, self.length, self.speed, self.t0 = road_settings(
+            ("height", height, "m", "positive"), ("length", length, "m", "positive"),
+            ("speed", speed, "m/s", "positive"), ("t0", t0, "s", "nonneg"))
         self.crossing = self.length / self.speed
         self.max_frequency = 1.0 / self.crossing
 
