@@ -42,7 +42,6 @@ def line_frequency_problems(values: Sequence[float]) -> Tuple[Optional[np.ndarra
 
 
 
-
 class Road:
     """A road profile: ``u(t)`` [m] and its exact derivative ``du(t)`` [m/s].
 

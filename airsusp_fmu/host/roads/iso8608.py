@@ -3,9 +3,9 @@ reproducible sum of cosines at a vehicle speed."""
 from __future__ import annotations
 
 
-import numpy as np
-
 from typing import List, Optional
+
+import numpy as np
 
 from ...physics import Violation
 from ...physics.rules import greater_than, integer_at_least, raise_all, violation
@@ -33,13 +33,13 @@ def iso8608_gd0(road_class: str) -> float:
 
 def _road_problems(road_class, speed, length, n_min, n_max, waves, seed) -> List[Optional[Violation]]:
     """Every problem of an :class:`ISO8608Road`'s settings at once (None where there is none)."""
-    problems = [_class_problem(road_class)]
-    problems += [violation(name, python_number(value), unit, "positive")
-                 for name, value, unit in (("speed", speed, "m/s"), ("length", length, "m"), ("n_min", n_min, "cycles/m"))]
-    band = greater_than(python_number(n_min), "n_min, the band's lower end") if problems[-1] is None else "positive"
-    return problems + [violation("n_max", python_number(n_max), "cycles/m", band),
-                       violation("waves", python_number(waves), "", integer_at_least(1)),
-                       violation("seed", python_number(seed), "", integer_at_least(0))]
+    low = violation("n_min", python_number(n_min), "cycles/m", "positive")
+    band = greater_than(python_number(n_min), "n_min, the band's lower end") if low is None else "positive"
+    return [_class_problem(road_class), violation("speed", python_number(speed), "m/s", "positive"),
+            violation("length", python_number(length), "m", "positive"), low,
+            violation("n_max", python_number(n_max), "cycles/m", band),
+            violation("waves", python_number(waves), "", integer_at_least(1)),
+            violation("seed", python_number(seed), "", integer_at_least(0))]
 
 
 def iso8608_psd(n, road_class: str) -> np.ndarray:
