@@ -60,17 +60,18 @@ def _batch_tasks(dask_scheduler):
 
 
 def test_a_dask_batch_that_stops_at_a_failure_cancels_what_has_not_finished(fmu_paths, dask_client):
-    # a unit that fails at once (0.5 m is beyond the stroke) among six nonlinear pythonfmu sweeps of several
-    # seconds each. errors="raise" stops at the failure. The exception is kept, as a notebook keeps the last
+    # a unit that fails at once (0.5 m is beyond the stroke) among twenty nonlinear pythonfmu sweeps of about
+    # 1.5 s each. errors="raise" stops at the failure. The exception is kept, as a notebook keeps the last
     # one: its traceback holds the stream, whose as_completed held every future, so the cluster went on
-    # measuring the whole batch for no one; the closed stream now cancels what has not finished.
+    # measuring the whole batch for no one; the closed stream now cancels what has not finished (the two
+    # units already running end on their own: short units waste little)
     import time
-    slow = [SweepTask(fmu_paths["BPRQuarterCar"], np.geomspace(0.1, 10.0, 40), start_values={"linearized": False})
-            for _ in range(6)]
+    slow = [SweepTask(fmu_paths["BPRQuarterCar"], np.geomspace(0.1, 10.0, 20), start_values={"linearized": False})
+            for _ in range(20)]
     with pytest.raises(FMUError) as exc:
         run_sweeps([SweepTask(fmu_paths["BPRQuarterCar"], [1.0], amplitude=0.5)] + slow, client=dask_client)
     assert exc.value.status == 3
-    deadline = time.monotonic() + 10.0                     # the six sweeps take about 20 s on two workers
+    deadline = time.monotonic() + 10.0                     # the twenty sweeps take about 15 s on two workers
     while dask_client.run_on_scheduler(_batch_tasks) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert dask_client.run_on_scheduler(_batch_tasks) == []
