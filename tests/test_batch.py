@@ -239,13 +239,16 @@ def test_frequencies_that_are_no_flat_list_of_numbers_are_refused_by_name(fmu_pa
     from airsusp_fmu.physics import ParameterError
     with pytest.raises(ParameterError) as exc:
         sweep(fmu_paths["BPRQuarterCar"], frequencies, jobs=1)
-    assert f"frequencies = {shown} Hz violates the rule: one number or a non-empty flat list of numbers" in str(exc.value)
+    assert (f"frequencies = {shown} Hz violates the rule: one number or a non-empty flat list of at most 10000 "
+            f"numbers, each finite and > 0") in str(exc.value)
 
 
 def test_a_frequency_that_is_not_finite_is_shown_as_a_number(fmu_paths):
     from airsusp_fmu.physics import ParameterError
-    with pytest.raises(ParameterError, match=r"frequencies = nan Hz violates the rule: each finite and > 0"):
+    with pytest.raises(ParameterError, match=r"frequencies\[1\] = nan Hz violates the rule: finite and > 0"):
         sweep(fmu_paths["BPRQuarterCar"], np.array([1.0, np.nan]), jobs=1)
+    with pytest.raises(ParameterError, match=r"frequencies = -1.0 Hz violates the rule: finite and > 0"):
+        sweep(fmu_paths["BPRQuarterCar"], -1.0, jobs=1)     # one number given alone is named alone
     for one in (2.0, np.float64(2.0), np.array(2.0)):    # one number: one frequency
         assert sweep(fmu_paths["BPRQuarterCar"], one, jobs=1).frequency_hz.tolist() == [2.0]
 

@@ -196,3 +196,31 @@ def test_a_road_names_every_bad_setting_at_once(make, names):
     with pytest.raises(ParameterError) as exc:
         make()
     assert [v.name for v in exc.value.violations] == names
+
+
+@pytest.mark.parametrize("frequencies", [
+    "1.0", [[1.0, 2.0]], np.ones((2, 3)), [True], {1.0: 2.0}, [], [1.0, -2.0, np.nan], np.ones(10_001),
+    -np.arange(1.0, 16.0)])
+def test_the_lines_of_a_road_and_a_sweeps_frequencies_follow_one_rule(frequencies):
+    # a road's lines took a text ("1.0"), a Boolean and a nested list, which a sweep refuses; both now check
+    # them with host.settings.frequency_list: the same problems, named the same way, wherever they are given
+    from airsusp_fmu.host.settings import FREQUENCY_LIST_RULE, frequency_list
+    from airsusp_fmu.sweeps.measure import multisine_plan
+    values, expected = frequency_list(frequencies)
+    assert values is None and expected
+    for make in (lambda: R.SteppedSine(0.01, frequencies), lambda: R.Multisine(frequencies, 0.01),
+                 lambda: multisine_plan(frequencies)):
+        with pytest.raises(ParameterError) as exc:
+            make()
+        assert [str(v) for v in exc.value.violations] == [str(v) for v in expected]
+    if len(expected) == 1 and expected[0].name == "frequencies":
+        assert expected[0].rule == FREQUENCY_LIST_RULE
+
+
+def test_a_long_list_of_bad_frequencies_names_ten_then_counts_the_rest():
+    from airsusp_fmu.host.settings import frequency_list
+    _, problems = frequency_list(-np.arange(1.0, 16.0))
+    assert [v.name for v in problems] == [f"frequencies[{i}]" for i in range(10)] + ["frequencies"]
+    assert str(problems[-1]) == "frequencies = '5 more values of 15' violates the rule: finite and > 0"
+    assert frequency_list(np.float64(2.0)) == ([2.0], [])     # one number is a list of one
+    assert frequency_list(np.ones(10_000))[1] == []            # MAX_FREQUENCIES itself is allowed

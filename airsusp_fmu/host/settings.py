@@ -18,7 +18,7 @@ from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_
 
 __all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "SWEEP_ACCURACY", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
-           "result_size_violation", "frequency_problem"]
+           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list"]
 
 #: default settle tolerance: estimated remaining transient relative to the response [1]
 DEFAULT_TOL = 2e-5
@@ -137,19 +137,39 @@ def result_size_violation(duration: float, step: float, columns: int) -> Optiona
                      f"holds at most {limit} rows of {columns} columns ({MAX_RESULT_BYTES // 1024 ** 3} GiB)")
 
 
-def frequency_problem(frequencies) -> Optional[Any]:
-    """The Violation of frequencies [Hz] that are not one number or a non-empty flat list of numbers (a text,
-    a nested list or array, an empty one), or that have a value not finite and > 0; else None."""
+#: the rule of a list of frequencies (a sweep's, a road's lines): the one check is :func:`frequency_list`
+FREQUENCY_LIST_RULE = (f"one number or a non-empty flat list of at most {MAX_FREQUENCIES} numbers, each "
+                       + _POSITIVE.text)
+#: bad values of a list named one by one before the rest are counted
+_NAMED_VALUES = 10
+
+
+def frequency_list(frequencies, name: str = "frequencies") -> Tuple[Optional[List[float]], List[Violation]]:
+    """Frequencies [Hz] checked by :data:`FREQUENCY_LIST_RULE`: ``(the floats, [])``, or ``(None, every problem)``.
+
+    A text, a mapping, a nested list or a 2-D array, an empty list or one longer than :data:`MAX_FREQUENCIES`
+    is one problem, named ``name``. Else each value that is not finite and > 0 is named by its index,
+    ``name[i]`` (one number given alone: ``name``), the first ten of them, then how many more there are.
+    """
     values = _frequency_values(frequencies)
-    if not values:
-        shown = [] if values is not None else (f"an array of shape {frequencies.shape}"
-                                               if getattr(frequencies, "ndim", 0) > 1 else frequencies)
-        return Violation("frequencies", shown, "Hz", "one number or a non-empty flat list of numbers, each "
-                         + _POSITIVE.text)
-    bad = [f for f in values if violation("frequency", f, "Hz", _POSITIVE) is not None]
-    if bad:
-        return Violation("frequencies", bad[0] if len(bad) == 1 else bad, "Hz", "each " + _POSITIVE.text)
-    return None
+    if not values or len(values) > MAX_FREQUENCIES:
+        if values:
+            shown = f"a list of {len(values)} numbers"
+        elif values is not None:
+            shown = []
+        else:
+            shown = (f"an array of shape {frequencies.shape}" if getattr(frequencies, "ndim", 0) > 1
+                     else frequencies)
+        return None, [Violation(name, shown, "Hz", FREQUENCY_LIST_RULE)]
+    scalar = _is_number(frequencies) or getattr(frequencies, "ndim", None) == 0
+    bad = [i for i, f in enumerate(values) if not _POSITIVE.holds(f, None)]
+    problems = [Violation(name if scalar else f"{name}[{i}]", values[i], "Hz", _POSITIVE.text)
+                for i in bad[:_NAMED_VALUES]]
+    if len(bad) > _NAMED_VALUES:
+        rest = len(bad) - _NAMED_VALUES
+        problems.append(Violation(name, f"{rest} more value{'s' if rest > 1 else ''} of {len(values)}", "",
+                                  _POSITIVE.text))
+    return (None if problems else values), problems
 
 
 def _frequency_values(frequencies) -> Optional[List[float]]:

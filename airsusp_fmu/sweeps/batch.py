@@ -55,7 +55,7 @@ from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, 
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_problem, setting_violations
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_list, setting_violations
 from ..host.start_values import CheckedStartValues
 
 __all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
@@ -130,7 +130,7 @@ def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation
          "max_periods": task.max_periods}))
     if task.method not in METHODS:
         problems.append(Violation("method", task.method, "", " or ".join(repr(m) for m in METHODS)))
-    problems.append(frequency_problem(task.frequencies))
+    problems += frequency_list(task.frequencies)[1]
     output = task.output if task.output is not None else default_output(fmu)
     return problems + output_violations(fmu, output, task.stiffness)
 

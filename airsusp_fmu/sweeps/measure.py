@@ -51,7 +51,7 @@ from ..physics.rules import raise_all
 from ..host.roads import schroeder_phases
 from .spec import (STEPS_HERMITE, STEPS_LINEAR, MeasureSettings, ResponseSpec, default_output, output_violations,
                    response_spec, steps_for)
-from ..host.settings import frequency_problem, setting_violations, state_ranges
+from ..host.settings import frequency_list, setting_violations, state_ranges
 from ..host.engine import resolve_engine
 from .stepped_c import measure_stepped_c, uses_c
 from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementError, RawSweep, SteppedPoint,
@@ -207,10 +207,10 @@ def multisine_plan(frequencies: Sequence[float], steps_per_period: int = STEPS_H
     ``blocks``) give at least ``steps_per_period`` steps per period of the
     highest line.
     """
-    f = np.unique(np.asarray(frequencies, dtype=float).ravel())
-    problem = frequency_problem(f)
-    if problem is not None:
-        raise ParameterError([problem], "multisine")
+    values, problems = frequency_list(frequencies)
+    if problems:
+        raise ParameterError(problems, "multisine")
+    f = np.unique(np.asarray(values))
     m = 1
     if f.size > 1:
         m = max(1, int(math.ceil(f[0] / float(np.min(np.diff(f))) - 1e-9)))

@@ -8,6 +8,7 @@ import numpy as np
 
 from ...physics import AirsuspError, Violation
 from ...physics.rules import raise_all, violation
+from ..settings import frequency_list
 
 
 class RoadSpecError(AirsuspError, ValueError):
@@ -27,19 +28,11 @@ def road_settings(*settings: Tuple, also: Sequence[Optional[Violation]] = ()) ->
     return [(s[4] if len(s) > 4 else float)(python_number(s[1])) for s in settings]
 
 
-def line_frequency_problems(values: Sequence[float]) -> Tuple[Optional[np.ndarray], List[Violation]]:
-    """Line frequencies [Hz] (a non-empty list, each finite and > 0) and every problem of them; the
-    frequencies are None when there is one."""
-    try:
-        f = np.asarray(values, dtype=float).ravel()
-    except (TypeError, ValueError):
-        return None, [Violation("frequencies", values, "Hz", "a non-empty list of frequencies")]
-    if f.size == 0:
-        return None, [Violation("frequencies", [], "Hz", "a non-empty list of frequencies")]
-    problems = [v for v in (violation(f"frequencies[{i}]", float(x), "Hz", "positive") for i, x in enumerate(f))
-                if v is not None]
-    return (None if problems else f), problems
-
+def line_frequencies(values: Any) -> Tuple[Optional[np.ndarray], List[Violation]]:
+    """A road's line frequencies [Hz], by the sweeps' rule (:func:`~airsusp_fmu.host.settings.frequency_list`):
+    ``(the array, [])``, or ``(None, every problem)``."""
+    f, problems = frequency_list(values)
+    return (None if f is None else np.asarray(f)), problems
 
 
 class Road:

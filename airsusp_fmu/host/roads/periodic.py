@@ -9,7 +9,7 @@ import numpy as np
 
 from ...physics import Violation
 from ...physics.rules import integer_at_least, raise_all, violation
-from .base import Road, line_frequency_problems, road_settings
+from .base import Road, line_frequencies, road_settings
 
 
 # --------------------------------------------------------------------------- periodic
@@ -55,7 +55,7 @@ class Multisine(Road):
 
     def __init__(self, frequencies: Sequence[float], amplitudes: Union[float, Sequence[float]],
                  phases: Optional[Sequence[float]] = None):
-        f, problems = line_frequency_problems(frequencies)
+        f, problems = line_frequencies(frequencies)
         a = np.asarray(amplitudes, dtype=float)
         ph = None if phases is None else np.asarray(phases, dtype=float)
         if f is not None and a.ndim and a.shape != f.shape:
@@ -108,7 +108,7 @@ class SteppedSine(Road):
     """
 
     def __init__(self, amplitude: float, frequencies: Sequence[float], cycles: int = 10):
-        f, problems = line_frequency_problems(frequencies)
+        f, problems = line_frequencies(frequencies)
         self.amplitude, self.cycles = road_settings(("amplitude", amplitude, "m", "finite"),
                                                     ("cycles", cycles, "", integer_at_least(1), int), also=problems)
         self.frequencies = f
