@@ -7,7 +7,9 @@
    path (``engine="python"``), linearized and nonlinear BPR quarter-car [us/step].
    Target: the engine within 2x of the bare C loop.
 2. **A 60-frequency 0.1-10 Hz BPR sweep, native, in this process** (``sweep(..., jobs=1)``), engine c
-   against python, linearized and nonlinear; best of ``--repeat``. Target: at most 30 ms.
+   against python, linearized and nonlinear; best of ``--repeat``. Target: at most 30 ms. Beside it, the
+   floor: a bare C loop doing that sweep's own FMI calls (each frequency from fmi2Reset, the periods the
+   sweep needed), i.e. what the FMU's fmi2DoStep costs for those steps, which no driver can go below.
 3. **Design space**: ``sweep_batch`` of native linearized BPR (R and V_D0 x0.5 to x2) and FAV (R and V_A0
    x0.5 to x2) quarter-cars, ``--variants`` in all (default 10,000, half each) x 30 frequencies on 2
    processes; and ``--nonlinear`` (default 1,000) BPR variants with the ISO 6358 orifice at 10 mm (C and
@@ -100,6 +102,68 @@ int main(int argc, char **argv) {
 """
 
 
+BARE_SWEEP = r"""
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+typedef void *(*inst_t)(const char *, int, const char *, const char *, const void *, int, int);
+typedef int (*c_t)(void *);
+typedef int (*b_t)(void *, const unsigned *, size_t, const int *);
+typedef int (*setup_t)(void *, int, double, double, int, double);
+typedef int (*r_t)(void *, const unsigned *, size_t, double *);
+typedef int (*ds_t)(void *, double, double, int);
+struct cb { void *l, *a, *f, *s, *e; };
+static double now(void) { struct timespec ts; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
+/* usage: sweep <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized>, then lines
+   "<frequency [Hz]> <periods> <N>" on stdin: for each, fmi2Reset, initialization, and periods x N steps of a 1 cm
+   sine at h = 1 / (f N) (the road precomputed per frequency, as the engine does); prints the CPU time of it all */
+int main(int argc, char **argv) {
+    void *h = dlopen(argv[1], RTLD_NOW);
+    if (!h || argc != 9) { printf("cannot load\n"); return 2; }
+    inst_t inst = (inst_t)dlsym(h, "fmi2Instantiate");
+    setup_t setup = (setup_t)dlsym(h, "fmi2SetupExperiment");
+    c_t enter = (c_t)dlsym(h, "fmi2EnterInitializationMode"), leave = (c_t)dlsym(h, "fmi2ExitInitializationMode");
+    c_t reset = (c_t)dlsym(h, "fmi2Reset");
+    b_t setb = (b_t)dlsym(h, "fmi2SetBoolean");
+    r_t setr = (r_t)dlsym(h, "fmi2SetReal"), getr = (r_t)dlsym(h, "fmi2GetReal");
+    ds_t step = (ds_t)dlsym(h, "fmi2DoStep");
+    struct cb cb = {0, 0, 0, 0, 0};
+    unsigned vin[2] = {(unsigned)atoi(argv[3]), (unsigned)atoi(argv[4])};
+    unsigned vout[2] = {(unsigned)atoi(argv[5]), (unsigned)atoi(argv[6])}, vl = (unsigned)atoi(argv[7]);
+    int lin = atoi(argv[8]), N, periods, k;
+    double f, in[2], out[2], acc = 0.0, t0, *road = NULL;
+    long steps = 0;
+    void *c = inst("bench", 1, argv[2], "", &cb, 0, 0);
+    if (!c) { printf("instantiate failed\n"); return 2; }
+    t0 = now();
+    while (scanf("%lf %d %d", &f, &periods, &N) == 3) {
+        double t = 0.0, hs = 1.0 / (f * N);
+        free(road);
+        if (!(road = malloc(sizeof(double) * (size_t)(N + 1)))) { printf("out of memory\n"); return 2; }
+        for (k = 0; k <= N; k++) road[k] = 0.01 * sin(2 * M_PI * k / N);
+        reset(c);
+        setup(c, 0, 0.0, 0.0, 0, 0.0);
+        enter(c);
+        setb(c, &vl, 1, &lin);
+        leave(c);
+        for (k = 0; k < periods * N; k++) {
+            in[0] = road[k % N];
+            in[1] = (road[k % N + 1] - road[k % N]) / hs;
+            setr(c, vin, 2, in);
+            if (step(c, t, hs, 1) > 1) { printf("step failed\n"); return 1; }
+            t += hs;
+            getr(c, vout, 2, out);
+            acc += out[0];
+        }
+        steps += (long)periods * N;
+    }
+    printf("bare_ms %.5f %ld %g\n", (now() - t0) * 1e3, steps, acc);
+    return 0;
+}
+"""
+
 def cpu_now() -> float:
     """CPU time [s] of this process, its finished children and its live ones with their finished children.
 
@@ -138,18 +202,41 @@ def best(fn, repeat):
 
 
 # ---------------------------------------------------------------------- 1. per step
-def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -> float:
-    exe = tmp / "loop"
+def _bare_program(tmp: Path, cc: str, name: str, source: str) -> Path:
+    exe = tmp / name
     if not exe.is_file():
-        (tmp / "loop.c").write_text(BARE_LOOP)
-        subprocess.run([cc, "-O2", "-o", str(exe), str(tmp / "loop.c"), "-ldl", "-lm"], check=True)
+        (tmp / f"{name}.c").write_text(source)
+        subprocess.run([cc, "-O2", "-o", str(exe), str(tmp / f"{name}.c"), "-ldl", "-lm"], check=True)
+    return exe
+
+
+def _bare_arguments(path: Path, linearized: bool) -> list:
+    """The bare programs' arguments before the last: the FMU's binary, GUID, value references, linearized."""
     with FMU(path) as fmu:
         vr = {n: v.valueReference for n, v in fmu.variables.items()}
         so = Path(extract(path)) / "binaries" / "linux64" / f"{fmu.name}.so"
         guid = fmu.model_description.guid
-    out = subprocess.run([str(exe), str(so), guid, *(str(vr[n]) for n in ("u", "du", "z", "v", "linearized")),
-                          "1" if linearized else "0", str(steps)], capture_output=True, text=True, check=True)
+    return [str(so), guid, *(str(vr[n]) for n in ("u", "du", "z", "v", "linearized")), "1" if linearized else "0"]
+
+
+def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -> float:
+    exe = _bare_program(tmp, cc, "loop", BARE_LOOP)
+    out = subprocess.run([str(exe), *_bare_arguments(path, linearized), str(steps)], capture_output=True, text=True,
+                         check=True)
     return float(out.stdout.split()[1])
+
+
+def bare_sweep_ms(path: Path, linearized: bool, result, tmp: Path, cc: str) -> float:
+    """CPU time [ms] of a bare C loop doing the FMI calls of ``result``'s stepped sine (each frequency from
+    fmi2Reset, its periods x steps per period): what the FMU's own doStep costs, below which no driver goes."""
+    exe = _bare_program(tmp, cc, "sweep", BARE_SWEEP)
+    plan = "".join(f"{float(f)!r} {int(p)} {int(n)}\n" for f, p, n in zip(result.frequency_hz, result.periods,
+                                                                     result.steps_per_period))
+    out = subprocess.run([str(exe), *_bare_arguments(path, linearized)], input=plan, capture_output=True, text=True,
+                         check=True)
+    fields = out.stdout.split()
+    assert int(fields[2]) == int(np.sum(result.periods * result.steps_per_period))
+    return float(fields[1])
 
 
 def per_step(folder: Path, repeat: int) -> None:
@@ -177,17 +264,24 @@ def per_step(folder: Path, repeat: int) -> None:
 # ---------------------------------------------------------------------- 2. a 60-frequency sweep
 def sweep60(folder: Path, repeat: int) -> None:
     path = native_path(folder, "BPRQuarterCar")
+    cc = shutil.which("gcc") or shutil.which("cc")
     print("\n2. 60-frequency 0.1-10 Hz sweep of the native BPRQuarterCar in this process (jobs=1), best of "
-          f"{repeat} [ms]")
-    for lin in (True, False):
-        t = {e: best(lambda: sweep(path, fmin=0.1, fmax=10.0, n=60, jobs=1, engine=e,
-                                   start_values={"linearized": lin}), repeat if e == "c" else 1)
-             for e in ("c", "python")}
-        dev = np.max(np.abs(t["c"][1].response - t["python"][1].response) / np.abs(t["python"][1].response))
-        print(f"   {'linear' if lin else 'nonlinear':<10} engine c {t['c'][0] * 1e3:7.1f} wall {t['c'][2] * 1e3:7.1f} "
-              f"CPU   python {t['python'][0] * 1e3:7.1f} wall {t['python'][2] * 1e3:7.1f} CPU   "
-              f"({t['python'][2] / t['c'][2]:.1f}x CPU; largest difference {dev:.1e} relative; target c <= 30 ms)",
-              flush=True)
+          f"{repeat} [ms]; floor: a bare C loop of the sweep's own FMI calls (its periods at 64 steps per period)")
+    with tempfile.TemporaryDirectory(prefix="airsusp_engine_bench_") as tmp:
+        for lin in (True, False):
+            t = {e: best(lambda: sweep(path, fmin=0.1, fmax=10.0, n=60, jobs=1, engine=e,
+                                       start_values={"linearized": lin}), repeat if e == "c" else 1)
+                 for e in ("c", "python")}
+            result = t["c"][1]
+            floor = min(bare_sweep_ms(path, lin, result, Path(tmp), cc) for _ in range(repeat))
+            dev = np.max(np.abs(result.response - t["python"][1].response) / np.abs(t["python"][1].response))
+            print(f"   {'linear' if lin else 'nonlinear':<10} engine c {t['c'][0] * 1e3:7.1f} wall "
+                  f"{t['c'][2] * 1e3:7.1f} CPU   python {t['python'][0] * 1e3:7.1f} wall {t['python'][2] * 1e3:7.1f} "
+                  f"CPU   ({t['python'][2] / t['c'][2]:.1f}x CPU; largest difference {dev:.1e} relative; target c <= "
+                  f"30 ms)", flush=True)
+            print(f"   {'':<10} floor: bare C loop {floor:7.1f} CPU for the same {int(np.sum(result.periods))} periods "
+                  f"({int(np.sum(result.periods * result.steps_per_period))} steps; engine c / bare "
+                  f"{t['c'][2] * 1e3 / floor:.2f}x)", flush=True)
 
 
 # ---------------------------------------------------------------------- 3. design space
