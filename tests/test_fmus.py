@@ -424,6 +424,28 @@ print(sum('pythonfmu-export' in line for line in open('/proc/self/maps')), r['z'
     assert mappings < 20
 
 
+def test_a_name_never_rebuilds_over_a_file_that_is_not_its_own_build(fmu_paths, tmp_path):
+    # a name in a folder that held another kind's FMU (a native one where the pythonfmu one belongs, as with
+    # fmu_dir=build/fmus/native) or a file of the user's rebuilt it there: the file a user gave was overwritten
+    import shutil
+    from airsusp_fmu.host.locate import ForeignFMUError, resolve_fmu
+    (tmp_path / "native").mkdir()
+    own = tmp_path / "native" / "FAVStrut.fmu"            # the pythonfmu FMU where the native one belongs
+    shutil.copyfile(fmu_paths["FAVStrut"], own)
+    junk = tmp_path / "BPRStrut.fmu"
+    junk.write_bytes(b"the user's own file")
+    before = own.read_bytes()
+    with pytest.raises(ForeignFMUError, match=r"FAVStrut.fmu is the pythonfmu kind of FAVStrut, where the name "
+                                              r"'FAVStrut' means its native kind \(kind = 'native'\): it is not "
+                                              r"rebuilt over; give its path"):
+        resolve_fmu("FAVStrut", fmu_dir=tmp_path, kind="native")
+    with pytest.raises(ForeignFMUError, match=r"BPRStrut.fmu is not an FMU built by airsusp-fmu \(it has no build "
+                                              r"stamp\)"):
+        resolve_fmu("BPRStrut", fmu_dir=tmp_path)
+    assert own.read_bytes() == before and junk.read_bytes() == b"the user's own file"
+    assert resolve_fmu(own) == own.resolve()              # by its path it opens as it is
+
+
 def test_fmus_are_stamped_with_their_sources(fmu_paths, tmp_path):
     import json
     import zipfile

@@ -121,6 +121,15 @@ def read_stamp(fmu: Path) -> Optional[Dict[str, Any]]:
     return stamp if isinstance(stamp, dict) else None
 
 
+def stamp_kind(fmu: Path) -> Optional[str]:
+    """The kind of FMU this project built at ``fmu`` by its build stamp: ``"python"`` (pythonfmu; its stamp names
+    no kind), ``"native"`` or another kind the stamp names, or None for a file that is not one of ours."""
+    stamp = read_stamp(fmu)
+    if stamp is None or "source_hash" not in stamp:
+        return None
+    return str(stamp.get("kind", "python"))
+
+
 def build_each(names, make: Callable[[str], Path], check: bool, quiet: bool, label: str = "") -> Dict[str, Path]:
     """``{name: make(name)}`` for each name, each validated with fmpy when ``check``; one BuildError lists
     every problem of every FMU (``label`` marks the kind in it) once all are built."""

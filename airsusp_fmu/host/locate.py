@@ -20,7 +20,7 @@ from ..physics import AirsuspError
 from .archive import check_archive
 from .scratch import remove_at_exit
 
-__all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "resolve_fmu", "read_description",
+__all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "resolve_fmu", "read_description",
            "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
 
 #: the interfaces the driver runs: co-simulation and Model Exchange (by its CLI names)
@@ -43,6 +43,12 @@ class CorruptFMUError(AirsuspError, ValueError):
     """A ``.fmu`` file that is not a readable FMU archive (not a zip file, or no valid modelDescription.xml)."""
 
 
+class ForeignFMUError(AirsuspError, ValueError):
+    """Where a model identifier's FMU belongs there is a file that is not that FMU as this project builds it
+    (another kind, or a file this project did not build): a name builds and rebuilds only the project's own
+    FMUs, so the file is not rebuilt over."""
+
+
 
 
 def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool = True,
@@ -58,7 +64,8 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
         Folder of built FMUs for a name (default ``build/fmus``).
     build : bool
         Build a named FMU into ``fmu_dir`` when it is missing there, or rebuild it when it was
-        built from other sources than the installed package's (its stamp does not match).
+        built from other sources than the installed package's (its stamp does not match). Only the
+        project's own build of that kind is rebuilt over: any other file there is refused.
     quiet : bool
         No build output.
     kind : {"python", "native"}
@@ -77,6 +84,8 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
         A path that does not exist, or a name that is not one of the project's FMUs.
     UnsafeArchiveError
         A member name that would unpack outside the folder, a link, a size over the bound (every rule broken).
+    ForeignFMUError
+        A name whose place in ``fmu_dir`` holds another kind's FMU or a file this project did not build.
     """
     text = os.fspath(fmu)
     p = Path(text)
@@ -97,6 +106,8 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
         return _fmi3_path(folder, text, build, quiet, max_unzipped_size)
     path = fmu_path(folder, text, kind)
     if not path.is_file() or (build and not _is_current(path, kind)):
+        if path.exists():
+            _refuse_foreign(path, text, kind)
         if not build:
             raise FMUNotFoundError(f"{path} is missing: build it with `airsusp-fmu build --kind {kind} --out {folder}`")
         # the one place the driver reaches into the export layer: a named FMU is built on demand
@@ -114,6 +125,25 @@ def _fmi3_path(folder: Path, name: str, build: bool, quiet: bool, max_unzipped_s
         from ..export.build import build_all
         build_all(folder, names=[name], quiet=quiet, kind="native", fmi="3")
     return _admitted(path.resolve(), max_unzipped_size)
+
+
+#: the kinds as a message names them
+_KIND_NAMES = {"python": "pythonfmu", "native": "native"}
+
+
+def _refuse_foreign(path: Path, name: str, kind: str) -> None:
+    """Raise :class:`ForeignFMUError` unless ``path`` is this project's build of ``name`` as ``kind`` (which a
+    build may replace when its sources changed)."""
+    from ..export.common import stamp_kind
+    found = stamp_kind(path) if path.is_file() else None
+    if found == kind:
+        return
+    what = (f"the {_KIND_NAMES.get(found, found)} kind of {name}" if found is not None
+            else "not an FMU built by airsusp-fmu (it has no build stamp)")
+    raise ForeignFMUError(f"{path} is {what}, where the name {name!r} means its {_KIND_NAMES[kind]} kind "
+                          f"(kind = {kind!r}): it is not rebuilt over; give its path to open it as it is, or "
+                          f"a fmu_dir that holds the {_KIND_NAMES[kind]} FMUs (the native ones are in its "
+                          f"native/ folder)")
 
 
 def _admitted(path: Path, max_unzipped_size=None) -> Path:
