@@ -20,8 +20,8 @@ from ..physics import AirsuspError
 from .archive import check_archive
 from .scratch import remove_at_exit
 
-__all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "resolve_fmu", "read_description",
-           "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
+__all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "resolve_fmu",
+           "read_description", "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
 
 #: the interfaces the driver runs: co-simulation and Model Exchange (by its CLI names)
 INTERFACES = {"cs": "co-simulation", "me": "Model Exchange"}
