@@ -165,6 +165,19 @@ def test_spec_errors_name_the_valid_choices():
         R.parse_road("iso8608:class=Q")
 
 
+@pytest.mark.parametrize("spec,needle", [
+    ("stepped:amplitude=0.01", "road stepped needs frequencies [Hz, slash-separated (0.5/1/2)]"),
+    ("multisine", "road multisine needs frequencies [Hz, slash-separated], amplitude [m per line]"),
+    ("multisine:frequencies=1/2", "road multisine needs amplitude [m per line]: e.g. multisine:amplitude=0.01"),
+    (None, "road spec = None: a text KIND:key=value"), (5, "road spec = 5: a text KIND:key=value")])
+def test_a_spec_without_a_key_its_road_needs_names_the_key(spec, needle):
+    # a stepped or multisine spec without its frequencies (or amplitude) raised the constructor's raw TypeError,
+    # a traceback on the command line; a spec that is no text raised AttributeError
+    with pytest.raises(R.RoadSpecError) as exc:
+        R.parse_road(spec)
+    assert needle in str(exc.value)
+
+
 def test_spec_defaults():
     road = R.parse_road("iso8608")
     assert road.road_class == "C" and road.duration == pytest.approx(10.0)

@@ -2,8 +2,8 @@
 key's parameter, converter and unit, and :func:`parse_road`."""
 from __future__ import annotations
 
+import inspect
 from typing import Any, Dict, List, Optional, Sequence, Tuple
-
 
 from .base import Road, RoadSpecError
 from .csv_road import CSVRoad
@@ -65,6 +65,8 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
         does not convert; :class:`~airsusp_fmu.physics.ParameterError` for a
         value that breaks a rule; :class:`RoadCSVError` for a CSV that cannot be used.
     """
+    if not isinstance(spec, str):
+        raise RoadSpecError(f"road spec = {spec!r}: a text KIND:key=value,... (e.g. sine:amplitude=0.01,frequency=1.5)")
     text = spec.strip()
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
@@ -95,4 +97,18 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
             kwargs[pname] = conv(value.strip())
         except ValueError:
             raise RoadSpecError(f"road {kind}: {key} = {value.strip()!r} is not a valid value ({unit})") from None
+    missing = [key for key, (pname, _, unit) in keys.items() if pname not in kwargs and pname in _required(factory)]
+    if missing:
+        raise RoadSpecError(f"road {kind} needs " + ", ".join(f"{k} [{keys[k][2]}]" for k in missing)
+                            + f": e.g. {kind}:" + ",".join(f"{k}={_EXAMPLES.get(k, '...')}" for k in missing))
     return factory(**kwargs)
+
+
+#: example values of the keys a road kind cannot do without
+_EXAMPLES = {"frequencies": "0.5/1/2", "amplitude": "0.01"}
+
+
+def _required(factory) -> List[str]:
+    """The parameters of a road class that have no default."""
+    return [n for n, p in inspect.signature(factory).parameters.items()
+            if p.default is inspect.Parameter.empty and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
