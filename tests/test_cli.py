@@ -53,7 +53,11 @@ def test_help_at_every_level(capsys):
     (["sweep", "{fmu}", "--fmin", "-1", "--out", "x.csv"], "--fmin = -1 Hz violates the rule: finite and > 0"),
     (["sweep", "{fmu}", "--set", "M=300", "--jobs", "1", "--out", "x.csv"], "levelled"),  # refused at init
     (["sweep", "{fmu}", "--output", "bogus", "--out", "x.csv"], "bogus is not an output of BPRQuarterCar; its "
-                                                                 "outputs: z, v, a, F, stroke"),
+                                                                 "outputs are z, v, a, F, stroke"),
+    (["simulate", "{fmu}", "--road", "sine", "--duration", "1", "--outputs", "z,v,z", "--out", "x.csv"],
+     "--outputs: outputs of BPRQuarterCar: outputs = 'z' violates the rule: each output named once (here 2 times)"),
+    (["simulate", "{fmu}", "--road", "stepped:amplitude=0.01", "--duration", "1", "--out", "x.csv"],
+     "road stepped needs frequencies"),
     (["sweep", "{fmu}", "--stiffness", "--jobs", "1", "--out", "x.csv"], "only for a strut's F_dyn"),
     (["info", "BPRQuarterCar", "--fmu-dir", "{fmu}"], "is a file, not a folder of FMUs"),
     (["simulate", "{fmu}", "--road", "wave:a=1", "--duration", "1", "--out", "x.csv"], "road kind 'wave'"),

@@ -210,6 +210,22 @@ def test_an_unknown_output_is_said_to_be_no_output(fmus):
     assert all(o in text for o in fmu.outputs) and "None" not in text
 
 
+def test_outputs_are_one_name_or_a_list_of_names_each_named_once(fmus):
+    # a text was read letter by letter ("zv" gave z and v), a name given twice failed inside numpy after the run
+    fmu = fmus["BPRQuarterCar"]
+    assert fmu.simulate(Sine(0.01, 1.0), 0.02, outputs="z").dtype.names == ("time", "u", "du", "z")
+    with pytest.raises(UnknownOutputError, match="^zv is not an output of BPRQuarterCar"):
+        fmu.simulate(Sine(0.01, 1.0), 0.02, outputs="zv")
+    with pytest.raises(ParameterError, match=r"outputs = 'z' violates the rule: each output named once \(here 3 "
+                                             r"times\)") as exc:
+        fmu.simulate(Sine(0.01, 1.0), 0.02, outputs=["z", "v", "z", "z"])
+    assert len(exc.value.violations) == 1
+    with pytest.raises(ParameterError, match="outputs = 5 violates the rule: an output's name or a list of them"):
+        fmu.simulate(Sine(0.01, 1.0), 0.02, outputs=5)
+    with pytest.raises(UnknownOutputError, match="^1 is not an output"):
+        fmu.simulate(Sine(0.01, 1.0), 0.02, outputs=[1])
+
+
 def test_a_failed_sweep_names_the_fmu_the_frequency_and_the_fmu_message(fmu_paths):
     task = SweepTask(fmu_paths["BPRQuarterCar"], [1.0, 1.5], amplitude=0.5)     # 0.5 m: beyond the stroke
     for jobs in (1, 2):

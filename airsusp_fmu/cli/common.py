@@ -375,13 +375,13 @@ def start_values(args, fmu) -> dict:
 
 
 def check_output_names(args, fmu, option: str, names: List[str]) -> List[str]:
-    """``names``, each an output of the FMU (else a usage error listing its outputs)."""
-    bad = [o for o in names if o not in fmu.outputs]
-    if bad:
-        what = "is not an output" if len(bad) == 1 else "are not outputs"
-        raise usage(args.command, f"{option}: {', '.join(bad)} {what} of {fmu.name}; "
-                                  f"its outputs: {', '.join(fmu.outputs)}")
-    return names
+    """``names``, each an output of the FMU named once (the instance's rule, ``FMUInstance.check_outputs``),
+    else a usage error saying why."""
+    from ..physics import ParameterError
+    try:
+        return fmu.check_outputs(names)
+    except ParameterError as exc:
+        raise usage(args.command, f"{option}: {exc}") from None
 
 
 def save_plot(fig, path: Path) -> None:

@@ -120,7 +120,7 @@ class UnknownOutputError(ParameterError):
     def __init__(self, names: Sequence[str], fmu: str, outputs: Sequence[str]):
         super().__init__([Violation(n, n, "", f"an output of {fmu}") for n in names], f"outputs of {fmu}")
         self.names, self.outputs = list(names), list(outputs)
-        what = ", ".join(self.names)
+        what = ", ".join(map(str, self.names))
         self.args = (f"{what} {'is' if len(self.names) == 1 else 'are'} not an output of {fmu}; "
                      f"its outputs are {', '.join(self.outputs)}",)
 
