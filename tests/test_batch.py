@@ -271,3 +271,13 @@ def test_connect_without_dask_says_how_to_install_it(monkeypatch):
         connect("tcp://127.0.0.1:8786")
     assert isinstance(exc.value, ImportError)
     assert "needs dask.distributed" in str(exc.value) and "pip install 'airsusp-fmu[dask]'" in str(exc.value)
+
+
+def test_none_for_tol_and_amplitude_means_their_defaults(fmu_paths):
+    # driver.md: None means the default; tol=None passed the check and then failed in every worker (float(None))
+    path = fmu_paths["BPRQuarterCar"]
+    default = sweep(path, [1.0], jobs=1)
+    given = sweep(path, [1.0], tol=None, amplitude=None, jobs=1)
+    assert given.response.tolist() == default.response.tolist() and given.amplitude == 0.01
+    task = SweepTask(path, [1.0], tol=None, amplitude=None)
+    assert (task.tol, task.amplitude) == (2e-5, 0.01)

@@ -83,6 +83,13 @@ class SweepTask:
     max_periods: Optional[int] = None
     extrapolate: bool = False
 
+    def __post_init__(self) -> None:
+        # None means the default (driver.md): for these two, the default's value, which every later step reads
+        if self.amplitude is None:
+            self.amplitude = DEFAULT_AMPLITUDE
+        if self.tol is None:
+            self.tol = DEFAULT_TOL
+
     @property
     def settings(self) -> MeasureSettings:
         return MeasureSettings(amplitude=self.amplitude, steps_per_period=self.steps_per_period, tol=self.tol,
