@@ -2,6 +2,7 @@
 `-`, a device, a FIFO, a socket and a symlink mean; CSV tables any reader opens, their metadata in a sidecar."""
 from __future__ import annotations
 
+import math
 import os
 import socket
 import stat
@@ -275,3 +276,23 @@ def test_a_figure_is_saved_whole_or_not_at_all(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="No space left"):
         save(fig, good)
     assert good.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["fig.png"]
+
+
+def test_a_csv_sidecar_writes_non_finite_numbers_and_refuses_the_unwritable_before_the_csv(tmp_path):
+    # a sidecar with an inf raised after its CSV was written (a CSV with no sidecar, or beside the old one);
+    # an object JSON cannot hold did the same; an array with no named columns failed inside numpy
+    import json
+    from airsusp_fmu.host.tables import read_sidecar, write_csv
+    data = np.zeros(3, dtype=[("time", float), ("z", float)])
+    path = tmp_path / "t.csv"
+    write_csv(data, path, metadata={"tau": math.inf, "low": -math.inf, "gap": math.nan, "n": np.int64(2)})
+    side = read_sidecar(path)
+    assert (side["tau"], side["low"], side["gap"], side["n"]) == ("inf", "-inf", "nan", 2)
+    before = (path.read_bytes(), (tmp_path / "t.csv.json").read_bytes())
+    with pytest.raises(TypeError, match="cannot be written to a JSON sidecar"):
+        write_csv(data[:1], path, metadata={"x": object()})
+    assert (path.read_bytes(), (tmp_path / "t.csv.json").read_bytes()) == before
+    with pytest.raises(TypeError, match="write_csv takes a structured array"):
+        write_csv(np.zeros((3, 2)), tmp_path / "u.csv")
+    assert not (tmp_path / "u.csv").exists()
+    assert json.loads((tmp_path / "t.csv.json").read_text())["rows"] == 3

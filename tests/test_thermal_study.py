@@ -101,6 +101,36 @@ def test_command_refuses_bad_options_in_one_line(tmp_path, capsys):
 
 
 @pytest.mark.closed_form
+def test_an_adiabatic_wall_writes_the_whole_study(tmp_path):
+    # h_w = 0 (the help's ">= 0") gives tau = inf: the sidecar's JSON refused it after thermal.md and the CSV
+    # were written, the folder left half rewritten and the command exited 2
+    out = tmp_path / "study"
+    assert cli(["thermal", "--out", str(out), "--no-drive", "--h-w", "0", "--n", "5", "-q"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["thermal.md", "thermal_spectrum.csv", "thermal_spectrum.csv.json", "thermal.png"])
+    study = read_sidecar(out / "thermal_spectrum.csv")["study"]
+    assert study["tau"]["BPR"]["S"] == "inf" and study["transition_hz"]["BPR"] == 0.0
+
+
+@pytest.mark.closed_form
+def test_a_drive_too_short_for_its_steady_state_is_refused_before_anything_runs(tmp_path, capsys):
+    # the steady state is the last fifth of the drive over 1 s blocks: 2.5 s gave NaN results that the sidecar
+    # refused (exit 2, half-written files), 0.5 s "stopped the drive before its second block" with no reason
+    from airsusp_fmu.thermal import DriveSpec
+    from airsusp_fmu.thermal.drive import drive_violations
+    out = tmp_path / "study"
+    for duration in ("0.5", "2.5", "4.99"):
+        assert cli(["thermal", "--out", str(out), "--duration", duration, "--n", "3", "-q"]) == 2
+        err = capsys.readouterr().err
+        assert (f"--duration: duration = {float(duration)!r} s violates the rule: finite and >= 5.0 (the steady "
+                f"state is the drive's last 20%, at least two blocks of record_step = 1 s)") in err
+        assert not out.exists()
+    assert drive_violations(DriveSpec(duration=5.0)) == []
+    assert [v.name for v in drive_violations(DriveSpec("Q", speed=-1.0, duration=2.0, seed=-1))] == \
+        ["duration", "class", "speed", "seed"]        # the road's length (speed x duration) is not named again
+
+
+@pytest.mark.closed_form
 def test_sampled_road_is_the_iso8608_road_on_the_grid():
     # sum_i a_i cos(2 pi n_i v t + phi_i) by complex rotations per block equals the road's own sum to rounding
     from airsusp_fmu.host.roads import ISO8608Road

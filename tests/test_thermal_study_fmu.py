@@ -69,5 +69,5 @@ def test_a_stopped_drive_is_kept_with_its_reason(drive, tmp_path):
 
 def test_a_drive_on_a_model_without_heat_is_refused(fmu_dir):
     with pytest.raises(ThermalFMUError, match="no thermal"):
-        warm_drive(DriveSpec(duration=1.0), fmu_dir=fmu_dir, kind="python", models={"BPR": "PassiveQuarterCar"},
+        warm_drive(DriveSpec(duration=5.0), fmu_dir=fmu_dir, kind="python", models={"BPR": "PassiveQuarterCar"},
                    jobs=1)

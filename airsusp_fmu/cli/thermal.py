@@ -24,7 +24,7 @@ DESCRIPTION = ("The heat in the chambers of the paper's BPR and FAV designs. (a)
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The ``thermal`` options."""
     from ..catalog import FMU_KINDS
-    from ..thermal.drive import DRIVE_STEP
+    from ..thermal.drive import DRIVE_STEP, STEADY_FRACTION
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--h-w", type=float, default=None, metavar="W_M2K",
                    help="wall heat-transfer coefficient h_w [W/(m2.K)], >= 0 (default the designs' and FMUs', "
@@ -40,7 +40,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     b.add_argument("--no-drive", action="store_true", help="no drive: part (a) and the 393 K drift only")
     b.add_argument("--road-class", default="C", metavar="CLASS", help="ISO 8608 road class A to H (C)")
     b.add_argument("--speed", type=float, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
-    number_option(b, "--duration", "duration", float, default=600.0, metavar="S")
+    number_option(b, "--duration", "duration", float, default=600.0, metavar="S",
+                  extra=f"; at least {1.0 / STEADY_FRACTION:g} s: the steady state is the last fifth, two 1 s blocks")
     number_option(b, "--step", "step", float, default=DRIVE_STEP, metavar="S")
     b.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
     b.add_argument("--one-mass", action="store_true",
@@ -63,20 +64,21 @@ def register(subparsers) -> None:
     p.set_defaults(handler=run_thermal)
 
 
+#: the drive's settings (thermal.drive.drive_violations) by the option that gives each
+_DRIVE_OPTIONS = {"class": "--road-class", "speed": "--speed", "seed": "--seed", "duration": "--duration",
+                  "step": "--step", "h_w": "--h-w"}
+
+
 def _problems(args) -> List[Tuple[str, object]]:
-    """Every bad option the settings table does not check, as (option, violation)."""
-    from ..host.roads import iso8608_gd0
-    from ..physics.errors import ParameterError
+    """Every bad option the settings table does not check, as (option, violation): the drive's by its own rule."""
     from ..physics.rules import integer_at_least, violation
+    from ..thermal import DriveSpec
+    from ..thermal.drive import drive_violations
     found = [("--h-w", violation("h_w", args.h_w, "W/(m2.K)", "nonneg")) if args.h_w is not None else ("", None),
              ("--fmu-points", violation("fmu_points", args.fmu_points, "", integer_at_least(0)))]
     if not args.no_drive:
-        try:
-            iso8608_gd0(args.road_class)
-        except ParameterError as exc:
-            found += [("--road-class", v) for v in exc.violations]
-        found += [("--speed", violation("speed", args.speed, "m/s", "positive")),
-                  ("--seed", violation("seed", args.seed, "", integer_at_least(0)))]
+        spec = DriveSpec(str(args.road_class).strip().upper(), args.speed, args.duration, args.seed, args.step)
+        found += [(_DRIVE_OPTIONS.get(v.name, v.name), v) for v in drive_violations(spec) if v.name != "h_w"]
     return [(o, v) for o, v in found if v is not None]
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Mapping, Optional, Union
@@ -60,21 +61,50 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
     [{"name", "unit"}], "comment"?, ...metadata}``.
     """
     path = Path(path)
-    names = data.dtype.names
+    names = getattr(getattr(data, "dtype", None), "names", None)
+    if not names:
+        raise TypeError(f"write_csv takes a structured array (named columns), not {type(data).__name__}"
+                        + (f" of dtype {data.dtype}" if hasattr(data, "dtype") else ""))
     cols = (np.column_stack([np.asarray(data[n], dtype=float) for n in names]) if len(data)
             else np.empty((0, len(names))))
-    with atomic_write(path, "w") as fh:
-        np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="", fmt=fmt)
     side = sidecar_path(path)
+    doc = None
     if side is not None and (comment is not None or units is not None or metadata is not None):
-        doc = {"format": SIDECAR_FORMAT, "csv": path.name, "rows": int(len(data)), "sha256": _sha256(path),
+        doc = {"format": SIDECAR_FORMAT, "csv": path.name, "rows": int(len(data)), "sha256": "",
                "columns": [{"name": n, "unit": (units or {}).get(n, "")} for n in names]}
         if comment is not None:
             doc["comment"] = str(comment)
         doc.update(metadata or {})
+        doc = json_ready(doc)
+        json.dumps(doc, allow_nan=False)        # what cannot be written fails here, before the CSV is
+    with atomic_write(path, "w") as fh:
+        np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="", fmt=fmt)
+    if doc is not None:
+        doc["sha256"] = _sha256(path)
         with atomic_write(side, "w") as fh:
-            fh.write(json.dumps(doc, indent=2, allow_nan=False, default=_plain) + "\n")
+            fh.write(json.dumps(doc, indent=2, allow_nan=False) + "\n")
     return path
+
+
+#: how a sidecar writes a number JSON has no literal for
+NON_FINITE_JSON = {math.inf: "inf", -math.inf: "-inf"}
+
+
+def json_ready(value: Any) -> Any:
+    """``value`` with every mapping, list and tuple made of JSON's own types: numpy scalars and arrays as numbers
+    and lists, paths as strings, and a float that is not finite as the string ``"inf"``, ``"-inf"`` or
+    ``"nan"`` (JSON has no literal for them). Anything else that JSON cannot hold is a TypeError naming it."""
+    if isinstance(value, Mapping):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, (np.generic, np.ndarray, os.PathLike)):
+        return json_ready(_plain(value))
+    if isinstance(value, float) and not math.isfinite(value):
+        return NON_FINITE_JSON.get(value, "nan")
+    if value is None or isinstance(value, (str, int, float, bool)):
+        return value
+    raise TypeError(f"{value!r} ({type(value).__name__}) cannot be written to a JSON sidecar")
 
 
 def csv_text(value: Any) -> str:

@@ -133,6 +133,12 @@ def in_range(lo: float, hi: float, lo_open: bool = False, hi_open: bool = False)
     return Rule(f"range {lo}..{hi}", text, test, fmi_min=lo, fmi_max=hi, c_test=c_test)
 
 
+def at_least(lo: float, why: str = "") -> Rule:
+    """A finite number >= ``lo`` (``why`` is added to the text in brackets)."""
+    text = f"finite and >= {format_number(lo)}" + (f" ({why})" if why else "")
+    return Rule(f">= {lo}", text, lambda v, c: v >= lo, fmi_min=lo, c_test=f"v >= {float(lo)!r}")
+
+
 def greater_than(lo: float, why: str = "") -> Rule:
     """A finite number > ``lo`` (``why`` is added to the text in brackets)."""
     text = f"finite and > {format_number(lo)}" + (f" ({why})" if why else "")

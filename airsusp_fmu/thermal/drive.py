@@ -18,7 +18,8 @@ import numpy as np
 
 from ..host.roads import Road
 from ..host.simulation import grid_steps
-from ..physics.rules import check, integer_at_least, raise_all, violation
+from ..physics import ParameterError, Violation
+from ..physics.rules import at_least, check, integer_at_least, raise_all, violation
 from .spectrum import ThermalFMUError, require_thermal
 
 __all__ = ["DriveSpec", "WarmingRun", "warm_drive", "run_warming", "SampledRoad", "iso8608_samples", "DRIVE_MODELS", "TEMPERATURES", "HEATED",
@@ -55,14 +56,34 @@ class DriveSpec:
         return ISO8608Road(self.road_class, self.speed, self.speed * self.duration, self.seed)
 
     def check(self) -> "DriveSpec":
-        raise_all([violation("duration", self.duration, "s", "positive"),
-                   violation("step", self.step, "s", "positive")], "thermal drive")
-        self.road()
+        """This drive, when it can run; else one ParameterError naming every problem (:func:`drive_violations`)."""
+        raise_all(drive_violations(self), "thermal drive")
         return self
 
     def describe(self) -> str:
         return (f"ISO 8608 class {self.road_class} road at {self.speed:g} m/s for {self.duration:g} s "
                 f"({self.speed * self.duration:g} m, seed {self.seed})")
+
+
+def drive_violations(spec: DriveSpec, record_step: float = 1.0, h_w: Optional[float] = None) -> List[Violation]:
+    """Every problem of a drive's settings, its road's (class, speed, seed) among them; empty when it can run.
+
+    The drive's steady state is the last :data:`STEADY_FRACTION` of it, measured over at least two blocks of
+    ``record_step`` [s]: a drive shorter than ``record_step / STEADY_FRACTION`` has none to measure.
+    """
+    problems = [violation("duration", spec.duration, "s", "positive"), violation("step", spec.step, "s", "positive"),
+                violation("record_step", record_step, "s", "positive")]
+    if h_w is not None:
+        problems.append(violation("h_w", h_w, "W/(m2.K)", "nonneg"))
+    if problems[0] is None and problems[2] is None:
+        problems.append(violation("duration", spec.duration, "s", at_least(
+            record_step / STEADY_FRACTION, f"the steady state is the drive's last {STEADY_FRACTION:.0%}, at least "
+                                           f"two blocks of record_step = {record_step:g} s")))
+        try:
+            spec.road()
+        except ParameterError as exc:            # its length is speed x duration: a bad one is theirs
+            problems += [v for v in exc.violations if v.name != "length"]
+    return [p for p in problems if p is not None]
 
 
 def iso8608_samples(road, n: int, h: float, block: int = 2048) -> Tuple[np.ndarray, np.ndarray]:
@@ -311,9 +332,7 @@ def warm_drive(spec: DriveSpec = DriveSpec(), fmu_dir=None, kind: str = "native"
     record_step : float [s]
         Length of the blocks the history is averaged over.
     """
-    spec.check()
-    raise_all([violation("record_step", record_step, "s", "positive")]
-              + ([violation("h_w", h_w, "W/(m2.K)", "nonneg")] if h_w is not None else []), "thermal drive")
+    raise_all(drive_violations(spec, record_step, h_w), "thermal drive")
     if jobs is not None:
         check("jobs", jobs, "", integer_at_least(1), where="thermal drive")
     paths = _paths(fmu_dir, kind, models, one_mass)

@@ -6,14 +6,17 @@ figure (:func:`airsusp_fmu.thermal.plots.plot_study`).
 """
 from __future__ import annotations
 
+import io
+
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
+from ..physics.rules import raise_all
 from .drift import DRIFT_KEYS, DRIFT_UNITS, drift_rows
-from .drive import TEMPERATURES, DriveSpec, WarmingRun, warm_drive
+from .drive import TEMPERATURES, DriveSpec, WarmingRun, drive_violations, warm_drive
 from .spectrum import FMAX_HZ, FMIN_HZ, StiffnessSpectrum, fmu_stiffness_points, stiffness_spectrum
 
 __all__ = ["ThermalStudy", "thermal_study", "write_study", "STUDY_FILES"]
@@ -137,6 +140,8 @@ def thermal_study(h_w: Optional[float] = None, fmin: float = FMIN_HZ, fmax: floa
     jobs : int, optional
         Processes of the drive (None: one per CPU, at most two).
     """
+    if drive is not None:            # before the spectrum's FMU points run: the drive's problems are known now
+        raise_all(drive_violations(drive, h_w=h_w), "thermal drive")
     spectrum = stiffness_spectrum(h_w=h_w, fmin=fmin, fmax=fmax, n=n)
     if len(fmu_points):
         spectrum = fmu_stiffness_points(spectrum, fmu_points, fmu_dir=fmu_dir, kind=kind, progress=progress)
@@ -153,11 +158,14 @@ def write_study(study: ThermalStudy, folder, metadata: Optional[Dict[str, Any]] 
     from ..host.tables import write_csv
     from .plots import plot_study
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
     meta = dict(metadata or {}, study=study.summary())
     paths = [folder / f for f in STUDY_FILES]
-    with atomic_write(paths[0]) as fh:
-        fh.write(study.to_markdown())
+    # everything that can fail short of the disk is done before the first file is replaced: the report and the
+    # figure are made in memory, and each CSV checks its sidecar before it writes (write_csv)
+    report = study.to_markdown()
+    figure = io.BytesIO()
+    plot_study(study).savefig(figure, format="png", dpi=110)
+    folder.mkdir(parents=True, exist_ok=True)
     spec = study.spectrum
     write_csv(spec.table(), paths[1], units={k: spec.units(k) for k in spec.table().dtype.names}, metadata=meta)
     table = study.drive_table()
@@ -165,7 +173,8 @@ def write_study(study: ThermalStudy, folder, metadata: Optional[Dict[str, Any]] 
     if table is not None:
         write_csv(table, paths[2], units=study.drive_units(), metadata=meta)
         written.append(paths[2])
-    fig = plot_study(study)
+    with atomic_write(paths[0]) as fh:
+        fh.write(report)
     with atomic_write(paths[3], "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110)
+        fh.write(figure.getvalue())
     return written + [paths[3]]
