@@ -94,3 +94,19 @@ def test_compare_names_every_bad_setting_before_any_run():
     assert [v.name for v in exc.value.violations] == ["class", "speed", "factors[0]", "jobs", "kind", "engine"]
     with pytest.raises(TypeError, match="compare takes a RoadSpec"):
         compare("C")
+
+
+@pytest.mark.parametrize("kwargs,shown", [
+    ({"factors": 2.0}, "factors = 2.0 violates the rule: a non-empty list of factors > 0"),
+    ({"factors": "1,2"}, "factors = '1,2' violates the rule: a non-empty list of factors > 0"),
+    ({"models": {"XYZ": "BPRQuarterCar2"}}, "models = 'XYZ' violates the rule: a suspension label: one of BPR, FAV, "
+                                            "passive"),
+    ({"models": {}}, "models = {} violates the rule: at least one of BPR, FAV, passive"),
+    ({"models": ["BPR"]}, "models = ['BPR'] violates the rule: a mapping of suspension labels")])
+def test_compare_refuses_factors_and_models_it_cannot_run(kwargs, shown):
+    # one number as factors raised TypeError, a text was split into characters; a label that is no suspension
+    # was left out without a word (a Comparison of no runs)
+    from airsusp_fmu.ride.compare import compare
+    with pytest.raises(ParameterError) as exc:
+        compare(RoadSpec("C", 20.0, 20.0, 1), **kwargs)
+    assert shown in str(exc.value)

@@ -117,10 +117,14 @@ def model_for(suspension: Suspension, available: Sequence[str]) -> str:
     return suspension.two_mass if suspension.two_mass in available else suspension.one_mass
 
 
-def _factor_problems(factors: Sequence[float]) -> List[Optional[Violation]]:
-    if not factors:
-        return [Violation("factors", [], "1", "a non-empty list of factors > 0")]
-    return [violation(f"factors[{i}]", f, "1", "positive") for i, f in enumerate(factors)]
+def _factor_problems(factors: Any) -> List[Optional[Violation]]:
+    listed = (not isinstance(factors, (str, bytes, Mapping)) and hasattr(factors, "__len__")
+              and hasattr(factors, "__getitem__") and getattr(factors, "ndim", 1) == 1)
+    if not listed or not len(factors):
+        return [Violation("factors", list(factors) if listed else factors, "1", "a non-empty list of factors > 0")]
+    # numpy numbers as the Python numbers they hold, which the rule table checks
+    return [violation(f"factors[{i}]", f.item() if hasattr(f, "item") else f, "1", "positive")
+            for i, f in enumerate(factors)]
 
 
 def _factors(factors: Sequence[float]) -> Tuple[float, ...]:
@@ -356,8 +360,23 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
-def _settings_problems(road: RoadSpec, factors: Tuple[float, ...], jobs, kind: str,
-                       engine: Optional[str]) -> List[Optional[Violation]]:
+def _models_problems(models: Optional[Mapping[str, str]]) -> List[Violation]:
+    """The labels of ``models`` that are no suspension compare runs (their runs would be left out unsaid)."""
+    if models is None:
+        return []
+    labels = [s.label for s in SUSPENSIONS]
+    if not isinstance(models, Mapping):
+        return [Violation("models", models, "", f"a mapping of suspension labels ({', '.join(labels)}) to a model "
+                                                "identifier or .fmu path")]
+    problems = [Violation("models", label, "", f"a suspension label: one of {', '.join(labels)}")
+                for label in models if label not in labels]
+    if not models:
+        problems.append(Violation("models", {}, "", f"at least one of {', '.join(labels)}"))
+    return problems
+
+
+def _settings_problems(road: RoadSpec, factors: Any, jobs, kind: str,
+                       engine: Optional[str], models: Optional[Mapping[str, str]] = None) -> List[Optional[Violation]]:
     """Every problem of :func:`compare`'s settings at once (None where there is none)."""
     from ..catalog import FMU_KINDS
     from ..host.engine import engine_violation
@@ -375,7 +394,7 @@ def _settings_problems(road: RoadSpec, factors: Tuple[float, ...], jobs, kind: s
     if kind not in FMU_KINDS:
         problems.append(Violation("kind", kind, "", f"one of {', '.join(FMU_KINDS)} (the kind a model identifier "
                                                     "means)"))
-    return problems + [engine_violation(engine)]
+    return problems + [engine_violation(engine)] + _models_problems(models)
 
 
 def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FACTORS, jobs: Optional[int] = None,
@@ -413,8 +432,8 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     """
     from ..catalog import FMU_NAMES
     from ..host.fmu import FMU, resolve_fmu
+    raise_all(_settings_problems(road, factors, jobs, kind, engine, models), "compare")
     factors = tuple(factors)
-    raise_all(_settings_problems(road, factors, jobs, kind, engine), "compare")
     chosen = dict(models) if models is not None else {s.label: model_for(s, FMU_NAMES) for s in SUSPENSIONS}
     designs, opened, base = {}, {}, {}
     try:
