@@ -237,3 +237,15 @@ def test_a_long_list_of_bad_frequencies_names_ten_then_counts_the_rest():
     assert str(problems[-1]) == "frequencies = '5 more values of 15' violates the rule: finite and > 0"
     assert frequency_list(np.float64(2.0)) == ([2.0], [])     # one number is a list of one
     assert frequency_list(np.ones(10_000))[1] == []            # MAX_FREQUENCIES itself is allowed
+
+
+def test_a_log_spaced_band_fits_its_number_of_frequencies_by_one_rule():
+    # sweep(fmin=1, fmax=1, n=3) ran one frequency three times and fmax was ignored with n = 1, where the command
+    # line refused the first; both now check host.settings.band_violation
+    from airsusp_fmu.sweeps.measure import log_frequencies
+    with pytest.raises(ParameterError, match=r"fmax = 1.0 Hz violates the rule: > fmin = 1.0 Hz \(3 distinct "):
+        log_frequencies(1.0, 1.0, 3)
+    with pytest.raises(ParameterError, match=r"fmax = 2.0 Hz violates the rule: = fmin = 1.0 Hz \(one frequency"):
+        log_frequencies(1.0, 2.0, 1)
+    assert log_frequencies(2.0, 2.0, 1).tolist() == [2.0]
+    assert log_frequencies(1.0, 4.0, 3).tolist() == pytest.approx([1.0, 2.0, 4.0], rel=1e-15)

@@ -226,11 +226,12 @@ def check_numbers(args) -> None:
 
 
 def _frequency_order(args, shown):
-    """The Violation of --fmax not above --fmin (equal only for one frequency, --n 1), else None."""
-    from ..physics.errors import Violation, format_number
-    if args.fmin < args.fmax or (args.fmin == args.fmax and args.n == 1):
-        return None
-    return Violation("--fmax", shown["fmax"], "Hz", f"> --fmin = {format_number(shown['fmin'])} Hz")
+    """The Violation of --fmin, --fmax and --n that do not fit together (the API's rule,
+    :func:`~airsusp_fmu.host.settings.band_violation`), else None."""
+    from ..host.settings import band_violation
+    n = getattr(args, "n", 2)
+    return band_violation(float(args.fmin), float(args.fmax), n if n is not None else 2, ("--fmin", "--fmax"),
+                          (shown["fmin"], shown["fmax"]))
 
 
 def check_outputs(args, inputs: Sequence[Optional[Path]], folder: bool = False, sidecar: bool = False) -> None:

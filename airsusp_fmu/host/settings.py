@@ -18,7 +18,7 @@ from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_
 
 __all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "SWEEP_ACCURACY", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
-           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list"]
+           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list", "band_violation"]
 
 #: default settle tolerance: estimated remaining transient relative to the response [1]
 DEFAULT_TOL = 2e-5
@@ -55,7 +55,7 @@ SETTINGS: Dict[str, Tuple[Rule, str, str]] = {
     "amplitude": (_POSITIVE, "m", "road (quarter-car) or extension (strut) amplitude; the nonlinear models "
                                   "depend on it"),
     "fmin": (_POSITIVE, "Hz", "lowest frequency of a log-spaced sweep"),
-    "fmax": (_POSITIVE, "Hz", "highest frequency of a log-spaced sweep (>= fmin)"),
+    "fmax": (_POSITIVE, "Hz", "highest frequency of a log-spaced sweep (> fmin; = fmin for n = 1)"),
     "frequency": (_POSITIVE, "Hz", "a sweep frequency"),
     "n": (integer_in(1, MAX_FREQUENCIES), "1", "number of log-spaced frequencies"),
     "steps_per_period": (integer_at_least(MIN_STEPS_PER_PERIOD), "1",
@@ -135,6 +135,20 @@ def result_size_violation(duration: float, step: float, columns: int) -> Optiona
     return Violation("duration", duration, "s",
                      f"at most {format_number(float(longest))} s at step = {format_number(float(step))} s: a result "
                      f"holds at most {limit} rows of {columns} columns ({MAX_RESULT_BYTES // 1024 ** 3} GiB)")
+
+
+def band_violation(fmin: float, fmax: float, n: int, names: Tuple[str, str] = ("fmin", "fmax"),
+                   shown: Optional[Tuple[Any, Any]] = None) -> Optional[Violation]:
+    """The Violation of a log-spaced band of ``n`` frequencies from ``fmin`` to ``fmax`` [Hz] (each already
+    checked by :data:`SETTINGS`) whose bounds do not fit ``n``, else None: n distinct frequencies need
+    fmax > fmin, one frequency fmax = fmin. ``names`` and ``shown`` are how the caller names and shows the
+    bounds (``--fmin``, as typed)."""
+    if (fmax > fmin) if n > 1 else (fmax == fmin):
+        return None
+    lo, hi = shown if shown is not None else (fmin, fmax)
+    rule = (f"> {names[0]} = {format_number(lo)} Hz ({n} distinct frequencies)" if n > 1
+            else f"= {names[0]} = {format_number(lo)} Hz (one frequency: n = 1)")
+    return Violation(names[1], hi, "Hz", rule)
 
 
 #: the rule of a list of frequencies (a sweep's, a road's lines): the one check is :func:`frequency_list`

@@ -51,7 +51,7 @@ from ..physics.rules import raise_all
 from ..host.roads import schroeder_phases
 from .spec import (STEPS_HERMITE, STEPS_LINEAR, MeasureSettings, ResponseSpec, default_output, output_violations,
                    response_spec, steps_for)
-from ..host.settings import frequency_list, setting_violations, state_ranges
+from ..host.settings import band_violation, frequency_list, setting_violations, state_ranges
 from ..host.engine import resolve_engine
 from .stepped_c import measure_stepped_c, uses_c
 from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementError, RawSweep, SteppedPoint,
@@ -85,9 +85,7 @@ class MultisinePlan:
 def log_frequencies(fmin: float = 0.1, fmax: float = 10.0, n: int = 30) -> np.ndarray:
     """``n`` log-spaced frequencies [Hz] from ``fmin`` to ``fmax``, both included (n: <<n>>)."""
     problems = setting_violations({"fmin": fmin, "fmax": fmax, "n": n}, allow_none=False)
-    if not problems and fmax < fmin:
-        problems.append(Violation("fmax", fmax, "Hz", f">= fmin = {fmin!r} Hz"))
-    raise_all(problems, "sweep")
+    raise_all(problems or [band_violation(float(fmin), float(fmax), int(n))], "sweep")
     return np.array([float(fmin)]) if n == 1 else np.geomspace(fmin, fmax, int(n))
 
 
