@@ -288,6 +288,21 @@ def test_sweep_result_export(fmus, tmp_path):
     assert nl.to_csv(tmp_path / "n.csv").read_text().splitlines()[0] == "frequency_hz,omega_rad_s,magnitude,phase_deg"
     d = r.max_deviation()
     assert set(d) == {"magnitude", "magnitude_at_hz", "phase_deg", "phase_at_hz"}
+    # the sidecar gave every column the unit "" (the command line's had them); a .fmu path was overwritten
+    from airsusp_fmu.host.files import OutputPathError
+    from airsusp_fmu.host.tables import read_sidecar
+    side = read_sidecar(r.to_csv(tmp_path / "x.csv", extra=True, comment="a note"))
+    assert {c["name"]: c["unit"] for c in side["columns"]} == {
+        "frequency_hz": "Hz", "omega_rad_s": "rad/s", "magnitude": "1", "phase_deg": "deg", "analytic_magnitude": "1",
+        "analytic_phase_deg": "deg", "error_estimate": "1", "deviation": "1", "phase_deviation_deg": "deg",
+        "converged": "", "periods": ""}
+    assert (side["comment"], side["fmu"], side["method"], side["amplitude"]) == ("a note", "FAVQuarterCar", "stepped",
+                                                                                0.01)
+    victim = tmp_path / "victim.fmu"
+    victim.write_bytes(b"PK an FMU")
+    with pytest.raises(OutputPathError, match="results are never written over an FMU"):
+        r.to_csv(victim)
+    assert victim.read_bytes() == b"PK an FMU"
 
 
 def test_sweep_input_errors(fmus):

@@ -119,11 +119,11 @@ def cmd_sweep(args) -> int:
 def _write_result(args, res, metadata: dict) -> None:
     """The sweep's CSV (``-``: standard output) and its sidecar: each column's unit, the FMU, the settings."""
     from ..host.tables import write_csv
-    units = {"frequency_hz": "Hz", "omega_rad_s": "rad/s", "magnitude": res.unit, "phase_deg": "deg",
-             "analytic_magnitude": res.unit, "analytic_phase_deg": "deg"}
+    table = res.to_structured(extra=False)
+    units = res.units()
     meta = dict(metadata, command="sweep", quantity=res.quantity, method=res.method, amplitude=args.amplitude,
                 output=args.output, stiffness=args.stiffness)
-    write_csv(res.to_structured(extra=False), args.out, units=units, metadata=meta)
+    write_csv(table, args.out, units={n: units[n] for n in table.dtype.names}, metadata=meta)
 
 
 def _sweep_options(args, values, client) -> dict:

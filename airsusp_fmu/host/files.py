@@ -140,8 +140,8 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
         return p
     target = output_target(p, option)
     real = target.path
-    if not allow_fmu and not folder and (p.suffix.lower() == ".fmu" or real.suffix.lower() == ".fmu"):
-        raise bad("it names an FMU (.fmu); results are never written over an FMU")
+    if not allow_fmu and not folder and _names_fmu(p, real):
+        raise bad(NOT_OVER_AN_FMU)
     for inp in inputs:
         if inp is not None and (_same(p, Path(inp)) or real.resolve() == Path(inp).resolve()):
             raise bad(f"it is one of this run's inputs ({inp}); a run never overwrites what it reads")
@@ -153,6 +153,15 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
         return p
     _check_file_target(real, folder, bad)
     return p
+
+
+#: the rule of a result's path that names an FMU (the command line's check and every writer of results)
+NOT_OVER_AN_FMU = "it names an FMU (.fmu); results are never written over an FMU"
+
+
+def _names_fmu(given: Path, real: Path) -> bool:
+    """True when a result's path, or the file it leads to, is a ``.fmu``."""
+    return given.suffix.lower() == ".fmu" or real.suffix.lower() == ".fmu"
 
 
 def _check_file_target(p: Path, folder: bool, bad) -> None:
@@ -225,6 +234,8 @@ def atomic_write(path: PathLike, mode: str = "w", **open_kwargs) -> Iterator[IO]
     else:
         if target.path.is_dir():        # os.replace would fail naming the temporary file instead
             raise OutputPathError(f"{str(path)!r} cannot be written: it is a folder")
+        if _names_fmu(Path(path), target.path):
+            raise OutputPathError(f"{str(path)!r} cannot be written: {NOT_OVER_AN_FMU}")
         with _replacing(target.path, mode, open_kwargs) as fh:
             yield fh
 

@@ -310,11 +310,27 @@ class SweepResult:
             out[n] = v
         return out
 
-    def to_csv(self, path, extra: bool = False, comment: Optional[str] = None):
+    #: the unit of each column of :meth:`to_structured` ("magnitude" and "analytic_magnitude": :attr:`unit`)
+    COLUMN_UNITS = {"frequency_hz": "Hz", "omega_rad_s": "rad/s", "phase_deg": "deg", "analytic_phase_deg": "deg",
+                    "error_estimate": "1", "deviation": "1", "phase_deviation_deg": "deg", "converged": "",
+                    "periods": "", "failed": ""}
+
+    def units(self) -> Dict[str, str]:
+        """Column of :meth:`to_structured` -> its unit (``""`` for a flag or a count)."""
+        return dict(self.COLUMN_UNITS, magnitude=self.unit, analytic_magnitude=self.unit)
+
+    def to_csv(self, path, extra: bool = False, comment: Optional[str] = None,
+               metadata: Optional[Dict[str, Any]] = None):
         """CSV with columns ``frequency_hz,omega_rad_s,magnitude,phase_deg`` (+ ``analytic_magnitude,
         analytic_phase_deg`` where a closed form exists; + the diagnostics with ``extra=True``), written
-        atomically; ``comment`` lines first, as ``# `` lines."""
-        return write_csv(self.to_structured(extra=extra), path, comment=comment)
+        atomically, and its sidecar ``<path>.json``: each column's unit (:meth:`units`), the FMU, quantity,
+        method and amplitude, ``comment`` and ``metadata`` (:func:`~airsusp_fmu.host.tables.write_csv`)."""
+        table = self.to_structured(extra=extra)
+        units = self.units()
+        meta = dict({"fmu": self.fmu, "quantity": self.quantity, "method": self.method,
+                     "amplitude": self.amplitude}, **(metadata or {}))
+        return write_csv(table, path, comment=comment, units={n: units[n] for n in table.dtype.names},
+                         metadata=meta)
 
     def at(self, index) -> "SweepResult":
         """A result restricted to ``index`` (mask or indices)."""
