@@ -191,6 +191,8 @@ def test_an_iso8608_road_names_every_bad_setting_at_once():
     assert [v.name for v in exc.value.violations] == ["class", "speed", "length", "seed"]
     with pytest.raises(ParameterError, match=r"n_max = 0.5 cycles/m violates the rule: finite and > 1.0 "):
         R.ISO8608Road(n_min=1.0, n_max=0.5)
+    with pytest.raises(ParameterError, match=r"waves = 1000000000 violates the rule: an integer from 1 to 100000"):
+        R.ISO8608Road(waves=10**9)             # had the process killed for memory, before any check
     road = R.ISO8608Road(speed=np.float64(10.0), seed=np.int64(3))   # numpy numbers are numbers
     assert type(road.speed) is float and type(road.seed) is int and road.duration == 20.0
 

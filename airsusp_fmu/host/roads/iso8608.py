@@ -8,7 +8,7 @@ from typing import List, Optional
 import numpy as np
 
 from ...physics import Violation
-from ...physics.rules import greater_than, integer_at_least, raise_all, violation
+from ...physics.rules import greater_than, integer_at_least, integer_in, raise_all, violation
 from .base import Road, python_number
 
 
@@ -31,6 +31,11 @@ def iso8608_gd0(road_class: str) -> float:
     return 16e-6 * 4.0 ** ISO_CLASSES.index(str(road_class).strip().upper())
 
 
+#: most cosines of a road (the default is 400 over the ISO band's 8 octaves): a road of 10**9 asked for tens of GB
+#: for its amplitudes and phases before anything ran, and a run evaluates every cosine at every step
+MAX_WAVES = 100_000
+
+
 def _road_problems(road_class, speed, length, n_min, n_max, waves, seed) -> List[Optional[Violation]]:
     """Every problem of an :class:`ISO8608Road`'s settings at once (None where there is none)."""
     low = violation("n_min", python_number(n_min), "cycles/m", "positive")
@@ -38,7 +43,7 @@ def _road_problems(road_class, speed, length, n_min, n_max, waves, seed) -> List
     return [_class_problem(road_class), violation("speed", python_number(speed), "m/s", "positive"),
             violation("length", python_number(length), "m", "positive"), low,
             violation("n_max", python_number(n_max), "cycles/m", band),
-            violation("waves", python_number(waves), "", integer_at_least(1)),
+            violation("waves", python_number(waves), "", integer_in(1, MAX_WAVES)),
             violation("seed", python_number(seed), "", integer_at_least(0))]
 
 
@@ -76,7 +81,7 @@ class ISO8608Road(Road):
     n_min, n_max : float [cycles/m]
         Band (default 0.011 to 2.83, the ISO 8608 range).
     waves : int
-        Number of cosines.
+        Number of cosines, 1 to :data:`MAX_WAVES`.
     """
 
     def __init__(self, road_class: str = "C", speed: float = 20.0, length: float = 200.0, seed: int = 0,
