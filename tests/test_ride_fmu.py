@@ -43,3 +43,21 @@ def test_two_mass_fmu_run_has_the_tyre_keys(fmu_paths):
     assert m.tyre_load_rms_ratio == pytest.approx(np.sqrt(np.mean(d["F_tyre"] ** 2)) / load, rel=1e-12)
     assert 0.0 <= m.lift_off_fraction <= 1.0
     assert m == ride_metrics(d, static_load=load)
+
+
+def test_a_ride_runs_by_path_on_any_road_at_a_step_its_weighting_can_take(fmu_paths):
+    # run_ride took only an open FMU (a path raised AttributeError) and ran a sine at the sine's own step
+    # (1/60 s at 1.5 Hz), whose 60 Hz the ISO 2631-1 Wk filter refused after the run
+    from airsusp_fmu.host.fmu import FMU
+    from airsusp_fmu.host.roads import Sine
+    from airsusp_fmu.host.simulation import simulate
+    from airsusp_fmu.ride.compare import RIDE_STEP, run_ride
+    road = Sine(0.01, 1.5)
+    m = run_ride(fmu_paths["PassiveQuarterCar2"], road, 2.0)
+    with FMU(fmu_paths["PassiveQuarterCar2"], build=False) as fmu:
+        d = fmu.simulate(road, 2.0, step=RIDE_STEP, outputs=["a", "stroke", "F_tyre"])
+        sv = fmu.default_start_values()
+        assert m == ride_metrics(d, static_load=(sv["M"] + sv["m_u"]) * sv["g"])
+        assert run_ride(fmu, road, 2.0, step=RIDE_STEP / 2) != m       # a step of one's own is taken
+    with pytest.raises(TypeError, match=r"simulate drives an open FMU, not str .*FMU\(path\)\.simulate"):
+        simulate(str(fmu_paths["PassiveQuarterCar2"]), road, 0.1)

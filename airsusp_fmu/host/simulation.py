@@ -238,7 +238,8 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     Raises
     ------
     TypeError
-        ``road`` is not a road (a function, an array): the message names the road classes.
+        ``road`` is not a road (a function, an array): the message names the road classes; ``fmu`` is
+        no open FMU (a path: ``FMU(path).simulate(...)`` opens one).
     UnsupportedFMUError
         The FMU has no displacement and rate inputs to drive (:func:`road_inputs`).
     ParameterError
@@ -251,6 +252,9 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         The FMU failed part way: ``exc.partial`` holds the rows up to the failure
         and ``exc.failed_at`` [s] its time.
     """
+    if not isinstance(fmu, FMUInstance):
+        raise TypeError(f"simulate drives an open FMU, not {type(fmu).__name__} {fmu!r}: "
+                        "airsusp_fmu.FMU(path).simulate(road, duration) opens one by its path or name")
     road = as_road(road)
     names_in = list(road_inputs(fmu))
     if step is None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import re
 from collections import Counter
 from dataclasses import dataclass, field
@@ -200,27 +201,41 @@ def _static_load(fmu, start_values: Mapping[str, Any]) -> Optional[float]:
     return static_tyre_load(float(values["M"]), float(values["m_u"]), float(values.get("g", G_ACC)))
 
 
-def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
-             progress: bool = False, engine: Optional[str] = None) -> RideMetrics:
-    """Drive an open quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
+#: the longest communication step of a ride run [s]: 1 kHz, well above the 200 Hz the ISO 2631-1 Wk weighting's
+#: IIR filter needs (twice its band limit f2 = 100 Hz)
+RIDE_STEP = 1e-3
 
-    ``engine``: where the run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C
-    stepping engine where it builds). Raises the driver's errors (an FMU that stops the run, bad
-    start values) as they are.
+
+def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
+             progress: bool = False, engine: Optional[str] = None, step: Optional[float] = None) -> RideMetrics:
+    """Drive a quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
+
+    ``fmu``: an open FMU, or its path or model identifier (opened and closed here). ``step`` [s]: the
+    communication step, default the road's own (``road.default_step()``) but at most :data:`RIDE_STEP`.
+    ``engine``: where the run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C stepping
+    engine where it builds). Raises the driver's errors (an FMU that stops the run, bad start values) as
+    they are.
     """
-    return ride_history(fmu, road, duration, start_values, progress, engine=engine)[1]
+    return ride_history(fmu, road, duration, start_values, progress, engine=engine, step=step)[1]
 
 
 def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
-                 progress: bool = False, outputs: Sequence[str] = (), engine: Optional[str] = None
-                 ) -> Tuple[Any, RideMetrics]:
+                 progress: bool = False, outputs: Sequence[str] = (), engine: Optional[str] = None,
+                 step: Optional[float] = None) -> Tuple[Any, RideMetrics]:
     """:func:`run_ride` with the time history it measured: ``(data, metrics)``, ``data`` the driver's
     structured array of the outputs the metrics need, then ``outputs``."""
+    if isinstance(fmu, (str, os.PathLike)):
+        from ..host.fmu import FMU
+        with FMU(fmu) as opened:
+            return ride_history(opened, road, duration, start_values, progress, outputs, engine, step)
     values = dict(start_values or {})
     # only the Real outputs the metrics need (lift-off follows from F_tyre: a total tyre load of 0)
     needed = [o for o in RIDE_OUTPUTS if o in fmu.outputs]
     needed += [o for o in outputs if o not in needed]
-    data = fmu.simulate(road, duration, start_values=values or None, outputs=needed, progress=progress,
+    if step is None:
+        own = getattr(road, "default_step", None)
+        step = min(own(), RIDE_STEP) if callable(own) else RIDE_STEP
+    data = fmu.simulate(road, duration, step=step, start_values=values or None, outputs=needed, progress=progress,
                         engine=engine)
     return data, ride_metrics(data, static_load=_static_load(fmu, values))
 
