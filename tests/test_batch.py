@@ -281,3 +281,11 @@ def test_none_for_tol_and_amplitude_means_their_defaults(fmu_paths):
     assert given.response.tolist() == default.response.tolist() and given.amplitude == 0.01
     task = SweepTask(path, [1.0], tol=None, amplitude=None)
     assert (task.tol, task.amplitude) == (2e-5, 0.01)
+
+
+def test_a_sweeps_result_is_in_increasing_frequency_whatever_the_order_given(fmu_paths):
+    # documented now (sweep's docstring, SweepResult.frequency_hz, driver.md): each row is at its own frequency
+    given = sweep(fmu_paths["BPRQuarterCar"], [2.0, 0.5, 1.0], jobs=1)
+    one = {f: sweep(fmu_paths["BPRQuarterCar"], [f], jobs=1).response[0] for f in (0.5, 1.0, 2.0)}
+    assert given.frequency_hz.tolist() == [0.5, 1.0, 2.0]
+    assert given.response.tolist() == [one[0.5], one[1.0], one[2.0]]

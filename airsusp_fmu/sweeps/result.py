@@ -122,6 +122,8 @@ class SweepResult:
     amplitude : float [m]
         Road (extension) amplitude; for a multisine, the RMS-equivalent sine amplitude.
     frequency_hz : ndarray [Hz]
+        In increasing order (the frequencies a sweep was given, sorted), each row of the other arrays at its
+        frequency.
     response : ndarray of complex [unit]
         Output phasor per unit input phasor (times ``sign``).
     error_estimate : ndarray [1]

@@ -56,9 +56,11 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
     fmu : FMU, path or model identifier
         An open :class:`~airsusp_fmu.host.fmu.FMU` is used as it is (in this process with ``jobs=1``).
     frequencies : sequence of float [Hz], optional
-        Each <<frequency>>; default ``n`` log-spaced from ``fmin`` to ``fmax`` [Hz].
+        Each <<frequency>>; default ``n`` log-spaced from ``fmin`` to ``fmax`` [Hz]. The result holds
+        them in increasing order (:attr:`SweepResult.frequency_hz`, a curve along frequency, whose phase
+        is unwrapped along it), whatever order they were given in; a multisine rounds them to its grid.
     fmin, fmax : float [Hz]
-        Each <<fmin>>, and ``fmax >= fmin``.
+        Each <<fmin>>, and ``fmax > fmin`` (``fmax = fmin`` for ``n = 1``).
     n : int
         <<n>>.
     amplitude : float [m]
