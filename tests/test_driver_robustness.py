@@ -210,6 +210,32 @@ def test_an_unknown_output_is_said_to_be_no_output(fmus):
     assert all(o in text for o in fmu.outputs) and "None" not in text
 
 
+def test_a_road_of_ones_own_that_returns_no_finite_number_per_time_is_named(fmus):
+    # a NaN was blamed on the start values ("u = nan m refused by the FMU"), a wrong length failed inside numpy;
+    # a constant (one number for every time) is a road like any other
+    import numpy as np
+    from airsusp_fmu.physics import InputError
+
+    class Road:
+        def __init__(self, u):
+            self._u = u
+
+        def u(self, t):
+            return self._u(t)
+
+        def du(self, t):
+            return np.zeros_like(t)
+
+    fmu = fmus["BPRQuarterCar"]
+    with pytest.raises(InputError, match=r"^road u\(t = 0.051 s\) = nan m violates the rule: a finite number "
+                                         r"\(50 of 101 times are not\)$"):
+        fmu.simulate(Road(lambda t: np.where(t > 0.05, np.nan, 0.0)), 0.1, step=1e-3)
+    with pytest.raises(TypeError, match=r"road u\(t\) on 101 times \[s\] returned no 101 numbers \[m\]"):
+        fmu.simulate(Road(lambda t: np.zeros(3)), 0.1, step=1e-3)
+    rest = fmu.simulate(Road(lambda t: 0.0), 0.1, step=1e-3)
+    assert np.all(rest["u"] == 0.0) and np.all(np.isfinite(rest["z"]))
+
+
 def test_outputs_are_one_name_or_a_list_of_names_each_named_once(fmus):
     # a text was read letter by letter ("zv" gave z and v), a name given twice failed inside numpy after the run
     fmu = fmus["BPRQuarterCar"]

@@ -34,7 +34,7 @@ from .engine.model_exchange import simulate_me
 from .instance import ASSEMBLIES, FMUDiscard, FMUError, FMUInstance
 from .locate import UnsupportedFMUError
 from .roads import ROAD_KINDS, Road
-from ..physics.errors import format_number
+from ..physics.errors import InputError, ParameterError, Violation, format_number
 from .settings import result_size_violation, setting_violations, state_ranges
 from ..physics.rules import raise_all
 
@@ -116,6 +116,27 @@ def as_road(road) -> Road:
     raise TypeError(f"road = {_what(road)} is not a road: give one of airsusp_fmu.host.roads "
                     f"({', '.join(ROAD_CLASSES)}), or an object with methods u(t) [m] and du(t) [m/s] on arrays "
                     f"of times [s]; samples go in a CSVRoad")
+
+
+def road_samples(road: Road, t: np.ndarray, names: Sequence[str] = ("u", "du")) -> Tuple[np.ndarray, np.ndarray]:
+    """The road's values [m] and rates [m/s] at the times ``t`` [s], each one number per time (a road's constant
+    is taken for every time) and finite: a user's road that returns something else is named here, at its first
+    bad time, instead of as a start value the FMU refuses or inside numpy."""
+    out, problems = [], []
+    for name, unit, f in ((names[0], "m", road.u), (names[1], "m/s", road.du)):
+        try:
+            v = np.broadcast_to(np.asarray(f(t), dtype=float), t.shape)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"road {name}(t) on {t.size} times [s] returned no {t.size} numbers [{unit}] ({exc})") \
+                from None
+        bad = np.flatnonzero(~np.isfinite(v))
+        if bad.size:
+            problems.append(Violation(f"road {name}(t = {format_number(float(t[bad[0]]))} s)", float(v[bad[0]]),
+                                      unit, f"a finite number ({bad.size} of {t.size} times are not)"))
+        out.append(v)
+    if problems:
+        raise InputError(problems[0]) if len(problems) == 1 else ParameterError(problems, "road")
+    return out[0], out[1]
 
 
 def _what(obj) -> str:
@@ -267,7 +288,7 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     n, h, t = _grid(duration, step, 3 + len(outs))
     eng = chosen_engine(fmu, engine)
     values = fmu.check_start_values(start_values) if start_values is not None else {}
-    w, dw = np.asarray(road.u(t), dtype=float), np.asarray(road.du(t), dtype=float)   # once: a road may be costly
+    w, dw = road_samples(road, t, names_in)    # once: a road may be costly
     slope = np.diff(w) / np.diff(t)
     try:
         if fmu.interface == "me":
