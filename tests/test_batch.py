@@ -289,3 +289,20 @@ def test_a_sweeps_result_is_in_increasing_frequency_whatever_the_order_given(fmu
     one = {f: sweep(fmu_paths["BPRQuarterCar"], [f], jobs=1).response[0] for f in (0.5, 1.0, 2.0)}
     assert given.frequency_hz.tolist() == [0.5, 1.0, 2.0]
     assert given.response.tolist() == [one[0.5], one[1.0], one[2.0]]
+
+
+def test_a_batch_names_what_it_takes_when_given_something_else(fmu_paths):
+    # amplitudes=0.01 raised "'float' object is not iterable", variants={"R": 2e7} a misleading start-value
+    # error about a text, run_sweeps([1]) AttributeError and run_sweeps(None) TypeError from inside
+    from airsusp_fmu.physics import ParameterError
+    path = fmu_paths["BPRQuarterCar"]
+    one = sweep_batch(path, [1.0], amplitudes=0.01, jobs=1)      # one number: one amplitude
+    assert len(one) == 1 and one[0].amplitude == 0.01
+    with pytest.raises(ParameterError, match=r"variants = \{'R': 20000000.0\} violates the rule: a list of "
+                                             r"variants, each a mapping of start values or a parameter dataclass"):
+        sweep_batch(path, [1.0], variants={"R": 2e7}, jobs=1)
+    with pytest.raises(ParameterError, match=r"amplitudes = '0.01' violates the rule: a list of road amplitudes"):
+        sweep_batch(path, [1.0], amplitudes="0.01", jobs=1)
+    for tasks, shown in (([1], "one holding int"), (None, "a NoneType"), (SweepTask(path, [1.0]), "one SweepTask")):
+        with pytest.raises(TypeError, match=r"tasks: a sequence of SweepTask .*, not " + shown):
+            run_sweeps(tasks)

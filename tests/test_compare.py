@@ -110,3 +110,10 @@ def test_compare_refuses_factors_and_models_it_cannot_run(kwargs, shown):
     with pytest.raises(ParameterError) as exc:
         compare(RoadSpec("C", 20.0, 20.0, 1), **kwargs)
     assert shown in str(exc.value)
+
+
+def test_a_road_spec_at_no_speed_has_no_duration_but_a_named_rule():
+    # length / speed raised ZeroDivisionError
+    assert RoadSpec("C", 20.0, 200.0).duration == 10.0
+    with pytest.raises(ParameterError, match=r"speed = 0 m/s violates the rule: finite and > 0"):
+        RoadSpec("C", 0).duration

@@ -84,8 +84,9 @@ class RoadSpec:
 
     @property
     def duration(self) -> float:
-        """The time [s] to drive the road's length."""
-        return self.length / self.speed
+        """The time [s] to drive the road's length (a road whose settings break their rules: the road's
+        ParameterError naming them)."""
+        return self.road().duration
 
     def describe(self) -> str:
         return (f"ISO 8608 class {self.road_class} road, {self.length:g} m at {self.speed:g} m/s "

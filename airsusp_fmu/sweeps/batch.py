@@ -37,9 +37,10 @@ from __future__ import annotations
 
 import contextlib
 import math
-from dataclasses import dataclass
+import numbers
+from dataclasses import dataclass, is_dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -269,7 +270,7 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
         A Ctrl-C: the results finished so far are on it as ``exc.partial`` (a SweepBatch, in task
         order); :func:`iter_sweeps` streams them as they finish.
     """
-    tasks = list(tasks)
+    tasks = _task_list(tasks)
     out = SweepBatch([None] * len(tasks))
     try:
         for i, result in iter_sweeps(tasks, jobs, client, fmu_dir, progress, errors, engine):
@@ -278,6 +279,31 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
         exc.partial = SweepBatch(r for r in out if r is not None)
         raise
     return out
+
+
+def _task_list(tasks) -> List[SweepTask]:
+    """``tasks`` as a list, each a :class:`SweepTask`; else a TypeError saying what a batch takes."""
+    try:
+        listed = list(tasks)
+    except TypeError:
+        listed = None
+    if listed is None or isinstance(tasks, (str, bytes, Mapping, SweepTask)) or \
+            not all(isinstance(t, SweepTask) for t in listed):
+        if isinstance(tasks, SweepTask):
+            shown = "one SweepTask ([task] runs one)"
+        elif listed is None or isinstance(tasks, (str, bytes, Mapping)):
+            shown = f"a {type(tasks).__name__}"
+        else:
+            shown = "one holding " + ", ".join(sorted({type(t).__name__ for t in listed if not isinstance(t, SweepTask)}))
+        raise TypeError(f"tasks: a sequence of SweepTask (airsusp_fmu.SweepTask(fmu, frequencies, ...)), not {shown}")
+    return listed
+
+
+def _sequence_problem(name: str, value: Any, what: str) -> Optional[Violation]:
+    """The Violation of ``value`` that is no list (a text, a mapping, a dataclass, one object), else None."""
+    if isinstance(value, (str, bytes, Mapping)) or is_dataclass(value) or not hasattr(value, "__len__"):
+        return Violation(name, value, "", what)
+    return None
 
 
 def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=None, fmu_dir=None,
@@ -290,7 +316,7 @@ def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=N
     they come, keep what it has on an interrupt (closing the stream stops what has not finished),
     and with ``errors="record"`` never loses a result to one failing FMU.
     """
-    tasks = list(tasks)
+    tasks = _task_list(tasks)
     fmus = _open_all(tasks, fmu_dir)
     _check_batch(tasks, fmus, jobs, errors, engine)
     if engine == "c":
@@ -438,6 +464,12 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
         Variant-major: ``[v0 a0, v0 a1, ..., v1 a0, ...]``.
     """
     freqs = log_frequencies(fmin, fmax, n) if frequencies is None else frequencies   # checked with the tasks
+    if isinstance(amplitudes, numbers.Real) and not isinstance(amplitudes, bool):
+        amplitudes = [amplitudes]                                                      # one number: one amplitude
+    raise_all([_sequence_problem("variants", variants, "a list of variants, each a mapping of start values or a "
+                                 "parameter dataclass (one variant: [it])") if variants is not None else None,
+               _sequence_problem("amplitudes", amplitudes, "a list of road amplitudes [m] (or one number)")
+               if amplitudes is not None else None], "sweep_batch")
     variants = list(variants) if variants is not None else [None]
     amplitudes = list(amplitudes) if amplitudes is not None else [DEFAULT_AMPLITUDE]
     if labels is not None and (isinstance(labels, str) or len(labels) != len(variants)):
