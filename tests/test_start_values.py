@@ -91,3 +91,20 @@ def test_checked_values_are_not_checked_again(fmus, monkeypatch):
     monkeypatch.setattr(sv, "_problem", lambda *a: calls.append(a[2]) or real(*a))
     sweep(fmu, [0.5, 1.0, 2.0], start_values={"M": 400.0}, jobs=1)
     assert calls == ["M"]                                          # once for the sweep, not once per frequency
+
+
+def test_none_as_a_start_value_is_refused_the_same_way_from_the_api_and_a_set_file(fmus, tmp_path):
+    # the API refused it in Python's words ("float() argument must be ..."), a set file's null was dropped
+    # without a word (the run went on with the FMU's own value)
+    import json
+    from airsusp_fmu.host.start_values import load_set_file
+    fmu = fmus["BPRQuarterCar"]
+    rule = "R = None Pa.s/kg violates the rule: a value (None is none: leave the name out for the FMU's own start value)"
+    with pytest.raises(StartValueError) as exc:
+        fmu.check_start_values({"R": None})
+    assert rule in str(exc.value)
+    path = tmp_path / "set.json"
+    path.write_text(json.dumps({"R": None, "M": 300.0}))
+    with pytest.raises(StartValueError) as exc:
+        fmu.check_start_values(load_set_file(path, "BPRQuarterCar"))
+    assert rule in str(exc.value)

@@ -105,6 +105,8 @@ def typed_value(var, value: Any) -> Any:
     Raises TypeError (the rule as text) or ValueError for a value of another type.
     """
     t = FMI2_TYPE.get(var.type, var.type)
+    if value is None:                   # float(None) would say so in Python's words
+        raise TypeError("a value (None is none: leave the name out for the FMU's own start value)")
     if t == "Real":
         if isinstance(value, bool):
             raise TypeError("a number, not a Boolean")
@@ -301,7 +303,7 @@ def _json_values(p: Path, data: Any, model_name: str, takes_mass: bool) -> Dict[
     bad = [k for k, v in values.items() if isinstance(v, (dict, list))]
     if bad:
         raise SetFileError(f"set file {str(p)!r}: values of {', '.join(bad)} are not numbers or Booleans")
-    return {k: v for k, v in values.items() if v is not None}
+    return dict(values)      # a null is checked as the API's None is: refused by name, not left out unsaid
 
 
 def _line_values(p: Path, text: str) -> Dict[str, str]:
