@@ -304,6 +304,11 @@ def test_cli_json_and_exit_codes(capsys, tmp_path):
     assert rc == 0 and "What-if" in out
     doc = json.loads(f.read_text())
     assert doc["FAV"]["parameters"]["M"] == 400.0 and len(doc["what_if"]) == 8
+    # a what-if setting without --what-if was ignored without a word (a bad one too)
+    rc, out, err = _cli(["--what-if-mass", "-5"], capsys)
+    assert rc == 2 and out == "" and "--what-if-mass sets a what-if study: add --what-if" in err
+    rc, out, err = _cli(["--what-if", "--what-if-mass", "-5"], capsys)
+    assert rc == 2 and "--what-if-mass: M = -5.0 kg violates the rule: finite and > 0" in err
 
 
 def test_cli_register_and_module_entry_point():

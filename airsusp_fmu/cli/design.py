@@ -79,10 +79,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                           "\"parameters\" are FMU start values (SI)")
     out.add_argument("--what-if", action="store_true",
                      help="add the what-if studies: temperature rise, P_D0 doubled/halved, mass change")
-    out.add_argument("--what-if-temperature", type=float, default=393.0, metavar="K",
-                     help="temperature of the heating study [K] (393)")
+    out.add_argument("--what-if-temperature", type=float, default=None, metavar="K",
+                     help="temperature of the heating study [K] (393); with --what-if")
     out.add_argument("--what-if-mass", type=float, default=None, metavar="KG",
-                     help="sprung mass of the mass study [kg] (1.5 x --mass)")
+                     help="sprung mass of the mass study [kg] (1.5 x --mass); with --what-if")
+
+
+#: the temperature of the heating study unless --what-if-temperature [K] (the paper's Fig. 12)
+WHAT_IF_TEMPERATURE = 393.0
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -115,7 +119,8 @@ def _compute(args: argparse.Namespace):
     rows = None
     if args.what_if:
         M = 1.5 * args.mass if args.what_if_mass is None else args.what_if_mass
-        rows = what_if_table(res.bpr.parameters, res.fav.parameters, T=args.what_if_temperature, M=M)
+        T = WHAT_IF_TEMPERATURE if args.what_if_temperature is None else args.what_if_temperature
+        rows = what_if_table(res.bpr.parameters, res.fav.parameters, T=T, M=M)
     return res, rows
 
 
@@ -137,6 +142,12 @@ def run(args: argparse.Namespace) -> int:
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..physics.errors import ParameterError
 
+    alone = [flag for flag, v in (("--what-if-temperature", args.what_if_temperature),
+                                  ("--what-if-mass", args.what_if_mass)) if v is not None and not args.what_if]
+    if alone:          # it would be ignored without a word
+        print_error("design", f"{' and '.join(alone)} set{'s' if len(alone) == 1 else ''} a what-if study: add "
+                              f"--what-if to run the studies")
+        return 2
     to_file = args.json not in (None, "-")
     try:
         if to_file:
