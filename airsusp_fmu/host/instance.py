@@ -31,12 +31,12 @@ import numpy as np
 from .fmi_log import LogCapture, fast_calls, register_logger
 from .outputs import in_order
 from .locate import UnsupportedFMUError, extract, read_description, resolve_fmu
-from ..physics import ParameterError, Violation
+from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
                            check_start_values, params_class, start_of, violations_in_log)
 from .status import (STATUS_LABELS, DeferredInterrupt, FMUDiscard, FMUError, LogMessage, RefusedStartValueError,
-                     UnknownOutputError, raise_for_status)
+                     UnknownOutputError, checked_output_names, raise_for_status)
 
 __all__ = ["FMUInstance", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError", "LogMessage",
            "STATUS_LABELS", "ASSEMBLIES"]
@@ -354,28 +354,9 @@ class FMUInstance:
 
     # ------------------------------------------------------------------ raw I/O
     def check_outputs(self, names: Union[str, Sequence[str]]) -> List[str]:
-        """``names`` (one output's name, or a list of them) as a list when each is an output, named once.
-
-        Raises :class:`UnknownOutputError` listing the outputs for a name that is not one; a
-        :class:`~airsusp_fmu.physics.ParameterError` for a name given twice, or for ``names`` that are no
-        name or list of names.
-        """
-        if isinstance(names, str):
-            names = [names]
-        try:
-            names = list(names)
-        except TypeError:
-            raise ParameterError([Violation("outputs", names, "", "an output's name or a list of them")],
-                                 f"outputs of {self.name}") from None
-        outs = self.outputs
-        bad = [n for n in names if n not in outs]
-        if bad:
-            raise UnknownOutputError(bad, self.name, outs)
-        twice = list(dict.fromkeys(n for i, n in enumerate(names) if n in names[:i]))
-        if twice:
-            raise ParameterError([Violation("outputs", n, "", f"each output named once (here {names.count(n)} "
-                                            f"times)") for n in twice], f"outputs of {self.name}")
-        return names
+        """``names`` (one output's name, or a list of them) as a list when each is an output, named once
+        (:func:`~airsusp_fmu.host.status.checked_output_names`)."""
+        return checked_output_names(names, self.outputs, self.name)
 
     def _vrs(self, names: Sequence[str]):
         unknown = [n for n in names if n not in self.variables]

@@ -128,6 +128,30 @@ class UnknownOutputError(ParameterError):
         return self.args[0]
 
 
+def checked_output_names(names, outputs: Sequence[str], fmu: str) -> List[str]:
+    """``names`` (one output's name, or a list of them) as a list when each is one of ``outputs`` [of the FMU
+    ``fmu``], named once.
+
+    Raises :class:`UnknownOutputError` listing the outputs for a name that is not one; a ParameterError for a
+    name given twice, or for ``names`` that are no name or list of names.
+    """
+    if isinstance(names, str):
+        names = [names]
+    try:
+        names = list(names)
+    except TypeError:
+        raise ParameterError([Violation("outputs", names, "", "an output's name or a list of them")],
+                             f"outputs of {fmu}") from None
+    bad = [n for n in names if n not in outputs]
+    if bad:
+        raise UnknownOutputError(bad, fmu, outputs)
+    twice = list(dict.fromkeys(n for i, n in enumerate(names) if n in names[:i]))
+    if twice:
+        raise ParameterError([Violation("outputs", n, "", f"each output named once (here {names.count(n)} times)")
+                              for n in twice], f"outputs of {fmu}")
+    return names
+
+
 def is_interrupt(status: int, log: Sequence[LogMessage]) -> bool:
     """True when a fatal ``status`` came from a Ctrl-C: the FMU logged a fatal message naming KeyboardInterrupt."""
     return status == FATAL and any(m.status == FATAL and _INTERRUPT.search(m.message) for m in log)

@@ -15,8 +15,9 @@ import numpy as np
 
 from ..closed_forms import thermal as cf
 from ..physics import BPRParams, FAVParams
-from ..physics.errors import AirsuspError, ParameterError, Violation
-from ..physics.rules import integer_in, raise_all, violation
+from ..physics.errors import AirsuspError
+from ..host.settings import band_violation, setting_violations
+from ..physics.rules import raise_all
 
 __all__ = ["StiffnessSpectrum", "StrutPoints", "stiffness_spectrum", "fmu_stiffness_points", "ThermalFMUError",
            "STRUTS", "require_thermal", "FMIN_HZ", "FMAX_HZ"]
@@ -114,11 +115,10 @@ class StrutPoints:
 
 
 def _check_band(fmin: float, fmax: float, n: int) -> None:
-    problems = [violation("fmin", fmin, "Hz", "positive"), violation("fmax", fmax, "Hz", "positive"),
-                violation("n", n, "1", integer_in(2, 10_000))]
-    raise_all(problems, "thermal")
-    if not fmin < fmax:
-        raise ParameterError([Violation("fmax", fmax, "Hz", f"> fmin = {fmin!r} Hz")], "thermal")
+    """The sweeps' rules of a log-spaced band (:data:`~airsusp_fmu.host.settings.SETTINGS`, then
+    :func:`~airsusp_fmu.host.settings.band_violation`)."""
+    problems = setting_violations({"fmin": fmin, "fmax": fmax, "n": n}, allow_none=False)
+    raise_all(problems or [band_violation(float(fmin), float(fmax), int(n))], "thermal")
 
 
 def stiffness_spectrum(bpr: Optional[BPRParams] = None, fav: Optional[FAVParams] = None,
