@@ -102,6 +102,16 @@ def test_fmi3_simulate_equals_fmi2(fmu_dir, fmi3_paths):
     assert max(err.values()) <= 1e-12, err
 
 
+def test_an_fmi3_failure_names_fmi3_statuses(fmi3_paths):
+    # "fmi3DoStep returned fmi2Error" with "[fmi2Error]" in the FMU's log
+    from airsusp_fmu.host.fmu import FMUError
+    with FMU(fmi3_paths["BPRQuarterCar"], build=False) as f3:
+        with pytest.raises(FMUError) as exc:
+            f3.simulate(roads.Sine(0.3, 1.0), duration=1.0, step=1e-3)
+    text = str(exc.value)
+    assert "fmi3DoStep returned fmi3Error" in text and "[fmi3Error]" in text and "fmi2" not in text
+
+
 def test_by_name_fmi3_and_model_exchange(fmu_dir):
     with FMU("PassiveQuarterCar", fmu_dir=fmu_dir, build=False, kind="native", fmi=3) as f3:
         assert f3.path.parent.name == "fmi3" and f3.fmi_version == "3.0"

@@ -199,6 +199,16 @@ def test_a_corrupt_fmu_is_named(tmp_path):
         FMU(bad)
 
 
+def test_a_folder_or_no_path_given_as_an_fmu_is_said_to_be_what_it_is(tmp_path):
+    # a folder was "an FMU file that does not exist", None a TypeError from os.fspath
+    from airsusp_fmu.host.locate import FMUNotFoundError
+    with pytest.raises(FMUNotFoundError, match=r"is a folder, not an FMU file \(a .fmu archive\); a folder of built "
+                                               r"FMUs is given as fmu_dir"):
+        FMU(tmp_path)
+    with pytest.raises(TypeError, match=r"fmu = None: a path to a .fmu file or the model identifier"):
+        FMU(None)
+
+
 # =========================================================================== messages
 def test_an_unknown_output_is_said_to_be_no_output(fmus):
     fmu = fmus["BPRQuarterCar"]

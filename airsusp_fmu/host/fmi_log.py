@@ -17,7 +17,7 @@ import weakref
 from collections import deque
 from typing import Any, Dict, List
 
-from .status import STATUS_LABELS, LogMessage
+from .status import LogMessage, status_label
 
 __all__ = ["LogCapture", "register_logger", "fast_calls", "fmi3_logger"]
 
@@ -76,16 +76,16 @@ class LogCapture:
         return cb
 
 
-def _dispatch(env, instance, status, category, message):
+def _dispatch(env, instance, status, category, message, fmi: str = "2"):
     key = int(env) if env else 0
     text = message.decode("utf-8", "replace") if message else ""
     cat = category.decode("utf-8", "replace") if category else ""
     capture = _CAPTURES.get(key)
     if capture is None:  # a message from an FMU no capture owns (e.g. fmpy.simulate_fmu): print it
         inst = instance.decode("utf-8", "replace") if instance else "?"
-        print(f"[{STATUS_LABELS.get(status, status)}] {inst}: {text}", file=sys.stderr)
+        print(f"[{status_label(status, fmi)}] {inst}: {text}", file=sys.stderr)
         return
-    capture.append(LogMessage(int(status), cat, text))
+    capture.append(LogMessage(int(status), cat, text, fmi))
 
 
 def _logger_cfunc():
@@ -99,7 +99,7 @@ _FMI3_LOGGER = None
 
 
 def _dispatch3(env, status, category, message):
-    _dispatch(env, b"", status, category, message)
+    _dispatch(env, b"", status, category, message, "3")
 
 
 def fmi3_logger():

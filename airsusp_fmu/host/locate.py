@@ -87,9 +87,15 @@ def resolve_fmu(fmu: PathLike, fmu_dir: Optional[PathLike] = None, build: bool =
     ForeignFMUError
         A name whose place in ``fmu_dir`` holds another kind's FMU or a file this project did not build.
     """
+    if not isinstance(fmu, (str, os.PathLike)):
+        raise TypeError(f"fmu = {fmu!r}: a path to a .fmu file or the model identifier of one of the project's "
+                        f"FMUs ({', '.join(ALL_NAMES)})")
     text = os.fspath(fmu)
     p = Path(text)
     if p.suffix.lower() == ".fmu" or os.sep in text or (os.altsep and os.altsep in text):
+        if p.is_dir():
+            raise FMUNotFoundError(f"{text!r} is a folder, not an FMU file (a .fmu archive); a folder of built FMUs "
+                                   f"is given as fmu_dir (--fmu-dir) with a model identifier")
         if not p.is_file():
             raise FMUNotFoundError(f"FMU file {text!r} does not exist")
         return _admitted(p.resolve(), max_unzipped_size)

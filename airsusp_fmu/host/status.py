@@ -37,16 +37,24 @@ FATAL = 4
 #: how pythonfmu logs a slave's KeyboardInterrupt: the exception's repr in its fatal message
 _INTERRUPT = re.compile(r"\bKeyboardInterrupt\b")
 
+def status_label(status: int, fmi: str = "2") -> str:
+    """An FMI status as its standard names it: ``fmi2Error`` (FMI 2.0), ``fmi3Error`` (``fmi="3"``)."""
+    label = STATUS_LABELS.get(status)
+    return f"fmi{fmi}{label[4:]}" if label is not None else str(status)
+
+
 @dataclass(frozen=True)
 class LogMessage:
-    """One message an FMU logged: ``status`` (0 OK .. 4 fatal), ``category``, ``message``."""
+    """One message an FMU logged: ``status`` (0 OK .. 4 fatal), ``category``, ``message``; ``fmi`` the FMI
+    version of the FMU that logged it ("2" or "3"), for the status's name."""
 
     status: int
     category: str
     message: str
+    fmi: str = "2"
 
     def __str__(self) -> str:
-        return f"[{STATUS_LABELS.get(self.status, self.status)}] {self.message}"
+        return f"[{status_label(self.status, self.fmi)}] {self.message}"
 
 
 class FMUError(AirsuspError, RuntimeError):
@@ -76,7 +84,7 @@ class FMUError(AirsuspError, RuntimeError):
         self.partial: Optional[np.ndarray] = None
         self.failed_at: Optional[float] = None
         self.completed = 0
-        head = f"{fmu}: {function} returned {STATUS_LABELS.get(status, status)}"
+        head = f"{fmu}: {function} returned {status_label(status, '3' if function.startswith('fmi3') else '2')}"
         if context:
             head += f" ({context})"
         if self.log:
