@@ -105,7 +105,11 @@ def test_a_run_that_fails_part_way_carries_its_partial_trajectory(fmus):
     assert e.partial is not None and e.partial.dtype == full.dtype and len(e.partial) > 50
     assert 0.5 < e.failed_at < 3.0 and e.partial["time"][-1] == pytest.approx(e.failed_at)
     assert np.all(np.isfinite(e.partial["z"])) and "stroke" in e.log_text
-    assert "failed at t =" in str(e)
+    # the step that failed, from its start (failed_at) to its end: "failed at t = 0.0 s" read as the time the
+    # FMU named, which is the step's end
+    step = e.partial["time"][1] - e.partial["time"][0]
+    assert (f"the run failed in the step from t = {e.failed_at:.12g} s to {e.failed_at + step:.12g} s; "
+            f"{len(e.partial)} of ") in str(e)
 
 
 def test_a_discarded_step_restores_the_saved_state_before_stepping_again(fmus, monkeypatch):

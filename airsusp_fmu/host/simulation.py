@@ -305,8 +305,8 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         done = int(np.argmax(np.isnan(rows).any(axis=1))) if np.isnan(rows).any() else n + 1
         exc.partial = _result(t, w, dw, rows, names_in, outs, done)
         exc.failed_at = float(t[done - 1])
-        exc.args = (exc.args[0] + f"\nthe run failed at t = {format_number(exc.failed_at)} s; "
-                                  f"{done} of {n + 1} rows were completed",)
+        exc.args = (exc.args[0] + f"\nthe run failed in the step from t = {format_number(exc.failed_at)} s to "
+                                  f"{format_number(float(t[min(done, n)]))} s; {done} of {n + 1} rows were completed",)
         raise
     return _result(t, w, dw, rows, names_in, outs)
 
