@@ -348,8 +348,9 @@ def test_the_paper_rebuilds_a_stale_fmu(fmu_paths, tmp_path):
             data = zin.read(item.filename)
             zout.writestr(item, json.dumps({"source_hash": "old"}) if item.filename == STAMP else data)
     assert not is_current(stale)
-    rep = reproduce(tmp_path / "out", fmu_dir=folder, jobs=1, points=2, figures=["4"], progress=False)
+    rep = reproduce(tmp_path / "out", fmu_dir=folder, jobs=1, points=2, figures=["4", 4], progress=False)
     assert is_current(stale) and rep.figures[0].points == 2 and rep.figures[0].max_deviation < 5e-3
+    assert len(rep.figures) == 1          # a figure asked for twice was made and reported twice
 
 
 def test_a_discarded_multisine_restarts_finer(fmus, monkeypatch):

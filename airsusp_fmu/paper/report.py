@@ -108,7 +108,7 @@ def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points
     PaperReport
     """
     t0 = time.perf_counter()
-    figs = [str(f) for f in (figures or FIGURES)]
+    figs = list(dict.fromkeys(str(f) for f in (figures or FIGURES)))   # a figure asked for twice is made once
     _check_request(figs, points)
     check_settings("paper", {"jobs": jobs})
     out = Path(out)
