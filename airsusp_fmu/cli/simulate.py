@@ -198,7 +198,7 @@ def _note_step(args, duration: float) -> None:
     used = duration / n
     if abs(used - args.step) > 1e-9 * args.step:
         warn(args.command, f"--step {args.step:g} s does not divide --duration {duration:g} s: the run steps "
-                           f"{format_number(used)} s ({n} steps)")
+                           f"{format_number(used)} s ({n} step{'s' if n != 1 else ''})")
 
 
 def _simulate_to_file(args, fmu, road, duration, values, outputs):

@@ -136,7 +136,8 @@ def _sweep_options(args, values, client) -> dict:
 
 
 def _sweep_summary(args, res) -> str:
-    msg = f"wrote {written(args)} ({res.frequency_hz.size} frequencies, {res.quantity} [{res.unit}])"
+    n = res.frequency_hz.size
+    msg = f"wrote {written(args)} ({n} frequenc{'ies' if n != 1 else 'y'}, {res.quantity} [{res.unit}])"
     if res.has_analytic and res.max_deviation():
         d = res.max_deviation()
         msg += f"; largest deviation from the closed form {100 * d['magnitude']:.4f} %, {d['phase_deg']:.4f} deg"

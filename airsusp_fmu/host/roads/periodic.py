@@ -134,7 +134,9 @@ class SteppedSine(Road):
                         self.amplitude * 2 * np.pi * f * np.cos(2 * np.pi * f * tau), 0.0)
 
     def describe(self) -> str:
-        return f"stepped sine {self.amplitude:g} m, {self.frequencies.size} frequencies x {self.cycles} cycles"
+        n = self.frequencies.size
+        return (f"stepped sine {self.amplitude:g} m, {n} frequenc{'ies' if n != 1 else 'y'} x {self.cycles} "
+                f"cycle{'s' if self.cycles != 1 else ''}")
 
 
 class Chirp(Road):
