@@ -98,6 +98,13 @@ def test_command_refuses_bad_options_in_one_line(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
     assert cli(["thermal", "--out", str(tmp_path / "o"), "--duration", "0"]) == 2
     assert "--duration = 0 s violates the rule" in capsys.readouterr().err
+    # the numbers' checks and the command's own were two rounds: --n hid the rest
+    assert cli(["thermal", "--out", str(tmp_path / "o"), "--n", "0", "--h-w", "-1", "--duration", "-1",
+                "--speed", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    for name in ("--n = 0", "--h-w: h_w = -1.0", "--duration = -1 s", "--speed: speed = 0.0 m/s"):
+        assert name in err
 
 
 @pytest.mark.closed_form

@@ -221,6 +221,10 @@ def check_numbers(args) -> None:
     if not any(problems) and "fmin" in shown:
         problems.append(_frequency_order(args, shown))
     found = [str(v) for v in problems if v is not None]
+    more = getattr(args, "more_problems", None)      # a command's own checks, named in the same message
+    if more is not None:
+        named = {v.name for v in problems if v is not None}
+        found += [f"{option}: {v}" for option, v in more(args) if option not in named]
     if found:
         raise usage(args.command, "; ".join(found))
 

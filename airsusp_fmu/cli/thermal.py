@@ -61,7 +61,7 @@ def register(subparsers) -> None:
                                               "warming on an ISO 8608 drive, design drift",
                               description=DESCRIPTION)
     add_arguments(p)
-    p.set_defaults(handler=run_thermal)
+    p.set_defaults(handler=run_thermal, more_problems=_problems)    # with the numbers' checks, in one message
 
 
 #: the drive's settings (thermal.drive.drive_violations) by the option that gives each

@@ -16,7 +16,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..host.roads import Road
+from ..host.roads import ISO8608Road, Road
 from ..host.simulation import grid_steps
 from ..physics import ParameterError, Violation
 from ..physics.rules import at_least, check, integer_at_least, raise_all, violation
@@ -79,10 +79,10 @@ def drive_violations(spec: DriveSpec, record_step: float = 1.0, h_w: Optional[fl
         problems.append(violation("duration", spec.duration, "s", at_least(
             record_step / STEADY_FRACTION, f"the steady state is the drive's last {STEADY_FRACTION:.0%}, at least "
                                            f"two blocks of record_step = {record_step:g} s")))
-        try:
-            spec.road()
-        except ParameterError as exc:            # its length is speed x duration: a bad one is theirs
-            problems += [v for v in exc.violations if v.name != "length"]
+    try:                # the road's own checks (class, speed, seed); its length is speed x duration, checked above
+        ISO8608Road(spec.road_class, spec.speed, 1.0, spec.seed)
+    except ParameterError as exc:
+        problems += [v for v in exc.violations if v.name != "length"]
     return [p for p in problems if p is not None]
 
 
