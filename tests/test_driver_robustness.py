@@ -250,6 +250,17 @@ def test_a_road_of_ones_own_that_returns_no_finite_number_per_time_is_named(fmus
     assert np.all(rest["u"] == 0.0) and np.all(np.isfinite(rest["z"]))
 
 
+def test_the_plots_say_what_they_draw_when_given_something_else():
+    # plot_sweep(None) raised AttributeError, plot_sweep([]) IndexError, plot_simulation(None) AttributeError
+    from airsusp_fmu.sweeps.plots import plot_simulation, plot_sweep
+    for given, shown in ((None, "one holding NoneType"), ([], "an empty list"), ([1.0], "one holding float")):
+        with pytest.raises(TypeError, match=f"plot_sweep draws a SweepResult or a non-empty list of them .*, not "
+                                            f"{shown}"):
+            plot_sweep(given)
+    with pytest.raises(TypeError, match=r"plot_simulation draws a simulation's result .*, not NoneType"):
+        plot_simulation(None)
+
+
 def test_outputs_are_one_name_or_a_list_of_names_each_named_once(fmus):
     # a text was read letter by letter ("zv" gave z and v), a name given twice failed inside numpy after the run
     fmu = fmus["BPRQuarterCar"]

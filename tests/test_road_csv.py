@@ -219,3 +219,10 @@ def test_comments_blank_lines_quotes_and_bom_read_the_same(tmp_path, text):
     """Whichever reader takes the file (numpy's whole, or field by field), the road is the same."""
     road = R.CSVRoad(_csv(tmp_path, text))
     assert road.t.tolist() == [0.0, 1.0, 2.0] and road.values.tolist() == [0.0, 0.01, 0.03]
+
+
+def test_a_csv_road_that_is_given_no_path_says_what_it_takes():
+    # Path(None) raised "expected str, bytes or os.PathLike object"
+    with pytest.raises(TypeError, match=r"CSVRoad takes the path of a CSV file \(time,u\[,du\] or time,x\[,dx\] "
+                                        r"columns\), not None"):
+        R.CSVRoad(None)

@@ -298,6 +298,8 @@ def test_sweep_result_export(fmus, tmp_path):
         "converged": "", "periods": ""}
     assert (side["comment"], side["fmu"], side["method"], side["amplitude"]) == ("a note", "FAVQuarterCar", "stepped",
                                                                                 0.01)
+    one = r.at(1)                     # one index: a result of one frequency (its to_csv raised inside numpy)
+    assert one.frequency_hz.tolist() == [2.0] and one.to_csv(tmp_path / "one.csv").read_text().count("\n") == 2
     victim = tmp_path / "victim.fmu"
     victim.write_bytes(b"PK an FMU")
     with pytest.raises(OutputPathError, match="results are never written over an FMU"):

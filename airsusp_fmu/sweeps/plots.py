@@ -10,7 +10,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .result import align_branch
+from .result import SweepResult, align_branch
 
 __all__ = ["new_figure", "plot_sweep", "plot_simulation", "save", "FMU_MARKER"]
 
@@ -66,6 +66,10 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
     """
     if not isinstance(results, (list, tuple)):
         results = [results]
+    others = sorted({type(r).__name__ for r in results if not isinstance(r, SweepResult)})
+    if not results or others:
+        raise TypeError("plot_sweep draws a SweepResult or a non-empty list of them (sweep(...)'s result), not "
+                        + (f"one holding {', '.join(others)}" if others else "an empty list"))
     if fig is None:
         fig, axes = new_figure(2 if phase else 1, 1, figsize=(7.0, 6.0 if phase else 4.2))
         axes = axes[:, 0]
@@ -124,6 +128,9 @@ def plot_simulation(data: np.ndarray, columns: Optional[Sequence[str]] = None, u
     -------
     matplotlib.figure.Figure
     """
+    if not getattr(getattr(data, "dtype", None), "names", None) or "time" not in data.dtype.names:
+        raise TypeError(f"plot_simulation draws a simulation's result (a structured array, time first: "
+                        f"FMU.simulate(...)), not {type(data).__name__}")
     names = [n for n in data.dtype.names if n != "time"]
     if columns is None:
         value = names[0]

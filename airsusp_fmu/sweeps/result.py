@@ -335,7 +335,9 @@ class SweepResult:
                          metadata=meta)
 
     def at(self, index) -> "SweepResult":
-        """A result restricted to ``index`` (mask or indices)."""
+        """A result restricted to ``index`` (mask, indices, or one index: a result of one frequency)."""
+        if isinstance(index, (int, np.integer)) and not isinstance(index, bool):
+            index = [index]                     # a result holds arrays: one frequency is an array of one
         sel = lambda a: None if a is None else np.asarray(a)[index]
         return replace(self, frequency_hz=sel(self.frequency_hz), response=sel(self.response),
                        error_estimate=sel(self.error_estimate), analytic=sel(self.analytic),

@@ -2,6 +2,7 @@
 field named by line and column (:class:`RoadCSVError`)."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -206,6 +207,8 @@ class CSVRoad(Road):
     """
 
     def __init__(self, path, columns: Optional[Sequence[str]] = None):
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"CSVRoad takes the path of a CSV file (time,u[,du] or time,x[,dx] columns), not {path!r}")
         self.path = Path(path)
         if columns is not None and (isinstance(columns, str) or len(columns) != 2):
             raise RoadSpecError(f"road CSV columns = {columns!r}: expected a (value, rate) pair such as ('u', 'du')")
