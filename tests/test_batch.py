@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from airsusp_fmu.export.native import native_path
 from airsusp_fmu.sweeps.batch import SweepTask, process_map, run_sweeps, sweep_batch
 from airsusp_fmu.host.fmu import FMUError, StartValueError
 from airsusp_fmu.physics import BPRParams
@@ -273,9 +274,9 @@ def test_connect_without_dask_says_how_to_install_it(monkeypatch):
     assert "needs dask.distributed" in str(exc.value) and "pip install 'airsusp-fmu[dask]'" in str(exc.value)
 
 
-def test_none_for_tol_and_amplitude_means_their_defaults(fmu_paths):
+def test_none_for_tol_and_amplitude_means_their_defaults(fmu_dir):
     # driver.md: None means the default; tol=None passed the check and then failed in every worker (float(None))
-    path = fmu_paths["BPRQuarterCar"]
+    path = native_path(fmu_dir, "BPRQuarterCar")
     default = sweep(path, [1.0], jobs=1)
     given = sweep(path, [1.0], tol=None, amplitude=None, jobs=1)
     assert given.response.tolist() == default.response.tolist() and given.amplitude == 0.01
@@ -283,19 +284,20 @@ def test_none_for_tol_and_amplitude_means_their_defaults(fmu_paths):
     assert (task.tol, task.amplitude) == (2e-5, 0.01)
 
 
-def test_a_sweeps_result_is_in_increasing_frequency_whatever_the_order_given(fmu_paths):
+def test_a_sweeps_result_is_in_increasing_frequency_whatever_the_order_given(fmu_dir):
     # documented now (sweep's docstring, SweepResult.frequency_hz, driver.md): each row is at its own frequency
-    given = sweep(fmu_paths["BPRQuarterCar"], [2.0, 0.5, 1.0], jobs=1)
-    one = {f: sweep(fmu_paths["BPRQuarterCar"], [f], jobs=1).response[0] for f in (0.5, 1.0, 2.0)}
+    path = native_path(fmu_dir, "BPRQuarterCar")
+    given = sweep(path, [2.0, 0.5, 1.0], jobs=1)
+    one = {f: sweep(path, [f], jobs=1).response[0] for f in (0.5, 1.0, 2.0)}
     assert given.frequency_hz.tolist() == [0.5, 1.0, 2.0]
     assert given.response.tolist() == [one[0.5], one[1.0], one[2.0]]
 
 
-def test_a_batch_names_what_it_takes_when_given_something_else(fmu_paths):
+def test_a_batch_names_what_it_takes_when_given_something_else(fmu_dir):
     # amplitudes=0.01 raised "'float' object is not iterable", variants={"R": 2e7} a misleading start-value
     # error about a text, run_sweeps([1]) AttributeError and run_sweeps(None) TypeError from inside
     from airsusp_fmu.physics import ParameterError
-    path = fmu_paths["BPRQuarterCar"]
+    path = native_path(fmu_dir, "BPRQuarterCar")
     one = sweep_batch(path, [1.0], amplitudes=0.01, jobs=1)      # one number: one amplitude
     assert len(one) == 1 and one[0].amplitude == 0.01
     with pytest.raises(ParameterError, match=r"variants = \{'R': 20000000.0\} violates the rule: a list of "
