@@ -63,60 +63,7 @@ typedef int (*r_t)(void *, const unsigned *, size_t, double *);
 typedef int (*ds_t)(void *, double, double, int);
 struct cb { void *l, *a, *f, *s, *e; };
 static double now(void) { struct timespec ts; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
-/* usage: loop <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized> <steps>: a 1 Hz,
-   1 cm sine at 64 steps per period, the road precomputed (as the engine does per frequency) */
-int main(int argc, char **argv) {
-    void *h = dlopen(argv[1], RTLD_NOW);
-    if (!h || argc != 10) { printf("cannot load\n"); return 2; }
-    inst_t inst = (inst_t)dlsym(h, "fmi2Instantiate");
-    setup_t setup = (setup_t)dlsym(h, "fmi2SetupExperiment");
-    c_t enter = (c_t)dlsym(h, "fmi2EnterInitializationMode"), leave = (c_t)dlsym(h, "fmi2ExitInitializationMode");
-    b_t setb = (b_t)dlsym(h, "fmi2SetBoolean");
-    r_t setr = (r_t)dlsym(h, "fmi2SetReal"), getr = (r_t)dlsym(h, "fmi2GetReal");
-    ds_t step = (ds_t)dlsym(h, "fmi2DoStep");
-    struct cb cb = {0, 0, 0, 0, 0};
-    unsigned vin[2] = {(unsigned)atoi(argv[3]), (unsigned)atoi(argv[4])};
-    unsigned vout[2] = {(unsigned)atoi(argv[5]), (unsigned)atoi(argv[6])}, vl = (unsigned)atoi(argv[7]);
-    int lin = atoi(argv[8]), n = atoi(argv[9]), k, N = 64;
-    double t = 0.0, hs = 1.0 / N, t0, in[2], out[2], road[65], acc = 0.0;
-    void *c = inst("bench", 1, argv[2], "", &cb, 0, 0);
-    if (!c) { printf("instantiate failed\n"); return 2; }
-    for (k = 0; k <= N; k++) road[k] = 0.01 * sin(2 * M_PI * k / N);
-    setup(c, 0, 0.0, 0.0, 0, 0.0);
-    enter(c);
-    setb(c, &vl, 1, &lin);
-    leave(c);
-    t0 = now();
-    for (k = 0; k < n; k++) {
-        in[0] = road[k % N];
-        in[1] = (road[k % N + 1] - road[k % N]) / hs;
-        setr(c, vin, 2, in);
-        if (step(c, t, hs, 1) > 1) { printf("step failed\n"); return 1; }
-        t += hs;
-        getr(c, vout, 2, out);
-        acc += out[0];
-    }
-    printf("bare_us %.5f %g\n", (now() - t0) / n * 1e6, acc);
-    return 0;
-}
-"""
-
-
-BARE_SWEEP = r"""
-#include <dlfcn.h>
-#include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <time.h>
-typedef void *(*inst_t)(const char *, int, const char *, const char *, const void *, int, int);
-typedef int (*c_t)(void *);
-typedef int (*b_t)(void *, const unsigned *, size_t, const int *);
-typedef int (*setup_t)(void *, int, double, double, int, double);
-typedef int (*r_t)(void *, const unsigned *, size_t, double *);
-typedef int (*ds_t)(void *, double, double, int);
-struct cb { void *l, *a, *f, *s, *e; };
-static double now(void) { struct timespec ts; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
-/* usage: sweep <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized>, then lines
+/* usage: loop <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized>, then lines
    "<frequency [Hz]> <periods> <N>" on stdin: for each, fmi2Reset, initialization, and periods x N steps of a 1 cm
    sine at h = 1 / (f N) (the road precomputed per frequency, as the engine does); prints the CPU time of it all */
 int main(int argc, char **argv) {
@@ -202,11 +149,12 @@ def best(fn, repeat):
 
 
 # ---------------------------------------------------------------------- 1. per step
-def _bare_program(tmp: Path, cc: str, name: str, source: str) -> Path:
-    exe = tmp / name
+def _bare_program(tmp: Path, cc: str) -> Path:
+    """The bare C loop (:data:`BARE_LOOP`), compiled once into ``tmp``."""
+    exe = tmp / "loop"
     if not exe.is_file():
-        (tmp / f"{name}.c").write_text(source)
-        subprocess.run([cc, "-O2", "-o", str(exe), str(tmp / f"{name}.c"), "-ldl", "-lm"], check=True)
+        (tmp / "loop.c").write_text(BARE_LOOP)
+        subprocess.run([cc, "-O2", "-o", str(exe), str(tmp / "loop.c"), "-ldl", "-lm"], check=True)
     return exe
 
 
@@ -220,23 +168,27 @@ def _bare_arguments(path: Path, linearized: bool) -> list:
 
 
 def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -> float:
-    exe = _bare_program(tmp, cc, "loop", BARE_LOOP)
-    out = subprocess.run([str(exe), *_bare_arguments(path, linearized), str(steps)], capture_output=True, text=True,
+    """CPU time [us per step] of the bare C loop doing ``steps`` steps of a 1 Hz, 1 cm sine at 64 steps per period."""
+    plan = f"1.0 {steps // 64} 64\n"
+    return _bare_run(path, linearized, plan, tmp, cc, steps // 64 * 64) * 1e3 / (steps // 64 * 64)
+
+
+def _bare_run(path: Path, linearized: bool, plan: str, tmp: Path, cc: str, steps: int) -> float:
+    """CPU time [ms] of the bare C loop over ``plan`` (lines "frequency periods N"), which makes ``steps`` steps."""
+    exe = _bare_program(tmp, cc)
+    out = subprocess.run([str(exe), *_bare_arguments(path, linearized)], input=plan, capture_output=True, text=True,
                          check=True)
-    return float(out.stdout.split()[1])
+    fields = out.stdout.split()
+    assert fields[0] == "bare_ms" and int(fields[2]) == steps, out.stdout
+    return float(fields[1])
 
 
 def bare_sweep_ms(path: Path, linearized: bool, result, tmp: Path, cc: str) -> float:
     """CPU time [ms] of a bare C loop doing the FMI calls of ``result``'s stepped sine (each frequency from
     fmi2Reset, its periods x steps per period): what the FMU's own doStep costs, below which no driver goes."""
-    exe = _bare_program(tmp, cc, "sweep", BARE_SWEEP)
     plan = "".join(f"{float(f)!r} {int(p)} {int(n)}\n" for f, p, n in zip(result.frequency_hz, result.periods,
-                                                                     result.steps_per_period))
-    out = subprocess.run([str(exe), *_bare_arguments(path, linearized)], input=plan, capture_output=True, text=True,
-                         check=True)
-    fields = out.stdout.split()
-    assert int(fields[2]) == int(np.sum(result.periods * result.steps_per_period))
-    return float(fields[1])
+                                                                            result.steps_per_period))
+    return _bare_run(path, linearized, plan, tmp, cc, int(np.sum(result.periods * result.steps_per_period)))
 
 
 def per_step(folder: Path, repeat: int) -> None:

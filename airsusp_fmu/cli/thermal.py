@@ -66,7 +66,7 @@ def register(subparsers) -> None:
 
 #: the drive's settings (thermal.drive.drive_violations) by the option that gives each
 _DRIVE_OPTIONS = {"class": "--road-class", "speed": "--speed", "seed": "--seed", "duration": "--duration",
-                  "step": "--step", "h_w": "--h-w"}
+                  "step": "--step"}
 
 
 def _problems(args) -> List[Tuple[str, object]]:
@@ -78,7 +78,7 @@ def _problems(args) -> List[Tuple[str, object]]:
              ("--fmu-points", violation("fmu_points", args.fmu_points, "", integer_at_least(0)))]
     if not args.no_drive:
         spec = DriveSpec(str(args.road_class).strip().upper(), args.speed, args.duration, args.seed, args.step)
-        found += [(_DRIVE_OPTIONS.get(v.name, v.name), v) for v in drive_violations(spec) if v.name != "h_w"]
+        found += [(_DRIVE_OPTIONS.get(v.name, v.name), v) for v in drive_violations(spec)]
     return [(o, v) for o, v in found if v is not None]
 
 

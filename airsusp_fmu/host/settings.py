@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from dataclasses import is_dataclass
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 from ..physics.errors import Violation, format_number
@@ -186,17 +187,26 @@ def frequency_list(frequencies, name: str = "frequencies") -> Tuple[Optional[Lis
     return (None if problems else values), problems
 
 
+def as_list(value) -> Optional[List[Any]]:
+    """``value``'s items as a list when it is a list of them (a list, a tuple, a 1-D array, any other
+    iterable), or None for what is no list of items: a text, a mapping, a dataclass, an array of other
+    than one dimension, one object. The one test of what a setting that takes a list accepts."""
+    if isinstance(value, (str, bytes, Mapping)) or is_dataclass(value) or getattr(value, "ndim", 1) != 1:
+        return None
+    try:
+        return list(value)
+    except TypeError:
+        return None
+
+
 def _frequency_values(frequencies) -> Optional[List[float]]:
     """The numbers of ``frequencies`` as floats, or None when it is not one number or a flat list of them."""
     if getattr(frequencies, "ndim", None) == 0:          # a numpy scalar or 0-d array
         frequencies = frequencies.item()
     if _is_number(frequencies):
         return [float(frequencies)]
-    if isinstance(frequencies, (str, bytes, Mapping)):
-        return None
-    try:
-        values = list(frequencies)
-    except TypeError:
+    values = as_list(frequencies)
+    if values is None:
         return None
     return [float(v) for v in values] if all(_is_number(v) for v in values) else None
 

@@ -75,8 +75,7 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
         if comment is not None:
             doc["comment"] = str(comment)
         doc.update(metadata or {})
-        doc = json_ready(doc)
-        json.dumps(doc, allow_nan=False)        # what cannot be written fails here, before the CSV is
+        doc = json_ready(doc)                   # what JSON cannot hold fails here, before the CSV is written
     with atomic_write(path, "w") as fh:
         np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="", fmt=fmt)
     if doc is not None:

@@ -29,6 +29,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
+from ..host.settings import as_list
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
 from ..physics.rules import integer_at_least, raise_all, violation
@@ -120,13 +121,12 @@ def model_for(suspension: Suspension, available: Sequence[str]) -> str:
 
 
 def _factor_problems(factors: Any) -> List[Optional[Violation]]:
-    listed = (not isinstance(factors, (str, bytes, Mapping)) and hasattr(factors, "__len__")
-              and hasattr(factors, "__getitem__") and getattr(factors, "ndim", 1) == 1)
-    if not listed or not len(factors):
-        return [Violation("factors", list(factors) if listed else factors, "1", "a non-empty list of factors > 0")]
+    listed = as_list(factors)
+    if not listed:
+        return [Violation("factors", factors if listed is None else [], "1", "a non-empty list of factors > 0")]
     # numpy numbers as the Python numbers they hold, which the rule table checks
     return [violation(f"factors[{i}]", f.item() if hasattr(f, "item") else f, "1", "positive")
-            for i, f in enumerate(factors)]
+            for i, f in enumerate(listed)]
 
 
 def _factors(factors: Sequence[float]) -> Tuple[float, ...]:

@@ -38,7 +38,7 @@ from __future__ import annotations
 import contextlib
 import math
 import numbers
-from dataclasses import dataclass, is_dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
@@ -56,7 +56,7 @@ from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, 
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, frequency_list, setting_violations
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, frequency_list, setting_violations
 from ..host.start_values import CheckedStartValues
 
 __all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
@@ -300,10 +300,8 @@ def _task_list(tasks) -> List[SweepTask]:
 
 
 def _sequence_problem(name: str, value: Any, what: str) -> Optional[Violation]:
-    """The Violation of ``value`` that is no list (a text, a mapping, a dataclass, one object), else None."""
-    if isinstance(value, (str, bytes, Mapping)) or is_dataclass(value) or not hasattr(value, "__len__"):
-        return Violation(name, value, "", what)
-    return None
+    """The Violation of ``value`` that is no list (:func:`~airsusp_fmu.host.settings.as_list`), else None."""
+    return Violation(name, value, "", what) if as_list(value) is None else None
 
 
 def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=None, fmu_dir=None,
