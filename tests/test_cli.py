@@ -248,3 +248,14 @@ def test_console_script(fmu_paths, tmp_path):
     assert out_csv.read_text().startswith("frequency_hz,omega_rad_s,magnitude,phase_deg,analytic_magnitude")
     res = subprocess.run([exe, "sweep", "Nope", "--out", str(out_csv)], capture_output=True, text=True, timeout=60)
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", [["sweep", "--n", "3", "--out", "x.csv"], ["simulate", "--road", "sine",
+                                                                                "--duration", "1", "--out", "x.csv"],
+                                     ["ride", "--duration", "1"]])
+def test_a_body_given_to_a_road_command_is_refused_before_it_is_built(capsys, tmp_path, command):
+    # the usage error came after SprungBody was built into --fmu-dir: exit 2 had written a file
+    argv = [command[0], "SprungBody", "--fmu-dir", str(tmp_path / "fmus"), "--kind", "native", *command[1:]]
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and "SprungBody is driven by a force, not a road" in err, err
+    assert not (tmp_path / "fmus").exists()

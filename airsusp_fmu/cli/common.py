@@ -353,16 +353,29 @@ def result_metadata(fmu, entries: dict) -> dict:
     return dict({"written_by": f"{PROG} {__version__}", "fmu": about}, **entries)
 
 
-def open_fmu(args):
-    """The FMU of ``args.fmu``; a file that is not an FMU archive is a usage error naming it."""
+def open_fmu(args, road: bool = True):
+    """The FMU of ``args.fmu``; a file that is not an FMU archive is a usage error naming it. With ``road`` (a
+    command that drives the FMU with a road), a name of the project's that takes no road is one too, before
+    anything is built for it."""
     from ..host.fmu import FMU
     if args.fmu_dir is not None and args.fmu_dir.exists() and not args.fmu_dir.is_dir():
         raise usage(args.command, f"--fmu-dir {str(args.fmu_dir)!r} is a file, not a folder of FMUs")
+    if road:
+        refuse_body(args)
     try:
         return FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind, fmi=getattr(args, "fmi", None),
                    interface=getattr(args, "interface", None))
     except zipfile.BadZipFile:
         raise usage(args.command, f"FMU {args.fmu!r} is not an FMU: the file is not a zip archive") from None
+
+
+def refuse_body(args) -> None:
+    """A usage error for a command that drives its FMU with a road given the name of one of the project's bodies
+    (driven by a force), before anything is built for it."""
+    from ..catalog import BODY_NAMES
+    if args.fmu in BODY_NAMES:
+        raise usage(args.command, f"{args.fmu} is driven by a force, not a road (a body to couple a strut FMU to, "
+                                  f"built on request): {args.command} takes a suspension FMU")
 
 
 def start_values(args, fmu) -> dict:

@@ -195,9 +195,10 @@ def run_ride(args: argparse.Namespace) -> int:
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..host.fmu import FMU, FMUError
     from ..physics.errors import AirsuspError, ParameterError
-    from .common import start_values
+    from .common import refuse_body, start_values
     from ..host.roads import ISO8608Road
     to_file = args.json not in (None, "-")
+    refuse_body(args)
     try:
         road = ISO8608Road(args.road_class, args.speed, args.speed * args.duration, args.seed)
         fmu = FMU(args.fmu, fmu_dir=args.fmu_dir, kind=args.kind, fmi=args.fmi, interface=args.interface)

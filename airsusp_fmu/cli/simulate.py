@@ -110,7 +110,7 @@ def cmd_build(args) -> int:
 
 
 def cmd_info(args) -> int:
-    fmu = open_fmu(args)
+    fmu = open_fmu(args, road=False)
     md = fmu.model_description
     print(f"{fmu.name}  ({fmu.path})")
     print(f"  {md.description or ''}")
