@@ -150,3 +150,16 @@ def test_sampled_road_is_the_iso8608_road_on_the_grid():
     assert np.max(np.abs(sampled.du(sampled.grid)[idx] - road.du(t))) < 1e-11 * np.max(np.abs(road.du(t)))
     assert sampled.u(sampled.grid)[-1] == road.u(np.array([30.0]))[0]
     assert np.array_equal(sampled.u(t[:5]), road.u(t[:5]))              # off the grid: the road itself
+
+
+@pytest.mark.closed_form
+def test_the_studys_band_follows_the_sweeps_rule(tmp_path, capsys):
+    # the study had a rule of its own (n from 2, fmin < fmax) while its --n help stated the sweeps' (1 to 10000)
+    from airsusp_fmu.physics import ParameterError
+    from airsusp_fmu.thermal import stiffness_spectrum
+    assert stiffness_spectrum(fmin=0.5, fmax=0.5, n=1).frequency_hz.tolist() == [0.5]
+    with pytest.raises(ParameterError, match=r"fmax = 2.0 Hz violates the rule: = fmin = 0.5 Hz \(one frequency"):
+        stiffness_spectrum(fmin=0.5, fmax=2.0, n=1)
+    assert cli(["thermal", "--out", str(tmp_path / "o"), "--no-drive", "--n", "3", "--fmin", "2", "--fmax", "2",
+                "-q"]) == 2
+    assert "--fmax = 2 Hz violates the rule: > --fmin = 2 Hz (3 distinct frequencies)" in capsys.readouterr().err
