@@ -65,6 +65,8 @@ def test_help_at_every_level(capsys):
     (["simulate", "{fmu}", "--road", "sine", "--duration", "1", "--outputs", ",", "--out", "x.csv"],
      "--outputs ',' names no output"),
     (["paper", "--out", "{tmp}", "--figures", "6"], "figure numbers among 4, 5, 7"),
+    (["sweep", "{fmu}", "--out", ""], "argument --out: an empty path names no file or folder"),   # it said '.'
+    (["thermal", "--out", " "], "argument --out: an empty path names no file or folder"),
     (["design", "--mass", "-3"], "mass"),
 ])
 def test_usage_errors_exit_2_with_one_line(capsys, fmu_paths, tmp_path, argv, needle):

@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .common import PROG, one_line, print_error
+from .common import PROG, one_line, output_path, print_error
 
 CHECK_DESCRIPTION = (
     "Contract checks on any FMI 2.0 co-simulation FMU: fmpy validation, the FMU Compliance Checker where found, "
@@ -70,7 +70,7 @@ def register(subparsers) -> None:
     c.set_defaults(handler=run_check)
     x = subparsers.add_parser("cross-check", help="write the FMI Cross-Check tree of every FMU",
                               description=CROSS_CHECK_DESCRIPTION)
-    x.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder of the tree")
+    x.add_argument("--out", type=output_path, required=True, metavar="DIR", help="folder of the tree")
     x.add_argument("--kind", choices=("python", "native", "fmi3", "all"), default="all",
                    help="which kind of FMU: python (FMI 2.0 cs), native (FMI 2.0 cs and me), fmi3 (FMI 3.0 cs and me) "
                         "(default all that this installation builds)")

@@ -126,6 +126,14 @@ def _typed(kind):
     return convert
 
 
+def output_path(text: str) -> Path:
+    """The argparse type of an output option (``--out``, ``--plot``): the path as given, an empty one refused (as
+    a Path it would be the working folder, and the refusal would name '.')."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path names no file or folder")
+    return Path(text)
+
+
 def number_option(p: argparse.ArgumentParser, flag: str, setting: str, type, default=None, metavar: str = "X",
                   extra: str = "") -> None:
     """A numerical option whose help states its unit and valid range from the settings table.

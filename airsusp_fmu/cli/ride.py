@@ -26,8 +26,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import (PROG, check_outputs, engine_option, one_line, partial_written, print_error, set_options,
-                     write_history, writes_stdout)
+from .common import (PROG, check_outputs, engine_option, one_line, output_path, partial_written, print_error,
+                     set_options, write_history, writes_stdout)
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
@@ -75,7 +75,7 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
     set_options(p)
     p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                    help="write the metrics as one JSON object to FILE (stdout without FILE)")
-    p.add_argument("--out", type=Path, default=None, metavar="CSV",
+    p.add_argument("--out", type=output_path, default=None, metavar="CSV",
                    help="also write the time history (time, the road u, du and every output) as CSV, - for "
                         "standard output; a file gets a sidecar CSV.json with the units (as simulate)")
     _common(p)
@@ -90,7 +90,7 @@ def add_compare_arguments(p: argparse.ArgumentParser) -> None:
                    help="factors on each swept parameter's design value, each > 0 (0.25,0.5,1,2,4; 1 always run)")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
                    help="worker processes, >= 1 (default: one per CPU; 1: no pool)")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+    p.add_argument("--out", type=output_path, required=True, metavar="DIR",
                    help=f"output folder: {', '.join(COMPARE_FILES)}")
     p.add_argument("--set-file", type=Path, default=None, metavar="PATH",
                    help="the designs compared: the JSON of `airsusp-fmu design --json` (BPR and FAV each get their "

@@ -5,11 +5,9 @@ The main CLI (:mod:`airsusp_fmu.cli.main`) calls :func:`register`.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 from .common import (EXIT_EPILOG, LinesHelpFormatter, PartialRunError, check_output_names, check_outputs,
-                     engine_option, fmu_input, fmu_options, number_option, open_fmu, progress, quiet_option, save_plot,
-                     say, set_options, start_values, usage, warn, write_history, written)
+                     engine_option, fmu_input, fmu_options, number_option, open_fmu, output_path, progress,
+                     quiet_option, save_plot, say, set_options, start_values, usage, warn, write_history, written)
 
 #: what a run the FMU stops part way writes (the sidecar rule of airsusp_fmu.host.tables)
 PARTIAL_TEXT = ("A run the FMU stops part way writes the rows up to the failure, its sidecar saying where and why "
@@ -56,7 +54,8 @@ def _add_build(sub) -> None:
     b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)", epilog=EXIT_EPILOG,
                        description="Build the airsusp co-simulation FMUs (FMI 2.0: pythonfmu and native; FMI 3.0: "
                                    "native) and validate them with fmpy.")
-    b.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR", help="output folder (default build/fmus)")
+    b.add_argument("--out", type=output_path, default=DEFAULT_OUT, metavar="DIR",
+                   help="output folder (default build/fmus)")
     b.add_argument("--only", nargs="+", choices=ALL_NAMES, default=list(FMU_NAMES), metavar="NAME",
                    help=f"build only these FMUs (default the {len(FMU_NAMES)} suspension FMUs; also SprungBody, "
                         f"the sprung body of the toolchain example)")
@@ -91,9 +90,9 @@ def _add_simulate(sub) -> None:
                         "highest frequency")
     set_options(s)
     s.add_argument("--outputs", default=None, metavar="A,B", help="outputs to record (default all)")
-    s.add_argument("--out", type=Path, required=True, metavar="CSV",
+    s.add_argument("--out", type=output_path, required=True, metavar="CSV",
                    help="CSV file to write (- for standard output), with its sidecar CSV.json")
-    s.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot the time histories")
+    s.add_argument("--plot", type=output_path, default=None, metavar="PNG", help="also plot the time histories")
     engine_option(s)
     quiet_option(s)
     s.set_defaults(handler=cmd_simulate)

@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from .common import (EXIT_EPILOG, check_output_names, check_outputs, dask_client, engine_option, fmu_input,
-                     fmu_options, kind_option, number_option, open_fmu, parallel_options, progress, quiet_option,
-                     result_metadata, save_plot, say, set_options, start_values, written)
+                     fmu_options, kind_option, number_option, open_fmu, output_path, parallel_options, progress,
+                     quiet_option, result_metadata, save_plot, say, set_options, start_values, written)
 
 SWEEP_EPILOG = (
     "The CSV column magnitude is |z/u| [1] (transmissibility) for a quarter-car FMU and |F_dyn/x| [N/m] "
@@ -55,9 +55,9 @@ def _add_sweep(sub) -> None:
     w.add_argument("--extrapolate", action="store_true",
                    help="stepped sine: stop each frequency when its phasors extrapolated past the transient modes "
                         "settle (a lightly damped design then costs about what a well-damped one does)")
-    w.add_argument("--out", type=Path, required=True, metavar="CSV",
+    w.add_argument("--out", type=output_path, required=True, metavar="CSV",
                    help="CSV file to write (- for standard output), with its sidecar CSV.json")
-    w.add_argument("--plot", type=Path, default=None, metavar="PNG", help="also plot magnitude and phase")
+    w.add_argument("--plot", type=output_path, default=None, metavar="PNG", help="also plot magnitude and phase")
     quiet_option(w)
     w.set_defaults(handler=cmd_sweep)
 
@@ -76,7 +76,7 @@ def _add_paper(sub) -> None:
                         description="Reproduce Figures 4, 5, 7, 9, 10, 11, 12 and 13 of the paper: FMU sweep points "
                                     "over the closed forms, a PNG and a CSV per figure and report.md with the "
                                     "largest deviation per figure. Builds the FMUs it needs into --fmu-dir.")
-    pp.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    pp.add_argument("--out", type=output_path, required=True, metavar="DIR", help="output folder")
     pp.add_argument("--fmu-dir", type=Path, default=None, metavar="DIR",
                     help="FMU folder (default build/fmus); missing FMUs are built there")
     kind_option(pp)

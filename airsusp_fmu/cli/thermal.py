@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import List, Optional, Tuple
 
-from .common import number_option, one_line, print_error, quiet_option
+from .common import number_option, one_line, output_path, print_error, quiet_option
 
 __all__ = ["register", "run_thermal", "DESCRIPTION"]
 
@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The ``thermal`` options."""
     from ..catalog import FMU_KINDS
     from ..thermal.drive import DRIVE_STEP, STEADY_FRACTION
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--out", type=output_path, required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--h-w", type=float, default=None, metavar="W_M2K",
                    help="wall heat-transfer coefficient h_w [W/(m2.K)], >= 0 (default the designs' and FMUs', "
                         "9.22: the BPR spring's transition at 0.01 Hz)")
