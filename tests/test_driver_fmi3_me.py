@@ -150,3 +150,14 @@ def test_cli_sweeps_and_rides_fmi3_model_exchange(fmu_dir, fmi3_paths, tmp_path)
     for name in ("a_w", "vdv", "stroke_rms", "tyre_load_rms_ratio"):
         assert metrics["me3"][name] == pytest.approx(metrics["me2"][name], rel=1e-9), name
         assert metrics["me3"][name] == pytest.approx(metrics["cs2"][name], rel=1e-3), name
+
+
+def test_a_failed_model_exchange_run_leaves_stderr_to_the_driver(fmi3_paths, capfd):
+    # SUNDIALS' default error handler printed "[ERROR][rank 0][...cvode.c:...][cvHandleFailure] ..." under fmpy's,
+    # beside the FMUError that says the same
+    from airsusp_fmu.host.fmu import FMUError
+    with FMU(fmi3_paths["BPRQuarterCar"], build=False, interface="me") as fmu:
+        with pytest.raises(FMUError, match=r"stroke = -0.1000\d* m violates the rule: \|stroke\| <= h_S = 0.1 m"):
+            fmu.simulate(roads.Sine(0.3, 1.0), 1.0, step=1e-3)
+        rest = fmu.simulate(roads.Sine(0.01, 1.0), 0.2, step=1e-3)        # the instance runs on
+    assert "[ERROR]" not in capfd.readouterr().err and np.all(np.isfinite(rest["z"]))

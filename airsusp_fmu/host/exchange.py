@@ -56,6 +56,17 @@ def _stop_time_fn():
     return fn
 
 
+def _only_fmpys_error_handler(solver) -> None:
+    """Leave only fmpy's error handler on the solver's SUNDIALS context: under it SUNDIALS' default one printed
+    each failure on stderr ("[ERROR][rank 0]..."), which this driver raises as an FMUError with CVode's message."""
+    from fmpy.sundials.libraries import sundials_core
+    from fmpy.sundials.sundials_context import SUNContext_PushErrHandler
+    clear = sundials_core.SUNContext_ClearErrHandlers
+    clear.argtypes, clear.restype = [ctypes.c_void_p], ctypes.c_int
+    if clear(solver.sunctx) == 0:
+        SUNContext_PushErrHandler(solver.sunctx, solver.ehfun_, None)
+
+
 class CVodeLoop:
     """The Model Exchange integration of either FMI version, by fmpy's CVode (a mixin before the instance class).
 
@@ -133,6 +144,10 @@ class CVodeLoop:
 
         class _Solver(CVodeSolver):
             failure: Optional[BaseException] = None
+
+            def __init__(self, **kwargs):
+                super().__init__(**kwargs)
+                _only_fmpys_error_handler(self)
 
             def f(self, t, y, ydot, user_data):
                 return _guarded(self, evaluate, t, y, get_dx, NV_DATA_S(ydot), nx)
