@@ -37,6 +37,7 @@ FATAL = 4
 #: how pythonfmu logs a slave's KeyboardInterrupt: the exception's repr in its fatal message
 _INTERRUPT = re.compile(r"\bKeyboardInterrupt\b")
 
+
 def status_label(status: int, fmi: str = "2") -> str:
     """An FMI status as its standard names it: ``fmi2Error`` (FMI 2.0), ``fmi3Error`` (``fmi="3"``)."""
     label = STATUS_LABELS.get(status)

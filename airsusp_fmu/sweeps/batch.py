@@ -40,7 +40,7 @@ import math
 import numbers
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -282,19 +282,17 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
 
 
 def _task_list(tasks) -> List[SweepTask]:
-    """``tasks`` as a list, each a :class:`SweepTask`; else a TypeError saying what a batch takes."""
-    try:
-        listed = list(tasks)
-    except TypeError:
-        listed = None
-    if listed is None or isinstance(tasks, (str, bytes, Mapping, SweepTask)) or \
-            not all(isinstance(t, SweepTask) for t in listed):
-        if isinstance(tasks, SweepTask):
+    """``tasks`` as a list (:func:`~airsusp_fmu.host.settings.as_list`), each a :class:`SweepTask`; else a
+    TypeError saying what a batch takes."""
+    listed = as_list(tasks)
+    others = sorted({type(t).__name__ for t in listed or () if not isinstance(t, SweepTask)})
+    if listed is None or others:
+        if listed is not None:
+            shown = "one holding " + ", ".join(others)
+        elif isinstance(tasks, SweepTask):
             shown = "one SweepTask ([task] runs one)"
-        elif listed is None or isinstance(tasks, (str, bytes, Mapping)):
-            shown = f"a {type(tasks).__name__}"
         else:
-            shown = "one holding " + ", ".join(sorted({type(t).__name__ for t in listed if not isinstance(t, SweepTask)}))
+            shown = f"a {type(tasks).__name__}"
         raise TypeError(f"tasks: a sequence of SweepTask (airsusp_fmu.SweepTask(fmu, frequencies, ...)), not {shown}")
     return listed
 
