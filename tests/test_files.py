@@ -296,3 +296,32 @@ def test_a_csv_sidecar_writes_non_finite_numbers_and_refuses_the_unwritable_befo
         write_csv(np.zeros((3, 2)), tmp_path / "u.csv")
     assert not (tmp_path / "u.csv").exists()
     assert json.loads((tmp_path / "t.csv.json").read_text())["rows"] == 3
+
+
+def test_no_result_is_written_over_another_results_sidecar(tmp_path):
+    # a.csv.json is a.csv's sidecar: a CSV, a report or a figure written there would leave a.csv without its units
+    a = write_csv(_table(), tmp_path / "a.csv", units={"time": "s", "z": "m", "P_S": "Pa"})
+    side = sidecar_path(a)
+    before = side.read_bytes()
+    with pytest.raises(OutputPathError, match=r"--out .*a\.csv\.json.* sidecar .*of .*a\.csv; results are never"):
+        check_output(side, "--out")
+    with pytest.raises(OutputPathError, match="sidecar"):
+        write_csv(_table(2), side, units={"time": "s"})
+    with pytest.raises(OutputPathError, match="sidecar"):
+        with atomic_write(side) as fh:
+            fh.write("{}\n")
+    assert side.read_bytes() == before and read_sidecar(a)["columns"][1] == {"name": "z", "unit": "m"}
+    # the CSV's own sidecar is replaced when the CSV is written again
+    check_output(side, "--out's sidecar", sidecar_of=a)
+    write_csv(_table(2), a, units={"time": "s", "z": "mm", "P_S": "Pa"})
+    assert read_sidecar(a)["rows"] == 2 and read_sidecar(a)["columns"][1]["unit"] == "mm"
+
+
+def test_a_json_file_that_is_no_sidecar_may_be_replaced(tmp_path):
+    # another JSON (a design written with --json), or a sidecar whose CSV is gone, is an ordinary earlier result
+    (tmp_path / "design.json").write_text('{"format": "other"}\n')
+    (tmp_path / "design").write_text("")
+    assert check_output(tmp_path / "design.json", "--out") == tmp_path / "design.json"
+    a = write_csv(_table(), tmp_path / "b.csv", units={"time": "s"})
+    a.unlink()
+    assert check_output(tmp_path / "b.csv.json", "--out") == tmp_path / "b.csv.json"

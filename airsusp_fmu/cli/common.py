@@ -254,7 +254,7 @@ def check_outputs(args, inputs: Sequence[Optional[Path]], folder: bool = False, 
     check_output(args.out, "--out", inputs=inputs, folder=folder)
     side = sidecar_path(args.out) if sidecar else None
     if side is not None:
-        check_output(side, "--out's sidecar", inputs=inputs)
+        check_output(side, "--out's sidecar", inputs=inputs, sidecar_of=args.out)
     plot = getattr(args, "plot", None)
     if plot is not None:
         check_output(plot, "--plot", inputs=inputs)

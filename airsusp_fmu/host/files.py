@@ -3,7 +3,8 @@
 Every command and API function that writes a result goes through these two:
 
 - :func:`check_output` before any simulation runs: the folder exists or can be
-  made, the path is not a folder, not an FMU and not one of the run's inputs;
+  made, the path is not a folder, not an FMU, not another result's sidecar and not
+  one of the run's inputs;
 - :func:`atomic_write` to write: the data goes to a temporary file beside the
   target, which replaces the target only once it is complete, so a failed or
   interrupted run leaves an earlier file intact and never a truncated one.
@@ -22,6 +23,7 @@ What a path means is one rule, :func:`output_target`, that both follow:
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import stat
 import sys
@@ -35,6 +37,11 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 #: the path that means standard output
 STDOUT = "-"
+#: the ``format`` entry of every CSV result's sidecar (:mod:`airsusp_fmu.host.tables`; changes when its keys
+#: change meaning)
+SIDECAR_FORMAT = "airsusp-fmu table 1"
+#: a sidecar larger than this [bytes] is not read to tell whose it is (a sidecar is a few kB)
+SIDECAR_MAX_BYTES = 1 << 20
 #: existing paths that are neither a regular file nor a folder: (test of st_mode, what it is, written through)
 SPECIAL_FILES = ((stat.S_ISCHR, "a character device", True), (stat.S_ISFIFO, "a FIFO", True),
                  (stat.S_ISBLK, "a block device", False), (stat.S_ISSOCK, "a socket", False))
@@ -106,7 +113,7 @@ def _same(a: Path, b: Path) -> bool:
 
 
 def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optional[PathLike]] = (),
-                 allow_fmu: bool = False, folder: bool = False) -> Path:
+                 allow_fmu: bool = False, folder: bool = False, sidecar_of: Optional[PathLike] = None) -> Path:
     """Check that ``path`` can be written as a result before any work is done; return it as a Path.
 
     Parameters
@@ -121,6 +128,9 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
         Allow a ``.fmu`` path (only the FMU builder writes FMUs).
     folder : bool
         ``path`` is a folder to create (or reuse) rather than a file.
+    sidecar_of : path, optional
+        ``path`` is the sidecar of this CSV result, which may replace that result's earlier sidecar; any other
+        output is never written over a sidecar (:data:`NOT_OVER_A_SIDECAR`).
 
     Raises
     ------
@@ -142,6 +152,9 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
     real = target.path
     if not allow_fmu and not folder and _names_fmu(p, real):
         raise bad(NOT_OVER_AN_FMU)
+    owner = None if folder else foreign_sidecar(real, sidecar_of)
+    if owner is not None:
+        raise bad(NOT_OVER_A_SIDECAR.format(csv=owner))
     for inp in inputs:
         if inp is not None and (_same(p, Path(inp)) or real.resolve() == Path(inp).resolve()):
             raise bad(f"it is one of this run's inputs ({inp}); a run never overwrites what it reads")
@@ -157,6 +170,33 @@ def check_output(path: PathLike, option: str = "--out", inputs: Iterable[Optiona
 
 #: the rule of a result's path that names an FMU (the command line's check and every writer of results)
 NOT_OVER_AN_FMU = "it names an FMU (.fmu); results are never written over an FMU"
+
+
+#: the rule of a result's path that names the sidecar of another CSV result (``a.csv.json`` beside ``a.csv``)
+NOT_OVER_A_SIDECAR = "it is the sidecar (units and metadata) of {csv}; results are never written over another result's sidecar"
+
+
+def foreign_sidecar(path: Path, sidecar_of: Optional[PathLike] = None) -> Optional[Path]:
+    """The CSV result whose sidecar the existing file ``path`` is, unless that CSV is ``sidecar_of``; else None.
+
+    A file is a sidecar when it is JSON of :data:`SIDECAR_FORMAT` naming as its ``csv`` the file it sits beside
+    (``<csv>.json``), and that CSV exists.
+    """
+    name = path.name
+    if not name.lower().endswith(".json") or not path.is_file():
+        return None
+    csv = path.with_name(name[:-len(".json")])
+    try:
+        if path.stat().st_size > SIDECAR_MAX_BYTES or not csv.is_file():
+            return None
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):       # unreadable, not UTF-8 or not JSON: not a sidecar
+        return None
+    if not (isinstance(doc, dict) and doc.get("format") == SIDECAR_FORMAT and doc.get("csv") == csv.name):
+        return None
+    if sidecar_of is not None and _same(csv, Path(output_target(sidecar_of).path)):
+        return None
+    return csv
 
 
 def _names_fmu(given: Path, real: Path) -> bool:
@@ -209,14 +249,16 @@ def _new_file_mode(target: Path) -> int:
 
 
 @contextlib.contextmanager
-def atomic_write(path: PathLike, mode: str = "w", **open_kwargs) -> Iterator[IO]:
+def atomic_write(path: PathLike, mode: str = "w", sidecar_of: Optional[PathLike] = None,
+                 **open_kwargs) -> Iterator[IO]:
     """Open ``path`` for a whole result, following :func:`output_target`.
 
     A file (or a link's target) is written to a temporary file beside it, which
     replaces it on success and is removed on any error; missing parent folders are
     created. ``-`` yields standard output, a character device or FIFO is opened and
     written through (neither can be replaced). ``mode`` is ``"w"`` (text, UTF-8 by
-    default) or ``"wb"``.
+    default) or ``"wb"``. No result is written over an FMU, nor over the sidecar of a
+    CSV result other than ``sidecar_of`` (the CSV whose sidecar ``path`` is).
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode = {mode!r}: atomic_write writes whole files, mode 'w' or 'wb'")
@@ -236,6 +278,9 @@ def atomic_write(path: PathLike, mode: str = "w", **open_kwargs) -> Iterator[IO]
             raise OutputPathError(f"{str(path)!r} cannot be written: it is a folder")
         if _names_fmu(Path(path), target.path):
             raise OutputPathError(f"{str(path)!r} cannot be written: {NOT_OVER_AN_FMU}")
+        owner = foreign_sidecar(target.path, sidecar_of)
+        if owner is not None:
+            raise OutputPathError(f"{str(path)!r} cannot be written: {NOT_OVER_A_SIDECAR.format(csv=owner)}")
         with _replacing(target.path, mode, open_kwargs) as fh:
             yield fh
 

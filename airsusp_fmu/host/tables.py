@@ -21,12 +21,9 @@ from typing import Any, Mapping, Optional, Union
 
 import numpy as np
 
-from .files import atomic_write, output_target, sidecar_path
+from .files import SIDECAR_FORMAT, atomic_write, output_target, sidecar_path
 
 __all__ = ["write_csv", "read_sidecar", "csv_text", "SIDECAR_FORMAT"]
-
-#: the ``format`` entry of every sidecar (changes when its keys change meaning)
-SIDECAR_FORMAT = "airsusp-fmu table 1"
 
 
 def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g",
@@ -80,7 +77,7 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
         np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="", fmt=fmt)
     if doc is not None:
         doc["sha256"] = _sha256(path)
-        with atomic_write(side, "w") as fh:
+        with atomic_write(side, "w", sidecar_of=path) as fh:
             fh.write(json.dumps(doc, indent=2, allow_nan=False) + "\n")
     return path
 
