@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
 
 from airsusp_fmu.ride import iso2631
 from airsusp_fmu.physics import ParameterError
-from airsusp_fmu.ride.metrics import KEYS, RideMetrics, ride_metrics, static_tyre_load
+from airsusp_fmu.ride.metrics import KEYS, RideMetrics, ShortRecordWarning, ride_metrics, static_tyre_load
 from airsusp_fmu.host.roads import ISO8608Road
 
 pytestmark = pytest.mark.closed_form
@@ -62,9 +63,25 @@ def test_one_mass_trajectory_has_null_tyre_keys_and_json_has_exactly_the_keys():
 
 
 def test_a_run_at_rest_has_no_crest_factor():
-    m = ride_metrics(_trajectory(n=1000))
+    m = ride_metrics(_trajectory(n=6000))
     assert m.a_w == 0.0 and m.vdv == 0.0 and m.crest_factor is None
     json.dumps(m.to_json(), allow_nan=False)
+
+
+def test_a_record_shorter_than_the_band_limits_period_is_warned():
+    # Wk's band limit passes 0.4 Hz and up: a measured record spanning less than 1 / 0.4 Hz = 2.5 s (its last time
+    # less its first, after skip) holds less than one cycle of it; a 0.5 ms ride gave a_w = 6.6e-10 m/s2 unremarked
+    sine = dict(a=lambda t: np.sin(2 * np.pi * t), stroke=lambda t: 0.01 * np.sin(2 * np.pi * t))
+    with pytest.warns(ShortRecordWarning, match=r"record is 0\.0005 s, shorter than one period \(1 / f1 = 2\.5 s\) "
+                                                r"of the Wk weighting's 0\.4 Hz band limit"):
+        ride_metrics(_trajectory(n=2, fs=2000.0, **sine))
+    with pytest.warns(ShortRecordWarning, match=r"record is 2\.4995 s.*past the skipped start"):
+        ride_metrics(_trajectory(n=6000, **sine), skip=0.5)          # 3 s less the 0.5 s skipped
+    with pytest.warns(ShortRecordWarning, match="Wd weighting"):
+        ride_metrics(_trajectory(n=4000, **sine), weighting="Wd")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ride_metrics(_trajectory(n=5001, **sine))                   # 0 .. 2.5 s: one whole period of 0.4 Hz
 
 
 def test_bad_trajectories_are_named():

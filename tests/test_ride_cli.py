@@ -30,7 +30,7 @@ def _one_line_exit_2(capsys, *argv, expect):
 
 @pytest.fixture()
 def ride(fmu_dir):
-    return ["ride", "PassiveQuarterCar", "--fmu-dir", fmu_dir, "--duration", "1", "--quiet"]
+    return ["ride", "PassiveQuarterCar", "--fmu-dir", fmu_dir, "--duration", "2.5", "--quiet"]
 
 
 def test_ride_json_file_has_exactly_the_keys_and_null_tyre_keys(capsys, tmp_path, ride):
@@ -53,7 +53,7 @@ def test_ride_json_to_stdout_is_one_object(capsys, ride):
 def test_ride_table_and_seeds(capsys, ride):
     code, out1, _ = _run(capsys, *ride, "--seed", "3", "--road-class", "D", "--speed", "15")
     assert code == 0
-    assert "class D road, 15 m at 15 m/s (seed 3)" in out1 and "a_w" in out1 and "lift_off_fraction" in out1
+    assert "class D road, 37.5 m at 15 m/s (seed 3)" in out1 and "a_w" in out1 and "lift_off_fraction" in out1
     _, again, _ = _run(capsys, *ride, "--seed", "3", "--road-class", "D", "--speed", "15")
     _, other, _ = _run(capsys, *ride, "--seed", "4", "--road-class", "D", "--speed", "15")
     assert again == out1           # a seeded road is reproducible
@@ -117,7 +117,7 @@ def test_ride_failed_run_is_exit_1_and_keeps_an_earlier_file(capsys, tmp_path, r
 
 # --------------------------------------------------------------------------- compare
 def _compare(fmu_dir, out, *extra):
-    return ["compare", "--fmu-dir", fmu_dir, "--out", out, "--length", "40", "--factors", "0.5,2", "--quiet",
+    return ["compare", "--fmu-dir", fmu_dir, "--out", out, "--length", "50", "--factors", "0.5,2", "--quiet",
             *extra]
 
 
@@ -127,7 +127,7 @@ def test_compare_writes_table_csv_and_figure(capsys, tmp_path, fmu_dir):
                                                "--seed", "2"))
     assert code == 0, err
     md = (out / "comparison.md").read_text()
-    assert "### Design points" in md and "class C road, 40 m at 20 m/s" in md
+    assert "### Design points" in md and "class C road, 50 m at 20 m/s" in md
     with open(out / "comparison.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     # BPR: R at 0.5, 1, 2 and P_D0 at 0.5, 2; FAV: R at 0.5, 1, 2; passive: zeta at 0.5, 1, 2
@@ -173,9 +173,22 @@ def test_compare_bad_out(capsys, tmp_path, fmu_dir):
     _one_line_exit_2(capsys, "compare", "--speed", "20", expect="required: --out")
 
 
+def test_a_ride_too_short_to_measure_is_one_warning_line(capsys, fmu_dir):
+    import warnings
+    from airsusp_fmu.cli.main import main
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")          # as a user's interpreter shows it (pytest -W error would raise it)
+        code = main(["ride", "PassiveQuarterCar", "--fmu-dir", str(fmu_dir), "--duration", "0.0005", "--quiet",
+                     "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0 and list(json.loads(out)) == KEYS
+    assert err.splitlines() == [err.strip()] and err.startswith("airsusp-fmu ride: warning: the measured record is "
+                                                                "0.0005 s, shorter than one period"), err
+
+
 def test_main_cli_has_ride_and_compare(capsys, fmu_dir):
     from airsusp_fmu.cli.main import main
-    code = main(["-q", "ride", "PassiveQuarterCar", "--fmu-dir", str(fmu_dir), "--duration", "1", "--json"])
+    code = main(["-q", "ride", "PassiveQuarterCar", "--fmu-dir", str(fmu_dir), "--duration", "2.5", "--json"])
     out, err = capsys.readouterr()
     assert code == 0 and list(json.loads(out)) == KEYS and err == ""   # -q before the subcommand is kept
     assert main(["compare", "--speed", "0", "--out", "x"]) == 2

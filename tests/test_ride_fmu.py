@@ -53,11 +53,11 @@ def test_a_ride_runs_by_path_on_any_road_at_a_step_its_weighting_can_take(fmu_pa
     from airsusp_fmu.host.simulation import simulate
     from airsusp_fmu.ride.compare import RIDE_STEP, run_ride
     road = Sine(0.01, 1.5)
-    m = run_ride(fmu_paths["PassiveQuarterCar2"], road, 2.0)
+    m = run_ride(fmu_paths["PassiveQuarterCar2"], road, 2.5)
     with FMU(fmu_paths["PassiveQuarterCar2"], build=False) as fmu:
-        d = fmu.simulate(road, 2.0, step=RIDE_STEP, outputs=["a", "stroke", "F_tyre"])
+        d = fmu.simulate(road, 2.5, step=RIDE_STEP, outputs=["a", "stroke", "F_tyre"])
         sv = fmu.default_start_values()
         assert m == ride_metrics(d, static_load=(sv["M"] + sv["m_u"]) * sv["g"])
-        assert run_ride(fmu, road, 2.0, step=RIDE_STEP / 2) != m       # a step of one's own is taken
+        assert run_ride(fmu, road, 2.5, step=RIDE_STEP / 2) != m       # a step of one's own is taken
     with pytest.raises(TypeError, match=r"simulate drives an open FMU, not str .*FMU\(path\)\.simulate"):
         simulate(str(fmu_paths["PassiveQuarterCar2"]), road, 0.1)

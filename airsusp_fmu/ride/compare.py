@@ -20,6 +20,8 @@ processes (``jobs``; one process per CPU by default).
 """
 from __future__ import annotations
 
+import warnings
+
 import csv
 import io
 import json
@@ -33,7 +35,7 @@ from ..host.settings import as_list
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
 from ..physics.rules import integer_at_least, raise_all, violation
-from .metrics import KEYS, UNITS, RideMetrics, ride_metrics, static_tyre_load
+from .metrics import KEYS, UNITS, RideMetrics, ShortRecordWarning, ride_metrics, short_record, static_tyre_load
 
 __all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
            "ride_history", "cases", "model_for", "design_values", "DEFAULT_FACTORS"]
@@ -243,9 +245,11 @@ def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str,
 
 # --------------------------------------------------------------------------- worker side
 def _run_case(case: RideCase, road: RoadSpec, engine: Optional[str] = None) -> RideRun:
-    """One run in this process; the FMU is opened for it and closed after it."""
+    """One run in this process; the FMU is opened for it and closed after it. A road too short for the
+    measures is :func:`compare`'s one warning, not each run's."""
     from ..host.fmu import FMU, FMUError
-    with FMU(case.fmu, build=False) as fmu:
+    with FMU(case.fmu, build=False) as fmu, warnings.catch_warnings():
+        warnings.simplefilter("ignore", ShortRecordWarning)
         try:
             return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values, engine=engine))
         except (FMUError, AirsuspError) as exc:  # the FMU stopped the run: kept, with its reason
@@ -466,4 +470,7 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
             fmu.close()
     from ..sweeps.batch import available_cpus
     workers = jobs if jobs is not None else available_cpus()
+    short = short_record(road.duration)
+    if short is not None:
+        warnings.warn(f"the {road.length:g} m road at {road.speed:g} m/s: {short}", ShortRecordWarning, stacklevel=2)
     return Comparison(road, tuple(_run_all(todo, road, workers, progress, engine)))

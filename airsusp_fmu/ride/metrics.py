@@ -19,6 +19,7 @@ Pure computation: no I/O, no plotting.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict, dataclass, fields
 from typing import Dict, Optional
 
@@ -29,7 +30,13 @@ from ..physics.constants import G_ACC
 from ..physics.errors import ParameterError, Violation
 from ..physics.rules import raise_all, violation
 
-__all__ = ["RideMetrics", "ride_metrics", "static_tyre_load", "KEYS", "UNITS", "TYRE_KEYS"]
+__all__ = ["RideMetrics", "ride_metrics", "static_tyre_load", "short_record", "ShortRecordWarning", "KEYS", "UNITS",
+           "TYRE_KEYS"]
+
+
+class ShortRecordWarning(UserWarning):
+    """The measured record is shorter than one period of the weighting's band limit f1: its a_w, VDV and crest
+    factor are numbers of that record, not measures of the band ISO 2631-1 weights (0.4 Hz and up)."""
 
 
 @dataclass(frozen=True)
@@ -137,6 +144,22 @@ def _problems(trajectory, static_load, weighting: str, method: str, skip) -> lis
     return problems
 
 
+def short_record(length: float, weighting: str = "Wk") -> Optional[str]:
+    """Why a measured record spanning ``length`` [s] (its last time less its first) is too short for
+    ``weighting``'s measures, else None.
+
+    The band limiting's high pass at f1 (0.4 Hz for Wk and Wd) is the lowest frequency the weighting passes:
+    a record shorter than its period 1 / f1 (2.5 s) holds less than one cycle of it, and its start-up from rest
+    is most of the record.
+    """
+    f1 = iso2631.WEIGHTINGS[weighting].f1
+    if length >= 1.0 / f1:
+        return None
+    return (f"the measured record is {length:.6g} s, shorter than one period (1 / f1 = {1.0 / f1:g} s) of the "
+            f"{weighting} weighting's {f1:g} Hz band limit: its a_w, vdv and crest_factor are not ISO 2631-1 "
+            f"measures of that band; drive at least {1.0 / f1:g} s past the skipped start")
+
+
 def _airborne(trajectory: np.ndarray, tyre: np.ndarray, load: float) -> np.ndarray:
     """True where the tyre is off the road: the ``lift_off`` column where recorded, else where the
     dynamic tyre load is the static load's negative (a total tyre load of zero, to rounding)."""
@@ -175,6 +198,12 @@ def ride_metrics(trajectory: np.ndarray, static_load: Optional[float] = None, we
     Returns
     -------
     RideMetrics
+
+    Warns
+    -----
+    ShortRecordWarning
+        The measured record (after ``skip``) spans less than one period of the weighting's band limit,
+        1 / f1 = 2.5 s (:func:`short_record`).
     """
     raise_all(_problems(trajectory, static_load, weighting, method, skip), "ride metrics")
     time, a, stroke = (np.asarray(trajectory[n], dtype=float) for n, _ in _NEEDED)
@@ -183,6 +212,9 @@ def ride_metrics(trajectory: np.ndarray, static_load: Optional[float] = None, we
     if np.count_nonzero(keep) < 2:
         raise ParameterError([Violation("skip", skip, "s", f"shorter than the record, {time[-1] - time[0]!r} s, "
                                         "by at least one step")], "ride metrics")
+    short = short_record(float(time[keep][-1] - time[keep][0]), weighting)
+    if short is not None:
+        warnings.warn(short, ShortRecordWarning, stacklevel=2)
     a_w = iso2631.weight(a, fs, weighting, method)[keep]
     stroke = stroke[keep]
     rms = iso2631.weighted_rms(a_w)
