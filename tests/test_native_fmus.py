@@ -766,3 +766,25 @@ def test_a_long_step_after_a_jump_of_the_input_is_sub_stepped_not_discarded(fmu_
     assert a["m_flow"] == pytest.approx(b["m_flow"], abs=1e-9)   # the flow started near 1e-2 kg/s
     one.free()
     many.free()
+
+
+@pytest.mark.parametrize("name", ["BPRQuarterCar", "FAVQuarterCar"])
+@pytest.mark.parametrize("h", [0.5, 2.0])
+def test_a_long_step_whose_trial_stage_passes_a_cylinders_end_is_sub_stepped(fmu_dir, name, h):
+    """A held 1 cm road from rest in one step of h: a trial stage of the first sub-step puts the stroke past
+    the end of a cylinder (a chamber volume <= 0, the stroke rule's error in the model).
+
+    The native kind ended the whole step there with fmi2Error ("x = -0.785 m violates the rule: the volume
+    of chamber S stays > 0") where the Python physics rejects the sub-step and retries it smaller, as it
+    does for a stage that empties a chamber. Now both take the physics' sub-steps.
+    """
+    from airsusp_fmu.physics import BPRParams, FAVParams, QuarterCar
+    m = _raw(native_path(fmu_dir, name))
+    assert m.start({"linearized": False}) == OK, m.messages
+    assert _step(m, h, 0.01, 0.0) == OK, m.messages
+    z = dict(zip(_real_outputs(m), _get(m)))["z"]
+    m.free()
+    model = QuarterCar((BPRParams if name.startswith("BPR") else FAVParams)(linearized=False))
+    model.step(h, 0.01, 0.0)
+    assert z == pytest.approx(model.y[0], rel=1e-12)
+    assert abs(z - 0.01) < 0.01           # the body settles towards the held road; the stroke is well inside
