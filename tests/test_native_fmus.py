@@ -788,3 +788,22 @@ def test_a_long_step_whose_trial_stage_passes_a_cylinders_end_is_sub_stepped(fmu
     model.step(h, 0.01, 0.0)
     assert z == pytest.approx(model.y[0], rel=1e-12)
     assert abs(z - 0.01) < 0.01           # the body settles towards the held road; the stroke is well inside
+
+
+@pytest.mark.parametrize("name", ["BPRQuarterCar", "BPRStrut"])
+def test_a_refused_input_is_not_taken(fmu_dir, name):
+    """fmi2SetReal of a road (or extension) past the stroke rule is fmi2Error, and the input keeps its value.
+
+    Both kinds stored the refused value: fmi2GetReal then gave u = 0.5 m and, computed from it, P_DB = -3.6 MPa
+    and T_DB = -293 K with fmi2OK.
+    """
+    for path in _pair(fmu_dir, name):
+        m = _raw(path)
+        assert m.start() == OK, m.messages
+        value = [v.name for v in m.binary.variables if v.causality == "input"][0]
+        assert m.set_real(**{value: 0.002}) == OK
+        assert m.set_real(**{value: 0.5}) == ERROR
+        assert any("violates the rule" in t for t in m.texts(ERROR)), m.texts()
+        status, (kept, P) = m.get_reals([value, "P_DB"])
+        assert kept == 0.002 and P > 0.0, (path, kept, P)
+        m.free()

@@ -237,7 +237,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component component) {
     if (assemble(c, &c->model, 1)) {
         c->s.initialized = 1;
         c->out_valid = 0;
-        check_input_now(c);
+        input_holds(c, c->s.w, c->s.dw); /* an input set in initialization mode: refused now, kept */
         airsusp_update_mode(&c->model, c->s.w, c->s.dw); /* Model Exchange starts in the mode of the state */
     }
     return finish(c, c->me ? FMI2SM_CALL_EXIT_INITIALIZATION_ME : FMI2SM_CALL_EXIT_INITIALIZATION, fmi2OK);

@@ -103,15 +103,17 @@ static void set_real(instance *c, const variable *v, double x) {
         report(c, fmi2Error, 1, "%s = %s %s violates the rule: a finite number", v->name, num, v->unit);
         return;
     }
-    c->out_valid = 0;
     if (v->causality == CAUSALITY_PARAMETER) {
+        c->out_valid = 0;
         *param_real(c, v) = x;
         return;
     }
+    /* an input the model refuses now (the stroke rule) is not taken: the input keeps its value */
+    if (c->s.initialized && v->index == 0 && !input_holds(c, x, c->s.dw)) return;
+    c->out_valid = 0;
     c->s.input_values[v->index] = x;
     if (v->index == 0) c->s.w = x;
     else c->s.dw = x;
-    if (c->s.initialized && v->index == 0) check_input_now(c);
 }
 
 fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t n, const fmi2Real value[]) {

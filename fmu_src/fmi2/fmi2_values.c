@@ -117,9 +117,12 @@ static int assemble(instance *c, airsusp_assembly *m, int latch) {
     return ok;
 }
 
-static void check_input_now(instance *c) {
+/* 1 when the model takes the inputs w, dw at its state; else the refusal is reported (fmi2Error) and 0 */
+static int input_holds(instance *c, double w, double dw) {
     airsusp_error err;
-    if (assembly_check_inputs(&c->model, c->s.w, c->s.dw, &err) != AIRSUSP_OK) report(c, fmi2Error, 1, "%s", err.text);
+    if (assembly_check_inputs(&c->model, w, dw, &err) == AIRSUSP_OK) return 1;
+    report(c, fmi2Error, 1, "%s", err.text);
+    return 0;
 }
 
 /* Warn (fmi2Warning) of every ranged output of c->out that just left its declared range (physics.outputs):

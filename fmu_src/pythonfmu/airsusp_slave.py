@@ -211,6 +211,10 @@ class AirsuspSlave(Fmi2Slave):
             value = int(value)
         else:
             value = float(value)
+        # an input the model refuses now (the stroke rule) is not taken: the input keeps its value
+        if spec.causality == "input" and self._initialized and name == self.inputs[0][0] \
+                and not self._input_holds(value, self._dw_set):
+            return
         self._values[name] = value
         self._out_cache = None
         if spec.causality == "input":
@@ -218,14 +222,15 @@ class AirsuspSlave(Fmi2Slave):
                 self._w_set = value
             else:
                 self._dw_set = value
-            if self._initialized and name == self.inputs[0][0]:
-                self._check_input_now()
 
-    def _check_input_now(self) -> None:
+    def _input_holds(self, w: float, dw: float) -> bool:
+        """True when the model takes the inputs ``w, dw`` at its state; else the refusal is reported."""
         try:
-            self._model.check_inputs(self._w_set, self._dw_set)
+            self._model.check_inputs(w, dw)
         except physics.InputError as exc:
             self._report(str(exc))
+            return False
+        return True
 
     # ------------------------------------------------------------------ life cycle
     def setup_experiment(self, start_time: float, stop_time: Optional[float] = None,
@@ -278,7 +283,7 @@ class AirsuspSlave(Fmi2Slave):
         self._model = model
         self._initialized = True
         self._out_cache = None
-        self._check_input_now()
+        self._input_holds(self._w_set, self._dw_set)   # an input set in initialization mode: refused now, kept
         return True
 
     def do_step(self, current_time: float, step_size: float) -> bool:
