@@ -375,6 +375,9 @@ def _bad_cases():
         ("PassiveQuarterCar", "road beyond the stroke", after_init(inputs=[("u", 0.3)])),
         ("FAVQuarterCar", "ramp leaves the stroke in the step", after_init(steps=[(0.01, 0.05, 10.0)])),
         ("FAVStrut", "zero step size", after_init(steps=[(0.0, 0.0, 0.0)])),
+        # a finite propagator that a rate of 1e300 m/s carries out of doubles: the stroke rule (fmi2Error), not a
+        # discard blaming expm(A h) with advice to shorten a step that no length cures
+        ("BPRQuarterCar", "huge road rate, linearized", after_init(steps=[(1e-12, 0.0, 1e300)])),
         ("BPRQuarterCar", "negative step size", after_init(steps=[(-1e-3, 0.0, 0.0)])),
         ("BPRQuarterCar", "parameter after initialization", after_init(late=("R", 1e7))),
         ("BPRQuarterCar", "non-finite road rate (nonlinear)",

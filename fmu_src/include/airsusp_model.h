@@ -172,6 +172,8 @@ void exact_step_init(airsusp_exact_step *st, int n, airsusp_matrix A);
 void exact_step_clear(airsusp_exact_step *st);
 /* s <- expm(A h) s, exact for the autonomous linear system ds/dt = A s over any h [s]. */
 void exact_step(airsusp_exact_step *st, double *s, double h);
+/* 1 when expm(A h) (or the quadrature's W(h)) of the step of h [s] is not finite: no exact step in doubles */
+int exact_step_overflows(airsusp_exact_step *st, double h);
 /* Integrate s^T Q s, Q = c c^T scale, along the steps (c: n coefficients). */
 void exact_step_set_quadrature(airsusp_exact_step *st, const double *c, double scale);
 /* The integral of s^T Q s over the step of h [s] from s (before exact_step moves it), exact. */

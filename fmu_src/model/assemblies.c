@@ -479,10 +479,17 @@ static airsusp_code piecewise_step(airsusp_assembly *a, double *y, double h, dou
 }
 
 /* ------------------------------------------------------------------ step */
+static int finite_states(const double *y, int n) {
+    int i;
+    for (i = 0; i < n; i++)
+        if (!isfinite(y[i])) return 0;
+    return 1;
+}
+
 airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, airsusp_error *err) {
     double y_new[AIRSUSP_MAX_DIM], h_try = a->h_try;
     airsusp_code rc;
-    int accepted, i, n_all = a->n + a->pneumatic;
+    int accepted, n_all = a->n + a->pneumatic;
     if (!(isfinite(h) && h > 0.0)) return airsusp_input_violation(err, "communicationStepSize", h, "s",
                                                                   "finite and > 0");
     if ((rc = assembly_check_inputs(a, w, dw, err)) != AIRSUSP_OK) return rc;
@@ -500,10 +507,15 @@ airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, a
         dE = a->pneumatic ? exact_step_quadrature(&a->stepper, y_new, h) : 0.0;
         exact_step(&a->stepper, y_new, h);
         if (a->pneumatic) y_new[a->n] = E + dE;
-        for (i = 0; i < a->n + a->pneumatic; i++) /* E_diss too: its quadrature of a huge h can overflow */
-            if (!isfinite(y_new[i]))  /* as physics/integrators.py: ExactLinearStep.propagator */
-                return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR,
-                                    "the exact step over h = %.17g s overflows (expm(A h) is not finite)", h);
+        /* a propagator that overflows is the step's (as physics/integrators.py: ExactLinearStep.propagator, a
+           discard: a shorter step has one); a finite one that carries the state out of doubles is the inputs',
+           which the stroke rule at the step's end names */
+        if (!finite_states(y_new, n_all) && exact_step_overflows(&a->stepper, h)) {
+            char hs[32];
+            airsusp_repr(h, hs, sizeof hs);
+            return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR,
+                                "the exact step over h = %s s overflows (expm(A h) is not finite)", hs);
+        }
     } else {
         ramp r;
         r.a = a;
@@ -514,6 +526,12 @@ airsusp_code assembly_step(airsusp_assembly *a, double h, double w, double dw, a
     }
     /* a refused step leaves the whole state as it was */
     if ((rc = check_stroke_at(a, y_new, w + dw * h, err)) != AIRSUSP_OK) return rc;
+    if (!finite_states(y_new, n_all)) {
+        char hs[32];
+        airsusp_repr(h, hs, sizeof hs);
+        return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "the state after the step of h = %s s is not finite "
+                            "(the inputs carry it beyond any double)", hs);
+    }
     memcpy(a->y, y_new, sizeof(double) * (size_t)n_all);
     a->h_try = h_try;
     return AIRSUSP_OK;

@@ -2,6 +2,7 @@
 #include "airsusp_model.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stddef.h>
 #include <string.h>
 
@@ -46,6 +47,14 @@ double exact_step_quadrature(airsusp_exact_step *st, const double *s, double h) 
     int slot = slot_of(st, h);
     if (!st->has_q) return 0.0;
     return quadratic_form(st->n, st->cached_W[slot], s);
+}
+
+int exact_step_overflows(airsusp_exact_step *st, double h) {
+    int slot = slot_of(st, h), i, j;
+    for (i = 0; i < st->n; i++)
+        for (j = 0; j < st->n; j++)
+            if (!isfinite(st->cached[slot][i][j]) || (st->has_q && !isfinite(st->cached_W[slot][i][j]))) return 1;
+    return 0;
 }
 
 void exact_step(airsusp_exact_step *st, double *s, double h) {
@@ -126,9 +135,13 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
     while (t < h) {
         double norm, used;
         int last;
-        if (tries >= max_substeps)
-            return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "more than %d sub-steps in a %.17g s step "
-                                "(relative tolerance %.17g)", max_substeps, h, rtol);
+        if (tries >= max_substeps) {
+            char hs[32], rs[32];
+            airsusp_repr(h, hs, sizeof hs);
+            airsusp_repr(rtol, rs, sizeof rs);
+            return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "more than %d sub-steps in a %s s step "
+                                "(relative tolerance %s)", max_substeps, hs, rs);
+        }
         tries++;
         last = hs * (1.0 + AIRSUSP_STRETCH) >= h - t;
         used = last ? h - t : hs;
@@ -155,10 +168,16 @@ airsusp_code dopri45(airsusp_rhs f, const void *ctx, int n, double *y, double h,
             double g = isfinite(norm) ? 0.9 * pow(norm, -0.25) : 0.1;
             hs = used * (g > 0.1 ? g : 0.1);
             grow = 1.0; /* no growth right after a rejection */
-            if (hs < h_min)
-                return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "sub-step fell below %.17g s (%g of the "
-                                    "%.17g s step) at t = %.17g s into the step", h_min,
-                                    AIRSUSP_MIN_RELATIVE_SUBSTEP, h, t);
+            if (hs < h_min) { /* physics/integrators.py: dopri45's message */
+                char ms[32], hs_[32], ts[32], what[64];
+                airsusp_repr(h_min, ms, sizeof ms);
+                airsusp_repr(h, hs_, sizeof hs_);
+                airsusp_repr(t, ts, sizeof ts);
+                if (isfinite(norm)) snprintf(what, sizeof what, "an error norm of %.3g", norm);
+                else snprintf(what, sizeof what, "a stage outside the model's domain or not finite");
+                return airsusp_fail(err, AIRSUSP_INTEGRATION_ERROR, "sub-step fell below %s s (%g of the %s s step) "
+                                    "at t = %s s after %s", ms, AIRSUSP_MIN_RELATIVE_SUBSTEP, hs_, ts, what);
+            }
         }
     }
     memcpy(y, yw, sizeof(double) * (size_t)n);
