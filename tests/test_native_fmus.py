@@ -237,6 +237,25 @@ def test_the_object_key_follows_the_compiler_options_source_and_headers_not_thei
     assert objects.object_key(cc, ["-O2"], src, [inc]) != key
 
 
+def test_the_object_key_follows_the_sources_a_source_includes(tmp_path):
+    # fmi2_cs.c includes fmi2_values.c (and three more) into one translation unit: an edit of fmi2_values.c
+    # alone reused the object compiled before it, so a rebuilt FMU ran the old code
+    cc = native_build.compilers()["linux64"]
+    src = tmp_path / "unit.c"
+    src.write_text('#include "part.c"\nint f(void) { return g(); }\n')
+    part = tmp_path / "part.c"
+    part.write_text('#include "deeper.c"\nstatic int g(void) { return h(); }\n')
+    deeper = tmp_path / "deeper.c"
+    deeper.write_text("static int h(void) { return 1; }\n")
+    assert [p.name for p in objects.included_sources(src, [])] == ["part.c", "deeper.c"]
+    key = objects.object_key(cc, ["-O2"], src, [])
+    deeper.write_text("static int h(void) { return 2; }\n")
+    assert objects.object_key(cc, ["-O2"], src, []) != key
+    fmi2 = native_build.source_path("fmi2_cs.c")
+    assert {"fmi2_values.c", "fmi2_get_set.c", "fmi2_fmu_state.c", "fmi2_me.c"} <= \
+        {p.name for p in objects.included_sources(fmi2, [native_build.include_dir()])}
+
+
 def test_the_object_cache_drops_objects_unused_for_30_days_and_is_optional(tmp_path, monkeypatch):
     monkeypatch.setenv("AIRSUSP_FMU_CACHE", str(tmp_path / "cache"))
     folder = objects.object_cache()

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import time
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 from .common import cache_root
 
@@ -39,7 +40,35 @@ def object_key(cc: str, options: Sequence[str], source: Path, include_dirs: Sequ
     for folder in (*include_dirs, source.parent):
         for header in sorted(Path(folder).glob("*.h")):
             h.update(header.name.encode() + b"\0" + header.read_bytes() + b"\0")
+    # and the sources it includes that are not headers (fmi2_cs.c includes fmi2_values.c, ...): an edit of one
+    # of them must not reuse the object compiled before it
+    for part in included_sources(source, include_dirs):
+        h.update(part.name.encode() + b"\0" + part.read_bytes() + b"\0")
     return h.hexdigest()
+
+
+_INCLUDE = re.compile(rb'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
+
+
+def included_sources(source: Path, include_dirs: Sequence[Path]) -> List[Path]:
+    """Every file other than a ``.h`` that ``source`` includes with ``#include "..."``, directly or through
+    another, found beside the including file or in ``include_dirs`` (as the compiler searches), in the order
+    first included."""
+    found: List[Path] = []
+    seen = {source.resolve()}
+    todo = [source]
+    while todo:
+        current = todo.pop(0)
+        for name in _INCLUDE.findall(current.read_bytes()):
+            name = name.decode("utf-8", "replace")
+            path = next((d / name for d in (current.parent, *include_dirs) if (d / name).is_file()), None)
+            if path is None or path.resolve() in seen:
+                continue
+            seen.add(path.resolve())
+            todo.append(path)
+            if path.suffix != ".h":
+                found.append(path)
+    return found
 
 
 def object_cache() -> Optional[Path]:
