@@ -373,6 +373,10 @@ def test_stroke_rule_is_an_error_and_a_lost_volume_a_discard(fmu_dir):
     assert m.call("SetContinuousStates", (ctypes.c_double * n)(*far), n) == OK
     assert m.call("GetDerivatives", (ctypes.c_double * n)(), n) == DISCARD
     assert "fmi2GetDerivatives at t = 0.0 s" in m.texts()[-1], m.texts()
+    # the outputs there are a discard too, and the instance goes on (fmi2GetReal was fmi2Error, latched: the
+    # integrator could not set a valid state back)
+    status, (z,) = m.get_reals(["z"])
+    assert status == DISCARD and math.isnan(z) and "not computed at the states set" in m.texts()[-1], m.texts()
     assert m.call("SetContinuousStates", (ctypes.c_double * n)(*x0), n) == OK
     assert np.all(_vector(m, "GetDerivatives", n) == 0.0)  # the static state
     m.free()

@@ -156,7 +156,12 @@ static void watch_outputs(instance *c) {
     report_excursions(c);
 }
 
-/* Report the outputs of c->out that are not finite (with fmi2Error); 0 when all are finite. */
+/* Model Exchange after initialization: the state is the integrator's, maybe a trial it will retry shorter, so
+   outputs that cannot be computed there are fmi2Discard, as the derivatives are (the instance stays usable) */
+static int at_trial_state(const instance *c) { return c->me && c->s.initialized; }
+
+/* Report the outputs of c->out that are not finite (with fmi2Error, or fmi2Discard at a trial state);
+   0 when all are finite. */
 static int report_not_finite(instance *c, const char *w_unit, const char *dw_unit) {
     char bad[512], w[64], dw[64], t[64];
     int i;
@@ -171,9 +176,14 @@ static int report_not_finite(instance *c, const char *w_unit, const char *dw_uni
     airsusp_repr(c->s.time, t, sizeof t);
     airsusp_repr(c->s.w, w, sizeof w);
     airsusp_repr(c->s.dw, dw, sizeof dw);
-    report(c, fmi2Error, 1, "outputs %s are not finite at t = %s s for %s = %s %s, %s = %s %s: the inputs are "
-           "beyond any physical range (rule: every output is finite)", bad, t, AIRSUSP_INPUT_NAMES[0], w, w_unit,
-           AIRSUSP_INPUT_NAMES[1], dw, dw_unit);
+    if (at_trial_state(c))
+        report(c, fmi2Discard, 0, "outputs %s are not finite at t = %s s for %s = %s %s, %s = %s %s at the states "
+               "set (rule: every output is finite); the integrator may retry a shorter step", bad, t,
+               AIRSUSP_INPUT_NAMES[0], w, w_unit, AIRSUSP_INPUT_NAMES[1], dw, dw_unit);
+    else
+        report(c, fmi2Error, 1, "outputs %s are not finite at t = %s s for %s = %s %s, %s = %s %s: the inputs are "
+               "beyond any physical range (rule: every output is finite)", bad, t, AIRSUSP_INPUT_NAMES[0], w, w_unit,
+               AIRSUSP_INPUT_NAMES[1], dw, dw_unit);
     return 1;
 }
 
@@ -193,7 +203,11 @@ static int compute_outputs(instance *c) {
     }
     if (assembly_outputs(m, c->s.w, c->s.dw, c->out, &err) != AIRSUSP_OK) {
         airsusp_repr(c->s.time, t, sizeof t);
-        report(c, fmi2Error, 1, "outputs at t = %s s: %s", t, err.text);
+        if (at_trial_state(c))
+            report(c, fmi2Discard, 0, "outputs at t = %s s not computed at the states set: %s; the integrator may "
+                   "retry a shorter step", t, err.text);
+        else
+            report(c, fmi2Error, 1, "outputs at t = %s s: %s", t, err.text);
         ok = 0;
     }
     w_unit = m->input_units[0]; /* static strings: valid after m is freed */
