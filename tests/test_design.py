@@ -543,7 +543,7 @@ def test_orifice_conductance_is_the_geometry_c(paper):
 
 # =========================================================================== rules and public names
 @pytest.mark.parametrize("call, needle", [
-    (lambda: design(gamma=1.0), "gamma = 1.0 violates the rule: finite and > 1"),
+    (lambda: design(gamma=1.0), "gamma = 1.0 violates the rule: finite and 1 < value <= 5/3"),
     (lambda: design(P_atm=-1.0), "P_atm = -1.0 Pa violates the rule: finite and > 0"),
     (lambda: bpr_from_table1(0.0, 0.3, 6.0), "Table 1: omega_n = 0.0 rad/s violates the rule: finite and > 0"),
     (lambda: what_if_temperature(-5.0), "T = -5.0 K violates the rule: finite and > 0 (an absolute temperature)"),

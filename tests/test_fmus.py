@@ -331,7 +331,8 @@ def _expect_error(call, status=ERROR):
 @pytest.mark.parametrize("name,value,needle", [
     ("A_S", -1.0, "A_S = -1.0 m2 violates the rule: finite and > 0"),
     ("P_D0", 9.0e4, "P_D0 = 90000.0 Pa violates the rule: finite and > P_atm"),
-    ("gamma", 0.9, "gamma = 0.9 violates the rule: finite and > 1"),
+    ("gamma", 0.9, "gamma = 0.9 violates the rule: finite and 1 < value <= 5/3"),
+    ("gamma", 1e10, "gamma = 10000000000 violates the rule: finite and 1 < value <= 5/3 (an ideal gas"),
     ("h_D", 0.5, "h_D = 0.5 m violates the rule: A_D*h_D <= V_D0"),
     ("M", 600.0, "P_S0 = 600000.0 Pa violates the rule: (P - P_atm)*A_S = M*g"),
     ("b", 1.5, "b = 1.5 violates the rule: finite and 0 <= b < 1"),

@@ -21,7 +21,7 @@ __all__ = ["GAS_DEFAULTS", "GAS_RULES", "gas_constants", "table1_forward", "bpr_
 #: gas and gravity constants ``design(**gas)`` accepts, with their defaults [SI]
 GAS_DEFAULTS: Dict[str, float] = {"gamma": c.GAMMA, "R_g": c.R_G, "P_atm": c.P_ATM, "g": c.G_ACC}
 #: unit and rule of each gas constant (the rule table's names)
-GAS_RULES: Dict[str, tuple] = {"gamma": ("1", "gt_one"), "R_g": ("J/(kg.K)", "positive"),
+GAS_RULES: Dict[str, tuple] = {"gamma": ("1", "gas_gamma"), "R_g": ("J/(kg.K)", "positive"),
                                "P_atm": ("Pa", "positive"), "g": ("m/s2", "positive")}
 
 

@@ -90,7 +90,9 @@ def variables_markdown(slaves: Sequence[object]) -> str:
         "UnitDefinitions give its factor and offset). `start` is the default; an empty start is computed at "
         "initialization. Parameters are `fixed`: set them before `fmi2ExitInitializationMode`. A value "
         "outside `min`/`max` or its rule is refused with fmi2Error and a message naming the variable, its "
-        "value, its unit and the rule.\n\n"
+        "value, its unit and the rule. `min` and `max` are closed bounds (FMI declares no other kind); a rule "
+        "with an open bound refuses the bound itself: `M` = 0 equals `M`'s min but breaks its rule, finite "
+        "and > 0 (so do `gamma` = 1 and `b` = 1).\n\n"
         f"FMUs: {index}.\n\n")
     return intro + "\n".join(fmu_section(s) for s in slaves)
 

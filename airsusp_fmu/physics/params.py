@@ -182,7 +182,7 @@ class _Pneumatic(_Validated):
 
 
 _GAS = dict(
-    gamma=_p(c.GAMMA, "1", "Ratio of specific heats of air", "gt_one"),
+    gamma=_p(c.GAMMA, "1", "Ratio of specific heats of air", "gas_gamma"),
     R_g=_p(c.R_G, "J/(kg.K)", "Specific gas constant of air"),
     P_atm=_p(c.P_ATM, "Pa", "Atmospheric pressure", display="bar"),
     g=_p(c.G_ACC, "m/s2", "Gravitational acceleration"),

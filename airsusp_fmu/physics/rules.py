@@ -86,6 +86,11 @@ RULES = {
     "positive": Rule("positive", "finite and > 0", lambda v, c: v > 0.0, fmi_min=0.0, c_test="v > 0.0"),
     "nonneg": Rule("nonneg", "finite and >= 0", lambda v, c: v >= 0.0, fmi_min=0.0, c_test="v >= 0.0"),
     "gt_one": Rule("gt_one", "finite and > 1", lambda v, c: v > 1.0, fmi_min=1.0, c_test="v > 1.0"),
+    # an ideal gas's c_p / c_v is 1 + 2 / f over its f >= 3 degrees of freedom: 5/3 for a monatomic gas, less with
+    # more atoms; above it the gas laws give pressures without a physical gas (gamma = 1e10 made every output inf)
+    "gas_gamma": Rule("gas_gamma", "finite and 1 < value <= 5/3 (an ideal gas: 5/3 monatomic, less for more atoms)",
+                      lambda v, c: 1.0 < v <= 5.0 / 3.0, fmi_min=1.0, fmi_max=5.0 / 3.0,
+                      c_test=f"v > 1.0 && v <= {5.0 / 3.0!r}"),
     "gt_patm": Rule("gt_patm", "finite and > P_atm (an absolute pressure above atmospheric)",
                     lambda v, c: v > _patm(c), fmi_min=0.0, c_test="v > p->P_atm"),
     "unit_interval": Rule("unit_interval", "finite and 0 <= b < 1", lambda v, c: 0.0 <= v < 1.0,
