@@ -222,6 +222,27 @@ def test_stepped_sweep_matches_eq27(fmus, name):
     assert np.all(r.converged)
 
 
+def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):
+    """F_tyre = k_t (u - z_u): at 0.1 Hz 218 N/m (Eq. two-mass closed form) of a tyre's k_t = 230,000 N/m.
+
+    Its piecewise-linear fit is exact for k_t u and off by about (omega h)^2 / 12 of the rest, k_t z_u: 5.9 % at
+    256 steps per period, where the estimate said 0.95 % and the sweep passed as measured to 0.5 %. The estimate
+    now covers the error (within the (omega h)^2 / 12 model: 0.8 of it or more), the frequency is named in the
+    shortfall, and 2048 steps per period measure it (the error falls as 1 / N^2).
+    """
+    from airsusp_fmu.export.native import native_path
+    path = native_path(fmu_dir, "PassiveQuarterCar2")      # the estimate's subject, so the fast kind
+    f = [0.1, 0.2, 1.0]
+    r = sweep(path, f, output="F_tyre", jobs=1)
+    err = np.abs(r.response - r.analytic) / np.abs(r.analytic)
+    assert err[0] > 0.02                                          # the coarse fit's error is real
+    assert np.all(r.error_estimate >= 0.8 * err) and r.error_estimate[0] > 0.005, (r.error_estimate, err)
+    assert list(r.coarse) == [True, True, False] and not np.any(r.unsettled)
+    assert "2 of 3 frequencies (0.1-0.2 Hz) are estimated up to" in r.shortfall() and "steps_per_period" in r.shortfall()
+    fine = sweep(path, f, output="F_tyre", jobs=1, steps_per_period=2048)
+    assert np.max(np.abs(fine.response - fine.analytic) / np.abs(fine.analytic)) < 0.005 and fine.shortfall() == ""
+
+
 @pytest.mark.parametrize("name", ["BPRStrut", "FAVStrut"])
 def test_strut_dynamic_stiffness(fmus, name):
     """The same machinery on a strut gives |F_dyn/x| and its phase (Fig. 4, 5, 7): Eq. 16 / 24."""

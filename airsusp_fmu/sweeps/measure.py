@@ -58,7 +58,7 @@ from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementE
                       at_frequency, extrapolate_modes, failure_text, fourier_kernels, interpolation_error, settled,
                       settle_estimate)
 
-__all__ = ["MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
+__all__ = ["feedthrough", "FEEDTHROUGH_PROBE", "MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
            "steps_for", "settle_estimate", "interpolation_error", "default_output", "STEPS_HERMITE", "STEPS_LINEAR",
            "MULTISINE_BLOCKS", "DISCARD_RETRIES"]
@@ -157,6 +157,27 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
                 converged = True
                 break
     return SteppedPoint(H, settle, converged, periods, theta, N)
+
+
+#: the road step [m] (a strut's extension step) of :func:`feedthrough`'s probe, relative to the sweep's amplitude
+FEEDTHROUGH_PROBE = 1e-3
+
+
+def feedthrough(fmu: FMUInstance, spec: ResponseSpec, start_values: Any = None, amplitude: float = 0.01) -> float:
+    """What the output passes on of the road at once: d output / d input at the initialized state
+    [output unit / input unit] (F_tyre: the tyre stiffness k_t; a one-mass car's stroke z - u: -1; z: 0).
+
+    A sampled output without a derivative output is fitted from its piecewise-linear reconstruction, exact for
+    its part D u of the piecewise-linear road and off by about (omega h)^2 / 12 of the rest, Y - D U: where the
+    two nearly cancel (F_tyre or the stroke well below resonance) the error is that of Y - D U, not of Y
+    (:func:`airsusp_fmu.sweeps.result` scales the interpolation term by it). Probed with a road step of
+    :data:`FEEDTHROUGH_PROBE` times ``amplitude``; the instance is initialized again by every measurement.
+    """
+    delta = FEEDTHROUGH_PROBE * float(amplitude)
+    fmu.initialize(start_values)
+    before = float(fmu.get([spec.output])[0])
+    fmu.set({spec.input: delta})
+    return (float(fmu.get([spec.output])[0]) - before) / delta
 
 
 def _steps(spec: ResponseSpec, settings: MeasureSettings) -> int:

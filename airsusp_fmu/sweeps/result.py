@@ -16,8 +16,8 @@ import numpy as np
 
 from ..closed_forms import one_mass
 from ..closed_forms import two_mass
-from ..host.instance import FMUInstance
-from .measure import MeasurementError, RawSweep, ResponseSpec, interpolation_error
+from ..host.instance import FMUError, FMUInstance
+from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough, interpolation_error
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
@@ -149,6 +149,11 @@ class SweepResult:
     failures : ndarray of str (object) or None
         Per frequency, why the FMU gave no response there (``errors="record"``; ``response`` is
         NaN there), "" where measured; None when every frequency was measured.
+    coarse_error : ndarray [1] or None
+        Per frequency, the part of ``error_estimate`` an output fitted from its piecewise-linear
+        reconstruction owes to what it does not pass on of the road (:func:`_coarse_error`), the
+        remaining transient included; None for an output with a derivative output (Hermite fit).
+        Above the stated accuracy it marks the frequency :attr:`coarse`.
     """
 
     fmu: str
@@ -171,6 +176,7 @@ class SweepResult:
     params: Any = None
     sign: float = 1.0
     failures: Optional[np.ndarray] = None
+    coarse_error: Optional[np.ndarray] = None
 
     # ------------------------------------------------------------------ derived arrays
     @property
@@ -211,18 +217,43 @@ class SweepResult:
         conv = np.ones(measured.shape, bool) if self.converged is None else np.asarray(self.converged, bool)
         return measured & ~conv & (np.asarray(self.error_estimate) > SWEEP_ACCURACY)
 
+    @property
+    def coarse(self) -> np.ndarray:
+        """Per frequency: settled, but estimated above the stated accuracy (0.5 %) by :attr:`coarse_error`, the
+        road's piecewise-linear interpolation at its steps per period for an output that nearly cancels what it
+        passes on of the road (F_tyre, or a one-mass car's stroke, well below resonance): more
+        ``steps_per_period`` lower it as 1 / N^2."""
+        measured = np.isfinite(self.response)
+        if self.coarse_error is None:
+            return np.zeros(measured.shape, bool)
+        conv = np.ones(measured.shape, bool) if self.converged is None else np.asarray(self.converged, bool)
+        return measured & conv & (np.asarray(self.coarse_error) > SWEEP_ACCURACY)
+
     def shortfall(self) -> str:
         """"" when every frequency was measured to the stated accuracy; else one line saying how many were
-        not and why (the FMU failed there: :attr:`failure`; or it did not settle: the largest error estimate)."""
+        not and why (the FMU failed there: :attr:`failure`; it did not settle, or its steps were too coarse
+        (:attr:`coarse`): the largest error estimate)."""
         parts = [self.failure] if self.failed else []
         bad = np.flatnonzero(self.unsettled)
         if bad.size:
-            f = self.frequency_hz[bad]
-            span = f"{f[0]:.4g} Hz" if f.size == 1 else f"{f.min():.4g}-{f.max():.4g} Hz"
-            parts.append(f"{bad.size} of {self.frequency_hz.size} frequencies did not settle ({span}): estimated "
-                         f"error up to {100 * float(np.max(self.error_estimate[bad])):.3g} %, above the stated "
+            parts.append(f"{self._count(bad)} did not settle ({self._span(bad)}): estimated error up to "
+                         f"{100 * float(np.max(self.error_estimate[bad])):.3g} %, above the stated "
                          f"{100 * SWEEP_ACCURACY:g} % after {int(np.max(self.periods[bad]))} periods")
+        bad = np.flatnonzero(self.coarse)
+        if bad.size:
+            parts.append(f"{self._count(bad)} ({self._span(bad)}) are estimated up to "
+                         f"{100 * float(np.max(self.error_estimate[bad])):.3g} % off, above the stated "
+                         f"{100 * SWEEP_ACCURACY:g} %, by the road's interpolation at "
+                         f"{int(np.min(self.steps_per_period[bad]))} steps per period: more steps_per_period "
+                         f"(--steps-per-period) lower it as 1 / N^2")
         return "; ".join(parts)
+
+    def _count(self, index: np.ndarray) -> str:
+        return f"{index.size} of {self.frequency_hz.size} frequenc{'y' if self.frequency_hz.size == 1 else 'ies'}"
+
+    def _span(self, index: np.ndarray) -> str:
+        f = self.frequency_hz[index]
+        return f"{f[0]:.4g} Hz" if f.size == 1 else f"{f.min():.4g}-{f.max():.4g} Hz"
 
     @property
     def magnitude(self) -> np.ndarray:
@@ -342,18 +373,52 @@ class SweepResult:
         return replace(self, frequency_hz=sel(self.frequency_hz), response=sel(self.response),
                        error_estimate=sel(self.error_estimate), analytic=sel(self.analytic),
                        converged=sel(self.converged), periods=sel(self.periods),
-                       steps_per_period=sel(self.steps_per_period), failures=sel(self.failures))
+                       steps_per_period=sel(self.steps_per_period), failures=sel(self.failures),
+                       coarse_error=sel(self.coarse_error))
 
 
-def _error_estimate(raw: RawSweep, spec: ResponseSpec) -> np.ndarray:
-    """Remaining transient plus the interpolation term, relative [1]; inf where no response was measured."""
+def _error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarray]) -> np.ndarray:
+    """Remaining transient plus the interpolation term, relative [1]; inf where no response was measured.
+
+    The interpolation term is relative to the largest of the sweep's responses, and at least ``coarse``
+    (:func:`_coarse_error`) where the output is fitted from its piecewise-linear reconstruction.
+    """
     mag = np.abs(raw.H)
     ok = np.isfinite(mag)
     top = np.max(mag[ok]) if np.any(ok) else 0.0
     scale = top / np.where(mag > 0, mag, np.inf)
     interp = interpolation_error(raw.theta, hermite=spec.derivative is not None)
-    est = np.where(np.isfinite(raw.settle), raw.settle, 1.0) + interp * np.maximum(scale, 1.0)
+    est = _settle(raw) + interp * np.maximum(scale, 1.0)
+    if coarse is not None:
+        est = np.maximum(est, coarse)
     return np.where(ok, est, np.inf)
+
+
+def _settle(raw: RawSweep) -> np.ndarray:
+    return np.where(np.isfinite(raw.settle), raw.settle, 1.0)
+
+
+def _coarse_error(raw: RawSweep, passed_on: float) -> np.ndarray:
+    """The remaining transient plus the piecewise-linear fit's error of what the output does not pass on of the
+    road at once [1]: (1 - sinc^2(theta / 2)) |H - D| / |H|, D = ``passed_on``
+    (:func:`~airsusp_fmu.sweeps.measure.feedthrough`).
+
+    The fit is exact for the part D u of the output (the road is piecewise linear) and off by about
+    (omega h)^2 / 12 of the smooth rest, Y - D U: F_tyre at 0.1 Hz is 205 N/m of a tyre's 230,000 N/m, and its
+    fit was 5.9 % off at 256 steps per period (this term: 5.6 %).
+    """
+    mag = np.abs(raw.H)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.abs(raw.H - passed_on) / np.where(mag > 0, mag, np.inf)
+    return _settle(raw) + interpolation_error(raw.theta, hermite=False) * np.where(np.isfinite(ratio), ratio, np.inf)
+
+
+def _passed_on(fmu: FMUInstance, spec: ResponseSpec, start_values, amplitude: float) -> float:
+    """:func:`~airsusp_fmu.sweeps.measure.feedthrough`, or 0 where the FMU refuses its probe."""
+    try:
+        return feedthrough(fmu, spec, start_values or None, amplitude)
+    except FMUError:
+        return 0.0
 
 
 def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, amplitude: float,
@@ -376,6 +441,9 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
         if errors != "record":
             raise MeasurementError(text)
         failures[lost] = text
+    # a derivative output's Hermite fit has no such term; a failed probe (the FMU refuses the step) keeps none
+    coarse = None if spec.derivative is not None else _coarse_error(raw, _passed_on(fmu, spec, start_values,
+                                                                                    amplitude))
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
     conv = np.asarray(raw.converged, dtype=bool)
@@ -386,8 +454,8 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                       f"see error_estimate", ConvergenceWarning, stacklevel=4)
     return SweepResult(fmu=fmu.name, quantity=spec.quantity, unit=spec.unit, method=method,
                        amplitude=float(amplitude), frequency_hz=raw.frequency_hz, response=spec.sign * raw.H,
-                       error_estimate=_error_estimate(raw, spec), analytic=an, converged=conv,
+                       error_estimate=_error_estimate(raw, spec, coarse), analytic=an, converged=conv,
                        periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
                        start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
                        assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign,
-                       failures=failures if np.any(failures != "") else None)
+                       failures=failures if np.any(failures != "") else None, coarse_error=coarse)
