@@ -17,6 +17,7 @@ import os
 import random
 import re
 import shutil
+import subprocess
 import time
 import xml.etree.ElementTree as ET
 import zipfile
@@ -165,6 +166,46 @@ def test_a_build_without_mingw_warns_that_it_leaves_out_win64(tmp_path, monkeypa
     assert f"note: {caught[0].message}" in capsys.readouterr().out.splitlines()
     with zipfile.ZipFile(fmu) as z:
         assert [n for n in z.namelist() if n.startswith("binaries/")] == ["binaries/linux64/PassiveQuarterCar.so"]
+
+
+# ---------------------------------------------------------------------- the build by hand the docs give
+def _command_in(text, unescape=False):
+    """The one build command (a line or ``<code>`` starting ``cc ``) ``text`` states."""
+    import html
+    found = re.findall(r"<code>(cc .*?)</code>" if unescape else r"^(cc .*)$", text, flags=re.M)
+    assert len(found) == 1, found
+    return html.unescape(found[0]) if unescape else found[0]
+
+
+def _page_command(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        return _command_in(z.read("documentation/index.html").decode(), unescape=True)
+
+
+def test_the_build_command_of_the_fmu_page_compiles_a_binary_that_runs(fmu_dir, tmp_path):
+    # a host without a binary for its platform runs the page's command in the unzipped FMU, as written
+    fmu = native_path(fmu_dir, "BPRQuarterCar")
+    command = _page_command(fmu)
+    if shutil.which("cc") is None:  # the same options to gcc where no cc is installed
+        command = require_tool("gcc") + command[len("cc"):]
+    unzipped = tmp_path / "unzipped"
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(unzipped)
+    res = subprocess.run(command, shell=True, cwd=unzipped, capture_output=True, text=True)  # as a user types it
+    assert res.returncode == 0, res.stderr[:2000]
+    rebuilt = tmp_path / "rebuilt.fmu"
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(rebuilt, "w") as out:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == "binaries/linux64/BPRQuarterCar.so":
+                data = (unzipped / "BPRQuarterCar.so").read_bytes()
+            out.writestr(item, data)
+    np.testing.assert_allclose(_run(rebuilt), _run(fmu), rtol=1e-9, atol=1e-15)  # another cc may round otherwise
+
+
+def test_hosts_md_gives_the_build_command_of_the_fmu_page(fmu_dir):
+    hosts = (Path(__file__).resolve().parents[1] / "docs" / "hosts.md").read_text()
+    assert _command_in(hosts) == _page_command(native_path(fmu_dir, "BPRQuarterCar"))
 
 
 # ---------------------------------------------------------------------- the object cache

@@ -215,7 +215,9 @@ _HOST = {
     "native": "<li>Nothing: the model is C (libc and libm only), in <code>binaries/linux64</code> and, when the "
               "build had MinGW-w64, <code>binaries/win64</code>. On another platform compile <code>sources/</code> "
               "(listed in the modelDescription), e.g. with <code>fmpy.build.build_platform_binary</code> or "
-              "<code>cc -std=c99 -O2 -shared -fPIC -I sources -o NAME.so sources/*.c -lm</code>. The same "
+              "<code>{build_command}</code> (the files of <code>&lt;SourceFiles&gt;</code>: the other "
+              "<code>.c</code> files of <code>sources/</code> are parts that <code>fmi2_cs.c</code> includes). "
+              "The same "
               "interface, statuses and messages as the pythonfmu FMU of the same name; only the GUID, the "
               "generation tool, the binaries and the size of a serialized FMU state differ (a state "
               "serialized by one kind is refused by the other).</li>",
@@ -233,11 +235,20 @@ strut and the strut's F to the body (leaving dx unconnected makes the coupling e
 larger).</li>"""
 
 
-def _host_section(kind: str) -> str:
+def _host_section(kind: str, name: str) -> str:
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: choose from {', '.join(KINDS)}")
     common = fmi3_names(_HOST_COMMON) if kind == "fmi3" else _HOST_COMMON
-    return f"<h2>What a host needs</h2><ul>{_HOST[kind]}{common}</ul>"
+    return f"<h2>What a host needs</h2><ul>{_host_item(kind, name)}{common}</ul>"
+
+
+def _host_item(kind: str, name: str) -> str:
+    """The kind's first item of "What a host needs"; the native one gives the build command made from the
+    list the build compiles (:func:`.native.build_command`), so the page cannot name other files."""
+    if kind != "native":
+        return _HOST[kind]
+    from .native import build_command  # native imports this module: import it when it is complete
+    return _HOST[kind].format(build_command=html.escape(build_command(name)))
 
 
 def fmi3_names(text: str) -> str:
@@ -316,7 +327,7 @@ def documentation_html(slave, kind: str) -> str:
     """``documentation/index.html`` of ``slave``'s FMU of ``kind`` (``python``, ``native`` or ``fmi3``, whose
     page names the FMI 3.0 functions, :func:`fmi3_names`): XHTML-clean."""
     name = html.escape(slave.modelName)
-    host = _host_section(kind)  # refuses an unknown kind first
+    host = _host_section(kind, slave.modelName)  # refuses an unknown kind first
     return ("<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'/>"
             f"<title>{name}</title></head><body>\n"
             f"<h1>{name}</h1><p>{html.escape(slave.model_description)}.</p>"

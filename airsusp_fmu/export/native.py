@@ -92,6 +92,15 @@ FMI_LAYER = "fmi2_cs.c"  # the FMI layer, compiled once for every FMU (it reads 
 FMI_LAYER_PARTS = ("fmi2_values.c", "fmi2_get_set.c", "fmi2_fmu_state.c", "fmi2_me.c")
 
 
+def build_command(name: str) -> str:
+    """The command that compiles the ``sources/`` of the unzipped native FMU ``name`` by hand (POSIX ``cc``):
+    exactly the translation units of :data:`SOURCE_FILES`, the ``<SourceFiles>`` list, because the FMI
+    layer's parts (:data:`FMI_LAYER_PARTS`) are ``.c`` files in ``sources/`` that compile only inside
+    ``fmi2_cs.c`` (``sources/*.c`` would compile them alone too)."""
+    files = " ".join(f"sources/{f}" for f in SOURCE_FILES)
+    return f"cc -std=c99 -O2 -shared -fPIC -I sources -o {name}.so {files} -lm"
+
+
 def model_dir() -> Path:
     """``fmu_src/model``: the C physics, module by module as ``airsusp_fmu/physics``."""
     return fmu_source_dir() / "model"
