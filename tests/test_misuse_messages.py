@@ -14,6 +14,7 @@ from __future__ import annotations
 import ctypes
 import random
 import re
+from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
@@ -206,3 +207,42 @@ def test_a_misused_call_reads_the_same_in_both_kinds(fmu_paths, case):
     refused = [c for c in python if c[1] >= DISCARD]
     assert refused, "the case refuses a call"
     assert all(msgs for _, _, msgs in refused), "every refusal says why"
+
+
+# ---------------------------------------------------------------------- the table of docs/hosts.md
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _table_quotes():
+    """The code spans of the message column of docs/hosts.md's table of misuses: whole messages (they start
+    with the call's name) and the other reasons of a refused serialized state."""
+    text = (ROOT / "docs" / "hosts.md").read_text()
+    section = text[text.index("## The same messages in both kinds"):]
+    section = section[:section.index("\n## ")]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and "fmi2" in line]
+    return [q for row in rows for q in re.findall(r"`([^`]+)`", row.rsplit(" | ", 1)[1])]
+
+
+def _messages(path, twin):
+    texts = set()
+    for case in CASES:
+        p = Probe(path)
+        p.path_of_twin = twin
+        try:
+            CASES[case](p)
+            texts.update(m for _, _, msgs in p.calls for m in msgs)
+        finally:
+            p.free()
+    return texts
+
+
+def test_the_table_of_hosts_md_quotes_the_messages_of_the_native_fmu(fmu_paths):
+    # its numbers (value references, the range, the state's size) change with the variables and the state
+    given = _messages(fmu_of(fmu_paths, "native", "BPRQuarterCar"), fmu_of(fmu_paths, "native", "FAVStrut"))
+    quotes = _table_quotes()
+    messages = [q for q in quotes if q.startswith("fmi2")]
+    assert len(messages) >= 10, quotes
+    assert [m for m in messages if m not in given] == []
+    # the other reasons a serialized state is refused with, not all made by a case: the native sources say them
+    sources = "".join(f.read_text() for f in (ROOT / "fmu_src").rglob("*.[ch]"))
+    assert [r for r in quotes if not r.startswith("fmi2") and f'"{r}"' not in sources] == []
