@@ -10,6 +10,7 @@ Wine and for aarch64-linux under qemu-user (equal to x86_64 within 1e-12), and f
 """
 from __future__ import annotations
 
+import ctypes
 import math
 import os
 import shutil
@@ -193,6 +194,15 @@ def test_instantiation_refuses_another_token_and_event_mode(strut3):
     assert f.set_float64(time=1.0) == ERROR and "time" in f.last()
     assert f.get_values("Boolean", [f.vr["time"]])[0] == ERROR
     assert f.last() == f"fmi3GetBoolean: {f.vr['time']} (time) is a Float64, not a Boolean"
+    f.free()
+
+
+def test_a_percent_of_a_hosts_string_reaches_an_fmi3_host_as_given(strut3):
+    # an FMI 3.0 logger takes the message as text, not as a format: the FMI 2.0 engine's doubled '%' is undone
+    f = Raw3(strut3)
+    categories = (ctypes.c_char_p * 1)(b"my%cat%%d")
+    assert f.call("SetDebugLogging", ctypes.c_bool(True), ctypes.c_size_t(1), categories) == ERROR
+    assert f.last().startswith('fmi3SetDebugLogging: categories[0] = "my%cat%%d" is not a log category'), f.last()
     f.free()
 
 

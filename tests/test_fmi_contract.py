@@ -280,10 +280,12 @@ def test_turbulent_flow_warning_reaches_the_host_with_its_status(fmu_paths):
         assert len(warnings) == 1 and warnings[0][0] == "logStatusWarning" and "Reynolds" in warnings[0][1]
 
 
-def test_percent_in_a_message_reaches_a_printf_host_exactly(fmu_paths):
-    # the layer doubles every '%' of a message once, so a host that formats the message printf-style
-    # (as the FMI logger's signature invites) shows it as it was written; the slave does not touch it
-    with RawInstance(fmu_paths["FAVStrut"]) as f:
+@pytest.mark.parametrize("kind", KINDS)
+def test_percent_in_a_message_reaches_a_printf_host_exactly(fmu_paths, kind):
+    # each kind's C layer doubles every '%' of a message once, so a host that formats the message
+    # printf-style (as the FMI logger's signature invites) shows it as it was written; the slave does not
+    # touch it
+    with RawInstance(fmu_of(fmu_paths, kind, "FAVStrut")) as f:
         assert f.set_debug_logging(True, ["bogus%s%d%%"]) == ERROR
         status, category, raw = f.messages[-1]
         assert (status, category) == (ERROR, "logStatusError")

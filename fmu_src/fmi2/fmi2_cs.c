@@ -101,14 +101,11 @@ static void report(instance *c, fmi2Status status, int latch, const char *fmt, .
         memcpy(c->s.failed_text, text, n);
         c->s.failed_text[n] = '\0';
     }
-    /* the text goes to the host as the logger's format string: no conversion may be left in it */
-    for (i = 0; text[i] && j + 9 < sizeof safe; i++) {
-        if (text[i] == '%') {
-            memcpy(safe + j, " percent", 8);
-            j += 8;
-        } else {
-            safe[j++] = text[i];
-        }
+    /* the text goes to the host as the logger's format string (FMI 2.0 loggers are printf-style): each '%'
+       is doubled, so a host that formats it shows the text as written, a '%' of a host's string included */
+    for (i = 0; text[i] && j + 2 < sizeof safe; i++) {
+        safe[j++] = text[i];
+        if (text[i] == '%') safe[j++] = '%';
     }
     safe[j] = '\0';
     if (c->cb.logger && (status >= fmi2Warning || c->logging_on))
