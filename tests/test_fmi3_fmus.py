@@ -181,7 +181,10 @@ def test_messages_are_the_fmi2_ones_in_fmi3_names(strut3):
 
 
 def test_instantiation_refuses_another_token_and_event_mode(strut3):
-    for kw, text in ((dict(token="{not-its-token}"), "was given an instantiationToken that is not its own"),
+    own = read_model_description(str(strut3)).instantiationToken
+    for kw, text in ((dict(token="{not-its-token}"), 'FAVStrut was given instantiationToken = "{not-its-token}", '
+                      f'which is not its own instantiationToken "{own}" (the instantiationToken of its '
+                      "modelDescription.xml)"),
                      (dict(event_mode=True), "eventModeUsed = true")):
         f = Raw3(strut3, **kw)
         assert f.instance is None

@@ -86,10 +86,20 @@ static const char *category_of(fmi2Status status) {
     }
 }
 
+/* text into safe[n] with each '%' doubled: a message goes to the host as the logger's format string (FMI 2.0
+   loggers are printf-style), so a host that formats it shows the text as written, a host's '%' included */
+static void double_percent(const char *text, char *safe, size_t n) {
+    size_t i, j = 0;
+    for (i = 0; text[i] && j + 2 < n; i++) {
+        safe[j++] = text[i];
+        if (text[i] == '%') safe[j++] = '%';
+    }
+    safe[j] = '\0';
+}
+
 /* Log a message with status; errors are latched (the first one is kept) unless latch is 0. */
 static void report(instance *c, fmi2Status status, int latch, const char *fmt, ...) {
     char text[2 * AIRSUSP_TEXT], safe[4 * AIRSUSP_TEXT];
-    size_t i, j = 0;
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(text, sizeof text, fmt, ap);
@@ -101,13 +111,7 @@ static void report(instance *c, fmi2Status status, int latch, const char *fmt, .
         memcpy(c->s.failed_text, text, n);
         c->s.failed_text[n] = '\0';
     }
-    /* the text goes to the host as the logger's format string (FMI 2.0 loggers are printf-style): each '%'
-       is doubled, so a host that formats it shows the text as written, a '%' of a host's string included */
-    for (i = 0; text[i] && j + 2 < sizeof safe; i++) {
-        safe[j++] = text[i];
-        if (text[i] == '%') safe[j++] = '%';
-    }
-    safe[j] = '\0';
+    double_percent(text, safe, sizeof safe);
     if (c->cb.logger && (status >= fmi2Warning || c->logging_on))
         c->cb.logger(c->cb.componentEnvironment, c->name, status, category_of(status), safe);
 }
@@ -153,24 +157,36 @@ static fmi2Status refuse(instance *c, const char *fmt, ...) {
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
+/* Why fmi2Instantiate refuses its arguments, into text[n]; "" when it takes them. The GUID given and the FMU's
+   own are both shown, each named, so that neither reads as the other. */
+static void instantiate_problem(fmi2Type type, fmi2String guid, char *text, size_t n) {
+    char given[AIRSUSP_TEXT];
+    if (type != fmi2CoSimulation && type != fmi2ModelExchange) {
+        snprintf(text, n, FMI2MSG_FMU_TYPE, AIRSUSP_MODEL_IDENTIFIER);
+    } else if (!guid || strcmp(guid, AIRSUSP_GUID) != 0) {
+        if (guid)
+            snprintf(given, sizeof given, "\"%s\"", guid);
+        else
+            snprintf(given, sizeof given, "NULL");
+        snprintf(text, n, FMI2MSG_GUID, AIRSUSP_MODEL_IDENTIFIER, given, AIRSUSP_GUID);
+    } else {
+        text[0] = '\0';
+    }
+}
+
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible, fmi2Boolean loggingOn) {
     instance *c;
     int i;
-    const char *problem = NULL, *own_guid = "";
+    char problem[2 * AIRSUSP_TEXT], safe[4 * AIRSUSP_TEXT];
     (void)resources;
     (void)visible;
     if (!functions) return NULL;
-    if (type != fmi2CoSimulation && type != fmi2ModelExchange)
-        problem = "has co-simulation and Model Exchange: fmi2Type must be fmi2CoSimulation or fmi2ModelExchange";
-    else if (!guid || strcmp(guid, AIRSUSP_GUID) != 0) {
-        problem = "was given a GUID that is not its own ";
-        own_guid = AIRSUSP_GUID;
-    }
-    if (problem) {
+    instantiate_problem(type, guid, problem, sizeof problem);
+    if (problem[0]) {
+        double_percent(problem, safe, sizeof safe);  /* a host's GUID may hold a '%' */
         if (functions->logger)
-            functions->logger(functions->componentEnvironment, name ? name : "", fmi2Error, "logStatusError",
-                              "%s %s%s", AIRSUSP_MODEL_IDENTIFIER, problem, own_guid);
+            functions->logger(functions->componentEnvironment, name ? name : "", fmi2Error, "logStatusError", safe);
         return NULL;
     }
     c = (instance *)calloc(1, sizeof *c);

@@ -36,6 +36,12 @@
 #define FMI2MSG_CATEGORIES "logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, logAll"
 #define FMI2MSG_CATEGORY \
     "fmi2SetDebugLogging: categories[%lu] = \"%s\" is not a log category of this FMU (" FMI2MSG_CATEGORIES ")"
+/* fmi2Instantiate of the native kind (the model identifier first): an fmuType it does not have; a GUID that
+   is not its own (the one given, quoted or NULL, then its own) */
+#define FMI2MSG_FMU_TYPE \
+    "%s has co-simulation and Model Exchange: fmi2Type must be fmi2CoSimulation or fmi2ModelExchange"
+#define FMI2MSG_GUID \
+    "%s was given fmuGUID = %s, which is not its own GUID \"%s\" (the guid of its modelDescription.xml)"
 /* a pointer argument the call cannot do without: the function, then one of the FMI2MSG_NULL_* */
 #define FMI2MSG_NULL "%s: %s"
 #define FMI2MSG_NULL_VALUES "vr or value is NULL but nvr > 0"

@@ -39,7 +39,9 @@ static const char *const FMI3MSG_NAMES[][2] = {
     {"FMUstate", "FMUState"},
     {"a Real", "a Float64"},
     {"an Integer", "an Int32"},
-    {"a GUID", "an instantiationToken"},
+    {"fmuGUID", "instantiationToken"},
+    {"its own GUID", "its own instantiationToken"},
+    {"the guid of its", "the instantiationToken of its"},
     {"FMI 2.0", "FMI 3.0"},
     {"canInterpolateInputs is false", "the FMU takes no input derivatives"}, /* FMI 3.0 has no such attribute */
 };
