@@ -243,6 +243,26 @@ def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_fl
     assert np.max(np.abs(fine.response - fine.analytic) / np.abs(fine.analytic)) < 0.005 and fine.shortfall() == ""
 
 
+def test_a_two_mass_sweep_where_the_tyre_leaves_the_road_is_no_transmissibility(fmu_dir):
+    """At 14.39 Hz a 10 mm road lifts the linearized BPR two-mass car's tyre off (its dynamic tyre load, 10 mm
+    times |F_tyre/u| of the closed form, passes (M + m_u) g): |z/u| was 0.083 against the closed form's 0.145,
+    exit 0. The prediction agrees with the FMU's own lift_off output over a run of that sine."""
+    from airsusp_fmu.export.native import native_path
+    from airsusp_fmu.host.roads import Sine
+    from airsusp_fmu.sweeps.result import LiftOffWarning
+    path = native_path(fmu_dir, "BPRQuarterCar2")
+    f = [1.0, 14.39]
+    with pytest.warns(LiftOffWarning, match=r"BPRQuarterCar2: the tyre leaves the road at 14\.39 Hz in a 0\.01 m sine"):
+        r = sweep(path, f, jobs=1)
+    assert list(r.lift_off) == [False, True]
+    assert "1 of 2 frequencies (14.39 Hz): the tyre leaves the road at 0.01 m" in r.shortfall()
+    assert not np.any(sweep(path, f, jobs=1, amplitude=0.001).lift_off)
+    with FMU(path) as fmu:
+        for freq, lifts in zip(f, (False, True)):
+            run = fmu.simulate(Sine(0.01, freq), 2.0, step=1e-4, outputs=["lift_off"])
+            assert bool(np.any(run["lift_off"][len(run) // 2:] != 0)) == lifts, freq
+
+
 @pytest.mark.parametrize("name", ["BPRStrut", "FAVStrut"])
 def test_strut_dynamic_stiffness(fmus, name):
     """The same machinery on a strut gives |F_dyn/x| and its phase (Fig. 4, 5, 7): Eq. 16 / 24."""

@@ -22,12 +22,17 @@ from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, Pas
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
 
-__all__ = ["SweepResult", "ConvergenceWarning", "assemble", "closed_form_of", "closed_form", "linear_params",
+__all__ = ["SweepResult", "ConvergenceWarning", "LiftOffWarning", "tyre_leaves_road", "assemble", "closed_form_of", "closed_form", "linear_params",
            "align_branch", "TWO_MASS_PARAMS", "TWO_MASS_RESPONSES"]
 
 
 class ConvergenceWarning(UserWarning):
     """A frequency (or multisine) did not settle to the tolerance within the allowed periods."""
+
+
+class LiftOffWarning(UserWarning):
+    """At some frequencies of a stepped sine a linearized two-mass car's tyre leaves the road: the response there
+    is that of a car that lifts off, no linear transmissibility (:attr:`SweepResult.lift_off`)."""
 
 
 def align_branch(phase_deg, reference_deg) -> np.ndarray:
@@ -149,6 +154,9 @@ class SweepResult:
     failures : ndarray of str (object) or None
         Per frequency, why the FMU gave no response there (``errors="record"``; ``response`` is
         NaN there), "" where measured; None when every frequency was measured.
+    lift_off : ndarray of bool or None
+        Per frequency of a stepped sine of a linearized two-mass car, whether its tyre leaves the road
+        (:func:`tyre_leaves_road`); None where not known (other models, a multisine).
     coarse_error : ndarray [1] or None
         Per frequency, the part of ``error_estimate`` an output fitted from its piecewise-linear
         reconstruction owes to what it does not pass on of the road (:func:`_coarse_error`), the
@@ -177,6 +185,7 @@ class SweepResult:
     sign: float = 1.0
     failures: Optional[np.ndarray] = None
     coarse_error: Optional[np.ndarray] = None
+    lift_off: Optional[np.ndarray] = None
 
     # ------------------------------------------------------------------ derived arrays
     @property
@@ -239,6 +248,11 @@ class SweepResult:
             parts.append(f"{self._count(bad)} did not settle ({self._span(bad)}): estimated error up to "
                          f"{100 * float(np.max(self.error_estimate[bad])):.3g} %, above the stated "
                          f"{100 * SWEEP_ACCURACY:g} % after {int(np.max(self.periods[bad]))} periods")
+        bad = np.flatnonzero(self.lift_off) if self.lift_off is not None else np.array([], int)
+        if bad.size:
+            parts.append(f"{self._count(bad)} ({self._span(bad)}): the tyre leaves the road at {self.amplitude:g} m "
+                         f"(the dynamic tyre load reaches the static load), so there the response is no linear "
+                         f"transmissibility; a smaller amplitude keeps the tyre on the road")
         bad = np.flatnonzero(self.coarse)
         if bad.size:
             parts.append(f"{self._count(bad)} ({self._span(bad)}) are estimated up to "
@@ -374,7 +388,7 @@ class SweepResult:
                        error_estimate=sel(self.error_estimate), analytic=sel(self.analytic),
                        converged=sel(self.converged), periods=sel(self.periods),
                        steps_per_period=sel(self.steps_per_period), failures=sel(self.failures),
-                       coarse_error=sel(self.coarse_error))
+                       coarse_error=sel(self.coarse_error), lift_off=sel(self.lift_off))
 
 
 def _error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarray]) -> np.ndarray:
@@ -413,6 +427,21 @@ def _coarse_error(raw: RawSweep, passed_on: float) -> np.ndarray:
     return _settle(raw) + interpolation_error(raw.theta, hermite=False) * np.where(np.isfinite(ratio), ratio, np.inf)
 
 
+def tyre_leaves_road(params, frequency_hz, amplitude: float) -> Optional[np.ndarray]:
+    """Per frequency [Hz]: whether a linearized two-mass car's tyre leaves the road in a sine of ``amplitude`` [m],
+    or None for another design (no tyre, or no linear model).
+
+    Until it lifts off the car is linear, and its dynamic tyre load A |F_tyre/u| (the closed form of
+    :func:`airsusp_fmu.closed_forms.two_mass.tyre_load_transmissibility`) would pass the static load
+    (M + m_u) g: the total load would be negative, which a tyre cannot pull.
+    """
+    if not isinstance(params, TWO_MASS_PARAMS):
+        return None
+    omega = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
+    load = (params.M + params.m_u) * params.g
+    return float(amplitude) * np.abs(two_mass.tyre_load_transmissibility(params, omega)) >= load
+
+
 def _passed_on(fmu: FMUInstance, spec: ResponseSpec, start_values, amplitude: float) -> float:
     """:func:`~airsusp_fmu.sweeps.measure.feedthrough`, or 0 where the FMU refuses its probe."""
     try:
@@ -446,6 +475,12 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                                                                                     amplitude))
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
+    lift = tyre_leaves_road(params, raw.frequency_hz, amplitude) if method == "stepped" else None
+    if lift is not None and np.any(lift):
+        bad = ", ".join(f"{x:.4g}" for x in raw.frequency_hz[lift][:8])
+        warnings.warn(f"{fmu.name}: the tyre leaves the road at {bad} Hz in a {amplitude:g} m sine (the dynamic "
+                      f"tyre load reaches the static load): there the response is no linear transmissibility",
+                      LiftOffWarning, stacklevel=4)
     conv = np.asarray(raw.converged, dtype=bool)
     unsettled = ~conv & (failures == "")
     if np.any(unsettled):
@@ -458,4 +493,4 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                        periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
                        start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
                        assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign,
-                       failures=failures if np.any(failures != "") else None, coarse_error=coarse)
+                       failures=failures if np.any(failures != "") else None, coarse_error=coarse, lift_off=lift)
