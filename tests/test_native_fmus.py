@@ -423,6 +423,8 @@ def _bad_cases():
         ("BPRQuarterCar", "linearized energy balance, wall at another temperature",
          set_init(thermal=True, T_w=300.0)),
         ("BPRQuarterCar", "not levelled", set_init(P_S0=7e5)),
+        ("BPRQuarterCar", "Table 1 coefficients beyond any range", set_init(R=1e-300)),
+        ("FAVQuarterCar", "Table 1 coefficients beyond any range", set_init(R=1e-300)),
         ("BPRQuarterCar", "stroke beyond the volume", set_init(h_S=0.5)),
         ("BPRQuarterCar", "P below atmospheric", set_init(P_D0=5e4)),
         ("FAVQuarterCar", "not levelled", set_init(M=400.0)),

@@ -18,6 +18,7 @@ from airsusp_fmu.physics import (BPRParams, FAVParams, LaminarPipe, Orifice, Par
                                  PassiveQuarterCar, QuarterCar, StrokeLimitError, Strut, bpr_coefficients,
                                  chi_star, fav_coefficients, h_star, psi_star)
 from airsusp_fmu.physics import constants as c
+from airsusp_fmu.physics.params import TABLE1_INPUTS
 
 from helpers import steady_response
 
@@ -306,6 +307,16 @@ def test_stroke_limit_is_an_error_not_a_clamp():
     assert n.get_state() == before
 
 
+def test_table1_coefficients_beyond_any_range_name_the_parameters_with_values_and_units():
+    # R = 1e-300 Pa.s/kg passes R's own rule (finite and > 0), and omega_D, lambda, ... overflow; the message named
+    # nine parameters at once with neither values nor units
+    with pytest.raises(ParameterError) as err:
+        BPRParams(R=1e-300)
+    (v,) = err.value.violations
+    assert v.name == "Table 1 coefficients" and "omega_D = inf" in str(v.value) and "lambda = nan" in str(v.value)
+    assert "they follow from M = 500.0 kg, A_S = 0.00981 m2," in v.rule and "R = 1e-300 Pa.s/kg" in v.rule, v.rule
+
+
 @settings(max_examples=300, deadline=None)
 @given(st.dictionaries(st.sampled_from(["A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D",
                                         "gamma", "b", "C", "D"]),
@@ -318,8 +329,11 @@ def test_fuzzed_parameters_either_valid_or_parameter_error(values):
         # every violation names a real parameter; a cross-field rule may name a field not changed
         # (A_S = 1 m2 breaks A_S*h_S <= V_S0, reported on h_S)
         fields = set(BPRParams().as_dict())
-        for v in err.violations:   # a field, or the list of fields behind an out-of-range Table 1 coefficient
-            assert v.rule and all(n in fields for n in v.name.split(", "))
+        for v in err.violations:   # a field, or the Table 1 coefficients, whose rule names the fields behind them
+            if v.name == "Table 1 coefficients":
+                assert all(f"{n} = " in v.rule for n in TABLE1_INPUTS["BPR"]), v.rule
+            else:
+                assert v.rule and v.name in fields
         return
     co = bpr_coefficients(p)
     assert all(math.isfinite(v) for v in co.values())

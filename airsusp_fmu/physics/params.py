@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
-from typing import Any, Dict, Iterator, List, Mapping, Tuple
+from dataclasses import dataclass, field, fields
+from typing import Any, Dict, Iterator, List, Mapping, Sequence, Tuple
 
 from . import constants as c
 from .components import LaminarPipe, LinearResistance, Orifice
-from .errors import ParameterError, Violation
+from .errors import ParameterError, Violation, format_number
 from .rules import violation as _rule_violation
 from .table1 import bpr_coefficients, bpr_section5, fav_coefficients, fav_section5, lambda_from_h_star
 
@@ -158,8 +158,10 @@ class _Pneumatic(_Validated):
                                  f"wall at another temperature does not keep"))
         return out
 
-    def _derived_checks(self, coefficients, names: str) -> List[Violation]:
-        """Rule: the Table 1 coefficients of the design are finite and > 0 (no overflow, no underflow)."""
+    def _derived_checks(self, coefficients, names: Sequence[str]) -> List[Violation]:
+        """Rule: the Table 1 coefficients of the design are finite and > 0 (no overflow, no underflow); the
+        message names the coefficients that are not, and the parameters ``names`` they follow from with their
+        values and units."""
         try:
             co = coefficients(self)
         except (ArithmeticError, ValueError):
@@ -167,9 +169,12 @@ class _Pneumatic(_Validated):
         if co is None or not all(math.isfinite(v) and v > 0.0 for k, v in co.items() if k != "F0"):
             bad = "?" if co is None else ", ".join(f"{k} = {v!r}" for k, v in co.items()
                                                       if k != "F0" and not (math.isfinite(v) and v > 0.0))
-            return [Violation(names, "(" + bad + ")", "",
-                              "the design's Table 1 coefficients (stiffnesses, corner frequencies, omega_n, psi, "
-                              "lambda) are finite and > 0: the values are beyond any physical range")]
+            units = {f.name: f.metadata.get("unit", "") for f in fields(self)}
+            given = ", ".join(f"{n} = {format_number(getattr(self, n))}"
+                              + (f" {units[n]}" if units[n] not in ("", "1") else "") for n in names)
+            return [Violation("Table 1 coefficients", "(" + bad + ")", "",
+                              "finite and > 0 (stiffnesses, corner frequencies, omega_n, psi, lambda); they follow "
+                              f"from {given}, values beyond any physical range together")]
         return []
 
     @staticmethod
@@ -257,6 +262,13 @@ _TYRE = dict(
 )
 
 
+
+#: the parameters each design's Table 1 coefficients follow from (named with their values in the rule's message)
+TABLE1_INPUTS: Dict[str, Tuple[str, ...]] = {
+    "BPR": ("M", "A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R"),
+    "FAV": ("M", "A_S", "V_S0", "V_A0", "P_0", "T_0", "R"),
+}
+
 @dataclass(frozen=True)
 class BPRParams(_Pneumatic):
     """By-pass resistance suspension: air spring S plus a double-acting damper (DA, DB) with a by-pass resistance.
@@ -326,7 +338,7 @@ class BPRParams(_Pneumatic):
         out += self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
         out += self._travel("h_D", self.h_D, self.A_D, self.V_D0, "V_D0", "A_D")
         out += self._stop_checks({"h_S": self.h_S, "h_D": self.h_D})
-        return out or self._derived_checks(bpr_coefficients, "M, A_S, V_S0, P_S0, A_D, V_D0, P_D0, T_D0, R")
+        return out or self._derived_checks(bpr_coefficients, TABLE1_INPUTS["BPR"])
 
 
 @dataclass(frozen=True)
@@ -389,7 +401,7 @@ class FAVParams(_Pneumatic):
     def _cross_checks(self) -> List[Violation]:
         out = self._gas_checks() + self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
         out += self._stop_checks({"h_S": self.h_S})
-        return out or self._derived_checks(fav_coefficients, "M, A_S, V_S0, V_A0, P_0, T_0, R")
+        return out or self._derived_checks(fav_coefficients, TABLE1_INPUTS["FAV"])
 
 
 @dataclass(frozen=True)

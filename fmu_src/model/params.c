@@ -51,6 +51,26 @@ static void travel(const char *name_h, double h, double A, double V0, const char
     }
 }
 
+/* the rule of the Table 1 coefficients, naming the parameters they follow from with their values and units
+   (params.py: _derived_checks) */
+static void table1_rule(airsusp_design design, const airsusp_params *p, char *rule, size_t size) {
+    static const airsusp_param_ref bpr[] = AIRSUSP_BPR_TABLE1_INPUTS, fav[] = AIRSUSP_FAV_TABLE1_INPUTS;
+    const airsusp_param_ref *refs = design == AIRSUSP_BPR ? bpr : fav;
+    int i, n = design == AIRSUSP_BPR ? AIRSUSP_N_BPR_TABLE1_INPUTS : AIRSUSP_N_FAV_TABLE1_INPUTS;
+    size_t used;
+    snprintf(rule, size, "finite and > 0 (stiffnesses, corner frequencies, omega_n, psi, lambda); they follow from ");
+    for (i = 0; i < n; i++) {
+        char num[64];
+        const char *unit = refs[i].unit;
+        airsusp_format_number(*(const double *)((const char *)p + refs[i].offset), num, sizeof num);
+        used = strlen(rule);
+        snprintf(rule + used, size - used, "%s%s = %s%s%s", i ? ", " : "", refs[i].name, num,
+                 (unit[0] && strcmp(unit, "1") != 0) ? " " : "", (unit[0] && strcmp(unit, "1") != 0) ? unit : "");
+    }
+    used = strlen(rule);
+    snprintf(rule + used, size - used, ", values beyond any physical range together");
+}
+
 /* the Table 1 coefficients of the design are finite and > 0 (no overflow, no underflow) */
 static void derived_checks(airsusp_design design, const airsusp_params *p, airsusp_violations *out) {
     airsusp_coefficients co;
@@ -71,12 +91,10 @@ static void derived_checks(airsusp_design design, const airsusp_params *p, airsu
     if (!any) return;
     snprintf(bad + used, sizeof bad - used, ")");
     {
-        char quoted[AIRSUSP_TEXT + 2];
+        char quoted[AIRSUSP_TEXT + 2], rule[AIRSUSP_TEXT];
         snprintf(quoted, sizeof quoted, "'%s'", bad);
-        violations_add(out, design == AIRSUSP_BPR ? "M, A_S, V_S0, P_S0, A_D, V_D0, P_D0, T_D0, R"
-                                                  : "M, A_S, V_S0, V_A0, P_0, T_0, R",
-                       quoted, "", "the design's Table 1 coefficients (stiffnesses, corner frequencies, omega_n, "
-                       "psi, lambda) are finite and > 0: the values are beyond any physical range");
+        table1_rule(design, p, rule, sizeof rule);
+        violations_add(out, "Table 1 coefficients", quoted, "", rule);
     }
 }
 
