@@ -27,6 +27,7 @@ from airsusp_fmu.design import (RequirementError, RoadAmplitudeError, bpr_from_t
                                 what_if_temperature)
 from airsusp_fmu.physics import (BPRParams, FAVParams, ParameterError, QuarterCar, bpr_section5, chi_star,
                                  fav_section5, levelling_violations, psi_star)
+from airsusp_fmu.physics.errors import format_number
 
 GAMMA, G, P_ATM, R_G = 1.4, 9.81, 1e5, 287.05
 pytestmark = pytest.mark.closed_form
@@ -347,6 +348,42 @@ def test_what_if_temperature():
     assert levelling_violations(b) == [] and levelling_violations(f) == []
     with pytest.raises(RequirementError, match="T = -1"):
         what_if_temperature(-1.0)
+
+
+def test_what_if_temperature_names_its_own_bound():
+    """The heated BPR damper keeps its volume, P_D0 -> P_D0 T / T_D0 > P_atm: the rule is on T, T > T_D0 P_atm / P_D0
+    (48.83 K for the paper's design), and it tests P_D0 itself, so no T near the bound passes it and then breaks
+    P_D0's."""
+    b = BPRParams()
+    floor = b.T_D0 * b.P_atm / b.P_D0
+    assert floor == pytest.approx(293.0 / 6.0, rel=1e-15)
+    for T in (40.0, floor, 1e305):  # below, at the bound, and where P_D0 T / T_D0 is no longer a number
+        with pytest.raises(RequirementError) as ei:
+            what_if_temperature(T)
+        assert type(ei.value) is RequirementError and [v.name for v in ei.value.violations] == ["T"]
+        assert str(ei.value).startswith(f"what-if: T = {format_number(T)} K violates the rule: finite and > "
+                                        f"48.8333333333 K (P_D0 * T / T_D0 finite and > P_atm: ")
+    T = floor
+    for _ in range(8):  # a few ulps above the bound: either refused by the rule on T or a valid damper
+        T = math.nextafter(T, math.inf)
+        try:
+            hot = what_if_temperature(T)
+        except RequirementError as exc:
+            assert exc.violations[0].name == "T"
+        else:
+            assert hot["BPR"].P_D0 > P_ATM and hot["BPR"].T_D0 == T
+    assert what_if_temperature(48.84)["BPR"].P_D0 == pytest.approx(6e5 * 48.84 / 293, rel=1e-14)
+    # the bound comes from the design given: a damper at 3 bar and 293 K has it at 97.67 K
+    with pytest.raises(RequirementError, match=r"T = 90.0 K violates the rule: finite and > 97.6666666667 K"):
+        what_if_temperature(90.0, bpr=b.replace(P_D0=3e5))
+
+
+def test_cli_what_if_temperature_blames_the_option(capsys):
+    rc, out, err = _cli(["--what-if", "--what-if-temperature", "40"], capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith("airsusp-fmu design: error: bad requirement --what-if-temperature: T = 40.0 K violates the "
+                          "rule: finite and > 48.8333333333 K (P_D0 * T / T_D0 finite and > P_atm: ")
+    assert "P_D0 = 81911" not in err
 
 
 def test_what_if_damper_pressure_keeps_the_static_height():

@@ -80,7 +80,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     out.add_argument("--what-if", action="store_true",
                      help="add the what-if studies: temperature rise, P_D0 doubled/halved, mass change")
     out.add_argument("--what-if-temperature", type=float, default=None, metavar="K",
-                     help="temperature of the heating study [K] (393); with --what-if")
+                     help="temperature of the heating study [K] (393), above T0 P_atm / P_D0 (where the BPR "
+                          "damper, heated at constant volume, would reach P_atm); with --what-if")
     out.add_argument("--what-if-mass", type=float, default=None, metavar="KG",
                      help="sprung mass of the mass study [kg] (1.5 x --mass); with --what-if")
 

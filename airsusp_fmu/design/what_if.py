@@ -7,11 +7,12 @@ JSON-ready.
 """
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..physics.errors import format_number
 from ..physics.params import BPRParams, FAVParams
-from ..physics.rules import greater_than, violation
+from ..physics.rules import Rule, greater_than, rule, violation
 from .inverse import table1_forward
 from .response import peak_transmissibility
 from .results import json_value, raise_requirements
@@ -37,10 +38,28 @@ def what_if_temperature(T: float = 393.0, bpr: Optional[BPRParams] = None,
     dict
         ``{"BPR": BPRParams, "FAV": FAVParams}``.
     """
-    raise_requirements([violation("T", T, "K", "positive", note="an absolute temperature")], "what-if")
     bpr = BPRParams() if bpr is None else bpr
     fav = FAVParams() if fav is None else fav
+    raise_requirements([violation("T", T, "K", "positive", note="an absolute temperature")], "what-if")
+    raise_requirements([violation("T", T, "K", _temperature_rule(bpr))], "what-if")
     return {"BPR": bpr.replace(T_D0=float(T), P_D0=bpr.P_D0 * T / bpr.T_D0), "FAV": fav.replace(T_0=float(T))}
+
+
+def _temperature_rule(bpr: BPRParams) -> Rule:
+    """The rule on the temperature ``T`` [K] of :func:`what_if_temperature` for the design ``bpr``.
+
+    The BPR damper heats at constant volume, P_D0 -> P_D0 T / T_D0, and that
+    pressure must stay finite and above atmospheric (the rule on P_D0): the
+    bound is T > T_D0 P_atm / P_D0, and the test is the one on P_D0 itself, so
+    a T that passes always gives a valid damper. The FAV, re-levelled at the
+    load's pressure, only needs T > 0. Nothing in the model (a perfect gas, R
+    kept) bounds T from above.
+    """
+    bound = greater_than(bpr.T_D0 * bpr.P_atm / bpr.P_D0,
+                         f"P_D0 * T / T_D0 finite and > P_atm: the BPR damper, heated at constant volume, stays above "
+                         f"atmospheric; here P_D0 = {format_number(bpr.P_D0)} Pa, T_D0 = {format_number(bpr.T_D0)} K, "
+                         f"P_atm = {format_number(bpr.P_atm)} Pa", unit="K")
+    return dataclasses.replace(bound, test=lambda v, c: rule("gt_patm").holds(bpr.P_D0 * v / bpr.T_D0, bpr))
 
 
 def what_if_damper_pressure(factor: float, bpr: Optional[BPRParams] = None) -> BPRParams:

@@ -144,9 +144,10 @@ def at_least(lo: float, why: str = "") -> Rule:
     return Rule(f">= {lo}", text, lambda v, c: v >= lo, fmi_min=lo, c_test=f"v >= {float(lo)!r}")
 
 
-def greater_than(lo: float, why: str = "") -> Rule:
-    """A finite number > ``lo`` (``why`` is added to the text in brackets)."""
-    text = f"finite and > {format_number(lo)}" + (f" ({why})" if why else "")
+def greater_than(lo: float, why: str = "", unit: str = "") -> Rule:
+    """A finite number > ``lo`` [``unit``] (``why`` is added to the text in brackets)."""
+    text = (f"finite and > {format_number(lo)}" + (f" {unit}" if unit and unit != "1" else "")
+            + (f" ({why})" if why else ""))
     return Rule(f"> {lo}", text, lambda v, c: v > lo, fmi_min=lo, c_test=f"v > {float(lo)!r}")
 
 
