@@ -19,14 +19,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from airsusp_fmu.closed_forms import one_mass
-from airsusp_fmu.design import (RequirementError, RoadAmplitudeError, bpr_from_table1, capillary_bundle, design,
-                                fav_cost_of_omega_chi, fav_from_table1, h_star_limit, linear_amplitude_limit,
-                                omega_n_max, omega_n_max_paper, orifice_conductance, peak_transmissibility, pressure_phasors,
-                                resistance_geometry, semi_stroke, sutherland_viscosity, table1_forward,
-                                what_if_damper_pressure, what_if_mass, what_if_row_json, what_if_table,
-                                what_if_temperature)
-from airsusp_fmu.physics import (BPRParams, FAVParams, ParameterError, QuarterCar, bpr_section5, chi_star,
-                                 fav_section5, levelling_violations, psi_star)
+from airsusp_fmu.design import (ParameterSetError, RequirementError, RoadAmplitudeError, bpr_from_table1,
+                                capillary_bundle, design, fav_cost_of_omega_chi, fav_from_table1, h_star_limit,
+                                linear_amplitude_limit, omega_n_max, omega_n_max_paper, orifice_conductance,
+                                peak_transmissibility, pressure_phasors, resistance_geometry, semi_stroke,
+                                sutherland_viscosity, table1_forward, what_if_damper_pressure, what_if_mass,
+                                what_if_row_json, what_if_table, what_if_temperature)
+from airsusp_fmu.physics import (BPRParams, FAVParams, ParameterError, PassiveParams, QuarterCar, bpr_section5,
+                                 chi_star, fav_section5, levelling_violations, psi_star)
 from airsusp_fmu.physics.errors import format_number
 
 GAMMA, G, P_ATM, R_G = 1.4, 9.81, 1e5, 287.05
@@ -384,6 +384,31 @@ def test_cli_what_if_temperature_blames_the_option(capsys):
     assert err.startswith("airsusp-fmu design: error: bad requirement --what-if-temperature: T = 40.0 K violates the "
                           "rule: finite and > 48.8333333333 K (P_D0 * T / T_D0 finite and > P_atm: ")
     assert "P_D0 = 81911" not in err
+
+
+@pytest.mark.parametrize("call, wrong", [
+    (lambda b, f: what_if_temperature(393.0, bpr=f), [("bpr", "FAVParams", "BPRParams")]),
+    (lambda b, f: what_if_temperature(393.0, fav=b), [("fav", "BPRParams", "FAVParams")]),
+    (lambda b, f: what_if_damper_pressure(2.0, bpr=f), [("bpr", "FAVParams", "BPRParams")]),
+    (lambda b, f: what_if_mass(750.0, bpr=f), [("bpr", "FAVParams", "BPRParams")]),
+    (lambda b, f: what_if_mass(750.0, fav=b), [("fav", "BPRParams", "FAVParams")]),
+    (lambda b, f: what_if_table(f, b), [("bpr", "FAVParams", "BPRParams"), ("fav", "BPRParams", "FAVParams")]),
+    (lambda b, f: what_if_table(PassiveParams(), f), [("bpr", "PassiveParams", "BPRParams")]),
+])
+def test_what_if_parameter_sets_of_another_architecture(paper, call, wrong):
+    with pytest.raises(ParameterSetError) as ei:
+        call(paper.bpr.parameters, paper.fav.parameters)
+    assert isinstance(ei.value, TypeError) and isinstance(ei.value, RequirementError)
+    assert [(v.name, v.value) for v in ei.value.violations] == [(name, given) for name, given, _ in wrong]
+    for name, given, needed in wrong:
+        assert (f"{name} = '{given}' violates the rule: a {needed} (the parameters of {given} belong to another "
+                f"architecture)") in str(ei.value)
+
+
+def test_what_if_parameter_set_that_is_no_parameter_set():
+    with pytest.raises(ParameterSetError, match=r"what-if: fav = 'dict' violates the rule: a FAVParams \(a dict is "
+                                                r"not a parameter set\)"):
+        what_if_temperature(393.0, fav={"T_0": 293.0})
 
 
 def test_what_if_damper_pressure_keeps_the_static_height():

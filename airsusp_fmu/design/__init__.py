@@ -20,7 +20,9 @@ not have, one concern a module:
 
 Units are SI throughout; every requirement error is a
 :class:`RequirementError` (a :class:`~airsusp_fmu.physics.ParameterError`,
-hence a ``ValueError``) naming the requirement, its value, unit and rule.
+hence a ``ValueError``) naming the requirement, its value, unit and rule; a
+what-if study given another architecture's parameters raises
+:class:`ParameterSetError`, a RequirementError that is also a ``TypeError``.
 
 Where the paper rounds
 ----------------------
@@ -40,15 +42,15 @@ from .geometry import (ROAD_AMPLITUDE_FRACTION, capillary_bundle, linear_amplitu
                        resistance_geometry, semi_stroke, sutherland_viscosity)
 from .inverse import GAS_DEFAULTS, bpr_from_table1, fav_from_table1, gas_constants, table1_forward
 from .response import peak_transmissibility, pressure_phasors
-from .results import (DERIVED_UNITS, ArchitectureDesign, Constraint, DesignResult, RequirementError,
-                      ResistanceGeometry, RoadAmplitudeError, json_value)
+from .results import (DERIVED_UNITS, ArchitectureDesign, Constraint, DesignResult, ParameterSetError,
+                      RequirementError, ResistanceGeometry, RoadAmplitudeError, json_value)
 from .section5 import (EQ_TOL, PAPER_OMEGA_N_MAX, design, fav_cost_of_omega_chi, h_star_limit, omega_n_max,
                        omega_n_max_paper, section5_parameters)
 from .what_if import what_if_damper_pressure, what_if_mass, what_if_row_json, what_if_table, what_if_temperature
 
 __all__ = [
-    "RequirementError", "RoadAmplitudeError", "Constraint", "ResistanceGeometry", "ArchitectureDesign",
-    "DesignResult", "design", "table1_forward", "bpr_from_table1", "fav_from_table1", "gas_constants",
+    "RequirementError", "ParameterSetError", "RoadAmplitudeError", "Constraint", "ResistanceGeometry",
+    "ArchitectureDesign", "DesignResult", "design", "table1_forward", "bpr_from_table1", "fav_from_table1", "gas_constants",
     "omega_n_max", "omega_n_max_paper", "fav_cost_of_omega_chi", "section5_parameters", "h_star_limit",
     "sutherland_viscosity", "resistance_geometry", "linear_amplitude_limit", "orifice_conductance",
     "capillary_bundle", "semi_stroke", "pressure_phasors", "peak_transmissibility", "what_if_temperature",

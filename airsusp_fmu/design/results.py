@@ -13,9 +13,9 @@ from typing import Any, Dict, Iterable, Optional, Sequence, Tuple
 from ..physics.constants import RE_LAMINAR
 from ..physics.errors import ParameterError, Violation
 
-__all__ = ["RequirementError", "RoadAmplitudeError", "Constraint", "ResistanceGeometry", "ArchitectureDesign",
-           "DesignResult", "json_value", "raise_requirements", "floor_significant", "START_NAMES", "SHARED_START_NAMES",
-           "DERIVED_UNITS"]
+__all__ = ["RequirementError", "ParameterSetError", "RoadAmplitudeError", "Constraint", "ResistanceGeometry",
+           "ArchitectureDesign", "DesignResult", "json_value", "raise_requirements", "floor_significant", "START_NAMES",
+           "SHARED_START_NAMES", "DERIVED_UNITS"]
 
 #: the FMU parameters a design fixes, per architecture (besides the resistance geometry and the gas constants)
 START_NAMES = {
@@ -45,6 +45,13 @@ class RequirementError(ParameterError):
 
     def __init__(self, violations: Sequence[Violation], context: str = "design requirement"):
         super().__init__(violations, context)
+
+
+class ParameterSetError(RequirementError, TypeError):
+    """A parameter-set argument (``bpr=``, ``fav=`` of the what-if studies) is not of the type it takes.
+
+    Also a :class:`TypeError`; its violation names the argument, the type given and the type needed.
+    """
 
 
 class RoadAmplitudeError(RequirementError):

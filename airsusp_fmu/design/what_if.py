@@ -10,15 +10,36 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from ..physics.errors import format_number
+from ..physics.errors import Violation, format_number
 from ..physics.params import BPRParams, FAVParams
 from ..physics.rules import Rule, greater_than, rule, violation
 from .inverse import table1_forward
 from .response import peak_transmissibility
-from .results import json_value, raise_requirements
+from .results import ParameterSetError, json_value, raise_requirements
 
 __all__ = ["what_if_temperature", "what_if_damper_pressure", "what_if_mass", "what_if_table", "what_if_row_json",
            "TABLE_QUANTITIES"]
+
+
+#: the parameter-set arguments of the studies and the type each takes
+_PARAMETER_SETS = {"bpr": BPRParams, "fav": FAVParams}
+
+
+def _parameter_sets(**given: Any) -> Tuple[Any, ...]:
+    """The given ``bpr=``, ``fav=`` in order, None as the paper's design; any of another type is a
+    :class:`ParameterSetError` (all listed at once) naming the argument, the type given and the type needed."""
+    out, problems = [], []
+    for name, value in given.items():
+        cls = _PARAMETER_SETS[name]
+        out.append(cls() if value is None else value)
+        if value is not None and not isinstance(value, cls):
+            what = type(value).__name__
+            why = (f"the parameters of {what} belong to another architecture" if hasattr(value, "parameter_fields")
+                   else f"a {what} is not a parameter set")
+            problems.append(Violation(name, what, "", f"a {cls.__name__} ({why})"))
+    if problems:
+        raise ParameterSetError(problems, "what-if")
+    return tuple(out)
 
 
 def what_if_temperature(T: float = 393.0, bpr: Optional[BPRParams] = None,
@@ -38,8 +59,7 @@ def what_if_temperature(T: float = 393.0, bpr: Optional[BPRParams] = None,
     dict
         ``{"BPR": BPRParams, "FAV": FAVParams}``.
     """
-    bpr = BPRParams() if bpr is None else bpr
-    fav = FAVParams() if fav is None else fav
+    bpr, fav = _parameter_sets(bpr=bpr, fav=fav)
     raise_requirements([violation("T", T, "K", "positive", note="an absolute temperature")], "what-if")
     raise_requirements([violation("T", T, "K", _temperature_rule(bpr))], "what-if")
     return {"BPR": bpr.replace(T_D0=float(T), P_D0=bpr.P_D0 * T / bpr.T_D0), "FAV": fav.replace(T_0=float(T))}
@@ -69,7 +89,7 @@ def what_if_damper_pressure(factor: float, bpr: Optional[BPRParams] = None) -> B
     static force is zero whatever P_D0: the static height and levelling are
     unchanged. Only P_D0 changes (lambda - 1 scales with P_D0; omega_n and psi stay).
     """
-    bpr = BPRParams() if bpr is None else bpr
+    bpr, = _parameter_sets(bpr=bpr)
     raise_requirements([violation("factor", factor, "1", "positive")], "what-if")
     floor = greater_than(bpr.P_atm / bpr.P_D0, f"P_D0 * factor > P_atm: here P_D0 = {format_number(bpr.P_D0)} Pa, "
                                                f"P_atm = {format_number(bpr.P_atm)} Pa")
@@ -93,9 +113,8 @@ def what_if_mass(M: float, bpr: Optional[BPRParams] = None, fav: Optional[FAVPar
     dict
         ``{"BPR": BPRParams, "FAV": FAVParams}``.
     """
+    bpr, fav = _parameter_sets(bpr=bpr, fav=fav)
     raise_requirements([violation("M", M, "kg", "positive", note="the new sprung mass")], "what-if")
-    bpr = BPRParams() if bpr is None else bpr
-    fav = FAVParams() if fav is None else fav
     PS = bpr.P_atm + M * bpr.g / bpr.A_S
     P0 = fav.P_atm + M * fav.g / fav.A_S
     return {"BPR": bpr.replace(M=float(M), P_S0=PS, P_D0=bpr.P_D0 * PS / bpr.P_S0),
@@ -129,8 +148,7 @@ def what_if_table(bpr: Optional[BPRParams] = None, fav: Optional[FAVParams] = No
     (parameter -> (nominal, new)) and ``constant`` (Table 1 quantities that
     stay within a relative 1e-9). ``M`` defaults to 1.5 times the nominal mass.
     """
-    bpr = BPRParams() if bpr is None else bpr
-    fav = FAVParams() if fav is None else fav
+    bpr, fav = _parameter_sets(bpr=bpr, fav=fav)
     M = 1.5 * bpr.M if M is None else M
     cases: List[Tuple[str, str, Any, Any]] = [("nominal", "BPR", bpr, bpr), ("nominal", "FAV", fav, fav)]
     hot = what_if_temperature(T, bpr, fav)
