@@ -570,6 +570,29 @@ def test_linear_amplitude_limit_is_where_a_bound_becomes_active(paper, arch):
     assert ei.value.limit == pytest.approx(a, rel=1e-12)
 
 
+def test_what_if_table_columns_stay_apart():
+    """A what-if table at 1e9 K (psi 9.1e-8, lambda 1.7e7, FAV max|H| 2.2e6) ran its columns together
+    (``6.7219.136e-081.706e+07``); each column is now as wide as its widest entry, two spaces apart."""
+    import re
+
+    from airsusp_fmu.cli.design import format_what_if
+    rows = what_if_table(T=1e9)
+    extreme = dict(rows[0], case="extreme values", omega_n=-1.234e-300, psi=1.5e300, H_star=float("nan"),
+                   H_peak=float("inf"), omega_peak=-9.999e+299)
+    rows.append(extreme)
+    text = format_what_if(rows).splitlines()
+    keys = ("omega_n", "psi", "lambda", "H_star", "H_peak", "omega_peak")
+    assert re.split(r" {2,}", text[1])[:8] == ["case", "arch", "omega_n", "psi", "lambda", "H*", "max|H|", "at rad/s"]
+    assert len(text) == 3 + len(rows)
+    for r, line in zip(rows, text[3:]):
+        assert re.split(r" {2,}", line.strip())[:8] == [r["case"], r["architecture"]] + [f"{r[k]:.4g}" for k in keys]
+    # the columns line up: every value ends (numbers) or starts (text) where its heading does
+    ends = [m.end() for m in re.finditer(r"\S+(?: \S+)*", text[1])][:8]
+    for line in text[3:]:
+        assert [m.end() for m in re.finditer(r"\S+(?: \S+)*", line)][2:8] == ends[2:8]
+    assert "6.7219.136e-08" not in "\n".join(text) and "1.42.189e+06" not in "\n".join(text)
+
+
 def test_cli_h_star_1000_blames_h_star(capsys):
     rc, out, err = _cli(["--h-star", "1000"], capsys)
     assert rc == 2 and out == "" and err.count("\n") == 1

@@ -231,18 +231,34 @@ def format_design(res) -> str:
     return "\n".join(lines)
 
 
+#: the what-if table's columns: (heading, row key, numeric); numbers right-aligned, text left-aligned
+_WHAT_IF_COLUMNS = (("case", "case", False), ("arch", "architecture", False), ("omega_n", "omega_n", True),
+                    ("psi", "psi", True), ("lambda", "lambda", True), ("H*", "H_star", True),
+                    ("max|H|", "H_peak", True), ("at rad/s", "omega_peak", True))
+
+
 def format_what_if(rows: List[Dict[str, Any]]) -> str:
-    """The what-if studies as a table (Sections 4.2 and 5.3)."""
-    head = (f"{'case':<16}{'arch':<5}{'omega_n':>9}{'psi':>8}{'lambda':>8}{'H*':>7}{'max|H|':>8}"
-            f"{'at rad/s':>9}  changed parameters / Table 1 quantities unchanged")
+    """The what-if studies as a table (Sections 4.2 and 5.3).
+
+    Each column is as wide as its widest entry, and columns are two spaces
+    apart, so no value runs into the next whatever its size.
+    """
+    cells = [[h for h, _, _ in _WHAT_IF_COLUMNS]]
+    for r in rows:
+        cells.append([_fmt(r[k]) if num else str(r[k]) for _, k, num in _WHAT_IF_COLUMNS])
+    widths = [max(len(line[i]) for line in cells) for i in range(len(_WHAT_IF_COLUMNS))]
+
+    def line(values: Sequence[str], tail: str) -> str:
+        parts = [v.rjust(w) if num else v.ljust(w) for v, w, (_, _, num) in zip(values, widths, _WHAT_IF_COLUMNS)]
+        return "  ".join(parts) + "  " + tail
+
+    head = line(cells[0], "changed parameters / Table 1 quantities unchanged")
     lines = ["What-if studies (R and the volumes kept; H* is the invariant point, max|H| the actual peak):", head,
              "-" * len(head)]
-    for r in rows:
+    for r, values in zip(rows, cells[1:]):
         ch = ", ".join(f"{k} {_fmt(a)}->{_fmt(b)}" for k, (a, b) in r["changed"].items()) or "-"
         const = ", ".join(r["constant"]) if r["case"] != "nominal" else ""
-        lines.append(f"{r['case']:<16}{r['architecture']:<5}{r['omega_n']:>9.4g}{r['psi']:>8.4g}{r['lambda']:>8.4g}"
-                     f"{r['H_star']:>7.4g}{r['H_peak']:>8.4g}{r['omega_peak']:>9.4g}  {ch}"
-                     + (f" | same: {const}" if const else ""))
+        lines.append(line(values, ch + (f" | same: {const}" if const else "")))
     return "\n".join(lines)
 
 
