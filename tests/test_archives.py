@@ -12,10 +12,13 @@ archive directly, writes outside its folder; ``airsusp-fmu check`` must no longe
 from __future__ import annotations
 
 import os
+import pickle
+import re
 import shutil
 import stat
 import struct
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -331,3 +334,103 @@ def test_the_variable_bounds_every_command(good_fmu, monkeypatch, capsys):
     monkeypatch.setenv(archive.MAX_UNZIPPED_SIZE_VARIABLE, "a lot")
     assert _run(["info", str(good_fmu)]) == 2
     assert "AIRSUSP_FMU_MAX_UNZIPPED_SIZE = 'a lot' violates the rule" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- what pythonfmu's loader needs
+def _without(src: Path, dest: Path, drop, edit=None) -> Path:
+    """A copy of ``src`` at ``dest`` without the members ``drop(name)`` is true for (``edit(name, data)``: new data)."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            if not drop(item.filename):
+                data = zin.read(item.filename)
+                zout.writestr(item, edit(item.filename, data) if edit else data)
+    return dest
+
+
+def _slave_script(path: Path) -> str:
+    with zipfile.ZipFile(path) as z:
+        module = z.read("resources/slavemodule.txt").decode().splitlines()[0]
+    return f"resources/{module}.py"
+
+
+def _incomplete(good: Path, folder: Path, which: str) -> Path:
+    """``good`` without pythonfmu's ``slavemodule.txt`` or without the module it names."""
+    member = "resources/slavemodule.txt" if which == "slavemodule" else _slave_script(good)
+    return _without(good, folder / f"no_{which}.fmu", lambda n: n == member)
+
+
+LOADER_MEMBERS = ("slavemodule", "module")
+
+
+def _names_the_missing_member(which: str, good: Path, text: str) -> None:
+    if which == "slavemodule":
+        assert "no member 'resources/slavemodule.txt'" in text and "a pythonfmu FMU must have" in text, text
+    else:
+        assert f"no member {_slave_script(good)!r}" in text and "must be in resources/" in text, text
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("which", LOADER_MEMBERS)
+@pytest.mark.parametrize("command", ["simulate", "sweep", "ride"])
+def test_a_pythonfmu_fmu_without_its_slave_module_exits_2_not_sigsegv(good_fmu, tmp_path, which, command):
+    # pythonfmu's loader crashed the process (SIGSEGV, exit 139, no message) when either member was missing
+    path = _incomplete(good_fmu, tmp_path, which)
+    out = tmp_path / "r.csv"
+    argv = {"simulate": ["simulate", path, "--road", "sine", "--duration", "0.1", "--out", out],
+            "sweep": ["sweep", path, "--n", "2", "--jobs", "1", "--out", out],
+            "ride": ["ride", path, "--duration", "1", "--out", out]}[command]
+    done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", *map(str, argv), "-q"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 2, (done.returncode, done.stderr[-2000:])
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"airsusp-fmu {command}: error: "), done.stderr
+    assert "refused before loading" in lines[0]
+    _names_the_missing_member(which, good_fmu, lines[0])
+    assert not out.exists()
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("which", LOADER_MEMBERS)
+def test_the_api_raises_incomplete_fmu_error_when_opened(good_fmu, tmp_path, which):
+    from airsusp_fmu.host.fmu import FMU, IncompleteFMUError, UnsupportedFMUError
+    from airsusp_fmu.host.locate import extract
+    path = _incomplete(good_fmu, tmp_path, which)
+    for opening in (lambda: FMU(path), lambda: extract(path)):
+        with pytest.raises(IncompleteFMUError) as info:
+            opening()
+        assert isinstance(info.value, UnsupportedFMUError) and info.value.path == str(path)
+        _names_the_missing_member(which, good_fmu, str(info.value))
+    again = pickle.loads(pickle.dumps(info.value))         # it crosses a process pool intact
+    assert type(again) is IncompleteFMUError and str(again) == str(info.value)
+
+
+@pytest.mark.fmu
+def test_a_slavemodule_line_that_is_no_module_name_is_refused(good_fmu, tmp_path):
+    from airsusp_fmu.host.members import member_problems
+    path = _without(good_fmu, tmp_path / "odd.fmu", lambda n: False,
+                    lambda n, d: b"../x\n" if n == "resources/slavemodule.txt" else d)
+    problems = member_problems(path)
+    assert len(problems) == 1 and "begins with '../x'" in problems[0] and "a Python module name" in problems[0]
+
+
+@pytest.mark.fmu
+def test_a_pythonfmu_fmu_is_recognised_by_what_pythonfmu_puts_in_it(good_fmu, tmp_path):
+    """Each sign alone: slavemodule.txt, the embedded pythonfmu package, the loader library, the generationTool."""
+    from airsusp_fmu.host.members import loader_of, member_problems
+    assert loader_of(good_fmu) == ("linux64", True) and member_problems(good_fmu) == []
+
+    def tool(name, data):
+        return re.sub(rb'generationTool="[^"]*"', b'generationTool="someone"', data) if name == "modelDescription.xml" \
+            else data
+    signs = {"slavemodule.txt": lambda n: n.startswith("resources/pythonfmu/") or n.startswith("binaries/"),
+             "pythonfmu package": lambda n: n == "resources/slavemodule.txt" or n.startswith("binaries/"),
+             "loader library": lambda n: n == "resources/slavemodule.txt" or n.startswith("resources/pythonfmu/")}
+    for sign, drop in signs.items():
+        path = _without(good_fmu, tmp_path / "sign.fmu", drop, tool)
+        assert loader_of(path)[1], sign
+    path = _without(good_fmu, tmp_path / "tool.fmu", lambda n: n == "resources/slavemodule.txt"
+                    or n.startswith("resources/pythonfmu/") or n.startswith("binaries/"))
+    assert loader_of(path)[1], "generationTool"
+    path = _without(good_fmu, tmp_path / "none.fmu", lambda n: n == "resources/slavemodule.txt"
+                    or n.startswith("resources/pythonfmu/") or n.startswith("binaries/"), tool)
+    assert not loader_of(path)[1]

@@ -12,6 +12,8 @@ import os
 import re
 import shutil
 import stat
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -24,7 +26,7 @@ from tools import find
 
 pytestmark = pytest.mark.fmu
 
-ALL = ("archive", "fmpy-validate", "declared-ranges", "compliance-checker", "nan-inputs", "min-max",
+ALL = ("archive", "members", "fmpy-validate", "declared-ranges", "compliance-checker", "nan-inputs", "min-max",
        "output-ranges", "state-round-trip", "step-cut", "reset", "many-instances")
 
 
@@ -290,3 +292,34 @@ def test_check_a_model_identifier_builds_and_checks_it(fmu_dir, capsys):
         assert "native" in capsys.readouterr().out
     assert cli_check(["check", "NoSuchCar"]) == 2
     assert "unknown FMU 'NoSuchCar'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("member", ["slavemodule.txt", "slave script"])
+def test_a_pythonfmu_fmu_without_its_slave_module_fails_members_and_the_rest_is_reported(fmu_paths, tmp_path,
+                                                                                         member):
+    # pythonfmu's loader crashed `airsusp-fmu check` (SIGSEGV, exit 139, no line) when either member was missing
+    src = fmu_paths["BPRQuarterCar"]
+    with zipfile.ZipFile(src) as z:
+        script = "resources/" + z.read("resources/slavemodule.txt").decode().splitlines()[0] + ".py"
+    drop = "resources/slavemodule.txt" if member == "slavemodule.txt" else script
+    path = tmp_path / "incomplete.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            if item.filename != drop:
+                zout.writestr(item, zin.read(item.filename))
+    fmucheck = find("fmuCheck")
+    done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", "check", str(path), "--json", "-",
+                           *(["--fmucheck", fmucheck] if fmucheck else [])], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 1, (done.returncode, done.stderr[-2000:])
+    results = {r["name"]: r for r in json.loads(done.stdout)["checks"]}
+    assert tuple(results) == ALL
+    assert results["members"]["status"] == "fail" and f"no member {drop!r}" in results["members"]["detail"]
+    assert all(results[n]["status"] == "pass" for n in ("archive", "fmpy-validate", "declared-ranges"))
+    for name in check.LOADING:
+        assert results[name]["status"] == "skip" and "see members" in results[name]["detail"], results[name]
+    if fmucheck:           # fmuCheck loads it in its own process: the crash is its failed check, named
+        assert results["compliance-checker"] == {"name": "compliance-checker", "status": "fail",
+                                                 "detail": results["compliance-checker"]["detail"],
+                                                 "problems": results["compliance-checker"]["problems"]}
+        assert "killed by SIGSEGV" in results["compliance-checker"]["detail"]

@@ -9,8 +9,9 @@ or a tool is absent).
 
 The checks (those of :mod:`airsusp_fmu.compliance.static` first):
 
-- ``archive``, ``fmpy-validate``, ``declared-ranges``, ``compliance-checker``: see
-  :mod:`airsusp_fmu.compliance.static`;
+- ``archive``, ``members``, ``fmpy-validate``, ``declared-ranges``, ``compliance-checker``: see
+  :mod:`airsusp_fmu.compliance.static` (when ``members`` fails, the checks below, which load the FMU in this
+  process, are skipped: the FMU would not load, or pythonfmu's loader would crash the process);
 - ``nan-inputs``: a NaN for each Real input is refused with fmi2Error and a
   log message (at the fmi2SetReal or at the fmi2DoStep that would use it);
 - ``min-max``: a value outside each parameter's or input's declared min/max is
@@ -41,12 +42,12 @@ from .description import ANNOTATION_TOOL, ExactSteps, FMUInfo, NotAnFMUError, lo
 from .raw import DISCARD, ERROR, FATAL, OK, STATUS_NAMES, WARNING, RawInstance, Variable, status_name
 from .results import CheckResult, as_json, guarded, result, summary
 from .static import (check_archive_rules, check_compliance_checker, check_declared_ranges, check_fmpy_validate,
-                     range_problems)
+                     check_members, range_problems)
 from .tools import find_tool, host_environment, libpython, run_fmucheck
 
 __all__ = ["run_checks", "CHECKS", "NAMES", "check_declared_ranges", "range_problems", "CheckResult",
            "NotAnFMUError", "FMUInfo", "ExactSteps", "Variable", "load", "excitation", "run", "out_of_range_values",
-           "summary", "as_json", "find_tool", "host_environment", "libpython", "run_fmucheck", "LoggingInstance", "OK",
+           "summary", "as_json", "find_tool", "LOADING", "host_environment", "libpython", "run_fmucheck", "LoggingInstance", "OK",
            "WARNING", "DISCARD", "ERROR", "FATAL", "STATUS_NAMES", "ANNOTATION_TOOL"]
 
 #: steps of the excitation run most checks use
@@ -380,8 +381,10 @@ CHECKS: Tuple[Tuple[str, Callable[[FMUInfo], CheckResult]], ...] = (
     ("reset", check_reset),
     ("many-instances", check_many_instances),
 )
+#: the checks that load the FMU in this process (not run when ``members`` fails)
+LOADING = tuple(n for n, _ in CHECKS[2:])
 #: every check's name, in the order :func:`run_checks` reports them
-NAMES = ("archive", "fmpy-validate", "declared-ranges", "compliance-checker") + tuple(n for n, _ in CHECKS[2:])
+NAMES = ("archive", "members", "fmpy-validate", "declared-ranges", "compliance-checker") + LOADING
 
 
 def run_checks(path, fmucheck: Optional[str] = None, max_unzipped_size=None) -> List[CheckResult]:
@@ -399,7 +402,12 @@ def run_checks(path, fmucheck: Optional[str] = None, max_unzipped_size=None) -> 
     archive = check_archive_rules(path, max_unzipped_size)
     if archive.status == "fail":
         return [archive] + [CheckResult(n, "skip", "not run: the archive was refused") for n in NAMES[1:]]
+    members = guarded("members", lambda: check_members(path))
     info = load(path, max_unzipped_size)
-    results = [archive] + [guarded(name, lambda f=f: f(info)) for name, f in CHECKS]
-    results.insert(3, guarded("compliance-checker", lambda: check_compliance_checker(info, exe)))
+    loadable = members.status == "pass"
+    results = [archive, members] + [guarded(name, lambda f=f: f(info)) if loadable or name not in LOADING else
+                                    CheckResult(name, "skip", "not run: the archive lacks what loading the FMU "
+                                                              "needs (see members)")
+                                    for name, f in CHECKS]
+    results.insert(4, guarded("compliance-checker", lambda: check_compliance_checker(info, exe)))
     return results

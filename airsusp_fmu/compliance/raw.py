@@ -331,7 +331,7 @@ def unpacked(path) -> Binary:
     from ..host.locate import extract, read_description
     path = Path(path).resolve()
     md = read_description(path, versions=("2.0",))
-    return Binary(extract(path), md.guid, md.coSimulation.modelIdentifier, variables_of(md))
+    return Binary(extract(path, identifier=md.coSimulation.modelIdentifier), md.guid, md.coSimulation.modelIdentifier, variables_of(md))
 
 
 _LIBC = None

@@ -3,6 +3,9 @@
 - ``archive``: the zip directory meets the rules of :mod:`airsusp_fmu.host.archive` (no member name
   outside the folder, no link, no duplicate or encrypted member, the total size under the bound);
   the other checks run only when it passes, so no tool and no extraction sees a refused archive;
+- ``members``: the archive has what loading the FMU here needs (:mod:`airsusp_fmu.host.members`: for a
+  pythonfmu FMU ``resources/slavemodule.txt`` and the module it names, without which pythonfmu's loader crashes
+  the process); the checks that load the FMU in this process run only when it passes;
 - ``fmpy-validate``: fmpy's strict modelDescription validation;
 - ``declared-ranges``: every variable's declared ``min <= max``, and its ``start`` within them;
 - ``compliance-checker``: the FMU Compliance Checker (``fmuCheck``), 0 warnings and 0 errors
@@ -21,7 +24,7 @@ from .raw import Variable
 from .results import CheckResult, result
 from .tools import host_environment, run_fmucheck
 
-__all__ = ["check_archive_rules", "check_fmpy_validate", "check_declared_ranges", "range_problems",
+__all__ = ["check_archive_rules", "check_members", "check_fmpy_validate", "check_declared_ranges", "range_problems",
            "check_compliance_checker"]
 
 
@@ -33,6 +36,16 @@ def check_archive_rules(path: Path, max_unzipped_size=None) -> CheckResult:
         return result("archive", [f"refused before unpacking: {p}" for p in exc.problems], "")
     return CheckResult("archive", "pass", f"{s.members} members, {size_text(s.unzipped)} uncompressed (bound "
                                           f"{size_text(s.limit)}): every name inside the folder, no link, no duplicate")
+
+
+def check_members(path: Path) -> CheckResult:
+    """The members loading the FMU here needs: a pythonfmu FMU's slave module."""
+    from ..host.members import loader_of, member_problems
+    problems = member_problems(path)
+    platform, pythonfmu = loader_of(path)
+    what = ("the slave module of resources/slavemodule.txt (pythonfmu): in the archive" if pythonfmu
+            else f"not a pythonfmu FMU (nothing of pythonfmu's in it, nor in binaries/{platform}/)")
+    return result("members", problems, what)
 
 
 def check_fmpy_validate(info: FMUInfo) -> CheckResult:
@@ -72,6 +85,14 @@ def check_compliance_checker(info: FMUInfo, exe: Optional[str]) -> CheckResult:
     preload = " (libpython preloaded)" if "LD_PRELOAD" in host_environment(info.generation_tool) else ""
     if code == 0 and warnings == 0 and errors == 0:
         return CheckResult("compliance-checker", "pass", f"fmuCheck: 0 warnings, 0 errors{preload}")
+    if code < 0:                        # killed: the FMU crashed the checker (as pythonfmu's loader can)
+        import signal
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        why = f"fmuCheck was killed by {name} while it ran the FMU{preload}"
+        return CheckResult("compliance-checker", "fail", why, [why])
     said = [line.strip() for line in text.splitlines() if line.strip()]
     flagged = [line for line in said if re.search(r"error|warning|fatal", line, re.I)]
     tail = " | ".join(flagged or said[-3:] or ["(fmuCheck printed nothing)"])[-400:]

@@ -24,13 +24,13 @@ from .exchange3 import ME3Instance
 from .instance3 import FMU3Instance
 from .instance import (ASSEMBLIES, FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError,
                        STATUS_LABELS, UnknownOutputError)
-from .locate import (INTERFACES, CorruptFMUError, FMUNotFoundError, UnsupportedFMUError, file_digest, interfaces_of, read_description, resolve_fmu)
+from .locate import (INTERFACES, CorruptFMUError, FMUNotFoundError, IncompleteFMUError, UnsupportedFMUError, file_digest, interfaces_of, read_description, resolve_fmu)
 from .simulation import simulate
 from .start_values import (CheckedStartValues, SetFileError, StartValueError, load_set_file, params_class,
                            parse_assignments)
 from .tables import write_csv
 
-__all__ = ["FMU", "FMUError", "FMUDiscard", "FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError",
+__all__ = ["FMU", "FMUError", "FMUDiscard", "FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "IncompleteFMUError",
            "StartValueError", "RefusedStartValueError", "UnknownOutputError", "SetFileError", "CheckedStartValues",
            "LogMessage",
            "resolve_fmu", "load_set_file", "parse_assignments", "write_csv", "params_class", "file_digest",

@@ -31,6 +31,7 @@ import numpy as np
 from .fmi_log import LogCapture, fast_calls, register_logger
 from .outputs import in_order
 from .locate import UnsupportedFMUError, extract, read_description, resolve_fmu
+from .members import check_members
 from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
@@ -80,6 +81,13 @@ class FMUInstance:
     max_unzipped_size : int or str, optional [bytes]
         Bound on the archive's total uncompressed size (default ``$AIRSUSP_FMU_MAX_UNZIPPED_SIZE``, else 1 GiB);
         the zip directory is checked before anything unpacks it (:mod:`airsusp_fmu.host.archive`).
+
+    Raises
+    ------
+    IncompleteFMUError
+        The archive lacks a member loading it here needs (:mod:`airsusp_fmu.host.members`: a pythonfmu FMU's
+        ``resources/slavemodule.txt`` and the module it names),
+        refused when opened, before anything loads it.
     """
 
     #: fmi2Instantiate's fmi2Type and the interface driven: co-simulation (the Model Exchange instance: 0, "me")
@@ -91,6 +99,7 @@ class FMUInstance:
         self.model_description = md = read_description(self.path, max_unzipped_size, self.INTERFACE)
         iface = md.coSimulation if self.INTERFACE == "cs" else md.modelExchange
         self.name: str = iface.modelIdentifier
+        check_members(self.path, [self.name])      # what loading it needs, refused here rather than in a worker
         self.fmi_version: str = md.fmiVersion
         self.variables = {v.name: v for v in md.modelVariables}
         self.can_restore_state = bool(iface.canGetAndSetFMUstate)
@@ -239,7 +248,7 @@ class FMUInstance:
     # ------------------------------------------------------------------ life cycle
     def _instantiate(self) -> None:
         from fmpy.fmi2 import FMU2Slave
-        unzip = extract(self.path, self._max_unzipped_size)
+        unzip = extract(self.path, self._max_unzipped_size, self.name)
         md = self.model_description
         self._slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
                                 instanceName=f"{self.name}_{self._log.env_id}")

@@ -53,7 +53,7 @@ class FMU3Instance(FMUInstance):
     """
 
     def _instantiate(self) -> None:
-        unzip = extract(self.path, self._max_unzipped_size)
+        unzip = extract(self.path, self._max_unzipped_size, self.name)
         md = self.model_description
         self._slave = self._library(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
                                     instanceName=f"{self.name}_{self._log.env_id}")

@@ -20,7 +20,8 @@ from ..physics import AirsuspError
 from .archive import check_archive
 from .scratch import remove_at_exit
 
-__all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "resolve_fmu",
+__all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "IncompleteFMUError",
+           "resolve_fmu",
            "read_description", "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
 
 #: the interfaces the driver runs: co-simulation and Model Exchange (by its CLI names)
@@ -41,6 +42,28 @@ class UnsupportedFMUError(AirsuspError, ValueError):
 
 class CorruptFMUError(AirsuspError, ValueError):
     """A ``.fmu`` file that is not a readable FMU archive (not a zip file, or no valid modelDescription.xml)."""
+
+
+class IncompleteFMUError(UnsupportedFMUError):
+    """An FMU whose archive lacks a member that loading it here needs (:mod:`airsusp_fmu.host.members`): what
+    pythonfmu's loader imports; refused before anything loads it.
+
+    Attributes
+    ----------
+    path : str
+        The archive.
+    problems : list of str
+        One entry per missing member, naming it and the rule.
+    """
+
+    def __init__(self, path: PathLike, problems):
+        self.path, self.problems = os.fspath(path), list(problems)
+        super().__init__(f"{self.path}: refused before loading, the archive lacks what loading it here needs "
+                         f"({len(self.problems)} problem{'s' if len(self.problems) != 1 else ''}): "
+                         + "; ".join(self.problems))
+
+    def __reduce__(self):
+        return type(self), (self.path, self.problems)
 
 
 class ForeignFMUError(AirsuspError, ValueError):
@@ -220,18 +243,27 @@ _EXTRACTED: Dict[Tuple[str, int, int], str] = {}
 _LOCK = threading.Lock()
 
 
-def extract(path: Path, max_unzipped_size=None) -> str:
+def extract(path: Path, max_unzipped_size=None, identifier: Optional[str] = None) -> str:
     """Unzip ``path`` once per process (same file, same folder: the shared library is loaded once).
 
-    The archive is checked first (:func:`~airsusp_fmu.host.archive.check_archive`, bound ``max_unzipped_size``).
+    The archive is checked first (:func:`~airsusp_fmu.host.archive.check_archive`, bound ``max_unzipped_size``),
+    then what loading it needs (:func:`~airsusp_fmu.host.members.check_members`: a pythonfmu FMU's slave
+    module; ``identifier``: the model identifier whose library is loaded, default every interface's): every loader
+    gets the folder from here, so an FMU that lacks them is an :class:`IncompleteFMUError` before anything loads.
     """
+    from .members import check_members
+    path = Path(path)
+    _admitted(path, max_unzipped_size)          # both checks are cached per file
+    try:
+        check_members(path, None if identifier is None else [identifier])
+    except zipfile.BadZipFile:
+        raise CorruptFMUError(f"{path} is not an FMU: the file is not a zip archive") from None
     st = path.stat()
     key = (str(path), st.st_mtime_ns, st.st_size)
     with _LOCK:
         d = _EXTRACTED.get(key)
         if d is None or not os.path.isdir(d):
             from fmpy import extract as fmpy_extract
-            _admitted(path, max_unzipped_size)
             try:
                 d = fmpy_extract(str(path), unzipdir=remove_at_exit(tempfile.mkdtemp(prefix="airsusp_fmu_")))
             except zipfile.BadZipFile:

@@ -136,7 +136,7 @@ class Engine:
             from .model_exchange import load_cvode
             load_cvode(self.lib)
         self.fmu = fmu
-        unzip = Path(extract(fmu.path))
+        unzip = Path(extract(fmu.path, identifier=fmu.name))
         binary = unzip / "binaries" / "linux64" / f"{fmu.name}.so"
         if not binary.is_file():
             raise EngineUnavailableError(f"{fmu.name}: the FMU has no binary for linux64 ({binary.name})")
