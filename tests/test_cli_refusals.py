@@ -157,3 +157,42 @@ def test_compare_set_file_takes_the_designs_of_a_design_json(capsys, tmp_path, f
     code, _, err = run(capsys, "compare", "--fmu-dir", fmu_dir, "--out", tmp_path / "bad", "--set-file",
                        tmp_path / "missing.json", "-q")
     assert code == 2 and "cannot be read" in one_line(err) and not (tmp_path / "bad").exists()
+
+
+# =========================================================================== an FMU without its binary here
+def _native_without_binary(fmu_paths, tmp_path):
+    import zipfile
+    from fmu_kinds import fmu_of
+    src = fmu_of(fmu_paths, "native", "BPRQuarterCar")
+    path = tmp_path / "nobin.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            if item.filename != "binaries/linux64/BPRQuarterCar.so":
+                zout.writestr(item, zin.read(item.filename))
+    return path
+
+
+@pytest.mark.parametrize("engine", [[], ["--engine", "c"], ["--engine", "python"]])
+@pytest.mark.parametrize("command", [["simulate", "--road", "sine", "--duration", "1"], ["sweep", "--n", "2"],
+                                     ["ride", "--duration", "1"]])
+def test_a_native_fmu_without_its_binary_is_one_line_exit_2(capsys, tmp_path, fmu_paths, command, engine):
+    # the default engine printed fmpy's traceback ("Exception: Cannot find shared library ..."), --engine c a
+    # line with exit 1
+    path = _native_without_binary(fmu_paths, tmp_path)
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, command[0], path, *command[1:], *engine, "--out", out, "-q")
+    line = one_line(err)
+    assert code == 2 and line.startswith(f"airsusp-fmu {command[0]}: error: "), err
+    assert "no member 'binaries/linux64/BPRQuarterCar.so' (linux64 is this platform" in line, line
+    assert "its shared library for this platform" in line and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_the_api_refuses_a_native_fmu_without_its_binary_with_the_package_error(tmp_path, fmu_paths):
+    from airsusp_fmu.host.fmu import FMU, IncompleteFMUError, UnsupportedFMUError
+    path = _native_without_binary(fmu_paths, tmp_path)
+    for interface in ("cs", "me"):
+        with pytest.raises(IncompleteFMUError) as info:
+            FMU(path, interface=interface)
+        assert isinstance(info.value, UnsupportedFMUError)
+        assert "binaries/linux64/BPRQuarterCar.so" in str(info.value) and "linux64" in str(info.value)

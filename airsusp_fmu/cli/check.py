@@ -34,8 +34,8 @@ CHECK_DESCRIPTION = (
     "bit-identical state round trip (if canGetAndSetFMUstate), results independent of how a step is cut (if the "
     "FMU claims exact steps by the airsusp-fmu vendor annotation), reset, ten instances at once; first of all the "
     "archive (no member name outside the folder, no link, total size under the bound of "
-    "AIRSUSP_FMU_MAX_UNZIPPED_SIZE, default 1 GiB), what loading it needs (a pythonfmu "
-    "FMU's resources/slavemodule.txt and the module it names: without them the checks that load it "
+    "AIRSUSP_FMU_MAX_UNZIPPED_SIZE, default 1 GiB), what loading it needs (its shared library for this platform, "
+    "a pythonfmu FMU's resources/slavemodule.txt and the module it names: without them the checks that load it "
     "are skipped) and the declared ranges (min <= max, start inside). One line "
     "per check and a summary. Exit codes: 0 all passed (a skipped check says why), 1 a check failed, 2 usage "
     "error.")

@@ -3,9 +3,10 @@
 - ``archive``: the zip directory meets the rules of :mod:`airsusp_fmu.host.archive` (no member name
   outside the folder, no link, no duplicate or encrypted member, the total size under the bound);
   the other checks run only when it passes, so no tool and no extraction sees a refused archive;
-- ``members``: the archive has what loading the FMU here needs (:mod:`airsusp_fmu.host.members`: for a
-  pythonfmu FMU ``resources/slavemodule.txt`` and the module it names, without which pythonfmu's loader crashes
-  the process); the checks that load the FMU in this process run only when it passes;
+- ``members``: the archive has what loading the FMU here needs (:mod:`airsusp_fmu.host.members`: its shared
+  library for this platform; for a pythonfmu FMU ``resources/slavemodule.txt`` and the module it names, without
+  which pythonfmu's loader crashes the process); the checks that load the FMU in this process run only when it
+  passes;
 - ``fmpy-validate``: fmpy's strict modelDescription validation;
 - ``declared-ranges``: every variable's declared ``min <= max``, and its ``start`` within them;
 - ``compliance-checker``: the FMU Compliance Checker (``fmuCheck``), 0 warnings and 0 errors
@@ -39,13 +40,14 @@ def check_archive_rules(path: Path, max_unzipped_size=None) -> CheckResult:
 
 
 def check_members(path: Path) -> CheckResult:
-    """The members loading the FMU here needs: a pythonfmu FMU's slave module."""
+    """The members loading the FMU here needs: its shared library for this platform, a pythonfmu FMU's slave module."""
     from ..host.members import loader_of, member_problems
     problems = member_problems(path)
     platform, pythonfmu = loader_of(path)
-    what = ("the slave module of resources/slavemodule.txt (pythonfmu): in the archive" if pythonfmu
-            else f"not a pythonfmu FMU (nothing of pythonfmu's in it, nor in binaries/{platform}/)")
-    return result("members", problems, what)
+    what = f"the shared library for {platform}"
+    if pythonfmu:
+        what += " and the slave module of resources/slavemodule.txt (pythonfmu)"
+    return result("members", problems, f"{what}: in the archive")
 
 
 def check_fmpy_validate(info: FMUInfo) -> CheckResult:

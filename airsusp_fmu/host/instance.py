@@ -85,8 +85,8 @@ class FMUInstance:
     Raises
     ------
     IncompleteFMUError
-        The archive lacks a member loading it here needs (:mod:`airsusp_fmu.host.members`: a pythonfmu FMU's
-        ``resources/slavemodule.txt`` and the module it names),
+        The archive lacks a member loading it here needs (:mod:`airsusp_fmu.host.members`: the interface's shared
+        library for this platform; a pythonfmu FMU's ``resources/slavemodule.txt`` and the module it names),
         refused when opened, before anything loads it.
     """
 

@@ -45,8 +45,8 @@ class CorruptFMUError(AirsuspError, ValueError):
 
 
 class IncompleteFMUError(UnsupportedFMUError):
-    """An FMU whose archive lacks a member that loading it here needs (:mod:`airsusp_fmu.host.members`): what
-    pythonfmu's loader imports; refused before anything loads it.
+    """An FMU whose archive lacks a member that loading it here needs (:mod:`airsusp_fmu.host.members`): its shared
+    library for this platform, or what pythonfmu's loader imports; refused before anything loads it.
 
     Attributes
     ----------
@@ -247,8 +247,8 @@ def extract(path: Path, max_unzipped_size=None, identifier: Optional[str] = None
     """Unzip ``path`` once per process (same file, same folder: the shared library is loaded once).
 
     The archive is checked first (:func:`~airsusp_fmu.host.archive.check_archive`, bound ``max_unzipped_size``),
-    then what loading it needs (:func:`~airsusp_fmu.host.members.check_members`: a pythonfmu FMU's slave
-    module; ``identifier``: the model identifier whose library is loaded, default every interface's): every loader
+    then what loading it needs (:func:`~airsusp_fmu.host.members.check_members`: the shared library of
+    ``identifier``, default every interface's, for this platform; a pythonfmu FMU's slave module): every loader
     gets the folder from here, so an FMU that lacks them is an :class:`IncompleteFMUError` before anything loads.
     """
     from .members import check_members

@@ -1,6 +1,8 @@
 """What loading an FMU needs from its archive, checked from the zip before anything loads it.
 
-A pythonfmu FMU's shared library is pythonfmu's loader: it appends
+An FMU runs here through the shared library of this platform's folder,
+``binaries/<platform>/<modelIdentifier><ext>`` (FMI 2.0: ``linux64``; FMI 3.0:
+``x86_64-linux``). A pythonfmu FMU's library is pythonfmu's loader: it appends
 ``resources/`` to ``sys.path``, reads the module name from the first line of
 ``resources/slavemodule.txt`` and imports that module; when the file or the
 module is missing, the loader crashes the process that loads it (SIGSEGV, no
@@ -38,6 +40,7 @@ _LOADER_MARK = b"/slavemodule.txt"
 
 #: every rule, by key
 RULES: Dict[str, str] = {
+    "binary": "an FMU runs here only with its shared library for this platform, binaries/{platform}/{library}",
     "slavemodule": f"a pythonfmu FMU must have {SLAVE_MODULE_FILE}, whose first line names the module "
                    f"pythonfmu's loader imports (without it the loader crashes the process)",
     "module-name": f"the first line of {SLAVE_MODULE_FILE} must be a Python module name (letters, digits, _ "
@@ -123,11 +126,22 @@ def member_problems(path: PathLike, identifiers: Optional[Sequence[str]] = None)
 
     ``identifiers``: the model identifiers whose library must be there (default: every interface's).
     """
+    import fmpy
     with zipfile.ZipFile(path) as z:
         version, tool, declared = _description(z)
         names = set(z.namelist())
         platform = platform_folder(version)
         problems = []
+        have = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2
+                       and n.split("/")[1] and not n.endswith("/")})
+        for identifier in dict.fromkeys(identifiers if identifiers is not None else declared):
+            library = f"{identifier}{fmpy.sharedLibraryExtension}"
+            member = f"binaries/{platform}/{library}"
+            if member not in names:
+                others = (f"it has binaries for {', '.join(have)} only" if have
+                          else "it has no binaries at all")
+                problems.append(f"no member {member!r} ({platform} is this platform; {others}): "
+                                + RULES["binary"].format(platform=platform, library=library))
         if is_pythonfmu(z, tool, platform):
             problems += _slave_problems(z, names)
     return problems
