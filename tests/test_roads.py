@@ -165,6 +165,26 @@ def test_spec_errors_name_the_valid_choices():
         R.parse_road("iso8608:class=Q")
 
 
+#: a value each spec key refuses, by its converter
+_BAD_SPEC_VALUE = {float: "nan", int: "-5", str: "zzz"}
+_NEEDED = {"stepped": {"amplitude": "0.01", "frequencies": "1"}, "multisine": {"frequencies": "1", "amplitude": "0.01"}}
+
+
+@pytest.mark.parametrize("kind,key", [(k, key) for k, (_, keys) in R.ROAD_KINDS.items() if k != "csv" for key in keys])
+def test_a_bad_value_in_a_spec_is_named_by_the_key_written(kind, key):
+    # pothole:depth=-0.05 said "height = -0.05 m violates the rule" (the bump the pothole is made from), and
+    # multisine:amplitude=nan said "amplitudes": keys that --help does not list for those roads
+    conv = R.ROAD_KINDS[kind][1][key][1]
+    bad = "-1" if key == "frequencies" else _BAD_SPEC_VALUE[conv]
+    spec = f"{kind}:" + ",".join(f"{k}={v}" for k, v in dict(_NEEDED.get(kind, {}), **{key: bad}).items())
+    with pytest.raises(ParameterError) as exc:
+        R.parse_road(spec)
+    assert [v.name.partition("[")[0] for v in exc.value.violations] == [key], spec
+    if kind == "pothole" and key == "depth":
+        with pytest.raises(ParameterError, match=r"^road: depth = -0.05 m violates the rule: finite and > 0$"):
+            R.parse_road("pothole:depth=-0.05")
+
+
 @pytest.mark.parametrize("spec,needle", [
     ("stepped:amplitude=0.01", "road stepped needs frequencies [Hz, slash-separated (0.5/1/2)]"),
     ("multisine", "road multisine needs frequencies [Hz, slash-separated], amplitude [m per line]"),
@@ -204,7 +224,7 @@ def test_an_iso8608_road_names_every_bad_setting_at_once():
     (lambda: R.Multisine([np.nan], np.nan, [np.inf]), ["frequencies[0]", "amplitudes", "phases[0]"]),
     (lambda: R.SmoothedStep(np.nan, -1.0, 0.0), ["height", "t0", "rise"]),
     (lambda: R.CosineBump(0.0, -1.0, 0.0, -1.0), ["height", "length", "speed", "t0"]),
-    (lambda: R.Pothole(0.0, -1.0, 0.0, -1.0), ["height", "length", "speed", "t0"]),
+    (lambda: R.Pothole(0.0, -1.0, 0.0, -1.0), ["depth", "length", "speed", "t0"]),
 ])
 def test_a_road_names_every_bad_setting_at_once(make, names):
     # each road stopped at its first bad setting (a NaN amplitude hid the rest)

@@ -2,9 +2,11 @@
 key's parameter, converter and unit, and :func:`parse_road`."""
 from __future__ import annotations
 
+import dataclasses
 import inspect
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from ...physics import ParameterError, Violation
 from .base import Road, RoadSpecError
 from .csv_road import CSVRoad
 from .iso8608 import ISO8608Road
@@ -101,7 +103,25 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
     if missing:
         raise RoadSpecError(f"road {kind} needs " + ", ".join(f"{k} [{keys[k][2]}]" for k in missing)
                             + f": e.g. {kind}:" + ",".join(f"{k}={_EXAMPLES.get(k, '...')}" for k in missing))
-    return factory(**kwargs)
+    try:
+        return factory(**kwargs)
+    except ParameterError as exc:
+        spelled = {pname: key for key, (pname, _, _) in keys.items() if pname != key}
+        if not any(_base_name(v.name) in spelled for v in exc.violations):
+            raise
+        raise ParameterError([_as_key(v, spelled) for v in exc.violations], "road") from None
+
+
+def _base_name(name: str) -> str:
+    """A violation's parameter name without its index (``amplitudes[2]`` -> ``amplitudes``)."""
+    return name.partition("[")[0]
+
+
+def _as_key(v: Violation, spelled: Dict[str, str]) -> Violation:
+    """``v`` naming the spec key the user wrote instead of the road parameter it sets (a multisine's
+    ``amplitude`` is :class:`Multisine`'s ``amplitudes``)."""
+    base = _base_name(v.name)
+    return dataclasses.replace(v, name=spelled[base] + v.name[len(base):]) if base in spelled else v
 
 
 #: example values of the keys a road kind cannot do without

@@ -42,10 +42,12 @@ class CosineBump(Road):
     """
 
     sign = 1.0
+    #: the name the constructor gives the height (its messages name it so)
+    height_name = "height"
 
     def __init__(self, height: float = 0.05, length: float = 0.5, speed: float = 10.0, t0: float = 0.5):
         self.height, self.length, self.speed, self.t0 = road_settings(
-            ("height", height, "m", "positive"), ("length", length, "m", "positive"),
+            (self.height_name, height, "m", "positive"), ("length", length, "m", "positive"),
             ("speed", speed, "m/s", "positive"), ("t0", t0, "s", "nonneg"))
         self.crossing = self.length / self.speed
         self.max_frequency = 1.0 / self.crossing
@@ -71,6 +73,7 @@ class Pothole(CosineBump):
     """A cosine pothole: a :class:`CosineBump` downwards, ``depth`` [m] deep and ``length`` [m] long."""
 
     sign = -1.0
+    height_name = "depth"
 
     def __init__(self, depth: float = 0.05, length: float = 0.5, speed: float = 10.0, t0: float = 0.5):
         super().__init__(height=depth, length=length, speed=speed, t0=t0)
