@@ -44,6 +44,19 @@ def test_an_fmu_without_road_inputs_is_refused(capsys, tmp_path, body_fmu, comma
     assert "u [m], du [m/s]" in line and not out.exists()
 
 
+@pytest.mark.parametrize("road,needle", [
+    ("sine:amplitude=0.05,amplitude=0.002", "road sine: amplitude is given 2 times"),
+    ("stepped:amplitude=0.01,frequencies=0.5//2", "road stepped: frequencies = '0.5//2' [Hz, slash-separated "
+                                                  "(0.5/1/2)]: item 2 of 3 is empty"),
+])
+def test_a_typo_in_a_road_spec_is_one_line_exit_2(capsys, tmp_path, fmu_paths, road, needle):
+    # the last amplitude won and an empty frequency was dropped: exit 0, the run the user did not ask for written
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, "simulate", fmu_paths["PassiveQuarterCar"], "--road", road, "--duration", "1",
+                       "--out", out, "-q")
+    assert code == 2 and one_line(err).startswith(f"airsusp-fmu simulate: error: {needle}") and not out.exists()
+
+
 def test_a_boolean_output_is_refused_for_a_sweep(capsys, tmp_path, fmu_paths):
     # lift_off was accepted and written as magnitude 0
     out = tmp_path / "r.csv"

@@ -165,6 +165,26 @@ def test_spec_errors_name_the_valid_choices():
         R.parse_road("iso8608:class=Q")
 
 
+@pytest.mark.parametrize("spec,message", [
+    ("sine:amplitude=0.05,amplitude=0.002", "road sine: amplitude is given 2 times ('amplitude=0.05', "
+                                            "'amplitude=0.002': items 1 and 2): each key at most once"),
+    ("stepped:amplitude=0.01,frequencies=0.5//2", "road stepped: frequencies = '0.5//2' [Hz, slash-separated "
+                                                  "(0.5/1/2)]: item 2 of 3 is empty"),
+    ("multisine:frequencies=1/2/,amplitude=0.01", "road multisine: frequencies = '1/2/' [Hz, slash-separated]: "
+                                                  "item 3 of 3 is empty"),
+    ("sine:amplitude=0.05,,frequency=2", "road sine: item 2 of 3 is empty (KEY=VALUE items separated by single "
+                                         "commas)"),
+    ("sine:frequency=x,frequency=1,phase=", "road sine: frequency = 'x' is not a valid value (Hz); phase = '' is "
+                                            "not a valid value (rad); frequency is given 2 times"),
+])
+def test_a_key_given_twice_or_an_empty_item_in_a_spec_is_refused_by_name(spec, message):
+    # the last of two amplitudes won and an empty frequency was dropped, without a word
+    with pytest.raises(R.RoadSpecError) as exc:
+        R.parse_road(spec)
+    assert str(exc.value).startswith(message)
+    assert R.parse_road("sine").frequency == R.parse_road("sine:").frequency == 1.0    # KIND alone: the defaults
+
+
 #: a value each spec key refuses, by its converter
 _BAD_SPEC_VALUE = {float: "nan", int: "-5", str: "zzz"}
 _NEEDED = {"stepped": {"amplitude": "0.01", "frequencies": "1"}, "multisine": {"frequencies": "1", "amplitude": "0.01"}}

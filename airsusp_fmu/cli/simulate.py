@@ -33,7 +33,8 @@ def road_keys_help() -> str:
 
 
 def _simulate_epilog() -> str:
-    return ("Road specs: KIND:key=value,key=value (a key left out takes its default; SI units):\n"
+    return ("Road specs: KIND:key=value,key=value (a key left out takes its default, a key given twice or an "
+            "empty item is an error; SI units):\n"
             + road_keys_help() + "\n"
             "e.g. sine:amplitude=0.01,frequency=1.5 | stepped:amplitude=0.01,frequencies=0.5/1/2 | "
             "iso8608:class=C,speed=20,length=200,seed=1 | csv:path=road.csv (columns time,u[,du]; time,x[,dx] "

@@ -15,8 +15,23 @@ from .transients import CosineBump, Pothole, SmoothedStep
 
 
 # --------------------------------------------------------------------------- spec parsing
+class _EmptyItem(ValueError):
+    """A list value of a spec with an empty item (``0.5//2``): a typo, never left out unsaid."""
+
+
 def _float_list(text: str) -> List[float]:
-    return [float(x) for x in text.replace(";", "/").split("/") if x.strip()]
+    items = [x.strip() for x in text.replace(";", "/").split("/")]
+    empty = [i for i, x in enumerate(items, 1) if not x]
+    if empty:
+        raise _EmptyItem(f"item{'s' if len(empty) > 1 else ''} {_and(empty)} of {len(items)} "
+                         f"{'are' if len(empty) > 1 else 'is'} empty")
+    return [float(x) for x in items]
+
+
+def _and(numbers: Sequence[int]) -> str:
+    """``[1, 2, 4]`` -> ``"1, 2 and 4"``."""
+    words = [str(n) for n in numbers]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
 
 # kind -> (factory, {key: (parameter name, converter, help)})
@@ -64,7 +79,8 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
     ------
     RoadSpecError
         Unknown kind or key (the message lists the valid ones), a value that
-        does not convert; :class:`~airsusp_fmu.physics.ParameterError` for a
+        does not convert, a key given twice, an empty item (``a=1,,b=2``, a
+        list ``0.5//2``): every such problem in one message; :class:`~airsusp_fmu.physics.ParameterError` for a
         value that breaks a rule; :class:`RoadCSVError` for a CSV that cannot be used.
     """
     if not isinstance(spec, str):
@@ -88,17 +104,31 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
         if not path:
             raise RoadSpecError("road csv needs a file: csv:path=road.csv")
         return CSVRoad(path, columns=inputs)
-    for item in filter(None, (s.strip() for s in rest.split(","))):
+    problems: List[str] = []
+    items = [s.strip() for s in rest.split(",")] if rest.strip() else []
+    given: Dict[str, List[Tuple[int, str]]] = {}
+    for n, item in enumerate(items, 1):
         key, eq, value = item.partition("=")
         key = key.strip()
+        if not item:
+            problems.append(f"item {n} of {len(items)} is empty (KEY=VALUE items separated by single commas)")
+            continue
         if not eq or key not in keys:
-            raise RoadSpecError(f"road {kind}: {item!r} is not KEY=VALUE with KEY one of "
-                                + ", ".join(f"{k} [{v[2]}]" for k, v in keys.items()))
+            problems.append(f"{item!r} is not KEY=VALUE with KEY one of "
+                            + ", ".join(f"{k} [{v[2]}]" for k, v in keys.items()))
+            continue
+        given.setdefault(key, []).append((n, item))
         pname, conv, unit = keys[key]
         try:
             kwargs[pname] = conv(value.strip())
+        except _EmptyItem as exc:
+            problems.append(f"{key} = {value.strip()!r} [{unit}]: {exc}")
         except ValueError:
-            raise RoadSpecError(f"road {kind}: {key} = {value.strip()!r} is not a valid value ({unit})") from None
+            problems.append(f"{key} = {value.strip()!r} is not a valid value ({unit})")
+    problems += [f"{key} is given {len(at)} times ({', '.join(repr(i) for _, i in at)}: items "
+                 f"{_and([n for n, _ in at])}): each key at most once" for key, at in given.items() if len(at) > 1]
+    if problems:
+        raise RoadSpecError(f"road {kind}: " + "; ".join(problems))
     missing = [key for key, (pname, _, unit) in keys.items() if pname not in kwargs and pname in _required(factory)]
     if missing:
         raise RoadSpecError(f"road {kind} needs " + ", ".join(f"{k} [{keys[k][2]}]" for k in missing)
