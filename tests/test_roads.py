@@ -278,7 +278,29 @@ def test_a_long_list_of_bad_frequencies_names_ten_then_counts_the_rest():
     assert [v.name for v in problems] == [f"frequencies[{i}]" for i in range(10)] + ["frequencies"]
     assert str(problems[-1]) == "frequencies = '5 more values of 15' violates the rule: finite and > 0"
     assert frequency_list(np.float64(2.0)) == ([2.0], [])     # one number is a list of one
-    assert frequency_list(np.ones(10_000))[1] == []            # MAX_FREQUENCIES itself is allowed
+    assert frequency_list(np.arange(1.0, 10_001.0))[1] == []   # MAX_FREQUENCIES itself is allowed
+
+
+def test_a_frequency_given_twice_is_refused_naming_both_indices():
+    # sweep(fmu, [1.0, 1.0]) measured 1 Hz twice, stepped:frequencies=1/1 held it twice and multisine:frequencies=1/1
+    # gave the line twice its amplitude, where the command line's band rule speaks of distinct frequencies
+    from airsusp_fmu.host.settings import frequency_list
+    from airsusp_fmu.sweeps.measure import multisine_plan
+    _, problems = frequency_list([1.0, 2.0, 1, -1.0, -1.0, 2.0])
+    assert [str(v) for v in problems] == [
+        "frequencies[3] = -1.0 Hz violates the rule: finite and > 0",
+        "frequencies[4] = -1.0 Hz violates the rule: finite and > 0",
+        "frequencies[2] = 1.0 Hz violates the rule: each frequency once: frequencies[0] is 1.0 Hz too",
+        "frequencies[5] = 2.0 Hz violates the rule: each frequency once: frequencies[1] is 2.0 Hz too"]
+    _, problems = frequency_list(np.ones(15))
+    assert [v.name for v in problems] == [f"frequencies[{i}]" for i in range(1, 11)] + ["frequencies"]
+    assert str(problems[-1]) == "frequencies = '4 more repeated values of 15' violates the rule: each frequency once"
+    for make in (lambda: R.parse_road("multisine:frequencies=1/1,amplitude=0.003"),
+                 lambda: R.parse_road("stepped:amplitude=0.01,frequencies=0.5/2/0.5"),
+                 lambda: multisine_plan([1.0, 1.0])):
+        with pytest.raises(ParameterError, match=r"frequencies\[\d\] = \S+ Hz violates the rule: each frequency once: "
+                                                 r"frequencies\[0\] is"):
+            make()
 
 
 def test_a_log_spaced_band_fits_its_number_of_frequencies_by_one_rule():
@@ -290,4 +312,8 @@ def test_a_log_spaced_band_fits_its_number_of_frequencies_by_one_rule():
     with pytest.raises(ParameterError, match=r"fmax = 2.0 Hz violates the rule: = fmin = 1.0 Hz \(one frequency"):
         log_frequencies(1.0, 2.0, 1)
     assert log_frequencies(2.0, 2.0, 1).tolist() == [2.0]
+    with pytest.raises(ParameterError, match=r"fmax = 1 Hz violates the rule: > fmin = 1.0 Hz by enough for 3 "
+                                             r"distinct log-spaced frequencies"):
+        log_frequencies(1.0, 1.0 + 2 ** -52, 3)   # two of the three would be the same double: a repeated frequency
+    assert log_frequencies(1.0, 1.0 + 2 ** -52, 2).tolist() == [1.0, 1.0 + 2 ** -52]
     assert log_frequencies(1.0, 4.0, 3).tolist() == pytest.approx([1.0, 2.0, 4.0], rel=1e-15)

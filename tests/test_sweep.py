@@ -356,6 +356,10 @@ def test_sweep_input_errors(fmus):
         sweep(fmu, [1.0], amplitude=-0.01, jobs=1)
     with pytest.raises(ValueError, match="'stepped' or 'multisine'"):
         sweep(fmu, [1.0], method="chirp", jobs=1)
+    for method in ("stepped", "multisine"):    # 1 Hz was measured twice, two identical rows
+        with pytest.raises(ValueError, match=r"frequencies\[2\] = 1.0 Hz violates the rule: each frequency once: "
+                                             r"frequencies\[0\] is 1.0 Hz too"):
+            sweep(fmu, [1.0, 2.0, 1.0], method=method, jobs=1)
     with pytest.raises(ValueError, match="fmax"):
         log_frequencies(10.0, 1.0, 5)
     # a billion frequencies: refused before the 8 GB grid is allocated

@@ -142,19 +142,33 @@ def band_violation(fmin: float, fmax: float, n: int, names: Tuple[str, str] = ("
                    shown: Optional[Tuple[Any, Any]] = None) -> Optional[Violation]:
     """The Violation of a log-spaced band of ``n`` frequencies from ``fmin`` to ``fmax`` [Hz] (each already
     checked by :data:`SETTINGS`) whose bounds do not fit ``n``, else None: n distinct frequencies need
-    fmax > fmin, one frequency fmax = fmin. ``names`` and ``shown`` are how the caller names and shows the
-    bounds (``--fmin``, as typed)."""
+    fmax > fmin, one frequency fmax = fmin; and a band so narrow that two of its log-spaced frequencies are the
+    same double is refused too (the frequency-list rule would name frequencies the caller never wrote).
+    ``names`` and ``shown`` are how the caller names and shows the bounds (``--fmin``, as typed)."""
+    lo, hi = shown if shown is not None else (fmin, fmax)
+    if n > 1 and fmax > fmin:
+        if n > MAX_FREQUENCIES or _log_spaced_distinct(fmin, fmax, n):
+            return None
+        return Violation(names[1], hi, "Hz", f"> {names[0]} = {format_number(lo)} Hz by enough for {n} distinct "
+                                             f"log-spaced frequencies (some are the same double)")
     if (fmax > fmin) if n > 1 else (fmax == fmin):
         return None
-    lo, hi = shown if shown is not None else (fmin, fmax)
     rule = (f"> {names[0]} = {format_number(lo)} Hz ({n} distinct frequencies)" if n > 1
             else f"= {names[0]} = {format_number(lo)} Hz (one frequency: n = 1)")
     return Violation(names[1], hi, "Hz", rule)
 
 
+def _log_spaced_distinct(fmin: float, fmax: float, n: int) -> bool:
+    """Whether the ``n`` log-spaced frequencies from ``fmin`` to ``fmax`` (``numpy.geomspace``, as the sweeps
+    make them) are ``n`` distinct doubles."""
+    import numpy as np
+    f = np.geomspace(fmin, fmax, n)
+    return bool(np.all(np.diff(f) > 0))
+
+
 #: the rule of a list of frequencies (a sweep's, a road's lines): the one check is :func:`frequency_list`
 FREQUENCY_LIST_RULE = (f"one number or a non-empty flat list of at most {MAX_FREQUENCIES} numbers, each "
-                       + _POSITIVE.text)
+                       + _POSITIVE.text + ", each once")
 #: bad values of a list named one by one before the rest are counted
 _NAMED_VALUES = 10
 
@@ -164,7 +178,9 @@ def frequency_list(frequencies, name: str = "frequencies") -> Tuple[Optional[Lis
 
     A text, a mapping, a nested list or a 2-D array, an empty list or one longer than :data:`MAX_FREQUENCIES`
     is one problem, named ``name``. Else each value that is not finite and > 0 is named by its index,
-    ``name[i]`` (one number given alone: ``name``), the first ten of them, then how many more there are.
+    ``name[i]`` (one number given alone: ``name``), the first ten of them, then how many more there are; so is
+    each value given again, ``name[j]`` naming the index ``i`` where it was first given (a sweep would measure
+    it twice, a multisine's line would get twice its amplitude).
     """
     values = _frequency_values(frequencies)
     if not values or len(values) > MAX_FREQUENCIES:
@@ -178,12 +194,26 @@ def frequency_list(frequencies, name: str = "frequencies") -> Tuple[Optional[Lis
         return None, [Violation(name, shown, "Hz", FREQUENCY_LIST_RULE)]
     scalar = _is_number(frequencies) or getattr(frequencies, "ndim", None) == 0
     bad = [i for i, f in enumerate(values) if not _POSITIVE.holds(f, None)]
+    refused = set(bad)
     problems = [Violation(name if scalar else f"{name}[{i}]", values[i], "Hz", _POSITIVE.text)
                 for i in bad[:_NAMED_VALUES]]
     if len(bad) > _NAMED_VALUES:
         rest = len(bad) - _NAMED_VALUES
         problems.append(Violation(name, f"{rest} more value{'s' if rest > 1 else ''} of {len(values)}", "",
                                   _POSITIVE.text))
+    first: Dict[float, int] = {}
+    again = []
+    for j, f in enumerate(values):
+        if j not in refused:
+            i = first.setdefault(f, j)
+            if i != j:
+                again.append((i, j))
+    problems += [Violation(f"{name}[{j}]", values[j], "Hz", f"each frequency once: {name}[{i}] is "
+                           f"{format_number(values[i])} Hz too") for i, j in again[:_NAMED_VALUES]]
+    if len(again) > _NAMED_VALUES:
+        rest = len(again) - _NAMED_VALUES
+        problems.append(Violation(name, f"{rest} more repeated value{'s' if rest > 1 else ''} of {len(values)}",
+                                  "", "each frequency once"))
     return (None if problems else values), problems
 
 

@@ -229,7 +229,7 @@ def multisine_plan(frequencies: Sequence[float], steps_per_period: int = STEPS_H
     values, problems = frequency_list(frequencies)
     if problems:
         raise ParameterError(problems, "multisine")
-    f = np.unique(np.asarray(values))
+    f = np.sort(np.asarray(values))                  # distinct: frequency_list refuses a repeated one
     m = 1
     if f.size > 1:
         m = max(1, int(math.ceil(f[0] / float(np.min(np.diff(f))) - 1e-9)))

@@ -56,7 +56,8 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
     fmu : FMU, path or model identifier
         An open :class:`~airsusp_fmu.host.fmu.FMU` is used as it is (in this process with ``jobs=1``).
     frequencies : sequence of float [Hz], optional
-        Each <<frequency>>; default ``n`` log-spaced from ``fmin`` to ``fmax`` [Hz]. The result holds
+        Each <<frequency>>, each once (a repeated one is refused, naming both indices); default ``n``
+        log-spaced from ``fmin`` to ``fmax`` [Hz]. The result holds
         them in increasing order (:attr:`SweepResult.frequency_hz`, a curve along frequency, whose phase
         is unwrapped along it), whatever order they were given in; a multisine rounds them to its grid.
     fmin, fmax : float [Hz]
