@@ -59,6 +59,16 @@ def test_a_typo_in_a_road_spec_is_one_line_exit_2(capsys, tmp_path, fmu_paths, r
     assert code == 2 and one_line(err).startswith(f"airsusp-fmu simulate: error: {needle}") and not out.exists()
 
 
+def test_a_name_given_twice_in_a_set_file_is_one_line_exit_2(capsys, tmp_path, fmu_paths):
+    # the last of R=2e7 and R=3e7 won: exit 0, the sidecar's start_values said R = 3e7
+    values, out = tmp_path / "dup.set", tmp_path / "r.csv"
+    values.write_text("R=2e7\nR=3e7\n")
+    code, _, err = run(capsys, "sweep", fmu_paths["BPRQuarterCar"], "--set-file", values, "--n", "2", "--out", out, "-q")
+    assert code == 2 and one_line(err) == (f"airsusp-fmu sweep: error: set file {str(values)!r}: R is given on lines "
+                                           f"1 and 2 ('R=2e7', 'R=3e7'): each name at most once in a set file")
+    assert not out.exists()
+
+
 def test_a_boolean_output_is_refused_for_a_sweep(capsys, tmp_path, fmu_paths):
     # lift_off was accepted and written as magnitude 0
     out = tmp_path / "r.csv"

@@ -108,3 +108,20 @@ def test_none_as_a_start_value_is_refused_the_same_way_from_the_api_and_a_set_fi
     with pytest.raises(StartValueError) as exc:
         fmu.check_start_values(load_set_file(path, "BPRQuarterCar"))
     assert rule in str(exc.value)
+
+
+def test_a_name_given_twice_in_a_set_file_is_refused_naming_its_lines(tmp_path):
+    # R=2e7 and later R=3e7: the last won, exit 0, and the sidecar recorded the one value
+    from airsusp_fmu.host.start_values import SetFileError, load_set_file
+    lines = tmp_path / "dup.set"
+    lines.write_text("R=2e7\nlinearized=false\n# a comment\nR = 3e7\nbad line\nR=4e7  # again\n")
+    with pytest.raises(SetFileError) as exc:
+        load_set_file(lines, "BPRQuarterCar")
+    assert str(exc.value) == (f"set file {str(lines)!r}: line 5: expected NAME=VALUE, got 'bad line'; R is given on "
+                              f"lines 1, 4 and 6 ('R=2e7', 'R = 3e7', 'R=4e7'): each name at most once in a set file")
+    flat = tmp_path / "dup.json"
+    flat.write_text('{"R": 2e7, "M": 300, "R": 3e7}')           # JSON itself lets the last win
+    with pytest.raises(SetFileError, match=r"dup.json': one JSON object gives 'R' 2 times: each name at most once"):
+        load_set_file(flat, "BPRQuarterCar")
+    lines.write_text("R=2e7\nlinearized=false\n")
+    assert load_set_file(lines, "BPRQuarterCar") == {"R": "2e7", "linearized": "false"}

@@ -20,7 +20,7 @@ import dataclasses
 import json
 import re
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from ..physics import AirsuspError, BPRParams, FAVParams, ParameterError, PassiveParams, Violation
 from ..physics.rules import violation
@@ -307,15 +307,44 @@ def _json_values(p: Path, data: Any, model_name: str, takes_mass: bool) -> Dict[
 
 
 def _line_values(p: Path, text: str) -> Dict[str, str]:
-    lines = []
+    """The ``NAME=VALUE`` lines of a set file; one SetFileError names every malformed line and every name given
+    on more than one line (the last would silently win)."""
+    lines, problems = [], []
+    given: Dict[str, List[Tuple[int, str]]] = {}
     for i, line in enumerate(text.splitlines(), 1):
         s = line.split("#", 1)[0].strip()
         if not s:
             continue
         if "=" not in s:
-            raise SetFileError(f"set file {str(p)!r}, line {i}: expected NAME=VALUE, got {line.strip()!r}")
+            problems.append(f"line {i}: expected NAME=VALUE, got {line.strip()!r}")
+            continue
         lines.append(s)
+        given.setdefault(s.split("=", 1)[0].strip(), []).append((i, s))
+    problems += [f"{name} is given on lines {_and([i for i, _ in at])} ({', '.join(repr(a) for _, a in at)}): "
+                 f"each name at most once in a set file" for name, at in given.items() if name and len(at) > 1]
+    if problems:
+        raise SetFileError(f"set file {str(p)!r}: " + "; ".join(problems))
     return parse_assignments(lines, source=f"set file {str(p)!r}:")
+
+
+def _and(numbers: Sequence[int]) -> str:
+    """``[1, 2, 4]`` -> ``"1, 2 and 4"``."""
+    words = [str(n) for n in numbers]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+
+def _refuse_repeated_keys(p: Path):
+    """A ``json.loads`` object hook that refuses a key given twice in one object (JSON lets the last win)."""
+    def hook(pairs):
+        counts: Dict[str, int] = {}
+        for key, _ in pairs:
+            counts[key] = counts.get(key, 0) + 1
+        repeated = [f"{key!r} {n} times" for key, n in counts.items() if n > 1]
+        if repeated:
+            raise SetFileError(f"set file {str(p)!r}: one JSON object gives {', '.join(repeated)}: each name at "
+                               f"most once")
+        return dict(pairs)
+    return hook
 
 
 def load_set_file(path, model_name: str, declared: Optional[Iterable[str]] = None) -> Dict[str, Any]:
@@ -351,8 +380,9 @@ def load_set_file(path, model_name: str, declared: Optional[Iterable[str]] = Non
     Raises
     ------
     SetFileError
-        Unreadable file, malformed line or JSON, or a design JSON without an
-        entry for this FMU's architecture.
+        Unreadable file, malformed line or JSON, a name given twice (on two
+        lines, or in one JSON object: the last would win), or a design JSON
+        without an entry for this FMU's architecture.
     """
     p = Path(path)
     try:
@@ -362,7 +392,7 @@ def load_set_file(path, model_name: str, declared: Optional[Iterable[str]] = Non
     if not text.lstrip().startswith("{"):
         return _line_values(p, text)
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=_refuse_repeated_keys(p))
     except json.JSONDecodeError as exc:
         raise SetFileError(f"set file {str(p)!r}: invalid JSON ({exc.msg} at line {exc.lineno})") from None
     takes_mass = "M" in set(declared) if declared is not None else not model_name.endswith("Strut")
