@@ -204,6 +204,32 @@ def test_a_table_opens_with_numpy_and_its_sidecar_holds_the_units(tmp_path):
     assert doc["rows"] == 4 and doc["csv"] == "r.csv" and doc["road"] == "sine" and doc["format"] == SIDECAR_FORMAT
 
 
+@pytest.mark.parametrize("name,what", [("a,b", "a comma"), ('z"', "a double quote"), ("z#1", "a '#'"),
+                                       ("z\nw", "a line break"), ("z\rw", "a line break")])
+def test_a_column_name_no_reader_would_split_as_written_is_refused(tmp_path, name, what):
+    # a field "a,b" wrote the header time,a,b over rows of 2 cells: pandas and genfromtxt read other columns
+    data = np.zeros(2, dtype=[("time", float), (name, float)])
+    with pytest.raises(ValueError) as exc:
+        write_csv(data, tmp_path / "r.csv", units={"time": "s"})
+    assert str(exc.value).startswith(f"write_csv: column name {name!r} ({what}): a name in the CSV's header holds "
+                                     f"no comma, double quote, '#' or line break")
+    assert list(tmp_path.iterdir()) == []                   # nothing written
+
+
+def test_metadata_never_replaces_the_sidecars_own_entries(tmp_path):
+    # metadata={"rows": 99, "columns": []} replaced the row count and the units of a 2-row, 2-column table
+    data = np.zeros(2, dtype=[("time", float), ("z", float)])
+    with pytest.raises(ValueError, match=r"^write_csv: metadata keys 'rows', 'columns': they are the sidecar's own "
+                                         r"\(write_csv writes format, csv, rows, sha256, columns, comment; "):
+        write_csv(data, tmp_path / "r.csv", units={"z": "m"}, metadata={"rows": 99, "road": "sine", "columns": []})
+    for key in ("format", "csv", "sha256", "comment"):
+        with pytest.raises(ValueError, match=rf"metadata key '{key}': it is the sidecar's own"):
+            write_csv(data, tmp_path / "r.csv", metadata={key: "x"})
+    assert list(tmp_path.iterdir()) == []
+    doc = read_sidecar(write_csv(data, tmp_path / "r.csv", units={"z": "m"}, metadata={"road": "sine"}))
+    assert doc["rows"] == 2 and doc["columns"][1] == {"name": "z", "unit": "m"} and doc["road"] == "sine"
+
+
 def test_a_table_with_a_note_still_opens_with_pandas(tmp_path):
     pd = pytest.importorskip("pandas")
     path = write_csv(_table(), tmp_path / "r.csv", comment="partial: the run stopped at t = 0.75 s")

@@ -51,6 +51,15 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
     -------
     Path
 
+    Raises
+    ------
+    TypeError
+        ``data`` is not a structured array.
+    ValueError
+        A column name holding a comma, a double quote, a ``#`` or a line break (the header would not split
+        into the columns of the rows), or a ``metadata`` key that is one of the sidecar's own entries
+        (:data:`SIDECAR_ENTRIES`): every such problem in one message, before anything is written.
+
     Notes
     -----
     The sidecar ``<path>.json`` is written when ``comment``, ``units`` or ``metadata``
@@ -62,6 +71,19 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
     if not names:
         raise TypeError(f"write_csv takes a structured array (named columns), not {type(data).__name__}"
                         + (f" of dtype {data.dtype}" if hasattr(data, "dtype") else ""))
+    problems = []
+    bad = [f"{n!r} ({_header_breakers(n)})" for n in names if _header_breakers(n)]
+    if bad:
+        problems.append(f"column name{'s' if len(bad) > 1 else ''} {', '.join(bad)}: a name in the CSV's header holds "
+                        f"no comma, double quote, '#' or line break (pandas.read_csv and numpy.genfromtxt would not "
+                        f"split the header into the columns of the rows)")
+    taken = [str(k) for k in (metadata or {}) if str(k) in SIDECAR_ENTRIES]
+    if taken:
+        problems.append(f"metadata key{'s' if len(taken) > 1 else ''} {', '.join(repr(k) for k in taken)}: "
+                        f"{'they are' if len(taken) > 1 else 'it is'} the sidecar's own "
+                        f"(write_csv writes {', '.join(SIDECAR_ENTRIES)}; a note goes in comment=)")
+    if problems:
+        raise ValueError("write_csv: " + "; ".join(problems))
     cols = (np.column_stack([np.asarray(data[n], dtype=float) for n in names]) if len(data)
             else np.empty((0, len(names))))
     side = sidecar_path(path)
@@ -80,6 +102,21 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
         with atomic_write(side, "w", sidecar_of=path) as fh:
             fh.write(json.dumps(doc, indent=2, allow_nan=False) + "\n")
     return path
+
+
+#: the entries write_csv itself gives a sidecar: metadata cannot replace them
+SIDECAR_ENTRIES = ("format", "csv", "rows", "sha256", "columns", "comment")
+#: what a name in a CSV header cannot hold: the delimiter, pandas' quote and numpy.genfromtxt's comment marker
+_HEADER_BREAKERS = {",": "a comma", '"': "a double quote", "#": "a '#'"}
+
+
+def _header_breakers(name: str) -> str:
+    """What in ``name`` keeps a CSV reader from splitting the header where the writer did (a comma, a double
+    quote, a ``#``, a line break), or ``""``."""
+    found = [text for ch, text in _HEADER_BREAKERS.items() if ch in name]
+    if len(("x" + name + "x").splitlines()) > 1:
+        found.append("a line break")
+    return ", ".join(found)
 
 
 #: how a sidecar writes a number JSON has no literal for
