@@ -18,6 +18,7 @@ from typing import Any, Dict, List
 from ..physics.assemblies import RTOL, RTOL_ORIFICE
 from ..physics.constants import STOP_METAL_CONTACT, STOP_REFERENCE_CURVE
 from ..physics.rules import RULES
+from .native_sources import build_command
 
 #: where, inside an FMU, the page and the icon go (FMI 2.0, section 2.1: the icon is model.png at the root)
 DOC_ENTRY = "documentation/index.html"
@@ -244,10 +245,9 @@ def _host_section(kind: str, name: str) -> str:
 
 def _host_item(kind: str, name: str) -> str:
     """The kind's first item of "What a host needs"; the native one gives the build command made from the
-    list the build compiles (:func:`.native.build_command`), so the page cannot name other files."""
+    list the build compiles (:func:`.native_sources.build_command`), so the page cannot name other files."""
     if kind != "native":
         return _HOST[kind]
-    from .native import build_command  # native imports this module: import it when it is complete
     return _HOST[kind].format(build_command=html.escape(build_command(name)))
 
 

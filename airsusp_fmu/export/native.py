@@ -41,21 +41,12 @@ from xml.etree import ElementTree as ET
 from . import fmu_docs, model_exchange, physics_header
 from .common import (FMU_NAMES, STAMP, BuildError, build_each, files_hash, fmu_source_dir, include_dir, load_slave,
                      physics_dir, read_stamp, slave_dir, stage)
+from .native_sources import (FMI_LAYER, FMI_LAYER_PARTS, GENERATED_SOURCE, INTERFACE_HEADER, MODEL_SOURCES,  # noqa: F401
+                             SOURCE_FILES, build_command)
 from .objects import object_cache, object_key, touch
 
 #: the native FMUs live in this subfolder of the build folder, under the same names
 from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
-#: the C sources of every native FMU, compiled in this order: the model (``fmu_src/model``), then the
-#: FMI layer (``fmu_src/fmi2``, :data:`FMI_LAYER`)
-MODEL_SOURCES = ("errors.c", "components.c", "linalg.c", "integrators.c", "params.c", "table1.c",
-                 "architectures.c", "assemblies.c", "body.c", "exchange.c", "fmi2_cs.c")
-#: the interface of each FMU as the FMI layer reads it: the header (``fmu_src/include``) and the source the
-#: build generates for each FMU
-INTERFACE_HEADER = "airsusp_interface.h"
-GENERATED_SOURCE = "airsusp_interface.c"
-#: the C files a host compiles into a native FMU (its ``<SourceFiles>``): the model, the FMI layer and the
-#: FMU's generated interface
-SOURCE_FILES = (*MODEL_SOURCES, GENERATED_SOURCE)
 #: the headers from ``fmu_src/include`` in every native FMU's ``sources/``: the model's, the serialized
 #: state's, the interface's, the state machine and the FMI 2.0 standard headers (2-clause BSD, Modelica
 #: Association)
@@ -83,22 +74,6 @@ class MissingPlatformWarning(UserWarning):
 def native_path(fmu_dir: Path, name: str) -> Path:
     """Where the native FMU of ``name`` is for a build folder ``fmu_dir``: ``fmu_dir/native/<name>.fmu``."""
     return fmu_path(fmu_dir, name, "native")
-
-
-FMI_LAYER = "fmi2_cs.c"  # the FMI layer, compiled once for every FMU (it reads the FMU's airsusp_this_fmu)
-#: the parts of the FMI layer that ``fmi2_cs.c`` includes: its values, its get and set calls, its FMU state and
-#: the Model Exchange half (one translation unit shares the instance and the generated tables), so they are in
-#: ``sources/`` but not ``<SourceFiles>`` entries
-FMI_LAYER_PARTS = ("fmi2_values.c", "fmi2_get_set.c", "fmi2_fmu_state.c", "fmi2_me.c")
-
-
-def build_command(name: str) -> str:
-    """The command that compiles the ``sources/`` of the unzipped native FMU ``name`` by hand (POSIX ``cc``):
-    exactly the translation units of :data:`SOURCE_FILES`, the ``<SourceFiles>`` list, because the FMI
-    layer's parts (:data:`FMI_LAYER_PARTS`) are ``.c`` files in ``sources/`` that compile only inside
-    ``fmi2_cs.c`` (``sources/*.c`` would compile them alone too)."""
-    files = " ".join(f"sources/{f}" for f in SOURCE_FILES)
-    return f"cc -std=c99 -O2 -shared -fPIC -I sources -o {name}.so {files} -lm"
 
 
 def model_dir() -> Path:

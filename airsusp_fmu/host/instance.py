@@ -30,8 +30,7 @@ import numpy as np
 
 from .fmi_log import LogCapture, fast_calls, register_logger
 from .outputs import in_order
-from .locate import UnsupportedFMUError, extract, read_description, resolve_fmu
-from .members import check_members
+from .locate import UnsupportedFMUError, check_members, extract, read_description, resolve_fmu
 from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
@@ -81,13 +80,8 @@ class FMUInstance:
     max_unzipped_size : int or str, optional [bytes]
         Bound on the archive's total uncompressed size (default ``$AIRSUSP_FMU_MAX_UNZIPPED_SIZE``, else 1 GiB);
         the zip directory is checked before anything unpacks it (:mod:`airsusp_fmu.host.archive`).
-
-    Raises
-    ------
-    IncompleteFMUError
-        The archive lacks a member loading it here needs (:mod:`airsusp_fmu.host.members`: the interface's shared
-        library for this platform; a pythonfmu FMU's ``resources/slavemodule.txt`` and the module it names),
-        refused when opened, before anything loads it.
+    Raises IncompleteFMUError when opened if the archive lacks a member loading it needs (the shared library for
+    this platform; a pythonfmu FMU's slave module: :mod:`airsusp_fmu.host.members`).
     """
 
     #: fmi2Instantiate's fmi2Type and the interface driven: co-simulation (the Model Exchange instance: 0, "me")

@@ -13,15 +13,16 @@ import tempfile
 import threading
 import zipfile
 from pathlib import Path
-from typing import Dict, Optional, Tuple, Union
+from typing import Dict, Optional, Sequence, Tuple, Union
 
 from ..catalog import ALL_NAMES, DEFAULT_OUT, FMU_KINDS, fmu_path
 from ..physics import AirsuspError
 from .archive import check_archive
+from .members import member_problems
 from .scratch import remove_at_exit
 
 __all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "IncompleteFMUError",
-           "resolve_fmu",
+           "resolve_fmu", "check_members",
            "read_description", "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
 
 #: the interfaces the driver runs: co-simulation and Model Exchange (by its CLI names)
@@ -243,15 +244,35 @@ _EXTRACTED: Dict[Tuple[str, int, int], str] = {}
 _LOCK = threading.Lock()
 
 
+_PASSED: Dict[Tuple[str, int, int, Tuple[str, ...]], bool] = {}
+_LOCK = threading.Lock()
+
+
+def check_members(path: PathLike, identifiers: Optional[Sequence[str]] = None) -> None:
+    """Raise :class:`IncompleteFMUError` when the archive at ``path`` lacks a member that
+    loading it here needs (:func:`~airsusp_fmu.host.members.member_problems`); nothing is unpacked. A file that passed is not read again
+    (same file, size and time).
+    """
+    st = os.stat(path)
+    key = (os.path.realpath(path), st.st_mtime_ns, st.st_size, tuple(identifiers or ()))
+    with _LOCK:
+        if key in _PASSED:
+            return
+    problems = member_problems(path, identifiers)
+    if problems:
+        raise IncompleteFMUError(path, problems)
+    with _LOCK:
+        _PASSED[key] = True
+
+
 def extract(path: Path, max_unzipped_size=None, identifier: Optional[str] = None) -> str:
     """Unzip ``path`` once per process (same file, same folder: the shared library is loaded once).
 
     The archive is checked first (:func:`~airsusp_fmu.host.archive.check_archive`, bound ``max_unzipped_size``),
-    then what loading it needs (:func:`~airsusp_fmu.host.members.check_members`: the shared library of
+    then what loading it needs (:func:`check_members`: the shared library of
     ``identifier``, default every interface's, for this platform; a pythonfmu FMU's slave module): every loader
     gets the folder from here, so an FMU that lacks them is an :class:`IncompleteFMUError` before anything loads.
     """
-    from .members import check_members
     path = Path(path)
     _admitted(path, max_unzipped_size)          # both checks are cached per file
     try:

@@ -6,7 +6,7 @@ An FMU runs here through the shared library of this platform's folder,
 ``resources/`` to ``sys.path``, reads the module name from the first line of
 ``resources/slavemodule.txt`` and imports that module; when the file or the
 module is missing, the loader crashes the process that loads it (SIGSEGV, no
-message). :func:`check_members` reads the zip (nothing is unpacked) and raises
+message). :func:`airsusp_fmu.host.locate.check_members` reads the zip (nothing is unpacked) and raises
 :class:`~airsusp_fmu.host.locate.IncompleteFMUError` naming the missing member
 and the rule of :data:`RULES` it breaks; :func:`~airsusp_fmu.host.locate.extract`,
 the way every loader of the driver and of the checks gets an FMU's folder,
@@ -22,13 +22,11 @@ from __future__ import annotations
 
 import os
 import re
-import threading
 import zipfile
 from typing import Dict, List, Optional, Sequence, Tuple, Union
 
-from .locate import IncompleteFMUError
 
-__all__ = ["check_members", "member_problems", "loader_of", "is_pythonfmu", "platform_folder", "RULES",
+__all__ = ["member_problems", "loader_of", "is_pythonfmu", "platform_folder", "RULES",
            "SLAVE_MODULE_FILE"]
 
 PathLike = Union[str, os.PathLike]
@@ -145,24 +143,3 @@ def member_problems(path: PathLike, identifiers: Optional[Sequence[str]] = None)
         if is_pythonfmu(z, tool, platform):
             problems += _slave_problems(z, names)
     return problems
-
-
-_PASSED: Dict[Tuple[str, int, int, Tuple[str, ...]], bool] = {}
-_LOCK = threading.Lock()
-
-
-def check_members(path: PathLike, identifiers: Optional[Sequence[str]] = None) -> None:
-    """Raise :class:`~airsusp_fmu.host.locate.IncompleteFMUError` when the archive at ``path`` lacks a member that
-    loading it here needs (:func:`member_problems`); nothing is unpacked. A file that passed is not read again
-    (same file, size and time).
-    """
-    st = os.stat(path)
-    key = (os.path.realpath(path), st.st_mtime_ns, st.st_size, tuple(identifiers or ()))
-    with _LOCK:
-        if key in _PASSED:
-            return
-    problems = member_problems(path, identifiers)
-    if problems:
-        raise IncompleteFMUError(path, problems)
-    with _LOCK:
-        _PASSED[key] = True
