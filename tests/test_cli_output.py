@@ -185,12 +185,12 @@ def test_ride_out_is_the_history_the_metrics_were_measured_on(capsys, tmp_path, 
     """The metrics recomputed from the CSV (printed with 10 digits) match --json's to 1e-8."""
     from airsusp_fmu.ride.metrics import ride_metrics
     out, js = tmp_path / "h.csv", tmp_path / "m.json"
-    code, _, err = run(capsys, "ride", fmu_paths["BPRQuarterCar"], "--duration", "1", "--out", out, "--json", js,
+    code, _, err = run(capsys, "ride", fmu_paths["BPRQuarterCar"], "--duration", "2.5", "--out", out, "--json", js,
                        "--quiet")
-    assert code == 0, err
+    assert code == 0 and err == "", err       # 2.5 s: one period of Wk's 0.4 Hz band limit, no ShortRecordWarning
     data = read_numpy(out)
     assert {"time", "u", "du", "a", "stroke", "z", "F"} <= set(data.dtype.names)
-    assert data["time"][0] == 0 and data["time"][-1] == pytest.approx(1.0)
+    assert data["time"][0] == 0 and data["time"][-1] == pytest.approx(2.5)
     again = ride_metrics(data).to_json()
     metrics = json.loads(js.read_text())
     for key in ("a_w", "vdv", "stroke_rms", "stroke_max"):

@@ -26,6 +26,11 @@ from .files import SIDECAR_FORMAT, atomic_write, output_target, sidecar_path
 __all__ = ["write_csv", "read_sidecar", "csv_text", "SIDECAR_FORMAT"]
 
 
+#: the ``time`` column's format: every double read back as written. At 10 digits a 1 ms grid read back from a
+#: 2.5 s record spread by 2e-6 of its step, more than the ride metrics' uniform grid allows (1e-6)
+TIME_FORMAT = "%.17g"
+
+
 def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g",
               comment: Optional[str] = None, units: Optional[Mapping[str, str]] = None,
               metadata: Optional[Mapping[str, Any]] = None) -> Path:
@@ -39,7 +44,7 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
         Target file (``-``: standard output); written through
         :func:`airsusp_fmu.host.files.atomic_write`, so a file is replaced only by a complete one.
     fmt : str
-        Number format of each cell.
+        Number format of each cell but the ``time`` column's, which is written to round-trip (:data:`TIME_FORMAT`).
     comment : str, optional
         A note on the table (e.g. that a trajectory is partial), kept in the sidecar as ``comment``.
     units : mapping, optional
@@ -96,7 +101,8 @@ def write_csv(data: np.ndarray, path: Union[str, os.PathLike], fmt: str = "%.10g
         doc.update(metadata or {})
         doc = json_ready(doc)                   # what JSON cannot hold fails here, before the CSV is written
     with atomic_write(path, "w") as fh:
-        np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="", fmt=fmt)
+        np.savetxt(fh, cols, delimiter=",", header=",".join(names), comments="",
+                   fmt=[TIME_FORMAT if n == "time" else fmt for n in names])
     if doc is not None:
         doc["sha256"] = _sha256(path)
         with atomic_write(side, "w", sidecar_of=path) as fh:
