@@ -22,8 +22,8 @@ from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, Pas
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
 
-__all__ = ["SweepResult", "ConvergenceWarning", "LiftOffWarning", "tyre_leaves_road", "assemble", "closed_form_of", "closed_form", "linear_params",
-           "align_branch", "TWO_MASS_PARAMS", "TWO_MASS_RESPONSES"]
+__all__ = ["SweepResult", "ConvergenceWarning", "LiftOffWarning", "tyre_leaves_road", "assemble", "closed_form_of",
+           "closed_form", "linear_params", "align_branch", "TWO_MASS_PARAMS", "TWO_MASS_RESPONSES"]
 
 
 class ConvergenceWarning(UserWarning):
