@@ -69,6 +69,16 @@ def test_a_name_given_twice_in_a_set_file_is_one_line_exit_2(capsys, tmp_path, f
     assert not out.exists()
 
 
+def test_a_name_given_twice_with_set_is_one_line_exit_2(capsys, tmp_path, fmu_paths):
+    # --set R=2e7 --set R=3e7: the last won without a word, as in a set file
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, "sweep", fmu_paths["BPRQuarterCar"], "--set", "R=2e7", "--set", "R=3e7", "--n", "2",
+                       "--out", out, "-q")
+    assert code == 2 and one_line(err) == ("airsusp-fmu sweep: error: --set R is given 2 times ('R=2e7', 'R=3e7'): "
+                                           "each name at most once")
+    assert not out.exists()
+
+
 def test_a_boolean_output_is_refused_for_a_sweep(capsys, tmp_path, fmu_paths):
     # lift_off was accepted and written as magnitude 0
     out = tmp_path / "r.csv"

@@ -187,7 +187,7 @@ def kind_option(p: argparse.ArgumentParser) -> None:
 def set_options(p: argparse.ArgumentParser) -> None:
     """``--set NAME=VALUE`` (repeatable) and ``--set-file PATH``."""
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several")
+                   help="a start value (SI units, see `airsusp-fmu info FMU`); repeat for several, each name once")
     p.add_argument("--set-file", type=Path, default=None, metavar="PATH",
                    help="start values from NAME=VALUE lines, a JSON object, or the JSON of "
                         "`airsusp-fmu design --json` (the entry for the FMU's architecture is used); "

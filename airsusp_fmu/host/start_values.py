@@ -271,9 +271,10 @@ def parse_assignments(items: Iterable[str], source: str = "--set") -> Dict[str, 
     Raises
     ------
     SetFileError
-        An item without ``=`` or with an empty name.
+        An item without ``=`` or with an empty name, or a name given twice (the last would silently win).
     """
     out: Dict[str, str] = {}
+    given: Dict[str, List[str]] = {}
     for item in items:
         if "=" not in item:
             raise SetFileError(f"{source} {item!r}: expected NAME=VALUE")
@@ -281,6 +282,11 @@ def parse_assignments(items: Iterable[str], source: str = "--set") -> Dict[str, 
         if not name or not value:
             raise SetFileError(f"{source} {item!r}: expected NAME=VALUE with a name and a value")
         out[name] = value
+        given.setdefault(name, []).append(item)
+    twice = [f"{name} is given {len(at)} times ({', '.join(repr(a) for a in at)})" for name, at in given.items()
+             if len(at) > 1]
+    if twice:
+        raise SetFileError(f"{source} " + "; ".join(twice) + ": each name at most once")
     return out
 
 
