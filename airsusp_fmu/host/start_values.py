@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from ..physics import AirsuspError, BPRParams, FAVParams, ParameterError, PassiveParams, Violation
+from ..physics.errors import numbers_and
 from ..physics.rules import violation
 
 __all__ = ["StartValueError", "SetFileError", "CheckedStartValues", "ARCHITECTURES", "params_class",
@@ -274,7 +275,7 @@ def parse_assignments(items: Iterable[str], source: str = "--set") -> Dict[str, 
         An item without ``=`` or with an empty name, or a name given twice (the last would silently win).
     """
     out: Dict[str, str] = {}
-    given: Dict[str, List[str]] = {}
+    named: List[Tuple[str, int, str]] = []
     for item in items:
         if "=" not in item:
             raise SetFileError(f"{source} {item!r}: expected NAME=VALUE")
@@ -282,9 +283,9 @@ def parse_assignments(items: Iterable[str], source: str = "--set") -> Dict[str, 
         if not name or not value:
             raise SetFileError(f"{source} {item!r}: expected NAME=VALUE with a name and a value")
         out[name] = value
-        given.setdefault(name, []).append(item)
-    twice = [f"{name} is given {len(at)} times ({', '.join(repr(a) for a in at)})" for name, at in given.items()
-             if len(at) > 1]
+        named.append((name, len(named), item))
+    twice = [f"{name} is given {len(at)} times ({', '.join(repr(a) for _, a in at)})"
+             for name, at in _given_twice(named).items()]
     if twice:
         raise SetFileError(f"{source} " + "; ".join(twice) + ": each name at most once")
     return out
@@ -315,8 +316,7 @@ def _json_values(p: Path, data: Any, model_name: str, takes_mass: bool) -> Dict[
 def _line_values(p: Path, text: str) -> Dict[str, str]:
     """The ``NAME=VALUE`` lines of a set file; one SetFileError names every malformed line and every name given
     on more than one line (the last would silently win)."""
-    lines, problems = [], []
-    given: Dict[str, List[Tuple[int, str]]] = {}
+    lines, problems, named = [], [], []
     for i, line in enumerate(text.splitlines(), 1):
         s = line.split("#", 1)[0].strip()
         if not s:
@@ -325,18 +325,22 @@ def _line_values(p: Path, text: str) -> Dict[str, str]:
             problems.append(f"line {i}: expected NAME=VALUE, got {line.strip()!r}")
             continue
         lines.append(s)
-        given.setdefault(s.split("=", 1)[0].strip(), []).append((i, s))
-    problems += [f"{name} is given on lines {_and([i for i, _ in at])} ({', '.join(repr(a) for _, a in at)}): "
-                 f"each name at most once in a set file" for name, at in given.items() if name and len(at) > 1]
+        named.append((s.split("=", 1)[0].strip(), i, s))
+    problems += [f"{name} is given on lines {numbers_and([i for i, _ in at])} ({', '.join(repr(a) for _, a in at)}): "
+                 f"each name at most once in a set file" for name, at in _given_twice(named).items() if name]
     if problems:
         raise SetFileError(f"set file {str(p)!r}: " + "; ".join(problems))
     return parse_assignments(lines, source=f"set file {str(p)!r}:")
 
 
-def _and(numbers: Sequence[int]) -> str:
-    """``[1, 2, 4]`` -> ``"1, 2 and 4"``."""
-    words = [str(n) for n in numbers]
-    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+def _given_twice(named: Iterable[Tuple[str, int, str]]) -> Dict[str, List[Tuple[int, str]]]:
+    """name -> [(where, item), ...] of each name that ``(name, where, item)`` assignments give more than once (the
+    last would silently win), in the order first given."""
+    given: Dict[str, List[Tuple[int, str]]] = {}
+    for name, where, item in named:
+        given.setdefault(name, []).append((where, item))
+    return {name: at for name, at in given.items() if len(at) > 1}
 
 
 def _refuse_repeated_keys(p: Path):

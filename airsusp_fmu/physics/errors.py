@@ -22,6 +22,12 @@ def format_number(v: Any) -> str:
     return repr(v)
 
 
+def numbers_and(numbers: Sequence[int]) -> str:
+    """Numbers as a message lists them: ``[1, 2, 4]`` -> ``"1, 2 and 4"`` (lines, items, indices)."""
+    words = [str(n) for n in numbers]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+
 @dataclass(frozen=True)
 class Violation:
     """One broken rule: ``name = value unit`` breaks ``rule``."""

@@ -7,6 +7,7 @@ import inspect
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ...physics import ParameterError, Violation
+from ...physics.errors import numbers_and
 from .base import Road, RoadSpecError
 from .csv_road import CSVRoad
 from .iso8608 import ISO8608Road
@@ -23,15 +24,10 @@ def _float_list(text: str) -> List[float]:
     items = [x.strip() for x in text.replace(";", "/").split("/")]
     empty = [i for i, x in enumerate(items, 1) if not x]
     if empty:
-        raise _EmptyItem(f"item{'s' if len(empty) > 1 else ''} {_and(empty)} of {len(items)} "
+        raise _EmptyItem(f"item{'s' if len(empty) > 1 else ''} {numbers_and(empty)} of {len(items)} "
                          f"{'are' if len(empty) > 1 else 'is'} empty")
     return [float(x) for x in items]
 
-
-def _and(numbers: Sequence[int]) -> str:
-    """``[1, 2, 4]`` -> ``"1, 2 and 4"``."""
-    words = [str(n) for n in numbers]
-    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
 
 # kind -> (factory, {key: (parameter name, converter, help)})
@@ -126,7 +122,8 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
         except ValueError:
             problems.append(f"{key} = {value.strip()!r} is not a valid value ({unit})")
     problems += [f"{key} is given {len(at)} times ({', '.join(repr(i) for _, i in at)}: items "
-                 f"{_and([n for n, _ in at])}): each key at most once" for key, at in given.items() if len(at) > 1]
+                 f"{numbers_and([n for n, _ in at])}): each key at most once"
+                 for key, at in given.items() if len(at) > 1]
     if problems:
         raise RoadSpecError(f"road {kind}: " + "; ".join(problems))
     missing = [key for key, (pname, _, unit) in keys.items() if pname not in kwargs and pname in _required(factory)]
