@@ -55,9 +55,9 @@ class Raw3:
         """The text of the last message."""
         return self.messages[-1][2] if self.messages else ""
 
-    def enter(self, start: float = 0.0) -> int:
-        return self.call("EnterInitializationMode", _BOOL(False), _DOUBLE(0.0), _DOUBLE(start), _BOOL(False),
-                         _DOUBLE(0.0))
+    def enter(self, start: float = 0.0, tolerance=None) -> int:
+        return self.call("EnterInitializationMode", _BOOL(tolerance is not None), _DOUBLE(tolerance or 0.0),
+                         _DOUBLE(start), _BOOL(False), _DOUBLE(0.0))
 
     def set_values(self, kind: str, vrs, values) -> int:
         n = len(vrs)

@@ -188,30 +188,34 @@ class RawInstance:
         return status
 
     # ------------------------------------------------------------------ life cycle
-    def setup(self, start: Optional[float] = None, stop: Optional[float] = None) -> int:
+    def setup(self, start: Optional[float] = None, stop: Optional[float] = None,
+              tolerance: Optional[float] = None) -> int:
+        """fmi2SetupExperiment from ``start`` [s] (default: the DefaultExperiment's), to ``stop`` [s] and with the
+        relative ``tolerance`` [1] when given."""
         from fmpy.fmi2 import fmi2Boolean, fmi2Real
         self.time = self.binary.start if start is None else start
-        return self.call("SetupExperiment", fmi2Boolean(0), fmi2Real(0.0), fmi2Real(self.time),
-                         fmi2Boolean(stop is not None), fmi2Real(stop or 0.0))
+        return self.call("SetupExperiment", fmi2Boolean(tolerance is not None), fmi2Real(tolerance or 0.0),
+                         fmi2Real(self.time), fmi2Boolean(stop is not None), fmi2Real(stop or 0.0))
 
-    def enter_init(self, start: Optional[float] = None) -> int:
+    def enter_init(self, start: Optional[float] = None, tolerance: Optional[float] = None) -> int:
         """fmi2SetupExperiment then fmi2EnterInitializationMode: the worse of the two statuses."""
-        return max(self.setup(start), self.call("EnterInitializationMode"))
+        return max(self.setup(start, tolerance=tolerance), self.call("EnterInitializationMode"))
 
     def exit_init(self) -> int:
         return self.call("ExitInitializationMode")
 
     def start(self, values: Optional[Mapping[Union[str, Variable], Any]] = None, start: Optional[float] = None,
-              **by_name: Any) -> int:
-        """Setup, enter initialization, set ``values`` (and ``by_name``), exit: the worst status of those calls."""
+              tolerance: Optional[float] = None, **by_name: Any) -> int:
+        """Setup (with ``tolerance`` when given), enter initialization, set ``values`` (and ``by_name``), exit: the
+        worst status of those calls."""
         pairs = list((values or {}).items()) + list(by_name.items())
-        statuses = [self.enter_init(start)] + [self.set(k, v) for k, v in pairs]
+        statuses = [self.enter_init(start, tolerance)] + [self.set(k, v) for k, v in pairs]
         return max(statuses + [self.exit_init()])
 
     def initialize(self, values: Optional[Mapping[Union[str, Variable], Any]] = None, start: Optional[float] = None,
-                   **by_name: Any) -> None:
+                   tolerance: Optional[float] = None, **by_name: Any) -> None:
         """:meth:`start`, requiring fmi2OK of every call (else :class:`FMIStatusError`)."""
-        self.require(self.start(values, start, **by_name), "ExitInitializationMode", worst=OK)
+        self.require(self.start(values, start, tolerance, **by_name), "ExitInitializationMode", worst=OK)
 
     def reset(self) -> int:
         self.time = self.binary.start

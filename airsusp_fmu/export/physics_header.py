@@ -16,7 +16,7 @@ from typing import Dict, List, Sequence, Tuple
 
 from ..physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassiveParams, PassiveParams2, PassiveQuarterCar,
                        QuarterCar, QuarterCar2, SprungBody, SprungBodyParams, Strut, assemblies, constants,
-                       integrators, outputs)
+                       integrators, outputs, rules)
 
 from ..physics import params as params_module
 from .common import BuildError
@@ -131,6 +131,7 @@ def physics_header() -> str:
              "/* the Python constants */"]
     lines += [f"#define {macro} {_c_literal(value)} /* {fact}: {what} */"
               for macro, (fact, value, what) in constants_table().items()]
+    lines += fmi_layer_rules()
     groups = ", then ".join(f"every chamber's {prefix}_<chamber>" for prefix, _, _ in outputs.CHAMBER_OUTPUTS)
     lines += ["", "/* each assembly's inputs (w, dw) and units, and its outputs before its per-chamber outputs in the",
               f"   order of the Python outputs(); the per-chamber outputs follow: {groups} */",
@@ -152,6 +153,24 @@ def physics_header() -> str:
     lines += table1_inputs()
     lines += ["", "#endif", ""]
     return "\n".join(lines)
+
+
+#: the rules (``physics.rules.RULES``) the FMI layer checks on an argument of an FMI call, not a parameter
+FMI_LAYER_RULES = ("tolerance",)
+
+
+def fmi_layer_rules() -> List[str]:
+    """The C copy of each rule of :data:`FMI_LAYER_RULES`: its text and its test of a double ``v``."""
+    lines = ["", "/* the rules the FMI layer checks on an FMI call's argument (physics.rules.RULES): the text a message",
+             "   quotes, and the test (finite, then the rule's c_test) */"]
+    for name in FMI_LAYER_RULES:
+        r = rules.RULES[name]
+        if '"' in r.text or "\\" in r.text:
+            raise BuildError(f"rule {name!r}: its text {r.text!r} needs escaping for a C string")
+        macro = f"AIRSUSP_RULE_{name.upper()}"
+        lines += [f'#define {macro}_TEXT "{r.text}"',
+                  f"#define {macro}_HOLDS(v) (isfinite(v) && ({r.c_test}))"]
+    return lines
 
 
 def table1_inputs() -> List[str]:

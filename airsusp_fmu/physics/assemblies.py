@@ -7,8 +7,8 @@ for a quarter-car, the extension ``x, dx`` for a strut):
 - linearized: the inputs are two extra states (w' = dw, dw' = 0), so the step
   is ``expm(A h)``, exact for any h;
 - nonlinear: Dormand-Prince 5(4) sub-steps to ``rtol`` (default 1e-9; 2e-10
-  with the ISO 6358 orifice, see ``default_rtol``) with
-  per-state absolute tolerances. The chamber states are gas masses, from which
+  with the ISO 6358 orifice, see ``default_rtol``; an FMU's host may set it,
+  within the rule ``rules.RULES["tolerance"]``) with per-state absolute tolerances. The chamber states are gas masses, from which
   Eq. 2's isentropes give the pressures, so a jump of the input (a value held
   over a step) compresses the chambers exactly.
 
@@ -418,7 +418,7 @@ class PassiveQuarterCar(Assembly):
     input_names = ("u", "du")
     linearized = True
 
-    def __init__(self, params: PassiveParams):
+    def __init__(self, params: PassiveParams, rtol: Optional[float] = None):
         self.params = params
         co = passive_coefficients(params)
         self.k, self.c, self.M = co["k"], co["c"], params.M
@@ -429,7 +429,7 @@ class PassiveQuarterCar(Assembly):
             return [v, (-self.k * (z - u) - self.c * (v - du)) / self.M, du, 0.0]
         self.A = self._probed("A", lambda: linear_matrix(f, 4))
         self._stepper = ExactLinearStep(self.A)
-        self.rtol = RTOL
+        self.rtol = RTOL if rtol is None else rtol   # the sub-steps of a piece that an end stop's contact ends
         self._setup_stops(params, self.M, self.k)
         self.piecewise = self.stop is not None
         self._atol_pw = [1e-12, 1e-10]

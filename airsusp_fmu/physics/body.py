@@ -24,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Sequence
+from typing import Dict, List, Optional, Sequence
 
 from .errors import InputError
 from .params import BPRParams
@@ -94,7 +94,8 @@ class SprungBody:
     input_units = ("N", "N/s")
     linearized = True  # the step is the closed form: exact for any step size
 
-    def __init__(self, params: SprungBodyParams):
+    def __init__(self, params: SprungBodyParams, rtol: Optional[float] = None):
+        # rtol: taken as every assembly takes it, and unused (the step is the closed form, with no sub-steps)
         self.params = params
         self.M, self.g = params.M, params.g
         self.reset()

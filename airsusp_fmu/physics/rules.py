@@ -100,6 +100,13 @@ RULES = {
                        fmi_min=float(min(RESISTANCE_NAMES)), fmi_max=float(max(RESISTANCE_NAMES)),
                        c_test=" || ".join(f"v == {k}" for k in sorted(RESISTANCE_NAMES))),
     "bool": Rule("bool", "a Boolean", lambda v, c: True, kind="boolean", c_test="1"),
+    # a host's relative tolerance for the nonlinear models' sub-steps (fmi2SetupExperiment): tighter than 1e-12 the
+    # error estimate of a step is its rounding, so the step control cannot meet it; looser than 1e-3 the sub-steps
+    # leave errors above a stepped sine's settle tolerances and the orifice's flow (which amplifies a gas mass's
+    # relative error about 1e4 times) errors of tens of percent
+    "tolerance": Rule("tolerance", "finite and 1e-12 <= value <= 0.001 (a relative tolerance the nonlinear models' "
+                                   "sub-steps meet in double precision)",
+                      lambda v, c: 1e-12 <= v <= 1e-3, fmi_min=1e-12, fmi_max=1e-3, c_test="v >= 1e-12 && v <= 0.001"),
 }
 
 RuleLike = Union[str, Rule]

@@ -44,6 +44,7 @@ typedef struct {
     double time;
     double y[AIRSUSP_MAX_STATES];
     double h_try;
+    double tolerance;       /* fmi2SetupExperiment's relative tolerance of the sub-steps; 0: none given */
     int mode;               /* the mode Model Exchange holds between events */
     int initialized;
     int failed;
@@ -230,12 +231,22 @@ fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDef
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
     char a[40], b[40];
     BEGIN(SetupExperiment);
-    (void)toleranceDefined;
-    (void)tolerance;
     fmi2msg_repr(startTime, a, sizeof a);
     if (!isfinite(startTime)) return refuse(c, FMI2MSG_START_TIME, a);
     fmi2msg_repr(stopTime, b, sizeof b);
     if (stopTimeDefined && !(stopTime >= startTime)) return refuse(c, FMI2MSG_STOP_TIME, b, a);
+    /* co-simulation: the host's relative tolerance, if it gives one, replaces the nonlinear sub-steps' default
+       (assembly_init); Model Exchange has no sub-steps (the host integrates) */
+    c->s.tolerance = 0.0;
+    if (toleranceDefined && !c->me) {
+        char num[64], text[AIRSUSP_TEXT];
+        if (!AIRSUSP_RULE_TOLERANCE_HOLDS(tolerance)) {
+            airsusp_format_number(tolerance, num, sizeof num);
+            airsusp_violation_text(text, sizeof text, "tolerance", num, "1", AIRSUSP_RULE_TOLERANCE_TEXT);
+            return refuse(c, "fmi2SetupExperiment: %s", text);
+        }
+        c->s.tolerance = tolerance;
+    }
     c->s.time = startTime;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }

@@ -24,7 +24,7 @@ static void restore(instance *c, const saved_state *s) {
     c->sm = s->sm;
     c->out_valid = 0;
     if (c->s.initialized) {
-        assembly_init(&c->model, AIRSUSP_KIND, AIRSUSP_DESIGN, &c->s.params);
+        init_model(c, &c->model);
         memcpy(c->model.y, s->y, sizeof s->y);
         c->model.h_try = s->h_try;
         c->model.mode = s->mode;

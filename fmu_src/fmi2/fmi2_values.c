@@ -91,6 +91,12 @@ static void parameter_violations(const airsusp_params *p, airsusp_violations *ou
 }
 
 /* Build a model from the current parameters into m; report every violation and return 0 if invalid. */
+/* The model of the saved parameters, sub-stepping to the host's tolerance when it set one (fmi2SetupExperiment) */
+static void init_model(instance *c, airsusp_assembly *m) {
+    assembly_init(m, AIRSUSP_KIND, AIRSUSP_DESIGN, &c->s.params);
+    if (c->s.tolerance > 0.0) m->rtol = c->s.tolerance;
+}
+
 static int assemble(instance *c, airsusp_assembly *m, int latch) {
     airsusp_violations *v = (airsusp_violations *)malloc(sizeof *v);
     int i, ok;
@@ -103,7 +109,7 @@ static int assemble(instance *c, airsusp_assembly *m, int latch) {
     ok = v->n == 0;
     free(v);
     if (ok) {
-        assembly_init(m, AIRSUSP_KIND, AIRSUSP_DESIGN, &c->s.params);
+        init_model(c, m);
         assembly_set_time(m, c->s.time);
     }
     /* the modelDescription declares the continuous states of thermal = false (a fixed number): a model with

@@ -18,8 +18,9 @@
 
 /* 2: one header for both kinds, and the status layer's FNV-1a with the standard offset basis;
    3: the models' states hold the chambers' energy balance (thermal) and the dissipated work E_diss;
-   4: the thermal chamber states are the adiabat's E_i (nonlinear) and theta_s,i (linearized), not U_i, theta_i */
-#define AIRSUSP_SERIAL_VERSION 4u
+   4: the thermal chamber states are the adiabat's E_i (nonlinear) and theta_s,i (linearized), not U_i, theta_i;
+   5: the state holds the host's relative tolerance of the sub-steps (fmi2SetupExperiment) */
+#define AIRSUSP_SERIAL_VERSION 5u
 static const char AIRSUSP_SERIAL_MAGIC[8] = {'A', 'I', 'R', 'S', 'U', 'S', 'P', 'S'};
 
 typedef struct {

@@ -91,6 +91,7 @@ class AirsuspSlave(Fmi2Slave):
         #: the ranged outputs outside their declared range now (each was warned of once when it left)
         self._ranges = physics.RangeWatch(name for name, _, _ in self.outputs)
         self._time = 0.0
+        self._tolerance: Optional[float] = None   # fmi2SetupExperiment's, when the host defines one
         self._model = None
         self._out_cache: Optional[Dict[str, float]] = None
         # road / extension (value, rate) over the next step: as set by the master, or the end of the last ramp
@@ -236,6 +237,19 @@ class AirsuspSlave(Fmi2Slave):
     def setup_experiment(self, start_time: float, stop_time: Optional[float] = None,
                          tolerance: Optional[float] = None) -> None:
         self._time = float(start_time)
+        # the host's relative tolerance, if it gives one, replaces the nonlinear sub-steps' default
+        # (physics.assemblies.default_rtol); one that breaks its rule is refused, and the default stays
+        self._tolerance = None
+        if tolerance is not None:
+            broken = violation("tolerance", tolerance, "1", "tolerance")
+            if broken is not None:
+                self._report(f"fmi2SetupExperiment: {broken}")
+                return
+            self._tolerance = float(tolerance)
+
+    def _assembly_of(self, params):
+        """The assembly of ``params``, sub-stepping to the host's tolerance when it set one."""
+        return self.assembly(params, rtol=self._tolerance)
 
     def exit_initialization_mode(self):
         if self._build_model():
@@ -268,7 +282,7 @@ class AirsuspSlave(Fmi2Slave):
     def _assemble(self, latch: bool):
         """Build the assembly from the current parameters; report every violation and return None if invalid."""
         try:
-            return self.assembly(self._params())
+            return self._assembly_of(self._params())
         except physics.ParameterError as exc:
             for v in exc.violations:
                 self._report(str(v), latch=latch)
@@ -385,6 +399,7 @@ class AirsuspSlave(Fmi2Slave):
     def _get_fmu_state(self) -> Dict[str, Any]:
         return {"fmu": type(self).__name__, "values": dict(self._values), "initialized": self._initialized,
                 "failed": self._failed, "time": self._time, "w": self._w_set, "dw": self._dw_set,
+                "tolerance": self._tolerance,
                 "model": self._model.get_state() if self._initialized else None,
                 "out_of_range": self._ranges.get_state()}
 
@@ -396,9 +411,10 @@ class AirsuspSlave(Fmi2Slave):
             values = dict(state["values"])
             if set(values) != set(self._values):
                 raise ValueError("its variables differ from this FMU's")
-            model = None
+            model, tolerance = None, state["tolerance"]
+            tolerance = None if tolerance is None else float(tolerance)
             if state["initialized"]:
-                model = self.assembly(self._params(values))
+                model = self.assembly(self._params(values), rtol=tolerance)
                 model.set_state(state["model"])
             failed, time, w, dw = state["failed"], float(state["time"]), float(state["w"]), float(state["dw"])
             out_of_range = [str(n) for n in state["out_of_range"]]
@@ -406,7 +422,7 @@ class AirsuspSlave(Fmi2Slave):
             self._report(f"fmi2SetFMUstate: not a state of this FMU ({exc!r})")
             return
         self._values, self._failed, self._time, self._w_set, self._dw_set = values, failed, time, w, dw
-        self._model, self._initialized, self._out_cache = model, model is not None, None
+        self._model, self._initialized, self._out_cache, self._tolerance = model, model is not None, None, tolerance
         self._ranges.set_state(out_of_range)
 
     @staticmethod
