@@ -29,7 +29,8 @@ NUMERIC_OPTIONS = [("simulate", "--duration", "duration"), ("simulate", "--step"
                    ("sweep", "--tol", "tol"), ("sweep", "--jobs", "jobs"), ("paper", "--points", "points"),
                    ("paper", "--jobs", "jobs"), ("thermal", "--fmin", "fmin"), ("thermal", "--fmax", "fmax"),
                    ("thermal", "--n", "n"), ("thermal", "--duration", "duration"), ("thermal", "--step", "step"),
-                   ("thermal", "--jobs", "jobs")]
+                   ("thermal", "--jobs", "jobs"), ("simulate", "--relative-tolerance", "relative_tolerance"),
+                   ("sweep", "--relative-tolerance", "relative_tolerance")]
 #: numerical options a command checks itself against their rules (tests/test_thermal_study.py)
 SELF_CHECKED = {("thermal", "--h-w"), ("thermal", "--speed"), ("thermal", "--seed"), ("thermal", "--fmu-points")}
 

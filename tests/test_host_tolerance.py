@@ -10,8 +10,10 @@ physics' sub-step sequence, so they agree with it to rounding.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 from fmpy import extract
 
@@ -148,3 +150,81 @@ def test_model_exchange_leaves_the_tolerance_to_the_host(fmu_paths):
         assert f.setup(tolerance=0.1) == OK, f.texts()
     finally:
         f.free()
+
+
+# ---------------------------------------------------------------------- the driver passes it on
+def _native(fmu_paths, name="BPRQuarterCar"):
+    return fmu_of(fmu_paths, "native", name)
+
+
+NONLINEAR = {"linearized": False}
+
+
+def test_a_sweep_passes_its_relative_tolerance_to_both_engines(fmu_paths):
+    from airsusp_fmu.sweeps.sweep import sweep
+    path = _native(fmu_paths)
+    kw = dict(fmin=0.3, fmax=3.0, n=4, jobs=1, start_values=NONLINEAR)
+    default = sweep(path, engine="c", **kw)
+    c = sweep(path, engine="c", relative_tolerance=1e-5, **kw)
+    python = sweep(path, engine="python", relative_tolerance=1e-5, **kw)
+    # the same FMU calls in C and in Python: the same numbers to rounding
+    assert np.max(np.abs(c.response - python.response) / np.abs(python.response)) < 1e-12
+    moved = np.max(np.abs(c.response - default.response) / np.abs(default.response))
+    # the tolerance reached the FMU (the sub-steps differ) and the measurement stays within the settle tolerance
+    assert 1e-9 < moved < 2e-5
+
+
+def test_a_batch_gives_every_variant_and_worker_the_tolerance(fmu_paths):
+    from airsusp_fmu.sweeps.batch import sweep_batch
+    from airsusp_fmu.sweeps.sweep import sweep
+    path = _native(fmu_paths)
+    variants = [dict(NONLINEAR, R=r) for r in (2e7, 4e7)]
+    batch = sweep_batch(path, variants=variants, fmin=0.5, fmax=2.0, n=3, jobs=2, relative_tolerance=1e-5)
+    for v, res in zip(variants, batch):
+        alone = sweep(path, fmin=0.5, fmax=2.0, n=3, jobs=1, start_values=v, relative_tolerance=1e-5)
+        assert np.array_equal(res.response, alone.response)
+
+
+def test_a_simulation_passes_it_in_both_engines(fmu_paths):
+    from airsusp_fmu.host import roads
+    from airsusp_fmu.host.fmu import FMU
+    with FMU(_native(fmu_paths)) as fmu:
+        run = [fmu.simulate(roads.Sine(0.01, 1.5), 1.0, step=0.01, start_values=NONLINEAR, engine=e,
+                            relative_tolerance=1e-5) for e in ("c", "python")]
+        default = fmu.simulate(roads.Sine(0.01, 1.5), 1.0, step=0.01, start_values=NONLINEAR, engine="c")
+    assert np.array_equal(run[0]["z"], run[1]["z"])
+    assert np.max(np.abs(run[0]["z"] - default["z"])) > 1e-12
+
+
+def test_a_relative_tolerance_outside_its_rule_is_refused_before_any_run(fmu_paths):
+    from airsusp_fmu.host import roads
+    from airsusp_fmu.host.fmu import FMU
+    from airsusp_fmu.sweeps.sweep import sweep
+    rule = physics.rules.RULES["tolerance"].text
+    with pytest.raises(physics.ParameterError, match=f"relative_tolerance = 0.1 violates the rule: {re.escape(rule)}"):
+        sweep(_native(fmu_paths), n=2, jobs=1, relative_tolerance=0.1)
+    with FMU(_native(fmu_paths)) as fmu, pytest.raises(physics.ParameterError, match="relative_tolerance = 0.0 "):
+        fmu.simulate(roads.Sine(0.01, 1.5), 0.1, step=0.01, relative_tolerance=0.0)
+
+
+def test_model_exchange_refuses_it_naming_its_own_integration(fmu_paths):
+    from airsusp_fmu.host import roads
+    from airsusp_fmu.host.fmu import FMU
+    with FMU(_native(fmu_paths), interface="me") as fmu:
+        with pytest.raises(physics.ParameterError, match=r"relative_tolerance = 1e-06 violates the rule: "
+                                                         r"co-simulation only: BPRQuarterCar runs as Model Exchange"):
+            fmu.simulate(roads.Sine(0.01, 1.5), 0.1, step=0.01, relative_tolerance=1e-6)
+
+
+def test_the_command_line_takes_it_records_it_and_refuses_a_bad_one(capsys, fmu_paths, tmp_path):
+    import json
+    from airsusp_fmu.cli.main import main
+    out = tmp_path / "s.csv"
+    base = ["sweep", str(_native(fmu_paths)), "--n", "2", "--fmin", "1", "--fmax", "2", "--set", "linearized=false",
+            "--jobs", "1", "-q", "--out", str(out)]
+    assert main(base + ["--relative-tolerance", "1e-5"]) == 0
+    assert json.loads(Path(str(out) + ".json").read_text())["relative_tolerance"] == 1e-5
+    capsys.readouterr()
+    assert main(base + ["--relative-tolerance", "0.1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--relative-tolerance" in err[0] and "1e-12 <= value <= 0.001" in err[0], err

@@ -202,6 +202,12 @@ def parallel_options(p: argparse.ArgumentParser) -> None:
                    help="run on an existing dask.distributed scheduler, e.g. tcp://host:8786")
 
 
+def tolerance_option(p: argparse.ArgumentParser) -> None:
+    """``--relative-tolerance X``: the FMU's nonlinear sub-step tolerance (fmi2SetupExperiment)."""
+    number_option(p, "--relative-tolerance", "relative_tolerance", float, metavar="X",
+                  extra="; co-simulation only; a looser one is faster and less accurate")
+
+
 def engine_option(p) -> None:
     """``--engine c|python``: where the FMU is stepped (:mod:`airsusp_fmu.host.engine`)."""
     from ..host.engine import ENGINES

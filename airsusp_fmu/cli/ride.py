@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
 from .common import (PROG, check_outputs, engine_option, one_line, output_path, partial_written, print_error,
-                     set_options, write_history, writes_stdout)
+                     set_options, tolerance_option, write_history, writes_stdout)
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
@@ -78,6 +78,7 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=output_path, default=None, metavar="CSV",
                    help="also write the time history (time, the road u, du and every output) as CSV, - for "
                         "standard output; a file gets a sidecar CSV.json with the units (as simulate)")
+    tolerance_option(p)
     _common(p)
     from .common import interface_options
     interface_options(p)
@@ -219,7 +220,8 @@ def run_ride(args: argparse.Namespace) -> int:
             return 2
         try:
             data, m = ride_history(fmu, road, args.duration, values, outputs=fmu.outputs if args.out else (),
-                                   progress=not _quiet(args) and args.duration >= PROGRESS_FROM, engine=args.engine)
+                                   progress=not _quiet(args) and args.duration >= PROGRESS_FROM, engine=args.engine,
+                                   relative_tolerance=args.relative_tolerance)
         except (FMUError, AirsuspError) as exc:
             if isinstance(exc, ParameterError):   # a setting's rule, refused before the run: a usage error
                 print_error("ride", one_line(exc))

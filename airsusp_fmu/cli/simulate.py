@@ -7,7 +7,8 @@ from __future__ import annotations
 
 from .common import (EXIT_EPILOG, LinesHelpFormatter, PartialRunError, check_output_names, check_outputs,
                      engine_option, fmu_input, fmu_options, number_option, open_fmu, output_path, progress,
-                     quiet_option, save_plot, say, set_options, start_values, usage, warn, write_history, written)
+                     quiet_option, save_plot, say, set_options, start_values, tolerance_option, usage, warn,
+                     write_history, written)
 
 #: what a run the FMU stops part way writes (the sidecar rule of airsusp_fmu.host.tables)
 PARTIAL_TEXT = ("A run the FMU stops part way writes the rows up to the failure, its sidecar saying where and why "
@@ -95,6 +96,7 @@ def _add_simulate(sub) -> None:
                    help="CSV file to write (- for standard output), with its sidecar CSV.json")
     s.add_argument("--plot", type=output_path, default=None, metavar="PNG", help="also plot the time histories")
     engine_option(s)
+    tolerance_option(s)
     quiet_option(s)
     s.set_defaults(handler=cmd_simulate)
 
@@ -205,10 +207,12 @@ def _simulate_to_file(args, fmu, road, duration, values, outputs):
     """Run and write ``--out``; a run that fails part way writes the rows it has, marked partial, and raises."""
     from ..host.fmu import FMUError
     meta = {"command": "simulate", "road": road.describe(), "road_spec": args.road, "duration": duration,
+            "relative_tolerance": args.relative_tolerance,
             "start_values": dict(values)}
     try:
         data = fmu.simulate(road, duration, step=args.step, start_values=values, outputs=outputs,
-                            progress=progress(args), engine=args.engine)
+                            progress=progress(args), engine=args.engine,
+                            relative_tolerance=args.relative_tolerance)
     except FMUError as exc:
         partial = getattr(exc, "partial", None)
         if partial is None or len(partial) == 0:

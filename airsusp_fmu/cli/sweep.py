@@ -9,7 +9,8 @@ from pathlib import Path
 
 from .common import (EXIT_EPILOG, check_output_names, check_outputs, dask_client, engine_option, fmu_input,
                      fmu_options, kind_option, number_option, open_fmu, output_path, parallel_options, progress,
-                     quiet_option, result_metadata, save_plot, say, set_options, start_values, written)
+                     quiet_option, result_metadata, save_plot, say, set_options, start_values, tolerance_option,
+                     written)
 
 SWEEP_EPILOG = (
     "The CSV column magnitude is |z/u| [1] (transmissibility) for a quarter-car FMU and |F_dyn/x| [N/m] "
@@ -48,6 +49,7 @@ def _add_sweep(sub) -> None:
                    help="strut: the dynamic stiffness K = -F_dyn/x (near 0 deg at low frequency) instead of F_dyn/x")
     number_option(w, "--steps-per-period", "steps_per_period", int, metavar="N")
     number_option(w, "--tol", "tol", float, default=DEFAULT_TOL, metavar="TOL")
+    tolerance_option(w)
     set_options(w)
     parallel_options(w)
     errors_option(w)
@@ -122,7 +124,7 @@ def _write_result(args, res, metadata: dict) -> None:
     table = res.to_structured(extra=False)
     units = res.units()
     meta = dict(metadata, command="sweep", quantity=res.quantity, method=res.method, amplitude=args.amplitude,
-                output=args.output, stiffness=args.stiffness)
+                output=args.output, stiffness=args.stiffness, relative_tolerance=args.relative_tolerance)
     write_csv(table, args.out, units={n: units[n] for n in table.dtype.names}, metadata=meta)
 
 
@@ -132,7 +134,8 @@ def _sweep_options(args, values, client) -> dict:
     kw = {k: v for k, v in given.items() if v is not None}
     return dict(kw, amplitude=args.amplitude, method=args.method, stiffness=args.stiffness,
                 start_values=values or None, jobs=args.jobs, client=client, progress=progress(args),
-                errors=args.errors, engine=args.engine, extrapolate=args.extrapolate)
+                errors=args.errors, engine=args.engine, extrapolate=args.extrapolate,
+                relative_tolerance=args.relative_tolerance)
 
 
 def _sweep_summary(args, res) -> str:

@@ -126,8 +126,8 @@ _INTEGRATION = {
           "states, exact for any step size. <code>linearized = false</code>: Eq. 2 per chamber with the gas "
           f"masses as states, adaptive Dormand-Prince 5(4) sub-steps to a relative tolerance of {RTOL:g} "
           f"({RTOL_ORIFICE:g} with the ISO 6358 orifice, whose steep flow near zero pressure difference "
-          "amplifies the gas masses' errors), or to the <code>tolerance</code> a host gives "
-          "<code>fmi2SetupExperiment</code> (1e-12 to 1e-3).</p>",
+          "amplifies the gas masses' errors), or to the relative tolerance a host gives when it sets up the "
+          "experiment (co-simulation, 1e-12 to 1e-3).</p>",
     False: "<p>The system is linear; a communication step is its matrix exponential with the input ramp as "
            "two extra states, exact for any step size.</p>",
 }

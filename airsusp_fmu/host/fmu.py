@@ -77,12 +77,14 @@ class FMU(FMUInstance):
 
     def simulate(self, road, duration: float, step: Optional[float] = None, start_values: Any = None,
                  outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
-                 progress: bool = False, engine: Optional[str] = None) -> np.ndarray:
+                 progress: bool = False, engine: Optional[str] = None,
+                 relative_tolerance: Optional[float] = None) -> np.ndarray:
         """Drive the FMU with a road (quarter-car) or an extension history (strut).
 
         See :func:`airsusp_fmu.host.simulation.simulate` (the parameters, the result and the errors).
         """
-        return simulate(self, road, duration, step, start_values, outputs, max_subdivisions, progress, engine)
+        return simulate(self, road, duration, step, start_values, outputs, max_subdivisions, progress, engine,
+                        relative_tolerance)
 
 
 class _FMU2ME(MEInstance, FMU):

@@ -271,13 +271,14 @@ class FMUInstance:
             self.close()
             self._instantiate()
 
-    def initialize(self, start_values: Any = None, start_time: float = 0.0) -> Dict[str, Any]:
+    def initialize(self, start_values: Any = None, start_time: float = 0.0,
+                   relative_tolerance: Optional[float] = None) -> Dict[str, Any]:
         """Make the instance ready to step from ``start_time`` [s] with ``start_values`` applied.
 
-        The first call instantiates; later calls reset the same instance
-        (``fmi2Reset`` restores every start value), so runs are independent.
-        Start values are checked first (a :class:`CheckedStartValues` of this
-        model is taken as checked); nothing is set when one is wrong.
+        The first call instantiates; later calls reset the same instance (``fmi2Reset`` restores every
+        start value), so runs are independent. Start values are checked first (a :class:`CheckedStartValues`
+        of this model is taken as checked); nothing is set when one is wrong. ``relative_tolerance`` [1], if
+        given, goes to ``fmi2SetupExperiment``.
 
         Returns
         -------
@@ -296,7 +297,7 @@ class FMUInstance:
         self._fresh()
         self._initialized = False
         self._log.clear()
-        self._start(start_time)
+        self._start(start_time, relative_tolerance)
         try:
             self._set_values(values)
             self._exit_initialization()
@@ -311,9 +312,9 @@ class FMUInstance:
         self._time = float(start_time)
         return values
 
-    def _start(self, start_time: float) -> None:
-        """Set up the experiment from ``start_time`` [s] and enter initialization mode."""
-        self._call("fmi2SetupExperiment", 0, 0.0, float(start_time), 0, 0.0)
+    def _start(self, start_time: float, tol: Optional[float] = None) -> None:
+        """fmi2SetupExperiment from ``start_time`` [s] (relative tolerance ``tol`` [1] if given), initialization mode."""
+        self._call("fmi2SetupExperiment", int(tol is not None), float(tol or 0.0), float(start_time), 0, 0.0)
         self._call("fmi2EnterInitializationMode")
 
     def _exit_initialization(self) -> None:

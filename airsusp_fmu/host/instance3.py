@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import ctypes
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -88,8 +88,8 @@ class FMU3Instance(FMUInstance):
             self.close()
             self._instantiate()
 
-    def _start(self, start_time: float) -> None:
-        self._call("fmi3EnterInitializationMode", False, 0.0, float(start_time), False, 0.0)
+    def _start(self, start_time: float, tol: Optional[float] = None) -> None:
+        self._call("fmi3EnterInitializationMode", tol is not None, float(tol or 0.0), float(start_time), False, 0.0)
 
     def _exit_initialization(self) -> None:
         self._call("fmi3ExitInitializationMode")

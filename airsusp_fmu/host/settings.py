@@ -72,6 +72,9 @@ SETTINGS: Dict[str, Tuple[Rule, str, str]] = {
     "step": (_POSITIVE, "s", "communication step"),
     "max_subdivisions": (integer_in(0, 30), "1", "times a discarded step may be halved"),
     "points": (integer_in(2, MAX_FREQUENCIES), "1", "FMU points per curve of a paper figure"),
+    "relative_tolerance": (rule("tolerance"), "1",
+                           "relative tolerance of the FMU's nonlinear sub-steps, given to fmi2SetupExperiment "
+                           "(None: the FMU's default, 1e-9 or 2e-10 with the orifice)"),
 }
 
 

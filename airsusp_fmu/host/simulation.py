@@ -25,7 +25,7 @@ before anything runs, as is a road that is not a road (:func:`as_road`).
 from __future__ import annotations
 
 import math
-from typing import Any, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -38,7 +38,7 @@ from ..physics.errors import InputError, ParameterError, Violation, format_numbe
 from .settings import result_size_violation, setting_violations, state_ranges
 from ..physics.rules import raise_all
 
-__all__ = ["simulate", "hermite_road", "grid_steps", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
+__all__ = ["simulate", "tolerance_violations", "hermite_road", "grid_steps", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
 
 #: the road classes of :mod:`airsusp_fmu.host.roads`, by name (what ``road`` may be)
 ROAD_CLASSES = tuple(dict.fromkeys(factory.__name__ for factory, _ in ROAD_KINDS.values()))
@@ -219,7 +219,8 @@ def _run_chunk(fmu: FMUInstance, road, t, w, slope, k: int, stop: int, h: float,
 @state_ranges
 def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = None, start_values: Any = None,
              outputs: Optional[Sequence[str]] = None, max_subdivisions: int = 8,
-             progress: bool = False, engine: Optional[str] = None) -> np.ndarray:
+             progress: bool = False, engine: Optional[str] = None,
+             relative_tolerance: Optional[float] = None) -> np.ndarray:
     """Drive ``fmu`` with a road (quarter-car) or an extension history (strut) from 0 to ``duration``.
 
     Parameters
@@ -248,6 +249,10 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         discards is then run again here, where it is halved from saved states. Model Exchange: fmpy's
         CVode with the right-hand side in C, the Python path's integration to rounding.
         ``"python"``: here. None (the default): the C engine where it builds, else here.
+    relative_tolerance : float [1], optional
+        Co-simulation: the relative tolerance of the FMU's nonlinear sub-steps, given to its
+        ``fmi2SetupExperiment`` (<<relative_tolerance>>); None (the default): the FMU's own. Refused for a
+        Model Exchange FMU, which the host's CVode integrates to :attr:`~airsusp_fmu.host.exchange.MEInstance.rtol`.
 
     Returns
     -------
@@ -280,8 +285,9 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     names_in = list(road_inputs(fmu))
     if step is None:
         step = road.default_step()
-    raise_all(setting_violations({"duration": duration, "step": step, "max_subdivisions": max_subdivisions},
-                                 allow_none=False), "simulate")
+    problems = setting_violations({"duration": duration, "step": step, "max_subdivisions": max_subdivisions},
+                                  allow_none=False)
+    raise_all(problems + tolerance_violations(fmu, relative_tolerance), "simulate")
     road.check_inputs(names_in)             # a CSV road names its columns: it must be this FMU's inputs
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
@@ -294,10 +300,11 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         if fmu.interface == "me":
             rows = _run_me(fmu, t, w, dw, values, names_in, outs, eng)
         else:
-            rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope, _bar(fmu, n, progress)) \
-                if eng is not None else None
+            rows = _run_c(eng, fmu, values, names_in, outs, h, w, slope, _bar(fmu, n, progress),
+                          relative_tolerance) if eng is not None else None
         if rows is None:
-            rows = _run_python(fmu, road, t, w, slope, h, values, names_in, outs, max_subdivisions, progress)
+            rows = _run_python(fmu, road, t, w, slope, h, values, names_in, outs, max_subdivisions, progress,
+                               relative_tolerance)
     except FMUError as exc:
         rows = exc.partial
         if rows is None:                # initialization failed: nothing ran
@@ -311,12 +318,13 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     return _result(t, w, dw, rows, names_in, outs)
 
 
-def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, bar=None) -> Optional[np.ndarray]:
+def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, bar=None,
+           relative_tolerance: Optional[float] = None) -> Optional[np.ndarray]:
     """The rows of a run in the C engine, None to run it here instead (a discarded step, halved here).
 
     The engine runs every step in one call: a progress ``bar`` shows that call begin and end."""
     try:
-        rows, done, status = eng.simulate(values, names_in, outs, h, w, slope)
+        rows, done, status = eng.simulate(values, names_in, outs, h, w, slope, relative_tolerance)
     finally:
         if bar is not None:
             bar.update(bar.total)
@@ -328,6 +336,17 @@ def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, ba
     exc = eng.error(h)
     exc.partial = rows if done > 0 else None   # None: initialization failed, nothing ran
     raise exc
+
+
+def tolerance_violations(fmu: FMUInstance, relative_tolerance: Optional[float]) -> List[Violation]:
+    """The problems of a run's ``relative_tolerance`` [1] on ``fmu``: its rule (None: the FMU's default), and a
+    Model Exchange FMU, whose integration is the host's (its CVode's tolerance is the instance's ``rtol``)."""
+    problems = setting_violations({"relative_tolerance": relative_tolerance})
+    if relative_tolerance is not None and fmu.interface == "me":
+        problems.append(Violation("relative_tolerance", relative_tolerance, "1",
+                                  f"co-simulation only: {fmu.name} runs as Model Exchange, integrated by CVode at "
+                                  f"its instance's rtol = {format_number(fmu.rtol)}"))
+    return problems
 
 
 def _run_me(fmu, t, w, dw, values, names_in, outs, eng=None) -> np.ndarray:
@@ -381,10 +400,10 @@ def hermite_road(t: np.ndarray, w: np.ndarray, dw: np.ndarray):
 
 
 def _run_python(fmu: FMUInstance, road, t, w, slope, h: float, values, names_in, outs, max_subdivisions: int,
-                progress: bool) -> np.ndarray:
+                progress: bool, relative_tolerance: Optional[float] = None) -> np.ndarray:
     """The rows of a run here, chunk by chunk; a failure raises with the rows so far in ``exc.partial``."""
     n = slope.size
-    fmu.initialize(values)
+    fmu.initialize(values, relative_tolerance=relative_tolerance)
     rows = np.full((n + 1, len(outs)), np.nan)
     fmu.set({names_in[0]: w[0], names_in[1]: slope[0]})
     rows[0] = fmu.get(outs)

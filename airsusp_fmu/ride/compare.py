@@ -210,27 +210,32 @@ RIDE_STEP = 1e-3
 
 
 def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
-             progress: bool = False, engine: Optional[str] = None, step: Optional[float] = None) -> RideMetrics:
+             progress: bool = False, engine: Optional[str] = None, step: Optional[float] = None,
+             relative_tolerance: Optional[float] = None) -> RideMetrics:
     """Drive a quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
 
     ``fmu``: an open FMU, or its path or model identifier (opened and closed here). ``step`` [s]: the
     communication step, default the road's own (``road.default_step()``) but at most :data:`RIDE_STEP`.
     ``engine``: where the run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C stepping
-    engine where it builds). Raises the driver's errors (an FMU that stops the run, bad start values) as
-    they are.
+    engine where it builds). ``relative_tolerance`` [1]: the FMU's nonlinear sub-step tolerance (as
+    :func:`~airsusp_fmu.host.simulation.simulate`; default the FMU's own). Raises the driver's errors (an FMU
+    that stops the run, bad start values) as they are.
     """
-    return ride_history(fmu, road, duration, start_values, progress, engine=engine, step=step)[1]
+    return ride_history(fmu, road, duration, start_values, progress, engine=engine, step=step,
+                        relative_tolerance=relative_tolerance)[1]
 
 
 def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str, Any]] = None,
                  progress: bool = False, outputs: Sequence[str] = (), engine: Optional[str] = None,
-                 step: Optional[float] = None) -> Tuple[Any, RideMetrics]:
+                 step: Optional[float] = None, relative_tolerance: Optional[float] = None
+                 ) -> Tuple[Any, RideMetrics]:
     """:func:`run_ride` with the time history it measured: ``(data, metrics)``, ``data`` the driver's
     structured array of the outputs the metrics need, then ``outputs``."""
     if isinstance(fmu, (str, os.PathLike)):
         from ..host.fmu import FMU
         with FMU(fmu) as opened:
-            return ride_history(opened, road, duration, start_values, progress, outputs, engine, step)
+            return ride_history(opened, road, duration, start_values, progress, outputs, engine, step,
+                                relative_tolerance)
     values = dict(start_values or {})
     # only the Real outputs the metrics need (lift-off follows from F_tyre: a total tyre load of 0)
     needed = [o for o in RIDE_OUTPUTS if o in fmu.outputs]
@@ -239,7 +244,7 @@ def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str,
         own = getattr(road, "default_step", None)
         step = min(own(), RIDE_STEP) if callable(own) else RIDE_STEP
     data = fmu.simulate(road, duration, step=step, start_values=values or None, outputs=needed, progress=progress,
-                        engine=engine)
+                        engine=engine, relative_tolerance=relative_tolerance)
     return data, ride_metrics(data, static_load=_static_load(fmu, values))
 
 

@@ -47,7 +47,7 @@ import numpy as np
 from ..host.engine import engine_violation, resolve_engine
 from ..host.instance import FMUInstance
 from ..host.locate import file_digest, resolve_fmu
-from ..host.simulation import road_inputs
+from ..host.simulation import road_inputs, tolerance_violations
 from .units import Outcome, Unit, collect, run_remote, run_unit
 from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map,
                         worker_pool)
@@ -83,6 +83,7 @@ class SweepTask:
     stiffness: bool = False
     max_periods: Optional[int] = None
     extrapolate: bool = False
+    relative_tolerance: Optional[float] = None
 
     def __post_init__(self) -> None:
         # None means the default (driver.md): for these two, the default's value, which every later step reads
@@ -94,7 +95,8 @@ class SweepTask:
     @property
     def settings(self) -> MeasureSettings:
         return MeasureSettings(amplitude=self.amplitude, steps_per_period=self.steps_per_period, tol=self.tol,
-                               max_periods=self.max_periods, extrapolate=bool(self.extrapolate))
+                               max_periods=self.max_periods, extrapolate=bool(self.extrapolate),
+                               relative_tolerance=self.relative_tolerance)
 
 
 @dataclass
@@ -136,6 +138,7 @@ def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation
     problems: List[Optional[Violation]] = list(setting_violations(
         {"amplitude": task.amplitude, "steps_per_period": task.steps_per_period, "tol": task.tol,
          "max_periods": task.max_periods}))
+    problems += tolerance_violations(fmu, task.relative_tolerance)
     if task.method not in METHODS:
         problems.append(Violation("method", task.method, "", " or ".join(repr(m) for m in METHODS)))
     problems += frequency_list(task.frequencies)[1]
@@ -147,7 +150,7 @@ def _task_key(task: SweepTask, fmu: FMUInstance) -> tuple:
     """What :func:`_task_problems` reads of a task, as its messages would show it (the variants of a batch share
     it: checked once; by repr and type, so that 1, 1.0 and True or 0.0 and -0.0 are checked each)."""
     settings = (task.amplitude, task.steps_per_period, task.tol, task.max_periods, task.method, task.output,
-                task.stiffness)
+                task.stiffness, task.relative_tolerance)
     return (id(fmu), id(task.frequencies)) + tuple((type(v).__name__, repr(v)) for v in settings)
 
 
@@ -434,7 +437,8 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
                 method: str = "stepped", output: Optional[str] = None, steps_per_period: Optional[int] = None,
                 tol: float = DEFAULT_TOL, labels: Optional[Sequence[str]] = None, jobs: Optional[int] = None,
                 client=None, fmu_dir=None, progress: bool = False, stiffness: bool = False,
-                errors: str = "raise", engine: Optional[str] = None, extrapolate: bool = False) -> SweepBatch:
+                errors: str = "raise", engine: Optional[str] = None, extrapolate: bool = False,
+                relative_tolerance: Optional[float] = None) -> SweepBatch:
     """Sweeps of one FMU over design variants x road amplitudes, in parallel.
 
     Parameters
@@ -453,6 +457,8 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
     extrapolate : bool
         As :func:`~airsusp_fmu.sweeps.sweep.sweep`: stop each frequency when the phasors extrapolated
         past the transient modes settle (lightly damped variants cost about what well-damped ones do).
+    relative_tolerance : float [1], optional
+        As :func:`~airsusp_fmu.sweeps.sweep.sweep`: the FMU's sub-step tolerance for every variant.
 
     Returns
     -------
@@ -478,7 +484,8 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
                 lab = (lab + " " if lab else "") + f"A = {a:g} m"
             tasks.append(SweepTask(fmu=fmu, frequencies=freqs, amplitude=a, method=method, start_values=v,
                                    output=output, steps_per_period=steps_per_period, tol=tol, label=lab,
-                                   stiffness=stiffness, extrapolate=extrapolate))
+                                   stiffness=stiffness, extrapolate=extrapolate,
+                                   relative_tolerance=relative_tolerance))
     return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
                       engine=engine)
 

@@ -124,7 +124,7 @@ def stepped_point(fmu: FMUInstance, frequency: float, spec: Optional[ResponseSpe
 
 
 def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: MeasureSettings) -> SteppedPoint:
-    fmu.initialize(start_values)
+    fmu.initialize(start_values, relative_tolerance=settings.relative_tolerance)
     T = 1.0 / f
     h = T / N
     theta = 2 * np.pi / N
@@ -283,7 +283,7 @@ def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: Mea
     def road_at(idx):  # exact samples of the periodic road at step indices
         return a * np.sin(2 * np.pi * np.outer(np.mod(idx, plan.M), plan.k) / plan.M + phases).sum(axis=1)
 
-    fmu.initialize(start_values)
+    fmu.initialize(start_values, relative_tolerance=settings.relative_tolerance)
     max_periods = settings.max_periods if settings.max_periods is not None else 20
     history, settle, converged, blocks_run = _multisine_run(fmu, spec, plan, road_at, kernels, settings.tol,
                                                             max_periods, progress)

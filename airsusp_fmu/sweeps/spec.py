@@ -51,7 +51,8 @@ class MeasureSettings:
     ``steps_per_period`` and ``max_periods`` None mean the method's default. ``extrapolate`` (stepped
     sine): also extrapolate each frequency's phasor sequence past its transient modes and stop when those
     limits settle (:func:`~airsusp_fmu.sweeps.phasors.settled`), so a lightly damped variant does not wait
-    for its transient to decay.
+    for its transient to decay. ``relative_tolerance`` [1]: given to the FMU's ``fmi2SetupExperiment`` at every
+    initialization (its nonlinear sub-steps meet it); None, the FMU's default.
     """
 
     amplitude: float = DEFAULT_AMPLITUDE
@@ -61,6 +62,7 @@ class MeasureSettings:
     min_periods: int = 3
     confirm: int = 2
     extrapolate: bool = False
+    relative_tolerance: Optional[float] = None
 
 
 def default_output(fmu: FMUInstance) -> str:

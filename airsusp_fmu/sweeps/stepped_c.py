@@ -69,6 +69,7 @@ def measure_stepped_c(fmu: FMUInstance, frequencies: Sequence[float], spec: Resp
     outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
     opts = {"amplitude": settings.amplitude, "tol": settings.tol, "min_periods": settings.min_periods,
             "confirm": settings.confirm, "extrapolate": settings.extrapolate,
+            "relative_tolerance": settings.relative_tolerance,
             "max_periods": settings.max_periods if settings.max_periods is not None else MAX_PERIODS}
     eng, kernels = engine_for(fmu), stepped_kernels(N)
     bar = None

@@ -48,7 +48,7 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
           output: Optional[str] = None, steps_per_period: Optional[int] = None, tol: float = DEFAULT_TOL,
           jobs: Optional[int] = None, client=None, fmu_dir=None, progress: bool = False, label: str = "",
           stiffness: bool = False, errors: str = "raise", engine: Optional[str] = None,
-          extrapolate: bool = False) -> SweepResult:
+          extrapolate: bool = False, relative_tolerance: Optional[float] = None) -> SweepResult:
     """Transmissibility (quarter-car FMU) or dynamic stiffness (strut FMU) over frequency.
 
     Parameters
@@ -103,6 +103,13 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         linear FMU's three modes) and stop as soon as those limits settle to ``tol`` (their
         change and its geometric tail: the settle estimate then reported). A lightly damped design
         then costs about what a well-damped one does; off by default (the waiting rule alone).
+    relative_tolerance : float [1], optional
+        The relative tolerance of the FMU's nonlinear sub-steps, given to its ``fmi2SetupExperiment``
+        (<<relative_tolerance>>); None (the default) leaves the FMU's own (1e-9, 2e-10 with the orifice).
+        A looser one is faster: the 60-frequency nonlinear BPR sweep takes about 0.6 times as long at
+        1e-6, its transmissibility moving by about 1e-7 relative (``benchmarks/engine_bench.py``
+        measures both), well inside the settle tolerance ``tol``. The linearized models' steps are exact
+        and do not use it.
 
     Returns
     -------
@@ -126,6 +133,7 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         frequencies = log_frequencies(fmin, fmax, n)
     task = SweepTask(fmu=fmu, frequencies=frequencies, amplitude=amplitude, method=method,
                      start_values=start_values, output=output, steps_per_period=steps_per_period, tol=tol,
-                     label=label, stiffness=stiffness, extrapolate=extrapolate)
+                     label=label, stiffness=stiffness, extrapolate=extrapolate,
+                     relative_tolerance=relative_tolerance)
     return run_sweeps([task], jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
                       engine=engine)[0]

@@ -222,7 +222,8 @@ static int eng_set_start(Engine *e, const EngStart *s) {
     return 0;
 }
 
-/* Reset (or instantiate), clear the log, set up the experiment from t = 0, apply the start values. */
+/* Reset (or instantiate), clear the log, set up the experiment from t = 0 (with the start's tolerance when it
+ * defines one), apply the start values. */
 int eng_initialize(Engine *e, const EngStart *start) {
     int st;
     e->failed_function = "";
@@ -231,8 +232,8 @@ int eng_initialize(Engine *e, const EngStart *start) {
     if (st)
         return st;
     eng_log_clear(e);
-    ENG_CHECK(e, e->setup_experiment(e->component, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment",
-              0.0, -1);
+    ENG_CHECK(e, e->setup_experiment(e->component, start->tolerance_defined ? fmi2True : fmi2False, start->tolerance,
+                                     0.0, fmi2False, 0.0), "fmi2SetupExperiment", 0.0, -1);
     ENG_CHECK(e, e->enter_init(e->component), "fmi2EnterInitializationMode", 0.0, -1);
     st = eng_set_start(e, start);
     if (st)

@@ -74,8 +74,11 @@ typedef struct {
     long failed_step;
 } Engine;
 
-/* start values by type, set between fmi2EnterInitializationMode and fmi2ExitInitializationMode */
+/* start values by type, set between fmi2EnterInitializationMode and fmi2ExitInitializationMode; and the relative
+   tolerance given to fmi2SetupExperiment when tolerance_defined */
 typedef struct {
+    int tolerance_defined;
+    double tolerance;
     size_t n_real;
     const fmi2ValueReference *vr_real;
     const double *real;

@@ -13,7 +13,7 @@ import atexit
 import ctypes
 import weakref
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -30,7 +30,7 @@ _u32p, _dp, _ip = ctypes.POINTER(ctypes.c_uint32), ctypes.POINTER(ctypes.c_doubl
 
 
 class _Start(ctypes.Structure):
-    _fields_ = [("n_real", ctypes.c_size_t), ("vr_real", _u32p), ("real", _dp),
+    _fields_ = [("tolerance_defined", ctypes.c_int), ("tolerance", ctypes.c_double), ("n_real", ctypes.c_size_t), ("vr_real", _u32p), ("real", _dp),
                 ("n_integer", ctypes.c_size_t), ("vr_integer", _u32p), ("integer", _ip),
                 ("n_boolean", ctypes.c_size_t), ("vr_boolean", _u32p), ("boolean", _ip),
                 ("n_string", ctypes.c_size_t), ("vr_string", _u32p), ("string", ctypes.POINTER(ctypes.c_char_p))]
@@ -162,8 +162,10 @@ class Engine:
             self.handle = None
 
     # ------------------------------------------------------------------ arguments
-    def start(self, values: Mapping[str, Any]) -> Tuple[_Start, List[Any]]:
-        """Checked start values as the engine's typed arrays (and the objects that keep them alive)."""
+    def start(self, values: Mapping[str, Any], relative_tolerance: Optional[float] = None
+              ) -> Tuple[_Start, List[Any]]:
+        """Checked start values as the engine's typed arrays (and the objects that keep them alive), with the
+        relative tolerance [1] for fmi2SetupExperiment when given."""
         groups: Dict[str, List[Tuple[int, Any]]] = {"Real": [], "Integer": [], "Boolean": [], "String": []}
         for name, value in values.items():
             var = self.fmu.variables[name]
@@ -173,6 +175,8 @@ class Engine:
                 "Boolean": (ctypes.c_int, lambda v: 1 if v else 0),
                 "String": (ctypes.c_char_p, lambda v: str(v).encode("utf-8"))}
         s, keep = _Start(), []
+        if relative_tolerance is not None:
+            s.tolerance_defined, s.tolerance = 1, float(relative_tolerance)
         for kind, items in groups.items():
             ctype, convert = conv[kind]
             vrs = _u32([vr for vr, _ in items])
@@ -273,7 +277,7 @@ class Engine:
         ``kernels``: shape (retries + 1, 5), Re and Im of P0 and P1 and PL at N, 2N, ... steps per period.
         """
         self._configure()
-        start, keep_s = self.start(values)
+        start, keep_s = self.start(values, settings.get("relative_tolerance"))
         io, _, keep_io = self.io(inputs, outputs)
         f = np.ascontiguousarray(frequencies, dtype=float)
         k = np.ascontiguousarray(kernels, dtype=float)
@@ -287,10 +291,12 @@ class Engine:
         return pts, int(done)
 
     def simulate(self, values: Mapping[str, Any], inputs: Sequence[str], outputs: Sequence[str], h: float,
-                 w: np.ndarray, slope: np.ndarray) -> Tuple[np.ndarray, int, int]:
-        """A run over the sampled road: (rows in the order of ``outputs``, rows done, status)."""
+                 w: np.ndarray, slope: np.ndarray, relative_tolerance: Optional[float] = None
+                 ) -> Tuple[np.ndarray, int, int]:
+        """A run over the sampled road: (rows in the order of ``outputs``, rows done, status); ``relative_tolerance``
+        [1] for fmi2SetupExperiment when given."""
         self._configure()
-        start, keep_s = self.start(values)
+        start, keep_s = self.start(values, relative_tolerance)
         io, order, keep_io = self.io(inputs, outputs)
         w, slope = np.ascontiguousarray(w, dtype=float), np.ascontiguousarray(slope, dtype=float)
         n = slope.size
