@@ -9,17 +9,21 @@
 2. **A 60-frequency 0.1-10 Hz BPR sweep, native, in this process** (``sweep(..., jobs=1)``), engine c
    against python, linearized and nonlinear; best of ``--repeat``. Target: at most 30 ms. Beside it, the
    floor: a bare C loop doing that sweep's own FMI calls (each frequency from fmi2Reset, the periods the
-   sweep needed), i.e. what the FMU's fmi2DoStep costs for those steps, which no driver can go below.
+   sweep needed), i.e. what the FMU's fmi2DoStep costs for those steps, which no driver can go below. Then
+   the nonlinear sweep at ``relative_tolerance = --loose`` (default 1e-6, given to fmi2SetupExperiment): its
+   time against the default tolerance's and how far its transmissibility moved.
 3. **Design space**: ``sweep_batch`` of native linearized BPR (R and V_D0 x0.5 to x2) and FAV (R and V_A0
    x0.5 to x2) quarter-cars, ``--variants`` in all (default 10,000, half each) x 30 frequencies on 2
    processes; and ``--nonlinear`` (default 1,000) BPR variants with the ISO 6358 orifice at 10 mm (C and
    V_D0 x0.5 to x2). Baseline: the Python path on a 1 % sample, scaled. Targets: under 60 s and 120 s.
+   The orifice variants run again at ``relative_tolerance = --loose``: the time, and how far each moved.
 4. **A 10 s ride run of the native two-mass BPR car at 1 kHz output** (``FMU.simulate``) with both
    engines, and the engine's own C run alone. Target: under 20 ms.
 5. **Settling and damping**: the design R and R x0.05, x20 (lightly damped), waiting against
    ``extrapolate=True``. Target: a lightly damped variant at most 3x the design's cost.
 
-Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonlinear N] [--skip-design]``.
+Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonlinear N] [--loose TOL]
+[--skip-design]``.
 """
 from __future__ import annotations
 
@@ -44,6 +48,7 @@ from airsusp_fmu.export.native import native_path  # noqa: E402
 from airsusp_fmu.host import roads  # noqa: E402
 from airsusp_fmu.host.engine import engine_for  # noqa: E402
 from airsusp_fmu.host.fmu import FMU  # noqa: E402
+from airsusp_fmu.host.settings import DEFAULT_TOL  # noqa: E402
 from airsusp_fmu.host.locate import extract  # noqa: E402
 from airsusp_fmu.sweeps.batch import sweep_batch  # noqa: E402
 from airsusp_fmu.sweeps.measure import MeasureSettings, measure, response_spec  # noqa: E402
@@ -63,12 +68,12 @@ typedef int (*r_t)(void *, const unsigned *, size_t, double *);
 typedef int (*ds_t)(void *, double, double, int);
 struct cb { void *l, *a, *f, *s, *e; };
 static double now(void) { struct timespec ts; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
-/* usage: loop <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized>, then lines
+/* usage: loop <binary> <guid> <vr u> <vr du> <vr z> <vr v> <vr linearized> <linearized> [tolerance], then lines
    "<frequency [Hz]> <periods> <N>" on stdin: for each, fmi2Reset, initialization, and periods x N steps of a 1 cm
    sine at h = 1 / (f N) (the road precomputed per frequency, as the engine does); prints the CPU time of it all */
 int main(int argc, char **argv) {
     void *h = dlopen(argv[1], RTLD_NOW);
-    if (!h || argc != 9) { printf("cannot load\n"); return 2; }
+    if (!h || argc < 9) { printf("cannot load\n"); return 2; }
     inst_t inst = (inst_t)dlsym(h, "fmi2Instantiate");
     setup_t setup = (setup_t)dlsym(h, "fmi2SetupExperiment");
     c_t enter = (c_t)dlsym(h, "fmi2EnterInitializationMode"), leave = (c_t)dlsym(h, "fmi2ExitInitializationMode");
@@ -80,6 +85,7 @@ int main(int argc, char **argv) {
     unsigned vin[2] = {(unsigned)atoi(argv[3]), (unsigned)atoi(argv[4])};
     unsigned vout[2] = {(unsigned)atoi(argv[5]), (unsigned)atoi(argv[6])}, vl = (unsigned)atoi(argv[7]);
     int lin = atoi(argv[8]), N, periods, k;
+    double tol = argc > 9 ? atof(argv[9]) : 0.0; /* fmi2SetupExperiment's, when given */
     double f, in[2], out[2], acc = 0.0, t0, *road = NULL;
     long steps = 0;
     void *c = inst("bench", 1, argv[2], "", &cb, 0, 0);
@@ -91,7 +97,7 @@ int main(int argc, char **argv) {
         if (!(road = malloc(sizeof(double) * (size_t)(N + 1)))) { printf("out of memory\n"); return 2; }
         for (k = 0; k <= N; k++) road[k] = 0.01 * sin(2 * M_PI * k / N);
         reset(c);
-        setup(c, 0, 0.0, 0.0, 0, 0.0);
+        setup(c, tol > 0.0, tol, 0.0, 0, 0.0);
         enter(c);
         setb(c, &vl, 1, &lin);
         leave(c);
@@ -158,13 +164,14 @@ def _bare_program(tmp: Path, cc: str) -> Path:
     return exe
 
 
-def _bare_arguments(path: Path, linearized: bool) -> list:
-    """The bare programs' arguments before the last: the FMU's binary, GUID, value references, linearized."""
+def _bare_arguments(path: Path, linearized: bool, tolerance=None) -> list:
+    """The bare programs' arguments: the FMU's binary, GUID, value references, linearized, the tolerance if any."""
     with FMU(path) as fmu:
         vr = {n: v.valueReference for n, v in fmu.variables.items()}
         so = Path(extract(path)) / "binaries" / "linux64" / f"{fmu.name}.so"
         guid = fmu.model_description.guid
-    return [str(so), guid, *(str(vr[n]) for n in ("u", "du", "z", "v", "linearized")), "1" if linearized else "0"]
+    return [str(so), guid, *(str(vr[n]) for n in ("u", "du", "z", "v", "linearized")), "1" if linearized else "0",
+            *([repr(float(tolerance))] if tolerance is not None else [])]
 
 
 def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -> float:
@@ -173,22 +180,23 @@ def bare_loop_us(path: Path, linearized: bool, steps: int, tmp: Path, cc: str) -
     return _bare_run(path, linearized, plan, tmp, cc, steps // 64 * 64) * 1e3 / (steps // 64 * 64)
 
 
-def _bare_run(path: Path, linearized: bool, plan: str, tmp: Path, cc: str, steps: int) -> float:
+def _bare_run(path: Path, linearized: bool, plan: str, tmp: Path, cc: str, steps: int, tolerance=None) -> float:
     """CPU time [ms] of the bare C loop over ``plan`` (lines "frequency periods N"), which makes ``steps`` steps."""
     exe = _bare_program(tmp, cc)
-    out = subprocess.run([str(exe), *_bare_arguments(path, linearized)], input=plan, capture_output=True, text=True,
+    out = subprocess.run([str(exe), *_bare_arguments(path, linearized, tolerance)], input=plan, capture_output=True, text=True,
                          check=True)
     fields = out.stdout.split()
     assert fields[0] == "bare_ms" and int(fields[2]) == steps, out.stdout
     return float(fields[1])
 
 
-def bare_sweep_ms(path: Path, linearized: bool, result, tmp: Path, cc: str) -> float:
+def bare_sweep_ms(path: Path, linearized: bool, result, tmp: Path, cc: str, tolerance=None) -> float:
     """CPU time [ms] of a bare C loop doing the FMI calls of ``result``'s stepped sine (each frequency from
     fmi2Reset, its periods x steps per period): what the FMU's own doStep costs, below which no driver goes."""
     plan = "".join(f"{float(f)!r} {int(p)} {int(n)}\n" for f, p, n in zip(result.frequency_hz, result.periods,
                                                                             result.steps_per_period))
-    return _bare_run(path, linearized, plan, tmp, cc, int(np.sum(result.periods * result.steps_per_period)))
+    return _bare_run(path, linearized, plan, tmp, cc, int(np.sum(result.periods * result.steps_per_period)),
+                     tolerance)
 
 
 def per_step(folder: Path, repeat: int) -> None:
@@ -214,26 +222,36 @@ def per_step(folder: Path, repeat: int) -> None:
 
 
 # ---------------------------------------------------------------------- 2. a 60-frequency sweep
-def sweep60(folder: Path, repeat: int) -> None:
+def sweep60(folder: Path, repeat: int, loose: float) -> None:
     path = native_path(folder, "BPRQuarterCar")
     cc = shutil.which("gcc") or shutil.which("cc")
     print("\n2. 60-frequency 0.1-10 Hz sweep of the native BPRQuarterCar in this process (jobs=1), best of "
-          f"{repeat} [ms]; floor: a bare C loop of the sweep's own FMI calls (its periods at 64 steps per period)")
+          f"{repeat} [ms]; floor: a bare C loop of the sweep's own FMI calls (its periods at 64 steps per period); "
+          f"last, the nonlinear model at relative_tolerance = {loose:g} (fmi2SetupExperiment) against its default")
     with tempfile.TemporaryDirectory(prefix="airsusp_engine_bench_") as tmp:
-        for lin in (True, False):
-            t = {e: best(lambda: sweep(path, fmin=0.1, fmax=10.0, n=60, jobs=1, engine=e,
+        default = None
+        for lin, tol in ((True, None), (False, None), (False, loose)):
+            t = {e: best(lambda: sweep(path, fmin=0.1, fmax=10.0, n=60, jobs=1, engine=e, relative_tolerance=tol,
                                        start_values={"linearized": lin}), repeat if e == "c" else 1)
                  for e in ("c", "python")}
             result = t["c"][1]
-            floor = min(bare_sweep_ms(path, lin, result, Path(tmp), cc) for _ in range(repeat))
+            floor = min(bare_sweep_ms(path, lin, result, Path(tmp), cc, tol) for _ in range(repeat))
             dev = np.max(np.abs(result.response - t["python"][1].response) / np.abs(t["python"][1].response))
-            print(f"   {'linear' if lin else 'nonlinear':<10} engine c {t['c'][0] * 1e3:7.1f} wall "
+            label = "linear" if lin else ("nonlinear" if tol is None else f"nl {tol:g}")
+            print(f"   {label:<10} engine c {t['c'][0] * 1e3:7.1f} wall "
                   f"{t['c'][2] * 1e3:7.1f} CPU   python {t['python'][0] * 1e3:7.1f} wall {t['python'][2] * 1e3:7.1f} "
                   f"CPU   ({t['python'][2] / t['c'][2]:.1f}x CPU; largest difference {dev:.1e} relative; target c <= "
                   f"30 ms)", flush=True)
             print(f"   {'':<10} floor: bare C loop {floor:7.1f} CPU for the same {int(np.sum(result.periods))} periods "
                   f"({int(np.sum(result.periods * result.steps_per_period))} steps; engine c / bare "
                   f"{t['c'][2] * 1e3 / floor:.2f}x)", flush=True)
+            if not lin and tol is None:
+                default = (result, t["c"][2])
+            elif not lin:
+                change = moved(default[0], result)
+                print(f"   {'':<10} against the default tolerance: {t['c'][2] / default[1]:.2f}x its CPU time, the "
+                      f"transmissibility moved by at most {np.max(change, initial=0.0):.1e} relative where both "
+                      f"settled, against tol = {DEFAULT_TOL:g}", flush=True)
 
 
 # ---------------------------------------------------------------------- 3. design space
@@ -252,7 +270,7 @@ def grid(n: int, a: str, b: str, base) -> list:
     return out[:n]
 
 
-def design(folder: Path, variants: int, nonlinear: int) -> None:
+def design(folder: Path, variants: int, nonlinear: int, loose: float) -> None:
     print(f"\n3. design space: sweep_batch x 30 frequencies (0.1-10 Hz) on 2 processes, engine c; baseline: "
           f"the Python path on 1 % of the variants, scaled [s]")
     plans = [("BPRQuarterCar", "R", "V_D0", {}, variants // 2, 60.0),
@@ -278,6 +296,27 @@ def design(folder: Path, variants: int, nonlinear: int) -> None:
               f"on 2 cores", flush=True)
         print(f"   {'':<44} {'':6} extrapolate=True: {tx:7.1f} wall {cx:7.1f} CPU; {len(resx.failed)} failed",
               flush=True)
+        if extra:
+            loose_run(path, vs, res, loose)
+
+
+def moved(default, loose) -> np.ndarray:
+    """Relative change of the response [1] from ``default`` to ``loose`` (two SweepResults) at each frequency that
+    settled in both."""
+    both = np.asarray(default.converged) & np.asarray(loose.converged)
+    return (np.abs(loose.response - default.response) / np.abs(default.response))[both]
+
+
+def loose_run(path: Path, vs: list, res, loose: float) -> None:
+    """The nonlinear variants again at ``relative_tolerance = loose``: the time, and how far each variant's
+    transmissibility moved from the default tolerance's where both settled (against the settle tolerance)."""
+    tl, resl, cl = best(lambda: sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record",
+                                            relative_tolerance=loose), 1)
+    change = np.concatenate([moved(a, b) for a, b in zip(res, resl)] or [np.zeros(0)])
+    print(f"   {'':<44} {'':6} relative_tolerance={loose:g}: {tl:7.1f} wall {cl:7.1f} CPU; {len(resl.failed)} failed; "
+          f"the transmissibility moved by at most {np.max(change, initial=0.0):.1e} relative (median "
+          f"{np.median(change) if change.size else 0.0:.1e}) where both settled, against tol = {DEFAULT_TOL:g}",
+          flush=True)
 
 
 # ---------------------------------------------------------------------- 4. a ride run
@@ -326,16 +365,18 @@ def main() -> int:
     ap.add_argument("--variants", type=int, default=10000, help="linearized design variants, BPR and FAV (10000)")
     ap.add_argument("--nonlinear", type=int, default=1000, help="nonlinear orifice BPR variants (1000)")
     ap.add_argument("--skip-design", action="store_true", help="skip part 3")
+    ap.add_argument("--loose", type=float, default=1e-6,
+                    help="the looser relative_tolerance parts 2 and 3 also run the nonlinear models at (1e-6)")
     args = ap.parse_args()
     folder = args.fmu_dir or ROOT / "build" / "fmus"
     if not native_path(folder, "BPRQuarterCar2").is_file():
         build_all(folder, quiet=True, kind="all")
     per_step(folder, args.repeat)
-    sweep60(folder, args.repeat)
+    sweep60(folder, args.repeat, args.loose)
     ride(folder, args.repeat)
     settling(folder, args.repeat)
     if not args.skip_design:
-        design(folder, args.variants, args.nonlinear)
+        design(folder, args.variants, args.nonlinear, args.loose)
     return 0
 
 
