@@ -10,12 +10,14 @@ import ctypes
 import math
 import re
 import struct
+import zipfile
+from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi2 import fmi2Real
 
-from airsusp_fmu.export.build import BuildError, check_pythonfmu_version
+from airsusp_fmu.export.build import BuildError, _model_guid, check_pythonfmu_version
 from airsusp_fmu.export.common import include_dir
 from airsusp_fmu.physics import FAVParams, Strut
 
@@ -248,6 +250,30 @@ def test_model_exchange_instantiation_is_refused_with_a_message(fmu_paths):
         assert "co-simulation only" in f.errors()[-1]
 
 
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("given", ["{not-its-guid-50%}", None, "the other kind's"])
+def test_a_wrong_guid_is_refused_naming_the_given_and_the_fmus_own(fmu_paths, kind, given):
+    # pythonfmu's library does not compare the GUID: a host that mixed up two FMUs (here also the two kinds of
+    # one model, whose interfaces agree but whose GUIDs differ) got an instance of the wrong one from the
+    # pythonfmu kind; both kinds now refuse it with the same message, with the FMU's resources at hand
+    path = fmu_of(fmu_paths, kind, "BPRQuarterCar")
+    if given == "the other kind's":
+        given = read_model_description(str(fmu_of(fmu_paths, KINDS[1 - KINDS.index(kind)], "BPRQuarterCar"))).guid
+    with RawInstance(path) as f:                                 # its own GUID is taken
+        resources = (Path(f.binary.unzipdir) / "resources").as_uri().encode()
+        seen = len(f.messages)
+        comp = f.dll.fmi2Instantiate(b"car1", 1, given.encode() if given else None, resources,
+                                     ctypes.byref(f.callbacks), 0, 0)  # fmi2CoSimulation
+        assert not comp
+        shown = f'"{given}"' if given else "NULL"
+        own = read_model_description(str(path)).guid
+        assert [(m.status, m.category, printf_formatted(m.text)) for m in f.messages[seen:]] == [
+            (ERROR, "logStatusError", f'BPRQuarterCar was given fmuGUID = {shown}, which is not its own GUID '
+                                      f'"{own}" (the guid of its modelDescription.xml)')]
+        f.initialize()                                           # the instance it has is untouched
+        assert f.do_step(0.0, 0.01) == OK
+
+
 # ----------------------------------------------------------------------------- logging
 def test_debug_logging_forwards_messages_by_category_with_their_status(fmu_paths):
     with RawInstance(fmu_paths["BPRStrut"], logging=False) as f:
@@ -303,3 +329,18 @@ def test_build_refuses_another_pythonfmu_in_one_line(version):
     msg = str(err.value)
     assert "\n" not in msg and f"pythonfmu {version} found" in msg and "pythonfmu==0.7.0" in msg
     check_pythonfmu_version("0.7.0")
+
+
+@pytest.mark.parametrize("guid", [None, "", "{guid-\u00e9}"])
+def test_build_refuses_a_guid_the_status_layer_cannot_hold(tmp_path, guid):
+    # the status layer is compiled with the FMU's GUID in it: without a usable one it could not check fmuGUID
+    fmu = tmp_path / "X.fmu"
+    attribute = "" if guid is None else f' guid="{guid}"'
+    with zipfile.ZipFile(fmu, "w") as z:
+        z.writestr("modelDescription.xml", f'<fmiModelDescription fmiVersion="2.0" modelName="X"{attribute}/>')
+    with pytest.raises(BuildError) as err:
+        _model_guid(fmu)
+    assert "\n" not in str(err.value) and str(err.value).startswith("X.fmu: the modelDescription.xml has guid = ")
+    with zipfile.ZipFile(fmu, "w") as z:
+        z.writestr("modelDescription.xml", '<fmiModelDescription fmiVersion="2.0" guid="{a-b}"/>')
+    assert _model_guid(fmu) == "{a-b}"

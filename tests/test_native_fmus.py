@@ -28,7 +28,7 @@ import pytest
 from fmpy import extract, read_model_description
 
 from airsusp_fmu.catalog import FMU_NAMES
-from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, RawInstance, printf_formatted
+from airsusp_fmu.compliance.raw import ERROR, OK, WARNING, RawInstance
 from airsusp_fmu.export import native as native_build
 from airsusp_fmu.export import objects
 from airsusp_fmu.export.native import WIN64_CC, native_path
@@ -521,34 +521,6 @@ def test_state_get_set_serialize_is_bit_identical(fmu_dir, name, linearized):
     assert other.free_state(restored) == OK
     m.free()
     other.free()
-
-
-def _instantiate_messages(unzipped, identifier, guid):
-    """fmi2Instantiate of the unzipped FMU with ``guid`` (bytes or None), straight through ctypes: the instance
-    pointer and the messages as a printf-style logger shows them."""
-    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-    lib = ctypes.CDLL(str(unzipped / "binaries" / "linux64" / f"{identifier}.so"))
-    lib.fmi2Instantiate.restype = ctypes.c_void_p
-    lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
-                                    ctypes.POINTER(fmi2CallbackFunctions), ctypes.c_int, ctypes.c_int]
-    messages = []
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, message:
-                                       messages.append(printf_formatted(message.decode())))
-    instance = lib.fmi2Instantiate(b"car1", 1, guid, b"file:///tmp", ctypes.byref(cb), 0, 0)  # fmi2CoSimulation
-    return instance, messages
-
-
-@pytest.mark.parametrize("given", [b"{not-its-guid-50%}", None])
-def test_a_wrong_guid_is_refused_naming_the_given_and_the_fmus_own(fmu_dir, tmp_path, given):
-    fmu = native_path(fmu_dir, "BPRQuarterCar")
-    unzipped = Path(extract(str(fmu), unzipdir=str(tmp_path)))
-    instance, messages = _instantiate_messages(unzipped, "BPRQuarterCar", given)
-    shown = f'"{given.decode()}"' if given else "NULL"
-    own = read_model_description(str(fmu)).guid
-    assert instance is None
-    assert messages == [f'BPRQuarterCar was given fmuGUID = {shown}, which is not its own GUID "{own}" '
-                        "(the guid of its modelDescription.xml)"]
 
 
 def test_reset_gives_the_fresh_run_again(fmu_dir):

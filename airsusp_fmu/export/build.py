@@ -15,6 +15,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 from typing import Dict, Iterable, List, Optional
@@ -69,21 +70,44 @@ def check_pythonfmu_version(version: Optional[str] = None) -> None:
                          f"{PYTHONFMU_VERSION}'s native library: pip install pythonfmu=={PYTHONFMU_VERSION}")
 
 
-def _compile_status_layer(work: Path) -> Path:
-    """Compile the native status layer (``fmu_src/pythonfmu/status_shim.c``) for this platform.
+def _status_layer_compiler() -> str:
+    """The C compiler of the status layer, once pythonfmu's version is checked: both before any FMU is built."""
+    check_pythonfmu_version()
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise BuildError("a C compiler (cc or gcc, or $CC) is needed to build the FMU status layer")
+    return cc
+
+
+def _c_literal(text: str) -> str:
+    """``text`` as a C string literal (a ``-D`` value)."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _model_guid(fmu: Path) -> str:
+    """The guid of the modelDescription.xml in ``fmu``; BuildError (one line) when there is none, or one the
+    status layer cannot hold as a C string literal of printable ASCII."""
+    with zipfile.ZipFile(fmu) as z:
+        guid = ET.fromstring(z.read("modelDescription.xml")).get("guid")
+    if not guid or not (guid.isascii() and guid.isprintable()):
+        raise BuildError(f"{fmu.name}: the modelDescription.xml has guid = {guid!r}; the status layer compiles the "
+                         f"GUID in to check fmuGUID against and needs one of printable ASCII")
+    return guid
+
+
+def _compile_status_layer(cc: str, work: Path, identifier: str, guid: str) -> Path:
+    """Compile the native status layer (``fmu_src/pythonfmu/status_shim.c``) for this platform and one FMU: its
+    model ``identifier`` and ``guid`` go into the binary, so that fmi2Instantiate refuses another GUID.
 
     Warnings are errors only when the environment variable ``AIRSUSP_FMU_WERROR`` is 1 (tests, CI):
     a newer compiler's new warning must not break a user's build.
     """
-    check_pythonfmu_version()
     src = slave_dir() / "status_shim.c"
-    out = work / "status_shim.so"
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        raise BuildError("a C compiler (cc or gcc, or $CC) is needed to build the FMU status layer")
+    out = work / f"{identifier}.so"
     strict = ["-Wextra", "-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", *strict, "-I", str(include_dir()), "-o", str(out), str(src),
-           "-ldl", "-lm"]
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", *strict, "-I", str(include_dir()),
+           f"-DAIRSUSP_GUID={_c_literal(guid)}", f"-DAIRSUSP_MODEL_IDENTIFIER={_c_literal(identifier)}",
+           "-o", str(out), str(src), "-ldl", "-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise BuildError(f"compiling {src.name} failed:\n{' '.join(cmd)}\n{res.stderr}")
@@ -162,18 +186,26 @@ def _rewrite_binaries(fmu: Path, name: str, shim: Path, extra: Dict[str, bytes])
     tmp.replace(fmu)
 
 
-def build_one(name: str, out: Path, staged: Path, shim: Path) -> Path:
+def build_one(name: str, out: Path, staged: Path, cc: str) -> Path:
+    """Build the pythonfmu FMU ``name`` into ``out`` from the ``staged`` resources, its status layer compiled
+    with ``cc`` (:func:`_status_layer_compiler`)."""
     from pythonfmu.builder import FmuBuilder
 
     script = staged / f"{name}.py"
-    fmu = FmuBuilder.build_FMU(
-        script, dest=out,
-        project_files=[*(staged / f"{m}.py" for m in _PRIVATE_FILES), staged / _PRIVATE_PACKAGE],
-        needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-        canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
-    )
-    _rewrite_binaries(Path(fmu), name, shim, fmu_docs.fmu_files(load_slave(name, staged, "doc"), "python"))
-    return Path(fmu)
+    # made beside its place and moved there once complete: the status layer is compiled after pythonfmu has
+    # written the archive (it holds the GUID pythonfmu drew), and a failed compile must not leave pythonfmu's
+    # archive, without the layer, where a host would take it for the FMU
+    with tempfile.TemporaryDirectory(prefix=f".{name}_", dir=out) as work:
+        work = Path(work)
+        fmu = Path(FmuBuilder.build_FMU(
+            script, dest=work,
+            project_files=[*(staged / f"{m}.py" for m in _PRIVATE_FILES), staged / _PRIVATE_PACKAGE],
+            needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+            canHandleVariableCommunicationStepSize=True, canInterpolateInputs=False,
+        ))
+        shim = _compile_status_layer(cc, work, name, _model_guid(fmu))
+        _rewrite_binaries(fmu, name, shim, fmu_docs.fmu_files(load_slave(name, staged, "doc"), "python"))
+        return fmu.replace(out / fmu.name)
 
 
 #: which FMUs build_all makes: the pythonfmu kind, the native kind, or both
@@ -229,9 +261,9 @@ def build_all(out: Path = DEFAULT_OUT, names: Iterable[str] = FMU_NAMES, check: 
         return built
     with tempfile.TemporaryDirectory(prefix="airsusp_build_") as tmp:
         tmp = Path(tmp)
+        cc = _status_layer_compiler()
         staged = stage(tmp / "stage")
-        shim = _compile_status_layer(tmp)
-        return build_each(names, lambda name: build_one(name, out, staged, shim), check, quiet)
+        return build_each(names, lambda name: build_one(name, out, staged, cc), check, quiet)
 
 
 def main(argv: Optional[List[str]] = None) -> int:

@@ -161,18 +161,10 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 /* Why fmi2Instantiate refuses its arguments, into text[n]; "" when it takes them. The GUID given and the FMU's
    own are both shown, each named, so that neither reads as the other. */
 static void instantiate_problem(fmi2Type type, fmi2String guid, char *text, size_t n) {
-    char given[AIRSUSP_TEXT];
-    if (type != fmi2CoSimulation && type != fmi2ModelExchange) {
+    if (type != fmi2CoSimulation && type != fmi2ModelExchange)
         snprintf(text, n, FMI2MSG_FMU_TYPE, AIRSUSP_MODEL_IDENTIFIER);
-    } else if (!guid || strcmp(guid, AIRSUSP_GUID) != 0) {
-        if (guid)
-            snprintf(given, sizeof given, "\"%s\"", guid);
-        else
-            snprintf(given, sizeof given, "NULL");
-        snprintf(text, n, FMI2MSG_GUID, AIRSUSP_MODEL_IDENTIFIER, given, AIRSUSP_GUID);
-    } else {
+    else if (!fmi2msg_guid_problem(text, n, AIRSUSP_MODEL_IDENTIFIER, guid, AIRSUSP_GUID))
         text[0] = '\0';
-    }
 }
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,

@@ -6,8 +6,8 @@
  * message whichever kind it loaded (tests/test_misuse_messages.py compares them letter for
  * letter). A call the state machine does not allow is worded by fmi2sm_refusal
  * (fmi2_state_machine.h). With the texts live the checks they report, so both kinds check alike:
- * how far a step may start from the instance's time, the log categories, and numbers shown as
- * Python's repr shows them (as the model's messages do). The header of a serialized FMU state and
+ * how far a step may start from the instance's time, the log categories, the GUID fmi2Instantiate
+ * is given, and numbers shown as Python's repr shows them (as the model's messages do). The header of a serialized FMU state and
  * its checks are airsusp_state.h's, shared the same way.
  *
  * Every message is fmi2Error, except FMI2MSG_STATUS_KIND (fmi2Discard). C99, no FMI types.
@@ -36,10 +36,11 @@
 #define FMI2MSG_CATEGORIES "logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, logAll"
 #define FMI2MSG_CATEGORY \
     "fmi2SetDebugLogging: categories[%lu] = \"%s\" is not a log category of this FMU (" FMI2MSG_CATEGORIES ")"
-/* fmi2Instantiate of the native kind (the model identifier first): an fmuType it does not have; a GUID that
-   is not its own (the one given, quoted or NULL, then its own) */
+/* fmi2Instantiate of the native kind (the model identifier first): an fmuType it does not have */
 #define FMI2MSG_FMU_TYPE \
     "%s has co-simulation and Model Exchange: fmi2Type must be fmi2CoSimulation or fmi2ModelExchange"
+/* fmi2Instantiate of either kind (the model identifier first): a GUID that is not its own (the one given,
+   quoted or NULL, then its own); fmi2msg_guid_problem checks and words it */
 #define FMI2MSG_GUID \
     "%s was given fmuGUID = %s, which is not its own GUID \"%s\" (the guid of its modelDescription.xml)"
 /* a pointer argument the call cannot do without: the function, then one of the FMI2MSG_NULL_* */
@@ -136,6 +137,21 @@ static inline void fmi2msg_step_time(char *out, size_t n, double t, double now) 
     fmi2msg_repr(now, b, sizeof b);
     fmi2msg_repr(fmi2msg_time_tolerance(now), tol, sizeof tol);
     snprintf(out, n, FMI2MSG_STEP_TIME, a, b, tol);
+}
+
+/* Is `guid`, as a host gave it to fmi2Instantiate (NULL too), not the FMU's `own`? Then 1 and FMI2MSG_GUID into
+   out[n]. A host that mixes up two FMUs (or the two kinds of one) would otherwise run a model whose
+   variables are not the ones its modelDescription.xml told it of. */
+static inline int fmi2msg_guid_problem(char *out, size_t n, const char *identifier, const char *guid,
+                                       const char *own) {
+    char given[1024];
+    if (guid && strcmp(guid, own) == 0) return 0;
+    if (guid)
+        snprintf(given, sizeof given, "\"%s\"", guid);
+    else
+        snprintf(given, sizeof given, "NULL");
+    snprintf(out, n, FMI2MSG_GUID, identifier, given, own);
+    return 1;
 }
 
 /* Is `category` one of FMI2MSG_CATEGORIES? */

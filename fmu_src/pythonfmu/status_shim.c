@@ -23,6 +23,7 @@
  *   machine state, time, a hash of the GUID, FNV-1a checksum), so bytes that are
  *   not a state of this FMU are refused here with fmi2Error;
  * - the status inquiries (fmi2Get*Status), which pythonfmu does not answer;
+ * - fmi2Instantiate refuses a GUID that is not the FMU's own, which pythonfmu does not check;
  * - a NULL component is refused by every function.
  *
  * Every refusal is worded from the table both kinds share (fmi2_messages.h).
@@ -49,6 +50,14 @@
 
 #define EXPORT FMI2_Export
 #define MAX_CATEGORIES 32
+
+/* The FMU's own GUID and model identifier, as its modelDescription.xml has them, for fmi2Instantiate to
+   refuse another GUID. pythonfmu draws the GUID when it builds the FMU, so the build compiles this layer
+   for each FMU with both defined as C string literals (airsusp_fmu/export/build.py). Compiled in, they are
+   known whatever fmuResourceLocation a host gives and with no file to find and parse. */
+#if !defined(AIRSUSP_GUID) || !defined(AIRSUSP_MODEL_IDENTIFIER)
+#error "AIRSUSP_GUID and AIRSUSP_MODEL_IDENTIFIER (the FMU's, as C string literals) must be defined"
+#endif
 
 typedef struct {
     void *inner;
@@ -334,12 +343,18 @@ EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                                      const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                                      fmi2Boolean loggingOn) {
-    char err[4600];
+    char err[4600], wrong_guid[2048];
     if (!functions) return NULL;
-    const char *problem = !name ? "instanceName is NULL" : !guid ? "fmuGUID is NULL"
-                          : !resources ? "fmuResourceLocation is NULL"
+    const char *problem = !name ? "instanceName is NULL"
                           : type != fmi2CoSimulation ? "this FMU implements co-simulation only (fmuType must be "
                                                        "fmi2CoSimulation)" : NULL;
+    /* checked after the type, as the native kind does, and worded as it words it (without "fmi2Instantiate: ") */
+    if (!problem && fmi2msg_guid_problem(wrong_guid, sizeof wrong_guid, AIRSUSP_MODEL_IDENTIFIER, guid,
+                                         AIRSUSP_GUID)) {
+        if (functions->logger) emit(functions, name, fmi2Error, "logStatusError", wrong_guid);
+        return NULL;
+    }
+    if (!problem && !resources) problem = "fmuResourceLocation is NULL";
     if (problem || !load_inner(err, sizeof err)) {
         char msg[4700];
         snprintf(msg, sizeof msg, "fmi2Instantiate: %s", problem ? problem : err);
