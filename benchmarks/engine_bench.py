@@ -16,14 +16,15 @@
    x0.5 to x2) quarter-cars, ``--variants`` in all (default 10,000, half each) x 30 frequencies on 2
    processes; and ``--nonlinear`` (default 1,000) BPR variants with the ISO 6358 orifice at 10 mm (C and
    V_D0 x0.5 to x2). Baseline: the Python path on a 1 % sample, scaled. Targets: under 60 s and 120 s.
-   The orifice variants run again at ``relative_tolerance = --loose``: the time, and how far each moved.
+   The orifice variants run again at ``relative_tolerance = --loose-orifice`` (default 2e-9, ten times their
+   default), waiting and with ``extrapolate=True``: the time, and how far each moved from the default run.
 4. **A 10 s ride run of the native two-mass BPR car at 1 kHz output** (``FMU.simulate``) with both
    engines, and the engine's own C run alone. Target: under 20 ms.
 5. **Settling and damping**: the design R and R x0.05, x20 (lightly damped), waiting against
    ``extrapolate=True``. Target: a lightly damped variant at most 3x the design's cost.
 
 Run: ``python benchmarks/engine_bench.py [--fmu-dir DIR] [--variants N] [--nonlinear N] [--loose TOL]
-[--skip-design]``.
+[--loose-orifice TOL] [--skip-design]``.
 """
 from __future__ import annotations
 
@@ -270,7 +271,7 @@ def grid(n: int, a: str, b: str, base) -> list:
     return out[:n]
 
 
-def design(folder: Path, variants: int, nonlinear: int, loose: float) -> None:
+def design(folder: Path, variants: int, nonlinear: int, loose_orifice: float) -> None:
     print(f"\n3. design space: sweep_batch x 30 frequencies (0.1-10 Hz) on 2 processes, engine c; baseline: "
           f"the Python path on 1 % of the variants, scaled [s]")
     plans = [("BPRQuarterCar", "R", "V_D0", {}, variants // 2, 60.0),
@@ -297,7 +298,7 @@ def design(folder: Path, variants: int, nonlinear: int, loose: float) -> None:
         print(f"   {'':<44} {'':6} extrapolate=True: {tx:7.1f} wall {cx:7.1f} CPU; {len(resx.failed)} failed",
               flush=True)
         if extra:
-            loose_run(path, vs, res, loose)
+            loose_run(path, vs, res, loose_orifice)
 
 
 def moved(default, loose) -> np.ndarray:
@@ -308,15 +309,18 @@ def moved(default, loose) -> np.ndarray:
 
 
 def loose_run(path: Path, vs: list, res, loose: float) -> None:
-    """The nonlinear variants again at ``relative_tolerance = loose``: the time, and how far each variant's
-    transmissibility moved from the default tolerance's where both settled (against the settle tolerance)."""
-    tl, resl, cl = best(lambda: sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record",
-                                            relative_tolerance=loose), 1)
-    change = np.concatenate([moved(a, b) for a, b in zip(res, resl)] or [np.zeros(0)])
-    print(f"   {'':<44} {'':6} relative_tolerance={loose:g}: {tl:7.1f} wall {cl:7.1f} CPU; {len(resl.failed)} failed; "
-          f"the transmissibility moved by at most {np.max(change, initial=0.0):.1e} relative (median "
-          f"{np.median(change) if change.size else 0.0:.1e}) where both settled, against tol = {DEFAULT_TOL:g}",
-          flush=True)
+    """The nonlinear variants again at ``relative_tolerance = loose``, waiting and with ``extrapolate=True``: the
+    time, and how far each variant's transmissibility moved from the default run's (``res``: the default tolerance,
+    waiting) where both settled, against the settle tolerance."""
+    for ex in (False, True):
+        tl, resl, cl = best(lambda: sweep_batch(path, variants=vs, n=30, jobs=2, engine="c", errors="record",
+                                                relative_tolerance=loose, extrapolate=ex), 1)
+        change = np.concatenate([moved(a, b) for a, b in zip(res, resl)] or [np.zeros(0)])
+        label = f"relative_tolerance={loose:g}" + (", extrapolate=True" if ex else "")
+        print(f"   {'':<44} {'':6} {label}: {tl:7.1f} wall {cl:7.1f} CPU; {len(resl.failed)} failed; the "
+              f"transmissibility moved by at most {np.max(change, initial=0.0):.1e} relative (median "
+              f"{np.median(change) if change.size else 0.0:.1e}) where both settled, against tol = {DEFAULT_TOL:g}",
+              flush=True)
 
 
 # ---------------------------------------------------------------------- 4. a ride run
@@ -366,7 +370,10 @@ def main() -> int:
     ap.add_argument("--nonlinear", type=int, default=1000, help="nonlinear orifice BPR variants (1000)")
     ap.add_argument("--skip-design", action="store_true", help="skip part 3")
     ap.add_argument("--loose", type=float, default=1e-6,
-                    help="the looser relative_tolerance parts 2 and 3 also run the nonlinear models at (1e-6)")
+                    help="the looser relative_tolerance part 2 also runs the nonlinear sweep at (1e-6)")
+    ap.add_argument("--loose-orifice", type=float, default=2e-9,
+                    help="the looser relative_tolerance part 3 also runs the orifice variants at (2e-9: ten times "
+                         "the orifice's default)")
     args = ap.parse_args()
     folder = args.fmu_dir or ROOT / "build" / "fmus"
     if not native_path(folder, "BPRQuarterCar2").is_file():
@@ -376,7 +383,7 @@ def main() -> int:
     ride(folder, args.repeat)
     settling(folder, args.repeat)
     if not args.skip_design:
-        design(folder, args.variants, args.nonlinear, args.loose)
+        design(folder, args.variants, args.nonlinear, args.loose_orifice)
     return 0
 
 

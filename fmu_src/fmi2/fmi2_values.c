@@ -90,13 +90,13 @@ static void parameter_violations(const airsusp_params *p, airsusp_violations *ou
         levelling_violations(AIRSUSP_DESIGN, p, out);
 }
 
-/* Build a model from the current parameters into m; report every violation and return 0 if invalid. */
 /* The model of the saved parameters, sub-stepping to the host's tolerance when it set one (fmi2SetupExperiment) */
 static void init_model(instance *c, airsusp_assembly *m) {
     assembly_init(m, AIRSUSP_KIND, AIRSUSP_DESIGN, &c->s.params);
     if (c->s.tolerance > 0.0) m->rtol = c->s.tolerance;
 }
 
+/* Build a model from the current parameters into m; report every violation and return 0 if invalid. */
 static int assemble(instance *c, airsusp_assembly *m, int latch) {
     airsusp_violations *v = (airsusp_violations *)malloc(sizeof *v);
     int i, ok;

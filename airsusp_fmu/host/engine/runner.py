@@ -30,7 +30,8 @@ _u32p, _dp, _ip = ctypes.POINTER(ctypes.c_uint32), ctypes.POINTER(ctypes.c_doubl
 
 
 class _Start(ctypes.Structure):
-    _fields_ = [("tolerance_defined", ctypes.c_int), ("tolerance", ctypes.c_double), ("n_real", ctypes.c_size_t), ("vr_real", _u32p), ("real", _dp),
+    _fields_ = [("tolerance_defined", ctypes.c_int), ("tolerance", ctypes.c_double),
+                ("n_real", ctypes.c_size_t), ("vr_real", _u32p), ("real", _dp),
                 ("n_integer", ctypes.c_size_t), ("vr_integer", _u32p), ("integer", _ip),
                 ("n_boolean", ctypes.c_size_t), ("vr_boolean", _u32p), ("boolean", _ip),
                 ("n_string", ctypes.c_size_t), ("vr_string", _u32p), ("string", ctypes.POINTER(ctypes.c_char_p))]
