@@ -323,3 +323,57 @@ def test_a_pythonfmu_fmu_without_its_slave_module_fails_members_and_the_rest_is_
                                                  "detail": results["compliance-checker"]["detail"],
                                                  "problems": results["compliance-checker"]["problems"]}
         assert "killed by SIGSEGV" in results["compliance-checker"]["detail"]
+
+
+# =========================================================================== an FMU that crashes or hangs
+def _crashes(info):
+    import signal as sig
+    os.kill(os.getpid(), sig.SIGSEGV)
+
+
+def _hangs(info):
+    import time
+    time.sleep(60)
+
+
+def _passes(info):
+    return check.CheckResult("after", "pass", "ran")
+
+
+def test_a_check_whose_process_dies_or_hangs_fails_alone_and_the_next_still_runs():
+    from airsusp_fmu.compliance.contained import run_contained
+    results = run_contained(None, [("first", _passes), ("crash", _crashes), ("after", _passes)], timeout=30)
+    assert [r.status for r in results] == ["pass", "fail", "pass"]
+    assert results[1].detail == "the FMU crashed the process running this check (killed by SIGSEGV)"
+    results = run_contained(None, [("hang", _hangs), ("after", _passes)], timeout=2)
+    assert [r.status for r in results] == ["fail", "pass"]
+    assert results[0].detail == "the FMU did not finish this check within 2 s (the process running it was killed)"
+
+
+def test_an_fmu_that_crashes_at_every_step_fails_those_checks_and_check_reports_them(fmu_paths, tmp_path):
+    # the loading checks ran in check's own process: an FMU that crashed there ended it (SIGSEGV, no report)
+    src = fmu_paths["BPRQuarterCar"]
+    with zipfile.ZipFile(src) as z:
+        script = "resources/" + z.read("resources/slavemodule.txt").decode().splitlines()[0] + ".py"
+    crash = ("\nimport os as _os, signal as _signal\n"
+             "def _crash(self, current_time, step_size):\n"
+             "    _os.kill(_os.getpid(), _signal.SIGSEGV)\n"
+             "for _v in list(globals().values()):\n"
+             "    if isinstance(_v, type) and _v.__module__ == __name__ and hasattr(_v, 'do_step'):\n"
+             "        _v.do_step = _crash\n")
+    path = tmp_path / "crashing.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            zout.writestr(item, data + crash.encode() if item.filename == script else data)
+    fmucheck = find("fmuCheck")
+    done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", "check", str(path), "--json", "-",
+                           *(["--fmucheck", fmucheck] if fmucheck else [])], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 1, (done.returncode, done.stderr[-2000:])
+    results = {r["name"]: r for r in json.loads(done.stdout)["checks"]}
+    assert tuple(results) == ALL
+    crashed = [n for n in check.LOADING if results[n]["status"] == "fail"
+               and results[n]["detail"] == "the FMU crashed the process running this check (killed by SIGSEGV)"]
+    # every check that steps the FMU: all of them but min-max, which may refuse every value before a step
+    assert set(crashed) >= {"output-ranges", "state-round-trip", "reset", "many-instances"}, results

@@ -10,8 +10,10 @@ or a tool is absent).
 The checks (those of :mod:`airsusp_fmu.compliance.static` first):
 
 - ``archive``, ``members``, ``fmpy-validate``, ``declared-ranges``, ``compliance-checker``: see
-  :mod:`airsusp_fmu.compliance.static` (when ``members`` fails, the checks below, which load the FMU in this
-  process, are skipped: the FMU would not load, or pythonfmu's loader would crash the process);
+  :mod:`airsusp_fmu.compliance.static` (when ``members`` fails, the checks below, which load the FMU, are
+  skipped: the FMU would not load, or pythonfmu's loader would crash the process that tried);
+- the checks below run in a child process (:mod:`airsusp_fmu.compliance.contained`): an FMU that crashes it
+  or hangs fails the check it was in, and the others still run;
 - ``nan-inputs``: a NaN for each Real input is refused with fmi2Error and a
   log message (at the fmi2SetReal or at the fmi2DoStep that would use it);
 - ``min-max``: a value outside each parameter's or input's declared min/max is
@@ -38,6 +40,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .contained import run_contained
 from .description import ANNOTATION_TOOL, ExactSteps, FMUInfo, NotAnFMUError, load, require_zip
 from .raw import DISCARD, ERROR, FATAL, OK, STATUS_NAMES, WARNING, RawInstance, Variable, status_name
 from .results import CheckResult, as_json, guarded, result, summary
@@ -381,7 +384,8 @@ CHECKS: Tuple[Tuple[str, Callable[[FMUInfo], CheckResult]], ...] = (
     ("reset", check_reset),
     ("many-instances", check_many_instances),
 )
-#: the checks that load the FMU in this process (not run when ``members`` fails)
+#: the checks that load the FMU, in a child process (:mod:`~airsusp_fmu.compliance.contained`); not run when
+#: ``members`` fails
 LOADING = tuple(n for n, _ in CHECKS[2:])
 #: every check's name, in the order :func:`run_checks` reports them
 NAMES = ("archive", "members", "fmpy-validate", "declared-ranges", "compliance-checker") + LOADING
@@ -404,10 +408,13 @@ def run_checks(path, fmucheck: Optional[str] = None, max_unzipped_size=None) -> 
         return [archive] + [CheckResult(n, "skip", "not run: the archive was refused") for n in NAMES[1:]]
     members = guarded("members", lambda: check_members(path))
     info = load(path, max_unzipped_size)
-    loadable = members.status == "pass"
-    results = [archive, members] + [guarded(name, lambda f=f: f(info)) if loadable or name not in LOADING else
-                                    CheckResult(name, "skip", "not run: the archive lacks what loading the FMU "
-                                                              "needs (see members)")
-                                    for name, f in CHECKS]
+    loading = [(name, f) for name, f in CHECKS if name in LOADING]
+    if members.status == "pass":              # in a child process: a crash or a hang fails its check, not check
+        loaded = run_contained(info, loading)
+    else:
+        loaded = [CheckResult(name, "skip", "not run: the archive lacks what loading the FMU needs (see members)")
+                  for name, _ in loading]
+    results = [archive, members] + [guarded(name, lambda f=f: f(info)) for name, f in CHECKS
+                                    if name not in LOADING] + loaded
     results.insert(4, guarded("compliance-checker", lambda: check_compliance_checker(info, exe)))
     return results

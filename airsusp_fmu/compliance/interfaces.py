@@ -18,10 +18,11 @@ from __future__ import annotations
 import subprocess
 import tempfile
 from pathlib import Path
-from typing import List, Optional
+from typing import List, NamedTuple, Optional
 
 import numpy as np
 
+from .contained import run_contained
 from .results import CheckResult, guarded, result
 from .static import check_archive_rules
 from .tools import find_tool, run_fmucheck
@@ -31,6 +32,14 @@ __all__ = ["run_interface_checks", "INTERFACE_CHECKS", "needs_interface_checks"]
 #: the checks :func:`run_interface_checks` reports, in order
 INTERFACE_CHECKS = ("archive", "fmpy-validate", "compliance-checker", "fmusim", "driver-run",
                     "versus-co-simulation")
+
+
+class _Target(NamedTuple):
+    """What the checks that load the FMU read: its path, the interface driven, whether it declares co-simulation."""
+
+    path: Path
+    interface: str
+    has_cs: bool
 
 
 def needs_interface_checks(path, interface: Optional[str]) -> bool:
@@ -62,12 +71,13 @@ def run_interface_checks(path, interface: Optional[str] = None, fmucheck: Option
     cls = fmu_class(path, interface)
     interface = cls.INTERFACE
     md = read_model_description(str(path))
+    # the driver's runs load the FMU: in a child process, where a crash or a hang fails its check, not check
+    loaded = run_contained(_Target(path, interface, md.coSimulation is not None),
+                           [("driver-run", _driver_run), ("versus-co-simulation", _versus_cs)])
     return [archive,
             guarded("fmpy-validate", lambda: _validate(path)),
             guarded("compliance-checker", lambda: _checker(path, md.fmiVersion, interface, fmucheck)),
-            guarded("fmusim", lambda: _fmusim(path, interface, fmusim)),
-            guarded("driver-run", lambda: _driver_run(path, interface)),
-            guarded("versus-co-simulation", lambda: _versus_cs(path, interface, md))]
+            guarded("fmusim", lambda: _fmusim(path, interface, fmusim)), *loaded]
 
 
 def _validate(path: Path) -> CheckResult:
@@ -115,9 +125,10 @@ def _fmusim(path: Path, interface: str, fmusim: Optional[str]) -> CheckResult:
                   f"{rows.shape[0]} rows, finite")
 
 
-def _driver_run(path: Path, interface: str) -> CheckResult:
+def _driver_run(target: _Target) -> CheckResult:
     from ..host.fmu import FMU
     from ..host.roads import Sine
+    path, interface = target.path, target.interface
     with FMU(path, build=False, interface=interface) as fmu:
         if fmu.assembly == "other":
             return CheckResult("driver-run", "skip", f"{fmu.name} has no road inputs (u, du or x, dx)")
@@ -130,8 +141,9 @@ def _driver_run(path: Path, interface: str) -> CheckResult:
     return result("driver-run", problems, f"1 s of sine road ({how}): finite; the run after Reset bit-identical")
 
 
-def _versus_cs(path: Path, interface: str, md) -> CheckResult:
-    if interface != "me" or md.coSimulation is None:
+def _versus_cs(target: _Target) -> CheckResult:
+    path, interface = target.path, target.interface
+    if interface != "me" or not target.has_cs:
         return CheckResult("versus-co-simulation", "skip", "applies to Model Exchange of an FMU with co-simulation")
     from ..host.fmu import FMU
     from ..host.roads import Sine
