@@ -377,3 +377,17 @@ def test_an_fmu_that_crashes_at_every_step_fails_those_checks_and_check_reports_
                and results[n]["detail"] == "the FMU crashed the process running this check (killed by SIGSEGV)"]
     # every check that steps the FMU: all of them but min-max, which may refuse every value before a step
     assert set(crashed) >= {"output-ranges", "state-round-trip", "reset", "many-instances"}, results
+
+
+def test_a_script_without_a_main_guard_runs_its_checks_once(fmu_paths, tmp_path):
+    # a child started by multiprocessing's spawn imports the caller's main script again: this one would print
+    # "start" twice (and start a child from the child); the checks' child is this package's own program instead
+    script, fmu = tmp_path / "user.py", str(fmu_of(fmu_paths, "native", "BPRQuarterCar"))
+    script.write_text("from airsusp_fmu.compliance.check import run_checks\n"
+                      "print('start', flush=True)\n"
+                      f"print(sum(r.status == 'pass' for r in run_checks({fmu!r})))\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600,
+                          cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = done.stdout.split()
+    assert lines[0] == "start" and lines.count("start") == 1 and int(lines[-1]) >= 10, done.stdout

@@ -2,15 +2,25 @@
 
 An untrusted FMU's binary runs inside the process that loads it: a segmentation fault there ended
 ``airsusp-fmu check`` with no report, and an endless loop never returned. :func:`run_contained` runs the
-loading checks one after another in a child process (``multiprocessing``'s spawn: a fresh interpreter, nothing of
-this one's state), which sends each result back as it finishes. A child that dies fails the check it was in,
-naming the signal or the exit code; one that takes longer than ``timeout`` is killed and fails it too; the
-checks after it run in a new child.
+loading checks one after another in a child process, which sends each result back as it finishes. A child
+that dies fails the check it was in, naming the signal or the exit code; one that takes longer than
+``timeout`` in a check is killed and fails it; the checks after it run in a new child.
+
+The child is this module run by this interpreter (``python -m airsusp_fmu.compliance.contained FD``), not a
+``multiprocessing`` process: spawning one would run the caller's main script again in the child (a script that
+calls :func:`~airsusp_fmu.compliance.check.run_checks` without ``if __name__ == "__main__"``), and forking one
+would copy the caller's threads' locks. It reads the job (the caller's ``sys.path``, then the checks and their
+argument, pickled) from its standard input and writes the results to the pipe ``FD``, so that what the FMU
+prints on standard output goes where the caller's does and cannot break the results.
 """
 from __future__ import annotations
 
-import multiprocessing
+import os
+import pickle
 import signal
+import subprocess
+import sys
+from multiprocessing.connection import Connection
 from typing import Any, Callable, Dict, List, Sequence, Tuple
 
 from .results import CheckResult, guarded
@@ -25,13 +35,6 @@ CHECK_TIMEOUT = 600.0
 Check = Tuple[str, Callable[[Any], CheckResult]]
 
 
-def _child(info: Any, checks: Sequence[Check], conn) -> None:
-    """Run ``checks`` on ``info`` in order, sending ``(name, result)`` after each."""
-    for name, f in checks:
-        conn.send((name, guarded(name, lambda f=f: f(info))))
-    conn.close()
-
-
 def _death(exitcode) -> str:
     """How a child ended, as a check's failure says it."""
     if exitcode is not None and exitcode < 0:
@@ -42,35 +45,53 @@ def _death(exitcode) -> str:
     return f"ended with exit code {exitcode} before it reported"
 
 
+def _start(info: Any, checks: Sequence[Check]) -> Tuple[subprocess.Popen, Connection]:
+    """A child running ``checks`` on ``info``, and the end of the pipe its results come through."""
+    read, write = os.pipe()
+    # the caller's path finds this package (and the checks' modules) whether installed or not
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", __name__, str(write)], stdin=subprocess.PIPE,
+                                pass_fds=(write,), env=env)
+    finally:
+        os.close(write)               # the child holds the writing end: its death ends the pipe
+    results = Connection(read, writable=False)
+    try:
+        proc.stdin.write(pickle.dumps(list(sys.path)) + pickle.dumps((info, list(checks))))
+        proc.stdin.close()
+    except BrokenPipeError:           # it died before it read the job: the first check says how
+        pass
+    return proc, results
+
+
 def _one_child(info: Any, checks: Sequence[Check], timeout: float, done: Dict[str, CheckResult]) -> None:
     """Run ``checks`` in one child until it finishes them, dies or hangs; the results go into ``done``, the check
     it died or hung in as failed."""
-    ctx = multiprocessing.get_context("spawn")
-    receive, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(info, list(checks), send), daemon=True)
-    proc.start()
-    send.close()                                  # the child holds the sending end: its death ends the pipe
+    proc, results = _start(info, checks)
     try:
         for name, _ in checks:
-            if not receive.poll(timeout):
+            if not results.poll(timeout):
                 proc.kill()
                 done[name] = CheckResult(name, "fail", f"the FMU did not finish this check within {timeout:g} s "
                                                        "(the process running it was killed)")
                 return
             try:
-                got, result = receive.recv()
-            except EOFError:                      # the child died in this check
-                proc.join()
+                got, result = results.recv()
+            except EOFError:          # the child died in this check
                 done[name] = CheckResult(name, "fail", f"the FMU crashed the process running this check "
-                                                       f"({_death(proc.exitcode)})")
+                                                       f"({_death(proc.wait())})")
                 return
             done[got] = result
+    except BaseException:             # an interrupt: the child goes with it
+        proc.kill()
+        raise
     finally:
-        receive.close()
-        proc.join(timeout=10)
-        if proc.is_alive():
+        results.close()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
             proc.kill()
-            proc.join()
+            proc.wait()
 
 
 def run_contained(info: Any, checks: Sequence[Check], timeout: float = CHECK_TIMEOUT) -> List[CheckResult]:
@@ -84,3 +105,18 @@ def run_contained(info: Any, checks: Sequence[Check], timeout: float = CHECK_TIM
     while len(done) < len(checks):
         _one_child(info, [c for c in checks if c[0] not in done], timeout, done)
     return [done[name] for name, _ in checks]
+
+
+def _serve(fd: int) -> None:
+    """The child: the job from standard input, each check's ``(name, result)`` to the pipe ``fd`` as it ends."""
+    results = Connection(fd, readable=False)
+    job = sys.stdin.buffer
+    sys.path[:] = pickle.load(job)    # the caller's: its check functions import as they did there
+    info, checks = pickle.load(job)
+    for name, f in checks:
+        results.send((name, guarded(name, lambda f=f: f(info))))
+    results.close()
+
+
+if __name__ == "__main__":
+    _serve(int(sys.argv[1]))
