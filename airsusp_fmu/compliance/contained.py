@@ -27,8 +27,8 @@ from .results import CheckResult, guarded
 
 __all__ = ["run_contained", "CHECK_TIMEOUT"]
 
-#: longest a loading check may take [s] before it is failed as a hang (the slowest of ours, many-instances of a
-#: pythonfmu FMU on a loaded 2-core machine, takes about 20 s)
+#: longest a loading check may take [s] before it is failed as a hang: generous for a slow FMU of another tool
+#: (the slowest of ours, many-instances of the pythonfmu BPRQuarterCar2, took 0.9 s on a loaded 2-core machine)
 CHECK_TIMEOUT = 600.0
 
 #: (name, check function): the function takes the argument every check of a run takes (an FMUInfo, ...)
