@@ -294,19 +294,15 @@ def test_check_a_model_identifier_builds_and_checks_it(fmu_dir, capsys):
     assert "unknown FMU 'NoSuchCar'" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("member", ["slavemodule.txt", "slave script"])
-def test_a_pythonfmu_fmu_without_its_slave_module_fails_members_and_the_rest_is_reported(fmu_paths, tmp_path,
-                                                                                         member):
-    # pythonfmu's loader crashed `airsusp-fmu check` (SIGSEGV, exit 139, no line) when either member was missing
-    src = fmu_paths["BPRQuarterCar"]
-    with zipfile.ZipFile(src) as z:
-        script = "resources/" + z.read("resources/slavemodule.txt").decode().splitlines()[0] + ".py"
-    drop = "resources/slavemodule.txt" if member == "slavemodule.txt" else script
-    path = tmp_path / "incomplete.fmu"
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            if item.filename != drop:
-                zout.writestr(item, zin.read(item.filename))
+def _slave_script(fmu) -> str:
+    """The archive name of a pythonfmu FMU's slave script."""
+    with zipfile.ZipFile(fmu) as z:
+        return "resources/" + z.read("resources/slavemodule.txt").decode().splitlines()[0] + ".py"
+
+
+def _failed_check_report(path) -> dict:
+    """``airsusp-fmu check PATH --json -`` in a process of its own, which must exit 1: its checks by name (all of
+    them, in order)."""
     fmucheck = find("fmuCheck")
     done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", "check", str(path), "--json", "-",
                            *(["--fmucheck", fmucheck] if fmucheck else [])], capture_output=True, text=True,
@@ -314,11 +310,26 @@ def test_a_pythonfmu_fmu_without_its_slave_module_fails_members_and_the_rest_is_
     assert done.returncode == 1, (done.returncode, done.stderr[-2000:])
     results = {r["name"]: r for r in json.loads(done.stdout)["checks"]}
     assert tuple(results) == ALL
+    return results
+
+
+@pytest.mark.parametrize("member", ["slavemodule.txt", "slave script"])
+def test_a_pythonfmu_fmu_without_its_slave_module_fails_members_and_the_rest_is_reported(fmu_paths, tmp_path,
+                                                                                         member):
+    # pythonfmu's loader crashed `airsusp-fmu check` (SIGSEGV, exit 139, no line) when either member was missing
+    src = fmu_paths["BPRQuarterCar"]
+    drop = "resources/slavemodule.txt" if member == "slavemodule.txt" else _slave_script(src)
+    path = tmp_path / "incomplete.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            if item.filename != drop:
+                zout.writestr(item, zin.read(item.filename))
+    results = _failed_check_report(path)
     assert results["members"]["status"] == "fail" and f"no member {drop!r}" in results["members"]["detail"]
     assert all(results[n]["status"] == "pass" for n in ("archive", "fmpy-validate", "declared-ranges"))
     for name in check.LOADING:
         assert results[name]["status"] == "skip" and "see members" in results[name]["detail"], results[name]
-    if fmucheck:           # fmuCheck loads it in its own process: the crash is its failed check, named
+    if find("fmuCheck"):   # fmuCheck loads it in its own process: the crash is its failed check, named
         assert results["compliance-checker"] == {"name": "compliance-checker", "status": "fail",
                                                  "detail": results["compliance-checker"]["detail"],
                                                  "problems": results["compliance-checker"]["problems"]}
@@ -353,8 +364,7 @@ def test_a_check_whose_process_dies_or_hangs_fails_alone_and_the_next_still_runs
 def test_an_fmu_that_crashes_at_every_step_fails_those_checks_and_check_reports_them(fmu_paths, tmp_path):
     # the loading checks ran in check's own process: an FMU that crashed there ended it (SIGSEGV, no report)
     src = fmu_paths["BPRQuarterCar"]
-    with zipfile.ZipFile(src) as z:
-        script = "resources/" + z.read("resources/slavemodule.txt").decode().splitlines()[0] + ".py"
+    script = _slave_script(src)
     crash = ("\nimport os as _os, signal as _signal\n"
              "def _crash(self, current_time, step_size):\n"
              "    _os.kill(_os.getpid(), _signal.SIGSEGV)\n"
@@ -366,13 +376,7 @@ def test_an_fmu_that_crashes_at_every_step_fails_those_checks_and_check_reports_
         for item in zin.infolist():
             data = zin.read(item.filename)
             zout.writestr(item, data + crash.encode() if item.filename == script else data)
-    fmucheck = find("fmuCheck")
-    done = subprocess.run([sys.executable, "-m", "airsusp_fmu.cli", "check", str(path), "--json", "-",
-                           *(["--fmucheck", fmucheck] if fmucheck else [])], capture_output=True, text=True,
-                          timeout=600)
-    assert done.returncode == 1, (done.returncode, done.stderr[-2000:])
-    results = {r["name"]: r for r in json.loads(done.stdout)["checks"]}
-    assert tuple(results) == ALL
+    results = _failed_check_report(path)
     crashed = [n for n in check.LOADING if results[n]["status"] == "fail"
                and results[n]["detail"] == "the FMU crashed the process running this check (killed by SIGSEGV)"]
     # every check that steps the FMU: all of them but min-max, which may refuse every value before a step
