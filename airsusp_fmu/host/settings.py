@@ -14,6 +14,7 @@ import numbers
 from dataclasses import is_dataclass
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
+from ..physics.assemblies import RTOL, RTOL_ORIFICE
 from ..physics.errors import Violation, format_number
 from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_all, rule, violation
 
@@ -74,7 +75,7 @@ SETTINGS: Dict[str, Tuple[Rule, str, str]] = {
     "points": (integer_in(2, MAX_FREQUENCIES), "1", "FMU points per curve of a paper figure"),
     "relative_tolerance": (rule("tolerance"), "1",
                            "relative tolerance of the FMU's nonlinear sub-steps, given to fmi2SetupExperiment "
-                           "(None: the FMU's default, 1e-9 or 2e-10 with the orifice)"),
+                           f"(None: the FMU's default, {RTOL:g} or {RTOL_ORIFICE:g} with the orifice)"),
 }
 
 

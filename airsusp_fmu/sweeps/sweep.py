@@ -105,7 +105,7 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         then costs about what a well-damped one does; off by default (the waiting rule alone).
     relative_tolerance : float [1], optional
         The relative tolerance of the FMU's nonlinear sub-steps, given to its ``fmi2SetupExperiment``
-        (<<relative_tolerance>>); None (the default) leaves the FMU's own (1e-9, 2e-10 with the orifice).
+        (<<relative_tolerance>>); None (the default) leaves the FMU's own (``physics.assemblies.default_rtol``).
         A looser one is faster: the 60-frequency nonlinear BPR sweep takes about 0.6 times as long at
         1e-6, its transmissibility moving by about 1e-7 relative (``benchmarks/engine_bench.py``
         measures both), well inside the settle tolerance ``tol``. The linearized models' steps are exact
