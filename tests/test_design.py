@@ -249,6 +249,58 @@ def test_bad_requirement_is_named(kw, name, unit):
         assert f" {unit} violates" in msg
 
 
+#: requirements that pass their own rule but leave no design a double can hold, and what the arithmetic meets
+EXTREMES = [({"mass": 1e-300}, "division by zero"), ({"mass": 1e300}, "overflows"),
+            ({"mass": 1e308}, "A_S = inf m2 violates"), ({"pressure": 1e308}, "division by zero"),
+            ({"stroke": 1e-300}, "division by zero"), ({"omega_chi": 1e-300}, "division by zero"),
+            ({"h_star": 1e30}, "lambda = 1.0 violates"), ({"temperature": 1e-300}, "divide by zero"),
+            ({"temperature": 1e300}, "overflows"), ({"road_amplitude": 1e-300}, "division by zero"),
+            ({"road_omega": 1e-300}, "division by zero"), ({"road_omega": 1e300}, "overflow")]
+
+
+@pytest.mark.parametrize("kw,cause", EXTREMES)
+def test_a_requirement_at_the_limits_of_floating_point_is_named(kw, cause):
+    # these crashed with ZeroDivisionError, OverflowError or "cannot convert float NaN to integer"
+    (name, value), = kw.items()
+    with pytest.raises(RequirementError) as ei:
+        design(**kw)
+    assert [v.name for v in ei.value.violations] == [name]
+    msg = str(ei.value)
+    assert msg.startswith(f"design requirement: {name} = {value!r}") and "a double can hold" in msg
+    assert cause in msg
+
+
+def test_extremes_together_are_blamed_together():
+    # neither mass = 1e-140 kg nor stroke = 1e-140 m fails alone; together omega_n^2 ~ g / stroke and
+    # V_S0 = gamma A_S^2 P0 / (M omega_n^2) meet a product below the smallest double, so both are named, each
+    # beside the other
+    for kw in ({"mass": 1e-140}, {"stroke": 1e-140}):
+        design(**kw)
+    with pytest.raises(RequirementError) as ei:
+        design(mass=1e-140, stroke=1e-140)
+    assert [v.name for v in ei.value.violations] == ["mass", "stroke"]
+    assert "here, with stroke = 1e-140 m:" in ei.value.violations[0].rule
+    assert "here, with mass = 1e-140 kg:" in ei.value.violations[1].rule
+
+
+@settings(max_examples=60, deadline=None)
+@given(name=st.sampled_from(["mass", "pressure", "stroke", "omega_chi", "temperature", "pipe_length"]),
+       exponent=st.floats(-307, 308))
+def test_any_finite_requirement_gives_a_design_or_names_itself(name, exponent):
+    # over the whole range of doubles: a design whose numbers are all finite, or a RequirementError naming the
+    # requirement or another one whose rule it moves (a long stroke puts omega_chi out of reach, Eq. 35-36), never
+    # an arithmetic error, a NaN or a derived parameter (A_S, V_S0, ...) named instead
+    value = 10.0 ** exponent + (P_ATM if name == "pressure" else 0.0)   # a pressure above P_atm
+    try:
+        r = design(**{name: value})
+    except RequirementError as exc:
+        assert {v.name for v in exc.violations} <= {name, "omega_chi", "h_star"}
+        return
+    for d in (r.bpr, r.fav):
+        assert all(math.isfinite(v) for v in d.parameters.as_dict().values() if isinstance(v, float))
+        assert not any(isinstance(v, float) and math.isnan(v) for v in d.derived.values())
+
+
 def test_all_bad_requirements_are_listed_at_once():
     with pytest.raises(RequirementError) as ei:
         design(mass=-1.0, stroke=0.0, h_star=1.0)
@@ -386,6 +438,21 @@ def test_cli_what_if_temperature_blames_the_option(capsys):
     assert "P_D0 = 81911" not in err
 
 
+@pytest.mark.parametrize("argv, start", [
+    (["--mass", "1e-300"], "bad requirement --mass: mass = 1e-300 kg violates the rule: a value whose design a "
+                           "double can hold"),
+    (["--pressure", "1e308", "--what-if"], "bad requirement --pressure: pressure = 1e+308 Pa violates the rule: a "
+                                           "value whose design a double can hold"),
+    (["--what-if", "--what-if-mass", "1e-300"], "bad requirement --what-if-mass: M = 1e-300 kg violates the rule: "
+                                                "finite and > 0 kg (the levelled spring pressure"),
+])
+def test_cli_extremes_are_bad_requirements(capsys, argv, start):
+    # these ended with exit 1 and "failed: float division by zero", or named P_S0 for --what-if-mass
+    rc, out, err = _cli(argv, capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith("airsusp-fmu design: error: " + start)
+
+
 @pytest.mark.parametrize("call, wrong", [
     (lambda b, f: what_if_temperature(393.0, bpr=f), [("bpr", "FAVParams", "BPRParams")]),
     (lambda b, f: what_if_temperature(393.0, fav=b), [("fav", "BPRParams", "FAVParams")]),
@@ -462,6 +529,13 @@ def test_what_if_mass_levels_and_keeps_lambda():
     assert all(r["constant"] == ["lambda", "H_star"] for r in rows)
     with pytest.raises(RequirementError, match="M = 0"):
         what_if_mass(0.0)
+    # M g / A_S below P_atm's last digit leaves P_S0 = P_atm; 1e300 makes P_D0 = P_D0 P_S0' / P_S0 infinite:
+    # the error names M and the rule on the levelled pressures, not P_S0 or P_D0
+    for M in (1e-300, 1e300):
+        with pytest.raises(RequirementError) as ei:
+            what_if_mass(M)
+        assert [v.name for v in ei.value.violations] == ["M"]
+        assert "levelled spring pressure P_atm + M g / A_S" in str(ei.value)
 
 
 # =========================================================================== resistance geometry (closed forms)

@@ -8,6 +8,7 @@ resistance geometry that realizes R.
 """
 from __future__ import annotations
 
+import inspect
 import math
 from types import SimpleNamespace
 from typing import Any, Dict, Optional, Tuple
@@ -17,8 +18,9 @@ from ..physics.errors import ParameterError, Violation, format_number
 from ..physics.params import PIPE_LENGTH, BPRParams, FAVParams, levelling_violations
 from ..physics.rules import violation
 from ..physics.table1 import bpr_section5, chi_star, fav_section5, h_star, lambda_from_h_star
+from .extremes import UNREPRESENTABLE, first_nan, strict_arithmetic, unrepresentable_error
 from .geometry import ROAD_AMPLITUDE_FRACTION, linear_amplitude_limit, resistance_geometry
-from .inverse import gas_constants, table1_forward
+from .inverse import GAS_DEFAULTS, GAS_RULES, gas_constants, table1_forward
 from .response import peak_transmissibility
 from .results import (START_NAMES, ArchitectureDesign, Constraint, DesignResult, RequirementError,
                       RoadAmplitudeError, floor_significant, raise_requirements)
@@ -242,21 +244,65 @@ def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omeg
         h_star is so high that the linear response to the default orifice-match
         road leaves the semi-stroke (the message states the H* that can be met,
         :func:`h_star_limit`); a given road_amplitude is beyond what the linear
-        model carries (the message states the limit).
+        model carries (the message states the limit); a requirement at an
+        extreme of floating point leaves no design a double can hold (a
+        quantity underflows to 0 or overflows: the message names the
+        requirements that cause it, :mod:`.extremes`).
     """
     gs = gas_constants(gas)
     raise_requirements(_requirement_violations(mass, pressure, stroke, omega_chi, h_star, temperature, gs))
     req = dict(mass=mass, pressure=pressure, stroke=stroke, omega_chi=omega_chi, h_star=h_star,
                temperature=temperature, **gs)
-    lam = lambda_from_h_star(h_star)
-    bounds = (omega_n_max(pressure, stroke, gs["gamma"], gs["g"], gs["P_atm"]),
-              omega_n_max_paper(stroke, gs["gamma"], gs["g"]))
-    raise_requirements([_reach_violation(req, lam, bounds[0])])
     geo = dict(L=pipe_length, road_amplitude=road_amplitude, omega=road_omega)
     try:
-        bpr, fav = _design_bpr(req, lam, bounds, geo), _design_fav(req, lam, bounds, geo)
-    except RoadAmplitudeError as exc:
-        raise _match_error(req, road_amplitude, road_omega, exc) from None
+        return _procedure(req, geo)
+    except RequirementError:
+        raise
+    except UNREPRESENTABLE as exc:
+        given = {**req, "pipe_length": pipe_length, "road_amplitude": road_amplitude, "road_omega": road_omega}
+        raise unrepresentable_error(exc, given, REQUIREMENT_UNITS, _paper_requirements(), _fails) from None
+
+
+#: the unit of each requirement of :func:`design` (the gas constants' are :data:`.inverse.GAS_RULES`')
+REQUIREMENT_UNITS = {"mass": "kg", "pressure": "Pa", "stroke": "m", "omega_chi": "rad/s", "h_star": "1",
+                     "temperature": "K", "pipe_length": "m", "road_amplitude": "m", "road_omega": "rad/s",
+                     **{n: unit for n, (unit, _) in GAS_RULES.items()}}
+
+
+def _paper_requirements() -> Dict[str, Any]:
+    """:func:`design`'s defaults (the paper's Section 5) and the gas constants', by requirement name."""
+    sig = inspect.signature(design).parameters
+    return {**{n: sig[n].default for n in REQUIREMENT_UNITS if n in sig}, **GAS_DEFAULTS}
+
+
+def _fails(req: Dict[str, Any]) -> bool:
+    """Whether :func:`design` at the requirements ``req`` fails in the arithmetic (not by a requirement's rule)."""
+    geo = dict(L=req["pipe_length"], road_amplitude=req["road_amplitude"], omega=req["road_omega"])
+    try:
+        _procedure({n: req[n] for n in req if n not in ("pipe_length", "road_amplitude", "road_omega")}, geo)
+    except RequirementError:
+        return False
+    except UNREPRESENTABLE:
+        return True
+    return False
+
+
+def _procedure(req: Dict[str, float], geo: Dict[str, Any]) -> DesignResult:
+    """Section 5 from checked requirements ``req`` and the resistance geometry's ``geo``, numpy's floating point
+    errors raised (:func:`.extremes.strict_arithmetic`); a NaN left in a design is a ValueError."""
+    with strict_arithmetic():
+        lam = lambda_from_h_star(req["h_star"])
+        bounds = (omega_n_max(req["pressure"], req["stroke"], req["gamma"], req["g"], req["P_atm"]),
+                  omega_n_max_paper(req["stroke"], req["gamma"], req["g"]))
+        raise_requirements([_reach_violation(req, lam, bounds[0])])
+        try:
+            bpr, fav = _design_bpr(req, lam, bounds, geo), _design_fav(req, lam, bounds, geo)
+        except RoadAmplitudeError as exc:
+            raise _match_error(req, geo["road_amplitude"], geo["omega"], exc) from None
+    for arch in (bpr, fav):
+        nan = first_nan(arch.derived)
+        if nan is not None:
+            raise ValueError(f"the {arch.architecture} design's {nan[0]} is NaN")
     return DesignResult(requirements=req, bpr=bpr, fav=fav)
 
 

@@ -115,10 +115,40 @@ def what_if_mass(M: float, bpr: Optional[BPRParams] = None, fav: Optional[FAVPar
     """
     bpr, fav = _parameter_sets(bpr=bpr, fav=fav)
     raise_requirements([violation("M", M, "kg", "positive", note="the new sprung mass")], "what-if")
-    PS = bpr.P_atm + M * bpr.g / bpr.A_S
-    P0 = fav.P_atm + M * fav.g / fav.A_S
-    return {"BPR": bpr.replace(M=float(M), P_S0=PS, P_D0=bpr.P_D0 * PS / bpr.P_S0),
-            "FAV": fav.replace(M=float(M), P_0=P0)}
+    raise_requirements([violation("M", M, "kg", _mass_rule(bpr, fav))], "what-if")
+    return {"BPR": bpr.replace(M=float(M), **_levelled_bpr(bpr, M)), "FAV": fav.replace(M=float(M), P_0=_levelled(fav, M))}
+
+
+def _levelled(p, M: float) -> float:
+    """The levelled static pressure P_atm + M g / A_S [Pa] of design ``p`` carrying the sprung mass ``M`` [kg]."""
+    return p.P_atm + M * p.g / p.A_S
+
+
+def _levelled_bpr(bpr: BPRParams, M: float) -> Dict[str, float]:
+    """BPR's pressures at the sprung mass ``M`` [kg]: P_S0 levelled, P_D0 in proportion to it [Pa]."""
+    PS = _levelled(bpr, M)
+    return {"P_S0": PS, "P_D0": bpr.P_D0 * PS / bpr.P_S0}
+
+
+def _mass_rule(bpr: BPRParams, fav: FAVParams) -> Rule:
+    """The rule on the sprung mass ``M`` [kg] of :func:`what_if_mass` for the designs ``bpr`` and ``fav``.
+
+    Every pressure the study sets must pass the rule on P_S0, P_D0 and P_0
+    (finite and above atmospheric). In exact arithmetic any M > 0 does; in
+    floating point an M too small to move P_atm + M g / A_S leaves the spring at
+    P_atm, and one too large makes a pressure infinite. The test is the one on
+    those pressures themselves, so an M that passes always gives valid designs.
+    """
+    why = (f"the levelled spring pressure P_atm + M g / A_S and P_D0 in proportion to it stay finite and > P_atm; here P_atm = {format_number(bpr.P_atm)} Pa, g = {format_number(bpr.g)} "
+           f"m/s^2, A_S = {format_number(bpr.A_S)} m^2 (BPR), {format_number(fav.A_S)} m^2 (FAV), P_S0 = "
+           f"{format_number(bpr.P_S0)} Pa, P_D0 = {format_number(bpr.P_D0)} Pa")
+    holds = rule("gt_patm").holds
+
+    def test(M: float, _context: Any) -> bool:
+        return (all(holds(P, bpr) for P in _levelled_bpr(bpr, M).values())
+                and holds(_levelled(fav, M), fav))
+
+    return dataclasses.replace(greater_than(0, why, unit="kg"), test=test)
 
 
 #: the Table 1 quantities a what-if row reports

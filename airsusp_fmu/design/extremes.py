@@ -1,0 +1,83 @@
+"""Requirements at the extremes of floating point: from a crash in the arithmetic to an error naming them.
+
+Each requirement of the design tool has its own rule (finite and > 0, > P_atm,
+> 1), but a value that passes it can still leave no design a double can hold:
+a sprung mass of 1e-300 kg makes the spring volume divide by zero, a pressure
+of 1e300 Pa an area that overflows. The procedure runs with numpy's floating
+point errors raised (:func:`strict_arithmetic`), so such a value fails in the
+arithmetic instead of flowing on as inf or NaN; :func:`unrepresentable_error`
+then finds the requirements to blame and states the rule they break.
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+from typing import Any, Callable, Dict, Iterator, Mapping, Tuple
+
+import numpy as np
+
+from ..physics.errors import ParameterError, Violation, format_number
+from .results import RequirementError
+
+__all__ = ["UNREPRESENTABLE", "strict_arithmetic", "unrepresentable_error", "first_nan"]
+
+#: what the procedure's arithmetic raises at such a value: ZeroDivisionError, OverflowError and numpy's
+#: FloatingPointError (ArithmeticError), math's domain errors and a NaN made an integer (ValueError), and a
+#: derived parameter set outside its rules (ParameterError, a ValueError). A RequirementError is not one:
+#: it already names a requirement.
+UNREPRESENTABLE = (ArithmeticError, ValueError)
+
+
+@contextlib.contextmanager
+def strict_arithmetic() -> Iterator[None]:
+    """numpy's division by zero, overflow and invalid operations raise FloatingPointError (underflow to 0 stays:
+    a tiny term beside a finite one is exact enough)."""
+    with np.errstate(divide="raise", over="raise", invalid="raise", under="ignore"):
+        yield
+
+
+def first_nan(values: Mapping[str, Any]) -> Tuple[str, float] | None:
+    """The first (name, value) of ``values`` that is a float NaN, else None (inf may mean "not reachable")."""
+    for name, v in values.items():
+        if isinstance(v, float) and math.isnan(v):
+            return name, v
+    return None
+
+
+def _cause(exc: BaseException) -> str:
+    """What failed, in words: a derived parameter's own violations, or the arithmetic and where it happened."""
+    if isinstance(exc, ParameterError):
+        return "; ".join(str(v) for v in exc.violations)
+    tb, where = exc.__traceback__, ""
+    while tb is not None:
+        where, tb = tb.tb_frame.f_code.co_name, tb.tb_next
+    text = _WORDS.get(type(exc)) or str(exc) or type(exc).__name__
+    return f"{text} in {where}" if where else text
+
+
+#: Python's own words for these are "float division by zero" and "(34, 'Numerical result out of range')"
+_WORDS = {ZeroDivisionError: "a division by zero (a quantity underflowed to 0)",
+          OverflowError: "a quantity overflows the largest double"}
+
+
+def unrepresentable_error(exc: BaseException, given: Mapping[str, float], units: Mapping[str, str],
+                          defaults: Mapping[str, float],
+                          fails: Callable[[Dict[str, float]], bool]) -> RequirementError:
+    """The :class:`RequirementError` for a design that failed with ``exc`` at the requirements ``given``.
+
+    ``defaults`` are the paper's requirements and ``fails(req)`` whether the procedure fails in the arithmetic
+    at ``req``. The requirements blamed are those that differ from the defaults and fail alone (every other one
+    at its default); when none does alone, all that differ are blamed together.
+    """
+    differ = [n for n in given if given[n] is not None and given[n] != defaults.get(n)]
+    alone = [n for n in differ if fails({**defaults, n: given[n]})]
+    blamed = alone or differ or list(given)
+    cause = _cause(exc)
+
+    def rule(name: str) -> str:
+        others = [m for m in blamed if m != name] if not alone else []
+        here = "".join(f", with {m} = {format_number(given[m])} {units.get(m, '')}".rstrip() for m in others)
+        return (f"a value whose design a double can hold (at the limits of floating point a quantity underflows to "
+                f"0 or overflows); here{here}: {cause}")
+
+    return RequirementError([Violation(n, given[n], units.get(n, ""), rule(n)) for n in blamed])
