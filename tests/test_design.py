@@ -493,8 +493,12 @@ def test_what_if_damper_pressure_keeps_the_static_height():
         for _ in range(50):
             q.step(0.02, 0.0, 0.0)
         assert abs(q.outputs(0.0, 0.0)["z"]) < 1e-12
-    with pytest.raises(RequirementError, match="P_D0 \\* factor > P_atm"):
+    with pytest.raises(RequirementError, match="P_D0 \\* factor finite and > P_atm"):
         what_if_damper_pressure(0.1)
+    # 6e5 Pa x 1e308 overflows: the error names factor, not the P_D0 = inf it would make
+    with pytest.raises(RequirementError) as ei:
+        what_if_damper_pressure(1e308)
+    assert [v.name for v in ei.value.violations] == ["factor"]
 
 
 def test_peak_off_the_optimum_against_a_dense_grid():
@@ -708,7 +712,7 @@ def test_orifice_conductance_is_the_geometry_c(paper):
     (lambda: what_if_temperature(-5.0), "T = -5.0 K violates the rule: finite and > 0 (an absolute temperature)"),
     (lambda: what_if_mass(float("nan")), "M = nan kg violates the rule: finite and > 0 (the new sprung mass)"),
     (lambda: what_if_damper_pressure(0.1), "factor = 0.1 violates the rule: finite and > 0.166666666667 "
-                                           "(P_D0 * factor > P_atm"),
+                                           "(P_D0 * factor finite and > P_atm"),
     (lambda: design(pipe_length=0.0), "resistance geometry: pipe_length = 0.0 m violates the rule: finite and > 0"),
     (lambda: sutherland_viscosity(0.0), "temperature = 0.0 K violates the rule: finite and > 0"),
 ])

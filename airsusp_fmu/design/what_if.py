@@ -91,8 +91,10 @@ def what_if_damper_pressure(factor: float, bpr: Optional[BPRParams] = None) -> B
     """
     bpr, = _parameter_sets(bpr=bpr)
     raise_requirements([violation("factor", factor, "1", "positive")], "what-if")
-    floor = greater_than(bpr.P_atm / bpr.P_D0, f"P_D0 * factor > P_atm: here P_D0 = {format_number(bpr.P_D0)} Pa, "
-                                               f"P_atm = {format_number(bpr.P_atm)} Pa")
+    floor = greater_than(bpr.P_atm / bpr.P_D0, f"P_D0 * factor finite and > P_atm: here P_D0 = "
+                                               f"{format_number(bpr.P_D0)} Pa, P_atm = {format_number(bpr.P_atm)} Pa")
+    # the test is the one on P_D0 itself, so a factor that passes always gives a valid damper (1e308 overflows it)
+    floor = dataclasses.replace(floor, test=lambda v, c: rule("gt_patm").holds(bpr.P_D0 * v, bpr))
     raise_requirements([violation("factor", factor, "1", floor)], "what-if")
     return bpr.replace(P_D0=bpr.P_D0 * factor)
 
