@@ -228,3 +228,30 @@ def test_the_command_line_takes_it_records_it_and_refuses_a_bad_one(capsys, fmu_
     assert main(base + ["--relative-tolerance", "0.1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--relative-tolerance" in err[0] and "1e-12 <= value <= 0.001" in err[0], err
+
+
+def test_compare_passes_it_to_every_run(fmu_paths, tmp_path):
+    # the nonlinear BPR two-mass car with the orifice compared on a short class C road: each run at
+    # relative_tolerance = 1e-5 is run_ride's at 1e-5, in this process and in a pool of two, and not the default's
+    # (with the linear R law a 1 ms ride step is one Dormand-Prince sub-step at any tolerance: nothing would move)
+    from airsusp_fmu.ride.compare import RoadSpec, compare, run_ride
+    from airsusp_fmu.host.fmu import FMU
+    path = _native(fmu_paths, "BPRQuarterCar2")
+    values = tmp_path / "nonlinear.txt"
+    values.write_text("linearized=false\nresistance=3\n")
+    road = RoadSpec("C", 20.0, 20.0, 1)
+    kw = dict(models={"BPR": str(path)}, set_file=values, factors=[2.0])
+    runs = [compare(road, jobs=j, relative_tolerance=1e-5, **kw).runs for j in (1, 2)]
+    default = compare(road, jobs=1, **kw).runs
+    with FMU(path, build=False) as fmu:
+        alone = [run_ride(fmu, road.road(), road.duration, r.case.start_values, relative_tolerance=1e-5)
+                 for r in runs[0]]
+    assert len(runs[0]) == 3 and all(r.metrics is not None for r in runs[0])
+    assert [r.metrics for r in runs[0]] == [r.metrics for r in runs[1]] == alone
+    assert all(abs(r.metrics.stroke_max - d.metrics.stroke_max) > 0 for r, d in zip(runs[0], default))
+
+
+def test_compare_refuses_a_bad_one_before_any_run():
+    from airsusp_fmu.ride.compare import RoadSpec, compare
+    with pytest.raises(physics.ParameterError, match=r"relative_tolerance = 0.5 violates the rule: "):
+        compare(RoadSpec("C", 20.0, 20.0, 1), relative_tolerance=0.5, models={"XYZ": "x"})

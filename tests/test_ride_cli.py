@@ -157,6 +157,7 @@ def test_compare_serial_equals_parallel(capsys, tmp_path, fmu_dir):
     ("--speed", "-1", "--speed: speed = -1.0 m/s"),
     ("--road-class", "CC", "--road-class: class = 'CC'"),
     ("--seed", "-3", "--seed: seed = -3"),
+    ("--relative-tolerance", "0.5", "--relative-tolerance = 0.5 violates the rule: finite and 1e-12 <= value"),
 ])
 def test_compare_bad_options(capsys, tmp_path, fmu_dir, option, value, expect):
     out = tmp_path / "cmp"

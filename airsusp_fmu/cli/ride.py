@@ -35,14 +35,6 @@ PROGRESS_FROM = 5.0
 COMPARE_FILES = ("comparison.md", "comparison.csv", "comparison.png")
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse whose usage errors are one line and exit 2 (the stand-alone entry point)."""
-
-    def error(self, message: str):  # noqa: D401 - argparse API
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
 def _road_options(p: argparse.ArgumentParser, length: bool) -> None:
     g = p.add_argument_group("road (ISO 8608)")
     g.add_argument("--road-class", default="C", metavar="CLASS", help="ISO 8608 road class A to H (C)")
@@ -97,6 +89,7 @@ def add_compare_arguments(p: argparse.ArgumentParser) -> None:
                    help="the designs compared: the JSON of `airsusp-fmu design --json` (BPR and FAV each get their "
                         "entry, the passive reference keeps its own), or NAME=VALUE lines for every suspension; "
                         "each is swept about its values")
+    tolerance_option(p)
     _common(p)
 
 
@@ -299,7 +292,8 @@ def run_compare(args: argparse.Namespace) -> int:
     road = RoadSpec(args.road_class.strip().upper(), args.speed, args.length, args.seed)
     try:
         res = compare(road, fmu_dir=args.fmu_dir, factors=factors, jobs=args.jobs, progress=not _quiet(args),
-                      kind=args.kind, set_file=args.set_file, engine=args.engine)
+                      kind=args.kind, set_file=args.set_file, engine=args.engine,
+                      relative_tolerance=args.relative_tolerance)
     except AirsuspError as exc:
         code = 2 if isinstance(exc, ValueError) else 1
         print_error("compare", one_line(exc), "error" if code == 2 else "failed")
@@ -322,16 +316,17 @@ def run_compare(args: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Stand-alone entry point: ``python -m airsusp_fmu.cli.ride ride|compare OPTIONS``."""
-    parser = _OneLineParser(prog=PROG)
-    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_OneLineParser)
-    sub.required = True
-    register(sub)
-    try:
-        args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
-    except SystemExit as exc:  # 2 for a usage error, 0 for --help
-        return int(exc.code or 0)
-    return args.handler(args)
+    """Stand-alone entry point: ``python -m airsusp_fmu.cli.ride ride|compare OPTIONS``.
+
+    The same as ``airsusp-fmu ride|compare`` (:func:`airsusp_fmu.cli.main.main`): one parser, one check of
+    every numerical option (``--relative-tolerance`` included), one table of exit codes.
+    """
+    from .main import main as airsusp_fmu_main
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in ("ride", "compare"):
+        print(f"{PROG}: error: the subcommand is ride or compare", file=sys.stderr)
+        return 2
+    return airsusp_fmu_main(argv)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from ..host.settings import as_list
+from ..host.settings import as_list, setting_violations
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
 from ..physics.rules import integer_at_least, raise_all, violation
@@ -249,14 +249,16 @@ def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str,
 
 
 # --------------------------------------------------------------------------- worker side
-def _run_case(case: RideCase, road: RoadSpec, engine: Optional[str] = None) -> RideRun:
+def _run_case(case: RideCase, road: RoadSpec, engine: Optional[str] = None,
+              relative_tolerance: Optional[float] = None) -> RideRun:
     """One run in this process; the FMU is opened for it and closed after it. A road too short for the
     measures is :func:`compare`'s one warning, not each run's."""
     from ..host.fmu import FMU, FMUError
     with FMU(case.fmu, build=False) as fmu, warnings.catch_warnings():
         warnings.simplefilter("ignore", ShortRecordWarning)
         try:
-            return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values, engine=engine))
+            return RideRun(case, run_ride(fmu, road.road(), road.duration, case.start_values, engine=engine,
+                                          relative_tolerance=relative_tolerance))
         except (FMUError, AirsuspError) as exc:  # the FMU stopped the run: kept, with its reason
             return RideRun(case, None, _reason(exc))
 
@@ -270,7 +272,7 @@ def _reason(exc: Exception) -> str:
 
 
 def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: bool,
-             engine: Optional[str] = None) -> List[RideRun]:
+             engine: Optional[str] = None, relative_tolerance: Optional[float] = None) -> List[RideRun]:
     """Every case, in this process (one worker) or in a process pool (``process_map``); results in the order of
     ``todo``."""
     bar = None
@@ -281,12 +283,12 @@ def _run_all(todo: Sequence[RideCase], road: RoadSpec, workers: int, progress: b
     try:
         if workers <= 1 or len(todo) <= 1:
             for i, c in enumerate(todo):
-                out[i] = _run_case(c, road, engine)
+                out[i] = _run_case(c, road, engine, relative_tolerance)
                 if bar is not None:
                     bar.update(1)
         else:
             from ..sweeps.batch import process_map
-            out = process_map(_run_case, [(c, road, engine) for c in todo], workers, bar)
+            out = process_map(_run_case, [(c, road, engine, relative_tolerance) for c in todo], workers, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -400,8 +402,9 @@ def _models_problems(models: Optional[Mapping[str, str]]) -> List[Violation]:
     return problems
 
 
-def _settings_problems(road: RoadSpec, factors: Any, jobs, kind: str,
-                       engine: Optional[str], models: Optional[Mapping[str, str]] = None) -> List[Optional[Violation]]:
+def _settings_problems(road: RoadSpec, factors: Any, jobs, kind: str, engine: Optional[str],
+                       models: Optional[Mapping[str, str]] = None,
+                       relative_tolerance: Optional[float] = None) -> List[Optional[Violation]]:
     """Every problem of :func:`compare`'s settings at once (None where there is none)."""
     from ..catalog import FMU_KINDS
     from ..host.engine import engine_violation
@@ -419,12 +422,13 @@ def _settings_problems(road: RoadSpec, factors: Any, jobs, kind: str,
     if kind not in FMU_KINDS:
         problems.append(Violation("kind", kind, "", f"one of {', '.join(FMU_KINDS)} (the kind a model identifier "
                                                     "means)"))
+    problems += setting_violations({"relative_tolerance": relative_tolerance})
     return problems + [engine_violation(engine)] + _models_problems(models)
 
 
 def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FACTORS, jobs: Optional[int] = None,
             progress: bool = False, models: Optional[Mapping[str, str]] = None, kind: str = "python",
-            set_file=None, engine: Optional[str] = None) -> Comparison:
+            set_file=None, engine: Optional[str] = None, relative_tolerance: Optional[float] = None) -> Comparison:
     """Run the comparison on ``road``.
 
     Parameters
@@ -450,6 +454,9 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     engine : {"c", "python"} or None
         Where each run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C stepping
         engine where it builds, else Python).
+    relative_tolerance : float [1], optional
+        The nonlinear models' sub-step tolerance, given to every run's ``fmi2SetupExperiment``
+        (:func:`run_ride`); None: each FMU's own. The linearized models step exactly and ignore it.
 
     Returns
     -------
@@ -457,7 +464,7 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     """
     from ..catalog import FMU_NAMES
     from ..host.fmu import FMU, resolve_fmu
-    raise_all(_settings_problems(road, factors, jobs, kind, engine, models), "compare")
+    raise_all(_settings_problems(road, factors, jobs, kind, engine, models, relative_tolerance), "compare")
     factors = tuple(factors)
     chosen = dict(models) if models is not None else {s.label: model_for(s, FMU_NAMES) for s in SUSPENSIONS}
     designs, opened, base = {}, {}, {}
@@ -478,4 +485,4 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     short = short_record(road.duration)
     if short is not None:
         warnings.warn(f"the {road.length:g} m road at {road.speed:g} m/s: {short}", ShortRecordWarning, stacklevel=2)
-    return Comparison(road, tuple(_run_all(todo, road, workers, progress, engine)))
+    return Comparison(road, tuple(_run_all(todo, road, workers, progress, engine, relative_tolerance)))
