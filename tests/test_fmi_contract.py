@@ -274,6 +274,24 @@ def test_a_wrong_guid_is_refused_naming_the_given_and_the_fmus_own(fmu_paths, ki
         assert f.do_step(0.0, 0.01) == OK
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_null_instance_name_is_an_instance_named_empty_in_both_kinds(fmu_paths, kind):
+    # FMI 2.0 asks hosts for a non-NULL instanceName; the native kind took NULL as "", the pythonfmu kind refused
+    # it ("instanceName is NULL"), so a host that passes NULL worked with one kind only; both now step
+    path = fmu_of(fmu_paths, kind, "BPRQuarterCar")
+    with RawInstance(path) as f:
+        resources = (Path(f.binary.unzipdir) / "resources").as_uri().encode()
+        comp = f.dll.fmi2Instantiate(None, 1, f.binary.guid.encode(), resources, ctypes.byref(f.callbacks), 0, 0)
+        assert comp
+        try:
+            assert f.dll.fmi2SetupExperiment(comp, 0, 0.0, 0.0, 0, 0.0) == OK
+            assert f.dll.fmi2EnterInitializationMode(comp) == OK
+            assert f.dll.fmi2ExitInitializationMode(comp) == OK
+            assert f.dll.fmi2DoStep(comp, 0.0, 0.01, 1) == OK
+        finally:
+            f.dll.fmi2FreeInstance(comp)
+
+
 # ----------------------------------------------------------------------------- logging
 def test_debug_logging_forwards_messages_by_category_with_their_status(fmu_paths):
     with RawInstance(fmu_paths["BPRStrut"], logging=False) as f:

@@ -104,7 +104,7 @@ def _compile_status_layer(cc: str, work: Path, identifier: str, guid: str) -> Pa
     """
     src = slave_dir() / "status_shim.c"
     out = work / f"{identifier}.so"
-    strict = ["-Wextra", "-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
+    strict = ["-std=c99", "-Wextra", "-pedantic", "-Werror"] if os.environ.get(WERROR_ENV) == "1" else []
     cmd = [cc, "-shared", "-fPIC", "-O2", "-Wall", *strict, "-I", str(include_dir()),
            f"-DAIRSUSP_GUID={_c_literal(guid)}", f"-DAIRSUSP_MODEL_IDENTIFIER={_c_literal(identifier)}",
            "-o", str(out), str(src), "-ldl", "-lm"]

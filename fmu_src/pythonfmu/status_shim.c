@@ -23,7 +23,8 @@
  *   machine state, time, a hash of the GUID, FNV-1a checksum), so bytes that are
  *   not a state of this FMU are refused here with fmi2Error;
  * - the status inquiries (fmi2Get*Status), which pythonfmu does not answer;
- * - fmi2Instantiate refuses a GUID that is not the FMU's own, which pythonfmu does not check;
+ * - fmi2Instantiate refuses a GUID that is not the FMU's own, which pythonfmu does not check, and names a
+ *   NULL instanceName "", as the native kind does;
  * - a NULL component is refused by every function.
  *
  * Every refusal is worded from the table both kinds share (fmi2_messages.h).
@@ -161,7 +162,8 @@ typedef struct {
 } no_bytecode_scope;
 
 static int no_bytecode_begin(no_bytecode_scope *b) {
-    int (*initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    int (*initialized)(void);
+    *(void **)&initialized = dlsym(RTLD_DEFAULT, "Py_IsInitialized"); /* POSIX's form: ISO C has no such cast */
     memset(b, 0, sizeof *b);
     *(void **)&b->get = dlsym(RTLD_DEFAULT, "PySys_GetObject");
     *(void **)&b->set = dlsym(RTLD_DEFAULT, "PySys_SetObject");
@@ -193,7 +195,7 @@ static void no_bytecode_end(no_bytecode_scope *b) {
 static int load_inner(char *err, size_t n) {
     if (inner.handle) return 1;
     Dl_info info;
-    if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) {
+    if (!dladdr((const void *)&inner, &info) || !info.dli_fname) { /* the library that holds this layer's data */
         snprintf(err, n, "airsusp status layer: cannot locate its own library");
         return 0;
     }
@@ -209,7 +211,7 @@ static int load_inner(char *err, size_t n) {
         return 0;
     }
 #define LOAD(ret, name, args)                                                                      \
-    inner.name = (name##_t)dlsym(h, "fmi2" #name);                                                 \
+    *(void **)&inner.name = dlsym(h, "fmi2" #name);                                                \
     if (!inner.name) {                                                                             \
         snprintf(err, n, "airsusp status layer: %s lacks fmi2" #name, path);                       \
         dlclose(h);                                                                                \
@@ -345,9 +347,11 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
                                      fmi2Boolean loggingOn) {
     char err[4600], wrong_guid[2048];
     if (!functions) return NULL;
-    const char *problem = !name ? "instanceName is NULL"
-                          : type != fmi2CoSimulation ? "this FMU implements co-simulation only (fmuType must be "
-                                                       "fmi2CoSimulation)" : NULL;
+    /* FMI 2.0 asks for a non-NULL name; a host that passes NULL gets an instance named "", as the native kind
+       gives it, rather than a refusal one kind makes and the other does not */
+    if (!name) name = "";
+    const char *problem = type != fmi2CoSimulation ? "this FMU implements co-simulation only (fmuType must be "
+                                                     "fmi2CoSimulation)" : NULL;
     /* checked after the type, as the native kind does, and worded as it words it (without "fmi2Instantiate: ") */
     if (!problem && fmi2msg_guid_problem(wrong_guid, sizeof wrong_guid, AIRSUSP_MODEL_IDENTIFIER, guid,
                                          AIRSUSP_GUID)) {
@@ -359,7 +363,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
         char msg[4700];
         snprintf(msg, sizeof msg, "fmi2Instantiate: %s", problem ? problem : err);
         if (functions->logger)
-            emit(functions, name ? name : "", problem ? fmi2Error : fmi2Fatal,
+            emit(functions, name, problem ? fmi2Error : fmi2Fatal,
                  problem ? "logStatusError" : "logStatusFatal", msg);
         return NULL;
     }
