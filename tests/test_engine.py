@@ -210,7 +210,8 @@ def test_simulate_ride_and_compare_choose_the_engine(fmu_paths, fmu_dir, tmp_pat
         got[engine] = (out.read_text(), json.loads(capsys.readouterr().out), len(calls))
     assert got["c"][:2] == got["python"][:2] and got["c"][2] == 2 and got["python"][2] == 0
     engines = []
-    monkeypatch.setattr(ride_compare, "_run_all", lambda *a: engines.append(a[-1]) or real_run_all(*a))
+    # _run_all(todo, road, workers, progress, engine, relative_tolerance)
+    monkeypatch.setattr(ride_compare, "_run_all", lambda *a: engines.append(a[4]) or real_run_all(*a))
     assert main(["compare", "--fmu-dir", str(fmu_dir), "--kind", "native", "--out", str(tmp_path / "cmp"), "--length",
                  "20", "--factors", "2", "--jobs", "1", "--quiet", "--engine", "python"]) == 0
     assert engines == ["python"]

@@ -23,13 +23,11 @@ success, 2 usage error, 1 failure while running, 130 interrupted.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import os
 import sys
 from typing import Optional, Sequence
 
-from .common import (EXIT_EPILOG, PROG, Parser, check_numbers, print_error, quiet_option, report, usage,
-                     warnings_as_lines)
+from .common import EXIT_EPILOG, PROG, Parser, quiet_option, usage
+from .run import run_parsed
 
 
 def _register_design(sub) -> None:
@@ -69,27 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the CLI; returns the exit code (0 success, 2 usage error, 1 failure while running, 130 interrupted)."""
-    command = ""
-    try:
-        args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
-        command = args.command
-        check_numbers(args)
-        with warnings_as_lines(command):
-            return int(args.handler(args) or 0)
-    except SystemExit as exc:  # --help, --version
-        return int(exc.code or 0) if isinstance(exc.code, int) else 0
-    except KeyboardInterrupt:
-        print_error(command, "interrupted", "")
-        return 130
-    except BrokenPipeError:                 # the reader of stdout left (`| head`): nothing more to say
-        with contextlib.suppress(OSError, ValueError):
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 1
-    except Exception as exc:  # noqa: BLE001 - mapped by the exit-code table; anything else is a bug
-        code = report(exc, command)
-        if code is None:
-            raise
-        return code
+    return run_parsed(build_parser(), argv)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -26,8 +26,9 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import (PROG, check_outputs, engine_option, one_line, output_path, partial_written, print_error,
-                     set_options, tolerance_option, write_history, writes_stdout)
+from .common import (PROG, Parser, check_outputs, engine_option, one_line, output_path, partial_written,
+                     print_error, set_options, tolerance_option, write_history, writes_stdout)
+from .run import run_parsed
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
 PROGRESS_FROM = 5.0
@@ -316,17 +317,14 @@ def run_compare(args: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Stand-alone entry point: ``python -m airsusp_fmu.cli.ride ride|compare OPTIONS``.
-
-    The same as ``airsusp-fmu ride|compare`` (:func:`airsusp_fmu.cli.main.main`): one parser, one check of
-    every numerical option (``--relative-tolerance`` included), one table of exit codes.
-    """
-    from .main import main as airsusp_fmu_main
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] not in ("ride", "compare"):
-        print(f"{PROG}: error: the subcommand is ride or compare", file=sys.stderr)
-        return 2
-    return airsusp_fmu_main(argv)
+    """Stand-alone entry point: ``python -m airsusp_fmu.cli.ride ride|compare OPTIONS``, run as ``airsusp-fmu``
+    runs a subcommand (:func:`~airsusp_fmu.cli.run.run_parsed`: every numerical option checked,
+    ``--relative-tolerance`` included, one table of exit codes)."""
+    parser = Parser(prog=PROG)
+    sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=Parser)
+    sub.required = True
+    register(sub)
+    return run_parsed(parser, argv)
 
 
 if __name__ == "__main__":
