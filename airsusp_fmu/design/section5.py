@@ -251,15 +251,14 @@ def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omeg
     """
     gs = gas_constants(gas)
     raise_requirements(_requirement_violations(mass, pressure, stroke, omega_chi, h_star, temperature, gs))
-    req = dict(mass=mass, pressure=pressure, stroke=stroke, omega_chi=omega_chi, h_star=h_star,
-               temperature=temperature, **gs)
-    geo = dict(L=pipe_length, road_amplitude=road_amplitude, omega=road_omega)
+    given = dict(mass=mass, pressure=pressure, stroke=stroke, omega_chi=omega_chi, h_star=h_star,
+                 temperature=temperature, **gs, pipe_length=pipe_length, road_amplitude=road_amplitude,
+                 road_omega=road_omega)
     try:
-        return _procedure(req, geo)
+        return _procedure(*_split(given))
     except RequirementError:
         raise
     except UNREPRESENTABLE as exc:
-        given = {**req, "pipe_length": pipe_length, "road_amplitude": road_amplitude, "road_omega": road_omega}
         raise unrepresentable_error(exc, given, REQUIREMENT_UNITS, _paper_requirements(), _fails) from None
 
 
@@ -275,11 +274,20 @@ def _paper_requirements() -> Dict[str, Any]:
     return {**{n: sig[n].default for n in REQUIREMENT_UNITS if n in sig}, **GAS_DEFAULTS}
 
 
-def _fails(req: Dict[str, Any]) -> bool:
-    """Whether :func:`design` at the requirements ``req`` fails in the arithmetic (not by a requirement's rule)."""
-    geo = dict(L=req["pipe_length"], road_amplitude=req["road_amplitude"], omega=req["road_omega"])
+#: the requirements of the resistance geometry, and the name :func:`.geometry.resistance_geometry` gives each
+_GEOMETRY = {"pipe_length": "L", "road_amplitude": "road_amplitude", "road_omega": "omega"}
+
+
+def _split(given: Dict[str, Any]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+    """``given`` (every requirement of :func:`design` by name) as the procedure's requirements and geometry."""
+    return ({n: v for n, v in given.items() if n not in _GEOMETRY},
+            {_GEOMETRY[n]: given[n] for n in _GEOMETRY})
+
+
+def _fails(given: Dict[str, Any]) -> bool:
+    """Whether :func:`design` at the requirements ``given`` fails in the arithmetic (not by a requirement's rule)."""
     try:
-        _procedure({n: req[n] for n in req if n not in ("pipe_length", "road_amplitude", "road_omega")}, geo)
+        _procedure(*_split(given))
     except RequirementError:
         return False
     except UNREPRESENTABLE:
