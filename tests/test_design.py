@@ -255,7 +255,7 @@ EXTREMES = [({"mass": 1e-300}, "division by zero"), ({"mass": 1e300}, "overflows
             ({"stroke": 1e-300}, "division by zero"), ({"omega_chi": 1e-300}, "division by zero"),
             ({"h_star": 1e30}, "lambda = 1.0 violates"), ({"temperature": 1e-300}, "divide by zero"),
             ({"temperature": 1e300}, "overflows"), ({"road_amplitude": 1e-300}, "division by zero"),
-            ({"road_omega": 1e-300}, "division by zero"), ({"road_omega": 1e300}, "overflow")]
+            ({"road_omega": 1e-300}, "division by zero")]
 
 
 @pytest.mark.parametrize("kw,cause", EXTREMES)

@@ -296,6 +296,39 @@ def test_multisine_plan_grid():
     assert plan.T0 * plan.f0 == pytest.approx(1.0)
 
 
+def test_a_multisine_whose_period_cannot_be_held_is_refused_before_any_run(fmus, capsys, tmp_path):
+    # 1e-6 to 1e6 Hz: f_0 = 1e-6 Hz and 64 steps per period of 1e6 Hz make a period of M = 6.4e13 steps; its
+    # blocks of M / 8 rows were allocated first (numpy: "Unable to allocate 58.2 TiB", exit 1)
+    from airsusp_fmu.cli.main import main
+    from airsusp_fmu.host.settings import result_rows_limit
+    with pytest.raises(ValueError, match=r"f_max / f_min = 1e\+12 violates the rule: at most about 2.1e\+06 for a "
+                                         r"multisine of 2 lines at 64 steps per period of the highest"):
+        sweep(fmus["BPRQuarterCar"], [1e-6, 1e6], method="multisine", jobs=1)
+    # the bound: 8 blocks of at most result_rows_limit(2 n + 4) rows per period, M = 64 k_max rounded up to 8
+    limit = result_rows_limit(8) * 8 // 64
+    assert multisine_plan([1.0, float(limit)]).M == 64 * limit
+    with pytest.raises(ValueError, match="f_max / f_min"):
+        multisine_plan([1.0, float(limit + 1)])
+    path = str(fmus["BPRQuarterCar"].path)
+    out = tmp_path / "s.csv"
+    assert main(["sweep", path, "--method", "multisine", "--fmin", "1e-6", "--fmax", "1e6", "--n", "2", "--out",
+                 str(out), "-q"]) == 2
+    assert "f_max / f_min = 1e+12 violates the rule" in capsys.readouterr().err and not out.exists()
+
+
+def test_a_sweep_far_above_the_poles_has_no_relative_deviation(fmus):
+    # at 1e300 Hz both the measured and the closed-form transmissibility underflow to 0: the closed form was
+    # NaN (its s^3 overflowed) and the CLI's summary stopped on "All-NaN slice encountered"; now 0, and the
+    # relative deviation, 0 / 0, is NaN without a warning
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = sweep(fmus["BPRQuarterCar"], [1e300, 1e301], jobs=1)
+        assert np.all(r.analytic == 0) and np.all(r.response == 0)
+        assert np.all(np.isnan(r.deviation)) and np.all(np.isnan(r.phase_deviation_deg))
+        assert r.max_deviation() == {}
+
+
 def test_stepped_settles_on_the_transient_not_a_fixed_time(fmus):
     """The number of periods grows with frequency (the transient decays in time, not periods)."""
     fmu = fmus["PassiveQuarterCar"]

@@ -26,6 +26,41 @@ OMEGA = np.linspace(0.5, 80.0, 160)
 
 # ----------------------------------------------------------------------------- closed forms
 @pytest.mark.closed_form
+@pytest.mark.parametrize("params", [BPRParams2(), FAVParams2(), PassiveParams2()])
+def test_closed_forms_stay_finite_far_above_their_poles(params):
+    # written out, (M s^2 + K) and m_u s^2 overflow near |s| = 1e154 and gave inf / inf = NaN (the complex square of a
+    # huge j omega has a NaN imaginary part); their limits are Z/U, Z_u/U -> 0 and F_tyre/U -> K_t = k_t + c_t s
+    # (the wheel stands still, the tyre is compressed by the road alone), reached here without overflow
+    import warnings
+    w = np.array([0.0, 1.0, 1e160, 1e200, 1e300])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        body, wheel = two_mass.body_transmissibility(params, w), two_mass.wheel_transmissibility(params, w)
+        load = two_mass.tyre_load_transmissibility(params, w)
+        H1 = two_mass.one_mass_transmissibility(params, w)
+    assert np.all(np.abs(body[2:]) < 1e-300) and np.all(np.abs(wheel[2:]) < 1e-300) and np.all(H1[2:] == 0)
+    Kt = params.k_t + params.c_t * 1j * w
+    assert np.allclose(load[2:], Kt[2:], rtol=1e-15, atol=0)
+    assert body[0] == pytest.approx(1.0, rel=1e-15) and wheel[0] == pytest.approx(1.0, rel=1e-15)   # static: U moves Z
+
+
+@pytest.mark.closed_form
+@pytest.mark.parametrize("params", [BPRParams(), FAVParams(), PassiveParams()])
+def test_one_mass_closed_forms_stay_finite_far_above_their_poles(params):
+    # Eq. 27 written out has s'^3 in its denominator, which overflows near chi = 1e103: NaN where |H| -> 0 as
+    # psi lam / (psi s'^2) = lam / s'^2 (Eq. 27) or 2 zeta omega_n / s (Eq. 34); now the limit, to rounding
+    omega = np.array([1e120, 1e200, 1e300])
+    H = one_mass.transmissibility(params, omega)
+    co = one_mass.coefficients(params)
+    s = 1j * omega
+    limit = -co["lambda"] * (co["omega_n"] / omega) ** 2 if "lambda" in co else 2 * co["zeta"] * co["omega_n"] / s
+    assert np.all(np.isfinite(H))
+    finite = np.abs(limit) > 1e-290           # beyond, both underflow
+    assert np.allclose(H[finite], limit[finite], rtol=1e-12, atol=0)
+    assert np.all(np.abs(H[~finite]) < 1e-280)
+
+
+@pytest.mark.closed_form
 @pytest.mark.parametrize("params", [BPRParams(), FAVParams(), PassiveParams()])
 def test_one_mass_from_strut_stiffness_is_eq27(params):
     # K / (M s^2 + K) with K = -F_dyn/x of Eq. 16/24 (k + c s, Eq. 34) is Eq. 27 (Eq. 34) to rounding

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics import BPRParams, FAVParams, PassiveParams
+from .rational import polynomial_ratio
 from ..physics.table1 import bpr_coefficients, chi_star, fav_coefficients, h_star, passive_coefficients, psi_star
 
 __all__ = ["coefficients", "transmissibility_dimensionless", "transmissibility", "dynamic_stiffness",
@@ -42,14 +43,14 @@ def transmissibility_dimensionless(chi, psi: float, lam: float) -> np.ndarray:
     """
     s = 1j * np.asarray(chi, dtype=float)
     if np.isinf(psi):
-        return 1.0 / (s ** 2 / lam + 1.0)  # Eq. 29
-    return (psi * lam * s + 1.0) / (psi * s ** 3 + s ** 2 + psi * lam * s + 1.0)
+        return polynomial_ratio([1.0], [1.0 / lam, 0.0, 1.0], s)  # Eq. 29: 1 / (s^2 / lam + 1)
+    return polynomial_ratio([psi * lam, 1.0], [psi, 1.0, psi * lam, 1.0], s)
 
 
 def passive_transmissibility(omega, omega_n: float, zeta: float) -> np.ndarray:
     """Eq. 34: z/u = (2 zeta omega_n s + omega_n^2) / (s^2 + 2 zeta omega_n s + omega_n^2), s = j omega [rad/s]."""
     s = 1j * np.asarray(omega, dtype=float)
-    return (2 * zeta * omega_n * s + omega_n ** 2) / (s ** 2 + 2 * zeta * omega_n * s + omega_n ** 2)
+    return polynomial_ratio([2 * zeta * omega_n, omega_n ** 2], [1.0, 2 * zeta * omega_n, omega_n ** 2], s)
 
 
 def transmissibility(params, omega) -> np.ndarray:
@@ -68,11 +69,11 @@ def dynamic_stiffness(params, omega) -> np.ndarray:
     """
     co = coefficients(params)
     s = 1j * np.asarray(omega, dtype=float)
-    return -co["k_low"] * (s / co["omega_zero"] + 1.0) / (s / co["omega_pole"] + 1.0)
+    return -co["k_low"] * polynomial_ratio([1.0 / co["omega_zero"], 1.0], [1.0 / co["omega_pole"], 1.0], s)
 
 
 def damper_stiffness(params: BPRParams, omega) -> np.ndarray:
     """BPR damper alone, Eq. 11: F_D/x = -beta_D s / (s/omega_D + 1) [N/m], complex."""
     co = bpr_coefficients(params)
     s = 1j * np.asarray(omega, dtype=float)
-    return -co["beta_D"] * s / (s / co["omega_D"] + 1.0)
+    return -co["beta_D"] * polynomial_ratio([1.0, 0.0], [1.0 / co["omega_D"], 1.0], s)

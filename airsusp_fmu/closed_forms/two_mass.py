@@ -38,9 +38,8 @@ def strut_stiffness(params, omega) -> np.ndarray:
 
 def one_mass_transmissibility(params, omega) -> np.ndarray:
     """H1 = K / (M s^2 + K) at s = j omega [rad/s]: the one-mass quarter-car (equals Eq. 27 / 34)."""
-    s = 1j * np.asarray(omega, dtype=float)
-    K = strut_stiffness(params, omega)
-    return K / (params.M * s ** 2 + K)
+    omega = np.asarray(omega, dtype=float)
+    return _share(strut_stiffness(params, omega), _inertia(params.M, omega))
 
 
 def wheel_transmissibility(params, omega) -> np.ndarray:
@@ -56,16 +55,34 @@ def body_transmissibility(params, omega) -> np.ndarray:
 def wheel_transmissibility_of(K, params, omega) -> np.ndarray:
     """Z_u / U [1] of a strut of stiffness ``K`` = -F_dyn/x [N/m] (complex, at ``omega`` [rad/s]) between the body
     ``params.M`` [kg] and the wheel ``params.m_u`` [kg] on the tyre ``k_t`` [N/m], ``c_t`` [N s/m]."""
-    s = 1j * np.asarray(omega, dtype=float)
-    Kt = params.k_t + params.c_t * s
-    H1 = K / (params.M * s ** 2 + K)
-    return Kt / (params.m_u * s ** 2 + Kt + params.M * s ** 2 * H1)
+    omega = np.asarray(omega, dtype=float)
+    Kt = params.k_t + params.c_t * 1j * omega
+    body = _inertia(params.M, omega)
+    # M s^2 H1 = K (M s^2) / (K + M s^2), the body seen through the strut: K times the body's share
+    return Kt / (_inertia(params.m_u, omega) + Kt + K * _share(body, K))
 
 
 def body_transmissibility_of(K, params, omega) -> np.ndarray:
     """Z / U [1] of a strut of stiffness ``K`` [N/m] (as :func:`wheel_transmissibility_of`): H1 Z_u / U."""
-    s = 1j * np.asarray(omega, dtype=float)
-    return K / (params.M * s ** 2 + K) * wheel_transmissibility_of(K, params, omega)
+    omega = np.asarray(omega, dtype=float)
+    return _share(K, _inertia(params.M, omega)) * wheel_transmissibility_of(K, params, omega)
+
+
+def _inertia(mass: float, omega) -> np.ndarray:
+    """mass s^2 at s = j omega [N/m]: -mass omega^2, real; -inf beyond the largest double, never NaN (the complex
+    square of a huge j omega has a NaN imaginary part)."""
+    with np.errstate(over="ignore"):
+        return -mass * np.square(omega)
+
+
+def _share(a, b) -> np.ndarray:
+    """a / (a + b), computed in the form whose ratio is at most 1 in magnitude: 1 / (1 + b / a) or
+    (a / b) / (1 + a / b), so an infinite b gives 0 and a zero b gives 1, as the limits do."""
+    a, b = np.asarray(a, dtype=complex), np.asarray(b, dtype=complex)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        small_b = np.abs(b) <= np.abs(a)
+        out = np.where(small_b, 1.0 / (1.0 + b / a), (a / b) / (1.0 + a / b))
+    return out[()] if out.ndim == 0 else out
 
 
 def tyre_load_transmissibility(params, omega) -> np.ndarray:

@@ -52,7 +52,7 @@ from .units import Outcome, Unit, collect, run_remote, run_unit
 from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map,
                         worker_pool)
 from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, default_output, log_frequencies,
-                      output_violations, response_spec)
+                      multisine_problem, output_violations, response_spec, steps_for)
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
@@ -141,9 +141,14 @@ def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation
     problems += tolerance_violations(fmu, task.relative_tolerance)
     if task.method not in METHODS:
         problems.append(Violation("method", task.method, "", " or ".join(repr(m) for m in METHODS)))
-    problems += frequency_list(task.frequencies)[1]
+    frequencies, bad = frequency_list(task.frequencies)
+    problems += bad
     output = task.output if task.output is not None else default_output(fmu)
-    return problems + output_violations(fmu, output, task.stiffness)
+    problems += output_violations(fmu, output, task.stiffness)
+    if task.method == "multisine" and not any(problems):   # its period must fit, known before any run
+        steps = task.steps_per_period or steps_for(response_spec(fmu, task.output, task.stiffness))
+        problems.append(multisine_problem(frequencies, int(steps)))
+    return problems
 
 
 def _task_key(task: SweepTask, fmu: FMUInstance) -> tuple:

@@ -51,7 +51,8 @@ from ..physics.rules import raise_all
 from ..host.roads import schroeder_phases
 from .spec import (STEPS_HERMITE, STEPS_LINEAR, MeasureSettings, ResponseSpec, default_output, output_violations,
                    response_spec, steps_for)
-from ..host.settings import band_violation, frequency_list, setting_violations, state_ranges
+from ..host.settings import (MAX_RESULT_BYTES, band_violation, frequency_list, result_rows_limit, setting_violations,
+                             state_ranges)
 from ..host.engine import resolve_engine
 from .stepped_c import measure_stepped_c, uses_c
 from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementError, RawSweep, SteppedPoint,
@@ -59,7 +60,8 @@ from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementE
                       settle_estimate)
 
 __all__ = ["feedthrough", "FEEDTHROUGH_PROBE", "MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
-           "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan", "response_spec",
+           "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan",
+           "multisine_problem", "response_spec",
            "steps_for", "settle_estimate", "interpolation_error", "default_output", "STEPS_HERMITE", "STEPS_LINEAR",
            "MULTISINE_BLOCKS", "DISCARD_RETRIES"]
 
@@ -240,7 +242,39 @@ def multisine_plan(frequencies: Sequence[float], steps_per_period: int = STEPS_H
             break
         m += 1
     M = int(math.ceil(k[-1] * steps_per_period / blocks)) * blocks
-    return MultisinePlan(f0=f0, k=k, frequency_hz=k * f0, T0=1.0 / f0, M=M, h=1.0 / f0 / M, blocks=blocks)
+    plan = MultisinePlan(f0=f0, k=k, frequency_hz=k * f0, T0=1.0 / f0, M=M, h=1.0 / f0 / M, blocks=blocks)
+    raise_all([multisine_size_violation(plan, steps_per_period)], "multisine")
+    return plan
+
+
+def multisine_problem(frequencies: Sequence[float], steps_per_period: int) -> Optional[Violation]:
+    """The Violation :func:`multisine_plan` would raise for these (valid) ``frequencies`` [Hz], else None."""
+    try:
+        multisine_plan(frequencies, steps_per_period)
+    except ParameterError as exc:
+        return exc.violations[0]
+    return None
+
+
+def multisine_size_violation(plan: MultisinePlan, steps_per_period: int) -> Optional[Violation]:
+    """The Violation of a multisine ``plan`` whose blocks cannot be held, else None.
+
+    Each block of M / blocks steps is fitted through an (M / blocks) x n complex matrix of the lines' Fourier
+    factors, beside its road and outputs: 2 n + 4 float columns, at most
+    :func:`~airsusp_fmu.host.settings.result_rows_limit` rows. The lines' span sets M: about
+    steps_per_period f_max / f_min steps per period of the resolution f_0 <= f_min.
+    """
+    n, rows = plan.k.size, plan.M // plan.blocks
+    limit = result_rows_limit(2 * n + 4)
+    if rows <= limit:
+        return None
+    span = float(plan.frequency_hz[-1] / plan.frequency_hz[0])
+    widest = limit * plan.blocks / (steps_per_period * float(plan.k[0]))
+    return Violation("f_max / f_min", span, "1",
+                     f"at most about {widest:.3g} for a multisine of {n} lines at {steps_per_period} steps per period "
+                     f"of the highest: its period of {plan.M} steps makes blocks of {rows} rows of {2 * n + 4} "
+                     f"columns, above the {limit} a block may hold ({MAX_RESULT_BYTES // 1024 ** 3} GiB); the stepped "
+                     f"sine has no such limit")
 
 
 def measure_multisine(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,

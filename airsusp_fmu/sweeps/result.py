@@ -304,30 +304,32 @@ class SweepResult:
     @property
     def deviation(self) -> Optional[np.ndarray]:
         """Relative magnitude deviation from the closed form, (|H| - |H_a|) / |H_a| [1]."""
-        if self.analytic is None:
-            return None
-        return (self.magnitude - np.abs(self.analytic)) / np.abs(self.analytic)
+        return None if self.analytic is None else self._per_analytic(self.magnitude - np.abs(self.analytic))
 
     @property
     def phase_deviation_deg(self) -> Optional[np.ndarray]:
         """Phase deviation from the closed form [deg], in (-180, 180]."""
-        if self.analytic is None:
-            return None
-        return np.degrees(np.angle(self.response / self.analytic))
+        return None if self.analytic is None else np.degrees(np.angle(self._per_analytic(self.response, False)))
 
     @property
     def complex_deviation(self) -> Optional[np.ndarray]:
         """|H - H_a| / |H_a| [1]."""
-        if self.analytic is None:
-            return None
-        return np.abs(self.response - self.analytic) / np.abs(self.analytic)
+        return None if self.analytic is None else self._per_analytic(np.abs(self.response - self.analytic))
+
+    def _per_analytic(self, value, modulus: bool = True) -> np.ndarray:
+        """``value`` / |H_a| (or / H_a), NaN where the closed form is 0: one that underflowed far above its poles
+        has no relative deviation (0 / 0 would warn and inf mislead)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.analytic == 0, np.nan, value / (np.abs(self.analytic) if modulus else self.analytic))
 
     def max_deviation(self) -> Dict[str, float]:
         """Largest |magnitude deviation| [1] and |phase deviation| [deg] over the measured frequencies,
-        with their frequencies [Hz]; empty without a closed form or a measured frequency."""
-        if self.analytic is None or not np.any(np.isfinite(self.response)):
+        with their frequencies [Hz]; empty without a closed form or a frequency where a deviation exists."""
+        if self.analytic is None:
             return {}
         dm, dp = np.abs(self.deviation), np.abs(self.phase_deviation_deg)
+        if not (np.any(np.isfinite(dm)) and np.any(np.isfinite(dp))):
+            return {}
         i, j = int(np.nanargmax(dm)), int(np.nanargmax(dp))
         return {"magnitude": float(dm[i]), "magnitude_at_hz": float(self.frequency_hz[i]),
                 "phase_deg": float(dp[j]), "phase_at_hz": float(self.frequency_hz[j])}
