@@ -124,6 +124,15 @@ def test_every_problem_of_a_ride_metrics_call_is_named_at_once():
     with pytest.raises(ParameterError, match="sample_rate = 100.0 Hz"):
         ride_metrics(slow)
     assert ride_metrics(slow, method="fft").a_w == 0.0
+    # above 1e6 samples/s the IIR sections lose the weighting: 1.3 % at 1e7 Hz, 100 % at 1e8 and, from 1e10, no
+    # second-order sections at all (numpy's "all the input array dimensions ... must match"); refused, by name
+    from airsusp_fmu.ride.iso2631 import IIR_MAX_SAMPLE_RATE, digital_deviation
+    assert digital_deviation("Wk", IIR_MAX_SAMPLE_RATE) < 2e-4
+    fast = _trajectory(n=1000, fs=1e7)
+    with pytest.raises(ParameterError, match=r"sample_rate = 10000000(\.0)? Hz violates the rule: at most 1e\+06 Hz "
+                                             r"for the IIR method"):
+        ride_metrics(fast)
+    assert ride_metrics(fast, method="fft").a_w == 0.0
 
 
 def test_static_tyre_load():

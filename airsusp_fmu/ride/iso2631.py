@@ -61,6 +61,7 @@ the integrals as sums over the samples times ``1 / fs``.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Dict, List, Tuple
@@ -68,7 +69,7 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from ..physics.errors import ParameterError, Violation
-from ..physics.rules import check, greater_than
+from ..physics.rules import check, greater_than, in_range
 
 __all__ = ["WeightingParameters", "WEIGHTINGS", "METHODS", "analog_sections", "frequency_response", "magnitude",
            "digital_sos", "digital_deviation", "weight", "weighted_rms", "crest_factor", "vibration_dose_value"]
@@ -190,14 +191,26 @@ def magnitude(weighting: str, f) -> np.ndarray:
     return np.abs(frequency_response(weighting, f))
 
 
+#: the highest sample rate [Hz] of the IIR method: above it the bilinear sections' poles crowd z = 1 and their
+#: coefficients lose the weighting (measured with digital_deviation, Wk from 0.1 to 80 Hz: 1.2e-4 at 1e6 Hz,
+#: 1.3 % at 1e7, 100 % at 1e8; from 1e10 the sections are no longer second order)
+IIR_MAX_SAMPLE_RATE = 1e6
+
+
 def _sample_rate(sample_rate: float, weighting: str, method: str = "iir") -> float:
-    """``sample_rate`` [Hz] after its rule: > 0, and for the IIR method > 2 f2 (the band limit below Nyquist)."""
+    """``sample_rate`` [Hz] after its rule: > 0, and for the IIR method above 2 f2 (the band limit below Nyquist)
+    and at most :data:`IIR_MAX_SAMPLE_RATE`."""
     fs = float(check("sample_rate", sample_rate, "Hz", "positive", where="ISO 2631-1"))
     if method == "iir":
         f2 = _parameters(weighting).f2
         check("sample_rate", sample_rate, "Hz",
               greater_than(2 * f2, f"twice the band limit f2 = {f2:g} Hz of {weighting}, for the IIR method; "
                                    "method='fft' takes any rate"), where="ISO 2631-1")
+        top = dataclasses.replace(in_range(2 * f2, IIR_MAX_SAMPLE_RATE, lo_open=True), text=(
+            f"at most {IIR_MAX_SAMPLE_RATE:g} Hz for the IIR method: above it the bilinear sections' poles crowd "
+            f"z = 1 and their coefficients lose the weighting (1.3 % at 1e7 Hz, 100 % at 1e8 Hz); method='fft' "
+            "takes any rate"))
+        check("sample_rate", sample_rate, "Hz", top, where="ISO 2631-1")
     return fs
 
 
