@@ -85,6 +85,10 @@ def test_command_writes_the_closed_form_study(tmp_path):
     import pandas
     assert list(pandas.read_csv(out / "thermal_spectrum.csv").columns) == [c["name"] for c in side["columns"]]
     assert "paper 393 K" in (out / "thermal.md").read_text()
+    # run again into the same folder: its own results and sidecar are replaced (it refused, taking its own
+    # sidecar for another result's)
+    assert cli(["thermal", "--out", str(out), "--no-drive", "--n", "21", "-q"]) == 0
+    assert read_sidecar(out / "thermal_spectrum.csv")["rows"] == 21
 
 
 @pytest.mark.closed_form

@@ -91,8 +91,8 @@ def _check_outputs(args) -> Optional[str]:
         for f in STUDY_FILES:
             check_output(args.out / f, "--out")
             side = sidecar_path(args.out / f) if f.endswith(".csv") else None
-            if side is not None:
-                check_output(side, "--out's sidecar")
+            if side is not None:                # its own sidecar, from an earlier run, is replaced
+                check_output(side, "--out's sidecar", sidecar_of=args.out / f)
     except OutputPathError as exc:
         return one_line(exc)
     return None
