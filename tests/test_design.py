@@ -271,9 +271,9 @@ def test_a_requirement_at_the_limits_of_floating_point_is_named(kw, cause):
 
 
 def test_extremes_together_are_blamed_together():
-    # neither mass = 1e-140 kg nor stroke = 1e-140 m fails alone; together omega_n^2 ~ g / stroke and
-    # V_S0 = gamma A_S^2 P0 / (M omega_n^2) meet a product below the smallest double, so both are named, each
-    # beside the other
+    # neither mass = 1e-140 kg nor stroke = 1e-140 m fails alone; together, in Eq. 40's A_D = h_D A_S^2 (lambda - 1)
+    # / (2 V_S0), h_D A_S^2 = 1e-140 x (M g / (P0 - P_atm))^2 ~ 4e-430 is below the smallest double, and Eq. 41's
+    # R divides by V_D0 = A_D h_D = 0; so both are named, each beside the other
     for kw in ({"mass": 1e-140}, {"stroke": 1e-140}):
         design(**kw)
     with pytest.raises(RequirementError) as ei:
