@@ -329,6 +329,27 @@ def test_a_sweep_far_above_the_poles_has_no_relative_deviation(fmus):
         assert r.max_deviation() == {}
 
 
+def test_a_generator_is_read_once_wherever_a_list_is_taken(fmu_paths, fmu_dir):
+    # each of these was checked (reading the generator) and then used (reading it again, empty): sweep_batch
+    # returned a batch of no sweeps without a word, sweep raised "float() argument must be ... not 'generator'",
+    # compare refused "factors = []"; each now equals its run with a list
+    from airsusp_fmu.ride.compare import RoadSpec, compare
+    from airsusp_fmu.sweeps.batch import sweep_batch
+    from fmu_kinds import fmu_of
+    path = fmu_of(fmu_paths, "native", "BPRQuarterCar")
+    listed = sweep(path, [1.0, 2.0], jobs=1)
+    assert np.array_equal(sweep(path, (f for f in [1.0, 2.0]), jobs=1).response, listed.response)
+    assert np.array_equal(sweep(path, map(float, [1, 2]), jobs=1).response, listed.response)
+    batch = sweep_batch(path, (f for f in [1.0, 2.0]), variants=({"R": r} for r in (1e7, 2e7)),
+                        amplitudes=(a for a in (0.01, 0.02)), jobs=1)
+    again = sweep_batch(path, [1.0, 2.0], variants=[{"R": 1e7}, {"R": 2e7}], amplitudes=[0.01, 0.02], jobs=1)
+    assert len(batch) == len(again) == 4
+    assert all(np.array_equal(a.response, b.response) for a, b in zip(batch, again))
+    road = RoadSpec("C", 20.0, 20.0, 1)
+    kw = dict(fmu_dir=fmu_dir, kind="native", jobs=1, models={"BPR": str(fmu_of(fmu_paths, "native", "BPRQuarterCar2"))})
+    assert compare(road, factors=(f for f in [2.0]), **kw).runs == compare(road, factors=[2.0], **kw).runs
+
+
 def test_stepped_settles_on_the_transient_not_a_fixed_time(fmus):
     """The number of periods grows with frequency (the transient decays in time, not periods)."""
     fmu = fmus["PassiveQuarterCar"]

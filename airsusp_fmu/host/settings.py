@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import is_dataclass
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple
 
 from ..physics.assemblies import RTOL, RTOL_ORIFICE
 from ..physics.errors import Violation, format_number
@@ -20,7 +20,7 @@ from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_
 
 __all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "SWEEP_ACCURACY", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
-           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list", "band_violation"]
+           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list", "band_violation", "read_once"]
 
 #: default settle tolerance: estimated remaining transient relative to the response [1]
 DEFAULT_TOL = 2e-5
@@ -219,6 +219,15 @@ def frequency_list(frequencies, name: str = "frequencies") -> Tuple[Optional[Lis
         problems.append(Violation(name, f"{rest} more repeated value{'s' if rest > 1 else ''} of {len(values)}",
                                   "", "each frequency once"))
     return (None if problems else values), problems
+
+
+def read_once(value: Any) -> Any:
+    """A one-pass iterator (a generator, a ``map``) as the list of its items; anything else as it is.
+
+    An argument that is checked and then used reads its items twice: an iterator would be empty the second time
+    (a batch of no variants, without a word). Each public function that takes a list reads it through this first.
+    """
+    return list(value) if isinstance(value, Iterator) else value
 
 
 def as_list(value) -> Optional[List[Any]]:

@@ -31,7 +31,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from ..host.settings import as_list, setting_violations
+from ..host.settings import as_list, read_once, setting_violations
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
 from ..physics.rules import integer_at_least, raise_all, violation
@@ -464,6 +464,7 @@ def compare(road: RoadSpec, fmu_dir=None, factors: Sequence[float] = DEFAULT_FAC
     """
     from ..catalog import FMU_NAMES
     from ..host.fmu import FMU, resolve_fmu
+    factors = read_once(factors)                         # checked, then swept
     raise_all(_settings_problems(road, factors, jobs, kind, engine, models, relative_tolerance), "compare")
     factors = tuple(factors)
     chosen = dict(models) if models is not None else {s.label: model_for(s, FMU_NAMES) for s in SUSPENSIONS}

@@ -56,7 +56,7 @@ from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, 
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, frequency_list, setting_violations
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, frequency_list, read_once, setting_violations
 from ..host.start_values import CheckedStartValues
 
 __all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
@@ -86,6 +86,7 @@ class SweepTask:
     relative_tolerance: Optional[float] = None
 
     def __post_init__(self) -> None:
+        self.frequencies = read_once(self.frequencies)     # checked, then measured: a generator read twice is empty
         # None means the default (driver.md): for these two, the default's value, which every later step reads
         if self.amplitude is None:
             self.amplitude = DEFAULT_AMPLITUDE
@@ -470,7 +471,8 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
     SweepBatch
         Variant-major: ``[v0 a0, v0 a1, ..., v1 a0, ...]``.
     """
-    freqs = log_frequencies(fmin, fmax, n) if frequencies is None else frequencies   # checked with the tasks
+    freqs = log_frequencies(fmin, fmax, n) if frequencies is None else read_once(frequencies)  # checked with the tasks
+    variants, amplitudes = read_once(variants), read_once(amplitudes)    # each read to check, then to run
     if isinstance(amplitudes, numbers.Real) and not isinstance(amplitudes, bool):
         amplitudes = [amplitudes]                                                      # one number: one amplitude
     raise_all([_sequence_problem("variants", variants, "a list of variants, each a mapping of start values or a "
