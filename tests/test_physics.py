@@ -360,3 +360,26 @@ def test_default_orifice_is_energy_equivalent_to_default_R_at_10mm(params):
     # the stored default C is the design tool's equal-energy conductance (10 mm road at omega_chi*)
     geo = resistance_geometry(params.replace(resistance=1), road_amplitude=0.01)
     assert params.C == pytest.approx(geo.C, rel=1e-3)
+
+
+@pytest.mark.parametrize("value, plain", [(np.float32(500.0), 500.0), (np.float64(0.25), 0.25), (np.int64(3), 3),
+                                          (np.bool_(True), True), (np.array(2.5), 2.5),
+                                          (np.float32(0.1), 0.10000000149011612)])   # float32's 0.1, exactly
+def test_numpy_numbers_are_taken_as_the_python_numbers_they_equal(value, plain):
+    from airsusp_fmu.physics.rules import plain_number
+    got = plain_number(value)
+    assert type(got) is type(plain) and got == plain
+
+
+def test_parameter_sets_and_the_design_tool_take_numpy_numbers():
+    # the rule table checks Python numbers: a numpy float32 or int64 was refused ("M = np.float32(500.0) kg violates
+    # the rule: finite and > 0") by the parameter sets and the design tool; the host layer converted them, these not
+    from airsusp_fmu.design import design, what_if_mass
+    from airsusp_fmu.physics.rules import plain_number
+    assert plain_number("500") == "500" and plain_number(None) is None and plain_number([1.0]) == [1.0]
+    p = BPRParams(M=np.float32(400.0), resistance=np.int64(2), linearized=np.bool_(False))
+    assert (type(p.M), type(p.resistance), type(p.linearized)) == (float, int, bool)
+    assert p == BPRParams(M=400.0, resistance=2, linearized=False)
+    # the design computes in double precision from the number given (a float32 400 is exactly 400)
+    assert design(mass=np.float32(400.0)).bpr.parameters == design(mass=400.0).bpr.parameters
+    assert what_if_mass(np.int64(750))["BPR"] == what_if_mass(750.0)["BPR"]

@@ -12,7 +12,7 @@ from typing import Dict, Mapping, Optional
 from ..physics import constants as c
 from ..physics.errors import Violation
 from ..physics.params import BPRParams, FAVParams
-from ..physics.rules import violation
+from ..physics.rules import plain_number, violation
 from ..physics.table1 import bpr_coefficients, chi_star, fav_coefficients, h_star, psi_star
 from .results import RequirementError, raise_requirements
 
@@ -38,7 +38,7 @@ def gas_constants(gas: Mapping[str, float]) -> Dict[str, float]:
         raise RequirementError([Violation(n, gas[n], "", "one of the gas constants " + ", ".join(GAS_DEFAULTS))
                                 for n in unknown])
     out = dict(GAS_DEFAULTS)
-    out.update(gas)
+    out.update({n: plain_number(v) for n, v in gas.items()})
     raise_requirements(violation(n, v, *GAS_RULES[n]) for n, v in out.items())
     return {n: float(v) for n, v in out.items()}
 

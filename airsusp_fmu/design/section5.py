@@ -16,7 +16,7 @@ from typing import Any, Dict, Optional, Tuple
 from ..physics import constants as c
 from ..physics.errors import ParameterError, Violation, format_number
 from ..physics.params import PIPE_LENGTH, BPRParams, FAVParams, levelling_violations
-from ..physics.rules import violation
+from ..physics.rules import plain_number, violation
 from ..physics.table1 import bpr_section5, chi_star, fav_section5, h_star, lambda_from_h_star
 from .extremes import UNREPRESENTABLE, first_nan, strict_arithmetic, unrepresentable_error
 from .geometry import ROAD_AMPLITUDE_FRACTION, linear_amplitude_limit, resistance_geometry
@@ -250,6 +250,9 @@ def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omeg
         requirements that cause it, :mod:`.extremes`).
     """
     gs = gas_constants(gas)
+    mass, pressure, stroke, omega_chi, h_star, temperature, pipe_length, road_amplitude, road_omega = map(
+        plain_number, (mass, pressure, stroke, omega_chi, h_star, temperature, pipe_length, road_amplitude,
+                       road_omega))                      # numpy's numbers as Python's, for the rules and the arithmetic
     raise_requirements(_requirement_violations(mass, pressure, stroke, omega_chi, h_star, temperature, gs))
     given = dict(mass=mass, pressure=pressure, stroke=stroke, omega_chi=omega_chi, h_star=h_star,
                  temperature=temperature, **gs, pipe_length=pipe_length, road_amplitude=road_amplitude,

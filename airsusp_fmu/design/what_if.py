@@ -12,7 +12,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ..physics.errors import Violation, format_number
 from ..physics.params import BPRParams, FAVParams
-from ..physics.rules import Rule, greater_than, rule, violation
+from ..physics.rules import Rule, greater_than, plain_number, rule, violation
 from .inverse import table1_forward
 from .response import peak_transmissibility
 from .results import ParameterSetError, json_value, raise_requirements
@@ -60,6 +60,7 @@ def what_if_temperature(T: float = 393.0, bpr: Optional[BPRParams] = None,
         ``{"BPR": BPRParams, "FAV": FAVParams}``.
     """
     bpr, fav = _parameter_sets(bpr=bpr, fav=fav)
+    T = plain_number(T)
     raise_requirements([violation("T", T, "K", "positive", note="an absolute temperature")], "what-if")
     raise_requirements([violation("T", T, "K", _temperature_rule(bpr))], "what-if")
     return {"BPR": bpr.replace(T_D0=float(T), P_D0=bpr.P_D0 * T / bpr.T_D0), "FAV": fav.replace(T_0=float(T))}
@@ -90,6 +91,7 @@ def what_if_damper_pressure(factor: float, bpr: Optional[BPRParams] = None) -> B
     unchanged. Only P_D0 changes (lambda - 1 scales with P_D0; omega_n and psi stay).
     """
     bpr, = _parameter_sets(bpr=bpr)
+    factor = plain_number(factor)
     raise_requirements([violation("factor", factor, "1", "positive")], "what-if")
     floor = greater_than(bpr.P_atm / bpr.P_D0, f"P_D0 * factor finite and > P_atm: here P_D0 = "
                                                f"{format_number(bpr.P_D0)} Pa, P_atm = {format_number(bpr.P_atm)} Pa")
@@ -116,6 +118,7 @@ def what_if_mass(M: float, bpr: Optional[BPRParams] = None, fav: Optional[FAVPar
         ``{"BPR": BPRParams, "FAV": FAVParams}``.
     """
     bpr, fav = _parameter_sets(bpr=bpr, fav=fav)
+    M = plain_number(M)
     raise_requirements([violation("M", M, "kg", "positive", note="the new sprung mass")], "what-if")
     raise_requirements([violation("M", M, "kg", _mass_rule(bpr, fav))], "what-if")
     return {"BPR": bpr.replace(M=float(M), **_levelled_bpr(bpr, M)), "FAV": fav.replace(M=float(M), P_0=_levelled(fav, M))}

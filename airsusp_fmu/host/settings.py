@@ -16,7 +16,7 @@ from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple
 
 from ..physics.assemblies import RTOL, RTOL_ORIFICE
 from ..physics.errors import Violation, format_number
-from ..physics.rules import Rule, in_range, integer_at_least, integer_in, raise_all, rule, violation
+from ..physics.rules import Rule, in_range, integer_at_least, integer_in, plain_number, raise_all, rule, violation
 
 __all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "SWEEP_ACCURACY", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
@@ -108,11 +108,7 @@ def setting_violations(values: Mapping[str, Any], allow_none: bool = True) -> Li
         if value is None and allow_none:
             continue
         r, unit, _ = SETTINGS[name]
-        if r.kind == "integer" and hasattr(value, "__index__") and not isinstance(value, bool):
-            value = int(value)  # numpy integers
-        elif r.kind == "real" and hasattr(value, "dtype") and not isinstance(value, bool):
-            value = float(value)
-        v = violation(name, value, unit, r)
+        v = violation(name, plain_number(value), unit, r)
         if v is not None:
             problems.append(v)
     return problems

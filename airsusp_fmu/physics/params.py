@@ -19,7 +19,7 @@ from typing import Any, Dict, Iterator, List, Mapping, Sequence, Tuple
 from . import constants as c
 from .components import LaminarPipe, LinearResistance, Orifice
 from .errors import ParameterError, Violation, format_number
-from .rules import violation as _rule_violation
+from .rules import plain_number, violation as _rule_violation
 from .table1 import bpr_coefficients, bpr_section5, fav_coefficients, fav_section5, lambda_from_h_star
 
 from .constants import RESISTANCE_LAMINAR, RESISTANCE_LINEAR, RESISTANCE_NAMES, RESISTANCE_ORIFICE  # noqa: F401
@@ -63,6 +63,7 @@ class _Validated:
         for f in dataclasses.fields(self):
             rule = f.metadata.get("rule")
             if rule is not None:
+                object.__setattr__(self, f.name, plain_number(getattr(self, f.name)))   # numpy's: as Python's
                 v = _rule_violation(f.name, getattr(self, f.name), f.metadata["unit"], rule, self)
                 if v is not None:
                     problems.append(v)

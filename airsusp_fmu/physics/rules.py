@@ -13,6 +13,7 @@ parametrised range (:func:`integer_at_least`, :func:`in_range`, ...).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, List, Optional, Union
 
@@ -74,6 +75,26 @@ class Rule:
             return bool(self.test(value, context))
         except (TypeError, ValueError, ArithmeticError, AttributeError):
             return False
+
+
+def plain_number(value: Any) -> Any:
+    """A number of another numeric type (numpy's float32, int64, bool_, a 0-d array) as the Python bool, int or
+    float it equals; anything else as it is.
+
+    The rule table checks Python numbers, and the physics computes with them: a float32 would carry its
+    precision into every product it meets. Every value that reaches the table from outside goes through this.
+    """
+    if type(value) in (bool, int, float):
+        return value
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    item = getattr(value, "item", None)      # numpy's bool_ and 0-d arrays, without importing numpy here
+    if callable(item) and getattr(value, "shape", None) == ():
+        inner = item()
+        return inner if type(inner) in (bool, int, float) else value
+    return value
 
 
 def _patm(context: Any) -> float:

@@ -34,7 +34,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 from ..host.settings import as_list, read_once, setting_violations
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
-from ..physics.rules import integer_at_least, raise_all, violation
+from ..physics.rules import integer_at_least, plain_number, raise_all, violation
 from .metrics import KEYS, UNITS, RideMetrics, ShortRecordWarning, ride_metrics, short_record, static_tyre_load
 
 __all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
@@ -127,7 +127,7 @@ def _factor_problems(factors: Any) -> List[Optional[Violation]]:
     if not listed:
         return [Violation("factors", factors if listed is None else [], "1", "a non-empty list of factors > 0")]
     # numpy numbers as the Python numbers they hold, which the rule table checks
-    return [violation(f"factors[{i}]", f.item() if hasattr(f, "item") else f, "1", "positive")
+    return [violation(f"factors[{i}]", plain_number(f), "1", "positive")
             for i, f in enumerate(listed)]
 
 

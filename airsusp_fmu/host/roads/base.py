@@ -7,7 +7,7 @@ from typing import Any, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ...physics import AirsuspError, Violation
-from ...physics.rules import raise_all, violation
+from ...physics.rules import plain_number, raise_all, violation
 from ..settings import frequency_list
 
 
@@ -15,17 +15,12 @@ class RoadSpecError(AirsuspError, ValueError):
     """A road specification (CLI ``--road``) or road parameter is not valid."""
 
 
-def python_number(value: Any) -> Any:
-    """A numpy scalar as the Python number it holds (the rule table checks Python ints and floats)."""
-    return value.item() if isinstance(value, np.generic) else value
-
-
 def road_settings(*settings: Tuple, also: Sequence[Optional[Violation]] = ()) -> List[Any]:
     """A road's settings ``(name, value, unit, rule)``, with a fifth entry ``int`` for an integer one, checked
     by the rule table together: one ParameterError (context "road") names every problem, these and ``also``
     (the road's other checks). Returns the values as floats (ints)."""
-    raise_all([violation(s[0], python_number(s[1]), s[2], s[3]) for s in settings] + list(also), "road")
-    return [(s[4] if len(s) > 4 else float)(python_number(s[1])) for s in settings]
+    raise_all([violation(s[0], plain_number(s[1]), s[2], s[3]) for s in settings] + list(also), "road")
+    return [(s[4] if len(s) > 4 else float)(plain_number(s[1])) for s in settings]
 
 
 def line_frequencies(values: Any) -> Tuple[Optional[np.ndarray], List[Violation]]:

@@ -10,8 +10,8 @@ import numpy as np
 
 from ...physics import ParameterError, Violation
 from ...physics.errors import format_number
-from ...physics.rules import Rule, greater_than, violation
-from .base import Road, RoadSpecError, python_number
+from ...physics.rules import Rule, greater_than, plain_number, violation
+from .base import Road, RoadSpecError
 
 
 # --------------------------------------------------------------------------- CSV
@@ -225,7 +225,7 @@ class CSVRoad(Road):
         end = self.end_time
         rule = Rule("<= end_time", f"finite and <= {format_number(end)} s, the CSV's end time (its last row)",
                     lambda v, c: v <= end)
-        v = violation("duration", python_number(duration), "s", rule)
+        v = violation("duration", plain_number(duration), "s", rule)
         if v is not None:
             raise RoadCSVError(self.path, [v])
         return duration

@@ -8,8 +8,8 @@ from typing import List, Optional
 import numpy as np
 
 from ...physics import Violation
-from ...physics.rules import greater_than, integer_at_least, integer_in, raise_all, violation
-from .base import Road, python_number
+from ...physics.rules import greater_than, integer_at_least, integer_in, plain_number, raise_all, violation
+from .base import Road
 
 
 #: ISO 8608 reference spatial frequency n0 [cycles/m]
@@ -38,13 +38,13 @@ MAX_WAVES = 100_000
 
 def _road_problems(road_class, speed, length, n_min, n_max, waves, seed) -> List[Optional[Violation]]:
     """Every problem of an :class:`ISO8608Road`'s settings at once (None where there is none)."""
-    low = violation("n_min", python_number(n_min), "cycles/m", "positive")
-    band = greater_than(python_number(n_min), "n_min, the band's lower end") if low is None else "positive"
-    return [_class_problem(road_class), violation("speed", python_number(speed), "m/s", "positive"),
-            violation("length", python_number(length), "m", "positive"), low,
-            violation("n_max", python_number(n_max), "cycles/m", band),
-            violation("waves", python_number(waves), "", integer_in(1, MAX_WAVES)),
-            violation("seed", python_number(seed), "", integer_at_least(0))]
+    low = violation("n_min", plain_number(n_min), "cycles/m", "positive")
+    band = greater_than(plain_number(n_min), "n_min, the band's lower end") if low is None else "positive"
+    return [_class_problem(road_class), violation("speed", plain_number(speed), "m/s", "positive"),
+            violation("length", plain_number(length), "m", "positive"), low,
+            violation("n_max", plain_number(n_max), "cycles/m", band),
+            violation("waves", plain_number(waves), "", integer_in(1, MAX_WAVES)),
+            violation("seed", plain_number(seed), "", integer_at_least(0))]
 
 
 def iso8608_psd(n, road_class: str) -> np.ndarray:
@@ -89,9 +89,9 @@ class ISO8608Road(Road):
         raise_all(_road_problems(road_class, speed, length, n_min, n_max, waves, seed), "road")
         self.road_class = str(road_class).strip().upper()
         self.gd0 = iso8608_gd0(self.road_class)
-        self.speed, self.length = float(python_number(speed)), float(python_number(length))
-        self.n_min, self.n_max = float(python_number(n_min)), float(python_number(n_max))
-        self.waves, self.seed = int(python_number(waves)), int(python_number(seed))
+        self.speed, self.length = float(plain_number(speed)), float(plain_number(length))
+        self.n_min, self.n_max = float(plain_number(n_min)), float(plain_number(n_max))
+        self.waves, self.seed = int(plain_number(waves)), int(plain_number(seed))
         edges = np.geomspace(self.n_min, self.n_max, self.waves + 1)
         self.n = np.sqrt(edges[:-1] * edges[1:])
         band = self.gd0 * ISO8608_N0 ** 2 * (1.0 / edges[:-1] - 1.0 / edges[1:])  # int of G_d over each bin
