@@ -61,7 +61,6 @@ the integrals as sums over the samples times ``1 / fs``.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Dict, List, Tuple
@@ -69,7 +68,7 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from ..physics.errors import ParameterError, Violation
-from ..physics.rules import check, greater_than, in_range
+from ..physics.rules import Rule, check, greater_than
 
 __all__ = ["WeightingParameters", "WEIGHTINGS", "METHODS", "analog_sections", "frequency_response", "magnitude",
            "digital_sos", "digital_deviation", "weight", "weighted_rms", "crest_factor", "vibration_dose_value"]
@@ -206,10 +205,10 @@ def _sample_rate(sample_rate: float, weighting: str, method: str = "iir") -> flo
         check("sample_rate", sample_rate, "Hz",
               greater_than(2 * f2, f"twice the band limit f2 = {f2:g} Hz of {weighting}, for the IIR method; "
                                    "method='fft' takes any rate"), where="ISO 2631-1")
-        top = dataclasses.replace(in_range(2 * f2, IIR_MAX_SAMPLE_RATE, lo_open=True), text=(
+        top = Rule(f"<= {IIR_MAX_SAMPLE_RATE}", (
             f"at most {IIR_MAX_SAMPLE_RATE:g} Hz for the IIR method: above it the bilinear sections' poles crowd "
             f"z = 1 and their coefficients lose the weighting (1.3 % at 1e7 Hz, 100 % at 1e8 Hz); method='fft' "
-            "takes any rate"))
+            "takes any rate"), lambda v, c: v <= IIR_MAX_SAMPLE_RATE, fmi_max=IIR_MAX_SAMPLE_RATE)
         check("sample_rate", sample_rate, "Hz", top, where="ISO 2631-1")
     return fs
 
