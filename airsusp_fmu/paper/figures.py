@@ -17,7 +17,8 @@ from ..physics import PassiveParams
 from ..physics.table1 import chi_star, h_star, psi_star
 from ..sweeps.batch import SweepTask
 from ..sweeps.plots import FMU_MARKER, new_figure
-from ..sweeps.result import SweepResult, align_branch
+from ..sweeps.phase import align_branch, phase_deviation_deg, unwrapped_phase_deg
+from ..sweeps.result import SweepResult
 
 __all__ = ["FIGURES", "DAMPER_ONLY_A_S", "LAMBDA_FIG9", "Curve", "FigurePlan", "Designs", "PLANNERS", "paper_designs"]
 
@@ -91,7 +92,7 @@ def _plan_fig4(points, bpr):
         am.axvline(co["omega_D"], color="0.6", lw=0.8)
         am.loglog(r.omega_rad_s, r.magnitude, color="C0", label="BPRStrut, spring removed (FMU points)", **FMU_MARKER)
         am.set_ylim(np.abs(Hd).min() / 3, co["k_D"] * 3)
-        ap.semilogx(wd, align_branch(np.degrees(np.unwrap(np.angle(Hd))), r.phase_deg), "C0-")
+        ap.semilogx(wd, align_branch(unwrapped_phase_deg(Hd), r.phase_deg), "C0-")
         ap.semilogx(r.omega_rad_s, r.phase_deg, color="C0", **FMU_MARKER)
         _finish_axes(axes, "|F/x| [N/m]", f"Fig. 4: BPR damper alone (omega_D = {co['omega_D']:.4g} rad/s)")
         return fig, [line, fmu], [(fmu, "BPR damper")]
@@ -122,7 +123,7 @@ def _plan_strut(number, name, params, points):
         for c in (co["omega_zero"], co["omega_pole"]):
             am.axvline(c, color="0.6", lw=0.8)
         am.semilogx(r.omega_rad_s, db(r.magnitude), color="C0", label=f"{name} (FMU points)", **FMU_MARKER)
-        ap.semilogx(wd, align_branch(np.degrees(np.unwrap(np.angle(Hd))), r.phase_deg), "C0-")
+        ap.semilogx(wd, align_branch(unwrapped_phase_deg(Hd), r.phase_deg), "C0-")
         ap.semilogx(r.omega_rad_s, r.phase_deg, color="C0", **FMU_MARKER)
         _finish_axes((am, ap), "|F/x| [dB re 1 N/m]",
                      f"Fig. {number}: complete {arch} strut (corners {co['omega_zero']:.4g}, "
@@ -155,7 +156,7 @@ def _plan_fig9(points, bpr):
             H = one_mass.transmissibility_dimensionless(cd, q, lam)
             style = "--" if q in (0.0, math.inf) else "-"
             am.semilogx(cd, np.abs(H), style, color=f"C{i}", lw=1.1, label=f"{lab} (closed form)")
-            ap.semilogx(cd, np.degrees(np.unwrap(np.angle(H))), style, color=f"C{i}", lw=1.1)
+            ap.semilogx(cd, unwrapped_phase_deg(H), style, color=f"C{i}", lw=1.1)
             c = _line(lab, cd * wn, H)
             c.columns["chi"] = cd
             c.columns["psi"] = np.full(cd.size, q)
@@ -264,7 +265,7 @@ def _plan_quarter(number, variants, points, title, fmin=0.1, fmax=10.0):
             r = res[k]
             H = r.closed_form(2 * np.pi * fd)
             am.loglog(fd, np.abs(H), color=f"C{i}", lw=1.1, label=f"{lab} (closed form)")
-            ap.semilogx(fd, align_branch(np.degrees(np.unwrap(np.angle(H))), r.phase_deg), color=f"C{i}", lw=1.1)
+            ap.semilogx(fd, align_branch(unwrapped_phase_deg(H), r.phase_deg), color=f"C{i}", lw=1.1)
             am.loglog(r.frequency_hz, r.magnitude, color=f"C{i}", label=f"{lab} (FMU points)", **FMU_MARKER)
             ap.semilogx(r.frequency_hz, r.phase_deg, color=f"C{i}", **FMU_MARKER)
             curves.append(_line(lab, 2 * np.pi * fd, H))
@@ -298,7 +299,7 @@ def _line(label: str, omega, H) -> Curve:
     omega = np.asarray(omega, dtype=float)
     return Curve(label, "closed form", {"frequency_hz": omega / (2 * np.pi), "omega_rad_s": omega,
                                         "analytic_magnitude": np.abs(H),
-                                        "analytic_phase_deg": np.degrees(np.unwrap(np.angle(H)))})
+                                        "analytic_phase_deg": unwrapped_phase_deg(H)})
 
 
 def _fmu_curve(label: str, r: SweepResult, Ha) -> Curve:
@@ -307,9 +308,9 @@ def _fmu_curve(label: str, r: SweepResult, Ha) -> Curve:
     return Curve(label, "fmu", {
         "frequency_hz": r.frequency_hz, "omega_rad_s": r.omega_rad_s, "magnitude": r.magnitude,
         "phase_deg": ph, "analytic_magnitude": np.abs(Ha),
-        "analytic_phase_deg": align_branch(np.degrees(np.unwrap(np.angle(Ha))), ph),
+        "analytic_phase_deg": align_branch(unwrapped_phase_deg(Ha), ph),
         "deviation": (r.magnitude - np.abs(Ha)) / np.abs(Ha),
-        "phase_deviation_deg": np.degrees(np.angle(r.response / Ha)), "error_estimate": r.error_estimate})
+        "phase_deviation_deg": phase_deviation_deg(r.response, Ha), "error_estimate": r.error_estimate})
 
 
 def _concat_curves(label: str, parts: Sequence[Curve]) -> Curve:

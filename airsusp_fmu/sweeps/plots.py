@@ -10,7 +10,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .result import SweepResult, align_branch
+from .phase import align_branch, unwrapped_phase_deg
+from .result import SweepResult
 
 __all__ = ["new_figure", "plot_sweep", "plot_simulation", "save", "FMU_MARKER"]
 
@@ -91,7 +92,7 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
                 H, xd = r.analytic, f
             am.plot(xd, scale(np.abs(H)), color=color, linewidth=1.2, label=f"{lab}: closed form (line)")
             if phase:
-                ph = align_branch(np.degrees(np.unwrap(np.angle(H))), r.phase_deg)
+                ph = align_branch(unwrapped_phase_deg(H), r.phase_deg)
                 axes[1].plot(xd, ph, color=color, linewidth=1.2)
         if phase:
             axes[1].plot(f, r.phase_deg, color=color, **FMU_MARKER)

@@ -17,13 +17,14 @@ import numpy as np
 from ..closed_forms import one_mass
 from ..closed_forms import two_mass
 from ..host.instance import FMUError, FMUInstance
+from .phase import align_branch, phase_deviation_deg, unwrapped_phase_deg
 from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough, interpolation_error
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
 
 __all__ = ["SweepResult", "ConvergenceWarning", "LiftOffWarning", "tyre_leaves_road", "assemble", "closed_form_of",
-           "closed_form", "linear_params", "align_branch", "TWO_MASS_PARAMS", "TWO_MASS_RESPONSES"]
+           "closed_form", "linear_params", "TWO_MASS_PARAMS", "TWO_MASS_RESPONSES"]
 
 
 class ConvergenceWarning(UserWarning):
@@ -33,17 +34,6 @@ class ConvergenceWarning(UserWarning):
 class LiftOffWarning(UserWarning):
     """At some frequencies of a stepped sine a linearized two-mass car's tyre leaves the road: the response there
     is that of a car that lifts off, no linear transmissibility (:attr:`SweepResult.lift_off`)."""
-
-
-def align_branch(phase_deg, reference_deg) -> np.ndarray:
-    """``phase_deg`` shifted by a multiple of 360 deg onto the branch of ``reference_deg`` (first points) [deg]."""
-    ph = np.asarray(phase_deg, dtype=float)
-    ref = np.atleast_1d(np.asarray(reference_deg, dtype=float))
-    both = np.flatnonzero(np.isfinite(ref[:ph.size]) & np.isfinite(ph[:ref.size])) if ph.size else []
-    if len(both) == 0:
-        return ph
-    i = both[0]                     # the first frequency measured in both
-    return ph + 360.0 * np.round((ref[i] - ph[i]) / 360.0)
 
 
 def linear_params(fmu: FMUInstance, start_values: Any = None):
@@ -276,11 +266,9 @@ class SweepResult:
 
     @property
     def phase_deg(self) -> np.ndarray:
-        """Phase of the response [deg], unwrapped along the measured frequencies (NaN where one failed)."""
-        out = np.full(self.response.shape, np.nan)
-        ok = np.isfinite(self.response)
-        out[ok] = np.degrees(np.unwrap(np.angle(self.response[ok])))
-        return out
+        """Phase of the response [deg], unwrapped along the measured frequencies (NaN where one failed or the
+        response is 0: :func:`unwrapped_phase_deg`)."""
+        return unwrapped_phase_deg(self.response)
 
     @property
     def has_analytic(self) -> bool:
@@ -296,10 +284,11 @@ class SweepResult:
 
     @property
     def analytic_phase_deg(self) -> Optional[np.ndarray]:
-        """Closed-form phase [deg], unwrapped and on the same branch as :attr:`phase_deg`."""
+        """Closed-form phase [deg], unwrapped and on the same branch as :attr:`phase_deg` (NaN where the closed
+        form is 0)."""
         if self.analytic is None:
             return None
-        return align_branch(np.degrees(np.unwrap(np.angle(self.analytic))), self.phase_deg)
+        return align_branch(unwrapped_phase_deg(self.analytic), self.phase_deg)
 
     @property
     def deviation(self) -> Optional[np.ndarray]:
@@ -308,19 +297,19 @@ class SweepResult:
 
     @property
     def phase_deviation_deg(self) -> Optional[np.ndarray]:
-        """Phase deviation from the closed form [deg], in (-180, 180]."""
-        return None if self.analytic is None else np.degrees(np.angle(self._per_analytic(self.response, False)))
+        """Phase deviation from the closed form [deg], in (-180, 180] (NaN where either is 0: no angle)."""
+        return None if self.analytic is None else phase_deviation_deg(self.response, self.analytic)
 
     @property
     def complex_deviation(self) -> Optional[np.ndarray]:
         """|H - H_a| / |H_a| [1]."""
         return None if self.analytic is None else self._per_analytic(np.abs(self.response - self.analytic))
 
-    def _per_analytic(self, value, modulus: bool = True) -> np.ndarray:
-        """``value`` / |H_a| (or / H_a), NaN where the closed form is 0: one that underflowed far above its poles
-        has no relative deviation (0 / 0 would warn and inf mislead)."""
+    def _per_analytic(self, value) -> np.ndarray:
+        """``value`` / |H_a|, NaN where the closed form is 0: one that underflowed far above its poles has no
+        relative deviation (0 / 0 would warn and inf mislead)."""
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(self.analytic == 0, np.nan, value / (np.abs(self.analytic) if modulus else self.analytic))
+            return np.where(self.analytic == 0, np.nan, value / np.abs(self.analytic))
 
     def max_deviation(self) -> Dict[str, float]:
         """Largest |magnitude deviation| [1] and |phase deviation| [deg] over the measured frequencies,

@@ -30,8 +30,8 @@ from .batch import SweepBatch, SweepTask, run_sweeps
 from .measure import (DISCARD_RETRIES, METHODS, MULTISINE_BLOCKS, STEPS_HERMITE, STEPS_LINEAR, MeasureSettings,
                       MultisinePlan, RawSweep, ResponseSpec, SteppedPoint, log_frequencies, measure, measure_multisine,
                       measure_stepped, multisine_plan, response_spec, settle_estimate, stepped_point, steps_for)
-from .result import ConvergenceWarning, SweepResult, align_branch, assemble, closed_form, closed_form_of, \
-    linear_params
+from .phase import align_branch
+from .result import ConvergenceWarning, SweepResult, assemble, closed_form, closed_form_of, linear_params
 from ..host.settings import (DEFAULT_AMPLITUDE, DEFAULT_TOL, MIN_STEPS_PER_PERIOD, SETTINGS, describe_setting, state_ranges)
 
 __all__ = ["sweep", "SweepResult", "SweepTask", "SweepBatch", "SETTINGS", "describe_setting", "log_frequencies", "DEFAULT_TOL",
