@@ -73,6 +73,21 @@ def test_limits_eq28_eq29():
     assert np.allclose(Hinf, 1.0 / (1.0 - chi ** 2 / 6.0), rtol=1e-6)
 
 
+@pytest.mark.parametrize("psi, near", [(0.0, 1e-9), (math.inf, 1e9)], ids=["Eq28", "Eq29"])
+def test_undamped_limits_have_the_phase_of_light_damping(psi, near):
+    # Eq. 28 / 29 are real: 1 / (1 - chi^2) and 1 / (1 - chi^2 / lambda). Their phase is the limit of the
+    # damped response's, a lag: 0 below the resonance (chi = 1, sqrt(lambda)), -180 deg above, as Eq. 27
+    # at psi = 1e-9 / 1e9 (within 1e-3 deg away from the resonance)
+    lam = 6.0
+    chi = np.concatenate([np.geomspace(0.1, 0.8, 5), np.geomspace(3.0, 10.0, 5)])
+    H = one_mass.transmissibility_dimensionless(chi, psi, lam)
+    limit = np.degrees(np.angle(H))
+    damped = np.degrees(np.angle(one_mass.transmissibility_dimensionless(chi, near, lam)))
+    assert np.max(np.abs(limit - damped)) < 1e-3
+    assert np.all(limit[chi > 2.5] == -180.0) and np.all(limit[chi < 1] == 0.0)
+    assert np.allclose(H.real, 1.0 / (1.0 - chi ** 2 / (lam if psi else 1.0)), rtol=1e-14)
+
+
 # ----------------------------------------------------------------------------- state-space realization
 def _freq_response(A, n_state, in_cols, out_row, omega):
     """Transfer of the linear model: augmented states [..., w, dw]; input w = e^{j omega t}, dw = j omega w."""

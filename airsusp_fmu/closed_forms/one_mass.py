@@ -39,12 +39,20 @@ def transmissibility_dimensionless(chi, psi: float, lam: float) -> np.ndarray:
     Returns
     -------
     H : ndarray of complex
-        z/u; ``abs(H)`` is Eq. 31.
+        z/u; ``abs(H)`` is Eq. 31. The undamped limits (Eq. 28 and 29) are real; their imaginary part is
+        -0.0, so that their phase is that of the damped responses they are the limits of, a lag: 0 below
+        the resonance, -180 deg above (a +0.0 would put it at +180 deg).
     """
     s = 1j * np.asarray(chi, dtype=float)
     if np.isinf(psi):
-        return polynomial_ratio([1.0], [1.0 / lam, 0.0, 1.0], s)  # Eq. 29: 1 / (s^2 / lam + 1)
-    return polynomial_ratio([psi * lam, 1.0], [psi, 1.0, psi * lam, 1.0], s)
+        H = polynomial_ratio([1.0], [1.0 / lam, 0.0, 1.0], s)    # Eq. 29: 1 / (s^2 / lam + 1)
+    else:
+        H = polynomial_ratio([psi * lam, 1.0], [psi, 1.0, psi * lam, 1.0], s)
+    if psi == 0.0 or np.isinf(psi):
+        H = np.array(np.real(H), dtype=complex)
+        H.imag = -0.0
+        H = H[()]                                                # a scalar for a scalar chi
+    return H
 
 
 def passive_transmissibility(omega, omega_n: float, zeta: float) -> np.ndarray:
