@@ -263,6 +263,36 @@ def test_a_two_mass_sweep_where_the_tyre_leaves_the_road_is_no_transmissibility(
             assert bool(np.any(run["lift_off"][len(run) // 2:] != 0)) == lifts, freq
 
 
+@pytest.mark.parametrize("engine", ["c", "python"])
+def test_a_nonlinear_two_mass_sweep_reports_the_lift_off_it_measures(fmu_dir, engine):
+    """A nonlinear two-mass car has no closed form to predict lift-off from: the stepped sine reads the FMU's
+    lift_off at every step and flags a frequency where the tyre was off the road in the period measured. At 30 mm
+    the BPR car's tyre leaves the road at 12 and 15 Hz, not at 2 Hz (the linearized car's closed form predicts
+    the same three; its own flag in that period agrees with that prediction), and at 1 mm nowhere. The
+    pythonfmu kind flags the same at 2 and 15 Hz."""
+    from airsusp_fmu.export.native import native_path
+    from airsusp_fmu.sweeps.measure import MeasureSettings, measure, response_spec
+    from airsusp_fmu.sweeps.result import LiftOffWarning, linear_params, tyre_leaves_road
+    f, nonlinear = [2.0, 12.0, 15.0], {"linearized": False}
+    path = native_path(fmu_dir, "BPRQuarterCar2")
+    with pytest.warns(LiftOffWarning, match=r"the tyre leaves the road at 12, 15 Hz in a 0\.03 m sine"):
+        r = sweep(path, f, amplitude=0.03, start_values=nonlinear, jobs=1, engine=engine)
+    assert list(r.lift_off) == [False, True, True]
+    assert "2 of 3 frequencies (12-15 Hz): the tyre leaves the road at 0.03 m" in r.shortfall()
+    assert not np.any(sweep(path, f, amplitude=0.001, start_values=nonlinear, jobs=1, engine=engine).lift_off)
+    with FMU(path) as fmu:
+        spec = response_spec(fmu)
+        assert spec.lift_off == "lift_off" and spec.stepped_outputs == ["z", "v", "lift_off"]
+        values = fmu.check_start_values({"linearized": True})
+        raw = measure(fmu, "stepped", f, spec, values, MeasureSettings(amplitude=0.03), engine=engine)
+        predicted = tyre_leaves_road(linear_params(fmu, values), f, 0.03)
+    assert list(raw.lifted) == list(predicted) == [False, True, True]
+    with pytest.warns(LiftOffWarning, match=r"at 15 Hz in a 0\.03 m sine"):
+        slave = sweep(fmu_dir / "BPRQuarterCar2.fmu", [2.0, 15.0], amplitude=0.03, start_values=nonlinear, jobs=1,
+                      engine=engine)
+    assert list(slave.lift_off) == [False, True]
+
+
 @pytest.mark.parametrize("name", ["BPRStrut", "FAVStrut"])
 def test_strut_dynamic_stiffness(fmus, name):
     """The same machinery on a strut gives |F_dyn/x| and its phase (Fig. 4, 5, 7): Eq. 16 / 24."""

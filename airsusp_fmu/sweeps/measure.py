@@ -137,15 +137,16 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N        # samples at the ends of the N steps
     P0, P1, PL = (k[0] for k in fourier_kernels(theta))
     U = PL * np.dot(road[1:], E)
-    outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
+    outs = spec.stepped_outputs
     names_in = [spec.input, spec.rate]
     history: List[complex] = []
     extrapolated: List[complex] = []
-    settle, ok_streak, converged, periods, H = np.inf, 0, False, 0, complex(np.nan, np.nan)
+    settle, ok_streak, converged, periods, H, lifted = np.inf, 0, False, 0, complex(np.nan, np.nan), False
     order = 2 * EXTRAPOLATION_MODES + 1
     max_periods = settings.max_periods if settings.max_periods is not None else 400
     for periods in range(1, max_periods + 1):
         y = fmu.run_steps(fmu.time, h, inputs, names_in, outs)
+        lifted = spec.lift_off is not None and bool(np.any(y[:, -1] != 0.0))
         Dz = np.dot(y[:, 0], E)
         Z = P0 * Dz + h * P1 * np.dot(y[:, 1], E) if spec.derivative else PL * Dz
         history.append(complex(Z / U))
@@ -158,7 +159,7 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
             if ok_streak >= settings.confirm or (settle <= 0.01 * settings.tol):
                 converged = True
                 break
-    return SteppedPoint(H, settle, converged, periods, theta, N)
+    return SteppedPoint(H, settle, converged, periods, theta, N, lifted)
 
 
 #: the road step [m] (a strut's extension step) of :func:`feedthrough`'s probe, relative to the sweep's amplitude
@@ -213,7 +214,7 @@ def measure_stepped(fmu: FMUInstance, frequencies: Sequence[float], spec: Respon
             continue
         parts.append(RawSweep(np.array([f]), np.array([p.H], dtype=complex), np.array([p.settle]),
                               np.array([p.converged]), np.array([p.periods]), np.array([p.theta]),
-                              np.array([p.N]), np.array([""], dtype=object)))
+                              np.array([p.N]), np.array([""], dtype=object), np.array([p.lifted])))
     return RawSweep.concat(parts) if parts else RawSweep.failed([], _steps(spec, settings), "")
 
 
@@ -323,7 +324,7 @@ def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: Mea
                                                             max_periods, progress)
     return RawSweep(plan.frequency_hz, history[-1], settle, np.full(n, converged),
                     np.full(n, blocks_run / plan.blocks), theta, np.round(2 * np.pi / theta).astype(int),
-                    np.full(n, "", dtype=object))
+                    np.full(n, "", dtype=object), np.zeros(n, bool))
 
 
 def _multisine_run(fmu, spec: ResponseSpec, plan: MultisinePlan, road_at, kernels, tol: float, max_periods: int,

@@ -59,6 +59,9 @@ class RawSweep:
         Steps per period.
     failure : ndarray of str (object)
         Why the FMU gave no response at a frequency (``errors="record"``: its ``H`` is NaN), "" where measured.
+    lifted : ndarray of bool
+        Whether the tyre was off the road at a step of the period measured (a stepped sine of an FMU with a
+        lift-off output, :attr:`ResponseSpec.lift_off`); False where it was not, or is not known.
     """
 
     frequency_hz: np.ndarray
@@ -69,6 +72,7 @@ class RawSweep:
     theta: np.ndarray
     N: np.ndarray
     failure: np.ndarray
+    lifted: np.ndarray
 
     @classmethod
     def failed(cls, frequencies: Sequence[float], N: int, reason: str) -> "RawSweep":
@@ -76,7 +80,7 @@ class RawSweep:
         f = np.asarray(frequencies, dtype=float).ravel()
         return cls(f, np.full(f.size, complex(np.nan, np.nan)), np.full(f.size, np.inf), np.zeros(f.size, bool),
                    np.zeros(f.size, int), np.full(f.size, 2 * np.pi / N), np.full(f.size, N, dtype=int),
-                   np.full(f.size, reason, dtype=object))
+                   np.full(f.size, reason, dtype=object), np.zeros(f.size, bool))
 
     @classmethod
     def concat(cls, parts: Sequence["RawSweep"]) -> "RawSweep":
@@ -92,7 +96,8 @@ class RawSweep:
 
 @dataclass(frozen=True)
 class SteppedPoint:
-    """One stepped-sine frequency: ``H``, ``settle``, ``converged``, ``periods``, ``theta`` = omega h, ``N``."""
+    """One stepped-sine frequency: ``H``, ``settle``, ``converged``, ``periods``, ``theta`` = omega h, ``N``, and
+    ``lifted``: the tyre was off the road at a step of the last period, the one measured."""
 
     H: complex
     settle: float
@@ -100,6 +105,7 @@ class SteppedPoint:
     periods: int
     theta: float
     N: int
+    lifted: bool = False
 
 
 

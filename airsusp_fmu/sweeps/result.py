@@ -32,8 +32,8 @@ class ConvergenceWarning(UserWarning):
 
 
 class LiftOffWarning(UserWarning):
-    """At some frequencies of a stepped sine a linearized two-mass car's tyre leaves the road: the response there
-    is that of a car that lifts off, no linear transmissibility (:attr:`SweepResult.lift_off`)."""
+    """At some frequencies of a stepped sine a two-mass car's tyre leaves the road: the response there is that
+    of a car that lifts off, no linear transmissibility (:attr:`SweepResult.lift_off`)."""
 
 
 def linear_params(fmu: FMUInstance, start_values: Any = None):
@@ -145,8 +145,9 @@ class SweepResult:
         Per frequency, why the FMU gave no response there (``errors="record"``; ``response`` is
         NaN there), "" where measured; None when every frequency was measured.
     lift_off : ndarray of bool or None
-        Per frequency of a stepped sine of a linearized two-mass car, whether its tyre leaves the road
-        (:func:`tyre_leaves_road`); None where not known (other models, a multisine).
+        Per frequency of a stepped sine of a two-mass car, whether its tyre leaves the road: for a linearized
+        car from the closed form (:func:`tyre_leaves_road`), for a nonlinear one from the FMU's ``lift_off``
+        output at the steps of the period measured; None where not known (no tyre, a multisine).
     coarse_error : ndarray [1] or None
         Per frequency, the part of ``error_estimate`` an output fitted from its piecewise-linear
         reconstruction owes to what it does not pass on of the road (:func:`_coarse_error`), the
@@ -433,6 +434,18 @@ def tyre_leaves_road(params, frequency_hz, amplitude: float) -> Optional[np.ndar
     return float(amplitude) * np.abs(two_mass.tyre_load_transmissibility(params, omega)) >= load
 
 
+def _lift_off(params, raw: RawSweep, spec: ResponseSpec, method: str, amplitude: float) -> Optional[np.ndarray]:
+    """Per frequency of a stepped sine, whether the tyre leaves the road: the closed form's
+    :func:`tyre_leaves_road` for a linearized two-mass car, else what the FMU's lift-off flag said in the period
+    measured (:attr:`RawSweep.lifted`); None for a multisine or an FMU without a tyre."""
+    if method != "stepped":
+        return None
+    predicted = tyre_leaves_road(params, raw.frequency_hz, amplitude)
+    if predicted is not None or spec.lift_off is None:
+        return predicted
+    return np.asarray(raw.lifted, dtype=bool)
+
+
 def _passed_on(fmu: FMUInstance, spec: ResponseSpec, start_values, amplitude: float) -> float:
     """:func:`~airsusp_fmu.sweeps.measure.feedthrough`, or 0 where the FMU refuses its probe."""
     try:
@@ -466,7 +479,7 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                                                                                     amplitude))
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
-    lift = tyre_leaves_road(params, raw.frequency_hz, amplitude) if method == "stepped" else None
+    lift = _lift_off(params, raw, spec, method, amplitude)
     if lift is not None and np.any(lift):
         bad = ", ".join(f"{x:.4g}" for x in raw.frequency_hz[lift][:8])
         warnings.warn(f"{fmu.name}: the tyre leaves the road at {bad} Hz in a {amplitude:g} m sine (the dynamic "

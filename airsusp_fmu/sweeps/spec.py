@@ -24,6 +24,8 @@ __all__ = ["ResponseSpec", "MeasureSettings", "response_spec", "output_violation
 #: steps per period with a derivative output (Hermite reconstruction) and without
 STEPS_HERMITE = 64
 STEPS_LINEAR = 256
+#: the Boolean output of a two-mass car that is true while its tyre is off the road
+LIFT_OFF = "lift_off"
 #: output -> the output that is its time derivative
 _DERIVATIVE = {"z": "v", "v": "a", "stroke": None}
 
@@ -32,7 +34,9 @@ _DERIVATIVE = {"z": "v", "v": "a", "stroke": None}
 class ResponseSpec:
     """What a sweep measures: input and rate names, the output, its derivative output, quantity and unit.
 
-    ``sign`` is -1 for the dynamic stiffness K = -F_dyn/x of a strut, else 1.
+    ``sign`` is -1 for the dynamic stiffness K = -F_dyn/x of a strut, else 1. ``lift_off``: the Boolean
+    output that says the tyre is off the road (a two-mass car's :data:`LIFT_OFF`), read at every step of a
+    stepped sine, else None.
     """
 
     input: str
@@ -42,6 +46,12 @@ class ResponseSpec:
     quantity: str
     unit: str
     sign: float = 1.0
+    lift_off: Optional[str] = None
+
+    @property
+    def stepped_outputs(self) -> List[str]:
+        """The outputs a stepped sine reads after each step: the output, its derivative, the lift-off flag."""
+        return [self.output] + [n for n in (self.derivative, self.lift_off) if n]
 
 
 @dataclass(frozen=True)
@@ -116,15 +126,16 @@ def response_spec(fmu: FMUInstance, output: Optional[str] = None, stiffness: boo
     raise_all(output_violations(fmu, output, stiffness), "sweep")
     deriv = _DERIVATIVE.get(output)
     deriv = deriv if deriv in fmu.outputs else None
+    flag = LIFT_OFF if LIFT_OFF in fmu.outputs and fmu.variables[LIFT_OFF].type == "Boolean" else None
     if stiffness:
-        return ResponseSpec(u, du, output, deriv, "dynamic stiffness K = -F_dyn/x", "N/m", -1.0)
+        return ResponseSpec(u, du, output, deriv, "dynamic stiffness K = -F_dyn/x", "N/m", -1.0, flag)
     if fmu.assembly == "quarter-car" and output == "z":
-        return ResponseSpec(u, du, output, deriv, "transmissibility z/u", "1")
+        return ResponseSpec(u, du, output, deriv, "transmissibility z/u", "1", lift_off=flag)
     if fmu.assembly == "strut" and output == "F_dyn":
-        return ResponseSpec(u, du, output, deriv, "dynamic stiffness F_dyn/x", "N/m")
+        return ResponseSpec(u, du, output, deriv, "dynamic stiffness F_dyn/x", "N/m", lift_off=flag)
     uo, ui = fmu.unit(output), fmu.unit(u)
     unit = uo if ui in ("", "1") else (f"{uo}/{ui}" if uo != ui else "1")
-    return ResponseSpec(u, du, output, deriv, f"{output}/{u}", unit)
+    return ResponseSpec(u, du, output, deriv, f"{output}/{u}", unit, lift_off=flag)
 
 
 def steps_for(spec: ResponseSpec) -> int:

@@ -55,7 +55,7 @@ def stepped_kernels(N: int, retries: int = DISCARD_RETRIES) -> np.ndarray:
 def _measured(f: np.ndarray, pts: np.ndarray) -> RawSweep:
     return RawSweep(f, pts["H_re"] + 1j * pts["H_im"], pts["settle"].astype(float), pts["converged"] != 0,
                     pts["periods"].astype(int), pts["theta"].astype(float), pts["N"].astype(int),
-                    np.full(f.size, "", dtype=object))
+                    np.full(f.size, "", dtype=object), pts["lifted"] != 0)
 
 
 def measure_stepped_c(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,
@@ -66,8 +66,9 @@ def measure_stepped_c(fmu: FMUInstance, frequencies: Sequence[float], spec: Resp
     freqs = np.asarray(frequencies, dtype=float).ravel()
     values = fmu.check_start_values(start_values) if start_values is not None else CheckedStartValues(model=fmu.name)
     N = int(settings.steps_per_period if settings.steps_per_period is not None else steps_for(spec))
-    outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
-    opts = {"amplitude": settings.amplitude, "tol": settings.tol, "min_periods": settings.min_periods,
+    outs = spec.stepped_outputs
+    opts = {"derivative": spec.derivative is not None, "lift_off": spec.lift_off is not None,
+            "amplitude": settings.amplitude, "tol": settings.tol, "min_periods": settings.min_periods,
             "confirm": settings.confirm, "extrapolate": settings.extrapolate,
             "relative_tolerance": settings.relative_tolerance,
             "max_periods": settings.max_periods if settings.max_periods is not None else MAX_PERIODS}

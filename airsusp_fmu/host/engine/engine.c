@@ -426,10 +426,10 @@ static double complex eng_phasor(const EngWork *w, int N, size_t m, double h, in
  * kern: Re, Im of P0 and P1, then PL (the interpolation kernels at theta = 2 pi / N). */
 static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f, int N, const double *kern,
                      const EngStepped *s, EngPoint *out) {
-    size_t m = io->n_real;
+    size_t m = io->n_real + io->n_boolean;   /* a row: the Reals, then the Booleans (the lift-off flag last) */
     double T = 1.0 / f, h = T / N, t = 0.0, settle = INFINITY;
     double complex U = 0.0, H = NAN + I * NAN, hist[ENG_ORDER] = {0.0}, ext[3] = {0.0};
-    int j, k, periods, ok_streak = 0, converged = 0, st, n_ext = 0;
+    int j, k, periods, ok_streak = 0, converged = 0, st, n_ext = 0, lifted = 0;
     EngWork w;
     if (N < 1)
         return eng_fail(e, "the engine's steps per period (N < 1)", fmi2Error, 0.0, -1);
@@ -455,6 +455,8 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
             st = eng_step(e, io, &t, h, w.road[k], (w.road[k + 1] - w.road[k]) / h, w.y + m * (size_t)k, k);
         if (st)
             break;
+        for (lifted = 0, k = 0; s->lift_off && k < N; k++)   /* off the road in this period */
+            lifted |= w.y[m * (size_t)k + m - 1] != 0.0;
         eng_push(hist, ENG_ORDER, eng_phasor(&w, N, m, h, s->derivative, kern, U));
         H = hist[ENG_ORDER - 1];
         if (s->extrapolate && periods >= ENG_ORDER) {
@@ -476,6 +478,7 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
     out->settle = settle;
     out->converged = converged;
     out->periods = periods > s->max_periods ? s->max_periods : periods;
+    out->lifted = lifted;
     out->theta = 2 * M_PI / N;
     out->N = N;
     out->status = st;

@@ -102,9 +102,10 @@ typedef struct {
     const fmi2ValueReference *vr_boolean;
 } EngIO;
 
+/* lift_off: the last output is the Boolean lift-off flag, read after each step (EngPoint.lifted) */
 typedef struct {
     double amplitude, tol;
-    int min_periods, confirm, max_periods, retries, derivative, extrapolate;
+    int min_periods, confirm, max_periods, retries, derivative, extrapolate, lift_off;
 } EngStepped;
 
 /* transient modes the extrapolated settle rule removes (airsusp_fmu.sweeps.phasors.EXTRAPOLATION_MODES) */
@@ -114,7 +115,7 @@ typedef struct {
 /* one stepped frequency's result, the fields of airsusp_fmu.sweeps.measure.SteppedPoint */
 typedef struct {
     double H_re, H_im, settle, theta;
-    int converged, periods, N, status;
+    int converged, periods, N, status, lifted;
 } EngPoint;
 
 

@@ -45,18 +45,18 @@ class _IO(ctypes.Structure):
 class _Stepped(ctypes.Structure):
     _fields_ = [("amplitude", ctypes.c_double), ("tol", ctypes.c_double), ("min_periods", ctypes.c_int),
                 ("confirm", ctypes.c_int), ("max_periods", ctypes.c_int), ("retries", ctypes.c_int),
-                ("derivative", ctypes.c_int), ("extrapolate", ctypes.c_int)]
+                ("derivative", ctypes.c_int), ("extrapolate", ctypes.c_int), ("lift_off", ctypes.c_int)]
 
 
 class _Point(ctypes.Structure):
     _fields_ = [("H_re", ctypes.c_double), ("H_im", ctypes.c_double), ("settle", ctypes.c_double),
                 ("theta", ctypes.c_double), ("converged", ctypes.c_int), ("periods", ctypes.c_int),
-                ("N", ctypes.c_int), ("status", ctypes.c_int)]
+                ("N", ctypes.c_int), ("status", ctypes.c_int), ("lifted", ctypes.c_int)]
 
 
 #: the numpy view of the engine's per-frequency results
 POINT_DTYPE = np.dtype([("H_re", "f8"), ("H_im", "f8"), ("settle", "f8"), ("theta", "f8"), ("converged", "i4"),
-                        ("periods", "i4"), ("N", "i4"), ("status", "i4")])
+                        ("periods", "i4"), ("N", "i4"), ("status", "i4"), ("lifted", "i4")], align=True)
 POINT_FIELDS = POINT_DTYPE.names
 assert POINT_DTYPE.itemsize == ctypes.sizeof(_Point)
 
@@ -276,6 +276,8 @@ class Engine:
         """Stepped-sine points at ``frequencies`` [Hz] from the first; (points, index of the first failure or n).
 
         ``kernels``: shape (retries + 1, 5), Re and Im of P0 and P1 and PL at N, 2N, ... steps per period.
+        ``outputs``: the output, its derivative output where ``settings["derivative"]``, and last the Boolean
+        lift-off flag where ``settings["lift_off"]``.
         """
         self._configure()
         start, keep_s = self.start(values, settings.get("relative_tolerance"))
@@ -285,7 +287,8 @@ class Engine:
         pts = np.zeros(f.size, dtype=POINT_DTYPE)
         s = _Stepped(float(settings["amplitude"]), float(settings["tol"]), int(settings["min_periods"]),
                      int(settings["confirm"]), int(settings["max_periods"]), k.shape[0] - 1,
-                     1 if len(outputs) > 1 else 0, 1 if settings.get("extrapolate") else 0)
+                     1 if settings["derivative"] else 0, 1 if settings.get("extrapolate") else 0,
+                     1 if settings.get("lift_off") else 0)
         done = self._call(self.lib.eng_stepped, ctypes.byref(start), ctypes.byref(io), f.size,
                           f.ctypes.data_as(_dp), int(N), k.ctypes.data_as(_dp), ctypes.byref(s), pts.ctypes.data)
         del keep_s, keep_io
