@@ -9,10 +9,10 @@ import math
 import sys
 from typing import List, Optional
 
-import numpy as np
 
 from .closed_forms.one_mass import coefficients
-from .physics import BPRParams, FAVParams, chi_star
+from .export.build import BuildError
+from .physics import AirsuspError, BPRParams, FAVParams, chi_star
 from .sweeps.sweep import sweep
 
 #: dimensionless frequencies chi = omega / omega_n of the demo, chi* (the invariant point) among them
@@ -30,9 +30,10 @@ def run(fmu_dir: Optional[str] = None) -> List[str]:
                      f"psi = {co['psi']:.4f}  (FMU, stepped sine, vs Eq. 27)")
         lines.append(f"  {'f [Hz]':>8} {'chi':>6} {'|H| FMU':>9} {'|H| Eq.27':>9} {'dev [%]':>8} "
                      f"{'phase FMU':>10} {'Eq.27 [deg]':>11}")
-        for f, chi, H, Ha in zip(res.frequency_hz, CHIS, res.response, res.analytic):
-            lines.append(f"  {f:8.4f} {chi:6.3f} {abs(H):9.5f} {abs(Ha):9.5f} {100 * (abs(H) / abs(Ha) - 1):8.4f} "
-                         f"{np.degrees(np.angle(H)):10.3f} {np.degrees(np.angle(Ha)):11.3f}")
+        # the result's phases: unwrapped over the sweep, the closed form's on the FMU's branch
+        for f, chi, m, ma, dev, ph, pha in zip(res.frequency_hz, CHIS, res.magnitude, res.analytic_magnitude,
+                                               res.deviation, res.phase_deg, res.analytic_phase_deg):
+            lines.append(f"  {f:8.4f} {chi:6.3f} {m:9.5f} {ma:9.5f} {100 * dev:8.4f} {ph:10.3f} {pha:11.3f}")
     return lines
 
 
@@ -40,7 +41,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m airsusp_fmu.demo", description=__doc__.splitlines()[0])
     ap.add_argument("--fmu-dir", default=None, help="folder of built FMUs (default build/fmus, built if missing)")
     args = ap.parse_args(argv)
-    print("\n".join(run(args.fmu_dir)))
+    try:
+        lines = run(args.fmu_dir)
+    except (AirsuspError, BuildError, OSError) as exc:   # a folder of the other kind, no compiler, ...
+        print(f"{ap.prog}: error: {exc}", file=sys.stderr)
+        return 1
+    print("\n".join(lines))
     return 0
 
 

@@ -18,3 +18,11 @@ def test_demo_table_agrees_with_eq27(fmu_dir, capsys):
         assert abs(float(h_fmu) / float(h_eq) - 1) < 5e-3
         assert abs(float(ph_fmu) - float(ph_eq)) < 0.5
     assert "1.40000" in out          # |H(j chi*)| = H* = 1.4 for both designs
+
+
+def test_demo_refuses_a_folder_of_the_other_kind_in_one_line(fmu_dir, capsys):
+    # fmu_dir/native holds the native kind under the names the demo opens as the pythonfmu kind
+    assert demo.main(["--fmu-dir", str(fmu_dir / "native")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("python -m airsusp_fmu.demo: error: ") and "native kind of BPRQuarterCar" in err
+    assert "Traceback" not in err

@@ -9,7 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu.sweeps.phase import align_branch, phase_deviation_deg, unwrapped_phase_deg
+from airsusp_fmu.paper.figures import Curve
+from airsusp_fmu.paper.report import FigureReport
+from airsusp_fmu.sweeps.phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
 from airsusp_fmu.sweeps.result import SweepResult
 
 pytestmark = pytest.mark.closed_form
@@ -56,3 +58,21 @@ def test_sweep_result_phase_is_nan_where_the_response_or_closed_form_is_zero():
     dev = r.phase_deviation_deg
     assert np.allclose(dev[:2], -0.5, atol=1e-9) and np.all(np.isnan(dev[2:]))
     assert r.max_deviation()["phase_deg"] == pytest.approx(0.5, abs=1e-9)
+
+
+def test_relative_to_is_undefined_against_zero():
+    # (|H| - |H_a|) / |H_a| for |H| = 1.5, 2, 1 and H_a = 1, 0, -4j: 0.5, undefined, -0.75
+    H, Ha = np.array([1.5, 2.0, 1.0]), np.array([1.0, 0.0, -4j])
+    with np.errstate(all="raise"):              # no division warning either
+        d = relative_to(np.abs(H) - np.abs(Ha), Ha)
+    assert d[0] == pytest.approx(0.5, abs=1e-15) and np.isnan(d[1]) and d[2] == pytest.approx(-0.75, abs=1e-15)
+
+
+def test_figure_report_skips_points_without_a_deviation(tmp_path):
+    # the largest is 0.03 at 2 Hz and 4 deg at 3 Hz; NaN points (closed form 0) are no point's deviation
+    c = Curve("BPR strut", "fmu", {"frequency_hz": np.array([1.0, 2.0, 3.0]),
+                                   "deviation": np.array([np.nan, -0.03, 0.01]),
+                                   "phase_deviation_deg": np.array([np.nan, 1.0, -4.0])})
+    r = FigureReport.from_curves("5", tmp_path / "f.png", tmp_path / "f.csv", [(c, "BPR strut")])
+    assert (r.points, r.max_deviation, r.max_phase_deviation) == (3, 0.03, 4.0)
+    assert r.max_deviation_at == "BPR strut, 2 Hz" and r.max_phase_deviation_at == "BPR strut, 3 Hz"

@@ -128,11 +128,12 @@ def test_every_problem_of_a_ride_metrics_call_is_named_at_once():
     # second-order sections at all (numpy's "all the input array dimensions ... must match"); refused, by name
     from airsusp_fmu.ride.iso2631 import IIR_MAX_SAMPLE_RATE, digital_deviation
     assert digital_deviation("Wk", IIR_MAX_SAMPLE_RATE) < 2e-4
-    fast = _trajectory(n=1000, fs=1e7)
+    fast = _trajectory(n=1000, fs=1e7)    # 1000 samples at 1e7 Hz: a 1e-4 s record, too short
     with pytest.raises(ParameterError, match=r"sample_rate = 10000000(\.0)? Hz violates the rule: at most 1e\+06 Hz "
                                              r"for the IIR method"):
-        ride_metrics(fast)
-    assert ride_metrics(fast, method="fft").a_w == 0.0
+        ride_metrics(fast)              # refused before the short record is warned
+    with pytest.warns(ShortRecordWarning, match=r"record is 9\.99e-05 s"):
+        assert ride_metrics(fast, method="fft").a_w == 0.0
 
 
 def test_static_tyre_load():

@@ -17,7 +17,7 @@ from ..physics import PassiveParams
 from ..physics.table1 import chi_star, h_star, psi_star
 from ..sweeps.batch import SweepTask
 from ..sweeps.plots import FMU_MARKER, new_figure
-from ..sweeps.phase import align_branch, phase_deviation_deg, unwrapped_phase_deg
+from ..sweeps.phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
 from ..sweeps.result import SweepResult
 
 __all__ = ["FIGURES", "DAMPER_ONLY_A_S", "LAMBDA_FIG9", "Curve", "FigurePlan", "Designs", "PLANNERS", "paper_designs"]
@@ -309,7 +309,7 @@ def _fmu_curve(label: str, r: SweepResult, Ha) -> Curve:
         "frequency_hz": r.frequency_hz, "omega_rad_s": r.omega_rad_s, "magnitude": r.magnitude,
         "phase_deg": ph, "analytic_magnitude": np.abs(Ha),
         "analytic_phase_deg": align_branch(unwrapped_phase_deg(Ha), ph),
-        "deviation": (r.magnitude - np.abs(Ha)) / np.abs(Ha),
+        "deviation": relative_to(r.magnitude - np.abs(Ha), Ha),
         "phase_deviation_deg": phase_deviation_deg(r.response, Ha), "error_estimate": r.error_estimate})
 
 

@@ -5,7 +5,7 @@ import csv
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -35,6 +35,24 @@ class FigureReport:
     max_deviation_at: str
     max_phase_deviation: float    # [deg]
     max_phase_deviation_at: str
+
+    @classmethod
+    def from_curves(cls, number: str, png: Path, csv_path: Path, fmus: Sequence[Tuple[Curve, str]]) -> "FigureReport":
+        """The report of figure ``number`` from its FMU curves and their labels: the largest |deviation| [1]
+        and |phase deviation| [deg] over their points, and where. A NaN deviation (the closed form or the
+        response is 0 there: none is defined) is no point's."""
+        best_m, at_m, best_p, at_p, n = 0.0, "", 0.0, "", 0
+        for c, lab in fmus:
+            dev, dph = (np.abs(c.columns[k]) for k in ("deviation", "phase_deviation_deg"))
+            dev, dph = np.where(np.isnan(dev), -1.0, dev), np.where(np.isnan(dph), -1.0, dph)
+            n += dev.size
+            i, j = int(np.argmax(dev)), int(np.argmax(dph))
+            where = lambda k: (f"{lab}, {c.columns['frequency_hz'][k]:.4g} Hz")
+            if dev[i] >= best_m:
+                best_m, at_m = float(dev[i]), where(i)
+            if dph[j] >= best_p:
+                best_p, at_p = float(dph[j]), where(j)
+        return cls(number, FIGURES[number], png, csv_path, n, best_m, at_m, best_p, at_p)
 
 
 @dataclass
@@ -137,22 +155,7 @@ def _draw(plan: FigurePlan, res: Dict[str, SweepResult], out: Path) -> FigureRep
     png, csvp = out / f"fig{plan.number}.png", out / f"fig{plan.number}.csv"
     save(fig, png)
     write_curves(csvp, curves)
-    return _figure_report(plan.number, png, csvp, fmus)
-
-
-def _figure_report(number, png, csvp, fmus) -> FigureReport:
-    best_m, at_m, best_p, at_p, n = 0.0, "", 0.0, "", 0
-    for c, lab in fmus:
-        dev = np.abs(c.columns["deviation"])
-        dph = np.abs(c.columns["phase_deviation_deg"])
-        n += dev.size
-        i, j = int(np.argmax(dev)), int(np.argmax(dph))
-        where = lambda k: (f"{lab}, {c.columns['frequency_hz'][k]:.4g} Hz")
-        if dev[i] >= best_m:
-            best_m, at_m = float(dev[i]), where(i)
-        if dph[j] >= best_p:
-            best_p, at_p = float(dph[j]), where(j)
-    return FigureReport(number, FIGURES[number], png, csvp, n, best_m, at_m, best_p, at_p)
+    return FigureReport.from_curves(plan.number, png, csvp, fmus)
 
 
 def _cell(text: str) -> str:

@@ -212,10 +212,10 @@ def ride_metrics(trajectory: np.ndarray, static_load: Optional[float] = None, we
     if np.count_nonzero(keep) < 2:
         raise ParameterError([Violation("skip", skip, "s", f"shorter than the record, {time[-1] - time[0]!r} s, "
                                         "by at least one step")], "ride metrics")
+    a_w = iso2631.weight(a, fs, weighting, method)[keep]   # refuses a rate its method cannot weight
     short = short_record(float(time[keep][-1] - time[keep][0]), weighting)
-    if short is not None:
+    if short is not None:                 # warned only for a record that is measured
         warnings.warn(short, ShortRecordWarning, stacklevel=2)
-    a_w = iso2631.weight(a, fs, weighting, method)[keep]
     stroke = stroke[keep]
     rms = iso2631.weighted_rms(a_w)
     crest = iso2631.crest_factor(a_w) if rms > 0.0 else None  # a run at rest has no crest factor

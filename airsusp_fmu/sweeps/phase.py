@@ -1,14 +1,16 @@
-"""The phase of complex responses: unwrapped, put on a branch, compared; NaN wherever it is undefined.
+"""The phase of complex responses (unwrapped, put on a branch, compared) and deviations relative to a
+reference; NaN wherever they are undefined.
 
 A response of exactly 0 (a closed form that underflowed far above its poles, an output that does not
 move) has no angle: numpy's ``angle(0) = 0`` would be read as a measured 0 deg, so it is NaN here, as is a
-failed frequency (NaN or inf), and the other frequencies unwrap across such gaps.
+failed frequency (NaN or inf), and the other frequencies unwrap across such gaps. Relative to a reference
+of 0 nothing is defined either (0 / 0 would warn and inf mislead): NaN too.
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["unwrapped_phase_deg", "align_branch", "phase_deviation_deg"]
+__all__ = ["unwrapped_phase_deg", "align_branch", "phase_deviation_deg", "relative_to"]
 
 
 def unwrapped_phase_deg(values) -> np.ndarray:
@@ -37,3 +39,10 @@ def phase_deviation_deg(H, reference) -> np.ndarray:
     ok = np.isfinite(H) & np.isfinite(ref) & (H != 0) & (ref != 0)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(ok, np.degrees(np.angle(H / np.where(ok, ref, 1.0))), np.nan)
+
+
+def relative_to(value, reference) -> np.ndarray:
+    """``value`` / |``reference``| [1] (both in one unit); NaN where the reference is 0."""
+    ref = np.asarray(reference)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(ref == 0, np.nan, np.asarray(value) / np.abs(ref))

@@ -17,7 +17,7 @@ import numpy as np
 from ..closed_forms import one_mass
 from ..closed_forms import two_mass
 from ..host.instance import FMUError, FMUInstance
-from .phase import align_branch, phase_deviation_deg, unwrapped_phase_deg
+from .phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
 from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough, interpolation_error
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.settings import SWEEP_ACCURACY
@@ -307,10 +307,8 @@ class SweepResult:
         return None if self.analytic is None else self._per_analytic(np.abs(self.response - self.analytic))
 
     def _per_analytic(self, value) -> np.ndarray:
-        """``value`` / |H_a|, NaN where the closed form is 0: one that underflowed far above its poles has no
-        relative deviation (0 / 0 would warn and inf mislead)."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(self.analytic == 0, np.nan, value / np.abs(self.analytic))
+        """``value`` / |H_a|, NaN where the closed form is 0 (one that underflowed far above its poles)."""
+        return relative_to(value, self.analytic)
 
     def max_deviation(self) -> Dict[str, float]:
         """Largest |magnitude deviation| [1] and |phase deviation| [deg] over the measured frequencies,
