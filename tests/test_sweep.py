@@ -222,6 +222,22 @@ def test_stepped_sweep_matches_eq27(fmus, name):
     assert np.all(r.converged)
 
 
+@pytest.mark.parametrize("engine", ["c", "python"])
+def test_a_mode_far_below_the_frequency_is_waited_out_to_tol(fmu_dir, engine):
+    """Far above the body mode (about 1 Hz) the transient changes the phasor by only about |s| T of itself per
+    period, and in the beat of its two conjugate terms that change nearly vanishes for several periods: the
+    last change and its tail alone stopped PassiveQuarterCar at 100 Hz with 2.0e-3 of transient left (BPR
+    1.2e-3), against tol = 2e-5. With the extrapolated residual (exact for a linear car's three modes) the
+    rule waits the transient out: |H - H_closed form| / |H_closed form| stays below tol, the transient plus the
+    Hermite fit's interpolation error (about 1e-6 here, Eq. 27 and 34 the closed forms)."""
+    from airsusp_fmu.export.native import native_path
+    from airsusp_fmu.host.settings import DEFAULT_TOL
+    for name in ("PassiveQuarterCar", "BPRQuarterCar", "FAVQuarterCar"):
+        r = sweep(native_path(fmu_dir, name), [36.84, 100.0], jobs=1, engine=engine)
+        assert np.all(r.converged) and np.all(r.complex_deviation < DEFAULT_TOL), (name, r.complex_deviation)
+        assert np.all(r.complex_deviation <= r.error_estimate)
+
+
 def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):
     """F_tyre = k_t (u - z_u): at 0.1 Hz 218 N/m (Eq. two-mass closed form) of a tyre's k_t = 230,000 N/m.
 

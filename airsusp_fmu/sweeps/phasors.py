@@ -17,11 +17,14 @@ from ..physics import AirsuspError
 
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
-           "extrapolate_modes", "settled"]
+           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
 EXTRAPOLATION_MODES = 3
+
+#: a change of the phasor at or below this, relative to it, is at the rounding level: it counts as settled
+ROUNDING_LEVEL = 1e-13
 
 #: how many times a frequency is restarted with twice the steps per period after a discarded step
 DISCARD_RETRIES = 3
@@ -142,7 +145,8 @@ def interpolation_error(theta, hermite: bool) -> np.ndarray:
 def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
     """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes).
 
-    Changes at the rounding level (below 1e-13 of the response) count as settled, whatever their ratio.
+    Changes at the rounding level (:data:`ROUNDING_LEVEL`, 1e-13 of the response) count as settled, whatever
+    their ratio.
     """
     c2, c1, c0 = history[-1], history[-2], history[-3]
     d2, d1 = np.abs(c2 - c1), np.abs(c1 - c0)
@@ -151,7 +155,7 @@ def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
         rho = np.where(d1 > 0, d2 / d1, 0.0)
         tail = np.where(rho < 1.0, d2 * rho / (1.0 - rho), np.inf)
         est = np.maximum(d2, tail) / np.where(scale > 0, scale, np.inf)
-        est = np.where(d2 <= 1e-13 * scale, d2 / np.where(scale > 0, scale, 1.0), est)
+        est = np.where(d2 <= ROUNDING_LEVEL * scale, d2 / np.where(scale > 0, scale, 1.0), est)
     return np.where(np.isfinite(est), est, np.inf)
 
 
@@ -196,15 +200,38 @@ def extrapolate_modes(values: Sequence[complex], modes: int = EXTRAPOLATION_MODE
     return cur[0]
 
 
+def transient_residual(history: Sequence[complex]) -> float:
+    """The remaining transient [1] of the last phasor as the distance to the extrapolated limit of the last
+    ``2 EXTRAPOLATION_MODES + 1`` (:func:`extrapolate_modes`), relative to the last phasor; 0 with fewer
+    periods, a limit that is undefined, or a last phasor of 0.
+
+    Why the waiting rule needs it: a mode far slower than the period (a quarter-car's body mode at 1 Hz in a
+    100 Hz sine) changes the phasor by only about ``|s| T`` of itself per period, and in the beat of its two
+    conjugate terms that change passes near 0 for several periods while the transient is at its largest. The
+    last change and its geometric tail then vouch for ``tol = 2e-5`` where 2.0e-3 is left (PassiveQuarterCar
+    at 100 Hz); the limit is exact for a linear FMU's three modes.
+    """
+    order = 2 * EXTRAPOLATION_MODES + 1
+    if len(history) < order:
+        return 0.0
+    c = complex(history[-1])
+    lim = extrapolate_modes(history[-order:])
+    scale = abs(c)
+    if not (math.isfinite(lim.real) and math.isfinite(lim.imag) and scale > 0.0):
+        return 0.0
+    return abs(c - lim) / scale
+
+
 def settled(history: List[complex], extrapolated: List[complex], extrapolate: bool) -> Tuple[float, complex]:
     """The settle estimate [1] after the last period and the phasor it vouches for.
 
-    Waiting: :func:`settle_estimate` of the measured phasors and the last one. Extrapolating as well
-    (``extrapolate``): the same estimate of the sequence of extrapolated limits
+    Waiting: :func:`settle_estimate` of the measured phasors, at least their :func:`transient_residual`, and
+    the last phasor. Extrapolating as
+    well (``extrapolate``): the same estimate of the sequence of extrapolated limits
     (:func:`extrapolate_modes`: how much they still change, with the geometric tail of that change),
     and the last limit, where it is the smaller estimate.
     """
-    est = float(settle_estimate([np.array([h]) for h in history[-3:]])[0])
+    est = max(float(settle_estimate([np.array([h]) for h in history[-3:]])[0]), transient_residual(history))
     if extrapolate and len(extrapolated) >= 3 and all(np.isfinite(x) for x in extrapolated[-3:]):
         ext = float(settle_estimate([np.array([x]) for x in extrapolated[-3:]])[0])
         if ext < est:

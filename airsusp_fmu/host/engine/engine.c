@@ -320,14 +320,14 @@ int eng_simulate(Engine *e, const EngStart *start, const EngIO *io, long n, doub
 
 /* ------------------------------------------------------------------ stepped sine */
 /* settle_estimate of airsusp_fmu.sweeps.measure on the last three phasors: max(last change, geometric
- * tail), relative; a change at the rounding level (1e-13 of the response) counts as settled. */
+ * tail), relative; a change at the rounding level (ENG_ROUNDING_LEVEL of the response) counts as settled. */
 static double eng_settle(double complex c0, double complex c1, double complex c2) {
     double d2 = cabs(c2 - c1), d1 = cabs(c1 - c0), scale = cabs(c2);
     double rho = d1 > 0 ? d2 / d1 : 0.0;
     double tail = rho < 1.0 ? d2 * rho / (1.0 - rho) : INFINITY;
     double big = (isnan(d2) || isnan(tail)) ? NAN : (d2 > tail ? d2 : tail);
     double est = big / (scale > 0 ? scale : INFINITY);
-    if (d2 <= 1e-13 * scale)
+    if (d2 <= ENG_ROUNDING_LEVEL * scale)
         est = d2 / (scale > 0 ? scale : 1.0);
     return isfinite(est) ? est : INFINITY;
 }
@@ -357,12 +357,29 @@ static double complex eng_extrapolate(const double complex *v) {
     return cur[0];
 }
 
-/* settled of airsusp_fmu.sweeps.phasors: the settle estimate of the measured phasors, or of the
- * extrapolated limits where that is smaller (then *H is the last limit). */
-static double eng_settled(const double complex *hist, const double complex *ext, int n_ext, int extrapolate,
-                          double complex *H) {
+/* transient_residual of airsusp_fmu.sweeps.phasors: |last - extrapolated limit| / |last| of the last
+ * ENG_ORDER phasors (a mode far slower than the period hides from the last change); 0 with fewer periods,
+ * an undefined limit or a last phasor of 0. */
+static double eng_residual(const double complex *hist, int periods) {
+    double complex c = hist[ENG_ORDER - 1], lim;
+    double scale = cabs(c);
+    if (periods < ENG_ORDER)
+        return 0.0;
+    lim = eng_extrapolate(hist);
+    if (!(isfinite(creal(lim)) && isfinite(cimag(lim)) && scale > 0.0))
+        return 0.0;
+    return cabs(c - lim) / scale;
+}
+
+/* settled of airsusp_fmu.sweeps.phasors: the settle estimate of the measured phasors, at least their
+ * residual, or that of the extrapolated limits where it is smaller (then *H is the last limit). */
+static double eng_settled(const double complex *hist, int periods, const double complex *ext, int n_ext,
+                          int extrapolate, double complex *H) {
     double est = eng_settle(hist[ENG_ORDER - 3], hist[ENG_ORDER - 2], hist[ENG_ORDER - 1]);
+    double r = eng_residual(hist, periods);
     *H = hist[ENG_ORDER - 1];
+    if (r > est)
+        est = r;
     if (extrapolate && n_ext >= 3) {
         int i, finite = 1;
         for (i = 0; i < 3; i++)
@@ -464,7 +481,7 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
             n_ext++;
         }
         if (periods >= 3 && periods >= s->min_periods) {
-            settle = eng_settled(hist, ext, n_ext, s->extrapolate, &H);
+            settle = eng_settled(hist, periods, ext, n_ext, s->extrapolate, &H);
             ok_streak = settle <= s->tol ? ok_streak + 1 : 0;
             if (ok_streak >= s->confirm || settle <= 0.01 * s->tol) {
                 converged = 1;

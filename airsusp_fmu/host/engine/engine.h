@@ -111,6 +111,8 @@ typedef struct {
 /* transient modes the extrapolated settle rule removes (airsusp_fmu.sweeps.phasors.EXTRAPOLATION_MODES) */
 #define ENG_MODES 3
 #define ENG_ORDER (2 * ENG_MODES + 1)
+/* a relative change at or below this is at the rounding level (airsusp_fmu.sweeps.phasors.ROUNDING_LEVEL) */
+#define ENG_ROUNDING_LEVEL 1e-13
 
 /* one stepped frequency's result, the fields of airsusp_fmu.sweeps.measure.SteppedPoint */
 typedef struct {

@@ -76,7 +76,8 @@ class ISO8608Road(Road):
         ``"A"`` .. ``"H"``; G_d(n0) = 16e-6 * 4**k m^3 (geometric mean of the class).
     speed : float [m/s]
     length : float [m]
-        Road length; ``duration = length / speed``.
+        Road length; ``duration = length / speed``. A run past it drives on along the same sum of
+        cosines, which is defined at every x and stationary: the road stays of its class.
     seed : int
     n_min, n_max : float [cycles/m]
         Band (default 0.011 to 2.83, the ISO 8608 range).
