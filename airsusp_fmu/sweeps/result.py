@@ -18,7 +18,8 @@ from ..closed_forms import one_mass
 from ..closed_forms import two_mass
 from ..host.instance import FMUError, FMUInstance
 from .phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
-from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough, interpolation_error
+from .estimate import coarse_error, error_estimate
+from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
@@ -123,7 +124,7 @@ class SweepResult:
         Output phasor per unit input phasor (times ``sign``).
     error_estimate : ndarray [1]
         Estimated relative error of ``response``: remaining transient plus
-        the road-interpolation term.
+        the road-interpolation term (:func:`~airsusp_fmu.sweeps.estimate.error_estimate`).
     analytic : ndarray of complex or None [unit]
         The closed form at ``frequency_hz`` (linearized models only).
     converged : ndarray of bool
@@ -150,8 +151,9 @@ class SweepResult:
         output at the steps of the period measured; None where not known (no tyre, a multisine).
     coarse_error : ndarray [1] or None
         Per frequency, the part of ``error_estimate`` an output fitted from its piecewise-linear
-        reconstruction owes to what it does not pass on of the road (:func:`_coarse_error`), the
-        remaining transient included; None for an output with a derivative output (Hermite fit).
+        reconstruction owes to what it does not pass on of the road
+        (:func:`~airsusp_fmu.sweeps.estimate.coarse_error`), the remaining transient included; None for an
+        output with a derivative output (Hermite fit).
         Above the stated accuracy it marks the frequency :attr:`coarse`.
     """
 
@@ -381,42 +383,6 @@ class SweepResult:
                        coarse_error=sel(self.coarse_error), lift_off=sel(self.lift_off))
 
 
-def _error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarray]) -> np.ndarray:
-    """Remaining transient plus the interpolation term, relative [1]; inf where no response was measured.
-
-    The interpolation term is relative to the largest of the sweep's responses, and at least ``coarse``
-    (:func:`_coarse_error`) where the output is fitted from its piecewise-linear reconstruction.
-    """
-    mag = np.abs(raw.H)
-    ok = np.isfinite(mag)
-    top = np.max(mag[ok]) if np.any(ok) else 0.0
-    scale = top / np.where(mag > 0, mag, np.inf)
-    interp = interpolation_error(raw.theta, hermite=spec.derivative is not None)
-    est = _settle(raw) + interp * np.maximum(scale, 1.0)
-    if coarse is not None:
-        est = np.maximum(est, coarse)
-    return np.where(ok, est, np.inf)
-
-
-def _settle(raw: RawSweep) -> np.ndarray:
-    return np.where(np.isfinite(raw.settle), raw.settle, 1.0)
-
-
-def _coarse_error(raw: RawSweep, passed_on: float) -> np.ndarray:
-    """The remaining transient plus the piecewise-linear fit's error of what the output does not pass on of the
-    road at once [1]: (1 - sinc^2(theta / 2)) |H - D| / |H|, D = ``passed_on``
-    (:func:`~airsusp_fmu.sweeps.measure.feedthrough`).
-
-    The fit is exact for the part D u of the output (the road is piecewise linear) and off by about
-    (omega h)^2 / 12 of the smooth rest, Y - D U: F_tyre at 0.1 Hz is 205 N/m of a tyre's 230,000 N/m, and its
-    fit was 5.9 % off at 256 steps per period (this term: 5.6 %).
-    """
-    mag = np.abs(raw.H)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.abs(raw.H - passed_on) / np.where(mag > 0, mag, np.inf)
-    return _settle(raw) + interpolation_error(raw.theta, hermite=False) * np.where(np.isfinite(ratio), ratio, np.inf)
-
-
 def tyre_leaves_road(params, frequency_hz, amplitude: float) -> Optional[np.ndarray]:
     """Per frequency [Hz]: whether a linearized two-mass car's tyre leaves the road in a sine of ``amplitude`` [m],
     or None for another design (no tyre, or no linear model).
@@ -473,7 +439,7 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
             raise MeasurementError(text)
         failures[lost] = text
     # a derivative output's Hermite fit has no such term; a failed probe (the FMU refuses the step) keeps none
-    coarse = None if spec.derivative is not None else _coarse_error(raw, _passed_on(fmu, spec, start_values,
+    coarse = None if spec.derivative is not None else coarse_error(raw, _passed_on(fmu, spec, start_values,
                                                                                     amplitude))
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
@@ -491,7 +457,7 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                       f"see error_estimate", ConvergenceWarning, stacklevel=4)
     return SweepResult(fmu=fmu.name, quantity=spec.quantity, unit=spec.unit, method=method,
                        amplitude=float(amplitude), frequency_hz=raw.frequency_hz, response=spec.sign * raw.H,
-                       error_estimate=_error_estimate(raw, spec, coarse), analytic=an, converged=conv,
+                       error_estimate=error_estimate(raw, spec, coarse), analytic=an, converged=conv,
                        periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
                        start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
                        assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign,
