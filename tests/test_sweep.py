@@ -8,7 +8,6 @@ strut). Stepped sine and multisine agree to 2e-4 (relative, complex).
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -17,7 +16,7 @@ from airsusp_fmu.closed_forms import one_mass
 from airsusp_fmu.host.fmu import (FMU, FMUDiscard, FMUError, FMUNotFoundError, SetFileError, StartValueError, load_set_file, parse_assignments, write_csv)
 from airsusp_fmu.physics import AirsuspError, BPRParams, FAVParams, PassiveParams
 from airsusp_fmu.host.roads import CSVRoad, Sine
-from airsusp_fmu.sweeps.sweep import (MeasureSettings, SweepResult, log_frequencies, multisine_plan, stepped_point, sweep)
+from airsusp_fmu.sweeps.sweep import (MeasureSettings, log_frequencies, multisine_plan, stepped_point, sweep)
 
 pytestmark = pytest.mark.fmu
 
