@@ -10,7 +10,7 @@ from airsusp_fmu.host.engine import EngineUnavailableError, build, engine_for, r
 from airsusp_fmu.host.fmu import FMU
 from airsusp_fmu.host.instance import FMUError, RefusedStartValueError
 from airsusp_fmu.physics import ParameterError
-from airsusp_fmu.sweeps.measure import log_frequencies, measure, response_spec
+from airsusp_fmu.sweeps.measure import MeasureSettings, log_frequencies, measure, response_spec
 from airsusp_fmu.sweeps.sweep import sweep
 
 from fmu_kinds import fmu_of
@@ -24,13 +24,12 @@ def _both(fmu, freqs, **kw):
 
 
 def _same_points(py, c):
-    # the same step sequence and settle rule: equal phasors to rounding, the same periods, steps and verdicts;
-    # the settle estimate is a difference of phasors, so it agrees to rounding of the phasor (1e-13 absolute)
+    # the same step sequence, the same sums in the same order, the same written-out division and settle rule:
+    # the same bits of every phasor and settle estimate, the same periods, steps and verdicts
     assert np.array_equal(py.frequency_hz, c.frequency_hz)
-    assert np.all(np.abs(c.H - py.H) <= 1e-12 * np.abs(py.H))
+    assert np.array_equal(c.H, py.H) and np.array_equal(c.settle, py.settle)
     assert np.array_equal(py.periods, c.periods) and np.array_equal(py.N, c.N)
     assert np.array_equal(py.converged, c.converged)
-    np.testing.assert_allclose(c.settle, py.settle, rtol=1e-6, atol=1e-13)
 
 
 @pytest.mark.parametrize("kind, name, n", [("native", "BPRQuarterCar", 12), ("native", "FAVStrut", 4),
@@ -131,13 +130,21 @@ def test_one_engine_per_instance_reused(fmu_paths):
         assert engine_for(fmu) is engine_for(fmu)
 
 
+def test_the_extrapolated_rule_stops_both_engines_at_the_same_period_far_above_the_body_mode(fmu_paths):
+    # Shanks' e_3 divides by the period-to-period changes of the phasor; far above the body mode they are
+    # small, so a last-bit difference between the engines' phasors (numpy's blocked dot product and complex
+    # division against the C loop's) once moved FAVQuarterCar's stop by periods, 5.5e-7 apart at 0.1-100 Hz
+    with FMU(fmu_of(fmu_paths, "native", "FAVQuarterCar")) as fmu:
+        py, c = _both(fmu, log_frequencies(0.1, 100.0, 20), settings=MeasureSettings(extrapolate=True))
+    _same_points(py, c)
+
+
 def test_extrapolated_settling_does_not_scale_with_one_over_damping(fmu_paths):
     # the BPR quarter-car's damping peaks near its design R; R x0.05 and x20 are lightly damped (the
     # waiting rule needs up to 10x the periods, and hits max_periods at x0.05). With extrapolate=True
     # (Shanks' e_3 of the period phasors, exact for three geometric transient modes) every variant
     # costs at most 3x the design's steps, and the phasors are within the reported settle estimate
     # (1.5x: the estimate is a geometric tail, not a bound) of a 1e-12 reference
-    from airsusp_fmu.sweeps.measure import MeasureSettings
     freqs = log_frequencies(0.1, 10.0, 12)
     with FMU(fmu_of(fmu_paths, "native", "BPRQuarterCar")) as fmu:
         spec, R = response_spec(fmu), fmu.default_start_values()["R"]
@@ -152,7 +159,7 @@ def test_extrapolated_settling_does_not_scale_with_one_over_damping(fmu_paths):
             assert ref.converged.all() and fast[0].converged.all()
             err = np.abs(fast[0].H - ref.H) / np.abs(ref.H)
             assert np.all(err <= np.maximum(1.5 * fast[0].settle, 1e-10)) and err.max() < 2e-5
-            assert np.all(np.abs(fast[1].H - fast[0].H) <= 1e-9 * np.abs(fast[0].H))   # Python path: same rule
+            _same_points(fast[1], fast[0])                          # the Python path: the same rule, the same bits
             steps[factor] = (int((wait.periods * wait.N).sum()), int((fast[0].periods * fast[0].N).sum()))
     assert max(steps[0.05][0], steps[20.0][0]) > 5 * steps[1.0][0]          # waiting scales with 1/damping
     assert max(steps[0.05][1], steps[20.0][1]) <= 3 * steps[1.0][1]         # extrapolating does not

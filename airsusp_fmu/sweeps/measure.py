@@ -58,8 +58,8 @@ from ..host.settings import (MAX_RESULT_BYTES, band_violation, frequency_list, r
 from ..host.engine import resolve_engine
 from .stepped_c import measure_stepped_c, uses_c
 from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementError, RawSweep, SteppedPoint,
-                      at_frequency, extrapolate_modes, failure_text, fourier_kernels, interpolation_error, settled,
-                      settle_estimate)
+                      at_frequency, divide, extrapolate_modes, failure_text, fourier_kernels, interpolation_error,
+                      settled, settle_estimate)
 
 __all__ = ["feedthrough", "FEEDTHROUGH_PROBE", "MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan",
@@ -127,6 +127,12 @@ def stepped_point(fmu: FMUInstance, frequency: float, spec: Optional[ResponseSpe
                 raise
 
 
+def _in_order(x: np.ndarray, E: np.ndarray) -> complex:
+    """sum_k x[k] E[k], added in order of k as the C engine adds it (np.dot's blocked order rounds otherwise, and
+    the extrapolated settle rule amplifies a last bit into a different stopping period)."""
+    return complex(np.cumsum(x * E)[-1])
+
+
 def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: MeasureSettings) -> SteppedPoint:
     fmu.initialize(start_values, relative_tolerance=settings.relative_tolerance)
     T = 1.0 / f
@@ -138,7 +144,7 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     inputs = np.column_stack([road[:-1], np.diff(road) / h])
     E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N        # samples at the ends of the N steps
     P0, P1, PL = (k[0] for k in fourier_kernels(theta))
-    U = PL * np.dot(road[1:], E)
+    U = PL * _in_order(road[1:], E)
     outs = spec.stepped_outputs
     names_in = [spec.input, spec.rate]
     history: List[complex] = []
@@ -149,9 +155,9 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     for periods in range(1, max_periods + 1):
         y = fmu.run_steps(fmu.time, h, inputs, names_in, outs)
         lifted = spec.lift_off is not None and bool(np.any(y[:, -1] != 0.0))
-        Dz = np.dot(y[:, 0], E)
-        Z = P0 * Dz + h * P1 * np.dot(y[:, 1], E) if spec.derivative else PL * Dz
-        history.append(complex(Z / U))
+        Dz = _in_order(y[:, 0], E)
+        Z = P0 * Dz + h * P1 * _in_order(y[:, 1], E) if spec.derivative else PL * Dz
+        history.append(divide(Z, U))
         H = history[-1]
         if settings.extrapolate and len(history) >= order:
             extrapolated.append(extrapolate_modes(history[-order:]))

@@ -17,7 +17,7 @@ from ..physics import AirsuspError
 
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
-           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled"]
+           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
@@ -142,6 +142,12 @@ def interpolation_error(theta, hermite: bool) -> np.ndarray:
     return 1.0 - fourier_kernels(th)[2]
 
 
+def _modulus(z) -> np.ndarray:
+    """|z| as the C library's cabs computes it (hypot): numpy's complex abs may round its own way."""
+    z = np.asarray(z)
+    return np.hypot(z.real, z.imag)
+
+
 def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
     """Remaining transient after the last fit, relative: max(last change, geometric tail of the changes).
 
@@ -149,8 +155,7 @@ def settle_estimate(history: List[np.ndarray]) -> np.ndarray:
     their ratio.
     """
     c2, c1, c0 = history[-1], history[-2], history[-3]
-    d2, d1 = np.abs(c2 - c1), np.abs(c1 - c0)
-    scale = np.abs(c2)
+    d2, d1, scale = _modulus(c2 - c1), _modulus(c1 - c0), _modulus(c2)
     with np.errstate(divide="ignore", invalid="ignore"):
         rho = np.where(d1 > 0, d2 / d1, 0.0)
         tail = np.where(rho < 1.0, d2 * rho / (1.0 - rho), np.inf)
@@ -176,6 +181,14 @@ def failure_text(exc: FMUError) -> str:
     reason = next((m.message for m in reversed(getattr(exc, "log", [])) if m.status >= 2), "")
     return " ".join((head + (f": {reason}" if reason and reason not in head else "")).split())
 
+
+
+def divide(z: complex, u: complex) -> complex:
+    """``z / u`` written out as z conj(u) / |u|^2, the operations the C engine performs (the C library's complex
+    division and numpy's round differently in the last bit, which :func:`extrapolate_modes` amplifies)."""
+    z, u = complex(z), complex(u)
+    m = u.real * u.real + u.imag * u.imag
+    return complex((z.real * u.real + z.imag * u.imag) / m, (z.imag * u.real - z.real * u.imag) / m)
 
 
 def extrapolate_modes(values: Sequence[complex], modes: int = EXTRAPOLATION_MODES) -> complex:

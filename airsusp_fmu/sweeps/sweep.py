@@ -95,7 +95,7 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         (:attr:`SweepResult.failed`, :attr:`SweepResult.failure`); the other frequencies are measured.
     engine : {"c", "python"} or None
         Where a stepped sine runs: the C stepping engine (``"c"``: whole frequency lists per call into
-        C, the same numbers as Python to rounding) or ``"python"``; None (the default) the C engine where
+        C, the same bits as Python) or ``"python"``; None (the default) the C engine where
         it builds (a C compiler is there), else Python (see :func:`~airsusp_fmu.sweeps.batch.run_sweeps`).
     extrapolate : bool
         Stepped sine: besides waiting for the transient to decay, extrapolate each frequency's

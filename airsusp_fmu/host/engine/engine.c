@@ -422,6 +422,13 @@ static void eng_work_free(EngWork *w) {
     free(w->y);
 }
 
+/* z / u written out as z conj(u) / |u|^2, as airsusp_fmu.sweeps.phasors.divide does: the C library's complex
+ * division and numpy's round differently in the last bit, which the extrapolated settle rule amplifies */
+static double complex eng_divide(double complex z, double complex u) {
+    double m = creal(u) * creal(u) + cimag(u) * cimag(u);
+    return (creal(z) * creal(u) + cimag(z) * cimag(u)) / m + I * ((cimag(z) * creal(u) - creal(z) * cimag(u)) / m);
+}
+
 /* One period's phasor of the output per unit road: the Fourier coefficient of the Hermite (value and
  * derivative output) or piecewise-linear reconstruction, over that of the piecewise-linear road. */
 static double complex eng_phasor(const EngWork *w, int N, size_t m, double h, int derivative, const double *kern,
@@ -436,7 +443,7 @@ static double complex eng_phasor(const EngWork *w, int N, size_t m, double h, in
             Dv += w->y[m * (size_t)k + 1] * E;
     }
     Z = derivative ? P0 * Dz + h * P1 * Dv : kern[4] * Dz;
-    return Z / U;
+    return eng_divide(Z, U);
 }
 
 /* The stepped-sine point of airsusp_fmu.sweeps.measure._stepped at frequency f [Hz], N steps per period;
