@@ -6,7 +6,7 @@ right-hand side (the C engine evaluates the same formula, without fused multiply
 rounding: held here to 1e-9 of each output's peak (0 is seen), the event times (lift-off, a stop engaging)
 to 1e-8 s, a failure to the same exception text, status and partial rows. A stepped sine through Model
 Exchange (``MEInstance.run_steps``' input over each step, CVode restarted at every step) measures the
-same phasors to 1e-12 (rounding in the Fourier sums: 1e-15 is seen) with the same periods and verdicts.
+same bits of the phasors (the Fourier sums in step order in both) with the same periods and verdicts.
 Time events (an FMU's ``nextEventTime``), which the project's FMUs do not have, are tested on a small
 FMU of tests/c_host against its closed form.
 """
@@ -136,7 +136,7 @@ def test_a_stepped_sine_through_model_exchange_measures_what_the_python_path_mea
     with FMU(native_path(fmu_dir, "BPRQuarterCar"), build=False, interface="me") as me:
         spec = response_spec(me)
         py, c = [measure(me, "stepped", [1.5], spec, engine=e, start_values=NONLINEAR) for e in ("python", "c")]
-        assert np.all(np.abs(c.H - py.H) <= 1e-12 * np.abs(py.H)), (py.H, c.H)
+        assert np.array_equal(c.H, py.H) and np.array_equal(c.settle, py.settle), (py.H, c.H)   # the same bits
         assert np.array_equal(py.periods, c.periods) and np.array_equal(py.N, c.N)
         assert np.array_equal(py.converged, c.converged) and c.converged.all()
         # a 150 mm amplitude takes the stroke past h_S: the same failure, worded the same
