@@ -222,3 +222,17 @@ def test_simulate_ride_and_compare_choose_the_engine(fmu_paths, fmu_dir, tmp_pat
     assert main(["compare", "--fmu-dir", str(fmu_dir), "--kind", "native", "--out", str(tmp_path / "cmp"), "--length",
                  "20", "--factors", "2", "--jobs", "1", "--quiet", "--engine", "python"]) == 0
     assert engines == ["python"]
+
+
+def test_a_road_phasor_that_underflows_is_no_phasor_in_either_engine(fmu_paths):
+    # A = 1e-170 m: |U|^2 ~ 1e-340 underflows to 0, so z conj(U) / |U|^2 has no value; both engines say so in
+    # the same words (no division by zero inside the Python path)
+    from airsusp_fmu.sweeps.phasors import MeasurementError, divide
+    assert divide(1 + 1j, 1e-170j) != divide(1 + 1j, 1e-170j)            # NaN
+    path = fmu_of(fmu_paths, "native", "BPRQuarterCar")
+    texts = []
+    for engine in ("python", "c"):
+        with pytest.raises(MeasurementError) as exc:
+            sweep(path, [1.0], amplitude=1e-170, jobs=1, engine=engine)
+        texts.append(str(exc.value))
+    assert texts[0] == texts[1] and "no finite response at 1 Hz" in texts[0]

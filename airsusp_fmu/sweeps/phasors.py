@@ -185,9 +185,12 @@ def failure_text(exc: FMUError) -> str:
 
 def divide(z: complex, u: complex) -> complex:
     """``z / u`` written out as z conj(u) / |u|^2, the operations the C engine performs (the C library's complex
-    division and numpy's round differently in the last bit, which :func:`extrapolate_modes` amplifies)."""
+    division and numpy's round differently in the last bit, which :func:`extrapolate_modes` amplifies); NaN
+    where |u|^2 is 0 or not finite."""
     z, u = complex(z), complex(u)
     m = u.real * u.real + u.imag * u.imag
+    if not m > 0.0:        # |u|^2 underflowed (a road of 1e-170 m) or is not finite: no phasor
+        return complex(math.nan, math.nan)
     return complex((z.real * u.real + z.imag * u.imag) / m, (z.imag * u.real - z.real * u.imag) / m)
 
 

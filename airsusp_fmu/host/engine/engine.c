@@ -423,9 +423,12 @@ static void eng_work_free(EngWork *w) {
 }
 
 /* z / u written out as z conj(u) / |u|^2, as airsusp_fmu.sweeps.phasors.divide does: the C library's complex
- * division and numpy's round differently in the last bit, which the extrapolated settle rule amplifies */
+ * division and numpy's round differently in the last bit, which the extrapolated settle rule amplifies; NaN
+ * where |u|^2 is 0 (underflowed) or not finite */
 static double complex eng_divide(double complex z, double complex u) {
     double m = creal(u) * creal(u) + cimag(u) * cimag(u);
+    if (!(m > 0.0))
+        return NAN + I * NAN;
     return (creal(z) * creal(u) + cimag(z) * cimag(u)) / m + I * ((cimag(z) * creal(u) - creal(z) * cimag(u)) / m);
 }
 
