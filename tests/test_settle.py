@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from airsusp_fmu.sweeps.phasors import settle_estimate, settled, transient_residual
+from airsusp_fmu.sweeps.phasors import extrapolate_modes, settle_estimate, settled, transient_residual
 
 pytestmark = pytest.mark.closed_form
 
@@ -30,6 +30,11 @@ def _waiting(seq):
     return float(settle_estimate([np.array([x]) for x in seq[-3:]])[0])
 
 
+def _limits(seq):
+    # the extrapolated limit after each period from the 7th on, as the stepped sine keeps them
+    return [extrapolate_modes(seq[:k]) for k in range(7, len(seq) + 1)]
+
+
 def test_a_slow_mode_in_its_beat_passes_the_waiting_estimate_but_not_the_residual():
     seq = _phasors(85)
     true = abs(seq[-1] - H) / abs(seq[-1])
@@ -37,16 +42,17 @@ def test_a_slow_mode_in_its_beat_passes_the_waiting_estimate_but_not_the_residua
     # transient left is 67 times tol
     assert _waiting(seq[:-1]) <= TOL and _waiting(seq) <= TOL and true > 50 * TOL
     # the extrapolated limit is exact for three modes: the residual is the transient, to rounding
-    assert transient_residual(seq) == pytest.approx(true, rel=1e-6)
-    est, vouched = settled(seq, [], extrapolate=False)
+    assert transient_residual(seq[-1], extrapolate_modes(seq)) == pytest.approx(true, rel=1e-6)
+    est, vouched = settled(seq, _limits(seq), extrapolate=False)
     assert est == pytest.approx(true, rel=1e-6) and vouched == seq[-1]
+    assert settled(seq, [], extrapolate=False)[0] <= TOL             # without the limits: the old rule, fooled
 
 
 def test_the_residual_needs_seven_periods_and_a_defined_limit():
-    seq = _phasors(6)
-    assert transient_residual(seq) == 0.0                     # 2 * 3 + 1 = 7 phasors for e_3
-    assert transient_residual([H] * 7) == 0.0                 # no change: the limit is undefined
-    assert transient_residual([0j] * 7) == 0.0
+    assert _limits(_phasors(6)) == []                          # 2 * 3 + 1 = 7 phasors for e_3
+    assert settled(_phasors(6), [], extrapolate=False)[0] == _waiting(_phasors(6))
+    assert transient_residual(H, extrapolate_modes([H] * 7)) == 0.0      # no change: the limit is undefined
+    assert transient_residual(0j, 1.0 + 0j) == 0.0
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -55,8 +61,8 @@ def test_rounding_noise_stays_settled(seed):
     # yet the residual stays at their level, so a sequence at the rounding level still counts as settled
     rng = np.random.default_rng(seed)
     seq = [complex(H * (1 + 2e-14 * complex(*rng.standard_normal(2)))) for _ in range(9)]
-    est, _ = settled(seq, [], extrapolate=False)
-    assert _waiting(seq) < 1e-13 and transient_residual(seq) < 1e-13 and est < 1e-13
+    est, _ = settled(seq, _limits(seq), extrapolate=False)
+    assert _waiting(seq) < 1e-13 and transient_residual(seq[-1], extrapolate_modes(seq)) < 1e-13 and est < 1e-13
 
 
 def test_the_c_engine_uses_the_same_constants():

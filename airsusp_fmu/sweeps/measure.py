@@ -148,7 +148,7 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     outs = spec.stepped_outputs
     names_in = [spec.input, spec.rate]
     history: List[complex] = []
-    extrapolated: List[complex] = []
+    limits: List[complex] = []       # the extrapolated limit after each period from the order-th on
     settle, ok_streak, converged, periods, H, lifted = np.inf, 0, False, 0, complex(np.nan, np.nan), False
     order = 2 * EXTRAPOLATION_MODES + 1
     max_periods = settings.max_periods if settings.max_periods is not None else 400
@@ -159,10 +159,10 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
         Z = P0 * Dz + h * P1 * _in_order(y[:, 1], E) if spec.derivative else PL * Dz
         history.append(divide(Z, U))
         H = history[-1]
-        if settings.extrapolate and len(history) >= order:
-            extrapolated.append(extrapolate_modes(history[-order:]))
+        if len(history) >= order:
+            limits.append(extrapolate_modes(history[-order:]))
         if len(history) >= 3 and periods >= settings.min_periods:
-            settle, H = settled(history, extrapolated, settings.extrapolate)
+            settle, H = settled(history, limits, settings.extrapolate)
             ok_streak = ok_streak + 1 if settle <= settings.tol else 0
             if ok_streak >= settings.confirm or (settle <= 0.01 * settings.tol):
                 converged = True

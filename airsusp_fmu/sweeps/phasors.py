@@ -216,10 +216,10 @@ def extrapolate_modes(values: Sequence[complex], modes: int = EXTRAPOLATION_MODE
     return cur[0]
 
 
-def transient_residual(history: Sequence[complex]) -> float:
-    """The remaining transient [1] of the last phasor as the distance to the extrapolated limit of the last
-    ``2 EXTRAPOLATION_MODES + 1`` (:func:`extrapolate_modes`), relative to the last phasor; 0 with fewer
-    periods, a limit that is undefined, or a last phasor of 0.
+def transient_residual(last: complex, limit: complex) -> float:
+    """The remaining transient [1] of the ``last`` phasor as its distance to ``limit``, the extrapolated limit
+    of the last ``2 EXTRAPOLATION_MODES + 1`` phasors (:func:`extrapolate_modes`), relative to ``last``; 0
+    where the limit is undefined (NaN) or the last phasor is 0.
 
     Why the waiting rule needs it: a mode far slower than the period (a quarter-car's body mode at 1 Hz in a
     100 Hz sine) changes the phasor by only about ``|s| T`` of itself per period, and in the beat of its two
@@ -227,29 +227,27 @@ def transient_residual(history: Sequence[complex]) -> float:
     last change and its geometric tail then vouch for ``tol = 2e-5`` where 2.0e-3 is left (PassiveQuarterCar
     at 100 Hz); the limit is exact for a linear FMU's three modes.
     """
-    order = 2 * EXTRAPOLATION_MODES + 1
-    if len(history) < order:
-        return 0.0
-    c = complex(history[-1])
-    lim = extrapolate_modes(history[-order:])
+    c, lim = complex(last), complex(limit)
     scale = abs(c)
     if not (math.isfinite(lim.real) and math.isfinite(lim.imag) and scale > 0.0):
         return 0.0
     return abs(c - lim) / scale
 
 
-def settled(history: List[complex], extrapolated: List[complex], extrapolate: bool) -> Tuple[float, complex]:
+def settled(history: List[complex], limits: List[complex], extrapolate: bool) -> Tuple[float, complex]:
     """The settle estimate [1] after the last period and the phasor it vouches for.
 
-    Waiting: :func:`settle_estimate` of the measured phasors, at least their :func:`transient_residual`, and
-    the last phasor. Extrapolating as
-    well (``extrapolate``): the same estimate of the sequence of extrapolated limits
-    (:func:`extrapolate_modes`: how much they still change, with the geometric tail of that change),
-    and the last limit, where it is the smaller estimate.
+    ``limits``: the extrapolated limit (:func:`extrapolate_modes`) after each period from the
+    ``2 EXTRAPOLATION_MODES + 1``-th on, the last one this period's. Waiting: :func:`settle_estimate` of the
+    measured phasors, at least the last one's :func:`transient_residual`, and the last phasor. Extrapolating as
+    well (``extrapolate``): the same estimate of the sequence of limits (how much they still change, with the
+    geometric tail of that change), and the last limit, where it is the smaller estimate.
     """
-    est = max(float(settle_estimate([np.array([h]) for h in history[-3:]])[0]), transient_residual(history))
-    if extrapolate and len(extrapolated) >= 3 and all(np.isfinite(x) for x in extrapolated[-3:]):
-        ext = float(settle_estimate([np.array([x]) for x in extrapolated[-3:]])[0])
+    est = float(settle_estimate([np.array([h]) for h in history[-3:]])[0])
+    if limits:
+        est = max(est, transient_residual(history[-1], limits[-1]))
+    if extrapolate and len(limits) >= 3 and all(np.isfinite(x) for x in limits[-3:]):
+        ext = float(settle_estimate([np.array([x]) for x in limits[-3:]])[0])
         if ext < est:
-            return ext, extrapolated[-1]
+            return ext, limits[-1]
     return est, history[-1]

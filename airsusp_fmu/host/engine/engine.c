@@ -357,37 +357,36 @@ static double complex eng_extrapolate(const double complex *v) {
     return cur[0];
 }
 
-/* transient_residual of airsusp_fmu.sweeps.phasors: |last - extrapolated limit| / |last| of the last
- * ENG_ORDER phasors (a mode far slower than the period hides from the last change); 0 with fewer periods,
- * an undefined limit or a last phasor of 0. */
-static double eng_residual(const double complex *hist, int periods) {
-    double complex c = hist[ENG_ORDER - 1], lim;
-    double scale = cabs(c);
-    if (periods < ENG_ORDER)
+/* transient_residual of airsusp_fmu.sweeps.phasors: |last - limit| / |last|, limit the extrapolated limit
+ * of the last ENG_ORDER phasors (a mode far slower than the period hides from the last change); 0 where the
+ * limit is undefined or the last phasor is 0. */
+static double eng_residual(double complex last, double complex limit) {
+    double scale = cabs(last);
+    if (!(isfinite(creal(limit)) && isfinite(cimag(limit)) && scale > 0.0))
         return 0.0;
-    lim = eng_extrapolate(hist);
-    if (!(isfinite(creal(lim)) && isfinite(cimag(lim)) && scale > 0.0))
-        return 0.0;
-    return cabs(c - lim) / scale;
+    return cabs(last - limit) / scale;
 }
 
-/* settled of airsusp_fmu.sweeps.phasors: the settle estimate of the measured phasors, at least their
- * residual, or that of the extrapolated limits where it is smaller (then *H is the last limit). */
-static double eng_settled(const double complex *hist, int periods, const double complex *ext, int n_ext,
-                          int extrapolate, double complex *H) {
+/* settled of airsusp_fmu.sweeps.phasors: the settle estimate of the measured phasors, at least the last
+ * one's residual to this period's limit (lim[2], once n_lim >= 1), or that of the extrapolated limits where
+ * it is smaller (then *H is the last limit). */
+static double eng_settled(const double complex *hist, const double complex *lim, int n_lim, int extrapolate,
+                          double complex *H) {
     double est = eng_settle(hist[ENG_ORDER - 3], hist[ENG_ORDER - 2], hist[ENG_ORDER - 1]);
-    double r = eng_residual(hist, periods);
     *H = hist[ENG_ORDER - 1];
-    if (r > est)
-        est = r;
-    if (extrapolate && n_ext >= 3) {
+    if (n_lim >= 1) {
+        double r = eng_residual(hist[ENG_ORDER - 1], lim[2]);
+        if (r > est)
+            est = r;
+    }
+    if (extrapolate && n_lim >= 3) {
         int i, finite = 1;
         for (i = 0; i < 3; i++)
-            finite &= isfinite(creal(ext[i])) && isfinite(cimag(ext[i]));
+            finite &= isfinite(creal(lim[i])) && isfinite(cimag(lim[i]));
         if (finite) {
-            double x = eng_settle(ext[0], ext[1], ext[2]);
+            double x = eng_settle(lim[0], lim[1], lim[2]);
             if (x < est) {
-                *H = ext[2];
+                *H = lim[2];
                 return x;
             }
         }
@@ -455,8 +454,8 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
                      const EngStepped *s, EngPoint *out) {
     size_t m = io->n_real + io->n_boolean;   /* a row: the Reals, then the Booleans (the lift-off flag last) */
     double T = 1.0 / f, h = T / N, t = 0.0, settle = INFINITY;
-    double complex U = 0.0, H = NAN + I * NAN, hist[ENG_ORDER] = {0.0}, ext[3] = {0.0};
-    int j, k, periods, ok_streak = 0, converged = 0, st, n_ext = 0, lifted = 0;
+    double complex U = 0.0, H = NAN + I * NAN, hist[ENG_ORDER] = {0.0}, lim[3] = {0.0};
+    int j, k, periods, ok_streak = 0, converged = 0, st, n_lim = 0, lifted = 0;
     EngWork w;
     if (N < 1)
         return eng_fail(e, "the engine's steps per period (N < 1)", fmi2Error, 0.0, -1);
@@ -486,12 +485,12 @@ static int eng_point(Engine *e, const EngStart *start, const EngIO *io, double f
             lifted |= w.y[m * (size_t)k + m - 1] != 0.0;
         eng_push(hist, ENG_ORDER, eng_phasor(&w, N, m, h, s->derivative, kern, U));
         H = hist[ENG_ORDER - 1];
-        if (s->extrapolate && periods >= ENG_ORDER) {
-            eng_push(ext, 3, eng_extrapolate(hist));
-            n_ext++;
+        if (periods >= ENG_ORDER) {   /* this period's extrapolated limit: the residual's, and the limits' rule */
+            eng_push(lim, 3, eng_extrapolate(hist));
+            n_lim++;
         }
         if (periods >= 3 && periods >= s->min_periods) {
-            settle = eng_settled(hist, periods, ext, n_ext, s->extrapolate, &H);
+            settle = eng_settled(hist, lim, n_lim, s->extrapolate, &H);
             ok_streak = settle <= s->tol ? ok_streak + 1 : 0;
             if (ok_streak >= s->confirm || settle <= 0.01 * s->tol) {
                 converged = 1;
