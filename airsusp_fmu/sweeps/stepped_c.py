@@ -6,10 +6,10 @@ each frequency from ``fmi2Reset``, the instance's running time), accumulates the
 of the output (and its derivative output) per period, and stops on the same settle rule
 (:func:`~airsusp_fmu.sweeps.phasors.settled`: ``min_periods``, ``confirm``, ``tol / 100``,
 ``max_periods``, the residual to the extrapolated limit); a discarded step restarts the frequency with
-twice the steps, up to :data:`~airsusp_fmu.sweeps.phasors.DISCARD_RETRIES` times. The interpolation kernels at theta = omega h
-are the Python path's (:func:`~airsusp_fmu.sweeps.phasors.fourier_kernels`), passed in. Results are the
-Python path's to the bit (tested): the same sums in the same order, the same written-out division
-(:func:`~airsusp_fmu.sweeps.phasors.divide`).
+twice the steps, up to :data:`~airsusp_fmu.sweeps.phasors.DISCARD_RETRIES` times. The interpolation
+kernels at theta = omega h are the Python path's (:func:`~airsusp_fmu.sweeps.phasors.fourier_kernels`),
+passed in. Results are the Python path's to the bit (tested): the same sums in the same order, the same
+written-out division (:func:`~airsusp_fmu.sweeps.phasors.divide`).
 
 A failure stops the call at its frequency: the engine's status, FMI function and log become the
 :class:`~airsusp_fmu.host.status.FMUError` the Python path raises there, which is raised, or with
