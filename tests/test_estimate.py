@@ -1,16 +1,18 @@
 """The error estimate of a sweep (airsusp_fmu.sweeps.estimate) on measurements whose parts are known.
 
-The estimate is the settle rule's remaining transient plus the interpolation term: 2 (sin(theta/2) /
-(pi - theta/2))^2 (about 2 / N^2 at theta = 2 pi / N) of the response to the road's interpolation harmonics,
-near N -+ 1 times the frequency, taken as at most the largest response measured at or above the frequency.
+The estimate is the settle rule's remaining transient plus the interpolation term: the weights of the road's
+interpolation harmonics m omega, m = 1 + k N (k = +-1, +-2, ...), which the output's samples fold onto the
+fundamental (about pi^2 / (3 N^2) in all at theta = 2 pi / N), times their response, taken as at most the
+largest response measured at or above the frequency.
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.linalg import expm, solve
 
 from airsusp_fmu.sweeps.estimate import error_estimate, largest_at_or_above
-from airsusp_fmu.sweeps.phasors import RawSweep, interpolation_error
+from airsusp_fmu.sweeps.phasors import RawSweep, fourier_kernels, interpolation_error
 from airsusp_fmu.sweeps.spec import ResponseSpec
 
 pytestmark = pytest.mark.closed_form
@@ -34,9 +36,71 @@ def test_a_response_falling_above_resonance_is_estimated_by_what_lies_above_it()
     f, H = [0.5, 1.0, 5.0, 50.0], [1.0, 1.4j, -0.1, 0.01j]
     spec = ResponseSpec(input="u", rate="du", output="z", derivative="v", quantity="transmissibility z/u", unit="1")
     est = error_estimate(_raw(f, H, [1e-6] * 4), spec, None)
-    i = interpolation_error(2 * np.pi / 64, hermite=True)          # 5.0e-4
+    i = interpolation_error(2 * np.pi / 64, hermite=True)          # 8.1e-4
     # below resonance scaled by the peak above it (1.4 / 1); above it, each by itself (the old scaling by the
     # sweep's top, 1.4 / 0.01 at 50 Hz, said 7 %)
     assert est == pytest.approx([1e-6 + 1.4 * i, 1e-6 + i, 1e-6 + i, 1e-6 + i], rel=1e-12)
     failed = error_estimate(_raw(f, [1.0, np.nan, -0.1, 0.01j], [1e-6, np.inf, 1e-6, 1e-6]), spec, None)
     assert failed[1] == np.inf and failed[0] == pytest.approx(1e-6 + i, rel=1e-12)   # the lost peak is not there
+
+
+# ---------------------------------------------------------------- every interpolation harmonic, exactly
+_WN, _ZETA = 2 * np.pi * 2.0, 0.7      # a base-excited oscillator: 2 Hz, heavily damped (|H| peaks at 1.18)
+
+
+def _base_excited(omega):
+    """z/u of z'' = -2 zeta wn (z' - u') - wn^2 (z - u): (wn^2 + 2 zeta wn s) / (s^2 + 2 zeta wn s + wn^2)."""
+    s = 1j * np.asarray(omega, dtype=float)
+    return (_WN ** 2 + 2 * _ZETA * _WN * s) / (s ** 2 + 2 * _ZETA * _WN * s + _WN ** 2)
+
+
+def _hermite_phasor(f, N):
+    """The stepped sine's phasor (measure._stepped's fit) of the oscillator's exact periodic steady state under
+    the chord road: each step exact, the matrix exponential of the state [z, v] with the ramp [u, du]."""
+    h = 1.0 / (f * N)
+    M = np.zeros((4, 4))
+    M[0, 1], M[1] = 1.0, [-_WN ** 2, -2 * _ZETA * _WN, _WN ** 2, 2 * _ZETA * _WN]
+    M[2, 3] = 1.0
+    step = expm(M * h)
+    F, G = step[:2, :2], step[:2, 2:]
+    road = 0.01 * np.sin(2 * np.pi * np.arange(N + 1) / N)
+    road[-1] = road[0]
+    ramps = np.column_stack([road[:-1], np.diff(road) / h])
+    T, c = np.eye(2), np.zeros(2)
+    for r in ramps:                                   # x_N = T x_0 + c; periodic: x_0 = x_N
+        T, c = F @ T, F @ c + G @ r
+    x, samples = solve(np.eye(2) - T, c), []
+    for r in ramps:
+        x = F @ x + G @ r
+        samples.append(x)
+    z, v = np.array(samples).T
+    E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N
+    P0, P1, PL = (k[0] for k in fourier_kernels(2 * np.pi / N))
+    return (P0 * np.sum(z * E) + h * P1 * np.sum(v * E)) / (PL * np.sum(road[1:] * E))
+
+
+def test_every_interpolation_harmonic_is_counted_far_below_resonance():
+    # f = 0.005 Hz at N = 64: the harmonics m f, m = 1 + 64 k, lie at 0.32, 0.64, 0.96, ... Hz, where |H| is
+    # near 1 and their errors add; the first pair alone (2 (sin(theta/2) / (pi - theta/2))^2 = 5.0e-4) left
+    # 1.24 times the estimate uncovered
+    f, N = 0.005, 64
+    theta, w = 2 * np.pi / N, 2 * np.pi * f
+    measured, exact = _hermite_phasor(f, N), _base_excited(w)
+    err = abs(measured - exact) / abs(exact)
+    P0, P1, _ = (k[0] for k in fourier_kernels(theta))
+    m = 1.0 + N * np.concatenate([np.arange(1, 4001), -np.arange(1, 4001)])
+    folded = exact * (P0 + 1j * theta * P1) + np.sum(_harmonic(m, w) * (P0 + 1j * m * theta * P1) / m ** 2)
+    # the phasor is the folded harmonics (4,000 pairs: the rest, as |H| ~ 2 zeta wn / omega far above, is 4e-8)
+    assert abs(folded - measured) <= 1e-7 * abs(exact)
+    sweep = np.concatenate([[f], np.geomspace(0.01, 100.0, 400)])
+    spec = ResponseSpec(input="u", rate="du", output="z", derivative="v", quantity="transmissibility z/u", unit="1")
+    est = error_estimate(_raw(sweep, _base_excited(2 * np.pi * sweep), np.zeros(sweep.size)), spec, None)[0]
+    assert err <= est <= 1.6 * err
+    first_pair = 2.0 * (np.sin(theta / 2) / (np.pi - theta / 2)) ** 2
+    assert err > 1.2 * first_pair * np.max(np.abs(_base_excited(2 * np.pi * sweep))) / abs(exact)
+
+
+def _harmonic(m, w):
+    """H at m w for signed m: a negative m is the conjugate frequency."""
+    H = _base_excited(np.abs(m) * w)
+    return np.where(m < 0, np.conj(H), H)

@@ -235,8 +235,9 @@ def test_a_mode_far_below_the_frequency_is_waited_out_to_tol(fmu_dir, engine):
         r = sweep(native_path(fmu_dir, name), [36.84, 100.0], jobs=1, engine=engine)
         assert np.all(r.converged) and np.all(r.complex_deviation < DEFAULT_TOL), (name, r.complex_deviation)
         # the estimate covers the error and, |H| falling above resonance, scales the interpolation term
-        # (5.0e-4 at 64 steps per period) by each frequency's own response: 1.4e-3 at 100 Hz before
-        assert np.all(r.complex_deviation <= r.error_estimate) and np.all(r.error_estimate < 6e-4)
+        # (8.1e-4 at 64 steps per period) by each frequency's own response, not by the sweep's largest (2.3e-3
+        # at 100 Hz)
+        assert np.all(r.complex_deviation <= r.error_estimate) and np.all(r.error_estimate < 9e-4)
 
 
 def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):

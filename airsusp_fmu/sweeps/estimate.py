@@ -2,7 +2,7 @@
 left, plus what the road's interpolation leaves in the phasor.
 
 The road reaches the FMU as its samples with chord slopes (piecewise linear), so besides the sine the FMU
-is driven by the interpolation harmonics near N - 1 and N + 1 times the frequency (N steps per period).
+is driven by the interpolation harmonics at m = 1 + k N times the frequency (N steps per period, k = +-1, +-2, ...).
 The phasor's fit takes the fundamental of what the FMU received, so what remains is the response to those
 harmonics (:func:`~airsusp_fmu.sweeps.phasors.interpolation_error` gives their relative size), and, for an
 output fitted from its piecewise-linear reconstruction, that fit's own error (:func:`coarse_error`).
@@ -22,8 +22,8 @@ __all__ = ["error_estimate", "coarse_error", "largest_at_or_above"]
 def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarray]) -> np.ndarray:
     """Remaining transient plus the interpolation term, relative [1]; inf where no response was measured.
 
-    The interpolation term is the response to the road's interpolation harmonics, near N - 1 and N + 1 times
-    the frequency, which no sweep measures: their response is taken as at most the largest measured at or
+    The interpolation term is the response to the road's interpolation harmonics, at 1 + k N times the
+    frequency, which no sweep measures: their response is taken as at most the largest measured at or
     above the frequency (:func:`largest_at_or_above`). It is at least ``coarse`` (:func:`coarse_error`)
     where the output is fitted from its piecewise-linear reconstruction.
     """

@@ -131,15 +131,40 @@ def fourier_kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def interpolation_error(theta, hermite: bool) -> np.ndarray:
-    """Relative size of what the road's interpolation leaves in a phasor at theta = omega h [1].
+    """Relative size of what the road's interpolation leaves in a phasor at theta = omega h [1], per unit of the
+    largest response at the interpolation harmonics.
 
-    With a derivative output: the response to the first interpolation harmonics,
-    2 sinc^2 at omega_s - omega; without: the hat kernel's loss 1 - sinc^2(theta / 2).
+    The chord-interpolated road drives the FMU with harmonics at m omega, m = 1 + k 2 pi / theta (k = +-1, +-2,
+    ...), of 1 / m^2 of the fundamental; the output's samples fold them onto it. With a derivative output the
+    phasor is ``H(omega) (P0 + j theta P1) + sum_k H(m omega) (P0 + j m theta P1) / m^2`` (P0, P1 of
+    :func:`fourier_kernels` at theta): the bound is ``|P0 + j theta P1 - 1|`` plus the sum of the harmonics'
+    weights ``|P0 + j m theta P1| / m^2``, each counted to the :data:`ALIASING_PAIRS`-th pair and the value
+    kernel's share ``|P0| / m^2`` beyond it (in all about pi^2 / (3 N^2) at theta = 2 pi / N; the first pair alone
+    is 2 / N^2). Without one: the hat kernel's loss 1 - sinc^2(theta / 2), the sum of the harmonics' weights.
     """
     th = np.asarray(theta, dtype=float)
-    if hermite:
-        return 2.0 * (np.sin(th / 2) / (np.pi - th / 2)) ** 2
-    return 1.0 - fourier_kernels(th)[2]
+    if not hermite:
+        return 1.0 - fourier_kernels(th)[2]
+    flat = th.ravel()
+    values, where = np.unique(flat, return_inverse=True)
+    return np.array([_hermite_aliasing(t) for t in values])[where].reshape(th.shape)
+
+
+#: interpolation harmonic pairs (m = 1 +- k N, k = 1 .. this) whose slope-kernel share
+#: :func:`interpolation_error` counts one by one; beyond them, m omega is over 64 N times the frequency
+ALIASING_PAIRS = 64
+
+
+def _hermite_aliasing(theta: float) -> float:
+    """:func:`interpolation_error` of a derivative output at one theta = omega h > 0 [rad]."""
+    P0, P1, _ = (k[0] for k in fourier_kernels(theta))
+    k = np.arange(1, ALIASING_PAIRS + 1) * (2 * np.pi / theta)
+    m = np.concatenate([1.0 + k, 1.0 - k])
+    counted = np.sum(np.abs(P0 + 1j * m * theta * P1) / m ** 2)
+    # sum over every k != 0 of 1 / m^2 = (theta / 2)^2 / sin^2(theta / 2) - 1 (the partial fractions of 1 / sin^2)
+    all_pairs = 1.0 / np.sinc(theta / (2 * np.pi)) ** 2 - 1.0
+    beyond = max(all_pairs - np.sum(1.0 / m ** 2), 0.0)
+    return float(abs(P0 + 1j * theta * P1 - 1.0) + counted + abs(P0) * beyond)
 
 
 def _modulus(z) -> np.ndarray:
