@@ -283,6 +283,23 @@ def test_extremes_together_are_blamed_together():
     assert "here, with mass = 1e-140 kg:" in ei.value.violations[1].rule
 
 
+@pytest.mark.parametrize("message,blamed", [("cannot convert float NaN to integer", True),
+                                            ("math domain error", True), ("an unpacking gone wrong", False)])
+def test_only_the_arithmetics_own_value_errors_are_blamed_on_the_requirements(monkeypatch, message, blamed):
+    # the ValueErrors Python's arithmetic raises at a value beyond floating point name the requirements; any other
+    # is a defect of the procedure and is raised as it is, not dressed up as a requirement beyond the doubles
+    from airsusp_fmu.design import section5
+
+    def procedure(*_):
+        raise ValueError(message)
+
+    monkeypatch.setattr(section5, "_procedure", procedure)
+    with pytest.raises(ValueError) as ei:
+        design(mass=1e-300)
+    assert isinstance(ei.value, RequirementError) is blamed
+    assert (message in str(ei.value)) and (("a double can hold" in str(ei.value)) is blamed)
+
+
 @settings(max_examples=60, deadline=None)
 @given(name=st.sampled_from(["mass", "pressure", "stroke", "omega_chi", "temperature", "pipe_length"]),
        exponent=st.floats(-307, 308))

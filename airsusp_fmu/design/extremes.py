@@ -19,13 +19,26 @@ import numpy as np
 from ..physics.errors import ParameterError, Violation, format_number
 from .results import RequirementError
 
-__all__ = ["UNREPRESENTABLE", "strict_arithmetic", "unrepresentable_error", "first_nan"]
+__all__ = ["UNREPRESENTABLE", "unrepresentable", "strict_arithmetic", "unrepresentable_error", "first_nan"]
 
-#: what the procedure's arithmetic raises at such a value: ZeroDivisionError, OverflowError and numpy's
-#: FloatingPointError (ArithmeticError), math's domain errors and a NaN made an integer (ValueError), and a
-#: derived parameter set outside its rules (ParameterError, a ValueError). A RequirementError is not one:
-#: it already names a requirement.
+#: the exception types that may be what the procedure's arithmetic raises at such a value
+#: (:func:`unrepresentable` tells which are)
 UNREPRESENTABLE = (ArithmeticError, ValueError)
+
+#: the messages of the plain ValueErrors Python's arithmetic raises: math's domain errors, a NaN made an integer
+_ARITHMETIC_VALUE_ERRORS = ("math domain error", "cannot convert float NaN to integer")
+
+
+def unrepresentable(exc: BaseException) -> bool:
+    """Whether ``exc`` is what the procedure's arithmetic raises at a value no double can carry through it:
+    ZeroDivisionError, OverflowError and numpy's FloatingPointError (ArithmeticError), a derived parameter set
+    outside its rules (ParameterError), math's domain errors and a NaN made an integer. Any other ValueError is
+    not (it is a defect, raised as it is), nor a RequirementError: that already names a requirement."""
+    if isinstance(exc, RequirementError):
+        return False
+    if isinstance(exc, (ArithmeticError, ParameterError)):
+        return True
+    return type(exc) is ValueError and str(exc) in _ARITHMETIC_VALUE_ERRORS
 
 
 @contextlib.contextmanager

@@ -18,7 +18,7 @@ from ..physics.errors import ParameterError, Violation, format_number
 from ..physics.params import PIPE_LENGTH, BPRParams, FAVParams, levelling_violations
 from ..physics.rules import plain_number, violation
 from ..physics.table1 import bpr_section5, chi_star, fav_section5, h_star, lambda_from_h_star
-from .extremes import UNREPRESENTABLE, first_nan, strict_arithmetic, unrepresentable_error
+from .extremes import UNREPRESENTABLE, first_nan, strict_arithmetic, unrepresentable, unrepresentable_error
 from .geometry import ROAD_AMPLITUDE_FRACTION, linear_amplitude_limit, resistance_geometry
 from .inverse import GAS_DEFAULTS, GAS_RULES, gas_constants, table1_forward
 from .response import peak_transmissibility
@@ -262,6 +262,8 @@ def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omeg
     except RequirementError:
         raise
     except UNREPRESENTABLE as exc:
+        if not unrepresentable(exc):
+            raise
         raise unrepresentable_error(exc, given, REQUIREMENT_UNITS, _paper_requirements(), _fails) from None
 
 
@@ -293,7 +295,9 @@ def _fails(given: Dict[str, Any]) -> bool:
         _procedure(*_split(given))
     except RequirementError:
         return False
-    except UNREPRESENTABLE:
+    except UNREPRESENTABLE as exc:
+        if not unrepresentable(exc):
+            raise
         return True
     return False
 
