@@ -17,7 +17,7 @@ from ..physics import AirsuspError
 
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
-           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide"]
+           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
