@@ -283,8 +283,9 @@ def test_extremes_together_are_blamed_together():
     assert "here, with mass = 1e-140 kg:" in ei.value.violations[1].rule
 
 
-@pytest.mark.parametrize("message,blamed", [("cannot convert float NaN to integer", True),
-                                            ("math domain error", True), ("an unpacking gone wrong", False)])
+@pytest.mark.parametrize("message,blamed", [("cannot convert float NaN to integer", True), ("math domain error", True),
+                                            ("expected a nonnegative input, got -1.0", True),   # Python 3.14's
+                                            ("an unpacking gone wrong", False)])
 def test_only_the_arithmetics_own_value_errors_are_blamed_on_the_requirements(monkeypatch, message, blamed):
     # the ValueErrors Python's arithmetic raises at a value beyond floating point name the requirements; any other
     # is a defect of the procedure and is raised as it is, not dressed up as a requirement beyond the doubles

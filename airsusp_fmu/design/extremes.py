@@ -25,8 +25,9 @@ __all__ = ["UNREPRESENTABLE", "unrepresentable", "strict_arithmetic", "unreprese
 #: (:func:`unrepresentable` tells which are)
 UNREPRESENTABLE = (ArithmeticError, ValueError)
 
-#: the messages of the plain ValueErrors Python's arithmetic raises: math's domain errors, a NaN made an integer
-_ARITHMETIC_VALUE_ERRORS = ("math domain error", "cannot convert float NaN to integer")
+#: how the messages of the plain ValueErrors Python's arithmetic raises begin: math's domain errors (from
+#: Python 3.14 worded per function, "expected a nonnegative input, got -1.0"), a NaN made an integer
+_ARITHMETIC_VALUE_ERRORS = ("math domain error", "expected a ", "cannot convert float NaN to integer")
 
 
 def unrepresentable(exc: BaseException) -> bool:
@@ -38,7 +39,7 @@ def unrepresentable(exc: BaseException) -> bool:
         return False
     if isinstance(exc, (ArithmeticError, ParameterError)):
         return True
-    return type(exc) is ValueError and str(exc) in _ARITHMETIC_VALUE_ERRORS
+    return type(exc) is ValueError and str(exc).startswith(_ARITHMETIC_VALUE_ERRORS)
 
 
 @contextlib.contextmanager
