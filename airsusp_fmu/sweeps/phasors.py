@@ -7,6 +7,7 @@ stepping engine's stepped sine) both measure with these, so the two give the sam
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+import functools
 import math
 from typing import List, Sequence, Tuple
 
@@ -147,7 +148,7 @@ def interpolation_error(theta, hermite: bool) -> np.ndarray:
         return 1.0 - fourier_kernels(th)[2]
     flat = th.ravel()
     values, where = np.unique(flat, return_inverse=True)
-    return np.array([_hermite_aliasing(t) for t in values])[where].reshape(th.shape)
+    return np.array([_hermite_aliasing(float(t)) for t in values])[where].reshape(th.shape)
 
 
 #: interpolation harmonic pairs (m = 1 +- k N, k = 1 .. this) whose slope-kernel share
@@ -155,11 +156,13 @@ def interpolation_error(theta, hermite: bool) -> np.ndarray:
 ALIASING_PAIRS = 64
 
 
+@functools.lru_cache(maxsize=1024)
 def _hermite_aliasing(theta: float) -> float:
-    """:func:`interpolation_error` of a derivative output at one theta = omega h > 0 [rad]."""
+    """:func:`interpolation_error` of a derivative output at one theta = omega h > 0 [rad] (kept: a batch of
+    sweeps asks for the same few thetas once per sweep, 10,000 times for 10,000 variants)."""
     P0, P1, _ = (k[0] for k in fourier_kernels(theta))
-    k = np.arange(1, ALIASING_PAIRS + 1) * (2 * np.pi / theta)
-    m = np.concatenate([1.0 + k, 1.0 - k])
+    kN = np.arange(1, ALIASING_PAIRS + 1) * (2 * np.pi / theta)
+    m = np.concatenate([1.0 + kN, 1.0 - kN])
     counted = np.sum(np.abs(P0 + 1j * m * theta * P1) / m ** 2)
     # sum over every k != 0 of 1 / m^2 = (theta / 2)^2 / sin^2(theta / 2) - 1 (the partial fractions of 1 / sin^2)
     all_pairs = 1.0 / np.sinc(theta / (2 * np.pi)) ** 2 - 1.0
