@@ -55,7 +55,7 @@ FREQUENCIES = (0.5, 1.5, 3.0, 6.0)
 def stretch_free_dopri45(f, t0, y0, h, rtol, atol, h_try=0.0, max_substeps=50000):
     """The controller before the sliver stretch: the last sub-step is cut to end on ``h``, its proposal is the
     next hint (clipped to ``h``), a sub-step may grow fivefold right after a rejection."""
-    t, y, n = 0.0, list(y0), len(y0)
+    t, y = 0.0, list(y0)
     hs = h_try if 0.0 < h_try <= h else h
     k1 = f(t0, y)
     accepted = tries = 0
@@ -67,7 +67,7 @@ def stretch_free_dopri45(f, t0, y0, h, rtol, atol, h_try=0.0, max_substeps=50000
         last = t + hs >= h * (1.0 - 1e-12)
         if last:
             hs = h - t
-        y5, k7, err = integrators._attempt(f, t0 + t, y, k1, hs, rtol, atol)
+        y5, k7, err = integrators.dopri45_attempt(f, t0 + t, y, k1, hs, rtol, atol)
         if err <= 1.0:
             t = h if last else t + hs
             y, k1 = y5, k7

@@ -272,8 +272,8 @@ def grid(n: int, a: str, b: str, base) -> list:
 
 
 def design(folder: Path, variants: int, nonlinear: int, loose_orifice: float) -> None:
-    print(f"\n3. design space: sweep_batch x 30 frequencies (0.1-10 Hz) on 2 processes, engine c; baseline: "
-          f"the Python path on 1 % of the variants, scaled [s]")
+    print("\n3. design space: sweep_batch x 30 frequencies (0.1-10 Hz) on 2 processes, engine c; baseline: "
+          "the Python path on 1 % of the variants, scaled [s]")
     plans = [("BPRQuarterCar", "R", "V_D0", {}, variants // 2, 60.0),
              ("FAVQuarterCar", "R", "V_A0", {}, variants - variants // 2, 60.0),
              ("BPRQuarterCar", "C", "V_D0", {"linearized": False, "resistance": 3}, nonlinear, 120.0)]

@@ -29,7 +29,6 @@ Run: ``python benchmarks/native_bench.py [--fmu-dir DIR] [--steps N] [--repeat N
 from __future__ import annotations
 
 import argparse
-import ctypes
 import math
 import shutil
 import statistics

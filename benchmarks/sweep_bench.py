@@ -146,7 +146,7 @@ def main() -> int:
     t_ours, times_ours, ours = timed(args.jobs)
     t_serial, times_serial, ours_serial = timed(1)
     print(f"  airsusp_fmu, {args.jobs} processes: " + ", ".join(f"{t:.2f}" for t in times_ours) + " s; "
-          f"1 process: " + ", ".join(f"{t:.2f}" for t in times_serial) + " s (median counts)", flush=True)
+          "1 process: " + ", ".join(f"{t:.2f}" for t in times_serial) + " s (median counts)", flush=True)
     same = all(np.array_equal(a.response, b.response) for a, b in zip(ours, ours_serial))
     e_ours = {n: errors(r.response, closed[n]) for n, r in zip(NAMES, ours)}
 

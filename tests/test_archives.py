@@ -11,7 +11,6 @@ archive directly, writes outside its folder; ``airsusp-fmu check`` must no longe
 """
 from __future__ import annotations
 
-import os
 import pickle
 import re
 import shutil

@@ -6,7 +6,7 @@ import io
 
 import pytest
 
-from airsusp_fmu.ride.compare import SUSPENSIONS, Comparison, RideCase, RideRun, RoadSpec, cases, model_for
+from airsusp_fmu.ride.compare import SUSPENSIONS, Comparison, RideRun, RoadSpec, cases, model_for
 from airsusp_fmu.physics import ParameterError
 from airsusp_fmu.ride.metrics import KEYS, RideMetrics
 

@@ -484,9 +484,9 @@ def test_what_if_parameter_sets_of_another_architecture(paper, call, wrong):
     with pytest.raises(ParameterSetError) as ei:
         call(paper.bpr.parameters, paper.fav.parameters)
     assert isinstance(ei.value, TypeError) and isinstance(ei.value, RequirementError)
-    assert [(v.name, v.value) for v in ei.value.violations] == [(name, given) for name, given, _ in wrong]
-    for name, given, needed in wrong:
-        assert (f"{name} = '{given}' violates the rule: a {needed} (the parameters of {given} belong to another "
+    assert [(v.name, v.value) for v in ei.value.violations] == [(name, passed) for name, passed, _ in wrong]
+    for name, passed, needed in wrong:
+        assert (f"{name} = '{passed}' violates the rule: a {needed} (the parameters of {passed} belong to another "
                 f"architecture)") in str(ei.value)
 
 

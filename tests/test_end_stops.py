@@ -12,7 +12,7 @@ import pytest
 
 from airsusp_fmu.cli.main import main
 from airsusp_fmu.physics import (BPRParams, EndStop, FAVParams, ParameterError, PassiveParams, PassiveParams2,
-                                 PassiveQuarterCar, QuarterCar, QuarterCar2)
+                                 PassiveQuarterCar, QuarterCar2)
 from airsusp_fmu.physics.constants import STOP_METAL_CONTACT, STOP_REFERENCE_CURVE
 from airsusp_fmu.physics.table1 import passive_coefficients
 

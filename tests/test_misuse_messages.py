@@ -20,7 +20,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate, fmi2Real
 
-from airsusp_fmu.compliance.raw import DISCARD, ERROR, OK, WARNING, RawInstance
+from airsusp_fmu.compliance.raw import DISCARD, OK, RawInstance
 from fmu_kinds import fmu_of
 
 pytestmark = pytest.mark.fmu

@@ -36,7 +36,7 @@ def test_metrics_of_sines_by_hand():
     # body acceleration A sin(2 pi f t), stroke S sin(2 pi f t), tyre load L sin: a_w = A |Wk| / sqrt 2
     # (after the high pass has settled: the first 10 s are skipped), stroke RMS S / sqrt 2, max S,
     # tyre ratio (L / sqrt 2) / static load, lift-off in the samples where it is set
-    A, S, L, f, fs = 0.6, 0.02, 900.0, 4.0, 2000.0
+    A, S, L, f = 0.6, 0.02, 900.0, 4.0
     w = 2 * np.pi * f
     d = _trajectory(a=lambda t: A * np.sin(w * t), stroke=lambda t: S * np.sin(w * t),
                     tyre=lambda t: L * np.sin(w * t), lift_off=lambda t: (t >= 15.0).astype(float))

@@ -22,7 +22,7 @@ from typing import Dict, Iterable, List, Optional
 
 from . import fmu_docs
 from .common import (DEFAULT_OUT, FMU_NAMES, STAMP, BuildError, build_each, files_hash, include_dir, load_slave,
-                     physics_dir, read_stamp, slave_dir, stage, validate)
+                     physics_dir, read_stamp, slave_dir, stage)
 
 from ..catalog import ALL_NAMES, BODY_NAMES, FMI3_SUBDIR, NATIVE_SUBDIR  # noqa: F401
 

@@ -46,7 +46,7 @@ from .native_sources import (FMI_LAYER, FMI_LAYER_PARTS, GENERATED_SOURCE, INTER
 from .objects import object_cache, object_key, touch
 
 #: the native FMUs live in this subfolder of the build folder, under the same names
-from ..catalog import NATIVE_SUBDIR, fmu_path  # noqa: E402
+from ..catalog import fmu_path  # noqa: E402
 #: the headers from ``fmu_src/include`` in every native FMU's ``sources/``: the model's, the serialized
 #: state's, the interface's, the state machine and the FMI 2.0 standard headers (2-clause BSD, Modelica
 #: Association)

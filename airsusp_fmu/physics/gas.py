@@ -25,7 +25,6 @@ The dissipated work (output ``E_diss``) is the isentropic enthalpy drop of each 
 """
 from __future__ import annotations
 
-import math
 from typing import List, Sequence, Tuple
 
 from .errors import IntegrationError, StrokeLimitError, Violation

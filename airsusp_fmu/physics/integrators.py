@@ -242,7 +242,7 @@ _E1, _E2, _E3, _E4, _E5, _E6, _E7 = _E
 assert _A72 == _E2 == 0.0 and _C[5] == _C[6] == 1.0   # the terms the stages below leave out
 
 
-def _attempt(f: Callable[[float, List[float]], List[float]], t: float, y: List[float], k1: List[float],
+def dopri45_attempt(f: Callable[[float, List[float]], List[float]], t: float, y: List[float], k1: List[float],
              hs: float, rtol: float, atol: Sequence[float]) -> Tuple[List[float], List[float], float]:
     """One Dormand-Prince sub-step of ``hs`` [s] from ``(t, y)``: the 5th-order point, its slope, the error norm.
 
@@ -316,7 +316,7 @@ def dopri45(f: Callable[[float, List[float]], List[float]], t0: float, y0: Seque
         tries += 1
         last = hs * (1.0 + STRETCH) >= h - t
         used = h - t if last else hs
-        y5, k7, err = _attempt(f, t0 + t, y, k1, used, rtol, atol)
+        y5, k7, err = dopri45_attempt(f, t0 + t, y, k1, used, rtol, atol)
         if err <= 1.0:
             factor = grow if err == 0.0 else min(grow, 0.9 * err ** -0.2)
             # a last sub-step cut short to end on t0 + h whose error only bounds the next sub-step from

@@ -85,7 +85,7 @@ static const double E_[7] = {71.0 / 57600, 0.0, -71.0 / 16695, 71.0 / 1920, -172
 
 /* One Dormand-Prince sub-step of hs from (t, y) with first slope k[0]: the 5th-order point in y5, its
    slope in k[6], the error norm in *norm (infinite when a stage left the model's domain: the model
-   returned an error, or a stage is not finite). As physics/integrators.py: _attempt. */
+   returned an error, or a stage is not finite). As physics/integrators.py: dopri45_attempt. */
 static airsusp_code attempt(airsusp_rhs f, const void *ctx, int n, double t, const double *y,
                             double k[7][AIRSUSP_MAX_STATES], double hs, double rtol, const double *atol,
                             double *y5, double *norm, airsusp_error *err) {
@@ -99,7 +99,7 @@ static airsusp_code attempt(airsusp_rhs f, const void *ctx, int n, double t, con
             y5[m] = y[m] + hs * s;
         }
         /* a stage outside the model's domain (a chamber volume or gas mass <= 0: AIRSUSP_INPUT_ERROR or
-           AIRSUSP_INTEGRATION_ERROR) rejects the sub-step, as any error of f does in _attempt */
+           AIRSUSP_INTEGRATION_ERROR) rejects the sub-step, as any error of f does in dopri45_attempt */
         rc = f(ctx, t + C_[i] * hs, y5, k[i], err);
         if (rc != AIRSUSP_OK) {
             *norm = INFINITY;
