@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm, solve
 
-from airsusp_fmu.sweeps.estimate import error_estimate, largest_at_or_above
-from airsusp_fmu.sweeps.phasors import RawSweep, fourier_kernels, interpolation_error
+from airsusp_fmu.sweeps.estimate import coarse_error, error_estimate, largest_at_or_above
+from airsusp_fmu.sweeps.phasors import RawSweep, fourier_kernels, hat_fit_corrected, interpolation_error
 from airsusp_fmu.sweeps.spec import ResponseSpec
 
 pytestmark = pytest.mark.closed_form
@@ -54,9 +54,10 @@ def _base_excited(omega):
     return (_WN ** 2 + 2 * _ZETA * _WN * s) / (s ** 2 + 2 * _ZETA * _WN * s + _WN ** 2)
 
 
-def _hermite_phasor(f, N):
-    """The stepped sine's phasor (measure._stepped's fit) of the oscillator's exact periodic steady state under
-    the chord road: each step exact, the matrix exponential of the state [z, v] with the ramp [u, du]."""
+def _periodic_samples(f, N):
+    """The oscillator's exact periodic steady state under the chord road at the ends of its N steps: the road
+    samples (N + 1, the first repeated) and z, v; each step exact, the matrix exponential of the state [z, v]
+    with the ramp [u, du]."""
     h = 1.0 / (f * N)
     M = np.zeros((4, 4))
     M[0, 1], M[1] = 1.0, [-_WN ** 2, -2 * _ZETA * _WN, _WN ** 2, 2 * _ZETA * _WN]
@@ -74,9 +75,19 @@ def _hermite_phasor(f, N):
         x = F @ x + G @ r
         samples.append(x)
     z, v = np.array(samples).T
-    E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N
+    return road, z, v, h
+
+
+def _dft(samples, N):
+    """The samples' coefficient at the fundamental, the samples at the ends of the N steps."""
+    return np.sum(samples * np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N)
+
+
+def _hermite_phasor(f, N):
+    """The stepped sine's phasor (measure._stepped's fit) of the oscillator's exact periodic steady state."""
+    road, z, v, h = _periodic_samples(f, N)
     P0, P1, PL = (k[0] for k in fourier_kernels(2 * np.pi / N))
-    return (P0 * np.sum(z * E) + h * P1 * np.sum(v * E)) / (PL * np.sum(road[1:] * E))
+    return (P0 * _dft(z, N) + h * P1 * _dft(v, N)) / (PL * _dft(road[1:], N))
 
 
 def test_every_interpolation_harmonic_is_counted_far_below_resonance():
@@ -104,3 +115,31 @@ def _harmonic(m, w):
     """H at m w for signed m: a negative m is the conjugate frequency."""
     H = _base_excited(np.abs(m) * w)
     return np.where(m < 0, np.conj(H), H)
+
+
+def test_the_corrected_hat_fit_keeps_only_the_harmonics_beyond_what_is_passed_on():
+    # the stroke y = z - u passes -1 of the road on at once (D = -1) and nearly cancels it at 0.05 Hz: y/u =
+    # H - 1 = -s^2 / (s^2 + 2 zeta wn s + wn^2), |y/u| = 6.2e-4. Its piecewise-linear fit sinc^2 DFT(y) /
+    # (sinc^2 DFT(u)) is D + sinc^2(theta / 2) sum_m G(m w) / m^2 (G = H, the part not passed on), 8 % off at
+    # N = 256; corrected (D + (fit - D) / sinc^2) it is H - 1 + sum_{k != 0} G(m w) / m^2, the harmonics alone
+    f, N, D = 0.05, 256, -1.0
+    theta, w = 2 * np.pi / N, 2 * np.pi * f
+    road, z, _, _ = _periodic_samples(f, N)
+    fit = _dft(z - road[1:], N) / _dft(road[1:], N)
+    corrected = hat_fit_corrected(fit, theta, D)
+    exact = _base_excited(w) - 1.0
+    m = 1.0 + N * np.concatenate([np.arange(1, 4001), -np.arange(1, 4001)])
+    folded = exact + np.sum(_harmonic(m, w) / m ** 2)        # G(m w) ~ 2 zeta wn / (m w): the rest is 1e-12
+    assert abs(corrected - folded) <= 1e-8 * abs(exact)
+    err, before = abs(corrected - exact) / abs(exact), abs(fit - exact) / abs(exact)
+    assert before > 0.05 and err < before / 5, (before, err)
+    # the estimate: the harmonics' weights (1 / sinc^2 - 1, 5.0e-5) times the largest |H - D| at or above the
+    # frequency (the resonance's 1.18, where the harmonics at 12.8 Hz and up see 0.22 and less: it covers them
+    # with room)
+    sweep = np.concatenate([[f], np.geomspace(0.1, 100.0, 400)])
+    H = _base_excited(2 * np.pi * sweep) - 1.0
+    H[0] = corrected
+    est = coarse_error(_raw(sweep, H, np.zeros(sweep.size), N=N), D)[0]
+    weights = 1.0 / np.sinc(theta / (2 * np.pi)) ** 2 - 1.0
+    assert est == pytest.approx(weights * np.max(np.abs(H - D)) / abs(corrected), rel=1e-12)
+    assert err <= est, (err, est)

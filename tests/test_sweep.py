@@ -240,25 +240,42 @@ def test_a_mode_far_below_the_frequency_is_waited_out_to_tol(fmu_dir, engine):
         assert np.all(r.complex_deviation <= r.error_estimate) and np.all(r.error_estimate < 9e-4)
 
 
+@pytest.mark.parametrize("name", ["BPRStrut", "FAVStrut"])
+def test_a_strut_force_is_measured_without_the_hat_kernels_loss(fmu_dir, name):
+    """F_dyn = D x + G x, D = k_S + k_D (BPR) or k_S (FAV), the stiffness passed on at once. Below the corner
+    G = H - D is about -0.8 D (Eq. 16 / 24: H -> k_S or k_SA), and the piecewise-linear fit shrinks it by
+    sinc^2(omega h / 2) = 1 - 5.0e-5 at 256 steps per period: 2.4e-4 of F_dyn at 0.1 Hz before the correction
+    D + (H - D) / sinc^2. After it, the error is the harmonics' at m = 1 + 256 k, 25.6 Hz and up, where G is
+    nearly 0 (H -> D): within 1e-5 of Eq. 16 / 24 from 0.1 to 10 Hz, under the estimate."""
+    from airsusp_fmu.export.native import native_path
+    r = sweep(native_path(fmu_dir, name), [0.1, 0.5, 2.0, 10.0], jobs=1, tol=1e-8)
+    err = np.abs(r.response - r.analytic) / np.abs(r.analytic)
+    assert np.all(err < 1e-5) and np.all(err <= r.error_estimate), (err, r.error_estimate)
+
+
 def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):
     """F_tyre = k_t (u - z_u): at 0.1 Hz 218 N/m (Eq. two-mass closed form) of a tyre's k_t = 230,000 N/m.
 
-    Its piecewise-linear fit is exact for k_t u and off by about (omega h)^2 / 12 of the rest, k_t z_u: 5.9 % at
-    256 steps per period, where the estimate said 0.95 % and the sweep passed as measured to 0.5 %. The estimate
-    now covers the error (within the (omega h)^2 / 12 model: 0.8 of it or more), the frequency is named in the
-    shortfall, and 2048 steps per period measure it (the error falls as 1 / N^2).
+    Its piecewise-linear fit is exact for k_t u; the smooth rest G = H - D (D = -k_t passed on) came out
+    shrunk by sinc^2(omega h / 2), 1 - (omega h)^2 / 12: 5.9 % of F_tyre at 256 steps per period. The fit is
+    corrected for it (D + (H - D) / sinc^2, :func:`hat_fit_corrected`); what is left is the harmonics' own
+    response, sum over k != 0 of G(m omega) / m^2 at m = 1 + 256 k (25.6 Hz, above the wheel hop, where G
+    falls as 1 / omega^2: the error as 1 / N^4). The estimate bounds G there by the largest |H - D| measured
+    (1 / N^2), so it covers the error, names 0.1-0.2 Hz above the stated 0.5 %, and 2048 steps clear them.
     """
     from airsusp_fmu.export.native import native_path
     path = native_path(fmu_dir, "PassiveQuarterCar2")      # the estimate's subject, so the fast kind
     f = [0.1, 0.2, 1.0]
     r = sweep(path, f, output="F_tyre", jobs=1)
     err = np.abs(r.response - r.analytic) / np.abs(r.analytic)
-    assert err[0] > 0.02                                          # the coarse fit's error is real
-    assert np.all(r.error_estimate >= 0.8 * err) and r.error_estimate[0] > 0.005, (r.error_estimate, err)
+    assert 0.005 < err[0] < 0.01                                  # the uncorrected fit: 5.9 %
+    assert np.all(r.error_estimate >= err) and r.error_estimate[0] > 0.03, (r.error_estimate, err)
     assert list(r.coarse) == [True, True, False] and not np.any(r.unsettled)
     assert "2 of 3 frequencies (0.1-0.2 Hz) are estimated up to" in r.shortfall() and "steps_per_period" in r.shortfall()
+    finer = sweep(path, f[:1], output="F_tyre", jobs=1, steps_per_period=512)
+    assert abs(finer.response[0] / finer.analytic[0] - 1) < err[0] / 12   # 1 / N^4 would be 1 / 16
     fine = sweep(path, f, output="F_tyre", jobs=1, steps_per_period=2048)
-    assert np.max(np.abs(fine.response - fine.analytic) / np.abs(fine.analytic)) < 0.005 and fine.shortfall() == ""
+    assert np.max(np.abs(fine.response - fine.analytic) / np.abs(fine.analytic)) < 1e-5 and fine.shortfall() == ""
 
 
 def test_a_two_mass_sweep_where_the_tyre_leaves_the_road_is_no_transmissibility(fmu_dir):

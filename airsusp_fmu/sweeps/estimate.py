@@ -4,8 +4,9 @@ left, plus what the road's interpolation leaves in the phasor.
 The road reaches the FMU as its samples with chord slopes (piecewise linear), so besides the sine the FMU
 is driven by the interpolation harmonics at m = 1 + k N times the frequency (N steps per period, k = +-1, +-2, ...).
 The phasor's fit takes the fundamental of what the FMU received, so what remains is the response to those
-harmonics (:func:`~airsusp_fmu.sweeps.phasors.interpolation_error` gives their relative size), and, for an
-output fitted from its piecewise-linear reconstruction, that fit's own error (:func:`coarse_error`).
+harmonics (:func:`~airsusp_fmu.sweeps.phasors.interpolation_error` gives their relative size). For an output
+fitted from its piecewise-linear reconstruction (corrected by :func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`)
+it is the harmonics' response beyond what the output passes on of the road at once (:func:`coarse_error`).
 """
 from __future__ import annotations
 
@@ -24,16 +25,16 @@ def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarra
 
     The interpolation term is the response to the road's interpolation harmonics, at 1 + k N times the
     frequency, which no sweep measures: their response is taken as at most the largest measured at or
-    above the frequency (:func:`largest_at_or_above`). It is at least ``coarse`` (:func:`coarse_error`)
-    where the output is fitted from its piecewise-linear reconstruction.
+    above the frequency (:func:`largest_at_or_above`). An output fitted from its piecewise-linear
+    reconstruction has ``coarse`` (:func:`coarse_error`) as its estimate: its harmonics count only with what
+    the output does not pass on of the road.
     """
     mag = np.abs(raw.H)
     ok = np.isfinite(mag)
-    scale = largest_at_or_above(raw.frequency_hz, mag) / np.where(mag > 0, mag, np.inf)
-    interp = interpolation_error(raw.theta, hermite=spec.derivative is not None)
-    est = _settle(raw) + interp * np.maximum(scale, 1.0)
     if coarse is not None:
-        est = np.maximum(est, coarse)
+        return np.where(ok, coarse, np.inf)
+    scale = largest_at_or_above(raw.frequency_hz, mag) / np.where(mag > 0, mag, np.inf)
+    est = _settle(raw) + interpolation_error(raw.theta, hermite=True) * np.maximum(scale, 1.0)
     return np.where(ok, est, np.inf)
 
 
@@ -52,15 +53,19 @@ def _settle(raw: RawSweep) -> np.ndarray:
 
 
 def coarse_error(raw: RawSweep, passed_on: float) -> np.ndarray:
-    """The remaining transient plus the piecewise-linear fit's error of what the output does not pass on of the
-    road at once [1]: (1 - sinc^2(theta / 2)) |H - D| / |H|, D = ``passed_on``
-    (:func:`~airsusp_fmu.sweeps.measure.feedthrough`).
+    """The remaining transient plus what the road's interpolation harmonics leave in the corrected
+    piecewise-linear fit (:func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`) [1]:
+    ``(1 / sinc^2(theta / 2) - 1) max |H - D| / |H|``, D = ``passed_on``
+    (:func:`~airsusp_fmu.sweeps.measure.feedthrough`), the largest ``|H - D|`` at or above the frequency
+    standing for the harmonics' (:func:`largest_at_or_above`).
 
-    The fit is exact for the part D u of the output (the road is piecewise linear) and off by about
-    (omega h)^2 / 12 of the smooth rest, Y - D U: F_tyre at 0.1 Hz is 205 N/m of a tyre's 230,000 N/m, and its
-    fit was 5.9 % off at 256 steps per period (this term: 5.6 %).
+    The fit is exact for the part D u of the output (the road is piecewise linear); of the rest, G = H - D, it
+    keeps ``sum_{k != 0} G(m omega) / m^2``, whose weights add up to about ``(omega h)^2 / 12``. It is large
+    where the output nearly cancels what it passes on: F_tyre at 0.1 Hz is 218 N/m of a tyre's 230,000 N/m
+    (this term: 5.3 % at 256 steps per period).
     """
     mag = np.abs(raw.H)
+    rest = largest_at_or_above(raw.frequency_hz, np.abs(raw.H - passed_on))
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.abs(raw.H - passed_on) / np.where(mag > 0, mag, np.inf)
+        ratio = rest / np.where(mag > 0, mag, np.inf)
     return _settle(raw) + interpolation_error(raw.theta, hermite=False) * np.where(np.isfinite(ratio), ratio, np.inf)

@@ -23,7 +23,9 @@ response phasor is the continuous-time Fourier coefficient of the output:
 for ``z`` it is computed from the samples of ``z`` and of its derivative
 ``v`` (cubic Hermite reconstruction between samples, error O((omega h)^4));
 for an output without a derivative output (the strut's ``F_dyn``) from the
-piecewise-linear reconstruction. The road's coefficient is that of the
+piecewise-linear reconstruction (its loss on what the output does not pass on of the road at once is
+divided out when the result is assembled: :func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`). The
+road's coefficient is that of the
 piecewise-linear road the FMU actually received (``sinc^2(omega h / 2)`` times
 the DFT of its samples). What remains is the response to the road's
 interpolation harmonics, of relative size about ``(pi / N)^2``, covered by
@@ -179,9 +181,10 @@ def feedthrough(fmu: FMUInstance, spec: ResponseSpec, start_values: Any = None, 
     [output unit / input unit] (F_tyre: the tyre stiffness k_t; a one-mass car's stroke z - u: -1; z: 0).
 
     A sampled output without a derivative output is fitted from its piecewise-linear reconstruction, exact for
-    its part D u of the piecewise-linear road and off by about (omega h)^2 / 12 of the rest, Y - D U: where the
-    two nearly cancel (F_tyre or the stroke well below resonance) the error is that of Y - D U, not of Y
-    (:func:`airsusp_fmu.sweeps.result` scales the interpolation term by it). Probed with a road step of
+    its part D u of the piecewise-linear road and shrinking the rest, Y - D U, by sinc^2(omega h / 2): the
+    result divides that out with this D (:func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`), and where
+    the two nearly cancel (F_tyre or the stroke well below resonance) the estimate scales the interpolation
+    term by |H - D|, not by |H| (:func:`~airsusp_fmu.sweeps.estimate.coarse_error`). Probed with a road step of
     :data:`FEEDTHROUGH_PROBE` times ``amplitude``; the instance is initialized again by every measurement.
     """
     delta = FEEDTHROUGH_PROBE * float(amplitude)

@@ -18,7 +18,8 @@ from ..physics import AirsuspError
 
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
-           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS"]
+           "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS",
+           "hat_fit_corrected"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
@@ -51,7 +52,8 @@ class RawSweep:
     ----------
     frequency_hz : ndarray [Hz]
     H : ndarray of complex [unit of output / unit of input]
-        Output phasor per unit input phasor.
+        Output phasor per unit input phasor (an output without a derivative output: its piecewise-linear
+        fit, which the result corrects with :func:`hat_fit_corrected`).
     settle : ndarray [1]
         Estimated remaining transient, relative.
     converged : ndarray of bool
@@ -141,11 +143,13 @@ def interpolation_error(theta, hermite: bool) -> np.ndarray:
     :func:`fourier_kernels` at theta): the bound is ``|P0 + j theta P1 - 1|`` plus the sum of the harmonics'
     weights ``|P0 + j m theta P1| / m^2``, each counted to the :data:`ALIASING_PAIRS`-th pair and the value
     kernel's share ``|P0| / m^2`` beyond it (in all about pi^2 / (3 N^2) at theta = 2 pi / N; the first pair alone
-    is 2 / N^2). Without one: the hat kernel's loss 1 - sinc^2(theta / 2), the sum of the harmonics' weights.
+    is 2 / N^2). Without one, the fit corrected by :func:`hat_fit_corrected`: the harmonics' weights 1 / m^2,
+    whose sum over every k != 0 is 1 / sinc^2(theta / 2) - 1 (the partial fractions of 1 / sin^2), per unit of
+    the largest response at the harmonics beyond what the output passes on of the road.
     """
     th = np.asarray(theta, dtype=float)
     if not hermite:
-        return 1.0 - fourier_kernels(th)[2]
+        return 1.0 / fourier_kernels(th)[2] - 1.0
     flat = th.ravel()
     values, where = np.unique(flat, return_inverse=True)
     return np.array([_hermite_aliasing(float(t)) for t in values])[where].reshape(th.shape)
@@ -168,6 +172,25 @@ def _hermite_aliasing(theta: float) -> float:
     all_pairs = 1.0 / np.sinc(theta / (2 * np.pi)) ** 2 - 1.0
     beyond = max(all_pairs - np.sum(1.0 / m ** 2), 0.0)
     return float(abs(P0 + 1j * theta * P1 - 1.0) + counted + abs(P0) * beyond)
+
+
+def hat_fit_corrected(H, theta, passed_on: float) -> np.ndarray:
+    """The phasor [output unit / input unit] of an output fitted from its piecewise-linear reconstruction, with
+    the hat kernel's loss on its smooth part taken out: ``D + (H - D) / sinc^2(theta / 2)``, D = ``passed_on``.
+
+    Why: the output is ``D u + C x`` (D what it passes on of the road at once,
+    :func:`~airsusp_fmu.sweeps.measure.feedthrough`; x the FMU's states). Its samples at the step ends carry
+    ``D u`` exactly (the chord road passes through the road's samples), and the smooth part ``C x`` as the sum
+    over the interpolation harmonics m = 1 + k N of G(m omega) U(m omega), G = H - D, where the chord road's
+    coefficients are ``U(m omega) = sinc^2(theta / 2) / m^2`` times the DFT of its samples. The fit
+    ``sinc^2 DFT(y) / (sinc^2 DFT(u))`` is therefore ``D + sinc^2(theta / 2) sum_m G(m omega) / m^2``: the
+    fundamental's G(omega) shrunk by sinc^2 (``(omega h)^2 / 12``, 5.0e-5 at N = 256), which this divides
+    out. What remains is ``sum_{k != 0} G(m omega) / m^2``, the harmonics' own response beyond what the output
+    passes on (:func:`~airsusp_fmu.sweeps.estimate.coarse_error` bounds it). ``H`` and ``theta`` [rad] per
+    frequency.
+    """
+    PL = np.sinc(np.asarray(theta, dtype=float) / (2 * np.pi)) ** 2
+    return passed_on + (np.asarray(H, dtype=complex) - passed_on) / PL
 
 
 def _modulus(z) -> np.ndarray:

@@ -20,6 +20,7 @@ from ..host.instance import FMUError, FMUInstance
 from .phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
 from .estimate import coarse_error, error_estimate
 from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough
+from .phasors import hat_fit_corrected
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
@@ -150,8 +151,9 @@ class SweepResult:
         car from the closed form (:func:`tyre_leaves_road`), for a nonlinear one from the FMU's ``lift_off``
         output at the steps of the period measured; None where not known (no tyre, a multisine).
     coarse_error : ndarray [1] or None
-        Per frequency, the part of ``error_estimate`` an output fitted from its piecewise-linear
-        reconstruction owes to what it does not pass on of the road
+        Per frequency, the ``error_estimate`` of an output fitted from its piecewise-linear reconstruction
+        (``response`` corrected by :func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`): the road's
+        interpolation harmonics in what it does not pass on of the road
         (:func:`~airsusp_fmu.sweeps.estimate.coarse_error`), the remaining transient included; None for an
         output with a derivative output (Hermite fit).
         Above the stated accuracy it marks the frequency :attr:`coarse`.
@@ -438,9 +440,11 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
         if errors != "record":
             raise MeasurementError(text)
         failures[lost] = text
-    # a derivative output's Hermite fit has no such term; a failed probe (the FMU refuses the step) keeps none
-    coarse = None if spec.derivative is not None else coarse_error(raw, _passed_on(fmu, spec, start_values,
-                                                                                    amplitude))
+    coarse = None
+    if spec.derivative is None:  # the Hermite fit has no hat kernel; a refused probe passes on 0
+        passed_on = _passed_on(fmu, spec, start_values, amplitude)
+        raw = replace(raw, H=hat_fit_corrected(raw.H, raw.theta, passed_on))
+        coarse = coarse_error(raw, passed_on)
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
     lift = _lift_off(params, raw, spec, method, amplitude)
