@@ -12,7 +12,8 @@ import pytest
 from scipy.linalg import expm, solve
 
 from airsusp_fmu.sweeps.estimate import coarse_error, error_estimate, largest_at_or_above
-from airsusp_fmu.sweeps.phasors import RawSweep, fourier_kernels, hat_fit_corrected, interpolation_error
+from airsusp_fmu.sweeps.phasors import (RawSweep, fourier_kernels, hat_fit_corrected, interpolation_error,
+                                       output_coefficient)
 from airsusp_fmu.sweeps.spec import ResponseSpec
 
 pytestmark = pytest.mark.closed_form
@@ -86,8 +87,8 @@ def _dft(samples, N):
 def _hermite_phasor(f, N):
     """The stepped sine's phasor (measure._stepped's fit) of the oscillator's exact periodic steady state."""
     road, z, v, h = _periodic_samples(f, N)
-    P0, P1, PL = (k[0] for k in fourier_kernels(2 * np.pi / N))
-    return (P0 * _dft(z, N) + h * P1 * _dft(v, N)) / (PL * _dft(road[1:], N))
+    kernels = tuple(k[0] for k in fourier_kernels(2 * np.pi / N))
+    return output_coefficient(_dft(z, N), _dft(v, N), h, kernels) / (kernels[2] * _dft(road[1:], N))
 
 
 def test_every_interpolation_harmonic_is_counted_far_below_resonance():
@@ -125,7 +126,8 @@ def test_the_corrected_hat_fit_keeps_only_the_harmonics_beyond_what_is_passed_on
     f, N, D = 0.05, 256, -1.0
     theta, w = 2 * np.pi / N, 2 * np.pi * f
     road, z, _, _ = _periodic_samples(f, N)
-    fit = _dft(z - road[1:], N) / _dft(road[1:], N)
+    kernels = tuple(k[0] for k in fourier_kernels(theta))
+    fit = output_coefficient(_dft(z - road[1:], N), None, 0.0, kernels) / (kernels[2] * _dft(road[1:], N))
     corrected = hat_fit_corrected(fit, theta, D)
     exact = _base_excited(w) - 1.0
     m = 1.0 + N * np.concatenate([np.arange(1, 4001), -np.arange(1, 4001)])

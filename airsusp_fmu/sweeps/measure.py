@@ -61,7 +61,7 @@ from ..host.engine import resolve_engine
 from .stepped_c import measure_stepped_c, uses_c
 from .phasors import (DISCARD_RETRIES, ERRORS, EXTRAPOLATION_MODES, MeasurementError, RawSweep, SteppedPoint,
                       at_frequency, divide, extrapolate_modes, failure_text, fourier_kernels, interpolation_error,
-                      settled, settle_estimate)
+                      output_coefficient, settled, settle_estimate)
 
 __all__ = ["feedthrough", "FEEDTHROUGH_PROBE", "MeasurementError", "ERRORS", "failure_text", "output_violations", "log_frequencies", "RawSweep", "SteppedPoint", "MultisinePlan", "ResponseSpec", "MeasureSettings",
            "METHODS", "measure", "measure_stepped", "measure_multisine", "stepped_point", "multisine_plan",
@@ -145,8 +145,8 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     road[-1] = road[0]
     inputs = np.column_stack([road[:-1], np.diff(road) / h])
     E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N        # samples at the ends of the N steps
-    P0, P1, PL = (k[0] for k in fourier_kernels(theta))
-    U = PL * _in_order(road[1:], E)
+    kernels = tuple(k[0] for k in fourier_kernels(theta))
+    U = kernels[2] * _in_order(road[1:], E)
     outs = spec.stepped_outputs
     names_in = [spec.input, spec.rate]
     history: List[complex] = []
@@ -157,8 +157,7 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     for periods in range(1, max_periods + 1):
         y = fmu.run_steps(fmu.time, h, inputs, names_in, outs)
         lifted = spec.lift_off is not None and bool(np.any(y[:, -1] != 0.0))
-        Dz = _in_order(y[:, 0], E)
-        Z = P0 * Dz + h * P1 * _in_order(y[:, 1], E) if spec.derivative else PL * Dz
+        Z = output_coefficient(_in_order(y[:, 0], E), _in_order(y[:, 1], E) if spec.derivative else None, h, kernels)
         history.append(divide(Z, U))
         H = history[-1]
         if len(history) >= order:
@@ -341,7 +340,7 @@ def _multisine(fmu, frequencies, spec: ResponseSpec, start_values, settings: Mea
 def _multisine_run(fmu, spec: ResponseSpec, plan: MultisinePlan, road_at, kernels, tol: float, max_periods: int,
                    progress: bool):
     """The multisine run, block by block; (phasor history, settle estimate, converged, blocks run)."""
-    P0, P1, PL = kernels
+    PL = kernels[2]
     M, h, B, k = plan.M, plan.h, plan.blocks, plan.k
     L = M // B
     outs = [spec.output] + ([spec.derivative] if spec.derivative else [])
@@ -367,7 +366,7 @@ def _multisine_run(fmu, spec: ResponseSpec, plan: MultisinePlan, road_at, kernel
             continue
         win = blocks[-B:]
         Dz, Du = sum(x[0] for x in win) / M, sum(x[2] for x in win) / M
-        Z = P0 * Dz + h * P1 * (sum(x[1] for x in win) / M) if spec.derivative else PL * Dz
+        Z = output_coefficient(Dz, sum(x[1] for x in win) / M if spec.derivative else None, h, kernels)
         history.append(Z / (PL * Du))
         if len(history) >= 3:
             settle = settle_estimate(history)

@@ -19,7 +19,7 @@ from ..physics import AirsuspError
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
            "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS",
-           "hat_fit_corrected"]
+           "hat_fit_corrected", "output_coefficient"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
@@ -131,6 +131,15 @@ def fourier_kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     P1 = np.sum(_GL_WEIGHTS * (h10 * ep + h11 * en), axis=1)
     PL = np.sinc(th[:, 0] / (2 * np.pi)) ** 2
     return P0, P1, PL
+
+
+def output_coefficient(Dz, Dv, h: float, kernels):
+    """The continuous-time Fourier coefficient [output unit] of an output reconstructed from its samples over
+    whole periods: ``P0 Dz + h P1 Dv`` (cubic Hermite, ``Dv`` the DFT of its derivative output's samples [output
+    unit / s]) or ``PL Dz`` (piecewise linear, ``Dv`` None); ``Dz`` the DFT of its samples, ``h`` the step [s],
+    ``kernels`` = (P0, P1, PL) of :func:`fourier_kernels`."""
+    P0, P1, PL = kernels
+    return P0 * Dz + h * P1 * Dv if Dv is not None else PL * Dz
 
 
 def interpolation_error(theta, hermite: bool) -> np.ndarray:
