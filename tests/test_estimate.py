@@ -128,7 +128,7 @@ def test_the_corrected_hat_fit_keeps_only_the_harmonics_beyond_what_is_passed_on
     road, z, _, _ = _periodic_samples(f, N)
     kernels = tuple(k[0] for k in fourier_kernels(theta))
     fit = output_coefficient(_dft(z - road[1:], N), None, 0.0, kernels) / (kernels[2] * _dft(road[1:], N))
-    corrected = hat_fit_corrected(fit, theta, D)
+    corrected = hat_fit_corrected(fit, theta, f, D)
     exact = _base_excited(w) - 1.0
     m = 1.0 + N * np.concatenate([np.arange(1, 4001), -np.arange(1, 4001)])
     folded = exact + np.sum(_harmonic(m, w) / m ** 2)        # G(m w) ~ 2 zeta wn / (m w): the rest is 1e-12
@@ -145,3 +145,28 @@ def test_the_corrected_hat_fit_keeps_only_the_harmonics_beyond_what_is_passed_on
     weights = 1.0 / np.sinc(theta / (2 * np.pi)) ** 2 - 1.0
     assert est == pytest.approx(weights * np.max(np.abs(H - D)) / abs(corrected), rel=1e-12)
     assert err <= est, (err, est)
+
+
+def test_the_corrected_hat_fit_takes_out_what_the_rate_input_passes_on():
+    # the oscillator's damper and spring force y = k (u - z) + c (du - v), read at each step's end with that
+    # step's chord slope du: D = k and D_r = c pass on at once, G = -(k + c s) H the rest (H = z/u). The chord
+    # slopes' DFT is (1 - exp(-j theta)) / (j theta) times j omega that of the road, half a step late (a phase
+    # of theta / 2 on c's part); corrected, the fit is (k + c j w)(1 - H) + sum_{k != 0} G(m w) / m^2
+    f, N, k, c = 2.0, 256, 1.0, 2 * _ZETA / _WN          # k, c per unit of the mass: y/u = (k + c s)(1 - H)
+    theta, w = 2 * np.pi / N, 2 * np.pi * f
+    road, z, v, h = _periodic_samples(f, N)
+    y = k * (road[1:] - z) + c * (np.diff(road) / h - v)
+    kernels = tuple(kk[0] for kk in fourier_kernels(theta))
+    fit = output_coefficient(_dft(y, N), None, h, kernels) / (kernels[2] * _dft(road[1:], N))
+    corrected = hat_fit_corrected(fit, theta, f, k, c)
+    exact = (k + 1j * w * c) * (1.0 - _base_excited(w))
+    m = 1.0 + N * np.concatenate([np.arange(1, 20001), -np.arange(1, 20001)])
+    G = -(k + 1j * m * w * c) * _harmonic(m, w)            # -> -c 2 zeta wn far above: the sum converges as 1/m^2
+    folded = exact + np.sum(G / m ** 2)
+    assert abs(corrected - folded) <= 1e-7 * abs(exact)
+    err, before = abs(corrected - exact) / abs(exact), abs(fit - exact) / abs(exact)
+    assert before > 1e-2 > 1e-4 > err, (before, err)        # c's half-step delay: 1.2 % at 2 Hz
+    sweep = np.concatenate([[f], np.geomspace(2.1, 100.0, 200)])
+    H = (k + 2j * np.pi * sweep * c) * (1.0 - _base_excited(2 * np.pi * sweep))
+    H[0] = corrected
+    assert err <= coarse_error(_raw(sweep, H, np.zeros(sweep.size), N=N), k, c)[0]

@@ -253,6 +253,18 @@ def test_a_strut_force_is_measured_without_the_hat_kernels_loss(fmu_dir, name):
     assert np.all(err < 1e-5) and np.all(err <= r.error_estimate), (err, r.error_estimate)
 
 
+def test_a_tyre_force_with_damping_is_measured_without_the_chord_slopes_delay(fmu_dir):
+    """F_tyre = k_t (u - z_u) + c_t (du - v_u) reads the road's rate input at once (D_r = c_t = 300 N s/m): its
+    samples carry c_t times the chord slope of the step just ended, half a step behind j omega c_t u. Uncorrected
+    that was up to 4.5e-3 of F_tyre (0.1 deg at 50 Hz) where the estimate said 100 times less; the fit now takes
+    it out with the probed c_t (hat_fit_corrected): within 2e-5 of the closed form from 0.5 to 50 Hz."""
+    from airsusp_fmu.export.native import native_path
+    r = sweep(native_path(fmu_dir, "PassiveQuarterCar2"), np.geomspace(0.5, 50.0, 6), output="F_tyre", jobs=1,
+              start_values={"c_t": 300.0}, amplitude=1e-4, tol=1e-8)
+    err = np.abs(r.response - r.analytic) / np.abs(r.analytic)
+    assert np.all(err < 2e-5) and np.all(err <= r.error_estimate), (err, r.error_estimate)
+
+
 def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):
     """F_tyre = k_t (u - z_u): at 0.1 Hz 218 N/m (Eq. two-mass closed form) of a tyre's k_t = 230,000 N/m.
 

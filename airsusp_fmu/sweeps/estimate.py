@@ -52,20 +52,21 @@ def _settle(raw: RawSweep) -> np.ndarray:
     return np.where(np.isfinite(raw.settle), raw.settle, 1.0)
 
 
-def coarse_error(raw: RawSweep, passed_on: float) -> np.ndarray:
+def coarse_error(raw: RawSweep, passed_on: float, rate_passed_on: float = 0.0) -> np.ndarray:
     """The remaining transient plus what the road's interpolation harmonics leave in the corrected
     piecewise-linear fit (:func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`) [1]:
-    ``(1 / sinc^2(theta / 2) - 1) max |H - D| / |H|``, D = ``passed_on``
-    (:func:`~airsusp_fmu.sweeps.measure.feedthrough`), the largest ``|H - D|`` at or above the frequency
-    standing for the harmonics' (:func:`largest_at_or_above`).
+    ``(1 / sinc^2(theta / 2) - 1) max |G| / |H|``, G = H - D - j omega D_r (D = ``passed_on``, D_r =
+    ``rate_passed_on``: :func:`~airsusp_fmu.sweeps.measure.feedthrough`), the largest ``|G|`` at or above the
+    frequency standing for the harmonics' (:func:`largest_at_or_above`).
 
-    The fit is exact for the part D u of the output (the road is piecewise linear); of the rest, G = H - D, it
-    keeps ``sum_{k != 0} G(m omega) / m^2``, whose weights add up to about ``(omega h)^2 / 12``. It is large
+    The corrected fit is exact for what the output passes on of the road and its rate at once; of the rest, G,
+    it keeps ``sum_{k != 0} G(m omega) / m^2``, whose weights add up to about ``(omega h)^2 / 12``. It is large
     where the output nearly cancels what it passes on: F_tyre at 0.1 Hz is 218 N/m of a tyre's 230,000 N/m
-    (this term: 5.3 % at 256 steps per period).
+    (this term: 6.2 % at 256 steps per period).
     """
     mag = np.abs(raw.H)
-    rest = largest_at_or_above(raw.frequency_hz, np.abs(raw.H - passed_on))
+    G = raw.H - passed_on - 2j * np.pi * raw.frequency_hz * rate_passed_on
+    rest = largest_at_or_above(raw.frequency_hz, np.abs(G))
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = rest / np.where(mag > 0, mag, np.inf)
     return _settle(raw) + interpolation_error(raw.theta, hermite=False) * np.where(np.isfinite(ratio), ratio, np.inf)

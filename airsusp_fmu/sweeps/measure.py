@@ -175,21 +175,26 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
 FEEDTHROUGH_PROBE = 1e-3
 
 
-def feedthrough(fmu: FMUInstance, spec: ResponseSpec, start_values: Any = None, amplitude: float = 0.01) -> float:
+def feedthrough(fmu: FMUInstance, spec: ResponseSpec, start_values: Any = None, amplitude: float = 0.01,
+                rate: bool = False) -> float:
     """What the output passes on of the road at once: d output / d input at the initialized state
-    [output unit / input unit] (F_tyre: the tyre stiffness k_t; a one-mass car's stroke z - u: -1; z: 0).
+    [output unit / input unit] (F_tyre: the tyre stiffness k_t; a one-mass car's stroke z - u: -1; z: 0), or
+    with ``rate`` d output / d rate input [output unit / (input unit / s)] (F_tyre: the tyre damping c_t; 0 for
+    an output that does not read the rate).
 
     A sampled output without a derivative output is fitted from its piecewise-linear reconstruction, exact for
-    its part D u of the piecewise-linear road and shrinking the rest, Y - D U, by sinc^2(omega h / 2): the
-    result divides that out with this D (:func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`), and where
-    the two nearly cancel (F_tyre or the stroke well below resonance) the estimate scales the interpolation
-    term by |H - D|, not by |H| (:func:`~airsusp_fmu.sweeps.estimate.coarse_error`). Probed with a road step of
-    :data:`FEEDTHROUGH_PROBE` times ``amplitude``; the instance is initialized again by every measurement.
+    its part D u of the piecewise-linear road and shrinking the rest, Y - D U, by sinc^2(omega h / 2); a part
+    D_r du of the chord slopes comes out as D_r (1 - exp(-j omega h)) / h instead of j omega D_r. The result
+    takes both out with these D and D_r (:func:`~airsusp_fmu.sweeps.phasors.hat_fit_corrected`), and where the
+    output nearly cancels what it passes on (F_tyre or the stroke well below resonance) the estimate scales the
+    interpolation term by what it does not, not by |H| (:func:`~airsusp_fmu.sweeps.estimate.coarse_error`).
+    Probed with a step of :data:`FEEDTHROUGH_PROBE` times ``amplitude`` (per second for the rate); the
+    instance is initialized again by every measurement.
     """
     delta = FEEDTHROUGH_PROBE * float(amplitude)
     fmu.initialize(start_values)
     before = float(fmu.get([spec.output])[0])
-    fmu.set({spec.input: delta})
+    fmu.set({spec.rate if rate else spec.input: delta})
     return (float(fmu.get([spec.output])[0]) - before) / delta
 
 

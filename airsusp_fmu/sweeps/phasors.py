@@ -183,23 +183,30 @@ def _hermite_aliasing(theta: float) -> float:
     return float(abs(P0 + 1j * theta * P1 - 1.0) + counted + abs(P0) * beyond)
 
 
-def hat_fit_corrected(H, theta, passed_on: float) -> np.ndarray:
+def hat_fit_corrected(H, theta, frequency_hz, passed_on: float, rate_passed_on: float = 0.0) -> np.ndarray:
     """The phasor [output unit / input unit] of an output fitted from its piecewise-linear reconstruction, with
-    the hat kernel's loss on its smooth part taken out: ``D + (H - D) / sinc^2(theta / 2)``, D = ``passed_on``.
+    the fit's loss on what the output does not pass on of the road taken out (``theta`` = omega h [rad] and
+    ``frequency_hz`` [Hz] per frequency of ``H``).
 
-    Why: the output is ``D u + C x`` (D what it passes on of the road at once,
-    :func:`~airsusp_fmu.sweeps.measure.feedthrough`; x the FMU's states). Its samples at the step ends carry
-    ``D u`` exactly (the chord road passes through the road's samples), and the smooth part ``C x`` as the sum
-    over the interpolation harmonics m = 1 + k N of G(m omega) U(m omega), G = H - D, where the chord road's
-    coefficients are ``U(m omega) = sinc^2(theta / 2) / m^2`` times the DFT of its samples. The fit
-    ``sinc^2 DFT(y) / (sinc^2 DFT(u))`` is therefore ``D + sinc^2(theta / 2) sum_m G(m omega) / m^2``: the
-    fundamental's G(omega) shrunk by sinc^2 (``(omega h)^2 / 12``, 5.0e-5 at N = 256), which this divides
-    out. What remains is ``sum_{k != 0} G(m omega) / m^2``, the harmonics' own response beyond what the output
-    passes on (:func:`~airsusp_fmu.sweeps.estimate.coarse_error` bounds it). ``H`` and ``theta`` [rad] per
-    frequency.
+    Why: the output is ``D u + D_r du + C x``: D and D_r what it passes on of the road and of its rate input at
+    once (``passed_on``, ``rate_passed_on``: :func:`~airsusp_fmu.sweeps.measure.feedthrough`), x the FMU's
+    states. Its samples at the step ends carry ``D u`` exactly (the chord road passes through the road's
+    samples), ``D_r du`` as the chord slope of the step just ended, whose DFT is ``q = (1 - exp(-j theta)) /
+    (j theta)`` times ``j omega`` that of the road, and the smooth part ``C x`` as the sum over the
+    interpolation harmonics m = 1 + k N of G(m omega) U(m omega), G = H - D - j omega D_r, where the chord
+    road's coefficients are ``U(m omega) = sinc^2(theta / 2) / m^2`` times the DFT of its samples. The fit
+    ``sinc^2 DFT(y) / (sinc^2 DFT(u))`` is therefore ``D + j omega D_r q + sinc^2(theta / 2) sum_m G(m omega)
+    / m^2``: the fundamental's G(omega) shrunk by sinc^2 (``(omega h)^2 / 12``, 5.0e-5 at N = 256), the rate's
+    part delayed by half a step. This gives ``D + j omega D_r + (fit - D - j omega D_r q) / sinc^2``, which
+    leaves ``sum_{k != 0} G(m omega) / m^2``, the harmonics' own response beyond what the output passes on
+    (:func:`~airsusp_fmu.sweeps.estimate.coarse_error` bounds it).
     """
-    PL = np.sinc(np.asarray(theta, dtype=float) / (2 * np.pi)) ** 2
-    return passed_on + (np.asarray(H, dtype=complex) - passed_on) / PL
+    th = np.asarray(theta, dtype=float)
+    PL = np.sinc(th / (2 * np.pi)) ** 2
+    jw = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
+    q = (1.0 - np.exp(-1j * th)) / (1j * th)
+    fit = np.asarray(H, dtype=complex)
+    return passed_on + jw * rate_passed_on + (fit - passed_on - jw * rate_passed_on * q) / PL
 
 
 def _modulus(z) -> np.ndarray:

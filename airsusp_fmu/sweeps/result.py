@@ -412,10 +412,11 @@ def _lift_off(params, raw: RawSweep, spec: ResponseSpec, method: str, amplitude:
     return np.asarray(raw.lifted, dtype=bool)
 
 
-def _passed_on(fmu: FMUInstance, spec: ResponseSpec, start_values, amplitude: float) -> float:
-    """:func:`~airsusp_fmu.sweeps.measure.feedthrough`, or 0 where the FMU refuses its probe."""
+def _passed_on(fmu: FMUInstance, spec: ResponseSpec, start_values, amplitude: float, rate: bool) -> float:
+    """:func:`~airsusp_fmu.sweeps.measure.feedthrough` of the input or its rate, or 0 where the FMU refuses
+    its probe."""
     try:
-        return feedthrough(fmu, spec, start_values or None, amplitude)
+        return feedthrough(fmu, spec, start_values or None, amplitude, rate=rate)
     except FMUError:
         return 0.0
 
@@ -442,9 +443,9 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
         failures[lost] = text
     coarse = None
     if spec.derivative is None:  # the Hermite fit has no hat kernel; a refused probe passes on 0
-        passed_on = _passed_on(fmu, spec, start_values, amplitude)
-        raw = replace(raw, H=hat_fit_corrected(raw.H, raw.theta, passed_on))
-        coarse = coarse_error(raw, passed_on)
+        D, D_rate = (_passed_on(fmu, spec, start_values, amplitude, rate) for rate in (False, True))
+        raw = replace(raw, H=hat_fit_corrected(raw.H, raw.theta, raw.frequency_hz, D, D_rate))
+        coarse = coarse_error(raw, D, D_rate)
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
     lift = _lift_off(params, raw, spec, method, amplitude)
