@@ -265,6 +265,18 @@ def test_a_tyre_force_with_damping_is_measured_without_the_chord_slopes_delay(fm
     assert np.all(err < 2e-5) and np.all(err <= r.error_estimate), (err, r.error_estimate)
 
 
+def test_a_passive_cars_body_acceleration_is_measured_without_the_chord_slopes_delay(fmu_dir):
+    """a = (k (u - z) + c (du - v)) / M passes on k / M of the road and c / M of its rate at once; the rate's
+    part came out half a step late, 0.5-2.1 % of a at 0.5-50 Hz (above the stated 0.5 %) where the estimate
+    said up to 200 times less. Corrected, a is within 2e-4 of -omega^2 z/u (Eq. 34) and under the estimate."""
+    from airsusp_fmu.export.native import native_path
+    f = np.geomspace(0.5, 50.0, 6)
+    r = sweep(native_path(fmu_dir, "PassiveQuarterCar"), f, output="a", jobs=1, amplitude=1e-4, tol=1e-9)
+    ref = -(2 * np.pi * f) ** 2 * one_mass.transmissibility(PassiveParams(), 2 * np.pi * f)
+    err = np.abs(r.response - ref) / np.abs(ref)
+    assert np.all(err < 2e-4) and np.all(err <= r.error_estimate), (err, r.error_estimate)
+
+
 def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):
     """F_tyre = k_t (u - z_u): at 0.1 Hz 218 N/m (Eq. two-mass closed form) of a tyre's k_t = 230,000 N/m.
 
