@@ -25,14 +25,14 @@ def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarra
 
     The interpolation term is the response to the road's interpolation harmonics, at 1 + k N times the
     frequency, which no sweep measures: their response is taken as at most the largest measured at or
-    above the frequency (:func:`largest_at_or_above`). An output fitted from its piecewise-linear
-    reconstruction has ``coarse`` (:func:`coarse_error`) as its estimate: its harmonics count only with what
-    the output does not pass on of the road.
+    above the frequency (:func:`largest_at_or_above`). An output without a derivative output, fitted from
+    its piecewise-linear reconstruction, has ``coarse`` (:func:`coarse_error`) as its estimate: its harmonics
+    count only with what the output does not pass on of the road (None: it is taken to pass on nothing).
     """
     mag = np.abs(raw.H)
     ok = np.isfinite(mag)
-    if coarse is not None:
-        return np.where(ok, coarse, np.inf)
+    if spec.derivative is None:
+        return np.where(ok, coarse if coarse is not None else coarse_error(raw, 0.0), np.inf)
     scale = largest_at_or_above(raw.frequency_hz, mag) / np.where(mag > 0, mag, np.inf)
     est = _settle(raw) + interpolation_error(raw.theta, hermite=True) * np.maximum(scale, 1.0)
     return np.where(ok, est, np.inf)
