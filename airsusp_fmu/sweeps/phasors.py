@@ -19,7 +19,7 @@ from ..physics import AirsuspError
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
            "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS",
-           "hat_fit_corrected", "output_coefficient"]
+           "hat_fit_corrected", "output_coefficient", "hat_kernel"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
@@ -129,8 +129,12 @@ def fourier_kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
     P0 = np.sum(_GL_WEIGHTS * (h00 * ep + h01 * en), axis=1)
     P1 = np.sum(_GL_WEIGHTS * (h10 * ep + h11 * en), axis=1)
-    PL = np.sinc(th[:, 0] / (2 * np.pi)) ** 2
-    return P0, P1, PL
+    return P0, P1, hat_kernel(th[:, 0])
+
+
+def hat_kernel(theta) -> np.ndarray:
+    """The piecewise-linear (hat) kernel's Fourier weight sinc^2(theta / 2) [1] at theta = omega h [rad]."""
+    return np.sinc(np.asarray(theta, dtype=float) / (2 * np.pi)) ** 2
 
 
 def output_coefficient(Dz, Dv, h: float, kernels):
@@ -158,7 +162,7 @@ def interpolation_error(theta, hermite: bool) -> np.ndarray:
     """
     th = np.asarray(theta, dtype=float)
     if not hermite:
-        return 1.0 / fourier_kernels(th)[2] - 1.0
+        return 1.0 / hat_kernel(th) - 1.0
     flat = th.ravel()
     values, where = np.unique(flat, return_inverse=True)
     return np.array([_hermite_aliasing(float(t)) for t in values])[where].reshape(th.shape)
@@ -178,7 +182,7 @@ def _hermite_aliasing(theta: float) -> float:
     m = np.concatenate([1.0 + kN, 1.0 - kN])
     counted = np.sum(np.abs(P0 + 1j * m * theta * P1) / m ** 2)
     # sum over every k != 0 of 1 / m^2 = (theta / 2)^2 / sin^2(theta / 2) - 1 (the partial fractions of 1 / sin^2)
-    all_pairs = 1.0 / np.sinc(theta / (2 * np.pi)) ** 2 - 1.0
+    all_pairs = 1.0 / hat_kernel(theta) - 1.0
     beyond = max(all_pairs - np.sum(1.0 / m ** 2), 0.0)
     return float(abs(P0 + 1j * theta * P1 - 1.0) + counted + abs(P0) * beyond)
 
@@ -202,7 +206,7 @@ def hat_fit_corrected(H, theta, frequency_hz, passed_on: float, rate_passed_on: 
     (:func:`~airsusp_fmu.sweeps.estimate.coarse_error` bounds it).
     """
     th = np.asarray(theta, dtype=float)
-    PL = np.sinc(th / (2 * np.pi)) ** 2
+    PL = hat_kernel(th)
     jw = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
     q = (1.0 - np.exp(-1j * th)) / (1j * th)
     fit = np.asarray(H, dtype=complex)
