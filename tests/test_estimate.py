@@ -12,8 +12,8 @@ import pytest
 from scipy.linalg import expm, solve
 
 from airsusp_fmu.sweeps.estimate import coarse_error, error_estimate, largest_at_or_above
-from airsusp_fmu.sweeps.phasors import (RawSweep, fourier_kernels, hat_fit_corrected, interpolation_error,
-                                       output_coefficient)
+from airsusp_fmu.sweeps.phasors import (RawSweep, fourier_kernels, hat_fit_corrected, hermite_fit_corrected,
+                                       interpolation_error, output_coefficient)
 from airsusp_fmu.sweeps.spec import ResponseSpec
 
 pytestmark = pytest.mark.closed_form
@@ -170,3 +170,30 @@ def test_the_corrected_hat_fit_takes_out_what_the_rate_input_passes_on():
     H = (k + 2j * np.pi * sweep * c) * (1.0 - _base_excited(2 * np.pi * sweep))
     H[0] = corrected
     assert err <= coarse_error(_raw(sweep, H, np.zeros(sweep.size), N=N), k, c)[0]
+
+
+def test_the_hermite_fit_takes_out_the_jumps_of_a_derivative_that_reads_the_rate():
+    # v of the oscillator, fitted with a = -2 zeta wn (v - du) - wn^2 (z - u) as its derivative: a jumps by
+    # D_r (du_next - du), D_r = 2 zeta wn, at every step's end, and its sample there is the value before the
+    # jump. Far above resonance v is about D_r u (z/u -> 2 zeta wn / s), so the fit's start slopes are off by
+    # 4 sin^2(theta / 2) P1_start D_r / sinc^2 of it: 9.1e-4 at 2 Hz, N = 64. Corrected, what is left is the
+    # Hermite fit's error on v - D_r u, whose slope is continuous
+    f, N = 2.0, 64
+    theta, w = 2 * np.pi / N, 2 * np.pi * f
+    road, z, v, h = _periodic_samples(f, N)
+    a = -2 * _ZETA * _WN * (v - np.diff(road) / h) - _WN ** 2 * (z - road[1:])
+    kernels = tuple(kk[0] for kk in fourier_kernels(theta))
+    fit = output_coefficient(_dft(v, N), _dft(a, N), h, kernels) / (kernels[2] * _dft(road[1:], N))
+    D_r = 2 * _ZETA * _WN
+    exact = 1j * w * _base_excited(w)
+    corrected = hermite_fit_corrected(fit, theta, D_r)
+    err, before = abs(corrected - exact) / abs(exact), abs(fit - exact) / abs(exact)
+    assert before > 5e-4 and err < 1e-6, (before, err)
+    assert hermite_fit_corrected(fit, theta, 0.0) == fit
+    # the estimate counts the harmonics with |H - D_r|: above resonance it falls with them, and covers the error
+    sweep = np.concatenate([[f], np.geomspace(2.1, 100.0, 200)])
+    H = 2j * np.pi * sweep * _base_excited(2 * np.pi * sweep)
+    H[0] = corrected
+    spec = ResponseSpec(input="u", rate="du", output="v", derivative="a", quantity="v/u", unit="1/s")
+    est = error_estimate(_raw(sweep, H, np.zeros(sweep.size)), spec, None, D_r)
+    assert err <= est[0] and est[-1] < 1e-4 < 8e-4 < interpolation_error(theta, hermite=True), (err, est[0], est[-1])

@@ -277,6 +277,20 @@ def test_a_passive_cars_body_acceleration_is_measured_without_the_chord_slopes_d
     assert np.all(err < 2e-4) and np.all(err <= r.error_estimate), (err, r.error_estimate)
 
 
+def test_a_passive_cars_body_velocity_is_fitted_with_the_slopes_its_damper_jumps_to(fmu_dir):
+    """v is fitted by cubic Hermite with a as its slope, and a passive car's a jumps by (c / M) (du_next - du)
+    at each step's end: the fit started every step with the previous step's slope, 8.0e-4 of v from 50 Hz up
+    (just under its estimate of 8.1e-4). With the jump's D_r = c / M probed and taken out
+    (hermite_fit_corrected), v is within 1e-5 of j omega z/u (Eq. 34) from 2 to 1000 Hz, under the estimate."""
+    from airsusp_fmu.export.native import native_path
+    f = np.array([2.0, 20.0, 200.0, 1000.0])
+    r = sweep(native_path(fmu_dir, "PassiveQuarterCar"), f, output="v", jobs=1, amplitude=1e-4, tol=1e-7,
+              extrapolate=True)
+    ref = 2j * np.pi * f * one_mass.transmissibility(PassiveParams(), 2 * np.pi * f)
+    err = np.abs(r.response - ref) / np.abs(ref)
+    assert np.all(err < 1e-5) and np.all(err <= r.error_estimate), (err, r.error_estimate)
+
+
 def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_flagged(fmu_dir):
     """F_tyre = k_t (u - z_u): at 0.1 Hz 218 N/m (Eq. two-mass closed form) of a tyre's k_t = 230,000 N/m.
 

@@ -20,7 +20,8 @@ from .spec import ResponseSpec
 __all__ = ["error_estimate", "coarse_error", "largest_at_or_above"]
 
 
-def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarray]) -> np.ndarray:
+def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarray],
+                   slope_passed_on: float = 0.0) -> np.ndarray:
     """Remaining transient plus the interpolation term, relative [1]; inf where no response was measured.
 
     The interpolation term is the response to the road's interpolation harmonics, at 1 + k N times the
@@ -28,13 +29,17 @@ def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarra
     above the frequency (:func:`largest_at_or_above`). An output without a derivative output, fitted from
     its piecewise-linear reconstruction, has ``coarse`` (:func:`coarse_error`) as its estimate: its harmonics
     count only with what the output does not pass on of the road (None: it is taken to pass on nothing).
+    A Hermite fit whose derivative output passes on the rate input at once (``slope_passed_on`` = D_r,
+    :func:`~airsusp_fmu.sweeps.phasors.hermite_fit_corrected`) is exact for the output's part D_r u: the
+    harmonics count with ``|H - D_r|``.
     """
     mag = np.abs(raw.H)
     ok = np.isfinite(mag)
     if spec.derivative is None:
         return np.where(ok, coarse if coarse is not None else coarse_error(raw, 0.0), np.inf)
-    scale = largest_at_or_above(raw.frequency_hz, mag) / np.where(mag > 0, mag, np.inf)
-    est = _settle(raw) + interpolation_error(raw.theta, hermite=True) * np.maximum(scale, 1.0)
+    rest = largest_at_or_above(raw.frequency_hz, np.abs(raw.H - slope_passed_on))
+    scale = rest / np.where(mag > 0, mag, np.inf)
+    est = _settle(raw) + interpolation_error(raw.theta, hermite=True) * scale   # scale >= 1 where D_r = 0
     return np.where(ok, est, np.inf)
 
 

@@ -19,7 +19,8 @@ from ..physics import AirsuspError
 __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RETRIES", "fourier_kernels",
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
            "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS",
-           "hat_fit_corrected", "output_coefficient", "hat_kernel"]
+           "hat_fit_corrected", "output_coefficient", "hat_kernel",
+           "hermite_fit_corrected", "start_slope_kernel"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
@@ -125,11 +126,23 @@ def fourier_kernels(theta) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     th = np.atleast_1d(np.asarray(theta, dtype=float))[:, None]
     s = _GL_NODES[None, :]
     ep, en = np.exp(-1j * th * s), np.exp(-1j * th * (s - 1.0))
-    h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
-    h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
+    h00, h10, h01, h11 = _hermite_basis(s)
     P0 = np.sum(_GL_WEIGHTS * (h00 * ep + h01 * en), axis=1)
     P1 = np.sum(_GL_WEIGHTS * (h10 * ep + h11 * en), axis=1)
     return P0, P1, hat_kernel(th[:, 0])
+
+
+def _hermite_basis(s):
+    """The cubic Hermite basis on [0, 1]: start value, start slope, end value, end slope."""
+    return 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s, -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
+
+
+def start_slope_kernel(theta) -> np.ndarray:
+    """The part of the slope kernel P1 (:func:`fourier_kernels`) a sample's slope has as the start of the step
+    after it, ``int_0^1 h10(s) exp(-j theta s) ds`` [1], at theta = omega h [rad]."""
+    th = np.atleast_1d(np.asarray(theta, dtype=float))[:, None]
+    s = _GL_NODES[None, :]
+    return np.sum(_GL_WEIGHTS * _hermite_basis(s)[1] * np.exp(-1j * th * s), axis=1)
 
 
 def hat_kernel(theta) -> np.ndarray:
@@ -211,6 +224,24 @@ def hat_fit_corrected(H, theta, frequency_hz, passed_on: float, rate_passed_on: 
     q = (1.0 - np.exp(-1j * th)) / (1j * th)
     fit = np.asarray(H, dtype=complex)
     return passed_on + jw * rate_passed_on + (fit - passed_on - jw * rate_passed_on * q) / PL
+
+
+def hermite_fit_corrected(H, theta, slope_passed_on: float) -> np.ndarray:
+    """The phasor [output unit / input unit] of an output fitted by cubic Hermite from its samples and its
+    derivative output's, where that derivative passes on the rate input at once (``slope_passed_on`` = D_r,
+    d derivative / d rate [output unit / input unit]: a passive car's ``a`` through its damper, c / M).
+
+    Why: such a derivative jumps by D_r (du_next - du) at every step's end, and its sample there is the value
+    before the jump, so the fit starts each step with the previous step's slope. The jumps' DFT is
+    ``-4 sin^2(theta / 2) D_r / h`` times the road's, and the start half of the slope kernel
+    (:func:`start_slope_kernel`) weighs them, so the fit is off by ``4 sin^2(theta / 2) P1_start D_r /
+    sinc^2(theta / 2)`` (8.0e-4 of a passive car's ``v`` at N = 64 far above resonance, where v is about
+    D_r u), which this takes out. What remains is the Hermite fit's error on ``v - D_r u``, whose slope is
+    continuous.
+    """
+    th = np.asarray(theta, dtype=float)
+    off = 4.0 * np.sin(th / 2) ** 2 * start_slope_kernel(th).reshape(th.shape) * slope_passed_on / hat_kernel(th)
+    return np.asarray(H, dtype=complex) - off
 
 
 def _modulus(z) -> np.ndarray:

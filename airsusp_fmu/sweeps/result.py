@@ -20,7 +20,8 @@ from ..host.instance import FMUError, FMUInstance
 from .phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
 from .estimate import coarse_error, error_estimate
 from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough
-from .phasors import hat_fit_corrected
+from .phasors import hat_fit_corrected, hermite_fit_corrected
+from .spec import RATE_READING_DERIVATIVES
 from ..physics import BPRParams2, FAVParams2, ParameterError, PassiveParams, PassiveParams2
 from ..host.settings import SWEEP_ACCURACY
 from ..host.tables import write_csv
@@ -441,11 +442,14 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
         if errors != "record":
             raise MeasurementError(text)
         failures[lost] = text
-    coarse = None
-    if spec.derivative is None:  # the Hermite fit has no hat kernel; a refused probe passes on 0
+    coarse, slope_passed_on = None, 0.0   # a refused probe passes on 0
+    if spec.derivative is None:
         D, D_rate = (_passed_on(fmu, spec, start_values, amplitude, rate) for rate in (False, True))
         raw = replace(raw, H=hat_fit_corrected(raw.H, raw.theta, raw.frequency_hz, D, D_rate))
         coarse = coarse_error(raw, D, D_rate)
+    elif spec.derivative in RATE_READING_DERIVATIVES:
+        slope_passed_on = _passed_on(fmu, replace(spec, output=spec.derivative), start_values, amplitude, True)
+        raw = replace(raw, H=hermite_fit_corrected(raw.H, raw.theta, slope_passed_on))
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
     lift = _lift_off(params, raw, spec, method, amplitude)
@@ -462,7 +466,7 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                       f"see error_estimate", ConvergenceWarning, stacklevel=4)
     return SweepResult(fmu=fmu.name, quantity=spec.quantity, unit=spec.unit, method=method,
                        amplitude=float(amplitude), frequency_hz=raw.frequency_hz, response=spec.sign * raw.H,
-                       error_estimate=error_estimate(raw, spec, coarse), analytic=an, converged=conv,
+                       error_estimate=error_estimate(raw, spec, coarse, slope_passed_on), analytic=an, converged=conv,
                        periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
                        start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
                        assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign,

@@ -19,7 +19,7 @@ from ..physics import Violation
 from ..physics.rules import raise_all
 
 __all__ = ["ResponseSpec", "MeasureSettings", "response_spec", "output_violations", "default_output", "steps_for",
-           "STEPS_HERMITE", "STEPS_LINEAR"]
+           "STEPS_HERMITE", "STEPS_LINEAR", "RATE_READING_DERIVATIVES"]
 
 #: steps per period with a derivative output (Hermite reconstruction) and without
 STEPS_HERMITE = 64
@@ -28,6 +28,12 @@ STEPS_LINEAR = 256
 LIFT_OFF = "lift_off"
 #: output -> the output that is its time derivative
 _DERIVATIVE = {"z": "v", "v": "a", "stroke": None}
+
+#: the derivative outputs that may pass on the rate input at once, so that their samples jump at each step:
+#: a body acceleration through a damper (c (du - v) / M). A velocity is a state and never does. The result
+#: probes what they pass on and corrects the Hermite fit for it
+#: (:func:`~airsusp_fmu.sweeps.phasors.hermite_fit_corrected`)
+RATE_READING_DERIVATIVES = frozenset({"a"})
 
 
 @dataclass(frozen=True)
