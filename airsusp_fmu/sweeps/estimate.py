@@ -38,8 +38,9 @@ def error_estimate(raw: RawSweep, spec: ResponseSpec, coarse: Optional[np.ndarra
     if spec.derivative is None:
         return np.where(ok, coarse if coarse is not None else coarse_error(raw, 0.0), np.inf)
     rest = largest_at_or_above(raw.frequency_hz, np.abs(raw.H - slope_passed_on))
-    scale = rest / np.where(mag > 0, mag, np.inf)
-    est = _settle(raw) + interpolation_error(raw.theta, hermite=True) * scale   # scale >= 1 where D_r = 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(mag > 0, rest / mag, 1.0)   # >= 1 where D_r = 0 (rest counts |H| itself)
+    est = _settle(raw) + interpolation_error(raw.theta, hermite=True) * scale
     return np.where(ok, est, np.inf)
 
 
