@@ -14,7 +14,7 @@ from typing import Optional
 
 import numpy as np
 
-from .phasors import RawSweep, interpolation_error
+from .phasors import RawSweep, interpolation_error, passed_on_at
 from .spec import ResponseSpec
 
 __all__ = ["error_estimate", "coarse_error", "largest_at_or_above"]
@@ -71,7 +71,7 @@ def coarse_error(raw: RawSweep, passed_on: float, rate_passed_on: float = 0.0) -
     (this term: 6.2 % at 256 steps per period).
     """
     mag = np.abs(raw.H)
-    G = raw.H - passed_on - 2j * np.pi * raw.frequency_hz * rate_passed_on
+    G = raw.H - passed_on_at(raw.frequency_hz, passed_on, rate_passed_on)
     rest = largest_at_or_above(raw.frequency_hz, np.abs(G))
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = rest / np.where(mag > 0, mag, np.inf)

@@ -20,7 +20,7 @@ __all__ = ["MeasurementError", "RawSweep", "SteppedPoint", "ERRORS", "DISCARD_RE
            "interpolation_error", "settle_estimate", "at_frequency", "failure_text", "EXTRAPOLATION_MODES",
            "extrapolate_modes", "transient_residual", "ROUNDING_LEVEL", "settled", "divide", "ALIASING_PAIRS",
            "hat_fit_corrected", "output_coefficient", "hat_kernel",
-           "hermite_fit_corrected", "start_slope_kernel"]
+           "hermite_fit_corrected", "start_slope_kernel", "passed_on_at"]
 
 #: transient modes the extrapolated settle rule removes (a linear quarter-car's phasor transient: the
 #: oscillating pair of the sprung mass and the pneumatic relaxation, three geometric sequences in the period)
@@ -219,11 +219,16 @@ def hat_fit_corrected(H, theta, frequency_hz, passed_on: float, rate_passed_on: 
     (:func:`~airsusp_fmu.sweeps.estimate.coarse_error` bounds it).
     """
     th = np.asarray(theta, dtype=float)
-    PL = hat_kernel(th)
-    jw = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
     q = (1.0 - np.exp(-1j * th)) / (1j * th)
+    at_once = passed_on_at(frequency_hz, passed_on, rate_passed_on)
     fit = np.asarray(H, dtype=complex)
-    return passed_on + jw * rate_passed_on + (fit - passed_on - jw * rate_passed_on * q) / PL
+    return at_once + (fit - passed_on - (at_once - passed_on) * q) / hat_kernel(th)
+
+
+def passed_on_at(frequency_hz, passed_on: float, rate_passed_on: float = 0.0) -> np.ndarray:
+    """What an output passes on of the road and its rate input at once, ``D + j omega D_r`` [output unit /
+    input unit], at ``frequency_hz`` [Hz] (D, D_r: :func:`~airsusp_fmu.sweeps.measure.feedthrough`)."""
+    return passed_on + 2j * np.pi * np.asarray(frequency_hz, dtype=float) * rate_passed_on
 
 
 def hermite_fit_corrected(H, theta, slope_passed_on: float) -> np.ndarray:
@@ -235,13 +240,12 @@ def hermite_fit_corrected(H, theta, slope_passed_on: float) -> np.ndarray:
     before the jump, so the fit starts each step with the previous step's slope. The jumps' DFT is
     ``-4 sin^2(theta / 2) D_r / h`` times the road's, and the start half of the slope kernel
     (:func:`start_slope_kernel`) weighs them, so the fit is off by ``4 sin^2(theta / 2) P1_start D_r /
-    sinc^2(theta / 2)`` (8.0e-4 of a passive car's ``v`` at N = 64 far above resonance, where v is about
-    D_r u), which this takes out. What remains is the Hermite fit's error on ``v - D_r u``, whose slope is
-    continuous.
+    sinc^2(theta / 2) = theta^2 P1_start D_r`` (8.0e-4 of a passive car's ``v`` at N = 64 far above resonance,
+    where v is about D_r u), which this takes out. What remains is the Hermite fit's error on ``v - D_r u``,
+    whose slope is continuous.
     """
     th = np.asarray(theta, dtype=float)
-    off = 4.0 * np.sin(th / 2) ** 2 * start_slope_kernel(th).reshape(th.shape) * slope_passed_on / hat_kernel(th)
-    return np.asarray(H, dtype=complex) - off
+    return np.asarray(H, dtype=complex) - th ** 2 * start_slope_kernel(th).reshape(th.shape) * slope_passed_on
 
 
 def _modulus(z) -> np.ndarray:
