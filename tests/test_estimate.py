@@ -3,7 +3,8 @@
 The estimate is the settle rule's remaining transient plus the interpolation term: the weights of the road's
 interpolation harmonics m omega, m = 1 + k N (k = +-1, +-2, ...), which the output's samples fold onto the
 fundamental (about pi^2 / (3 N^2) in all at theta = 2 pi / N), times their response, taken as at most the
-largest response measured at or above the frequency.
+largest response measured at or above the frequency, and, where a closed form gives the harmonics' own
+response, at least the folded sum it gives.
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm, solve
 
-from airsusp_fmu.sweeps.estimate import coarse_error, error_estimate, largest_at_or_above
+from airsusp_fmu.sweeps.estimate import coarse_error, error_estimate, largest_at_or_above, modelled_interpolation_error
 from airsusp_fmu.sweeps.phasors import (RawSweep, fourier_kernels, hat_fit_corrected, hermite_fit_corrected,
                                        interpolation_error, output_coefficient)
 from airsusp_fmu.sweeps.spec import ResponseSpec
@@ -49,19 +50,19 @@ def test_a_response_falling_above_resonance_is_estimated_by_what_lies_above_it()
 _WN, _ZETA = 2 * np.pi * 2.0, 0.7      # a base-excited oscillator: 2 Hz, heavily damped (|H| peaks at 1.18)
 
 
-def _base_excited(omega):
+def _base_excited(omega, wn=_WN, zeta=_ZETA):
     """z/u of z'' = -2 zeta wn (z' - u') - wn^2 (z - u): (wn^2 + 2 zeta wn s) / (s^2 + 2 zeta wn s + wn^2)."""
     s = 1j * np.asarray(omega, dtype=float)
-    return (_WN ** 2 + 2 * _ZETA * _WN * s) / (s ** 2 + 2 * _ZETA * _WN * s + _WN ** 2)
+    return (wn ** 2 + 2 * zeta * wn * s) / (s ** 2 + 2 * zeta * wn * s + wn ** 2)
 
 
-def _periodic_samples(f, N):
+def _periodic_samples(f, N, wn=_WN, zeta=_ZETA):
     """The oscillator's exact periodic steady state under the chord road at the ends of its N steps: the road
     samples (N + 1, the first repeated) and z, v; each step exact, the matrix exponential of the state [z, v]
     with the ramp [u, du]."""
     h = 1.0 / (f * N)
     M = np.zeros((4, 4))
-    M[0, 1], M[1] = 1.0, [-_WN ** 2, -2 * _ZETA * _WN, _WN ** 2, 2 * _ZETA * _WN]
+    M[0, 1], M[1] = 1.0, [-wn ** 2, -2 * zeta * wn, wn ** 2, 2 * zeta * wn]
     M[2, 3] = 1.0
     step = expm(M * h)
     F, G = step[:2, :2], step[:2, 2:]
@@ -84,9 +85,9 @@ def _dft(samples, N):
     return np.sum(samples * np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N)
 
 
-def _hermite_phasor(f, N):
+def _hermite_phasor(f, N, wn=_WN, zeta=_ZETA):
     """The stepped sine's phasor (measure._stepped's fit) of the oscillator's exact periodic steady state."""
-    road, z, v, h = _periodic_samples(f, N)
+    road, z, v, h = _periodic_samples(f, N, wn, zeta)
     kernels = tuple(k[0] for k in fourier_kernels(2 * np.pi / N))
     return output_coefficient(_dft(z, N), _dft(v, N), h, kernels) / (kernels[2] * _dft(road[1:], N))
 
@@ -197,3 +198,36 @@ def test_the_hermite_fit_takes_out_the_jumps_of_a_derivative_that_reads_the_rate
     spec = ResponseSpec(input="u", rate="du", output="v", derivative="a", quantity="v/u", unit="1/s")
     est = error_estimate(_raw(sweep, H, np.zeros(sweep.size)), spec, None, D_r)
     assert err <= est[0] and est[-1] < 1e-4 < 8e-4 < interpolation_error(theta, hermite=True), (err, est[0], est[-1])
+
+
+def test_a_resonance_the_sweep_missed_is_counted_from_the_model_at_the_harmonics():
+    # a lightly damped oscillator (12.85 Hz, zeta = 0.002: |H| peaks at about 1 / (2 zeta) = 250) measured at
+    # 0.05 Hz, N = 256: of the first harmonic pair, m = 1 +- 256, the one at 12.85 Hz is on the resonance (|H|
+    # = 250), the one at 12.75 Hz beside it (62). A sweep with no point near it (0.05 Hz, then 30-100 Hz)
+    # bounds the harmonics by the largest |H| at or above the frequency, 1: the weights' sum, 5.0e-5
+    f, N, wn, zeta = 0.05, 256, 2 * np.pi * 12.85, 0.002
+    theta, w = 2 * np.pi / N, 2 * np.pi * f
+    model = lambda omega: _base_excited(omega, wn, zeta)
+    sweep = np.concatenate([[f], np.geomspace(30.0, 100.0, 50)])
+    H = model(2 * np.pi * sweep)
+    # z fitted from its samples alone (no derivative output, nothing passed on: D = 0): the corrected hat fit
+    # leaves sum_{k != 0} H(m w) / m^2, about (250 - 62) / 256^2 = 3e-3 of |H(w)| = 1 (the pair's phases differ
+    # by about pi); the closed form's folded sum, with its signs, is that error (and the weights beyond the
+    # 64th pair at the largest |H| counted, 250: 3.5 % more)
+    road, z, v, h = _periodic_samples(f, N, wn, zeta)
+    kernels = tuple(k[0] for k in fourier_kernels(theta))
+    fit = output_coefficient(_dft(z, N), None, h, kernels) / (kernels[2] * _dft(road[1:], N))
+    raw = _raw(sweep, np.concatenate([[hat_fit_corrected(fit, theta, f, 0.0)], H[1:]]), np.zeros(sweep.size), N=N)
+    err = abs(raw.H[0] - model(w)) / abs(model(w))
+    modelled = modelled_interpolation_error(raw, model, hermite=False)
+    assert coarse_error(raw, 0.0)[0] < err / 50, (coarse_error(raw, 0.0)[0], err)
+    assert err <= coarse_error(raw, 0.0, modelled=modelled)[0] <= 1.1 * err, (err, modelled[0])
+    # the Hermite fit of z with v: H(w) (P0 + j theta P1) + sum_m H(m w) (P0 + j m theta P1) / m^2, the same
+    # 3.7e-3 off, and the same 5.0e-5 from the points
+    H[0] = _hermite_phasor(f, N, wn, zeta)
+    raw = _raw(sweep, H, np.zeros(sweep.size), N=N)
+    err = abs(H[0] - model(w)) / abs(model(w))
+    spec = ResponseSpec(input="u", rate="du", output="z", derivative="v", quantity="transmissibility z/u", unit="1")
+    modelled = modelled_interpolation_error(raw, model, hermite=True)
+    assert error_estimate(raw, spec, None)[0] < err / 50
+    assert err <= error_estimate(raw, spec, None, modelled=modelled)[0] <= 1.1 * err, (err, modelled[0])

@@ -316,6 +316,22 @@ def test_an_output_that_nearly_cancels_the_road_it_passes_on_is_estimated_and_fl
     assert np.max(np.abs(fine.response - fine.analytic) / np.abs(fine.analytic)) < 1e-5 and fine.shortfall() == ""
 
 
+def test_harmonics_on_a_resonance_no_point_sampled_are_estimated_from_the_closed_form(fmu_dir):
+    """F_tyre of the linearized BPR two-mass car at 0.05 Hz, 256 steps per period: the road's interpolation
+    harmonics at (1 +- 256) 0.05 Hz = 12.75 and 12.85 Hz land on the wheel hop (about 12.8 Hz), where the sweep
+    has no point. They leave 46 % in the phasor (sum_{k != 0} G(m omega) / m^2, G = H - k_t). Bounded by the
+    largest |G| the sweep measured at or above 0.05 Hz, the estimate said less; the two-mass closed form at
+    the harmonics' own frequencies (:func:`modelled_interpolation_error`) says what they leave, so the
+    estimate covers the error, and the frequency is flagged coarse.
+    """
+    from airsusp_fmu.export.native import native_path
+    r = sweep(native_path(fmu_dir, "BPRQuarterCar2"), [0.05, 1.0, 5.0], output="F_tyre", jobs=1,
+              steps_per_period=256, tol=1e-8)
+    err = np.abs(r.response - r.analytic) / np.abs(r.analytic)
+    assert 0.3 < err[0] <= r.error_estimate[0], (err, r.error_estimate)
+    assert np.all(err <= r.error_estimate) and list(r.coarse) == [True, False, False], (err, r.error_estimate)
+
+
 def test_a_two_mass_sweep_where_the_tyre_leaves_the_road_is_no_transmissibility(fmu_dir):
     """At 14.39 Hz a 10 mm road lifts the linearized BPR two-mass car's tyre off (its dynamic tyre load, 10 mm
     times |F_tyre/u| of the closed form, passes (M + m_u) g): |z/u| was 0.083 against the closed form's 0.145,

@@ -18,7 +18,7 @@ from ..closed_forms import one_mass
 from ..closed_forms import two_mass
 from ..host.instance import FMUError, FMUInstance
 from .phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
-from .estimate import coarse_error, error_estimate
+from .estimate import coarse_error, error_estimate, modelled_interpolation_error
 from .measure import MeasurementError, RawSweep, ResponseSpec, feedthrough
 from .phasors import hat_fit_corrected, hermite_fit_corrected
 from .spec import RATE_READING_DERIVATIVES
@@ -442,16 +442,22 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
         if errors != "record":
             raise MeasurementError(text)
         failures[lost] = text
-    coarse, slope_passed_on = None, 0.0   # a refused probe passes on 0
+    coarse, D, D_rate, slope_passed_on = None, 0.0, 0.0, 0.0   # a refused probe passes on 0
     if spec.derivative is None:
         D, D_rate = (_passed_on(fmu, spec, start_values, amplitude, rate) for rate in (False, True))
         raw = replace(raw, H=hat_fit_corrected(raw.H, raw.theta, raw.frequency_hz, D, D_rate))
-        coarse = coarse_error(raw, D, D_rate)
     elif spec.derivative in RATE_READING_DERIVATIVES:
         slope_passed_on = _passed_on(fmu, replace(spec, output=spec.derivative), start_values, amplitude, True)
         raw = replace(raw, H=hermite_fit_corrected(raw.H, raw.theta, slope_passed_on))
     params = linear_params(fmu, start_values or None)
     an = closed_form_of(params, fmu.assembly, spec.output, 2 * np.pi * raw.frequency_hz, spec.sign)
+    modelled = None
+    if an is not None:   # the harmonics' response at their own frequencies (raw.H is unsigned: sign 1)
+        modelled = modelled_interpolation_error(
+            raw, lambda omega: closed_form_of(params, fmu.assembly, spec.output, omega),
+            spec.derivative is not None, D, D_rate if spec.derivative is None else slope_passed_on)
+    if spec.derivative is None:
+        coarse = coarse_error(raw, D, D_rate, modelled)
     lift = _lift_off(params, raw, spec, method, amplitude)
     if lift is not None and np.any(lift):
         bad = ", ".join(f"{x:.4g}" for x in raw.frequency_hz[lift][:8])
@@ -466,7 +472,7 @@ def assemble(fmu: FMUInstance, raw: RawSweep, spec: ResponseSpec, method: str, a
                       f"see error_estimate", ConvergenceWarning, stacklevel=4)
     return SweepResult(fmu=fmu.name, quantity=spec.quantity, unit=spec.unit, method=method,
                        amplitude=float(amplitude), frequency_hz=raw.frequency_hz, response=spec.sign * raw.H,
-                       error_estimate=error_estimate(raw, spec, coarse, slope_passed_on), analytic=an, converged=conv,
+                       error_estimate=error_estimate(raw, spec, coarse, slope_passed_on, modelled), analytic=an, converged=conv,
                        periods=np.asarray(raw.periods), steps_per_period=np.asarray(raw.N),
                        start_values=dict(start_values), label=label, input=spec.input, output=spec.output,
                        assembly=fmu.assembly, params=params if an is not None else None, sign=spec.sign,
