@@ -132,6 +132,10 @@ CASES = {
     "doStep in initialization mode": lambda p: (p.setup(), p.call("EnterInitializationMode"), p.do_step(0.0, 1e-3)),
     "doStep from another time": lambda p: (p.initialize(), p.do_step(5.0, 1e-3)),
     "doStep from the start again": lambda p: (p.initialize(), p.do_step(0.0, 0.25), p.do_step(0.0, 0.25)),
+    "doStep past the stop time": lambda p: (p.setup(0.0, 0.01), p.call("EnterInitializationMode"),
+                                            p.call("ExitInitializationMode"), p.do_step(0.0, 0.005),
+                                            p.do_step(0.005, 0.005), p.do_step(0.01, 0.015)),
+    "doStep of a negative size": lambda p: (p.initialize(), p.do_step(0.0, -1e-3)),
     "doStep after terminate": lambda p: (p.initialize(), p.call("Terminate"), p.do_step(0.0, 1e-3)),
     "doStep after an error": lambda p: (p.initialize(), p.do_step(1.0, 1e-3), p.do_step(0.0, 1e-3)),
     "enterInitializationMode twice": lambda p: (p.setup(), p.call("EnterInitializationMode"),
@@ -177,6 +181,10 @@ CASES = {
     "setReal of an output": lambda p: (p.initialize(), p.set_values("Real", [p.vr["z"]], [0.5])),
     "setInteger of a Real": lambda p: (p.setup(), p.call("EnterInitializationMode"),
                                        p.set_values("Integer", [p.vr["M"]], [1])),
+    "setReal of a dimensionless parameter to NaN": lambda p: (p.setup(), p.call("EnterInitializationMode"),
+                                                              p.set_values("Real", [p.vr["b"]], [float("nan")])),
+    "setReal of a dimensionless parameter after initialization": lambda p: (p.initialize(),
+                                                                            p.set_values("Real", [p.vr["b"]], [0.3])),
     "getBoolean of a Real": lambda p: (p.initialize(), p.get_values("Boolean", [p.vr["z"]])),
     "getString": lambda p: (p.initialize(), p.get_values("String", [0])),
     "setString": lambda p: (p.initialize(), p.set_values("String", [0, 9999], ["a", "b"])),
@@ -251,3 +259,29 @@ def test_the_table_of_hosts_md_quotes_the_messages_of_the_native_fmu(fmu_paths):
     # the other reasons a serialized state is refused with, not all made by a case: the native sources say them
     sources = "".join(f.read_text() for f in (ROOT / "fmu_src").rglob("*.[ch]"))
     assert [r for r in quotes if not r.startswith("fmi2") and f'"{r}"' not in sources] == []
+
+
+def _outputs_the_road_breaks(p):
+    """Initialization mode, the nonlinear model, a road beyond the volume of chamber DA; then one fmi2GetReal of
+    four outputs."""
+    p.setup()
+    p.call("EnterInitializationMode")
+    p.set_values("Boolean", [p.vr["linearized"]], [False])
+    p.set_values("Real", [p.vr["u"]], [0.3])
+    return p.get_values("Real", [p.vr[n] for n in ("z", "F", "P_S", "P_DB")])
+
+
+def test_a_get_call_reports_the_outputs_it_cannot_compute_once(fmu_paths):
+    # a host's log gets one message per fmi2GetReal call, not one per output it asked for (four here)
+    logs = {}
+    for kind in ("python", "native"):
+        p = Probe(fmu_of(fmu_paths, kind, "BPRQuarterCar"))
+        try:
+            status, values = _outputs_the_road_breaks(p)
+            name, _, messages = p.calls[-1]
+            assert name == "GetReal" and status >= DISCARD and all(v != v for v in values[1:]), (status, values)
+            logs[kind] = messages
+        finally:
+            p.free()
+    assert logs["native"] == logs["python"] and len(logs["native"]) == 1, logs
+    assert "violates the rule: the volume of chamber DA stays > 0" in logs["native"][0]

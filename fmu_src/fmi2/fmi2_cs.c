@@ -60,12 +60,15 @@ typedef struct {
     int logging_on;
     int sm;
     int me;                 /* instantiated for Model Exchange (else co-simulation) */
+    int stop_defined;       /* fmi2SetupExperiment's stopTime: no step may end after it (an experiment's, not */
+    double stop_time;       /* an FMU state's: fmi2SetFMUstate keeps it) */
     fmi2Status worst;       /* worst status logged during the current call */
     saved_state s;
     airsusp_assembly model; /* built from s.params at fmi2ExitInitializationMode */
     int out_index[AIRSUSP_MAX_VARIABLES];
     double out[AIRSUSP_MAX_OUTPUTS];
     int out_valid;
+    int reading, read;      /* in an fmi2GetReal call; its outputs computed (1) or refused (-1) once, 0: not yet */
     int n_ranged, ranged[AIRSUSP_MAX_OUTPUTS]; /* the outputs that declare a range (AIRSUSP_OUTPUT_RANGED) */
 } instance;
 
@@ -240,6 +243,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDef
         c->s.tolerance = tolerance;
     }
     c->s.time = startTime;
+    c->stop_defined = stopTimeDefined ? 1 : 0;
+    c->stop_time = stopTime;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
@@ -333,11 +338,15 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real t, fmi2Real h, fmi2Boole
         fmi2msg_step_time(text, sizeof text, t, c->s.time);
         return refuse(c, "%s", text);
     }
+    {
+        char text[512];
+        if (fmi2msg_past_stop(text, sizeof text, c->stop_defined, c->stop_time, t + h)) return refuse(c, "%s", text);
+    }
     assembly_set_time(&c->model, t); /* a road follows the master's clock, not a sum of step sizes */
     rc = assembly_step(&c->model, h, c->s.w, c->s.dw, &err);
-    if (rc != AIRSUSP_OK) {
+    if (rc != AIRSUSP_OK) {   /* a step size the rule refuses has no end: its message is at the step's start */
         airsusp_repr(t, t0, sizeof t0);
-        airsusp_repr(t + h, t1, sizeof t1);
+        airsusp_repr(isfinite(h) && h > 0.0 ? t + h : t, t1, sizeof t1);
     }
     if (rc == AIRSUSP_INTEGRATION_ERROR) {
         report(c, fmi2Discard, 0, "step [%s, %s] s discarded: %s; retry with a smaller communication step", t0, t1,

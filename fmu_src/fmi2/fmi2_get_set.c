@@ -6,11 +6,19 @@
 /* ------------------------------------------------------------------ FMI 2.0: get */
 static int me_get_real(instance *c, const variable *v, double *out);
 
+/* outputs(), computed (and a problem reported) once per fmi2GetReal call however many outputs it reads: a host's
+   log gets one message, not one per variable */
+static int read_outputs(instance *c) {
+    if (!c->reading) return outputs(c);
+    if (c->read == 0) c->read = outputs(c) ? 1 : -1;
+    return c->read > 0;
+}
+
 static int get_real(instance *c, const variable *v, double *out) {
     if (v->causality >= CAUSALITY_STATE) return me_get_real(c, v, out);
     if (v->causality == CAUSALITY_PARAMETER) *out = *param_real(c, v);
     else if (v->causality == CAUSALITY_INPUT) *out = c->s.input_values[v->index];
-    else if (outputs(c)) *out = c->out[c->out_index[v - AIRSUSP_VARIABLES]];
+    else if (read_outputs(c)) *out = c->out[c->out_index[v - AIRSUSP_VARIABLES]];
     else *out = NAN;
     return 1;
 }
@@ -23,7 +31,10 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
         for (i = 0; i < n; i++) value[i] = NAN;
         return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
     }
+    c->reading = 1;
+    c->read = 0;
     for (i = 0; i < n; i++) get_real(c, &AIRSUSP_VARIABLES[vr[i]], &value[i]);
+    c->reading = 0;
     return finish(c, FMI2SM_CALL_OTHER, fmi2OK);
 }
 
@@ -77,6 +88,9 @@ static void value_text(const variable *v, double x, char *buf, size_t n) {
     else snprintf(buf, n, "%s", x != 0.0 ? "True" : "False");
 }
 
+/* Whether a message shows a value's unit: not the dimensionless "1" (airsusp_violation_text's rule) */
+static int dimensioned(const char *unit) { return unit && unit[0] && strcmp(unit, "1") != 0; }
+
 /* The refusals a value meets before its own rule, as the Python slave's _set_value states them
    (the value is formatted only for a message: formatting costs more than a step). */
 static int settable(instance *c, const variable *v, double x) {
@@ -88,8 +102,9 @@ static int settable(instance *c, const variable *v, double x) {
     }
     if (v->causality == CAUSALITY_PARAMETER && c->s.initialized) {
         value_text(v, x, num, sizeof num);
-        report(c, fmi2Error, 1, "%s = %s %s refused: parameters are fixed after initialization; set them before "
-               "fmi2ExitInitializationMode (or fmi2Reset first)", v->name, num, v->unit);
+        report(c, fmi2Error, 1, "%s = %s%s%s refused: parameters are fixed after initialization; set them before "
+               "fmi2ExitInitializationMode (or fmi2Reset first)", v->name, num, dimensioned(v->unit) ? " " : "",
+               dimensioned(v->unit) ? v->unit : "");
         return 0;
     }
     return 1;
@@ -100,7 +115,9 @@ static void set_real(instance *c, const variable *v, double x) {
     if (!settable(c, v, x)) return;
     if (!isfinite(x)) {
         airsusp_repr(x, num, sizeof num);
-        report(c, fmi2Error, 1, "%s = %s %s violates the rule: a finite number", v->name, num, v->unit);
+        char text[AIRSUSP_TEXT];
+        airsusp_violation_text(text, sizeof text, v->name, num, v->unit, "a finite number");
+        report(c, fmi2Error, 1, "%s", text);
         return;
     }
     if (v->causality == CAUSALITY_PARAMETER) {

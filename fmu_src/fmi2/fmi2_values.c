@@ -235,4 +235,6 @@ static void set_defaults(instance *c) {
     memset(&c->s, 0, sizeof c->s);
     airsusp_default_params(&c->s.params);
     c->out_valid = 0;
+    c->stop_defined = 0;
+    c->stop_time = 0.0;
 }

@@ -29,6 +29,11 @@
 #define FMI2MSG_STEP_TIME                                                                                   \
     "fmi2DoStep: currentCommunicationPoint = %s s is not the instance's time %s s (they may differ by %s s " \
     "of rounding); to go back, restore a state saved at that time with fmi2SetFMUstate"
+/* fmi2DoStep past a stopTime fmi2SetupExperiment defined: the step's end, stopTime, the tolerance [s] (the FMI 2.0
+   standard: "if the environment tries to compute past stopTime the FMU has to return fmi2Error") */
+#define FMI2MSG_PAST_STOP_TIME                                                                              \
+    "fmi2DoStep: the step ends at t = %s s, after stopTime = %s s (fmi2SetupExperiment; they may differ by " \
+    "%s s of rounding)"
 /* fmi2SetupExperiment: startTime; stopTime, startTime [s] */
 #define FMI2MSG_START_TIME "fmi2SetupExperiment: startTime = %s s is not a finite number"
 #define FMI2MSG_STOP_TIME "fmi2SetupExperiment: stopTime = %s s is before startTime = %s s"
@@ -130,13 +135,26 @@ static inline void fmi2msg_repr(double v, char *buf, size_t n) {
    master accumulates over many steps (1e-9 relative to max(1, |t|)) plus a few ulps. */
 static inline double fmi2msg_time_tolerance(double t) { return 1e-9 * fmax(1.0, fabs(t)) + 4.0 * ldexp(fabs(t), -52); }
 
-/* The message of a step from another time than the instance's `now`. */
+/* The message of a step from another time than the instance's `now` (the tolerance to 3 digits: its ulps are
+   no news to a reader). */
 static inline void fmi2msg_step_time(char *out, size_t n, double t, double now) {
     char a[40], b[40], tol[40];
     fmi2msg_repr(t, a, sizeof a);
     fmi2msg_repr(now, b, sizeof b);
-    fmi2msg_repr(fmi2msg_time_tolerance(now), tol, sizeof tol);
+    snprintf(tol, sizeof tol, "%.3g", fmi2msg_time_tolerance(now));
     snprintf(out, n, FMI2MSG_STEP_TIME, a, b, tol);
+}
+
+/* Does a step ending at `end` pass the stopTime `stop` that fmi2SetupExperiment defined (`defined`), beyond
+   the rounding fmi2msg_time_tolerance allows a master's clock? Then 1 and FMI2MSG_PAST_STOP_TIME into out[n]. */
+static inline int fmi2msg_past_stop(char *out, size_t n, int defined, double stop, double end) {
+    char a[40], b[40], tol[40];
+    if (!defined || !(end > stop + fmi2msg_time_tolerance(stop))) return 0;
+    fmi2msg_repr(end, a, sizeof a);
+    fmi2msg_repr(stop, b, sizeof b);
+    snprintf(tol, sizeof tol, "%.3g", fmi2msg_time_tolerance(stop));
+    snprintf(out, n, FMI2MSG_PAST_STOP_TIME, a, b, tol);
+    return 1;
 }
 
 /* Is `guid`, as a host gave it to fmi2Instantiate (NULL too), not the FMU's `own`? Then 1 and FMI2MSG_GUID into

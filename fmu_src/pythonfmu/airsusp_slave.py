@@ -94,6 +94,7 @@ class AirsuspSlave(Fmi2Slave):
         self._tolerance: Optional[float] = None   # fmi2SetupExperiment's, when the host defines one
         self._model = None
         self._out_cache: Optional[Dict[str, float]] = None
+        self._read: Optional[Dict[str, float]] = None   # in an fmi2GetReal call: its failed outputs (_read_once)
         # road / extension (value, rate) over the next step: as set by the master, or the end of the last ramp
         self._w_set = 0.0
         self._dw_set = 0.0
@@ -162,9 +163,13 @@ class AirsuspSlave(Fmi2Slave):
 
     def get_real(self, vrs):
         getters = self._real_getters
-        if getters.keys() >= set(vrs):   # the same values as pythonfmu's get_real, without its checks
-            return [float(getters[vr]()) for vr in vrs]
-        return self._get(vrs, Real, "fmi2GetReal", float("nan"), super().get_real)
+        self._read = {} if self._out_cache is None else None   # the outputs of this call: computed once
+        try:
+            if getters.keys() >= set(vrs):   # the same values as pythonfmu's get_real, without its checks
+                return [float(getters[vr]()) for vr in vrs]
+            return self._get(vrs, Real, "fmi2GetReal", float("nan"), super().get_real)
+        finally:
+            self._read = None
 
     def get_integer(self, vrs):
         return self._get(vrs, Integer, "fmi2GetInteger", 0, super().get_integer)
@@ -198,7 +203,8 @@ class AirsuspSlave(Fmi2Slave):
                          latch=False)
             return
         if spec.causality == "parameter" and self._initialized:
-            self._report(f"{name} = {value!r} {spec.unit} refused: parameters are fixed after initialization; "
+            unit = f" {spec.unit}" if spec.unit and spec.unit != "1" else ""   # as a violation's text
+            self._report(f"{name} = {value!r}{unit} refused: parameters are fixed after initialization; "
                          f"set them before fmi2ExitInitializationMode (or fmi2Reset first)")
             return
         rule = "finite" if spec.kind == "Real" else spec.rule if spec.kind == "Integer" else None
@@ -318,7 +324,9 @@ class AirsuspSlave(Fmi2Slave):
             return False
         except physics.InputError as exc:  # stroke beyond a semi-stroke, non-finite input or step size
             self._model.set_state(saved)
-            self._report(f"at t = {_num_text(current_time + step_size)} s: {exc}")
+            # a step size the rule refuses has no end: its message is at the step's start
+            end = current_time + step_size if math.isfinite(step_size) and step_size > 0.0 else current_time
+            self._report(f"at t = {_num_text(end)} s: {exc}")
             return False
         except Exception as exc:
             self._model.set_state(saved)
@@ -370,17 +378,26 @@ class AirsuspSlave(Fmi2Slave):
                          f"(a bundle of capillaries realizes the same R laminarly)", Fmi2Status.warning)
 
     # ------------------------------------------------------------------ outputs
+    def _read_once(self, out: Dict[str, float]) -> None:
+        """Keep what this fmi2GetReal call read of outputs that failed or are not finite (reported once)."""
+        if self._read is not None:
+            self._read.update(out or {"": float("nan")})
+
     def _output(self, name: str) -> float:
         if self._out_cache is None:
+            if self._read:   # this fmi2GetReal call tried them already and reported why (one message per call)
+                return self._read.get(name, float("nan"))
             # before initialization the outputs (initial unknowns) are those of the static state
             # of the parameters set so far; invalid parameters are reported, not hidden
             model = self._model if self._initialized else self._assemble(latch=False)
             if model is None:
+                self._read_once({})
                 return float("nan")
             try:
                 out = model.outputs(self._w_set, self._dw_set)
             except Exception as exc:  # reported with status error; the NaN never goes out with fmi2OK
                 self._report(f"outputs at t = {_num_text(self._time)} s: {exc}")
+                self._read_once({})
                 return float("nan")
             if not all(map(math.isfinite, out.values())):
                 bad = [k for k, v in out.items() if not math.isfinite(v)]
@@ -389,7 +406,8 @@ class AirsuspSlave(Fmi2Slave):
                              f"{_num_text(self._w_set)} {wu}, {dn} = {_num_text(self._dw_set)} {du}: the inputs are "
                              f"beyond "
                              f"any physical range (rule: every output is finite)")
-                return out[name]  # not cached: every read of it reports again
+                self._read_once(out)
+                return out[name]  # not cached: every read call reports again
             self._out_cache = out
             if self._initialized:
                 self._report_excursions(out)

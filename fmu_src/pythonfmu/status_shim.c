@@ -74,6 +74,8 @@ typedef struct {
     double start_time;      /* from fmi2SetupExperiment */
     double time;            /* the instance's time: where the next fmi2DoStep must start */
     double last_successful; /* end of the last completed step (fmi2LastSuccessfulTime) */
+    int stop_defined;       /* fmi2SetupExperiment's stopTime: no step may end after it */
+    double stop_time;
 } Shim;
 
 /* an FMU state as the host holds it: pythonfmu's state with the machine state and the time */
@@ -430,6 +432,8 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, f
     fmi2msg_repr(stop, b, sizeof b);
     if (stopDefined && !(stop >= start)) return refuse(s, FMI2MSG_STOP_TIME, b, a);
     s->start_time = s->time = s->last_successful = start;
+    s->stop_defined = stopDefined ? 1 : 0;
+    s->stop_time = stop;
     return finish(s, FMI2SM_CALL_OTHER, inner.SetupExperiment(s->inner, tolDefined, tol, start, stopDefined, stop));
 }
 
@@ -445,6 +449,7 @@ EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
 EXPORT fmi2Status fmi2Reset(fmi2Component c) {
     BEGIN(c, Reset);
     s->start_time = s->time = s->last_successful = 0.0;
+    s->stop_defined = 0;
     return finish(s, FMI2SM_CALL_RESET, inner.Reset(s->inner));
 }
 
@@ -471,6 +476,10 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         char text[512];
         fmi2msg_step_time(text, sizeof text, t, s->time);
         return refuse(s, "%s", text);
+    }
+    {
+        char text[512];
+        if (fmi2msg_past_stop(text, sizeof text, s->stop_defined, s->stop_time, t + h)) return refuse(s, "%s", text);
     }
     fmi2Status st = finish(s, FMI2SM_CALL_DO_STEP, inner.DoStep(s->inner, t, h, noSetPrior));
     if (st <= fmi2Warning) s->time = s->last_successful = t + h;
