@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from airsusp_fmu.closed_forms import thermal as thermal_forms
 from airsusp_fmu.host.tables import read_sidecar
 from airsusp_fmu.thermal import (DriveSpec, ThermalFMUError, fmu_stiffness_points, stiffness_spectrum, warm_drive,
                                  write_study)
@@ -71,3 +72,26 @@ def test_a_drive_on_a_model_without_heat_is_refused(fmu_dir):
     with pytest.raises(ThermalFMUError, match="no thermal"):
         warm_drive(DriveSpec(duration=5.0), fmu_dir=fmu_dir, kind="python", models={"BPR": "PassiveQuarterCar"},
                    jobs=1)
+
+
+@pytest.mark.parametrize("name, output", [("BPRQuarterCar", "z"), ("FAVStrut", "F_dyn"), ("BPRQuarterCar2", "F_tyre")])
+def test_a_sweep_with_heat_is_compared_with_the_closed_form_with_heat(fmu_paths, fmu_dir, name, output):
+    # a linearized sweep with thermal = true is measured against closed_forms.thermal (z/u = K / (M s^2 + K), K the
+    # strut's with n(s) = (1 + gamma s tau) / (1 + s tau) per chamber; F_tyre/u = K_t (1 - Z_u/U)), not against the
+    # isentropic Eq. 27 / 24, which it leaves by 3e-4 to 1e-3; the deviation stays under the error estimate
+    from airsusp_fmu import sweep
+    from airsusp_fmu.export.native import native_path
+    fmu_of(fmu_paths, "native", name)
+    f = np.array([0.5 if output == "F_tyre" else 0.1, 1.0, 5.0])   # F_tyre at 0.1 Hz nearly cancels k_t u: coarse
+    r = sweep(native_path(fmu_dir, name), f, output=output, start_values={"thermal": True}, jobs=1, tol=1e-8)
+    closed = r.sign * {"z": thermal_forms.transmissibility, "F_dyn": thermal_forms.dynamic_stiffness,
+                       "F_tyre": lambda p, w: (p.k_t + 1j * w * p.c_t) * (1 - thermal_forms.wheel_transmissibility(p, w))
+                       }[output](r.params, 2 * np.pi * f)
+    assert r.params.thermal and np.array_equal(r.analytic, closed)
+    err = np.abs(r.response - closed) / np.abs(closed)
+    assert np.all(err <= r.error_estimate) and np.all(err < 1e-4), (err, r.error_estimate)
+    from airsusp_fmu.closed_forms import one_mass
+    if output != "F_tyre":   # the isentropic closed form is another model: the sweep is ten times farther from it
+        isentropic = r.sign * {"z": one_mass.transmissibility, "F_dyn": one_mass.dynamic_stiffness}[output](
+            r.params, 2 * np.pi * f)
+        assert np.max(np.abs(r.response - isentropic) / np.abs(isentropic)) > 10 * np.max(err)

@@ -15,6 +15,7 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from ..closed_forms import one_mass
+from ..closed_forms import thermal as thermal_forms
 from ..closed_forms import two_mass
 from ..host.instance import FMUError, FMUInstance
 from .phase import align_branch, phase_deviation_deg, relative_to, unwrapped_phase_deg
@@ -76,24 +77,37 @@ TWO_MASS_RESPONSES = {"z": two_mass.body_transmissibility, "z_u": two_mass.wheel
                       "F_tyre": two_mass.tyre_load_transmissibility}
 
 
+def _thermal_tyre_load(params, omega) -> np.ndarray:
+    """F_tyre / U [N/m] with wall heat transfer: K_t (1 - Z_u / U), Z_u / U of :mod:`~airsusp_fmu.closed_forms.thermal`."""
+    s = 1j * np.asarray(omega, dtype=float)
+    return (params.k_t + params.c_t * s) * (1.0 - thermal_forms.wheel_transmissibility(params, omega))
+
+
+#: the same with wall heat transfer (a linearized design with ``thermal = true``)
+THERMAL_TWO_MASS_RESPONSES = {"z": thermal_forms.body_transmissibility, "z_u": thermal_forms.wheel_transmissibility,
+                              "F_tyre": _thermal_tyre_load}
+
+
 def closed_form_of(params, assembly: str, output: str, omega, sign: float = 1.0) -> Optional[np.ndarray]:
     """Closed form of ``output`` per unit input at ``omega`` [rad/s] for a linear design, or None.
 
     Quarter-car ``z/u``: Eq. 27 (BPR, FAV) or Eq. 34 (passive) for a one-mass car; for a
     two-mass car (``m_u``, ``k_t``, ``c_t``) ``z/u``, ``z_u/u`` [1] and ``F_tyre/u`` [N/m] of
     :mod:`airsusp_fmu.closed_forms.two_mass` (its wheel hop is not in Eq. 27 / 34). Strut
-    ``F_dyn/x``: Eq. 16 (BPR) or Eq. 24 (FAV), times ``sign`` (-1 for K = -F_dyn/x).
+    ``F_dyn/x``: Eq. 16 (BPR) or Eq. 24 (FAV), times ``sign`` (-1 for K = -F_dyn/x). A design with
+    ``thermal = true`` gets those of :mod:`airsusp_fmu.closed_forms.thermal` (the wall heat's).
     """
     if params is None:
         return None
     omega = np.asarray(omega, dtype=float)
+    heat = bool(getattr(params, "thermal", False))   # the energy balance: the closed forms with wall heat
     if assembly == "quarter-car" and isinstance(params, TWO_MASS_PARAMS):
-        response = TWO_MASS_RESPONSES.get(output)
+        response = (THERMAL_TWO_MASS_RESPONSES if heat else TWO_MASS_RESPONSES).get(output)
         return None if response is None else response(params, omega)
     if assembly == "quarter-car" and output == "z":
-        return one_mass.transmissibility(params, omega)
+        return (thermal_forms if heat else one_mass).transmissibility(params, omega)
     if assembly == "strut" and output == "F_dyn" and not isinstance(params, PassiveParams):
-        return sign * one_mass.dynamic_stiffness(params, omega)
+        return sign * (thermal_forms if heat else one_mass).dynamic_stiffness(params, omega)
     return None
 
 
