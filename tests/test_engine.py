@@ -43,6 +43,19 @@ def test_the_engine_measures_what_the_python_path_measures(fmu_paths, kind, name
     assert np.all(c.converged) and np.all(c.failure == "")
 
 
+@pytest.mark.parametrize("name, output, steps", [("PassiveQuarterCar2", "F_tyre", 300), ("PassiveQuarterCar", "a", 100),
+                                                 ("BPRQuarterCar", "z", 96)])
+def test_the_engines_agree_to_the_bit_at_steps_per_period_that_are_no_power_of_two(fmu_paths, name, output, steps):
+    # the road's samples and the DFT weights come from the C library's sin and cexp in both engines (numpy's own
+    # sin and complex exp rounded 1 ulp otherwise at N = 300: the settle estimates then differed by 2e-7)
+    with FMU(fmu_of(fmu_paths, "native", name)) as fmu:
+        spec = response_spec(fmu, output)
+        settings = MeasureSettings(steps_per_period=steps)
+        py, c = [measure(fmu, "stepped", [0.3, 1.0, 3.0, 8.0, 50.0], spec, settings=settings, engine=e)
+                 for e in ("python", "c")]
+    _same_points(py, c)
+
+
 def test_a_discarded_or_failed_frequency_is_reported_as_the_python_path_reports_it(fmu_paths):
     # R = 2e9 locks the damper: at 2.67 Hz the stroke passes its end stop (fmi2Error, the FMU says why);
     # "record" keeps the other frequencies, "raise" raises the same FMUError with the FMU's log

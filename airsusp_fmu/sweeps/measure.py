@@ -43,6 +43,8 @@ multisine run) is kept as a NaN phasor with the FMU's reason in
 """
 from __future__ import annotations
 
+import cmath
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
@@ -129,6 +131,32 @@ def stepped_point(fmu: FMUInstance, frequency: float, spec: Optional[ResponseSpe
                 raise
 
 
+@functools.lru_cache(maxsize=64)
+def unit_road(N: int) -> np.ndarray:
+    """sin(2 pi j / N) at j = 0 .. N [1], the last the first (the period closes on its first sample); read-only.
+
+    Why not np.sin: the C engine computes the road with the C library's sin, and numpy's vectorized sin may
+    round otherwise in the last bit (at N = 300, not at powers of two); math.sin is the C library's, so both
+    engines get the same bits at any N.
+    """
+    out = np.array([math.sin(2 * math.pi * j / N) for j in range(N)] + [0.0])
+    out[-1] = out[0]
+    out.flags.writeable = False
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def dft_weights(N: int) -> np.ndarray:
+    """exp(-2 pi i k / N) / N at k = 1 .. N, the DFT weights of samples at the ends of the N steps; read-only.
+
+    As the C engine computes them (cexp of (-0.0, -2 pi k / N), then each part divided by N): cmath.exp takes
+    the C library's cos and sin, where numpy's complex exp may round otherwise in the last bit.
+    """
+    out = np.array([cmath.exp(complex(-0.0, -2.0 * math.pi * k / N)) / N for k in range(1, N + 1)])
+    out.flags.writeable = False
+    return out
+
+
 def _in_order(x: np.ndarray, E: np.ndarray) -> complex:
     """sum_k x[k] E[k], added in order of k as the C engine adds it (np.dot's blocked order rounds otherwise, and
     the extrapolated settle rule amplifies a last bit into a different stopping period)."""
@@ -140,11 +168,9 @@ def _stepped(fmu, spec: ResponseSpec, f: float, start_values, N: int, settings: 
     T = 1.0 / f
     h = T / N
     theta = 2 * np.pi / N
-    j = np.arange(N + 1)
-    road = settings.amplitude * np.sin(2 * np.pi * j / N)
-    road[-1] = road[0]
+    road = settings.amplitude * unit_road(N)
     inputs = np.column_stack([road[:-1], np.diff(road) / h])
-    E = np.exp(-2j * np.pi * np.arange(1, N + 1) / N) / N        # samples at the ends of the N steps
+    E = dft_weights(N)                                          # samples at the ends of the N steps
     kernels = tuple(k[0] for k in fourier_kernels(theta))
     U = kernels[2] * _in_order(road[1:], E)
     outs = spec.stepped_outputs
