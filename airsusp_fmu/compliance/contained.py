@@ -4,7 +4,8 @@ An untrusted FMU's binary runs inside the process that loads it: a segmentation 
 ``airsusp-fmu check`` with no report, and an endless loop never returned. :func:`run_contained` runs the
 loading checks one after another in a child process, which sends each result back as it finishes. A child
 that dies fails the check it was in, naming the signal or the exit code; one that takes longer than
-``timeout`` in a check is killed and fails it; the checks after it run in a new child.
+``timeout`` in a check is killed and fails it; the checks after it run in a new child. A child's own start
+(the interpreter, the imports, reading the job) is not counted in ``timeout``: it says when it is ready.
 
 The child is this module run by this interpreter (``python -m airsusp_fmu.compliance.contained FD``), not a
 ``multiprocessing`` process: spawning one would run the caller's main script again in the child (a script that
@@ -25,11 +26,18 @@ from typing import Any, Callable, Dict, List, Sequence, Tuple
 
 from .results import CheckResult, guarded
 
-__all__ = ["run_contained", "CHECK_TIMEOUT"]
+__all__ = ["run_contained", "CHECK_TIMEOUT", "STARTUP_TIMEOUT"]
 
 #: longest a loading check may take [s] before it is failed as a hang: generous for a slow FMU of another tool
 #: (the slowest of ours, many-instances of the pythonfmu BPRQuarterCar2, took 0.9 s on a loaded 2-core machine)
 CHECK_TIMEOUT = 600.0
+
+#: longest a child may take to start and read its job [s] (an interpreter and this package's imports): not counted
+#: in a check's ``timeout``, so that a loaded machine's slow start is not taken for a hanging FMU
+STARTUP_TIMEOUT = 300.0
+
+#: what a child sends once it has read its job, before its first check
+_READY = ("", "ready")
 
 #: (name, check function): the function takes the argument every check of a run takes (an FMUInfo, ...)
 Check = Tuple[str, Callable[[Any], CheckResult]]
@@ -69,6 +77,8 @@ def _one_child(info: Any, checks: Sequence[Check], timeout: float, done: Dict[st
     it died or hung in as failed."""
     proc, results = _start(info, checks)
     try:
+        if not _started(proc, results, checks[0][0], done):
+            return
         for name, _ in checks:
             if not results.poll(timeout):
                 proc.kill()
@@ -94,12 +104,30 @@ def _one_child(info: Any, checks: Sequence[Check], timeout: float, done: Dict[st
             proc.wait()
 
 
+def _started(proc: subprocess.Popen, results: Connection, first: str, done: Dict[str, CheckResult]) -> bool:
+    """Whether the child read its job within :data:`STARTUP_TIMEOUT`; if not, the check it would have run first
+    fails, saying why."""
+    if not results.poll(STARTUP_TIMEOUT):
+        proc.kill()
+        done[first] = CheckResult(first, "fail", f"the process to run this check did not start within "
+                                                 f"{STARTUP_TIMEOUT:g} s (it was killed)")
+        return False
+    try:
+        results.recv()
+    except EOFError:                  # it died reading the job (the checks' argument could not be unpickled)
+        done[first] = CheckResult(first, "fail", f"the process to run this check ended before it started "
+                                                 f"({_death(proc.wait())})")
+        return False
+    return True
+
+
 def run_contained(info: Any, checks: Sequence[Check], timeout: float = CHECK_TIMEOUT) -> List[CheckResult]:
     """The results of ``checks`` (``(name, check function)``, each function picklable: a module's own) on
     ``info`` (their argument, picklable: an :class:`~airsusp_fmu.compliance.description.FMUInfo`, ...), in their
     order, run in child processes (see :mod:`airsusp_fmu.compliance.contained`).
 
-    ``timeout`` [s]: the longest one check may take before it is failed as a hang.
+    ``timeout`` [s]: the longest one check may take before it is failed as a hang (a child's start, within
+    :data:`STARTUP_TIMEOUT`, not counted).
     """
     done: Dict[str, CheckResult] = {}
     while len(done) < len(checks):
@@ -113,6 +141,7 @@ def _serve(fd: int) -> None:
     job = sys.stdin.buffer
     sys.path[:] = pickle.load(job)    # the caller's: its check functions import as they did there
     info, checks = pickle.load(job)
+    results.send(_READY)
     for name, f in checks:
         results.send((name, guarded(name, lambda f=f: f(info))))
     results.close()
