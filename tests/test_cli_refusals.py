@@ -223,6 +223,46 @@ def test_a_native_fmu_without_its_binary_is_one_line_exit_2(capsys, tmp_path, fm
     assert not out.exists()
 
 
+def _native_with_library(fmu_paths, tmp_path, library: bytes):
+    """The native BPRQuarterCar with ``library`` as its linux64 shared library."""
+    import zipfile
+    from fmu_kinds import fmu_of
+    path = tmp_path / "badlib.fmu"
+    with zipfile.ZipFile(fmu_of(fmu_paths, "native", "BPRQuarterCar")) as zin, \
+            zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            zout.writestr(item, library if item.filename == "binaries/linux64/BPRQuarterCar.so" else data)
+    return path
+
+
+def _foreign_library() -> bytes:
+    """A shared library of this platform that is no FMU's: numpy's compiled core."""
+    from pathlib import Path
+    import numpy.core._multiarray_umath as core
+    return Path(core.__file__).read_bytes()
+
+
+@pytest.mark.parametrize("library", ["garbage", "foreign"])
+@pytest.mark.parametrize("engine", [[], ["--engine", "python"]])
+@pytest.mark.parametrize("command", [["simulate", "--road", "sine", "--duration", "1"], ["sweep", "--n", "2"]])
+def test_a_native_fmu_whose_library_does_not_load_is_one_line_exit_2(capsys, tmp_path, fmu_paths, command, engine,
+                                                                     library):
+    # fmpy's loader raised a bare Exception ("Failed to load shared library ...: file too short") or an
+    # AttributeError (undefined symbol fmi2CancelStep), printed as a 50-line traceback with exit 1
+    import platform
+    if platform.system() != "Linux" or platform.machine() != "x86_64":
+        pytest.skip("the FMU's linux64 library is this platform's only on x86_64 Linux")
+    data = b"\x7fELF garbage" if library == "garbage" else _foreign_library()
+    path = _native_with_library(fmu_paths, tmp_path, data)
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, command[0], path, *command[1:], *engine, "--out", out, "-q")
+    line = one_line(err)
+    assert code == 2 and line.startswith(f"airsusp-fmu {command[0]}: error: "), err
+    assert "its shared library does not load on this machine" in line and "Traceback" not in err, err
+    assert not out.exists()
+
+
 def test_the_api_refuses_a_native_fmu_without_its_binary_with_the_package_error(tmp_path, fmu_paths):
     from airsusp_fmu.host.fmu import FMU, IncompleteFMUError, UnsupportedFMUError
     path = _native_without_binary(fmu_paths, tmp_path)

@@ -30,7 +30,7 @@ import numpy as np
 
 from .fmi_log import LogCapture, fast_calls, register_logger
 from .outputs import in_order
-from .locate import UnsupportedFMUError, check_members, extract, read_description, resolve_fmu
+from .locate import UnsupportedFMUError, check_members, extract, load_library, read_description, resolve_fmu
 from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
@@ -244,8 +244,8 @@ class FMUInstance:
         from fmpy.fmi2 import FMU2Slave
         unzip = extract(self.path, self._max_unzipped_size, self.name)
         md = self.model_description
-        self._slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
-                                instanceName=f"{self.name}_{self._log.env_id}")
+        self._slave = load_library(self.path, FMU2Slave, guid=md.guid, unzipDirectory=unzip,
+                                   modelIdentifier=self.name, instanceName=f"{self.name}_{self._log.env_id}")
         self._dll = self._slave.dll
         self._callbacks = self._log.callbacks()
         resources = Path(unzip, "resources").as_uri().encode("utf-8")

@@ -19,7 +19,7 @@ import numpy as np
 from .fmi_log import fmi3_logger, register_logger
 from .instance import FMUInstance
 from .outputs import in_order
-from .locate import extract
+from .locate import extract, load_library
 from .status import FMUError
 from ..physics.errors import format_number
 
@@ -55,8 +55,8 @@ class FMU3Instance(FMUInstance):
     def _instantiate(self) -> None:
         unzip = extract(self.path, self._max_unzipped_size, self.name)
         md = self.model_description
-        self._slave = self._library(guid=md.guid, unzipDirectory=unzip, modelIdentifier=self.name,
-                                    instanceName=f"{self.name}_{self._log.env_id}")
+        self._slave = load_library(self.path, self._library, guid=md.guid, unzipDirectory=unzip,
+                                   modelIdentifier=self.name, instanceName=f"{self.name}_{self._log.env_id}")
         self._dll = _Calls(self._slave.dll)
         self._callbacks = fmi3_logger()
         resources = (str(Path(unzip, "resources")) + "/").encode("utf-8")

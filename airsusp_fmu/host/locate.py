@@ -22,6 +22,7 @@ from .members import member_problems
 from .scratch import remove_at_exit
 
 __all__ = ["FMUNotFoundError", "UnsupportedFMUError", "CorruptFMUError", "ForeignFMUError", "IncompleteFMUError",
+           "UnloadableFMUError", "load_library",
            "resolve_fmu", "check_members",
            "read_description", "extract", "file_digest", "interfaces_of", "fmi_version_of", "INTERFACES", "FMI_VERSIONS"]
 
@@ -65,6 +66,30 @@ class IncompleteFMUError(UnsupportedFMUError):
 
     def __reduce__(self):
         return type(self), (self.path, self.problems)
+
+
+class UnloadableFMUError(UnsupportedFMUError):
+    """An FMU whose shared library for this platform is there but does not load here: not a library of this
+    platform (a truncated or foreign file), or one that lacks an FMI function the standard requires."""
+
+
+def load_library(path: PathLike, loader, **kwargs):
+    """fmpy's loader of an FMU's shared library (``loader``: ``FMU2Slave``, ``FMU3Slave``, ``FMU3Model``, called
+    with ``kwargs``); a library that does not load is an :class:`UnloadableFMUError` naming the archive and why.
+
+    Why here: fmpy raises a bare Exception (the dynamic loader's message) or an AttributeError (a missing
+    symbol), which read as a crash of the driver, not as an FMU that cannot run on this machine.
+    """
+    try:
+        return loader(**kwargs)
+    except (OSError, AttributeError) as exc:
+        reason = str(exc)
+    except Exception as exc:        # fmpy's "Failed to load shared library ...": the loader's own message
+        if "shared library" not in str(exc):
+            raise
+        reason = str(exc)
+    raise UnloadableFMUError(f"{os.fspath(path)}: its shared library does not load on this machine: {reason}") \
+        from None
 
 
 class ForeignFMUError(AirsuspError, ValueError):

@@ -15,6 +15,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..host.instance import FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError
+from ..host.locate import UnloadableFMUError, UnsupportedFMUError
 from ..host.start_values import CheckedStartValues
 from ..physics import ParameterError, Violation
 from .measure import MeasureSettings, RawSweep, ResponseSpec, measure
@@ -47,7 +48,7 @@ class Unit:
 class Failure:
     """An exception of a worker as data, rebuilt in the calling process by :func:`rebuild`."""
 
-    category: str                  # "fmu", "refused", "parameter" or "bug"
+    category: str                  # "fmu", "refused", "parameter", "unloadable", "unsupported" or "bug"
     text: str
     fmu: str = ""
     function: str = ""
@@ -75,6 +76,8 @@ def failure_of(exc: BaseException) -> Failure:
                         exc.context)
     if isinstance(exc, ParameterError):
         return Failure("parameter", str(exc), violations=list(exc.violations))
+    if isinstance(exc, UnsupportedFMUError):   # an FMU this machine cannot run (its library does not load): usage
+        return Failure("unloadable" if isinstance(exc, UnloadableFMUError) else "unsupported", str(exc))
     return Failure("bug", f"{exc!r}\n{traceback.format_exc()}")
 
 
@@ -105,6 +108,8 @@ def rebuild(f: Failure, unit: Unit) -> BaseException:
         return (FMUDiscard if f.discard else FMUError)(f.fmu, f.function, f.status, log, f.context)
     if f.category == "parameter":
         return ParameterError(f.violations, unit.name)
+    if f.category in ("unloadable", "unsupported"):
+        return (UnloadableFMUError if f.category == "unloadable" else UnsupportedFMUError)(f.text)
     freqs = ", ".join(f"{x:.6g}" for x in unit.frequencies[:6])
     return RuntimeError(f"{unit.name}: the sweep at {freqs} Hz failed in a worker:\n{f.text}")
 
