@@ -256,6 +256,24 @@ def test_a_named_tool_that_does_not_exist_is_a_usage_error(fmu_paths, tmp_path, 
         assert not (tmp_path / "xc").exists()
 
 
+@pytest.mark.parametrize("target", ["native", "native me", "fmi3"])
+def test_a_named_tool_that_does_not_exist_is_a_usage_error_on_every_interface(fmu_paths, fmi3_paths, tmp_path,
+                                                                                monkeypatch, capsys, target):
+    # a native FMU's co-simulation checks never run fmusim, and FMI 3.0 is no FMU for the Compliance Checker:
+    # there --fmusim and --fmucheck naming no file were silently ignored (exit 0), on Model Exchange a failed check
+    from fmu_kinds import fmu_of
+    fmu = str(fmi3_paths["BPRQuarterCar"] if target == "fmi3" else fmu_of(fmu_paths, "native", "BPRQuarterCar"))
+    extra = ["--interface", "me"] if target.endswith("me") else []
+    missing = str(tmp_path / "nonexistent")
+    for option, variable in (("--fmusim", "AIRSUSP_FMUSIM"), ("--fmucheck", "AIRSUSP_FMUCHECK")):
+        assert cli_check(["check", fmu, *extra, option, missing]) == 2
+        assert capsys.readouterr().err.strip() == f"airsusp-fmu check: error: {option} {missing!r}: no such file ({missing})"
+        monkeypatch.setenv(variable, missing)
+        assert cli_check(["check", fmu, *extra]) == 2
+        assert f"${variable} = {missing!r}: no such file" in capsys.readouterr().err
+        monkeypatch.delenv(variable)
+
+
 def test_tools_are_found_by_option_then_variable_then_path(tmp_path, monkeypatch):
     def program(folder):
         folder.mkdir()

@@ -108,6 +108,10 @@ def run_check(args: argparse.Namespace) -> int:
     from ..physics import AirsuspError
     to_file = args.json not in (None, "-")
     try:
+        from ..compliance.tools import find_tool
+        # a tool named that does not exist is a usage error before any work, whichever checks would use it
+        find_tool("fmusim", args.fmusim, "--fmusim")
+        find_tool("fmuCheck", args.fmucheck, "--fmucheck")
         fmu = _target(args)
         if to_file:
             check_output(args.json, "--json", inputs=[fmu])
