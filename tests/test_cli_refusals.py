@@ -271,3 +271,24 @@ def test_the_api_refuses_a_native_fmu_without_its_binary_with_the_package_error(
             FMU(path, interface=interface)
         assert isinstance(info.value, UnsupportedFMUError)
         assert "binaries/linux64/BPRQuarterCar.so" in str(info.value) and "linux64" in str(info.value)
+
+
+@pytest.mark.parametrize("argv, reason", [
+    (["simulate", "BPRQuarterCar", "--kind", "native", "--interface", "me", "--set", "thermal=true", "--road", "sine",
+      "--duration", "0.2"], "thermal"),
+    (["simulate", "BPRQuarterCar", "--kind", "native", "--set", "u=5", "--road", "sine", "--duration", "0.2"],
+     "stroke = -5.0 m violates the rule"),
+    (["sweep", "BPRQuarterCar", "--kind", "native", "--set", "u=5", "--n", "2"], "stroke = -5.0 m violates the rule"),
+    (["ride", "BPRQuarterCar2", "--kind", "native", "--interface", "me", "--set", "thermal=true", "--duration", "1"],
+     "thermal")])
+def test_what_the_fmu_refuses_at_initialization_is_a_usage_error_in_every_command(capsys, tmp_path, fmu_dir, argv,
+                                                                                  reason):
+    # a refusal at fmi2ExitInitializationMode whose reason names no one start value (thermal = true in Model
+    # Exchange; a road value past the stroke, reported as the stroke) was exit 1 "simulation failed" in simulate
+    # and sweep, exit 2 in ride: now exit 2 everywhere, one line with the FMU's reason
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, *argv, "--fmu-dir", fmu_dir, "--out", out, "-q")
+    line = one_line(err)
+    assert code == 2 and line.startswith(f"airsusp-fmu {argv[0]}: error: ") and reason in line, err
+    assert "refused" in line and "ExitInitializationMode" in line, line
+    assert not out.exists()

@@ -445,8 +445,10 @@ def exit_codes() -> Tuple[Tuple[type, int, str], ...]:
     """
     from ..export.build import BuildError
     from ..host.fmu import FMUError
+    from ..host.status import InitializationRefusedError
     from ..physics import AirsuspError, ParameterError
     return ((UsageError, 2, ""), (PartialRunError, 1, "simulation failed"), (ParameterError, 2, "error"),
+            (InitializationRefusedError, 2, "error"),
             (FMUError, 1, "simulation failed"), (BuildError, 1, "build failed"),
             (ValueError, 2, "error"),            # AirsuspError kinds of bad input; a plain ValueError too
             (MemoryError, 2, "error: not enough memory for this run"),

@@ -29,7 +29,7 @@ import numpy as np
 from ..physics import AirsuspError, ParameterError, Violation
 from .start_values import StartValueError
 
-__all__ = ["STATUS_LABELS", "LogMessage", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError",
+__all__ = ["STATUS_LABELS", "LogMessage", "FMUError", "FMUDiscard", "InitializationRefusedError", "RefusedStartValueError", "UnknownOutputError",
            "raise_for_status", "is_interrupt", "DeferredInterrupt"]
 
 STATUS_LABELS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal", 5: "fmi2Pending"}
@@ -102,6 +102,25 @@ class FMUError(AirsuspError, RuntimeError):
 
 class FMUDiscard(FMUError):
     """fmi2DoStep returned fmi2Discard: the step was refused; restore a saved state before stepping again."""
+
+
+class InitializationRefusedError(FMUError):
+    """fmi2ExitInitializationMode (or fmi3's) returned fmi2Error for the start values and inputs given, with a
+    reason that names no one start value (``thermal = true`` in Model Exchange; a road value past the stroke,
+    reported as the stroke it gives): a usage error, as a :class:`RefusedStartValueError` is. Its first line
+    carries the FMU's first error message, the reason."""
+
+    def __init__(self, fmu: str, function: str, status: int, log: Sequence[LogMessage], context: str = ""):
+        super().__init__(fmu, function, status, log, context)
+        reason = next((m.message for m in self.log if m.status >= 3), "")
+        if reason:
+            self.args = (f"{fmu} refused {context or 'what it was given'} at {function}: {reason}\n{self.args[0]}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+    def __reduce__(self):
+        return type(self), (self.fmu, self.function, self.status, self.log, self.context)
 
 
 class RefusedStartValueError(FMUError, StartValueError):

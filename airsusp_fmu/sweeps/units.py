@@ -15,6 +15,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..host.instance import FMUDiscard, FMUError, FMUInstance, LogMessage, RefusedStartValueError
+from ..host.status import InitializationRefusedError
 from ..host.locate import UnloadableFMUError, UnsupportedFMUError
 from ..host.start_values import CheckedStartValues
 from ..physics import ParameterError, Violation
@@ -48,7 +49,7 @@ class Unit:
 class Failure:
     """An exception of a worker as data, rebuilt in the calling process by :func:`rebuild`."""
 
-    category: str                  # "fmu", "refused", "parameter", "unloadable", "unsupported" or "bug"
+    category: str                  # "fmu", "initialization", "refused", "parameter", "unloadable", "unsupported", "bug"
     text: str
     fmu: str = ""
     function: str = ""
@@ -72,8 +73,8 @@ def failure_of(exc: BaseException) -> Failure:
         return Failure("refused", str(exc), exc.fmu, exc.function, exc.status, log=log,
                         violations=list(exc.violations))
     if isinstance(exc, FMUError):
-        return Failure("fmu", str(exc), exc.fmu, exc.function, exc.status, isinstance(exc, FMUDiscard), log,
-                        exc.context)
+        return Failure("initialization" if isinstance(exc, InitializationRefusedError) else "fmu", str(exc), exc.fmu,
+                       exc.function, exc.status, isinstance(exc, FMUDiscard), log, exc.context)
     if isinstance(exc, ParameterError):
         return Failure("parameter", str(exc), violations=list(exc.violations))
     if isinstance(exc, UnsupportedFMUError):   # an FMU this machine cannot run (its library does not load): usage
@@ -104,8 +105,9 @@ def rebuild(f: Failure, unit: Unit) -> BaseException:
     log = [LogMessage(*m) for m in f.log]
     if f.category == "refused":
         return RefusedStartValueError(f.violations, f.fmu, f.function, f.status, log)
-    if f.category == "fmu":
-        return (FMUDiscard if f.discard else FMUError)(f.fmu, f.function, f.status, log, f.context)
+    if f.category in ("fmu", "initialization"):
+        kind = InitializationRefusedError if f.category == "initialization" else FMUDiscard if f.discard else FMUError
+        return kind(f.fmu, f.function, f.status, log, f.context)
     if f.category == "parameter":
         return ParameterError(f.violations, unit.name)
     if f.category in ("unloadable", "unsupported"):
