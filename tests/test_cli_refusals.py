@@ -292,3 +292,16 @@ def test_what_the_fmu_refuses_at_initialization_is_a_usage_error_in_every_comman
     assert code == 2 and line.startswith(f"airsusp-fmu {argv[0]}: error: ") and reason in line, err
     assert "refused" in line and "ExitInitializationMode" in line, line
     assert not out.exists()
+
+
+def test_a_model_description_without_fmi_version_is_named_so(capsys, tmp_path):
+    # fmpy's parser failed on it with "'NoneType' object has no attribute 'startswith'", which the message quoted
+    import zipfile
+    path = tmp_path / "nofmiversion.fmu"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("modelDescription.xml", '<?xml version="1.0"?><fmiModelDescription modelName="M" guid="{1}">'
+                                           '<CoSimulation modelIdentifier="M"/><ModelVariables/><ModelStructure/>'
+                                           '</fmiModelDescription>')
+    code, _, err = run(capsys, "info", path)
+    line = one_line(err)
+    assert code == 2 and "has no fmiVersion attribute" in line and "NoneType" not in line, line

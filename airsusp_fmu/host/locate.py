@@ -242,7 +242,7 @@ def read_description(path: Path, max_unzipped_size=None, interface: Optional[str
     except KeyError:
         raise CorruptFMUError(f"{path} is not an FMU: the archive has no modelDescription.xml") from None
     except Exception as exc:  # fmpy raises plain exceptions for an unreadable XML
-        raise CorruptFMUError(f"{path} is not a readable FMU: {exc}") from None
+        raise CorruptFMUError(f"{path} is not a readable FMU: {_unreadable(path, exc)}") from None
     if md.fmiVersion not in versions:
         raise UnsupportedFMUError(f"{path}: FMI {md.fmiVersion} is not supported here (the driver opens FMI "
                                   f"{' and '.join(versions)})")
@@ -252,6 +252,21 @@ def read_description(path: Path, max_unzipped_size=None, interface: Optional[str
         raise UnsupportedFMUError(f"{path.name}: an FMI {md.fmiVersion} FMU without {INTERFACES[interface]} "
                                   f"(--interface {interface}); it declares {declared}")
     return md
+
+
+def _unreadable(path: Path, exc: Exception) -> str:
+    """Why fmpy could not read a modelDescription.xml: its own message, or, where that is an internal error of
+    its parser (a missing ``fmiVersion`` gave "'NoneType' object has no attribute 'startswith'"), the
+    attribute the root element lacks."""
+    import xml.etree.ElementTree as ET
+    try:
+        with zipfile.ZipFile(path) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+    except Exception:         # noqa: BLE001 - fmpy's message says it then
+        return str(exc)
+    if root.get("fmiVersion") is None:
+        return f"the root element <{root.tag}> of its modelDescription.xml has no fmiVersion attribute"
+    return str(exc)
 
 
 def interfaces_of(md) -> tuple:
@@ -266,11 +281,8 @@ def fmi_version_of(path: PathLike) -> str:
 
 
 _EXTRACTED: Dict[Tuple[str, int, int], str] = {}
-_LOCK = threading.Lock()
-
-
 _PASSED: Dict[Tuple[str, int, int, Tuple[str, ...]], bool] = {}
-_LOCK = threading.Lock()
+_LOCK = threading.Lock()   # both: the folders unpacked and the archives that passed, per process
 
 
 def check_members(path: PathLike, identifiers: Optional[Sequence[str]] = None) -> None:
