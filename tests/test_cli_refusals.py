@@ -305,3 +305,13 @@ def test_a_model_description_without_fmi_version_is_named_so(capsys, tmp_path):
     code, _, err = run(capsys, "info", path)
     line = one_line(err)
     assert code == 2 and "has no fmiVersion attribute" in line and "NoneType" not in line, line
+
+
+def test_a_set_file_that_is_no_text_names_the_file(capsys, tmp_path, fmu_paths):
+    # the message was the decoder's alone ("'utf-8' codec can't decode byte 0xff in position 0"), naming neither
+    values = tmp_path / "bin.txt"
+    values.write_bytes(b"\xff\xfe\x00")
+    code, _, err = run(capsys, "simulate", fmu_paths["BPRStrut"], "--road", "sine", "--duration", "0.1",
+                       "--set-file", values, "--out", tmp_path / "st.csv", "-q")
+    line = one_line(err)
+    assert code == 2 and f"set file {str(values)!r} is not UTF-8 text (byte 0xff at offset 0)" in line, line

@@ -396,9 +396,12 @@ def load_set_file(path, model_name: str, declared: Optional[Iterable[str]] = Non
     """
     p = Path(path)
     try:
-        text = p.read_text()
+        text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise SetFileError(f"set file {str(p)!r} cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise SetFileError(f"set file {str(p)!r} is not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset "
+                           f"{exc.start}): it holds NAME=VALUE lines or a JSON object") from None
     if not text.lstrip().startswith("{"):
         return _line_values(p, text)
     try:
