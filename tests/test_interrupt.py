@@ -91,12 +91,18 @@ def _default_sigint() -> None:
 
 
 @pytest.mark.fmu
-def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path):
+@pytest.mark.parametrize("signum, code_expected, word", [(signal.SIGINT, 130, "interrupted"),
+                                                         (signal.SIGTERM, 143, "terminated")])
+def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path, signum, code_expected, word):
+    # SIGTERM (a CI job's timeout) stops the run as Ctrl-C does, exit 128 + 15: by default it ended the process at
+    # once and left the FMU's extraction folders in the temporary folder
     cmd = [sys.executable, "-c", "import sys; from airsusp_fmu.cli.main import main; sys.exit(main())",
            "sweep", "BPRQuarterCar", "--fmu-dir", str(fmu_dir), "--set", "linearized=false", "--n", "60",
            "--jobs", "1", "--out", str(tmp_path / "sweep.csv")]
+    temp = tmp_path / "tmp"
+    temp.mkdir()
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=_default_sigint,
-                            cwd=tmp_path)
+                            cwd=tmp_path, env=dict(os.environ, TMPDIR=str(temp)))
     err: list = []
     reader = threading.Thread(target=_read_into, args=(proc.stderr, err), daemon=True)
     reader.start()
@@ -107,7 +113,7 @@ def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path):
             assert proc.poll() is None, "".join(err)
             assert time.monotonic() < deadline, "the sweep showed no progress in 180 s: " + "".join(err)[-2000:]
             time.sleep(0.05)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signum)
         code = proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
@@ -116,10 +122,11 @@ def test_ctrl_c_on_an_in_process_pythonfmu_sweep_exits_130(fmu_dir, tmp_path):
     reader.join(timeout=10)
     proc.stderr.close()
     text = "".join(err)
-    assert code == 130, text[-2000:]
-    assert "interrupted" in text.splitlines()[-1]
+    assert code == code_expected, text[-2000:]
+    assert word in text.splitlines()[-1]
     assert "fmi2Fatal" not in text and "KeyboardInterrupt" not in text
     assert not (tmp_path / "sweep.csv").exists()          # no half-written result
+    assert not list(temp.iterdir()), list(temp.iterdir())  # the FMU's extraction folder removed
 
 
 def _own_session() -> None:

@@ -14,7 +14,8 @@ Exit codes:
 - 1 a failure while running: the FMU refused a step (its log on stderr; a
   ``simulate`` that failed part way writes the rows up to the failure, marked
   partial), a build that failed, a result file that could not be written;
-- 130 interrupted (Ctrl-C); no result file is left half written.
+- 130 interrupted (Ctrl-C); no result file is left half written;
+- 143 terminated (SIGTERM: a job's timeout, ``kill``), stopped as Ctrl-C stops a run.
 """
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ from typing import Iterator, List, Optional, Sequence, Tuple
 PROG = "airsusp-fmu"
 
 EXIT_EPILOG = ("Exit codes: 0 success; 2 usage error (one line on stderr, nothing run or written); "
-               "1 failure while running (the FMU's log on stderr); 130 interrupted.")
+               "1 failure while running (the FMU's log on stderr); 130 interrupted; 143 terminated (SIGTERM).")
 
 
 class UsageError(Exception):

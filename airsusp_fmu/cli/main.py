@@ -18,7 +18,7 @@ Every numerical option, start value and output path is checked before any
 work is done; results are written atomically (a temporary file replaces the
 target when complete), never over an FMU or one of the run's inputs. The exit
 codes come from one table (:func:`airsusp_fmu.cli.common.exit_codes`): 0
-success, 2 usage error, 1 failure while running, 130 interrupted.
+success, 2 usage error, 1 failure while running, 130 interrupted, 143 terminated (SIGTERM).
 """
 from __future__ import annotations
 
@@ -66,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the CLI; returns the exit code (0 success, 2 usage error, 1 failure while running, 130 interrupted)."""
+    """Run the CLI; returns the exit code (0 success, 2 usage error, 1 failure while running, 130 interrupted,
+    143 terminated)."""
     return run_parsed(build_parser(), argv)
 
 
