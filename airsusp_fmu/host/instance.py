@@ -35,9 +35,8 @@ from ..physics import Violation
 from ..physics.errors import format_number
 from .start_values import (CheckedStartValues, StartValueError, architecture_of, as_start_values,
                            check_start_values, params_class, start_of, violations_in_log)
-from .status import (STATUS_LABELS, DeferredInterrupt, FMUDiscard, FMUError, InitializationRefusedError, LogMessage,
-                     RefusedStartValueError,
-                     UnknownOutputError, checked_output_names, raise_for_status)
+from .status import (STATUS_LABELS, DeferredInterrupt, FMUDiscard, FMUError, LogMessage, RefusedStartValueError,
+                     UnknownOutputError, checked_output_names, raise_for_status, refused_at_initialization)
 
 __all__ = ["FMUInstance", "FMUError", "FMUDiscard", "RefusedStartValueError", "UnknownOutputError", "LogMessage",
            "STATUS_LABELS", "ASSEMBLIES"]
@@ -304,14 +303,8 @@ class FMUInstance:
             self._exit_initialization()
         except FMUError as exc:
             settable = {n: v for n, v in self.variables.items() if v.causality in ("parameter", "input")}
-            found = violations_in_log([m.message for m in exc.log], settable)
-            if found:
-                raise RefusedStartValueError(found, self.name, exc.function, exc.status, exc.log,
-                                             self.settable) from None
-            if exc.function.endswith("ExitInitializationMode") and exc.status == 3:   # fmi2Error: what was given
-                raise InitializationRefusedError(exc.fmu, exc.function, exc.status, exc.log,
-                                                 "the start values and inputs given") from None
-            raise
+            raise refused_at_initialization(exc, violations_in_log([m.message for m in exc.log], settable),
+                                            self.settable) from None
         self._initialized = True
         self._time = float(start_time)
         return values

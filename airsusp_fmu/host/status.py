@@ -29,7 +29,8 @@ import numpy as np
 from ..physics import AirsuspError, ParameterError, Violation
 from .start_values import StartValueError
 
-__all__ = ["STATUS_LABELS", "LogMessage", "FMUError", "FMUDiscard", "InitializationRefusedError", "RefusedStartValueError", "UnknownOutputError",
+__all__ = ["STATUS_LABELS", "LogMessage", "FMUError", "FMUDiscard", "InitializationRefusedError",
+           "RefusedStartValueError", "refused_at_initialization", "UnknownOutputError",
            "raise_for_status", "is_interrupt", "DeferredInterrupt"]
 
 STATUS_LABELS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal", 5: "fmi2Pending"}
@@ -121,6 +122,18 @@ class InitializationRefusedError(FMUError):
 
     def __reduce__(self):
         return type(self), (self.fmu, self.function, self.status, self.log, self.context)
+
+
+def refused_at_initialization(exc: FMUError, found: Sequence[Violation], valid: Sequence[str] = ()) -> FMUError:
+    """What a failure while start values were set or at initialization is: a :class:`RefusedStartValueError`
+    where the FMU's log names start values (``found``, read from it), an :class:`InitializationRefusedError` where
+    fmi2ExitInitializationMode returned fmi2Error for a reason that names none; else ``exc`` itself."""
+    if found:
+        return RefusedStartValueError(found, exc.fmu, exc.function, exc.status, exc.log, valid)
+    if exc.function.endswith("ExitInitializationMode") and exc.status == 3:   # fmi2Error: what it was given
+        return InitializationRefusedError(exc.fmu, exc.function, exc.status, exc.log,
+                                          "the start values and inputs given")
+    return exc
 
 
 class RefusedStartValueError(FMUError, StartValueError):
