@@ -308,3 +308,55 @@ def test_a_batch_names_what_it_takes_when_given_something_else(fmu_dir):
     for tasks, shown in (([1], "one holding int"), (None, "a NoneType"), (SweepTask(path, [1.0]), "one SweepTask")):
         with pytest.raises(TypeError, match=r"tasks: a sequence of SweepTask .*, not " + shown):
             run_sweeps(tasks)
+
+
+def test_every_bad_variant_is_named_by_index_and_label_before_any_sweep(fmu_dir, monkeypatch):
+    """A batch stopped at the first bad variant and named neither its index nor its label, and a text variant
+    was a bare TypeError: now every variant is checked first and one error lists each bad one with all its
+    problems, in both errors modes, before any unit runs."""
+    import airsusp_fmu.sweeps.batch as batch
+    from airsusp_fmu.sweeps.batch import VariantStartValueError
+    monkeypatch.setattr(batch, "_outcomes", lambda *a, **k: pytest.fail("a sweep ran before the variants were checked"))
+    path = native_path(fmu_dir, "BPRQuarterCar")
+    with pytest.raises(VariantStartValueError) as ei:
+        sweep_batch(path, [1.0], variants=[{"R": 1e7}, {"R": -2, "M": -1}, {"Q": 1}, "str"], errors="record",
+                    amplitudes=[0.01, 0.02])
+    msg = str(ei.value)
+    assert msg.startswith("start values of BPRQuarterCar: 3 of 4 variants are invalid")
+    assert "variants[1]: R = -2.0 Pa.s/kg violates the rule: R >= 0" in msg and "variants[1]: M = -1.0 kg" in msg
+    assert "variants[2]: Q = 1 violates the rule: a variable of BPRQuarterCar" in msg and "valid names: M," in msg
+    assert "variants[3] = 'str' violates the rule: a mapping of start values" in msg
+    assert "variants[0]" not in msg and msg.count("variants[1]: R") == 1         # once, not once per amplitude
+    assert list(ei.value.by_variant) == ["variants[1]", "variants[2]", "variants[3]"]
+    assert isinstance(ei.value, StartValueError) and len(ei.value.violations) == 4
+    with pytest.raises(VariantStartValueError, match=r"1 of 2 variants is invalid .*\n  - variants\[1\] \('soft'\): "
+                                                     r"R = -2.0 Pa.s/kg"):
+        sweep_batch(path, [1.0], variants=[{"R": 1e7}, {"R": -2}], labels=["stiff", "soft"])
+    with pytest.raises(VariantStartValueError, match=r"2 of 3 tasks are invalid .*\n  - tasks\[0\] \('a'\): R = "
+                                                     r"-1.0 .*\n  - tasks\[2\] = \[1\] violates"):
+        run_sweeps([SweepTask(path, [1.0], start_values={"R": -1}, label="a"), SweepTask(path, [1.0]),
+                    SweepTask(path, [1.0], start_values=[1])])
+    with pytest.raises(TypeError, match="start values must be a mapping"):     # one sweep: its own error, as before
+        sweep(path, [1.0], start_values="str")
+
+
+def test_a_client_that_is_no_dask_client_is_named_before_any_work(fmu_dir, monkeypatch):
+    """client="tcp://..." raised AttributeError 'str' object has no attribute 'scatter', and client=object()
+    without dask.distributed a bare ModuleNotFoundError: now a ParameterError naming client, with the other
+    problems, saying what a client is (and how to install dask where it is missing)."""
+    import importlib.util
+    import sys
+    from airsusp_fmu.physics import ParameterError
+    path = native_path(fmu_dir, "BPRQuarterCar")
+    with pytest.raises(ParameterError) as ei:
+        sweep(path, [1.0], client="tcp://127.0.0.1:8786", jobs=0)
+    msg = str(ei.value)
+    assert "client = 'tcp://127.0.0.1:8786' violates the rule: a dask.distributed.Client, not a scheduler's " \
+           "address: airsusp_fmu.sweeps.batch.connect(address) makes one" in msg and "jobs = 0" in msg
+    monkeypatch.delitem(sys.modules, "distributed", raising=False)       # a machine without dask.distributed
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "distributed" else real(name, *a))
+    with pytest.raises(ParameterError, match=r"client = 'an object of type object' violates the rule: a "
+                                             r"dask.distributed.Client \(dask.distributed is not installed here: "
+                                             r"pip install 'airsusp-fmu\[dask\]'\)"):
+        sweep_batch(path, [1.0], client=object())

@@ -326,6 +326,32 @@ def test_plot_legend_and_axis_say_what_is_drawn(fmus):
     assert plot_sweep(k, db=True).axes[0].get_ylabel() == "|K| [dB re 1 N/m]"
 
 
+def test_plot_options_are_checked_and_name_what_they_may_be(fmus):
+    """plot_sweep(r, x="khz") drew in rad/s without a word and plot_simulation(data, columns=["nope"]) raised
+    numpy's "no field of name nope": now one ParameterError names every bad option with the allowed values
+    (the frequency axes; the result's columns), before anything is drawn."""
+    from airsusp_fmu.sweeps.plots import plot_simulation, plot_sweep
+    r = sweep(fmus["PassiveQuarterCar"], [1.0], jobs=1)
+    with pytest.raises(ParameterError, match=r"^plot_sweep: x = 'khz' violates the rule: one of 'hz', 'rad/s'"):
+        plot_sweep(r, x="khz")
+    with pytest.raises(ParameterError) as ei:
+        plot_sweep(r, db="False", title=3, fig=object())
+    assert [v.name for v in ei.value.violations] == ["db", "title", "fig"]
+    assert plot_sweep(r, x="rad/s").axes[-1].get_xlabel() == "angular frequency [rad/s]"
+    data = fmus["PassiveQuarterCar"].simulate(Sine(0.01, 1.0), 0.05, step=0.01)
+    there = ", ".join(n for n in data.dtype.names if n != "time")
+    with pytest.raises(ParameterError, match=re.escape(f"plot_simulation: columns = 'nope' violates the rule: a "
+                                                       f"column of the result: {there}")):
+        plot_simulation(data, columns=["nope"])
+    with pytest.raises(ParameterError) as ei:
+        plot_simulation(data, columns=["z", "z", 1], units=["m"])
+    assert {str(v) for v in ei.value.violations} >= {"columns = 'z' violates the rule: each column once",
+                                                     f"columns = 1 violates the rule: a column of the result: {there}"}
+    with pytest.raises(ParameterError, match=r"columns = \[\] violates the rule: a column's name or a non-empty"):
+        plot_simulation(data, columns=[])
+    assert len(plot_simulation(data, columns="z").axes) == 1           # one name: one panel, not one per letter
+
+
 # =========================================================================== a plain script
 @pytest.mark.parametrize("how", ["script", "module", "command"])
 def test_sweep_with_its_defaults_works_without_a_main_guard(fmu_paths, tmp_path, how):

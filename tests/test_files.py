@@ -351,3 +351,41 @@ def test_a_json_file_that_is_no_sidecar_may_be_replaced(tmp_path):
     a = write_csv(_table(), tmp_path / "b.csv", units={"time": "s"})
     a.unlink()
     assert check_output(tmp_path / "b.csv.json", "--out") == tmp_path / "b.csv.json"
+
+
+def test_a_file_in_the_way_of_a_folder_is_named_with_the_target(tmp_path):
+    """write_csv (SweepResult.to_csv) under an existing file raised a raw FileExistsError naming the file
+    alone: now an OutputWriteError (also an OSError) naming the target and what is in the way, nothing
+    written."""
+    from airsusp_fmu.host.files import OutputWriteError
+    (tmp_path / "t15_out.py").write_text("print(1)\n")
+    for target in (tmp_path / "t15_out.py" / "x.csv", tmp_path / "t15_out.py" / "a" / "b" / "x.csv"):
+        with pytest.raises(OutputWriteError) as ei:
+            write_csv(_table(), target, units={"time": "s"})
+        assert str(ei.value) == (f"{str(target)!r} cannot be written: {tmp_path / 't15_out.py'} is a file, "
+                                 f"not a folder")
+        assert isinstance(ei.value, OSError) and isinstance(ei.value, OutputPathError)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t15_out.py"]
+    assert (tmp_path / "t15_out.py").read_text() == "print(1)\n"
+
+
+def test_a_folder_that_is_not_writable_is_named_not_the_temporary_file(tmp_path, monkeypatch):
+    """In a read-only folder the OSError named the temporary '.x.csv.....part' file: now the target and that its
+    folder is not writable, with the cause's errno. (The refusal is the system's: it is made here by the
+    temporary file's creation failing as it does in a read-only folder, so the test holds under root too.)"""
+    import errno
+    import tempfile
+    from airsusp_fmu.host.files import OutputWriteError
+    folder = tmp_path / "ro"
+    folder.mkdir()
+
+    def refused(dir=None, prefix="", suffix="", **kw):
+        raise PermissionError(errno.EACCES, "Permission denied", os.path.join(dir, prefix + "abc" + suffix))
+    monkeypatch.setattr(tempfile, "mkstemp", refused)
+    target = folder / "x.csv"
+    with pytest.raises(OutputWriteError) as ei:
+        write_csv(_table(), target)
+    msg = str(ei.value)
+    assert msg == f"{str(target)!r} cannot be written: the folder {folder} is not writable (Permission denied)"
+    assert ".part" not in msg and ei.value.errno == errno.EACCES
+    assert isinstance(ei.value, OSError) and list(folder.iterdir()) == []

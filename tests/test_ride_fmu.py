@@ -61,3 +61,37 @@ def test_a_ride_runs_by_path_on_any_road_at_a_step_its_weighting_can_take(fmu_pa
         assert run_ride(fmu, road, 2.5, step=RIDE_STEP / 2) != m       # a step of one's own is taken
     with pytest.raises(TypeError, match=r"simulate drives an open FMU, not str .*FMU\(path\)\.simulate"):
         simulate(str(fmu_paths["PassiveQuarterCar2"]), road, 0.1)
+
+
+def test_a_strut_is_refused_before_its_ride_runs(fmu_paths, monkeypatch):
+    """run_ride of a strut ran the whole simulation, then refused with 'a column a': now refused before any
+    run (simulate is never called), the message saying a strut has no body and which FMUs to ride."""
+    from airsusp_fmu.host.fmu import FMU
+    from airsusp_fmu.host.locate import UnsupportedFMUError
+    from airsusp_fmu.host.roads import Sine
+    from airsusp_fmu.ride.compare import run_ride
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("the strut was simulated before it was refused")
+    monkeypatch.setattr(FMU, "simulate", no_run)
+    with FMU(fmu_paths["BPRStrut"], build=False) as fmu:
+        with pytest.raises(UnsupportedFMUError) as ei:
+            run_ride(fmu, Sine(0.01, 1.5), 3.0)
+    msg = str(ei.value)
+    assert "BPRStrut is not a quarter-car: it is a strut (inputs x, dx) and has no output a or stroke" in msg
+    assert "body acceleration a [m/s2]" in msg and "BPRQuarterCar, FAVQuarterCar, PassiveQuarterCar" in msg
+
+
+def test_a_ride_on_a_csv_road_keeps_its_samples_below_the_ride_step(fmu_paths, tmp_path):
+    """A CSV sampled every 1.5 ms: the ride's 1 ms bound cut the road's step to 1 ms, which every other sample
+    missed; now the step is 0.75 ms, so the car rides the road's own samples."""
+    from airsusp_fmu.host.fmu import FMU
+    from airsusp_fmu.host.roads import CSVRoad
+    from airsusp_fmu.ride.compare import ride_history
+    t = np.arange(2001) * 0.0015
+    p = tmp_path / "r.csv"
+    p.write_text("time,u\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t.tolist(), (0.01 * np.sin(7 * t)).tolist())))
+    with FMU(fmu_paths["PassiveQuarterCar"], build=False) as fmu:
+        data, _ = ride_history(fmu, CSVRoad(p), 3.0)
+    assert data["time"][1] == pytest.approx(0.00075, rel=1e-9)
+    assert np.array_equal(data["u"][::2], CSVRoad(p).values)

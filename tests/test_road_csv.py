@@ -6,6 +6,7 @@ and the Schroeder phases have one public home (``roads.schroeder_phases``).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -226,3 +227,74 @@ def test_a_csv_road_that_is_given_no_path_says_what_it_takes():
     with pytest.raises(TypeError, match=r"CSVRoad takes the path of a CSV file \(time,u\[,du\] or time,x\[,dx\] "
                                         r"columns\), not None"):
         R.CSVRoad(None)
+
+
+# --------------------------------------------------------------------------- the default step keeps every sample
+_BUMP = "time,u\n" + "".join(f"{k},0\n" for k in range(6)) + "5.02,0.05\n5.04,0.05\n5.06,0.05\n5.08,0\n" + \
+        "".join(f"{k},0\n" for k in range(6, 11))
+
+
+def _grid(duration, step):
+    from airsusp_fmu.host.simulation import grid_steps
+    n = grid_steps(duration, step)
+    return np.arange(n + 1) * (duration / n)
+
+
+def test_the_default_step_puts_an_unevenly_sampled_bump_on_the_grid(tmp_path):
+    """The default step was the median interval (1 s): the 0.05 m bump sampled at 5.02-5.08 s fell between the
+    steps and the run saw a flat road. Now the default is the longest step holding every sample, 0.02 s."""
+    road = R.CSVRoad(_csv(tmp_path, _BUMP))
+    step = road.step_for(10.0)
+    assert step == pytest.approx(0.02, rel=1e-12) and road.default_step() == step
+    t = _grid(10.0, step)
+    assert road.u(t).max() == 0.05                     # the road through the steps holds the bump
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        road.check_grid(t)                             # nothing missed: no warning
+
+
+def test_a_sample_before_0_does_not_hide_the_one_after_it(tmp_path):
+    """Rows at -1, 0.5 and 1 s: the median interval (1 s) stepped over the 0.5 s sample. The grid starts at 0, so
+    the step is the one that holds 0.5 and 1 s from 0."""
+    road = R.CSVRoad(_csv(tmp_path, "time,u\n-1,0\n0.5,0.01\n1.0,0\n"))
+    assert road.default_step() == 0.5 and road.step_for(1.0) == 0.5
+
+
+def test_the_default_step_fits_the_duration_and_a_longest_step(tmp_path):
+    """A run shorter than the file still puts its samples on the grid (its end among them); a bound on the
+    step (a ride's 1 ms) divides the grid step evenly instead of cutting it to a step the samples miss."""
+    road = R.CSVRoad(_csv(tmp_path, "time,u\n0,0\n0.0015,0.01\n0.003,0\n1.5,0\n3,0.01\n"))
+    assert road.step_for(3.0) == pytest.approx(0.0015, rel=1e-12)
+    assert road.step_for(3.0, longest=1e-3) == pytest.approx(0.00075, rel=1e-12)   # 0.0015 / 2, not 1e-3
+    assert road.step_for(1.0) == pytest.approx(0.0005, rel=1e-12)                  # 1.0 is on the grid too
+
+
+def test_samples_no_cheap_grid_holds_warn_with_the_count_the_miss_and_step(tmp_path):
+    """Sample times without a common step (a bump at 5 + sqrt(k) / 100 s) fall back to the median interval, and
+    a run there warns: how many samples fall between the steps, the largest miss [m] and to pass step=."""
+    times = sorted([float(k) for k in range(11)] + [5 + math.sqrt(k) / 100 for k in (2, 3, 5, 7)])
+    text = "time,u\n" + "".join(f"{t!r},{0.05 if 5 < t < 5.03 else 0}\n" for t in times)
+    road = R.CSVRoad(_csv(tmp_path, text))
+    assert road.step_for(10.0) == 1.0
+    with pytest.warns(R.SkippedSamplesWarning) as record:
+        road.check_grid(_grid(10.0, 1.0))
+    msg = str(record[0].message)
+    assert "4 of its 13 samples inside the run" in msg and "default steps of 1.0 s" in msg
+    assert "misses them by up to 0.05 m" in msg and "pass step=" in msg and str(road.path) in msg
+    assert issubclass(R.SkippedSamplesWarning, UserWarning)
+
+
+def test_jittered_times_that_change_nothing_do_not_warn(tmp_path):
+    """A measured file's times jittered by 1e-9 s: no common step, so the median one, and misses of about
+    1e-11 m on a 0.02 m road, far below the tolerance (1e-4 of the range): no warning."""
+    t = np.arange(1001) * 0.01 + np.random.default_rng(0).uniform(-1e-9, 1e-9, 1001)
+    t[0] = 0.0
+    path = tmp_path / "jitter.csv"
+    np.savetxt(path, np.column_stack([t, 0.01 * np.sin(t)]), delimiter=",", header="time,u", comments="",
+               fmt="%.17g")
+    road = R.CSVRoad(path)
+    step = road.step_for(10.0)
+    assert step == pytest.approx(0.01, rel=1e-6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        road.check_grid(_grid(10.0, step))

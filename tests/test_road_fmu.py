@@ -40,3 +40,18 @@ def test_cli_bad_road_csv_is_one_line_and_exit_2(fmu_paths, tmp_path, capsys, te
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and needle in err and str(road) in err
     assert not out.exists()
+
+
+def test_an_unevenly_sampled_bump_reaches_the_fmu_at_the_default_step(fmu_paths, tmp_path):
+    """Samples every 1 s and a 0.05 m bump sampled at 5.02-5.08 s: the default step (the median interval, 1 s)
+    stepped over the bump and the car rode a flat road (max u 0). Now every sample is on the grid, without a
+    warning; a step the caller gives is taken as given."""
+    import warnings
+    p = tmp_path / "r.csv"
+    p.write_text("time,u\n" + "".join(f"{k},0\n" for k in range(6)) + "5.02,0.05\n5.04,0.05\n5.06,0.05\n5.08,0\n"
+                 + "".join(f"{k},0\n" for k in range(6, 11)))
+    with FMU(fmu_paths["PassiveQuarterCar"]) as fmu, warnings.catch_warnings():
+        warnings.simplefilter("error")
+        data = fmu.simulate(parse_road(str(p)), 10.0)
+        assert data["u"].max() == 0.05 and np.ptp(data["z"]) > 0.01
+        assert len(fmu.simulate(parse_road(str(p)), 10.0, step=1.0)) == 11    # the caller's choice: no warning

@@ -198,7 +198,8 @@ def set_options(p: argparse.ArgumentParser) -> None:
 def parallel_options(p: argparse.ArgumentParser) -> None:
     """``--jobs N`` and ``--dask ADDR``."""
     number_option(p, "--jobs", "jobs", int, metavar="N",
-                  extra="; 1: in this process; default one per CPU (this process for a native FMU)")
+                  extra="; 1: in this process; default one per CPU (this process for a native FMU); not used "
+                        "with --dask, whose workers run the batch")
     p.add_argument("--dask", default=None, metavar="ADDR",
                    help="run on an existing dask.distributed scheduler, e.g. tcp://host:8786")
 

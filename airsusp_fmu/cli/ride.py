@@ -187,6 +187,7 @@ def run_ride(args: argparse.Namespace) -> int:
     if problems:
         return _bad("ride", problems)
     from ..ride.compare import ride_history
+    from ..ride.metrics import quarter_car_problem
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..host.fmu import FMU, FMUError
     from ..physics.errors import AirsuspError, ParameterError
@@ -206,8 +207,8 @@ def run_ride(args: argparse.Namespace) -> int:
                 check_output(args.json, "--json", inputs=[p for p in (fmu.path, args.set_file) if p is not None])
             _check_history_output(args, fmu)
             values = start_values(args, fmu)            # --set-file, then --set, as simulate and sweep
-            if "a" not in fmu.outputs or "stroke" not in fmu.outputs:
-                print_error("ride", f"{fmu.name} is not a quarter-car (it has no outputs a and stroke)")
+            if quarter_car_problem(fmu) is not None:    # a strut: no body to ride on
+                print_error("ride", quarter_car_problem(fmu))
                 return 2
         except (OutputPathError, AirsuspError) as exc:
             print_error("ride", one_line(exc))

@@ -89,7 +89,7 @@ def _add_simulate(sub) -> None:
                   extra="; default: the road's own length, if it has one")
     number_option(s, "--step", "step", float, metavar="S",
                   extra="; shortened, with a warning, to divide --duration; default: resolves the road's "
-                        "highest frequency")
+                        "highest frequency (a CSV road: puts every sample on the grid, or warns of those missed)")
     set_options(s)
     s.add_argument("--outputs", default=None, metavar="A,B", help="outputs to record (default all)")
     s.add_argument("--out", type=output_path, required=True, metavar="CSV",

@@ -23,6 +23,7 @@ What a path means is one rule, :func:`output_target`, that both follow:
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import stat
@@ -58,6 +59,19 @@ class Target(NamedTuple):
 
 class OutputPathError(AirsuspError, ValueError):
     """An output path that cannot or must not be written; the message names the option and the rule."""
+
+
+class OutputWriteError(OutputPathError, OSError):
+    """A result that the system refused to write (a folder that is not writable, a file that cannot replace the
+    target): the message names the target and the reason, never the temporary file; an :class:`OSError` too,
+    with the cause's ``errno``, so a caller's ``except OSError`` still takes it."""
+
+    def __init__(self, message: str, cause: OSError):
+        super().__init__(message)
+        self.errno = cause.errno
+
+    def __str__(self) -> str:
+        return str(self.args[0])
 
 
 def output_target(path: PathLike, option: str = "") -> Target:
@@ -211,11 +225,7 @@ def _check_file_target(p: Path, folder: bool, bad) -> None:
         raise bad("it is a folder")
     if folder and p.exists() and not p.is_dir():
         raise bad("it is a file, not a folder")
-    existing = target_dir
-    while not existing.exists():
-        if existing.parent == existing:
-            break
-        existing = existing.parent
+    existing = _nearest_existing(target_dir)
     if not existing.is_dir():
         raise bad(f"{existing} is a file, not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
@@ -224,6 +234,15 @@ def _check_file_target(p: Path, folder: bool, bad) -> None:
         raise bad("the file is not writable")
     if not _writable_here(existing):
         raise bad(f"files cannot be created in {existing}")
+
+
+def _nearest_existing(folder: Path) -> Path:
+    """``folder`` when it exists, else its nearest ancestor that does (a file there is in the way of the folders
+    to be made)."""
+    existing = folder
+    while not existing.exists() and existing.parent != existing:
+        existing = existing.parent
+    return existing
 
 
 def _writable_here(folder: Path) -> bool:
@@ -259,6 +278,16 @@ def atomic_write(path: PathLike, mode: str = "w", sidecar_of: Optional[PathLike]
     written through (neither can be replaced). ``mode`` is ``"w"`` (text, UTF-8 by
     default) or ``"wb"``. No result is written over an FMU, nor over the sidecar of a
     CSV result other than ``sidecar_of`` (the CSV whose sidecar ``path`` is).
+
+    Raises
+    ------
+    OutputPathError
+        ``path`` is a folder, an FMU or another result's sidecar.
+    OutputWriteError
+        An :class:`OutputPathError` and an :class:`OSError`, naming ``path`` and the reason, before anything
+        is written: a file in the way of a folder of the path (``a.py/x.csv`` where ``a.py`` is a file), a
+        folder that is not writable (or where no file can be created), or a complete file that could not
+        replace the target (the temporary file is then removed).
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode = {mode!r}: atomic_write writes whole files, mode 'w' or 'wb'")
@@ -281,22 +310,46 @@ def atomic_write(path: PathLike, mode: str = "w", sidecar_of: Optional[PathLike]
         owner = foreign_sidecar(target.path, sidecar_of)
         if owner is not None:
             raise OutputPathError(f"{str(path)!r} cannot be written: {NOT_OVER_A_SIDECAR.format(csv=owner)}")
-        with _replacing(target.path, mode, open_kwargs) as fh:
+        existing = _nearest_existing(target.path.parent)
+        if not existing.is_dir():       # mkdir would fail with FileExistsError naming the file alone
+            raise OutputWriteError(f"{str(path)!r} cannot be written: {existing} is a file, not a folder",
+                                   NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR)))
+        with _replacing(target.path, mode, open_kwargs, str(path)) as fh:
             yield fh
 
 
+def _write_refused(shown: str, folder: Path, exc: OSError) -> OutputWriteError:
+    """The error of a temporary file (or a missing folder) the system would not create in ``folder``, naming
+    the target as given (``shown``) and the reason, not the temporary file."""
+    existing = _nearest_existing(folder)
+    if isinstance(exc, PermissionError) or exc.errno == errno.EROFS:
+        reason = f"the folder {existing} is not writable ({exc.strerror})"
+    else:
+        reason = f"files cannot be created in {existing} ({exc.strerror or exc})"
+    return OutputWriteError(f"{shown!r} cannot be written: {reason}", exc)
+
+
 @contextlib.contextmanager
-def _replacing(target: Path, mode: str, open_kwargs) -> Iterator[IO]:
-    """A temporary file beside ``target`` that replaces it when complete (removed on any error)."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part")
+def _replacing(target: Path, mode: str, open_kwargs, shown: str = "") -> Iterator[IO]:
+    """A temporary file beside ``target`` that replaces it when complete (removed on any error); ``shown``: the
+    target as the caller gave it, for an error."""
+    shown = shown or str(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part")
+    except OSError as exc:
+        raise _write_refused(shown, target.parent, exc) from exc
     try:
         with os.fdopen(fd, mode, **open_kwargs) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
         os.chmod(tmp, _new_file_mode(target))   # mkstemp makes 0600: give the mode a plain open would
-        os.replace(tmp, target)
+        try:
+            os.replace(tmp, target)
+        except OSError as exc:
+            raise OutputWriteError(f"{shown!r} cannot be written: the complete file could not replace it "
+                                   f"({exc.strerror or exc})", exc) from exc
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

@@ -233,8 +233,9 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         End time; <<duration>>, and small enough that the result fits in
         :data:`~airsusp_fmu.host.settings.MAX_RESULT_BYTES`.
     step : float [s], optional
-        Communication step (<<step>>); default ``road.default_step()`` (or 1 ms),
-        shortened to fit ``duration``.
+        Communication step (<<step>>); default ``road.step_for(duration)`` (``road.default_step()``, or 1 ms;
+        a CSV road's puts every sample on the grid where that is cheap, else the run warns with a
+        :class:`~airsusp_fmu.host.roads.SkippedSamplesWarning` when it misses one), shortened to fit ``duration``.
     start_values : mapping or parameter dataclass, optional
         Parameters by name (checked, see :meth:`FMUInstance.check_start_values`).
     outputs : sequence of str, optional
@@ -283,8 +284,9 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
                         "airsusp_fmu.FMU(path).simulate(road, duration) opens one by its path or name")
     road = as_road(road)
     names_in = list(road_inputs(fmu))
-    if step is None:
-        step = road.default_step()
+    defaulted = step is None
+    if defaulted:
+        step = road.step_for(duration)
     problems = setting_violations({"duration": duration, "step": step, "max_subdivisions": max_subdivisions},
                                   allow_none=False)
     raise_all(problems + tolerance_violations(fmu, relative_tolerance), "simulate")
@@ -292,6 +294,8 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
     n, h, t = _grid(duration, step, 3 + len(outs))
+    if defaulted:                           # a step of the caller's is the caller's choice; the default's is ours
+        road.check_grid(t)
     eng = chosen_engine(fmu, engine)
     values = fmu.check_start_values(start_values) if start_values is not None else {}
     w, dw = road_samples(road, t, names_in)    # once: a road may be costly

@@ -108,8 +108,9 @@ def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points
         FMU folder (default ``build/fmus``); missing or stale FMUs are built there
         (:func:`~airsusp_fmu.host.locate.resolve_fmu`).
     jobs : int or None
-        Worker processes, >= 1 (None: one per available CPU).
+        Worker processes, >= 1 (None: one per available CPU); not used with ``client``.
     client : dask.distributed.Client, optional
+        Run the sweeps on this cluster (as :func:`~airsusp_fmu.sweeps.batch.run_sweeps`).
     points : int
         FMU sweep points per curve, >= 2.
     figures : sequence of str, optional

@@ -35,7 +35,8 @@ from ..host.settings import as_list, read_once, setting_violations
 from ..physics.constants import G_ACC
 from ..physics.errors import AirsuspError, ParameterError, Violation
 from ..physics.rules import integer_at_least, plain_number, raise_all, violation
-from .metrics import KEYS, UNITS, RideMetrics, ShortRecordWarning, ride_metrics, short_record, static_tyre_load
+from .metrics import (KEYS, UNITS, RideMetrics, ShortRecordWarning, quarter_car_problem, ride_metrics, short_record,
+                      static_tyre_load)
 
 __all__ = ["Suspension", "SUSPENSIONS", "RoadSpec", "RideCase", "RideRun", "Comparison", "compare", "run_ride",
            "ride_history", "cases", "model_for", "design_values", "DEFAULT_FACTORS"]
@@ -215,11 +216,13 @@ def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any
     """Drive a quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
 
     ``fmu``: an open FMU, or its path or model identifier (opened and closed here). ``step`` [s]: the
-    communication step, default the road's own (``road.default_step()``) but at most :data:`RIDE_STEP`.
+    communication step, default the road's own (``road.step_for(duration)``) but at most :data:`RIDE_STEP`
+    (a longer one divided evenly, so a CSV road's samples stay on the grid).
     ``engine``: where the run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C stepping
     engine where it builds). ``relative_tolerance`` [1]: the FMU's nonlinear sub-step tolerance (as
     :func:`~airsusp_fmu.host.simulation.simulate`; default the FMU's own). Raises the driver's errors (an FMU
-    that stops the run, bad start values) as they are.
+    that stops the run, bad start values) as they are, and, before any run, an ``UnsupportedFMUError`` for an
+    FMU without a body acceleration ``a`` and a ``stroke`` (a strut: ride metrics need a quarter-car).
     """
     return ride_history(fmu, road, duration, start_values, progress, engine=engine, step=step,
                         relative_tolerance=relative_tolerance)[1]
@@ -236,15 +239,22 @@ def ride_history(fmu, road, duration: float, start_values: Optional[Mapping[str,
         with FMU(fmu) as opened:
             return ride_history(opened, road, duration, start_values, progress, outputs, engine, step,
                                 relative_tolerance)
+    from ..host.locate import UnsupportedFMUError
+    from ..host.simulation import as_road
+    if quarter_car_problem(fmu) is not None:    # a strut: the run would measure nothing
+        raise UnsupportedFMUError(quarter_car_problem(fmu))
     values = dict(start_values or {})
     # only the Real outputs the metrics need (lift-off follows from F_tyre: a total tyre load of 0)
     needed = [o for o in RIDE_OUTPUTS if o in fmu.outputs]
     needed += [o for o in outputs if o not in needed]
-    if step is None:
-        own = getattr(road, "default_step", None)
-        step = min(own(), RIDE_STEP) if callable(own) else RIDE_STEP
+    road = as_road(road)
+    defaulted = step is None
+    if defaulted:                   # the road's own step, divided evenly below RIDE_STEP (a CSV's samples stay on it)
+        step = road.step_for(duration, RIDE_STEP)
     data = fmu.simulate(road, duration, step=step, start_values=values or None, outputs=needed, progress=progress,
                         engine=engine, relative_tolerance=relative_tolerance)
+    if defaulted:
+        road.check_grid(data["time"])
     return data, ride_metrics(data, static_load=_static_load(fmu, values))
 
 

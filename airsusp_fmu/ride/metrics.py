@@ -31,7 +31,7 @@ from ..physics.errors import ParameterError, Violation
 from ..physics.rules import raise_all, violation
 
 __all__ = ["RideMetrics", "ride_metrics", "static_tyre_load", "short_record", "ShortRecordWarning", "KEYS", "UNITS",
-           "TYRE_KEYS"]
+           "TYRE_KEYS", "quarter_car_problem"]
 
 
 class ShortRecordWarning(UserWarning):
@@ -93,6 +93,20 @@ def static_tyre_load(M: float, m_u: float, g: float = G_ACC) -> float:
 #: the columns every run needs, and what for
 _NEEDED = (("time", "the sample times"), ("a", "the body acceleration, for comfort"),
            ("stroke", "the suspension stroke, for working space"))
+
+
+def quarter_car_problem(fmu) -> Optional[str]:
+    """Why an open FMU cannot be ridden, else None: it lacks an output the metrics need (:data:`_NEEDED`), as a
+    strut, which has no body, lacks ``a`` and ``stroke``. The message names the quarter-cars to drive instead."""
+    from ..catalog import FMU_NAMES
+    missing = [name for name, _ in _NEEDED[1:] if name not in fmu.outputs]
+    if not missing:
+        return None
+    what = "a strut (inputs x, dx)" if fmu.assembly == "strut" else f"no quarter-car (inputs {', '.join(fmu.inputs)})"
+    cars = [n for n in FMU_NAMES if "QuarterCar" in n]
+    return (f"{fmu.name} is not a quarter-car: it is {what} and has no output {' or '.join(missing)}; the ride "
+            f"metrics need a body acceleration a [m/s2] and a stroke [m]: drive a quarter-car FMU "
+            f"({', '.join(cars)})")
 
 
 def _column_problem(trajectory: np.ndarray, name: str, needed_for: str) -> Optional[Violation]:

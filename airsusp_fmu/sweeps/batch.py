@@ -2,7 +2,7 @@
 
 This is the only place that fans out. A batch of :class:`SweepTask` is checked
 once in the calling process (method, numerical settings, frequencies, start
-values: each problem named before any work is shipped), cut into *units* (a
+values: each problem named before any work is shipped, :mod:`~airsusp_fmu.sweeps.checks`), cut into *units* (a
 stepped sweep into interleaved frequency chunks, a multisine whole), measured
 by :func:`airsusp_fmu.sweeps.measure.measure` on one open FMU per unit, and
 assembled into :class:`~airsusp_fmu.sweeps.result.SweepResult` objects.
@@ -44,23 +44,21 @@ from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..host.engine import engine_violation, resolve_engine
+from ..host.engine import resolve_engine
 from ..host.instance import FMUInstance
 from ..host.locate import file_digest, resolve_fmu
-from ..host.simulation import road_inputs, tolerance_violations
 from .units import Outcome, Unit, collect, run_remote, run_unit
-from .processes import (DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map,
-                        worker_pool)
-from .measure import (ERRORS, METHODS, MeasureSettings, RawSweep, ResponseSpec, default_output, log_frequencies,
-                      multisine_problem, output_violations, response_spec, steps_for)
+from .checks import VariantStartValueError, check_batch, checked_start_values
+from .processes import DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map, worker_pool
+from .measure import MeasureSettings, RawSweep, ResponseSpec, log_frequencies, response_spec
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, frequency_list, read_once, setting_violations
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, read_once
 from ..host.start_values import CheckedStartValues
 
 __all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
-           "DaskMissingError", "process_map"]
+           "DaskMissingError", "process_map", "VariantStartValueError"]
 
 
 @dataclass
@@ -134,59 +132,10 @@ def _units(prepared: Sequence[_Prepared], workers: int, errors: str, engine: Opt
     return units
 
 
-def _task_problems(task: SweepTask, fmu: FMUInstance) -> List[Optional[Violation]]:
-    """Every problem of a task's settings, frequencies and output (None where there is none)."""
-    problems: List[Optional[Violation]] = list(setting_violations(
-        {"amplitude": task.amplitude, "steps_per_period": task.steps_per_period, "tol": task.tol,
-         "max_periods": task.max_periods}))
-    problems += tolerance_violations(fmu, task.relative_tolerance)
-    if task.method not in METHODS:
-        problems.append(Violation("method", task.method, "", " or ".join(repr(m) for m in METHODS)))
-    frequencies, bad = frequency_list(task.frequencies)
-    problems += bad
-    output = task.output if task.output is not None else default_output(fmu)
-    problems += output_violations(fmu, output, task.stiffness)
-    if task.method == "multisine" and not any(problems):   # its period must fit, known before any run
-        steps = task.steps_per_period or steps_for(response_spec(fmu, task.output, task.stiffness))
-        problems.append(multisine_problem(frequencies, int(steps)))
-    return problems
-
-
-def _task_key(task: SweepTask, fmu: FMUInstance) -> tuple:
-    """What :func:`_task_problems` reads of a task, as its messages would show it (the variants of a batch share
-    it: checked once; by repr and type, so that 1, 1.0 and True or 0.0 and -0.0 are checked each)."""
-    settings = (task.amplitude, task.steps_per_period, task.tol, task.max_periods, task.method, task.output,
-                task.stiffness, task.relative_tolerance)
-    return (id(fmu), id(task.frequencies)) + tuple((type(v).__name__, repr(v)) for v in settings)
-
-
-def _check_batch(tasks: Sequence[SweepTask], fmus: Sequence[FMUInstance], jobs, errors, engine=None) -> None:
-    """Check every task and the batch's own settings at once: one ParameterError lists every problem.
-
-    First each FMU must be one the driver can drive (its own error, naming what it needs).
-    """
-    for fmu in {id(f): f for f in fmus}.values():
-        road_inputs(fmu)
-    problems: List[Optional[Violation]] = list(setting_violations({"jobs": jobs}))
-    if errors not in ERRORS:
-        problems.append(Violation("errors", errors, "", " or ".join(repr(e) for e in ERRORS)))
-    problems.append(engine_violation(engine))
-    checked = set()   # the tasks (and their frequencies) live through the batch: their ids are theirs
-    for task, fmu in zip(tasks, fmus):
-        key = _task_key(task, fmu)
-        if key in checked:
-            continue
-        checked.add(key)
-        problems += [p for p in _task_problems(task, fmu) if p is not None and p not in problems]
-    names = sorted({f.name for f in fmus})
-    raise_all(problems, f"sweep of {names[0]}" if len(names) == 1 else "sweep")
-
-
-def _prepare(task: SweepTask, fmu: FMUInstance, specs: Dict[tuple, ResponseSpec]) -> _Prepared:
-    """A checked task (:func:`_check_batch`) with its start values checked and what it measures (``specs``: the
+def _prepare(task: SweepTask, fmu: FMUInstance, specs: Dict[tuple, ResponseSpec],
+             values: CheckedStartValues) -> _Prepared:
+    """A checked task (:func:`check_batch`) with its checked start values and what it measures (``specs``: the
     response specs found so far in the batch, by FMU, output and stiffness: the variants share theirs)."""
-    values = fmu.check_start_values(task.start_values) if task.start_values is not None else \
-        CheckedStartValues(model=fmu.name)
     freqs = np.asarray(task.frequencies, dtype=float).ravel()
     key = (id(fmu), task.output, task.stiffness)
     if key not in specs:
@@ -243,9 +192,11 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
     tasks : sequence of SweepTask
     jobs : int or None
         Worker processes, >= 1 (1: in this process; None: one per available CPU, or this process
-        when every task's FMU is native, whose sweeps are faster than a pool's start). Ignored with ``client``.
+        when every task's FMU is native, whose sweeps are faster than a pool's start). Not used with
+        ``client``: the cluster's workers run the batch (a value given is still checked).
     client : dask.distributed.Client, optional
-        Run on this cluster.
+        Run on this cluster (:func:`connect` makes a client from a scheduler's address; anything else, the
+        address itself included, is a ParameterError, also where dask.distributed is not installed).
     fmu_dir : path, optional
         Folder of built FMUs for tasks that name an FMU (built there if missing or stale).
     progress : bool
@@ -270,8 +221,10 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
     UnsupportedFMUError
         An FMU without a displacement and rate input pair to drive.
     ParameterError, StartValueError
-        Every problem of every task's settings and output and of ``jobs`` and ``errors`` at once
-        (then a start value out of its range), before any work.
+        Every problem of every task's settings and output and of ``jobs``, ``errors`` and ``client`` at once
+        (then a start value out of its range), before any work. Of several tasks, every task's start values
+        are checked first: one :class:`VariantStartValueError` names each bad task (``tasks[i]``, with its
+        label) and every problem it has, a value that is no start values at all (a text) included.
     FMUError
         With ``errors="raise"``: the first failing unit's error, naming the FMU and the frequency,
         with the FMU's log.
@@ -279,10 +232,15 @@ def run_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=No
         A Ctrl-C: the results finished so far are on it as ``exc.partial`` (a SweepBatch, in task
         order); :func:`iter_sweeps` streams them as they finish.
     """
-    tasks = _task_list(tasks)
+    return _run_batch(_task_list(tasks), jobs, client, fmu_dir, progress, errors, engine)
+
+
+def _run_batch(tasks: List[SweepTask], jobs, client, fmu_dir, progress, errors, engine, **naming) -> SweepBatch:
+    """:func:`run_sweeps` of a checked list of tasks; ``naming``: how a bad start value names its variant
+    (:func:`checked_start_values`)."""
     out = SweepBatch([None] * len(tasks))
     try:
-        for i, result in iter_sweeps(tasks, jobs, client, fmu_dir, progress, errors, engine):
+        for i, result in _iter_batch(tasks, jobs, client, fmu_dir, progress, errors, engine, **naming):
             out[i] = result
     except KeyboardInterrupt as exc:   # what was finished stays with the interrupt
         exc.partial = SweepBatch(r for r in out if r is not None)
@@ -321,15 +279,21 @@ def iter_sweeps(tasks: Sequence[SweepTask], jobs: Optional[int] = None, client=N
     they come, keep what it has on an interrupt (closing the stream stops what has not finished),
     and with ``errors="record"`` never loses a result to one failing FMU.
     """
-    tasks = _task_list(tasks)
+    yield from _iter_batch(_task_list(tasks), jobs, client, fmu_dir, progress, errors, engine)
+
+
+def _iter_batch(tasks: List[SweepTask], jobs, client, fmu_dir, progress, errors, engine,
+                **naming) -> Iterator[Tuple[int, SweepResult]]:
+    """:func:`iter_sweeps` of a list of tasks; ``naming`` as :func:`_run_batch`'s."""
     fmus = _open_all(tasks, fmu_dir)
-    _check_batch(tasks, fmus, jobs, errors, engine)
+    check_batch(tasks, fmus, jobs, errors, engine, client)
     if engine == "c":
         resolve_engine(engine)   # no compiler: one clear error here, before any work
     if not tasks:
         return
+    values = checked_start_values(tasks, fmus, **naming)
     specs: Dict[tuple, ResponseSpec] = {}
-    prepared = [_prepare(t, f, specs) for t, f in zip(tasks, fmus)]
+    prepared = [_prepare(t, f, specs, v) for t, f, v in zip(tasks, fmus, values)]
     workers = dask_workers(client) if client is not None else (jobs or _default_workers(prepared))
     units = _units(prepared, workers, errors, engine)
     local = {str(p.fmu.path): p.fmu for p in prepared}
@@ -456,6 +420,9 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
         Road amplitudes (default: 0.01 m).
     labels : sequence of str, optional
         One per variant.
+    jobs, client
+        As :func:`run_sweeps`: worker processes, or a dask.distributed.Client whose workers run the batch
+        (``jobs`` is then not used).
     errors : {"raise", "record"}
         As :func:`run_sweeps`: ``"record"`` keeps every variant, the failed ones marked with the FMU's reason.
     engine : {"c", "python"} or None
@@ -470,6 +437,15 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
     -------
     SweepBatch
         Variant-major: ``[v0 a0, v0 a1, ..., v1 a0, ...]``.
+
+    Raises
+    ------
+    ParameterError
+        As :func:`run_sweeps`; ``variants``, ``amplitudes`` or ``labels`` that are no list of one per variant.
+    VariantStartValueError
+        Every variant's start values are checked before any sweep runs: one error lists each bad variant by
+        its index (``variants[1]``) and label, with every problem it has (a value that is no mapping nor
+        parameter dataclass, such as a text, too); ``by_variant`` holds them. Raised in both ``errors`` modes.
     """
     freqs = log_frequencies(fmin, fmax, n) if frequencies is None else read_once(frequencies)  # checked with the tasks
     variants, amplitudes = read_once(variants), read_once(amplitudes)    # each read to check, then to run
@@ -493,6 +469,8 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
                                    output=output, steps_per_period=steps_per_period, tol=tol, label=lab,
                                    stiffness=stiffness, extrapolate=extrapolate,
                                    relative_tolerance=relative_tolerance))
-    return run_sweeps(tasks, jobs=jobs, client=client, fmu_dir=fmu_dir, progress=progress, errors=errors,
-                      engine=engine)
+    owners = [f"variants[{i}]" for i in range(len(variants)) for _ in amplitudes]
+    given = [labels[i] if labels is not None else "" for i in range(len(variants)) for _ in amplitudes]
+    return _run_batch(tasks, jobs, client, fmu_dir, progress, errors, engine, owners=owners, labels=given,
+                      what="variants")
 

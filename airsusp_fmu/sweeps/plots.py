@@ -6,17 +6,74 @@ and no global backend is changed; save them with ``fig.savefig(path)``.
 """
 from __future__ import annotations
 
-from typing import Optional, Sequence
+from collections.abc import Mapping
+from typing import Any, List, Optional, Sequence
 
 import numpy as np
 
+from ..host.settings import as_list
+from ..physics import Violation
+from ..physics.rules import plain_number, raise_all
 from .phase import align_branch, unwrapped_phase_deg
 from .result import SweepResult
 
-__all__ = ["new_figure", "plot_sweep", "plot_simulation", "save", "FMU_MARKER"]
+__all__ = ["new_figure", "plot_sweep", "plot_simulation", "save", "FMU_MARKER", "FREQUENCY_AXES"]
 
 #: marker style of FMU points drawn over closed-form curves
 FMU_MARKER = dict(linestyle="none", marker="o", markersize=5, markerfacecolor="none", markeredgewidth=1.2)
+#: the frequency axes :func:`plot_sweep` draws: ``x`` -> its label
+FREQUENCY_AXES = {"hz": "frequency [Hz]", "rad/s": "angular frequency [rad/s]"}
+
+
+def _flag_problems(**flags: Any) -> List[Violation]:
+    """The Violation of each ``name = value`` that is not a Boolean (a text "False" would be true)."""
+    return [Violation(name, value, "", "a Boolean (True or False)") for name, value in flags.items()
+            if not isinstance(plain_number(value), bool)]
+
+
+def _title_problem(title: Any) -> Optional[Violation]:
+    return None if title is None or isinstance(title, str) else Violation("title", title, "", "a text or None")
+
+
+def _sweep_plot_problems(x: Any, db: Any, phase: Any, closed_form: Any, title: Any, fig: Any) -> List[Violation]:
+    """Every problem of :func:`plot_sweep`'s options, each named with what it may be."""
+    problems = _flag_problems(db=db, phase=phase, closed_form=closed_form)
+    if not isinstance(x, str) or x not in FREQUENCY_AXES:
+        problems.append(Violation("x", x, "", "one of " + ", ".join(repr(k) for k in FREQUENCY_AXES)
+                                  + " (the frequency axis)"))
+    problems.append(_title_problem(title))
+    need = 2 if phase is True else 1
+    if fig is not None and len(getattr(fig, "axes", ())) < need:
+        shown = (f"a Figure with {len(fig.axes)} axes" if hasattr(fig, "axes")
+                 else f"an object of type {type(fig).__name__}")
+        problems.append(Violation("fig", shown, "", f"None or a matplotlib Figure with at least {need} axes "
+                                                    "(magnitude" + (", phase)" if need == 2 else ")")))
+    return [p for p in problems if p is not None]
+
+
+def _simulation_columns(data: np.ndarray, columns: Any, units: Any, title: Any) -> List[str]:
+    """The columns :func:`plot_simulation` draws (default: the input value and the first outputs); one
+    ParameterError names every problem of ``columns``, ``units`` and ``title``, with the columns there are."""
+    names = [n for n in data.dtype.names if n != "time"]
+    listed = [columns] if isinstance(columns, str) else (as_list(columns) if columns is not None else None)
+    problems: List[Optional[Violation]] = [_title_problem(title)]
+    if units is not None and not isinstance(units, Mapping):
+        problems.append(Violation("units", units, "", "a mapping of column -> unit, or None"))
+    there = ", ".join(names) if names else "none but time"
+    if columns is None:
+        if not names:
+            problems.append(Violation("data", "columns time", "", "a column to draw besides time"))
+        outs = [n for n in names[2:] if not n.startswith("P_") and n != "m_flow"]
+        listed = names[:1] + outs[:3]
+    elif not listed:
+        problems.append(Violation("columns", columns, "", f"a column's name or a non-empty list of them ({there})"))
+    else:
+        unknown = [c for c in listed if not isinstance(c, str) or c not in names]
+        again = sorted({c for c in listed if isinstance(c, str) and listed.count(c) > 1})
+        problems += [Violation("columns", c, "", f"a column of the result: {there}") for c in unknown]
+        problems += [Violation("columns", c, "", "each column once") for c in again]
+    raise_all(problems, "plot_simulation")
+    return list(listed)
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, figsize=(7.0, 5.0), sharex: bool = True):
@@ -60,10 +117,21 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
         Draw the closed-form curves.
     x : {"hz", "rad/s"}
         Frequency axis in Hz or rad/s.
+    title : str, optional
+    fig : matplotlib.figure.Figure, optional
+        Draw into this figure's axes (magnitude, then phase) instead of a new one.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    TypeError
+        ``results`` holds something other than SweepResults.
+    ParameterError
+        Every bad option at once: ``x`` not one of ``"hz"``, ``"rad/s"``; ``db``, ``phase`` or
+        ``closed_form`` not a Boolean; ``title`` not a text; ``fig`` without the axes to draw in.
     """
     if not isinstance(results, (list, tuple)):
         results = [results]
@@ -71,6 +139,7 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
     if not results or others:
         raise TypeError("plot_sweep draws a SweepResult or a non-empty list of them (sweep(...)'s result), not "
                         + (f"one holding {', '.join(others)}" if others else "an empty list"))
+    raise_all(_sweep_plot_problems(x, db, phase, closed_form, title, fig), "plot_sweep")
     if fig is None:
         fig, axes = new_figure(2 if phase else 1, 1, figsize=(7.0, 6.0 if phase else 4.2))
         axes = axes[:, 0]
@@ -106,7 +175,7 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
     if phase:
         axes[1].set_ylabel("phase [deg]")
         axes[1].grid(True, which="both", alpha=0.3)
-    axes[-1].set_xlabel("frequency [Hz]" if x == "hz" else "angular frequency [rad/s]")
+    axes[-1].set_xlabel(FREQUENCY_AXES[x])
     method = {"stepped": "stepped sine", "multisine": "one multisine run"}.get(results[0].method, results[0].method)
     am.set_title(title or f"{results[0].fmu}: {results[0].quantity} ({method})")
     return fig
@@ -120,23 +189,29 @@ def plot_simulation(data: np.ndarray, columns: Optional[Sequence[str]] = None, u
     ----------
     data : ndarray
         From :meth:`airsusp_fmu.host.fmu.FMU.simulate`.
-    columns : sequence of str, optional
-        Default: the input value and the first outputs (at most 4 panels).
+    columns : str or sequence of str, optional
+        Columns of ``data`` to draw against ``time``, one panel each, each once. Default: the input value
+        and the first outputs (at most 4 panels).
     units : dict, optional
         Column -> unit for the axis labels.
+    title : str, optional
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    TypeError
+        ``data`` is not a simulation's result.
+    ParameterError
+        Every bad option at once: a column that is not one of ``data``'s (the message lists them), one given
+        twice, no column; ``units`` not a mapping; ``title`` not a text.
     """
     if not getattr(getattr(data, "dtype", None), "names", None) or "time" not in data.dtype.names:
         raise TypeError(f"plot_simulation draws a simulation's result (a structured array, time first: "
                         f"FMU.simulate(...)), not {type(data).__name__}")
-    names = [n for n in data.dtype.names if n != "time"]
-    if columns is None:
-        value = names[0]
-        outs = [n for n in names[2:] if not n.startswith("P_") and n != "m_flow"]
-        columns = [value] + outs[:3]
+    columns = _simulation_columns(data, columns, units, title)
     fig, axes = new_figure(len(columns), 1, figsize=(7.5, 1.9 * len(columns) + 0.8))
     for ax, col in zip(axes[:, 0], columns):
         ax.plot(data["time"], data[col], linewidth=1.0)

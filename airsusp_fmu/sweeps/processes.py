@@ -12,11 +12,13 @@
   session and a notebook all work, and whose workers stop with the caller
   (a Ctrl-C, the first failure);
 - :func:`connect`, a dask.distributed client for a running scheduler
-  (:class:`DaskMissingError` where dask is not installed), and :func:`dask_workers`.
+  (:class:`DaskMissingError` where dask is not installed), :func:`client_violation` (what is no client)
+  and :func:`dask_workers`.
 """
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 import shutil
 import signal
@@ -25,13 +27,14 @@ import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
 
 from ..host.instance import FMUInstance
-from ..physics import AirsuspError
+from ..physics import AirsuspError, Violation
 
 __all__ = ["available_cpus", "cached_fmu", "materialize", "pool_context", "without_main_module", "worker_pool",
-           "process_map", "dask_workers", "connect", "DaskMissingError", "WORKER_FMUS", "WORKER_MODULES"]
+           "process_map", "dask_workers", "connect", "DaskMissingError", "client_violation", "WORKER_FMUS",
+           "WORKER_MODULES"]
 
 
 def available_cpus() -> int:
@@ -256,6 +259,28 @@ def dask_workers(client) -> int:
 
 class DaskMissingError(AirsuspError, ImportError):
     """A dask cluster was asked for (``client``, ``--dask``) where dask.distributed is not installed."""
+
+
+def client_violation(client: Any) -> Optional[Violation]:
+    """The Violation of a ``client`` that is no ``dask.distributed.Client`` (None, no cluster, passes), else None.
+
+    An address (``"tcp://host:8786"``) is no client: :func:`connect` makes one. Where dask.distributed is not
+    installed nothing is a client, and the rule says how to install it; it is not imported to tell (a Client
+    exists only where its module was imported).
+    """
+    if client is None:
+        return None
+    module = sys.modules.get("distributed")
+    if module is not None and isinstance(client, getattr(module, "Client", ())):
+        return None
+    rule = "a dask.distributed.Client"
+    if isinstance(client, (str, bytes, os.PathLike)):
+        rule += ", not a scheduler's address: airsusp_fmu.sweeps.batch.connect(address) makes one"
+    if module is None and importlib.util.find_spec("distributed") is None:
+        rule += " (dask.distributed is not installed here: pip install 'airsusp-fmu[dask]')"
+    shown = client if isinstance(client, (str, bytes)) and len(client) <= 80 else \
+        f"an object of type {type(client).__name__}"
+    return Violation("client", shown, "", rule)
 
 
 def connect(address: str):

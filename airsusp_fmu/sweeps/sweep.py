@@ -81,9 +81,11 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
     jobs : int or None
         Worker processes, <<jobs>> (None, the default: one per available CPU, or this process
         when the FMU is native, whose sweep is faster than a pool's start; 1: in this process).
-        A multisine is one run, so it runs in one process either way.
+        A multisine is one run, so it runs in one process either way. Not used with ``client`` (the
+        cluster's workers run the sweep; a value given is still checked).
     client : dask.distributed.Client, optional
-        Run the chunks on this cluster instead.
+        Run the chunks on this cluster instead (:func:`~airsusp_fmu.sweeps.batch.connect` makes a client from
+        a scheduler's address; anything else, the address itself included, is a ParameterError).
     progress : bool
         tqdm progress bars.
     stiffness : bool
@@ -122,8 +124,9 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
         An FMU whose inputs the driver cannot feed (it needs a displacement [m] and its rate [m/s]:
         a quarter-car's u, du or a strut's x, dx).
     ParameterError
-        Every problem at once: a setting out of its range (:data:`SETTINGS`), ``jobs``, an output
-        that is not a Real output of the FMU, ``stiffness`` off a strut's F_dyn.
+        Every problem at once: a setting out of its range (:data:`SETTINGS`), ``jobs``, a ``client``
+        that is no dask.distributed.Client, an output that is not a Real output of the FMU, ``stiffness``
+        off a strut's F_dyn.
     StartValueError
         A bad start value.
     FMUError

@@ -78,5 +78,21 @@ class Road:
             return min(0.01, 1.0 / (steps_per_period * self.max_frequency))
         return 1e-3
 
+    def step_for(self, duration: float, longest: Optional[float] = None) -> float:
+        """The default communication step [s] of a run from 0 to ``duration`` [s], at most ``longest`` [s].
+
+        :meth:`default_step` (bounded by ``longest``); a road with samples (a CSV road) chooses one whose grid
+        holds them.
+        """
+        step = self.default_step()
+        return step if longest is None else min(step, longest)
+
+    def check_grid(self, t) -> None:
+        """Warn when a run at the default step, on the communication times ``t`` [s], loses the road's detail.
+
+        An analytic road resolves itself at its default step: nothing to say. A road with samples (a CSV road)
+        warns for samples that fall between the steps.
+        """
+
     def describe(self) -> str:
         return type(self).__name__

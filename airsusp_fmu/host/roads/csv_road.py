@@ -2,7 +2,9 @@
 field named by line and column (:class:`RoadCSVError`)."""
 from __future__ import annotations
 
+import math
 import os
+import warnings
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -11,6 +13,7 @@ import numpy as np
 from ...physics import ParameterError, Violation
 from ...physics.errors import format_number
 from ...physics.rules import Rule, greater_than, plain_number, violation
+from ..settings import result_rows_limit
 from .base import Road, RoadSpecError
 
 
@@ -19,6 +22,21 @@ from .base import Road, RoadSpecError
 CSV_INPUTS: Dict[str, Tuple[str, str]] = {"quarter-car road": ("u", "du"), "strut extension": ("x", "dx")}
 #: problems a road CSV error lists before it says how many more there are
 _CSV_PROBLEMS_SHOWN = 10
+#: most steps a CSV road's default step takes to put every sample on the grid (or this many per sample, when
+#: the run holds more samples than a tenth of it); beyond it the default is the median sample interval
+CSV_GRID_STEPS = 100_000
+CSV_GRID_STEPS_PER_SAMPLE = 10
+#: a sample is on the grid when it is within this fraction of a step of a step point (the times' rounding)
+_ON_GRID = 1e-6
+#: a sample the run's road misses by more than this fraction of the road's range over the run is reported: a
+#: fiftieth of the 0.5 % the sweeps state; smaller misses (a measured file's jittered times) change no result
+MISS_TOLERANCE = 1e-4
+
+
+class SkippedSamplesWarning(UserWarning):
+    """A run of a :class:`CSVRoad` at its default step does not pass through every sample: some fall between
+    the steps and the road the FMU sees (straight between the step points) misses them. The message says how
+    many, by how much at most [m], and to pass ``step=``."""
 
 
 class RoadCSVError(RoadSpecError, ParameterError):
@@ -199,6 +217,16 @@ class CSVRoad(Road):
     last value there, ``du`` = 0). Before its first time the road holds its
     first value.
 
+    A run without a step of its own passes through every sample where that is
+    cheap: the default step (:meth:`step_for`) is the longest one whose grid
+    from 0 holds every sample time of the run and its end, so samples every
+    1 s and a bump sampled at 5.02, 5.04 and 5.06 s step 0.02 s. Times that no
+    grid of at most :data:`CSV_GRID_STEPS` steps holds (a logger's jittered
+    clock) step at the median interval, and a run that then misses a sample by
+    more than :data:`MISS_TOLERANCE` of the road's range warns
+    (:class:`SkippedSamplesWarning`: how many samples fall between the steps,
+    the largest miss [m], and to pass ``step=``). A step given is used as given.
+
     Raises
     ------
     RoadCSVError
@@ -218,7 +246,6 @@ class CSVRoad(Road):
         self.values = data[:, header.index(value)]
         self.rates = data[:, header.index(rate)] if rate in header else None
         self.duration = self.end_time = float(self.t[-1])
-        self._dt = float(np.median(np.diff(self.t)))
 
     def check_duration(self, duration: float) -> float:
         """Return ``duration`` [s] if it is within the CSV, at most :attr:`end_time`; else raise RoadCSVError."""
@@ -266,9 +293,84 @@ class CSVRoad(Road):
         return np.where(inside, ds / h, 0.0)
 
     def default_step(self, steps_per_period: int = 40) -> float:
-        return self._dt
+        """The default step [s] of a run to :attr:`end_time` (:meth:`step_for`)."""
+        return self.step_for(self.end_time)
+
+    def step_for(self, duration: float, longest: Optional[float] = None) -> float:
+        """The default communication step [s] of a run from 0 to ``duration`` [s], on whose grid the samples lie.
+
+        The longest step whose grid from 0 holds every sample time in [0, ``duration``] and ``duration`` itself
+        (up to a millionth of a step), so the run passes through every sample, when that grid takes at most
+        :data:`CSV_GRID_STEPS` steps (or :data:`CSV_GRID_STEPS_PER_SAMPLE` per sample of the run, when more);
+        else the median sample interval, and the run warns (:class:`SkippedSamplesWarning`,
+        :meth:`check_grid`) when it misses a sample. Either step is at most the median interval (a file
+        sampled evenly from 0 steps at its interval).
+        ``longest`` [s]: a bound on the step (a ride's 1 ms); a grid step longer than it is divided evenly, so
+        the samples stay on the grid.
+        """
+        end = float(duration) if isinstance(duration, (int, float)) and math.isfinite(duration) else 0.0
+        if end <= 0.0:
+            end = self.end_time if self.end_time > 0.0 else float(self.t[-1] - self.t[0])
+        points = np.unique(np.concatenate([[0.0], self.t[(self.t > 0.0) & (self.t < end)], [end]]))
+        # a grid whose result could not be held (16 columns) is not cheap: a run at the median step may still fit
+        most = min(max(CSV_GRID_STEPS, CSV_GRID_STEPS_PER_SAMPLE * (points.size - 1)), result_rows_limit(16))
+        step = _common_step(points, most)
+        if step is None:
+            step = float(np.median(np.diff(points)))
+            return step if longest is None else min(step, longest)
+        if longest is not None and step > longest:
+            step /= math.ceil(step / longest - 1e-9)
+        return step
+
+    def check_grid(self, t) -> None:
+        """Warn (:class:`SkippedSamplesWarning`) when the run on the communication times ``t`` [s] misses a
+        sample: one between two steps whose value differs from the road straight between them (what the FMU
+        integrates) by more than :data:`MISS_TOLERANCE` of the road's range over the run. The message says how many
+        samples fall between the steps, the largest miss [m] and its time, and to pass ``step=``."""
+        t = np.asarray(t, dtype=float)
+        inside = (self.t > t[0]) & (self.t < t[-1])
+        times, values = self.t[inside], self.values[inside]
+        if t.size < 2 or times.size == 0:
+            return
+        h = float(t[1] - t[0])
+        between = np.abs(times - t[0] - np.rint((times - t[0]) / h) * h) > _ON_GRID * h
+        at_steps = self.u(t)
+        miss = np.abs(np.interp(times, t, at_steps) - values)
+        scale = float(np.ptp(np.concatenate([at_steps, values])))
+        worst = int(np.argmax(miss))
+        if not miss[worst] > MISS_TOLERANCE * scale:
+            return
+        warnings.warn(
+            f"road CSV {str(self.path)!r}: {int(between.sum())} of its {times.size} samples inside the run (0 to "
+            f"{format_number(float(t[-1]))} s) fall between the default steps of {format_number(h)} s; the road "
+            f"the FMU sees misses them by up to {float(miss[worst]):.3g} m ({self.columns[0]} = "
+            f"{float(values[worst]):.6g} m at t = {float(times[worst]):.6g} s): pass step= (--step) to choose the "
+            f"step: one on whose multiples the samples lie takes them all, a shorter one misses less",
+            SkippedSamplesWarning, stacklevel=3)
 
     def describe(self) -> str:
         return f"road from {self.path.name} ({self.t.size} samples)"
 
 
+def _common_step(points: np.ndarray, most: int) -> Optional[float]:
+    """The longest step [s] whose grid from 0 holds every one of ``points`` [s] (sorted, from 0, distinct) to a
+    millionth of a step, in at most ``most`` steps; None when there is none.
+
+    Such a step divides the shortest interval ``d``: it is ``d / k`` for the smallest whole ``k`` that puts
+    every point on the grid, tried together for every ``k`` up to ``most`` steps (a few million products).
+    """
+    end = float(points[-1])
+    d = float(np.min(np.diff(points)))
+    k_most = int(most * d / end)
+    ratios = points[1:] / d
+    per_chunk = max(1, 2 ** 20 // ratios.size)
+    for first in range(1, k_most + 1, per_chunk):
+        k = np.arange(first, min(k_most, first + per_chunk - 1) + 1, dtype=float)[:, None]
+        x = k * ratios
+        # loosely first (d carries the rounding of two times), then each candidate on its own fitted step
+        for kk in k[np.all(np.abs(x - np.rint(x)) <= 1e-3, axis=1), 0]:
+            m = np.rint(points * kk / d)
+            step = end / m[-1]          # the step a run to ``end`` takes: end / n
+            if np.all(np.abs(points - m * step) <= _ON_GRID * step):
+                return float(step)
+    return None
