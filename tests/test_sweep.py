@@ -583,3 +583,19 @@ def test_discarded_step_restarts_the_frequency_finer(fmus, monkeypatch):
     monkeypatch.setattr(FMU, "run_steps", lambda *a, **k: coarse_fails(a[0], a[1], a[2], a[3][:50], a[4], a[5]))
     with pytest.raises(FMUDiscard):
         stepped_point(fmu, 1.0)
+
+
+@pytest.mark.parametrize("name", ["BPRStrut", "FAVQuarterCar"])
+def test_a_nonlinear_sweep_below_the_amplitude_its_gas_masses_resolve_is_refused(fmu_dir, name):
+    # the nonlinear model's states are the gas masses: at 1e-16 m their rounding gave BPRStrut |F_dyn/x| 217 %
+    # off and at 1e-20 m exactly 0, both settled and within their estimates. Refused below 1e-9 m, before any run;
+    # the linearized model (its small-amplitude limit) and the nonlinear one at 1e-9 m agree to 1e-6
+    from airsusp_fmu.export.native import native_path
+    from airsusp_fmu.physics import ParameterError
+    path = native_path(fmu_dir, name)
+    with pytest.raises(ParameterError, match=r"amplitude = 1e-16 m violates the rule: at least 1e-09 m for the "
+                                             r"nonlinear model \(linearized = false\)"):
+        sweep(path, [1.0], amplitude=1e-16, jobs=1, start_values={"linearized": False})
+    small = sweep(path, [1.0], amplitude=1e-9, jobs=1, start_values={"linearized": False})
+    linear = sweep(path, [1.0], amplitude=1e-16, jobs=1)
+    assert abs(small.response[0] / linear.response[0] - 1) < 1e-6

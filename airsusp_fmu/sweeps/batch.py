@@ -48,7 +48,7 @@ from ..host.engine import resolve_engine
 from ..host.instance import FMUInstance
 from ..host.locate import file_digest, resolve_fmu
 from .units import Outcome, Unit, collect, run_remote, run_unit
-from .checks import VariantStartValueError, check_batch, checked_start_values
+from .checks import VariantStartValueError, check_amplitudes, check_batch, checked_start_values
 from .processes import DaskMissingError, available_cpus, cached_fmu, connect, dask_workers, process_map, worker_pool
 from .measure import MeasureSettings, RawSweep, ResponseSpec, log_frequencies, response_spec
 from ..physics import Violation
@@ -292,6 +292,7 @@ def _iter_batch(tasks: List[SweepTask], jobs, client, fmu_dir, progress, errors,
     if not tasks:
         return
     values = checked_start_values(tasks, fmus, **naming)
+    check_amplitudes(tasks, fmus, values)
     specs: Dict[tuple, ResponseSpec] = {}
     prepared = [_prepare(t, f, specs, v) for t, f, v in zip(tasks, fmus, values)]
     workers = dask_workers(client) if client is not None else (jobs or _default_workers(prepared))

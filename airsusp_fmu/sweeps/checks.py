@@ -21,7 +21,13 @@ from .measure import ERRORS, METHODS, default_output, multisine_problem, output_
 from .processes import client_violation
 
 __all__ = ["check_batch", "task_problems", "task_key", "checked_start_values", "variant_problems",
-           "VariantStartValueError"]
+           "VariantStartValueError", "check_amplitudes", "NONLINEAR_AMPLITUDE_MIN"]
+
+#: the smallest sweep amplitude [m] of a nonlinear model (linearized = false). Its states are the chambers' gas
+#: masses, whose change in a sine of amplitude a is about a / (V0 / A) of themselves, so their rounding leaves
+#: about 1e-17 m / a of the response: 9e-8 at 1e-9 m, 6e-6 at 1e-11 m, and at 1e-13 m 0.13 % (FAVStrut),
+#: above the error estimate, which does not count rounding; at 1e-20 m the response came out 0, settled
+NONLINEAR_AMPLITUDE_MIN = 1e-9
 
 
 def task_problems(task, fmu: FMUInstance) -> List[Optional[Violation]]:
@@ -70,6 +76,31 @@ def check_batch(tasks: Sequence[Any], fmus: Sequence[FMUInstance], jobs, errors,
             continue
         checked.add(key)
         problems += [p for p in task_problems(task, fmu) if p is not None and p not in problems]
+    names = sorted({f.name for f in fmus})
+    raise_all(problems, f"sweep of {names[0]}" if len(names) == 1 else "sweep")
+
+
+def amplitude_violation(amplitude: float, fmu: FMUInstance, values: Any) -> Optional[Violation]:
+    """The Violation of a sweep ``amplitude`` [m] too small for the nonlinear model the start ``values`` give
+    (:data:`NONLINEAR_AMPLITUDE_MIN`), else None (a linearized model, an FMU of no architecture of this package)."""
+    if not (isinstance(amplitude, (int, float)) and amplitude < NONLINEAR_AMPLITUDE_MIN):
+        return None
+    params = fmu.params(values)
+    if params is None or getattr(params, "linearized", True):
+        return None
+    return Violation("amplitude", amplitude, "m", f"at least {NONLINEAR_AMPLITUDE_MIN:g} m for the nonlinear model "
+                     "(linearized = false), whose gas masses' rounding would leave more than 1e-7 of a smaller "
+                     "response; the linearized model (linearized = true) is its small-amplitude limit")
+
+
+def check_amplitudes(tasks: Sequence[Any], fmus: Sequence[FMUInstance], values: Sequence[Any]) -> None:
+    """Every task's amplitude against the model its checked start ``values`` give (:func:`amplitude_violation`):
+    one ParameterError lists every problem."""
+    problems: List[Optional[Violation]] = []
+    for task, fmu, v in zip(tasks, fmus, values):
+        p = amplitude_violation(task.amplitude, fmu, v)
+        if p is not None and p not in problems:
+            problems.append(p)
     names = sorted({f.name for f in fmus})
     raise_all(problems, f"sweep of {names[0]}" if len(names) == 1 else "sweep")
 
