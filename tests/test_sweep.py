@@ -420,19 +420,24 @@ def test_a_multisine_whose_period_cannot_be_held_is_refused_before_any_run(fmus,
     # blocks of M / 8 rows were allocated first (numpy: "Unable to allocate 58.2 TiB", exit 1)
     from airsusp_fmu.cli.main import main
     from airsusp_fmu.host.settings import result_rows_limit
-    with pytest.raises(ValueError, match=r"f_max / f_min = 1e\+12 violates the rule: at most about 2.1e\+06 for a "
-                                         r"multisine of 2 lines at 64 steps per period of the highest"):
+    with pytest.raises(ValueError, match=r"f_max / f_0 = 1e\+12 violates the rule: at most about 2.1e\+06 for a "
+                                         r"multisine of 2 lines at 64 steps per period of the highest \(f_0 = 1e-06 Hz"):
         sweep(fmus["BPRQuarterCar"], [1e-6, 1e6], method="multisine", jobs=1)
     # the bound: 8 blocks of at most result_rows_limit(2 n + 4) rows per period, M = 64 k_max rounded up to 8
     limit = result_rows_limit(8) * 8 // 64
     assert multisine_plan([1.0, float(limit)]).M == 64 * limit
-    with pytest.raises(ValueError, match="f_max / f_min"):
+    with pytest.raises(ValueError, match="f_max / f_0"):
         multisine_plan([1.0, float(limit + 1)])
+    # two close lines make the grid fine too: 1 Hz and 1.0000001 Hz need f_0 = 1e-7 Hz, f_max / f_0 = 1e7 (the
+    # message said "f_max / f_min = 1.0000001 violates the rule: at most about 0.21")
+    with pytest.raises(ValueError, match=r"f_max / f_0 = 10000001.0 violates the rule: at most about 2.1e\+06 .* "
+                                         r"the closest pair's spacing, 1e-07 Hz"):
+        multisine_plan([1.0, 1.0000001])
     path = str(fmus["BPRQuarterCar"].path)
     out = tmp_path / "s.csv"
     assert main(["sweep", path, "--method", "multisine", "--fmin", "1e-6", "--fmax", "1e6", "--n", "2", "--out",
                  str(out), "-q"]) == 2
-    assert "f_max / f_min = 1e+12 violates the rule" in capsys.readouterr().err and not out.exists()
+    assert "f_max / f_0 = 1e+12 violates the rule" in capsys.readouterr().err and not out.exists()
 
 
 def test_a_sweep_far_above_the_poles_has_no_relative_deviation(fmus):

@@ -303,20 +303,23 @@ def multisine_size_violation(plan: MultisinePlan, steps_per_period: int) -> Opti
 
     Each block of M / blocks steps is fitted through an (M / blocks) x n complex matrix of the lines' Fourier
     factors, beside its road and outputs: 2 n + 4 float columns, at most
-    :func:`~airsusp_fmu.host.settings.result_rows_limit` rows. The lines' span sets M: about
-    steps_per_period f_max / f_min steps per period of the resolution f_0 <= f_min.
+    :func:`~airsusp_fmu.host.settings.result_rows_limit` rows. The grid sets M: steps_per_period f_max / f_0
+    steps per period of the resolution f_0, at most the lowest line and the closest pair's spacing (a wide band
+    or two close lines).
     """
     n, rows = plan.k.size, plan.M // plan.blocks
     limit = result_rows_limit(2 * n + 4)
     if rows <= limit:
         return None
-    span = float(plan.frequency_hz[-1] / plan.frequency_hz[0])
-    widest = limit * plan.blocks / (steps_per_period * float(plan.k[0]))
-    return Violation("f_max / f_min", span, "1",
+    widest = limit * plan.blocks / steps_per_period
+    f = plan.frequency_hz
+    closest = float(np.min(np.diff(f))) if f.size > 1 else float(f[0])
+    return Violation("f_max / f_0", float(plan.k[-1]), "1",
                      f"at most about {widest:.3g} for a multisine of {n} lines at {steps_per_period} steps per period "
-                     f"of the highest: its period of {plan.M} steps makes blocks of {rows} rows of {2 * n + 4} "
-                     f"columns, above the {limit} a block may hold ({MAX_RESULT_BYTES // 1024 ** 3} GiB); the stepped "
-                     f"sine has no such limit")
+                     f"of the highest (f_0 = {plan.f0:.3g} Hz, the lines' common grid: at most the lowest line, "
+                     f"{float(f[0]):.3g} Hz, and the closest pair's spacing, {closest:.3g} Hz): its period of {plan.M} steps makes blocks of {rows} rows of "
+                     f"{2 * n + 4} columns, above the {limit} a block may hold ({MAX_RESULT_BYTES // 1024 ** 3} GiB); "
+                     f"the stepped sine has no such limit")
 
 
 def measure_multisine(fmu: FMUInstance, frequencies: Sequence[float], spec: ResponseSpec, start_values: Any = None,
