@@ -441,6 +441,19 @@ def _bad_cases():
         ("BPRQuarterCar", "not levelled", set_init(P_S0=7e5)),
         ("BPRQuarterCar", "Table 1 coefficients beyond any range", set_init(R=1e-300)),
         ("FAVQuarterCar", "Table 1 coefficients beyond any range", set_init(R=1e-300)),
+        # parameters within their own rules whose derived coefficients leave doubles: refused at initialization
+        # (before: a traceback of OverflowError beside a NaN stroke at the first step, '(?)' beside the values, or
+        # every step discarded), naming the parameters of the law in use
+        ("PassiveQuarterCar2", "passive k beyond doubles", set_init(omega_n=1e300)),
+        ("PassiveQuarterCar2", "tyre damping beyond doubles", set_init(c_t=1e300)),
+        ("PassiveQuarterCar", "passive damping beyond doubles", set_init(zeta=1e300)),
+        ("BPRQuarterCar2", "tyre damping beyond doubles", set_init(c_t=1e300)),
+        ("BPRQuarterCar", "laminar pipe of infinite R", set_init(resistance=2, linearized=False, mu=1e300)),
+        ("BPRQuarterCar", "laminar pipe of zero R", set_init(resistance=2, linearized=False, D=1e300)),
+        ("BPRQuarterCar", "near-zero laminar pipe", set_init(resistance=2, linearized=False, mu=1e-300)),
+        ("FAVQuarterCar", "near-zero laminar pipe, linearized", set_init(resistance=2, L=1e-300)),
+        ("BPRQuarterCar", "orifice beyond doubles", set_init(resistance=3, linearized=False, C=1e300)),
+        ("FAVStrut", "orifice of no flow", set_init(resistance=3, linearized=False, C=1e-300)),
         ("BPRQuarterCar", "stroke beyond the volume", set_init(h_S=0.5)),
         ("BPRQuarterCar", "P below atmospheric", set_init(P_D0=5e4)),
         ("FAVQuarterCar", "not levelled", set_init(M=400.0)),
@@ -485,6 +498,28 @@ def test_bad_inputs_give_the_same_statuses_and_messages_on_both_kinds(fmu_dir, n
         for x, y in zip(ma, mb):
             assert _same_message(x, y), (method, x, y)
     assert py[first][2], "a refused call says why"
+
+
+@pytest.mark.parametrize("name,values,named,absent", [
+    ("PassiveQuarterCar2", {"omega_n": 1e300}, ["Eq. 34 coefficients = '(k = inf, ", "omega_n = 1e+300 rad/s"], []),
+    ("PassiveQuarterCar2", {"c_t": 1e300}, ["tyre terms = '(c_t/m_u = ", "c_t = 1e+300 N.s/m"], []),
+    ("BPRQuarterCar", {"resistance": 2, "linearized": False, "mu": 1e-300},
+     ["Table 1 coefficients = '(omega_D = ", "D = ", "L = 0.1 m", "mu = 1e-300 Pa.s",
+      "(the laminar pipe's R = 8.97911358694e-289 Pa.s/kg)"], ["R = 16252195.5924"]),
+    ("BPRQuarterCar", {"resistance": 2, "linearized": False, "D": 1e300},
+     ["the laminar pipe's R = 0.0 Pa.s/kg violates the rule: finite and > 0 (as R)", "D = 1e+300 m"], ["Table 1"]),
+    ("BPRQuarterCar", {"resistance": 3, "linearized": False, "C": 1e300},
+     ["C = 1e+300 m3/(s.Pa), b = 0.5, b_lam = 0.999 (the orifice's R = "], ["R = 16252195.5924"]),
+])
+def test_derived_coefficients_are_refused_at_initialization_in_both_kinds(fmu_dir, name, values, named, absent):
+    for path in _pair(fmu_dir, name):
+        m = _raw(path)
+        assert m.start(values) == ERROR, path
+        method, _, texts = m.calls[-1]
+        assert method == "ExitInitializationMode" and len(texts) == 1, m.calls
+        assert all(n in texts[0] for n in named) and not any(n in texts[0] for n in absent), texts[0]
+        assert "Traceback" not in texts[0] and len(texts[0]) < 1000, texts[0]   # C's texts end at 1023 characters
+        m.free()
 
 
 def test_messages_name_variable_value_unit_and_rule(fmu_dir):

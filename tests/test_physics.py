@@ -14,11 +14,12 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from airsusp_fmu.closed_forms import one_mass
-from airsusp_fmu.physics import (BPRParams, FAVParams, LaminarPipe, Orifice, ParameterError, PassiveParams,
+from airsusp_fmu.physics import (BPRParams, BPRParams2, FAVParams, LaminarPipe, Orifice, ParameterError, PassiveParams,
+                                 PassiveParams2,
                                  PassiveQuarterCar, QuarterCar, StrokeLimitError, Strut, bpr_coefficients,
                                  chi_star, fav_coefficients, h_star, psi_star)
 from airsusp_fmu.physics import constants as c
-from airsusp_fmu.physics.params import TABLE1_INPUTS
+from airsusp_fmu.physics.derived import DERIVED_SETS, RESISTANCE_INPUTS
 
 from helpers import steady_response
 
@@ -361,6 +362,55 @@ def test_table1_coefficients_beyond_any_range_name_the_parameters_with_values_an
     assert "they follow from M = 500.0 kg, A_S = 0.00981 m2," in v.rule and "R = 1e-300 Pa.s/kg" in v.rule, v.rule
 
 
+LAMINAR, ORIFICE = {"resistance": 2, "linearized": False}, {"resistance": 3, "linearized": False}
+#: the parameters of the laws a laminar pipe or an orifice design does not use, as a message would name them
+NOT_LAMINAR = [f"R = {BPRParams().R:.12g} Pa.s/kg", ", C = ", ", b_lam = "]
+NOT_ORIFICE = [f"R = {BPRParams().R:.12g} Pa.s/kg", ", D = ", ", mu = "]
+
+
+@pytest.mark.parametrize("cls,values,name,value,named,absent", [
+    # each value passes its own rule; before, the design was accepted and the model overflowed in it (omega_n: the
+    # pythonfmu kind raised OverflowError, the native one stepped into a NaN stroke), or the message read '(?)'
+    (PassiveParams, {"omega_n": 1e300}, "Eq. 34 coefficients", "k = inf", ["M = 500.0 kg", "omega_n = 1e+300 rad/s"],
+     []),
+    (PassiveParams, {"zeta": 1e300}, "Eq. 34 coefficients", "(c = 8.796459430051422e+303)", ["zeta = 1e+300"], []),
+    (PassiveParams2, {"c_t": 1e300}, "tyre terms", "(c_t/m_u = 2.0000000000000002e+298)",
+     ["m_u = 50.0 kg", "c_t = 1e+300 N.s/m", "g = 9.81 m/s2"], []),
+    (BPRParams2, {"M": 1e300}, "tyre terms", "F_t0 = 9.81", ["M = 1e+300 kg", "k_t = 230000.0 N/m"], []),
+    (BPRParams, {**LAMINAR, "mu": 1e300}, "the laminar pipe's R", "inf", ["mu = 1e+300 Pa.s", "D = ", "L = 0.1 m"],
+     NOT_LAMINAR),
+    (BPRParams, {**LAMINAR, "D": 1e300}, "the laminar pipe's R", "0.0", ["D = 1e+300 m", "mu = 1.81e-05 Pa.s"],
+     NOT_LAMINAR),
+    # a near-zero pipe: its R (8.98e-289 Pa.s/kg) is finite and > 0, as R's rule asks, but omega_D = 3.9e296 rad/s
+    # is beyond every step (expm(A h) overflowed, the sub-steps fell below 5e-15 s); so is R = 1e-290 (law 1)
+    (BPRParams, {**LAMINAR, "mu": 1e-300}, "Table 1 coefficients", "omega_D = 3.901547262305048e+296",
+     ["mu = 1e-300 Pa.s", "L = 0.1 m", "(the laminar pipe's R = 8.97911358694e-289 Pa.s/kg)"], NOT_LAMINAR),
+    (FAVParams, {"resistance": 2, "L": 1e-300}, "Table 1 coefficients", "omega_A = ", ["L = 1e-300 m", "P_0 = "],
+     NOT_LAMINAR),
+    (BPRParams, {"R": 1e-290}, "Table 1 coefficients", "omega_D = 3.503243603305783e+298", ["R = 1e-290 Pa.s/kg"],
+     [", D = ", ", mu = ", ", C = ", "the laminar pipe's"]),
+    (BPRParams, {**ORIFICE, "C": 1e300}, "Table 1 coefficients", "omega_D = inf",
+     ["C = 1e+300 m3/(s.Pa)", "b = 0.5", "b_lam = 0.999", "(the orifice's R = 1.33462043666e-302 Pa.s/kg)"],
+     NOT_ORIFICE),
+])
+def test_derived_coefficients_beyond_doubles_name_the_parameters_of_the_law_used(cls, values, name, value, named,
+                                                                                 absent):
+    with pytest.raises(ParameterError) as err:
+        cls(**values)
+    (v,) = err.value.violations
+    assert v.name == name and value in str(v.value), str(v)
+    assert all(n in v.rule for n in named) and v.rule.endswith("values beyond any physical range together"), v.rule
+    assert not any(n in v.rule for n in absent), v.rule
+
+
+def test_a_parameter_the_law_does_not_use_is_not_held_to_the_derived_rules():
+    # R = 1e-300 with the orifice (or the laminar pipe) was refused for R's Table 1 coefficients, naming R
+    BPRParams(**ORIFICE, R=1e-300)
+    BPRParams(**LAMINAR, R=1e-300)
+    FAVParams(**ORIFICE, R=1e300)
+    PassiveParams2(zeta=0.0, c_t=0.0)   # no damping: c = 0 and c_t/m_u = 0, not coefficients below the rule
+
+
 @settings(max_examples=300, deadline=None)
 @given(st.dictionaries(st.sampled_from(["A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R", "h_S", "h_D",
                                         "gamma", "b", "C", "D"]),
@@ -374,8 +424,8 @@ def test_fuzzed_parameters_either_valid_or_parameter_error(values):
         # (A_S = 1 m2 breaks A_S*h_S <= V_S0, reported on h_S)
         fields = set(BPRParams().as_dict())
         for v in err.violations:   # a field, or the Table 1 coefficients, whose rule names the fields behind them
-            if v.name == "Table 1 coefficients":
-                assert all(f"{n} = " in v.rule for n in TABLE1_INPUTS["BPR"]), v.rule
+            if v.name == "Table 1 coefficients":   # the linear R's (resistance is not drawn)
+                assert all(f"{n} = " in v.rule for n in DERIVED_SETS["BPR"][2] + RESISTANCE_INPUTS[1][1]), v.rule
             else:
                 assert v.rule and v.name in fields
         return

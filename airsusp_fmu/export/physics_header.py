@@ -18,6 +18,7 @@ from ..physics import (BPRParams, BPRParams2, FAVParams, FAVParams2, PassivePara
                        QuarterCar, QuarterCar2, SprungBody, SprungBodyParams, Strut, assemblies, constants,
                        integrators, outputs, rules)
 
+from ..physics import derived
 from ..physics import params as params_module
 from .common import BuildError
 
@@ -150,7 +151,7 @@ def physics_header() -> str:
               "typedef struct {"]
     lines += [f"    {ctype} {name};" for ctype, name in params_fields()]
     lines += ["} airsusp_params;", ""]
-    lines += table1_inputs()
+    lines += derived_tables()
     lines += ["", "#endif", ""]
     return "\n".join(lines)
 
@@ -159,31 +160,72 @@ def physics_header() -> str:
 FMI_LAYER_RULES = ("tolerance",)
 
 
+def _rule_macros(macro: str, name: str) -> List[str]:
+    """``<macro>_TEXT`` and ``<macro>_HOLDS(v)``: the text of rule ``name`` and its test of a double ``v``."""
+    r = rules.RULES[name]
+    return [f"#define {macro}_TEXT {_c_text(r.text, f'rule {name!r}')}",
+            f"#define {macro}_HOLDS(v) (isfinite(v) && ({r.c_test}))"]
+
+
+def _c_text(text: str, what: str) -> str:
+    if '"' in text or "\\" in text:
+        raise BuildError(f"{what}: its text {text!r} needs escaping for a C string")
+    return f'"{text}"'
+
+
 def fmi_layer_rules() -> List[str]:
     """The C copy of each rule of :data:`FMI_LAYER_RULES`: its text and its test of a double ``v``."""
     lines = ["", "/* the rules the FMI layer checks on an FMI call's argument (physics.rules.RULES): the text a message",
              "   quotes, and the test (finite, then the rule's c_test) */"]
     for name in FMI_LAYER_RULES:
-        r = rules.RULES[name]
-        if '"' in r.text or "\\" in r.text:
-            raise BuildError(f"rule {name!r}: its text {r.text!r} needs escaping for a C string")
-        macro = f"AIRSUSP_RULE_{name.upper()}"
-        lines += [f'#define {macro}_TEXT "{r.text}"',
-                  f"#define {macro}_HOLDS(v) (isfinite(v) && ({r.c_test}))"]
+        lines += _rule_macros(f"AIRSUSP_RULE_{name.upper()}", name)
     return lines
 
 
-def table1_inputs() -> List[str]:
-    """The C copy of ``params.TABLE1_INPUTS``: each design's parameters with their units and struct fields."""
-    classes = {"BPR": params_module.BPRParams, "FAV": params_module.FAVParams}
-    lines = ["/* the parameters each design's Table 1 coefficients follow from (params.TABLE1_INPUTS): name, unit,",
-             "   field of airsusp_params (the rule's message names them with their values) */",
-             "typedef struct {", "    const char *name, *unit;", "    size_t offset;", "} airsusp_param_ref;"]
-    for design, names in params_module.TABLE1_INPUTS.items():
-        units = {f.name: f.metadata.get("unit", "") for f in dataclasses.fields(classes[design])}
-        refs = ", ".join(f'{{"{n}", "{units[n]}", offsetof(airsusp_params, {n})}}' for n in names)
-        lines += [f"#define AIRSUSP_{design}_TABLE1_INPUTS {{{refs}}}",
-                  f"#define AIRSUSP_N_{design}_TABLE1_INPUTS {len(names)}"]
+def _units() -> Dict[str, str]:
+    """Every field of the designs -> its unit (one unit per field name, as the C struct has one field)."""
+    units: Dict[str, str] = {}
+    for cls in PARAMS_CLASSES:
+        for f in dataclasses.fields(cls):
+            if units.setdefault(f.name, f.metadata.get("unit", "")) != f.metadata.get("unit", ""):
+                raise BuildError(f"field {f.name}: unit {f.metadata.get('unit')!r} in {cls.__name__}, "
+                                 f"{units[f.name]!r} before")
+    return units
+
+
+def _refs(names: Sequence[str], units: Dict[str, str]) -> str:
+    return "{" + ", ".join(f'{{"{n}", "{units[n]}", offsetof(airsusp_params, {n})}}' for n in names) + "}"
+
+
+def derived_tables() -> List[str]:
+    """The C copy of ``physics.derived``: the sets of derived coefficients and the parameters they follow from,
+    each resistance law's parameters, the terms the rule leaves alone or takes 0 of, and the rules."""
+    units = _units()
+    most = max(len(names) for _, _, names in derived.DERIVED_SETS.values())
+    lines = ["/* the derived coefficients (physics.derived): each set's name in a message, what they are, and the",
+             "   parameters they follow from (name, unit, field of airsusp_params), named with their values */",
+             "typedef struct {", "    const char *name, *unit;", "    size_t offset;", "} airsusp_param_ref;",
+             "typedef struct {", "    const char *label, *what;", "    int n;",
+             f"    airsusp_param_ref inputs[{most}];", "} airsusp_derived_set;"]
+    for key, (label, what, names) in derived.DERIVED_SETS.items():
+        lines.append(f"#define AIRSUSP_DERIVED_{key} {{{_c_text(label, key)}, {_c_text(what, key)}, {len(names)}, "
+                     f"{_refs(names, units)}}}")
+    laws = sorted(derived.RESISTANCE_INPUTS)
+    if laws != list(range(1, len(laws) + 1)):
+        raise BuildError(f"resistance laws {laws}: the C table is indexed by law - 1")
+    sets = ", ".join(f'{{{_c_text(label, "law")}, "", {len(names)}, {_refs(names, units)}}}'
+                     for label, names in (derived.RESISTANCE_INPUTS[k] for k in laws))
+    r_rule = next(f for f in dataclasses.fields(params_module.BPRParams) if f.name == "R").metadata["rule"]
+    lines += ["/* each resistance law's resistance at the static state as a message names it, and its parameters */",
+              f"#define AIRSUSP_RESISTANCE_INPUTS {{{sets}}}",
+              f"#define AIRSUSP_UNCHECKED_TERMS {_c_strings(derived.UNCHECKED_TERMS)}",
+              f"#define AIRSUSP_N_UNCHECKED_TERMS {len(derived.UNCHECKED_TERMS)}",
+              f"#define AIRSUSP_DAMPING_TERMS {_c_strings(derived.DAMPING_TERMS)}",
+              f"#define AIRSUSP_N_DAMPING_TERMS {len(derived.DAMPING_TERMS)}",
+              f"#define AIRSUSP_DERIVED_BEYOND {_c_text(derived.BEYOND, 'BEYOND')}",
+              f'#define AIRSUSP_R_UNIT "{units["R"]}"',
+              "/* the rule of every derived coefficient, and R's own (a law's resistance at the static state's) */",
+              *_rule_macros("AIRSUSP_RULE_DERIVED", derived.RULE), *_rule_macros("AIRSUSP_RULE_OF_R", r_rule)]
     return lines
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Tuple
 
 from . import constants as c
+from .floats import ieee_div, ieee_pow
 
 
 @dataclass(frozen=True)
@@ -128,6 +129,10 @@ class LinearResistance:
     def linear_R(self, P0: float, T0: float, R_g: float) -> float:
         return self.R
 
+    def static_R(self, P0: float, T0: float, R_g: float) -> float:
+        """Resistance [s Pa/kg] to a small flow about the static state: R."""
+        return self.R
+
 
 def sutherland_viscosity(mu0: float, T0: float, T: float) -> float:
     """Dynamic viscosity [Pa s] of air at ``T`` [K] from ``mu0`` [Pa s] at ``T0`` [K], Sutherland's law:
@@ -171,8 +176,13 @@ class LaminarPipe:
         return 4.0 * abs(G) / (math.pi * self.D * self.mu)
 
     def linear_R(self, P0: float, T0: float, R_g: float) -> float:
-        """Equivalent linear resistance [s Pa/kg] at the static state P0, T0."""
-        return R_g * T0 / (P0 * self._k())
+        """Equivalent linear resistance [s Pa/kg] at the static state P0, T0 (``_k``'s bits; a pipe beyond doubles
+        gives inf, 0 or nan, as in C, for the rule that refuses it to name)."""
+        return ieee_div(R_g * T0, P0 * ieee_div(math.pi * ieee_pow(self.D, 4), 128.0 * self.mu * self.L))
+
+    def static_R(self, P0: float, T0: float, R_g: float) -> float:
+        """Resistance [s Pa/kg] to a small flow about the static state: :meth:`linear_R`."""
+        return self.linear_R(P0, T0, R_g)
 
 
 @dataclass(frozen=True)
@@ -212,6 +222,14 @@ class Orifice:
 
     def linear_R(self, P0: float, T0: float, R_g: float) -> float:  # pragma: no cover - guarded by params
         raise ValueError("the ISO 6358 orifice has no linearization at zero pressure difference")
+
+    def static_R(self, P0: float, T0: float, R_g: float) -> float:
+        """Resistance [s Pa/kg] to a small flow about the static state: the inverse slope of the laminar region's
+        flow, (1 - b_lam) / (C rho_ANR sqrt(T_ANR / T0) sqrt(1 - ((b_lam - b) / (1 - b))^2)). Not a linearization
+        (the law's own slope at zero pressure difference is infinite): the resistance an orifice design's Table 1
+        coefficients are checked with (``derived``), so the refusal names C, b, b_lam."""
+        edge = math.sqrt(1.0 - ieee_pow((self.b_lam - self.b) / (1.0 - self.b), 2))
+        return ieee_div(1.0 - self.b_lam, self.C * c.RHO_ANR * math.sqrt(c.T_ANR / T0) * edge)
 
 
 # --------------------------------------------------------------------------- beyond the paper

@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field, fields
-from typing import Any, Dict, Iterator, List, Mapping, Sequence, Tuple
+from dataclasses import dataclass, field
+from typing import Any, Dict, Iterator, List, Mapping, Tuple
 
 from . import constants as c
+from . import derived
 from .components import LaminarPipe, LinearResistance, Orifice
-from .errors import ParameterError, Violation, format_number
+from .errors import ParameterError, Violation
 from .rules import plain_number, violation as _rule_violation
-from .table1 import bpr_coefficients, bpr_section5, fav_coefficients, fav_section5, lambda_from_h_star
+from .table1 import bpr_section5, fav_section5, lambda_from_h_star
 
 from .constants import RESISTANCE_LAMINAR, RESISTANCE_LINEAR, RESISTANCE_NAMES, RESISTANCE_ORIFICE  # noqa: F401
 
@@ -159,24 +160,11 @@ class _Pneumatic(_Validated):
                                  f"wall at another temperature does not keep"))
         return out
 
-    def _derived_checks(self, coefficients, names: Sequence[str]) -> List[Violation]:
-        """Rule: the Table 1 coefficients of the design are finite and > 0 (no overflow, no underflow); the
-        message names the coefficients that are not, and the parameters ``names`` they follow from with their
-        values and units."""
-        try:
-            co = coefficients(self)
-        except (ArithmeticError, ValueError):
-            co = None
-        if co is None or not all(math.isfinite(v) and v > 0.0 for k, v in co.items() if k != "F0"):
-            bad = "?" if co is None else ", ".join(f"{k} = {v!r}" for k, v in co.items()
-                                                      if k != "F0" and not (math.isfinite(v) and v > 0.0))
-            units = {f.name: f.metadata.get("unit", "") for f in fields(self)}
-            given = ", ".join(f"{n} = {format_number(getattr(self, n))}"
-                              + (f" {units[n]}" if units[n] not in ("", "1") else "") for n in names)
-            return [Violation("Table 1 coefficients", "(" + bad + ")", "",
-                              "finite and > 0 (stiffnesses, corner frequencies, omega_n, psi, lambda); they follow "
-                              f"from {given}, values beyond any physical range together")]
-        return []
+    def _derived_checks(self, key: str) -> List[Violation]:
+        """Rules of the derived coefficients (``derived``): the law's resistance at the static state, the Table 1
+        coefficients with it, and a two-mass design's tyre terms."""
+        R = resistance_law(self).static_R(self._resistance_P0, self._resistance_T0, self.R_g)
+        return derived.pneumatic_violations(self, key, R) + _tyre_checks(self)
 
     @staticmethod
     def _travel(name_h: str, h: float, A: float, V0: float, name_V: str, name_A: str) -> List[Violation]:
@@ -264,12 +252,6 @@ _TYRE = dict(
 
 
 
-#: the parameters each design's Table 1 coefficients follow from (named with their values in the rule's message)
-TABLE1_INPUTS: Dict[str, Tuple[str, ...]] = {
-    "BPR": ("M", "A_S", "V_S0", "P_S0", "A_D", "V_D0", "P_D0", "T_D0", "R"),
-    "FAV": ("M", "A_S", "V_S0", "V_A0", "P_0", "T_0", "R"),
-}
-
 @dataclass(frozen=True)
 class BPRParams(_Pneumatic):
     """By-pass resistance suspension: air spring S plus a double-acting damper (DA, DB) with a by-pass resistance.
@@ -341,7 +323,7 @@ class BPRParams(_Pneumatic):
         out += self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
         out += self._travel("h_D", self.h_D, self.A_D, self.V_D0, "V_D0", "A_D")
         out += self._stop_checks({"h_S": self.h_S, "h_D": self.h_D})
-        return out or self._derived_checks(bpr_coefficients, TABLE1_INPUTS["BPR"])
+        return out or self._derived_checks("BPR")
 
 
 @dataclass(frozen=True)
@@ -406,7 +388,7 @@ class FAVParams(_Pneumatic):
     def _cross_checks(self) -> List[Violation]:
         out = self._gas_checks() + self._travel("h_S", self.h_S, self.A_S, self.V_S0, "V_S0", "A_S")
         out += self._stop_checks({"h_S": self.h_S})
-        return out or self._derived_checks(fav_coefficients, TABLE1_INPUTS["FAV"])
+        return out or self._derived_checks("FAV")
 
 
 @dataclass(frozen=True)
@@ -433,7 +415,8 @@ class PassiveParams(_Validated):
     c_stop: float = _STOPS["c_stop"]
 
     def _cross_checks(self) -> List[Violation]:
-        return self._stop_checks({"h_S": self.h_S})
+        # the derived coefficients follow from fields the other rules have passed
+        return self._stop_checks({"h_S": self.h_S}) or derived.passive_violations(self) + _tyre_checks(self)
 
 
 class _TwoMass:
@@ -442,6 +425,11 @@ class _TwoMass:
     The static equilibrium carries M g on the suspension (levelled as in the one-mass car) and
     (M + m_u) g on the tyre.
     """
+
+
+def _tyre_checks(p) -> List[Violation]:
+    """The rule of the tyre terms, for a two-mass design (none for another)."""
+    return derived.tyre_violations(p) if isinstance(p, _TwoMass) else []
 
 
 @dataclass(frozen=True)

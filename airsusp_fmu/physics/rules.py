@@ -127,6 +127,13 @@ RULES = {
                        fmi_min=float(min(RESISTANCE_NAMES)), fmi_max=float(max(RESISTANCE_NAMES)),
                        c_test=" || ".join(f"v == {k}" for k in sorted(RESISTANCE_NAMES))),
     "bool": Rule("bool", "a Boolean", lambda v, c: True, kind="boolean", c_test="1"),
+    # a coefficient a design derives from its parameters (physics.derived: Table 1's, the passive k and c, the tyre
+    # terms): the model multiplies them together (a state matrix's entries in its exponential's squarings, a rate by
+    # a rate in a Dormand-Prince stage), so each stays at most 1e150, and a product of two at most 1e300, inside
+    # doubles (1.8e308). Finite alone let omega_D = 3.9e296 rad/s (mu = 1e-300 Pa.s) through, and every step then
+    # failed; no physical value comes near (stiffnesses to 1e12 N/m, rates to 1e9 1/s)
+    "derived": Rule("derived", "finite and 0 < value <= 1e+150 (a product of two stays finite)",
+                    lambda v, c: 0.0 < v <= 1e150, fmi_min=0.0, fmi_max=1e150, c_test="v > 0.0 && v <= 1e150"),
     # a host's relative tolerance for the nonlinear models' sub-steps (fmi2SetupExperiment): tighter than 1e-12 the
     # error estimate of a step is its rounding, so the step control cannot meet it; looser than 1e-3 the sub-steps
     # leave errors above a stepped sine's settle tolerances and the orifice's flow (which amplifies a gas mass's

@@ -10,9 +10,10 @@ Symbols (SI units): ``k`` stiffness [N/m], ``omega`` [rad/s], ``psi`` and
 from __future__ import annotations
 
 import math
-from typing import Dict
+from typing import Dict, Optional
 
 from .errors import ParameterError, Violation
+from .floats import ieee_div, ieee_pow
 
 
 # --------------------------------------------------------------------------- Eq. 32, 33
@@ -47,13 +48,15 @@ def _check_lambda(lam: float) -> None:
 
 
 # --------------------------------------------------------------------------- BPR
-def bpr_coefficients(p) -> Dict[str, float]:
+def bpr_coefficients(p, R: Optional[float] = None) -> Dict[str, float]:
     """Linear coefficients of a BPR design (Eq. 12, 13, 16, 17 and Table 1).
 
     Parameters
     ----------
     p : BPRParams
-        The design (its effective linear resistance ``p.R_linear`` is used).
+        The design.
+    R : float, optional [s Pa/kg]
+        The resistance they use; default the design's effective linear resistance ``p.R_linear``.
 
     Returns
     -------
@@ -62,41 +65,43 @@ def bpr_coefficients(p) -> Dict[str, float]:
         high-frequency stiffness, ``omega_D`` [rad/s] damper corner,
         ``beta_D`` [N s/m] (Eq. 12), ``omega_SD`` [rad/s] (Eq. 17),
         ``omega_n`` [rad/s], ``psi``, ``lambda`` (Table 1), ``F0`` [N].
+        A design beyond doubles gets inf, 0 or nan where C gets them (``floats``), not an exception.
     """
-    R = p.R_linear
-    k_S = p.gamma * p.A_S ** 2 * p.P_S0 / p.V_S0
-    k_D = 2.0 * p.gamma * p.A_D ** 2 * p.P_D0 / p.V_D0
-    omega_D = 2.0 * p.gamma * p.R_g * p.T_D0 / (R * p.V_D0)
-    omega_SD = k_S / (k_S + k_D) * omega_D
+    R = p.R_linear if R is None else R
+    k_S = p.gamma * ieee_pow(p.A_S, 2) * p.P_S0 / p.V_S0
+    k_D = 2.0 * p.gamma * ieee_pow(p.A_D, 2) * p.P_D0 / p.V_D0
+    omega_D = ieee_div(2.0 * p.gamma * p.R_g * p.T_D0, R * p.V_D0)
+    omega_SD = ieee_div(k_S, k_S + k_D) * omega_D
     omega_n = math.sqrt(k_S / p.M)
     return {
-        "k_S": k_S, "k_D": k_D, "omega_D": omega_D, "beta_D": k_D / omega_D,
-        "omega_SD": omega_SD, "omega_n": omega_n, "psi": omega_n / omega_D,
-        "lambda": omega_D / omega_SD, "F0": (p.P_S0 - p.P_atm) * p.A_S,
+        "k_S": k_S, "k_D": k_D, "omega_D": omega_D, "beta_D": ieee_div(k_D, omega_D),
+        "omega_SD": omega_SD, "omega_n": omega_n, "psi": ieee_div(omega_n, omega_D),
+        "lambda": ieee_div(omega_D, omega_SD), "F0": (p.P_S0 - p.P_atm) * p.A_S,
         "k_low": k_S, "k_high": k_S + k_D, "omega_zero": omega_SD, "omega_pole": omega_D,
     }
 
 
 # --------------------------------------------------------------------------- FAV
-def fav_coefficients(p) -> Dict[str, float]:
-    """Linear coefficients of an FAV design (Eq. 21-24 and Table 1).
+def fav_coefficients(p, R: Optional[float] = None) -> Dict[str, float]:
+    """Linear coefficients of an FAV design (Eq. 21-24 and Table 1), with the resistance ``R`` [s Pa/kg]
+    (default ``p.R_linear``).
 
     Returns
     -------
     dict
         ``k_S`` [N/m] spring alone (Eq. 23), ``k_SA`` [N/m] spring plus
         reservoir (Eq. 22), ``omega_A`` [rad/s] zero, ``omega_SA`` [rad/s] pole
-        (Eq. 24), ``omega_n`` [rad/s], ``psi``, ``lambda``, ``F0`` [N].
+        (Eq. 24), ``omega_n`` [rad/s], ``psi``, ``lambda``, ``F0`` [N]; beyond doubles inf, 0 or nan, as in C.
     """
-    R = p.R_linear
-    k_S = p.gamma * p.P_0 * p.A_S ** 2 / p.V_S0
-    k_SA = p.gamma * p.P_0 * p.A_S ** 2 / (p.V_S0 + p.V_A0)
-    omega_A = p.gamma * p.R_g * p.T_0 / (R * p.V_A0)
-    omega_SA = omega_A * k_S / k_SA
+    R = p.R_linear if R is None else R
+    k_S = p.gamma * p.P_0 * ieee_pow(p.A_S, 2) / p.V_S0
+    k_SA = ieee_div(p.gamma * p.P_0 * ieee_pow(p.A_S, 2), p.V_S0 + p.V_A0)
+    omega_A = ieee_div(p.gamma * p.R_g * p.T_0, R * p.V_A0)
+    omega_SA = ieee_div(omega_A * k_S, k_SA)
     omega_n = math.sqrt(k_SA / p.M)
     return {
         "k_S": k_S, "k_SA": k_SA, "omega_A": omega_A, "omega_SA": omega_SA,
-        "omega_n": omega_n, "psi": omega_n / omega_SA, "lambda": omega_SA / omega_A,
+        "omega_n": omega_n, "psi": ieee_div(omega_n, omega_SA), "lambda": ieee_div(omega_SA, omega_A),
         "F0": (p.P_0 - p.P_atm) * p.A_S,
         "k_low": k_SA, "k_high": k_S, "omega_zero": omega_A, "omega_pole": omega_SA,
     }
@@ -104,8 +109,15 @@ def fav_coefficients(p) -> Dict[str, float]:
 
 def passive_coefficients(p) -> Dict[str, float]:
     """Passive reference (Eq. 34): ``k`` [N/m] = M omega_n^2, ``c`` [N s/m] = 2 zeta omega_n M."""
-    return {"k": p.M * p.omega_n ** 2, "c": 2.0 * p.zeta * p.omega_n * p.M,
+    return {"k": p.M * ieee_pow(p.omega_n, 2), "c": 2.0 * p.zeta * p.omega_n * p.M,
             "omega_n": p.omega_n, "zeta": p.zeta}
+
+
+def tyre_terms(p) -> Dict[str, float]:
+    """The two-mass car's tyre terms: the static tyre load ``F_t0`` = (M + m_u) g [N], its static deflection
+    ``delta_t0`` = F_t0 / k_t [m] and the wheel's rates ``k_t/m_u`` [1/s2], ``c_t/m_u`` [1/s]."""
+    F_t0 = (p.M + p.m_u) * p.g
+    return {"F_t0": F_t0, "delta_t0": F_t0 / p.k_t, "k_t/m_u": p.k_t / p.m_u, "c_t/m_u": p.c_t / p.m_u}
 
 
 # --------------------------------------------------------------------------- Section 5, inverse

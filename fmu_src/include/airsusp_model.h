@@ -9,8 +9,9 @@
  *   linalg.c        linalg.py         balancing, expm, probing a linear or affine map
  *   integrators.c   integrators.py    exact linear step expm(A h), adaptive Dormand-Prince 5(4),
  *                                     piecewise-smooth step with mode changes located by bisection
- *   params.c        params.py         cross-field rules of the designs (levelling, travel, ...)
- *   table1.c        table1.py         linear coefficients (Table 1), passive k and c (Eq. 34)
+ *   params.c        params.py,        cross-field rules of the designs (levelling, travel, ...) and
+ *                   derived.py        the rules of their derived coefficients
+ *   table1.c        table1.py         linear coefficients (Table 1), passive k and c (Eq. 34), tyre terms
  *   architectures.c architectures.py  chambers joined by resistances: BPR and FAV networks, isentropic
  *                                     (Eq. 2, 4) or with the chambers' energy balance and wall heat
  *   assemblies.c    assemblies.py     quarter-car (Eq. 25-26), strut, passive quarter-car (Eq. 34),
@@ -107,6 +108,9 @@ double orifice_flow(const airsusp_resistance *r, double P1, double T1, double P2
 double resistance_flow(const airsusp_resistance *r, double P1, double T1, double P2, double T2, double R_g);
 /* The equivalent linear resistance [s Pa/kg] at the static state (linear and laminar laws only). */
 double resistance_linear_R(const airsusp_resistance *r, double P0, double T0, double R_g);
+/* The resistance [s Pa/kg] to a small flow about the static state: linear_R, or the orifice's laminar region's
+   (the rules of the derived coefficients hold it). */
+double resistance_static_R(const airsusp_resistance *r, double P0, double T0, double R_g);
 
 /* Point-contact tyre (components.Tyre): spring k_t, damper c_t, pushing only; static_load = (M + m_u) g. */
 typedef struct {
@@ -209,8 +213,6 @@ typedef struct {
 
 void violations_add(airsusp_violations *v, const char *name, const char *value, const char *unit,
                     const char *rule);
-/* The linear resistance the linearized model uses (R, or the pipe's at the static state). */
-double params_R_linear(airsusp_design design, const airsusp_params *p);
 /* _cross_checks of BPRParams / FAVParams (run when every field satisfies its own rule). */
 void params_cross_checks(airsusp_design design, const airsusp_params *p, airsusp_violations *out);
 /* levelling_violations: a quarter-car's static force balances its weight. */
@@ -224,9 +226,12 @@ typedef struct {
     double value[AIRSUSP_MAX_COEFFICIENTS];
 } airsusp_coefficients;
 
-void bpr_coefficients(const airsusp_params *p, airsusp_coefficients *out);
-void fav_coefficients(const airsusp_params *p, airsusp_coefficients *out);
+/* the Table 1 coefficients with the resistance R [s Pa/kg] (table1.py passes p.R_linear by default) */
+void bpr_coefficients(const airsusp_params *p, double R, airsusp_coefficients *out);
+void fav_coefficients(const airsusp_params *p, double R, airsusp_coefficients *out);
 void passive_coefficients(const airsusp_params *p, double *k, double *c);
+/* a two-mass design's tyre terms F_t0, delta_t0, k_t/m_u, c_t/m_u */
+void tyre_terms(const airsusp_params *p, airsusp_coefficients *out);
 
 /* ------------------------------------------------------------------ architectures.c */
 #define AIRSUSP_MAX_CHAMBERS 3

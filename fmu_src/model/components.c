@@ -131,6 +131,15 @@ double resistance_linear_R(const airsusp_resistance *r, double P0, double T0, do
     return r->R; /* the orifice has none: the parameter rules refuse a linearized orifice */
 }
 
+/* the orifice's: the inverse slope of its laminar region's flow, (1 - b_lam) / (C rho_ANR sqrt(T_ANR / T0)
+   sqrt(1 - ((b_lam - b) / (1 - b))^2)), as Orifice.static_R */
+double resistance_static_R(const airsusp_resistance *r, double P0, double T0, double R_g) {
+    double edge;
+    if (r->law != AIRSUSP_RESISTANCE_ORIFICE) return resistance_linear_R(r, P0, T0, R_g);
+    edge = sqrt(1.0 - pow((r->b_lam - r->b) / (1.0 - r->b), 2.0));
+    return (1.0 - r->b_lam) / (r->C * AIRSUSP_RHO_ANR * sqrt(AIRSUSP_T_ANR / T0) * edge);
+}
+
 /* ------------------------------------------------------------------ beyond the paper: tyre, end stops */
 double tyre_static_deflection(const airsusp_tyre *t) { return t->static_load / t->k_t; }
 

@@ -13,15 +13,6 @@ void violations_add(airsusp_violations *v, const char *name, const char *value, 
     v->n++;
 }
 
-double params_R_linear(airsusp_design design, const airsusp_params *p) {
-    if (p->resistance == AIRSUSP_RESISTANCE_LAMINAR) {
-        airsusp_resistance r = resistance_law(p);
-        return design == AIRSUSP_BPR ? resistance_linear_R(&r, p->P_D0, p->T_D0, p->R_g)
-                                     : resistance_linear_R(&r, p->P_0, p->T_0, p->R_g);
-    }
-    return p->R;
-}
-
 static void gas_checks(airsusp_design design, const airsusp_params *p, airsusp_violations *out) {
     double T0 = design == AIRSUSP_BPR ? p->T_D0 : p->T_0;
     if (p->linearized && p->resistance == AIRSUSP_RESISTANCE_ORIFICE)
@@ -51,51 +42,102 @@ static void travel(const char *name_h, double h, double A, double V0, const char
     }
 }
 
-/* the rule of the Table 1 coefficients, naming the parameters they follow from with their values and units
-   (params.py: _derived_checks) */
-static void table1_rule(airsusp_design design, const airsusp_params *p, char *rule, size_t size) {
-    static const airsusp_param_ref bpr[] = AIRSUSP_BPR_TABLE1_INPUTS, fav[] = AIRSUSP_FAV_TABLE1_INPUTS;
-    const airsusp_param_ref *refs = design == AIRSUSP_BPR ? bpr : fav;
-    int i, n = design == AIRSUSP_BPR ? AIRSUSP_N_BPR_TABLE1_INPUTS : AIRSUSP_N_FAV_TABLE1_INPUTS;
-    size_t used;
-    snprintf(rule, size, "finite and > 0 (stiffnesses, corner frequencies, omega_n, psi, lambda); they follow from ");
+/* "M = 500.0 kg, zeta = 0.35": the parameters refs with their values and units, appended to buf (derived.given) */
+static void append_given(char *buf, size_t size, const airsusp_param_ref *refs, int n, const airsusp_params *p) {
+    int i;
     for (i = 0; i < n; i++) {
         char num[64];
         const char *unit = refs[i].unit;
+        int with_unit = unit[0] && strcmp(unit, "1") != 0;
+        size_t used = strlen(buf);
         airsusp_format_number(*(const double *)((const char *)p + refs[i].offset), num, sizeof num);
-        used = strlen(rule);
-        snprintf(rule + used, size - used, "%s%s = %s%s%s", i ? ", " : "", refs[i].name, num,
-                 (unit[0] && strcmp(unit, "1") != 0) ? " " : "", (unit[0] && strcmp(unit, "1") != 0) ? unit : "");
+        snprintf(buf + used, size - used, "%s%s = %s%s%s", i ? ", " : "", refs[i].name, num, with_unit ? " " : "",
+                 with_unit ? unit : "");
     }
-    used = strlen(rule);
-    snprintf(rule + used, size - used, ", values beyond any physical range together");
 }
 
-/* the Table 1 coefficients of the design are finite and > 0 (no overflow, no underflow) */
-static void derived_checks(airsusp_design design, const airsusp_params *p, airsusp_violations *out) {
-    airsusp_coefficients co;
-    char bad[AIRSUSP_TEXT] = "(", num[64];
-    size_t used = 1;
+static int listed(const char *name, const char *const *names, int n) {
+    int i;
+    for (i = 0; i < n; i++)
+        if (strcmp(name, names[i]) == 0) return 1;
+    return 0;
+}
+
+/* derived.set_violation: those of the coefficients co of set that break the rule, following from the set's
+   parameters and then from what more names */
+static void set_violation(const airsusp_derived_set *set, const airsusp_coefficients *co, const char *more,
+                          const airsusp_params *p, airsusp_violations *out) {
+    static const char *const unchecked[] = AIRSUSP_UNCHECKED_TERMS, *const damping[] = AIRSUSP_DAMPING_TERMS;
+    char bad[AIRSUSP_TEXT] = "'(", num[64], rule[AIRSUSP_TEXT];
+    size_t used = 2;
     int i, any = 0;
-    if (design == AIRSUSP_BPR) bpr_coefficients(p, &co);
-    else fav_coefficients(p, &co);
-    for (i = 0; i < co.n; i++) {
-        double v = co.value[i];
-        if (strcmp(co.name[i], "F0") == 0 || (isfinite(v) && v > 0.0)) continue;
+    for (i = 0; i < co->n; i++) {
+        double v = co->value[i];
+        if (listed(co->name[i], unchecked, AIRSUSP_N_UNCHECKED_TERMS) || AIRSUSP_RULE_DERIVED_HOLDS(v)) continue;
+        if (v == 0.0 && listed(co->name[i], damping, AIRSUSP_N_DAMPING_TERMS)) continue;
         airsusp_repr(v, num, sizeof num);
-        used += (size_t)snprintf(bad + used, used < sizeof bad ? sizeof bad - used : 0, "%s%s = %s",
-                                 any ? ", " : "", co.name[i], num);
-        if (used >= sizeof bad) used = sizeof bad - 1;
+        snprintf(bad + used, sizeof bad - used, "%s%s = %s", any ? ", " : "", co->name[i], num);
+        used = strlen(bad);
         any = 1;
     }
     if (!any) return;
-    snprintf(bad + used, sizeof bad - used, ")");
-    {
-        char quoted[AIRSUSP_TEXT + 2], rule[AIRSUSP_TEXT];
-        snprintf(quoted, sizeof quoted, "'%s'", bad);
-        table1_rule(design, p, rule, sizeof rule);
-        violations_add(out, "Table 1 coefficients", quoted, "", rule);
+    snprintf(bad + used, sizeof bad - used, ")'");
+    snprintf(rule, sizeof rule, "%s for %s; they follow from ", AIRSUSP_RULE_DERIVED_TEXT, set->what);
+    append_given(rule, sizeof rule, set->inputs, set->n, p);
+    used = strlen(rule);
+    snprintf(rule + used, sizeof rule - used, "%s, %s", more, AIRSUSP_DERIVED_BEYOND);
+    violations_add(out, set->label, bad, "", rule);
+}
+
+/* derived.pneumatic_violations: a laminar pipe's or an orifice's resistance at the static state is held to R's own
+   rule, as R is; then the Table 1 coefficients with it, naming the parameters of the law the design uses */
+static void pneumatic_violations(airsusp_design design, const airsusp_params *p, airsusp_violations *out) {
+    static const airsusp_derived_set laws[] = AIRSUSP_RESISTANCE_INPUTS, bpr = AIRSUSP_DERIVED_BPR,
+                                     fav = AIRSUSP_DERIVED_FAV;
+    const airsusp_derived_set *law = &laws[p->resistance - 1];
+    airsusp_resistance r = resistance_law(p);
+    airsusp_coefficients co;
+    char given[256] = ", ", num[64]; /* three parameters and an R: under 200 characters */
+    double R = design == AIRSUSP_BPR ? resistance_static_R(&r, p->P_D0, p->T_D0, p->R_g)
+                                     : resistance_static_R(&r, p->P_0, p->T_0, p->R_g);
+    append_given(given, sizeof given, law->inputs, law->n, p);
+    if (p->resistance != AIRSUSP_RESISTANCE_LINEAR) {
+        size_t used = strlen(given);
+        airsusp_format_number(R, num, sizeof num);
+        if (!AIRSUSP_RULE_OF_R_HOLDS(R)) {
+            char rule[AIRSUSP_TEXT];
+            snprintf(rule, sizeof rule, "%s (as R); it follows from %s at the static state, %s", AIRSUSP_RULE_OF_R_TEXT,
+                     given + 2, AIRSUSP_DERIVED_BEYOND);
+            violations_add(out, law->label, num, AIRSUSP_R_UNIT, rule);
+            return;
+        }
+        snprintf(given + used, sizeof given - used, " (%s = %s %s)", law->label, num, AIRSUSP_R_UNIT);
     }
+    if (design == AIRSUSP_BPR) bpr_coefficients(p, R, &co);
+    else fav_coefficients(p, R, &co);
+    set_violation(design == AIRSUSP_BPR ? &bpr : &fav, &co, given, p, out);
+}
+
+/* derived.passive_violations: the passive suspension's k and c (Eq. 34) */
+static void passive_violations(const airsusp_params *p, airsusp_violations *out) {
+    static const airsusp_derived_set set = AIRSUSP_DERIVED_PASSIVE;
+    airsusp_coefficients co;
+    co.n = 2;
+    co.name[0] = "k";
+    co.name[1] = "c";
+    passive_coefficients(p, &co.value[0], &co.value[1]);
+    set_violation(&set, &co, "", p, out);
+}
+
+/* derived.tyre_violations, for a two-mass design: the only designs with m_u > 0 (its own rule holds when these rules
+   run); the FMI layer zeroes the parameters a design lacks, so a one-mass design's m_u is 0 (params.py asks
+   isinstance(p, _TwoMass)) */
+static void tyre_violations(const airsusp_params *p, airsusp_violations *out) {
+    static const airsusp_derived_set set = AIRSUSP_DERIVED_TYRE;
+    airsusp_coefficients co;
+    if (!(p->m_u > 0.0)) return;
+    tyre_terms(p, &co);
+    set_violation(&set, &co, "", p, out);
 }
 
 /* _stop_checks: with end stops on, they engage before every cylinder's end */
@@ -121,13 +163,16 @@ void params_cross_checks(airsusp_design design, const airsusp_params *p, airsusp
     if (design == AIRSUSP_BODY) return;
     if (design == AIRSUSP_PASSIVE) {
         stop_checks(design, p, out);
-        return;
+    } else {
+        gas_checks(design, p, out);
+        travel("h_S", p->h_S, p->A_S, p->V_S0, "V_S0", "A_S", out);
+        if (design == AIRSUSP_BPR) travel("h_D", p->h_D, p->A_D, p->V_D0, "V_D0", "A_D", out);
+        stop_checks(design, p, out);
     }
-    gas_checks(design, p, out);
-    travel("h_S", p->h_S, p->A_S, p->V_S0, "V_S0", "A_S", out);
-    if (design == AIRSUSP_BPR) travel("h_D", p->h_D, p->A_D, p->V_D0, "V_D0", "A_D", out);
-    stop_checks(design, p, out);
-    if (out->n == before) derived_checks(design, p, out);
+    if (out->n > before) return; /* the derived coefficients follow from fields the other rules have passed */
+    if (design == AIRSUSP_PASSIVE) passive_violations(p, out);
+    else pneumatic_violations(design, p, out);
+    tyre_violations(p, out);
 }
 
 /* (P - P_atm) A_S = M g within 1e-6: the static equilibrium the outputs are measured from */

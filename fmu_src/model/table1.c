@@ -1,4 +1,4 @@
-/* table1.py: the linear coefficients of a design (Table 1; Eq. 12, 13, 16, 17, 21-24, 34). */
+/* table1.py: the linear coefficients of a design (Table 1; Eq. 12, 13, 16, 17, 21-24, 34), the tyre terms. */
 #include "airsusp_model.h"
 
 #include <math.h>
@@ -8,8 +8,7 @@ static void put(airsusp_coefficients *out, const char *name, double v) {
     out->value[out->n++] = v;
 }
 
-void bpr_coefficients(const airsusp_params *p, airsusp_coefficients *out) {
-    double R = params_R_linear(AIRSUSP_BPR, p);
+void bpr_coefficients(const airsusp_params *p, double R, airsusp_coefficients *out) {
     double k_S = p->gamma * pow(p->A_S, 2.0) * p->P_S0 / p->V_S0;
     double k_D = 2.0 * p->gamma * pow(p->A_D, 2.0) * p->P_D0 / p->V_D0;
     double omega_D = 2.0 * p->gamma * p->R_g * p->T_D0 / (R * p->V_D0);
@@ -31,8 +30,7 @@ void bpr_coefficients(const airsusp_params *p, airsusp_coefficients *out) {
     put(out, "omega_pole", omega_D);
 }
 
-void fav_coefficients(const airsusp_params *p, airsusp_coefficients *out) {
-    double R = params_R_linear(AIRSUSP_FAV, p);
+void fav_coefficients(const airsusp_params *p, double R, airsusp_coefficients *out) {
     double k_S = p->gamma * p->P_0 * pow(p->A_S, 2.0) / p->V_S0;
     double k_SA = p->gamma * p->P_0 * pow(p->A_S, 2.0) / (p->V_S0 + p->V_A0);
     double omega_A = p->gamma * p->R_g * p->T_0 / (R * p->V_A0);
@@ -57,4 +55,14 @@ void fav_coefficients(const airsusp_params *p, airsusp_coefficients *out) {
 void passive_coefficients(const airsusp_params *p, double *k, double *c) {
     *k = p->M * pow(p->omega_n, 2.0);
     *c = 2.0 * p->zeta * p->omega_n * p->M;
+}
+
+/* F_t0 = (M + m_u) g [N], delta_t0 = F_t0 / k_t [m], k_t/m_u [1/s2], c_t/m_u [1/s] */
+void tyre_terms(const airsusp_params *p, airsusp_coefficients *out) {
+    double F_t0 = (p->M + p->m_u) * p->g;
+    out->n = 0;
+    put(out, "F_t0", F_t0);
+    put(out, "delta_t0", F_t0 / p->k_t);
+    put(out, "k_t/m_u", p->k_t / p->m_u);
+    put(out, "c_t/m_u", p->c_t / p->m_u);
 }
