@@ -55,6 +55,11 @@ PARTS = {"python": (("2.0", "cs"),), "native": (("2.0", "cs"), ("2.0", "me")),
          "fmi3": (("3.0", "cs"), ("3.0", "me"))}
 #: the reference experiment [s] and the relative tolerance the results are held to
 START, STOP, STEP, REL_TOL = 0.0, 2.0, 1e-3, 1e-9
+#: the Compliance Checker's Model Exchange step [s], its results kept at the reference's STEP: its solver is
+#: explicit Euler with the step it is given, and at the reference's 1 ms the two-mass cars' wheel (on a 230 kN/m
+#: tyre) left 54-62 % of the samples of v and z outside the band (BPRQuarterCar2, FAVQuarterCar2), at 0.1 ms
+#: 56 % of FAVQuarterCar2's E_diss; at 0.01 ms every output is inside
+FMUCHECK_ME_STEP = 1e-5
 #: the Cross-Check band: reference resampled on BAND_SAMPLES points, widened by BAND_WIDTH samples in time and by
 #: BAND_HEIGHT of the reference's range in value; a signal fails with more than MAX_OUTLIERS of its samples outside
 BAND_SAMPLES, BAND_WIDTH, BAND_HEIGHT, MAX_OUTLIERS = 1000, 21, 0.1, 0.1
@@ -214,8 +219,10 @@ def _fmusim(exe: str, fmi_type: str = "cs") -> Callable:
 
 
 def _fmucheck(exe: str, fmi_type: str = "cs") -> Callable:
+    step = FMUCHECK_ME_STEP if fmi_type == "me" else STEP
     def run(fmu: Path, generation_tool: str, in_csv: Path, out_csv: Path, work: Path) -> None:
-        code, warnings, errors, text = run_fmucheck(load(fmu), exe, work, in_csv, STOP, STEP, fmi_type)
+        code, warnings, errors, text = run_fmucheck(load(fmu), exe, work, in_csv, STOP, step, fmi_type,
+                                                    outputs=int(round((STOP - START) / STEP)))
         if code != 0 or warnings != 0 or errors != 0:
             raise RuntimeError(f"fmuCheck exit {code}, {warnings} warning(s), {errors} error(s)")
         shutil.copyfile(work / "fmucheck_out.csv", out_csv)
@@ -250,7 +257,9 @@ def importers(fmusim: Optional[str] = None, fmucheck: Optional[str] = None,
     if exe and version == "2.0":
         found.append(Importer("FMUComplianceChecker", _version(exe, "-v", r"checker\s+(\S+)"),
                               _fmucheck(exe, fmi_type), f"fmuCheck -l 3 -k {fmi_type} -s STOP -h "
-                              f"STEP -n 0 -i <model>_in.csv; passes only with 0 warnings and 0 errors"))
+                              f"{'STEP' if fmi_type == 'cs' else repr(FMUCHECK_ME_STEP)} -n "
+                              f"{int(round((STOP - START) / STEP))} -i <model>_in.csv; passes only with 0 warnings "
+                              f"and 0 errors"))
     return found
 
 

@@ -88,12 +88,13 @@ _FMU_SUMMARY = re.compile(r"FMU reported:\s*(\d+)\s*warning\(s\) and error\(s\)"
 
 def run_fmucheck(info: FMUInfo, exe: str, work: Path, input_csv: Optional[Path] = None,
                  stop: Optional[float] = None, step: Optional[float] = None,
-                 interface: Optional[str] = None) -> Tuple[int, int, int, str]:
+                 interface: Optional[str] = None, outputs: int = 0) -> Tuple[int, int, int, str]:
     """Run fmuCheck in ``work``; ``(exit code, warnings (the checker's plus what the FMU logged), errors, log)``.
 
     -1 warnings and errors: no summary was printed. The FMU unpacks into ``work`` (``-t``); every path is
     made absolute first, since the tool runs with ``work`` as its folder. ``interface``: ``-k cs`` or ``-k me``, that
     interface only (None: the XML and every interface the FMU declares; the checker's ``-m`` mangles names).
+    ``outputs``: the checker's ``-n``, at most that many output rows over the run (0: one per ``step``).
     """
     work = Path(work).resolve()
     unpack = Path(tempfile.mkdtemp(prefix="unpack_", dir=work))
@@ -102,7 +103,7 @@ def run_fmucheck(info: FMUInfo, exe: str, work: Path, input_csv: Optional[Path] 
     if stop is not None:
         cmd += ["-s", repr(stop)]
     if step is not None:
-        cmd += ["-h", repr(step), "-n", "0"]
+        cmd += ["-h", repr(step), "-n", str(int(outputs))]
     if input_csv is not None:
         cmd += ["-i", str(Path(input_csv).resolve())]
     res = subprocess.run(cmd + [str(Path(info.path).resolve())], capture_output=True, text=True, timeout=600,
