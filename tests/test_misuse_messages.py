@@ -185,6 +185,9 @@ CASES = {
                                                               p.set_values("Real", [p.vr["b"]], [float("nan")])),
     "setReal of a dimensionless parameter after initialization": lambda p: (p.initialize(),
                                                                             p.set_values("Real", [p.vr["b"]], [0.3])),
+    "getReal in initialization mode of a road past the stroke": lambda p: (
+        p.setup(), p.call("EnterInitializationMode"), p.set_values("Real", [p.vr["u"]], [0.3]),
+        p.get_values("Real", [p.vr["stroke"], p.vr["P_DB"]])),   # was -1.92 MPa with fmi2OK
     "getBoolean of a Real": lambda p: (p.initialize(), p.get_values("Boolean", [p.vr["z"]])),
     "getString": lambda p: (p.initialize(), p.get_values("String", [0])),
     "setString": lambda p: (p.initialize(), p.set_values("String", [0, 9999], ["a", "b"])),
@@ -284,4 +287,5 @@ def test_a_get_call_reports_the_outputs_it_cannot_compute_once(fmu_paths):
         finally:
             p.free()
     assert logs["native"] == logs["python"] and len(logs["native"]) == 1, logs
-    assert "violates the rule: the volume of chamber DA stays > 0" in logs["native"][0]
+    # (before initialization the road set is checked first: its stroke rule, before the volume it would give)
+    assert "stroke = -0.3 m violates the rule: |stroke| <= h_S = 0.1 m" in logs["native"][0]

@@ -207,7 +207,10 @@ static int compute_outputs(instance *c) {
             return 0;
         }
     }
-    if (assembly_outputs(m, c->s.w, c->s.dw, c->out, &err) != AIRSUSP_OK) {
+    /* before initialization the inputs set so far are checked too (a road past the stroke gave a pressure below
+       0 Pa with fmi2OK); after it, setting them checked them (input_holds) */
+    if ((!c->s.initialized && assembly_check_inputs(m, c->s.w, c->s.dw, &err) != AIRSUSP_OK) ||
+        assembly_outputs(m, c->s.w, c->s.dw, c->out, &err) != AIRSUSP_OK) {
         airsusp_repr(c->s.time, t, sizeof t);
         if (at_trial_state(c))
             report(c, fmi2Discard, 0, "outputs at t = %s s not computed at the states set: %s; the integrator may "

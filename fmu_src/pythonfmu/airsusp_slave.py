@@ -394,6 +394,8 @@ class AirsuspSlave(Fmi2Slave):
                 self._read_once({})
                 return float("nan")
             try:
+                if not self._initialized:   # the inputs set so far (after initialization, setting them checks them)
+                    model.check_inputs(self._w_set, self._dw_set)
                 out = model.outputs(self._w_set, self._dw_set)
             except Exception as exc:  # reported with status error; the NaN never goes out with fmi2OK
                 self._report(f"outputs at t = {_num_text(self._time)} s: {exc}")
