@@ -389,3 +389,13 @@ def test_a_folder_that_is_not_writable_is_named_not_the_temporary_file(tmp_path,
     assert msg == f"{str(target)!r} cannot be written: the folder {folder} is not writable (Permission denied)"
     assert ".part" not in msg and ei.value.errno == errno.EACCES
     assert isinstance(ei.value, OSError) and list(folder.iterdir()) == []
+
+
+@pytest.mark.parametrize("length", [240, 300])
+def test_a_name_too_long_for_the_file_system_is_refused_before_any_work(tmp_path, length):
+    # a 300-byte name failed at writing, exit 1 "[Errno 36] File name too long"; a 240-byte one passed the check
+    # but not its temporary file '.NAME.json.XXXXXXXX.part' (255 bytes at most on this file system)
+    from airsusp_fmu.host.files import OutputPathError, check_output
+    with pytest.raises(OutputPathError, match="cannot be written: (its name is 244 bytes, above the 235|File name too long)"):
+        check_output(tmp_path / ("a" * length + ".csv"))
+    check_output(tmp_path / ("a" * 231 + ".csv"))   # 235 bytes: it and its sidecar's temporary file fit

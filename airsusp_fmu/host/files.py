@@ -90,7 +90,10 @@ def output_target(path: PathLike, option: str = "") -> Target:
         return OutputPathError(f"{option} {str(path)!r} cannot be written: {rule}".lstrip())
 
     p = Path(path)
-    real = Path(os.path.realpath(p)) if p.is_symlink() else p
+    try:
+        real = Path(os.path.realpath(p)) if p.is_symlink() else p
+    except OSError as exc:                 # a name too long for the file system (ENAMETOOLONG), ...
+        raise refused(exc.strerror or str(exc)) from None
     if real.is_symlink():
         raise refused("it is a symbolic link that leads to itself")
     try:
@@ -234,6 +237,23 @@ def _check_file_target(p: Path, folder: bool, bad) -> None:
         raise bad("the file is not writable")
     if not _writable_here(existing):
         raise bad(f"files cannot be created in {existing}")
+    longest = _longest_name(existing) - (0 if folder else _NAME_EXTRA)
+    if len(os.fsencode(p.name)) > longest:
+        raise bad(f"its name is {len(os.fsencode(p.name))} bytes, above the {longest} a name may have there (the "
+                  f"file system takes {longest + (0 if folder else _NAME_EXTRA)}" + ("" if folder else
+                  f", and a result is written as '.NAME.json.XXXXXXXX.part' first, beside its sidecar NAME.json") + ")")
+
+
+#: what a result's temporary sidecar adds to its name: '.' + NAME + '.json' + '.XXXXXXXX.part' (atomic_write)
+_NAME_EXTRA = 1 + 5 + 14
+
+
+def _longest_name(folder: Path) -> int:
+    """The longest file name [bytes] the file system of ``folder`` takes (255 where it does not say)."""
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return 255
 
 
 def _nearest_existing(folder: Path) -> Path:
