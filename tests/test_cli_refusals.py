@@ -48,8 +48,8 @@ def test_an_fmu_without_road_inputs_is_refused(capsys, tmp_path, body_fmu, comma
     ("sine:amplitude=0.05,amplitude=0.002", "road sine: amplitude is given 2 times"),
     ("stepped:amplitude=0.01,frequencies=0.5//2", "road stepped: frequencies = '0.5//2' [Hz, slash-separated "
                                                   "(0.5/1/2)]: item 2 of 3 is empty"),
-    ("multisine:frequencies=1/1,amplitude=0.003", "road: frequencies[1] = 1.0 Hz violates the rule: each frequency "
-                                                  "once: frequencies[0] is 1.0 Hz too"),
+    ("multisine:frequencies=1/1,amplitude=0.003", "road multisine: frequencies[1] = 1.0 Hz violates the rule: "
+                                                  "each frequency once: frequencies[0] is 1.0 Hz too"),
 ])
 def test_a_typo_in_a_road_spec_is_one_line_exit_2(capsys, tmp_path, fmu_paths, road, needle):
     # the last amplitude won and an empty frequency was dropped: exit 0, the run the user did not ask for written

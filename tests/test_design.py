@@ -323,7 +323,7 @@ def test_all_bad_requirements_are_listed_at_once():
     with pytest.raises(RequirementError) as ei:
         design(mass=-1.0, stroke=0.0, h_star=1.0)
     assert [v.name for v in ei.value.violations] == ["mass", "stroke", "h_star"]
-    with pytest.raises(RequirementError, match="gas constants"):
+    with pytest.raises(RequirementError, match=r"gama is an unknown requirement\); valid requirements: mass, "):
         design(gama=1.4)
     # a road amplitude the linear model cannot carry (stroke beyond the semi-stroke) is refused by name
     with pytest.raises(RequirementError, match="road_amplitude = 0.2 m violates the rule: small enough"):

@@ -201,7 +201,7 @@ def test_a_bad_value_in_a_spec_is_named_by_the_key_written(kind, key):
         R.parse_road(spec)
     assert [v.name.partition("[")[0] for v in exc.value.violations] == [key], spec
     if kind == "pothole" and key == "depth":
-        with pytest.raises(ParameterError, match=r"^road: depth = -0.05 m violates the rule: finite and > 0$"):
+        with pytest.raises(ParameterError, match=r"^road pothole: depth = -0.05 m violates the rule: finite and > 0$"):
             R.parse_road("pothole:depth=-0.05")
 
 

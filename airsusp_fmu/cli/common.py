@@ -121,10 +121,27 @@ class _Given:
 
 def _typed(kind):
     """An argparse ``type`` converting with ``kind`` (int, float) and keeping the text as typed."""
+    from ..host.settings import parse_number
+
     def convert(text: str) -> _Given:
-        return _Given(kind(text), text)
+        return _Given(parse_number(text, kind), text)
     convert.__name__ = kind.__name__            # argparse names it in "invalid float value: 'x'"
     return convert
+
+
+def _number(kind):
+    """An argparse ``type`` reading a number by ``kind`` (int, float) as every number of the command line is read
+    (:func:`~airsusp_fmu.host.settings.parse_number`: ``1_0`` is refused, not read as 10)."""
+    from ..host.settings import parse_number
+
+    def convert(text: str):
+        return parse_number(text, kind)
+    convert.__name__ = kind.__name__
+    return convert
+
+
+#: the argparse types of a real and an integer option not in the settings table
+real, integer = _number(float), _number(int)
 
 
 def output_path(text: str) -> Path:

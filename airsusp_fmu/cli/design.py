@@ -21,7 +21,7 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from .common import PROG as COMMON_PROG
-from .common import one_line, print_error
+from .common import one_line, print_error, real
 
 PROG = f"{COMMON_PROG} design"
 DESCRIPTION = ("Section 5 design tool: for BPR and FAV, the FMU parameter set, the derived Table 1 quantities, "
@@ -57,21 +57,21 @@ def parameter_display(params) -> Dict[str, Tuple[str, str, float, float]]:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The ``design`` options (defaults: the paper's Section 5 requirements)."""
     req = p.add_argument_group("requirements (defaults: the paper's Section 5)")
-    req.add_argument("--mass", type=float, default=500.0, metavar="KG", help="sprung mass on one wheel [kg] (500)")
-    req.add_argument("--pressure", type=float, default=6e5, metavar="PA",
+    req.add_argument("--mass", type=real, default=500.0, metavar="KG", help="sprung mass on one wheel [kg] (500)")
+    req.add_argument("--pressure", type=real, default=6e5, metavar="PA",
                      help="static absolute pressure P0 [Pa] (6e5), > P_atm = 1e5")
-    req.add_argument("--stroke", type=float, default=0.1, metavar="M", help="semi-stroke h_S = h_D [m] (0.1)")
-    req.add_argument("--omega-chi", type=float, default=8.8, metavar="RAD_S",
+    req.add_argument("--stroke", type=real, default=0.1, metavar="M", help="semi-stroke h_S = h_D [m] (0.1)")
+    req.add_argument("--omega-chi", type=real, default=8.8, metavar="RAD_S",
                      help="frequency omega_chi* of the transmissibility peak [rad/s] (8.8)")
-    req.add_argument("--h-star", type=float, default=1.4, metavar="H", help="peak transmissibility H* > 1 (1.4)")
-    req.add_argument("--temperature", type=float, default=293.0, metavar="K", help="static temperature T0 [K] (293)")
+    req.add_argument("--h-star", type=real, default=1.4, metavar="H", help="peak transmissibility H* > 1 (1.4)")
+    req.add_argument("--temperature", type=real, default=293.0, metavar="K", help="static temperature T0 [K] (293)")
     res = p.add_argument_group("resistance geometry")
-    res.add_argument("--pipe-length", type=float, default=None, metavar="M",
+    res.add_argument("--pipe-length", type=real, default=None, metavar="M",
                      help="laminar pipe length L [m] (0.1); D follows from R")
-    res.add_argument("--road-amplitude", type=float, default=None, metavar="M",
+    res.add_argument("--road-amplitude", type=real, default=None, metavar="M",
                      help="road amplitude [m] at which the orifice C matches R by equal energy per cycle "
                           "(0.1 x --stroke)")
-    res.add_argument("--road-omega", type=float, default=None, metavar="RAD_S",
+    res.add_argument("--road-omega", type=real, default=None, metavar="RAD_S",
                      help="road frequency [rad/s] of the orifice match (each design's omega_chi*)")
     out = p.add_argument_group("output")
     out.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
@@ -79,10 +79,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                           "\"parameters\" are FMU start values (SI)")
     out.add_argument("--what-if", action="store_true",
                      help="add the what-if studies: temperature rise, P_D0 doubled/halved, mass change")
-    out.add_argument("--what-if-temperature", type=float, default=None, metavar="K",
+    out.add_argument("--what-if-temperature", type=real, default=None, metavar="K",
                      help="temperature of the heating study [K] (393), above T0 P_atm / P_D0 (where the BPR "
                           "damper, heated at constant volume, would reach P_atm); with --what-if")
-    out.add_argument("--what-if-mass", type=float, default=None, metavar="KG",
+    out.add_argument("--what-if-mass", type=real, default=None, metavar="KG",
                      help="sprung mass of the mass study [kg] (1.5 x --mass); with --what-if")
 
 

@@ -26,8 +26,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from .common import (PROG, Parser, check_outputs, engine_option, one_line, output_path, partial_written,
-                     print_error, set_options, tolerance_option, write_history, writes_stdout)
+from .common import (PROG, Parser, check_outputs, engine_option, integer, one_line, output_path, partial_written,
+                     print_error, real, set_options, tolerance_option, write_history, writes_stdout)
 from .run import run_parsed
 
 #: a run longer than this [s] of simulated time shows a progress bar (unless --quiet)
@@ -39,10 +39,10 @@ COMPARE_FILES = ("comparison.md", "comparison.csv", "comparison.png")
 def _road_options(p: argparse.ArgumentParser, length: bool) -> None:
     g = p.add_argument_group("road (ISO 8608)")
     g.add_argument("--road-class", default="C", metavar="CLASS", help="ISO 8608 road class A to H (C)")
-    g.add_argument("--speed", type=float, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
-    g.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
+    g.add_argument("--speed", type=real, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
+    g.add_argument("--seed", type=integer, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
     if length:
-        g.add_argument("--length", type=float, default=200.0, metavar="M", help="road length [m], > 0 (200)")
+        g.add_argument("--length", type=real, default=200.0, metavar="M", help="road length [m], > 0 (200)")
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -63,7 +63,7 @@ def add_ride_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("fmu", metavar="FMU", help="a quarter-car .fmu file or model identifier (BPRQuarterCar2, "
                                               "FAVQuarterCar2, PassiveQuarterCar2, or a one-mass BPRQuarterCar ...)")
     _road_options(p, length=False)
-    p.add_argument("--duration", type=float, required=True, metavar="S",
+    p.add_argument("--duration", type=real, required=True, metavar="S",
                    help="simulated time [s], > 0; the road is speed x duration long")
     set_options(p)
     p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
@@ -82,7 +82,7 @@ def add_compare_arguments(p: argparse.ArgumentParser) -> None:
     _road_options(p, length=True)
     p.add_argument("--factors", default="0.25,0.5,1,2,4", metavar="F,F,...",
                    help="factors on each swept parameter's design value, each > 0 (0.25,0.5,1,2,4; 1 always run)")
-    p.add_argument("--jobs", type=int, default=None, metavar="N",
+    p.add_argument("--jobs", type=integer, default=None, metavar="N",
                    help="worker processes, >= 1 (default: one per CPU; 1: no pool)")
     p.add_argument("--out", type=output_path, required=True, metavar="DIR",
                    help=f"output folder: {', '.join(COMPARE_FILES)}")
@@ -138,15 +138,18 @@ def _road_problems(args, length: Optional[float]) -> List[Tuple[str, object]]:
 
 
 def _factors(text: str) -> Tuple[Optional[List[float]], List[Tuple[str, object]]]:
-    from ..physics.errors import Violation
+    from ..host.settings import parse_number
+    from ..physics.errors import Violation, numbers_and
     from ..physics.rules import violation
-    parts = [t.strip() for t in text.split(",") if t.strip()]
-    if not parts:
-        return None, [("--factors", Violation("factors", text, "1", "a comma-separated list of numbers > 0"))]
+    parts = [t.strip() for t in text.split(",")] if text.strip() else []
+    empty = [i for i, t in enumerate(parts, 1) if not t]
+    if not parts or empty:          # an empty item is a typo (1,,2), never left out unsaid: as a road spec's
+        said = f" (item{'s' if len(empty) > 1 else ''} {numbers_and(empty)} of {len(parts)} empty)" if empty else ""
+        return None, [("--factors", Violation("factors", text, "1", "a comma-separated list of numbers > 0" + said))]
     values, found = [], []
     for i, t in enumerate(parts):
         try:
-            v = float(t)
+            v = parse_number(t)
         except ValueError:
             found.append(("--factors", Violation(f"factors[{i}]", t, "1", "a number > 0")))
             continue

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import List, Optional, Tuple
 
-from .common import number_option, one_line, output_path, print_error, quiet_option
+from .common import integer, number_option, one_line, output_path, print_error, quiet_option, real
 
 __all__ = ["register", "run_thermal", "DESCRIPTION"]
 
@@ -26,24 +26,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from ..catalog import FMU_KINDS
     from ..thermal.drive import DRIVE_STEP, STEADY_FRACTION
     p.add_argument("--out", type=output_path, required=True, metavar="DIR", help="output folder (created if missing)")
-    p.add_argument("--h-w", type=float, default=None, metavar="W_M2K",
+    p.add_argument("--h-w", type=real, default=None, metavar="W_M2K",
                    help="wall heat-transfer coefficient h_w [W/(m2.K)], >= 0 (default the designs' and FMUs', "
                         "9.22: the BPR spring's transition at 0.01 Hz)")
     a = p.add_argument_group("(a) dynamic stiffness")
     number_option(a, "--fmin", "fmin", float, default=1e-4, metavar="HZ")
     number_option(a, "--fmax", "fmax", float, default=10.0, metavar="HZ")
     number_option(a, "--n", "n", int, default=201, metavar="N")
-    a.add_argument("--fmu-points", type=int, default=0, metavar="N",
+    a.add_argument("--fmu-points", type=integer, default=0, metavar="N",
                    help="log-spaced frequencies over --fmin..--fmax at which the thermal strut FMUs are swept, "
                         ">= 0 (0: closed form only)")
     b = p.add_argument_group("(b) drive (ISO 8608)")
     b.add_argument("--no-drive", action="store_true", help="no drive: part (a) and the 393 K drift only")
     b.add_argument("--road-class", default="C", metavar="CLASS", help="ISO 8608 road class A to H (C)")
-    b.add_argument("--speed", type=float, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
+    b.add_argument("--speed", type=real, default=20.0, metavar="M_S", help="vehicle speed [m/s], > 0 (20)")
     number_option(b, "--duration", "duration", float, default=600.0, metavar="S",
                   extra=f"; at least {1.0 / STEADY_FRACTION:g} s: the steady state is the last fifth, two 1 s blocks")
     number_option(b, "--step", "step", float, default=DRIVE_STEP, metavar="S")
-    b.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
+    b.add_argument("--seed", type=integer, default=1, metavar="N", help="seed of the road's random phases, >= 0 (1)")
     b.add_argument("--one-mass", action="store_true",
                    help="the one-mass quarter-cars (rigid tyre, the paper's) instead of the two-mass ones")
     number_option(b, "--jobs", "jobs", int, metavar="N", extra="; default one per CPU, at most one per architecture")

@@ -2,8 +2,9 @@
 
 Each requirement of the design tool has its own rule (finite and > 0, > P_atm,
 > 1), but a value that passes it can still leave no design a double can hold:
-a sprung mass of 1e-300 kg makes the spring volume divide by zero, a pressure
-of 1e300 Pa an area that overflows. The procedure runs with numpy's floating
+a sprung mass of 1e-300 kg or a pressure of 1e300 Pa makes the spring area so
+small that its square underflows to 0 and the spring volume divides by zero,
+a sprung mass of 1e308 kg makes the area overflow. The procedure runs with numpy's floating
 point errors raised (:func:`strict_arithmetic`), so such a value fails in the
 arithmetic instead of flowing on as inf or NaN; :func:`unrepresentable_error`
 then finds the requirements to blame and states the rule they break.
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-from typing import Any, Callable, Dict, Iterator, Mapping, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Mapping, Tuple
 
 import numpy as np
 
@@ -62,11 +63,23 @@ def _cause(exc: BaseException) -> str:
     """What failed, in words: a derived parameter's own violations, or the arithmetic and where it happened."""
     if isinstance(exc, ParameterError):
         return "; ".join(str(v) for v in exc.violations)
-    tb, where = exc.__traceback__, ""
+    tb, where, frame = exc.__traceback__, "", None
     while tb is not None:
-        where, tb = tb.tb_frame.f_code.co_name, tb.tb_next
+        frame, tb = tb.tb_frame, tb.tb_next
+        where = frame.f_code.co_name
     text = _WORDS.get(type(exc)) or str(exc) or type(exc).__name__
+    zero = _zero_quantities(frame) if isinstance(exc, ZeroDivisionError) else []
+    if zero:        # the quantities that became 0, so the message says which one underflowed, not only that one did
+        text = f"a division by zero: {', '.join(f'{n} = 0.0' for n in zero)} (underflowed to 0)"
     return f"{text} in {where}" if where else text
+
+
+def _zero_quantities(frame) -> List[str]:
+    """The names of the float quantities that are 0.0 in ``frame`` (the function the division by zero was in):
+    every requirement is > 0, so a quantity made from them that is 0 underflowed."""
+    if frame is None:
+        return []
+    return [n for n, v in frame.f_locals.items() if type(v) is float and v == 0.0 and not n.startswith("_")]
 
 
 #: Python's own words for these are "float division by zero" and "(34, 'Numerical result out of range')"

@@ -7,7 +7,7 @@ omega_n, psi, lambda and the free choices (mass, pressures, temperature, strokes
 """
 from __future__ import annotations
 
-from typing import Dict, Mapping, Optional
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..physics import constants as c
 from ..physics.errors import Violation
@@ -16,7 +16,8 @@ from ..physics.rules import plain_number, violation
 from ..physics.table1 import bpr_coefficients, chi_star, fav_coefficients, h_star, psi_star
 from .results import RequirementError, raise_requirements
 
-__all__ = ["GAS_DEFAULTS", "GAS_RULES", "gas_constants", "table1_forward", "bpr_from_table1", "fav_from_table1"]
+__all__ = ["GAS_DEFAULTS", "GAS_RULES", "gas_constants", "gas_problems", "table1_forward", "bpr_from_table1",
+           "fav_from_table1"]
 
 #: gas and gravity constants ``design(**gas)`` accepts, with their defaults [SI]
 GAS_DEFAULTS: Dict[str, float] = {"gamma": c.GAMMA, "R_g": c.R_G, "P_atm": c.P_ATM, "g": c.G_ACC}
@@ -33,14 +34,41 @@ def gas_constants(gas: Mapping[str, float]) -> Dict[str, float]:
     RequirementError
         An unknown name (the message lists the valid ones) or a value that breaks its rule (all listed).
     """
-    unknown = sorted(set(gas) - set(GAS_DEFAULTS))
-    if unknown:
-        raise RequirementError([Violation(n, gas[n], "", "one of the gas constants " + ", ".join(GAS_DEFAULTS))
-                                for n in unknown])
+    out, problems = gas_problems(gas)
+    raise_requirements(problems)
+    return out
+
+
+def gas_problems(gas: Mapping[str, float], requirements: Sequence[str] = ()) -> Tuple[Dict[str, float],
+                                                                                      List[Violation]]:
+    """The gas and gravity constants of ``gas`` and every problem with them, for a caller that names them with
+    its other problems in one error.
+
+    Parameters
+    ----------
+    gas : mapping
+        Name -> value [SI] of the constants given (the keyword arguments a function took as ``**gas``).
+    requirements : sequence of str
+        The caller's other requirement names: a name in ``gas`` that is no gas constant is an unknown
+        requirement, and the message lists these and the gas constants as the valid ones.
+
+    Returns
+    -------
+    (dict, list of Violation)
+        :data:`GAS_DEFAULTS` updated by the valid values of ``gas`` (a refused one stays at its default, so the
+        caller can check its other requirements against it), and the problems: each unknown name, then each
+        value that breaks its rule.
+    """
+    valid = ", ".join([*requirements, *GAS_DEFAULTS])
+    what = "requirement" if requirements else "gas constant"
+    problems = [Violation(n, gas[n], "", f"a {what}'s name ({n} is an unknown {what}); valid {what}s: {valid}")
+                for n in sorted(set(gas) - set(GAS_DEFAULTS))]
     out = dict(GAS_DEFAULTS)
-    out.update({n: plain_number(v) for n, v in gas.items()})
-    raise_requirements(violation(n, v, *GAS_RULES[n]) for n, v in out.items())
-    return {n: float(v) for n, v in out.items()}
+    for n in GAS_DEFAULTS:
+        if n in gas:
+            v = violation(n, plain_number(gas[n]), *GAS_RULES[n])
+            problems.append(v) if v is not None else out.update({n: float(plain_number(gas[n]))})
+    return out, problems
 
 
 def _check_table1(omega_n: float, psi: float, lam: float) -> None:

@@ -20,7 +20,7 @@ from ..physics.rules import plain_number, violation
 from ..physics.table1 import bpr_section5, chi_star, fav_section5, h_star, lambda_from_h_star
 from .extremes import UNREPRESENTABLE, first_nan, strict_arithmetic, unrepresentable, unrepresentable_error
 from .geometry import ROAD_AMPLITUDE_FRACTION, linear_amplitude_limit, resistance_geometry
-from .inverse import GAS_DEFAULTS, GAS_RULES, gas_constants, table1_forward
+from .inverse import GAS_DEFAULTS, GAS_RULES, gas_problems, table1_forward
 from .response import peak_transmissibility
 from .results import (START_NAMES, ArchitectureDesign, Constraint, DesignResult, RequirementError,
                       RoadAmplitudeError, floor_significant, raise_requirements)
@@ -249,11 +249,12 @@ def design(mass: float = 500.0, pressure: float = 6e5, stroke: float = 0.1, omeg
         quantity underflows to 0 or overflows: the message names the
         requirements that cause it, :mod:`.extremes`).
     """
-    gs = gas_constants(gas)
+    gs, gas_wrong = gas_problems(gas, [n for n in REQUIREMENT_UNITS if n not in GAS_RULES])
     mass, pressure, stroke, omega_chi, h_star, temperature, pipe_length, road_amplitude, road_omega = map(
         plain_number, (mass, pressure, stroke, omega_chi, h_star, temperature, pipe_length, road_amplitude,
                        road_omega))                      # numpy's numbers as Python's, for the rules and the arithmetic
-    raise_requirements(_requirement_violations(mass, pressure, stroke, omega_chi, h_star, temperature, gs))
+    raise_requirements(gas_wrong + _requirement_violations(mass, pressure, stroke, omega_chi, h_star, temperature,
+                                                           gs))     # an unknown name with the rest, in one error
     given = dict(mass=mass, pressure=pressure, stroke=stroke, omega_chi=omega_chi, h_star=h_star,
                  temperature=temperature, **gs, pipe_length=pipe_length, road_amplitude=road_amplitude,
                  road_omega=road_omega)

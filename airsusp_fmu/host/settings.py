@@ -20,7 +20,8 @@ from ..physics.rules import Rule, in_range, integer_at_least, integer_in, plain_
 
 __all__ = ["SETTINGS", "MIN_STEPS_PER_PERIOD", "SWEEP_ACCURACY", "MAX_FREQUENCIES", "MAX_RESULT_BYTES", "DEFAULT_TOL", "DEFAULT_AMPLITUDE",
            "check_settings", "setting_violations", "describe_setting", "state_ranges", "result_rows_limit",
-           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list", "band_violation", "read_once"]
+           "result_size_violation", "FREQUENCY_LIST_RULE", "frequency_list", "band_violation", "read_once",
+           "parse_number"]
 
 #: default settle tolerance: estimated remaining transient relative to the response [1]
 DEFAULT_TOL = 2e-5
@@ -215,6 +216,21 @@ def frequency_list(frequencies, name: str = "frequencies") -> Tuple[Optional[Lis
         problems.append(Violation(name, f"{rest} more repeated value{'s' if rest > 1 else ''} of {len(values)}",
                                   "", "each frequency once"))
     return (None if problems else values), problems
+
+
+def parse_number(text: str, kind: type = float) -> Any:
+    """The number a text states, by ``kind`` (``float`` or ``int``): the one reader of a number typed on the
+    command line, in a road spec or in a set file.
+
+    Raises
+    ------
+    ValueError
+        A text ``kind`` does not read, or one with an underscore: Python reads ``1_0`` as 10, so a typo
+        (``1_0`` for ``1.0``) would run with a value ten times the one meant.
+    """
+    if "_" in text:
+        raise ValueError(f"{text!r} is no number: digits are not grouped with '_'")
+    return kind(text.strip())
 
 
 def read_once(value: Any) -> Any:

@@ -36,6 +36,7 @@ from .locate import UnsupportedFMUError
 from .roads import ROAD_KINDS, Road
 from ..physics.errors import InputError, ParameterError, Violation, format_number
 from .settings import result_size_violation, setting_violations, state_ranges
+from .start_values import StartValueError
 from ..physics.rules import raise_all
 
 __all__ = ["simulate", "tolerance_violations", "hermite_road", "grid_steps", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
@@ -289,7 +290,7 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
         step = road.step_for(duration)
     problems = setting_violations({"duration": duration, "step": step, "max_subdivisions": max_subdivisions},
                                   allow_none=False)
-    raise_all(problems + tolerance_violations(fmu, relative_tolerance), "simulate")
+    values = _checked_start_values(fmu, start_values, problems + tolerance_violations(fmu, relative_tolerance))
     road.check_inputs(names_in)             # a CSV road names its columns: it must be this FMU's inputs
     road.check_duration(duration)           # and cover the whole run (it would hold its last value)
     outs = fmu.check_outputs(outputs) if outputs is not None else fmu.outputs
@@ -297,7 +298,6 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
     if defaulted:                           # a step of the caller's is the caller's choice; the default's is ours
         road.check_grid(t)
     eng = chosen_engine(fmu, engine)
-    values = fmu.check_start_values(start_values) if start_values is not None else {}
     w, dw = road_samples(road, t, names_in)    # once: a road may be costly
     slope = np.diff(w) / np.diff(t)
     try:
@@ -320,6 +320,22 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
                                   f"{format_number(float(t[min(done, n)]))} s; {done} of {n + 1} rows were completed",)
         raise
     return _result(t, w, dw, rows, names_in, outs)
+
+
+def _checked_start_values(fmu: FMUInstance, start_values: Any, problems: List[Violation]):
+    """``start_values`` checked (:meth:`FMUInstance.check_start_values`), raised with the settings' ``problems``
+    in one :class:`ParameterError`, so that a caller fixes every one in one go; alone, each is raised as it is."""
+    try:
+        values = fmu.check_start_values(start_values) if start_values is not None else {}
+    except StartValueError as exc:
+        if not problems:
+            raise
+        err = ParameterError(problems + exc.violations, "simulate")
+        if exc.valid and any(v.rule.startswith("a variable of") for v in exc.violations):
+            err.args = (err.args[0] + f"\nvalid start values of {fmu.name}: " + ", ".join(exc.valid),)
+        raise err from None
+    raise_all(problems, "simulate")
+    return values
 
 
 def _run_c(eng, fmu: FMUInstance, values, names_in, outs, h: float, w, slope, bar=None,

@@ -25,6 +25,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 from ..physics import AirsuspError, BPRParams, FAVParams, ParameterError, PassiveParams, Violation
 from ..physics.errors import numbers_and
 from ..physics.rules import violation
+from .settings import parse_number
 
 __all__ = ["StartValueError", "SetFileError", "CheckedStartValues", "ARCHITECTURES", "params_class",
            "architecture_of", "typed_value", "start_of", "as_start_values", "check_start_values",
@@ -111,11 +112,11 @@ def typed_value(var, value: Any) -> Any:
     if t == "Real":
         if isinstance(value, bool):
             raise TypeError("a number, not a Boolean")
-        return float(value)
+        return parse_number(value) if isinstance(value, str) else float(value)
     if t in ("Integer", "Enumeration"):
         if isinstance(value, bool):
             raise TypeError("an integer, not a Boolean")
-        f = float(value.strip() if isinstance(value, str) else value)
+        f = parse_number(value) if isinstance(value, str) else float(value)
         if not f.is_integer():
             raise TypeError("an integer")
         return int(f)
@@ -144,7 +145,8 @@ def as_start_values(model: str, variables: Mapping[str, Any], values: Any) -> Di
     Raises
     ------
     StartValueError
-        A parameter dataclass of another architecture (naming the FMU and the class).
+        A parameter dataclass of another architecture (naming the FMU and the class), or a dataclass that is
+        no parameter set (a design: the message says to pass its ``.parameters`` or ``.start_values()``).
     TypeError
         Neither a mapping nor a dataclass.
     """
@@ -154,13 +156,23 @@ def as_start_values(model: str, variables: Mapping[str, Any], values: Any) -> Di
         expected = params_class(model)
         if expected is not None and type(values) is not expected:
             raise StartValueError([Violation("start_values", type(values).__name__, "",
-                                             f"a {expected.__name__} for {model} (the parameters of "
-                                             f"{type(values).__name__} belong to another architecture)")], model)
+                                             _wrong_dataclass(model, expected, values))], model)
         d = values.as_dict() if hasattr(values, "as_dict") else dataclasses.asdict(values)
         return {k: v for k, v in d.items() if k in variables}
     if isinstance(values, Mapping):
         return dict(values)
     raise TypeError(f"start values must be a mapping or a parameter dataclass, not {type(values).__name__}")
+
+
+def _wrong_dataclass(model: str, expected: type, values: Any) -> str:
+    """The rule a dataclass of another type than ``expected`` breaks, and what to pass instead."""
+    given = type(values).__name__
+    if type(values) in {cls for _, cls in ARCHITECTURES}:
+        return f"a {expected.__name__} for {model} (the parameters of {given} belong to another architecture)"
+    # a design (ArchitectureDesign) is no parameter set: said to belong to another architecture, it misled
+    hint = (f"; a design holds them: pass its .parameters or .start_values()"
+            if hasattr(values, "parameters") and callable(getattr(values, "start_values", None)) else "")
+    return f"a mapping or a {expected.__name__} for {model}, not a {given}{hint}"
 
 
 def _range_text(name: str, var, unit: str) -> str:
@@ -190,7 +202,10 @@ def _problem(model: str, var, name: str, raw: Any):
     try:
         value = typed_value(var, raw)
     except (TypeError, ValueError) as exc:
-        return None, Violation(name, raw, unit, str(exc) if isinstance(exc, TypeError) else f"a {var.type} value")
+        rule = str(exc) if isinstance(exc, TypeError) else f"a {var.type} value"
+        if isinstance(raw, str) and "_" in raw:     # Python's float would read 1_0 as 10: say why it is refused
+            rule += " (digits not grouped with '_')"
+        return None, Violation(name, raw, unit, rule)
     kind = FMI2_TYPE.get(var.type, var.type)
     if kind == "Real" and violation(name, value, unit, "finite") is not None:
         return None, violation(name, value, unit, "finite")
@@ -239,9 +254,35 @@ def check_start_values(model: str, variables: Mapping[str, Any], values: Any) ->
         else:
             out[name] = value
     if problems:
+        problems += _rule_violations(model, variables, out)
+        order = list(values)
+        problems.sort(key=lambda v: order.index(v.name) if v.name in order else len(order))
         settable = [n for n, v in variables.items() if v.causality in ("parameter", "input")]
         raise StartValueError(problems, model, settable)
     return out
+
+
+def _rule_violations(model: str, variables: Mapping[str, Any], good: Mapping[str, Any]) -> List[Violation]:
+    """The rules of the FMU's architecture (its physics dataclass) that the values ``good`` break, which passed
+    the modelDescription's checks; the rest at the FMU's start values.
+
+    Without this a start value the FMU itself refuses (``M = 0``) was named only once the others that the
+    modelDescription refuses (``zeta = -1``) were fixed: every problem of one set of start values is named at
+    once. Only the values in ``good`` are named (a cross-field rule on the defaults is the FMU's to state).
+    """
+    cls = params_class(model)
+    if cls is None or not good:
+        return []
+    fields = {f.name for f in dataclasses.fields(cls)}
+    merged = {n: start_of(v) for n, v in variables.items() if n in fields and start_of(v) is not None}
+    merged.update({n: v for n, v in good.items() if n in fields})
+    try:
+        cls.from_mapping(merged)
+    except ParameterError as exc:
+        return [v for v in exc.violations if v.name in good]
+    except (TypeError, ValueError):         # a start the modelDescription states oddly: the FMU will say
+        return []
+    return []
 
 
 #: a rule the FMU reports for a value: "NAME = VALUE [unit] violates the rule: RULE"

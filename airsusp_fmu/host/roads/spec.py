@@ -8,6 +8,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ...physics import ParameterError, Violation
 from ...physics.errors import numbers_and
+from ..settings import parse_number
 from .base import Road, RoadSpecError
 from .csv_road import CSVRoad
 from .iso8608 import ISO8608Road
@@ -26,8 +27,13 @@ def _float_list(text: str) -> List[float]:
     if empty:
         raise _EmptyItem(f"item{'s' if len(empty) > 1 else ''} {numbers_and(empty)} of {len(items)} "
                          f"{'are' if len(empty) > 1 else 'is'} empty")
-    return [float(x) for x in items]
+    return [parse_number(x) for x in items]
 
+
+def _convert(conv, text: str) -> Any:
+    """``text`` converted by a key's converter; a number read as every number typed is
+    (:func:`~airsusp_fmu.host.settings.parse_number`: ``1_0`` is refused, not read as 10)."""
+    return parse_number(text, conv) if conv in (float, int) else conv(text)
 
 
 # kind -> (factory, {key: (parameter name, converter, help)})
@@ -116,7 +122,7 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
         given.setdefault(key, []).append((n, item))
         pname, conv, unit = keys[key]
         try:
-            kwargs[pname] = conv(value.strip())
+            kwargs[pname] = _convert(conv, value.strip())
         except _EmptyItem as exc:
             problems.append(f"{key} = {value.strip()!r} [{unit}]: {exc}")
         except ValueError:
@@ -132,11 +138,9 @@ def parse_road(spec: str, inputs: Optional[Sequence[str]] = None) -> Road:
                             + f": e.g. {kind}:" + ",".join(f"{k}={_EXAMPLES.get(k, '...')}" for k in missing))
     try:
         return factory(**kwargs)
-    except ParameterError as exc:
+    except ParameterError as exc:       # named as the spec names it: its kind (as every spec refusal), its keys
         spelled = {pname: key for key, (pname, _, _) in keys.items() if pname != key}
-        if not any(_base_name(v.name) in spelled for v in exc.violations):
-            raise
-        raise ParameterError([_as_key(v, spelled) for v in exc.violations], "road") from None
+        raise ParameterError([_as_key(v, spelled) for v in exc.violations], f"road {kind}") from None
 
 
 def _base_name(name: str) -> str:
