@@ -73,6 +73,6 @@ def test_figure_report_skips_points_without_a_deviation(tmp_path):
     c = Curve("BPR strut", "fmu", {"frequency_hz": np.array([1.0, 2.0, 3.0]),
                                    "deviation": np.array([np.nan, -0.03, 0.01]),
                                    "phase_deviation_deg": np.array([np.nan, 1.0, -4.0])})
-    r = FigureReport.from_curves("5", tmp_path / "f.png", tmp_path / "f.csv", [(c, "BPR strut")])
+    r = FigureReport.from_curves("5", tmp_path / "f.png", tmp_path / "f.csv", [c])
     assert (r.points, r.max_deviation, r.max_phase_deviation) == (3, 0.03, 4.0)
     assert r.max_deviation_at == "BPR strut, 2 Hz" and r.max_phase_deviation_at == "BPR strut, 3 Hz"

@@ -24,7 +24,24 @@ __all__ = ["reproduce", "PaperReport", "FigureReport", "write_curves"]
 
 @dataclass
 class FigureReport:
-    """A reproduced figure: its files and the largest deviation of its FMU points from the closed form."""
+    """A reproduced figure: its files and the largest deviation of its FMU points from the closed form.
+
+    Attributes
+    ----------
+    number, content : str
+        The figure's number and what it shows (:data:`~airsusp_fmu.paper.figures.FIGURES`).
+    png, csv : Path
+        The figure and its data.
+    points : int
+        FMU points of the figure, all its FMU curves together.
+    max_deviation : float [1]
+        Largest relative magnitude deviation from the closed form; ``max_deviation_at`` says where:
+        ``"<curve>, <frequency> Hz"``, the curve named as the CSV's ``curve`` column names it.
+    max_phase_deviation : float [deg]
+        Largest phase deviation; ``max_phase_deviation_at`` where, as ``max_deviation_at``.
+    curve_points : tuple of int
+        FMU points of each FMU curve, in the CSV's order.
+    """
 
     number: str
     content: str
@@ -35,24 +52,35 @@ class FigureReport:
     max_deviation_at: str
     max_phase_deviation: float    # [deg]
     max_phase_deviation_at: str
+    curve_points: Tuple[int, ...] = ()
 
     @classmethod
-    def from_curves(cls, number: str, png: Path, csv_path: Path, fmus: Sequence[Tuple[Curve, str]]) -> "FigureReport":
-        """The report of figure ``number`` from its FMU curves and their labels: the largest |deviation| [1]
-        and |phase deviation| [deg] over their points, and where. A NaN deviation (the closed form or the
-        response is 0 there: none is defined) is no point's."""
-        best_m, at_m, best_p, at_p, n = 0.0, "", 0.0, "", 0
-        for c, lab in fmus:
+    def from_curves(cls, number: str, png: Path, csv_path: Path, curves: Sequence[Curve]) -> "FigureReport":
+        """The report of figure ``number`` from the FMU ``curves`` written to its CSV: their points, the
+        largest |deviation| [1] and |phase deviation| [deg] over them, and where (the curve by its name in
+        the CSV, :func:`~airsusp_fmu.host.tables.csv_text`: a comma there is a ";"). A NaN deviation (the
+        closed form or the response is 0 there: none is defined) is no point's."""
+        best_m, at_m, best_p, at_p, counts = 0.0, "", 0.0, "", []
+        for c in curves:
             dev, dph = (np.abs(c.columns[k]) for k in ("deviation", "phase_deviation_deg"))
             dev, dph = np.where(np.isnan(dev), -1.0, dev), np.where(np.isnan(dph), -1.0, dph)
-            n += dev.size
+            counts.append(int(dev.size))
             i, j = int(np.argmax(dev)), int(np.argmax(dph))
-            where = lambda k: (f"{lab}, {c.columns['frequency_hz'][k]:.4g} Hz")
+            where = lambda k: (f"{csv_text(c.label)}, {c.columns['frequency_hz'][k]:.4g} Hz")
             if dev[i] >= best_m:
                 best_m, at_m = float(dev[i]), where(i)
             if dph[j] >= best_p:
                 best_p, at_p = float(dph[j]), where(j)
-        return cls(number, FIGURES[number], png, csv_path, n, best_m, at_m, best_p, at_p)
+        return cls(number, FIGURES[number], png, csv_path, sum(counts), best_m, at_m, best_p, at_p, tuple(counts))
+
+    @property
+    def points_text(self) -> str:
+        """The FMU points as the report's table gives them: ``"52 (4 curves of 13)"``, or with curves of
+        different sizes ``"7 (curves of 3 + 4)"``."""
+        counts = self.curve_points or (self.points,)
+        if len(set(counts)) == 1:
+            return f"{self.points} ({len(counts)} curve{'s' if len(counts) > 1 else ''} of {counts[0]})"
+        return f"{self.points} (curves of {' + '.join(str(n) for n in counts)})"
 
 
 @dataclass
@@ -112,7 +140,8 @@ def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points
     client : dask.distributed.Client, optional
         Run the sweeps on this cluster (as :func:`~airsusp_fmu.sweeps.batch.run_sweeps`).
     points : int
-        FMU sweep points per curve, >= 2.
+        Frequencies of each swept curve's grid, an integer from 2 to 10000 (default 12); Fig. 9 adds chi* to
+        each of its curves, Fig. 10 measures three points per lambda whatever ``points`` is.
     figures : sequence of str, optional
         Subset of ``FIGURES`` (default: all).
     progress : bool
@@ -152,11 +181,12 @@ def reproduce(out, fmu_dir=None, jobs: Optional[int] = None, client=None, points
 
 
 def _draw(plan: FigurePlan, res: Dict[str, SweepResult], out: Path) -> FigureReport:
-    fig, curves, fmus = plan.finish(res)
+    fig, curves, _ = plan.finish(res)
     png, csvp = out / f"fig{plan.number}.png", out / f"fig{plan.number}.csv"
     save(fig, png)
     write_curves(csvp, curves)
-    return FigureReport.from_curves(plan.number, png, csvp, fmus)
+    # the report's points and curve names are those of the CSV it sits beside
+    return FigureReport.from_curves(plan.number, png, csvp, [c for c in curves if c.source == "fmu"])
 
 
 def _cell(text: str) -> str:
@@ -167,8 +197,10 @@ def _report_text(reports: Sequence[FigureReport], seconds: float, workers, point
     lines = [
         "# The paper's figures, reproduced through the FMUs",
         "",
-        f"Generated by airsusp-fmu {__version__} in {seconds:.1f} s ({workers} worker processes, "
-        f"{points} FMU points per curve).",
+        f"Generated by airsusp-fmu {__version__} in {seconds:.1f} s ({workers} worker "
+        f"{'process' if workers == 1 else 'processes'}). The swept "
+        f"frequency grids have {points} points (`--points`); the table gives each figure's FMU points as its "
+        "CSV holds them.",
         "",
         "FMU points: stepped sine through fmpy (`airsusp_fmu.sweeps.sweep`), road amplitude 0.01 m, "
         f"{STEPS_HERMITE} steps per period for the quarter-car (z from z and v samples), "
@@ -176,11 +208,12 @@ def _report_text(reports: Sequence[FigureReport], seconds: float, workers, point
         "Closed forms: `airsusp_fmu.closed_forms.one_mass` (Eq. 11, 16, 24, 27-29, 34). Deviation: "
         "(|H_fmu| - |H_closed|) / |H_closed| and the phase of H_fmu / H_closed.",
         "",
-        "| Figure | Content | FMU points | largest magnitude deviation | at | largest phase deviation | at |",
+        "| Figure | Content | FMU points (curves of points) | largest magnitude deviation | at | "
+        "largest phase deviation | at |",
         "| --- | --- | ---: | ---: | --- | ---: | --- |",
     ]
     for r in reports:
-        lines.append(f"| [{r.number}]({r.png.name}) ([csv]({r.csv.name})) | {_cell(r.content)} | {r.points} | "
+        lines.append(f"| [{r.number}]({r.png.name}) ([csv]({r.csv.name})) | {_cell(r.content)} | {r.points_text} | "
                      f"{100 * r.max_deviation:.4f} % | {_cell(r.max_deviation_at)} | {r.max_phase_deviation:.4f} deg | "
                      f"{_cell(r.max_phase_deviation_at)} |")
     worst = max(reports, key=lambda r: r.max_deviation) if reports else None
@@ -191,6 +224,7 @@ def _report_text(reports: Sequence[FigureReport], seconds: float, workers, point
         "",
         f"- Fig. 4: the damper alone is the BPRStrut FMU with the spring piston area A_S = {DAMPER_ONLY_A_S:g} m2 "
         "(spring stiffness of order 1e-13 N/m); the closed form is Eq. 11.",
+        "- Fig. 9: each psi's FMU points are the `points` log-spaced chi from 0.2 to 5 and chi* itself.",
         "- Fig. 9 and 10: the BPR designs for a given (psi, lambda) come from "
         "`airsusp_fmu.design.bpr_from_table1` with the designed BPR's omega_n; the limits psi -> 0 and "
         "psi -> infinity are closed forms only (an undamped resonance never settles).",

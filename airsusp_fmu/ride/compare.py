@@ -215,14 +215,44 @@ def run_ride(fmu, road, duration: float, start_values: Optional[Mapping[str, Any
              relative_tolerance: Optional[float] = None) -> RideMetrics:
     """Drive a quarter-car FMU over ``road`` for ``duration`` [s] and return its ride metrics.
 
-    ``fmu``: an open FMU, or its path or model identifier (opened and closed here). ``step`` [s]: the
-    communication step, default the road's own (``road.step_for(duration)``) but at most :data:`RIDE_STEP`
-    (a longer one divided evenly, so a CSV road's samples stay on the grid).
-    ``engine``: where the run steps (:func:`airsusp_fmu.host.simulation.simulate`; default the C stepping
-    engine where it builds). ``relative_tolerance`` [1]: the FMU's nonlinear sub-step tolerance (as
-    :func:`~airsusp_fmu.host.simulation.simulate`; default the FMU's own). Raises the driver's errors (an FMU
-    that stops the run, bad start values) as they are, and, before any run, an ``UnsupportedFMUError`` for an
-    FMU without a body acceleration ``a`` and a ``stroke`` (a strut: ride metrics need a quarter-car).
+    Parameters
+    ----------
+    fmu : FMU, path or str
+        An open quarter-car FMU, or its path or model identifier (then opened and closed here).
+    road : Road
+        The road profile: a road of :mod:`airsusp_fmu.host.roads` (:class:`~airsusp_fmu.host.roads.ISO8608Road`,
+        ``CSVRoad``, ...) or any object with methods ``u(t)`` [m] and ``du(t)`` [m/s].
+    duration : float [s]
+        Simulated time from 0, > 0.
+    start_values : mapping, optional
+        FMU parameters by name (checked against the FMU: unknown names and values outside min/max are
+        errors); default None, the FMU's own. The static tyre load of the lift-off metrics is taken from
+        them (``M``, ``m_u``, ``g``).
+    progress : bool
+        A tqdm progress bar over the steps (of a run in Python; default False).
+    engine : {"c", "python"} or None
+        Where the run steps (:func:`airsusp_fmu.host.simulation.simulate`); None (the default): the C
+        stepping engine where it builds, else Python.
+    step : float [s], optional
+        The communication step; default the road's own (``road.step_for(duration, RIDE_STEP)``), at most
+        :data:`RIDE_STEP` (1 ms; a CSV road's longer grid step is divided evenly, so its samples stay on the
+        grid).
+    relative_tolerance : float [1], optional
+        The FMU's nonlinear sub-step tolerance (as :func:`~airsusp_fmu.host.simulation.simulate`); None (the
+        default): the FMU's own.
+
+    Returns
+    -------
+    RideMetrics
+        The metrics of :func:`airsusp_fmu.ride.metrics.ride_metrics` for the run.
+
+    Raises
+    ------
+    UnsupportedFMUError
+        Before any run: an FMU without a body acceleration ``a`` and a ``stroke`` (a strut: ride metrics
+        need a quarter-car).
+    StartValueError, FMUError
+        The driver's errors (bad start values, an FMU that stops the run), as they are.
     """
     return ride_history(fmu, road, duration, start_values, progress, engine=engine, step=step,
                         relative_tolerance=relative_tolerance)[1]

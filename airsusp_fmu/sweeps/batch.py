@@ -54,7 +54,7 @@ from .measure import MeasureSettings, RawSweep, ResponseSpec, log_frequencies, r
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .result import SweepResult, assemble
-from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, read_once
+from ..host.settings import DEFAULT_AMPLITUDE, DEFAULT_TOL, as_list, read_once, state_ranges
 from ..host.start_values import CheckedStartValues
 
 __all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch", "execute", "available_cpus", "connect",
@@ -65,8 +65,43 @@ __all__ = ["SweepTask", "SweepBatch", "run_sweeps", "iter_sweeps", "sweep_batch"
 class SweepTask:
     """One sweep to run: an FMU (open, path or name), its frequencies [Hz] and settings.
 
-    See :func:`airsusp_fmu.sweeps.sweep.sweep` for the meaning and :data:`airsusp_fmu.host.settings.SETTINGS`
-    for the valid range of each setting.
+    The fields mean what the arguments of :func:`airsusp_fmu.sweeps.sweep.sweep` of the same name do;
+    :data:`airsusp_fmu.host.settings.SETTINGS` holds each setting's valid range. They are checked when the
+    batch runs (:func:`run_sweeps`), every problem of every task at once.
+
+    Parameters
+    ----------
+    fmu : FMU, path or str
+        An open FMU, a ``.fmu`` file or a model identifier (resolved in :func:`run_sweeps`'s ``fmu_dir``).
+    frequencies : sequence of float [Hz]
+        Each finite and > 0, each once; any iterable (a generator is read once).
+    amplitude : float [m]
+        Road (quarter-car) or extension (strut) amplitude, > 0; default 0.01 m (None: the default).
+    method : {"stepped", "multisine"}
+        Stepped sine, or one multisine run.
+    start_values : mapping or parameter dataclass, optional
+        FMU parameters by name (default: the FMU's own).
+    output : str, optional
+        The output measured; default ``z`` (quarter-car) or ``F_dyn`` (strut).
+    steps_per_period : int, optional
+        Communication steps per period, >= 64 (multisine: per period of the highest line); default 64 for
+        an output whose derivative the FMU also outputs (``z`` with ``v``), else 256 (``F_dyn``).
+    tol : float [1]
+        Settle tolerance (estimated remaining transient relative to the response), 0 < tol <= 0.01;
+        default 2e-5 (None: the default).
+    label : str
+        The result's label (:attr:`SweepResult.label`); default "".
+    stiffness : bool
+        A strut's dynamic stiffness K = -F_dyn/x [N/m] instead of F_dyn/x; default False.
+    max_periods : int, optional
+        Periods simulated at most per frequency (multisine: per run), >= 3; default 400 (stepped) or 20
+        (multisine).
+    extrapolate : bool
+        Stepped sine: stop each frequency when its phasors extrapolated past the transient modes settle;
+        default False.
+    relative_tolerance : float [1], optional
+        The FMU's nonlinear sub-step tolerance (``fmi2SetupExperiment``), 1e-12 to 1e-3; default None,
+        the FMU's own.
     """
 
     fmu: Any
@@ -403,6 +438,7 @@ def _run_dask(units, client, progress) -> Iterator[Tuple[int, Outcome]]:
             client.cancel(pending)
 
 
+@state_ranges
 def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants: Optional[Sequence[Any]] = None,
                 amplitudes: Optional[Sequence[float]] = None, fmin: float = 0.1, fmax: float = 10.0, n: int = 30,
                 method: str = "stepped", output: Optional[str] = None, steps_per_period: Optional[int] = None,
@@ -415,15 +451,45 @@ def sweep_batch(fmu, frequencies: Optional[Sequence[float]] = None, *, variants:
     Parameters
     ----------
     fmu : FMU, path or model identifier
+        An open FMU (used as it is with ``jobs=1``), a ``.fmu`` file, or the model identifier of one of the
+        project's FMUs (found or built in ``fmu_dir``).
+    frequencies : sequence of float [Hz], optional
+        Each <<frequency>>, each once, for every sweep; default ``n`` log-spaced from ``fmin`` to ``fmax``.
+    fmin, fmax : float [Hz]
+        Band of the default frequencies, each <<fmin>>, ``fmax > fmin`` (``fmax = fmin`` for ``n = 1``);
+        default 0.1 and 10 Hz. Not used with ``frequencies``.
+    n : int
+        Number of default frequencies, <<n>>; default 30.
     variants : sequence of mappings or parameter dataclasses, optional
         Start values of each design variant (default: the FMU's own).
-    amplitudes : sequence of float [m], optional
-        Road amplitudes (default: 0.01 m).
+    amplitudes : sequence of float [m] or float, optional
+        Road (extension, for a strut) amplitudes, each <<amplitude>> (default: 0.01 m).
+    method : {"stepped", "multisine"}
+        Stepped sine (default), or one multisine run per sweep.
+    output : str, optional
+        The output measured; default ``z`` (quarter-car) or ``F_dyn`` (strut).
+    steps_per_period : int, optional
+        Communication steps per period, <<steps_per_period>> (multisine: per period of the highest line);
+        default 64 for an output whose derivative the FMU also outputs (``z`` with ``v``), else 256
+        (``F_dyn``).
+    tol : float [1]
+        Settle tolerance (estimated remaining transient relative to the response), <<tol>>; default 2e-5.
     labels : sequence of str, optional
-        One per variant.
-    jobs, client
-        As :func:`run_sweeps`: worker processes, or a dask.distributed.Client whose workers run the batch
-        (``jobs`` is then not used).
+        One per variant; default ``"variant i"`` with several variants, else "". With several
+        amplitudes each result's label gets ``"A = <amplitude> m"`` after it.
+    jobs : int or None
+        Worker processes, <<jobs>> (None, the default: one per available CPU, or this process when the FMU
+        is native; 1: in this process). Not used with ``client`` (a value given is still checked).
+    client : dask.distributed.Client, optional
+        Run the batch on this cluster's workers (as :func:`run_sweeps`).
+    fmu_dir : path, optional
+        Folder of built FMUs for an ``fmu`` given by model identifier (default ``build/fmus``); a missing or
+        stale FMU is built there (:func:`~airsusp_fmu.host.locate.resolve_fmu`).
+    progress : bool
+        A tqdm bar over the batch's units (default False).
+    stiffness : bool
+        For a strut's ``F_dyn``: the dynamic stiffness K = -F_dyn/x [N/m] (near 0 deg at low frequency)
+        instead of F_dyn/x; default False.
     errors : {"raise", "record"}
         As :func:`run_sweeps`: ``"record"`` keeps every variant, the failed ones marked with the FMU's reason.
     engine : {"c", "python"} or None

@@ -97,18 +97,88 @@ def save(fig, path, dpi: int = 130):
     return path
 
 
+def _failed_index(r: SweepResult) -> np.ndarray:
+    """Indices of the frequencies of ``r`` without a measured response: the FMU failed there (recorded in
+    :attr:`~airsusp_fmu.sweeps.result.SweepResult.failures`) or the response is not finite."""
+    failed = ~np.isfinite(r.response)
+    if r.failures is not None:
+        failed |= np.array([bool(m) for m in r.failures], dtype=bool)
+    return np.flatnonzero(failed)
+
+
+def _mark_failed(ax, f: np.ndarray, color: str, label: Optional[str] = None) -> None:
+    """Crosses on the frequency axis of ``ax`` at the failed frequencies ``f`` [Hz or rad/s].
+
+    A failed frequency has no value to draw (NaN), so without a mark its gap in the curve would read as a
+    frequency that was never asked for; the crosses sit at the axis' bottom edge (axes coordinates), so
+    they leave the magnitude and phase limits alone.
+    """
+    ax.plot(f, np.zeros(f.size), transform=ax.get_xaxis_transform(), linestyle="none", marker="x",
+            markersize=7, markeredgewidth=1.5, color=color, clip_on=False, label=label)
+
+
+def _draw_result(axes, r: SweepResult, color: str, x: str, scale, closed_form: bool, phase: bool) -> None:
+    """One result of :func:`plot_sweep` on its magnitude axis ``axes[0]`` (and phase axis ``axes[1]``).
+
+    Parameters
+    ----------
+    axes : sequence of matplotlib.axes.Axes
+        Magnitude, then phase (with ``phase``).
+    r : SweepResult
+        The result drawn.
+    color : str
+        Matplotlib colour of its points, line and failure marks.
+    x : {"hz", "rad/s"}
+        Frequency axis.
+    scale : callable
+        Magnitude [unit] -> what the magnitude axis shows (the magnitude, or dB).
+    closed_form, phase : bool
+        As :func:`plot_sweep`.
+    """
+    am = axes[0]
+    lab = r.label or r.fmu
+    f = r.frequency_hz if x == "hz" else r.omega_rad_s
+    failed = _failed_index(r)
+    measured = failed.size < f.size       # a legend entry only for points that are drawn
+    if measured:
+        am.plot(f, scale(r.magnitude), color=color, label=f"{lab}: FMU points (circles)", **FMU_MARKER)
+    if failed.size:
+        _mark_failed(am, f[failed], color, f"{lab}: {failed.size} of {f.size} frequencies failed "
+                                           "(crosses on the frequency axis)")
+    if closed_form and r.has_analytic:
+        dense = np.geomspace(r.frequency_hz.min(), r.frequency_hz.max(), 300) if r.frequency_hz.size > 1 \
+            else r.frequency_hz
+        H = r.closed_form(2 * np.pi * dense)
+        xd = dense if x == "hz" else 2 * np.pi * dense
+        if H is None:
+            H, xd = r.analytic, f
+        am.plot(xd, scale(np.abs(H)), color=color, linewidth=1.2, label=f"{lab}: closed form (line)")
+        if phase:
+            ph = align_branch(unwrapped_phase_deg(H), r.phase_deg)
+            axes[1].plot(xd, ph, color=color, linewidth=1.2)
+    if phase and measured:
+        axes[1].plot(f, r.phase_deg, color=color, **FMU_MARKER)
+    if phase and failed.size:
+        _mark_failed(axes[1], f[failed], color)
+
+
 def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool = True,
                x: str = "hz", title: Optional[str] = None, fig=None):
     """Magnitude (and phase) of one or more :class:`~airsusp_fmu.sweeps.sweep.SweepResult`.
 
     FMU points are drawn as open circles; where a closed form exists it is
     drawn as a line over a dense grid (``result.closed_form``) and, failing
-    that, through the points; the legend says which is which. The magnitude
-    axis carries the result's unit (:attr:`~airsusp_fmu.sweeps.result.SweepResult.magnitude_unit`).
+    that, through the points; the legend says which is which. A frequency the
+    FMU failed at (``errors="record"``: its response is NaN) is a cross on the
+    frequency axis, and the legend says how many of the result's frequencies
+    failed; a result without a measured point has no "FMU points" entry. The
+    magnitude axis carries the result's unit
+    (:attr:`~airsusp_fmu.sweeps.result.SweepResult.magnitude_unit`).
 
     Parameters
     ----------
     results : SweepResult or sequence of SweepResult
+        What to draw, one colour each (a :class:`~airsusp_fmu.sweeps.batch.SweepBatch` is a list of them).
     db : bool
         Magnitude in dB (20 log10 of the magnitude in its unit).
     phase : bool
@@ -118,6 +188,7 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
     x : {"hz", "rad/s"}
         Frequency axis in Hz or rad/s.
     title : str, optional
+        Title of the magnitude axis (default: the first result's FMU, quantity and method).
     fig : matplotlib.figure.Figure, optional
         Draw into this figure's axes (magnitude, then phase) instead of a new one.
 
@@ -148,23 +219,7 @@ def plot_sweep(results, db: bool = False, phase: bool = True, closed_form: bool 
     am = axes[0]
     scale = (lambda m: 20 * np.log10(m)) if db else (lambda m: m)
     for i, r in enumerate(results):
-        color = f"C{i % 10}"
-        lab = r.label or r.fmu
-        f = r.frequency_hz if x == "hz" else r.omega_rad_s
-        am.plot(f, scale(r.magnitude), color=color, label=f"{lab}: FMU points (circles)", **FMU_MARKER)
-        if closed_form and r.has_analytic:
-            dense = np.geomspace(r.frequency_hz.min(), r.frequency_hz.max(), 300) if r.frequency_hz.size > 1 \
-                else r.frequency_hz
-            H = r.closed_form(2 * np.pi * dense)
-            xd = dense if x == "hz" else 2 * np.pi * dense
-            if H is None:
-                H, xd = r.analytic, f
-            am.plot(xd, scale(np.abs(H)), color=color, linewidth=1.2, label=f"{lab}: closed form (line)")
-            if phase:
-                ph = align_branch(unwrapped_phase_deg(H), r.phase_deg)
-                axes[1].plot(xd, ph, color=color, linewidth=1.2)
-        if phase:
-            axes[1].plot(f, r.phase_deg, color=color, **FMU_MARKER)
+        _draw_result(axes, r, f"C{i % 10}", x, scale, closed_form, phase)
     unit = results[0].magnitude_unit
     am.set_ylabel(f"|{results[0].symbol}| " + (f"[dB re 1 {unit}]" if db else f"[{unit}]"))
     am.set_xscale("log")

@@ -86,8 +86,16 @@ def sweep(fmu, frequencies: Optional[Sequence[float]] = None, *, fmin: float = 0
     client : dask.distributed.Client, optional
         Run the chunks on this cluster instead (:func:`~airsusp_fmu.sweeps.batch.connect` makes a client from
         a scheduler's address; anything else, the address itself included, is a ParameterError).
+    fmu_dir : path, optional
+        Folder of built FMUs for an ``fmu`` given by model identifier (default ``build/fmus``); a missing or
+        stale FMU is built there (:func:`~airsusp_fmu.host.locate.resolve_fmu`). Not used for an open FMU
+        or a path.
     progress : bool
         tqdm progress bars.
+    label : str
+        The result's label (:attr:`SweepResult.label`: the name
+        :func:`~airsusp_fmu.sweeps.plots.plot_sweep` gives it in the legend; "" names it by its FMU);
+        default "".
     stiffness : bool
         For a strut: the dynamic stiffness K = -F_dyn/x [N/m] (near 0 deg at low frequency)
         instead of F_dyn/x (near -180 deg there, since x > 0 extends the strut and lowers its force).

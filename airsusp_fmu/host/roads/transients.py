@@ -70,7 +70,26 @@ class CosineBump(Road):
 
 
 class Pothole(CosineBump):
-    """A cosine pothole: a :class:`CosineBump` downwards, ``depth`` [m] deep and ``length`` [m] long."""
+    """A cosine pothole: a :class:`CosineBump` downwards, ``depth`` [m] deep and ``length`` [m] long.
+
+    ``u = -depth (1 - cos(2 pi tau)) / 2`` for tau = (t - t0) speed / length in [0, 1], else 0.
+
+    Parameters
+    ----------
+    depth : float [m]
+        Depth of the pothole, finite and > 0; default 0.05 m.
+    length : float [m]
+        Length of the pothole along the road, finite and > 0; default 0.5 m.
+    speed : float [m/s]
+        Speed at which the car crosses it, finite and > 0; default 10 m/s (a crossing of length / speed).
+    t0 : float [s]
+        Time the wheel enters the pothole, finite and >= 0; default 0.5 s.
+
+    Raises
+    ------
+    ParameterError
+        Every setting that breaks its rule, at once (context "road").
+    """
 
     sign = -1.0
     height_name = "depth"
