@@ -32,7 +32,7 @@ _API = {
     "build_all": "export.build", "BuildError": "export.build",
     "run_checks": "compliance.check", "cross_check": "compliance.crosscheck",
     "ride_metrics": "ride.metrics", "RideMetrics": "ride.metrics", "compare": "ride.compare",
-    "run_ride": "ride.compare", "RoadSpec": "ride.compare",
+    "run_ride": "ride.run", "RoadSpec": "ride.compare",
     "design": "design", "reproduce": "paper",
 }
 #: modules of the flat layout, importable by their old names (``from airsusp_fmu import analytic``)

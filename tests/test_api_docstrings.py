@@ -13,7 +13,7 @@ import re
 import pytest
 
 from airsusp_fmu.host.roads import Pothole
-from airsusp_fmu.ride.compare import run_ride
+from airsusp_fmu.ride.run import run_ride
 from airsusp_fmu.sweeps.batch import SweepTask, sweep_batch
 from airsusp_fmu.sweeps.plots import plot_sweep
 from airsusp_fmu.sweeps.sweep import sweep

@@ -234,7 +234,8 @@ def test_compare_passes_it_to_every_run(fmu_paths, tmp_path):
     # the nonlinear BPR two-mass car with the orifice compared on a short class C road: each run at
     # relative_tolerance = 1e-5 is run_ride's at 1e-5, in this process and in a pool of two, and not the default's
     # (with the linear R law a 1 ms ride step is one Dormand-Prince sub-step at any tolerance: nothing would move)
-    from airsusp_fmu.ride.compare import RoadSpec, compare, run_ride
+    from airsusp_fmu.ride.compare import RoadSpec, compare
+    from airsusp_fmu.ride.run import run_ride
     from airsusp_fmu.host.fmu import FMU
     path = _native(fmu_paths, "BPRQuarterCar2")
     values = tmp_path / "nonlinear.txt"

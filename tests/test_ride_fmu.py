@@ -32,7 +32,7 @@ def test_one_mass_fmu_run_on_an_iso_road(fmu_paths):
 
 def test_two_mass_fmu_run_has_the_tyre_keys(fmu_paths):
     # tyre_load_rms_ratio = RMS(F_tyre) / ((M + m_u) g) from the FMU's own start values
-    from airsusp_fmu.ride.compare import run_ride
+    from airsusp_fmu.ride.run import run_ride
     from airsusp_fmu.host.fmu import FMU
     with FMU(fmu_paths["FAVQuarterCar2"], build=False) as fmu:
         road = ISO8608Road("C", 20.0, 60.0, seed=1)
@@ -51,7 +51,7 @@ def test_a_ride_runs_by_path_on_any_road_at_a_step_its_weighting_can_take(fmu_pa
     from airsusp_fmu.host.fmu import FMU
     from airsusp_fmu.host.roads import Sine
     from airsusp_fmu.host.simulation import simulate
-    from airsusp_fmu.ride.compare import RIDE_STEP, run_ride
+    from airsusp_fmu.ride.run import RIDE_STEP, run_ride
     road = Sine(0.01, 1.5)
     m = run_ride(fmu_paths["PassiveQuarterCar2"], road, 2.5)
     with FMU(fmu_paths["PassiveQuarterCar2"], build=False) as fmu:
@@ -69,7 +69,7 @@ def test_a_strut_is_refused_before_its_ride_runs(fmu_paths, monkeypatch):
     from airsusp_fmu.host.fmu import FMU
     from airsusp_fmu.host.locate import UnsupportedFMUError
     from airsusp_fmu.host.roads import Sine
-    from airsusp_fmu.ride.compare import run_ride
+    from airsusp_fmu.ride.run import run_ride
 
     def no_run(*args, **kwargs):
         raise AssertionError("the strut was simulated before it was refused")
@@ -87,7 +87,7 @@ def test_a_ride_on_a_csv_road_keeps_its_samples_below_the_ride_step(fmu_paths, t
     missed; now the step is 0.75 ms, so the car rides the road's own samples."""
     from airsusp_fmu.host.fmu import FMU
     from airsusp_fmu.host.roads import CSVRoad
-    from airsusp_fmu.ride.compare import ride_history
+    from airsusp_fmu.ride.run import ride_history
     t = np.arange(2001) * 0.0015
     p = tmp_path / "r.csv"
     p.write_text("time,u\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t.tolist(), (0.01 * np.sin(7 * t)).tolist())))

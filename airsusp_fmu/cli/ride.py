@@ -189,7 +189,7 @@ def run_ride(args: argparse.Namespace) -> int:
         problems.append(("--duration", d))
     if problems:
         return _bad("ride", problems)
-    from ..ride.compare import ride_history
+    from ..ride.run import ride_history
     from ..ride.metrics import quarter_car_problem
     from ..host.files import OutputPathError, atomic_write, check_output
     from ..host.fmu import FMU, FMUError

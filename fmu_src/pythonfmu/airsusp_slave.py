@@ -380,15 +380,14 @@ class AirsuspSlave(Fmi2Slave):
     # ------------------------------------------------------------------ outputs
     def _read_once(self, out: Dict[str, float]) -> None:
         """Keep what this fmi2GetReal call read of outputs that failed or are not finite (reported once)."""
-        if self._read is not None:
+        if self._read is not None:   # {"": nan}: tried and failed, nothing to read
             self._read.update(out or {"": float("nan")})
 
     def _output(self, name: str) -> float:
         if self._out_cache is None:
             if self._read:   # this fmi2GetReal call tried them already and reported why (one message per call)
                 return self._read.get(name, float("nan"))
-            # before initialization the outputs (initial unknowns) are those of the static state
-            # of the parameters set so far; invalid parameters are reported, not hidden
+            # before initialization: the static state of the parameters set so far (bad ones reported, not hidden)
             model = self._model if self._initialized else self._assemble(latch=False)
             if model is None:
                 self._read_once({})
