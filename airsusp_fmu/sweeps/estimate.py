@@ -77,7 +77,8 @@ def modelled_interpolation_error(raw: RawSweep, model: Callable[[np.ndarray], np
                           dtype=complex).reshape(m.shape[0], m.shape[1] + 1)
     fundamental, G = response[:, 0], response[:, 1:]
     if hermite:
-        P0, P1, _ = fourier_kernels(theta)
+        values, where = np.unique(theta, return_inverse=True)   # a sweep's frequencies share a few thetas
+        P0, P1 = (k[where.ravel()] for k in fourier_kernels(values)[:2])
         weight = (P0[:, None] + 1j * m * theta[:, None] * P1[:, None]) / m ** 2
         own, tail_share = fundamental * (P0 + 1j * theta * P1 - 1.0), np.abs(P0)
     else:
