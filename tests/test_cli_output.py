@@ -178,6 +178,14 @@ def test_the_sidecar_says_units_fmu_road_step_and_where_a_run_stopped(capsys, tm
     assert side["step"] == pytest.approx(read_numpy(tmp_path / "s.csv")["time"][1])
     partial = read_sidecar(_partial_csv(capsys, tmp_path, fmu_paths))["partial"]
     assert 0.96 <= partial["stopped_at"] < 0.97 and "stroke" in partial["reason"]
+    # a run the FMU stops in its first step has one row, from which the step cannot be read: the sidecar still
+    # says it (it had none)
+    from fmu_kinds import fmu_of
+    code, _, _ = run(capsys, "simulate", fmu_of(fmu_paths, "native", "PassiveQuarterCar"),
+                     "--road", "sine:amplitude=10", "--duration", "1", "--step", "0.01", "--out", tmp_path / "f1.csv",
+                     "--quiet")
+    side = read_sidecar(tmp_path / "f1.csv")
+    assert code == 1 and np.atleast_1d(read_numpy(tmp_path / "f1.csv")).size == 1 and side["step"] == 0.01, side
 
 
 # =========================================================================== ride --out

@@ -360,6 +360,8 @@ def write_history(path, data, fmu, metadata: dict, stopped=None) -> None:
     meta = result_metadata(fmu, metadata)
     if len(data) > 1:
         meta["step"] = float(data["time"][1] - data["time"][0])      # the grid the host ran
+    elif getattr(stopped, "step", None) is not None:                  # stopped in its first step: one row
+        meta["step"] = float(stopped.step)
     meta["partial"] = None if stopped is None else stopped_note(stopped)
     write_csv(data, path, units=units, metadata=meta)
 

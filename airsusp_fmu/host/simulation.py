@@ -315,7 +315,7 @@ def simulate(fmu: FMUInstance, road, duration: float, step: Optional[float] = No
             raise
         done = int(np.argmax(np.isnan(rows).any(axis=1))) if np.isnan(rows).any() else n + 1
         exc.partial = _result(t, w, dw, rows, names_in, outs, done)
-        exc.failed_at = float(t[done - 1])
+        exc.failed_at, exc.step = float(t[done - 1]), float(h)   # the step: a partial of one row does not show it
         exc.args = (exc.args[0] + f"\nthe run failed in the step from t = {format_number(exc.failed_at)} s to "
                                   f"{format_number(float(t[min(done, n)]))} s; {done} of {n + 1} rows were completed",)
         raise

@@ -77,6 +77,8 @@ class FMUError(AirsuspError, RuntimeError):
         (same dtype as a full result); set by the layer that drove the steps.
     failed_at : float or None [s]
         Start time of the step that failed.
+    step : float or None [s]
+        The communication step of that run (set with ``partial`` by :func:`~airsusp_fmu.host.simulation.simulate`).
     """
 
     def __init__(self, fmu: str, function: str, status: int, log: Sequence[LogMessage], context: str = ""):
@@ -85,6 +87,7 @@ class FMUError(AirsuspError, RuntimeError):
         self.context = context
         self.partial: Optional[np.ndarray] = None
         self.failed_at: Optional[float] = None
+        self.step: Optional[float] = None
         self.completed = 0
         head = f"{fmu}: {function} returned {status_label(status, '3' if function.startswith('fmi3') else '2')}"
         if context:
