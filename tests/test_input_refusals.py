@@ -124,3 +124,13 @@ def test_a_set_value_with_an_underscore_is_refused():
     with pytest.raises(StartValueError) as exc:
         check_start_values("Other", {"R": var}, {"R": "1_0"})
     assert "R = '1_0' Pa.s/kg violates the rule: a Real value (digits not grouped with '_')" in str(exc.value)
+
+
+def test_a_road_csv_number_with_an_underscore_is_refused(tmp_path):
+    # numpy's and Python's float read a CSV field 1_0 as 10: a road of 10 m where 1.0 or 0.10 was meant
+    from airsusp_fmu.host.roads import CSVRoad
+    path = tmp_path / "road.csv"
+    path.write_text("time,u\n0,0\n1,0.0_1\n2,0\n")
+    with pytest.raises(ParameterError, match=r"line 3, column u = '?0\.0_1'? m violates the rule: a finite number "
+                                             r"\(digits not grouped with '_'\)"):
+        CSVRoad(path)

@@ -13,7 +13,7 @@ import numpy as np
 from ...physics import ParameterError, Violation
 from ...physics.errors import format_number
 from ...physics.rules import Rule, greater_than, plain_number, violation
-from ..settings import result_rows_limit
+from ..settings import parse_number, result_rows_limit
 from .base import Road, RoadSpecError
 
 
@@ -136,10 +136,11 @@ def _csv_numbers(lines, header: List[str], units: Dict[str, str]) -> Tuple[np.nd
     left NaN in the array; the returned row mask marks it, so it is not reported twice.
     """
     reported = np.zeros(len(lines), dtype=bool)
-    try:
-        return np.array([f for _, f in lines], dtype=float).reshape(len(lines), len(header)), [], reported
-    except ValueError:
-        pass
+    if not any("_" in text for _, fields in lines for text in fields):   # numpy, as float(), reads 1_0 as 10
+        try:
+            return np.array([f for _, f in lines], dtype=float).reshape(len(lines), len(header)), [], reported
+        except ValueError:
+            pass
     data = np.full((len(lines), len(header)), np.nan)
     problems: List[Any] = []
     for r, (n, fields) in enumerate(lines):
@@ -149,9 +150,10 @@ def _csv_numbers(lines, header: List[str], units: Dict[str, str]) -> Tuple[np.nd
             continue
         for c, (col, text) in enumerate(zip(header, fields)):
             try:
-                data[r, c] = float(text)
+                data[r, c] = parse_number(text)
             except ValueError:
-                problems.append(Violation(f"line {n}, column {col}", text, units[col], "a finite number"))
+                grouped = " (digits not grouped with '_')" if "_" in text else ""
+                problems.append(Violation(f"line {n}, column {col}", text, units[col], "a finite number" + grouped))
                 reported[r] = True
     return data, problems, reported
 
