@@ -36,7 +36,7 @@ from .locate import UnsupportedFMUError
 from .roads import ROAD_KINDS, Road
 from ..physics.errors import InputError, ParameterError, Violation, format_number
 from .settings import result_size_violation, setting_violations, state_ranges
-from .start_values import StartValueError
+from .start_values import StartValueError, valid_names_note
 from ..physics.rules import raise_all
 
 __all__ = ["simulate", "tolerance_violations", "hermite_road", "grid_steps", "road_inputs", "as_road", "ROAD_CLASSES", "DRIVEN_UNITS", "CHUNK_STEPS"]
@@ -331,8 +331,7 @@ def _checked_start_values(fmu: FMUInstance, start_values: Any, problems: List[Vi
         if not problems:
             raise
         err = ParameterError(problems + exc.violations, "simulate")
-        if exc.valid and any(v.rule.startswith("a variable of") for v in exc.violations):
-            err.args = (err.args[0] + f"\nvalid start values of {fmu.name}: " + ", ".join(exc.valid),)
+        err.args = (err.args[0] + valid_names_note(exc.violations, exc.valid, f"valid start values of {fmu.name}"),)
         raise err from None
     raise_all(problems, "simulate")
     return values

@@ -27,12 +27,20 @@ from ..physics.errors import numbers_and
 from ..physics.rules import violation
 from .settings import parse_number
 
-__all__ = ["StartValueError", "SetFileError", "CheckedStartValues", "ARCHITECTURES", "params_class",
+__all__ = ["StartValueError", "valid_names_note", "SetFileError", "CheckedStartValues", "ARCHITECTURES", "params_class",
            "architecture_of", "typed_value", "start_of", "as_start_values", "check_start_values",
            "violations_in_log", "parse_assignments", "load_set_file"]
 
 #: model identifier prefix -> the physics parameter dataclass of that architecture
 ARCHITECTURES = (("BPR", BPRParams), ("FAV", FAVParams), ("Passive", PassiveParams))
+
+
+def valid_names_note(violations: Sequence[Violation], valid: Sequence[str], label: str = "valid names") -> str:
+    """The line a refusal ends with when a start value names no variable of the FMU (``"\nvalid names: M, A_S,
+    ..."``, ``label`` first), else ""."""
+    if valid and any(v.rule.startswith("a variable of") for v in violations):
+        return f"\n{label}: " + ", ".join(valid)
+    return ""
 
 
 class StartValueError(ParameterError):
@@ -45,8 +53,7 @@ class StartValueError(ParameterError):
     def __init__(self, violations: Sequence[Violation], fmu: str, valid: Sequence[str] = ()):
         self.valid = list(valid)
         super().__init__(violations, f"start values of {fmu}")
-        if self.valid and any(v.rule.startswith("a variable of") for v in self.violations):
-            self.args = (self.args[0] + "\nvalid names: " + ", ".join(self.valid),)
+        self.args = (self.args[0] + valid_names_note(self.violations, self.valid),)
 
     def __str__(self) -> str:
         return self.args[0]
@@ -170,7 +177,7 @@ def _wrong_dataclass(model: str, expected: type, values: Any) -> str:
     if type(values) in {cls for _, cls in ARCHITECTURES}:
         return f"a {expected.__name__} for {model} (the parameters of {given} belong to another architecture)"
     # a design (ArchitectureDesign) is no parameter set: said to belong to another architecture, it misled
-    hint = (f"; a design holds them: pass its .parameters or .start_values()"
+    hint = ("; a design holds them: pass its .parameters or .start_values()"
             if hasattr(values, "parameters") and callable(getattr(values, "start_values", None)) else "")
     return f"a mapping or a {expected.__name__} for {model}, not a {given}{hint}"
 

@@ -14,7 +14,7 @@ from ..host.engine import engine_violation
 from ..host.instance import FMUInstance
 from ..host.settings import frequency_list, setting_violations
 from ..host.simulation import road_inputs, tolerance_violations
-from ..host.start_values import CheckedStartValues, StartValueError
+from ..host.start_values import CheckedStartValues, StartValueError, valid_names_note
 from ..physics import Violation
 from ..physics.rules import raise_all
 from .measure import ERRORS, METHODS, default_output, multisine_problem, output_violations, response_spec, steps_for
@@ -124,8 +124,7 @@ class VariantStartValueError(StartValueError):
         k, one = len(self.by_variant), what[:-1]
         head = (f"start values of {fmu}: {k} of {total} {one if total == 1 else what} "
                 f"{'is' if k == 1 else 'are'} invalid (every {one} is checked before any sweep runs):\n")
-        note = self.args[0].partition("\nvalid names: ")
-        self.args = (head + "\n".join(f"  - {v}" for v in flat) + (note[1] + note[2] if note[1] else ""),)
+        self.args = (head + "\n".join(f"  - {v}" for v in flat) + valid_names_note(flat, self.valid),)
 
 
 def variant_problems(fmu: FMUInstance, values: Any) -> Tuple[Optional[CheckedStartValues], List[Violation]]:
